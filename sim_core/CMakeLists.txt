@@ -8,7 +8,7 @@ target_include_directories(sowsim_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(sowsim_common INTERFACE sowsim::options)
 
 # Order matters: a module may only link modules listed before it.
-set(SOWSIM_CORE_MODULES schema metrics analytic geometry dem doe scene runner trace)
+set(SOWSIM_CORE_MODULES schema metrics analytic geometry dem doe scene meters runner trace)
 add_library(sowsim_core INTERFACE)
 add_library(sowsim::core ALIAS sowsim_core)
 foreach(module IN LISTS SOWSIM_CORE_MODULES)

@@ -6,5 +6,5 @@ add_library(sowsim_runner STATIC
   result_json.cpp)
 add_library(sowsim::runner ALIAS sowsim_runner)
 target_link_libraries(sowsim_runner
-  PUBLIC sowsim::common sowsim::scene sowsim::analytic sowsim::metrics
+  PUBLIC sowsim::common sowsim::scene sowsim::analytic sowsim::metrics sowsim::meters
   PRIVATE nlohmann_json::nlohmann_json)

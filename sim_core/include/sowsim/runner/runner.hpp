@@ -12,10 +12,12 @@
 #include "sowsim/analytic/output.hpp"
 #include "sowsim/analytic/simulate.hpp"
 #include "sowsim/common/result.hpp"
+#include "sowsim/meters/meter_run.hpp"
 #include "sowsim/metrics/summary.hpp"
 #include "sowsim/scene/job.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,6 +45,9 @@ struct ReplicateResult {
     analytic::ReplicateOutput output;           // events, landings, spacings, indices, compensation
     std::vector<analytic::MetricValue> metrics; // flat per-replicate metrics (result names)
     double wall_s = 0.0;
+    // DEM levels only: the run's record (seed events, pocket readings, per-seed peak force, time
+    // series, particle frames) that the trace writes next to the analytic-shaped output above.
+    std::optional<meters::MeterRunRecord> dem;
 };
 
 // One flat metric over the replicates. Values that are undefined in a replicate (non-finite) are

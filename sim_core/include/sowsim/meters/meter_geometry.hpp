@@ -1,0 +1,134 @@
+// sowsim::meters — the parametric geometry of one seed meter, built from the scene's typed
+// geometry block (one builder file per device in sim_core/src/meters/<device>_geometry.cpp).
+//
+// A builder turns the published design parameters into triangle meshes generated in code (and
+// analytic primitives where they are exact), with the prescribed motion of every moving part, the
+// pockets (cells, spoons, clamps) whose occupancy defines the fill indices, the region where seeds
+// are inserted to keep the declared seed layer, and the outlet region whose crossing is a release.
+// It touches no simulation: the DEM level (meter_run.hpp) turns a MeterGeometry into walls, and
+// the STL export writes the same meshes, so what a user opens in ParaView is what was simulated.
+//
+// Frame (every device): SI metres, world z up (gravity -z), the planter travels along
+// travel_dir (horizontal). Meshes are given in world coordinates at t = 0; a part's motion maps
+// its t = 0 placement to its placement at t (geometry::RigidMotion).
+#pragma once
+
+#include "sowsim/common/result.hpp"
+#include "sowsim/dem/types.hpp"
+#include "sowsim/geometry/motion.hpp"
+#include "sowsim/geometry/triangle_mesh.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sowsim::scene {
+struct Scene;
+}
+
+namespace sowsim::meters {
+
+using Vec3 = dem::Vec3;
+
+enum class PartRole {
+    rotor,      // the driven meter part that carries the pockets (wheel, plate, disc)
+    stationary, // hopper, housing, guard, cutoff, outlet walls
+    driven,     // moves with a prescribed motion of its own (brush wheel, cam-driven finger)
+    sprung,     // pushed by a spring against a cam stop; its opening is a DEM degree of freedom
+};
+const char* to_string(PartRole role);
+
+// A sprung part (finger-spoon dynamic finger, pickup-finger clamp): its opening s >= 0 along
+// `direction` (part frame, rotating with the carrier) is integrated by the engine from the
+// contact forces of the seeds on it, against a spring force preload_n + stiffness_n_m * s that
+// closes it, while the cam groove holds it at least at s_cam(phase) open (force-closed roller
+// follower: the finger rests on the seed or on the cam, whichever is further open).
+struct SpringFollower {
+    Vec3 direction = Vec3::UnitX();
+    double mass_kg = 0.01;
+    double preload_n = 0.0;
+    double stiffness_n_m = 0.0;
+    geometry::CamLaw cam; // s_cam(phase); phase = carrier rotation angle + phase_offset_rad
+    double phase_offset_rad = 0.0;
+    double max_opening_m = 0.02;
+};
+
+struct MeterPart {
+    std::string name; // stable, lower_snake ("wheel", "hopper", "brush", "spoon_03_finger")
+    PartRole role = PartRole::stationary;
+    geometry::TriangleMesh mesh;  // world coordinates at t = 0
+    geometry::RigidMotion motion; // stationary for stationary parts
+    std::string material;         // a wall material of scene::materials() by exact name
+    std::optional<SpringFollower> spring; // role == sprung only
+};
+
+// One cell / spoon / clamp. A seed whose centre of mass lies within capture_radius_m of the
+// pocket centre (moving with `part`) is in the pocket.
+struct Pocket {
+    int index = 0; // 0 .. pockets-1 in the order they pass the outlet (row-major for rows > 1)
+    int row = 0;
+    int part = 0;  // index into MeterGeometry::parts of the part that carries it
+    Vec3 centre_m = Vec3::Zero(); // world at t = 0
+    double capture_radius_m = 0.0;
+    double phase0_rad = 0.0; // angle about the rotor axis at t = 0 (see MeterGeometry::angle_of)
+};
+
+// Angles about the rotor axis are measured from angle_reference_dir, right-handed about
+// axis_dir; a pocket's angle at t is phase0_rad + rotor rotation angle(t) (mod 2 pi).
+struct RotorAxis {
+    Vec3 point_m = Vec3::Zero();
+    Vec3 dir = Vec3::UnitX();
+    Vec3 angle_reference_dir = Vec3::UnitZ(); // perpendicular to dir
+    double omega_rad_s = 0.0;                 // nominal, signed about dir
+};
+
+struct MeterGeometry {
+    std::vector<MeterPart> parts;
+    int rotor_part = 0;
+    RotorAxis rotor;
+    std::vector<Pocket> pockets;
+
+    // Zones as angles of a pocket about the rotor axis (the pocket moves from fill_start to
+    // fill_end, then is read out at readout, then releases near release).
+    double fill_start_rad = 0.0;
+    double fill_end_rad = 0.0;
+    double readout_rad = 0.0; // occupancy read here (end of the fill and clearing zones)
+    double release_rad = 0.0; // the drop point
+
+    // Seeds are inserted in seed_source (above the fill zone) whenever fewer than
+    // seeds_to_keep are in seed_region, which keeps the declared seed layer.
+    dem::Box seed_source;
+    dem::Box seed_region;
+    int seeds_to_keep = 0;
+
+    // A seed entering `outlet` is released (the event is taken at the step it happens);
+    // drop_point_m is the point the scene's release.drop_height_m is measured from.
+    dem::Box outlet;
+    Vec3 drop_point_m = Vec3::Zero();
+    Vec3 travel_dir = Vec3::UnitX(); // planter travel, horizontal
+
+    dem::Box domain; // everything happens inside; a seed leaving it is removed and counted
+
+    // Parts of the real device not built, each with the reason ("frame: carries no seed").
+    std::vector<std::string> left_out;
+    // Derived dimensions the builder computed (name with unit, value), reported in results and
+    // checked by tests: {"slot_length_mm", 2.3}, {"hull_sphere_radius_mm", ...}.
+    std::vector<std::pair<std::string, double>> dimensions;
+};
+
+// The device's builder, dispatched on scene.device (one file per device).
+Result<MeterGeometry> build_geometry(const scene::Scene& scene);
+
+Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene);
+Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene);
+Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene);
+Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene);
+
+// All parts as one binary STL per part ("solid <name>"), in world coordinates at time t_s.
+struct PartStl {
+    std::string name;
+    std::string stl; // binary STL bytes
+};
+std::vector<PartStl> export_stl(const MeterGeometry& geometry, double t_s = 0.0);
+
+} // namespace sowsim::meters

@@ -1,0 +1,123 @@
+// sowsim::meters — one DEM replicate of a seed meter: geometry -> walls, seeds kept at the
+// declared layer, pockets read out, releases taken at the step they happen, the record of the
+// run. The runner's DEM levels (sim_core/src/runner/dem_level.cpp) call run_meter() once per
+// replicate and turn its releases into landings, spacings and indices with the same free-flight
+// and metric code as the analytic level.
+#pragma once
+
+#include "sowsim/common/result.hpp"
+#include "sowsim/dem/types.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace sowsim::scene {
+struct Scene;
+}
+
+namespace sowsim::meters {
+
+// What a DEM level asks of the run (dem_coarse and dem_fine differ only in these values).
+struct MeterRunSettings {
+    double shear_modulus_scale = 1.0;      // seed G multiplied by this (softening), walls unchanged
+    double rayleigh_fraction = 0.2;        // dt = fraction x T_R of the smallest seed sphere
+    int spheres_per_seed = 1;              // 1 = volume-equivalent sphere
+    int seed_size_variants = 8;            // clump templates sampled per class (sizes per seed)
+    int releases_wanted = 100;             // stop after this many releases ...
+    double max_simulated_s = 60.0;         // ... or this much simulated time
+    double settle_s = 0.5;                 // initial fill before pockets are counted
+    std::int64_t snapshot_every_steps = 0; // particle snapshots (0 = none)
+    double series_every_s = 0.01;          // time series sampling
+    int threads = 0;                       // OpenMP threads (0 = all)
+    bool force_time_step = false;
+    double damage_force_threshold_n = 0.0; // 0 = the seed class default (stated in the result)
+};
+
+enum class SeedEventKind : std::int32_t {
+    released = 0, // entered the outlet: the release that lands on the belt
+    removed = 1,  // left the region of interest elsewhere (spilled, escaped the domain)
+};
+
+struct SeedEvent {
+    SeedEventKind kind = SeedEventKind::released;
+    double time_s = 0.0;
+    std::uint32_t body = 0;
+    std::int32_t pocket = -1;     // pocket it was carried in at readout (-1: none)
+    std::int64_t pocket_pass = -1; // which pass of that pocket (0, 1, ...) it was read in
+    Vec3 position_m = Vec3::Zero();
+    Vec3 velocity_m_s = Vec3::Zero();
+};
+
+// Occupancy of one pocket when it passed the readout angle.
+struct PocketReading {
+    double time_s = 0.0;
+    std::int32_t pocket = 0;
+    std::int64_t pass = 0; // nth time this pocket passed readout
+    std::int32_t seeds = 0;
+};
+
+struct SeedPeak {
+    std::uint32_t body = 0;
+    double max_contact_force_n = 0.0; // largest single contact force over the seed's life
+};
+
+struct SeriesSample {
+    double time_s = 0.0;
+    std::int32_t seeds_in_box = 0;
+    std::int32_t seeds_total = 0;
+    double shaft_torque_nm = 0.0; // rotor drive torque about its axis (mean since last sample)
+    double shaft_power_w = 0.0;
+    double kinetic_energy_j = 0.0;
+    double rotor_omega_rad_s = 0.0;
+};
+
+struct PartPose {
+    std::string name;
+    Vec3 translation_m = Vec3::Zero();
+    dem::Quat rotation = dem::Quat::Identity(); // maps t = 0 placement to the placement at t
+};
+
+struct ParticleFrame {
+    double time_s = 0.0;
+    std::vector<std::uint32_t> body;
+    std::vector<std::int32_t> clump_template;
+    std::vector<double> x, y, z, qw, qx, qy, qz, vx, vy, vz, radius_m;
+    std::vector<PartPose> parts;
+};
+
+struct MeterRunRecord {
+    std::vector<SeedEvent> events;          // time order
+    std::vector<PocketReading> readings;    // time order
+    std::vector<SeedPeak> peaks;            // per seed ever present
+    std::vector<SeriesSample> series;
+    std::vector<ParticleFrame> frames;
+    std::int64_t seeds_inserted = 0;
+    std::int64_t seeds_released = 0;
+    std::int64_t seeds_removed = 0;
+    std::int64_t seeds_in_box_at_end = 0; // inserted = in box + released + removed
+    double simulated_s = 0.0;
+    std::int64_t steps = 0;
+    std::int64_t particle_steps = 0;
+    std::int64_t max_particles = 0;
+    double dt_s = 0.0;
+    double rayleigh_time_s = 0.0;
+    double cpu_s = 0.0;
+    double wall_s = 0.0;
+    double damage_force_threshold_n = 0.0;
+    std::int64_t seeds_over_damage_threshold = 0;
+    // Everything that made the number, as (name, value or text): parts built and left out,
+    // sphere counts, materials and their sources, assumptions (unpublished knobs).
+    std::vector<std::pair<std::string, std::string>> settings;
+};
+
+// Called between chunks of steps (at least every ~0.1 s of wall time): progress in [0, 1] and a
+// label; returning false cancels the run (Error{cancelled}).
+using MeterProgress = std::function<bool(double fraction, const std::string& stage)>;
+
+Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettings& settings,
+                                 std::uint64_t seed, int replicate,
+                                 const MeterProgress& progress = {});
+
+} // namespace sowsim::meters

@@ -1,0 +1,47 @@
+// sowsim::meters — seeds as rigid multi-sphere clumps fitted in code to their triaxial sizes.
+//
+// Each preset class of the scene (scene/seeds_map.cpp: ginseng_stratified, maize_flat_large ..
+// maize_dan_yu_508, potato_whole, potato_cut_in_2, potato_cut_in_3, custom) has a shape: the
+// kidney-shaped flat ginseng seed, the flat (dent) and the round maize kernel, the whole and the
+// cut tuber. fit_seed_clump() places `spheres` component spheres so that the clump's bounding
+// sizes equal (L, W, T) and its union volume is within 3 % of the shape's volume; with
+// spheres = 1 it is the volume-equivalent sphere (the dem_coarse seed). The frame: L along x,
+// W along y, T along z, origin at the shape's centre (dem::ClumpTemplate moves it to the centre
+// of mass). The density that gives a seed its sampled mass is mass / clump union volume.
+#pragma once
+
+#include "sowsim/common/result.hpp"
+#include "sowsim/dem/clump_template.hpp"
+
+#include <string_view>
+#include <vector>
+
+namespace sowsim::meters {
+
+enum class SeedShape {
+    ellipsoid,    // custom classes and anything without a known shape
+    kidney,       // stratified ginseng: flat, one flank concave
+    flat_kernel,  // maize flat (dent): wedge-like, thicker at the crown than at the tip
+    round_kernel, // maize round: near-circular outline, flat
+    tuber_whole,  // potato whole: ellipsoid with the size ratio of the sample
+    tuber_cut,    // potato cut in 2 or 3: one flat cut face
+};
+const char* to_string(SeedShape shape);
+SeedShape shape_of_class(std::string_view class_name);
+
+struct SeedSize {
+    double length_m = 0.0; // L >= W >= T
+    double width_m = 0.0;
+    double thickness_m = 0.0;
+};
+
+struct SeedClumpFit {
+    std::vector<dem::ClumpSphere> spheres;
+    double shape_volume_m3 = 0.0; // the analytic shape's volume
+    double clump_volume_m3 = 0.0; // the union of the spheres (numerically integrated)
+};
+
+// invalid_value for sizes that are not positive or not ordered, or spheres < 1.
+Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int spheres);
+
+} // namespace sowsim::meters

@@ -1,0 +1,15 @@
+# sowsim_meters: the four seed meters in DEM — parametric geometry per device (one builder file
+# each), seeds as fitted multi-sphere clumps, and one DEM replicate of a meter (walls, insertion to
+# the declared layer, pocket read-out, release events).
+add_library(sowsim_meters STATIC
+  meter_geometry.cpp
+  cell_wheel_geometry.cpp
+  finger_spoon_geometry.cpp
+  horizontal_disc_geometry.cpp
+  pickup_finger_geometry.cpp)
+add_library(sowsim::meters ALIAS sowsim_meters)
+target_include_directories(sowsim_meters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sowsim_meters
+  PUBLIC sowsim::common sowsim::geometry sowsim::dem sowsim::scene sowsim::analytic
+         sowsim::metrics
+  PRIVATE OpenMP::OpenMP_CXX)

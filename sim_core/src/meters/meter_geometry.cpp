@@ -1,0 +1,45 @@
+// Device dispatch of the geometry builders and the STL export of a built meter.
+#include "sowsim/meters/meter_geometry.hpp"
+
+#include "sowsim/geometry/stl.hpp"
+#include "sowsim/scene/job.hpp"
+
+namespace sowsim::meters {
+
+const char* to_string(PartRole role) {
+    switch (role) {
+    case PartRole::rotor:
+        return "rotor";
+    case PartRole::stationary:
+        return "stationary";
+    case PartRole::driven:
+        return "driven";
+    case PartRole::sprung:
+        return "sprung";
+    }
+    return "stationary";
+}
+
+Result<MeterGeometry> build_geometry(const scene::Scene& scene) {
+    switch (scene.device) {
+#define SOWSIM_METERS_GEOMETRY_DISPATCH(id, name, kind)                                            \
+    case scene::Device::id:                                                                        \
+        return build_##id##_geometry(scene);
+        SOWSIM_DEVICES(SOWSIM_METERS_GEOMETRY_DISPATCH)
+#undef SOWSIM_METERS_GEOMETRY_DISPATCH
+    }
+    return Error{ErrorCode::unsupported, "no geometry builder for this device", {}};
+}
+
+std::vector<PartStl> export_stl(const MeterGeometry& geometry, double t_s) {
+    std::vector<PartStl> out;
+    out.reserve(geometry.parts.size());
+    for (const MeterPart& part : geometry.parts) {
+        const geometry::TriangleMesh placed =
+            part.motion.is_stationary() ? part.mesh : part.mesh.transformed(part.motion.pose(t_s));
+        out.push_back({part.name, geometry::write_stl_binary(placed, "sowsim part " + part.name)});
+    }
+    return out;
+}
+
+} // namespace sowsim::meters

@@ -1,0 +1,1 @@
+# Tests of sowsim::meters: seed clumps and the DEM meter run.

@@ -19,6 +19,8 @@ struct Scene;
 
 namespace sowsim::meters {
 
+using Vec3 = dem::Vec3;
+
 // What a DEM level asks of the run (dem_coarse and dem_fine differ only in these values).
 struct MeterRunSettings {
     double shear_modulus_scale = 1.0;      // seed G multiplied by this (softening), walls unchanged

@@ -33,11 +33,18 @@ double edge_drop_limit_rpm(double wheel_radius_m, double opening_m, double equiv
            edge_drop_limit_speed_m_s(opening_m, equivalent_diameter_m);
 }
 
+// 90 deg is the study's "no slot"; a slot steeper than atan(2C/B) reaches the deepest point
+// inside the cell opening and has no length either. Both give A1 = 0 (tan(90 deg) is finite in
+// floating point and would give A1 = -B/2).
 double guide_slot_length_mm(double depth_mm, double width_mm, double slot_angle_rad) {
-    return depth_mm / std::tan(slot_angle_rad) - 0.5 * width_mm;
+    if (!(slot_angle_rad < 0.5 * pi))
+        return 0.0;
+    return std::max(0.0, depth_mm / std::tan(slot_angle_rad) - 0.5 * width_mm);
 }
 
 double storage_depth_mm(double depth_mm, double slot_length_mm, double slot_angle_rad) {
+    if (!(slot_length_mm > 0.0))
+        return depth_mm;
     return depth_mm - slot_length_mm * std::tan(slot_angle_rad);
 }
 

@@ -31,8 +31,13 @@ SpacingIndices spacing_indices(std::span<const double> spacings_m, const Spacing
     const double L = options.theoretical_spacing_m;
     if (!(L > 0.0))
         return r;
-    const double lo = options.multiple_limit_ratio * L;
-    const double hi = options.miss_limit_ratio * L;
+    // The class bounds are closed (x <= 1.5 L is qualified). A spacing typed as exactly 1.5 L
+    // (0.225 m at L = 0.15 m) is one rounding above 1.5 * L in floating point; a bound k L is
+    // therefore widened by a few ulps of its own size so that such a spacing stays in its class.
+    const auto bound = [L](double ratio) { return ratio * L * (1.0 + 8.0 * 0x1p-52); };
+    const double lo = bound(options.multiple_limit_ratio);
+    const double hi = bound(options.miss_limit_ratio);
+    const double skip_single_hi = bound(2.5), skip_double_hi = bound(3.5);
     Moments qualified, all;
     for (const double x : spacings_m) {
         all.add(x);
@@ -45,9 +50,9 @@ SpacingIndices spacing_indices(std::span<const double> spacings_m, const Spacing
             ++r.n_miss;
             // Skip classes use the ISO bounds 2.5 L and 3.5 L irrespective of the miss limit
             // option.
-            if (x <= 2.5 * L) {
+            if (x <= skip_single_hi) {
                 ++r.n_skip_single;
-            } else if (x <= 3.5 * L) {
+            } else if (x <= skip_double_hi) {
                 ++r.n_skip_double;
             } else {
                 ++r.n_skip_triple;
@@ -66,13 +71,18 @@ SpacingIndices spacing_indices(std::span<const double> spacings_m, const Spacing
     r.skip_double_pct = pct(r.n_skip_double, r.n_spacings);
     r.skip_triple_pct = pct(r.n_skip_triple, r.n_spacings);
     r.missed_positions_pct = pct(r.missed_positions, r.n_spacings + r.missed_positions);
-    r.mean_qualified_m = qualified.mean;
-    r.sd_qualified_m = qualified.sd();
-    r.cv_qualified_pct = qualified.mean > 0.0 ? 100.0 * r.sd_qualified_m / qualified.mean : 0.0;
-    r.precision_iso_pct = 100.0 * r.sd_qualified_m / L;
-    r.mean_all_m = all.mean;
-    r.sd_all_m = all.sd();
-    r.cv_all_pct = all.mean > 0.0 ? 100.0 * r.sd_all_m / all.mean : 0.0;
+    // A spread needs two values: with fewer the sd, CV and precision are undefined (NaN, null in
+    // the result), not a measured 0 that would read as perfect precision.
+    const double undefined = std::nan("");
+    r.mean_qualified_m = qualified.n > 0 ? qualified.mean : undefined;
+    r.sd_qualified_m = qualified.n > 1 ? qualified.sd() : undefined;
+    r.cv_qualified_pct =
+        qualified.n > 1 && qualified.mean > 0.0 ? 100.0 * r.sd_qualified_m / qualified.mean
+                                                : undefined;
+    r.precision_iso_pct = qualified.n > 1 ? 100.0 * r.sd_qualified_m / L : undefined;
+    r.mean_all_m = all.n > 0 ? all.mean : undefined;
+    r.sd_all_m = all.n > 1 ? all.sd() : undefined;
+    r.cv_all_pct = all.n > 1 && all.mean > 0.0 ? 100.0 * r.sd_all_m / all.mean : undefined;
     return r;
 }
 

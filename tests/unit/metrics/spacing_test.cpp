@@ -72,3 +72,35 @@ TEST(SpacingIndices, SpacingsFromUnsortedPositions) {
     EXPECT_NEAR(s[1], 0.02, 1e-15);
     EXPECT_NEAR(s[2], 0.18, 1e-15);
 }
+
+// Issue 8 known case: a spacing of exactly 1.5 L is qualified (closed bound), also where 1.5 * L
+// rounds below the typed value (L = 0.15 m: 1.5 * 0.15 = 0.22499999999999998 < 0.225).
+TEST(SpacingIndices, BoundsAreClosedAtTypedValues) {
+    ASSERT_LT(1.5 * 0.15, 0.225);
+    const std::vector<double> x{0.225, 0.075, 0.375, 0.525, 0.15};
+    const SpacingIndices r = spacing_indices(x, {0.15});
+    EXPECT_EQ(r.n_qualified, 2); // 0.225 and 0.15
+    EXPECT_EQ(r.n_multiple, 1);  // 0.075 = 0.5 L
+    EXPECT_EQ(r.n_miss, 2);
+    EXPECT_EQ(r.n_skip_single, 1); // 0.375 = 2.5 L
+    EXPECT_EQ(r.n_skip_double, 1); // 0.525 = 3.5 L
+    // Just above the bound is a miss.
+    const std::vector<double> y{0.2251, 0.15};
+    EXPECT_EQ(spacing_indices(y, {0.15}).n_miss, 1);
+}
+
+// Issue 8 known case: with fewer than two qualified spacings the CV and the precision are
+// undefined (NaN -> null in results), not 0.
+TEST(SpacingIndices, SpreadOfFewerThanTwoIsUndefined) {
+    const std::vector<double> one_qualified{20.0, 2.0, 90.0};
+    const SpacingIndices r = spacing_indices(one_qualified, {20.0});
+    EXPECT_EQ(r.n_qualified, 1);
+    EXPECT_EQ(r.mean_qualified_m, 20.0);
+    EXPECT_TRUE(std::isnan(r.cv_qualified_pct));
+    EXPECT_TRUE(std::isnan(r.precision_iso_pct));
+    EXPECT_TRUE(std::isnan(r.sd_qualified_m));
+    EXPECT_FALSE(std::isnan(r.cv_all_pct)); // three spacings have a spread
+    const SpacingIndices none = spacing_indices(std::vector<double>{}, {20.0});
+    EXPECT_TRUE(std::isnan(none.cv_all_pct));
+    EXPECT_TRUE(std::isnan(none.mean_all_m));
+}

@@ -45,7 +45,8 @@ struct SpacingIndices {
     double cv_all_pct = 0.0;
 };
 
-// Indices of a set of spacings (order does not matter). Sample sd (n - 1); sd = 0 for n < 2.
+// Indices of a set of spacings (order does not matter). Sample sd (n - 1); means, sds, CVs and
+// the precision are NaN (undefined) when fewer than one / two values enter them.
 SpacingIndices spacing_indices(std::span<const double> spacings_m, const SpacingOptions& options);
 
 // Spacings of landing positions: sorts a copy of the positions and takes consecutive differences.

@@ -1,0 +1,114 @@
+// Cost of the DEM meter levels: one replicate of a device's example scene at a level, with the
+// sample cut to a given number of spacings, run through runner::run_job exactly as a worker runs
+// it. Prints one `meter ...` line per run (seconds per 100 released seeds, particles,
+// particle-steps/s, the indices) for tests/bench/meters/run_meter_bench.sh to tabulate.
+// The bench program reads the example documents from the source tree; sim_core does no I/O.
+#include "sowsim/runner/runner.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+namespace {
+
+using json = nlohmann::json;
+
+// One example per device; the disc runs without compensation (the meter alone).
+const std::map<std::string, std::string> k_examples = {
+    {"cell_wheel", "cell_wheel_ginseng.json"},
+    {"finger_spoon", "finger_spoon_maize.json"},
+    {"horizontal_disc", "horizontal_disc_maize_self.json"},
+    {"pickup_finger", "pickup_finger_potato.json"},
+};
+
+double process_cpu_s() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double metric(const sowsim::runner::JobOutput& out, const std::string& name) {
+    for (const auto& m : out.metrics)
+        if (m.name == name && m.stats.n > 0)
+            return m.stats.mean;
+    return std::nan("");
+}
+
+int usage() {
+    std::fprintf(stderr, "usage: sowsim_bench_meters DEVICE LEVEL SPACINGS [SEED]\n"
+                         "  DEVICE cell_wheel|finger_spoon|horizontal_disc|pickup_finger\n"
+                         "  LEVEL  a fidelity level (dem_coarse, dem_fine, analytic)\n");
+    return 2;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 4)
+        return usage();
+    const std::string device = argv[1], level = argv[2];
+    const int spacings = std::atoi(argv[3]);
+    const auto example = k_examples.find(device);
+    if (example == k_examples.end() || spacings < 1)
+        return usage();
+    std::ifstream in(std::string(SOWSIM_SOURCE_DIR) + "/schemas/examples/" + example->second);
+    std::stringstream text;
+    text << in.rdbuf();
+    json doc = json::parse(text.str());
+    doc["fidelity"] = level;
+    doc["replicates"] = 1;
+    if (argc > 4)
+        doc["seed"] = std::stoull(argv[4]);
+    doc["scene"]["sample"]["spacings_per_replicate"] = spacings;
+    doc["scene"].erase("compensation");
+
+    auto spec = sowsim::scene::parse_job_document(doc.dump());
+    if (!spec.ok()) {
+        std::fprintf(stderr, "%s %s: %s\n", device.c_str(), level.c_str(),
+                     spec.error().message.c_str());
+        return 1;
+    }
+    sowsim::runner::NullControl control;
+    const double cpu0 = process_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto out = sowsim::runner::run_job(*spec, control);
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu_s = process_cpu_s() - cpu0;
+    if (!out.ok()) {
+        std::fprintf(stderr, "%s %s: %s\n", device.c_str(), level.c_str(),
+                     out.error().message.c_str());
+        return 1;
+    }
+    long long released = 0, particles = 0, particle_steps = 0, steps = 0;
+    double simulated_s = 0.0;
+    for (const auto& rep : out->replicate_results) {
+        if (rep.dem) {
+            released += rep.dem->seeds_released;
+            particles = std::max<long long>(particles, rep.dem->max_particles);
+            particle_steps += rep.dem->particle_steps;
+            steps += rep.dem->steps;
+            simulated_s += rep.dem->simulated_s;
+        } else {
+            released += static_cast<long long>(rep.output.landings.size());
+        }
+    }
+    const double per100 = released > 0 ? 100.0 / static_cast<double>(released) : std::nan("");
+    std::printf("meter device=%s level=%s released=%lld wall_s=%.2f cpu_s=%.2f "
+                "wall_s_per_100=%.2f cpu_s_per_100=%.2f particles=%lld steps=%lld "
+                "simulated_s=%.3f ptps=%.3g qualified_pct=%.2f multiple_pct=%.2f miss_pct=%.2f "
+                "single_fill_pct=%.2f\n",
+                device.c_str(), level.c_str(), released, wall_s, cpu_s, wall_s * per100,
+                cpu_s * per100, particles, steps, simulated_s,
+                wall_s > 0 ? static_cast<double>(particle_steps) / wall_s : 0.0,
+                metric(*out, "qualified_pct"), metric(*out, "multiple_pct"),
+                metric(*out, "miss_pct"), metric(*out, "single_fill_pct"));
+    return 0;
+}

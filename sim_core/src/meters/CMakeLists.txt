@@ -5,6 +5,8 @@ add_library(sowsim_meters STATIC
   meter_geometry.cpp
   cell_wheel_geometry.cpp
   finger_spoon_geometry.cpp
+  finger_spoon_cam.cpp
+  finger_spoon_mesh.cpp
   horizontal_disc_geometry.cpp
   pickup_finger_geometry.cpp)
 add_library(sowsim::meters ALIAS sowsim_meters)

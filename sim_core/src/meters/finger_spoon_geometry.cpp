@@ -1,10 +1,495 @@
-// PLACEHOLDER until the finger_spoon builder lands: replace this whole file.
+// Static-and-dynamic finger-spoon clamping meter (maize, devices.md §2) as walls for the DEM level.
+//
+// Layout (world z up, rotor axis +y through the origin, angles from -z turning towards -x, the
+// plate turning at +omega): the filling zone is centred at the bottom of the plate, then come the
+// clearing zone (rising on the rear side, -x), the guiding zone (over the top) and the dropping
+// zone (descending on the front side, +x), where the seed falls out of the opened finger through
+// the open housing into the outlet below. Planter travel +x, so the bottom of the plate runs
+// backwards.
+//
+// Parts (our reading of the study's figures; every unpublished size is in `dimensions`):
+// - plate (rotor): the plate face (axial 0) with the 18 fixed spoons standing out of it towards
+//   +y. A fixed spoon is the half of the concave ellipse 4 u^2 / L^2 + 4 v^2 / W^2 = 1 whose major
+//   axis u is tilted from the radial direction by alpha towards the direction of motion; it stands
+//   L out of the plate (not printed) and its open side faces forward (+v).
+// - finger_kk (sprung): the dynamic finger, a flat plate on the ellipse's major axis (closed,
+//   s = 0) that opens along +v; its SpringFollower carries the groove (finger_spoon_cam.hpp),
+//   the spring preload (clamping.spring_force_n) and the follower mass. A seed in the spoon holds
+//   the finger open by its thickness less the cup depth W/2, so the clamping force is the
+//   spring's, through DEM contacts.
+// - seed_chamber: over the filling zone the channel between plate and cover widens outwards
+//   (an outer arc one seed length beyond the housing) and is open inwards, with an end wall on
+//   the dropping side (a window lets the spoon pass) and a step up to the housing on the
+//   clearing side. The seed mass lies at the bottom; seeds_to_keep keeps it level with the
+//   innermost spoon edge at the bottom and below the end wall's window.
+// - housing: the inner hub wall outside the filling zone and the outer wall just outside the
+//   spoons over the clearing and guiding zones; the dropping zone is open outwards (the outlet).
+// - cover: the transparent front cover (axial offset one seed length beyond the spoons).
+// - brush: the pig-bristle brush read as a rigid stationary comb across the channel a quarter into
+//   the clearing zone, with a window the size of a loaded spoon pair: seeds riding on top of the
+//   spoon or beside it are stripped and fall back into the chamber (bristle flexibility is left
+//   out).
+#include "finger_spoon_cam.hpp"
+#include "finger_spoon_mesh.hpp"
+#include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace sowsim::meters {
+namespace {
 
-Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene&) {
-    return Error{ErrorCode::unsupported, "the finger_spoon DEM geometry is not built yet", {}};
+using detail::MeshAccumulator;
+using detail::PlateFrame;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kMaxStepRad = 4.0 * kDeg; // arcs below the 5 deg flat-edge angle: smooth walls
+constexpr int kCupSegments = 8;
+
+// Unpublished sizes (our readings, reported in `dimensions`).
+constexpr double kHousingClearanceM = 2.0e-3; // spoon/finger tips to the housing wall
+constexpr double kWindowClearanceM = 1.0e-3;  // loaded spoon to the brush / end-wall window
+constexpr double kFingerPlateThicknessM = 1.5e-3;
+constexpr double kFollowerRodAreaM2 = 12.0e-6; // 4 x 3 mm steel rod, groove roller to finger
+constexpr double kRollerMassKg = 3.0e-3;
+constexpr double kSteelDensity = 7850.0;
+constexpr double kPileFraction = 0.6; // random packing of the seed mass
+
+constexpr const char* kPlateMaterial = "steel (carbon, Q235/45#/65Mn)";
+constexpr const char* kHousingMaterial = "stainless steel 304";
+constexpr const char* kCoverMaterial = "PMMA (acrylic, plexiglass)";
+constexpr const char* kBrushMaterial = "nylon (PA6/PA66)"; // no keratin row: nearest bristle
+
+std::string num(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+Error invalid(std::vector<std::string> paths, const std::string& message) {
+    Error e{ErrorCode::invalid_value, message, {}};
+    for (std::string& p : paths)
+        e.fields.push_back({std::move(p), message});
+    return e;
+}
+
+// A spoon pair in the plate plane at angle theta: ellipse centre, major axis u, opening v.
+struct SpoonFrame {
+    Vec3 centre;
+    Vec3 u;
+    Vec3 v;
+};
+
+SpoonFrame spoon_frame(const PlateFrame& f, double theta, double radius_m, double tilt_rad,
+                       double cup_depth_m) {
+    const Vec3 er = f.radial(theta), et = f.tangential(theta);
+    SpoonFrame s;
+    s.u = std::cos(tilt_rad) * er + std::sin(tilt_rad) * et;
+    s.v = -std::sin(tilt_rad) * er + std::cos(tilt_rad) * et;
+    // The seed rotates at R2: put the cup's centroid (4 b / 3 pi behind the axis) there.
+    s.centre = f.origin + radius_m * er + 4.0 * cup_depth_m / (3.0 * kPi) * s.v;
+    return s;
+}
+
+std::vector<Vec3> cup_polyline(const SpoonFrame& s, double half_length_m, double cup_depth_m) {
+    std::vector<Vec3> pts;
+    for (int i = 0; i <= kCupSegments; ++i) {
+        const double phi = kPi + kPi * i / kCupSegments; // the v <= 0 half
+        pts.push_back(s.centre + half_length_m * std::cos(phi) * s.u +
+                      cup_depth_m * std::sin(phi) * s.v);
+    }
+    return pts;
+}
+
+double wrap_pi(double a) {
+    a = std::fmod(a + kPi, 2.0 * kPi);
+    if (a < 0.0)
+        a += 2.0 * kPi;
+    return a - kPi;
+}
+
+double wrap_2pi(double a) {
+    a = std::fmod(a, 2.0 * kPi);
+    return a < 0.0 ? a + 2.0 * kPi : a;
+}
+
+dem::Box box_of(const geometry::Aabb& b) {
+    return dem::Box{b.lo, b.hi};
+}
+
+} // namespace
+
+Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
+    const analytic::FingerSpoonParams& p = scene.analytic.finger_spoon;
+    const analytic::FingerSpoonGeometry& g = p.geometry;
+
+    // --- inputs ---------------------------------------------------------------------------
+    const analytic::OperatingValues op = analytic::operating_values(p.operating.point, g.spoons);
+    if (!op.ok)
+        return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
+    const double omega = 2.0 * kPi * op.meter_speed_rpm / 60.0;
+    double seed_len_max_m = 0.0, seed_volume_m3 = 0.0, weights = 0.0;
+    for (const analytic::SeedClass& c : p.seeds.classes) {
+        seed_len_max_m = std::max(seed_len_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+        seed_volume_m3 +=
+            c.weight * kPi / 6.0 * 1e-9 * c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean;
+        weights += c.weight;
+    }
+    if (!(seed_len_max_m > 0.0) || !(weights > 0.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds",
+                         "the seed population has no sized class");
+    seed_volume_m3 /= weights;
+
+    const double zones_deg =
+        g.filling_zone_deg + g.clearing_zone_deg + g.guiding_zone_deg + g.dropping_zone_deg;
+    if (zones_deg > 360.0 + 1e-6)
+        return invalid({"/scene/geometry/filling_zone_deg", "/scene/geometry/clearing_zone_deg",
+                        "/scene/geometry/guiding_zone_deg", "/scene/geometry/dropping_zone_deg"},
+                       "the four zones add up to " + num(zones_deg) +
+                           " deg: they overlap around the plate (at most 360)");
+    if (g.spoons < 1)
+        return Error::at(ErrorCode::invalid_value, "/scene/geometry/spoons",
+                         "the plate needs at least one spoon");
+
+    const double arm_shift_mm = p.fill.gap_per_adjust * (p.operating.arc_arm_adjustment_mm - 12.0);
+    auto groove_r = detail::finger_groove(g.cam_segments, g.filling_zone_deg, arm_shift_mm);
+    if (!groove_r.ok())
+        return groove_r.take_error();
+    const detail::FingerGroove& groove = groove_r.value();
+
+    const double r2 = 1e-3 * g.rotation_radius_mm;
+    const double tilt = g.spoon_tilt_deg * kDeg;
+    const double half_len = 0.5e-3 * g.clamping_depth_mm;  // a = L / 2
+    const double cup_depth = 0.5e-3 * g.clamping_width_mm; // b = W / 2
+    const double spoon_height = 1e-3 * g.clamping_depth_mm;
+    const double max_opening = 1e-3 * groove.max_opening_mm + cup_depth;
+    const double pitch = 2.0 * kPi / g.spoons;
+
+    PlateFrame frame; // origin 0, axis +y, reference -z
+
+    // --- extents of one spoon pair (cup and finger over its whole stroke) -------------------
+    double r_in = r2, r_out = r2, ang_lo = 0.0, ang_hi = 0.0;
+    {
+        const SpoonFrame s = spoon_frame(frame, 0.0, r2, tilt, cup_depth);
+        std::vector<Vec3> pts = cup_polyline(s, half_len, cup_depth);
+        for (double open : {0.0, max_opening})
+            for (double side : {-1.0, 1.0})
+                pts.push_back(s.centre + side * half_len * s.u + open * s.v);
+        for (const Vec3& q : pts) {
+            r_in = std::min(r_in, frame.radius_of(q));
+            r_out = std::max(r_out, frame.radius_of(q));
+            ang_lo = std::min(ang_lo, frame.angle_of(q));
+            ang_hi = std::max(ang_hi, frame.angle_of(q));
+        }
+    }
+    const double footprint = ang_hi - ang_lo + kHousingClearanceM / r2;
+    if (footprint >= pitch)
+        return invalid({"/scene/geometry/spoons", "/scene/geometry/rotation_radius_mm",
+                        "/scene/geometry/clamping_depth_mm", "/scene/geometry/spoon_tilt_deg"},
+                       std::to_string(g.spoons) +
+                           " spoon pairs overlap around the plate: one "
+                           "pair (spoon and its finger opened " +
+                           num(1e3 * max_opening) + " mm) spans " + num(footprint / kDeg) +
+                           " deg at R2 = " + num(g.rotation_radius_mm) + " mm, the pitch is " +
+                           num(pitch / kDeg) + " deg");
+
+    // Seed room beside the spoon track: two seed lengths inside it (stripped seeds fall back
+    // there), one outside it in the chamber (the seed mass the spoons dip into).
+    const double r_hub = r_in - 2.0 * seed_len_max_m;
+    const double r_housing = r_out + kHousingClearanceM;
+    const double r_chamber = r_housing + seed_len_max_m;
+    const double r_plate = r_chamber + 5e-3;
+    const double cover_gap = spoon_height + seed_len_max_m;
+    const double groove_outer_m = 1e-3 * (g.cam_base_radius_mm + groove.closed_travel_mm);
+    if (r_hub <= 0.0)
+        return invalid({"/scene/geometry/rotation_radius_mm"},
+                       "R2 = " + num(g.rotation_radius_mm) +
+                           " mm leaves no hub inside the spoons (the seed channel would reach "
+                           "the axis)");
+    if (groove_outer_m >= r_hub)
+        return invalid({"/scene/geometry/cam_base_radius_mm", "/scene/geometry/cam_segments"},
+                       "the cam groove (base radius " + num(g.cam_base_radius_mm) +
+                           " mm + travel " + num(groove.closed_travel_mm) +
+                           " mm) reaches into the seed channel (hub wall at " + num(1e3 * r_hub) +
+                           " mm)");
+
+    // --- zones (angles increase with the rotation) -------------------------------------------
+    const double fill_start = -0.5 * g.filling_zone_deg * kDeg; // filling centred at the bottom
+    const double fill_end = fill_start + g.filling_zone_deg * kDeg;
+    const double clear_end = fill_end + g.clearing_zone_deg * kDeg;
+    const double guide_end = clear_end + g.guiding_zone_deg * kDeg;
+    const double drop_end = guide_end + g.dropping_zone_deg * kDeg;
+    const double brush_angle = fill_end + 0.25 * g.clearing_zone_deg * kDeg;
+    const double window_lo = r_in - kWindowClearanceM;
+    const double window_hi = r_out + kWindowClearanceM;
+    const double window_top = spoon_height + kWindowClearanceM;
+
+    MeterGeometry out;
+    out.rotor = {Vec3::Zero(), frame.axis, frame.reference, omega};
+    out.travel_dir = Vec3::UnitX();
+    out.fill_start_rad = fill_start;
+    out.fill_end_rad = fill_end;
+    out.readout_rad = clear_end;
+    out.release_rad = guide_end;
+
+    auto rotating = geometry::RigidMotion::rotating(frame.origin, frame.axis, omega);
+    if (!rotating.ok())
+        return rotating.take_error();
+
+    // --- plate with the fixed spoons (rotor) --------------------------------------------------
+    std::vector<double> spoon_angles;
+    MeshAccumulator plate;
+    plate.add_annular_sector(frame, 0.0, r_plate, 0.0, 2.0 * kPi, 0.0, kMaxStepRad);
+    for (int k = 0; k < g.spoons; ++k) {
+        // Pocket 0 reaches the drop first, half a pitch before it at t = 0.
+        const double theta = fill_start + wrap_2pi(guide_end - (k + 0.5) * pitch - fill_start);
+        spoon_angles.push_back(theta);
+        const SpoonFrame s = spoon_frame(frame, theta, r2, tilt, cup_depth);
+        plate.add_extruded_polyline(frame, cup_polyline(s, half_len, cup_depth), 0.0, spoon_height);
+    }
+    auto plate_mesh = plate.build("finger-spoon plate");
+    if (!plate_mesh.ok())
+        return plate_mesh.take_error();
+    out.rotor_part = 0;
+    out.parts.push_back({"plate", PartRole::rotor, std::move(plate_mesh.value()), rotating.value(),
+                         kPlateMaterial, std::nullopt});
+
+    // --- dynamic fingers (sprung) --------------------------------------------------------------
+    const double follower_mass =
+        kSteelDensity * (2.0 * half_len * spoon_height * kFingerPlateThicknessM +
+                         kFollowerRodAreaM2 * (r2 - 1e-3 * g.cam_base_radius_mm)) +
+        kRollerMassKg;
+    // Not printed: a soft spring whose force doubles over the groove's full stroke.
+    const double stiffness =
+        p.clamping.spring_force_n / (1e-3 * std::max(groove.max_opening_mm, 1.0));
+    for (int k = 0; k < g.spoons; ++k) {
+        const double theta = spoon_angles[static_cast<std::size_t>(k)];
+        const SpoonFrame s = spoon_frame(frame, theta, r2, tilt, cup_depth);
+        MeshAccumulator finger;
+        finger.add_quad(s.centre - half_len * s.u, s.centre + half_len * s.u,
+                        s.centre + half_len * s.u + spoon_height * frame.axis,
+                        s.centre - half_len * s.u + spoon_height * frame.axis);
+        char name[32];
+        std::snprintf(name, sizeof name, "finger_%02d", k);
+        auto mesh = finger.build(name);
+        if (!mesh.ok())
+            return mesh.take_error();
+        SpringFollower spring;
+        spring.direction = s.v;
+        spring.mass_kg = follower_mass;
+        spring.preload_n = p.clamping.spring_force_n;
+        spring.stiffness_n_m = stiffness;
+        spring.cam = groove.opening;
+        spring.phase_offset_rad = theta - fill_start;
+        spring.max_opening_m = max_opening;
+        out.parts.push_back({name, PartRole::sprung, std::move(mesh.value()), rotating.value(),
+                             kPlateMaterial, spring});
+        Pocket pocket;
+        pocket.index = k;
+        pocket.part = 0;
+        pocket.centre_m = frame.point(r2, theta, 0.5 * spoon_height);
+        pocket.capture_radius_m = half_len;
+        pocket.phase0_rad = theta;
+        out.pockets.push_back(pocket);
+    }
+
+    // --- seed chamber over the filling zone ---------------------------------------------------
+    {
+        MeshAccumulator chamber;
+        chamber.add_arc_band(frame, r_chamber, fill_start, fill_end, 0.0, cover_gap, kMaxStepRad);
+        // End wall on the dropping side, with the spoon's window.
+        chamber.add_radial_strip(frame, fill_start, r_hub, window_lo, 0.0, cover_gap);
+        chamber.add_radial_strip(frame, fill_start, window_lo, window_hi, window_top, cover_gap);
+        chamber.add_radial_strip(frame, fill_start, window_hi, r_chamber, 0.0, cover_gap);
+        // Step up to the housing on the clearing side.
+        chamber.add_radial_strip(frame, fill_end, r_housing, r_chamber, 0.0, cover_gap);
+        auto mesh = chamber.build("seed chamber");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"seed_chamber",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kHousingMaterial,
+                             std::nullopt});
+    }
+
+    // --- housing: hub outside the filling zone, outer wall over clearing and guiding ----------
+    {
+        MeshAccumulator housing;
+        housing.add_arc_band(frame, r_hub, fill_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
+                             kMaxStepRad);
+        housing.add_arc_band(frame, r_housing, fill_end, guide_end, 0.0, cover_gap, kMaxStepRad);
+        if (fill_start + 2.0 * kPi - drop_end > 1e-6) // zones short of 360 deg: closed there
+            housing.add_arc_band(frame, r_housing, drop_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
+                                 kMaxStepRad);
+        auto mesh = housing.build("housing");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"housing",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kHousingMaterial,
+                             std::nullopt});
+    }
+
+    // --- cover -------------------------------------------------------------------------------
+    {
+        MeshAccumulator cover;
+        cover.add_annular_sector(frame, 0.0, r_plate, 0.0, 2.0 * kPi, cover_gap, kMaxStepRad);
+        auto mesh = cover.build("cover");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"cover",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kCoverMaterial,
+                             std::nullopt});
+    }
+
+    // --- brush: a comb across the channel with the loaded spoon's window ----------------------
+    {
+        MeshAccumulator brush;
+        brush.add_radial_strip(frame, brush_angle, r_hub, window_lo, 0.0, cover_gap);
+        brush.add_radial_strip(frame, brush_angle, window_lo, window_hi, window_top, cover_gap);
+        if (r_housing - window_hi > 0.5e-3)
+            brush.add_radial_strip(frame, brush_angle, window_hi, r_housing, 0.0, cover_gap);
+        auto mesh = brush.build("brush");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"brush",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kBrushMaterial,
+                             std::nullopt});
+    }
+
+    // --- seed mass: pile at the bottom of the chamber ------------------------------------------
+    // Level with the innermost spoon edge at the bottom (a spoon passing the bottom is buried),
+    // and one seed length below the end wall's window (seeds would trickle through it into the
+    // dropping zone).
+    const double half_fill = 0.5 * g.filling_zone_deg * kDeg;
+    double pile_top = -r_in;
+    if (half_fill < 0.5 * kPi)
+        pile_top = std::min(pile_top, -window_hi * std::cos(half_fill) - seed_len_max_m);
+    pile_top = std::max(pile_top, -r_chamber + seed_len_max_m);
+    geometry::Aabb pile;
+    double pile_area = 0.0;
+    {
+        const double step = 1e-3;
+        for (double x = -r_chamber; x <= r_chamber; x += step)
+            for (double z = -r_chamber; z <= pile_top; z += step) {
+                const double r = std::hypot(x, z);
+                const double ang = std::atan2(-x, -z); // frame angle of (x, ., z)
+                if (r <= r_chamber && std::abs(ang) <= half_fill) {
+                    pile_area += step * step;
+                    pile.add(Vec3(x, 0.0, z));
+                }
+            }
+    }
+    if (pile.empty())
+        return invalid({"/scene/geometry/filling_zone_deg"},
+                       "a " + num(g.filling_zone_deg) +
+                           " deg filling zone leaves no room for the seed mass in the chamber");
+    out.seeds_to_keep = std::max(
+        1, static_cast<int>(std::lround(kPileFraction * pile_area * cover_gap / seed_volume_m3)));
+    pile.add(Vec3(pile.lo.x(), cover_gap, pile_top + seed_len_max_m));
+    pile.add(Vec3(pile.hi.x(), 0.0, pile.lo.z()));
+    out.seed_region = box_of(pile);
+    {
+        // Above the pile, clear of the spoon track (seeds are not inserted into a passing spoon)
+        // and of the end walls.
+        const double z_lo = pile_top + 0.5 * seed_len_max_m;
+        const double z_hi = pile_top + 2.0 * seed_len_max_m;
+        double hx = 0.5 * std::sqrt(std::max(0.0, r_chamber * r_chamber - pile_top * pile_top));
+        if (half_fill < 0.5 * kPi)
+            hx = std::min(hx, std::abs(z_hi) * std::tan(half_fill) - 0.5 * seed_len_max_m);
+        const double track = r_in - kWindowClearanceM;
+        hx = std::min(hx, std::sqrt(std::max(0.0, track * track - z_lo * z_lo)));
+        if (hx < 0.5 * seed_len_max_m)
+            return invalid({"/scene/geometry/filling_zone_deg"},
+                           "the seed chamber over a " + num(g.filling_zone_deg) +
+                               " deg filling zone has no room above the seed mass to add seeds");
+        out.seed_source =
+            dem::Box{Vec3(-hx, 0.1 * cover_gap, z_lo), Vec3(hx, 0.9 * cover_gap, z_hi)};
+    }
+
+    // --- outlet below the dropping zone --------------------------------------------------------
+    const Vec3 release_point = frame.point(r2, guide_end, 0.5 * spoon_height);
+    const double x_lo = release_point.x() - 25e-3, x_hi = release_point.x() + 35e-3;
+    double z_top = release_point.z();
+    for (int i = 0; i < 360; ++i) {
+        const double ang = i * kDeg;
+        const double rel = wrap_2pi(ang - fill_start);
+        const bool in_fill = rel <= g.filling_zone_deg * kDeg;
+        const double r_lo = in_fill ? 0.0 : r_hub;
+        const double r_hi = in_fill ? r_chamber : r_housing;
+        for (double r = r_lo; r <= r_hi; r += 1e-3) {
+            const Vec3 q = frame.point(r, ang, 0.0);
+            if (q.x() >= x_lo && q.x() <= x_hi && q.z() < z_top)
+                z_top = q.z();
+        }
+    }
+    z_top -= 5e-3;
+    out.outlet = dem::Box{Vec3(x_lo, -5e-3, z_top - 50e-3), Vec3(x_hi, cover_gap + 5e-3, z_top)};
+    out.drop_point_m = Vec3(release_point.x(), release_point.y(), z_top);
+
+    geometry::Aabb domain;
+    for (const MeterPart& part : out.parts) {
+        const geometry::Aabb b = part.mesh.bounds();
+        domain.add(b.lo);
+        domain.add(b.hi);
+    }
+    domain.add(out.outlet.min);
+    domain.add(out.outlet.max);
+    domain.inflate(20e-3);
+    out.domain = box_of(domain);
+
+    out.left_out = {
+        "cam groove and rollers: no seed touches them; the groove acts through each finger's "
+        "SpringFollower (travel from cam_segments, arc arm)",
+        "arc arm linkage: only its effect on the filling-zone groove is modelled",
+        "drive shaft, bearings, frame: carry no seed",
+        "seed hopper above the chamber: the seed mass is kept by insertion (seed_source)",
+        "bristle flexibility: the pig-bristle brush is a rigid comb with a spoon-sized window",
+        "seed tube below the outlet: the fall to the belt is the free-flight stage",
+        "gravity and centrifugal load on the finger follower (the engine's follower feels only "
+        "the spring, the groove and the seeds)"};
+    const double to_deg = 1.0 / kDeg;
+    out.dimensions = {
+        {"spoon_pitch_deg", pitch * to_deg},
+        {"spoon_pair_span_deg", footprint * to_deg},
+        {"spoon_height_mm", 1e3 * spoon_height},
+        {"cup_depth_mm", 1e3 * cup_depth},
+        {"spoon_inner_radius_mm", 1e3 * r_in},
+        {"spoon_outer_radius_mm", 1e3 * r_out},
+        {"hub_radius_mm", 1e3 * r_hub},
+        {"housing_radius_mm", 1e3 * r_housing},
+        {"chamber_outer_radius_mm", 1e3 * r_chamber},
+        {"plate_radius_mm", 1e3 * r_plate},
+        {"cover_gap_mm", 1e3 * cover_gap},
+        {"brush_angle_deg", wrap_pi(brush_angle) * to_deg},
+        {"brush_window_mm", 1e3 * (window_hi - window_lo)},
+        {"arc_arm_groove_shift_mm", groove.shift_mm},
+        {"groove_closed_travel_mm", groove.closed_travel_mm},
+        {"groove_outer_radius_mm", 1e3 * groove_outer_m},
+        {"finger_filling_opening_mm", groove.filling_opening_mm},
+        {"finger_max_opening_mm", 1e3 * max_opening},
+        {"finger_follower_mass_g", 1e3 * follower_mass},
+        {"spring_preload_n", p.clamping.spring_force_n},
+        {"spring_stiffness_n_m", stiffness},
+        {"pocket_capture_radius_mm", 1e3 * half_len},
+        {"seed_pile_top_z_mm", 1e3 * pile_top},
+        {"meter_omega_rad_s", omega},
+    };
+    return out;
 }
 
 } // namespace sowsim::meters

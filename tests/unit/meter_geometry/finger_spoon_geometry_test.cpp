@@ -1,0 +1,323 @@
+// Finger-spoon DEM geometry (sim_core/src/meters/finger_spoon_geometry.cpp): every geometry field
+// reaches the built walls, pockets sit where the spoons are, the fingers carry the groove and the
+// spring, the STL export reads back, and impossible geometries are refused with their path.
+#include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/geometry/stl.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace sowsim;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+scene::Scene default_scene() {
+    auto job = scene::parse_job_document(
+        R"({"name": "fs", "fidelity": "analytic", "scene": {"device": "finger_spoon"}})");
+    EXPECT_TRUE(job.ok()) << (job.ok() ? "" : job.error().message);
+    return job.value().scene;
+}
+
+meters::MeterGeometry build(const scene::Scene& s) {
+    auto g = meters::build_finger_spoon_geometry(s);
+    EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.error().message);
+    return g.ok() ? std::move(g.value()) : meters::MeterGeometry{};
+}
+
+const meters::MeterPart* part(const meters::MeterGeometry& g, const std::string& name) {
+    for (const auto& p : g.parts)
+        if (p.name == name)
+            return &p;
+    return nullptr;
+}
+
+// Everything a DEM run sees: vertices, poses, spring parameters and groove, pockets, regions.
+std::vector<double> fingerprint(const meters::MeterGeometry& g) {
+    std::vector<double> f;
+    for (const auto& p : g.parts) {
+        for (const auto& v : p.mesh.vertices())
+            f.insert(f.end(), {v.x(), v.y(), v.z()});
+        const auto pose = p.motion.pose(0.37);
+        f.insert(f.end(), {pose.translation.x(), pose.translation.z(), pose.rotation.w(),
+                           pose.rotation.y()});
+        if (p.spring) {
+            const auto& s = *p.spring;
+            f.insert(f.end(), {s.direction.x(), s.direction.z(), s.mass_kg, s.preload_n,
+                               s.stiffness_n_m, s.phase_offset_rad, s.max_opening_m});
+            for (int deg = 0; deg < 360; deg += 5)
+                f.push_back(s.cam.displacement_m(deg * kDeg));
+        }
+    }
+    for (const auto& k : g.pockets)
+        f.insert(f.end(), {k.centre_m.x(), k.centre_m.z(), k.capture_radius_m, k.phase0_rad});
+    f.insert(f.end(), {g.fill_start_rad, g.fill_end_rad, g.readout_rad, g.release_rad,
+                       double(g.seeds_to_keep), g.outlet.min.x(), g.outlet.max.z(),
+                       g.seed_source.min.x(), g.seed_source.max.z()});
+    return f;
+}
+
+TEST(FingerSpoonGeometry, DefaultPartsPocketsAndMaterials) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    // plate + 18 fingers + seed chamber + housing + cover + brush
+    ASSERT_EQ(g.parts.size(), 23u);
+    EXPECT_EQ(g.parts[g.rotor_part].name, "plate");
+    EXPECT_EQ(g.parts[g.rotor_part].role, meters::PartRole::rotor);
+    for (const char* name : {"seed_chamber", "housing", "cover", "brush"}) {
+        const auto* p = part(g, name);
+        ASSERT_NE(p, nullptr) << name;
+        EXPECT_EQ(p->role, meters::PartRole::stationary);
+        EXPECT_TRUE(p->motion.is_stationary());
+    }
+    std::size_t total = 0;
+    for (const auto& p : g.parts) {
+        const auto* m = scene::find_material(p.material);
+        ASSERT_NE(m, nullptr) << p.name << ": " << p.material;
+        EXPECT_EQ(m->kind, scene::MaterialKind::wall);
+        EXPECT_GT(p.mesh.triangle_count(), 0u);
+        EXPECT_LE(p.mesh.triangle_count(), 400u) << p.name; // DEM cost per triangle
+        total += p.mesh.triangle_count();
+        std::printf("part %-14s %4zu triangles\n", p.name.c_str(), p.mesh.triangle_count());
+    }
+    std::printf("total %zu triangles, seeds_to_keep %d\n", total, g.seeds_to_keep);
+    for (const auto& d : g.dimensions)
+        std::printf("  %-28s %.4g\n", d.first.c_str(), d.second);
+
+    // 18 pockets at R2 = 185 mm, half a pitch apart from the zone boundaries, reaching the drop
+    // point in index order.
+    ASSERT_EQ(g.pockets.size(), 18u);
+    const double omega = 2.0 * kPi * 30.5 / 60.0;
+    EXPECT_NEAR(g.rotor.omega_rad_s, omega, 1e-12);
+    double previous_time = -1.0;
+    for (const auto& k : g.pockets) {
+        const Eigen::Vector3d c = k.centre_m;
+        EXPECT_NEAR(std::hypot(c.x(), c.z()), 0.185, 1e-12);
+        EXPECT_NEAR(std::atan2(-c.x(), -c.z()), std::remainder(k.phase0_rad, 2.0 * kPi), 1e-12);
+        EXPECT_NEAR(k.capture_radius_m, 0.5 * 13.5e-3, 1e-15);
+        const double to_release = std::fmod(g.release_rad - k.phase0_rad + 4.0 * kPi, 2.0 * kPi);
+        EXPECT_GT(to_release, previous_time);
+        previous_time = to_release;
+    }
+    EXPECT_NEAR(std::fmod(g.release_rad - g.pockets[0].phase0_rad, 2.0 * kPi), 10.0 * kDeg,
+                1e-12); // half of the 20 deg pitch
+    // Zones: filling 85 centred at the bottom, then clearing 120, guiding 100.
+    EXPECT_NEAR(g.fill_start_rad, -42.5 * kDeg, 1e-12);
+    EXPECT_NEAR(g.fill_end_rad, 42.5 * kDeg, 1e-12);
+    EXPECT_NEAR(g.readout_rad, 162.5 * kDeg, 1e-12);
+    EXPECT_NEAR(g.release_rad, 262.5 * kDeg, 1e-12);
+
+    // Regions: the seed source and the seed mass in the chamber at the bottom, clear of the
+    // spoon track; the outlet below the dropping zone, outside the housing.
+    EXPECT_TRUE(g.seed_source.valid());
+    EXPECT_TRUE(g.seed_region.valid());
+    EXPECT_TRUE(g.outlet.valid());
+    EXPECT_GT(g.seeds_to_keep, 50);
+    EXPECT_LT(g.seeds_to_keep, 1000);
+    for (double x : {g.seed_source.min.x(), g.seed_source.max.x()})
+        for (double z : {g.seed_source.min.z(), g.seed_source.max.z()}) {
+            EXPECT_LT(std::hypot(x, z), 0.185 - 0.5 * 13.5e-3);
+            EXPECT_LT(std::abs(std::atan2(-x, -z)), 42.5 * kDeg);
+            EXPECT_LT(z, 0.0);
+        }
+    EXPECT_TRUE(g.domain.contains(g.seed_source.min) && g.domain.contains(g.seed_source.max));
+    EXPECT_TRUE(g.domain.contains(g.outlet.min) && g.domain.contains(g.outlet.max));
+    const Eigen::Vector3d release(-0.185 * std::sin(262.5 * kDeg), 0.0,
+                                  -0.185 * std::cos(262.5 * kDeg));
+    EXPECT_LT(g.outlet.min.x(), release.x());
+    EXPECT_GT(g.outlet.max.x(), release.x());
+    EXPECT_LT(g.outlet.max.z(), release.z());
+    EXPECT_NEAR(g.drop_point_m.z(), g.outlet.max.z(), 1e-15);
+    double housing_radius = 0.0;
+    for (const auto& d : g.dimensions)
+        if (d.first == "housing_radius_mm")
+            housing_radius = 1e-3 * d.second;
+    ASSERT_GT(housing_radius, 0.185);
+    for (double x : {g.outlet.min.x(), g.outlet.max.x()})
+        EXPECT_GT(std::hypot(x, g.outlet.max.z()), housing_radius);
+    EXPECT_FALSE(g.left_out.empty());
+}
+
+TEST(FingerSpoonGeometry, NoDegenerateTriangles) {
+    const auto g = build(default_scene());
+    for (const auto& p : g.parts)
+        for (std::size_t t = 0; t < p.mesh.triangle_count(); ++t) {
+            const auto& a = p.mesh.corner(t, 0);
+            const auto& b = p.mesh.corner(t, 1);
+            const auto& c = p.mesh.corner(t, 2);
+            const double area2 = (b - a).cross(c - a).norm();
+            const double longest =
+                std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+            EXPECT_GT(area2, 1e-4 * longest) << p.name << " triangle " << t;
+        }
+}
+
+TEST(FingerSpoonGeometry, StlExportRoundTrips) {
+    const auto g = build(default_scene());
+    for (double t : {0.0, 0.4}) {
+        const auto stls = meters::export_stl(g, t);
+        ASSERT_EQ(stls.size(), g.parts.size());
+        for (std::size_t i = 0; i < stls.size(); ++i) {
+            EXPECT_EQ(stls[i].name, g.parts[i].name);
+            auto mesh = geometry::parse_stl(stls[i].stl);
+            ASSERT_TRUE(mesh.ok()) << stls[i].name << ": " << mesh.error().message;
+            EXPECT_EQ(mesh->triangle_count(), g.parts[i].mesh.triangle_count()) << stls[i].name;
+            const auto placed = g.parts[i].mesh.transformed(g.parts[i].motion.pose(t));
+            const auto b0 = placed.bounds(), b1 = mesh->bounds();
+            EXPECT_LT((b0.lo - b1.lo).norm(), 1e-6) << stls[i].name;
+            EXPECT_LT((b0.hi - b1.hi).norm(), 1e-6) << stls[i].name;
+        }
+    }
+}
+
+TEST(FingerSpoonGeometry, FingersAreSprungWithThePreloadAndTheAnalyticGroove) {
+    scene::Scene s = default_scene();
+    const auto g = build(s);
+    const auto& segments = s.analytic.finger_spoon.geometry.cam_segments;
+    int sprung = 0;
+    for (const auto& p : g.parts) {
+        if (p.role != meters::PartRole::sprung) {
+            EXPECT_FALSE(p.spring.has_value()) << p.name;
+            continue;
+        }
+        ++sprung;
+        ASSERT_TRUE(p.spring.has_value()) << p.name;
+        const auto& sp = *p.spring;
+        EXPECT_DOUBLE_EQ(sp.preload_n, 0.25);
+        EXPECT_GT(sp.stiffness_n_m, 0.0);
+        EXPECT_GT(sp.mass_kg, 0.0);
+        EXPECT_NEAR(sp.direction.norm(), 1.0, 1e-12);
+        EXPECT_NEAR(sp.direction.y(), 0.0, 1e-12); // opens in the plate plane
+        EXPECT_NEAR(sp.max_opening_m, 14e-3 + 3.6e-3, 1e-12);
+        // Opening bound = closed travel h2 (14 mm) - the analytic travel, at the optimum arm.
+        for (double deg : {0.0, 40.0, 74.0, 80.0, 85.0, 94.0, 150.0, 272.5, 290.0, 300.0, 320.0,
+                           327.5, 340.0, 359.0})
+            EXPECT_NEAR(sp.cam.displacement_m(deg * kDeg),
+                        1e-3 * (14.0 - analytic::cam_travel_mm(segments, deg)), 1e-12)
+                << p.name << " at " << deg << " deg";
+        // The phase is the finger's angle from the start of the filling zone.
+        EXPECT_EQ(p.motion.rotation_angle_rad(0.0), 0.0);
+        EXPECT_NEAR(p.motion.angular_velocity(0.0).y(), g.rotor.omega_rad_s, 1e-12);
+    }
+    EXPECT_EQ(sprung, 18);
+    for (std::size_t k = 0; k < g.pockets.size(); ++k) {
+        const auto& sp = *g.parts[1 + k].spring;
+        EXPECT_NEAR(sp.phase_offset_rad, g.pockets[k].phase0_rad - g.fill_start_rad, 1e-12);
+    }
+
+    s.analytic.finger_spoon.clamping.spring_force_n = 0.4;
+    const auto g2 = build(s);
+    EXPECT_DOUBLE_EQ(part(g2, "finger_05")->spring->preload_n, 0.4);
+}
+
+TEST(FingerSpoonGeometry, ArcArmChangesTheGrooveOnlyAroundTheFillingZone) {
+    scene::Scene s = default_scene();
+    const auto base = build(s);
+    s.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 24.0;
+    const auto wide = build(s);
+    s.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
+    const auto narrow = build(s);
+    const auto& c0 = part(base, "finger_00")->spring->cam;
+    const auto& c24 = part(wide, "finger_00")->spring->cam;
+    const auto& c00 = part(narrow, "finger_00")->spring->cam;
+    // 0.25 mm of opening per mm of adjustment over the filling dwell (0..75 deg).
+    for (double deg : {0.0, 30.0, 60.0, 74.0}) {
+        EXPECT_NEAR(c24.displacement_m(deg * kDeg) - c0.displacement_m(deg * kDeg), 3e-3, 1e-12);
+        EXPECT_NEAR(c00.displacement_m(deg * kDeg) - c0.displacement_m(deg * kDeg), -3e-3, 1e-12);
+    }
+    EXPECT_NEAR(c0.displacement_m(40.0 * kDeg), 6e-3, 1e-12);
+    // Clearing, guiding and the cycloidal return (the drop) are untouched.
+    for (double deg : {95.0, 150.0, 250.0, 272.5, 300.0, 327.5})
+        EXPECT_NEAR(c24.displacement_m(deg * kDeg), c0.displacement_m(deg * kDeg), 1e-12) << deg;
+    // The ramps that meet the arm change (linear rise 75..95, harmonic rise 327.5..360).
+    EXPECT_GT(std::abs(c24.displacement_m(85.0 * kDeg) - c0.displacement_m(85.0 * kDeg)), 1e-4);
+    EXPECT_GT(std::abs(c24.displacement_m(350.0 * kDeg) - c0.displacement_m(350.0 * kDeg)), 1e-4);
+}
+
+TEST(FingerSpoonGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
+    // No field of $defs/finger_spoon/properties/geometry (nor arc_arm_adjustment_mm) is
+    // legitimately without effect: each is listed here and must move the fingerprint.
+    const scene::Scene base_scene = default_scene();
+    const std::vector<double> base = fingerprint(build(base_scene));
+    using Edit = std::function<void(analytic::FingerSpoonParams&)>;
+    const std::vector<std::pair<std::string, Edit>> edits = {
+        {"spoons", [](auto& p) { p.geometry.spoons = 16; }},
+        {"rotation_radius_mm", [](auto& p) { p.geometry.rotation_radius_mm = 190.0; }},
+        {"filling_zone_deg", [](auto& p) { p.geometry.filling_zone_deg = 80.0; }},
+        {"clearing_zone_deg", [](auto& p) { p.geometry.clearing_zone_deg = 115.0; }},
+        {"guiding_zone_deg", [](auto& p) { p.geometry.guiding_zone_deg = 95.0; }},
+        {"dropping_zone_deg", [](auto& p) { p.geometry.dropping_zone_deg = 50.0; }},
+        {"spoon_tilt_deg", [](auto& p) { p.geometry.spoon_tilt_deg = 25.0; }},
+        {"clamping_depth_mm", [](auto& p) { p.geometry.clamping_depth_mm = 14.0; }},
+        {"clamping_width_mm", [](auto& p) { p.geometry.clamping_width_mm = 7.6; }},
+        {"cam_base_radius_mm", [](auto& p) { p.geometry.cam_base_radius_mm = 45.0; }},
+        {"cam_segments",
+         [](auto& p) {
+             auto& c = p.geometry.cam_segments; // far dwell h1 8 -> 9 mm
+             c[0].from_mm = c[0].to_mm = 9.0;
+             c[1].from_mm = 9.0;
+             c[4].to_mm = 9.0;
+         }},
+        {"arc_arm_adjustment_mm", [](auto& p) { p.operating.arc_arm_adjustment_mm = 16.0; }},
+    };
+    for (const auto& [field, edit] : edits) {
+        scene::Scene s = base_scene;
+        edit(s.analytic.finger_spoon);
+        auto g = meters::build_finger_spoon_geometry(s);
+        ASSERT_TRUE(g.ok()) << field << ": " << g.error().message;
+        EXPECT_NE(fingerprint(g.value()), base) << field << " does not reach the geometry";
+    }
+}
+
+TEST(FingerSpoonGeometry, RefusesGeometriesThatCannotBeBuilt) {
+    const auto expect_error = [](const scene::Scene& s, const std::string& path) {
+        auto g = meters::build_finger_spoon_geometry(s);
+        ASSERT_FALSE(g.ok()) << path;
+        EXPECT_EQ(g.error().code, ErrorCode::invalid_value);
+        bool found = false;
+        for (const auto& f : g.error().fields)
+            found = found || f.path == path;
+        EXPECT_TRUE(found) << path << " not named in: " << g.error().message;
+    };
+    const scene::Scene base = default_scene();
+    {
+        scene::Scene s = base; // 60 pairs at R2 = 185: 6 deg pitch, a pair spans more
+        s.analytic.finger_spoon.geometry.spoons = 60;
+        expect_error(s, "/scene/geometry/spoons");
+    }
+    {
+        scene::Scene s = base; // a 70 mm spoon tilted 80 deg is longer than the pitch
+        s.analytic.finger_spoon.geometry.clamping_depth_mm = 70.0;
+        s.analytic.finger_spoon.geometry.spoon_tilt_deg = 80.0;
+        expect_error(s, "/scene/geometry/spoon_tilt_deg");
+    }
+    {
+        scene::Scene s = base;
+        s.analytic.finger_spoon.geometry.clearing_zone_deg = 130.0; // 370 deg in all
+        expect_error(s, "/scene/geometry/clearing_zone_deg");
+    }
+    {
+        scene::Scene s = base;
+        s.analytic.finger_spoon.geometry.cam_segments[3].from_mm = 13.0; // jump 14 -> 13
+        expect_error(s, "/scene/geometry/cam_segments/3/from_mm");
+    }
+    {
+        scene::Scene s = base;
+        s.analytic.finger_spoon.geometry.cam_segments[2].start_deg = 80.0; // overlaps segment 1
+        expect_error(s, "/scene/geometry/cam_segments/2/start_deg");
+    }
+    {
+        scene::Scene s = base; // groove beyond the hub wall
+        s.analytic.finger_spoon.geometry.cam_base_radius_mm = 150.0;
+        expect_error(s, "/scene/geometry/cam_base_radius_mm");
+    }
+}
+
+} // namespace

@@ -4,6 +4,9 @@
 add_library(sowsim_meters STATIC
   meter_geometry.cpp
   cell_wheel_geometry.cpp
+  cell_wheel_layout.cpp
+  cell_wheel_rim.cpp
+  mesh_building.cpp
   finger_spoon_geometry.cpp
   finger_spoon_cam.cpp
   finger_spoon_mesh.cpp

@@ -1,0 +1,312 @@
+#include "cell_wheel_layout.hpp"
+
+#include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/analytic/operating.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+
+namespace sowsim::meters::detail {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double mm = 1e-3;
+constexpr double deg = pi / 180.0;
+
+// Readings (see the header).
+constexpr double row_width_mm = 52.0;
+constexpr double brush_cut_mm = 2.5;
+constexpr double guard_gap_mm = 0.5;
+constexpr double hopper_gap_mm = 1.0;
+constexpr double side_gap_mm = 0.5;
+constexpr double packing_fraction = 0.6;
+// Smallest rim web the mesh keeps between two cell openings, and between a hull base and a cell
+// or the row edge: thinner than this is not a part one could make.
+constexpr double min_web_mm = 1.5;
+constexpr double min_hull_web_mm = 0.2;
+constexpr double min_slot_mm = 0.2;
+
+const std::string geo = "/scene/geometry/";
+
+Error field_error(const std::string& field, const std::string& message,
+                  std::vector<std::string> more = {}) {
+    Error e = Error::at(ErrorCode::invalid_value, field, message);
+    for (auto& f : more)
+        e.fields.push_back({std::move(f), message});
+    return e;
+}
+
+std::string fmt(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
+} // namespace
+
+double CellWheelLayout::cell_phi_rad(int k) const {
+    // Pocket k passes the drop point k-th: half a pitch before it at t = 0, then one pitch apart.
+    return phi_release_rad - (k + 0.5) * 2.0 * pi / cells;
+}
+
+double CellWheelLayout::row_centre_y_m(int r) const {
+    return -0.5 * wheel_width_m + (r + 0.5) * row_width_m;
+}
+
+Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
+    const analytic::CellWheelParams& p = scene.analytic.cell_wheel;
+    const analytic::CellWheelGeometry& g = p.geometry;
+    CellWheelLayout L;
+
+    const analytic::OperatingValues op = analytic::operating_values(p.operating.point, g.cells_per_row);
+    if (!op.ok)
+        return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
+
+    L.wheel_radius_m = 0.5 * g.wheel_diameter_mm * mm;
+    const double R = L.wheel_radius_m;
+    L.cells = g.cells_per_row;
+    L.rows = g.rows;
+    if (L.cells < 1 || L.rows < 1)
+        return field_error(geo + (L.cells < 1 ? "cells_per_row" : "rows"),
+                           "the wheel needs at least one cell and one row");
+    L.row_width_m = row_width_mm * mm;
+    L.wheel_width_m = L.rows * L.row_width_m;
+    L.pitch_m = 2.0 * pi * R / L.cells;
+
+    L.cell_length_m = g.cell_length_mm * mm;
+    L.cell_width_m = g.cell_width_mm * mm;
+    L.cell_depth_m = g.cell_depth_mm * mm;
+    const double A = L.cell_length_m, B = L.cell_width_m, C = L.cell_depth_m;
+    if (!(A > 0 && B > 0 && C > 0))
+        return field_error(geo + "cell_depth_mm", "cell length, width and depth must be positive",
+                           {geo + "cell_length_mm", geo + "cell_width_mm"});
+    if (C > 0.5 * R)
+        return field_error(geo + "cell_depth_mm",
+                           "a cell " + fmt(g.cell_depth_mm) +
+                               " mm deep reaches past half the wheel radius (" +
+                               fmt(0.5 * R / mm) + " mm)");
+    if (0.5 * A + min_hull_web_mm * mm > 0.5 * L.row_width_m)
+        return field_error(geo + "cell_length_mm",
+                           "a cell " + fmt(g.cell_length_mm) + " mm long does not fit the " +
+                               fmt(row_width_mm) + " mm wide row");
+
+    // Guide slot: the plane through the floor at the cell centre rising at theta towards the
+    // leading side meets the rim at u = C / tan(theta), A1 = that - B/2 beyond the cell edge.
+    L.slot_angle_rad = g.guide_slot_angle_deg * deg;
+    L.has_slot = g.guide_slot_angle_deg < 90.0 - 1e-9;
+    if (L.has_slot) {
+        if (!(g.guide_slot_angle_deg > 0.0))
+            return field_error(geo + "guide_slot_angle_deg", "the guide slot angle must be > 0");
+        L.slot_end_u_m = C / std::tan(L.slot_angle_rad);
+        L.slot_length_m = L.slot_end_u_m - 0.5 * B;
+        if (L.slot_length_m < min_slot_mm * mm)
+            return field_error(
+                geo + "guide_slot_angle_deg",
+                "a guide slot at " + fmt(g.guide_slot_angle_deg) +
+                    " deg through the deepest point of a cell " + fmt(g.cell_depth_mm) +
+                    " mm deep and " + fmt(g.cell_width_mm) +
+                    " mm wide does not reach the rim beyond the cell (A1 = C/tan(theta) - B/2 = " +
+                    fmt(L.slot_length_m / mm) + " mm); use an angle below " +
+                    fmt(std::atan(2.0 * C / B) / deg) + " deg, or 90 for no slot",
+                {geo + "cell_depth_mm", geo + "cell_width_mm"});
+        L.storage_depth_m =
+            analytic::storage_depth_mm(g.cell_depth_mm, L.slot_length_m / mm, L.slot_angle_rad) * mm;
+        L.opening_m = B + L.slot_length_m;
+    } else {
+        L.slot_end_u_m = 0.5 * B;
+        L.slot_length_m = 0.0;
+        L.storage_depth_m = C;
+        L.opening_m = B;
+    }
+
+    // Convex hulls.
+    L.has_hulls = g.hull_height_ratio > 0.0 && g.hull_base_diameter_mm > 0.0;
+    L.hull_base_diameter_m = g.hull_base_diameter_mm * mm;
+    L.hull_distance_m = g.hull_distance_mm * mm;
+    if (L.has_hulls) {
+        L.hull_height_m = g.hull_height_ratio * L.hull_base_diameter_m;
+        L.hull_sphere_radius_m =
+            analytic::hull_sphere_radius_mm(g.hull_base_diameter_mm, L.hull_height_m / mm) * mm;
+        const double d2 = 0.5 * L.hull_base_diameter_m;
+        const double web_in = L.hull_distance_m - d2 - 0.5 * A;
+        const double web_out = 0.5 * L.row_width_m - L.hull_distance_m - d2;
+        if (web_in < min_hull_web_mm * mm)
+            return field_error(
+                geo + "hull_distance_mm",
+                "convex hulls " + fmt(g.hull_distance_mm) + " mm from the cell centre overlap the cell: the distance must be at least (A + d)/2 + " +
+                    fmt(min_hull_web_mm) + " = " +
+                    fmt((0.5 * A + d2) / mm + min_hull_web_mm) + " mm",
+                {geo + "hull_base_diameter_mm", geo + "cell_length_mm"});
+        if (web_out < min_hull_web_mm * mm)
+            return field_error(geo + "hull_distance_mm",
+                               "convex hulls " + fmt(g.hull_distance_mm) +
+                                   " mm from the cell centre do not fit the " +
+                                   fmt(row_width_mm) + " mm wide row (at most " +
+                                   fmt(0.5 * row_width_mm - d2 / mm - min_hull_web_mm) + " mm)",
+                               {geo + "hull_base_diameter_mm"});
+        L.hull_band_inner_m = L.hull_distance_m - d2 - std::min(1.0 * mm, 0.5 * web_in);
+        L.hull_band_outer_m = L.hull_distance_m + d2 + std::min(1.0 * mm, 0.5 * web_out);
+        L.cell_band_half_m = 0.5 * A + std::min(1.0 * mm, 0.5 * web_in);
+    } else {
+        L.cell_band_half_m = 0.5 * A + std::min(1.0 * mm, 0.5 * (0.5 * L.row_width_m - 0.5 * A));
+    }
+
+    // Around the rim: the column holding the opening (and the hull base, at the cell's angle).
+    const double d2 = L.has_hulls ? 0.5 * L.hull_base_diameter_m : 0.0;
+    const double u0 = std::min(-0.5 * B, -d2);
+    const double u1 = std::max(L.has_slot ? L.slot_end_u_m : 0.5 * B, d2);
+    L.web_m = L.pitch_m - (u1 - u0);
+    if (L.web_m < min_web_mm * mm)
+        return field_error(geo + "cells_per_row",
+                           std::to_string(L.cells) + " cells on a " + fmt(g.wheel_diameter_mm) +
+                               " mm wheel leave " + fmt(L.web_m / mm) +
+                               " mm of rim between two cell openings (with slot and hulls, " +
+                               fmt((u1 - u0) / mm) + " mm long); at least " + fmt(min_web_mm) +
+                               " mm is needed",
+                           {geo + "wheel_diameter_mm", geo + "cell_width_mm",
+                            geo + "guide_slot_angle_deg"});
+    const double mu = std::min(1.5 * mm, 0.25 * L.web_m);
+    L.block_u_lo_m = u0 - mu;
+    L.block_u_hi_m = u1 + mu;
+    const double uc = 0.5 * (u0 + u1);
+    L.tile_u_lo_m = uc - 0.5 * L.pitch_m;
+    L.tile_u_hi_m = uc + 0.5 * L.pitch_m;
+
+    // Motion.
+    L.meter_speed_rpm = op.meter_speed_rpm;
+    L.omega_rad_s = 2.0 * pi * op.meter_speed_rpm / 60.0;
+    L.rim_speed_m_s = L.omega_rad_s * R;
+
+    // Zones.
+    const double fill_deg = p.fill.fill_angle_deg;
+    if (!(fill_deg >= 10.0 && fill_deg <= 150.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/fill/fill_angle_deg",
+                         "the hopper opening (fill angle " + fmt(fill_deg) +
+                             " deg) must lie within 10..150 deg for a hopper over the wheel");
+    L.fill_angle_rad = fill_deg * deg;
+    L.phi_ref_rad = -0.5 * L.fill_angle_rad;
+    L.phi_brush_rad = 0.5 * L.fill_angle_rad;
+    L.phi_release_rad = pi;
+    L.phi_guard_end_rad = pi - 0.5 * L.opening_m / R;
+
+    // Brush.
+    L.brush_radius_m = 0.5 * g.brush_diameter_mm * mm;
+    L.brush_cut_m = brush_cut_mm * mm;
+    L.brush_contact_radius_m = L.brush_radius_m - L.brush_cut_m;
+    if (L.brush_contact_radius_m < 5.0 * mm)
+        return field_error(geo + "brush_diameter_mm",
+                           "a brush wheel " + fmt(g.brush_diameter_mm) +
+                               " mm across is too small for bristles cutting " +
+                               fmt(brush_cut_mm) + " mm into the rim");
+    L.brush_axis_distance_m = R + L.brush_contact_radius_m;
+    L.brush_axis_point = geometry::Vec3(L.brush_axis_distance_m * std::sin(L.phi_brush_rad), 0.0,
+                                        L.brush_axis_distance_m * std::cos(L.phi_brush_rad));
+    L.brush_omega_rad_s = g.brush_speed_ratio * L.rim_speed_m_s / L.brush_radius_m;
+
+    // Seeds: the class means (weights as number shares).
+    double wsum = 0.0, vol = 0.0, thick = 0.0;
+    const double density = scene.seed_material ? scene.seed_material->density_kg_m3
+                                            : std::numeric_limits<double>::quiet_NaN();
+    for (const analytic::SeedClass& c : p.seeds.classes) {
+        const double w = c.weight;
+        const double l = c.length_mm.mean * mm, wd = c.width_mm.mean * mm,
+                     t = c.thickness_mm.mean * mm;
+        const double v = std::isfinite(density) && density > 0.0 && c.mass_g.mean > 0.0
+                             ? c.mass_g.mean * 1e-3 / density
+                             : pi / 6.0 * l * wd * t;
+        wsum += w;
+        vol += w * v;
+        thick += w * t;
+        L.seed_length_m = std::max(L.seed_length_m, l);
+    }
+    if (!(wsum > 0.0) || !(vol > 0.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds/mixture",
+                         "the seed mixture has no class with a positive weight and size");
+    L.seed_volume_m3 = vol / wsum;
+    L.seed_mean_thickness_m = thick / wsum;
+
+    // Readout: the first angle past the brush where its envelope is a seed length off the rim
+    // (nothing the brush still touches can be inside a pocket's capture radius there).
+    const geometry::Vec3 axis = L.brush_axis_point;
+    auto gap = [&](double phi) {
+        const geometry::Vec3 rim(R * std::sin(phi), 0.0, R * std::cos(phi));
+        return (rim - axis).norm() - L.brush_contact_radius_m;
+    };
+    double lo = L.phi_brush_rad, hi = L.phi_brush_rad + 0.5 * pi;
+    if (gap(hi) < L.seed_length_m) {
+        L.phi_readout_rad = hi;
+    } else {
+        for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (gap(mid) < L.seed_length_m ? lo : hi) = mid;
+        }
+        L.phi_readout_rad = 0.5 * (lo + hi);
+    }
+    if (L.phi_readout_rad > L.phi_guard_end_rad - 0.5 * L.pitch_m / R)
+        return field_error(geo + "brush_diameter_mm",
+                           "the brush wheel (" + fmt(g.brush_diameter_mm) +
+                               " mm) stays close to the rim down to the drop point: no room to "
+                               "read the cells out before the release");
+
+    // Housing.
+    L.guard_gap_m = guard_gap_mm * mm;
+    L.hopper_gap_m = hopper_gap_mm * mm;
+    L.side_gap_m = side_gap_mm * mm;
+    L.upstream_x_m = R * std::sin(L.phi_ref_rad);
+    L.upstream_bottom_z_m = R * std::cos(L.phi_ref_rad) + L.hopper_gap_m;
+    L.downstream_x_m = axis.x() - L.brush_contact_radius_m;
+    L.nip_x_m = R * std::sin(L.phi_brush_rad);
+    L.nip_z_m = R * std::cos(L.phi_brush_rad);
+    L.hopper_low_z_m = std::min(R * std::cos(L.phi_ref_rad), L.nip_z_m);
+    L.layer_top_z_m = R + p.operating.seed_layer_height_mm * mm;
+    L.hopper_top_z_m = L.layer_top_z_m + std::max(10.0 * mm, 2.0 * L.seed_length_m) + 5.0 * mm;
+    // The insertion box needs the opening between the upstream wall and the brush side to hold
+    // a few seeds side by side.
+    if (L.downstream_x_m - L.upstream_x_m < 4.0 * L.seed_length_m)
+        return field_error(geo + "brush_diameter_mm",
+                           "the brush wheel (" + fmt(g.brush_diameter_mm) +
+                               " mm) closes the hopper opening: " +
+                               fmt((L.downstream_x_m - L.upstream_x_m) / mm) +
+                               " mm left between the upstream wall and the brush",
+                           {"/scene/fill/fill_angle_deg"});
+
+    // Layer: the hopper cross-section from the rim up to the layer top, outside the brush,
+    // integrated on a 400 x 400 midpoint grid.
+    {
+        const double x0 = L.upstream_x_m, x1 = L.nip_x_m;
+        const double z0 = L.hopper_low_z_m, z1 = L.layer_top_z_m;
+        const int n = 400;
+        const double dx = (x1 - x0) / n, dz = (z1 - z0) / n;
+        const double rb2 = L.brush_contact_radius_m * L.brush_contact_radius_m;
+        long inside = 0;
+        for (int i = 0; i < n; ++i) {
+            const double x = x0 + (i + 0.5) * dx;
+            for (int k = 0; k < n; ++k) {
+                const double z = z0 + (k + 0.5) * dz;
+                if (x * x + z * z < R * R)
+                    continue;
+                const double bx = x - axis.x(), bz = z - axis.z();
+                if (bx * bx + bz * bz < rb2)
+                    continue;
+                if (x > L.downstream_x_m && z > axis.z())
+                    continue;
+                ++inside;
+            }
+        }
+        L.layer_area_m2 = double(inside) * dx * dz;
+    }
+    L.layer_volume_m3 = L.layer_area_m2 * L.wheel_width_m;
+    L.packing_fraction = packing_fraction;
+    L.seeds_to_keep =
+        static_cast<int>(std::lround(L.packing_fraction * L.layer_volume_m3 / L.seed_volume_m3));
+    if (L.seeds_to_keep < 1)
+        return Error::at(ErrorCode::invalid_value, "/scene/operating/seed_layer_height_mm",
+                         "the seed layer holds no seed");
+    return L;
+}
+
+} // namespace sowsim::meters::detail

@@ -1,0 +1,564 @@
+// The ginseng cell wheel's DEM geometry (sim_core/src/meters/cell_wheel_geometry.cpp): every
+// geometry field of the scene reaches the built meshes, motions or pockets in the expected
+// direction; the closed forms (A1, B1, hull sphere radius, D_n) match devices.md §1; the wheel is
+// a closed, outward-oriented, genus-0 mesh without degenerate triangles; the STL export reads
+// back; the checks that refuse unbuildable geometry name their field; and a seed-sized sphere
+// dropped over a cell of the stationary wheel comes to rest in that pocket (dem::Simulation).
+#include "sowsim/analytic/scene.hpp"
+#include "sowsim/dem/simulation.hpp"
+#include "sowsim/geometry/stl.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/job.hpp"
+#include "sowsim/scene/materials.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <set>
+#include <string>
+#include <utility>
+
+namespace sowsim::meters {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double mm = 1e-3;
+const char* const ginseng = "ginseng seed (stratified, 'Da Ma Ya' type)";
+
+using Edit = std::function<void(analytic::CellWheelParams&)>;
+
+scene::Scene make_scene(const Edit& edit = {}) {
+    scene::Scene s;
+    s.device = scene::Device::cell_wheel;
+    s.analytic = analytic::default_scene(analytic::DeviceKind::cell_wheel);
+    s.seed_material = scene::find_material(ginseng);
+    if (edit)
+        edit(s.analytic.cell_wheel);
+    return s;
+}
+
+MeterGeometry build(const Edit& edit = {}) {
+    auto g = build_cell_wheel_geometry(make_scene(edit));
+    EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.error().message);
+    if (!g.ok())
+        return {};
+    return std::move(g).value();
+}
+
+double dim(const MeterGeometry& g, const std::string& name) {
+    for (const auto& [n, v] : g.dimensions)
+        if (n == name)
+            return v;
+    ADD_FAILURE() << "no dimension " << name;
+    return std::nan("");
+}
+
+const MeterPart& part(const MeterGeometry& g, const std::string& name) {
+    for (const MeterPart& p : g.parts)
+        if (p.name == name)
+            return p;
+    ADD_FAILURE() << "no part " << name;
+    return g.parts.front();
+}
+
+double radius_xz(const Vec3& p) { return std::hypot(p.x(), p.z()); }
+
+// Vertices of the wheel within `range` of a pocket centre.
+std::vector<Vec3> near_pocket(const MeterGeometry& g, const Pocket& pk, double range) {
+    std::vector<Vec3> out;
+    for (const Vec3& v : part(g, "wheel").mesh.vertices())
+        if ((v - pk.centre_m).norm() < range)
+            out.push_back(v);
+    return out;
+}
+
+// Rim coordinates of a wheel vertex relative to a pocket: (u along the motion, y from the row
+// centre, depth below the rim).
+struct Rim {
+    double u, y, depth;
+};
+Rim rim_coords(const MeterGeometry& g, const Pocket& pk, const Vec3& v) {
+    const double R = dim(g, "wheel_radius_mm") * mm;
+    const double phi_p = std::atan2(pk.centre_m.x(), pk.centre_m.z());
+    double da = std::atan2(v.x(), v.z()) - phi_p;
+    while (da > pi)
+        da -= 2 * pi;
+    while (da < -pi)
+        da += 2 * pi;
+    return {R * da, v.y() - pk.centre_m.y(), R - radius_xz(v)};
+}
+
+// Floor vertices of a pocket: at depth C (the fan centre and the outline).
+std::vector<Rim> floor_of(const MeterGeometry& g, const Pocket& pk, double depth) {
+    std::vector<Rim> out;
+    for (const Vec3& v : near_pocket(g, pk, 0.006)) {
+        const Rim r = rim_coords(g, pk, v);
+        if (std::abs(r.depth - depth) < 1e-9)
+            out.push_back(r);
+    }
+    return out;
+}
+
+// Ramp triangles of the cell bands: normals tilted between 10 and 80 deg from the radial.
+int ramp_triangles(const MeterGeometry& g, double cell_half_length) {
+    const auto& mesh = part(g, "wheel").mesh;
+    int n = 0;
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const Vec3 c = (mesh.corner(t, 0) + mesh.corner(t, 1) + mesh.corner(t, 2)) / 3.0;
+        if (std::abs(c.y()) > cell_half_length + 0.5 * mm)
+            continue;
+        const Vec3 radial = Vec3(c.x(), 0.0, c.z()).normalized();
+        const double ang = std::acos(std::clamp(mesh.normals()[t].dot(radial), -1.0, 1.0));
+        if (ang > 10.0 * pi / 180 && ang < 80.0 * pi / 180)
+            ++n;
+    }
+    return n;
+}
+
+double max_radius(const MeterGeometry& g) {
+    double r = 0;
+    for (const Vec3& v : part(g, "wheel").mesh.vertices())
+        r = std::max(r, radius_xz(v));
+    return r;
+}
+
+double signed_volume(const geometry::TriangleMesh& m) {
+    double v = 0;
+    for (std::size_t t = 0; t < m.triangle_count(); ++t)
+        v += m.corner(t, 0).dot(m.corner(t, 1).cross(m.corner(t, 2))) / 6.0;
+    return v;
+}
+
+bool same_vertices(const MeterGeometry& a, const MeterGeometry& b) {
+    if (a.parts.size() != b.parts.size() || a.pockets.size() != b.pockets.size())
+        return false;
+    for (std::size_t i = 0; i < a.parts.size(); ++i)
+        if (a.parts[i].mesh.vertices() != b.parts[i].mesh.vertices())
+            return false;
+    for (std::size_t i = 0; i < a.pockets.size(); ++i)
+        if (a.pockets[i].centre_m != b.pockets[i].centre_m)
+            return false;
+    return true;
+}
+
+void expect_error(const Edit& edit, const std::string& path) {
+    auto g = build_cell_wheel_geometry(make_scene(edit));
+    ASSERT_FALSE(g.ok()) << "expected a refusal naming " << path;
+    EXPECT_EQ(g.error().code, ErrorCode::invalid_value);
+    ASSERT_FALSE(g.error().fields.empty());
+    EXPECT_EQ(g.error().fields.front().path, path) << g.error().message;
+}
+
+TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
+    const MeterGeometry g = build();
+    ASSERT_EQ(g.parts.size(), 4u);
+    const double theta = 35.0 * pi / 180;
+    const double a1 = 3.8 / std::tan(theta) - 3.1; // devices.md: A1 = C/tan(theta) - B/2 (2.3)
+    EXPECT_NEAR(dim(g, "guide_slot_length_mm"), a1, 1e-9);
+    EXPECT_NEAR(a1, 2.33, 0.01);
+    EXPECT_NEAR(dim(g, "guide_slot_length_closed_form_mm"), a1, 1e-9);
+    EXPECT_NEAR(dim(g, "storage_depth_mm"), 3.8 - a1 * std::tan(theta), 1e-9); // 2.2
+    EXPECT_NEAR(dim(g, "cell_opening_mm"), 6.2 + a1, 1e-9);                   // 8.5
+    const double h = 0.43 * 3.2;
+    EXPECT_NEAR(dim(g, "hull_height_mm"), h, 1e-12);
+    const double r = dim(g, "hull_sphere_radius_mm");
+    EXPECT_NEAR(r * r, (r - h) * (r - h) + 3.2 * 3.2 / 4, 1e-9); // r^2 = (r - h)^2 + d^2/4
+    // seeds_to_keep: layer volume x 0.6 / (43.24 mg / 972 kg/m3).
+    const double v_seed = 43.24e-6 / 972.0 / 1e-9;
+    EXPECT_NEAR(dim(g, "seed_volume_mm3"), v_seed, 1e-9);
+    EXPECT_EQ(g.seeds_to_keep, std::lround(0.6 * dim(g, "layer_volume_mm3") / v_seed));
+    EXPECT_GT(g.seeds_to_keep, 100);
+    // The layer cross-section is bounded by the 53.92 mm layer height over the 60 deg opening.
+    const double area = dim(g, "layer_volume_mm3") / dim(g, "wheel_width_mm");
+    EXPECT_GT(area, 0.6 * 53.92 * 41.0);
+    EXPECT_LT(area, (53.92 + 60.0 - 52.0) * 60.0);
+
+    EXPECT_EQ(part(g, "wheel").role, PartRole::rotor);
+    EXPECT_EQ(part(g, "brush").role, PartRole::driven);
+    EXPECT_EQ(part(g, "hopper").role, PartRole::stationary);
+    EXPECT_EQ(part(g, "guard").role, PartRole::stationary);
+    EXPECT_EQ(part(g, "wheel").material, "ABS (cell wheel, brush bristles)");
+    EXPECT_EQ(part(g, "brush").material, "ABS (cell wheel, brush bristles)");
+    EXPECT_EQ(part(g, "hopper").material, "stainless steel (meter housing)");
+    for (const MeterPart& p : g.parts)
+        EXPECT_NE(scene::find_material(p.material), nullptr) << p.material;
+    EXPECT_FALSE(g.left_out.empty());
+    // 29.75 r/min.
+    EXPECT_NEAR(g.rotor.omega_rad_s, 29.75 * 2 * pi / 60, 1e-12);
+    EXPECT_NEAR(part(g, "wheel").motion.angular_velocity(0.3).y(), g.rotor.omega_rad_s, 1e-12);
+    std::printf("cell wheel defaults: triangles wheel %.0f (pocket %.0f, hull %.0f, rim %.0f, "
+                "sides), brush %.0f, hopper %.0f, guard %.0f, total %.0f; seeds_to_keep %d\n",
+                dim(g, "triangles_wheel"), dim(g, "pocket_triangles"), dim(g, "hull_triangles"),
+                dim(g, "rim_triangles"), dim(g, "triangles_brush"), dim(g, "triangles_hopper"),
+                dim(g, "triangles_guard"), dim(g, "triangles_total"), g.seeds_to_keep);
+}
+
+TEST(CellWheelGeometry, WheelIsClosedOutwardGenusZeroWithoutDegenerateTriangles) {
+    for (const double slot : {35.0, 90.0}) {
+        for (const double xi : {0.43, 0.0}) {
+            const MeterGeometry g = build([&](auto& p) {
+                p.geometry.guide_slot_angle_deg = slot;
+                p.geometry.hull_height_ratio = xi;
+            });
+            const auto& m = part(g, "wheel").mesh;
+            std::map<geometry::EdgeKind, int> kinds;
+            std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+            double worst = 1.0;
+            for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+                for (int k = 0; k < 3; ++k) {
+                    ++kinds[m.edge_kinds()[t][k]];
+                    auto a = m.triangles()[t][k], b = m.triangles()[t][(k + 1) % 3];
+                    edges.insert({std::min(a, b), std::max(a, b)});
+                }
+                const Vec3 e1 = m.corner(t, 1) - m.corner(t, 0), e2 = m.corner(t, 2) - m.corner(t, 0);
+                const double longest = std::max({e1.norm(), e2.norm(), (e2 - e1).norm()});
+                worst = std::min(worst, e1.cross(e2).norm() / (longest * longest));
+            }
+            EXPECT_EQ(kinds[geometry::EdgeKind::boundary], 0) << "slot " << slot << " xi " << xi;
+            EXPECT_EQ(kinds[geometry::EdgeKind::non_manifold], 0);
+            EXPECT_EQ(edges.size() * 2, m.triangle_count() * 3);
+            // Euler characteristic of a sphere: the pockets are dents, the hulls bumps.
+            EXPECT_EQ(long(m.vertex_count()) - long(edges.size()) + long(m.triangle_count()), 2);
+            EXPECT_GT(worst, 1e-4) << "a near-degenerate triangle";
+            // Outward orientation: the enclosed volume is positive, close to the cylinder's.
+            const double R = 0.06, W = dim(g, "wheel_width_mm") * mm;
+            const double v = signed_volume(m);
+            EXPECT_GT(v, 0.98 * pi * R * R * W);
+            EXPECT_LT(v, 1.001 * pi * R * R * W);
+            EXPECT_EQ(ramp_triangles(g, 3.6 * mm) > 0, slot < 90.0);
+        }
+    }
+}
+
+TEST(CellWheelGeometry, PocketsSitInTheCellsInPassingOrder) {
+    const MeterGeometry g = build([](auto& p) { p.geometry.rows = 2; });
+    ASSERT_EQ(g.pockets.size(), 40u);
+    const double R = 0.06, C = 3.8 * mm, T = 3.0 * mm;
+    const auto& wheel = part(g, "wheel");
+    for (const Pocket& pk : g.pockets) {
+        EXPECT_EQ(pk.index, pk.row * 20 + (pk.index % 20));
+        EXPECT_EQ(pk.part, 0);
+        EXPECT_NEAR(radius_xz(pk.centre_m), R - C + 0.5 * T, 1e-12);
+        EXPECT_NEAR(pk.centre_m.y(), (pk.row - 0.5) * 52 * mm, 1e-12);
+        EXPECT_NEAR(pk.capture_radius_m, 0.5 * dim(g, "cell_opening_mm") * mm, 1e-15);
+        // Pocket k reaches the release angle k-th: half a pitch before it at t = 0.
+        const int k = pk.index % 20;
+        double expect = g.release_rad - (k + 0.5) * 2 * pi / 20;
+        expect = std::fmod(expect + 4 * pi, 2 * pi);
+        EXPECT_NEAR(pk.phase0_rad, expect, 1e-12);
+        // The phase is the angle of the centre about +y from the reference direction.
+        const Vec3 ref = g.rotor.angle_reference_dir;
+        const Vec3 side = g.rotor.dir.cross(ref);
+        const Vec3 c(pk.centre_m.x(), 0, pk.centre_m.z());
+        double a = std::atan2(c.dot(side), c.dot(ref));
+        a = std::fmod(a + 2 * pi, 2 * pi);
+        EXPECT_NEAR(a, pk.phase0_rad, 1e-12);
+        // It moves with the wheel: at t the angle is phase0 + omega t.
+        const double t = 0.37;
+        const Vec3 ct = wheel.motion.pose(t).apply(pk.centre_m);
+        double at = std::atan2(Vec3(ct.x(), 0, ct.z()).dot(side), Vec3(ct.x(), 0, ct.z()).dot(ref));
+        double want = std::fmod(pk.phase0_rad + g.rotor.omega_rad_s * t, 2 * pi);
+        EXPECT_NEAR(std::fmod(at + 2 * pi, 2 * pi), want, 1e-9);
+        // A floor outline surrounds it: 16 outline points + the fan centre at depth C.
+        EXPECT_EQ(floor_of(g, pk, C).size(), 17u);
+    }
+    // Zones in the order a pocket meets them; the drop point is the wheel bottom.
+    EXPECT_EQ(g.fill_start_rad, 0.0);
+    EXPECT_NEAR(g.fill_end_rad, 60 * pi / 180, 1e-12);
+    EXPECT_GT(g.readout_rad, g.fill_end_rad);
+    EXPECT_LT(g.readout_rad, g.release_rad);
+    EXPECT_NEAR(g.release_rad, pi + 30 * pi / 180, 1e-12);
+    EXPECT_NEAR(g.drop_point_m.z(), -R, 1e-12);
+    EXPECT_LT(g.outlet.max.z(), -R);
+    EXPECT_TRUE(g.outlet.contains(g.drop_point_m - Vec3(0, 0, 5 * mm)));
+    // The insertion box is above the counted layer, inside the hopper opening.
+    EXPECT_GT(g.seed_source.min.z(), g.seed_region.max.z());
+    EXPECT_NEAR(g.seed_region.max.z(), R + 53.92 * mm, 1e-12);
+    EXPECT_GT(g.seed_source.min.x(), -R * std::sin(pi / 6));
+    const auto hb = part(g, "hopper").mesh.bounds();
+    EXPECT_LT(g.seed_source.max.z(), hb.hi.z());
+    for (const MeterPart& p : g.parts) {
+        const auto b = p.mesh.bounds();
+        EXPECT_TRUE(g.domain.contains(b.lo) && g.domain.contains(b.hi)) << p.name;
+    }
+}
+
+TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
+    const MeterGeometry base = build();
+    const double R = 0.06;
+    const Pocket& p0 = base.pockets[0];
+
+    // wheel_diameter_mm: bigger wheel, rim and pockets further out.
+    {
+        const MeterGeometry g = build([](auto& p) { p.geometry.wheel_diameter_mm = 140; });
+        EXPECT_NEAR(max_radius(g), 0.07 + 0.43 * 3.2 * mm, 1e-9);
+        EXPECT_NEAR(max_radius(base), R + 0.43 * 3.2 * mm, 1e-9);
+        EXPECT_GT(radius_xz(g.pockets[0].centre_m), radius_xz(p0.centre_m) + 9.9 * mm);
+    }
+    // cells_per_row: more pockets, one pitch apart.
+    {
+        const MeterGeometry g = build([](auto& p) { p.geometry.cells_per_row = 24; });
+        ASSERT_EQ(g.pockets.size(), 24u);
+        EXPECT_NEAR(std::fmod(g.pockets[0].phase0_rad - g.pockets[1].phase0_rad + 2 * pi, 2 * pi),
+                    2 * pi / 24, 1e-12);
+        EXPECT_GT(part(g, "wheel").mesh.triangle_count(), part(base, "wheel").mesh.triangle_count());
+    }
+    // rows: side by side, the wheel twice as wide.
+    {
+        const MeterGeometry g = build([](auto& p) { p.geometry.rows = 2; });
+        EXPECT_EQ(g.pockets.size(), 40u);
+        const auto b = part(g, "wheel").mesh.bounds();
+        EXPECT_NEAR(b.hi.y() - b.lo.y(), 2 * 52 * mm, 1e-12);
+        EXPECT_GT(g.seeds_to_keep, 1.9 * base.seeds_to_keep);
+    }
+    // cell_length_mm (A along the axle), cell_width_mm (B along the rim), cell_depth_mm (C).
+    auto extents = [&](const MeterGeometry& g, double depth) {
+        double umin = 1, umax = -1, ymax = 0;
+        for (const Rim& r : floor_of(g, g.pockets[0], depth)) {
+            umin = std::min(umin, r.u);
+            umax = std::max(umax, r.u);
+            ymax = std::max(ymax, std::abs(r.y));
+        }
+        return std::array<double, 3>{umin, umax, ymax};
+    };
+    {
+        const auto e = extents(base, 3.8 * mm);
+        EXPECT_NEAR(e[0], -3.1 * mm, 1e-9);
+        EXPECT_NEAR(e[1], 3.1 * mm, 1e-9);
+        EXPECT_NEAR(e[2], 3.6 * mm, 1e-9);
+        const MeterGeometry gl = build([](auto& p) { p.geometry.cell_length_mm = 8.0; });
+        EXPECT_NEAR(extents(gl, 3.8 * mm)[2], 4.0 * mm, 1e-9);
+        const MeterGeometry gw = build([](auto& p) { p.geometry.cell_width_mm = 5.8; });
+        EXPECT_NEAR(extents(gw, 3.8 * mm)[0], -2.9 * mm, 1e-9);
+        const MeterGeometry gd = build([](auto& p) { p.geometry.cell_depth_mm = 4.2; });
+        EXPECT_TRUE(floor_of(gd, gd.pockets[0], 3.8 * mm).empty());
+        EXPECT_EQ(floor_of(gd, gd.pockets[0], 4.2 * mm).size(), 17u); // floor further from the rim
+        EXPECT_LT(radius_xz(gd.pockets[0].centre_m), radius_xz(p0.centre_m));
+        EXPECT_LT(signed_volume(part(gd, "wheel").mesh), signed_volume(part(base, "wheel").mesh));
+    }
+    // guide_slot_angle_deg: flatter slot, longer; 90 = no slot faces.
+    auto slot_end = [&](const MeterGeometry& g) { // furthest ramp vertex ahead of the cell
+        const auto& mesh = part(g, "wheel").mesh;
+        double u = -1;
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const Vec3 c = (mesh.corner(t, 0) + mesh.corner(t, 1) + mesh.corner(t, 2)) / 3.0;
+            if ((c - g.pockets[0].centre_m).norm() > 0.012)
+                continue;
+            const double ang = std::acos(std::clamp(
+                mesh.normals()[t].dot(Vec3(c.x(), 0.0, c.z()).normalized()), -1.0, 1.0));
+            if (ang < 10.0 * pi / 180 || ang > 80.0 * pi / 180)
+                continue;
+            for (int k = 0; k < 3; ++k)
+                u = std::max(u, rim_coords(g, g.pockets[0], mesh.corner(t, k)).u);
+        }
+        return u;
+    };
+    {
+        EXPECT_NEAR(slot_end(base), 3.8 * mm / std::tan(35 * pi / 180), 1e-9);
+        const MeterGeometry g25 = build([](auto& p) { p.geometry.guide_slot_angle_deg = 25; });
+        EXPECT_NEAR(slot_end(g25), 3.8 * mm / std::tan(25 * pi / 180), 1e-9);
+        const MeterGeometry g45 = build([](auto& p) { p.geometry.guide_slot_angle_deg = 45; });
+        EXPECT_NEAR(slot_end(g45), 3.8 * mm, 1e-9);
+        EXPECT_NEAR(dim(g45, "cell_opening_mm"), 3.1 + 3.8, 1e-9);
+        const MeterGeometry g90 = build([](auto& p) { p.geometry.guide_slot_angle_deg = 90; });
+        EXPECT_EQ(ramp_triangles(g90, 3.6 * mm), 0);
+        EXPECT_EQ(ramp_triangles(base, 3.6 * mm), 20 * 16); // 8 ramp quads per cell
+        EXPECT_EQ(slot_end(g90), -1);
+        EXPECT_NEAR(dim(g90, "cell_opening_mm"), 6.2, 1e-12); // the opening is the ellipse
+        EXPECT_LT(dim(g90, "pocket_triangles"), dim(base, "pocket_triangles"));
+    }
+    // hull_base_diameter_mm, hull_height_ratio, hull_distance_mm: the caps.
+    auto apexes = [&](const MeterGeometry& g) {
+        std::vector<Vec3> out;
+        const double top = max_radius(g);
+        for (const Vec3& v : part(g, "wheel").mesh.vertices())
+            if (top > R + 1e-9 && std::abs(radius_xz(v) - top) < 1e-12)
+                out.push_back(v);
+        return out;
+    };
+    {
+        ASSERT_EQ(apexes(base).size(), 20u);
+        int plus = 0;
+        for (const Vec3& a : apexes(base)) {
+            EXPECT_NEAR(std::abs(a.y()), 14.5 * mm, 1e-12);
+            plus += a.y() > 0;
+        }
+        EXPECT_EQ(plus, 10); // alternating sides
+        const MeterGeometry gd = build([](auto& p) { p.geometry.hull_base_diameter_mm = 4.0; });
+        EXPECT_NEAR(max_radius(gd), R + 0.43 * 4.0 * mm, 1e-9);
+        EXPECT_GT(dim(gd, "hull_sphere_radius_mm"), dim(base, "hull_sphere_radius_mm"));
+        const MeterGeometry gx = build([](auto& p) { p.geometry.hull_height_ratio = 0.3; });
+        EXPECT_NEAR(max_radius(gx), R + 0.3 * 3.2 * mm, 1e-9);
+        const MeterGeometry g0 = build([](auto& p) { p.geometry.hull_height_ratio = 0.0; });
+        EXPECT_LT(max_radius(g0), R + 1e-9);
+        EXPECT_EQ(dim(g0, "hulls"), 0.0);
+        const MeterGeometry gs = build([](auto& p) { p.geometry.hull_distance_mm = 20.0; });
+        for (const Vec3& a : apexes(gs))
+            EXPECT_NEAR(std::abs(a.y()), 20.0 * mm, 1e-12);
+        EXPECT_EQ(apexes(gs).size(), 20u);
+    }
+    // brush_diameter_mm: a bigger brush, further out, read out later; brush_speed_ratio: faster.
+    {
+        auto brush_radius = [&](const MeterGeometry& g) {
+            const Vec3 a(std::sin(pi / 6), 0, std::cos(pi / 6));
+            const double dist = (dim(g, "brush_axis_distance_mm") * mm);
+            double r = 0;
+            for (const Vec3& v : part(g, "brush").mesh.vertices())
+                r = std::max(r, std::hypot(v.x() - dist * a.x(), v.z() - dist * a.z()));
+            return r;
+        };
+        EXPECT_NEAR(brush_radius(base), 37.5 * mm, 1e-9); // 40 - 2.5 cut: tangent to the rim
+        const MeterGeometry g = build([](auto& p) { p.geometry.brush_diameter_mm = 100; });
+        EXPECT_NEAR(brush_radius(g), 47.5 * mm, 1e-9);
+        EXPECT_NEAR(dim(g, "brush_axis_distance_mm"), 60 + 47.5, 1e-9);
+        EXPECT_GT(g.readout_rad, base.readout_rad);
+        const double w = part(base, "brush").motion.angular_velocity(0).y();
+        EXPECT_NEAR(w * 0.040, 1.7 * base.rotor.omega_rad_s * R, 1e-12); // surface speed ratio
+        const MeterGeometry gr = build([](auto& p) { p.geometry.brush_speed_ratio = 2.0; });
+        EXPECT_NEAR(part(gr, "brush").motion.angular_velocity(0).y(), w * 2.0 / 1.7, 1e-12);
+        EXPECT_GT(w, 0.0); // same sense as the wheel: the brush surface runs back at the contact
+    }
+    // seed_layer_height_mm (operating block): a taller layer, taller hopper, more seeds.
+    {
+        const MeterGeometry g = build([](auto& p) { p.operating.seed_layer_height_mm = 70.0; });
+        EXPECT_NEAR(part(g, "hopper").mesh.bounds().hi.z() -
+                        part(base, "hopper").mesh.bounds().hi.z(),
+                    (70.0 - 53.92) * mm, 1e-9);
+        EXPECT_NEAR(g.seed_source.min.z() - base.seed_source.min.z(), (70.0 - 53.92) * mm, 1e-9);
+        EXPECT_GT(g.seeds_to_keep, base.seeds_to_keep + 100);
+    }
+    // opening_override_mm and seed_wheel_friction_deg only feed the analytic edge-drop limit and
+    // the slot-angle warning: the built geometry is the same.
+    {
+        EXPECT_TRUE(same_vertices(
+            base, build([](auto& p) { p.geometry.opening_override_mm = std::nullopt; })));
+        EXPECT_TRUE(same_vertices(
+            base, build([](auto& p) { p.geometry.seed_wheel_friction_deg = 30.0; })));
+        EXPECT_FALSE(same_vertices(
+            base, build([](auto& p) { p.geometry.cell_depth_mm = 3.9; }))); // the check can fail
+    }
+}
+
+TEST(CellWheelGeometry, UnbuildableGeometryIsRefusedNamingTheField) {
+    expect_error([](auto& p) { p.geometry.cells_per_row = 80; }, "/scene/geometry/cells_per_row");
+    expect_error([](auto& p) { p.geometry.hull_distance_mm = 5.0; },
+                 "/scene/geometry/hull_distance_mm"); // (A + d)/2 = 5.2: overlaps the cell
+    expect_error([](auto& p) { p.geometry.hull_distance_mm = 25.0; },
+                 "/scene/geometry/hull_distance_mm"); // off the 52 mm row
+    expect_error([](auto& p) { p.geometry.guide_slot_angle_deg = 60.0; },
+                 "/scene/geometry/guide_slot_angle_deg"); // steeper than atan(2C/B) = 50.8
+    expect_error([](auto& p) { p.geometry.cell_depth_mm = 40.0; }, "/scene/geometry/cell_depth_mm");
+    expect_error([](auto& p) { p.geometry.cell_length_mm = 60.0; },
+                 "/scene/geometry/cell_length_mm");
+    expect_error([](auto& p) { p.geometry.brush_diameter_mm = 8.0; },
+                 "/scene/geometry/brush_diameter_mm");
+    expect_error([](auto& p) { p.geometry.brush_diameter_mm = 400.0; },
+                 "/scene/geometry/brush_diameter_mm");
+    expect_error([](auto& p) { p.fill.fill_angle_deg = 5.0; }, "/scene/fill/fill_angle_deg");
+    // The studied extremes build: 24 cells, slots 25 and 45 deg, hulls at 6 and 23 mm.
+    for (const Edit& e : std::vector<Edit>{
+             [](auto& p) { p.geometry.cells_per_row = 24; },
+             [](auto& p) { p.geometry.cells_per_row = 18; },
+             [](auto& p) { p.geometry.guide_slot_angle_deg = 25; },
+             [](auto& p) { p.geometry.guide_slot_angle_deg = 45; },
+             [](auto& p) { p.geometry.hull_distance_mm = 6.0; },
+             [](auto& p) { p.geometry.hull_distance_mm = 23.4; },
+             [](auto& p) { p.geometry.hull_height_ratio = 0.5; },
+             [](auto& p) { p.geometry.hull_height_ratio = 0.24; },
+             [](auto& p) { p.operating.seed_layer_height_mm = 30; },
+             [](auto& p) { p.operating.seed_layer_height_mm = 80; },
+         }) {
+        auto g = build_cell_wheel_geometry(make_scene(e));
+        EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.error().message);
+    }
+}
+
+TEST(CellWheelGeometry, StlExportReadsBack) {
+    const MeterGeometry g = build();
+    const auto stl = export_stl(g);
+    ASSERT_EQ(stl.size(), g.parts.size());
+    for (std::size_t i = 0; i < stl.size(); ++i) {
+        EXPECT_EQ(stl[i].name, g.parts[i].name);
+        auto back = geometry::parse_stl(stl[i].stl);
+        ASSERT_TRUE(back.ok()) << back.error().message;
+        const auto& m = g.parts[i].mesh;
+        EXPECT_EQ(back->triangle_count(), m.triangle_count()) << stl[i].name;
+        EXPECT_EQ(back->vertex_count(), m.vertex_count()) << stl[i].name;
+        const auto b0 = m.bounds(), b1 = back->bounds();
+        EXPECT_LT((b0.lo - b1.lo).norm() + (b0.hi - b1.hi).norm(), 1e-6) << stl[i].name;
+    }
+    auto wheel = geometry::parse_stl(stl[0].stl);
+    ASSERT_TRUE(wheel.ok());
+    int boundary = 0;
+    for (const auto& k : wheel->edge_kinds())
+        for (auto e : k)
+            boundary += e == geometry::EdgeKind::boundary;
+    EXPECT_EQ(boundary, 0);
+    // At t the wheel is exported turned: the first pocket's floor centre moves by omega t.
+    const double t = 0.2;
+    auto turned = geometry::parse_stl(export_stl(g, t)[0].stl);
+    ASSERT_TRUE(turned.ok());
+    const Vec3 fc = part(g, "wheel").motion.pose(t).apply(g.pockets[0].centre_m);
+    double nearest = 1;
+    for (const Vec3& v : turned->vertices())
+        nearest = std::min(nearest, (v - fc).norm());
+    EXPECT_NEAR(nearest, 0.5 * 3.0 * mm, 1e-6); // the floor fan centre, T/2 below the pocket centre
+}
+
+TEST(CellWheelGeometry, SeedDroppedOverACellSettlesInItsPocket) {
+    const MeterGeometry g = build();
+    const MeterPart& wheel = part(g, "wheel");
+    // The pocket nearest the top of the wheel.
+    const Pocket* top = &g.pockets[0];
+    for (const Pocket& p : g.pockets)
+        if (p.centre_m.z() > top->centre_m.z())
+            top = &p;
+
+    const scene::MaterialRecord* seed = scene::find_material(ginseng);
+    const scene::MaterialRecord* abs = scene::find_material(wheel.material);
+    ASSERT_NE(seed, nullptr);
+    ASSERT_NE(abs, nullptr);
+    dem::MaterialTable mats;
+    const auto ms = mats.add({"ginseng", seed->density_kg_m3, seed->shear_modulus_pa, seed->poisson});
+    const auto mw = mats.add({"abs", abs->density_kg_m3, abs->shear_modulus_pa, abs->poisson});
+    // shared/data/materials.json, ginseng study Table 1: seed-ABS e 0.321, mu 0.457, mu_r 0.06.
+    mats.set_pair(ms, mw, {0.321, 0.457, 0.06});
+    mats.set_pair(ms, ms, {0.431, 0.613, 0.087});
+    // Volume-equivalent sphere of the mean seed 5.8 x 4.7 x 3.0 mm (4.33 mm).
+    const double radius = 0.5 * std::cbrt(5.8 * 4.7 * 3.0) * mm;
+    dem::SimulationConfig cfg;
+    cfg.dt_s = 0.2 * dem::rayleigh_time_s(radius, mats.material(ms));
+    cfg.domain = g.domain;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    auto sim = dem::Simulation::create(cfg, mats);
+    ASSERT_TRUE(sim.ok()) << sim.error().message;
+    dem::WallOptions wo;
+    wo.name = "wheel";
+    wo.material = mw; // stationary: the wheel does not turn in this test
+    ASSERT_TRUE(sim->add_mesh(wheel.mesh, wo).ok());
+    const Vec3 start = top->centre_m + Vec3(0, 0, 12 * mm);
+    auto id = sim->add_sphere({radius, ms, start, Vec3::Zero(), Vec3::Zero()});
+    ASSERT_TRUE(id.ok());
+    auto run = sim->run_for(0.5);
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    const Vec3 p = sim->position(*id);
+    EXPECT_LT(sim->velocity(*id).norm(), 1e-3) << "at rest";
+    EXPECT_LT((p - top->centre_m).norm(), top->capture_radius_m) << "in the pocket";
+    // Below the rim, on the floor (C = 3.8 mm, the sphere 4.33 mm across): its centre about
+    // C - r below the rim.
+    EXPECT_LT(radius_xz(p), 0.06 - 1.0 * mm);
+    EXPECT_NEAR(radius_xz(p), 0.06 - 3.8 * mm + radius, 0.3 * mm);
+    std::printf("seed settled %.3f mm from the pocket centre (capture radius %.2f mm), %.3f mm "
+                "below the rim\n",
+                (p - top->centre_m).norm() / mm, top->capture_radius_m / mm,
+                (0.06 - radius_xz(p)) / mm);
+}
+
+} // namespace
+} // namespace sowsim::meters

@@ -17,10 +17,15 @@ Error sqlite_error(sqlite3* db, int rc, std::string_view what) {
 }
 
 Statement::~Statement() {
-    if (stmt_) {
-        sqlite3_reset(stmt_);
-        sqlite3_clear_bindings(stmt_);
+    if (!stmt_)
+        return;
+    if (!entry_) {
+        sqlite3_finalize(stmt_);
+        return;
     }
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+    entry_->in_use = false;
 }
 
 Statement& Statement::bind(int index, std::int64_t value) {
@@ -125,14 +130,14 @@ Result<Connection> Connection::open(const std::string& path, bool read_only) {
 }
 
 Connection::Connection(Connection&& other) noexcept
-    : db_(other.db_), cache_(std::move(other.cache_)) {
+    : db_(other.db_), cache_(std::move(other.cache_)), cache_capacity_(other.cache_capacity_) {
     other.db_ = nullptr;
     other.cache_.clear();
 }
 
 Connection::~Connection() {
-    for (auto& [text, stmt] : cache_)
-        sqlite3_finalize(stmt);
+    for (auto& [text, entry] : cache_)
+        sqlite3_finalize(entry->stmt);
     if (db_)
         sqlite3_close_v2(db_);
 }
@@ -140,21 +145,37 @@ Connection::~Connection() {
 Result<Statement> Connection::prepare(std::string_view sql_text) {
     std::string key(sql_text);
     auto it = cache_.find(key);
-    if (it != cache_.end())
-        return Statement(it->second);
-    // Queries assembled from filters have a bounded number of shapes, but bound the cache anyway.
-    if (cache_.size() > 512) {
-        for (auto& [text, stmt] : cache_)
-            sqlite3_finalize(stmt);
-        cache_.clear();
+    if (it != cache_.end() && !it->second->in_use) {
+        it->second->in_use = true;
+        return Statement(it->second->stmt, it->second.get());
+    }
+    const bool cache_it = it == cache_.end();
+    if (cache_it && cache_.size() >= cache_capacity_) {
+        // Only statements nobody holds may go: a held one is mid-step in some caller's frame.
+        for (auto e = cache_.begin(); e != cache_.end();) {
+            if (e->second->in_use) {
+                ++e;
+                continue;
+            }
+            sqlite3_finalize(e->second->stmt);
+            e = cache_.erase(e);
+        }
     }
     sqlite3_stmt* stmt = nullptr;
-    const int rc = sqlite3_prepare_v3(db_, key.c_str(), static_cast<int>(key.size()),
-                                      SQLITE_PREPARE_PERSISTENT, &stmt, nullptr);
+    const int rc =
+        sqlite3_prepare_v3(db_, key.c_str(), static_cast<int>(key.size()),
+                           cache_it ? SQLITE_PREPARE_PERSISTENT : 0, &stmt, nullptr);
     if (rc != SQLITE_OK)
         return sqlite_error(db_, rc, "cannot prepare statement");
-    cache_.emplace(std::move(key), stmt);
-    return Statement(stmt);
+    // The same text already checked out (a nested use) or every slot held: a one-off handle.
+    if (!cache_it || cache_.size() >= cache_capacity_)
+        return Statement(stmt, nullptr);
+    auto entry = std::make_unique<CachedStatement>();
+    entry->stmt = stmt;
+    entry->in_use = true;
+    CachedStatement* raw = entry.get();
+    cache_.emplace(std::move(key), std::move(entry));
+    return Statement(stmt, raw);
 }
 
 Result<void> Connection::exec(const std::string& sql_text) {

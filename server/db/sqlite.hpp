@@ -2,8 +2,12 @@
 //
 // Only the store (db::Store) uses this header. A Connection owns one sqlite3 handle and a cache of
 // prepared statements keyed by their SQL text, so each statement is compiled once per connection.
-// Statement is a borrowed, reset-on-release view of a cached sqlite3_stmt. Failures come back as
-// sowsim::Error (code io_error, or conflict for SQLITE_BUSY / constraint violations).
+// A Statement is a checked-out handle: while it lives, its cache entry is marked in use and the
+// cache never finalizes it (eviction skips entries in use), and a second prepare of the same text
+// gets its own one-off statement instead of sharing a half-stepped one. Releasing the handle
+// resets the statement and returns it to the cache (a one-off is finalized). A Statement must not
+// outlive its Connection. Failures come back as sowsim::Error (code io_error, or conflict for
+// SQLITE_BUSY / constraint violations).
 #pragma once
 
 #include "sowsim/common/result.hpp"
@@ -12,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <memory>
 #include <unordered_map>
 
 struct sqlite3;
@@ -19,12 +24,26 @@ struct sqlite3_stmt;
 
 namespace sowsim::db::sql {
 
+// One cached prepared statement and whether a Statement handle currently holds it.
+struct CachedStatement {
+    sqlite3_stmt* stmt = nullptr;
+    bool in_use = false;
+};
+
 class Statement {
 public:
-    explicit Statement(sqlite3_stmt* stmt) : stmt_(stmt) {}
+    // entry: the cache slot this handle checked out (returned on release); nullptr: a one-off
+    // statement this handle owns and finalizes.
+    Statement(sqlite3_stmt* stmt, CachedStatement* entry) : stmt_(stmt), entry_(entry) {}
     Statement(const Statement&) = delete;
     Statement& operator=(const Statement&) = delete;
-    Statement(Statement&& other) noexcept : stmt_(other.stmt_) { other.stmt_ = nullptr; }
+    Statement& operator=(Statement&&) = delete;
+    Statement(Statement&& other) noexcept
+        : stmt_(other.stmt_), entry_(other.entry_), failed_(other.failed_),
+          last_rc_(other.last_rc_) {
+        other.stmt_ = nullptr;
+        other.entry_ = nullptr;
+    }
     ~Statement();
 
     // Binding is 1-based like SQLite's own numbering.
@@ -58,6 +77,7 @@ public:
 
 private:
     sqlite3_stmt* stmt_;
+    CachedStatement* entry_;
     bool failed_ = false;
     int last_rc_ = 0;
 };
@@ -70,8 +90,14 @@ public:
     Connection(const Connection&) = delete;
     ~Connection();
 
-    // Prepared once per connection and SQL text; the returned Statement resets it on release.
+    // Prepared once per connection and SQL text; the returned Statement is checked out of the
+    // cache until it is destroyed (then reset and returned).
     Result<Statement> prepare(std::string_view sql_text);
+    // Filters assembled from query parameters have many shapes: past this many cached texts the
+    // statements not in use are finalized (never one a caller holds).
+    static constexpr std::size_t kDefaultCacheCapacity = 512;
+    void set_cache_capacity(std::size_t capacity) { cache_capacity_ = capacity; }
+    std::size_t cached_statements() const { return cache_.size(); }
     Result<void> exec(const std::string& sql_text); // for DDL and pragmas, never with user data
     std::int64_t last_insert_rowid() const;
     int changes() const;
@@ -80,7 +106,9 @@ public:
 private:
     explicit Connection(sqlite3* db) : db_(db) {}
     sqlite3* db_ = nullptr;
-    std::unordered_map<std::string, sqlite3_stmt*> cache_;
+    // unique_ptr: a held Statement points at its entry, which must not move when the map rehashes.
+    std::unordered_map<std::string, std::unique_ptr<CachedStatement>> cache_;
+    std::size_t cache_capacity_ = kDefaultCacheCapacity;
 };
 
 Error sqlite_error(sqlite3* db, int rc, std::string_view what);

@@ -1,10 +1,15 @@
 // RAII ownership of HDF5 identifiers, private to the trace module.
 #pragma once
 
+#include "sowsim/common/result.hpp"
+#include "sowsim/trace/image.hpp"
+
 #include <hdf5.h>
 
 #include <atomic>
 #include <string>
+#include <string_view>
+#include <vector>
 #include <utility>
 
 namespace sowsim::trace::detail {
@@ -53,5 +58,10 @@ inline std::string unique_image_name() {
 inline void silence_hdf5_errors() {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
+
+// Opens an HDF5 file image read-only (core driver; HDF5 copies the bytes once).
+Result<Handle> open_image(std::string_view image);
+// Scalar attributes of the object at `path` in an open file, in name order.
+Result<std::vector<Attribute>> object_attributes(hid_t file, std::string_view path);
 
 } // namespace sowsim::trace::detail

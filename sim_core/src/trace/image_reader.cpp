@@ -7,9 +7,7 @@
 #include <cstring>
 
 namespace sowsim::trace {
-namespace {
-
-using detail::Handle;
+namespace detail {
 
 Result<Handle> open_image(std::string_view image) {
     detail::silence_hdf5_errors();
@@ -25,6 +23,13 @@ Result<Handle> open_image(std::string_view image) {
         return Error{ErrorCode::invalid_value, "trace is not an HDF5 file", {}};
     return file;
 }
+
+} // namespace detail
+
+namespace {
+
+using detail::Handle;
+using detail::open_image;
 
 Result<DType> classify(hid_t type, const std::string& path) {
     switch (H5Tget_class(type)) {
@@ -139,15 +144,34 @@ Result<std::vector<DatasetInfo>> list_datasets(std::string_view image) {
 }
 
 Result<std::vector<Attribute>> read_root_attributes(std::string_view image) {
+    return read_attributes(image, "/");
+}
+
+Result<std::vector<Attribute>> read_attributes(std::string_view image, std::string_view path) {
     auto file = open_image(image);
     if (!file)
         return file.take_error();
+    return detail::object_attributes(file->get(), path);
+}
+
+namespace detail {
+
+Result<std::vector<Attribute>> object_attributes(hid_t file, std::string_view path) {
+    const std::string p(path);
+    if (p.empty() || p.front() != '/')
+        return Error::at(ErrorCode::invalid_value, "/path", "object path must be absolute");
+    Handle object(H5Oopen(file, p.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!object.valid())
+        return Error::at(ErrorCode::not_found, "/path", "no object '" + p + "' in this trace");
     AttributeVisit visit;
     hsize_t index = 0;
-    if (H5Aiterate2(file->get(), H5_INDEX_NAME, H5_ITER_INC, &index, visit_attribute, &visit) < 0)
-        return Error{ErrorCode::io_error, "could not read the trace's attributes", {}};
+    if (H5Aiterate2(object.get(), H5_INDEX_NAME, H5_ITER_INC, &index, visit_attribute, &visit) <
+        0)
+        return Error{ErrorCode::io_error, "could not read the attributes of '" + p + "'", {}};
     return std::move(visit.attributes);
 }
+
+} // namespace detail
 
 Result<DatasetSlice> read_dataset_slice(std::string_view image, std::string_view path,
                                         std::uint64_t start, std::uint64_t count) {

@@ -170,7 +170,7 @@ struct Writer {
         Handle chunked;
         if (element_bytes > 0 && elements > 0 && bytes <= kCompactBytes) {
             dcpl = compact.get();
-        } else if (element_bytes > 0 && bytes > kChunkBytes) {
+        } else if (element_bytes > 0 && (bytes > kChunkBytes || (spec.compress && elements > 0))) {
             chunked = dataset_creation(H5D_CHUNKED);
             std::vector<hsize_t> chunk = dims;
             const std::uint64_t row_bytes = bytes / dims[0];
@@ -228,29 +228,29 @@ const char* dtype_name(DType dtype) {
 
 DatasetSpec DatasetSpec::f64(std::string path, std::span<const double> values, std::string units,
                              std::string description) {
-    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}};
+    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}, false};
 }
 
 DatasetSpec DatasetSpec::i64(std::string path, std::span<const std::int64_t> values,
                              std::string units, std::string description) {
-    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}};
+    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}, false};
 }
 
 DatasetSpec DatasetSpec::i32(std::string path, std::span<const std::int32_t> values,
                              std::string units, std::string description) {
-    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}};
+    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}, false};
 }
 
 DatasetSpec DatasetSpec::strings(std::string path, std::vector<std::string> values,
                                  std::string description) {
     const std::uint64_t n = values.size();
-    return {std::move(path), {n}, std::move(values), {}, std::move(description), {}};
+    return {std::move(path), {n}, std::move(values), {}, std::move(description), {}, false};
 }
 
 DatasetSpec DatasetSpec::f64_matrix(std::string path, std::span<const double> values,
                                     std::uint64_t rows, std::uint64_t cols, std::string units,
                                     std::string description) {
-    return {std::move(path), {rows, cols}, values, std::move(units), std::move(description), {}};
+    return {std::move(path), {rows, cols}, values, std::move(units), std::move(description), {}, false};
 }
 
 Result<std::string> write_image(const TraceContent& content) {
@@ -287,6 +287,18 @@ Result<std::string> write_image(const TraceContent& content) {
         if (!g.valid())
             return hdf5_error("group open", group.name);
         auto r = writer.write_attribute(g.get(), {"description", group.value});
+        if (!r)
+            return r.take_error();
+    }
+
+    for (const auto& ga : content.group_attributes) {
+        auto made = writer.ensure_group(ga.group);
+        if (!made)
+            return made.take_error();
+        Handle g(H5Gopen2(file.get(), ga.group.c_str(), H5P_DEFAULT), H5Gclose);
+        if (!g.valid())
+            return hdf5_error("group open", ga.group);
+        auto r = writer.write_attribute(g.get(), ga.attribute);
         if (!r)
             return r.take_error();
     }

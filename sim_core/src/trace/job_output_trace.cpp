@@ -11,8 +11,14 @@ Result<std::string> write_trace(const scene::JobSpec& spec, const runner::JobOut
     TraceInput in;
     in.spec = &spec;
     in.replicates.reserve(output.replicate_results.size());
-    for (const auto& r : output.replicate_results)
+    bool dem = false;
+    for (const auto& r : output.replicate_results) {
         in.replicates.push_back(&r.output);
+        dem = dem || r.dem.has_value();
+    }
+    if (dem)
+        for (const auto& r : output.replicate_results)
+            in.dem.push_back(r.dem ? &*r.dem : nullptr);
     in.metrics.reserve(output.metrics.size());
     for (const auto& m : output.metrics)
         in.metrics.push_back({m.name, m.per_replicate, m.stats});

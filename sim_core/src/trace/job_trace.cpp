@@ -1,6 +1,8 @@
 // The trace layout of schemas/trace.md: replicates pooled into columns, metrics, metadata.
 #include "sowsim/trace/trace.hpp"
 
+#include "dem_trace.hpp"
+
 #include "sowsim/analytic/simulate.hpp"
 #include "sowsim/metrics/summary.hpp"
 
@@ -288,6 +290,15 @@ Result<std::string> write_trace(const TraceInput& in) {
             {"/compensation",
              std::string(
                  "miss-seeding compensation: events, motor speed profile, spacings without it")});
+    }
+    // /dem: what the DEM levels recorded besides the analytic-shaped tables above.
+    detail::DemColumns dem_columns;
+    if (!in.dem.empty()) {
+        std::vector<std::int32_t> ids;
+        for (std::size_t i = 0; i < in.dem.size(); ++i)
+            ids.push_back(i < r_count ? static_cast<std::int32_t>(in.replicates[i]->replicate)
+                                      : static_cast<std::int32_t>(i));
+        detail::add_dem_group(dem_columns, t, in.dem, ids, in.frame_budget_bytes);
     }
     t.group_descriptions.push_back({"/releases", std::string("every release at the drop point")});
     t.group_descriptions.push_back(

@@ -9,4 +9,9 @@ if(TARGET sowsim::scene AND TARGET sowsim::analytic AND TARGET sowsim::runner)
     LIBS sowsim::trace sowsim::scene sowsim::analytic sowsim::metrics sowsim::runner
     LABELS unit
     TIMEOUT 60)
+  sowsim_add_gtest(NAME trace_dem_test
+    SOURCES trace_dem_test.cpp
+    LIBS sowsim::trace sowsim::scene sowsim::analytic sowsim::meters sowsim::runner
+    LABELS unit
+    TIMEOUT 60)
 endif()

@@ -88,7 +88,7 @@ TEST(TraceJob, CellWheelHasEveryDocumentedDatasetButCompensation) {
     const auto documented = documented_datasets();
     ASSERT_GE(documented.size(), 30u);
     for (const auto& p : documented) {
-        if (p.rfind("/compensation/", 0) == 0)
+        if (p.rfind("/compensation/", 0) == 0 || p.rfind("/dem/", 0) == 0)
             EXPECT_FALSE(present.contains(p)) << p;
         else
             EXPECT_TRUE(present.contains(p)) << p;
@@ -148,8 +148,11 @@ TEST(TraceJob, CompensationSceneHasTheCompensationGroup) {
     auto image = write_trace(input_of(run));
     ASSERT_TRUE(image.ok()) << image.error().message;
     const auto present = paths_of(*image);
-    for (const auto& p : documented_datasets())
-        EXPECT_TRUE(present.contains(p)) << p;
+    for (const auto& p : documented_datasets()) {
+        if (p.rfind("/dem/", 0) != 0) { // DEM levels only (trace_dem_test)
+            EXPECT_TRUE(present.contains(p)) << p;
+        }
+    }
     std::size_t events = 0;
     for (const auto& r : run.replicates)
         events += r.compensation.events.size();

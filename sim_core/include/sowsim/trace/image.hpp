@@ -40,6 +40,9 @@ struct DatasetSpec {
     std::string units;       // attribute "units" (always on numeric data; "" = code or flag)
     std::string description; // attribute "description" when not empty
     std::vector<Attribute> attributes; // further attributes (e.g. "columns" of a matrix)
+    // Chunked with shuffle + deflate whenever it is larger than a compact dataset (particle
+    // frames: many mid-sized datasets that would otherwise be stored raw).
+    bool compress = false;
 
     static DatasetSpec f64(std::string path, std::span<const double> values, std::string units,
                            std::string description);
@@ -55,9 +58,16 @@ struct DatasetSpec {
                                   std::string description);
 };
 
+// An attribute of a group other than the root (the group is created when missing).
+struct GroupAttribute {
+    std::string group; // absolute path, e.g. "/dem/frames/000003"
+    Attribute attribute;
+};
+
 struct TraceContent {
     std::vector<Attribute> root_attributes;
     std::vector<Attribute> group_descriptions; // name = group path, value = description string
+    std::vector<GroupAttribute> group_attributes;
     std::vector<DatasetSpec> datasets;
 };
 
@@ -96,6 +106,8 @@ Result<DatasetSlice> read_dataset_slice(std::string_view image, std::string_view
 
 // Attributes of the root group (run metadata), in name order.
 Result<std::vector<Attribute>> read_root_attributes(std::string_view image);
+// Scalar attributes of any group or dataset, in name order; a missing object is not_found.
+Result<std::vector<Attribute>> read_attributes(std::string_view image, std::string_view path);
 
 // JSON bodies of GET /v1/jobs/{id}/trace/datasets and .../trace/data, so the server does not
 // need to know the element types: {"datasets": [{"path", "shape", "dtype"}]} and

@@ -11,6 +11,7 @@
 #include "sowsim/scene/job.hpp"
 #include "sowsim/trace/image.hpp"
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -19,8 +20,14 @@
 namespace sowsim::runner {
 struct JobOutput;
 }
+namespace sowsim::meters {
+struct MeterRunRecord;
+}
 
 namespace sowsim::trace {
+
+// Raw bytes of particle frames a trace keeps at most (40 MiB; see TraceInput::frame_budget_bytes).
+inline constexpr std::uint64_t kFrameBudgetBytes = 40ull << 20;
 
 // One flat metric over the replicates, as the runner summarised it.
 struct TraceMetric {
@@ -37,6 +44,12 @@ struct TraceInput {
     std::vector<TraceMetric> metrics;
     std::string level_settings_json = "{}";
     std::string_view result_json = "{}"; // the result document, stored as an attribute
+    // DEM levels: the run record of each replicate, parallel to `replicates` (nullptr where a
+    // replicate has none). Any record present adds the /dem group of schemas/trace.md.
+    std::vector<const meters::MeterRunRecord*> dem;
+    // Particle frames are thinned to every n-th frame when their raw size would pass this
+    // budget (the server's upload limit is 64 MiB); /dem/frames says the stride it used.
+    std::uint64_t frame_budget_bytes = kFrameBudgetBytes;
 };
 
 Result<std::string> write_trace(const TraceInput& input);

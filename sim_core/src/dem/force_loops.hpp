@@ -49,6 +49,7 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     double* __restrict TX = b.tx.data();
     double* __restrict TY = b.ty.data();
     double* __restrict TZ = b.tz.data();
+    double* __restrict PK = b.pk.data();
     const PairParams* __restrict PP = im.pair_params.data();
     const std::uint32_t nmat = static_cast<std::uint32_t>(im.materials.size());
     const RuntimeContactOptions opt = im.rt;
@@ -172,6 +173,9 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
             TX[j] += ojx[c];
             TY[j] += ojy[c];
             TZ[j] += ojz[c];
+            const double f2 = ofx[c] * ofx[c] + ofy[c] * ofy[c] + ofz[c] * ofz[c];
+            PK[i] = PK[i] > f2 ? PK[i] : f2;
+            PK[j] = PK[j] > f2 ? PK[j] : f2;
         }
         if (guard && worst > ov_frac && worst > b.max_overlap_ratio) {
             for (std::size_t c = 0; c < nc; ++c)
@@ -277,8 +281,15 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
                     for (std::size_t h = 0; h < H; ++h)
                         im.ws_hist[pick * H + h] = 0.0;
             }
-            if (pick == kNone)
-                continue; // more simultaneous contacts than slots: dropped
+            if (pick == kNone) {
+                // more simultaneous contacts than slots (the rebuild sizes the slots by the
+                // candidate features, so this should not happen): the run stops naming the body
+                if (b.slot_overflow_elem == kNone) {
+                    b.slot_overflow_elem = i;
+                    b.slot_overflow_count = static_cast<std::uint32_t>(sc.size());
+                }
+                continue;
+            }
             im.ws_key[pick] = key;
             im.ws_patch[pick] = sc[q].patch;
             im.ws_stamp[pick] = stamp;
@@ -296,6 +307,7 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
         const V3 wi(el.wx[i], el.wy[i], el.wz[i]);
         const double mi = el.mass[i];
         V3 fi = V3::Zero(), ti = V3::Zero();
+        double pk = 0.0;
         for (std::size_t q = 0; q < sc.size(); ++q) {
             if (ss[q] == kNone)
                 continue;
@@ -337,6 +349,7 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
                                          &im.ws_hist[s * H], out);
             const V3 force(out.force_i.x, out.force_i.y, out.force_i.z);
             fi += force;
+            pk = std::max(pk, force.squaredNorm());
             ti += V3(out.torque_i.x, out.torque_i.y, out.torque_i.z);
             WallAccum& acc = b.walls[sw[q]];
             const V3 lever = c.point - wall.reference_world;
@@ -363,6 +376,7 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
         b.tx[i] += ti.x();
         b.ty[i] += ti.y();
         b.tz[i] += ti.z();
+        b.pk[i] = std::max(b.pk[i], pk);
     }
 }
 

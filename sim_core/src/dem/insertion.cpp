@@ -168,7 +168,7 @@ void Simulation::Impl::do_insertions(double t) {
                         break;
                     }
                     for (const auto& w : walls) {
-                        const Vec3 xb = w.moving ? w.motion.pose(t).apply_inverse(p) : p;
+                        const Vec3 xb = w.moving ? w.pose_at(t).apply_inverse(p) : p;
                         sc.clear();
                         std::size_t n = 0;
                         switch (w.kind) {

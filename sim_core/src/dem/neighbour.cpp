@@ -141,10 +141,13 @@ Result<void> Simulation::Impl::rebuild() {
     const std::size_t n_old = el.size();
 
     // 1. Old touching histories keyed by (smaller uid, larger uid), oriented from the smaller.
+    // Rows exist for the elements present at the last rebuild; elements inserted since are
+    // appended after them and have no history yet.
     std::vector<std::uint64_t> old_keys;
     std::vector<double> old_h;
-    if (row_start.size() == n_old + 1) {
-        for (std::size_t i = 0; i < n_old; ++i)
+    const std::size_t rows_old = row_start.empty() ? 0 : row_start.size() - 1;
+    if (rows_old > 0 && rows_old <= n_old && hist.size() == nbr.size() * hsz) {
+        for (std::size_t i = 0; i < rows_old; ++i)
             for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
                 const double* h = &hist[k * hsz];
                 bool any = false;
@@ -175,8 +178,9 @@ Result<void> Simulation::Impl::rebuild() {
         std::uint32_t src;
     };
     std::vector<OldWall> old_walls;
-    if (ws_start.size() == n_old + 1) {
-        for (std::size_t i = 0; i < n_old; ++i)
+    const std::size_t wall_rows_old = ws_start.empty() ? 0 : ws_start.size() - 1;
+    if (wall_rows_old > 0 && wall_rows_old <= n_old) {
+        for (std::size_t i = 0; i < wall_rows_old; ++i)
             for (std::uint32_t s = ws_start[i]; s < ws_start[i + 1]; ++s)
                 if (ws_key[s] != kEmptyKey)
                     old_walls.push_back({el.uid[i], ws_key[s], ws_patch[s], s});
@@ -227,7 +231,13 @@ Result<void> Simulation::Impl::rebuild() {
             remove = true;
         }
         if (remove) {
-            pending_removed.push_back({t_now, BodyId{b}, region, p, v, m});
+            double pk = 0.0;
+            if (bs.kind == BodyKind::single)
+                pk = el.peak_f2[bs.slot];
+            else
+                for (std::uint32_t k = cl.elem_start[bs.slot]; k < cl.elem_start[bs.slot + 1]; ++k)
+                    pk = std::max(pk, el.peak_f2[cl.elems[k]]);
+            pending_removed.push_back({t_now, BodyId{b}, region, p, v, m, std::sqrt(pk)});
             const double speed2 = v.squaredNorm();
             guard_inserted -= 0.5 * m * speed2 - m * config.gravity_m_s2.dot(p);
             bs.kind = BodyKind::none;
@@ -441,8 +451,9 @@ Result<void> Simulation::Impl::rebuild() {
                     if ((cp.point - xb).squaredNorm() < rr * rr)
                         wc_tris.push_back(t);
                 }
-                const auto ntri = static_cast<std::uint32_t>(wc_tris.size()) - tri_begin;
-                cap = std::min<std::uint32_t>(ntri, 6);
+                // at most one contact per candidate triangle (each contact has one owner), so
+                // one slot each: a sphere in a many-faceted pocket keeps all its contacts
+                cap = static_cast<std::uint32_t>(wc_tris.size()) - tri_begin;
                 break;
             }
             }
@@ -498,7 +509,7 @@ Result<void> Simulation::Impl::rebuild() {
     }
     for (auto& b : bufs)
         if (b.fx.size() != n)
-            for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz})
+            for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz, &b.pk})
                 v->assign(n, 0.0);
     compute_ranges();
     need_rebuild = false;

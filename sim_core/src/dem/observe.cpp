@@ -193,8 +193,7 @@ std::vector<ContactInfo> Simulation::contacts() const {
         for (std::uint32_t k = im.wc_start[i]; k < im.wc_start[i + 1]; ++k) {
             const std::uint32_t w = im.wc_wall[k];
             const auto& wall = im.walls[w];
-            const geometry::Pose pose =
-                wall.moving ? wall.motion.pose(im.time_s()) : geometry::Pose{};
+            const geometry::Pose pose = wall.moving ? wall.pose_at(im.time_s()) : geometry::Pose{};
             const Vec3 xb = pose.apply_inverse(xw);
             sc.clear();
             switch (wall.kind) {
@@ -229,8 +228,9 @@ std::vector<ContactInfo> Simulation::contacts() const {
                 in.meff = el.mass[i];
                 in.ci = el.radius[i] - im.rt.lever_overlap_share * in.delta;
                 in.cj = 0.0;
-                const Vec3 vw =
-                    wall.moving ? wall.motion.velocity_at(im.time_s(), p) : Vec3::Zero();
+                Vec3 vw = wall.moving ? wall.motion.velocity_at(im.time_s(), p) : Vec3::Zero();
+                if (wall.sprung)
+                    vw += wall.s_dot * (wall.pose_at(im.time_s()).rotate(wall.spring.direction));
                 in.vrel = detail::d3(Vec3(el.vx[i], el.vy[i], el.vz[i]) - vw);
                 in.wi = {el.wx[i], el.wy[i], el.wz[i]};
                 in.wj = {0.0, 0.0, 0.0};

@@ -33,7 +33,7 @@ void Simulation::Impl::setup_run() {
     bufs.resize(static_cast<std::size_t>(nthreads));
     for (auto& b : bufs) {
         if (b.fx.size() != n)
-            for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz})
+            for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz, &b.pk})
                 v->assign(n, 0.0);
         b.walls.assign(walls.size(), detail::WallAccum{});
         b.scratch.reserve(16);

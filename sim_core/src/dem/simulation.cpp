@@ -86,6 +86,7 @@ std::uint32_t Simulation::Impl::add_element(double radius, double mass, double i
     el.y0[i] = x.y();
     el.z0[i] = x.z();
     el.fx[i] = el.fy[i] = el.fz[i] = el.tx[i] = el.ty[i] = el.tz[i] = 0.0;
+    el.peak_f2[i] = 0.0;
     el.material[i] = material;
     el.owner[i] = owner;
     el.component[i] = component;
@@ -403,6 +404,20 @@ void Simulation::set_position(BodyId id, const Vec3& p) {
         im.update_clump_components(b.slot);
     }
     im.mark_dirty();
+}
+
+double Simulation::peak_contact_force_n(BodyId id) const {
+    const auto& im = *impl_;
+    if (!alive(id))
+        return std::nan("");
+    const BodySlot b = im.bodies[id.value];
+    double pk = 0.0;
+    if (b.kind == BodyKind::single)
+        pk = im.el.peak_f2[b.slot];
+    else
+        for (std::uint32_t k = im.cl.elem_start[b.slot]; k < im.cl.elem_start[b.slot + 1]; ++k)
+            pk = std::max(pk, im.el.peak_f2[im.cl.elems[k]]);
+    return std::sqrt(pk);
 }
 
 const Timings& Simulation::timings() const {

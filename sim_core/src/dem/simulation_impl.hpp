@@ -101,6 +101,7 @@ struct Simulation::Impl {
     // ---- stages ----
     void setup_run();                      // materials, threads, buffers (run.cpp)
     void update_wall_kinematics(double t); // walls.cpp
+    void advance_springs(double t_next);   // walls.cpp: sprung walls' slider, one step
     double max_wall_displacement() const;  // walls.cpp
     Result<void> rebuild();                // neighbour.cpp (serial)
     void compute_ranges();
@@ -114,6 +115,7 @@ struct Simulation::Impl {
     Result<void> energy_guard();
     void do_insertions(double t);
     void collect_removals_by_region();
+    void apply_step_removals(); // step.cpp: bodies flagged in a removal region -> removed
     bool overlaps_existing(const Vec3& c, double r, const std::vector<Vec3>& batch_c,
                            const std::vector<double>& batch_r) const;
     ParticleSnapshot snapshot() const;

@@ -8,6 +8,7 @@
 #include "sowsim/dem/material.hpp"
 #include "sowsim/dem/observer.hpp"
 #include "sowsim/dem/population.hpp"
+#include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/mesh_bins.hpp"
 #include "sowsim/geometry/motion.hpp"
 #include "sowsim/geometry/primitives.hpp"
@@ -39,6 +40,7 @@ struct Elements {
     DVec x0, y0, z0;  // centre at the last neighbour rebuild
     DVec fx, fy, fz;  // total contact force of the last step (gravity not included)
     DVec tx, ty, tz;  // total torque about the sphere centre of the last step
+    DVec peak_f2;     // largest |single contact force|^2 since insertion
     U32Vec material;
     I32Vec owner;     // clump slot, -1 for a single sphere
     U32Vec component; // index of the sphere in its clump template
@@ -54,8 +56,9 @@ struct Elements {
 // Every per-element array, for resize/permute.
 #define SOWSIM_DEM_ELEMENT_ARRAYS(X)                                                               \
     X(x)                                                                                           \
-    X(y) X(z) X(vx) X(vy) X(vz) X(wx) X(wy) X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia)     \
-        X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(material)        \
+    X(y)                                                                                           \
+    X(z) X(vx) X(vy) X(vz) X(wx) X(wy) X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx)    \
+        X(ry) X(rz) X(x0) X(y0) X(z0) X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material)   \
             X(owner) X(component) X(body_id) X(uid)
 
 struct Clumps {
@@ -103,6 +106,23 @@ struct Wall {
     double displacement_since_rebuild = 0.0;
 
     double work_j = 0.0;
+
+    // sprung wall (WallOptions::spring): the slider state and the particle force along d_world
+    bool sprung = false;
+    WallSpring spring;
+    double s = 0.0;       // opening (m)
+    double s_dot = 0.0;   // opening rate (m/s)
+    double f_along = 0.0; // force of the particles on the wall . d_world, last evaluation
+    Vec3 d_world = Vec3::UnitX();
+
+    // Pose of the wall geometry at time t for the current opening s.
+    geometry::Pose pose_at(double t) const {
+        if (!sprung)
+            return motion.pose(t);
+        geometry::Pose off;
+        off.translation = s * spring.direction;
+        return motion.pose(t) * off;
+    }
 };
 
 struct WallAccum {
@@ -120,6 +140,7 @@ struct ThreadBuffers {
     DVec blk_ratio = DVec(kBlock);
     DVec blk_hist = DVec(6 * kBlock);
     DVec fx, fy, fz, tx, ty, tz; // per element, zeroed by the reduction
+    DVec pk;                     // per element, largest |contact force|^2 this step
     std::vector<WallAccum> walls;
     std::vector<geometry::SurfaceContact> scratch;
     std::vector<std::uint32_t> scratch_wall;
@@ -129,6 +150,11 @@ struct ThreadBuffers {
     std::uint32_t max_overlap_elem = kNone;
     std::int64_t contacts = 0;
     double max_disp2 = 0.0;
+    // bodies whose centre entered a removal region at this thread's last reduction (events)
+    std::vector<BodyRemoved> removed;
+    // an element with more simultaneous wall contacts than slots (wall_forces)
+    std::uint32_t slot_overflow_elem = kNone;
+    std::uint32_t slot_overflow_count = 0;
     char pad[64];
 };
 

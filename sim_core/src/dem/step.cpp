@@ -42,10 +42,12 @@ inline void rotor_substep(int a, double tau, const Vec3& inertia, Vec3& pi, Quat
 }
 } // namespace
 
-// Sums the thread buffers of element i into el.f/el.t (and zeroes them).
+// Sums the thread buffers of element i into el.f/el.t (and zeroes them); keeps the peak force.
 static inline void reduce_element(Simulation::Impl& im, std::size_t i) {
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, pk = im.el.peak_f2[i];
     for (auto& b : im.bufs) {
+        pk = std::max(pk, b.pk[i]);
+        b.pk[i] = 0;
         fx += b.fx[i];
         fy += b.fy[i];
         fz += b.fz[i];
@@ -65,6 +67,50 @@ static inline void reduce_element(Simulation::Impl& im, std::size_t i) {
     im.el.tx[i] = tx;
     im.el.ty[i] = ty;
     im.el.tz[i] = tz;
+    im.el.peak_f2[i] = pk;
+}
+
+// Index of the first removal region holding p, or -1.
+static inline int region_of(const std::vector<Box>& boxes, double x, double y, double z) {
+    int hit = -1;
+    for (std::size_t r = boxes.size(); r-- > 0;) {
+        const Box& b = boxes[r];
+        const bool in = (x >= b.min.x()) & (x <= b.max.x()) & (y >= b.min.y()) & (y <= b.max.y()) &
+                        (z >= b.min.z()) & (z <= b.max.z());
+        hit = in ? static_cast<int>(r) : hit;
+    }
+    return hit;
+}
+
+static inline double e_peak(const detail::Elements& el, std::uint32_t e) {
+    return el.peak_f2[e];
+}
+
+// Turns the bodies flagged in a removal region at the last reduction into removals, in thread
+// order sorted by body id (the same events at any thread count).
+void Simulation::Impl::apply_step_removals() {
+    const std::size_t first = pending_removed.size();
+    for (auto& b : bufs) {
+        for (const BodyRemoved& ev : b.removed) {
+            BodySlot& bs = bodies[ev.id.value];
+            if (bs.kind == BodyKind::none)
+                continue;
+            auto& st = removals[ev.region.value].status;
+            st.removed++;
+            st.removed_mass_kg += ev.mass_kg;
+            guard_inserted -= 0.5 * ev.mass_kg * ev.velocity_m_s.squaredNorm() -
+                              ev.mass_kg * config.gravity_m_s2.dot(ev.position_m);
+            bs.kind = BodyKind::none;
+            --live_bodies;
+            pending_removed.push_back(ev);
+            need_rebuild = true;
+        }
+        b.removed.clear();
+    }
+    std::sort(pending_removed.begin() + static_cast<std::ptrdiff_t>(first), pending_removed.end(),
+              [](const BodyRemoved& a, const BodyRemoved& b) {
+                  return a.time_s != b.time_s ? a.time_s < b.time_s : a.id < b.id;
+              });
 }
 
 // Total force and torque about the centre of mass of clump c from its components.
@@ -106,6 +152,12 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     const double ov_frac = config.guards.max_overlap_fraction;
     const bool any_moving =
         std::any_of(walls.begin(), walls.end(), [](const detail::Wall& w) { return w.moving; });
+    const bool any_sprung =
+        std::any_of(walls.begin(), walls.end(), [](const detail::Wall& w) { return w.sprung; });
+    std::vector<Box> region_boxes;
+    for (const auto& r : removals)
+        region_boxes.push_back(r.config.region);
+    const bool any_region = !region_boxes.empty();
     std::int64_t done = 0;
     double t_int = 0, t_pair = 0, t_wall = 0;
     const auto t_begin = Clock::now();
@@ -181,26 +233,30 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             }
             tb.max_disp2 = d2max;
             if (tid == 0) {
+                if (any_sprung)
+                    advance_springs(static_cast<double>(step_now + 1) * dt);
                 if (any_moving)
                     update_wall_kinematics(static_cast<double>(step_now + 1) * dt);
                 t_int += secs(ta, Clock::now());
             }
 #pragma omp barrier
             // ---- rebuild decision (same data, same answer on every thread) ---------------------
-            bool bad = false;
+            bool bad = false, removed = false;
             double dmax2 = 0.0;
             for (const auto& b : bufs) {
                 dmax2 = std::max(dmax2, b.max_disp2);
                 bad |= b.bad_elem != detail::kNone;
+                removed |= !b.removed.empty();
             }
             if (bad)
                 break;
             const double dmax = std::sqrt(dmax2);
-            const bool rebuild_now = need_rebuild || 2.0 * dmax > skin ||
+            const bool rebuild_now = need_rebuild || removed || 2.0 * dmax > skin ||
                                      (any_moving && dmax + max_wall_displacement() > skin);
             if (rebuild_now) {
 #pragma omp barrier
                 if (tid == 0) {
+                    apply_step_removals();
                     auto r = rebuild();
                     if (!r)
                         trip = r.take_error();
@@ -225,6 +281,28 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             if (tid == 0)
                 t_wall += secs(tw, Clock::now());
 #pragma omp barrier
+            {
+                std::uint32_t over = detail::kNone, count = 0, slots = 0;
+                for (const auto& b : bufs)
+                    if (b.slot_overflow_elem != detail::kNone && over == detail::kNone) {
+                        over = b.slot_overflow_elem;
+                        count = b.slot_overflow_count;
+                    }
+                if (over != detail::kNone) {
+                    if (tid == 0) {
+                        slots = ws_start[over + 1] - ws_start[over];
+                        trip = Error{ErrorCode::simulation_diverged,
+                                     "step " + std::to_string(step_now + 1) + ": body " +
+                                         std::to_string(el.body_id[over]) + " has " +
+                                         std::to_string(count) +
+                                         " simultaneous wall contacts but only " +
+                                         std::to_string(slots) + " contact slots",
+                                     {}};
+                        done = s;
+                    }
+                    break;
+                }
+            }
             if (guard) {
                 double worst = 0.0;
                 std::uint32_t worst_e = detail::kNone;
@@ -269,6 +347,15 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     e.wz[i] += h * e.tz[i] * ii;
                     sum += e.vx[i] + e.vy[i] + e.vz[i] + e.wx[i] + e.wy[i] + e.wz[i] + e.x[i] +
                            e.y[i] + e.z[i];
+                    if (any_region) {
+                        const int r = region_of(region_boxes, e.x[i], e.y[i], e.z[i]);
+                        if (r >= 0)
+                            tb.removed.push_back(
+                                {static_cast<double>(step_now + 1) * dt, BodyId{e.body_id[i]},
+                                 RegionIdx{static_cast<std::uint32_t>(r)},
+                                 Vec3(e.x[i], e.y[i], e.z[i]), Vec3(e.vx[i], e.vy[i], e.vz[i]),
+                                 e.mass[i], std::sqrt(e.peak_f2[i])});
+                    }
                 }
                 if (!std::isfinite(sum)) {
                     for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
@@ -296,6 +383,19 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     if (!std::isfinite(c.x[k] + c.vx[k] + c.lx[k] + c.ly[k] + c.lz[k] + c.vy[k] +
                                        c.vz[k]))
                         tb.bad_elem = c.elems[c.elem_start[k]];
+                    if (any_region) {
+                        const int r = region_of(region_boxes, c.x[k], c.y[k], c.z[k]);
+                        if (r >= 0) {
+                            double pk = 0.0;
+                            for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m)
+                                pk = std::max(pk, e_peak(el, c.elems[m]));
+                            tb.removed.push_back(
+                                {static_cast<double>(step_now + 1) * dt, BodyId{c.body_id[k]},
+                                 RegionIdx{static_cast<std::uint32_t>(r)},
+                                 Vec3(c.x[k], c.y[k], c.z[k]), Vec3(c.vx[k], c.vy[k], c.vz[k]),
+                                 c.mass[k], std::sqrt(pk)});
+                        }
+                    }
                 }
             }
             if (tid == 0) {
@@ -322,6 +422,8 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     m.power += l.power_w;
                     m.contacts += l.contacts;
                     walls[w].work_j += l.power_w * dt;
+                    if (walls[w].sprung)
+                        walls[w].f_along = l.force_n.dot(walls[w].d_world);
                     guard_work += l.power_w * dt;
                     wall_last[w] = l;
                 }
@@ -352,8 +454,11 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                           {}};
                 break;
             }
-    for (auto& b : bufs)
+    for (auto& b : bufs) {
         b.bad_elem = detail::kNone;
+        b.slot_overflow_elem = detail::kNone;
+    }
+    apply_step_removals();
     step += done;
     timings.steps += done;
     timings.particle_steps += done * static_cast<std::int64_t>(live_bodies);
@@ -391,9 +496,18 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
         for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k)
             gather_clump(*this, k);
     }
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+        if (!walls[w].sprung)
+            continue;
+        Vec3 f = Vec3::Zero();
+        for (const auto& b : bufs)
+            f += Vec3(b.walls[w].f[0], b.walls[w].f[1], b.walls[w].f[2]);
+        walls[w].f_along = f.dot(walls[w].d_world);
+    }
     for (auto& b : bufs) {
         b.max_overlap_ratio = 0.0;
         b.contacts = 0;
+        b.slot_overflow_elem = detail::kNone;
         for (auto& a : b.walls)
             a = detail::WallAccum{};
     }

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace sowsim::dem {
 
@@ -15,18 +17,72 @@ Result<void> check_wall_options(const Simulation::Impl& im, const WallOptions& o
     if (!o.torque_reference_m.allFinite())
         return Error::at(ErrorCode::invalid_value, "/wall/torque_reference_m",
                          "torque reference must be finite");
+    if (o.spring) {
+        const WallSpring& sp = *o.spring;
+        const std::string who = "wall '" + o.name + "': spring ";
+        if (!sp.direction.allFinite() || !(sp.direction.norm() > 1e-12))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/direction",
+                             who + "direction must be a finite non-zero vector");
+        if (!(sp.mass_kg > 0.0) || !std::isfinite(sp.mass_kg))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/mass_kg",
+                             who + "mass_kg must be positive");
+        if (!std::isfinite(sp.preload_n))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/preload_n",
+                             who + "preload_n must be finite");
+        if (!(sp.stiffness_n_m >= 0.0) || !std::isfinite(sp.stiffness_n_m))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/stiffness_n_m",
+                             who + "stiffness_n_m must be >= 0");
+        if (!(sp.damping_n_s_m >= 0.0) || !std::isfinite(sp.damping_n_s_m))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/damping_n_s_m",
+                             who + "damping_n_s_m must be >= 0");
+        if (!(sp.max_opening_m > 0.0) || !std::isfinite(sp.max_opening_m))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/max_opening_m",
+                             who + "max_opening_m must be positive");
+        if (!std::isfinite(sp.phase_offset_rad))
+            return Error::at(ErrorCode::invalid_value, "/wall/spring/phase_offset_rad",
+                             who + "phase_offset_rad must be finite");
+    }
     return {};
 }
 
-detail::Wall make_wall(const WallOptions& o, detail::WallKind kind) {
+// d(rotation angle)/dt: |omega| signed by the way the angle runs (RigidMotion exposes the vector
+// only).
+double rotation_rate(const geometry::RigidMotion& m, double t, double dt) {
+    const double w = m.angular_velocity(t).norm();
+    return m.rotation_angle_rad(t + dt) >= m.rotation_angle_rad(t - dt) ? w : -w;
+}
+
+detail::Wall make_wall(const Simulation::Impl& im, const WallOptions& o, detail::WallKind kind) {
     detail::Wall w;
     w.kind = kind;
     w.name = o.name;
     w.material = o.material.value;
     w.motion = o.motion;
-    w.moving = !o.motion.is_stationary();
+    w.moving = !o.motion.is_stationary() || o.spring.has_value();
     w.torque_reference = o.torque_reference_m;
     w.reference_world = o.torque_reference_m;
+    if (o.spring) {
+        w.sprung = true;
+        w.spring = *o.spring;
+        w.spring.direction.normalize();
+        const double t = im.time_s();
+        const auto cs =
+            w.spring.cam.evaluate(w.motion.rotation_angle_rad(t) + w.spring.phase_offset_rad);
+        // the wall starts where it was given unless the groove holds it open
+        w.s = std::min(std::max(cs.s_m, 0.0), w.spring.max_opening_m);
+        w.s_dot = 0.0;
+    }
+    // kinematics at the current time (a wall added between runs)
+    if (w.moving) {
+        const double t = im.time_s();
+        w.pose = w.pose_at(t);
+        w.rot = w.pose.rotation.toRotationMatrix();
+        w.omega = w.motion.angular_velocity(t);
+        w.d_world = w.rot * w.spring.direction;
+        w.v_origin = w.motion.velocity_at(t, Vec3::Zero()) + w.s_dot * w.d_world;
+        w.reference_world = w.pose.apply(w.torque_reference);
+        w.pose_at_rebuild = w.pose;
+    }
     return w;
 }
 
@@ -40,7 +96,7 @@ Result<WallIdx> Simulation::add_plane(const geometry::Plane& plane, const WallOp
         std::abs(plane.normal.norm() - 1.0) > 1e-9)
         return Error::at(ErrorCode::invalid_value, "/wall/plane",
                          "plane needs a finite point and a unit normal");
-    auto w = make_wall(options, detail::WallKind::plane);
+    auto w = make_wall(im, options, detail::WallKind::plane);
     w.plane = plane;
     im.walls.push_back(std::move(w));
     im.mark_dirty();
@@ -57,7 +113,7 @@ Result<WallIdx> Simulation::add_cylinder(const geometry::Cylinder& cylinder,
         return Error::at(
             ErrorCode::invalid_value, "/wall/cylinder",
             "cylinder needs radius > 0, z_max > z_min and a unit axis (use Cylinder::create)");
-    auto w = make_wall(options, detail::WallKind::cylinder);
+    auto w = make_wall(im, options, detail::WallKind::cylinder);
     w.cylinder = cylinder;
     // Bounding box of the finite cylinder (its two end discs) in the body frame.
     const Vec3 a = cylinder.axis_dir;
@@ -78,7 +134,7 @@ Result<WallIdx> Simulation::add_mesh(geometry::TriangleMesh mesh, const WallOpti
         return v.take_error();
     if (mesh.triangle_count() == 0)
         return Error::at(ErrorCode::invalid_value, "/wall/mesh", "mesh wall has no triangles");
-    auto w = make_wall(options, detail::WallKind::mesh);
+    auto w = make_wall(im, options, detail::WallKind::mesh);
     w.body_bounds = mesh.bounds();
     w.mesh = std::move(mesh);
     w.bins_margin = 0.0; // bins are built at the first rebuild, for the largest sphere + skin
@@ -87,14 +143,42 @@ Result<WallIdx> Simulation::add_mesh(geometry::TriangleMesh mesh, const WallOpti
     return WallIdx{static_cast<std::uint32_t>(im.walls.size() - 1)};
 }
 
+void Simulation::Impl::advance_springs(double t_next) {
+    const double dt = config.dt_s;
+    for (auto& w : walls) {
+        if (!w.sprung)
+            continue;
+        const WallSpring& sp = w.spring;
+        // symplectic Euler on the force of the last evaluation
+        const double a =
+            (w.f_along - sp.preload_n - sp.stiffness_n_m * w.s - sp.damping_n_s_m * w.s_dot) /
+            sp.mass_kg;
+        w.s_dot += dt * a;
+        w.s += dt * w.s_dot;
+        const auto cs = sp.cam.evaluate(w.motion.rotation_angle_rad(t_next) + sp.phase_offset_rad);
+        if (w.s < cs.s_m) {
+            w.s = cs.s_m;
+            w.s_dot = cs.ds_m_per_rad * rotation_rate(w.motion, t_next, dt);
+        }
+        if (w.s > sp.max_opening_m) {
+            w.s = sp.max_opening_m;
+            w.s_dot = std::min(w.s_dot, 0.0);
+        }
+    }
+}
+
 void Simulation::Impl::update_wall_kinematics(double t) {
     for (auto& w : walls) {
         if (!w.moving)
             continue;
-        w.pose = w.motion.pose(t);
+        w.pose = w.pose_at(t);
         w.rot = w.pose.rotation.toRotationMatrix();
         w.omega = w.motion.angular_velocity(t);
         w.v_origin = w.motion.velocity_at(t, Vec3::Zero());
+        if (w.sprung) {
+            w.d_world = w.rot * w.spring.direction;
+            w.v_origin += w.s_dot * w.d_world;
+        }
         w.reference_world = w.pose.apply(w.torque_reference);
         // The displacement field since the rebuild is affine, so its norm is largest at a corner of
         // any box holding the relevant surface: the geometry's bounds, or the domain for planes.
@@ -157,7 +241,61 @@ geometry::Pose Simulation::wall_pose(WallIdx wall) const {
     if (!wall.valid() || wall.value >= impl_->walls.size())
         return {};
     const auto& w = impl_->walls[wall.value];
-    return w.moving ? w.motion.pose(impl_->time_s()) : geometry::Pose{};
+    return w.moving ? w.pose_at(impl_->time_s()) : geometry::Pose{};
+}
+
+double Simulation::wall_opening_m(WallIdx wall) const {
+    if (!wall.valid() || wall.value >= impl_->walls.size())
+        return 0.0;
+    const auto& w = impl_->walls[wall.value];
+    return w.sprung ? w.s : 0.0;
+}
+
+Result<void> Simulation::set_wall_motion(WallIdx wall, geometry::RigidMotion motion) {
+    auto& im = *impl_;
+    if (!wall.valid() || wall.value >= im.walls.size())
+        return Error::at(ErrorCode::invalid_value, "/wall",
+                         "set_wall_motion: no wall with index " + std::to_string(wall.value));
+    auto& w = im.walls[wall.value];
+    const double t = im.time_s();
+    const geometry::Pose a = w.motion.pose(t), b = motion.pose(t);
+    const double dx = (a.translation - b.translation).norm();
+    const double dq = a.rotation.angularDistance(b.rotation);
+    if (!(dx <= 1e-9) || !(dq <= 1e-9)) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "set_wall_motion: the new motion of wall %u ('%s') is not continuous at t = "
+                      "%.9g s: pose differs by %.3g m and %.3g rad (limit 1e-9)",
+                      wall.value, w.name.c_str(), t, dx, dq);
+        return Error::at(ErrorCode::invalid_value,
+                         "/wall/" + std::to_string(wall.value) + "/motion", buf);
+    }
+    const bool was_moving = w.moving;
+    w.motion = std::move(motion);
+    w.moving = !w.motion.is_stationary() || w.sprung;
+    if (w.moving) {
+        w.pose = w.pose_at(t);
+        w.rot = w.pose.rotation.toRotationMatrix();
+        w.omega = w.motion.angular_velocity(t);
+        w.v_origin = w.motion.velocity_at(t, Vec3::Zero());
+        if (w.sprung) {
+            w.d_world = w.rot * w.spring.direction;
+            w.v_origin += w.s_dot * w.d_world;
+        }
+        w.reference_world = w.pose.apply(w.torque_reference);
+        if (!was_moving) // a static wall's rebuild pose is the identity
+            w.pose_at_rebuild = geometry::Pose{};
+    } else {
+        // the pose at t is the identity within 1e-9; a static wall is evaluated in world frame
+        w.pose = geometry::Pose{};
+        w.rot = Eigen::Matrix3d::Identity();
+        w.omega = Vec3::Zero();
+        w.v_origin = Vec3::Zero();
+        w.reference_world = w.torque_reference;
+        w.displacement_since_rebuild = 0.0;
+        im.need_rebuild = true; // its motion since the last rebuild is no longer tracked
+    }
+    return {};
 }
 
 } // namespace sowsim::dem

@@ -60,6 +60,8 @@ struct Sample {
     const ParticleSnapshot* particles = nullptr; // only on snapshot samples
 };
 
+// time_s, position and velocity are those at the end of the step at which the centre of mass was
+// first inside the region (removal regions are tested every step).
 struct BodyRemoved {
     double time_s = 0.0;
     BodyId id;
@@ -67,6 +69,7 @@ struct BodyRemoved {
     Vec3 position_m = Vec3::Zero();
     Vec3 velocity_m_s = Vec3::Zero();
     double mass_kg = 0.0;
+    double peak_contact_force_n = 0.0; // largest single contact force since insertion
 };
 
 struct BodyInserted {

@@ -28,6 +28,14 @@
 // bulk quantities (energies, bed height, wall loads) agree statistically. (The unit test's 400-
 // sphere bed shows no difference at all after 3000 steps at 1 vs 2 threads.)
 //
+// Walls may be sprung (WallOptions::spring: a 1-DOF slider on its prescribed motion held closed by
+// a preloaded spring and a cam groove; wall_opening_m() reads it), and set_wall_motion() swaps a
+// wall's motion between runs when the new one continues the old pose. Removal regions are tested
+// at every step, so Observer::on_removed gets the time, position and velocity of the step at which
+// the centre of mass entered the region (removed bodies leave the contact loops at the next step).
+// peak_contact_force_n() (and BodyRemoved::peak_contact_force_n) is the largest single contact
+// force a body has felt.
+//
 // Not thread-safe: one Simulation is driven by one caller thread; it uses OpenMP internally.
 #pragma once
 
@@ -70,6 +78,27 @@ struct ClumpSpec {
     Vec3 angular_velocity_rad_s = Vec3::Zero();
 };
 
+// A sprung wall is a 1-DOF slider riding on its prescribed motion (the finger-spoon's dynamic
+// finger, the pickup finger's clamp): its placement at t is motion.pose(t) applied to the t = 0
+// geometry displaced by s * direction. Each step the engine integrates (symplectic Euler, the
+// particle force of the previous step)
+//   m s'' = F_particles_on_wall . d_world - (preload_n + stiffness_n_m * s) - damping_n_s_m * s'
+// with d_world = direction rotated by the motion's current rotation, then enforces the groove
+// s >= s_cam(phase) (a force-closed roller: below it, s = s_cam and s' = ds_cam/dphase *
+// dphase/dt) and s <= max_opening_m (there s' <= 0). phase = motion.rotation_angle_rad(t) +
+// phase_offset_rad. Contacts see the wall velocity including s' d_world. The follower feels no
+// gravity (fold its weight into preload_n).
+struct WallSpring {
+    Vec3 direction = Vec3::UnitX(); // opening direction, in the wall's t = 0 frame
+    double mass_kg = 0.01;          // effective mass of the follower along direction (> 0)
+    double preload_n = 0.0;         // spring force at s = 0 (closing)
+    double stiffness_n_m = 0.0;     // closing force = preload_n + stiffness_n_m * s (>= 0)
+    double damping_n_s_m = 0.0;     // (>= 0)
+    geometry::CamLaw cam;           // groove: the opening is at least s_cam(phase)
+    double phase_offset_rad = 0.0;
+    double max_opening_m = 0.02; // > 0
+};
+
 // A wall's geometry is given in world coordinates at t = 0; `motion` moves it rigidly from there
 // (pose(t) maps the t = 0 placement to the placement at t). The wall velocity at the contact
 // point enters the relative velocity.
@@ -79,6 +108,8 @@ struct WallOptions {
     geometry::RigidMotion motion{};
     Vec3 torque_reference_m = Vec3::Zero(); // WallLoad::torque_nm is about this point (world, t =
                                             // 0, moving with the wall)
+    std::optional<WallSpring> spring;       // a sprung wall (see WallSpring); starts at
+                                            // s = min(max(0, s_cam), max_opening_m), at rest
 };
 
 // Diagnosis of check_time_step() (also available when it passes).
@@ -125,6 +156,11 @@ public:
     Result<RegionIdx> add_removal_region(const RemovalRegionConfig& config);
     // Removes a body at once (no event). False when it does not exist.
     bool remove_body(BodyId id);
+    // Replaces a wall's prescribed motion between runs (a motor whose omega(t) changes while the
+    // simulation runs). The new motion must give the same pose at time_s() within 1e-9 m and
+    // 1e-9 rad (a profile whose past is unchanged), else Error{invalid_value} naming the wall.
+    // Contacts, their history and a sprung wall's opening are kept.
+    Result<void> set_wall_motion(WallIdx wall, geometry::RigidMotion motion);
 
     // ---- running ---------------------------------------------------------------------------
     // Error{unstable_time_step} naming T_R, t_c and the limits when dt is too large. The result
@@ -164,9 +200,14 @@ public:
     WallLoad wall_load(WallIdx wall) const; // at the last step
     std::vector<WallLoad> wall_loads() const;
     double wall_work_j(WallIdx wall) const;       // integral of power_w since creation
-    geometry::Pose wall_pose(WallIdx wall) const; // at time_s()
-    std::size_t contact_count() const;            // touching at the last step (pairs + walls)
-    std::vector<ContactInfo> contacts() const;    // evaluated at the current state
+    geometry::Pose wall_pose(WallIdx wall) const; // at time_s() (a sprung wall's opening included)
+    double wall_opening_m(WallIdx wall) const;    // a sprung wall's current s (0 for others)
+    // Largest magnitude of a single contact force (pair or wall: normal + tangential) on the body
+    // since it was inserted, a seed damage proxy (NaN for a body that is not alive; a removed
+    // body's value comes with its BodyRemoved event).
+    double peak_contact_force_n(BodyId id) const;
+    std::size_t contact_count() const;         // touching at the last step (pairs + walls)
+    std::vector<ContactInfo> contacts() const; // evaluated at the current state
     InserterStatus inserter_status(InserterIdx i) const;
     RemovalStatus removal_status(RegionIdx r) const;
     const Timings& timings() const;

@@ -1,10 +1,509 @@
-// PLACEHOLDER until the pickup_finger builder lands: replace this whole file.
+// Pickup-finger (clamping splint) potato meter (devices.md §4) as walls for the DEM level.
+//
+// Frame: the study's (x, y) with the origin at the disc centre is world (x, z); the disc turns
+// counter-clockwise in it (rotor axis -y), so a clamp rises on the +x side, where the clearing
+// rollers throw extras off at theta in (0, 50 deg) towards the guard plate's top A. Splints stand
+// on the -y side of the disc face (frame axial +). The bottom of the disc runs towards +x, so the
+// planter travels -x (the tuber leaves backwards).
+//
+// Our readings (the study gives the figures, not the assembly; sizes it leaves out are in
+// `dimensions`):
+// - The splint is a flat plate parallel to the disc face (35 wide, splint_length_mm long
+//   radially, corner radii 15 upper left / 20 upper right at its outer end, left = trailing side),
+//   its clamping face the 1 mm polyolefin cover (HDPE). The tuber is clamped between the disc face
+//   and the splint. The splints are centred on the pitch circle Z D / (2 pi) (D =
+//   splint_distance_mm, default the arc 2 pi R / Z: R = 250 is where the study's clearing
+//   trajectory starts, i.e. the clamped tuber's radius), and the disc plate reaches the splints'
+//   outer ends so the tuber has its counter-face (a plate only to R would clamp half a tuber).
+// - Gap = splint_gap_min_mm (limit ring, s = 0) + the follower opening s. The slideway cam's
+//   travels S1 = 70 (drop) and S2 = 60 (fill) are the gaps; the cam acts on the opening above the
+//   ring, so geometry::pickup_finger_cam gets open = gap_drop - gap_min and fill = gap_fill -
+//   gap_min with the study's angles. The roller phase delta is counted so that the clamp has
+//   closed (delta = 45 deg, end of S2) at the bottom of the disc: theta = delta + 225 deg.
+// - Leaf spring: stiffness 1 / (z per newton) of analytic::leaf_spring (65Mn, b, l2, E, I); the
+//   preload is the study's smallest clamp force 2.0 N at the limit ring, so the force grows to
+//   2.0 + k (gap_fill - gap_min) at the filling gap (3.3 N at the defaults against the printed
+//   3.6 N: the printed 2.0..3.6 N over z = 49..89 mm is a stiffer spring than the formula gives;
+//   see analytic/pickup_finger.hpp).
+// - Clearing swing: a prescribed follower on the splint's motion (not a rotation: a rigid motion
+//   has one rotation, the disc's): three harmonic strokes away from the disc and back, one per
+//   clearing roller at clearing_release_angle_deg and 10 deg either side, of clearing_shift_mm / 2
+//   (the splint's mean distance change when its far end swings by the shift). The spring opening
+//   rides on top of it.
+// - Seed box: the bottom of the housing between the disc and the front cover, closed towards the
+//   drop by a radial wall 5 deg after the drop opening (a slot lets the open splint through) and
+//   towards the carrying channel by the guard plate from A down to that wall. Extras that pass
+//   above A fall into the carrying channel and leave through the drop opening with the clamped
+//   tuber, as in the study.
+#include "finger_spoon_mesh.hpp"
+#include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
 
 namespace sowsim::meters {
+namespace {
 
-Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene&) {
-    return Error{ErrorCode::unsupported, "the pickup_finger DEM geometry is not built yet", {}};
+using detail::MeshAccumulator;
+using detail::PlateFrame;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kMaxStepRad = 4.0 * kDeg;
+
+// Published splint corner radii (devices.md §4), not scene fields.
+constexpr double kCornerLeftM = 15e-3;
+constexpr double kCornerRightM = 20e-3;
+constexpr int kCornerSegments = 4;
+
+// Unpublished sizes (our readings, in `dimensions`).
+constexpr double kDeltaToThetaDeg = 225.0; // clamp closed (delta 45) at the bottom (theta 270)
+constexpr double kHousingClearanceM = 5e-3;
+constexpr double kSlotHalfM = 3e-3;       // box-wall slot around the passing splint
+constexpr double kFrontRoomM = 10e-3;     // splint at its widest gap to the front cover
+constexpr double kWallAfterOpenDeg = 5.0; // box wall after the drop opening
+constexpr double kRollerSpacingDeg = 10.0;
+constexpr double kStrokeHalfSpanDeg = 4.0;
+constexpr double kSplintPlateM = 2e-3; // steel splint under its 1 mm cover
+constexpr double kCoverM = 1e-3;       // polyolefin cover (devices.md)
+constexpr double kCrankAreaM2 = 20e-6; // crank arm 5 x 4 mm over the clamp length b
+constexpr double kSteelDensity = 7850.0;
+constexpr double kCoverDensity = 950.0; // HDPE
+constexpr double kPileFraction = 0.6;
+constexpr double kPreloadN = 2.0; // the study's smallest clamp force
+
+constexpr const char* kDiscMaterial = "steel (carbon, Q235/45#/65Mn)";
+constexpr const char* kSplintMaterial = "HDPE"; // the polyolefin cover is the clamping face
+constexpr const char* kHousingMaterial = "stainless steel 304";
+constexpr const char* kCoverMaterial = "PMMA (acrylic, plexiglass)";
+
+std::string num(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+Error invalid(std::vector<std::string> paths, const std::string& message) {
+    Error e{ErrorCode::invalid_value, message, {}};
+    for (std::string& p : paths)
+        e.fields.push_back({std::move(p), message});
+    return e;
+}
+
+double wrap_2pi(double a) {
+    a = std::fmod(a, 2.0 * kPi);
+    return a < 0.0 ? a + 2.0 * kPi : a;
+}
+
+// Splint outline in its own (t, r) plane: t along the motion (right = leading), r radial outward
+// (upper = outer end), centred; counter-clockwise, duplicate corners removed.
+std::vector<std::pair<double, double>> splint_outline(double width_m, double length_m) {
+    const double hw = 0.5 * width_m, hl = 0.5 * length_m;
+    std::vector<std::pair<double, double>> pts{{-hw, -hl}, {hw, -hl}};
+    for (int i = 0; i <= kCornerSegments; ++i) { // upper right
+        const double a = 0.5 * kPi * i / kCornerSegments;
+        pts.emplace_back(hw - kCornerRightM + kCornerRightM * std::cos(a),
+                         hl - kCornerRightM + kCornerRightM * std::sin(a));
+    }
+    for (int i = 0; i <= kCornerSegments; ++i) { // upper left
+        const double a = 0.5 * kPi + 0.5 * kPi * i / kCornerSegments;
+        pts.emplace_back(-hw + kCornerLeftM + kCornerLeftM * std::cos(a),
+                         hl - kCornerLeftM + kCornerLeftM * std::sin(a));
+    }
+    std::vector<std::pair<double, double>> out;
+    for (const auto& q : pts)
+        if (out.empty() ||
+            std::hypot(q.first - out.back().first, q.second - out.back().second) > 1e-9)
+            out.push_back(q);
+    if (std::hypot(out.front().first - out.back().first, out.front().second - out.back().second) <=
+        1e-9)
+        out.pop_back();
+    return out;
+}
+
+} // namespace
+
+Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene) {
+    const analytic::PickupFingerParams& p = scene.analytic.pickup_finger;
+    const analytic::PickupFingerGeometry& g = p.geometry;
+    const scene::SplintGaps& gaps = scene.splint_gaps;
+
+    // --- inputs ---------------------------------------------------------------------------
+    const analytic::OperatingValues op = analytic::operating_values(p.operating.point, g.clamps);
+    if (!op.ok)
+        return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
+    const double omega = 2.0 * kPi * op.meter_speed_rpm / 60.0;
+    double tuber_max_m = 0.0, tuber_volume_m3 = 0.0, weights = 0.0;
+    for (const analytic::SeedClass& c : p.seeds.classes) {
+        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+        tuber_volume_m3 +=
+            c.weight * kPi / 6.0 * 1e-9 * c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean;
+        weights += c.weight;
+    }
+    if (!(tuber_max_m > 0.0) || !(weights > 0.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds",
+                         "the tuber population has no sized class");
+    tuber_volume_m3 /= weights;
+    if (g.clamps < 1)
+        return Error::at(ErrorCode::invalid_value, "/scene/geometry/clamps",
+                         "the disc needs at least one clamp");
+
+    const double radius = 0.5e-3 * g.disc_diameter_mm;
+    const double arc_pitch_m = 2.0 * kPi * radius / g.clamps;
+    const double distance_m = g.splint_distance_mm ? 1e-3 * *g.splint_distance_mm : arc_pitch_m;
+    const double r_pitch = distance_m * g.clamps / (2.0 * kPi); // splint centres
+    if (r_pitch > radius * (1.0 + 1e-9))
+        return invalid({"/scene/geometry/splint_distance_mm"},
+                       "splint distance D = " + num(1e3 * distance_m) + " mm puts the " +
+                           std::to_string(g.clamps) + " splints on a " + num(2e3 * r_pitch) +
+                           " mm circle, beyond the " + num(g.disc_diameter_mm) +
+                           " mm disc (D is at most 2 pi R / Z = " + num(1e3 * arc_pitch_m) +
+                           " mm)");
+    const double width = 1e-3 * g.splint_width_mm;
+    const double length = 1e-3 * g.splint_length_mm;
+    if (kCornerLeftM + kCornerRightM > width + 1e-9)
+        return invalid(
+            {"/scene/geometry/splint_width_mm"},
+            "a " + num(g.splint_width_mm) +
+                " mm splint cannot carry its 15 and 20 mm corner radii (at least 35 mm)");
+    if (std::max(kCornerLeftM, kCornerRightM) > length + 1e-9)
+        return invalid({"/scene/geometry/splint_length_mm"},
+                       "a " + num(g.splint_length_mm) +
+                           " mm splint is shorter than its 20 mm corner radius");
+    const double r_in = r_pitch - 0.5 * length;  // splints' inner ends
+    const double r_out = r_pitch + 0.5 * length; // and outer ends
+    if (r_in < 0.25 * r_pitch)
+        return invalid({"/scene/geometry/splint_length_mm", "/scene/geometry/disc_diameter_mm"},
+                       "a " + num(g.splint_length_mm) + " mm splint reaches from the " +
+                           num(1e3 * r_pitch) + " mm pitch circle to within " + num(1e3 * r_in) +
+                           " mm of the shaft");
+    const double pitch = 2.0 * kPi / g.clamps;
+    const double inner_pitch_m = pitch * r_in;
+    if (width + 2e-3 >= inner_pitch_m)
+        return invalid({"/scene/geometry/splint_width_mm", "/scene/geometry/clamps"},
+                       "splints " + num(g.splint_width_mm) + " mm wide do not fit " +
+                           std::to_string(g.clamps) + " to the disc: their inner ends are " +
+                           num(1e3 * inner_pitch_m) + " mm apart");
+    if (!(gaps.fill_mm > gaps.min_mm))
+        return invalid({"/scene/geometry/splint_gap_fill_mm"},
+                       "the filling gap must exceed the limit-ring gap " + num(gaps.min_mm) +
+                           " mm");
+    if (gaps.drop_mm < gaps.fill_mm)
+        return invalid({"/scene/geometry/splint_gap_drop_mm"},
+                       "the dropping gap must be at least the filling gap " + num(gaps.fill_mm) +
+                           " mm");
+    const double guard_x = 1e-3 * g.guard_top_x_mm, guard_z = 1e-3 * g.guard_top_y_mm;
+    const double wall_inner = r_in - kHousingClearanceM;
+    if (std::hypot(guard_x, guard_z) >= r_in - 2e-3)
+        return invalid({"/scene/geometry/guard_top_x_mm", "/scene/geometry/guard_top_y_mm"},
+                       "the guard plate's top A = (" + num(g.guard_top_x_mm) + ", " +
+                           num(g.guard_top_y_mm) + ") mm lies in the clamps' path (splints from " +
+                           num(1e3 * r_in) + " mm outwards)");
+
+    // --- cam, spring, swing ----------------------------------------------------------------
+    geometry::PickupFingerCamParams cam_params;
+    cam_params.open_m = 1e-3 * (gaps.drop_mm - gaps.min_mm);
+    cam_params.fill_m = 1e-3 * (gaps.fill_mm - gaps.min_mm);
+    auto cam = geometry::pickup_finger_cam(cam_params);
+    if (!cam.ok())
+        return invalid({"/scene/geometry/splint_gap_drop_mm"},
+                       "the slideway cam cannot be built: " + cam.error().message);
+    const analytic::LeafSpringResponse per_newton = analytic::leaf_spring(
+        1.0, 1e-3 * g.clamp_length_mm, 1e-3 * g.spring_length_mm, g.spring_modulus_pa,
+        1e-3 * g.spring_width_mm, 1e-3 * g.spring_thickness_mm);
+    if (!(per_newton.tip_displacement_m > 0.0) || !std::isfinite(per_newton.tip_displacement_m))
+        return invalid({"/scene/geometry/spring_length_mm", "/scene/geometry/clamp_length_mm"},
+                       "the leaf spring (l2 = " + num(g.spring_length_mm) + " mm, b = " +
+                           num(g.clamp_length_mm) + " mm) has no positive tip compliance");
+    const double stiffness = 1.0 / per_newton.tip_displacement_m;
+    const double follower_mass =
+        kSteelDensity *
+            (width * length * kSplintPlateM + kCrankAreaM2 * 1e-3 * g.clamp_length_mm +
+             1e-9 * g.spring_thickness_mm * g.spring_width_mm * g.spring_length_mm / 3.0) +
+        kCoverDensity * width * length * kCoverM;
+
+    const double swing_m = 0.5e-3 * g.clearing_shift_mm;
+    std::optional<geometry::CamLaw> swing;
+    if (swing_m > 0.0) {
+        std::vector<geometry::CamSegment> strokes;
+        for (int i = -1; i <= 1; ++i) {
+            const double at = g.clearing_release_angle_deg + i * kRollerSpacingDeg;
+            strokes.push_back({geometry::CamSegmentKind::harmonic, at - kStrokeHalfSpanDeg,
+                               kStrokeHalfSpanDeg, swing_m});
+            strokes.push_back(
+                {geometry::CamSegmentKind::harmonic, at, kStrokeHalfSpanDeg, -swing_m});
+        }
+        auto law = geometry::CamLaw::create(std::move(strokes), 0.0);
+        if (!law.ok())
+            return invalid({"/scene/geometry/clearing_release_angle_deg"},
+                           "the clearing strokes cannot be built: " + law.error().message);
+        swing = std::move(law.value());
+    }
+
+    // --- zones (study angles theta, increasing with the rotation) ---------------------------
+    const double open_start =
+        wrap_2pi((cam_params.open_start_deg + kDeltaToThetaDeg) * kDeg);  // 205 deg
+    const double open_end = open_start + cam_params.open_span_deg * kDeg; // 215
+    const double release = open_start + 0.5 * cam_params.open_span_deg * kDeg;
+    const double wall_angle = open_end + kWallAfterOpenDeg * kDeg;
+    const double closed = wrap_2pi(
+        (cam_params.close_start_deg + cam_params.close_span_deg + kDeltaToThetaDeg) * kDeg);
+    const double clear_end =
+        (g.clearing_release_angle_deg + kRollerSpacingDeg + kStrokeHalfSpanDeg) * kDeg;
+
+    PlateFrame frame;
+    frame.axis = -Vec3::UnitY();
+    frame.reference = Vec3::UnitX();
+
+    MeterGeometry out;
+    out.rotor = {Vec3::Zero(), frame.axis, frame.reference, omega};
+    out.travel_dir = -Vec3::UnitX();
+    out.fill_start_rad = open_end - 2.0 * kPi; // clamp fully open after the drop
+    out.fill_end_rad = closed - 2.0 * kPi;     // clamp closed at the bottom
+    out.readout_rad =
+        clear_end + 2.0 * kPi * std::floor((out.fill_end_rad - clear_end) / (2.0 * kPi) + 1.0);
+    out.release_rad =
+        release + 2.0 * kPi * std::floor((out.readout_rad - release) / (2.0 * kPi) + 1.0);
+
+    const double gap_min = 1e-3 * gaps.min_mm;
+    const double gap_at_wall =
+        gap_min + cam.value().displacement_m(wall_angle - kDeltaToThetaDeg * kDeg);
+    const double box_depth = 1e-3 * gaps.drop_mm + kFrontRoomM; // disc face to the front cover
+    const double r_housing = r_out + kHousingClearanceM;
+    const double r_disc = std::max(radius, r_out);
+    const double r_cover = r_housing + 5e-3;
+    const double r_centre = r_pitch;
+
+    auto rotating = geometry::RigidMotion::rotating(frame.origin, frame.axis, omega);
+    if (!rotating.ok())
+        return rotating.take_error();
+
+    // --- disc (rotor) ---------------------------------------------------------------------
+    {
+        MeshAccumulator disc;
+        disc.add_annular_sector(frame, 0.0, r_disc, 0.0, 2.0 * kPi, 0.0, kMaxStepRad);
+        auto mesh = disc.build("pickup-finger disc");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.rotor_part = 0;
+        out.parts.push_back({"disc", PartRole::rotor, std::move(mesh.value()), rotating.value(),
+                             kDiscMaterial, std::nullopt});
+    }
+
+    // --- splints (sprung) --------------------------------------------------------------------
+    const auto outline = splint_outline(width, length);
+    for (int k = 0; k < g.clamps; ++k) {
+        // Clamp 0 reaches the drop first, half a pitch before it at t = 0.
+        const double theta =
+            out.fill_start_rad + wrap_2pi(release - (k + 0.5) * pitch - out.fill_start_rad);
+        const Vec3 er = frame.radial(theta), et = frame.tangential(theta);
+        const Vec3 centre = frame.point(r_centre, theta, gap_min);
+        MeshAccumulator splint;
+        Vec3 mid = Vec3::Zero();
+        for (const auto& q : outline)
+            mid += centre + q.first * et + q.second * er;
+        mid /= static_cast<double>(outline.size());
+        const std::uint32_t c = splint.add_vertex(mid);
+        std::vector<std::uint32_t> ring;
+        for (const auto& q : outline)
+            ring.push_back(splint.add_vertex(centre + q.first * et + q.second * er));
+        for (std::size_t i = 0; i < ring.size(); ++i)
+            splint.add_triangle(c, ring[i], ring[(i + 1) % ring.size()]);
+        char name[32];
+        std::snprintf(name, sizeof name, "splint_%02d", k);
+        auto mesh = splint.build(name);
+        if (!mesh.ok())
+            return mesh.take_error();
+
+        geometry::RotationSpec rot{frame.origin, frame.axis,
+                                   geometry::AngularProfile::constant(omega)};
+        std::optional<geometry::FollowerSpec> follower;
+        if (swing)
+            follower = geometry::FollowerSpec{*swing, frame.axis, theta, std::nullopt};
+        auto motion = geometry::RigidMotion::create(rot, std::nullopt, follower);
+        if (!motion.ok())
+            return motion.take_error();
+
+        SpringFollower spring;
+        spring.direction = frame.axis; // away from the disc face
+        spring.mass_kg = follower_mass;
+        spring.preload_n = kPreloadN;
+        spring.stiffness_n_m = stiffness;
+        spring.cam = cam.value();
+        spring.phase_offset_rad = theta - kDeltaToThetaDeg * kDeg;
+        spring.max_opening_m = cam_params.open_m + kFrontRoomM - kCoverM;
+        out.parts.push_back({name, PartRole::sprung, std::move(mesh.value()),
+                             std::move(motion.value()), kSplintMaterial, spring});
+
+        Pocket pocket;
+        pocket.index = k;
+        pocket.part = 0;
+        pocket.centre_m = frame.point(r_centre, theta, 0.5e-3 * gaps.fill_mm);
+        pocket.capture_radius_m = 0.5 * length;
+        pocket.phase0_rad = theta;
+        out.pockets.push_back(pocket);
+    }
+
+    // --- housing: outer wall with the drop opening, seed-box wall with the splint slot ---------
+    {
+        MeshAccumulator housing;
+        housing.add_arc_band(frame, r_housing, wall_angle, open_start + 2.0 * kPi, 0.0, box_depth,
+                             kMaxStepRad);
+        const double slot_lo = gap_at_wall - kSlotHalfM, slot_hi = gap_at_wall + kSlotHalfM;
+        const double slot_r0 = r_in - 2e-3, slot_r1 = r_out + 2e-3;
+        housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, 0.0, slot_lo);
+        housing.add_radial_strip(frame, wall_angle, wall_inner, slot_r0, slot_lo, slot_hi);
+        if (r_housing - slot_r1 > 0.5e-3)
+            housing.add_radial_strip(frame, wall_angle, slot_r1, r_housing, slot_lo, slot_hi);
+        if (box_depth - slot_hi > 0.5e-3)
+            housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, slot_hi, box_depth);
+        auto mesh = housing.build("housing");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"housing",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kHousingMaterial,
+                             std::nullopt});
+    }
+
+    // --- guard plate: from its top A down to the seed-box wall's inner end
+    // ------------------------
+    {
+        const Vec3 top(guard_x, 0.0, guard_z);
+        const Vec3 foot = frame.point(wall_inner, wall_angle, 0.0);
+        MeshAccumulator guard;
+        guard.add_quad(top, foot, foot + box_depth * frame.axis, top + box_depth * frame.axis);
+        auto mesh = guard.build("guard plate");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"guard",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kHousingMaterial,
+                             std::nullopt});
+    }
+
+    // --- front cover
+    // ------------------------------------------------------------------------------
+    {
+        MeshAccumulator cover;
+        cover.add_annular_sector(frame, 0.0, r_cover, 0.0, 2.0 * kPi, box_depth, kMaxStepRad);
+        auto mesh = cover.build("front cover");
+        if (!mesh.ok())
+            return mesh.take_error();
+        out.parts.push_back({"cover",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             kCoverMaterial,
+                             std::nullopt});
+    }
+
+    // --- seed box: tubers at the bottom, level with the splints' inner ends --------------------
+    const double pile_top = std::max(-r_in, -r_housing + tuber_max_m);
+    geometry::Aabb pile;
+    double pile_area = 0.0;
+    {
+        const double step = 1e-3;
+        for (double x = -r_housing; x <= r_housing; x += step)
+            for (double z = -r_housing; z <= pile_top; z += step) {
+                const double theta = wrap_2pi(std::atan2(z, x));
+                const bool in_box = wrap_2pi(theta - wall_angle) <=
+                                    wrap_2pi(open_start - wall_angle); // not in the drop opening
+                if (std::hypot(x, z) <= r_housing && in_box) {
+                    pile_area += step * step;
+                    pile.add(Vec3(x, 0.0, z));
+                }
+            }
+    }
+    out.seeds_to_keep = std::max(
+        1, static_cast<int>(std::lround(kPileFraction * pile_area * box_depth / tuber_volume_m3)));
+    pile.add(Vec3(pile.lo.x(), -box_depth, pile_top + tuber_max_m));
+    out.seed_region = dem::Box{pile.lo, pile.hi};
+    {
+        const double z_lo = pile_top + 0.5 * tuber_max_m;
+        const double z_hi = pile_top + 1.5 * tuber_max_m;
+        const double track = r_in - 2e-3;
+        const double hx = std::sqrt(std::max(0.0, track * track - z_lo * z_lo)) - 0.5 * tuber_max_m;
+        if (hx < 0.25 * tuber_max_m)
+            return invalid({"/scene/geometry/splint_length_mm", "/scene/geometry/disc_diameter_mm"},
+                           "the seed box inside the splints' inner ends (" + num(1e3 * r_in) +
+                               " mm) has no room to add tubers above the seed mass");
+        out.seed_source =
+            dem::Box{Vec3(-hx, -0.9 * box_depth, z_lo), Vec3(hx, -0.1 * box_depth, z_hi)};
+    }
+
+    // --- outlet below the drop opening -----------------------------------------------------------
+    const Vec3 release_point = frame.point(r_centre, release, 0.5e-3 * gaps.fill_mm);
+    const double x_lo = release_point.x() - 70e-3, x_hi = release_point.x() + 10e-3;
+    double z_top = release_point.z();
+    for (double x = x_lo; x <= x_hi; x += 1e-3)
+        if (std::abs(x) < r_housing)
+            z_top = std::min(z_top, -std::sqrt(r_housing * r_housing - x * x));
+    z_top -= 5e-3;
+    out.outlet = dem::Box{Vec3(x_lo, -box_depth - 5e-3, z_top - 80e-3), Vec3(x_hi, 5e-3, z_top)};
+    out.drop_point_m = Vec3(release_point.x(), release_point.y(), z_top);
+
+    geometry::Aabb domain;
+    for (const MeterPart& part : out.parts) {
+        const geometry::Aabb b = part.mesh.bounds();
+        domain.add(b.lo);
+        domain.add(b.hi);
+    }
+    domain.add(out.outlet.min);
+    domain.add(out.outlet.max);
+    domain.inflate(30e-3);
+    out.domain = dem::Box{domain.lo, domain.hi};
+
+    out.left_out = {
+        "crank arms, sleeves and leaf-spring bodies: off the tubers' path; the spring acts through "
+        "each splint's SpringFollower",
+        "slideway cam and roller: their travel is each splint's cam bound",
+        "clearing rollers and clearing switch: their swing is a prescribed stroke of the splint "
+        "(translation; the splint's tilt is not modelled)",
+        "leaf-spring tip rotation theta1: the splint translates only",
+        "limit ring: the follower's s >= 0",
+        "frame, drive, shaft: carry no tuber",
+        "seed hopper above the box: the seed mass is kept by insertion (seed_source)",
+        "drop tube below the outlet: the fall to the bed is the free-flight stage"};
+    const double to_deg = 1.0 / kDeg;
+    out.dimensions = {
+        {"splint_pitch_circle_radius_mm", 1e3 * r_pitch},
+        {"disc_plate_radius_mm", 1e3 * r_disc},
+        {"splint_inner_radius_mm", 1e3 * r_in},
+        {"splint_distance_mm", 1e3 * distance_m},
+        {"clamp_pitch_deg", pitch * to_deg},
+        {"housing_radius_mm", 1e3 * r_housing},
+        {"box_depth_mm", 1e3 * box_depth},
+        {"box_wall_angle_deg", wall_angle * to_deg},
+        {"box_wall_slot_gap_mm", 1e3 * gap_at_wall},
+        {"drop_opening_start_deg", open_start * to_deg},
+        {"drop_opening_end_deg", open_end * to_deg},
+        {"clamp_closed_deg", wrap_2pi(closed) * to_deg},
+        {"cam_open_above_ring_mm", 1e3 * cam_params.open_m},
+        {"cam_fill_above_ring_mm", 1e3 * cam_params.fill_m},
+        {"leaf_spring_compliance_mm_n", 1e3 * per_newton.tip_displacement_m},
+        {"leaf_spring_tip_rotation_rad_n", per_newton.tip_rotation_rad},
+        {"spring_stiffness_n_m", stiffness},
+        {"spring_preload_n", kPreloadN},
+        {"spring_preload_deflection_mm", 1e3 * kPreloadN * per_newton.tip_displacement_m},
+        {"clamp_force_at_fill_gap_n", kPreloadN + stiffness * cam_params.fill_m},
+        {"splint_follower_mass_g", 1e3 * follower_mass},
+        {"clearing_stroke_mm", 1e3 * swing_m},
+        {"clearing_roller_angles_deg_first", g.clearing_release_angle_deg - kRollerSpacingDeg},
+        {"clearing_roller_angles_deg_last", g.clearing_release_angle_deg + kRollerSpacingDeg},
+        {"guard_top_radius_mm", 1e3 * std::hypot(guard_x, guard_z)},
+        {"pocket_capture_radius_mm", 0.5e3 * length},
+        {"seed_pile_top_z_mm", 1e3 * pile_top},
+        {"meter_omega_rad_s", omega},
+    };
+    return out;
 }
 
 } // namespace sowsim::meters

@@ -10,3 +10,8 @@ sowsim_add_gtest(NAME meter_geometry_cell_wheel_tests
   SOURCES cell_wheel_geometry_test.cpp
   LIBS sowsim::meters
   LABELS unit)
+
+sowsim_add_gtest(NAME pickup_finger_geometry_test
+  SOURCES pickup_finger_geometry_test.cpp
+  LIBS sowsim::meters
+  LABELS unit)

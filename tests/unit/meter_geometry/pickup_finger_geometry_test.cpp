@@ -1,0 +1,381 @@
+// Pickup-finger DEM geometry (sim_core/src/meters/pickup_finger_geometry.cpp): every geometry field
+// reaches the built walls, clamps sit on the pitch circle, splints carry the slideway cam, the
+// leaf spring and the clearing strokes, the STL export reads back, and impossible geometries are
+// refused with their path.
+#include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/geometry/stl.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace sowsim;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+scene::Scene default_scene() {
+    auto job = scene::parse_job_document(
+        R"({"name": "pf", "fidelity": "analytic", "scene": {"device": "pickup_finger"}})");
+    EXPECT_TRUE(job.ok()) << (job.ok() ? "" : job.error().message);
+    return job.value().scene;
+}
+
+meters::MeterGeometry build(const scene::Scene& s) {
+    auto g = meters::build_pickup_finger_geometry(s);
+    EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.error().message);
+    return g.ok() ? std::move(g.value()) : meters::MeterGeometry{};
+}
+
+const meters::MeterPart* part(const meters::MeterGeometry& g, const std::string& name) {
+    for (const auto& p : g.parts)
+        if (p.name == name)
+            return &p;
+    return nullptr;
+}
+
+double dimension(const meters::MeterGeometry& g, const std::string& name) {
+    for (const auto& d : g.dimensions)
+        if (d.first == name)
+            return d.second;
+    ADD_FAILURE() << "no dimension " << name;
+    return 0.0;
+}
+
+// Study angle theta (from +x towards +z, the disc's turning sense) of a world point.
+double theta_of(const Eigen::Vector3d& p) {
+    return std::atan2(p.z(), p.x());
+}
+
+std::vector<double> fingerprint(const meters::MeterGeometry& g) {
+    std::vector<double> f;
+    for (const auto& p : g.parts) {
+        for (const auto& v : p.mesh.vertices())
+            f.insert(f.end(), {v.x(), v.y(), v.z()});
+        for (double t : {0.0, 0.05, 0.11, 0.23, 0.37, 0.52, 0.71, 0.9}) {
+            const auto pose = p.motion.pose(t);
+            f.insert(f.end(), {pose.translation.x(), pose.translation.y(), pose.translation.z(),
+                               pose.rotation.w(), pose.rotation.y()});
+        }
+        if (p.spring) {
+            const auto& s = *p.spring;
+            f.insert(f.end(), {s.direction.y(), s.mass_kg, s.preload_n, s.stiffness_n_m,
+                               s.phase_offset_rad, s.max_opening_m});
+            for (int deg = 0; deg < 360; deg += 5)
+                f.push_back(s.cam.displacement_m(deg * kDeg));
+        }
+    }
+    for (const auto& k : g.pockets)
+        f.insert(f.end(), {k.centre_m.x(), k.centre_m.y(), k.centre_m.z(), k.capture_radius_m,
+                           k.phase0_rad});
+    f.insert(f.end(), {g.fill_start_rad, g.fill_end_rad, g.readout_rad, g.release_rad,
+                       double(g.seeds_to_keep), g.outlet.min.x(), g.outlet.max.z()});
+    return f;
+}
+
+TEST(PickupFingerGeometry, DefaultPartsClampsAndMaterials) {
+    const auto g = build(default_scene());
+    ASSERT_EQ(g.parts.size(), 1u + 10u + 3u); // disc, 10 splints, housing, guard, cover
+    EXPECT_EQ(g.parts[g.rotor_part].name, "disc");
+    std::size_t total = 0;
+    for (const auto& p : g.parts) {
+        const auto* m = scene::find_material(p.material);
+        ASSERT_NE(m, nullptr) << p.name << ": " << p.material;
+        EXPECT_EQ(m->kind, scene::MaterialKind::wall);
+        EXPECT_LE(p.mesh.triangle_count(), 400u) << p.name;
+        total += p.mesh.triangle_count();
+        std::printf("part %-10s %4zu triangles\n", p.name.c_str(), p.mesh.triangle_count());
+    }
+    std::printf("total %zu triangles, seeds_to_keep %d\n", total, g.seeds_to_keep);
+    for (const auto& d : g.dimensions)
+        std::printf("  %-34s %.4g\n", d.first.c_str(), d.second);
+    EXPECT_EQ(part(g, "splint_03")->material, "HDPE");
+
+    // Splints centred on the D = 500 mm circle, 72 long, 35 wide; the plate reaches their ends.
+    double disc_radius = 0.0;
+    for (const auto& v : g.parts[0].mesh.vertices()) {
+        EXPECT_NEAR(v.y(), 0.0, 1e-15);
+        disc_radius = std::max(disc_radius, std::hypot(v.x(), v.z()));
+    }
+    EXPECT_NEAR(disc_radius, 0.286, 1e-12);
+    ASSERT_EQ(g.pockets.size(), 10u);
+    double previous = -1.0;
+    for (std::size_t k = 0; k < g.pockets.size(); ++k) {
+        const auto& pk = g.pockets[k];
+        EXPECT_NEAR(std::hypot(pk.centre_m.x(), pk.centre_m.z()), 0.25, 1e-12);
+        EXPECT_NEAR(pk.centre_m.y(), -0.030, 1e-12); // middle of the 60 mm filling gap
+        EXPECT_NEAR(std::remainder(theta_of(pk.centre_m) - pk.phase0_rad, 2.0 * kPi), 0.0, 1e-12);
+        EXPECT_NEAR(pk.capture_radius_m, 0.036, 1e-15);
+        const double to_release = std::fmod(g.release_rad - pk.phase0_rad + 4.0 * kPi, 2.0 * kPi);
+        EXPECT_GT(to_release, previous);
+        previous = to_release;
+        // The splint of clamp k: 20 mm from the disc face at t = 0 (limit ring), radial span
+        // 214..286 mm, tangential width 35 mm.
+        const auto& mesh = g.parts[1 + k].mesh;
+        double rmin = 1.0, rmax = 0.0, tmin = 1.0, tmax = -1.0;
+        const Eigen::Vector3d et(-std::sin(pk.phase0_rad), 0.0, std::cos(pk.phase0_rad));
+        for (const auto& v : mesh.vertices()) {
+            EXPECT_NEAR(v.y(), -0.020, 1e-12);
+            const double along = v.x() * std::cos(pk.phase0_rad) + v.z() * std::sin(pk.phase0_rad);
+            rmin = std::min(rmin, along);
+            rmax = std::max(rmax, along);
+            tmin = std::min(tmin, v.dot(et));
+            tmax = std::max(tmax, v.dot(et));
+        }
+        EXPECT_NEAR(rmin, 0.214, 1e-12);
+        EXPECT_NEAR(rmax, 0.286, 1e-12);
+        EXPECT_NEAR(tmax - tmin, 0.035, 1e-12);
+    }
+    // The rotor turns counter-clockwise in the study frame at n = v_m / (S Z).
+    const double omega = 2.0 * kPi * (6.0 / 3.6) / (0.2 * 10);
+    EXPECT_NEAR(g.rotor.omega_rad_s, omega, 1e-12);
+    const auto pose = g.parts[0].motion.pose(0.1);
+    const Eigen::Vector3d moved = pose.apply(Eigen::Vector3d(0.25, 0.0, 0.0));
+    EXPECT_NEAR(theta_of(moved), omega * 0.1, 1e-12);
+
+    // Guard plate top at A = (-130, 110) mm.
+    const auto guard = part(g, "guard")->mesh.bounds();
+    EXPECT_NEAR(guard.hi.z(), 0.110, 1e-12);
+    bool has_top = false;
+    for (const auto& v : part(g, "guard")->mesh.vertices())
+        has_top = has_top || (std::abs(v.x() + 0.130) < 1e-12 && std::abs(v.z() - 0.110) < 1e-12);
+    EXPECT_TRUE(has_top);
+
+    // Seed box at the bottom, the outlet below the drop opening and outside the housing.
+    EXPECT_GT(g.seeds_to_keep, 5);
+    EXPECT_LT(g.seeds_to_keep, 200);
+    EXPECT_TRUE(g.seed_source.valid() && g.seed_region.valid() && g.outlet.valid());
+    for (double x : {g.seed_source.min.x(), g.seed_source.max.x()})
+        for (double z : {g.seed_source.min.z(), g.seed_source.max.z()})
+            EXPECT_LT(std::hypot(x, z), 0.214);
+    const double r_h = 1e-3 * dimension(g, "housing_radius_mm");
+    for (double x : {g.outlet.min.x(), g.outlet.max.x()})
+        EXPECT_GT(std::hypot(x, g.outlet.max.z()), r_h);
+    const Eigen::Vector3d release(0.25 * std::cos(g.release_rad), 0.0,
+                                  0.25 * std::sin(g.release_rad));
+    EXPECT_LT(g.outlet.min.x(), release.x());
+    EXPECT_GT(g.outlet.max.x(), release.x());
+    EXPECT_LT(g.outlet.max.z(), release.z());
+    EXPECT_NEAR(std::remainder(g.release_rad - 210.0 * kDeg, 2.0 * kPi), 0.0, 1e-12);
+    EXPECT_TRUE(g.domain.contains(g.outlet.min) && g.domain.contains(g.seed_source.max));
+    EXPECT_FALSE(g.left_out.empty());
+}
+
+TEST(PickupFingerGeometry, NoDegenerateTrianglesAndStlRoundTrip) {
+    const auto g = build(default_scene());
+    for (const auto& p : g.parts)
+        for (std::size_t t = 0; t < p.mesh.triangle_count(); ++t) {
+            const auto& a = p.mesh.corner(t, 0);
+            const auto& b = p.mesh.corner(t, 1);
+            const auto& c = p.mesh.corner(t, 2);
+            const double longest =
+                std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+            EXPECT_GT((b - a).cross(c - a).norm(), 1e-4 * longest) << p.name << " " << t;
+        }
+    for (double t : {0.0, 0.3}) {
+        const auto stls = meters::export_stl(g, t);
+        ASSERT_EQ(stls.size(), g.parts.size());
+        for (std::size_t i = 0; i < stls.size(); ++i) {
+            auto mesh = geometry::parse_stl(stls[i].stl);
+            ASSERT_TRUE(mesh.ok()) << stls[i].name << ": " << mesh.error().message;
+            EXPECT_EQ(mesh->triangle_count(), g.parts[i].mesh.triangle_count()) << stls[i].name;
+            const auto placed = g.parts[i].mesh.transformed(g.parts[i].motion.pose(t));
+            EXPECT_LT((placed.bounds().lo - mesh->bounds().lo).norm(), 1e-6) << stls[i].name;
+            EXPECT_LT((placed.bounds().hi - mesh->bounds().hi).norm(), 1e-6) << stls[i].name;
+        }
+    }
+}
+
+TEST(PickupFingerGeometry, SplintsCarryTheLeafSpringAndTheSlidewayCam) {
+    scene::Scene s = default_scene();
+    const auto g = build(s);
+    const auto& pg = s.analytic.pickup_finger.geometry;
+    const double compliance =
+        analytic::leaf_spring(1.0, 0.200, 0.080, 206e9, 0.032, 0.0005).tip_displacement_m;
+    EXPECT_NEAR(compliance, 30.4e-3, 0.1e-3); // devices.md reading: z / F = 30.4 mm/N
+    int sprung = 0;
+    for (const auto& p : g.parts) {
+        if (p.role != meters::PartRole::sprung) {
+            EXPECT_FALSE(p.spring) << p.name;
+            continue;
+        }
+        ++sprung;
+        ASSERT_TRUE(p.spring) << p.name;
+        const auto& sp = *p.spring;
+        EXPECT_DOUBLE_EQ(sp.preload_n, 2.0);
+        EXPECT_NEAR(sp.stiffness_n_m, 1.0 / compliance, 1e-9);
+        // Clamp force from the limit ring (20 mm) to the filling gap (60 mm): 2.0 .. 3.3 N,
+        // inside the study's 2.0 .. 3.6 N.
+        const double f_fill = sp.preload_n + sp.stiffness_n_m * 0.040;
+        EXPECT_GT(f_fill, 3.0);
+        EXPECT_LT(f_fill, 3.6);
+        EXPECT_NEAR(sp.direction.y(), -1.0, 1e-12); // away from the disc face
+        EXPECT_GT(sp.mass_kg, 0.0);
+        // Gap = 20 + s_cam(delta), delta = theta - 225 deg: S1 linear to 70 over 340..350,
+        // S2 sine acceleration from 60 over 30..45 (scaled to the travel above the ring).
+        const auto gap_mm = [&](double delta_deg) {
+            return 20.0 + 1e3 * sp.cam.displacement_m(delta_deg * kDeg);
+        };
+        EXPECT_NEAR(gap_mm(100.0), 20.0, 1e-9);
+        EXPECT_NEAR(gap_mm(300.0), 20.0, 1e-9);
+        EXPECT_NEAR(gap_mm(345.0), 20.0 + 50.0 * 0.5, 1e-9);
+        EXPECT_NEAR(gap_mm(355.0), 70.0, 1e-9);
+        EXPECT_NEAR(gap_mm(25.0), 60.0, 1e-9);
+        for (double delta : {32.0, 37.5, 41.0}) {
+            const double x = (delta - 30.0) / 15.0;
+            EXPECT_NEAR(gap_mm(delta),
+                        20.0 + 40.0 * (1.0 - x + std::sin(2.0 * kPi * x) / (2.0 * kPi)), 1e-9);
+        }
+    }
+    EXPECT_EQ(sprung, 10);
+    for (std::size_t k = 0; k < g.pockets.size(); ++k)
+        EXPECT_NEAR(g.parts[1 + k].spring->phase_offset_rad, g.pockets[k].phase0_rad - 225 * kDeg,
+                    1e-12);
+
+    // The clearing swing: at the middle roller (theta = 30 deg) the splint stands
+    // clearing_shift / 2 further from the disc than the disc's rotation alone puts it.
+    const auto& clamp = g.parts[1];
+    const double omega = g.rotor.omega_rad_s;
+    const auto offset_at = [&](double theta_deg) {
+        const double t =
+            std::fmod((theta_deg * kDeg - g.pockets[0].phase0_rad) + 4.0 * kPi, 2.0 * kPi) / omega;
+        const auto splint_pose = clamp.motion.pose(t);
+        const auto disc_pose = g.parts[0].motion.pose(t);
+        const Eigen::Vector3d x0 = clamp.mesh.vertices()[0];
+        return (splint_pose.apply(x0) - disc_pose.apply(x0)).dot(-Eigen::Vector3d::UnitY());
+    };
+    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg), 0.5e-3 * pg.clearing_shift_mm, 1e-9);
+    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg - 10.0), 0.5e-3 * pg.clearing_shift_mm,
+                1e-9);
+    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg + 10.0), 0.5e-3 * pg.clearing_shift_mm,
+                1e-9);
+    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg + 5.0), 0.0, 1e-9);
+    EXPECT_NEAR(offset_at(120.0), 0.0, 1e-9);
+    EXPECT_NEAR(offset_at(270.0), 0.0, 1e-9);
+}
+
+TEST(PickupFingerGeometry, ClearingStrokesFollowTheReleaseAngleAndTheShift) {
+    scene::Scene s = default_scene();
+    s.analytic.pickup_finger.geometry.clearing_release_angle_deg = 45.0;
+    s.analytic.pickup_finger.geometry.clearing_shift_mm = 15.0;
+    const auto g = build(s);
+    const auto& clamp = g.parts[1];
+    const auto offset_at = [&](double theta_deg) {
+        const double t =
+            std::fmod((theta_deg * kDeg - g.pockets[0].phase0_rad) + 4.0 * kPi, 2.0 * kPi) /
+            g.rotor.omega_rad_s;
+        const Eigen::Vector3d x0 = clamp.mesh.vertices()[0];
+        return (clamp.motion.pose(t).apply(x0) - g.parts[0].motion.pose(t).apply(x0))
+            .dot(-Eigen::Vector3d::UnitY());
+    };
+    for (double at : {35.0, 45.0, 55.0})
+        EXPECT_NEAR(offset_at(at), 7.5e-3, 1e-9) << at;
+    EXPECT_NEAR(offset_at(30.0), 0.0, 1e-9);
+    EXPECT_NEAR(offset_at(50.0), 0.0, 1e-9);
+    EXPECT_GT(offset_at(47.0), 0.0);
+
+    s.analytic.pickup_finger.geometry.clearing_shift_mm = 0.0; // no swing at all
+    const auto still = build(s);
+    for (std::size_t k = 0; k < still.pockets.size(); ++k)
+        for (double t : {0.0, 0.1, 0.2, 0.3}) {
+            const auto a = still.parts[1 + k].motion.pose(t), b = still.parts[0].motion.pose(t);
+            EXPECT_LT((a.translation - b.translation).norm(), 1e-15);
+        }
+}
+
+TEST(PickupFingerGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
+    // Every field of $defs/pickup_finger/properties/geometry (schemas/scene.schema.json); none is
+    // legitimately without effect.
+    const scene::Scene base_scene = default_scene();
+    const std::vector<double> base = fingerprint(build(base_scene));
+    using Edit = std::function<void(scene::Scene&)>;
+    const std::vector<std::pair<std::string, Edit>> edits = {
+        {"disc_diameter_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.disc_diameter_mm = 520; }},
+        {"clamps", [](auto& s) { s.analytic.pickup_finger.geometry.clamps = 9; }},
+        {"splint_distance_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.splint_distance_mm = 150.0; }},
+        {"splint_width_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.splint_width_mm = 38; }},
+        {"splint_length_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.splint_length_mm = 80; }},
+        {"clearing_shift_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.clearing_shift_mm = 12; }},
+        {"guard_top_x_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.guard_top_x_mm = -120; }},
+        {"guard_top_y_mm", [](auto& s) { s.analytic.pickup_finger.geometry.guard_top_y_mm = 100; }},
+        {"clearing_release_angle_deg",
+         [](auto& s) { s.analytic.pickup_finger.geometry.clearing_release_angle_deg = 35; }},
+        {"spring_thickness_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.spring_thickness_mm = 0.6; }},
+        {"spring_width_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.spring_width_mm = 30; }},
+        {"spring_length_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.spring_length_mm = 90; }},
+        {"clamp_length_mm",
+         [](auto& s) { s.analytic.pickup_finger.geometry.clamp_length_mm = 210; }},
+        {"spring_modulus_pa",
+         [](auto& s) { s.analytic.pickup_finger.geometry.spring_modulus_pa = 200e9; }},
+        {"splint_gap_min_mm", [](auto& s) { s.splint_gaps.min_mm = 25; }},
+        {"splint_gap_fill_mm", [](auto& s) { s.splint_gaps.fill_mm = 62; }},
+        {"splint_gap_drop_mm", [](auto& s) { s.splint_gaps.drop_mm = 75; }},
+    };
+    for (const auto& [field, edit] : edits) {
+        scene::Scene s = base_scene;
+        edit(s);
+        auto g = meters::build_pickup_finger_geometry(s);
+        ASSERT_TRUE(g.ok()) << field << ": " << g.error().message;
+        EXPECT_NE(fingerprint(g.value()), base) << field << " does not reach the geometry";
+    }
+}
+
+TEST(PickupFingerGeometry, RefusesGeometriesThatCannotBeBuilt) {
+    const auto expect_error = [](const scene::Scene& s, const std::string& path) {
+        auto g = meters::build_pickup_finger_geometry(s);
+        ASSERT_FALSE(g.ok()) << path;
+        EXPECT_EQ(g.error().code, ErrorCode::invalid_value);
+        bool found = false;
+        for (const auto& f : g.error().fields)
+            found = found || f.path == path;
+        EXPECT_TRUE(found) << path << " not named in: " << g.error().message;
+    };
+    const scene::Scene base = default_scene();
+    {
+        scene::Scene s = base; // 40 clamps: inner ends 34 mm apart, splints 35 wide
+        s.analytic.pickup_finger.geometry.clamps = 40;
+        expect_error(s, "/scene/geometry/splint_width_mm");
+    }
+    {
+        scene::Scene s = base; // corner radii 15 + 20 need 35 mm
+        s.analytic.pickup_finger.geometry.splint_width_mm = 30.0;
+        expect_error(s, "/scene/geometry/splint_width_mm");
+    }
+    {
+        scene::Scene s = base; // D beyond the 157 mm arc: splints off the disc
+        s.analytic.pickup_finger.geometry.splint_distance_mm = 200.0;
+        expect_error(s, "/scene/geometry/splint_distance_mm");
+    }
+    {
+        scene::Scene s = base; // guard top in the clamps' path
+        s.analytic.pickup_finger.geometry.guard_top_x_mm = -200.0;
+        expect_error(s, "/scene/geometry/guard_top_x_mm");
+    }
+    {
+        scene::Scene s = base;
+        s.splint_gaps.fill_mm = 20.0;
+        expect_error(s, "/scene/geometry/splint_gap_fill_mm");
+    }
+    {
+        scene::Scene s = base; // a 400 mm splint reaches the shaft
+        s.analytic.pickup_finger.geometry.splint_length_mm = 400.0;
+        expect_error(s, "/scene/geometry/splint_length_mm");
+    }
+}
+
+} // namespace

@@ -11,7 +11,8 @@ add_library(sowsim_meters STATIC
   finger_spoon_cam.cpp
   finger_spoon_mesh.cpp
   horizontal_disc_geometry.cpp
-  pickup_finger_geometry.cpp)
+  pickup_finger_geometry.cpp
+  seed_shapes.cpp)
 add_library(sowsim::meters ALIAS sowsim_meters)
 target_include_directories(sowsim_meters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sowsim_meters

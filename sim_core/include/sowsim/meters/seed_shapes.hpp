@@ -41,7 +41,14 @@ struct SeedClumpFit {
     double clump_volume_m3 = 0.0; // the union of the spheres (numerically integrated)
 };
 
-// invalid_value for sizes that are not positive or not ordered, or spheres < 1.
+// invalid_value for sizes that are not positive or not ordered, spheres outside 1..128, or a count
+// too small to meet the tolerances (spheres no larger than T/2 cannot fill a long flat seed: the
+// message names the smallest count that can) or too large for the thinnest tips allowed.
+// The shape constants and volumes of each shape are stated in sim_core/src/meters/seed_shapes.cpp.
 Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int spheres);
+
+// The density that gives the fitted clump the mass `mass_kg` (mass / clump union volume); 0 when
+// the fit has no volume.
+double seed_density_kg_m3(const SeedClumpFit& fit, double mass_kg);
 
 } // namespace sowsim::meters

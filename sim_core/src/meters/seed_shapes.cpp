@@ -1,0 +1,438 @@
+// Seeds as multi-sphere clumps fitted in code (no tables of hand-placed spheres).
+//
+// The analytic shapes (semi-axes a = L/2, b = W/2, c = T/2; frame L along x, W along y, T along z):
+//   ellipsoid, tuber_whole  the ellipsoid a x b x c, V = 4/3 pi a b c.
+//   kidney                  an ellipsoid a x b0 x c whose spine is bent by the shear
+//                           y -> y + e (x/a)^2 with e = kKidneyBend b0. A shear keeps the volume,
+//                           V = 4/3 pi a b0 c; for e >= b0/2 the +y flank has a bay at x = 0 of
+//                           depth (2e - b0)^2 / (4e) and the width is W = b0 (1 + k + 1/(4k)),
+//                           k = e / b0, so b0 = W / 2.25 at k = 1.
+//   flat_kernel, round_     an ellipsoid whose thickness grows linearly towards the crown (+x):
+//   kernel                  |z| <= c_w (1 + beta u) sqrt(1 - u^2 - v^2), u = x/a, v = y/b. The
+//                           beta term integrates to zero, so V = 4/3 pi a b c_w, with c_w chosen
+//                           so that the thickest section is T: c_w = c / M(beta),
+//                           M(beta) = max_u (1 + beta u) sqrt(1 - u^2).
+//   tuber_cut               half an ellipsoid lying on its cut face: 0 <= z' <= T sqrt(1-u^2-v^2),
+//                           V = 2/3 pi a b T.
+//
+// The clump: columns of spheres along x (pairs at +/- y, or one row when W ~ T), their radii and
+// half-widths taken from the shape's thickness and outline profiles at u = rho t (t in [-1, 1] the
+// column's place along the length). rho is the one free parameter: rho = 0 gives equal spheres of
+// radius T/2 (the fullest clump), rho -> 1 lets the tips taper like the shape's ends. For each rho
+// the nominal semi-axes are iterated until the spheres' bounding box is L x W x T exactly; rho is
+// then bisected until the union volume (dem::ClumpTemplate's integral) equals the shape's volume.
+// The cut tuber's spheres all touch the plane z = -T/2 from above, so the cut face is their common
+// tangent plane; the kidney's sphere centres follow a bent spine y = e_c (x/a)^2, e_c solved so
+// that the clump's bay is as deep as the shape's.
+#include "sowsim/meters/seed_shapes.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace sowsim::meters {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Shape constants (our reading of "kidney-shaped", "wedge-like dent", "rounder" kernels: the
+// studies print only the three sizes).
+constexpr double kKidneyBend = 1.0;  // e / b0: a bay 0.52 mm deep on the mean ginseng seed
+constexpr double kFlatWedge = 0.5;   // crown / tip thickness 1.67 at u = +/- 0.5 (dent kernel)
+constexpr double kRoundWedge = 0.25; // rounder kernel: crown / tip 1.29 at u = +/- 0.5
+
+constexpr double kVolumeTolerance = 0.03;
+constexpr double kExtentTolerance = 0.02;
+constexpr double kRhoMax = 0.97;       // tips no thinner than sqrt(1 - 0.97^2) = 0.24 of the middle
+constexpr int kSearchResolution = 120; // union-volume grid while bisecting the knob
+constexpr double kSearchTolerance = 1e-3; // stop bisecting within this volume error
+constexpr int kFinalResolution = 400;     // the reported clump volume
+constexpr int kMaxSpheres = 128;
+constexpr double kPairedWidthRatio = 1.02; // W / T above which spheres go in pairs across y
+
+struct Profile {
+    double wedge = 0.0;    // beta of the thickness (1 + beta u)
+    double bend = 0.0;     // kidney shear e as a fraction of b0
+    bool cut_face = false; // spheres tangent to the face z = -T/2
+};
+
+Profile profile_of(SeedShape shape) {
+    switch (shape) {
+    case SeedShape::kidney:
+        return {0.0, kKidneyBend, false};
+    case SeedShape::flat_kernel:
+        return {kFlatWedge, 0.0, false};
+    case SeedShape::round_kernel:
+        return {kRoundWedge, 0.0, false};
+    case SeedShape::tuber_cut:
+        return {0.0, 0.0, true};
+    case SeedShape::ellipsoid:
+    case SeedShape::tuber_whole:
+        break;
+    }
+    return {};
+}
+
+double wedge_peak(double beta) {
+    if (beta <= 0.0)
+        return 1.0;
+    // d/du [(1 + beta u) sqrt(1 - u^2)] = 0  <=>  2 beta u^2 + u - beta = 0
+    const double u = (-1.0 + std::sqrt(1.0 + 8.0 * beta * beta)) / (4.0 * beta);
+    return (1.0 + beta * u) * std::sqrt(1.0 - u * u);
+}
+
+double kidney_b0(double width_m, double bend) {
+    return width_m / (1.0 + bend + 1.0 / (4.0 * bend));
+}
+
+double shape_volume(SeedShape shape, const SeedSize& s) {
+    const double a = s.length_m / 2.0, b = s.width_m / 2.0, c = s.thickness_m / 2.0;
+    const Profile p = profile_of(shape);
+    switch (shape) {
+    case SeedShape::kidney:
+        return 4.0 / 3.0 * kPi * a * kidney_b0(s.width_m, p.bend) * c;
+    case SeedShape::flat_kernel:
+    case SeedShape::round_kernel:
+        return 4.0 / 3.0 * kPi * a * b * c / wedge_peak(p.wedge);
+    case SeedShape::tuber_cut:
+        return 2.0 / 3.0 * kPi * a * b * s.thickness_m;
+    case SeedShape::ellipsoid:
+    case SeedShape::tuber_whole:
+        break;
+    }
+    return 4.0 / 3.0 * kPi * a * b * c;
+}
+
+struct Layout {
+    int columns = 0;
+    bool paired = false;     // two spheres per column, at +/- y
+    bool single_tip = false; // odd count: the -x tip column holds one sphere
+};
+
+Layout layout_of(int spheres, const SeedSize& s) {
+    if (s.width_m <= kPairedWidthRatio * s.thickness_m)
+        return {spheres, false, false};
+    if (spheres % 2 == 0)
+        return {spheres / 2, true, false};
+    return {(spheres + 1) / 2, true, true};
+}
+
+struct Box3 {
+    dem::Vec3 lo = dem::Vec3::Constant(1e300);
+    dem::Vec3 hi = dem::Vec3::Constant(-1e300);
+};
+
+Box3 bounds(const std::vector<dem::ClumpSphere>& spheres) {
+    Box3 b;
+    for (const auto& s : spheres) {
+        b.lo = b.lo.cwiseMin(s.offset_m - dem::Vec3::Constant(s.radius_m));
+        b.hi = b.hi.cwiseMax(s.offset_m + dem::Vec3::Constant(s.radius_m));
+    }
+    return b;
+}
+
+// The free parameter of a fit, s in [0, 2]: on [0, 1] the tips taper (rho = s rho_tip, equal
+// spacing); on [1, 2] the tips keep rho_tip and the inner columns gather towards the middle
+// (spacing exponent 1 .. kSpacingMax), for short, thick seeds whose equal spacing overfills.
+// rho_tip = sqrt(1 - c^2/a^2) is the chain whose end sphere is the osculating sphere of an
+// ellipse a x c (radius c^2/a), the natural thinnest tip.
+struct Knobs {
+    double rho = 0.0;
+    double spacing = 1.0;
+};
+constexpr double kSpacingMax = 4.0;
+
+Knobs knobs_at(double s, const SeedSize& size) {
+    const double ca = size.thickness_m / size.length_m;
+    const double rho_tip = std::min(kRhoMax, std::sqrt(std::max(0.0, 1.0 - ca * ca)));
+    if (s <= 1.0)
+        return {s * rho_tip, 1.0};
+    return {rho_tip, 1.0 + (std::min(s, 2.0) - 1.0) * (kSpacingMax - 1.0)};
+}
+
+// Spheres for one set of knobs and nominal semi-axes; the shear (kidney) is the shape's.
+std::vector<dem::ClumpSphere> place(const Layout& layout, const Profile& p, const Knobs& knobs,
+                                    const dem::Vec3& nominal, double shear_m, double a_m) {
+    const int n = layout.columns;
+    std::vector<double> t(n), h(n), w(n);
+    double h_max = 0.0, w_max = 0.0;
+    for (int k = 0; k < n; ++k) {
+        const double even = n == 1 ? 0.0 : -1.0 + 2.0 * k / (n - 1);
+        t[k] = std::copysign(std::pow(std::abs(even), knobs.spacing), even);
+        const double u = knobs.rho * t[k];
+        w[k] = std::sqrt(std::max(0.0, 1.0 - u * u));
+        h[k] = w[k] * (1.0 + p.wedge * u);
+        h_max = std::max(h_max, h[k]);
+        w_max = std::max(w_max, w[k]);
+    }
+    std::vector<double> r(n), y(n);
+    for (int k = 0; k < n; ++k) {
+        const double half_width = nominal.y() * w[k] / w_max;
+        r[k] = std::min(nominal.z() * h[k] / h_max, half_width);
+        y[k] = layout.paired ? half_width - r[k] : 0.0;
+    }
+    const double reach = nominal.x() - 0.5 * (r.front() + r.back());
+    std::vector<dem::ClumpSphere> out;
+    out.reserve(2 * n);
+    for (int k = 0; k < n; ++k) {
+        const double x = reach * t[k];
+        const double yc = shear_m * (x / a_m) * (x / a_m);
+        const double z = p.cut_face ? r[k] - nominal.z() : 0.0;
+        if (layout.paired && !(layout.single_tip && k == 0)) {
+            out.push_back({dem::Vec3(x, yc + y[k], z), r[k]});
+            out.push_back({dem::Vec3(x, yc - y[k], z), r[k]});
+        } else {
+            out.push_back({dem::Vec3(x, yc, z), r[k]});
+        }
+    }
+    return out;
+}
+
+// The spheres for one set of knobs, the bounding box iterated to L x W x T, centred on the origin.
+std::vector<dem::ClumpSphere> fitted_extents(const Layout& layout, const Profile& p,
+                                             const Knobs& knobs, const SeedSize& s,
+                                             double shear_m) {
+    const dem::Vec3 target(s.length_m / 2.0, s.width_m / 2.0, s.thickness_m / 2.0);
+    dem::Vec3 nominal = target;
+    std::vector<dem::ClumpSphere> spheres;
+    for (int it = 0; it < 200; ++it) {
+        spheres = place(layout, p, knobs, nominal, shear_m, target.x());
+        const Box3 b = bounds(spheres);
+        const dem::Vec3 half = 0.5 * (b.hi - b.lo);
+        const dem::Vec3 ratio = target.cwiseQuotient(half);
+        nominal = nominal.cwiseProduct(ratio);
+        if ((ratio.array() - 1.0).abs().maxCoeff() < 1e-13)
+            break;
+    }
+    spheres = place(layout, p, knobs, nominal, shear_m, target.x());
+    const Box3 b = bounds(spheres);
+    const dem::Vec3 centre = 0.5 * (b.lo + b.hi);
+    for (auto& sp : spheres)
+        sp.offset_m -= centre;
+    return spheres;
+}
+
+// The bay of the +y flank at x = 0: how far the chord between the highest points of the two
+// halves lies above the union's highest point on the line x = 0, z = 0.
+double bay_depth_m(const std::vector<dem::ClumpSphere>& spheres) {
+    double left_y = -1e300, left_x = 0.0, right_y = -1e300, right_x = 0.0, middle = -1e300;
+    for (const auto& sp : spheres) {
+        const double top = sp.offset_m.y() + sp.radius_m;
+        if (sp.offset_m.x() < 0.0 && top > left_y) {
+            left_y = top;
+            left_x = sp.offset_m.x();
+        } else if (sp.offset_m.x() >= 0.0 && top > right_y) {
+            right_y = top;
+            right_x = sp.offset_m.x();
+        }
+        const double h2 = sp.radius_m * sp.radius_m - sp.offset_m.x() * sp.offset_m.x() -
+                          sp.offset_m.z() * sp.offset_m.z();
+        if (h2 > 0.0)
+            middle = std::max(middle, sp.offset_m.y() + std::sqrt(h2));
+    }
+    if (!(right_x > left_x))
+        return 0.0;
+    const double w = -left_x / (right_x - left_x);
+    return left_y + w * (right_y - left_y) - middle;
+}
+
+// The clump for one set of knobs. The kidney's spine bend is solved so that the clump's bay is as
+// deep as the analytic kidney's, (2e - b0)^2 / (4e): a coarse chain of spheres needs a stronger
+// bend than the shape to show the same bay.
+std::vector<dem::ClumpSphere> shaped(const Layout& layout, const Profile& p, const Knobs& knobs,
+                                     const SeedSize& s) {
+    if (!(p.bend > 0.0))
+        return fitted_extents(layout, p, knobs, s, 0.0);
+    const double b0 = kidney_b0(s.width_m, p.bend), e = p.bend * b0;
+    const double bay = (2.0 * e - b0) * (2.0 * e - b0) / (4.0 * e);
+    double lo = 0.0, hi = 3.0 * s.width_m;
+    if (bay_depth_m(fitted_extents(layout, p, knobs, s, lo)) >= bay)
+        return fitted_extents(layout, p, knobs, s, lo);
+    for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (bay_depth_m(fitted_extents(layout, p, knobs, s, mid)) < bay ? lo : hi) = mid;
+    }
+    return fitted_extents(layout, p, knobs, s, 0.5 * (lo + hi));
+}
+
+double union_volume(const std::vector<dem::ClumpSphere>& spheres, int resolution) {
+    auto t = dem::ClumpTemplate::create(spheres, 1.0, resolution);
+    return t.ok() ? t->volume_m3() : 0.0;
+}
+
+std::string describe(SeedShape shape, const SeedSize& s) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%s seed %.2f x %.2f x %.2f mm", to_string(shape),
+                  s.length_m * 1e3, s.width_m * 1e3, s.thickness_m * 1e3);
+    return buf;
+}
+
+// Volume of the fullest clump (rho = 0) relative to the shape's: below 1 the count is too small.
+double fullest_ratio(SeedShape shape, const SeedSize& s, int spheres, double volume) {
+    const Profile p = profile_of(shape);
+    const Layout layout = layout_of(spheres, s);
+    if (layout.columns < 2)
+        return 0.0;
+    return union_volume(shaped(layout, p, knobs_at(0.0, s), s), kSearchResolution) / volume;
+}
+
+bool extents_ok(const std::vector<dem::ClumpSphere>& spheres, const SeedSize& s) {
+    const Box3 b = bounds(spheres);
+    const dem::Vec3 e = b.hi - b.lo;
+    return std::abs(e.x() / s.length_m - 1.0) <= kExtentTolerance &&
+           std::abs(e.y() / s.width_m - 1.0) <= kExtentTolerance &&
+           std::abs(e.z() / s.thickness_m - 1.0) <= kExtentTolerance;
+}
+
+std::string normalised(std::string_view name) {
+    std::string out;
+    out.reserve(name.size());
+    for (char ch : name)
+        out.push_back(ch == ' ' || ch == '-'
+                          ? '_'
+                          : static_cast<char>(std::tolower(static_cast<unsigned char>(ch))));
+    return out;
+}
+
+} // namespace
+
+const char* to_string(SeedShape shape) {
+    switch (shape) {
+    case SeedShape::ellipsoid:
+        return "ellipsoid";
+    case SeedShape::kidney:
+        return "kidney";
+    case SeedShape::flat_kernel:
+        return "flat_kernel";
+    case SeedShape::round_kernel:
+        return "round_kernel";
+    case SeedShape::tuber_whole:
+        return "tuber_whole";
+    case SeedShape::tuber_cut:
+        return "tuber_cut";
+    }
+    return "ellipsoid";
+}
+
+SeedShape shape_of_class(std::string_view class_name) {
+    // Both spellings: the scene's wire names (seeds_map.cpp) and the analytic populations' class
+    // names (analytic/seeds.cpp), which is what a typed scene carries.
+    struct Row {
+        const char* name;
+        SeedShape shape;
+    };
+    static constexpr std::array<Row, 18> rows = {{
+        {"ginseng_stratified", SeedShape::kidney},
+        {"maize_flat_large", SeedShape::flat_kernel},
+        {"flat_large", SeedShape::flat_kernel},
+        {"maize_flat_small", SeedShape::flat_kernel},
+        {"flat_small", SeedShape::flat_kernel},
+        {"maize_round_large", SeedShape::round_kernel},
+        {"round_large", SeedShape::round_kernel},
+        {"maize_round_small", SeedShape::round_kernel},
+        {"round_small", SeedShape::round_kernel},
+        {"maize_dan_yu_508", SeedShape::flat_kernel}, // a dent hybrid
+        {"dan_yu_508", SeedShape::flat_kernel},
+        {"potato_whole", SeedShape::tuber_whole},
+        {"whole_tuber", SeedShape::tuber_whole},
+        {"potato_cut_in_2", SeedShape::tuber_cut},
+        {"cut_in_2", SeedShape::tuber_cut},
+        {"potato_cut_in_3", SeedShape::tuber_cut},
+        {"cut_in_3", SeedShape::tuber_cut},
+        {"custom", SeedShape::ellipsoid},
+    }};
+    const std::string key = normalised(class_name);
+    for (const auto& row : rows)
+        if (key == row.name)
+            return row.shape;
+    return SeedShape::ellipsoid;
+}
+
+Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int spheres) {
+    const double l = size.length_m, w = size.width_m, t = size.thickness_m;
+    if (!(std::isfinite(l) && std::isfinite(w) && std::isfinite(t)) || !(t > 0.0) || !(w >= t) ||
+        !(l >= w))
+        return Error::at(ErrorCode::invalid_value, "/size",
+                         "seed sizes must be positive and ordered L >= W >= T, got " +
+                             std::to_string(l) + " x " + std::to_string(w) + " x " +
+                             std::to_string(t) + " m");
+    if (spheres < 1 || spheres > kMaxSpheres)
+        return Error::at(ErrorCode::invalid_value, "/spheres",
+                         "spheres per seed must be 1.." + std::to_string(kMaxSpheres) + ", got " +
+                             std::to_string(spheres));
+
+    SeedClumpFit fit;
+    fit.shape_volume_m3 = shape_volume(shape, size);
+    if (spheres == 1) {
+        const double r = std::cbrt(3.0 * fit.shape_volume_m3 / (4.0 * kPi));
+        fit.spheres = {{dem::Vec3::Zero(), r}};
+        fit.clump_volume_m3 = 4.0 / 3.0 * kPi * r * r * r;
+        return fit;
+    }
+
+    const Profile p = profile_of(shape);
+    const Layout layout = layout_of(spheres, size);
+    auto too_few = [&](double ratio) {
+        int need = spheres + 1;
+        while (need <= kMaxSpheres &&
+               fullest_ratio(shape, size, need, fit.shape_volume_m3) < 1.0 - 0.5 * kVolumeTolerance)
+            ++need;
+        char pct[32];
+        std::snprintf(pct, sizeof pct, "%.1f", 100.0 * ratio);
+        return Error::at(ErrorCode::invalid_value, "/spheres",
+                         describe(shape, size) + ": " + std::to_string(spheres) +
+                             " spheres no larger than T/2 fill at most " + pct +
+                             " % of the shape's volume within its extents; use at least " +
+                             std::to_string(need) + " spheres");
+    };
+    if (layout.columns < 2)
+        return too_few(0.0);
+
+    auto volume_at = [&](double knob) {
+        return union_volume(shaped(layout, p, knobs_at(knob, size), size), kSearchResolution);
+    };
+    const double target = fit.shape_volume_m3;
+    const double v_full = volume_at(0.0);
+    if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
+        return too_few(v_full / target);
+
+    // Bisection along the knob path (the union volume falls along it).
+    double knob = 0.0;
+    if (v_full > target) {
+        double lo = 0.0, hi = 2.0;
+        if (volume_at(hi) > target) {
+            knob = hi; // the thinnest, most gathered clump; the tolerance check below decides
+        } else {
+            for (int it = 0; it < 30; ++it) {
+                knob = 0.5 * (lo + hi);
+                const double v = volume_at(knob);
+                if (std::abs(v / target - 1.0) < kSearchTolerance)
+                    break;
+                (v > target ? lo : hi) = knob;
+            }
+        }
+    }
+    fit.spheres = shaped(layout, p, knobs_at(knob, size), size);
+    fit.clump_volume_m3 = union_volume(fit.spheres, kFinalResolution);
+    const double err = fit.clump_volume_m3 / target - 1.0;
+    if (std::abs(err) > kVolumeTolerance || !extents_ok(fit.spheres, size)) {
+        char pct[32];
+        std::snprintf(pct, sizeof pct, "%+.1f", 100.0 * err);
+        return Error::at(ErrorCode::invalid_value, "/spheres",
+                         describe(shape, size) + ": " + std::to_string(spheres) +
+                             " spheres miss the shape's volume by " + pct +
+                             " % even with the thinnest, most gathered tips; two rows of spheres "
+                             "no larger than T/2 overfill short thick seeds at high counts: use "
+                             "fewer spheres (5..12 fit every preset class)");
+    }
+    return fit;
+}
+
+double seed_density_kg_m3(const SeedClumpFit& fit, double mass_kg) {
+    return fit.clump_volume_m3 > 0.0 ? mass_kg / fit.clump_volume_m3 : 0.0;
+}
+
+} // namespace sowsim::meters

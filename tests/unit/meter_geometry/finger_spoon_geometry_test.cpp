@@ -2,6 +2,7 @@
 // reaches the built walls, pockets sit where the spoons are, the fingers carry the groove and the
 // spring, the STL export reads back, and impossible geometries are refused with their path.
 #include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/stl.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/scene/job.hpp"
@@ -318,6 +319,125 @@ TEST(FingerSpoonGeometry, RefusesGeometriesThatCannotBeBuilt) {
         s.analytic.finger_spoon.geometry.cam_base_radius_mm = 150.0;
         expect_error(s, "/scene/geometry/cam_base_radius_mm");
     }
+}
+
+} // namespace
+
+namespace {
+
+// The clamping balance comes from DEM contacts: one seed (the volume-equivalent sphere of the
+// round-large class, 8.6 mm) lies in a spoon in the filling zone while the finger stands open
+// on the groove; the groove lets the finger close on it, the spring holds it through clearing and
+// guiding (the finger rests on the seed, not on the groove, so its opening is the seed's and the
+// seed-finger contact carries preload + stiffness x opening), and the finger opens in the
+// dropping zone and lets it fall. Shear modulus x 0.01 as dem_coarse; contact
+// parameters assumed (maize on steel e 0.5, mu 0.4, rolling 0.01: materials.json gives no row
+// for this pair); only the plate and the finger of that spoon are walls.
+TEST(FingerSpoonGeometry, DemFingerClampsASeedAndReleasesItAtTheDrop) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    const double mm = 1e-3;
+    // Spoon 13 starts 35 deg into the filling zone (finger 6 mm open).
+    const std::size_t k = 13;
+    const auto& pocket = g.pockets[k];
+    const double phase0 = pocket.phase0_rad - g.fill_start_rad;
+    ASSERT_NEAR(phase0, 35.0 * kDeg, 1e-9);
+    const auto& finger = g.parts[1 + k];
+    ASSERT_TRUE(finger.spring.has_value());
+    ASSERT_NEAR(finger.spring->cam.displacement_m(phase0), 6 * mm, 1e-12);
+
+    const scene::MaterialRecord* maize =
+        scene::find_material("maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)");
+    const scene::MaterialRecord* steel = scene::find_material(finger.material);
+    ASSERT_NE(maize, nullptr);
+    ASSERT_NE(steel, nullptr);
+    dem::MaterialTable mats;
+    const auto ms =
+        mats.add({"maize", maize->density_kg_m3, 0.01 * maize->shear_modulus_pa, maize->poisson});
+    const auto mw =
+        mats.add({"steel", steel->density_kg_m3, steel->shear_modulus_pa, steel->poisson});
+    mats.set_pair(ms, mw, {0.5, 0.4, 0.01});
+    mats.set_pair(ms, ms, {0.5, 0.4, 0.01}); // required by the table; one seed only
+    const double radius = 0.5 * std::cbrt(11.03 * 10.45 * 5.43) * mm;
+    dem::SimulationConfig cfg;
+    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(ms));
+    cfg.domain = g.domain;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    cfg.guards.escape = dem::EscapePolicy::remove;
+    cfg.time_step_limits.max_impact_speed_m_s = 1.0; // the spoon runs at 0.6 m/s
+    auto sim = dem::Simulation::create(cfg, mats);
+    ASSERT_TRUE(sim.ok()) << sim.error().message;
+    dem::WallOptions plate;
+    plate.name = "plate";
+    plate.material = mw;
+    plate.motion = g.parts[g.rotor_part].motion;
+    ASSERT_TRUE(sim->add_mesh(g.parts[g.rotor_part].mesh, plate).ok());
+    dem::WallOptions fo;
+    fo.name = finger.name;
+    fo.material = mw;
+    fo.motion = finger.motion;
+    const auto& sp = *finger.spring;
+    fo.spring = dem::WallSpring{sp.direction,
+                                sp.mass_kg,
+                                sp.preload_n,
+                                sp.stiffness_n_m,
+                                2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg),
+                                sp.cam,
+                                sp.phase_offset_rad,
+                                sp.max_opening_m};
+    auto fw = sim->add_mesh(finger.mesh, fo);
+    ASSERT_TRUE(fw.ok()) << fw.error().message;
+
+    // The seed against the bottom of the cup (cup depth W / 2 = 3.6 mm behind the major axis).
+    const Eigen::Vector3d v = sp.direction;
+    const Eigen::Vector3d axis_centre =
+        pocket.centre_m + 4.0 * 3.6 * mm / (3.0 * kPi) * v; // the ellipse centre, mid-height
+    auto seed = sim->add_sphere({radius, ms, axis_centre + (radius - 3.6 * mm + 0.05 * mm) * v,
+                                 Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+    ASSERT_TRUE(seed.ok());
+
+    const double omega = g.rotor.omega_rad_s;
+    const auto time_at_phase = [&](double deg) { return (deg * kDeg - phase0) / omega; };
+    const auto distance_to_pocket = [&](double t) {
+        const Eigen::Vector3d c = g.parts[g.rotor_part].motion.pose(t).apply(pocket.centre_m);
+        return (sim->position(*seed) - c).norm();
+    };
+    // Carried through clearing and guiding: in the pocket, the finger resting on the seed.
+    for (double deg : {120.0, 200.0, 265.0}) {
+        auto run = sim->run_for(time_at_phase(deg) - sim->time_s());
+        ASSERT_TRUE(run.ok()) << run.error().message;
+        ASSERT_TRUE(sim->alive(*seed)) << "lost at " << deg << " deg";
+        const double opening = sim->wall_opening_m(*fw);
+        std::printf("phase %5.1f deg: seed %.2f mm from the pocket centre, finger open %.2f mm "
+                    "(groove bound %.2f mm)\n",
+                    deg, distance_to_pocket(sim->time_s()) / mm, opening / mm,
+                    sp.cam.displacement_m(deg * kDeg) / mm);
+        EXPECT_LT(distance_to_pocket(sim->time_s()), pocket.capture_radius_m) << deg;
+        EXPECT_NEAR(sp.cam.displacement_m(deg * kDeg), 0.0, 1e-12);
+        // The sphere holds the finger open by about its diameter less the cup depth.
+        EXPECT_NEAR(opening, 2.0 * radius - 3.6 * mm, 1.0 * mm) << deg;
+        EXPECT_LT(sim->velocity(*seed).norm(), 1.2 * omega * 0.185 + 0.05) << deg;
+        // The clamping force is the spring's, carried by the seed-finger contact.
+        double finger_force = 0.0;
+        for (const auto& c : sim->contacts())
+            if (c.wall.valid() && c.wall.value == fw->value)
+                finger_force += c.normal_force_n;
+        EXPECT_NEAR(finger_force, sp.preload_n + sp.stiffness_n_m * opening, 0.05 * sp.preload_n)
+            << deg;
+        std::printf("  finger contact force %.4f N (spring %.4f N)\n", finger_force,
+                    sp.preload_n + sp.stiffness_n_m * opening);
+    }
+    // Dropping zone: the groove opens the finger to 14 mm (bottom of the cycloidal return at
+    // 327.5 deg) and the seed leaves the spoon.
+    auto run = sim->run_for(time_at_phase(327.0) - sim->time_s());
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    EXPECT_GT(sim->wall_opening_m(*fw), 13.0 * mm);
+    run = sim->run_for(time_at_phase(355.0) - sim->time_s());
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    const bool gone =
+        !sim->alive(*seed) || distance_to_pocket(sim->time_s()) > 3.0 * pocket.capture_radius_m;
+    EXPECT_TRUE(gone) << "the seed is still in the spoon after the drop";
 }
 
 } // namespace

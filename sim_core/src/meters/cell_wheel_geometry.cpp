@@ -207,7 +207,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
         "toothed plate that cleans the brush: the brush is a rigid envelope that holds no seeds",
         "sprung guard plate: modelled as a rigid shell " + std::to_string(L.guard_gap_m / mm) +
             " mm above the rim",
-        "brush bristle flex: the bristles are their bent-tip envelope, tangent to the rim",
+        "brush bristle flex: the bristles are their bent-tip envelope, a rigid cylinder " +
+            std::to_string(L.rim_clearance_m / mm) + " mm above the rim",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
     };
@@ -248,6 +249,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     d.push_back({"release_angle_deg", out.release_rad * 180.0 / pi});
     d.push_back({"guard_end_angle_deg", (L.phi_guard_end_rad - L.phi_ref_rad) * 180.0 / pi});
     d.push_back({"guard_gap_mm", L.guard_gap_m / mm});
+    d.push_back({"rim_clearance_mm", L.rim_clearance_m / mm});
+    d.push_back({"largest_seed_sphere_mm", L.seed_sphere_max_m / mm});
     d.push_back({"hopper_wall_gap_mm", L.hopper_gap_m / mm});
     d.push_back({"hopper_side_gap_mm", L.side_gap_m / mm});
     d.push_back({"hopper_top_mm", L.hopper_top_z_m / mm});

@@ -20,7 +20,8 @@ constexpr double deg = pi / 180.0;
 // Readings (see the header).
 constexpr double row_width_mm = 52.0;
 constexpr double brush_cut_mm = 2.5;
-constexpr double guard_gap_mm = 0.5;
+constexpr double min_clearance_mm = 0.5; // brush envelope and guard above the rim
+constexpr double clearance_margin_mm = 0.3;
 constexpr double hopper_gap_mm = 1.0;
 constexpr double side_gap_mm = 0.5;
 constexpr double packing_fraction = 0.6;
@@ -193,20 +194,6 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     L.phi_release_rad = pi;
     L.phi_guard_end_rad = pi - 0.5 * L.opening_m / R;
 
-    // Brush.
-    L.brush_radius_m = 0.5 * g.brush_diameter_mm * mm;
-    L.brush_cut_m = brush_cut_mm * mm;
-    L.brush_contact_radius_m = L.brush_radius_m - L.brush_cut_m;
-    if (L.brush_contact_radius_m < 5.0 * mm)
-        return field_error(geo + "brush_diameter_mm",
-                           "a brush wheel " + fmt(g.brush_diameter_mm) +
-                               " mm across is too small for bristles cutting " +
-                               fmt(brush_cut_mm) + " mm into the rim");
-    L.brush_axis_distance_m = R + L.brush_contact_radius_m;
-    L.brush_axis_point = geometry::Vec3(L.brush_axis_distance_m * std::sin(L.phi_brush_rad), 0.0,
-                                        L.brush_axis_distance_m * std::cos(L.phi_brush_rad));
-    L.brush_omega_rad_s = g.brush_speed_ratio * L.rim_speed_m_s / L.brush_radius_m;
-
     // Seeds: the class means (weights as number shares).
     double wsum = 0.0, vol = 0.0, thick = 0.0;
     const double density = scene.seed_material ? scene.seed_material->density_kg_m3
@@ -222,12 +209,38 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
         vol += w * v;
         thick += w * t;
         L.seed_length_m = std::max(L.seed_length_m, l);
+        const double big = std::cbrt((c.length_mm.mean + 2 * c.length_mm.sd) *
+                                     (c.width_mm.mean + 2 * c.width_mm.sd) *
+                                     (c.thickness_mm.mean + 2 * c.thickness_mm.sd)) *
+                           mm;
+        L.seed_sphere_max_m = std::max(L.seed_sphere_max_m, big);
     }
     if (!(wsum > 0.0) || !(vol > 0.0))
         return Error::at(ErrorCode::invalid_value, "/scene/seeds/mixture",
                          "the seed mixture has no class with a positive weight and size");
     L.seed_volume_m3 = vol / wsum;
     L.seed_mean_thickness_m = thick / wsum;
+
+    // A rigid surface cannot bend over a seated seed as the bristles and the sprung plate do: the
+    // brush envelope and the guard keep a clearance that lets the largest seed's
+    // volume-equivalent sphere (the coarsest seed a run uses) pass seated in a cell, while a seed
+    // riding on a seated one stands far prouder and is swept.
+    L.rim_clearance_m = std::max(min_clearance_mm * mm,
+                                 L.seed_sphere_max_m - C + clearance_margin_mm * mm);
+
+    // Brush.
+    L.brush_radius_m = 0.5 * g.brush_diameter_mm * mm;
+    L.brush_cut_m = brush_cut_mm * mm;
+    L.brush_contact_radius_m = L.brush_radius_m - L.brush_cut_m;
+    if (L.brush_contact_radius_m < 5.0 * mm)
+        return field_error(geo + "brush_diameter_mm",
+                           "a brush wheel " + fmt(g.brush_diameter_mm) +
+                               " mm across is too small for bristles cutting " +
+                               fmt(brush_cut_mm) + " mm into the rim");
+    L.brush_axis_distance_m = R + L.rim_clearance_m + L.brush_contact_radius_m;
+    L.brush_axis_point = geometry::Vec3(L.brush_axis_distance_m * std::sin(L.phi_brush_rad), 0.0,
+                                        L.brush_axis_distance_m * std::cos(L.phi_brush_rad));
+    L.brush_omega_rad_s = g.brush_speed_ratio * L.rim_speed_m_s / L.brush_radius_m;
 
     // Readout: the first angle past the brush where its envelope is a seed length off the rim
     // (nothing the brush still touches can be inside a pocket's capture radius there).
@@ -253,7 +266,7 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
                                "read the cells out before the release");
 
     // Housing.
-    L.guard_gap_m = guard_gap_mm * mm;
+    L.guard_gap_m = L.rim_clearance_m;
     L.hopper_gap_m = hopper_gap_mm * mm;
     L.side_gap_m = side_gap_mm * mm;
     L.upstream_x_m = R * std::sin(L.phi_ref_rad);

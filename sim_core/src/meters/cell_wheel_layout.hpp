@@ -20,12 +20,16 @@
 //   hopper opening"), centred on the wheel top; its downstream end is the brush contact;
 // - brush: the bristles (devices.md: cutting 2..3 mm into the rim, we take 2.5) bend against the
 //   rim, so the surface a seed meets is the bent-tip envelope, a rigid cylinder of radius
-//   r_b - 2.5 mm on the brush axle (R + r_b - 2.5 mm from the wheel axle), tangent to the rim;
-//   it turns the same way as the wheel so its surface at the contact runs back towards the
-//   hopper, at omega_b = ratio x v_rim / r_b (the study's surface speed, at the nominal
-//   bristle-tip radius); bristle flex into the cells is not modelled;
-// - guard shell 0.5 mm above the rim from the brush contact to half a cell opening before the
-//   drop point (the sprung plate as rigid; the hulls pass through it, walls do not collide);
+//   r_b - 2.5 mm; a rigid envelope cannot bend over a seated seed, so it keeps the rim clearance
+//   c = max(0.5 mm, d_big - C + 0.3 mm), d_big the volume-equivalent diameter of the largest seed
+//   (class means + 2 sd: the coarsest seed a run uses, one sphere, seated in the cell stands
+//   d_big - C proud of the rim); its axle is R + c + r_b - 2.5 mm from the wheel axle; a seed
+//   riding on a seated one stands far prouder and is swept; it turns the same way as the wheel
+//   so its surface at the contact runs back towards the hopper, at omega_b = ratio x v_rim / r_b
+//   (the study's surface speed, at the nominal bristle-tip radius);
+// - guard shell c above the rim (the sprung plate as rigid, the same clearance) from the brush
+//   contact to half a cell opening before the drop point (the hulls pass through it: walls do
+//   not collide);
 // - hopper walls 1.0 mm above the rim (below the thinnest seed, 2.0 mm), side plates 0.5 mm off
 //   the wheel faces;
 // - seeds_to_keep: the layer volume (hopper cross-section from the rim to the layer top, times
@@ -100,6 +104,7 @@ struct CellWheelLayout {
     double brush_omega_rad_s = 0.0;
 
     // housing
+    double rim_clearance_m = 0.0; // brush envelope and guard shell above the rim
     double guard_gap_m = 0.0;
     double hopper_gap_m = 0.0;
     double side_gap_m = 0.0;
@@ -115,6 +120,7 @@ struct CellWheelLayout {
     double seed_length_m = 0.0; // largest class mean length
     double seed_mean_thickness_m = 0.0;
     double seed_volume_m3 = 0.0;
+    double seed_sphere_max_m = 0.0; // volume-equivalent diameter of the largest seed (mean + 2 sd)
     double layer_area_m2 = 0.0; // hopper cross-section (x-z) holding the layer
     double layer_volume_m3 = 0.0;
     double packing_fraction = 0.0;

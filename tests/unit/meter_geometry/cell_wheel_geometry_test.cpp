@@ -406,7 +406,7 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
     {
         auto brush_radius = [&](const MeterGeometry& g) {
             const Vec3 a(std::sin(pi / 6), 0, std::cos(pi / 6));
-            const double dist = (dim(g, "brush_axis_distance_mm") * mm);
+            const double dist = dim(g, "brush_axis_distance_mm") * mm;
             double r = 0;
             for (const Vec3& v : part(g, "brush").mesh.vertices())
                 r = std::max(r, std::hypot(v.x() - dist * a.x(), v.z() - dist * a.z()));
@@ -415,7 +415,15 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
         EXPECT_NEAR(brush_radius(base), 37.5 * mm, 1e-9); // 40 - 2.5 cut: tangent to the rim
         const MeterGeometry g = build([](auto& p) { p.geometry.brush_diameter_mm = 100; });
         EXPECT_NEAR(brush_radius(g), 47.5 * mm, 1e-9);
-        EXPECT_NEAR(dim(g, "brush_axis_distance_mm"), 60 + 47.5, 1e-9);
+        EXPECT_NEAR(dim(g, "brush_axis_distance_mm"), 60 + dim(g, "rim_clearance_mm") + 47.5, 1e-9);
+        // The clearance lets the largest seed (means + 2 sd: 6.5 x 5.8 x 3.6 mm) pass seated as
+        // one volume-equivalent sphere in the 3.8 mm deep cell, but not a seed riding on it.
+        const double big = std::cbrt(6.5 * 5.8 * 3.6);
+        EXPECT_NEAR(dim(base, "rim_clearance_mm"), big - 3.8 + 0.3, 1e-9);
+        EXPECT_LT(dim(base, "rim_clearance_mm"), 2.0); // the thinnest seed, 2.0 mm
+        EXPECT_NEAR(dim(base, "guard_gap_mm"), dim(base, "rim_clearance_mm"), 1e-12);
+        const MeterGeometry gc = build([](auto& p) { p.geometry.cell_depth_mm = 5.5; });
+        EXPECT_NEAR(dim(gc, "rim_clearance_mm"), 0.5, 1e-12);
         EXPECT_GT(g.readout_rad, base.readout_rad);
         const double w = part(base, "brush").motion.angular_velocity(0).y();
         EXPECT_NEAR(w * 0.040, 1.7 * base.rotor.omega_rad_s * R, 1e-12); // surface speed ratio
@@ -558,6 +566,165 @@ TEST(CellWheelGeometry, SeedDroppedOverACellSettlesInItsPocket) {
                 "below the rim\n",
                 (p - top->centre_m).norm() / mm, top->capture_radius_m / mm,
                 (0.06 - radius_xz(p)) / mm);
+}
+
+
+// DEM set-up shared by the turning-wheel tests: ginseng spheres (volume-equivalent, 4.33 mm) with
+// the seed shear modulus x `g_scale`, walls of the named parts at their materials and motions.
+struct TurningScene {
+    dem::Simulation sim;
+    dem::MaterialIdx seed;
+    double radius_m = 0.0;
+};
+
+Result<TurningScene> turning_scene(const MeterGeometry& g, const std::set<std::string>& parts,
+                                   double g_scale, bool moving = true) {
+    const scene::MaterialRecord* seed = scene::find_material(ginseng);
+    dem::MaterialTable mats;
+    const auto ms =
+        mats.add({"ginseng", seed->density_kg_m3, g_scale * seed->shear_modulus_pa, seed->poisson});
+    const auto mabs = mats.add({"abs", 1250.0, 3.0e9, 0.34});
+    const auto msteel = mats.add({"steel", 7800.0, 7.0e10, 0.3});
+    // shared/data/materials.json, ginseng study Table 1.
+    mats.set_pair(ms, ms, {0.431, 0.613, 0.087});
+    mats.set_pair(ms, mabs, {0.321, 0.457, 0.06});
+    mats.set_pair(ms, msteel, {0.465, 0.414, 0.075});
+    const double radius = 0.5 * std::cbrt(5.8 * 4.7 * 3.0) * mm;
+    dem::SimulationConfig cfg;
+    cfg.dt_s = 0.12 * dem::rayleigh_time_s(radius, mats.material(ms)); // >= 10 steps per impact
+    cfg.domain = g.domain;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    cfg.guards.escape = dem::EscapePolicy::remove;
+    cfg.time_step_limits.max_impact_speed_m_s = 1.5; // seeds drop < 60 mm onto the layer
+    auto sim = dem::Simulation::create(cfg, mats);
+    if (!sim)
+        return sim.error();
+    for (const MeterPart& p : g.parts) {
+        if (!parts.count(p.name))
+            continue;
+        dem::WallOptions wo;
+        wo.name = p.name;
+        wo.material = p.material == "ABS (cell wheel, brush bristles)" ? mabs : msteel;
+        wo.motion = moving ? p.motion : geometry::RigidMotion::stationary();
+        if (auto w = sim->add_mesh(p.mesh, wo); !w)
+            return w.error();
+    }
+    return TurningScene{std::move(*sim), ms, radius};
+}
+
+// Seeds inserted over the hopper (the insertion box of the geometry) settle into a layer that the
+// hopper walls, the brush and the wheel hold (none escapes), and the cells under the hopper
+// opening fill. The parts stand still here: with one rigid sphere per seed, a turning wheel
+// pinches a sphere that stands half out of a cell under a neighbour against the rigid brush nip
+// or the guard entry within a fraction of a second (a DEM-level question, not a geometry one).
+TEST(CellWheelGeometry, HopperHoldsTheLayerAndTheCellsUnderItFill) {
+    const MeterGeometry g = build();
+    auto s = turning_scene(g, {"wheel", "hopper", "brush"}, 0.01, false);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    dem::InserterConfig ins;
+    ins.region = g.seed_source;
+    ins.rate = 1500;
+    ins.max_count = 300;
+    ins.material = s->seed;
+    ins.diameters = dem::SizeDistribution::fixed(2 * s->radius_m);
+    ins.velocity_m_s = Vec3(0, 0, -0.3);
+    ASSERT_TRUE(s->sim.add_inserter(ins).ok());
+    auto run = s->sim.run_for(1.0);
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    int looked = 0, filled = 0, in_box = 0;
+    double top = 0;
+    for (auto id : s->sim.body_ids()) {
+        in_box += g.seed_region.contains(s->sim.position(id));
+        top = std::max(top, s->sim.position(id).z());
+    }
+    for (const Pocket& pk : g.pockets) {
+        // Pockets wholly under the opening, away from the walls.
+        if (pk.phase0_rad < 0.15 * g.fill_end_rad || pk.phase0_rad > 0.85 * g.fill_end_rad)
+            continue;
+        ++looked;
+        int n = 0;
+        for (auto id : s->sim.body_ids())
+            n += (s->sim.position(id) - pk.centre_m).norm() < pk.capture_radius_m;
+        filled += n >= 1;
+    }
+    std::printf("hopper: %d of %zu seeds in the layer region (bed top %.1f mm above the wheel), "
+                "%d of %d pockets under the opening hold a seed\n",
+                in_box, s->sim.body_count(), (top - 0.06) / mm, filled, looked);
+    EXPECT_EQ(s->sim.body_count(), 300u); // none escaped the hopper
+    EXPECT_GE(in_box, 295);
+    EXPECT_GE(looked, 2);
+    EXPECT_EQ(filled, looked);
+}
+
+// seeds_to_keep spheres poured into the hopper make a bed whose top is at the declared layer
+// height (the packing fraction 0.6 of the reading).
+TEST(CellWheelGeometry, SeedsToKeepFillTheHopperToTheLayerHeight) {
+    const MeterGeometry g = build();
+    auto s = turning_scene(g, {"wheel", "hopper", "brush"}, 0.01, false);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    dem::InserterConfig ins;
+    ins.region = g.seed_source;
+    ins.rate = 4000;
+    ins.max_count = g.seeds_to_keep;
+    ins.material = s->seed;
+    ins.diameters = dem::SizeDistribution::fixed(2 * s->radius_m);
+    ins.velocity_m_s = Vec3(0, 0, -0.5);
+    ASSERT_TRUE(s->sim.add_inserter(ins).ok());
+    auto run = s->sim.run_for(1.2);
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    std::vector<double> z;
+    int in_box = 0;
+    for (auto id : s->sim.body_ids()) {
+        z.push_back(s->sim.position(id).z());
+        in_box += g.seed_region.contains(s->sim.position(id));
+    }
+    std::sort(z.begin(), z.end());
+    const double layer = g.seed_region.max.z() - 0.06;
+    std::printf("layer: %zu seeds inserted (%d), %d in the layer region; centre heights above the "
+                "wheel: median %.1f, 90%% %.1f, 98%% %.1f, max %.1f mm; declared layer %.1f mm\n",
+                z.size(), g.seeds_to_keep, in_box, (z[z.size() / 2] - 0.06) / mm,
+                (z[z.size() * 9 / 10] - 0.06) / mm, (z[z.size() * 98 / 100] - 0.06) / mm,
+                (z.back() - 0.06) / mm, layer / mm);
+    EXPECT_EQ(z.size(), std::size_t(g.seeds_to_keep)); // all inserted, none escaped
+    const double z98 = z[z.size() * 98 / 100] - 0.06;  // the top layer's centres
+    EXPECT_GT(z98, 0.9 * layer);
+    EXPECT_LT(z98, 1.15 * layer);
+    EXPECT_GT(in_box, 0.9 * g.seeds_to_keep);
+}
+
+// A seed seated in a cell under the guard rides down with the wheel, stays in its cell under the
+// guard shell, and falls into the outlet region below the drop point as its cell reaches the
+// wheel bottom.
+TEST(CellWheelGeometry, SeatedSeedRidesUnderTheGuardAndIsReleasedAtTheOutlet) {
+    const MeterGeometry g = build();
+    auto s = turning_scene(g, {"wheel", "guard"}, 1.0);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto out = s->sim.add_removal_region({g.outlet});
+    ASSERT_TRUE(out.ok());
+    // The first pocket past the readout angle at t = 0.
+    const Pocket* pk = nullptr;
+    for (const Pocket& p : g.pockets)
+        if (p.phase0_rad > g.readout_rad && (!pk || p.phase0_rad < pk->phase0_rad))
+            pk = &p;
+    ASSERT_NE(pk, nullptr);
+    const double R = 0.06, C = 3.8 * mm;
+    const Vec3 radial = Vec3(pk->centre_m.x(), 0, pk->centre_m.z()).normalized();
+    const Vec3 start = radial * (R - C + s->radius_m + 0.05 * mm) + Vec3(0, pk->centre_m.y(), 0);
+    const Vec3 v0 = part(g, "wheel").motion.velocity_at(0.0, start);
+    auto id = s->sim.add_sphere({s->radius_m, s->seed, start, v0, Vec3::Zero()});
+    ASSERT_TRUE(id.ok());
+    const double omega = g.rotor.omega_rad_s;
+    const double t_release = (g.release_rad - pk->phase0_rad) / omega; // cell centre at the bottom
+    // Halfway there the seed is still in its pocket.
+    auto half = s->sim.run_for(0.5 * t_release);
+    ASSERT_TRUE(half.ok()) << half.error().message;
+    const Vec3 c_half = part(g, "wheel").motion.pose(s->sim.time_s()).apply(pk->centre_m);
+    EXPECT_LT((s->sim.position(*id) - c_half).norm(), pk->capture_radius_m);
+    auto rest = s->sim.run_for(0.8 * t_release);
+    ASSERT_TRUE(rest.ok()) << rest.error().message;
+    EXPECT_EQ(s->sim.removal_status(*out).removed, 1) << "released into the outlet";
+    EXPECT_EQ(s->sim.body_count(), 0u);
 }
 
 } // namespace

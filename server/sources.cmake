@@ -21,6 +21,7 @@ add_library(sowsim_server_lib STATIC
   api/workers_resource.cpp
   api/results_resource.cpp
   api/traces_resource.cpp
+  api/geometry_resource.cpp
   api/system_resource.cpp
   api/static_resource.cpp
   api/sweeps_resource.cpp
@@ -32,6 +33,7 @@ add_library(sowsim_server_lib STATIC
   app/supervisor.cpp
   app/bridges.cpp
 )
+  app/geometry_bridge.cpp
 add_library(sowsim::server_lib ALIAS sowsim_server_lib)
 target_include_directories(sowsim_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # nlohmann and httplib appear in the api layer's internal headers, which the unit tests include.
@@ -42,7 +44,7 @@ target_link_libraries(sowsim_server_lib
 set_source_files_properties(app/options.cpp PROPERTIES COMPILE_DEFINITIONS
   "SOWSIM_DEFAULT_STATIC_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/../web_static\";SOWSIM_DEFAULT_SCHEMA_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/../schemas\"")
 target_link_libraries(sowsim_server_lib PRIVATE sowsim::scene sowsim::schema sowsim::trace sowsim::doe
-                                                sowsim::cron)
+                                                sowsim::cron sowsim::meters sowsim::geometry)
 
 add_executable(sowsim-server app/main.cpp)
 target_link_libraries(sowsim-server PRIVATE sowsim_server_lib)

@@ -4,19 +4,42 @@
 #include "sowsim/scene/job.hpp"
 #include "sowsim/trace/trace.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
 namespace sowsim::worker {
 namespace {
 
-// The runner's progress, mapped into [offset, offset + scale] of the job's progress.
+// The server refuses a heartbeat whose stage is longer than this (and the lease would lapse),
+// so a level's label is cut here, at a UTF-8 character boundary.
+constexpr std::size_t kMaxStageBytes = 64;
+
+std::string stage_label(std::string_view stage) {
+    if (stage.size() <= kMaxStageBytes)
+        return std::string(stage);
+    std::size_t n = kMaxStageBytes;
+    while (n > 0 && (static_cast<unsigned char>(stage[n]) & 0xC0) == 0x80)
+        --n; // stage[n] continues a character: cut before that character starts
+    return std::string(stage.substr(0, n));
+}
+
+// The runner's progress, mapped into [offset, offset + scale] of the job's progress. Both calls
+// come from the simulating thread between chunks of steps; cancelled() only reads the atomic
+// flags the heartbeat thread raised from the last heartbeat answer, so it never waits on the
+// network.
 class ControlBridge final : public runner::RunControl {
 public:
     ControlBridge(JobControl& control, double offset, double scale)
         : control_(control), offset_(offset), scale_(scale) {}
     void progress(double fraction, std::string_view stage) override {
-        control_.report(offset_ + scale_ * fraction, std::string(stage));
+        if (!(fraction >= 0.0))
+            fraction = 0.0; // NaN or negative: keep the bar where it is rather than poison it
+        fraction = std::min(fraction, 1.0);
+        // Progress never moves backwards on the dashboard even if a level restarts a stage.
+        const double value = std::max(last_, offset_ + scale_ * fraction);
+        last_ = value;
+        control_.report(value, stage_label(stage));
     }
     bool cancelled() const override { return control_.should_stop(); }
 
@@ -24,13 +47,25 @@ private:
     JobControl& control_;
     double offset_;
     double scale_;
+    double last_ = 0.0;
 };
 
 bool retryable(ErrorCode code) {
     return code == ErrorCode::io_error || code == ErrorCode::internal;
 }
 
+// The server keeps error messages up to 4000 bytes and refuses longer ones (the job would then
+// wait for its lease to lapse instead of failing with its diagnosis).
+constexpr std::size_t kMaxMessageBytes = 3900;
+
 Execution failed(Error error) {
+    if (error.message.size() > kMaxMessageBytes) {
+        std::size_t n = kMaxMessageBytes;
+        while (n > 0 && (static_cast<unsigned char>(error.message[n]) & 0xC0) == 0x80)
+            --n;
+        error.message.resize(n);
+        error.message += " ...";
+    }
     Execution e;
     e.outcome = Outcome::failed;
     e.retryable = retryable(error.code);
@@ -43,6 +78,13 @@ Execution stopped() {
 }
 
 } // namespace
+
+std::vector<std::string> runnable_fidelities() {
+    std::vector<std::string> out;
+    for (std::string_view name : scene::fidelity_names())
+        out.emplace_back(name);
+    return out;
+}
 
 Execution execute_job(const std::string& document, JobControl& control) {
     auto spec = scene::parse_job_document(document);

@@ -5,6 +5,7 @@
 #include "job_control.hpp"
 
 #include <string>
+#include <vector>
 
 namespace sowsim::worker {
 
@@ -12,5 +13,9 @@ namespace sowsim::worker {
 // is a non-retryable failure; internal and I/O errors are retryable (another worker may do
 // better). A stop requested through `control` gives Outcome::stopped.
 Execution execute_job(const std::string& document, JobControl& control);
+
+// The fidelity levels this build's runner has (the registry's names): what a lease asks for, so
+// DEM jobs go only to workers that can run them.
+std::vector<std::string> runnable_fidelities();
 
 } // namespace sowsim::worker

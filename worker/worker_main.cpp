@@ -120,6 +120,7 @@ int main(int argc, char** argv) {
     sigaction(SIGINT, &action, nullptr);
     std::signal(SIGPIPE, SIG_IGN);
 
+    options.fidelities = sowsim::worker::runnable_fidelities(); // every level this build runs
     const sowsim::worker::Executor execute = sowsim::worker::execute_job;
     return sowsim::worker::run_lease_loop(options, execute, g_stop);
 }

@@ -50,6 +50,16 @@ struct Bridges {
     std::function<Result<std::string>(const std::string& bytes, const std::string& path,
                                       std::int64_t start, std::int64_t count)>
         read_dataset;
+    // XDMF sidecar of a trace's particle frames (trace::write_xdmf): the HDF5 file's name beside
+    // it and the replicate; not_found when the trace has no frames.
+    std::function<Result<std::string>(const std::string& bytes, const std::string& h5_file,
+                                      int replicate)>
+        trace_xdmf;
+    // The meter geometry of a job document (app/geometry_bridge.hpp): format "json",
+    // "stl_binary" (one part) or "stl_ascii" (one part or all), parts placed at t_s.
+    std::function<Result<std::string>(std::string_view document, std::string_view format,
+                                      std::string_view part, double t_s)>
+        job_geometry;
     // Validates a sweep request against schemas/sweep.schema.json (structure only; the base
     // document's semantics go through validate_job).
     std::function<Result<std::string>(std::string_view)> validate_sweep;

@@ -22,6 +22,7 @@ const std::vector<Route>& route_table() {
         add_sweep_routes(t);
         add_analysis_routes(t);
         add_schedule_routes(t);
+        add_geometry_routes(t);
         add_static_routes(t);
         return t;
     }();

@@ -49,6 +49,7 @@ void add_job_routes(std::vector<Route>& table);
 void add_worker_routes(std::vector<Route>& table);
 void add_result_routes(std::vector<Route>& table);
 void add_trace_routes(std::vector<Route>& table);
+void add_geometry_routes(std::vector<Route>& table);
 void add_system_routes(std::vector<Route>& table);
 void add_static_routes(std::vector<Route>& table);
 void add_sweep_routes(std::vector<Route>& table);

@@ -125,6 +125,51 @@ void data(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     res.set_content(*body, "application/json");
 }
 
+// The XDMF sidecar names the HDF5 file it describes; by default the name /trace downloads as.
+bool plain_file_name(const std::string& name) {
+    if (name.empty() || name.size() > 200 || name == "." || name == "..")
+        return false;
+    for (unsigned char c : name)
+        if (!(std::isalnum(c) || c == '_' || c == '-' || c == '.'))
+            return false;
+    return true;
+}
+
+void xdmf(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    if (!reject_unknown_params(req, res, {"replicate", "h5"}))
+        return;
+    if (!ctx.bridges.trace_xdmf)
+        return send_problem(res, Problem::of("unsupported", "XDMF is not in this build"));
+    auto replicate = int_param(req, res, "replicate", 0, 100000);
+    if (!replicate)
+        return;
+    const std::string id = req.matches[1].str();
+    std::string h5 = id + ".h5";
+    if (auto name = query(req, "h5")) {
+        if (!plain_file_name(*name))
+            return send_problem(res, Problem::at("bad_request", "/query/h5",
+                                                 "h5 must be a plain file name like run.h5"));
+        h5 = *name;
+    }
+    auto path = trace_file(req, res, ctx, nullptr);
+    if (!path)
+        return;
+    auto bytes = read_all(*path);
+    if (!bytes)
+        return send_problem(res, Problem::of("io_error", "the trace file is missing on disk"));
+    auto body = ctx.bridges.trace_xdmf(*bytes, h5, static_cast<int>(*replicate));
+    if (!body) {
+        Error e = body.take_error();
+        for (auto& f : e.fields)
+            if (!f.path.empty() && f.path.rfind("/query", 0) != 0)
+                f.path = "/query" + f.path;
+        return send_error(res, e);
+    }
+    res.set_header("Content-Disposition", "attachment; filename=\"" + id + ".xdmf\"");
+    res.status = 200;
+    res.set_content(*body, "application/xml");
+}
+
 } // namespace
 
 void add_trace_routes(std::vector<Route>& t) {
@@ -136,6 +181,12 @@ void add_trace_routes(std::vector<Route>& t) {
     t.push_back({"GET", "/v1/jobs/{id}/trace/data", Auth::none, BodyKind::none, "", "",
                  "Rows [start, start+count) of one dataset as JSON.", "application/json",
                  "path,start,count", data});
+    t.push_back({"GET", "/v1/jobs/{id}/trace.xdmf", Auth::none, BodyKind::none, "", "",
+                 "XDMF 3 sidecar of a DEM trace: its particle frames as a temporal collection "
+                 "of Polyvertex grids referencing NAME.h5:/dem/frames/<n>/... (h5: the HDF5 "
+                 "file's name beside it, default <id>.h5); open in ParaView with the STL parts "
+                 "of /geometry.",
+                 "application/xml", "replicate,h5", xdmf});
 }
 
 } // namespace sowsim::api

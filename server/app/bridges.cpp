@@ -2,9 +2,12 @@
 // sim_core module, so its tests can inject fakes).
 #include "app/service.hpp"
 
+#include "app/geometry_bridge.hpp"
+
 #include "sowsim/scene/job.hpp"
 #include "sowsim/schema/validator.hpp"
 #include "sowsim/trace/image.hpp"
+#include "sowsim/trace/xdmf.hpp"
 #include "sowsim/doe/json_api.hpp"
 #include "cron.hpp"
 
@@ -38,6 +41,12 @@ api::Bridges sim_core_bridges() {
             return slice.take_error();
         return trace::slice_json(*slice);
     };
+    b.trace_xdmf = [](const std::string& bytes, const std::string& h5_file,
+                      int replicate) -> Result<std::string> {
+        return trace::write_xdmf(bytes, {h5_file, replicate});
+    };
+    b.job_geometry = [](std::string_view document, std::string_view format, std::string_view part,
+                        double t_s) { return job_geometry(document, format, part, t_s); };
     b.expand_design = [](std::string_view req) { return doe::expand_design_json(req); };
     b.apply_factors = [](std::string_view base, std::string_view run) {
         return doe::apply_factors_json(base, run);

@@ -248,26 +248,12 @@ int submit(net::ApiClient& api, const std::vector<std::string>& args) {
     return wait ? watch(api, id, sweep) : 0;
 }
 
-int download_trace(net::ApiClient& api, const std::vector<std::string>& args) {
-    std::string id, out;
-    for (std::size_t i = 1; i < args.size(); ++i) {
-        if (args[i] == "-o" && i + 1 < args.size())
-            out = args[++i];
-        else
-            id = args[i];
-    }
-    if (id.empty() || out.empty())
-        return local_error("usage: sowsim trace ID -o FILE");
-    if (!plain_id(id))
-        return local_error("not a job id: " + id);
-    auto r = api.get("/v1/jobs/" + id + "/trace");
-    if (!r.ok())
-        return refused(r);
-    // Written beside the target and renamed, so a partial download never looks like a trace.
+// Written beside the target and renamed, so a partial download never looks like the file.
+int write_atomically(const std::string& out, const std::string& bytes) {
     const std::string tmp = out + ".part";
     {
         std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f.write(r.body.data(), static_cast<std::streamsize>(r.body.size()));
+        f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
         if (!f)
             return local_error("cannot write " + tmp);
     }
@@ -275,8 +261,87 @@ int download_trace(net::ApiClient& api, const std::vector<std::string>& args) {
     std::filesystem::rename(tmp, out, ec);
     if (ec)
         return local_error("cannot rename to " + out + ": " + ec.message());
-    std::fprintf(stderr, "%zu bytes -> %s\n", r.body.size(), out.c_str());
+    std::fprintf(stderr, "%zu bytes -> %s\n", bytes.size(), out.c_str());
     return 0;
+}
+
+// trace ID -o FILE [--xdmf]: with --xdmf also FILE's stem + ".xdmf" beside it, naming FILE, so
+// ParaView opens the particle frames from the pair.
+int download_trace(net::ApiClient& api, const std::vector<std::string>& args) {
+    std::string id, out;
+    bool xdmf = false;
+    for (std::size_t i = 1; i < args.size(); ++i) {
+        if (args[i] == "-o" && i + 1 < args.size())
+            out = args[++i];
+        else if (args[i] == "--xdmf")
+            xdmf = true;
+        else
+            id = args[i];
+    }
+    if (id.empty() || out.empty())
+        return local_error("usage: sowsim trace ID -o FILE [--xdmf]");
+    if (!plain_id(id))
+        return local_error("not a job id: " + id);
+    auto r = api.get("/v1/jobs/" + id + "/trace");
+    if (!r.ok())
+        return refused(r);
+    if (int rc = write_atomically(out, r.body); rc != 0)
+        return rc;
+    if (!xdmf)
+        return 0;
+    const std::filesystem::path h5(out);
+    auto x = api.get("/v1/jobs/" + id + "/trace.xdmf?h5=" + url_encode(h5.filename().string()));
+    if (!x.ok())
+        return refused(x);
+    return write_atomically(std::filesystem::path(h5).replace_extension(".xdmf").string(), x.body);
+}
+
+// geometry ID [--part NAME] [-o FILE] [--t T]: without -o the parts list (JSON) on stdout; with
+// -o the STL: one part (binary) or every part as one multi-solid ASCII file.
+int geometry(net::ApiClient& api, const std::vector<std::string>& args) {
+    std::string id, part, out, t;
+    for (std::size_t i = 1; i < args.size(); ++i) {
+        if (args[i] == "--part" && i + 1 < args.size())
+            part = args[++i];
+        else if (args[i] == "-o" && i + 1 < args.size())
+            out = args[++i];
+        else if (args[i] == "--t" && i + 1 < args.size())
+            t = args[++i];
+        else if (id.empty() && args[i].rfind("-", 0) != 0)
+            id = args[i];
+        else
+            return local_error("usage: sowsim geometry ID [--part NAME] [-o FILE] [--t SECONDS]");
+    }
+    if (id.empty())
+        return local_error("usage: sowsim geometry ID [--part NAME] [-o FILE] [--t SECONDS]");
+    if (!plain_id(id))
+        return local_error("not a job id: " + id);
+    std::string query;
+    if (!part.empty())
+        query += "part=" + url_encode(part);
+    if (!t.empty()) {
+        if (!query.empty())
+            query += '&';
+        query += "t_s=";
+        query += url_encode(t);
+    }
+    const std::string q = query.empty() ? "" : "?" + query;
+    if (out.empty() && part.empty()) {
+        auto r = api.get("/v1/jobs/" + id + "/geometry" + q);
+        if (!r.ok())
+            return refused(r);
+        print_json(r.body);
+        return 0;
+    }
+    // One part: binary STL (compact); all parts: one ASCII file, each part its own solid.
+    auto r = api.get("/v1/jobs/" + id + (part.empty() ? "/geometry.stl" : "/geometry") + q);
+    if (!r.ok())
+        return refused(r);
+    if (out.empty() || out == "-") {
+        std::fwrite(r.body.data(), 1, r.body.size(), stdout);
+        return 0;
+    }
+    return write_atomically(out, r.body);
 }
 
 int list(net::ApiClient& api, const std::vector<std::string>& args) {
@@ -346,7 +411,8 @@ void print_usage(std::FILE* out) {
                       "  get ID\n"
                       "  result ID\n"
                       "  cancel ID\n"
-                      "  trace ID -o FILE\n"
+                      "  trace ID -o FILE [--xdmf]\n"
+                      "  geometry ID [--part NAME] [-o FILE] [--t SECONDS]\n"
                       "  list [--state S] [--device D] [--fidelity F] [--tag T] [--sweep ID] "
                       "[--limit N] [--cursor C]\n"
                       "environment: SOWSIM_SERVER (default http://127.0.0.1:8080), SOWSIM_TOKEN\n");
@@ -367,6 +433,8 @@ int run_command(const Settings& settings, const std::vector<std::string>& args) 
         return simple_get(api, args[1], "/result");
     if (command == "trace")
         return download_trace(api, args);
+    if (command == "geometry")
+        return geometry(api, args);
     if (command == "list")
         return list(api, args);
     if (command == "cancel" && args.size() == 2) {

@@ -3,8 +3,10 @@
 //   sowsim [--server URL] [--token-file F] COMMAND ...
 //     submit FILE [--wait] [--idempotency-key KEY]   job document or sweep file (base + factors) ->
 //     id watch ID                                       progress bar until the job/sweep ends get
-//     ID | result ID | cancel ID trace ID -o FILE                               download the HDF5
-//     trace list [--state S] [--device D] [--fidelity F] [--tag T] [--sweep ID] [--limit N]
+//     ID | result ID | cancel ID trace ID -o FILE [--xdmf]                      download the HDF5
+//     trace (and its XDMF sidecar) geometry ID [--part NAME] [-o FILE] [--t S]   the meter's parts
+//     (JSON list, or STL) list [--state S] [--device D] [--fidelity F] [--tag T] [--sweep ID]
+//     [--limit N]
 //
 // The server comes from --server or SOWSIM_SERVER (default http://127.0.0.1:8080); the client
 // token from --token-file (its client= line) or SOWSIM_TOKEN. Exit codes: 0 ok, 1 the server

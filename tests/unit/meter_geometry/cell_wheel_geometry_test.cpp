@@ -486,6 +486,58 @@ TEST(CellWheelGeometry, UnbuildableGeometryIsRefusedNamingTheField) {
     }
 }
 
+// Across the schema's ranges every scene either builds a closed genus-0 wheel or is refused with
+// invalid_value naming a field: the mesh code never fails on its own (internal error) and never
+// leaves a crack. A fixed pseudo-random sweep (LCG) over all geometry fields at once.
+TEST(CellWheelGeometry, SweepOfTheRangesBuildsClosedWheelsOrRefusesByField) {
+    std::uint64_t state = 12345;
+    auto uniform = [&](double lo, double hi) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return lo + (hi - lo) * double(state >> 11) / double(1ULL << 53);
+    };
+    int built = 0, refused = 0;
+    for (int n = 0; n < 150; ++n) {
+        const Edit e = [&](analytic::CellWheelParams& p) {
+            auto& gm = p.geometry;
+            gm.wheel_diameter_mm = uniform(60, 400);
+            gm.cells_per_row = int(uniform(6, 48));
+            gm.rows = int(uniform(1, 3.99));
+            gm.cell_length_mm = uniform(4, 14);
+            gm.cell_width_mm = uniform(3.5, 10);
+            gm.cell_depth_mm = uniform(1.5, 7);
+            gm.guide_slot_angle_deg = uniform(0, 1) < 0.2 ? 90.0 : uniform(15, 60);
+            gm.hull_base_diameter_mm = uniform(0, 6);
+            gm.hull_height_ratio = uniform(0, 1) < 0.2 ? 0.0 : uniform(0.05, 0.5);
+            gm.hull_distance_mm = uniform(3, 26);
+            gm.brush_diameter_mm = uniform(20, 160);
+            gm.brush_speed_ratio = uniform(0.5, 3);
+            p.operating.seed_layer_height_mm = uniform(10, 120);
+        };
+        auto g = build_cell_wheel_geometry(make_scene(e));
+        if (!g.ok()) {
+            ++refused;
+            EXPECT_EQ(g.error().code, ErrorCode::invalid_value) << g.error().message;
+            ASSERT_FALSE(g.error().fields.empty());
+            EXPECT_EQ(g.error().fields.front().path.rfind("/scene/", 0), 0u);
+            continue;
+        }
+        ++built;
+        const auto& m = part(*g, "wheel").mesh;
+        int bad = 0;
+        for (const auto& k : m.edge_kinds())
+            for (auto x : k)
+                bad += x == geometry::EdgeKind::boundary || x == geometry::EdgeKind::non_manifold;
+        EXPECT_EQ(bad, 0) << "case " << n;
+        EXPECT_EQ(2 * long(m.vertex_count()) - long(m.triangle_count()), 4) << "case " << n;
+        EXPECT_GT(signed_volume(m), 0.0);
+        EXPECT_EQ(g->pockets.size(), std::size_t(g->pockets.back().index + 1));
+        EXPECT_GT(g->seeds_to_keep, 0);
+    }
+    std::printf("sweep: %d built, %d refused\n", built, refused);
+    EXPECT_GT(built, 30);
+    EXPECT_GT(refused, 10);
+}
+
 TEST(CellWheelGeometry, StlExportReadsBack) {
     const MeterGeometry g = build();
     const auto stl = export_stl(g);

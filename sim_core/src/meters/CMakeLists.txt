@@ -12,7 +12,10 @@ add_library(sowsim_meters STATIC
   finger_spoon_mesh.cpp
   horizontal_disc_geometry.cpp
   pickup_finger_geometry.cpp
-  seed_shapes.cpp)
+  seed_shapes.cpp
+  meter_run.cpp
+  run_build.cpp
+  run_seeds.cpp)
 add_library(sowsim::meters ALIAS sowsim_meters)
 target_include_directories(sowsim_meters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sowsim_meters

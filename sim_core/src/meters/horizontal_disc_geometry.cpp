@@ -1,10 +1,373 @@
-// PLACEHOLDER until the horizontal_disc builder lands: replace this whole file.
+// Horizontal disc meter (devices.md §3, no-till maize): a horizontal disc with `cells` through
+// cells on the cell radius turns over a stationary base plate; the seed mass sits in a hopper over
+// the fill zone (the disc is the hopper bottom there); a cutoff at the downstream end of the fill
+// zone strips the seeds that ride on top of a filled cell; at the outlet the base plate has a
+// hole under the cell path, the seed drops through it into the start of the seed tube.
+//
+// Frame: disc axis = world z through the origin, disc bottom face at z = 0 on the base plate,
+// top face at z = h. The disc turns at +omega about +z. The fill zone is centred on -x (angle pi),
+// so the outlet is at pi + fill_zone_centre_pitches pitches and the axis-aligned insertion box
+// sits inside the hopper for any geometry.
+//
+// The study prints only the cell count, so the cross-section is ours and reported in
+// `dimensions`: cell width 9 mm (radial, a common maize disc, the analytic header's 13.5 x 9 mm
+// cells) or 1.05 x the widest seed, disc thickness 1.02 x the largest volume-equivalent diameter
+// that occurs (sizes at mean + 3 sd; one seed deep), cutoff clearance 0.15 of the mean diameter, hopper ring 6 mm wider than the cells on each side, seed
+// layer 2.5 diameters deep.
 #include "sowsim/meters/meter_geometry.hpp"
 
-namespace sowsim::meters {
+#include "sowsim/analytic/operating.hpp"
+#include "sowsim/geometry/mesh_generators.hpp"
+#include "sowsim/scene/job.hpp"
 
-Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene&) {
-    return Error{ErrorCode::unsupported, "the horizontal_disc DEM geometry is not built yet", {}};
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+namespace sowsim::meters {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double max_step_rad = 3.0 * pi / 180.0; // mesh angular resolution
+using Soup = std::vector<std::array<Vec3, 3>>;
+
+Vec3 polar(double r, double phi, double z) {
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+void quad(Soup& s, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+    s.push_back({a, b, c});
+    s.push_back({a, c, d});
+}
+
+// Angles from a to b (b > a) in equal steps no longer than max_step_rad; a included, b not.
+void subdivide(std::vector<double>& out, double a, double b, int min_parts = 1) {
+    const int n = std::max(min_parts, static_cast<int>(std::ceil((b - a) / max_step_rad)));
+    for (int k = 0; k < n; ++k)
+        out.push_back(a + (b - a) * k / n);
+}
+
+// An angular interval of a polar grid and whether it lies inside an opening.
+struct Span {
+    double a0, a1;
+    bool open;
+};
+
+// One turn split at the openings [c_k - half, c_k + half]; spans in increasing angle.
+std::vector<Span> polar_spans(const std::vector<double>& centres, double half,
+                              bool flat_gaps = false) {
+    std::vector<double> c = centres;
+    std::sort(c.begin(), c.end());
+    std::vector<Span> spans;
+    const std::size_t n = c.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        std::vector<double> in, gap;
+        subdivide(in, c[i] - half, c[i] + half, 2);
+        in.push_back(c[i] + half);
+        for (std::size_t k = 0; k + 1 < in.size(); ++k)
+            spans.push_back({in[k], in[k + 1], true});
+        const double next = (i + 1 < n ? c[i + 1] : c[0] + 2.0 * pi) - half;
+        if (flat_gaps)
+            gap.push_back(c[i] + half);
+        else
+            subdivide(gap, c[i] + half, next);
+        gap.push_back(next);
+        for (std::size_t k = 0; k + 1 < gap.size(); ++k)
+            spans.push_back({gap[k], gap[k + 1], false});
+    }
+    return spans;
+}
+
+// Annular plate at height z over radial band edges r[0..3]; band 1 is left open where the span is.
+void plate(Soup& s, const std::vector<Span>& spans, const std::array<double, 4>& r, double z) {
+    for (const Span& sp : spans)
+        for (int b = 0; b < 3; ++b) {
+            if (b == 1 && sp.open)
+                continue;
+            quad(s, polar(r[b], sp.a0, z), polar(r[b + 1], sp.a0, z), polar(r[b + 1], sp.a1, z),
+                 polar(r[b], sp.a1, z));
+        }
+}
+
+void arc_wall(Soup& s, double r, double a0, double a1, double z0, double z1) {
+    std::vector<double> a;
+    subdivide(a, a0, a1);
+    a.push_back(a1);
+    for (std::size_t k = 0; k + 1 < a.size(); ++k)
+        quad(s, polar(r, a[k], z0), polar(r, a[k + 1], z0), polar(r, a[k + 1], z1),
+             polar(r, a[k], z1));
+}
+
+void radial_wall(Soup& s, double phi, double r0, double r1, double z0, double z1) {
+    quad(s, polar(r0, phi, z0), polar(r1, phi, z0), polar(r1, phi, z1), polar(r0, phi, z1));
+}
+
+Result<geometry::TriangleMesh> mesh_of(const Soup& soup, const char* what) {
+    auto m = geometry::TriangleMesh::build_from_soup(soup);
+    if (!m)
+        return Error{ErrorCode::internal,
+                     std::string("horizontal disc ") + what + " mesh: " + m.error().message,
+                     {}};
+    return m;
+}
+
+double angle_mod(double a) {
+    a = std::fmod(a, 2.0 * pi);
+    return a < 0.0 ? a + 2.0 * pi : a;
+}
+
+} // namespace
+
+Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) {
+    const analytic::HorizontalDiscParams& p = scene.analytic.horizontal_disc;
+    const analytic::HorizontalDiscGeometry& g = p.geometry;
+    const std::string at = "/scene/geometry/";
+    const int n = g.cells;
+    if (n < 2)
+        return Error::at(ErrorCode::invalid_value, at + "cells", "a disc needs at least 2 cells");
+    const double rc = g.cell_radius_mm * 1e-3;
+    const double len = g.cell_length_mm * 1e-3;
+    // Cell width: 9 mm (a common maize disc), widened to 1.05 x the widest seed that occurs
+    // (W mean + 3 sd) so that every seed can drop into a cell instead of riding on its rim.
+    double max_width = 0.0;
+    for (const auto& c : p.seeds.classes)
+        max_width = std::max(max_width, (c.width_mm.mean + 3.0 * c.width_mm.sd) * 1e-3);
+    const double width = std::max(9e-3, 1.05 * max_width);
+    const double pitch = 2.0 * pi / n;
+    if (!(rc > width) || !(len > 0.0))
+        return Error::at(ErrorCode::invalid_value, at + "cell_radius_mm",
+                         "the cell radius must exceed the cell width");
+    if (n * (len + 1e-3) > 2.0 * pi * (rc - 0.5 * width))
+        return Error::at(ErrorCode::invalid_value, at + "cell_length_mm",
+                         "cells x (cell length + 1 mm) must fit on the inner cell circle");
+
+    // Seed size figures of the population (means weighted, largest length).
+    double wsum = 0.0, d_eq = 0.0, v_seed = 0.0, max_len = 0.0, d_eq_max = 0.0;
+    for (const auto& c : p.seeds.classes) {
+        const double l = c.length_mm.mean * 1e-3, w = c.width_mm.mean * 1e-3,
+                     t = c.thickness_mm.mean * 1e-3;
+        wsum += c.weight;
+        d_eq += c.weight * std::cbrt(l * w * t);
+        v_seed += c.weight * pi / 6.0 * l * w * t;
+        max_len = std::max(max_len, (c.length_mm.mean + 3.0 * c.length_mm.sd) * 1e-3);
+        d_eq_max = std::max(d_eq_max, 1e-3 * std::cbrt((c.length_mm.mean + 3.0 * c.length_mm.sd) *
+                                                       (c.width_mm.mean + 3.0 * c.width_mm.sd) *
+                                                       (c.thickness_mm.mean + 3.0 * c.thickness_mm.sd)));
+    }
+    if (!(wsum > 0.0) || !(d_eq > 0.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class with a size");
+    d_eq /= wsum;
+    v_seed /= wsum;
+
+    // A seed in a cell lies below the disc top, so the cutoff, just above the disc, meets a
+    // second seed below its centre and rolls it back out of the cell instead of wedging it.
+    const double h = 1.02 * d_eq_max;      // disc thickness = cell depth
+    const double cutoff_gap = 0.15 * d_eq; // clearance of the cutoff above the disc
+    const double layer = 2.5 * d_eq;       // seed layer kept in the hopper
+    const double hop_h = layer + 3.5 * d_eq;
+    const double rci = rc - 0.5 * width, rco = rc + 0.5 * width;
+    const double r0 = std::max(rci - 12e-3, 0.25 * rci), r1 = rco + 12e-3;
+    const double rhi = rci - 6e-3, rho = rco + 6e-3; // hopper ring
+    const double fill = g.fill_zone_deg * pi / 180.0;
+    const double centre = pi;
+    const double release = centre + g.fill_zone_centre_pitches * pitch;
+    const double fill_start = centre - 0.5 * fill, fill_end = centre + 0.5 * fill;
+    const double ramp = (hop_h - cutoff_gap) / rc; // angular run of the 45 deg cutoff ramp
+    const double hole_half = (0.5 * len + 2e-3) / rc;
+    const double readout_ahead = std::min(2.0 * pitch, 0.5 * (release - fill_end));
+    if (!(release - fill_end - ramp > pitch))
+        return Error::at(ErrorCode::invalid_value, at + "fill_zone_centre_pitches",
+                         "the fill zone and its cutoff ramp must end at least one pitch before "
+                         "the outlet");
+    if (!(fill_start + 2.0 * pi - release > hole_half + 0.5 * pitch))
+        return Error::at(ErrorCode::invalid_value, at + "fill_zone_deg",
+                         "the fill zone reaches the outlet (fill zone and the pitches upstream "
+                         "overlap the outlet hole)");
+
+    // Omega from the operating point (n = 1000 v_m / (60 z L) in general).
+    const analytic::OperatingValues ov = analytic::operating_values(p.operating.point, n);
+    if (!ov.ok)
+        return Error::at(ErrorCode::invalid_value, "/scene/operating", ov.message);
+    const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
+
+    MeterGeometry out;
+    out.rotor.point_m = Vec3::Zero();
+    out.rotor.dir = Vec3::UnitZ();
+    out.rotor.angle_reference_dir = Vec3::UnitX();
+    out.rotor.omega_rad_s = omega;
+
+    // --- disc: plate with through cells -------------------------------------------------------
+    std::vector<double> cell_angles;
+    for (int i = 0; i < n; ++i)
+        cell_angles.push_back(release - (i + 0.5) * pitch);
+    const double cell_half = 0.5 * len / rc;
+    {
+        // Only what a seed can touch: the top face (seeds stay inside the hopper ring, so no rim,
+        // hub or bottom face) and the cell walls. The flat gaps between cells need no angular
+        // subdivision; a moving mesh costs a transform per triangle and step.
+        Soup s;
+        const auto spans = polar_spans(cell_angles, cell_half, true);
+        const std::array<double, 4> r{r0, rci, rco, r1};
+        plate(s, spans, r, h);
+        for (const Span& sp : spans) {
+            if (sp.open) {
+                arc_wall(s, rci, sp.a0, sp.a1, 0.0, h);
+                arc_wall(s, rco, sp.a0, sp.a1, 0.0, h);
+            }
+        }
+        for (double c : cell_angles) {
+            radial_wall(s, c - cell_half, rci, rco, 0.0, h);
+            radial_wall(s, c + cell_half, rci, rco, 0.0, h);
+        }
+        auto mesh = mesh_of(s, "disc");
+        if (!mesh)
+            return mesh.take_error();
+        auto motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitZ(), omega);
+        if (!motion)
+            return motion.take_error();
+        out.parts.push_back({"disc", PartRole::rotor, std::move(mesh.value()),
+                             std::move(motion.value()), "PMMA (acrylic, plexiglass)", {}});
+        out.rotor_part = 0;
+    }
+    // --- base plate with the outlet hole, and the seed tube start ------------------------------
+    const double hri = rci - 1.5e-3, hro = rco + 1.5e-3;
+    const double tube_top = 0.5 * max_len + 2e-3; // outlet plane depth below the base plate
+    const double tube_len = tube_top + 20e-3;
+    {
+        Soup s;
+        plate(s, polar_spans({angle_mod(release)}, hole_half), {r0 - 5e-3, hri, hro, r1 + 5e-3},
+              0.0);
+        auto mesh = mesh_of(s, "base plate");
+        if (!mesh)
+            return mesh.take_error();
+        out.parts.push_back({"base_plate", PartRole::stationary, std::move(mesh.value()), {},
+                             "steel (carbon, Q235/45#/65Mn)", {}});
+    }
+    {
+        Soup s;
+        const double a0 = release - hole_half, a1 = release + hole_half;
+        const Vec3 c00 = polar(hri, a0, 0.0), c10 = polar(hro, a0, 0.0),
+                   c11 = polar(hro, a1, 0.0), c01 = polar(hri, a1, 0.0);
+        const Vec3 down(0.0, 0.0, -tube_len);
+        quad(s, c00, c10, c10 + down, c00 + down);
+        quad(s, c10, c11, c11 + down, c10 + down);
+        quad(s, c11, c01, c01 + down, c11 + down);
+        quad(s, c01, c00, c00 + down, c01 + down);
+        auto mesh = mesh_of(s, "seed tube");
+        if (!mesh)
+            return mesh.take_error();
+        out.parts.push_back({"seed_tube", PartRole::stationary, std::move(mesh.value()), {},
+                             "steel (carbon, Q235/45#/65Mn)", {}});
+        Vec3 lo = c00.cwiseMin(c10).cwiseMin(c11).cwiseMin(c01);
+        Vec3 hi = c00.cwiseMax(c10).cwiseMax(c11).cwiseMax(c01);
+        out.outlet.min = Vec3(lo.x() - 1e-3, lo.y() - 1e-3, -tube_len - 5e-3);
+        out.outlet.max = Vec3(hi.x() + 1e-3, hi.y() + 1e-3, -tube_top);
+        out.drop_point_m = polar(rc, release, 0.0);
+    }
+    // --- hopper over the fill zone and the cutoff at its downstream end ------------------------
+    {
+        Soup s;
+        arc_wall(s, rhi, fill_start, fill_end + ramp, h + 0.5e-3, h + hop_h);
+        arc_wall(s, rho, fill_start, fill_end + ramp, h + 0.5e-3, h + hop_h);
+        // Upstream wall half a seed diameter above the disc: a cell that carried a seed round (or a
+        // seed on top of it) passes; the disc drags the hopper's seeds away from this wall.
+        radial_wall(s, fill_start, rhi, rho, h + 0.5 * d_eq, h + hop_h);
+        auto mesh = mesh_of(s, "hopper");
+        if (!mesh)
+            return mesh.take_error();
+        out.parts.push_back({"hopper", PartRole::stationary, std::move(mesh.value()), {},
+                             "steel (carbon, Q235/45#/65Mn)", {}});
+    }
+    {
+        // A 45 deg ramp rising downstream from its edge at the end of the fill zone: a seed that
+        // rides above a cell meets a face whose push is backward and up, so it is lifted out and
+        // rolls back into the hopper; a vertical edge would press it into the cell and wedge it.
+        Soup s;
+        quad(s, polar(rhi, fill_end, h + cutoff_gap), polar(rho, fill_end, h + cutoff_gap),
+             polar(rho, fill_end + ramp, h + hop_h), polar(rhi, fill_end + ramp, h + hop_h));
+        auto mesh = mesh_of(s, "cutoff");
+        if (!mesh)
+            return mesh.take_error();
+        // Spring-loaded, as cutoffs are: a seed wedged under its edge lifts it (and passes as a
+        // double) instead of being crushed by the kinematic disc. Preload 1 N (the seed bed
+        // pressing on it must not lift it; a wedged seed reaches that well before the overlap
+        // guard), 50 N/m, at most one seed diameter of lift (our figures).
+        SpringFollower spring;
+        spring.direction = Vec3::UnitZ();
+        spring.mass_kg = 0.005;
+        spring.preload_n = 1.0;
+        spring.stiffness_n_m = 50.0;
+        spring.max_opening_m = d_eq;
+        out.parts.push_back({"cutoff", PartRole::sprung, std::move(mesh.value()), {},
+                             "steel (carbon, Q235/45#/65Mn)", spring});
+    }
+
+    // --- pockets, zones, regions ---------------------------------------------------------------
+    for (int i = 0; i < n; ++i) {
+        Pocket k;
+        k.index = i;
+        k.part = out.rotor_part;
+        k.phase0_rad = angle_mod(cell_angles[static_cast<std::size_t>(i)]);
+        k.centre_m = polar(rc, k.phase0_rad, 0.5 * h);
+        k.capture_radius_m = 0.5 * std::sqrt(len * len + width * width);
+        out.pockets.push_back(k);
+    }
+    out.fill_start_rad = angle_mod(fill_start);
+    out.fill_end_rad = angle_mod(fill_end);
+    out.release_rad = angle_mod(release);
+    out.readout_rad = angle_mod(release - readout_ahead);
+    // Tangent of the cell path at the outlet is +omega x r; the seed leaves backward.
+    out.travel_dir = -Vec3(-std::sin(release), std::cos(release), 0.0);
+
+    {
+        Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+        for (int k = 0; k <= 48; ++k) {
+            const double a = fill_start + fill * k / 48.0;
+            for (double r : {rhi, rho}) {
+                lo = lo.cwiseMin(polar(r, a, 0.0));
+                hi = hi.cwiseMax(polar(r, a, 0.0));
+            }
+        }
+        out.seed_region.min = Vec3(lo.x(), lo.y(), h + 1e-4);
+        out.seed_region.max = Vec3(hi.x(), hi.y(), h + hop_h);
+    }
+    {
+        const double hx = 0.5 * (rho - rhi) - 1.5e-3;
+        const double hy = std::min(std::sqrt(std::max(rho * rho - (rc + hx) * (rc + hx), 0.0)) -
+                                       1e-3,
+                                   0.8 * rc * std::sin(0.5 * fill));
+        out.seed_source.min = Vec3(-rc - hx, -hy, h + layer + 2e-3);
+        out.seed_source.max = Vec3(-rc + hx, hy, h + hop_h - 2e-3);
+    }
+    const double sector_area = 0.5 * fill * (rho * rho - rhi * rhi);
+    out.seeds_to_keep = std::max(1, static_cast<int>(std::lround(0.55 * sector_area * layer /
+                                                                 v_seed)));
+    out.domain.min = Vec3(-r1 - 20e-3, -r1 - 20e-3, -tube_len - 20e-3);
+    out.domain.max = Vec3(r1 + 20e-3, r1 + 20e-3, h + hop_h + 30e-3);
+
+    out.left_out = {
+        "hopper above the seed layer and its lid: seeds are inserted to keep the layer",
+        "disc rim, hub and bottom face: no seed reaches them (the hopper ring confines the seeds "
+        "to the cell band)",
+        "frame, drive shaft and gearbox: carry no seed (the shaft drive is the disc's motion)",
+        "seed tube below its start and the furrow opener: the flight to the belt is the "
+        "free-flight stage",
+    };
+    out.dimensions = {
+        {"cell_width_mm", width * 1e3},
+        {"disc_thickness_mm", h * 1e3},
+        {"disc_inner_radius_mm", r0 * 1e3},
+        {"disc_outer_radius_mm", r1 * 1e3},
+        {"cutoff_clearance_mm", cutoff_gap * 1e3},
+        {"hopper_inner_radius_mm", rhi * 1e3},
+        {"hopper_outer_radius_mm", rho * 1e3},
+        {"seed_layer_mm", layer * 1e3},
+        {"outlet_hole_length_mm", 2.0 * hole_half * rc * 1e3},
+        {"outlet_plane_depth_mm", tube_top * 1e3},
+        {"meter_speed_rpm", ov.meter_speed_rpm},
+    };
+    return out;
 }
 
 } // namespace sowsim::meters

@@ -3,6 +3,7 @@
 add_library(sowsim_runner STATIC
   run_job.cpp
   analytic_level.cpp
+  dem_level.cpp
   result_json.cpp)
 add_library(sowsim::runner ALIAS sowsim_runner)
 target_link_libraries(sowsim_runner

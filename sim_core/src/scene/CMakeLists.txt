@@ -3,6 +3,7 @@
 add_library(sowsim_scene STATIC
   registry.cpp
   materials.cpp
+  interactions.cpp
   seeds_map.cpp
   checks.cpp
   parse.cpp)

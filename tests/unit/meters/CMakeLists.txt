@@ -1,4 +1,10 @@
 # Tests of sowsim::meters: seed clumps and the DEM meter run.
+
+# engineer "meterrun": DEM meter jobs through runner::run_job (dem_coarse / dem_fine levels).
+sowsim_add_gtest(NAME test_meters_dem_jobs
+  SOURCES dem_disc_job_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
+  LABELS unit TIMEOUT 120)
 sowsim_add_gtest(NAME meters_seed_shapes_tests
   SOURCES seed_shapes_test.cpp
   LIBS sowsim::meters

@@ -50,6 +50,9 @@ struct SeedEvent {
     std::int64_t pocket_pass = -1; // which pass of that pocket (0, 1, ...) it was read in
     Vec3 position_m = Vec3::Zero();
     Vec3 velocity_m_s = Vec3::Zero();
+    // Released after the hopper settled (its pocket entered the fill zone after settle_s, or,
+    // unattributed, late enough): the releases that make the sample.
+    bool counted = false;
 };
 
 // Occupancy of one pocket when it passed the readout angle.
@@ -58,6 +61,7 @@ struct PocketReading {
     std::int32_t pocket = 0;
     std::int64_t pass = 0; // nth time this pocket passed readout
     std::int32_t seeds = 0;
+    bool counted = false; // the pocket entered the fill zone after settle_s (a fill sample)
 };
 
 struct SeedPeak {
@@ -112,6 +116,12 @@ struct MeterRunRecord {
     // Everything that made the number, as (name, value or text): parts built and left out,
     // sphere counts, materials and their sources, assumptions (unpublished knobs).
     std::vector<std::pair<std::string, std::string>> settings;
+    // Where the flight stage starts: the geometry's drop point (the scene's drop height is
+    // measured down from it) and the planter's travel direction.
+    Vec3 drop_point_m = Vec3::Zero();
+    Vec3 travel_dir = Vec3::UnitX();
+    double counted_from_s = 0.0; // readings from here on are counted
+    std::int64_t seeds_released_counted = 0;
 };
 
 // Called between chunks of steps (at least every ~0.1 s of wall time): progress in [0, 1] and a

@@ -1,0 +1,545 @@
+// One DEM replicate of a meter: build geometry and simulation, then run in chunks. Between chunks:
+// releases and escapes (observer events of the chunk), pocket read-outs (a chunk ends at each
+// pocket's read-out crossing), top-up insertion to the declared layer, the time series, particle
+// frames, progress and cancellation. Random numbers: RandomStream(seed, stream of (replicate,
+// purpose)) only.
+#include "sowsim/meters/meter_run.hpp"
+
+#include "run_build.hpp"
+#include "run_seeds.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+namespace sowsim::meters {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+enum class Purpose : std::uint64_t { templates = 11, insertion = 12 };
+std::uint64_t stream_id(int replicate, Purpose p) {
+    return (static_cast<std::uint64_t>(replicate) << 36) ^ (static_cast<std::uint64_t>(p) << 32);
+}
+
+double cpu_now_s() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string num(double v) {
+    std::ostringstream s;
+    s.precision(6);
+    s << v;
+    return s.str();
+}
+
+// Default damage thresholds (not published for these seeds: stated in every result).
+double default_damage_threshold_n(const scene::Scene& s) {
+    switch (s.device) {
+    case scene::Device::cell_wheel:
+        return 10.0; // ginseng seed
+    case scene::Device::pickup_finger:
+        return 100.0; // potato tuber
+    default:
+        return 50.0; // maize kernel
+    }
+}
+
+class Collector final : public dem::Observer {
+public:
+    dem::RegionIdx outlet;
+    std::vector<dem::BodyRemoved> removed; // this chunk
+    dem::Sample last;
+    std::vector<dem::WallLoad> walls_mean;
+    // Step-weighted wall loads over the sub-runs of one chunk (reset by take_mean()).
+    std::vector<dem::WallLoad> acc;
+    std::int64_t acc_steps = 0, last_step = 0;
+    void on_sample(const dem::Sample& s) override {
+        last = s;
+        last.walls = {};
+        last.walls_mean = {};
+        last.particles = nullptr;
+        const std::int64_t d = s.step - last_step;
+        const double w = static_cast<double>(d);
+        last_step = s.step;
+        acc_steps += d;
+        acc.resize(s.walls_mean.size());
+        for (std::size_t i = 0; i < s.walls_mean.size(); ++i) {
+            acc[i].torque_nm += w * s.walls_mean[i].torque_nm;
+            acc[i].force_n += w * s.walls_mean[i].force_n;
+            acc[i].power_w += w * s.walls_mean[i].power_w;
+        }
+    }
+    void take_mean() {
+        walls_mean = acc;
+        const double inv = acc_steps > 0 ? 1.0 / static_cast<double>(acc_steps) : 0.0;
+        for (auto& l : walls_mean) {
+            l.torque_nm *= inv;
+            l.force_n *= inv;
+            l.power_w *= inv;
+        }
+        acc.assign(acc.size(), dem::WallLoad{});
+        acc_steps = 0;
+    }
+    void on_removed(const dem::BodyRemoved& e) override { removed.push_back(e); }
+};
+
+struct Attribution {
+    std::int32_t pocket = -1;
+    std::int64_t pass = -1;
+    std::int64_t reading = -1; // index into the record's readings
+};
+
+} // namespace
+
+Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettings& settings,
+                                 std::uint64_t seed, int replicate, const MeterProgress& progress) {
+    const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = cpu_now_s();
+    auto geo_r = build_geometry(scene);
+    if (!geo_r)
+        return geo_r.take_error();
+    MeterGeometry& geo = geo_r.value();
+    if (geo.pockets.empty() || !geo.outlet.valid() || !geo.seed_source.valid())
+        return Error{ErrorCode::internal, "meter geometry without pockets, outlet or seed source",
+                     {}};
+    if (settings.releases_wanted < 1)
+        return Error{ErrorCode::invalid_value, "releases_wanted must be >= 1", {}};
+
+    const analytic::SeedPopulation* population = nullptr;
+    switch (scene.device) {
+    case scene::Device::cell_wheel:
+        population = &scene.analytic.cell_wheel.seeds;
+        break;
+    case scene::Device::finger_spoon:
+        population = &scene.analytic.finger_spoon.seeds;
+        break;
+    case scene::Device::horizontal_disc:
+        population = &scene.analytic.horizontal_disc.seeds;
+        break;
+    case scene::Device::pickup_finger:
+        population = &scene.analytic.pickup_finger.seeds;
+        break;
+    }
+    RandomStream trng(seed, stream_id(replicate, Purpose::templates));
+    auto seeds_r = detail::make_seed_templates(*population, settings.spheres_per_seed,
+                                               settings.seed_size_variants, trng);
+    if (!seeds_r)
+        return seeds_r.take_error();
+    const detail::SeedTemplates& seeds = seeds_r.value();
+
+    auto built_r = detail::build_run(scene, geo, seeds, settings);
+    if (!built_r)
+        return built_r.take_error();
+    detail::BuiltRun& b = built_r.value();
+    dem::Simulation& sim = b.sim;
+
+    MeterRunRecord rec;
+    rec.dt_s = sim.config().dt_s;
+
+    const MeterPart& rotor = geo.parts[static_cast<std::size_t>(geo.rotor_part)];
+    const geometry::RigidMotion& rotor_motion = rotor.motion;
+    const double omega0 = std::fabs(geo.rotor.omega_rad_s);
+    const double sense = geo.rotor.omega_rad_s >= 0.0 ? 1.0 : -1.0;
+    const int npk = static_cast<int>(geo.pockets.size());
+    // Angle of pocket i past the read-out (unwrapped, in the direction of travel).
+    auto past_readout = [&](int i, double t) {
+        return sense * (geo.pockets[static_cast<std::size_t>(i)].phase0_rad +
+                        rotor_motion.rotation_angle_rad(t) - geo.readout_rad);
+    };
+    std::vector<std::int64_t> crossings(static_cast<std::size_t>(npk));
+    std::vector<std::int64_t> passes(static_cast<std::size_t>(npk), 0);
+    for (int i = 0; i < npk; ++i)
+        crossings[static_cast<std::size_t>(i)] =
+            static_cast<std::int64_t>(std::floor(past_readout(i, 0.0) / (2.0 * pi)));
+    // A reading counts once the hopper has settled: its pocket entered the fill zone after settle_s.
+    double fill_to_readout = sense * (geo.readout_rad - geo.fill_start_rad);
+    fill_to_readout = std::fmod(fill_to_readout + 4.0 * pi, 2.0 * pi);
+    const double count_from_s =
+        settings.settle_s + (omega0 > 0.0 ? fill_to_readout / omega0 : 0.0);
+
+    const double damage_n = settings.damage_force_threshold_n > 0.0
+                                ? settings.damage_force_threshold_n
+                                : default_damage_threshold_n(scene);
+    rec.damage_force_threshold_n = damage_n;
+
+    Collector obs;
+    obs.outlet = b.outlet;
+    RandomStream irng(seed, stream_id(replicate, Purpose::insertion));
+    std::map<std::uint32_t, Attribution> attributed;
+    std::map<std::uint32_t, double> peaks;
+    std::int64_t counted_releases = 0;
+    std::int64_t next_snapshot_step = settings.snapshot_every_steps > 0 ? 0 : -1;
+    const double dt = rec.dt_s;
+    const double series_dt = std::max(settings.series_every_s, dt);
+    double next_series_t = 0.0;
+    std::int64_t max_particles = 0;
+    const std::size_t rotor_wall = static_cast<std::size_t>(geo.rotor_part);
+
+    auto seeds_in = [&](const dem::Box& box) {
+        int n = 0;
+        for (dem::BodyId id : sim.body_ids())
+            if (box.contains(sim.position(id)))
+                ++n;
+        return n;
+    };
+    auto top_up = [&]() -> Result<void> {
+        const int have = seeds_in(geo.seed_region);
+        int want = geo.seeds_to_keep - have;
+        if (want <= 0)
+            return {};
+        std::vector<std::pair<Vec3, double>> occupied;
+        for (dem::BodyId id : sim.body_ids()) {
+            const Vec3 p = sim.position(id);
+            const double r = sim.radius(id);
+            dem::Box grown{geo.seed_source.min - Vec3::Constant(r + seeds.largest_bounding_radius_m),
+                           geo.seed_source.max + Vec3::Constant(r + seeds.largest_bounding_radius_m)};
+            if (grown.contains(p))
+                occupied.push_back({p, r});
+        }
+        for (int attempts = 0; want > 0 && attempts < 20 * want; ++attempts) {
+            const int v = seeds.pick(irng);
+            const auto& var = seeds.variants[static_cast<std::size_t>(v)];
+            const double r = var.clump.bounding_radius_m();
+            Vec3 p;
+            for (int k = 0; k < 3; ++k)
+                p[k] = irng.uniform(geo.seed_source.min[k] + r, geo.seed_source.max[k] - r);
+            bool free = true;
+            for (const auto& [q, rq] : occupied)
+                if ((p - q).squaredNorm() < (r + rq) * (r + rq)) {
+                    free = false;
+                    break;
+                }
+            // Orientation uniform on SO(3) (Shoemake 1992).
+            const double u1 = irng.uniform(), u2 = irng.uniform(), u3 = irng.uniform();
+            if (!free)
+                continue;
+            const dem::Quat q(std::sqrt(u1) * std::cos(2 * pi * u3),
+                              std::sqrt(1 - u1) * std::sin(2 * pi * u2),
+                              std::sqrt(1 - u1) * std::cos(2 * pi * u2),
+                              std::sqrt(u1) * std::sin(2 * pi * u3));
+            dem::ClumpSpec spec;
+            spec.clump = b.templates[static_cast<std::size_t>(v)];
+            spec.material = b.seed_material;
+            spec.position_m = p;
+            spec.orientation = q.normalized();
+            auto id = sim.add_clump(spec);
+            if (!id)
+                return id.take_error();
+            occupied.push_back({p, r});
+            ++rec.seeds_inserted;
+            --want;
+        }
+        return {};
+    };
+    auto handle_removed = [&]() {
+        for (const dem::BodyRemoved& e : obs.removed) {
+            SeedEvent ev;
+            ev.kind = e.region == b.outlet ? SeedEventKind::released : SeedEventKind::removed;
+            ev.time_s = e.time_s;
+            ev.body = e.id.value;
+            ev.position_m = e.position_m;
+            ev.velocity_m_s = e.velocity_m_s;
+            auto it = attributed.find(e.id.value);
+            if (it != attributed.end()) {
+                ev.pocket = it->second.pocket;
+                ev.pocket_pass = it->second.pass;
+            }
+            peaks[e.id.value] = std::max(peaks[e.id.value], e.peak_contact_force_n);
+            if (ev.kind == SeedEventKind::released) {
+                ++rec.seeds_released;
+                const bool counted =
+                    it != attributed.end()
+                        ? rec.readings[static_cast<std::size_t>(it->second.reading)].time_s >=
+                              count_from_s
+                        : e.time_s >= count_from_s + 2.0 * pi / std::max(omega0, 1e-9) / npk;
+                if (counted)
+                    ++counted_releases;
+                ev.counted = counted;
+            } else {
+                ++rec.seeds_removed;
+            }
+            rec.events.push_back(ev);
+        }
+        obs.removed.clear();
+    };
+    auto read_pockets = [&](double t) {
+        for (int i = 0; i < npk; ++i) {
+            const auto c = static_cast<std::int64_t>(std::floor(past_readout(i, t) / (2.0 * pi)));
+            if (c <= crossings[static_cast<std::size_t>(i)])
+                continue;
+            crossings[static_cast<std::size_t>(i)] = c;
+            const Pocket& pk = geo.pockets[static_cast<std::size_t>(i)];
+            const geometry::Pose pose =
+                geo.parts[static_cast<std::size_t>(pk.part)].motion.pose(t);
+            const Vec3 centre = pose.apply(pk.centre_m);
+            PocketReading rd;
+            rd.time_s = t;
+            rd.pocket = i;
+            rd.pass = passes[static_cast<std::size_t>(i)]++;
+            const double r2 = pk.capture_radius_m * pk.capture_radius_m;
+            for (dem::BodyId id : sim.body_ids())
+                if ((sim.position(id) - centre).squaredNorm() <= r2) {
+                    ++rd.seeds;
+                    attributed[id.value] = {i, rd.pass,
+                                            static_cast<std::int64_t>(rec.readings.size())};
+                }
+            rd.counted = t >= count_from_s;
+            rec.readings.push_back(rd);
+        }
+    };
+    auto next_readout_time = [&](double t) {
+        double best = 1e300;
+        const double w = std::max(std::fabs(rotor_motion.angular_velocity(t).dot(geo.rotor.dir)),
+                                  1e-9);
+        for (int i = 0; i < npk; ++i) {
+            const double ahead = static_cast<double>(crossings[static_cast<std::size_t>(i)] + 1) *
+                                     2.0 * pi -
+                                 past_readout(i, t);
+            best = std::min(best, t + std::max(ahead, 0.0) / w);
+        }
+        return best;
+    };
+    auto sample_series = [&](double t) {
+        SeriesSample s;
+        s.time_s = t;
+        s.seeds_in_box = seeds_in(geo.seed_region);
+        s.seeds_total = static_cast<std::int32_t>(sim.body_count());
+        if (rotor_wall < obs.walls_mean.size()) {
+            const dem::WallLoad& l = obs.walls_mean[rotor_wall];
+            // The load is what the seeds exert on the disc: the drive supplies its opposite.
+            s.shaft_torque_nm = -l.torque_nm.dot(geo.rotor.dir);
+            s.shaft_power_w = l.power_w;
+        }
+        s.kinetic_energy_j = obs.last.energies.kinetic_j();
+        s.rotor_omega_rad_s = rotor_motion.angular_velocity(t).dot(geo.rotor.dir);
+        rec.series.push_back(s);
+    };
+    auto take_frame = [&](double t) {
+        const dem::ParticleSnapshot snap = sim.snapshot();
+        ParticleFrame f;
+        f.time_s = t;
+        f.body = snap.id;
+        f.clump_template = snap.clump_template;
+        f.x = snap.x;
+        f.y = snap.y;
+        f.z = snap.z;
+        f.qw = snap.qw;
+        f.qx = snap.qx;
+        f.qy = snap.qy;
+        f.qz = snap.qz;
+        f.vx = snap.vx;
+        f.vy = snap.vy;
+        f.vz = snap.vz;
+        f.radius_m = snap.radius_m;
+        for (std::size_t w = 0; w < geo.parts.size(); ++w) {
+            const geometry::Pose p = sim.wall_pose(b.walls[w]);
+            f.parts.push_back({geo.parts[w].name, p.translation, p.rotation});
+        }
+        rec.frames.push_back(std::move(f));
+    };
+
+    if (auto ok = top_up(); !ok)
+        return ok.take_error();
+    // The check needs the seeds in place (smallest sphere, pairs in use).
+    const dem::TimeStepReport ts = sim.time_step_report();
+    rec.rayleigh_time_s = ts.rayleigh_time_s;
+    if (!settings.force_time_step)
+        if (auto ok = sim.check_time_step(); !ok)
+            return ok.take_error();
+    const double t_max = settings.max_simulated_s;
+    std::string stage = "filling";
+    for (;;) {
+        const double t = sim.time_s();
+        if (counted_releases >= settings.releases_wanted || t >= t_max - 0.5 * dt)
+            break;
+        double t_stop = std::min({t + series_dt, next_readout_time(t), t_max});
+        std::int64_t steps =
+            std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil((t_stop - t) / dt - 1e-9)));
+        // The chunk (what happens between chunks) depends on simulated time only, so a replicate
+        // repeats bit-identically; within it, sub-runs of 400 steps keep progress and cancel
+        // responsive (well under a second for a few hundred seeds).
+        Result<void> ran;
+        for (std::int64_t done = 0; done < steps && ran;) {
+            // A fixed step count: where run() is split must not depend on the machine (a run()
+            // call may rebuild the neighbour lists, which changes the summation order).
+            const std::int64_t sub = std::min<std::int64_t>(steps - done, 400);
+            ran = sim.run(sub, &obs);
+            done += sub;
+            if (ran && done < steps && progress &&
+                !progress(std::clamp(std::max(static_cast<double>(counted_releases) /
+                                                  static_cast<double>(settings.releases_wanted),
+                                              sim.time_s() / t_max),
+                                     0.0, 1.0),
+                          stage))
+                return Error{ErrorCode::cancelled,
+                             "cancelled at t = " + num(sim.time_s()) + " s of DEM replicate " +
+                                 std::to_string(replicate + 1),
+                             {}};
+        }
+        obs.take_mean();
+        if (!ran) {
+            if (ran.error().code == ErrorCode::simulation_diverged) {
+                // Where it happened: the deepest contact now (a jam names its part).
+                std::string where;
+                double worst = 0.0;
+                for (const dem::ContactInfo& c : sim.contacts()) {
+                    const double f = c.overlap_m / sim.radius(c.a);
+                    if (f <= worst)
+                        continue;
+                    worst = f;
+                    std::ostringstream o;
+                    o.precision(4);
+                    const Vec3 p = sim.position(c.a);
+                    o << "; deepest contact: body " << c.a.value << " at (" << p.x() << ", "
+                      << p.y() << ", " << p.z() << ") m against "
+                      << (c.wall.valid() ? "part " + geo.parts[c.wall.value].name
+                                         : "body " + std::to_string(c.b.value))
+                      << ", overlap " << f << " of its radius";
+                    where = o.str();
+                }
+                return Error{ErrorCode::simulation_diverged,
+                             "DEM replicate " + std::to_string(replicate + 1) + " at t = " +
+                                 num(sim.time_s()) + " s: " + ran.error().message + where,
+                             ran.error().fields};
+            }
+            return ran.take_error();
+        }
+        rec.steps += steps;
+        rec.particle_steps += steps * static_cast<std::int64_t>(sim.body_count());
+        max_particles = std::max<std::int64_t>(max_particles,
+                                               static_cast<std::int64_t>(sim.body_count()));
+        const double tn = sim.time_s();
+        handle_removed();
+        read_pockets(tn);
+        if (tn >= next_series_t - 0.5 * dt) {
+            sample_series(tn);
+            next_series_t += series_dt;
+        }
+        if (next_snapshot_step >= 0 && sim.step() >= next_snapshot_step) {
+            take_frame(tn);
+            next_snapshot_step = sim.step() + settings.snapshot_every_steps;
+        }
+        if (auto ok = top_up(); !ok)
+            return ok.take_error();
+        if (tn >= count_from_s)
+            stage = "releasing";
+        if (progress) {
+            const double f = std::max(static_cast<double>(counted_releases) /
+                                          static_cast<double>(settings.releases_wanted),
+                                      tn / t_max);
+            if (!progress(std::clamp(f, 0.0, 1.0), stage))
+                return Error{ErrorCode::cancelled,
+                             "cancelled at t = " + num(tn) + " s of DEM replicate " +
+                                 std::to_string(replicate + 1),
+                             {}};
+        }
+    }
+
+    for (dem::BodyId id : sim.body_ids())
+        peaks[id.value] = std::max(peaks[id.value], sim.peak_contact_force_n(id));
+    for (const auto& [id, f] : peaks) {
+        rec.peaks.push_back({id, f});
+        if (f > damage_n)
+            ++rec.seeds_over_damage_threshold;
+    }
+    rec.seeds_in_box_at_end = static_cast<std::int64_t>(sim.body_count());
+    rec.simulated_s = sim.time_s();
+    rec.max_particles = max_particles;
+    rec.drop_point_m = geo.drop_point_m;
+    rec.travel_dir = geo.travel_dir;
+    rec.counted_from_s = count_from_s;
+    rec.seeds_released_counted = counted_releases;
+    if (rec.seeds_inserted != rec.seeds_in_box_at_end + rec.seeds_released + rec.seeds_removed)
+        return Error{ErrorCode::internal,
+                     "seed count not conserved: inserted " + std::to_string(rec.seeds_inserted) +
+                         " != in box " + std::to_string(rec.seeds_in_box_at_end) + " + released " +
+                         std::to_string(rec.seeds_released) + " + removed " +
+                         std::to_string(rec.seeds_removed),
+                     {}};
+
+    auto& s = rec.settings;
+    s.push_back({"shear_modulus_scale", num(settings.shear_modulus_scale)});
+    s.insert(s.end(), b.settings.begin(), b.settings.end());
+    s.push_back({"dt_s", num(rec.dt_s)});
+    s.push_back({"rayleigh_time_s", num(rec.rayleigh_time_s)});
+    s.push_back({"dt_fraction_of_rayleigh", num(rec.dt_s / rec.rayleigh_time_s)});
+    s.push_back({"hertz_contact_time_s", num(ts.hertz_contact_time_s)});
+    s.push_back({"steps_per_contact", num(ts.steps_per_contact)});
+    s.push_back({"time_step_forced", settings.force_time_step ? "true" : "false"});
+    s.push_back({"spheres_per_seed", std::to_string(settings.spheres_per_seed)});
+    s.push_back({"seed_size_variants_per_class", std::to_string(settings.seed_size_variants)});
+    s.push_back({"smallest_sphere_radius_m", num(seeds.smallest_sphere_m)});
+    std::string parts;
+    for (const auto& p : geo.parts)
+        parts += (parts.empty() ? "" : ", ") + p.name + " (" + to_string(p.role) + ", " +
+                 p.material + ", " + std::to_string(p.mesh.triangle_count()) + " triangles)";
+    s.push_back({"parts_modelled", parts});
+    std::string left;
+    for (const auto& l : geo.left_out)
+        left += (left.empty() ? "" : "; ") + l;
+    s.push_back({"parts_left_out", left});
+    for (const auto& [name, v] : geo.dimensions)
+        s.push_back({"dimension_" + name, num(v)});
+    auto box = [](const dem::Box& x) {
+        std::ostringstream o;
+        o.precision(6);
+        o << "[" << x.min.x() << ", " << x.min.y() << ", " << x.min.z() << "] .. [" << x.max.x()
+          << ", " << x.max.y() << ", " << x.max.z() << "] m";
+        return o.str();
+    };
+    s.push_back({"region_of_interest", box(geo.domain) + " (seeds leaving it are removed)"});
+    s.push_back({"seed_region", box(geo.seed_region)});
+    s.push_back({"seeds_to_keep", std::to_string(geo.seeds_to_keep)});
+    s.push_back({"outlet_region", box(geo.outlet)});
+    s.push_back({"settle_s", num(settings.settle_s)});
+    s.push_back({"counted_from_s", num(count_from_s)});
+    s.push_back({"seeds_inserted", std::to_string(rec.seeds_inserted)});
+    s.push_back({"seeds_released", std::to_string(rec.seeds_released)});
+    s.push_back({"seeds_released_counted", std::to_string(counted_releases)});
+    s.push_back({"seeds_removed", std::to_string(rec.seeds_removed)});
+    s.push_back({"seeds_in_box_at_end", std::to_string(rec.seeds_in_box_at_end)});
+    s.push_back({"damage_force_threshold_n", num(damage_n)});
+    std::vector<std::string> assumptions = b.assumptions;
+    if (settings.damage_force_threshold_n <= 0.0)
+        assumptions.push_back("damage threshold " + num(damage_n) +
+                              " N is not published for this seed: a placeholder (peak forces "
+                              "also scale with the softened stiffness)");
+    assumptions.push_back("contact model Hertz-Mindlin no slip with EDEM standard rolling "
+                          "friction (cdt); walls keep their table stiffness");
+    for (std::size_t i = 0; i < assumptions.size(); ++i)
+        s.push_back({"assumption_" + std::to_string(i + 1), assumptions[i]});
+
+    const dem::Timings& tm = sim.timings();
+    {
+        std::ostringstream o;
+        o.precision(3);
+        o << "binning " << tm.binning_s << ", neighbours " << tm.neighbour_s << ", pairs "
+          << tm.pair_force_s << ", walls " << tm.wall_force_s << ", integration "
+          << tm.integration_s << ", other " << tm.other_s << ", total " << tm.total_s << " s; "
+          << tm.rebuilds << " rebuilds";
+        s.push_back({"engine_timings", o.str()});
+    }
+    s.push_back({"assumption_energy_guard",
+                 "the energy-balance guard is off (seeds inserted between chunks add potential "
+                 "energy it cannot see); non-finite, overlap and escape guards are on"});
+    rec.cpu_s = cpu_now_s() - cpu0;
+    rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    s.push_back({"simulated_s", num(rec.simulated_s)});
+    s.push_back({"steps", std::to_string(rec.steps)});
+    s.push_back({"max_particles", std::to_string(rec.max_particles)});
+    s.push_back({"particle_steps", std::to_string(rec.particle_steps)});
+    s.push_back({"cpu_s", num(rec.cpu_s)});
+    s.push_back({"wall_s", num(rec.wall_s)});
+    return rec;
+}
+
+} // namespace sowsim::meters

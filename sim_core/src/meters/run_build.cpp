@@ -1,0 +1,194 @@
+#include "run_build.hpp"
+
+#include "sowsim/scene/interactions.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+namespace sowsim::meters::detail {
+namespace {
+
+std::string num(double v) {
+    std::ostringstream s;
+    s.precision(4);
+    s << v;
+    return s.str();
+}
+
+std::string describe_pair(const std::string& a, const std::string& b,
+                          const scene::InteractionValues& v) {
+    std::string s = a + " / " + b + ": e " + num(v.restitution) + (v.restitution_assumed ? "*" : "") +
+                    ", mu_s " + num(v.static_friction) + (v.static_friction_assumed ? "*" : "") +
+                    ", mu_r " + num(v.rolling_friction) + (v.rolling_friction_assumed ? "*" : "");
+    if (!v.source.empty())
+        s += " (" + v.source + "; " + v.reliability + ")";
+    return s;
+}
+
+} // namespace
+
+Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
+                           const SeedTemplates& seeds, const MeterRunSettings& settings) {
+    const scene::MaterialRecord* seed_rec = scene.seed_material;
+    if (!seed_rec)
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds/material", "no seed material");
+    if (!std::isfinite(seed_rec->shear_modulus_pa) || !std::isfinite(seed_rec->poisson))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds/material",
+                         "seed material \"" + std::string(seed_rec->name) +
+                             "\" has no shear modulus or Poisson ratio in the material table; "
+                             "the DEM levels need both");
+    if (!(settings.shear_modulus_scale > 0.0) || !(settings.rayleigh_fraction > 0.0))
+        return Error{ErrorCode::invalid_value,
+                     "shear-modulus scale and Rayleigh fraction must be positive", {}};
+
+    std::vector<std::pair<std::string, std::string>> rec;
+    std::vector<std::string> assumptions;
+    dem::MaterialTable mats;
+    // The Rayleigh time uses the material density: the least dense seed variant is the binding one.
+    double density = 1e30;
+    for (const auto& v : seeds.variants)
+        density = std::min(density, v.density_kg_m3);
+    const double g_seed = seed_rec->shear_modulus_pa * settings.shear_modulus_scale;
+    const dem::MaterialIdx seed_m =
+        mats.add({std::string(seed_rec->name), density, g_seed, seed_rec->poisson});
+    rec.push_back({"seed_material", std::string(seed_rec->name) + " (G " +
+                                        num(seed_rec->shear_modulus_pa) + " Pa, nu " +
+                                        num(seed_rec->poisson) + "; " +
+                                        std::string(seed_rec->reliability) + ")"});
+    rec.push_back({"seed_shear_modulus_pa", num(g_seed)});
+
+    std::map<std::string, dem::MaterialIdx> wall_mats;
+    const std::string seed_name(seed_rec->name);
+    const auto ss = scene::interaction(seed_name, seed_name);
+    mats.set_pair(seed_m, seed_m, {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3});
+    rec.push_back({"pair_seed_seed", describe_pair(seed_name, seed_name, ss)});
+    if (ss.any_assumed())
+        assumptions.push_back("seed-seed interaction values marked * are not published: "
+                              "materials.json assumed defaults");
+    for (const MeterPart& part : geometry.parts) {
+        if (wall_mats.count(part.material))
+            continue;
+        const scene::MaterialRecord* w = scene::find_material(part.material);
+        if (!w || !std::isfinite(w->shear_modulus_pa))
+            return Error{ErrorCode::internal,
+                         "part " + part.name + " names an unknown wall material " + part.material,
+                         {}};
+        const dem::MaterialIdx wm =
+            mats.add({part.material, w->density_kg_m3, w->shear_modulus_pa, w->poisson});
+        wall_mats[part.material] = wm;
+        const auto sw = scene::interaction(seed_name, part.material);
+        mats.set_pair(seed_m, wm, {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
+        rec.push_back({"pair_seed_" + part.name, describe_pair(seed_name, part.material, sw)});
+        if (sw.any_assumed())
+            assumptions.push_back("seed-" + part.material +
+                                  " interaction values marked * are not published: "
+                                  "materials.json assumed defaults (e 0.4, mu_s 0.45, mu_r 0.05)");
+    }
+    if (auto ok = mats.validate(); !ok)
+        return ok.take_error();
+
+    dem::SimulationConfig cfg;
+    const double tr = dem::rayleigh_time_s(seeds.smallest_sphere_m, mats.material(seed_m));
+    // With a softened seed the Hertz contact duration at the highest impact speed, not T_R, is
+    // often the binding limit: dt is the smaller of the level's fraction of T_R and t_c / (10.5)
+    // (the engine asks for >= 10 steps per contact). Impact speed as the engine estimates it:
+    // free fall over the domain height plus the fastest rotor point.
+    const MeterPart& rotor = geometry.parts[static_cast<std::size_t>(geometry.rotor_part)];
+    double rim_m = 0.0;
+    for (const Vec3& v : rotor.mesh.vertices()) {
+        const Vec3 d = v - geometry.rotor.point_m;
+        rim_m = std::max(rim_m, (d - d.dot(geometry.rotor.dir) * geometry.rotor.dir).norm());
+    }
+    const double impact =
+        std::sqrt(2.0 * 9.81 * (geometry.domain.max.z() - geometry.domain.min.z())) +
+        std::fabs(geometry.rotor.omega_rad_s) * rim_m;
+    cfg.time_step_limits.max_impact_speed_m_s = impact;
+    const dem::Material& sm = mats.material(seed_m);
+    double tc = 1e30;
+    for (const auto& v : seeds.variants) {
+        // The engine's view of the mass may be the material density times the sphere volume.
+        const double r = v.clump.min_radius_m();
+        const double m = std::min(v.clump.mass_kg(), density * 4.0 / 3.0 * 3.141592653589793 *
+                                                         r * r * r);
+        const double e_ss = sm.youngs_modulus_pa() / (2.0 * (1.0 - sm.poisson * sm.poisson));
+        tc = std::min(tc, dem::hertz_contact_time_s(0.5 * m, 0.5 * r, e_ss, impact));
+        for (const auto& [name, wm] : wall_mats) {
+            const dem::Material& w = mats.material(wm);
+            const double e_sw = 1.0 / ((1.0 - sm.poisson * sm.poisson) / sm.youngs_modulus_pa() +
+                                       (1.0 - w.poisson * w.poisson) / w.youngs_modulus_pa());
+            tc = std::min(tc, dem::hertz_contact_time_s(m, r, e_sw, impact));
+        }
+    }
+    const double dt_rayleigh = settings.rayleigh_fraction * tr;
+    const double dt_hertz = tc / (1.05 * cfg.time_step_limits.min_steps_per_contact);
+    cfg.dt_s = std::min(dt_rayleigh, dt_hertz);
+    rec.push_back({"dt_limited_by",
+                   dt_hertz < dt_rayleigh
+                       ? "Hertz contact duration at " + num(impact) + " m/s: t_c " + num(tc) +
+                             " s / 10.5 (the level's " + num(settings.rayleigh_fraction) +
+                             " T_R would give " + num(dt_rayleigh) + " s)"
+                       : "the level's fraction " + num(settings.rayleigh_fraction) +
+                             " of the Rayleigh time"});
+    cfg.domain = geometry.domain;
+    cfg.skin_m = std::clamp(0.25 * seeds.smallest_sphere_m, 2e-4, 2e-3);
+    cfg.contact = dem::ContactOptions{}; // EDEM standard rolling friction (cdt), spec defaults
+    cfg.force_time_step = settings.force_time_step;
+    cfg.guards.escape = dem::EscapePolicy::remove;
+    // Seeds are added between chunks (add_clump), which raises the total energy by their
+    // potential energy without an engine inserter to account for it: the energy-balance guard
+    // would trip on every top-up. The other guards (non-finite, overlap, escape) stay on.
+    cfg.guards.energy_check_every = 0;
+    // A meter scene holds a few hundred seeds: there the OpenMP barriers of every step cost more
+    // than the split saves (on the shared 2-core build machine 2 threads ran 30x slower than 1).
+    // Unless the caller fixes the count, one thread below 1500 seeds.
+    cfg.threads = settings.threads > 0 ? settings.threads : (geometry.seeds_to_keep < 1500 ? 1 : 0);
+    rec.push_back({"threads", cfg.threads > 0 ? std::to_string(cfg.threads) : "all (OpenMP)"});
+    cfg.sample_every = 0; // one sample at the end of every run() chunk
+    auto sim = dem::Simulation::create(cfg, mats);
+    if (!sim)
+        return sim.take_error();
+
+    BuiltRun out{std::move(sim.value()), seed_m, {}, {}, {}, g_seed, {}, {}};
+    for (const MeterPart& part : geometry.parts) {
+        dem::WallOptions opt;
+        opt.name = part.name;
+        opt.material = wall_mats.at(part.material);
+        opt.motion = part.motion;
+        if (&part == &geometry.parts[static_cast<std::size_t>(geometry.rotor_part)])
+            opt.torque_reference_m = geometry.rotor.point_m;
+        if (part.spring) {
+            const SpringFollower& f = *part.spring;
+            dem::WallSpring w;
+            w.direction = f.direction;
+            w.mass_kg = f.mass_kg;
+            w.preload_n = f.preload_n;
+            w.stiffness_n_m = f.stiffness_n_m;
+            w.cam = f.cam;
+            w.phase_offset_rad = f.phase_offset_rad;
+            w.max_opening_m = f.max_opening_m;
+            opt.spring = w;
+        }
+        auto w = out.sim.add_mesh(part.mesh, opt);
+        if (!w)
+            return Error{w.error().code, "part " + part.name + ": " + w.error().message, {}};
+        out.walls.push_back(w.value());
+    }
+    for (const auto& v : seeds.variants) {
+        auto t = out.sim.add_template(v.clump);
+        if (!t)
+            return t.take_error();
+        out.templates.push_back(t.value());
+    }
+    auto outlet = out.sim.add_removal_region({geometry.outlet});
+    if (!outlet)
+        return outlet.take_error();
+    out.outlet = outlet.value();
+    out.settings = std::move(rec);
+    out.assumptions = std::move(assumptions);
+    return out;
+}
+
+} // namespace sowsim::meters::detail

@@ -1,0 +1,31 @@
+// Internal: a built meter turned into a dem::Simulation — materials (the seed's G scaled, walls
+// as the table gives them), pair coefficients from scene::interaction, mesh walls with their
+// motions, the outlet as a removal region, escapes removed — and the settings that record it.
+#pragma once
+
+#include "run_seeds.hpp"
+#include "sowsim/dem/simulation.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/meter_run.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sowsim::meters::detail {
+
+struct BuiltRun {
+    dem::Simulation sim;
+    dem::MaterialIdx seed_material;
+    std::vector<dem::WallIdx> walls; // by MeterGeometry::parts index
+    std::vector<dem::TemplateIdx> templates; // by SeedTemplates::variants index
+    dem::RegionIdx outlet;
+    double seed_shear_modulus_pa = 0.0; // after scaling
+    std::vector<std::pair<std::string, std::string>> settings;
+    std::vector<std::string> assumptions;
+};
+
+Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
+                           const SeedTemplates& seeds, const MeterRunSettings& settings);
+
+} // namespace sowsim::meters::detail

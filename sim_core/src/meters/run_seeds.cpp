@@ -1,0 +1,87 @@
+#include "run_seeds.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sowsim::meters::detail {
+namespace {
+
+double truncated_normal(RandomStream& rng, const analytic::SizeDistribution& d) {
+    if (!(d.sd > 0.0))
+        return d.mean;
+    const double lo = std::max(d.mean - 3.0 * d.sd, 0.3 * d.mean), hi = d.mean + 3.0 * d.sd;
+    for (int k = 0; k < 64; ++k) {
+        const double x = rng.normal(d.mean, d.sd);
+        if (x >= lo && x <= hi)
+            return x;
+    }
+    return d.mean;
+}
+
+} // namespace
+
+int SeedTemplates::pick(RandomStream& rng) const {
+    const double u = rng.uniform();
+    int c = 0;
+    while (c + 1 < static_cast<int>(class_cumulative_weight.size()) &&
+           u >= class_cumulative_weight[static_cast<std::size_t>(c)])
+        ++c;
+    const int v = std::min(per_class - 1, static_cast<int>(rng.uniform() * per_class));
+    return c * per_class + v;
+}
+
+Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& population, int spheres,
+                                          int variants, RandomStream& rng) {
+    if (population.classes.empty())
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class");
+    if (variants < 1 || spheres < 1)
+        return Error{ErrorCode::invalid_value, "seed variants and spheres must be >= 1", {}};
+    SeedTemplates t;
+    t.per_class = variants;
+    double wsum = 0.0;
+    for (const auto& c : population.classes)
+        wsum += std::max(c.weight, 0.0);
+    if (!(wsum > 0.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds", "class weights sum to zero");
+    double acc = 0.0, mass_acc = 0.0;
+    t.smallest_sphere_m = 1e9;
+    for (std::size_t ci = 0; ci < population.classes.size(); ++ci) {
+        const auto& c = population.classes[ci];
+        acc += std::max(c.weight, 0.0) / wsum;
+        t.class_cumulative_weight.push_back(ci + 1 == population.classes.size() ? 1.0 : acc);
+        const SeedShape shape = shape_of_class(c.name);
+        double class_mass = 0.0;
+        for (int v = 0; v < variants; ++v) {
+            double s[3] = {truncated_normal(rng, c.length_mm), truncated_normal(rng, c.width_mm),
+                           truncated_normal(rng, c.thickness_mm)};
+            std::sort(s, s + 3, [](double a, double b) { return a > b; });
+            const SeedSize size{s[0] * 1e-3, s[1] * 1e-3, s[2] * 1e-3};
+            const double mass = truncated_normal(rng, c.mass_g) * 1e-3;
+            auto fit = fit_seed_clump(shape, size, spheres);
+            if (!fit)
+                return Error{fit.error().code,
+                             "seed class " + c.name + ": " + fit.error().message,
+                             fit.error().fields};
+            const double vol = fit.value().clump_volume_m3;
+            if (!(vol > 0.0) || !(mass > 0.0))
+                return Error{ErrorCode::invalid_value,
+                             "seed class " + c.name + ": clump volume or mass not positive", {}};
+            auto clump = dem::ClumpTemplate::create(fit.value().spheres, mass / vol);
+            if (!clump)
+                return clump.take_error();
+            SeedVariant sv{static_cast<int>(ci), shape,        size,
+                           mass,                mass / vol,    fit.value().shape_volume_m3,
+                           std::move(clump.value())};
+            t.smallest_sphere_m = std::min(t.smallest_sphere_m, sv.clump.min_radius_m());
+            t.largest_bounding_radius_m =
+                std::max(t.largest_bounding_radius_m, sv.clump.bounding_radius_m());
+            class_mass += mass;
+            t.variants.push_back(std::move(sv));
+        }
+        mass_acc += std::max(c.weight, 0.0) / wsum * class_mass / variants;
+    }
+    t.mean_mass_kg = mass_acc;
+    return t;
+}
+
+} // namespace sowsim::meters::detail

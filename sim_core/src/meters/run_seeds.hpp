@@ -1,0 +1,43 @@
+// Internal: the seed clump templates of one DEM replicate. Each class of the scene's population
+// gets `variants` templates, each a seed drawn from the class's size and mass distributions
+// (normals truncated at mean -/+ 3 sd and at 0.3 mean, as the analytic level), fitted as a clump
+// of `spheres` spheres, with density = drawn mass / clump volume so the clump has that mass.
+// Insertion picks a class by its weight, then one of its templates uniformly.
+#pragma once
+
+#include "sowsim/analytic/seeds.hpp"
+#include "sowsim/common/random.hpp"
+#include "sowsim/common/result.hpp"
+#include "sowsim/dem/clump_template.hpp"
+#include "sowsim/meters/seed_shapes.hpp"
+
+#include <vector>
+
+namespace sowsim::meters::detail {
+
+struct SeedVariant {
+    int class_index = 0;
+    SeedShape shape = SeedShape::ellipsoid;
+    SeedSize size;
+    double mass_kg = 0.0;
+    double density_kg_m3 = 0.0;
+    double shape_volume_m3 = 0.0;
+    dem::ClumpTemplate clump;
+};
+
+struct SeedTemplates {
+    std::vector<SeedVariant> variants; // class-major: class c owns [c * per_class, ...)
+    std::vector<double> class_cumulative_weight; // normalised, last = 1
+    int per_class = 1;
+    double smallest_sphere_m = 0.0;
+    double largest_bounding_radius_m = 0.0;
+    double mean_mass_kg = 0.0;
+
+    // Draws the template index of the next inserted seed.
+    int pick(RandomStream& rng) const;
+};
+
+Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& population, int spheres,
+                                          int variants, RandomStream& rng);
+
+} // namespace sowsim::meters::detail

@@ -1,0 +1,249 @@
+// The DEM levels: one meters::run_meter per replicate (the meter in DEM: fill, read-out, release
+// events), then the same flight, landing, spacing and index code as the analytic level, so the
+// result document, the histogram and the trace read a DEM job like an analytic one.
+//
+// dem_coarse (fidelity.md): one volume-equivalent sphere per seed, seed shear modulus x 0.05 (the
+// common softening; at x 0.01 seeds pressed by the disc against the cutoff reached the overlap
+// guard, 25 % of the radius, at a few newtons), dt = 0.35 T_R or, where shorter, 1/10.5 of the
+// Hertz contact time (the binding limit for softened seeds), settle 0.3 s, then the steady window
+// until the sample is released.
+// dem_fine: 8-sphere clumps fitted to the seed shape, the material table's G, dt = 0.2 T_R,
+// settle 0.5 s.
+#include "levels.hpp"
+
+#include "sowsim/analytic/operating.hpp"
+#include "sowsim/common/random.hpp"
+#include "sowsim/meters/meter_run.hpp"
+#include "sowsim/metrics/fill.hpp"
+#include "sowsim/metrics/spacing.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+namespace sowsim::runner::detail {
+namespace {
+
+constexpr std::uint64_t landing_purpose = 13;
+
+const analytic::ReleaseParams& release_of(const analytic::DeviceScene& s) {
+    switch (s.device) {
+    case analytic::DeviceKind::cell_wheel:
+        return s.cell_wheel.release;
+    case analytic::DeviceKind::finger_spoon:
+        return s.finger_spoon.release;
+    case analytic::DeviceKind::horizontal_disc:
+        return s.horizontal_disc.release;
+    case analytic::DeviceKind::pickup_finger:
+        return s.pickup_finger.release;
+    }
+    return s.cell_wheel.release;
+}
+
+meters::MeterRunSettings settings_for(scene::Fidelity level, const scene::JobSpec& spec,
+                                      const analytic::DerivedKinematics& kin) {
+    meters::MeterRunSettings s;
+    if (level == scene::Fidelity::dem_coarse) {
+        s.shear_modulus_scale = 0.05;
+        s.rayleigh_fraction = 0.35;
+        s.spheres_per_seed = 1;
+        s.settle_s = 0.3;
+    } else {
+        s.shear_modulus_scale = 1.0;
+        s.rayleigh_fraction = 0.2;
+        s.spheres_per_seed = 8;
+        s.settle_s = 0.5;
+    }
+    s.seed_size_variants = 8;
+    s.releases_wanted = spec.scene.analytic.sample.spacings_per_replicate + 1;
+    // Room for a poor fill: three cell intervals per wanted seed beyond one turn and the settle.
+    const double turn_s = kin.meter_speed_rpm > 0.0 ? 60.0 / kin.meter_speed_rpm : 1.0;
+    s.max_simulated_s =
+        s.settle_s + 1.5 * turn_s + 3.0 * s.releases_wanted * std::max(kin.cell_interval_s, 1e-3);
+    s.series_every_s = 0.01;
+    return s;
+}
+
+// Releases -> flights -> landings -> spacings and indices, as analytic::simulate_replicate does.
+Result<void> fill_output(const scene::JobSpec& spec, const meters::MeterRunRecord& rec,
+                         const analytic::DerivedKinematics& kin, int replicate,
+                         analytic::ReplicateOutput& out) {
+    const analytic::DeviceScene& scene = spec.scene.analytic;
+    const analytic::ReleaseParams& rel = release_of(scene);
+    const double v_m = kin.planter_speed_m_s;
+    const double belt_z = rec.drop_point_m.z() - rel.drop_height_m;
+    out = analytic::ReplicateOutput{};
+    out.replicate = replicate;
+    out.theoretical_spacing_m = kin.theoretical_spacing_m;
+    std::int64_t k = 0;
+    for (const meters::SeedEvent& e : rec.events) {
+        if (e.kind != meters::SeedEventKind::released || !e.counted)
+            continue;
+        const double u_h = e.velocity_m_s.dot(rec.travel_dir);
+        const double v_z = e.velocity_m_s.z();
+        const double speed = std::hypot(u_h, v_z);
+        const double beta = speed > 0.0 ? std::atan2(-v_z, -u_h) : 0.0;
+        const double height = e.position_m.z() - belt_z;
+        if (!(height > 0.0))
+            return Error::at(ErrorCode::invalid_value,
+                             "/scene/release/drop_height_m",
+                             "the belt lies above the DEM release point (release at " +
+                                 std::to_string(e.position_m.z() - rec.drop_point_m.z()) +
+                                 " m from the drop point)");
+        const analytic::Flight f = analytic::free_flight(v_m, speed, beta, height);
+        // The belt bounce is not in the DEM scene: the analytic level's landing scatter.
+        RandomStream rng(spec.seed, (static_cast<std::uint64_t>(replicate) << 36) ^
+                                        (landing_purpose << 32) ^ static_cast<std::uint64_t>(k));
+        const double x = v_m * e.time_s + (e.position_m - rec.drop_point_m).dot(rec.travel_dir) +
+                         f.dx_m + rel.landing_jitter_m * rng.normal();
+        std::int32_t cell = -1;
+        if (e.pocket >= 0)
+            for (std::size_t i = 0; i < rec.readings.size(); ++i)
+                if (rec.readings[i].pocket == e.pocket && rec.readings[i].pass == e.pocket_pass) {
+                    cell = static_cast<std::int32_t>(i);
+                    break;
+                }
+        out.releases.push_back({e.time_s, analytic::ReleaseSource::main, cell, 1});
+        out.landings.push_back({e.time_s, x, cell, analytic::ReleaseSource::main});
+        ++k;
+    }
+    std::sort(out.landings.begin(), out.landings.end(),
+              [](const analytic::SeedLanding& a, const analytic::SeedLanding& b) {
+                  return a.landing_x_m < b.landing_x_m;
+              });
+    const std::size_t wanted =
+        static_cast<std::size_t>(scene.sample.spacings_per_replicate) + 1;
+    if (out.landings.size() > wanted)
+        out.landings.resize(wanted);
+    for (std::size_t i = 1; i < out.landings.size(); ++i)
+        out.spacings_m.push_back(out.landings[i].landing_x_m - out.landings[i - 1].landing_x_m);
+    out.indices =
+        metrics::spacing_indices(out.spacings_m, metrics::SpacingOptions{kin.theoretical_spacing_m});
+    for (const meters::PocketReading& r : rec.readings)
+        if (r.counted)
+            out.fill_counts.push_back(r.seeds);
+    out.fill = metrics::fill_metrics(out.fill_counts);
+    std::vector<double> xs;
+    for (const auto& l : out.landings)
+        xs.push_back(l.landing_x_m);
+    out.density = metrics::seed_density(xs, scene.sample.section_length_m);
+    return {};
+}
+
+void dem_metrics(const meters::MeterRunRecord& rec, std::vector<analytic::MetricValue>& m) {
+    double torque = 0.0, power = 0.0;
+    int n = 0;
+    for (const auto& s : rec.series)
+        if (s.time_s >= rec.counted_from_s) {
+            torque += s.shaft_torque_nm;
+            power += s.shaft_power_w;
+            ++n;
+        }
+    const double nan = std::nan("");
+    m.push_back({"shaft_torque_mean_nm", n > 0 ? torque / n : nan});
+    m.push_back({"shaft_power_mean_w", n > 0 ? power / n : nan});
+    double peak_sum = 0.0, peak_max = 0.0;
+    for (const auto& p : rec.peaks) {
+        peak_sum += p.max_contact_force_n;
+        peak_max = std::max(peak_max, p.max_contact_force_n);
+    }
+    const double np = static_cast<double>(rec.peaks.size());
+    m.push_back({"peak_contact_force_mean_n", np > 0 ? peak_sum / np : nan});
+    m.push_back({"peak_contact_force_max_n", np > 0 ? peak_max : nan});
+    m.push_back({"damage_pct",
+                 np > 0 ? 100.0 * static_cast<double>(rec.seeds_over_damage_threshold) / np : nan});
+    m.push_back({"seeds_released", static_cast<double>(rec.seeds_released)});
+    m.push_back({"simulated_s", rec.simulated_s});
+    m.push_back({"cpu_s", rec.cpu_s});
+    m.push_back({"wall_s_per_100_released",
+                 rec.seeds_released > 0 ? 100.0 * rec.wall_s / static_cast<double>(rec.seeds_released) : nan});
+}
+
+bool is_count_setting(const std::string& name) {
+    static const char* k[] = {"seeds_inserted",      "seeds_released", "seeds_released_counted",
+                              "seeds_removed",       "seeds_in_box_at_end", "simulated_s",
+                              "steps",               "max_particles", "particle_steps",
+                              "cpu_s",               "wall_s",        "counted_from_s"};
+    return std::any_of(std::begin(k), std::end(k), [&](const char* s) { return name == s; });
+}
+
+Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunControl& control,
+                     JobOutput& out) {
+    control.progress(0.0, "kinematics");
+    auto kin = analytic::derived_kinematics(spec.scene.analytic);
+    if (!kin)
+        return kin.take_error();
+    out.kinematics = std::move(kin.value());
+    out.theoretical_spacing_m = out.kinematics.theoretical_spacing_m;
+    const meters::MeterRunSettings settings = settings_for(level, spec, out.kinematics);
+
+    out.replicate_results.resize(static_cast<std::size_t>(spec.replicates));
+    double cpu = 0.0, wall = 0.0, sim_s = 0.0;
+    std::int64_t inserted = 0, released = 0, removed = 0, steps = 0, pstep = 0, maxp = 0;
+    for (int r = 0; r < spec.replicates; ++r) {
+        if (control.cancelled())
+            return Error{
+                ErrorCode::cancelled, "cancelled before replicate " + std::to_string(r + 1), {}};
+        ReplicateResult& rep = out.replicate_results[static_cast<std::size_t>(r)];
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::string label =
+            "replicate " + std::to_string(r + 1) + "/" + std::to_string(spec.replicates);
+        auto progress = [&](double f, const std::string& stage) {
+            control.progress((r + f) / spec.replicates, label + " " + stage);
+            return !control.cancelled();
+        };
+        auto rec = meters::run_meter(spec.scene, settings, spec.seed, r, progress);
+        if (!rec)
+            return rec.take_error();
+        if (auto ok = fill_output(spec, rec.value(), out.kinematics, r, rep.output); !ok)
+            return ok.take_error();
+        analytic::flat_metrics(rep.output, rep.metrics);
+        dem_metrics(rec.value(), rep.metrics);
+        const meters::MeterRunRecord& m = rec.value();
+        cpu += m.cpu_s;
+        wall += m.wall_s;
+        sim_s += m.simulated_s;
+        inserted += m.seeds_inserted;
+        released += m.seeds_released;
+        removed += m.seeds_removed;
+        steps += m.steps;
+        pstep += m.particle_steps;
+        maxp = std::max(maxp, m.max_particles);
+        if (r == 0) {
+            out.level_settings = {{"level", std::string(scene::to_string(level)), 0.0},
+                                  {"model", std::string(scene::describe(level)), 0.0}};
+            for (const auto& [name, text] : m.settings)
+                if (!is_count_setting(name))
+                    out.level_settings.push_back({name, text, 0.0});
+        }
+        rep.dem = std::move(rec.value());
+        rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    auto add = [&](const char* name, double v) { out.level_settings.push_back({name, "", v}); };
+    add("releases_wanted_per_replicate", settings.releases_wanted);
+    add("seeds_inserted", static_cast<double>(inserted));
+    add("seeds_released", static_cast<double>(released));
+    add("seeds_removed", static_cast<double>(removed));
+    add("simulated_s", sim_s);
+    add("steps", static_cast<double>(steps));
+    add("particle_steps", static_cast<double>(pstep));
+    add("max_particles", static_cast<double>(maxp));
+    add("cpu_s", cpu);
+    add("wall_s", wall);
+    add("particle_steps_per_s", wall > 0.0 ? static_cast<double>(pstep) / wall : 0.0);
+    add("wall_s_per_100_released", released > 0 ? 100.0 * wall / static_cast<double>(released) : 0.0);
+    return {};
+}
+
+} // namespace
+
+Result<void> run_dem_coarse(const scene::JobSpec& spec, RunControl& control, JobOutput& out) {
+    return run_dem(scene::Fidelity::dem_coarse, spec, control, out);
+}
+
+Result<void> run_dem_fine(const scene::JobSpec& spec, RunControl& control, JobOutput& out) {
+    return run_dem(scene::Fidelity::dem_fine, spec, control, out);
+}
+
+} // namespace sowsim::runner::detail

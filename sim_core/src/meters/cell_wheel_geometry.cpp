@@ -15,7 +15,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 
 namespace sowsim::meters {
 namespace {
@@ -200,15 +202,18 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     box.inflate(20.0 * mm);
     out.domain = {box.lo, box.hi};
 
+    char clearance[32];
+    std::snprintf(clearance, sizeof clearance, "%.2f", L.rim_clearance_m / mm);
     out.left_out = {
         "frame and drive chain: carry no seed; the wheel and the brush turn at prescribed speeds",
         "torsion-spring ejector: the seed falls from the open cell at the drop point and the "
         "release is taken where it enters the outlet region below it",
         "toothed plate that cleans the brush: the brush is a rigid envelope that holds no seeds",
-        "sprung guard plate: modelled as a rigid shell " + std::to_string(L.guard_gap_m / mm) +
+        std::string("sprung guard plate: modelled as a rigid shell ") + clearance +
             " mm above the rim",
-        "brush bristle flex: the bristles are their bent-tip envelope, a rigid cylinder " +
-            std::to_string(L.rim_clearance_m / mm) + " mm above the rim",
+        std::string("brush bristle flex: the bristles are their bent-tip envelope, a rigid "
+                    "cylinder ") +
+            clearance + " mm above the rim",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
     };

@@ -31,6 +31,7 @@ constexpr milliseconds kDeliverPatience{120000};
 struct HeldJob {
     std::string id;
     int attempt = 0;
+    std::string lease_token; // fences heartbeats, complete and fail to this lease
     std::string document;
     milliseconds beat_interval{kMaxBeatInterval};
     Clock::time_point next_beat;
@@ -147,6 +148,7 @@ private:
             auto job = std::make_shared<HeldJob>();
             job->id = j.value("id", std::string());
             job->attempt = j.value("attempt", 0);
+            job->lease_token = j.value("lease_token", std::string());
             // The document may arrive as an object or as its JSON text.
             const auto& d = j.contains("document") ? j["document"] : json();
             job->document = d.is_string() ? d.get<std::string>() : d.dump();
@@ -208,6 +210,7 @@ private:
                 {"job_id", job.id, "", ""},
                 {"attempt", std::to_string(job.attempt), "", ""},
                 {"worker_id", o_.worker_id, "", ""},
+                {"lease_token", job.lease_token, "", ""},
                 {"result", result.result_json, "result.json", "application/json"},
                 {"trace", result.trace, "trace.h5", "application/x-hdf5"}};
             send_until_answered("complete of job " + job.id,
@@ -220,6 +223,7 @@ private:
         const json body{{"worker_id", o_.worker_id},
                         {"job_id", job.id},
                         {"attempt", job.attempt},
+                        {"lease_token", job.lease_token},
                         {"error",
                          {{"code", to_string(result.error.code)},
                           {"message", result.error.message},
@@ -242,7 +246,8 @@ private:
             if (r.ok())
                 return;
             if (r.status == 409) {
-                log(o_, what + ": already recorded by another attempt");
+                log(o_, what + " refused (another lease holds or completed the job): " +
+                            net::describe_problem(r));
                 return;
             }
             if (r.answered() && r.status < 500 && r.status != 429) {
@@ -283,6 +288,7 @@ private:
                 const auto [progress, stage] = job->control->snapshot();
                 items.push_back({{"id", job->id},
                                  {"attempt", job->attempt},
+                                 {"lease_token", job->lease_token},
                                  {"progress", progress},
                                  {"stage", stage}});
                 job->next_beat = now + job->beat_interval;

@@ -344,6 +344,30 @@ std::optional<json> decode_cursor(std::string_view cursor) {
     return j;
 }
 
+namespace {
+thread_local bool t_close_connection = false;
+}
+
+void request_connection_close() {
+    t_close_connection = true;
+}
+
+bool take_connection_close() {
+    const bool close = t_close_connection;
+    t_close_connection = false;
+    return close;
+}
+
+bool is_job_id(std::string_view text) {
+    static constexpr std::string_view kDigits = "0123456789abcdefghjkmnpqrstvwxyz";
+    if (text.size() != 15 || text.substr(0, 2) != "j_")
+        return false;
+    for (char ch : text.substr(2))
+        if (kDigits.find(ch) == std::string_view::npos)
+            return false;
+    return true;
+}
+
 std::optional<std::string> query(const httplib::Request& req, const char* name) {
     if (!req.has_param(name))
         return std::nullopt;

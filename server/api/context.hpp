@@ -147,6 +147,17 @@ std::optional<std::string> query(const httplib::Request& req, const char* name);
 bool reject_unknown_params(const httplib::Request& req, httplib::Response& res,
                            std::initializer_list<const char*> known);
 
+// Whether text has the shape of a job id ("j_" and 13 Crockford base32 digits, see db::next_id);
+// checked before an id reaches a file name or a query.
+bool is_job_id(std::string_view text);
+
+// The request gate (route_table.cpp) answers some requests before their body is read (wrong
+// token, body over its limit, no route): the bytes left on the connection are not a request, so
+// the connection must close after the answer. The connection loop (app/http_server.cpp) takes
+// the flag after each request; it is per thread, as httplib serves a request on one thread.
+void request_connection_close();
+bool take_connection_close();
+
 // SHA-256 hex digest (idempotency body hashes, trace checksums).
 std::string sha256_hex(std::string_view data);
 

@@ -19,6 +19,8 @@
 namespace sowsim::api {
 namespace {
 
+constexpr std::size_t kMaxLeaseTokenLength = 64;
+
 void lease(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     auto body = parse_json_body(req, res);
     if (!body)
@@ -53,6 +55,7 @@ void lease(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
                 json doc = json::parse(j.document, nullptr, false);
                 items.push_back({{"id", j.id},
                                  {"attempt", j.attempt},
+                                 {"lease_token", j.lease_token},
                                  {"lease_expires_at", rfc3339(j.lease_expires_at)},
                                  {"document", doc.is_discarded() ? json(nullptr) : doc}});
             }
@@ -81,6 +84,7 @@ void heartbeat(const httplib::Request& req, httplib::Response& res, ApiContext& 
             db::HeartbeatItem item;
             item.id = jr.str("id", true).value_or("");
             item.attempt = static_cast<int>(jr.integer("attempt", true, 1, 1000000).value_or(0));
+            item.lease_token = jr.str("lease_token", true, kMaxLeaseTokenLength).value_or("");
             item.progress = jr.number("progress", false, 0.0, 1.0);
             item.stage = jr.str("stage", false, 64);
             jr.finish_into(r);
@@ -101,12 +105,12 @@ void heartbeat(const httplib::Request& req, httplib::Response& res, ApiContext& 
 }
 
 // Writes the upload to a temporary file (fsync'd) in the trace directory's .tmp folder; the
-// caller renames it into place only if its completion wins.
-Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& job_id,
-                                     const std::string& bytes) {
+// caller renames it into place only if its completion wins. The name holds no request text, so
+// nothing a worker sends can steer where it lands.
+Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& bytes) {
     static std::atomic<std::uint64_t> counter{0};
     const std::filesystem::path dir = std::filesystem::path(ctx.settings.trace_dir) / ".tmp";
-    const std::string path = (dir / (job_id + "." + std::to_string(::getpid()) + "." +
+    const std::string path = (dir / ("upload." + std::to_string(::getpid()) + "." +
                                      std::to_string(counter.fetch_add(1)) + ".h5.part"))
                                  .string();
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
@@ -140,6 +144,29 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& j
     return path;
 }
 
+// Field errors when a result does not belong to its job (another device, fidelity or replicate
+// count than the job document asked for); empty when it fits.
+std::vector<FieldError> result_mismatch(const db::JobRecord& job, const json& result) {
+    std::vector<FieldError> errors;
+    auto check = [&](const char* key, const json& wanted) {
+        if (!result.contains(key))
+            return; // the result schema requires it; validate_result reported its absence
+        if (result[key] != wanted)
+            errors.push_back({std::string("/result/") + key,
+                              "is " + result[key].dump() + " but job " + job.id + " asked for " +
+                                  wanted.dump()});
+    };
+    check("device", job.device);
+    check("fidelity", job.fidelity);
+    const json doc = json::parse(job.document, nullptr, false);
+    if (doc.is_object()) {
+        // job.schema.json: replicates defaults to 3 when the document leaves it out.
+        const json wanted = doc.contains("replicates") ? doc["replicates"] : json(3);
+        check("replicates", wanted);
+    }
+    return errors;
+}
+
 std::optional<std::string> form_field(const httplib::Request& req, const char* name) {
     if (!req.has_file(name))
         return std::nullopt;
@@ -150,7 +177,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     std::vector<FieldError> errors;
     for (const auto& [name, part] : req.files) {
         if (name != "job_id" && name != "attempt" && name != "worker_id" && name != "result" &&
-            name != "trace")
+            name != "trace" && name != "lease_token")
             errors.push_back({"/" + name, "unknown form field"});
     }
     db::Completion done;
@@ -163,7 +190,15 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return *v;
     };
     done.job_id = need("job_id");
+    // Checked before anything else uses it: the id names a trace file later.
+    if (!done.job_id.empty() && !is_job_id(done.job_id))
+        errors.push_back({"/job_id", "is not a job id (j_ and 13 base32 characters)"});
     done.worker_id = need("worker_id");
+    done.lease_token = need("lease_token");
+    if (done.lease_token.size() > kMaxLeaseTokenLength)
+        errors.push_back({"/lease_token", "is longer than " +
+                                              std::to_string(kMaxLeaseTokenLength) +
+                                              " characters"});
     const std::string attempt = need("attempt");
     if (!attempt.empty()) {
         char* end = nullptr;
@@ -200,10 +235,21 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     }
     done.result_json = result.dump(-1, ' ', false, json::error_handler_t::replace);
 
+    // The result must be of the job it is filed under: same device, fidelity and replicates.
+    auto job = ctx.store.get_job(done.job_id, true);
+    if (!job)
+        return send_error(res, job.error());
+    if (auto mismatch = result_mismatch(*job, result); !mismatch.empty()) {
+        send_problem(res, Problem::of("schema_violation",
+                                      mismatch.front().path + ": " + mismatch.front().message,
+                                      mismatch));
+        return;
+    }
+
     std::optional<std::string> temp_path;
     if (req.has_file("trace")) {
         const std::string& bytes = req.get_file_value("trace").content;
-        auto written = write_temp_trace(ctx, done.job_id, bytes);
+        auto written = write_temp_trace(ctx, bytes);
         if (!written)
             return send_error(res, written.error());
         temp_path = *written;
@@ -227,6 +273,15 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     if (!out)
         return send_error(res, out.error());
     switch (out->outcome) {
+    case db::CompleteOutcome::replayed:
+        send_json(res, 200, {{"status", "recorded"}, {"job", job_json(out->job, false)}});
+        return;
+    case db::CompleteOutcome::stale_lease:
+        send_problem(res, Problem::at("lease_expired", "/lease_token",
+                                      "this lease token does not hold job " + done.job_id +
+                                          " (its lease lapsed and the job was leased again or "
+                                          "requeued, or it was never leased with this token)"));
+        return;
     case db::CompleteOutcome::recorded: {
         ctx.metrics.jobs_completed.fetch_add(1);
         if (out->job.started_at && out->job.finished_at)
@@ -261,6 +316,7 @@ void fail(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     f.worker_id = r.str("worker_id", true).value_or("");
     f.job_id = r.str("job_id", true).value_or("");
     f.attempt = static_cast<int>(r.integer("attempt", true, 1, 1000000).value_or(0));
+    f.lease_token = r.str("lease_token", true, kMaxLeaseTokenLength).value_or("");
     f.retryable = r.boolean("retryable", false).value_or(false);
     if (const json* e = r.object("error", true)) {
         ObjectReader er(*e, "/error");

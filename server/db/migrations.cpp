@@ -143,6 +143,10 @@ CREATE INDEX schedule_runs_by_schedule ON schedule_runs (schedule_seq, id);
 DROP INDEX jobs_queue;
 CREATE INDEX jobs_queue_order ON jobs (priority DESC, seq) WHERE state = 'queued';
 )SQL"},
+    {4, "lease tokens fence heartbeats and completions", R"SQL(
+ALTER TABLE jobs ADD COLUMN lease_token TEXT;
+ALTER TABLE jobs ADD COLUMN completed_token TEXT;
+)SQL"},
 };
 
 } // namespace

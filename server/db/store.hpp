@@ -115,11 +115,15 @@ struct LeaseRequest {
     Millis lease_ms = 30000;
 };
 
+// Every lease issues a fresh random token, stored with the job: heartbeats, completions and
+// failures must present it, so a worker whose lease lapsed (and whose job was leased again) is
+// fenced off, and nobody completes a job that was never leased to them.
 struct LeasedJob {
     std::string id;
     int attempt = 0;
     Millis lease_expires_at = 0;
     std::string document;
+    std::string lease_token;
 };
 
 struct HeartbeatItem {
@@ -127,6 +131,7 @@ struct HeartbeatItem {
     int attempt = 0;
     std::optional<double> progress;
     std::optional<std::string> stage;
+    std::string lease_token;
 };
 
 enum class HeartbeatAction { continue_running, cancel, lost };
@@ -141,13 +146,25 @@ struct Completion {
     std::string job_id;
     int attempt = 0;
     std::string worker_id;
+    std::string lease_token;
     std::string result_json;
     std::vector<std::pair<std::string, double>> metrics;
     std::optional<std::int64_t> trace_size;
     std::optional<std::string> trace_sha256;
 };
 
-enum class CompleteOutcome { recorded, already_completed, not_active, not_found };
+// recorded: this call stored the result; replayed: the same lease's earlier completion was
+// recorded (a retry after a lost answer gets its original success); already_completed: another
+// lease's result is recorded; stale_lease: the token does not hold the job (lapsed and leased
+// again, requeued, or never leased with it); not_active: cancelled or failed.
+enum class CompleteOutcome {
+    recorded,
+    replayed,
+    already_completed,
+    stale_lease,
+    not_active,
+    not_found
+};
 
 struct CompleteResult {
     CompleteOutcome outcome = CompleteOutcome::not_found;
@@ -160,6 +177,7 @@ struct Failure {
     std::string worker_id;
     std::string error_json;
     bool retryable = false;
+    std::string lease_token;
 };
 
 struct ReapResult {

@@ -3,9 +3,29 @@
 #include "db/store_impl.hpp"
 
 #include <algorithm>
+#include <random>
 
 namespace sowsim::db {
 namespace {
+
+// 128 random bits as 32 hex digits: unguessable, so only the worker that got the lease holds it.
+std::string new_lease_token() {
+    static std::mutex mu;
+    static std::random_device rd;
+    std::uint64_t words[2];
+    {
+        std::lock_guard lock(mu);
+        for (auto& w : words)
+            w = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+    }
+    static constexpr char kHex[] = "0123456789abcdef";
+    std::string out;
+    out.reserve(32);
+    for (std::uint64_t w : words)
+        for (int shift = 60; shift >= 0; shift -= 4)
+            out += kHex[(w >> shift) & 0xf];
+    return out;
+}
 
 // Requeues (or fails, past max_attempts) every job whose lease lapsed before `now`.
 Result<ReapResult> reap_in_txn(sql::Connection& c, Millis now) {
@@ -36,7 +56,7 @@ Result<ReapResult> reap_in_txn(sql::Connection& c, Millis now) {
                                    ",\"attempt\":" + std::to_string(l.attempts) + "}";
         if (l.cancel) {
             auto st = c.prepare(
-                "UPDATE jobs SET state = 'cancelled', worker_id = NULL,"
+                "UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
                 " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
             if (!st)
                 return st.take_error();
@@ -49,7 +69,7 @@ Result<ReapResult> reap_in_txn(sql::Connection& c, Millis now) {
                 std::to_string(l.attempts) + " of " + std::to_string(l.max_attempts) +
                 "; no attempts left\",\"errors\":[]}";
             auto st = c.prepare(
-                "UPDATE jobs SET state = 'failed', error = ?, worker_id = NULL,"
+                "UPDATE jobs SET state = 'failed', error = ?, worker_id = NULL, lease_token = NULL,"
                 " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
             if (!st)
                 return st.take_error();
@@ -59,8 +79,8 @@ Result<ReapResult> reap_in_txn(sql::Connection& c, Millis now) {
             ++out.failed;
         } else {
             auto st = c.prepare("UPDATE jobs SET state = 'queued', worker_id = NULL,"
-                                " lease_expires_at = NULL, progress = 0, stage = NULL,"
-                                " not_before = ?, updated_at = ? WHERE seq = ?");
+                                " lease_token = NULL, lease_expires_at = NULL, progress = 0,"
+                                " stage = NULL, not_before = ?, updated_at = ? WHERE seq = ?");
             if (!st)
                 return st.take_error();
             st->bind(1, now).bind(2, now).bind(3, l.seq);
@@ -82,12 +102,19 @@ struct ActiveJob {
     std::optional<std::string> worker_id;
     bool cancel = false;
     std::optional<Millis> started_at;
+    std::optional<std::string> lease_token;
+    std::optional<std::string> completed_token;
+    // Whether `token` is the lease this job is held under now.
+    bool held_by(const std::string& token) const {
+        return (state == JobState::leased || state == JobState::running) && lease_token &&
+               !token.empty() && *lease_token == token;
+    }
 };
 
 Result<std::optional<ActiveJob>> load_active(sql::Connection& c, std::string_view id) {
     auto st = c.prepare(
-        "SELECT seq, state, attempts, worker_id, cancel_requested, started_at, max_attempts"
-        " FROM jobs WHERE id = ?");
+        "SELECT seq, state, attempts, worker_id, cancel_requested, started_at, max_attempts,"
+        " lease_token, completed_token FROM jobs WHERE id = ?");
     if (!st)
         return st.take_error();
     st->bind(1, id);
@@ -104,6 +131,8 @@ Result<std::optional<ActiveJob>> load_active(sql::Connection& c, std::string_vie
     a.cancel = st->int64(4) != 0;
     a.started_at = st->opt_int64(5);
     a.max_attempts = static_cast<int>(st->int64(6));
+    a.lease_token = st->opt_text(7);
+    a.completed_token = st->opt_text(8);
     return std::optional<ActiveJob>(a);
 }
 
@@ -122,8 +151,8 @@ Result<JobRecord> reload(sql::Connection& c, std::int64_t seq) {
 
 Result<void> mark_cancelled(sql::Connection& c, std::int64_t seq, Millis now) {
     auto st =
-        c.prepare("UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_expires_at = NULL,"
-                  " finished_at = ?, updated_at = ? WHERE seq = ?");
+        c.prepare("UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
+                  " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
     if (!st)
         return st.take_error();
     st->bind(1, now).bind(2, now).bind(3, seq);
@@ -151,8 +180,11 @@ void Store::count_reaped(const ReapResult& r) {
 Result<std::vector<LeasedJob>> Store::lease_jobs(const LeaseRequest& req) {
     const Millis now = options_.clock();
     std::string fidelities = "[";
-    for (size_t i = 0; i < req.fidelities.size(); ++i)
-        fidelities += (i ? "," : "") + json_quote(req.fidelities[i]);
+    for (size_t i = 0; i < req.fidelities.size(); ++i) {
+        if (i)
+            fidelities += ',';
+        fidelities += json_quote(req.fidelities[i]);
+    }
     fidelities += "]";
     ReapResult reaped;
     auto out = impl_->write([&](sql::Connection& c) -> Result<std::vector<LeasedJob>> {
@@ -187,17 +219,20 @@ Result<std::vector<LeasedJob>> Store::lease_jobs(const LeaseRequest& req) {
         std::vector<LeasedJob> leased;
         const Millis expires = now + req.lease_ms;
         for (std::int64_t seq : picked) {
+            const std::string token = new_lease_token();
             auto st =
                 c.prepare("UPDATE jobs SET state = 'leased', attempts = attempts + 1,"
                           " worker_id = ?, lease_expires_at = ?, started_at = ?, updated_at = ?,"
-                          " progress = 0, stage = 'leased' WHERE seq = ?"
+                          " progress = 0, stage = 'leased', lease_token = ? WHERE seq = ?"
                           " RETURNING id, attempts, document");
             if (!st)
                 return st.take_error();
-            st->bind(1, req.worker_id).bind(2, expires).bind(3, now).bind(4, now).bind(5, seq);
+            st->bind(1, req.worker_id).bind(2, expires).bind(3, now).bind(4, now);
+            st->bind(5, token).bind(6, seq);
             if (!st->step())
                 return st->error();
-            LeasedJob job{st->text(0), static_cast<int>(st->int64(1)), expires, st->text(2)};
+            LeasedJob job{st->text(0), static_cast<int>(st->int64(1)), expires, st->text(2),
+                          token};
             while (st->step()) {
             }
             const std::string detail = "{\"worker_id\":" + json_quote(req.worker_id) +
@@ -229,9 +264,8 @@ Result<std::vector<HeartbeatAnswer>> Store::heartbeat(const std::string& worker_
             if (!a)
                 return a.take_error();
             HeartbeatAnswer answer{item.id, HeartbeatAction::lost};
-            const bool ours =
-                *a && ((*a)->state == JobState::leased || (*a)->state == JobState::running) &&
-                (*a)->attempts == item.attempt && (*a)->worker_id == worker_id;
+            const bool ours = *a && (*a)->held_by(item.lease_token) &&
+                              (*a)->attempts == item.attempt && (*a)->worker_id == worker_id;
             if (ours && (*a)->cancel) {
                 if (auto e = mark_cancelled(c, (*a)->seq, now); !e)
                     return e.take_error();
@@ -278,17 +312,22 @@ Store::complete_job(const Completion& done,
             return out; // not_found
         const ActiveJob job = **a;
         if (job.state == JobState::succeeded) {
-            out.outcome = CompleteOutcome::already_completed;
+            // The lease that recorded the result retrying (its answer was lost) gets its 200.
+            const bool same = job.completed_token && !done.lease_token.empty() &&
+                              *job.completed_token == done.lease_token;
+            out.outcome = same ? CompleteOutcome::replayed : CompleteOutcome::already_completed;
         } else if (is_terminal(job.state)) {
             out.outcome = CompleteOutcome::not_active;
+        } else if (!job.held_by(done.lease_token)) {
+            // A lapsed lease whose job went to another worker, a requeued job, or a token that
+            // was never issued for this job: only the current lease may record a result.
+            out.outcome = CompleteOutcome::stale_lease;
         } else if (job.cancel) {
             // The user's cancel wins over a result that arrives before the worker heard of it.
             if (auto e = mark_cancelled(c, job.seq, now); !e)
                 return e.take_error();
             out.outcome = CompleteOutcome::not_active;
         } else {
-            // Any attempt may complete a job that is not yet terminal: when a lapsed lease was
-            // handed to a second worker, whichever finishes first is recorded.
             std::optional<std::string> trace_path;
             if (done.trace_size) {
                 auto path = publish_trace();
@@ -327,6 +366,7 @@ Store::complete_job(const Completion& done,
             auto u =
                 c.prepare("UPDATE jobs SET state = 'succeeded', progress = 1, stage = 'done',"
                           " error = NULL, lease_expires_at = NULL, worker_id = ?,"
+                          " completed_token = lease_token, lease_token = NULL,"
                           " started_at = COALESCE(started_at, ?), finished_at = ?, updated_at = ?"
                           " WHERE seq = ?");
             if (!u)
@@ -362,7 +402,7 @@ Result<JobRecord> Store::fail_job(const Failure& f) {
             return Error{
                 ErrorCode::conflict, std::string("job is already ") + to_string(job.state), {}};
         if (job.attempts != f.attempt || job.worker_id != f.worker_id ||
-            job.state == JobState::queued)
+            !job.held_by(f.lease_token))
             return Error::at(ErrorCode::conflict, "/attempt",
                              "this attempt no longer holds the job's lease");
         const std::string detail = "{\"attempt\":" + std::to_string(f.attempt) +
@@ -376,8 +416,8 @@ Result<JobRecord> Store::fail_job(const Failure& f) {
             const Millis backoff = std::min(options_.retry_backoff_base_ms << std::max(shift, 0),
                                             options_.retry_backoff_max_ms);
             auto st = c.prepare("UPDATE jobs SET state = 'queued', error = ?, worker_id = NULL,"
-                                " lease_expires_at = NULL, progress = 0, stage = NULL,"
-                                " not_before = ?, updated_at = ? WHERE seq = ?");
+                                " lease_token = NULL, lease_expires_at = NULL, progress = 0,"
+                                " stage = NULL, not_before = ?, updated_at = ? WHERE seq = ?");
             if (!st)
                 return st.take_error();
             st->bind(1, f.error_json).bind(2, now + backoff).bind(3, now).bind(4, job.seq);
@@ -389,7 +429,7 @@ Result<JobRecord> Store::fail_job(const Failure& f) {
         } else {
             auto st =
                 c.prepare("UPDATE jobs SET state = 'failed', error = ?, lease_expires_at = NULL,"
-                          " finished_at = ?, updated_at = ? WHERE seq = ?");
+                          " lease_token = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
             if (!st)
                 return st.take_error();
             st->bind(1, f.error_json).bind(2, now).bind(3, now).bind(4, job.seq);

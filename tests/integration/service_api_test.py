@@ -124,6 +124,9 @@ def check_trace(jid, want_compensation):
                 if p.startswith("/compensation/") and not want_compensation:
                     assert p not in present, p
                     continue
+                if p.startswith("/dem/"):  # DEM levels only (dem_jobs_test.py)
+                    assert p not in present, p
+                    continue
                 assert p in present, "documented dataset %s missing from the trace" % p
                 assert "units" in f[p].attrs or f[p].dtype.kind in "OSU", p
             # Columns of a table have equal lengths; spacings match the result's sample size.
@@ -136,6 +139,11 @@ def check_trace(jid, want_compensation):
             q = names.index("qualified_pct")
             assert abs(f["/indices/summary"][q, 0] - result["metrics"]["qualified_pct"]) < 1e-9
             first = f["/spacings/spacing_m"][:5].tolist()
+    # An analytic trace has no particle frames (404); the meter's parts are there for any job.
+    assert S.get("/v1/jobs/%s/trace.xdmf" % jid).status == 404
+    for suffix in ("/geometry", "/geometry.stl"):
+        g = S.get("/v1/jobs/%s%s" % (jid, suffix))
+        assert g.status in (200, 422), (suffix, g.status, g.body[:200])
     # The same data through the JSON endpoints.
     listing = S.get("/v1/jobs/%s/trace/datasets" % jid)
     assert listing.status == 200, listing.body
@@ -323,8 +331,10 @@ def worker_protocol_without_workers():
     # A client token cannot lease.
     expect_problem(P.post("/v1/workers/lease", {"worker_id": "x", "max_jobs": 1, "wait_ms": 0}), (401, 403))
     hb = P.post("/v1/workers/heartbeat", {"worker_id": "it-w1", "jobs": [
-        {"id": leased[0]["id"], "attempt": 1, "progress": 0.5, "stage": "testing"},
-        {"id": "no-such-job", "attempt": 1, "progress": 0.0, "stage": "x"}]}, token="worker")
+        {"id": leased[0]["id"], "attempt": 1, "progress": 0.5, "stage": "testing",
+         "lease_token": leased[0]["lease_token"]},
+        {"id": "no-such-job", "attempt": 1, "progress": 0.0, "stage": "x", "lease_token": "x"}]},
+        token="worker")
     assert hb.status == 200, hb.body
     actions = {a["id"]: a["action"] for a in hb.json()["jobs"]}
     assert actions[leased[0]["id"]] == "continue" and actions["no-such-job"] == "lost", actions
@@ -334,16 +344,24 @@ def worker_protocol_without_workers():
     src = STATE["ids"][1]
     result = S.get("/v1/jobs/%s/result" % src).body
     trace = S.get("/v1/jobs/%s/trace" % src).body
-    body, ctype = multipart({"job_id": leased[0]["id"], "attempt": "1", "worker_id": "it-w1"},
+    body, ctype = multipart({"job_id": leased[0]["id"], "attempt": "1", "worker_id": "it-w1",
+                             "lease_token": leased[0]["lease_token"]},
                             [("result", "result.json", "application/json", result),
                              ("trace", "trace.h5", "application/x-hdf5", trace)])
     first = P.request("POST", "/v1/workers/complete", body=body, token="worker", content_type=ctype)
     assert first.status == 200 and first.json()["status"] == "recorded", (first.status, first.body)
+    # The same lease retrying gets its original answer; another token is told the job is done.
     second = P.request("POST", "/v1/workers/complete", body=body, token="worker", content_type=ctype)
-    expect_problem(second, (409,))
+    assert second.status == 200 and second.json()["status"] == "recorded", (second.status, second.body)
+    body3, ctype3 = multipart({"job_id": leased[0]["id"], "attempt": "1", "worker_id": "it-w1",
+                               "lease_token": "f" * 32},
+                              [("result", "result.json", "application/json", result)])
+    expect_problem(P.request("POST", "/v1/workers/complete", body=body3, token="worker",
+                             content_type=ctype3), (409,))
     assert P.get("/v1/jobs/%s/trace" % leased[0]["id"]).body == trace
     # Retryable failure -> queued again (attempts kept); non-retryable -> failed at once.
     f1 = P.post("/v1/workers/fail", {"worker_id": "it-w1", "job_id": leased[1]["id"], "attempt": 1,
+                                     "lease_token": leased[1]["lease_token"],
                                      "error": {"code": "io_error", "message": "disk full", "errors": []},
                                      "retryable": True}, token="worker")
     assert f1.status == 200, f1.body
@@ -352,7 +370,9 @@ def worker_protocol_without_workers():
     lease2 = P.post("/v1/workers/lease", {"worker_id": "it-w2", "max_jobs": 5, "wait_ms": 0}, token="worker")
     ids2 = [l["id"] for l in lease2.json()["jobs"]]
     assert jobs[2] in ids2, ids2  # the retried one waits out its backoff
+    token2 = [l["lease_token"] for l in lease2.json()["jobs"] if l["id"] == jobs[2]][0]
     f2 = P.post("/v1/workers/fail", {"worker_id": "it-w2", "job_id": jobs[2], "attempt": 1,
+                                     "lease_token": token2,
                                      "error": {"code": "invalid_value", "message": "bad",
                                                "errors": [{"path": "/scene/x", "message": "bad"}]},
                                      "retryable": False}, token="worker")

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <optional>
 #include <set>
 
 using namespace sowsim;
@@ -40,14 +42,22 @@ struct StoreTest : ::testing::Test {
         req.lease_ms = lease_ms;
         auto r = store->lease_jobs(req);
         EXPECT_TRUE(r.ok());
+        for (const auto& j : *r)
+            tokens[j.id] = j.lease_token;
         return *r;
     }
+    std::map<std::string, std::string> tokens; // the newest lease token of each job
+    db::HeartbeatItem beat(const std::string& id, int attempt, std::optional<double> progress = {},
+                           std::optional<std::string> stage = {}) {
+        return {id, attempt, progress, stage, tokens[id]};
+    }
     db::CompleteResult complete(const std::string& id, int attempt, const std::string& worker,
-                                double q) {
+                                double q, std::optional<std::string> token = {}) {
         db::Completion c;
         c.job_id = id;
         c.attempt = attempt;
         c.worker_id = worker;
+        c.lease_token = token ? *token : tokens[id];
         c.result_json = "{\"metrics\":{\"qualified_pct\":" + std::to_string(q) + "}}";
         c.metrics = {{"qualified_pct", q}};
         auto r = store->complete_job(c, [] { return Result<std::string>(std::string("unused")); });
@@ -57,11 +67,11 @@ struct StoreTest : ::testing::Test {
 };
 
 TEST_F(StoreTest, MigratesOnceAndReopens) {
-    EXPECT_EQ(store->schema_version(), 3);
+    EXPECT_EQ(store->schema_version(), 4);
     submit();
     store.reset();
     store = open();
-    EXPECT_EQ(store->schema_version(), 3);
+    EXPECT_EQ(store->schema_version(), 4);
     auto page = store->list_jobs({});
     ASSERT_TRUE(page.ok());
     EXPECT_EQ(page->items.size(), 1u);
@@ -167,7 +177,7 @@ TEST_F(StoreTest, HeartbeatRunsExtendsAndAnswersLost) {
     auto got = lease(1, "w1", 10000);
     ASSERT_EQ(got.size(), 1u);
     clock.advance(8000);
-    auto hb = store->heartbeat("w1", {{job.id, 1, 0.5, std::string("filling")}}, 10000);
+    auto hb = store->heartbeat("w1", {beat(job.id, 1, 0.5, std::string("filling"))}, 10000);
     ASSERT_TRUE(hb.ok());
     EXPECT_EQ((*hb)[0].action, db::HeartbeatAction::continue_running);
     auto rec = store->get_job(job.id);
@@ -176,16 +186,19 @@ TEST_F(StoreTest, HeartbeatRunsExtendsAndAnswersLost) {
     EXPECT_EQ(rec->stage, "filling");
     clock.advance(8000); // 16 s after the lease, 8 s after the heartbeat: still held
     EXPECT_EQ(store->reap_expired_leases()->requeued, 0);
-    auto wrong_attempt = store->heartbeat("w1", {{job.id, 2, {}, {}}}, 10000);
+    auto wrong_attempt = store->heartbeat("w1", {beat(job.id, 2)}, 10000);
     EXPECT_EQ((*wrong_attempt)[0].action, db::HeartbeatAction::lost);
-    auto wrong_worker = store->heartbeat("w2", {{job.id, 1, {}, {}}}, 10000);
+    auto wrong_worker = store->heartbeat("w2", {beat(job.id, 1)}, 10000);
     EXPECT_EQ((*wrong_worker)[0].action, db::HeartbeatAction::lost);
+    auto wrong_token = store->heartbeat("w1", {{job.id, 1, {}, {}, "forged"}}, 10000);
+    EXPECT_EQ((*wrong_token)[0].action, db::HeartbeatAction::lost);
 }
 
 TEST_F(StoreTest, LapsedLeaseRequeuesThenFailsAfterMaxAttempts) {
     const auto job = submit(); // max_attempts 3
     for (int attempt = 1; attempt <= 3; ++attempt) {
-        auto got = lease(1, "w" + std::to_string(attempt), 1000);
+        const std::string worker = attempt == 1 ? "w1" : attempt == 2 ? "w2" : "w3";
+        auto got = lease(1, worker, 1000);
         ASSERT_EQ(got.size(), 1u) << attempt;
         EXPECT_EQ(got[0].attempt, attempt);
         clock.advance(1001);
@@ -200,27 +213,52 @@ TEST_F(StoreTest, LapsedLeaseRequeuesThenFailsAfterMaxAttempts) {
     EXPECT_NE(rec->error_json->find("lease_expired"), std::string::npos);
     EXPECT_EQ(store->lease_expiries_total(), 3u);
     // A heartbeat from the worker that lost it is told so.
-    EXPECT_EQ((*store->heartbeat("w3", {{job.id, 3, {}, {}}}, 1000))[0].action,
+    EXPECT_EQ((*store->heartbeat("w3", {beat(job.id, 3)}, 1000))[0].action,
               db::HeartbeatAction::lost);
 }
 
-TEST_F(StoreTest, FirstCompleteWinsEvenAfterRelease) {
+// Fencing (issue 9): once a lapsed lease went to another worker, only the new lease may record
+// a result; the rightful worker's retry gets its original success; nobody completes a job
+// that was never leased to them.
+TEST_F(StoreTest, LapsedLeaseIsFencedAndTheRightfulRetryIsReplayed) {
     const auto job = submit();
-    lease(1, "slow", 1000);
+    const auto first = lease(1, "slow", 1000);
+    ASSERT_EQ(first.size(), 1u);
     clock.advance(1500);
     auto second = lease(1, "fast", 1000); // the lapsed lease went to another worker
     ASSERT_EQ(second.size(), 1u);
     EXPECT_EQ(second[0].attempt, 2);
-    auto a = complete(job.id, 1, "slow", 91.0); // the first worker finishes first after all
-    EXPECT_EQ(a.outcome, db::CompleteOutcome::recorded);
+    EXPECT_NE(second[0].lease_token, first[0].lease_token);
+    EXPECT_EQ(second[0].lease_token.size(), 32u);
+    // The first worker finishes first after all: fenced off.
+    auto a = complete(job.id, 1, "slow", 91.0, first[0].lease_token);
+    EXPECT_EQ(a.outcome, db::CompleteOutcome::stale_lease);
+    EXPECT_EQ(store->get_job(job.id)->state, db::JobState::leased);
     auto b = complete(job.id, 2, "fast", 42.0);
-    EXPECT_EQ(b.outcome, db::CompleteOutcome::already_completed);
+    EXPECT_EQ(b.outcome, db::CompleteOutcome::recorded);
+    auto retry = complete(job.id, 2, "fast", 42.0);
+    EXPECT_EQ(retry.outcome, db::CompleteOutcome::replayed);
+    auto late = complete(job.id, 1, "slow", 91.0, first[0].lease_token);
+    EXPECT_EQ(late.outcome, db::CompleteOutcome::already_completed);
     auto result = store->get_result(job.id);
     ASSERT_TRUE(result.ok());
-    EXPECT_NE(result->find("91"), std::string::npos); // exactly the first result
+    EXPECT_NE(result->find("42"), std::string::npos); // exactly the current lease's result
     EXPECT_EQ(store->get_job(job.id)->state, db::JobState::succeeded);
-    EXPECT_EQ((*store->heartbeat("fast", {{job.id, 2, {}, {}}}, 1000))[0].action,
+    EXPECT_EQ((*store->heartbeat("fast", {beat(job.id, 2)}, 1000))[0].action,
               db::HeartbeatAction::lost);
+}
+
+TEST_F(StoreTest, NeverLeasedOrForgedTokenCannotComplete) {
+    const auto queued = submit();
+    EXPECT_EQ(complete(queued.id, 77, "nobody", 50.0, std::string(32, '0')).outcome,
+              db::CompleteOutcome::stale_lease);
+    EXPECT_EQ(complete(queued.id, 1, "nobody", 50.0, std::string()).outcome,
+              db::CompleteOutcome::stale_lease);
+    EXPECT_EQ(store->get_job(queued.id)->state, db::JobState::queued);
+    lease(1);
+    EXPECT_EQ(complete(queued.id, 1, "w1", 50.0, std::string("forged")).outcome,
+              db::CompleteOutcome::stale_lease);
+    EXPECT_EQ(complete(queued.id, 1, "w1", 50.0).outcome, db::CompleteOutcome::recorded);
 }
 
 TEST_F(StoreTest, FailedPublishRollsCompletionBack) {
@@ -230,6 +268,7 @@ TEST_F(StoreTest, FailedPublishRollsCompletionBack) {
     c.job_id = job.id;
     c.attempt = 1;
     c.worker_id = "w1";
+    c.lease_token = tokens[job.id];
     c.result_json = "{}";
     c.trace_size = 10;
     auto r = store->complete_job(c, [] {
@@ -244,7 +283,7 @@ TEST_F(StoreTest, RetryableFailureBacksOffNonRetryableFailsAtOnce) {
     const auto job = submit();
     lease(1);
     db::Failure f{job.id, 1, "w1", "{\"code\":\"io_error\",\"message\":\"flaky\",\"errors\":[]}",
-                  true};
+                  true, tokens[job.id]};
     auto r = store->fail_job(f);
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(r->state, db::JobState::queued);
@@ -257,9 +296,11 @@ TEST_F(StoreTest, RetryableFailureBacksOffNonRetryableFailsAtOnce) {
     auto stale = store->fail_job(f);
     ASSERT_FALSE(stale.ok());
     EXPECT_EQ(stale.error().code, ErrorCode::conflict);
+    db::Failure forged{job.id, 2, "w1", "{}", false, "forged"};
+    EXPECT_EQ(store->fail_job(forged).error().code, ErrorCode::conflict);
     db::Failure fatal{job.id, 2, "w1",
                       "{\"code\":\"simulation_diverged\",\"message\":\"NaN\",\"errors\":[]}",
-                      false};
+                      false, tokens[job.id]};
     auto done = store->fail_job(fatal);
     ASSERT_TRUE(done.ok());
     EXPECT_EQ(done->state, db::JobState::failed);
@@ -278,7 +319,7 @@ TEST_F(StoreTest, CancelQueuedAtOnceRunningAtNextHeartbeat) {
     ASSERT_TRUE(flagged.ok());
     EXPECT_EQ(flagged->state, db::JobState::leased);
     EXPECT_TRUE(flagged->cancel_requested);
-    auto hb = store->heartbeat("w1", {{running.id, 1, 0.3, {}}}, 10000);
+    auto hb = store->heartbeat("w1", {beat(running.id, 1, 0.3)}, 10000);
     EXPECT_EQ((*hb)[0].action, db::HeartbeatAction::cancel);
     EXPECT_EQ(store->get_job(running.id)->state, db::JobState::cancelled);
     EXPECT_EQ(complete(running.id, 1, "w1", 50).outcome, db::CompleteOutcome::not_active);

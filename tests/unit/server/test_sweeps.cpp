@@ -91,6 +91,7 @@ int run_all(LiveServer& s, httplib::Client& c) {
                 {"job_id", j["id"], "", ""},
                 {"attempt", std::to_string(j["attempt"].get<int>()), "", ""},
                 {"worker_id", "fake", "", ""},
+                {"lease_token", j["lease_token"], "", ""},
                 {"result", json{{"metrics", {{"qualified_pct", q}}}}.dump(), "r.json",
                  "application/json"}};
             auto up = c.Post("/v1/workers/complete", LiveServer::bearer(kWorkerToken), items);

@@ -42,11 +42,12 @@ json lease(httplib::Client& c, const std::string& worker, int max_jobs, int wait
 
 httplib::Result complete(httplib::Client& c, const std::string& id, int attempt,
                          const std::string& worker, const std::string& result,
-                         const std::string* trace) {
+                         const std::string* trace, const std::string& token) {
     httplib::MultipartFormDataItems items = {
         {"job_id", id, "", ""},
         {"attempt", std::to_string(attempt), "", ""},
         {"worker_id", worker, "", ""},
+        {"lease_token", token, "", ""},
         {"result", result, "result.json", "application/json"},
     };
     if (trace)
@@ -64,11 +65,17 @@ TEST(WorkerProtocol, LeaseHeartbeatCompleteAndTraceDownload) {
     EXPECT_EQ(got["jobs"][0]["attempt"], 1);
     EXPECT_EQ(got["jobs"][0]["document"]["scene"]["device"], "cell_wheel");
     EXPECT_TRUE(got["jobs"][0]["lease_expires_at"].is_string());
+    const std::string token = got["jobs"][0]["lease_token"];
+    EXPECT_EQ(token.size(), 32u);
 
-    auto hb = post_json(
-        c, "/v1/workers/heartbeat",
-        {{"worker_id", "w1"},
-         {"jobs", {{{"id", job.id}, {"attempt", 1}, {"progress", 0.4}, {"stage", "filling"}}}}});
+    auto hb = post_json(c, "/v1/workers/heartbeat",
+                        {{"worker_id", "w1"},
+                         {"jobs",
+                          {{{"id", job.id},
+                            {"attempt", 1},
+                            {"lease_token", token},
+                            {"progress", 0.4},
+                            {"stage", "filling"}}}}});
     ASSERT_EQ(hb->status, 200) << hb->body;
     EXPECT_EQ(body_json(hb)["jobs"][0]["action"], "continue");
     auto mid = body_json(c.Get(("/v1/jobs/" + job.id).c_str()));
@@ -79,10 +86,15 @@ TEST(WorkerProtocol, LeaseHeartbeatCompleteAndTraceDownload) {
     std::string trace = "\x89HDF\r\n\x1a\n";
     trace += std::string(100000, '\x07');
     const std::string result = "{\"metrics\":{\"qualified_pct\":93.5,\"miss_pct\":2.5}}";
-    auto done = complete(c, job.id, 1, "w1", result, &trace);
+    auto done = complete(c, job.id, 1, "w1", result, &trace, token);
     ASSERT_EQ(done->status, 200) << done->body;
     EXPECT_EQ(body_json(done)["status"], "recorded");
-    auto dup = complete(c, job.id, 1, "w1", result, &trace);
+    // The same lease retrying (its answer lost) gets its original success back.
+    auto retry = complete(c, job.id, 1, "w1", result, &trace, token);
+    ASSERT_EQ(retry->status, 200) << retry->body;
+    EXPECT_EQ(body_json(retry)["status"], "recorded");
+    // Anyone else is told the job is done.
+    auto dup = complete(c, job.id, 1, "w1", result, &trace, std::string(32, 'f'));
     ASSERT_EQ(dup->status, 409);
     EXPECT_EQ(body_json(dup)["type"], "urn:sowsim:problem:already_completed");
 
@@ -156,14 +168,17 @@ TEST(WorkerProtocol, RetryableFailureThenFinalFailure) {
                          .value()
                          .job;
     auto c = s.client();
+    std::string token;
     for (int attempt = 1; attempt <= 2; ++attempt) {
         json got = lease(c, "w1", 1);
         ASSERT_EQ(got["jobs"].size(), 1u) << attempt;
+        token = got["jobs"][0]["lease_token"];
         auto r = post_json(
             c, "/v1/workers/fail",
             {{"worker_id", "w1"},
              {"job_id", job.id},
              {"attempt", attempt},
+             {"lease_token", token},
              {"retryable", true},
              {"error",
               {{"code", "io_error"}, {"message", "disk hiccup"}, {"errors", json::array()}}}});
@@ -175,7 +190,7 @@ TEST(WorkerProtocol, RetryableFailureThenFinalFailure) {
     EXPECT_EQ(j["attempts"], 2);
     EXPECT_EQ(j["error"]["type"], "urn:sowsim:problem:io_error");
     EXPECT_EQ(j["error"]["detail"], "disk hiccup");
-    auto late = complete(c, job.id, 2, "w1", "{}", nullptr);
+    auto late = complete(c, job.id, 2, "w1", "{}", nullptr, token);
     EXPECT_EQ(late->status, 409);
 }
 
@@ -183,14 +198,25 @@ TEST(WorkerProtocol, LapsedLeaseIsRequeuedAndTheOldWorkerHearsLost) {
     LiveServer s(bridges_without_result_schema(), [](app::Options& o) { o.lease_seconds = 2; });
     const auto job = s.store().submit_job(new_job("cell_wheel", 5.0)).value().job;
     auto c = s.client();
-    ASSERT_EQ(lease(c, "dead", 1)["jobs"].size(), 1u);
+    json first = lease(c, "dead", 1);
+    ASSERT_EQ(first["jobs"].size(), 1u);
+    const std::string dead_token = first["jobs"][0]["lease_token"];
     s.clock.advance(2500);
     json again = lease(c, "alive", 1);
     ASSERT_EQ(again["jobs"].size(), 1u);
     EXPECT_EQ(again["jobs"][0]["attempt"], 2);
     auto hb = post_json(c, "/v1/workers/heartbeat",
-                        {{"worker_id", "dead"}, {"jobs", {{{"id", job.id}, {"attempt", 1}}}}});
+                        {{"worker_id", "dead"},
+                         {"jobs", {{{"id", job.id}, {"attempt", 1}, {"lease_token", dead_token}}}}});
     EXPECT_EQ(body_json(hb)["jobs"][0]["action"], "lost");
+    // Its late result is fenced off (409 naming the lease token); the new lease's is taken.
+    auto stale = complete(c, job.id, 1, "dead", "{}", nullptr, dead_token);
+    ASSERT_EQ(stale->status, 409) << stale->body;
+    EXPECT_EQ(body_json(stale)["type"], "urn:sowsim:problem:lease_expired");
+    EXPECT_EQ(body_json(stale)["errors"][0]["path"], "/lease_token");
+    auto rightful = complete(c, job.id, 2, "alive", "{}", nullptr,
+                             again["jobs"][0]["lease_token"].get<std::string>());
+    EXPECT_EQ(rightful->status, 200) << rightful->body;
     auto m = c.Get("/metrics");
     EXPECT_NE(m->body.find("sowsim_lease_expiries_total 1"), std::string::npos);
 }
@@ -207,18 +233,22 @@ TEST(WorkerProtocol, MalformedRequestsNameTheField) {
         paths.insert(e["path"]);
     EXPECT_TRUE(paths.count("/max_jobs"));
     EXPECT_TRUE(paths.count("/colour"));
-    auto hb = post_json(c, "/v1/workers/heartbeat",
-                        {{"worker_id", "w"}, {"jobs", {{{"id", "x"}, {"attempt", "1"}}}}});
+    auto hb = post_json(
+        c, "/v1/workers/heartbeat",
+        {{"worker_id", "w"}, {"jobs", {{{"id", "x"}, {"attempt", "1"}, {"lease_token", "t"}}}}});
     ASSERT_EQ(hb->status, 422);
     EXPECT_EQ(body_json(hb)["errors"][0]["path"], "/jobs/0/attempt");
     auto bad =
         c.Post("/v1/workers/heartbeat", LiveServer::bearer(kWorkerToken), "{", "application/json");
     EXPECT_EQ(bad->status, 400);
-    auto missing = complete(c, "", 1, "w", "{}", nullptr);
+    auto missing = complete(c, "", 1, "w", "{}", nullptr, "t");
     ASSERT_EQ(missing->status, 422);
     EXPECT_EQ(body_json(missing)["errors"][0]["path"], "/job_id");
-    auto unknown = complete(c, "j_none", 1, "w", "{}", nullptr);
+    auto unknown = complete(c, "j_0000000000000", 1, "w", "{}", nullptr, "t");
     EXPECT_EQ(unknown->status, 404);
+    auto no_token = complete(c, "j_0000000000000", 1, "w", "{}", nullptr, "");
+    ASSERT_EQ(no_token->status, 422);
+    EXPECT_EQ(body_json(no_token)["errors"][0]["path"], "/lease_token");
 }
 
 TEST(WorkerProtocol, ResultDocumentsAreCheckedAgainstTheSchema) {
@@ -227,8 +257,9 @@ TEST(WorkerProtocol, ResultDocumentsAreCheckedAgainstTheSchema) {
         GTEST_SKIP() << "schema module not in this build";
     const auto job = s.store().submit_job(new_job("cell_wheel", 5.0)).value().job;
     auto c = s.client();
-    lease(c, "w1", 1);
-    auto r = complete(c, job.id, 1, "w1", "{\"metrics\":{\"qualified_pct\":\"high\"}}", nullptr);
+    const std::string token = lease(c, "w1", 1)["jobs"][0]["lease_token"];
+    auto r = complete(c, job.id, 1, "w1", "{\"metrics\":{\"qualified_pct\":\"high\"}}", nullptr,
+                      token);
     ASSERT_EQ(r->status, 422) << r->body;
     EXPECT_EQ(body_json(r)["errors"][0]["path"].get<std::string>().rfind("/result", 0), 0u);
     EXPECT_EQ(s.store().get_job(job.id)->state, db::JobState::leased);
@@ -251,8 +282,8 @@ TEST(WorkerProtocol, TraceDatasetsAndSlicesAsJson) {
     ASSERT_TRUE(direct.ok()) << direct.error().message << " (image of " << image->size()
                              << " bytes)";
     auto c = s.client();
-    lease(c, "w1", 1);
-    ASSERT_EQ(complete(c, job.id, 1, "w1", "{\"metrics\":{}}", &*image)->status, 200);
+    const std::string token = lease(c, "w1", 1)["jobs"][0]["lease_token"];
+    ASSERT_EQ(complete(c, job.id, 1, "w1", "{\"metrics\":{}}", &*image, token)->status, 200);
     auto list = c.Get(("/v1/jobs/" + job.id + "/trace/datasets").c_str());
     ASSERT_EQ(list->status, 200) << list->body;
     const json ds = body_json(list);

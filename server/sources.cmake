@@ -30,10 +30,11 @@ add_library(sowsim_server_lib STATIC
   app/options.cpp
   app/tokens.cpp
   app/service.cpp
+  app/http_server.cpp
   app/supervisor.cpp
   app/bridges.cpp
-)
   app/geometry_bridge.cpp
+)
 add_library(sowsim::server_lib ALIAS sowsim_server_lib)
 target_include_directories(sowsim_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # nlohmann and httplib appear in the api layer's internal headers, which the unit tests include.

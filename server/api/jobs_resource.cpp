@@ -65,7 +65,9 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     if (!job)
         return;
     job->idempotency_key = key;
-    job->body_hash = sha256_hex(req.body);
+    // The canonical document, not the bytes: key order, spacing and spelled-out defaults do not
+    // make a retried submit a different one.
+    job->body_hash = sha256_hex(*canonical);
     auto out = ctx.store.submit_job(*job);
     if (!out) {
         if (out.error().code == ErrorCode::conflict && key) {

@@ -29,6 +29,10 @@ const std::vector<ProblemKind>& problem_kinds() {
         {"idempotency_conflict", 409, "Idempotency-Key reused with a different body"},
         {"not_ready", 503, "Service not ready"},
         {"lease_expired", 409, "Lease expired"},
+        {"length_required", 411, "Content-Length required"},
+        {"too_many_connections", 503, "Too many connections"},
+        {"uri_too_long", 414, "Request line too long"},
+        {"range_not_satisfiable", 416, "Range not satisfiable"},
     };
     return kinds;
 }
@@ -76,7 +80,7 @@ std::string Problem::to_json() const {
     nlohmann::json j;
     j["type"] = std::string("urn:sowsim:problem:") + kind.code;
     j["title"] = kind.title;
-    j["status"] = kind.status;
+    j["status"] = status();
     j["detail"] = detail.empty() ? std::string(kind.title) : detail;
     nlohmann::json errs = nlohmann::json::array();
     for (const FieldError& f : errors)

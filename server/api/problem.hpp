@@ -29,11 +29,12 @@ struct Problem {
     std::string code = "internal";
     std::string detail;
     std::vector<FieldError> errors;
+    int status_override = 0; // an HTTP status the table has no row for (httplib's own errors)
 
     static Problem from(const Error& error);
     static Problem of(std::string code, std::string detail, std::vector<FieldError> errors = {});
     static Problem at(std::string code, std::string path, std::string message);
-    int status() const { return problem_kind(code).status; }
+    int status() const { return status_override ? status_override : problem_kind(code).status; }
     std::string to_json() const;
 };
 

@@ -1,12 +1,16 @@
 // The route table, its registration on cpp-httplib, and the wrapper every request goes through:
 // auth (constant-time token compare), body-size and content-type checks, latency metrics, and the
-// translation of anything thrown into a 500 problem.
+// translation of anything thrown into a 500 problem. A gate runs the same checks once the headers
+// are in and before the body is read, so an unauthenticated or oversized request costs no memory.
 #include "api/context.hpp"
 #include "api/routes.hpp"
 
 #include <httplib.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <memory>
 #include <regex>
 
 namespace sowsim::api {
@@ -138,6 +142,25 @@ bool authorized(const Route& route, const httplib::Request& req, httplib::Respon
     return false;
 }
 
+// application/json or application/<anything>+json, parameters (charset) allowed.
+bool is_json_media_type(std::string_view type) {
+    std::string media(type.substr(0, type.find(';')));
+    while (!media.empty() && std::isspace(static_cast<unsigned char>(media.back())))
+        media.pop_back();
+    size_t start = 0;
+    while (start < media.size() && std::isspace(static_cast<unsigned char>(media[start])))
+        ++start;
+    media = media.substr(start);
+    for (char& ch : media)
+        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    constexpr std::string_view app = "application/", suffix = "+json";
+    if (media == "application/json")
+        return true;
+    return media.size() > app.size() + suffix.size() && media.compare(0, app.size(), app) == 0 &&
+           media.compare(media.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+           media.find('/', app.size()) == std::string::npos;
+}
+
 bool body_acceptable(const Route& route, const httplib::Request& req, httplib::Response& res,
                      const ApiContext& ctx) {
     if (route.body == BodyKind::json_doc) {
@@ -149,9 +172,9 @@ bool body_acceptable(const Route& route, const httplib::Request& req, httplib::R
             return false;
         }
         const std::string type = req.get_header_value("Content-Type");
-        if (!type.empty() && type.find("json") == std::string::npos) {
+        if ((!req.body.empty() || !type.empty()) && !is_json_media_type(type)) {
             send_problem(res, Problem::at("unsupported_media_type", "/header/Content-Type",
-                                          "expected application/json"));
+                                          "expected application/json or application/*+json"));
             return false;
         }
     } else if (route.body == BodyKind::multipart && !req.is_multipart_form_data()) {
@@ -168,10 +191,126 @@ void count_status(ApiContext& ctx, int status) {
         ctx.metrics.http_status_class[static_cast<size_t>(cls)].fetch_add(1);
 }
 
+struct CompiledRoute {
+    std::regex pattern;
+    const Route* route;
+    size_t index;
+};
+
+// Runs when the headers are in, before httplib reads the body: the route (404, or 405 with Allow
+// when the path exists under other methods), the token, the body's declared size against its
+// route's limit, and the content type. Anything refused here is answered without reading the
+// body, and the connection then closes (the unread body is not a request).
+httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
+                                      const httplib::Request& req, httplib::Response& res,
+                                      ApiContext& ctx) {
+    const std::string method = req.method == "HEAD" ? "GET" : req.method;
+    const CompiledRoute* found = nullptr;
+    std::vector<std::string> allowed;
+    for (const CompiledRoute& r : routes) {
+        if (!std::regex_match(req.path, r.pattern))
+            continue;
+        if (method == r.route->method) {
+            found = &r;
+            break;
+        }
+        if (std::find(allowed.begin(), allowed.end(), r.route->method) == allowed.end())
+            allowed.emplace_back(r.route->method);
+    }
+    std::string encoding = req.get_header_value("Transfer-Encoding");
+    for (char& ch : encoding)
+        ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    const bool chunked = encoding.find("chunked") != std::string::npos;
+    const std::string length_text = req.get_header_value("Content-Length");
+    char* end = nullptr;
+    const unsigned long long length = std::strtoull(length_text.c_str(), &end, 10);
+    const bool length_ok = length_text.empty() || (end && *end == '\0');
+    const bool has_body = chunked || !length_ok || length > 0;
+    auto refuse = [&](const Problem& p) {
+        send_problem(res, p);
+        if (has_body) {
+            res.set_header("Connection", "close");
+            request_connection_close();
+        }
+        if (found)
+            ctx.metrics.http(found->index).observe(0.0);
+        else
+            ctx.metrics.http_unmatched().observe(0.0);
+        count_status(ctx, res.status);
+        return httplib::Server::HandlerResponse::Handled;
+    };
+    if (!found && allowed.empty())
+        return refuse(Problem::at("not_found", "", "no route for " + req.method + " " + req.path));
+    if (!found) {
+        std::string allow;
+        for (const auto& m : allowed)
+            allow += (allow.empty() ? "" : ", ") + m + (m == "GET" ? ", HEAD" : "");
+        res.set_header("Allow", allow);
+        return refuse(Problem::at("method_not_allowed", "",
+                                  req.method + " is not allowed on " + req.path +
+                                      "; allowed: " + allow));
+    }
+    const Route& route = *found->route;
+    if (!authorized(route, req, res, ctx)) {
+        // authorized() wrote the problem; keep it and only add the close.
+        if (has_body) {
+            res.set_header("Connection", "close");
+            request_connection_close();
+        }
+        ctx.metrics.http(found->index).observe(0.0);
+        count_status(ctx, res.status);
+        return httplib::Server::HandlerResponse::Handled;
+    }
+    const bool multipart = route.body == BodyKind::multipart;
+    const std::size_t limit =
+        multipart ? ctx.settings.upload_body_limit : ctx.settings.json_body_limit;
+    if (chunked && !multipart)
+        return refuse(Problem::at("length_required", "/header/Content-Length",
+                                  "this route takes a body with a Content-Length, not chunked"));
+    if (!length_ok)
+        return refuse(Problem::at("bad_request", "/header/Content-Length",
+                                  "Content-Length must be a decimal byte count"));
+    if (length > limit)
+        return refuse(Problem::at(
+            "payload_too_large", "",
+            std::string(multipart ? "uploads" : "JSON bodies") + " are limited to " +
+                std::to_string(limit) + " bytes; this one declares " + std::to_string(length)));
+    const std::string type = req.get_header_value("Content-Type");
+    if (route.body == BodyKind::json_doc && (has_body || !type.empty()) &&
+        !is_json_media_type(type))
+        return refuse(Problem::at("unsupported_media_type", "/header/Content-Type",
+                                  "expected application/json or application/*+json"));
+    if (multipart && type.rfind("multipart/form-data", 0) != 0)
+        return refuse(Problem::at("unsupported_media_type", "/header/Content-Type",
+                                  "expected multipart/form-data"));
+    return httplib::Server::HandlerResponse::Unhandled;
+}
+
+// httplib's own statuses (a request line over its limit, a bad range, ...) as problem codes.
+const char* code_for_status(int status) {
+    switch (status) {
+    case 413:
+        return "payload_too_large";
+    case 414:
+        return "uri_too_long";
+    case 416:
+        return "range_not_satisfiable";
+    default:
+        return status >= 500 ? "internal" : "bad_request";
+    }
+}
+
 } // namespace
 
 void register_routes(httplib::Server& server, ApiContext& ctx) {
     const auto& table = route_table();
+    auto compiled = std::make_shared<std::vector<CompiledRoute>>();
+    for (size_t index = 0; index < table.size(); ++index)
+        compiled->push_back({std::regex(path_regex(table[index].path)), &table[index], index});
+    server.set_pre_routing_handler(httplib::Server::HandlerWithResponse(
+        [compiled, &ctx](const httplib::Request& req, httplib::Response& res) {
+            return gate(*compiled, req, res, ctx);
+        }));
     for (size_t index = 0; index < table.size(); ++index) {
         const Route& route = table[index];
         auto wrapped = [&route, &ctx, index](const httplib::Request& req, httplib::Response& res) {
@@ -216,10 +355,13 @@ void register_routes(httplib::Server& server, ApiContext& ctx) {
                                                   std::to_string(ctx.settings.upload_body_limit) +
                                                   " bytes"));
             } else {
+                // The body's status is the one on the wire, whatever httplib chose.
                 const int status = res.status;
-                send_problem(res, Problem::of(status >= 500 ? "internal" : "bad_request",
-                                              "HTTP " + std::to_string(status)));
-                res.status = status;
+                Problem p = Problem::of(code_for_status(status),
+                                        "HTTP " + std::to_string(status) +
+                                            " from the request parser");
+                p.status_override = status;
+                send_problem(res, p);
             }
             ctx.metrics.http_unmatched().observe(0.0);
             count_status(ctx, res.status);

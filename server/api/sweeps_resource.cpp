@@ -53,6 +53,51 @@ Result<db::NewJob> job_from_document(ApiContext& ctx, const std::string& documen
     return job;
 }
 
+constexpr std::uint64_t kMaxSweepRuns = 5000;
+
+// How many runs the design will have, computed from the request alone (never below the true
+// count; exact for the factorial, fractional, central composite and Latin hypercube designs), so
+// that a design far over the cap is refused before anything is expanded: a 3^10 factorial would
+// otherwise build 59,049 documents first.
+std::uint64_t design_runs_lower_bound(const json& factors, const json& design) {
+    const std::uint64_t k = factors.is_array() ? factors.size() : 0;
+    auto int_field = [&](const char* key, std::uint64_t dflt) -> std::uint64_t {
+        auto it = design.find(key);
+        return it != design.end() && it->is_number_unsigned() ? it->get<std::uint64_t>() : dflt;
+    };
+    auto power = [](std::uint64_t base, std::uint64_t exp) {
+        std::uint64_t out = 1;
+        for (std::uint64_t i = 0; i < exp && out <= (std::uint64_t{1} << 40); ++i)
+            out *= base;
+        return out;
+    };
+    const auto gens = design.find("generators");
+    const std::uint64_t p = gens != design.end() && gens->is_array() && !gens->empty()
+                                ? gens->size()
+                                : int_field("p", 0);
+    const std::uint64_t cube = power(2, k > p ? k - p : 0);
+    const std::string type = design.value("type", std::string());
+    std::uint64_t main = 0;
+    if (type == "full_factorial_2")
+        main = power(2, k);
+    else if (type == "full_factorial_3")
+        main = power(3, k);
+    else if (type == "fractional_factorial")
+        main = p > 0 ? cube : 0; // without generators the expansion reports the error
+    else if (type == "ccd")
+        main = cube + 2 * k;
+    else if (type == "latin_hypercube")
+        main = int_field("samples", 0);
+    else if (type == "one_factor") {
+        for (const auto& f : factors) {
+            const auto levels = f.find("levels");
+            main += levels != f.end() && levels->is_array() ? levels->size()
+                                                            : int_field("levels", 2);
+        }
+    }
+    return main * int_field("replicates", 1) + int_field("center_points", 0);
+}
+
 Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
     if (!ctx.bridges.validate_job || !ctx.bridges.validate_sweep || !ctx.bridges.expand_design ||
         !ctx.bridges.apply_factors)
@@ -75,6 +120,12 @@ Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
     for (const char* k : kSpecKeys)
         if (req.contains(k))
             out.spec[k] = req[k];
+    if (const auto runs = design_runs_lower_bound(req["factors"], req["design"]);
+        runs > kMaxSweepRuns)
+        return Error::at(ErrorCode::invalid_value, "/design",
+                         "this design has " + std::to_string(runs) +
+                             " runs; a sweep is limited to " + std::to_string(kMaxSweepRuns) +
+                             " runs");
     const json expand_req = {{"factors", req["factors"]}, {"design", req["design"]}};
     auto design = ctx.bridges.expand_design(expand_req.dump());
     if (!design)
@@ -83,8 +134,11 @@ Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
     json d = json::parse(*design, nullptr, false);
     if (!d.contains("runs") || !d["runs"].is_array() || d["runs"].empty())
         return Error{ErrorCode::internal, "the design expansion returned no runs", {}};
-    if (d["runs"].size() > 5000)
-        return Error::at(ErrorCode::invalid_value, "/design", "a sweep is limited to 5000 runs");
+    if (d["runs"].size() > kMaxSweepRuns)
+        return Error::at(ErrorCode::invalid_value, "/design",
+                         "this design has " + std::to_string(d["runs"].size()) +
+                             " runs; a sweep is limited to " + std::to_string(kMaxSweepRuns) +
+                             " runs");
     const std::uint64_t base_seed = json::parse(out.base_canonical).value("seed", std::uint64_t{0});
     for (size_t i = 0; i < d["runs"].size(); ++i) {
         auto doc = ctx.bridges.apply_factors(out.base_canonical, d["runs"][i].dump());
@@ -130,7 +184,7 @@ Result<CreatedSweep> create_sweep_from_body(ApiContext& ctx, const std::string& 
     s.spec_json = e->spec.dump();
     s.design_json = e->design_text;
     s.idempotency_key = std::move(idempotency_key);
-    s.body_hash = sha256_hex(body);
+    s.body_hash = sha256_hex(json::parse(body).dump()); // canonical: sorted keys, no spacing
     s.schedule_id = std::move(schedule_id);
     bool created = false;
     const size_t n = e->jobs.size();

@@ -29,7 +29,13 @@ std::string usage() {
            "  --retry-backoff-ms MS  first retry delay after a retryable failure (default 1000)\n"
            "  --static-dir D         dashboard files (default the source tree's web_static)\n"
            "  --schema-dir D         JSON Schemas served under /v1/schemas (default schemas/)\n"
-           "  --http-threads N       HTTP worker threads (default 32)\n"
+           "  --http-threads N       connection threads started up front (default 32; more\n"
+           "                         start on demand up to --max-connections)\n"
+           "  --max-connections N    connections served at once; the next one is answered 503\n"
+           "                         with Retry-After (default 512)\n"
+           "  --header-timeout-ms MS a request's headers must arrive within MS of its first\n"
+           "                         byte (default 10000); slower clients are disconnected\n"
+           "  --body-timeout-ms MS   and its body within MS of the headers (default 120000)\n"
            "  --durability normal|full  SQLite synchronous level (default normal: survives a\n"
            "                         process crash; full: also an OS crash, one fsync per commit)\n"
            "  --quiet                no supervisor log lines on stderr\n"
@@ -115,6 +121,15 @@ std::optional<Options> parse_options(int argc, char** argv, std::string& message
         } else if (flag == "--http-threads") {
             if (!to_int(value, 2, 1024, o.http_threads))
                 return bad("expected 2..1024");
+        } else if (flag == "--max-connections") {
+            if (!to_int(value, 4, 4096, o.max_connections))
+                return bad("expected 4..4096");
+        } else if (flag == "--header-timeout-ms") {
+            if (!to_int(value, 100, 600000, o.header_timeout_ms))
+                return bad("expected 100..600000");
+        } else if (flag == "--body-timeout-ms") {
+            if (!to_int(value, 100, 3600000, o.body_timeout_ms))
+                return bad("expected 100..3600000");
         } else if (flag == "--durability") {
             const std::string v = value;
             if (v != "normal" && v != "full")

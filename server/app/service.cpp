@@ -2,6 +2,7 @@
 
 #include "api/routes.hpp"
 #include "api/sweeps.hpp"
+#include "app/http_server.hpp"
 
 #include <httplib.h>
 
@@ -11,6 +12,7 @@
 #include <condition_variable>
 #include <fstream>
 #include <filesystem>
+#include <algorithm>
 #include <mutex>
 #include <thread>
 
@@ -20,7 +22,7 @@ struct Service::Impl {
     Options options;
     std::unique_ptr<db::Store> store;
     std::unique_ptr<api::ApiContext> ctx;
-    httplib::Server http;
+    std::unique_ptr<HttpServer> http;
     int port = 0;
     std::thread reaper;
     std::thread scheduler;
@@ -98,11 +100,13 @@ Result<std::unique_ptr<Service>> Service::create(const Options& options, api::Br
     s.durable_traces = options.sync_full;
     impl->ctx = std::make_unique<api::ApiContext>(*impl->store, std::move(s), std::move(bridges));
 
-    auto& http = impl->http;
-    const int threads = options.http_threads;
-    http.new_task_queue = [threads] {
-        return new httplib::ThreadPool(static_cast<size_t>(threads));
-    };
+    HttpLimits limits;
+    limits.max_connections = options.max_connections;
+    limits.warm_threads = std::min(options.http_threads, options.max_connections);
+    limits.header_timeout_ms = options.header_timeout_ms;
+    limits.body_timeout_ms = options.body_timeout_ms;
+    impl->http = std::make_unique<HttpServer>(limits);
+    auto& http = *impl->http;
     // Workers keep their connections; closing them every 5 requests (httplib's default) costs a
     // TCP handshake per few jobs.
     http.set_keep_alive_max_count(100000);
@@ -125,10 +129,12 @@ Result<int> Service::bind() {
     auto& o = impl_->options;
     int port = 0;
     if (o.listen_port == 0) {
-        port = impl_->http.bind_to_any_port(o.listen_host);
+        port = impl_->http->bind_to_any_port(o.listen_host);
     } else {
-        port = impl_->http.bind_to_port(o.listen_host, o.listen_port) ? o.listen_port : -1;
+        port = impl_->http->bind_to_port(o.listen_host, o.listen_port) ? o.listen_port : -1;
     }
+    if (port > 0 && !impl_->http->raise_backlog())
+        port = -1;
     if (port <= 0)
         return Error{ErrorCode::io_error,
                      "cannot listen on " + o.listen_host + ":" + std::to_string(o.listen_port),
@@ -141,7 +147,7 @@ Result<int> Service::bind() {
 }
 
 void Service::serve() {
-    impl_->http.listen_after_bind();
+    impl_->http->listen_after_bind();
 }
 
 void Service::stop() {
@@ -157,7 +163,7 @@ void Service::stop() {
     // requests in flight have been answered.
     impl_->ctx->shutting_down.store(true);
     impl_->store->wake_all();
-    impl_->http.stop();
+    impl_->http->stop();
     if (impl_->reaper.joinable())
         impl_->reaper.join();
     if (impl_->scheduler.joinable())

@@ -26,7 +26,10 @@ struct Options {
     int worker_threads = 0;    // 0: the worker's default
     int worker_max_jobs = 0;   // 0: the worker's default
     std::string worker_binary; // default: sowsim-worker next to this executable
-    int http_threads = 32;
+    int http_threads = 32;      // connection threads started up front (more start on demand)
+    int max_connections = 512;  // served at once; the next connection gets 503
+    int header_timeout_ms = 10000; // a request's headers, from its first byte
+    int body_timeout_ms = 120000;  // a request's body, from the end of its headers
     bool sync_full = false;
     std::int64_t retry_backoff_ms = 1000;
     bool quiet = false;

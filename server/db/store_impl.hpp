@@ -96,4 +96,8 @@ Result<SubmitOutcome> insert_job(sql::Connection& c, const NewJob& job, Millis n
 std::string next_id(const char* prefix, Millis now);
 std::string json_quote(std::string_view s);
 
+// The statement Store::query_results runs and its arguments in order (tests ask SQLite for its
+// plan).
+std::string results_sql(const ResultsQuery& query, std::vector<SqlValue>& args);
+
 } // namespace sowsim::db

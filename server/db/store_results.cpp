@@ -86,8 +86,7 @@ Result<TraceRecord> Store::get_trace(std::string_view job_id) {
     });
 }
 
-Result<ResultsPage> Store::query_results(const ResultsQuery& q) {
-    std::vector<SqlValue> args;
+std::string results_sql(const ResultsQuery& q, std::vector<SqlValue>& args) {
     std::string key_expr;
     switch (q.sort.kind) {
     case ResultsSort::Kind::finished_at:
@@ -102,11 +101,14 @@ Result<ResultsPage> Store::query_results(const ResultsQuery& q) {
         args.emplace_back(q.sort.key);
         break;
     }
+    // By finished_at (the default) the page is read in index order from jobs_finished, from the
+    // cursor on: no sort of every succeeded row per page. Other keys are computed per row.
+    const bool by_finished = q.sort.kind == ResultsSort::Kind::finished_at;
     std::string inner =
         "SELECT j.seq AS seq, j.id, j.device, j.fidelity, j.finished_at, j.tags,"
         " json_extract(r.result, '$.metrics'), json_extract(j.document, '$.scene'), j.sweep_id, " +
-        key_expr +
-        " AS k FROM jobs j JOIN results r ON r.job_seq = j.seq WHERE j.state = 'succeeded'";
+        key_expr + " AS k FROM jobs j" + (by_finished ? " INDEXED BY jobs_finished" : "") +
+        " JOIN results r ON r.job_seq = j.seq WHERE j.state = 'succeeded'";
     if (q.device) {
         inner += " AND j.device = ?";
         args.emplace_back(*q.device);
@@ -146,15 +148,33 @@ Result<ResultsPage> Store::query_results(const ResultsQuery& q) {
     }
     const char* cmp = q.sort.descending ? "<" : ">";
     const char* dir = q.sort.descending ? "DESC" : "ASC";
-    std::string sql = "SELECT * FROM (" + inner + ") WHERE k IS NOT NULL";
-    if (q.after) {
-        sql += std::string(" AND (k ") + cmp + " ? OR (k = ? AND seq " + cmp + " ?))";
-        args.push_back(q.after->first);
-        args.push_back(q.after->first);
-        args.emplace_back(q.after->second);
+    std::string sql;
+    if (by_finished) {
+        // (finished_at, seq) compared as a row value: SQLite seeks the index to the cursor.
+        sql = inner + " AND j.finished_at IS NOT NULL";
+        if (q.after) {
+            sql += std::string(" AND (j.finished_at, j.seq) ") + cmp + " (?, ?)";
+            args.push_back(q.after->first);
+            args.emplace_back(q.after->second);
+        }
+        sql += std::string(" ORDER BY j.finished_at ") + dir + ", j.seq " + dir + " LIMIT ?";
+    } else {
+        sql = "SELECT * FROM (" + inner + ") WHERE k IS NOT NULL";
+        if (q.after) {
+            sql += std::string(" AND (k ") + cmp + " ? OR (k = ? AND seq " + cmp + " ?))";
+            args.push_back(q.after->first);
+            args.push_back(q.after->first);
+            args.emplace_back(q.after->second);
+        }
+        sql += std::string(" ORDER BY k ") + dir + ", seq " + dir + " LIMIT ?";
     }
-    sql += std::string(" ORDER BY k ") + dir + ", seq " + dir + " LIMIT ?";
     args.emplace_back(static_cast<std::int64_t>(q.limit + 1));
+    return sql;
+}
+
+Result<ResultsPage> Store::query_results(const ResultsQuery& q) {
+    std::vector<SqlValue> args;
+    const std::string sql = results_sql(q, args);
 
     return impl_->read([&](sql::Connection& c) -> Result<ResultsPage> {
         auto st = c.prepare(sql);

@@ -2,11 +2,13 @@
 // prepared-statement cache under many query shapes, fenced completions, ids in paths.
 #include "db/sqlite.hpp"
 #include "db/store.hpp"
+#include "db/store_impl.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <set>
 #include <string>
 
 using namespace sowsim;
@@ -113,6 +115,90 @@ TEST(StatementCacheStore, JobEventsAfterManyResultQueryShapes) {
         ASSERT_EQ(events->size(), 1u);
         EXPECT_EQ((*events)[0].kind, "submitted");
     }
+}
+
+// Keyset pagination of GET /v1/results by finished_at (the default sort): every row exactly
+// once in (finished_at, seq) order across pages, and SQLite reads the page from the
+// jobs_finished index instead of sorting every succeeded row per page (the query before this
+// change planned "USE TEMP B-TREE FOR ORDER BY").
+TEST(ResultsKeyset, PagesFollowTheIndexWithoutASort) {
+    TempDir dir;
+    FakeClock clock;
+    auto store = open_store(dir, clock);
+    constexpr int kJobs = 150;
+    for (int i = 0; i < kJobs; ++i)
+        ASSERT_TRUE(store->submit_job(new_job("cell_wheel", 4.0 + 0.01 * i)).ok());
+    for (;;) {
+        db::LeaseRequest req;
+        req.worker_id = "w";
+        req.max_jobs = 64;
+        auto got = store->lease_jobs(req);
+        ASSERT_TRUE(got.ok());
+        if (got->empty())
+            break;
+        for (size_t k = 0; k < got->size(); ++k) {
+            // Pairs of jobs finish in the same millisecond: the seq tie-break must hold.
+            if (k % 2 == 0)
+                clock.advance(5);
+            db::Completion c;
+            c.job_id = (*got)[k].id;
+            c.attempt = 1;
+            c.worker_id = "w";
+            c.lease_token = (*got)[k].lease_token;
+            c.result_json = "{\"metrics\":{}}";
+            auto r = store->complete_job(c, [] { return Result<std::string>(std::string()); });
+            ASSERT_TRUE(r.ok());
+            ASSERT_EQ(r->outcome, db::CompleteOutcome::recorded);
+        }
+    }
+    for (bool descending : {true, false}) {
+        db::ResultsQuery q;
+        q.limit = 7;
+        q.sort.descending = descending;
+        std::set<std::string> seen;
+        std::pair<db::Millis, std::int64_t> last{descending ? INT64_MAX : INT64_MIN, 0};
+        int pages = 0;
+        for (;;) {
+            auto page = store->query_results(q);
+            ASSERT_TRUE(page.ok()) << page.error().message;
+            ++pages;
+            for (const auto& row : page->items) {
+                const std::pair<db::Millis, std::int64_t> key{row.finished_at, row.seq};
+                EXPECT_TRUE(descending ? key < last : key > last) << row.job_id;
+                last = key;
+                EXPECT_TRUE(seen.insert(row.job_id).second) << row.job_id;
+            }
+            if (!page->next)
+                break;
+            q.after = page->next;
+        }
+        EXPECT_EQ(seen.size(), static_cast<size_t>(kJobs));
+        EXPECT_EQ(pages, (kJobs + 6) / 7);
+    }
+    // The plan of a mid-listing page.
+    db::ResultsQuery mid;
+    mid.limit = 50;
+    mid.after.emplace(std::int64_t{clock.now->load()}, std::int64_t{100});
+    std::vector<db::SqlValue> args;
+    const std::string sql = db::results_sql(mid, args);
+    auto c = db::sql::Connection::open((dir.path / "t.db").string(), true);
+    ASSERT_TRUE(c.ok());
+    auto plan = c->prepare("EXPLAIN QUERY PLAN " + sql);
+    ASSERT_TRUE(plan.ok()) << plan.error().message;
+    for (size_t i = 0; i < args.size(); ++i) {
+        const int at = static_cast<int>(i + 1);
+        if (auto* v = std::get_if<std::int64_t>(&args[i]))
+            plan->bind(at, *v);
+        else if (auto* d = std::get_if<double>(&args[i]))
+            plan->bind(at, *d);
+        else if (auto* t = std::get_if<std::string>(&args[i]))
+            plan->bind(at, *t);
+    }
+    std::string steps;
+    while (plan->step())
+        steps += plan->text(3) + "\n";
+    EXPECT_NE(steps.find("jobs_finished"), std::string::npos) << steps;
+    EXPECT_EQ(steps.find("TEMP B-TREE"), std::string::npos) << steps;
 }
 
 } // namespace

@@ -1,0 +1,50 @@
+// sowsim::app — the HTTP server's connection handling, hardened against slow and idle clients.
+//
+// cpp-httplib 0.11 (Debian) serves each connection on a fixed pool with a per-recv timeout and no
+// overall deadline, and listens with a backlog of 5: forty clients trickling a header line every
+// two seconds held every thread, and two hundred idle ones filled the queue. HttpServer keeps
+// httplib's request parsing and routing (process_request) but owns the connection loop:
+//  - every request has a deadline for its headers (from its first byte) and one for its body
+//    (from the end of the headers), enforced by a Stream whose reads poll against the deadline;
+//  - connections are bounded: up to max_connections are served, each on its own thread (threads
+//    are started as needed and reused), and the next one is answered at once with
+//    503 + Retry-After and problem JSON, never queued behind the others;
+//  - the listen backlog is raised after bind (httplib's compiled-in 5 drops bursts of connects).
+#pragma once
+
+#include <httplib.h>
+
+#include <atomic>
+#include <cstdint>
+
+namespace sowsim::app {
+
+struct HttpLimits {
+    int max_connections = 512; // connections served at once; the next gets 503
+    int warm_threads = 8;      // threads started up front; more start on demand
+    int header_timeout_ms = 10000; // from a request's first byte to the end of its headers
+    int body_timeout_ms = 120000;  // from the end of the headers to the end of the body
+    int write_timeout_ms = 30000;  // each write of the response
+    int backlog = 1024;            // listen(2) backlog (the kernel caps it at somaxconn)
+};
+
+class HttpServer : public httplib::Server {
+public:
+    explicit HttpServer(HttpLimits limits);
+    // After bind_to_port / bind_to_any_port: re-listen with limits.backlog. false on failure.
+    bool raise_backlog();
+    std::size_t open_connections() const { return open_.load(); }
+    std::uint64_t refused_connections() const { return refused_.load(); }
+    std::uint64_t timed_out_requests() const { return timed_out_.load(); }
+    const HttpLimits& limits() const { return limits_; }
+
+private:
+    bool process_and_close_socket(socket_t sock) override;
+    void refuse(socket_t sock);
+    HttpLimits limits_;
+    std::atomic<std::size_t> open_{0};
+    std::atomic<std::uint64_t> refused_{0};
+    std::atomic<std::uint64_t> timed_out_{0};
+};
+
+} // namespace sowsim::app

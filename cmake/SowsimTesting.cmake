@@ -3,13 +3,20 @@
 # One helper so that every test gets the same options, labels and discovery.
 include(GoogleTest)
 
+# The data the tests read, all inside this repository (tests/data/README.md names each file's
+# source): the verification cases and the material table, and the LIGGGHTS anchor scenes' initial
+# states and meshes. Nothing at build, test or run time reads outside the repository.
+set(SOWSIM_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
+set(SOWSIM_LIGGGHTS_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/bench/dem/liggghts/data")
+
 function(sowsim_add_gtest)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;ENVIRONMENT" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main sowsim::options)
   target_compile_definitions(${T_NAME} PRIVATE
     SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SOWSIM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    SOWSIM_DATA_DIR="${SOWSIM_DATA_DIR}"
+    SOWSIM_LIGGGHTS_DATA_DIR="${SOWSIM_LIGGGHTS_DATA_DIR}"
     SOWSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)

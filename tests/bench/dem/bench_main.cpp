@@ -1,4 +1,4 @@
-// sowsim_bench_dem: the LIGGGHTS anchor scenes (shared/bench/liggghts) run in sowsim with the same
+// sowsim_bench_dem: the LIGGGHTS anchor scenes (tests/bench/dem/liggghts) run in sowsim with the same
 // physics, initial states, time step and step counts; prints PTPS per phase, the engine's time
 // split, bulk state (bed top, centre of mass, kinetic energy) and peak RSS.
 //
@@ -29,7 +29,7 @@ namespace phys = sowsim::bench::physics;
 
 struct Args {
     std::string scene;
-    std::string data_dir = std::string(SOWSIM_SHARED_DIR) + "/bench/liggghts/data";
+    std::string data_dir = SOWSIM_LIGGGHTS_DATA_DIR;
     int threads = 1;
     long steps1 = -1;
     long steps2 = -1;

@@ -1,5 +1,5 @@
-// The LIGGGHTS anchor scenes of shared/bench/liggghts (RESULTS.md, run.sh) as plain data, and the
-// loading of their initial states. Everything physical here is copied from RESULTS.md.
+// The LIGGGHTS anchor scenes of tests/bench/dem/liggghts (RESULTS.md, README.md) as plain data,
+// and the loading of their initial states. Everything physical here is copied from RESULTS.md.
 #pragma once
 
 #include <optional>

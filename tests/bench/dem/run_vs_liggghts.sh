@@ -1,5 +1,5 @@
 #!/bin/bash
-# Runs the LIGGGHTS anchor scenes (shared/bench/liggghts) and the same scenes in sowsim, one after
+# Runs the LIGGGHTS anchor scenes (tests/bench/dem/liggghts) and the same scenes in sowsim, one after
 # the other on this machine, for 1 and 2 cores (LIGGGHTS MPI ranks / sowsim OpenMP threads), and
 # prints a table plus one line per scene and core count:
 #   ratio <scene> cores=<n> <sowsim PTPS / LIGGGHTS PTPS>       (phase 2, the headline phase)
@@ -7,7 +7,8 @@
 # Environment:
 #   BUILD_DIR       build tree holding tests/bench/dem/sowsim_bench_dem (default <repo>/build)
 #   BENCH_BIN       the benchmark program itself (overrides BUILD_DIR)
-#   SHARED_DIR      the shared folder (default <repo>/../shared)
+#   LIGGGHTS_REF    the anchor inputs: in.settle, in.drum, data/ (default: liggghts/ beside this
+#                   script, a copy of the anchor folder; see its README.md)
 #   SCENES          space-separated scene list (default: all five; QUICK: settle_mono_5000 drum_5000)
 #   CORES           default "1 2"
 #   QUICK=1         short step counts (bounded CI run); LIGGGHTS is skipped unless LIGGGHTS=1
@@ -22,8 +23,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../.." && pwd)
 BUILD_DIR=${BUILD_DIR:-$root/build}
-SHARED_DIR=${SHARED_DIR:-$root/../shared}
-ref=$SHARED_DIR/bench/liggghts
+ref=${LIGGGHTS_REF:-$here/liggghts}
 QUICK=${QUICK:-0}
 CORES=${CORES:-"1 2"}
 LIMIT=${LIMIT:-900}
@@ -54,7 +54,7 @@ if [ -x /usr/bin/time ]; then timer=(/usr/bin/time -v); fi
 
 if [ "$LIGGGHTS" = 1 ]; then
   if ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null || [ ! -x /usr/bin/time ]; then
-    # same packages as shared/bench/liggghts/run.sh
+    # the packages the anchor runs used (liggghts/README.md)
     apt-get update
     DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends liggghts time python3
   fi
@@ -69,7 +69,7 @@ if [ "$LIGGGHTS" = 1 ]; then
   done
 fi
 
-# The LIGGGHTS arguments of shared/bench/liggghts/run.sh. sowsim_bench_dem has the same table built
+# The LIGGGHTS arguments of the anchor runs (liggghts/README.md). sowsim_bench_dem has the same table built
 # in; the summary compares the dt and step counts each code reports and flags any difference.
 scene_param() {  # scene key
   local kind csv stl="" dt=1.1687e-5 n1=17113 n2 ly=0.084
@@ -89,7 +89,7 @@ scene_param() {  # scene key
   esac
 }
 
-# LIGGGHTS read_data file from the shared CSV, boxes exactly as gen_settle.py / gen_drum.py write them.
+# LIGGGHTS read_data file from the scene's CSV, boxes exactly as gen_settle.py / gen_drum.py write them.
 write_data() {  # csv out kind Ly
   /usr/bin/python3 - "$1" "$2" "$3" "$4" <<'PY'
 import sys
@@ -125,7 +125,7 @@ run_liggghts() {  # scene np
   if [ "$QUICK" = 1 ]; then n1=${quick_args[1]}; n2=${quick_args[3]}; fi
   if [ -n "${STEPS2:-}" ]; then n2=$STEPS2; fi
   csv=$(scene_param "$scene" csv)
-  write_data "$SHARED_DIR/bench/liggghts/data/$csv" "$work/$scene.data" "$kind" "$ly"
+  write_data "$ref/data/$csv" "$work/$scene.data" "$kind" "$ly"
   local launch=()
   if [ "$np" != 1 ]; then launch=(mpirun --allow-run-as-root -np "$np" --bind-to core); fi
   local vars=(-var datafile "$work/$scene.data" -var dt "$dt" -var n1 "$n1" -var n2 "$n2" -var thermoevery 10000)
@@ -133,7 +133,7 @@ run_liggghts() {  # scene np
     vars+=(-var W 0.084 -var Ly "$ly" -var outdump "$log.dump")
     inp=$work/in.settle
   else
-    vars+=(-var stl "$SHARED_DIR/bench/liggghts/data/$(scene_param "$scene" stl)" -var xc 0.042 -var zc 0.042)
+    vars+=(-var stl "$ref/data/$(scene_param "$scene" stl)" -var xc 0.042 -var zc 0.042)
     inp=$work/in.drum
   fi
   echo "== LIGGGHTS $name (load before: $(cut -d' ' -f1-3 /proc/loadavg))"
@@ -149,7 +149,7 @@ run_sowsim() {  # scene threads
   local t=()
   if [ ${#timer[@]} -gt 0 ]; then t=("${timer[@]}" -o "$log.time"); fi
   OMP_NUM_THREADS=$nt timeout "$LIMIT" "${t[@]}" "$bench" --scene "$scene" --threads "$nt" \
-      --data-dir "$SHARED_DIR/bench/liggghts/data" "${quick_args[@]}" > "$log.stdout" 2>&1 \
+      --data-dir "$ref/data" "${quick_args[@]}" > "$log.stdout" 2>&1 \
     || echo "   sowsim FAILED rc=$? (see $log.stdout)"
   grep -E "^(RESULT|phase|error)" "$log.stdout" || tail -5 "$log.stdout"
 }

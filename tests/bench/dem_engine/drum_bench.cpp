@@ -17,7 +17,7 @@ using namespace sowsim;
 using namespace sowsim::dem;
 
 int main(int argc, char** argv) {
-    const std::string dir = std::string(SOWSIM_SHARED_DIR) + "/bench/liggghts/data/";
+    const std::string dir = std::string(SOWSIM_LIGGGHTS_DATA_DIR) + "/";
     const std::string csv = argc > 1 ? argv[1] : dir + "drum_5000.csv";
     const std::string stl = argc > 2 ? argv[2] : dir + "drum_5000.stl";
     const int threads = argc > 3 ? std::atoi(argv[3]) : 1;

@@ -19,7 +19,7 @@ using namespace sowsim::dem;
 int main(int argc, char** argv) {
     const std::string csv =
         argc > 1 ? argv[1]
-                 : std::string(SOWSIM_SHARED_DIR) + "/bench/liggghts/data/settle_mono_5000.csv";
+                 : std::string(SOWSIM_LIGGGHTS_DATA_DIR) + "/settle_mono_5000.csv";
     const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
     const long n1 = argc > 3 ? std::atol(argv[3]) : 17113;
     const long n2 = argc > 4 ? std::atol(argv[4]) : 20000;

@@ -1,5 +1,5 @@
 // Chung & Ooi (2011) benchmark tests 1-8 against the closed forms and reference values of
-// shared/data/dem_verification_cases.json (inputs, expected values and tolerances from the file).
+// tests/data/dem_verification_cases.json (inputs, expected values and tolerances from the file).
 #include "dem_test_support.hpp"
 #include "hertz_reference.hpp"
 #include "verification_cases.hpp"

@@ -1,5 +1,5 @@
 // Closed-form references the DEM physics tests compare the engine against. Each formula carries its
-// source (see /work/shared/spec/dem_verification.md for the derivations and the cases file).
+// source (derivations: the project specification, dem_verification.md; cases: tests/data).
 #pragma once
 
 #include <algorithm>

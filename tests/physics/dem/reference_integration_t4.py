@@ -63,7 +63,7 @@ def impact(theta_deg, radius, density, youngs, poisson, mu, e, speed, half_overl
 
 
 def main():
-    path = os.path.join(os.path.dirname(__file__), "../../../../shared/data/dem_verification_cases.json")
+    path = os.path.join(os.path.dirname(__file__), "../../data/dem_verification_cases.json")
     doc = json.load(open(path))
     cases = doc["cases"] if isinstance(doc, dict) else doc
     for c in cases:

@@ -7,7 +7,7 @@
 namespace sowsim::test {
 
 std::string cases_path() {
-    return std::string(SOWSIM_SHARED_DIR) + "/data/dem_verification_cases.json";
+    return std::string(SOWSIM_DATA_DIR) + "/dem_verification_cases.json";
 }
 
 const nlohmann::json& verification_cases() {

@@ -1,4 +1,4 @@
-// Test-side access to /work/shared/data/dem_verification_cases.json: the inputs, expected values
+// Test-side access to tests/data/dem_verification_cases.json: the inputs, expected values
 // and tolerances of every DEM physics test come from this one file, never from the test source.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The material table in code is a copy of shared/data/materials.json: same names, kinds and values.
+// The material table in code is a copy of tests/data/materials.json: same names, kinds and values.
 #include "test_files.hpp"
 
 #include "sowsim/scene/materials.hpp"
@@ -22,8 +22,8 @@ void expect_same(const json& row, const char* key, double value, const std::stri
 } // namespace
 
 TEST(Materials, TableEqualsTheDataFile) {
-    const json data = json::parse(scene_test::read_file(std::filesystem::path(SOWSIM_SHARED_DIR) /
-                                                        "data" / "materials.json"));
+    const json data = json::parse(
+        scene_test::read_file(std::filesystem::path(SOWSIM_DATA_DIR) / "materials.json"));
     const auto& rows = data.at("materials");
     ASSERT_EQ(rows.size(), materials().size());
     for (const auto& row : rows) {

@@ -22,6 +22,15 @@ if(TARGET sowsim-server AND TARGET sowsim-worker AND TARGET sowsim)
     TIMEOUT 300
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
     FAIL_REGULAR_EXPRESSION "^FAIL ")
+  # DEM jobs end to end: a bounded dem_coarse job per device with a DEM builder (< 60 s each),
+  # trace in h5py, XDMF, geometry STL, progress and cancel of a long DEM job.
+  add_test(NAME integration_dem_jobs
+    COMMAND ${SOWSIM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dem_jobs_test.py)
+  set_tests_properties(integration_dem_jobs PROPERTIES
+    LABELS integration
+    TIMEOUT 600
+    ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
+    FAIL_REGULAR_EXPRESSION "^FAIL ")
 else()
   message(STATUS "integration tests: sowsim-server, sowsim-worker or sowsim not built; skipped")
 endif()

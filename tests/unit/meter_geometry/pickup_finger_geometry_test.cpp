@@ -3,6 +3,7 @@
 // leaf spring and the clearing strokes, the STL export reads back, and impossible geometries are
 // refused with their path.
 #include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/stl.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/scene/job.hpp"
@@ -376,6 +377,129 @@ TEST(PickupFingerGeometry, RefusesGeometriesThatCannotBeBuilt) {
         s.analytic.pickup_finger.geometry.splint_length_mm = 400.0;
         expect_error(s, "/scene/geometry/splint_length_mm");
     }
+}
+
+} // namespace
+
+namespace {
+
+// The clamp force comes from DEM contacts: a whole tuber (volume-equivalent sphere, 44 mm) is put
+// against the disc, moving with it, under a splint that is closing (gap 47 mm at delta 35.7 deg,
+// S2); the cam closes the splint on it, the
+// leaf spring holds it up the rising side, through the clearing strokes and over the top (the
+// splint rests on the tuber, the contact carrying preload + stiffness x opening), and the cam
+// opens it at the drop. Only the disc and that splint are walls; potato intrinsic values of the
+// material table (already soft, G 2 MPa), contact parameters assumed (e 0.4, mu 0.5, rolling
+// 0.05).
+TEST(PickupFingerGeometry, DemSplintClampsATuberAndDropsIt) {
+    const auto g = build(default_scene());
+    const double mm = 1e-3;
+    const std::size_t k = 9; // theta 228 deg at t = 0: just after the drop, settling to 60 mm
+    const auto& pocket = g.pockets[k];
+    const auto& splint = g.parts[1 + k];
+    const auto& sp = *splint.spring;
+    const double omega = g.rotor.omega_rad_s;
+    const auto time_at_theta = [&](double theta_deg) {
+        return std::fmod(theta_deg * kDeg - pocket.phase0_rad + 4.0 * kPi, 2.0 * kPi) / omega;
+    };
+
+    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
+    ASSERT_NE(potato, nullptr);
+    dem::MaterialTable mats;
+    const auto mt =
+        mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
+    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
+    const auto mh = mats.add({"hdpe", 950.0, 3.5e8, 0.42});
+    for (auto m : {mt, mw, mh})
+        mats.set_pair(mt, m, {0.4, 0.5, 0.05});
+    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
+    dem::SimulationConfig cfg;
+    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(mt));
+    cfg.domain = g.domain;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    cfg.guards.escape = dem::EscapePolicy::remove;
+    cfg.time_step_limits.max_impact_speed_m_s = 2.0;
+    auto sim = dem::Simulation::create(cfg, mats);
+    ASSERT_TRUE(sim.ok()) << sim.error().message;
+    dem::WallOptions disc;
+    disc.name = "disc";
+    disc.material = mw;
+    disc.motion = g.parts[0].motion;
+    ASSERT_TRUE(sim->add_mesh(g.parts[0].mesh, disc).ok());
+    dem::WallOptions so;
+    so.name = splint.name;
+    so.material = mh;
+    so.motion = splint.motion;
+    so.spring = dem::WallSpring{sp.direction,
+                                sp.mass_kg,
+                                sp.preload_n,
+                                sp.stiffness_n_m,
+                                2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg),
+                                sp.cam,
+                                sp.phase_offset_rad,
+                                sp.max_opening_m};
+    auto sw = sim->add_mesh(splint.mesh, so);
+    ASSERT_TRUE(sw.ok()) << sw.error().message;
+
+    // The splint empty to the filling dwell (delta 25 deg, gap 60 mm), then into the closing.
+    auto run = sim->run_for(time_at_theta(250.0));
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    EXPECT_NEAR(sim->wall_opening_m(*sw), 40.0 * mm, 0.5 * mm);
+    run = sim->run_for(time_at_theta(260.7) - sim->time_s());
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    // Closing under the spring alone (force-closed): the 2 N preload cannot give the 77 g clamp
+    // the cam's closing acceleration, so the splint trails the cam (gap about 54 mm, cam 47 mm).
+    EXPECT_GT(sim->wall_opening_m(*sw), sp.cam.displacement_m(35.7 * kDeg));
+    EXPECT_LT(sim->wall_opening_m(*sw), 40.0 * mm);
+    const auto pocket_at = [&](double t) {
+        return Eigen::Vector3d(g.parts[0].motion.pose(t).apply(pocket.centre_m));
+    };
+    Eigen::Vector3d start = pocket_at(sim->time_s());
+    start.y() = -(radius + 0.5 * mm); // against the disc face (the splints stand at -y)
+    auto tuber =
+        sim->add_sphere({radius, mt, start, g.parts[0].motion.velocity_at(sim->time_s(), start),
+                         Eigen::Vector3d::Zero()});
+    ASSERT_TRUE(tuber.ok());
+
+    const double t0 = sim->time_s();
+    // (Not at the clearing rollers, 20..40 deg: their fast strokes lift the splint off the tuber
+    // for a moment, the spring being too weak to follow them.)
+    for (double theta : {300.0, 90.0, 130.0, 180.0}) {
+        const double t =
+            t0 + std::fmod(time_at_theta(theta) - time_at_theta(260.7) + 2.0 * 2.0 * kPi / omega,
+                           2.0 * kPi / omega);
+        run = sim->run_for(t - sim->time_s());
+        ASSERT_TRUE(run.ok()) << run.error().message;
+        ASSERT_TRUE(sim->alive(*tuber)) << "lost by " << theta << " deg";
+        const double d = (sim->position(*tuber) - pocket_at(sim->time_s())).norm();
+        const double opening = sim->wall_opening_m(*sw);
+        double force = 0.0;
+        for (const auto& c : sim->contacts())
+            if (c.wall.valid() && c.wall.value == sw->value)
+                force += c.normal_force_n;
+        std::printf("theta %5.1f deg: tuber %.1f mm from the pocket centre, splint gap %.1f mm, "
+                    "splint force %.3f N (spring %.3f N)\n",
+                    theta, d / mm, 20.0 + opening / mm, force,
+                    sp.preload_n + sp.stiffness_n_m * opening);
+        EXPECT_LT(d, pocket.capture_radius_m) << theta;
+        EXPECT_NEAR(20.0 * mm + opening, 2.0 * radius, 3.0 * mm) << theta; // gap = tuber size
+        EXPECT_NEAR(force, sp.preload_n + sp.stiffness_n_m * opening, 0.05 * sp.preload_n) << theta;
+    }
+    // The drop (delta 340..350, theta 205..215): the cam opens the splint to 70 mm and the
+    // tuber goes.
+    const auto after_t0 = [&](double theta_deg) {
+        return t0 + std::fmod((theta_deg - 260.7) * kDeg + 4.0 * kPi, 2.0 * kPi) / omega;
+    };
+    run = sim->run_for(after_t0(217.0) - sim->time_s());
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    EXPECT_GT(sim->wall_opening_m(*sw), 45.0 * mm);
+    run = sim->run_for(after_t0(245.0) - sim->time_s());
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    const bool gone =
+        !sim->alive(*tuber) ||
+        (sim->position(*tuber) - pocket_at(sim->time_s())).norm() > 2.0 * pocket.capture_radius_m;
+    EXPECT_TRUE(gone) << "the tuber is still in the clamp after the drop";
 }
 
 } // namespace

@@ -129,8 +129,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     add_bounds(box, *guard);
     const std::size_t tri_wheel = wheel->triangle_count(), tri_brush = brush->triangle_count(),
                       tri_hopper = hopper->triangle_count(), tri_guard = guard->triangle_count();
-    out.parts.push_back({"wheel", PartRole::rotor, std::move(*wheel), *wheel_motion,
-                         wheel_material, std::nullopt});
+    out.parts.push_back(
+        {"wheel", PartRole::rotor, std::move(*wheel), *wheel_motion, wheel_material, std::nullopt});
     out.parts.push_back({"brush", PartRole::driven, std::move(*brush), *brush_motion,
                          wheel_material, std::nullopt});
     out.parts.push_back({"hopper", PartRole::stationary, std::move(*hopper),
@@ -176,9 +176,9 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     double x_right = L.downstream_x_m;
     if (src_hi < ba.z()) { // the brush arc bounds the box on the right, nearest its axle at top
         const double dz = ba.z() - src_hi;
-        x_right = ba.x() - std::sqrt(std::max(0.0, L.brush_contact_radius_m *
-                                                           L.brush_contact_radius_m -
-                                                       dz * dz));
+        x_right =
+            ba.x() -
+            std::sqrt(std::max(0.0, L.brush_contact_radius_m * L.brush_contact_radius_m - dz * dz));
     }
     out.seed_source.min = Vec3(L.upstream_x_m + margin, -0.5 * L.wheel_width_m + margin, src_lo);
     out.seed_source.max = Vec3(x_right - margin, 0.5 * L.wheel_width_m - margin, src_hi);
@@ -232,9 +232,9 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     d.push_back({"guide_slot_length_mm", L.slot_length_m / mm});
     d.push_back({"storage_depth_mm", L.storage_depth_m / mm});
     d.push_back({"cell_opening_mm", L.opening_m / mm});
-    d.push_back({"guide_slot_length_closed_form_mm",
-                 analytic::guide_slot_length_mm(g.cell_depth_mm, g.cell_width_mm,
-                                                L.slot_angle_rad)});
+    d.push_back(
+        {"guide_slot_length_closed_form_mm",
+         analytic::guide_slot_length_mm(g.cell_depth_mm, g.cell_width_mm, L.slot_angle_rad)});
     d.push_back({"hull_height_mm", L.hull_height_m / mm});
     d.push_back({"hull_sphere_radius_mm", L.hull_sphere_radius_m / mm});
     d.push_back({"hulls", L.has_hulls ? double(L.cells * L.rows) : 0.0});

@@ -63,7 +63,8 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     const analytic::CellWheelGeometry& g = p.geometry;
     CellWheelLayout L;
 
-    const analytic::OperatingValues op = analytic::operating_values(p.operating.point, g.cells_per_row);
+    const analytic::OperatingValues op =
+        analytic::operating_values(p.operating.point, g.cells_per_row);
     if (!op.ok)
         return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
 
@@ -88,12 +89,12 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     if (C > 0.5 * R)
         return field_error(geo + "cell_depth_mm",
                            "a cell " + fmt(g.cell_depth_mm) +
-                               " mm deep reaches past half the wheel radius (" +
-                               fmt(0.5 * R / mm) + " mm)");
+                               " mm deep reaches past half the wheel radius (" + fmt(0.5 * R / mm) +
+                               " mm)");
     if (0.5 * A + min_hull_web_mm * mm > 0.5 * L.row_width_m)
-        return field_error(geo + "cell_length_mm",
-                           "a cell " + fmt(g.cell_length_mm) + " mm long does not fit the " +
-                               fmt(row_width_mm) + " mm wide row");
+        return field_error(geo + "cell_length_mm", "a cell " + fmt(g.cell_length_mm) +
+                                                       " mm long does not fit the " +
+                                                       fmt(row_width_mm) + " mm wide row");
 
     // Guide slot: the plane through the floor at the cell centre rising at theta towards the
     // leading side meets the rim at u = C / tan(theta), A1 = that - B/2 beyond the cell edge.
@@ -115,7 +116,8 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
                     fmt(std::atan(2.0 * C / B) / deg) + " deg, or 90 for no slot",
                 {geo + "cell_depth_mm", geo + "cell_width_mm"});
         L.storage_depth_m =
-            analytic::storage_depth_mm(g.cell_depth_mm, L.slot_length_m / mm, L.slot_angle_rad) * mm;
+            analytic::storage_depth_mm(g.cell_depth_mm, L.slot_length_m / mm, L.slot_angle_rad) *
+            mm;
         L.opening_m = B + L.slot_length_m;
     } else {
         L.slot_end_u_m = 0.5 * B;
@@ -136,17 +138,18 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
         const double web_in = L.hull_distance_m - d2 - 0.5 * A;
         const double web_out = 0.5 * L.row_width_m - L.hull_distance_m - d2;
         if (web_in < min_hull_web_mm * mm)
-            return field_error(
-                geo + "hull_distance_mm",
-                "convex hulls " + fmt(g.hull_distance_mm) + " mm from the cell centre overlap the cell: the distance must be at least (A + d)/2 + " +
-                    fmt(min_hull_web_mm) + " = " +
-                    fmt((0.5 * A + d2) / mm + min_hull_web_mm) + " mm",
-                {geo + "hull_base_diameter_mm", geo + "cell_length_mm"});
+            return field_error(geo + "hull_distance_mm",
+                               "convex hulls " + fmt(g.hull_distance_mm) +
+                                   " mm from the cell centre overlap the cell: the distance must "
+                                   "be at least (A + d)/2 + " +
+                                   fmt(min_hull_web_mm) + " = " +
+                                   fmt((0.5 * A + d2) / mm + min_hull_web_mm) + " mm",
+                               {geo + "hull_base_diameter_mm", geo + "cell_length_mm"});
         if (web_out < min_hull_web_mm * mm)
             return field_error(geo + "hull_distance_mm",
                                "convex hulls " + fmt(g.hull_distance_mm) +
-                                   " mm from the cell centre do not fit the " +
-                                   fmt(row_width_mm) + " mm wide row (at most " +
+                                   " mm from the cell centre do not fit the " + fmt(row_width_mm) +
+                                   " mm wide row (at most " +
                                    fmt(0.5 * row_width_mm - d2 / mm - min_hull_web_mm) + " mm)",
                                {geo + "hull_base_diameter_mm"});
         L.hull_band_inner_m = L.hull_distance_m - d2 - std::min(1.0 * mm, 0.5 * web_in);
@@ -162,14 +165,13 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     const double u1 = std::max(L.has_slot ? L.slot_end_u_m : 0.5 * B, d2);
     L.web_m = L.pitch_m - (u1 - u0);
     if (L.web_m < min_web_mm * mm)
-        return field_error(geo + "cells_per_row",
-                           std::to_string(L.cells) + " cells on a " + fmt(g.wheel_diameter_mm) +
-                               " mm wheel leave " + fmt(L.web_m / mm) +
-                               " mm of rim between two cell openings (with slot and hulls, " +
-                               fmt((u1 - u0) / mm) + " mm long); at least " + fmt(min_web_mm) +
-                               " mm is needed",
-                           {geo + "wheel_diameter_mm", geo + "cell_width_mm",
-                            geo + "guide_slot_angle_deg"});
+        return field_error(
+            geo + "cells_per_row",
+            std::to_string(L.cells) + " cells on a " + fmt(g.wheel_diameter_mm) +
+                " mm wheel leave " + fmt(L.web_m / mm) +
+                " mm of rim between two cell openings (with slot and hulls, " +
+                fmt((u1 - u0) / mm) + " mm long); at least " + fmt(min_web_mm) + " mm is needed",
+            {geo + "wheel_diameter_mm", geo + "cell_width_mm", geo + "guide_slot_angle_deg"});
     const double mu = std::min(1.5 * mm, 0.25 * L.web_m);
     L.block_u_lo_m = u0 - mu;
     L.block_u_hi_m = u1 + mu;
@@ -197,7 +199,7 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     // Seeds: the class means (weights as number shares).
     double wsum = 0.0, vol = 0.0, thick = 0.0;
     const double density = scene.seed_material ? scene.seed_material->density_kg_m3
-                                            : std::numeric_limits<double>::quiet_NaN();
+                                               : std::numeric_limits<double>::quiet_NaN();
     for (const analytic::SeedClass& c : p.seeds.classes) {
         const double w = c.weight;
         const double l = c.length_mm.mean * mm, wd = c.width_mm.mean * mm,
@@ -225,8 +227,8 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     // brush envelope and the guard keep a clearance that lets the largest seed's
     // volume-equivalent sphere (the coarsest seed a run uses) pass seated in a cell, while a seed
     // riding on a seated one stands far prouder and is swept.
-    L.rim_clearance_m = std::max(min_clearance_mm * mm,
-                                 L.seed_sphere_max_m - C + clearance_margin_mm * mm);
+    L.rim_clearance_m =
+        std::max(min_clearance_mm * mm, L.seed_sphere_max_m - C + clearance_margin_mm * mm);
 
     // Brush.
     L.brush_radius_m = 0.5 * g.brush_diameter_mm * mm;
@@ -235,8 +237,8 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     if (L.brush_contact_radius_m < 5.0 * mm)
         return field_error(geo + "brush_diameter_mm",
                            "a brush wheel " + fmt(g.brush_diameter_mm) +
-                               " mm across is too small for bristles cutting " +
-                               fmt(brush_cut_mm) + " mm into the rim");
+                               " mm across is too small for bristles cutting " + fmt(brush_cut_mm) +
+                               " mm into the rim");
     L.brush_axis_distance_m = R + L.rim_clearance_m + L.brush_contact_radius_m;
     L.brush_axis_point = geometry::Vec3(L.brush_axis_distance_m * std::sin(L.phi_brush_rad), 0.0,
                                         L.brush_axis_distance_m * std::cos(L.phi_brush_rad));
@@ -280,12 +282,12 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     // The insertion box needs the opening between the upstream wall and the brush side to hold
     // a few seeds side by side.
     if (L.downstream_x_m - L.upstream_x_m < 4.0 * L.seed_length_m)
-        return field_error(geo + "brush_diameter_mm",
-                           "the brush wheel (" + fmt(g.brush_diameter_mm) +
-                               " mm) closes the hopper opening: " +
-                               fmt((L.downstream_x_m - L.upstream_x_m) / mm) +
-                               " mm left between the upstream wall and the brush",
-                           {"/scene/fill/fill_angle_deg"});
+        return field_error(
+            geo + "brush_diameter_mm",
+            "the brush wheel (" + fmt(g.brush_diameter_mm) +
+                " mm) closes the hopper opening: " + fmt((L.downstream_x_m - L.upstream_x_m) / mm) +
+                " mm left between the upstream wall and the brush",
+            {"/scene/fill/fill_angle_deg"});
 
     // Layer: the hopper cross-section from the rim up to the layer top, outside the brush,
     // integrated on a 400 x 400 midpoint grid.

@@ -89,10 +89,10 @@ struct CellWheelLayout {
     double rim_speed_m_s = 0.0;
     double meter_speed_rpm = 0.0;
     double fill_angle_rad = 0.0;
-    double phi_ref_rad = 0.0;      // fill start (upstream hopper wall), = -fill / 2
-    double phi_brush_rad = 0.0;    // brush contact = fill end, = +fill / 2
-    double phi_readout_rad = 0.0;  // the brush envelope a seed length off the rim
-    double phi_release_rad = 0.0;  // the drop point (wheel bottom), pi
+    double phi_ref_rad = 0.0;     // fill start (upstream hopper wall), = -fill / 2
+    double phi_brush_rad = 0.0;   // brush contact = fill end, = +fill / 2
+    double phi_readout_rad = 0.0; // the brush envelope a seed length off the rim
+    double phi_release_rad = 0.0; // the drop point (wheel bottom), pi
     double phi_guard_end_rad = 0.0;
 
     // brush
@@ -121,7 +121,7 @@ struct CellWheelLayout {
     double seed_mean_thickness_m = 0.0;
     double seed_volume_m3 = 0.0;
     double seed_sphere_max_m = 0.0; // volume-equivalent diameter of the largest seed (mean + 2 sd)
-    double layer_area_m2 = 0.0; // hopper cross-section (x-z) holding the layer
+    double layer_area_m2 = 0.0;     // hopper cross-section (x-z) holding the layer
     double layer_volume_m3 = 0.0;
     double packing_fraction = 0.0;
     int seeds_to_keep = 0;

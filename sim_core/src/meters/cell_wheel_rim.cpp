@@ -197,16 +197,16 @@ Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelM
     for (double b : breaks)
         if (uniq.empty() || b - uniq.back() > 1e-9)
             uniq.push_back(b);
-    std::vector<double> ys;     // y samples
-    std::vector<int> band_lo;   // first y sample of each band
-    std::vector<int> band_n;    // segments of each band
+    std::vector<double> ys;   // y samples
+    std::vector<int> band_lo; // first y sample of each band
+    std::vector<int> band_n;  // segments of each band
     std::vector<Band> band_kind;
     std::vector<int> band_row;
     for (std::size_t b = 0; b + 1 < uniq.size(); ++b) {
         const double y0 = uniq[b], y1 = uniq[b + 1], ym = 0.5 * (y0 + y1);
-        const int r = std::clamp(static_cast<int>(std::floor((ym + 0.5 * L.wheel_width_m) /
-                                                             L.row_width_m)),
-                                 0, L.rows - 1);
+        const int r =
+            std::clamp(static_cast<int>(std::floor((ym + 0.5 * L.wheel_width_m) / L.row_width_m)),
+                       0, L.rows - 1);
         const double yl = ym - L.row_centre_y_m(r);
         Band kind = Band::plain;
         if (std::abs(yl) < L.cell_band_half_m)
@@ -228,8 +228,8 @@ Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelM
     std::vector<std::uint32_t> grid(static_cast<std::size_t>(M) * (NY + 1));
     for (int a = 0; a < M; ++a)
         for (int k = 0; k <= NY; ++k)
-            grid[static_cast<std::size_t>(a) * (NY + 1) + k] = m.vertex(
-                Vec3(R * std::sin(angle[a]), ys[k], R * std::cos(angle[a])));
+            grid[static_cast<std::size_t>(a) * (NY + 1) + k] =
+                m.vertex(Vec3(R * std::sin(angle[a]), ys[k], R * std::cos(angle[a])));
     auto gid = [&](int a, int k) {
         return grid[static_cast<std::size_t>(((a % M) + M) % M) * (NY + 1) + k];
     };
@@ -286,8 +286,7 @@ Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelM
                     st.hull_triangles = m.triangle_count() - before;
                 what = "hull of cell " + std::to_string(cell) + " of row " + std::to_string(r);
             }
-            if (auto s = stitch_loops(m, oid, ouv, hole.ids, hole.uv, "rim around the " + what);
-                !s)
+            if (auto s = stitch_loops(m, oid, ouv, hole.ids, hole.uv, "rim around the " + what); !s)
                 return s.error();
         }
     }

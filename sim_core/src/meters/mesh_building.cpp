@@ -75,15 +75,16 @@ double dist2(const Vec2& a, const Vec2& b) {
 } // namespace
 
 Result<void> stitch_loops(MeshBuilder& mesh, const std::vector<std::uint32_t>& outer_ids,
-                          const std::vector<Vec2>& outer, const std::vector<std::uint32_t>& inner_ids,
+                          const std::vector<Vec2>& outer,
+                          const std::vector<std::uint32_t>& inner_ids,
                           const std::vector<Vec2>& inner, const std::string& what) {
     const std::size_t no = outer.size(), ni = inner.size();
     if (no < 3 || ni < 3 || outer_ids.size() != no || inner_ids.size() != ni)
         return Error{ErrorCode::internal, what + ": stitch loops need 3 or more vertices each", {}};
     const double region_area2 = polygon_area2(outer) - polygon_area2(inner);
     if (!(region_area2 > 0.0) || polygon_area2(inner) <= 0.0)
-        return Error{ErrorCode::internal, what + ": stitch loops are not counter-clockwise nested",
-                     {}};
+        return Error{
+            ErrorCode::internal, what + ": stitch loops are not counter-clockwise nested", {}};
     // The zipper paths from a start spoke (outer 0, inner j0) form a grid: step (i, j) -> (i+1, j)
     // adds triangle (o_i, o_i+1, h_j), (i, j) -> (i, j+1) adds (o_i, h_j+1, h_j). Take the path
     // whose worst triangle (area / longest edge^2) is best, trying start spokes nearest first.
@@ -155,8 +156,8 @@ Result<void> stitch_loops(MeshBuilder& mesh, const std::vector<std::uint32_t>& o
                 ++j;
             }
         }
-    // Every triangle is counter-clockwise; they tile the annulus without overlap exactly when
-    // their areas add up to its area.
+        // Every triangle is counter-clockwise; they tile the annulus without overlap exactly when
+        // their areas add up to its area.
         if (std::abs(sum_area2 - region_area2) > 1e-9 * std::abs(region_area2))
             continue; // a start spoke across the annulus: the triangles overlap
         for (const geometry::Triangle& t : tris)
@@ -164,7 +165,8 @@ Result<void> stitch_loops(MeshBuilder& mesh, const std::vector<std::uint32_t>& o
         return {};
     }
     return Error{ErrorCode::internal,
-                 what + ": no valid triangulation between the loops (not star-shaped)", {}};
+                 what + ": no valid triangulation between the loops (not star-shaped)",
+                 {}};
 }
 
 } // namespace sowsim::meters::detail

@@ -58,7 +58,8 @@ private:
 // triangle exists at some step or the triangles do not tile the annulus exactly (their areas
 // must add up to its area), so a bad loop never yields a folded mesh.
 Result<void> stitch_loops(MeshBuilder& mesh, const std::vector<std::uint32_t>& outer_ids,
-                          const std::vector<Vec2>& outer, const std::vector<std::uint32_t>& inner_ids,
+                          const std::vector<Vec2>& outer,
+                          const std::vector<std::uint32_t>& inner_ids,
                           const std::vector<Vec2>& inner, const std::string& what);
 
 // Twice the signed area of the 2D triangle (positive counter-clockwise).

@@ -66,7 +66,9 @@ const MeterPart& part(const MeterGeometry& g, const std::string& name) {
     return g.parts.front();
 }
 
-double radius_xz(const Vec3& p) { return std::hypot(p.x(), p.z()); }
+double radius_xz(const Vec3& p) {
+    return std::hypot(p.x(), p.z());
+}
 
 // Vertices of the wheel within `range` of a pocket centre.
 std::vector<Vec3> near_pocket(const MeterGeometry& g, const Pocket& pk, double range) {
@@ -163,7 +165,7 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     EXPECT_NEAR(a1, 2.33, 0.01);
     EXPECT_NEAR(dim(g, "guide_slot_length_closed_form_mm"), a1, 1e-9);
     EXPECT_NEAR(dim(g, "storage_depth_mm"), 3.8 - a1 * std::tan(theta), 1e-9); // 2.2
-    EXPECT_NEAR(dim(g, "cell_opening_mm"), 6.2 + a1, 1e-9);                   // 8.5
+    EXPECT_NEAR(dim(g, "cell_opening_mm"), 6.2 + a1, 1e-9);                    // 8.5
     const double h = 0.43 * 3.2;
     EXPECT_NEAR(dim(g, "hull_height_mm"), h, 1e-12);
     const double r = dim(g, "hull_sphere_radius_mm");
@@ -215,7 +217,8 @@ TEST(CellWheelGeometry, WheelIsClosedOutwardGenusZeroWithoutDegenerateTriangles)
                     auto a = m.triangles()[t][k], b = m.triangles()[t][(k + 1) % 3];
                     edges.insert({std::min(a, b), std::max(a, b)});
                 }
-                const Vec3 e1 = m.corner(t, 1) - m.corner(t, 0), e2 = m.corner(t, 2) - m.corner(t, 0);
+                const Vec3 e1 = m.corner(t, 1) - m.corner(t, 0),
+                           e2 = m.corner(t, 2) - m.corner(t, 0);
                 const double longest = std::max({e1.norm(), e2.norm(), (e2 - e1).norm()});
                 worst = std::min(worst, e1.cross(e2).norm() / (longest * longest));
             }
@@ -306,7 +309,8 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
         ASSERT_EQ(g.pockets.size(), 24u);
         EXPECT_NEAR(std::fmod(g.pockets[0].phase0_rad - g.pockets[1].phase0_rad + 2 * pi, 2 * pi),
                     2 * pi / 24, 1e-12);
-        EXPECT_GT(part(g, "wheel").mesh.triangle_count(), part(base, "wheel").mesh.triangle_count());
+        EXPECT_GT(part(g, "wheel").mesh.triangle_count(),
+                  part(base, "wheel").mesh.triangle_count());
     }
     // rows: side by side, the wheel twice as wide.
     {
@@ -349,8 +353,8 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
             const Vec3 c = (mesh.corner(t, 0) + mesh.corner(t, 1) + mesh.corner(t, 2)) / 3.0;
             if ((c - g.pockets[0].centre_m).norm() > 0.012)
                 continue;
-            const double ang = std::acos(std::clamp(
-                mesh.normals()[t].dot(Vec3(c.x(), 0.0, c.z()).normalized()), -1.0, 1.0));
+            const double ang = std::acos(
+                std::clamp(mesh.normals()[t].dot(Vec3(c.x(), 0.0, c.z()).normalized()), -1.0, 1.0));
             if (ang < 10.0 * pi / 180 || ang > 80.0 * pi / 180)
                 continue;
             for (int k = 0; k < 3; ++k)
@@ -445,8 +449,8 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
     {
         EXPECT_TRUE(same_vertices(
             base, build([](auto& p) { p.geometry.opening_override_mm = std::nullopt; })));
-        EXPECT_TRUE(same_vertices(
-            base, build([](auto& p) { p.geometry.seed_wheel_friction_deg = 30.0; })));
+        EXPECT_TRUE(
+            same_vertices(base, build([](auto& p) { p.geometry.seed_wheel_friction_deg = 30.0; })));
         EXPECT_FALSE(same_vertices(
             base, build([](auto& p) { p.geometry.cell_depth_mm = 3.9; }))); // the check can fail
     }
@@ -584,7 +588,8 @@ TEST(CellWheelGeometry, SeedDroppedOverACellSettlesInItsPocket) {
     ASSERT_NE(seed, nullptr);
     ASSERT_NE(abs, nullptr);
     dem::MaterialTable mats;
-    const auto ms = mats.add({"ginseng", seed->density_kg_m3, seed->shear_modulus_pa, seed->poisson});
+    const auto ms =
+        mats.add({"ginseng", seed->density_kg_m3, seed->shear_modulus_pa, seed->poisson});
     const auto mw = mats.add({"abs", abs->density_kg_m3, abs->shear_modulus_pa, abs->poisson});
     // shared/data/materials.json, ginseng study Table 1: seed-ABS e 0.321, mu 0.457, mu_r 0.06.
     mats.set_pair(ms, mw, {0.321, 0.457, 0.06});
@@ -619,7 +624,6 @@ TEST(CellWheelGeometry, SeedDroppedOverACellSettlesInItsPocket) {
                 (p - top->centre_m).norm() / mm, top->capture_radius_m / mm,
                 (0.06 - radius_xz(p)) / mm);
 }
-
 
 // DEM set-up shared by the turning-wheel tests: ginseng spheres (volume-equivalent, 4.33 mm) with
 // the seed shear modulus x `g_scale`, walls of the named parts at their materials and motions.

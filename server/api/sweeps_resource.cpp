@@ -56,10 +56,10 @@ Result<db::NewJob> job_from_document(ApiContext& ctx, const std::string& documen
 constexpr std::uint64_t kMaxSweepRuns = 5000;
 
 // How many runs the design will have at least, computed from the request alone (never above
-// the expansion's count; exact for the full factorials without centre points and for the Latin
-// hypercube), so that a design over the cap is refused before anything is expanded: a 3^10
-// factorial would otherwise build 59,049 documents first. The count after expansion is checked
-// again.
+// the expansion's count; exact for the full factorials and one-factor series without centre
+// points and for the Latin hypercube), so that a design over the cap is refused before anything
+// is expanded: a 3^10 factorial would otherwise build 59,049 documents first. The count after
+// expansion is checked again.
 std::uint64_t design_runs_lower_bound(const json& factors, const json& design) {
     const std::uint64_t k = factors.is_array() ? factors.size() : 0;
     auto int_field = [&](const char* key, std::uint64_t dflt) -> std::uint64_t {
@@ -90,14 +90,11 @@ std::uint64_t design_runs_lower_bound(const json& factors, const json& design) {
     else if (type == "latin_hypercube")
         main = int_field("samples", 0);
     else if (type == "one_factor") {
-        // Counted as if every factor's series shared the base point: never above the design.
-        main = 1;
+        // doe's one-factor series: every level of every factor is a run (no shared base point).
         for (const auto& f : factors) {
             const auto levels = f.find("levels");
-            const std::uint64_t n = levels != f.end() && levels->is_array()
-                                        ? levels->size()
-                                        : int_field("levels", 2);
-            main += n > 0 ? n - 1 : 0;
+            main += levels != f.end() && levels->is_array() ? levels->size()
+                                                            : int_field("levels", 2);
         }
     }
     return main * int_field("replicates", 1) + int_field("center_points", 0);

@@ -246,9 +246,9 @@ httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
         for (const auto& m : allowed)
             allow += (allow.empty() ? "" : ", ") + m + (m == "GET" ? ", HEAD" : "");
         res.set_header("Allow", allow);
-        return refuse(Problem::at("method_not_allowed", "",
-                                  req.method + " is not allowed on " + req.path +
-                                      "; allowed: " + allow));
+        return refuse(
+            Problem::at("method_not_allowed", "",
+                        req.method + " is not allowed on " + req.path + "; allowed: " + allow));
     }
     const Route& route = *found->route;
     if (!authorized(route, req, res, ctx)) {
@@ -271,10 +271,10 @@ httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
         return refuse(Problem::at("bad_request", "/header/Content-Length",
                                   "Content-Length must be a decimal byte count"));
     if (length > limit)
-        return refuse(Problem::at(
-            "payload_too_large", "",
-            std::string(multipart ? "uploads" : "JSON bodies") + " are limited to " +
-                std::to_string(limit) + " bytes; this one declares " + std::to_string(length)));
+        return refuse(Problem::at("payload_too_large", "",
+                                  std::string(multipart ? "uploads" : "JSON bodies") +
+                                      " are limited to " + std::to_string(limit) +
+                                      " bytes; this one declares " + std::to_string(length)));
     const std::string type = req.get_header_value("Content-Type");
     if (route.body == BodyKind::json_doc && (has_body || !type.empty()) &&
         !is_json_media_type(type))
@@ -357,9 +357,8 @@ void register_routes(httplib::Server& server, ApiContext& ctx) {
             } else {
                 // The body's status is the one on the wire, whatever httplib chose.
                 const int status = res.status;
-                Problem p = Problem::of(code_for_status(status),
-                                        "HTTP " + std::to_string(status) +
-                                            " from the request parser");
+                Problem p = Problem::of(code_for_status(status), "HTTP " + std::to_string(status) +
+                                                                     " from the request parser");
                 p.status_override = status;
                 send_problem(res, p);
             }

@@ -93,8 +93,8 @@ std::uint64_t design_runs_lower_bound(const json& factors, const json& design) {
         // doe's one-factor series: every level of every factor is a run (no shared base point).
         for (const auto& f : factors) {
             const auto levels = f.find("levels");
-            main += levels != f.end() && levels->is_array() ? levels->size()
-                                                            : int_field("levels", 2);
+            main +=
+                levels != f.end() && levels->is_array() ? levels->size() : int_field("levels", 2);
         }
     }
     return main * int_field("replicates", 1) + int_field("center_points", 0);

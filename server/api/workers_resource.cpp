@@ -152,9 +152,9 @@ std::vector<FieldError> result_mismatch(const db::JobRecord& job, const json& re
         if (!result.contains(key))
             return; // the result schema requires it; validate_result reported its absence
         if (result[key] != wanted)
-            errors.push_back({std::string("/result/") + key,
-                              "is " + result[key].dump() + " but job " + job.id + " asked for " +
-                                  wanted.dump()});
+            errors.push_back({std::string("/result/") + key, "is " + result[key].dump() +
+                                                                 " but job " + job.id +
+                                                                 " asked for " + wanted.dump()});
     };
     check("device", job.device);
     check("fidelity", job.fidelity);
@@ -196,8 +196,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     done.worker_id = need("worker_id");
     done.lease_token = need("lease_token");
     if (done.lease_token.size() > kMaxLeaseTokenLength)
-        errors.push_back({"/lease_token", "is longer than " +
-                                              std::to_string(kMaxLeaseTokenLength) +
+        errors.push_back({"/lease_token", "is longer than " + std::to_string(kMaxLeaseTokenLength) +
                                               " characters"});
     const std::string attempt = need("attempt");
     if (!attempt.empty()) {

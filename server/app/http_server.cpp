@@ -31,7 +31,8 @@ thread_local bool t_refusing = false;
 // once, so it is never queued behind slow clients.
 class ConnectionQueue : public httplib::TaskQueue {
 public:
-    ConnectionQueue(std::size_t max_in_service, std::size_t warm, std::atomic<std::uint64_t>& refused)
+    ConnectionQueue(std::size_t max_in_service, std::size_t warm,
+                    std::atomic<std::uint64_t>& refused)
         : max_(max_in_service), refused_(refused) {
         std::lock_guard lock(mu_);
         for (std::size_t i = 0; i < warm && i < max_; ++i)
@@ -195,17 +196,16 @@ private:
             const char ch = p[i];
             if (ch == '\n' && (prev_ == '\n' || (prev_ == '\r' && prev2_ == '\n'))) {
                 in_headers_ = false;
-                deadline_ =
-                    SteadyClock::now() + std::chrono::milliseconds(limits_.body_timeout_ms);
+                deadline_ = SteadyClock::now() + std::chrono::milliseconds(limits_.body_timeout_ms);
             }
             prev2_ = prev_;
             prev_ = ch;
         }
     }
     int remaining_ms() const {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                              deadline_ - SteadyClock::now())
-                              .count();
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(deadline_ - SteadyClock::now())
+                .count();
         return left <= 0 ? 0 : static_cast<int>(std::min<long long>(left, 1 << 30));
     }
     bool wait(short events, int timeout_ms) const {
@@ -265,9 +265,9 @@ void discard_until_closed(socket_t sock, int budget_ms) {
     const auto until = SteadyClock::now() + std::chrono::milliseconds(budget_ms);
     char sink[16384];
     for (;;) {
-        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                              until - SteadyClock::now())
-                              .count();
+        const auto left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(until - SteadyClock::now())
+                .count();
         if (left <= 0)
             return;
         pollfd p{sock, POLLIN, 0};
@@ -309,10 +309,9 @@ bool HttpServer::raise_backlog() {
 void HttpServer::refuse(socket_t sock) {
     static const std::string reply = problem_response(
         503, "Service Unavailable",
-        api::Problem::of("too_many_connections",
-                         "the server is serving its limit of " +
-                             std::to_string(limits_.max_connections) +
-                             " connections; retry after a second"),
+        api::Problem::of("too_many_connections", "the server is serving its limit of " +
+                                                     std::to_string(limits_.max_connections) +
+                                                     " connections; retry after a second"),
         "Retry-After: 1\r\n");
     send_all(sock, reply, 1000);
     // Briefly: one thread answers every refused connection.

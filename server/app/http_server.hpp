@@ -20,8 +20,8 @@
 namespace sowsim::app {
 
 struct HttpLimits {
-    int max_connections = 512; // connections served at once; the next gets 503
-    int warm_threads = 8;      // threads started up front; more start on demand
+    int max_connections = 512;     // connections served at once; the next gets 503
+    int warm_threads = 8;          // threads started up front; more start on demand
     int header_timeout_ms = 10000; // from a request's first byte to the end of its headers
     int body_timeout_ms = 120000;  // from the end of the headers to the end of the body
     int write_timeout_ms = 30000;  // each write of the response

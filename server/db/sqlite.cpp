@@ -162,9 +162,8 @@ Result<Statement> Connection::prepare(std::string_view sql_text) {
         }
     }
     sqlite3_stmt* stmt = nullptr;
-    const int rc =
-        sqlite3_prepare_v3(db_, key.c_str(), static_cast<int>(key.size()),
-                           cache_it ? SQLITE_PREPARE_PERSISTENT : 0, &stmt, nullptr);
+    const int rc = sqlite3_prepare_v3(db_, key.c_str(), static_cast<int>(key.size()),
+                                      cache_it ? SQLITE_PREPARE_PERSISTENT : 0, &stmt, nullptr);
     if (rc != SQLITE_OK)
         return sqlite_error(db_, rc, "cannot prepare statement");
     // The same text already checked out (a nested use) or every slot held: a one-off handle.

@@ -150,9 +150,8 @@ Result<JobRecord> reload(sql::Connection& c, std::int64_t seq) {
 }
 
 Result<void> mark_cancelled(sql::Connection& c, std::int64_t seq, Millis now) {
-    auto st =
-        c.prepare("UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
-                  " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
+    auto st = c.prepare("UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
+                        " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
     if (!st)
         return st.take_error();
     st->bind(1, now).bind(2, now).bind(3, seq);
@@ -231,8 +230,7 @@ Result<std::vector<LeasedJob>> Store::lease_jobs(const LeaseRequest& req) {
             st->bind(5, token).bind(6, seq);
             if (!st->step())
                 return st->error();
-            LeasedJob job{st->text(0), static_cast<int>(st->int64(1)), expires, st->text(2),
-                          token};
+            LeasedJob job{st->text(0), static_cast<int>(st->int64(1)), expires, st->text(2), token};
             while (st->step()) {
             }
             const std::string detail = "{\"worker_id\":" + json_quote(req.worker_id) +

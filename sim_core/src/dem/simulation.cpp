@@ -211,7 +211,9 @@ Result<BodyId> Simulation::add_sphere(const SphereSpec& spec) {
                          "sphere centre (" + num(spec.position_m.x()) + ", " +
                              num(spec.position_m.y()) + ", " + num(spec.position_m.z()) +
                              ") lies outside the domain box");
-    return im.insert_sphere_body(spec);
+    const BodyId id = im.insert_sphere_body(spec);
+    im.account_added_body(id);
+    return id;
 }
 
 Result<TemplateIdx> Simulation::add_template(ClumpTemplate clump) {
@@ -237,7 +239,33 @@ Result<BodyId> Simulation::add_clump(const ClumpSpec& spec) {
                          "clump centre lies outside the domain box");
     ClumpSpec s = spec;
     s.orientation.normalize();
-    return im.insert_clump_body(s);
+    const BodyId id = im.insert_clump_body(s);
+    im.account_added_body(id);
+    return id;
+}
+
+// A body added or removed by the caller brings or takes its kinetic and potential energy: the
+// energy guard must not read it as energy created by the integration.
+void Simulation::Impl::account_added_body(BodyId id, double sign) {
+    const BodySlot b = bodies[id.value];
+    Vec3 p, v;
+    double m, rot;
+    if (b.kind == BodyKind::single) {
+        p = {el.x[b.slot], el.y[b.slot], el.z[b.slot]};
+        v = {el.vx[b.slot], el.vy[b.slot], el.vz[b.slot]};
+        m = el.mass[b.slot];
+        const Vec3 w(el.wx[b.slot], el.wy[b.slot], el.wz[b.slot]);
+        rot = 0.5 * w.squaredNorm() / el.inv_inertia[b.slot];
+    } else if (b.kind == BodyKind::clump) {
+        p = {cl.x[b.slot], cl.y[b.slot], cl.z[b.slot]};
+        v = {cl.vx[b.slot], cl.vy[b.slot], cl.vz[b.slot]};
+        m = cl.mass[b.slot];
+        rot = 0.5 * Vec3(cl.wx[b.slot], cl.wy[b.slot], cl.wz[b.slot])
+                        .dot(Vec3(cl.lx[b.slot], cl.ly[b.slot], cl.lz[b.slot]));
+    } else {
+        return;
+    }
+    guard_inserted += sign * (0.5 * m * v.squaredNorm() + rot - m * config.gravity_m_s2.dot(p));
 }
 
 bool Simulation::remove_body(BodyId id) {
@@ -245,6 +273,7 @@ bool Simulation::remove_body(BodyId id) {
     if (!alive(id))
         return false;
     // rebuild() drops the elements of bodies flagged none; until then loops skip them.
+    im.account_added_body(id, -1.0);
     im.bodies[id.value].kind = BodyKind::none;
     --im.live_bodies;
     im.mark_dirty();

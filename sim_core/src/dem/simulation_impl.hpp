@@ -92,6 +92,7 @@ struct Simulation::Impl {
     BodyId insert_sphere_body(const SphereSpec& s);
     BodyId insert_clump_body(const ClumpSpec& s);
     void update_clump_components(std::uint32_t c);
+    void account_added_body(BodyId id, double sign = 1.0); // energy-guard bookkeeping
     void mark_dirty() {
         need_rebuild = true;
         forces_valid = false;

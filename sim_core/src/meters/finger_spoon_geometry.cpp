@@ -17,18 +17,18 @@
 //   the spring preload (clamping.spring_force_n) and the follower mass. A seed in the spoon holds
 //   the finger open by its thickness less the cup depth W/2, so the clamping force is the
 //   spring's, through DEM contacts.
-// - seed_chamber: over the filling zone the channel between plate and cover widens outwards
-//   (an outer arc one seed length beyond the housing) and is open inwards, with an end wall on
-//   the dropping side (a window lets the spoon pass) and a step up to the housing on the
-//   clearing side. The seed mass lies at the bottom; seeds_to_keep keeps it level with the
-//   innermost spoon edge at the bottom and below the end wall's window.
+// - seed_chamber: over the filling zone the channel between plate and cover (its outer wall
+//   continues the housing) is open inwards (no hub), with an end wall on the dropping
+//   side (a window lets the spoon pass). The seed mass lies at the bottom; seeds_to_keep keeps it
+//   one seed length above the innermost spoon edge at the bottom and below the end wall's
+//   window.
 // - housing: the inner hub wall outside the filling zone and the outer wall just outside the
 //   spoons over the clearing and guiding zones; the dropping zone is open outwards (the outlet).
 // - cover: the transparent front cover (axial offset one seed length beyond the spoons).
 // - brush: the pig-bristle brush read as a rigid stationary comb across the channel a quarter into
-//   the clearing zone, with a window the size of a loaded spoon pair: seeds riding on top of the
-//   spoon or beside it are stripped and fall back into the chamber (bristle flexibility is left
-//   out).
+//   the clearing zone (its outer end there, leaning 60 deg forward to its inner end), with a
+//   window the size of a loaded spoon pair: seeds riding on top of the spoon or beside it are
+//   stripped inwards and fall back into the chamber (bristle flexibility is left out).
 #include "finger_spoon_cam.hpp"
 #include "finger_spoon_mesh.hpp"
 #include "sowsim/analytic/kinematics.hpp"
@@ -58,6 +58,7 @@ constexpr double kFollowerRodAreaM2 = 12.0e-6; // 4 x 3 mm steel rod, groove rol
 constexpr double kRollerMassKg = 3.0e-3;
 constexpr double kSteelDensity = 7850.0;
 constexpr double kPileFraction = 0.6; // random packing of the seed mass
+constexpr double kCombLeanDeg = 60.0; // brush comb, from the radial line
 
 constexpr const char* kPlateMaterial = "steel (carbon, Q235/45#/65Mn)";
 constexpr const char* kHousingMaterial = "stainless steel 304";
@@ -198,10 +199,12 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
                            num(pitch / kDeg) + " deg");
 
     // Seed room beside the spoon track: two seed lengths inside it (stripped seeds fall back
-    // there), one outside it in the chamber (the seed mass the spoons dip into).
+    // there); none outside it, also in the chamber: a seed riding on the spoon's outer end would
+    // be pinched where a wider chamber steps (or ramps) back to the housing, as a first DEM run
+    // of the whole meter showed.
     const double r_hub = r_in - 2.0 * seed_len_max_m;
     const double r_housing = r_out + kHousingClearanceM;
-    const double r_chamber = r_housing + seed_len_max_m;
+    const double r_chamber = r_housing;
     const double r_plate = r_chamber + 5e-3;
     const double cover_gap = spoon_height + seed_len_max_m;
     const double groove_outer_m = 1e-3 * (g.cam_base_radius_mm + groove.closed_travel_mm);
@@ -305,8 +308,6 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
         chamber.add_radial_strip(frame, fill_start, r_hub, window_lo, 0.0, cover_gap);
         chamber.add_radial_strip(frame, fill_start, window_lo, window_hi, window_top, cover_gap);
         chamber.add_radial_strip(frame, fill_start, window_hi, r_chamber, 0.0, cover_gap);
-        // Step up to the housing on the clearing side.
-        chamber.add_radial_strip(frame, fill_end, r_housing, r_chamber, 0.0, cover_gap);
         auto mesh = chamber.build("seed chamber");
         if (!mesh.ok())
             return mesh.take_error();
@@ -356,10 +357,22 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
     // --- brush: a comb across the channel with the loaded spoon's window ----------------------
     {
         MeshAccumulator brush;
-        brush.add_radial_strip(frame, brush_angle, r_hub, window_lo, 0.0, cover_gap);
-        brush.add_radial_strip(frame, brush_angle, window_lo, window_hi, window_top, cover_gap);
+        // The comb leans 60 deg from the radial line, its inner end ahead of its outer end, so a
+        // seed the spoon pushes into it slides inwards off the spoon (into the channel beside the
+        // hub) instead of being pinched.
+        const auto comb_angle = [&](double r) {
+            return brush_angle +
+                   std::tan(kCombLeanDeg * kDeg) * (r_housing - r) / (0.5 * (r_housing + r_hub));
+        };
+        const auto comb = [&](double r0, double r1, double a0, double a1) {
+            brush.add_quad(frame.point(r0, comb_angle(r0), a0), frame.point(r1, comb_angle(r1), a0),
+                           frame.point(r1, comb_angle(r1), a1),
+                           frame.point(r0, comb_angle(r0), a1));
+        };
+        comb(r_hub, window_lo, 0.0, cover_gap);
+        comb(window_lo, window_hi, window_top, cover_gap);
         if (r_housing - window_hi > 0.5e-3)
-            brush.add_radial_strip(frame, brush_angle, window_hi, r_housing, 0.0, cover_gap);
+            comb(window_hi, r_housing, 0.0, cover_gap);
         auto mesh = brush.build("brush");
         if (!mesh.ok())
             return mesh.take_error();
@@ -372,11 +385,11 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
     }
 
     // --- seed mass: pile at the bottom of the chamber ------------------------------------------
-    // Level with the innermost spoon edge at the bottom (a spoon passing the bottom is buried),
-    // and one seed length below the end wall's window (seeds would trickle through it into the
+    // One seed length above the innermost spoon edge at the bottom (a spoon passing the bottom is
+    // buried), and one below the end wall's window (seeds would trickle through it into the
     // dropping zone).
     const double half_fill = 0.5 * g.filling_zone_deg * kDeg;
-    double pile_top = -r_in;
+    double pile_top = -(r_in - seed_len_max_m);
     if (half_fill < 0.5 * kPi)
         pile_top = std::min(pile_top, -window_hi * std::cos(half_fill) - seed_len_max_m);
     pile_top = std::max(pile_top, -r_chamber + seed_len_max_m);

@@ -7,6 +7,7 @@
 
 #include "run_build.hpp"
 #include "run_seeds.hpp"
+#include "sowsim/geometry/mesh_generators.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -114,6 +115,37 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     if (settings.releases_wanted < 1)
         return Error{ErrorCode::invalid_value, "releases_wanted must be >= 1", {}};
 
+    // Induced misses (compensation.md: the study blocked cells): plugged pockets, a lid flush on
+    // the disc over the cell that turns with it, so the pocket cannot fill.
+    const analytic::CompensationParams& comp = scene.analytic.compensation;
+    std::vector<std::int32_t> blocked;
+    std::vector<std::size_t> rotor_parts{static_cast<std::size_t>(geo.rotor_part)};
+    if (scene.device == scene::Device::horizontal_disc && comp.induced_misses > 0) {
+        const int n = static_cast<int>(geo.pockets.size());
+        for (int p = 0; p < n && static_cast<int>(blocked.size()) < comp.induced_misses; ++p) {
+            const int d = ((p - comp.block_first_cell) % n + n) % n;
+            if (d % std::max(comp.block_every_cells, 1) < comp.block_run_length)
+                blocked.push_back(p);
+        }
+        const MeterPart& disc = geo.parts[static_cast<std::size_t>(geo.rotor_part)];
+        for (std::int32_t p : blocked) {
+            const Pocket& pk = geo.pockets[static_cast<std::size_t>(p)];
+            const Vec3 radial = Vec3(pk.centre_m.x(), pk.centre_m.y(), 0.0).normalized();
+            const Vec3 tangent = geo.rotor.dir.cross(radial);
+            const double a = pk.capture_radius_m;
+            const Vec3 top(pk.centre_m.x(), pk.centre_m.y(), 2.0 * pk.centre_m.z() + 5e-5);
+            auto lid = geometry::make_rect_mesh(top - a * radial - a * tangent, 2.0 * a * radial,
+                                                2.0 * a * tangent);
+            if (!lid)
+                return lid.take_error();
+            rotor_parts.push_back(geo.parts.size());
+            geo.parts.push_back({"plug_" + std::to_string(p), PartRole::rotor,
+                                 std::move(lid.value()), disc.motion, disc.material, {}});
+        }
+    }
+    const bool self_comp = scene.device == scene::Device::horizontal_disc &&
+                           comp.mode == analytic::CompensationMode::self;
+
     const analytic::SeedPopulation* population = nullptr;
     switch (scene.device) {
     case scene::Device::cell_wheel:
@@ -146,7 +178,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     rec.dt_s = sim.config().dt_s;
 
     const MeterPart& rotor = geo.parts[static_cast<std::size_t>(geo.rotor_part)];
-    const geometry::RigidMotion& rotor_motion = rotor.motion;
+    geometry::RigidMotion rotor_motion = rotor.motion; // replaced when the motor changes omega
     const double omega0 = std::fabs(geo.rotor.omega_rad_s);
     const double sense = geo.rotor.omega_rad_s >= 0.0 ? 1.0 : -1.0;
     const int npk = static_cast<int>(geo.pockets.size());
@@ -175,6 +207,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     obs.outlet = b.outlet;
     RandomStream irng(seed, stream_id(replicate, Purpose::insertion));
     std::map<std::uint32_t, Attribution> attributed;
+    std::vector<double> pending_boosts; // read-out times of detected misses
     std::map<std::uint32_t, double> peaks;
     std::int64_t counted_releases = 0;
     std::int64_t next_snapshot_step = settings.snapshot_every_steps > 0 ? 0 : -1;
@@ -271,6 +304,36 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         }
         obs.removed.clear();
     };
+    // Self-compensation (compensation.md): the sensor reads the cell sensor_position_pitches
+    // before the outlet (the read-out: 2 pitches, cell 3); an empty cell after a filled one
+    // commands n_b = 2 n once the seed of the cell before has dropped (one pitch later), for
+    // one interval, then n; the shaft follows after the latency at the motor's acceleration
+    // limit (PiecewiseLinearProfile::rate_limited), driving the disc inside the simulation.
+    std::vector<geometry::ProfilePoint> commands;
+    const double pitch = 2.0 * pi / npk;
+    const double cell_dt = omega0 > 0.0 ? pitch / omega0 : 0.0;
+    auto boost = [&](double t_read) -> Result<void> {
+        const analytic::SelfCompensationParams& sp = comp.self;
+        const double t_cmd = t_read + cell_dt; // the seed of the cell before has dropped
+        commands.push_back({t_cmd + sp.response_latency_s, sense * 2.0 * omega0});
+        commands.push_back({t_cmd + cell_dt + sp.response_latency_s, sense * omega0});
+        auto prof = geometry::PiecewiseLinearProfile::rate_limited(
+            sense * omega0, commands, sp.motor_acceleration_rad_s2);
+        if (!prof)
+            return prof.take_error();
+        auto motion = geometry::RigidMotion::create(
+            geometry::RotationSpec{geo.rotor.point_m, geo.rotor.dir, prof.value()}, std::nullopt);
+        if (!motion)
+            return motion.take_error();
+        for (std::size_t w : rotor_parts)
+            if (auto ok = sim.set_wall_motion(b.walls[w], motion.value()); !ok)
+                return ok.take_error();
+        rotor_motion = motion.value();
+        rec.motor_profile.clear();
+        for (const auto& v : prof.value().points())
+            rec.motor_profile.push_back({v.t_s, std::fabs(v.value) * 60.0 / (2.0 * pi)});
+        return {};
+    };
     auto read_pockets = [&](double t) {
         for (int i = 0; i < npk; ++i) {
             const auto c = static_cast<std::int64_t>(std::floor(past_readout(i, t) / (2.0 * pi)));
@@ -279,7 +342,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             crossings[static_cast<std::size_t>(i)] = c;
             const Pocket& pk = geo.pockets[static_cast<std::size_t>(i)];
             const geometry::Pose pose =
-                geo.parts[static_cast<std::size_t>(pk.part)].motion.pose(t);
+                pk.part == geo.rotor_part ? rotor_motion.pose(t)
+                                          : geo.parts[static_cast<std::size_t>(pk.part)].motion.pose(t);
             const Vec3 centre = pose.apply(pk.centre_m);
             PocketReading rd;
             rd.time_s = t;
@@ -294,6 +358,19 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                 }
             rd.counted = t >= count_from_s;
             rec.readings.push_back(rd);
+            const bool is_blocked = std::find(blocked.begin(), blocked.end(), i) != blocked.end();
+            if (self_comp && rd.counted && rd.seeds == 0 && rec.readings.size() >= 2 &&
+                rec.readings[rec.readings.size() - 2].seeds > 0) {
+                analytic::CompensationEvent ev;
+                ev.cell_index = static_cast<std::int32_t>(rec.readings.size() - 1);
+                ev.blocked = is_blocked;
+                ev.detected = true;
+                ev.detected_time_s = t;
+                ev.reseed_attempted = true;
+                ev.boost_cells = 1;
+                rec.compensation_events.push_back(ev);
+                pending_boosts.push_back(t);
+            }
         }
     };
     auto next_readout_time = [&](double t) {
@@ -420,6 +497,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         const double tn = sim.time_s();
         handle_removed();
         read_pockets(tn);
+        for (double t_read : pending_boosts)
+            if (auto ok = boost(t_read); !ok)
+                return ok.take_error();
+        pending_boosts.clear();
         if (tn >= next_series_t - 0.5 * dt) {
             sample_series(tn);
             next_series_t += series_dt;
@@ -454,6 +535,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     rec.seeds_in_box_at_end = static_cast<std::int64_t>(sim.body_count());
     rec.simulated_s = sim.time_s();
     rec.max_particles = max_particles;
+    rec.compensation_enabled = self_comp;
+    rec.blocked_pockets = blocked;
+    if (self_comp && rec.motor_profile.empty())
+        rec.motor_profile.push_back({0.0, omega0 * 60.0 / (2.0 * pi)});
     rec.drop_point_m = geo.drop_point_m;
     rec.travel_dir = geo.travel_dir;
     rec.counted_from_s = count_from_s;
@@ -508,6 +593,20 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     s.push_back({"seeds_removed", std::to_string(rec.seeds_removed)});
     s.push_back({"seeds_in_box_at_end", std::to_string(rec.seeds_in_box_at_end)});
     s.push_back({"damage_force_threshold_n", num(damage_n)});
+    if (!blocked.empty()) {
+        std::string list;
+        for (auto p : blocked)
+            list += (list.empty() ? "" : ", ") + std::to_string(p);
+        s.push_back({"blocked_pockets", list + " (plugged: induced misses every turn)"});
+    }
+    if (self_comp)
+        s.push_back({"compensation",
+                     "self: DEM miss sensor at the read-out (2 pitches before the outlet), motor "
+                     "n_b = 2 n for one interval after the latency, rate-limited at the motor "
+                     "acceleration, driving the disc in the simulation; two empty cells in a row "
+                     "are two boosts; 'before' indices are not simulated at DEM levels"});
+    else if (scene.analytic.compensation.mode != analytic::CompensationMode::none)
+        s.push_back({"compensation", "not modelled at the DEM level for this mode/device"});
     std::vector<std::string> assumptions = b.assumptions;
     if (settings.damage_force_threshold_n <= 0.0)
         assumptions.push_back("damage threshold " + num(damage_n) +

@@ -108,6 +108,50 @@ Result<void> fill_output(const scene::JobSpec& spec, const meters::MeterRunRecor
         out.landings.push_back({e.time_s, x, cell, analytic::ReleaseSource::main});
         ++k;
     }
+    // DEM-coupled self-compensation: the cell after each detected empty one is the reseed.
+    analytic::CompensationSummary& cs = out.compensation;
+    if (rec.compensation_enabled) {
+        cs.enabled = true;
+        cs.motor_profile = rec.motor_profile;
+        const double L = kin.theoretical_spacing_m;
+        for (analytic::CompensationEvent ev : rec.compensation_events) {
+            if (ev.detected)
+                ++cs.misses_detected;
+            if (ev.reseed_attempted)
+                ++cs.reseeds_attempted;
+            const std::int32_t reseed_cell = ev.cell_index + 1, prev_cell = ev.cell_index - 1;
+            const analytic::SeedLanding* reseed = nullptr;
+            const analytic::SeedLanding* prev = nullptr;
+            for (auto& l : out.landings) {
+                if (l.cell_index == reseed_cell) {
+                    l.source = analytic::ReleaseSource::reseed;
+                    if (!reseed)
+                        reseed = &l;
+                }
+                if (l.cell_index == prev_cell && (!prev || l.landing_x_m > prev->landing_x_m))
+                    prev = &l;
+            }
+            for (auto& r : out.releases)
+                if (r.cell_index == reseed_cell)
+                    r.source = analytic::ReleaseSource::reseed;
+            if (static_cast<std::size_t>(reseed_cell) < rec.readings.size())
+                ev.reseed_seeds = rec.readings[static_cast<std::size_t>(reseed_cell)].seeds;
+            if (reseed) {
+                ev.reseed_release_time_s = reseed->release_time_s;
+                ev.reseed_landing_x_m = reseed->landing_x_m;
+                if (prev) {
+                    ev.spacing_from_previous_m = reseed->landing_x_m - prev->landing_x_m;
+                    ev.qualified = ev.spacing_from_previous_m > 0.5 * L &&
+                                   ev.spacing_from_previous_m <= 1.5 * L;
+                }
+            }
+            if (ev.qualified)
+                ++cs.reseeds_qualified;
+            cs.events.push_back(ev);
+        }
+        cs.reseed_qualified_pct =
+            cs.reseeds_attempted > 0 ? 100.0 * cs.reseeds_qualified / cs.reseeds_attempted : 0.0;
+    }
     std::sort(out.landings.begin(), out.landings.end(),
               [](const analytic::SeedLanding& a, const analytic::SeedLanding& b) {
                   return a.landing_x_m < b.landing_x_m;

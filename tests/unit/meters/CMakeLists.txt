@@ -10,3 +10,9 @@ sowsim_add_gtest(NAME meters_seed_shapes_tests
   LIBS sowsim::meters
   LABELS unit
   TIMEOUT 120)
+
+# engineer "meterrun": the other devices' dem_coarse jobs from their example documents.
+sowsim_add_gtest(NAME test_meters_dem_device_jobs
+  SOURCES dem_device_jobs_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
+  LABELS unit TIMEOUT 180)

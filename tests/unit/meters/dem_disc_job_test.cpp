@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -111,6 +112,55 @@ TEST(DemDiscJob, CoarseRepeatsBitIdentically) {
     EXPECT_NE(c.value().frames.back().x, fa.x); // replicate 1 draws other seeds
 }
 
+// Self-compensation coupled to the DEM run: plugged cells never fill, the sensor at the read-out
+// sees each as a miss, the motor doubles the disc speed inside the simulation (the pockets follow
+// the same rotation), and the cell after the plug is released as a reseed.
+TEST(DemDiscJob, SelfCompensationReseedsAfterABlockedCell) {
+    auto spec = sowsim::scene::parse_job_document(
+        R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1,
+            "scene": {"device": "horizontal_disc",
+              "operating": {"planter_speed_kmh": 7.0, "spacing_m": 0.15},
+              "seeds": {"mixture": [{"class": "maize_dan_yu_508"}]},
+              "compensation": {"mode": "self", "induced_misses": 2, "block_every_cells": 9,
+                               "block_first_cell": 4,
+                               "self": {"motor_acceleration_rad_s2": 25.0}},
+              "sample": {"spacings_per_replicate": 20}}})");
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(spec.value(), control);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    const auto& rep = out.value().replicate_results[0];
+    const auto& d = *rep.dem;
+    ASSERT_EQ(d.blocked_pockets, (std::vector<std::int32_t>{4, 13}));
+    for (const auto& r : d.readings) {
+        if (r.pocket == 4 || r.pocket == 13) {
+            EXPECT_EQ(r.seeds, 0) << "plugged pocket " << r.pocket << " filled";
+        }
+    }
+    const auto& cs = rep.output.compensation;
+    ASSERT_TRUE(cs.enabled);
+    int blocked_events = 0, reseeded = 0;
+    for (const auto& e : cs.events) {
+        blocked_events += e.blocked ? 1 : 0;
+        reseeded += e.reseed_release_time_s > e.detected_time_s ? 1 : 0;
+    }
+    std::printf("misses detected %d, blocked %d, reseeds attempted %d, released %d, qualified %d\n",
+                cs.misses_detected, blocked_events, cs.reseeds_attempted, reseeded,
+                cs.reseeds_qualified);
+    EXPECT_GE(blocked_events, 1);
+    EXPECT_GE(reseeded, 1);
+    double top_rpm = 0.0;
+    for (const auto& m : cs.motor_profile)
+        top_rpm = std::max(top_rpm, m.speed_rpm);
+    const double n = out.value().kinematics.meter_speed_rpm;
+    // The command n_b = 2 n lasts one cell interval dt = 60 / (n z); rate-limited at a, the shaft
+    // peaks at min(2 n, n + a dt) when boosts do not overlap.
+    const double dt_cell = 60.0 / (n * 18.0);
+    const double expected = std::min(2.0 * n, n + 25.0 * dt_cell * 60.0 / (2.0 * 3.14159265358979));
+    EXPECT_NEAR(top_rpm, expected, 1e-6 * expected);
+    EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
+}
+
 // Not in the default run: prints the engine's stage timings of a short coarse disc replicate.
 TEST(DemDiscJob, DISABLED_Profile) {
     auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
@@ -125,4 +175,43 @@ TEST(DemDiscJob, DISABLED_Profile) {
     for (const auto& [k, v] : rec.value().settings)
         if (k.rfind("pair", 0) != 0)
             std::printf("%s = %s\n", k.c_str(), v.c_str());
+}
+
+// Not in the default run: the performance figure of issue 7 (seconds per 100 released seeds).
+// DEVICE_JOB = a job document file; default the disc at 5 km/h, 20 cm.
+TEST(DemDiscJob, DISABLED_PerHundredReleased) {
+    std::string doc = disc_job(std::getenv("LEVEL") ? std::getenv("LEVEL") : "dem_coarse", 99, 1);
+    if (const char* f = std::getenv("DEVICE_JOB")) {
+        std::FILE* fp = std::fopen(f, "rb");
+        ASSERT_NE(fp, nullptr);
+        doc.clear();
+        char buf[4096];
+        for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, fp)) > 0;)
+            doc.append(buf, n);
+        std::fclose(fp);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto out = run(doc);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(out.replicate_results.size(), 1u);
+    const auto& d = *out.replicate_results[0].dem;
+    std::printf("device %s level %s: released %lld (counted %lld), removed %lld, inserted %lld, "
+                "max particles %lld, simulated %.3f s, steps %lld, wall %.1f s, cpu %.1f s, "
+                "wall per 100 released %.1f s, cpu per 100 released %.1f s, particle-steps/s "
+                "%.3g\n",
+                out.device_name.c_str(), out.fidelity_name.c_str(),
+                static_cast<long long>(d.seeds_released),
+                static_cast<long long>(d.seeds_released_counted),
+                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_inserted),
+                static_cast<long long>(d.max_particles), d.simulated_s,
+                static_cast<long long>(d.steps), wall, d.cpu_s,
+                100.0 * wall / static_cast<double>(d.seeds_released),
+                100.0 * d.cpu_s / static_cast<double>(d.seeds_released),
+                static_cast<double>(d.particle_steps) / wall);
+    for (const auto& m : out.metrics)
+        std::printf("  %s = %g\n", m.name.c_str(), m.stats.mean);
+    for (const auto& e : d.events)
+        if (e.kind == sowsim::meters::SeedEventKind::removed)
+            std::printf("  removed at t %.3f (%.4f, %.4f, %.4f)\n", e.time_s, e.position_m.x(),
+                        e.position_m.y(), e.position_m.z());
 }

@@ -5,6 +5,7 @@
 // and metric code as the analytic level.
 #pragma once
 
+#include "sowsim/analytic/output.hpp"
 #include "sowsim/common/result.hpp"
 #include "sowsim/dem/types.hpp"
 
@@ -122,6 +123,14 @@ struct MeterRunRecord {
     Vec3 travel_dir = Vec3::UnitX();
     double counted_from_s = 0.0; // readings from here on are counted
     std::int64_t seeds_released_counted = 0;
+    // DEM-coupled compensation (horizontal disc, compensation.mode self): the miss sensor's
+    // detections at the sensor cell, each event's cell_index = the index into `readings` of the
+    // empty cell; reseed_release_time_s etc. are filled by the runner from the landings. The
+    // motor's speed profile n(t) as it drove the disc. Blocked pockets are plugged (never fill).
+    bool compensation_enabled = false;
+    std::vector<analytic::CompensationEvent> compensation_events;
+    std::vector<analytic::MotorSample> motor_profile;
+    std::vector<std::int32_t> blocked_pockets;
 };
 
 // Called between chunks of steps (at least every ~0.1 s of wall time): progress in [0, 1] and a

@@ -453,8 +453,12 @@ namespace {
 // overlap guard at 0.36 s), but the spoons paddle the seed mass up the channel out of the
 // chamber: at 2 s the seeds lay between 0 and 120 deg (filling ends at 42.5, brush comb at 72.5),
 // only 63 of 242 are in the seed region at 3 s, the 5 spoons between readout and release carry
-// none and 3 seeds were released. The chamber/brush layout needs an escape for the seeds the
-// spoons push out of the seed mass before this passes (run with --gtest_also_run_disabled_tests).
+// none and 3 seeds were released. Opening the channel inwards up to the comb (no hub there)
+// changes nothing (0 filled), so the fill itself fails: the 8.6 mm volume-equivalent sphere fits
+// the filling slot (cup 3.6 + finger 6 mm = 9.6 mm) only from the open top of the spoon, the
+// slot's ends being 6 mm wide, and gravity lies in the plate plane. Needs flat (multi-sphere)
+// seeds or a reading of W / the filling opening that admits a sphere; and an escape for the seeds
+// the spoons push out of the seed mass (run with --gtest_also_run_disabled_tests).
 TEST(FingerSpoonGeometry, DISABLED_DemTurningPlateFillsSpoonsAndReleasesAtTheOutlet) {
     const scene::Scene s = default_scene();
     const auto g = build(s);

@@ -1,4 +1,4 @@
-// Small SVG charts drawn by hand (no charting dependency): histogram, scatter, contour.
+// Small SVG charts drawn by hand (no charting dependency): histogram, scatter, contour, lines.
 "use strict";
 
 const Charts = (() => {
@@ -176,5 +176,48 @@ const Charts = (() => {
     return svg;
   }
 
-  return { histogram, scatter, curve, contour, ticks };
+  // Lines over a shared x axis: series [{x: [], y: [], label, color, step, dots}]; step draws a
+  // staircase (cumulative counts), dots draws points instead of a line (pocket readings).
+  function lines(series, opts = {}) {
+    const W = opts.width || 560, H = opts.height || 260;
+    const svg = frame(W, H);
+    svg.classList.add("lines");
+    const box = { x0: 56, x1: W - 12, y0: 18, y1: H - 42 };
+    const xs = series.flatMap(s => s.x).filter(Number.isFinite);
+    const ys = series.flatMap(s => s.y).filter(Number.isFinite);
+    let xlo = Math.min(...xs), xhi = Math.max(...xs), ylo = Math.min(0, ...ys), yhi = Math.max(...ys);
+    if (!(xhi > xlo)) { xlo -= 1; xhi += 1; }
+    if (!(yhi > ylo)) { yhi = ylo + 1; }
+    const { sx, sy } = axes(svg, box, [xlo, xhi], [ylo, yhi + (yhi - ylo) * 0.05], opts.xlabel || "x", opts.ylabel || "y");
+    const palette = ["#2271b1", "#b26200", "#2c6e49", "#b32d2e"];
+    series.forEach((s, k) => {
+      const colour = s.color || palette[k % palette.length];
+      const pts = s.x.map((x, i) => [x, s.y[i]]).filter(p => Number.isFinite(p[0]) && Number.isFinite(p[1]));
+      if (s.dots) {
+        const g = el("g", { class: "dots", fill: colour }, svg);
+        for (const p of pts) el("circle", { cx: sx(p[0]), cy: sy(p[1]), r: 2.2 }, g);
+      } else if (pts.length) {
+        let d = `M${sx(pts[0][0]).toFixed(1)},${sy(pts[0][1]).toFixed(1)}`;
+        for (let i = 1; i < pts.length; i++) {
+          if (s.step) d += `H${sx(pts[i][0]).toFixed(1)}`;
+          d += `${s.step ? "V" : `L${sx(pts[i][0]).toFixed(1)},`}${sy(pts[i][1]).toFixed(1)}`;
+        }
+        el("path", { d, stroke: colour, fill: "none", "stroke-width": 1.5, class: "series" }, svg);
+      }
+      el("text", { x: box.x0 + 8 + 150 * k, y: 12, fill: colour }, svg).textContent = s.label || "";
+    });
+    return svg;
+  }
+
+  // Counts of values in `bins` equal bins over [0, max]: {edges, counts}.
+  function bin(values, bins = 30, max) {
+    const v = values.filter(Number.isFinite);
+    const hi = max || Math.max(1e-12, ...v);
+    const edges = Array.from({ length: bins + 1 }, (_, i) => hi * i / bins);
+    const counts = new Array(bins).fill(0);
+    for (const x of v) counts[Math.min(bins - 1, Math.max(0, Math.floor(x / hi * bins)))] += 1;
+    return { edges, counts };
+  }
+
+  return { histogram, scatter, curve, contour, lines, bin, ticks };
 })();

@@ -1,4 +1,6 @@
-// Jobs: the live job list and one job's detail (indices with intervals, spacing histogram).
+// Jobs: the live job list and one job's detail (indices with intervals, spacing histogram; for DEM
+// levels the progress while it runs, then releases and pocket occupancy over time, the peak
+// contact force histogram with its damage threshold, shaft torque and power, from /trace/data).
 "use strict";
 
 const JobsPage = (() => {
@@ -100,8 +102,8 @@ const JobsPage = (() => {
       const job = await Api.get(`/v1/jobs/${encodeURIComponent(id)}`);
       const terminal = ["succeeded", "failed", "cancelled"].includes(job.state);
       const head = `<div class="card"><dl class="kv">
-        <dt>state</dt><dd id="job-state">${Fmt.state(job.state)} ${terminal ? "" : Fmt.bar(job.progress)}
-          <span class="muted">${Fmt.esc(job.stage || "")}</span></dd>
+        <dt>state</dt><dd id="job-state">${Fmt.state(job.state)} ${terminal ? "" : `<span id="job-progress" data-progress="${Number(job.progress || 0)}">${Fmt.bar(job.progress)} ${Fmt.num(100 * (job.progress || 0), 1)} %</span>`}
+          <span class="muted" id="job-stage">${Fmt.esc(job.stage || "")}</span></dd>
         <dt>device</dt><dd>${Fmt.esc(job.device)}</dd><dt>fidelity</dt><dd>${Fmt.esc(job.fidelity)}</dd>
         <dt>name</dt><dd>${Fmt.esc(job.name || "")}</dd><dt>tags</dt><dd>${Fmt.esc((job.tags || []).join(", "))}</dd>
         <dt>attempts</dt><dd>${job.attempts ?? 0} of ${job.max_attempts ?? "?"}</dd>
@@ -146,9 +148,16 @@ const JobsPage = (() => {
       <div class="grid">
         <div class="card"><h3>Kinematics</h3>${kvBlock(result.kinematics)}</div>
         ${result.compensation ? `<div class="card"><h3>Compensation</h3>${kvBlock(result.compensation)}</div>` : ""}
-        <div class="card"><h3>Level settings</h3>${kvBlock(result.level_settings)}
+        <div class="card"><h3>Level settings</h3>${settingsTable(result.level_settings)}
           ${(result.warnings || []).length ? `<h3>Warnings</h3><ul>${result.warnings.map(w => `<li>${Fmt.esc(w)}</li>`).join("")}</ul>` : ""}</div>
       </div>
+      ${String(result.fidelity || "").startsWith("dem") ? `<div id="dem-plots" class="grid">
+        <div class="card"><h3>Releases and pocket occupancy</h3><div id="dem-events">loading…</div></div>
+        <div class="card"><h3>Peak contact force per seed</h3><div id="dem-peaks">loading…</div></div>
+        <div class="card"><h3>Shaft torque and power</h3><div id="dem-torque">loading…</div><div id="dem-power"></div></div>
+        </div>
+        <p><a id="xdmf-link" href="/v1/jobs/${encodeURIComponent(id)}/trace.xdmf">XDMF for ParaView</a> ·
+          <a id="geometry-link" href="/v1/jobs/${encodeURIComponent(id)}/geometry.stl">meter parts (STL)</a></p>` : ""}
       <details><summary>job document</summary><pre>${Fmt.esc(JSON.stringify(job.document, null, 2))}</pre></details>`;
     const h = result.spacing_histogram;
     if (h && h.counts && h.counts.length) {
@@ -159,6 +168,66 @@ const JobsPage = (() => {
     } else {
       box.querySelector("#histogram").textContent = "no spacings recorded";
     }
+    if (String(result.fidelity || "").startsWith("dem")) await demPlots(box, id, result);
+  }
+
+  function settingsTable(settings) {
+    const rows = Object.entries(settings || {}).map(([k, v]) =>
+      `<tr><td>${Fmt.esc(k)}</td><td class="${typeof v === "number" ? "num" : ""}">${typeof v === "number" ? Fmt.num(v, 4) : Fmt.esc(typeof v === "object" ? JSON.stringify(v) : v)}</td></tr>`).join("");
+    return `<table id="level-settings"><thead><tr><th>setting</th><th>value</th></tr></thead><tbody>${rows}</tbody></table>`;
+  }
+
+  // One trace column (all rows, pooled over replicates) through /trace/data.
+  async function column(id, path) {
+    let out = [], start = 0;
+    for (;;) {
+      const page = await Api.get(`/v1/jobs/${encodeURIComponent(id)}/trace/data` + Api.query({ path, start, count: 100000 }));
+      out = out.concat(page.data);
+      start += page.count;
+      if (!page.count || start >= page.shape[0]) return out;
+    }
+  }
+
+  async function demPlots(box, id, result) {
+    const get = path => column(id, path).catch(() => null);
+    const [evTime, evKind, evRep, rdTime, rdSeeds, rdRep, peaks, threshold, sTime, torque, power, sRep] = await Promise.all([
+      get("/dem/events/time_s"), get("/dem/events/kind"), get("/dem/events/replicate"),
+      get("/dem/readings/time_s"), get("/dem/readings/seeds"), get("/dem/readings/replicate"),
+      get("/dem/peaks/max_contact_force_n"), get("/dem/runs/damage_force_threshold_n"),
+      get("/dem/series/time_s"), get("/dem/series/shaft_torque_nm"), get("/dem/series/shaft_power_w"),
+      get("/dem/series/replicate")]);
+    const holder = sel => box.querySelector(sel);
+    if (!evTime) {
+      for (const sel of ["#dem-events", "#dem-peaks", "#dem-torque"]) holder(sel).textContent = "this trace has no /dem group";
+      return;
+    }
+    // Replicate 0 over time: cumulative releases (a staircase) and the seeds of each pocket reading.
+    const t = [], n = [];
+    evTime.forEach((x, i) => { if (evKind[i] === 0 && evRep[i] === 0) { t.push(x); n.push(t.length); } });
+    const rt = [], rs = [];
+    (rdTime || []).forEach((x, i) => { if (rdRep[i] === 0) { rt.push(x); rs.push(rdSeeds[i]); } });
+    holder("#dem-events").textContent = "";
+    holder("#dem-events").appendChild(Charts.lines([
+      { x: [0].concat(t), y: [0].concat(n), step: true, label: "seeds released (cumulative)" },
+      { x: rt, y: rs, dots: true, label: "seeds per pocket at readout" }],
+      { xlabel: "simulated time (s)", ylabel: "seeds" }));
+    const limit = (threshold || []).find(v => v > 0);
+    const forces = peaks || [];
+    holder("#dem-peaks").textContent = "";
+    if (forces.length) {
+      const h = Charts.bin(forces, 30, Math.max(...forces, limit || 0) * 1.05);
+      holder("#dem-peaks").appendChild(Charts.histogram(h.edges, h.counts, { xlabel: "largest contact force (N)",
+        ylabel: "seeds", marks: limit ? [{ value: limit, label: `damage threshold ${Fmt.num(limit, 2)} N` }] : [] }));
+    } else {
+      holder("#dem-peaks").textContent = "no seeds recorded";
+    }
+    const st = [], tq = [], pw = [];
+    (sTime || []).forEach((x, i) => { if (sRep[i] === 0) { st.push(x); tq.push(torque[i]); pw.push(power[i]); } });
+    holder("#dem-torque").textContent = "";
+    holder("#dem-torque").appendChild(Charts.lines([{ x: st, y: tq, label: "shaft torque (N m)" }],
+      { xlabel: "simulated time (s)", ylabel: "torque (N m)", height: 200 }));
+    holder("#dem-power").appendChild(Charts.lines([{ x: st, y: pw, label: "shaft power (W)", color: "#b26200" }],
+      { xlabel: "simulated time (s)", ylabel: "power (W)", height: 200 }));
   }
 
   return { list, detail };

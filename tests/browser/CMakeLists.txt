@@ -6,12 +6,18 @@ if(NOT SOWSIM_NODE OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_modules/playwr
   return()
 endif()
 
-foreach(test_name dashboard sweep_page)
+foreach(test_name dashboard sweep_page dem_job_page)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}.test.mjs)
     add_test(NAME browser.${test_name}
              COMMAND ${SOWSIM_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}.test.mjs
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-    set_tests_properties(browser.${test_name} PROPERTIES LABELS browser TIMEOUT 180
+    # A DEM job page waits for bounded DEM jobs (< 60 s each), possibly of several devices.
+    if(test_name STREQUAL "dem_job_page")
+      set(timeout 400)
+    else()
+      set(timeout 180)
+    endif()
+    set_tests_properties(browser.${test_name} PROPERTIES LABELS browser TIMEOUT ${timeout}
       ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR};SOWSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()

@@ -28,6 +28,7 @@ cases = harness.Cases()
 S = None
 RAN = {}        # device -> succeeded job
 SKIPPED = {}    # device -> reason
+SUBMITTED = {}  # device -> dem_coarse job id
 SPACINGS = int(os.environ.get("SOWSIM_DEM_TEST_SPACINGS", "22"))
 JOB_TIMEOUT_S = float(os.environ.get("SOWSIM_DEM_TEST_TIMEOUT_S", "120"))
 
@@ -110,6 +111,7 @@ def dem_coarse_jobs_per_device():
             print("  SKIP %s: %s" % (device, SKIPPED[device]))
             continue
         submitted[device] = (r.json()["id"], time.time())
+        SUBMITTED[device] = r.json()["id"]
     # One worker runs them in turn; each must finish well inside its budget.
     done = S.wait_jobs([jid for jid, _ in submitted.values()], timeout_s=JOB_TIMEOUT_S * max(1, len(submitted)))
     for device, (jid, t0) in submitted.items():
@@ -126,6 +128,7 @@ def dem_coarse_jobs_per_device():
 
 @cases.case
 def results_state_the_level_and_conserve_seeds():
+    assert RAN, "no device ran dem_coarse (see dem_coarse_jobs_per_device)"
     for device, job in RAN.items():
         r = S.get("/v1/jobs/%s/result" % job["id"])
         assert r.status == 200, (r.status, r.body[:300])
@@ -153,6 +156,7 @@ def results_state_the_level_and_conserve_seeds():
 @cases.case
 def trace_has_the_documented_dem_datasets_and_xdmf():
     import h5py
+    assert RAN, "no device ran dem_coarse (see dem_coarse_jobs_per_device)"
     rows = documented_dem()
     assert len(rows) >= 45, len(rows)
     for device, job in RAN.items():
@@ -224,9 +228,19 @@ def trace_has_the_documented_dem_datasets_and_xdmf():
 
 @cases.case
 def geometry_routes_serve_parsable_stl():
-    for device, job in RAN.items():
-        jid = job["id"]
+    # Geometry needs only the job's document: every device with a builder, whatever its run did.
+    built = {d: j for d, j in SUBMITTED.items() if "not built yet" not in SKIPPED.get(d, "")}
+    if not built:
+        for device in devices():
+            r = S.submit(harness.example_document(device))
+            if r.status == 201:
+                built[device] = r.json()["id"]
+    assert built, "no job to take the geometry of"
+    for device, jid in sorted(built.items()):
         r = S.get("/v1/jobs/%s/geometry" % jid)
+        if r.status == 422 and "not built yet" in r.body.decode():
+            print("  SKIP %s geometry: not built yet" % device)
+            continue
         assert r.status == 200, (r.status, r.body[:300])
         g = r.json()
         assert g["parts"], g

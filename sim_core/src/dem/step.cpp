@@ -158,6 +158,11 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     for (const auto& r : removals)
         region_boxes.push_back(r.config.region);
     const bool any_region = !region_boxes.empty();
+    Box region_union{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+    for (const Box& b : region_boxes) {
+        region_union.min = region_union.min.cwiseMin(b.min);
+        region_union.max = region_union.max.cwiseMax(b.max);
+    }
     std::int64_t done = 0;
     double t_int = 0, t_pair = 0, t_wall = 0;
     const auto t_begin = Clock::now();
@@ -347,15 +352,33 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     e.wz[i] += h * e.tz[i] * ii;
                     sum += e.vx[i] + e.vy[i] + e.vz[i] + e.wx[i] + e.wy[i] + e.wz[i] + e.x[i] +
                            e.y[i] + e.z[i];
-                    if (any_region) {
-                        const int r = region_of(region_boxes, e.x[i], e.y[i], e.z[i]);
-                        if (r >= 0)
-                            tb.removed.push_back(
-                                {static_cast<double>(step_now + 1) * dt, BodyId{e.body_id[i]},
-                                 RegionIdx{static_cast<std::uint32_t>(r)},
-                                 Vec3(e.x[i], e.y[i], e.z[i]), Vec3(e.vx[i], e.vy[i], e.vz[i]),
-                                 e.mass[i], std::sqrt(e.peak_f2[i])});
-                    }
+                }
+                if (any_region) {
+                    // a vectorised screen against the regions' bounding box, then the exact test
+                    // over this thread's range only when a centre lies in it
+                    const double* __restrict px = e.x.data();
+                    const double* __restrict py = e.y.data();
+                    const double* __restrict pz = e.z.data();
+                    const double x0 = region_union.min.x(), x1 = region_union.max.x();
+                    const double y0 = region_union.min.y(), y1 = region_union.max.y();
+                    const double z0 = region_union.min.z(), z1 = region_union.max.z();
+                    int near = 0;
+#pragma omp simd reduction(| : near)
+                    for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
+                        near |= (px[i] >= x0) & (px[i] <= x1) & (py[i] >= y0) & (py[i] <= y1) &
+                                (pz[i] >= z0) & (pz[i] <= z1);
+                    if (near)
+                        for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i) {
+                            if (e.owner[i] >= 0)
+                                continue;
+                            const int r = region_of(region_boxes, e.x[i], e.y[i], e.z[i]);
+                            if (r >= 0)
+                                tb.removed.push_back(
+                                    {static_cast<double>(step_now + 1) * dt, BodyId{e.body_id[i]},
+                                     RegionIdx{static_cast<std::uint32_t>(r)},
+                                     Vec3(e.x[i], e.y[i], e.z[i]), Vec3(e.vx[i], e.vy[i], e.vz[i]),
+                                     e.mass[i], std::sqrt(e.peak_f2[i])});
+                        }
                 }
                 if (!std::isfinite(sum)) {
                     for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)

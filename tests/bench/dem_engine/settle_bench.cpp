@@ -1,7 +1,7 @@
 // Engine developer's benchmark: the LIGGGHTS "settle" scene (bench/liggghts/in.settle) with the
 // same physics, timed per phase. Not VERIFY's comparison benchmark (tests/bench/dem/); this one
 // prints the engine's own time split to guide optimisation.
-//   dem_engine_settle [csv] [threads] [n1] [n2]
+//   dem_engine_settle [csv] [threads] [n1] [n2] [ly] [dt] [removal regions]
 #include "sowsim/dem/simulation.hpp"
 
 #include <chrono>
@@ -18,8 +18,7 @@ using namespace sowsim::dem;
 
 int main(int argc, char** argv) {
     const std::string csv =
-        argc > 1 ? argv[1]
-                 : std::string(SOWSIM_LIGGGHTS_DATA_DIR) + "/settle_mono_5000.csv";
+        argc > 1 ? argv[1] : std::string(SOWSIM_LIGGGHTS_DATA_DIR) + "/settle_mono_5000.csv";
     const int threads = argc > 2 ? std::atoi(argv[2]) : 1;
     const long n1 = argc > 3 ? std::atol(argv[3]) : 17113;
     const long n2 = argc > 4 ? std::atol(argv[4]) : 20000;
@@ -75,6 +74,10 @@ int main(int argc, char** argv) {
     (void)sim->add_plane(*geometry::Plane::create(Vec3(w, 0, 0), Vec3(-1, 0, 0)), wo);
     (void)sim->add_plane(*geometry::Plane::create(Vec3(0, 0, 0), Vec3(0, 1, 0)), wo);
     (void)sim->add_plane(*geometry::Plane::create(Vec3(0, ly, 0), Vec3(0, -1, 0)), wo);
+    // optional 8th argument: that many removal regions no sphere enters (the per-step test's cost)
+    const int regions = argc > 7 ? std::atoi(argv[7]) : 0;
+    for (int k = 0; k < regions; ++k)
+        (void)sim->add_removal_region({Box{Vec3(-1.0, -1.0, 0.5 + k), Vec3(1.0, 1.0, 0.9 + k)}});
     for (const auto& p : ps) {
         auto r =
             sim->add_sphere({0.5 * p.d, seed, Vec3(p.x, p.y, p.z), Vec3::Zero(), Vec3::Zero()});

@@ -49,7 +49,10 @@ TEST(DemDeterminism, RepeatedRunsBitIdenticalTwoThreads) {
     expect_identical(run_bed(2, 4000), run_bed(2, 4000));
 }
 
-TEST(DemDeterminism, IsolatedPairIdenticalAcrossThreadCounts) {
+// Forty isolated colliding pairs spread along x: the static split gives each thread its own rows,
+// and every sphere's force comes from one contact, so 1 and 2 threads agree bit for bit (the
+// header's promise for spheres whose contacts do not straddle two threads).
+TEST(DemDeterminism, IsolatedPairsIdenticalAcrossThreadCounts) {
     dem::ParticleSnapshot snaps[2];
     for (int t = 1; t <= 2; ++t) {
         dem::MaterialTable mats;
@@ -59,12 +62,21 @@ TEST(DemDeterminism, IsolatedPairIdenticalAcrossThreadCounts) {
         cfg.threads = t;
         cfg.contact.rolling = dem::RollingModel::cdt;
         auto sim = make_simulation(cfg, mats);
-        add_sphere(sim, 0.002, m, Vec3(-0.0025, 0, 0), Vec3(0.5, 0.1, 0), Vec3(0, 30, 5));
-        add_sphere(sim, 0.002, m, Vec3(0.0025, 0.001, 0), Vec3(-0.5, 0, 0.05), Vec3(10, 0, 0));
+        for (int p = 0; p < 40; ++p) {
+            const double x = -0.4 + 0.02 * p;
+            add_sphere(sim, 0.002, m, Vec3(x - 0.0025, 0, 0), Vec3(0.5, 0.1 * (p % 3), 0),
+                       Vec3(0, 30, 5));
+            add_sphere(sim, 0.002, m, Vec3(x + 0.0025, 0.001, 0), Vec3(-0.5, 0, 0.05),
+                       Vec3(10, 0, 0));
+        }
         ASSERT_TRUE(run_ok(sim, 3000));
+        EXPECT_EQ(sim.timings().rebuilds > 0, true);
         snaps[t - 1] = sim.snapshot();
     }
     expect_identical(snaps[0], snaps[1]);
+    // they did collide: the pairs separated with changed velocities
+    ASSERT_EQ(snaps[0].size(), 80u);
+    EXPECT_LT(snaps[0].vx[0], 0.45);
 }
 
 TEST(DemDeterminism, DenseBedBulkAgreesAcrossThreadCounts) {

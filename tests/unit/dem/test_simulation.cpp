@@ -1,5 +1,5 @@
 // Engine unit tests: time-step refusal, guards, a bouncing sphere, an elastic collision, wall
-// loads, rigid-clump free rotation, the contact-model registry and inserters.
+// loads and moving-wall work, the symmetric top, the contact-model registry and inserters.
 #include "test_helpers.hpp"
 
 #include "sowsim/geometry/primitives.hpp"
@@ -155,44 +155,70 @@ TEST(Walls, RestingSphereLoadsThePlaneWithItsWeight) {
     EXPECT_NEAR(load.force_n.z(), -w, 1e-6 * w);
     EXPECT_EQ(load.contacts, 1);
     EXPECT_NEAR(sim.velocity(*id).norm(), 0.0, 1e-6);
-    EXPECT_NEAR(load.power_w, 0.0, 1e-15);
 }
 
-// Torque-free asymmetric rigid body: |L| exact (angular momentum is only rotated, never scaled)
-// and E_rot to O(dt^2).
-TEST(Clumps, TorqueFreeRotationKeepsAngularMomentumAndEnergy) {
+// Torque-free symmetric top (a dumbbell: I_1 < I_2 = I_3): the symmetry axis precesses about the
+// fixed angular momentum L at |L| / I_2 keeping its angle to L (Landau & Lifshitz, Mechanics, 33).
+// The integrator's orientation is compared with that closed form, which an error in the rotor
+// splitting, the inertia or the frame conventions would miss.
+TEST(Clumps, SymmetricTopPrecessesAtLOverI) {
     auto s = materials(0.5, 0.3, 0.5, 0.3);
     auto sim = make(config(1e-5, Vec3::Zero()), s);
-    auto t = ClumpTemplate::create({{Vec3(0, 0, 0), 0.003},
-                                    {Vec3(0.004, 0.001, 0), 0.002},
-                                    {Vec3(-0.001, 0.003, 0.002), 0.0015}},
-                                   2600.0);
+    auto t =
+        ClumpTemplate::create({{Vec3(-0.003, 0, 0), 0.002}, {Vec3(0.003, 0, 0), 0.002}}, 2600.0);
     ASSERT_TRUE(t.ok());
     const Vec3 inertia = t->principal_inertia_kg_m2();
-    EXPECT_LT(inertia[0] * 1.05, inertia[1]); // genuinely asymmetric
-    EXPECT_LT(inertia[1] * 1.05, inertia[2]);
+    // the odd moment out is the symmetry axis
+    int sym = 0;
+    for (int k = 0; k < 3; ++k)
+        if (std::abs(inertia[k] - inertia[(k + 1) % 3]) > 1e-3 * inertia[k] &&
+            std::abs(inertia[k] - inertia[(k + 2) % 3]) > 1e-3 * inertia[k])
+            sym = k;
+    const double i_t = inertia[(sym + 1) % 3];
+    ASSERT_NEAR(inertia[(sym + 2) % 3], i_t, 1e-9 * i_t);
     auto ti = sim.add_template(*t);
     ASSERT_TRUE(ti.ok());
     ClumpSpec spec;
     spec.clump = *ti;
     spec.material = s.grain;
-    spec.angular_velocity_rad_s = Vec3(20.0, 35.0, -15.0);
+    spec.angular_velocity_rad_s = Vec3(160.0, 100.0, -40.0);
     auto id = sim.add_clump(spec);
     ASSERT_TRUE(id.ok());
-    const Vec3 l0 = sim.angular_momentum(*id);
-    const double e0 = sim.energies().rotational_j;
-    ASSERT_GT(e0, 0.0);
-    double worst_e = 0.0;
+    const Vec3 l = sim.angular_momentum(*id);
+    auto axis = [&] { return Vec3(sim.orientation(*id).toRotationMatrix().col(sym)); };
+    const Vec3 e0 = axis();
+    ASSERT_GT(e0.cross(l.normalized()).norm(), 0.3); // a real precession cone
+    double worst = 0.0;
     for (int k = 0; k < 20; ++k) {
         ASSERT_TRUE(sim.run(1000).ok());
-        worst_e = std::max(worst_e, std::abs(sim.energies().rotational_j / e0 - 1.0));
+        const Vec3 want = Eigen::AngleAxisd(l.norm() / i_t * sim.time_s(), l.normalized()) * e0;
+        worst = std::max(worst, std::acos(std::min(1.0, axis().dot(want))));
     }
-    const Vec3 l1 = sim.angular_momentum(*id);
-    EXPECT_LT((l1 - l0).norm(), 1e-12 * l0.norm());
-    EXPECT_LT(worst_e, 1e-5);
-    // it tumbles: the angular velocity direction changed
-    EXPECT_LT(sim.angular_velocity(*id).normalized().dot(spec.angular_velocity_rad_s.normalized()),
-              0.999);
+    EXPECT_LT(worst, 1e-5); // rad, after 0.2 s (three and a half precession turns)
+    EXPECT_GT(l.norm() / i_t * sim.time_s(), 2.0 * kPi * 3.0);
+}
+
+// Work of a moving wall: a frictionless plane advancing at u hits a resting sphere elastically
+// (e = 1) and sends it off at 2 u; the wall's work equals the sphere's kinetic energy 2 m u^2.
+TEST(Walls, MovingWallWorkEqualsTheKineticEnergyItGives) {
+    auto s = materials(1.0, 0.0, 1.0, 0.0);
+    auto sim = make(config(2e-6, Vec3::Zero()), s);
+    const double u = 0.4;
+    geometry::TranslationSpec tr = geometry::TranslationSpec::constant(Vec3(0, 0, u));
+    WallOptions wo;
+    wo.material = s.wall;
+    wo.motion = *geometry::RigidMotion::create(std::nullopt, tr);
+    auto piston = sim.add_plane(*geometry::Plane::create(Vec3(0, 0, -0.001), Vec3::UnitZ()), wo);
+    ASSERT_TRUE(piston.ok());
+    const double r = 0.005;
+    auto id = sim.add_sphere({r, s.grain, Vec3(0, 0, r)});
+    ASSERT_TRUE(id.ok());
+    ASSERT_TRUE(sim.run(20000).ok()); // 0.04 s: contact and separation
+    ASSERT_EQ(sim.contact_count(), 0u);
+    const double m = sim.mass(*id);
+    EXPECT_NEAR(sim.velocity(*id).z(), 2.0 * u, 1e-3 * u);
+    EXPECT_NEAR(sim.wall_work_j(*piston), 2.0 * m * u * u, 2e-3 * 2.0 * m * u * u);
+    EXPECT_NEAR(sim.energies().kinetic_j(), sim.wall_work_j(*piston), 2e-3 * 2.0 * m * u * u);
 }
 
 TEST(Insertion, PolydisperseInserterIsSeededAndNonOverlapping) {

@@ -110,6 +110,7 @@ struct Layout {
     int columns = 0;
     bool paired = false;     // two spheres per column, at +/- y
     bool single_tip = false; // odd count: the -x tip column holds one sphere
+    int rows = 0;            // >= 3: a grid of rows across W (thin, wide seeds); else unused
 };
 
 Layout layout_of(int spheres, const SeedSize& s) {
@@ -118,6 +119,18 @@ Layout layout_of(int spheres, const SeedSize& s) {
     if (spheres % 2 == 0)
         return {spheres / 2, true, false};
     return {(spheres + 1) / 2, true, true};
+}
+
+// The layouts tried in turn: the columns of pairs first, then grids of 3, 4, .. rows across W,
+// which a seed much wider than thick needs (two rows of spheres no larger than T/2 leave its middle
+// empty).
+std::vector<Layout> candidate_layouts(int spheres, const SeedSize& s) {
+    std::vector<Layout> out = {layout_of(spheres, s)};
+    if (s.width_m > kPairedWidthRatio * s.thickness_m)
+        for (int rows = 3; 2 * rows <= spheres; ++rows)
+            if (spheres % rows == 0)
+                out.push_back({spheres / rows, false, false, rows});
+    return out;
 }
 
 struct Box3 {
@@ -177,6 +190,27 @@ std::vector<dem::ClumpSphere> place(const Layout& layout, const Profile& p, cons
     const double reach = nominal.x() - 0.5 * (r.front() + r.back());
     std::vector<dem::ClumpSphere> out;
     out.reserve(2 * n);
+    if (layout.rows >= 3) {
+        // Rows across W at v in [-1, 1]; each sphere's radius follows the thickness of the section
+        // across W as well (ellipse b x c: rho_y = sqrt(1 - c^2/b^2), the outer rows' spheres the
+        // osculating circles), and every row reaches the half-width of its column.
+        const int m = layout.rows;
+        const double cb = nominal.z() / nominal.y();
+        const double rho_y = std::min(kRhoMax, std::sqrt(std::max(0.0, 1.0 - cb * cb)));
+        for (int k = 0; k < n; ++k) {
+            const double x = reach * t[k];
+            const double yc = shear_m * (x / a_m) * (x / a_m);
+            const double half_width = nominal.y() * w[k] / w_max;
+            for (int j = 0; j < m; ++j) {
+                const double v = -1.0 + 2.0 * j / (m - 1);
+                const double g = std::sqrt(std::max(0.0, 1.0 - rho_y * rho_y * v * v));
+                const double rk = std::min(nominal.z() * h[k] / h_max * g, half_width);
+                const double z = p.cut_face ? rk - nominal.z() : 0.0;
+                out.push_back({dem::Vec3(x, yc + v * (half_width - rk), z), rk});
+            }
+        }
+        return out;
+    }
     for (int k = 0; k < n; ++k) {
         const double x = reach * t[k];
         const double yc = shear_m * (x / a_m) * (x / a_m);
@@ -270,13 +304,16 @@ std::string describe(SeedShape shape, const SeedSize& s) {
     return buf;
 }
 
-// Volume of the fullest clump (rho = 0) relative to the shape's: below 1 the count is too small.
+// Volume of the fullest clump (knob 0) relative to the shape's, the best over the layouts: below
+// 1 the count is too small.
 double fullest_ratio(SeedShape shape, const SeedSize& s, int spheres, double volume) {
     const Profile p = profile_of(shape);
-    const Layout layout = layout_of(spheres, s);
-    if (layout.columns < 2)
-        return 0.0;
-    return union_volume(shaped(layout, p, knobs_at(0.0, s), s), kSearchResolution) / volume;
+    double best = 0.0;
+    for (const Layout& layout : candidate_layouts(spheres, s))
+        if (layout.columns >= 2)
+            best = std::max(best, union_volume(shaped(layout, p, Knobs{}, s), kSearchResolution) /
+                                      volume);
+    return best;
 }
 
 bool extents_ok(const std::vector<dem::ClumpSphere>& spheres, const SeedSize& s) {
@@ -374,11 +411,11 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
     }
 
     const Profile p = profile_of(shape);
-    const Layout layout = layout_of(spheres, size);
+    const double target = fit.shape_volume_m3;
     auto too_few = [&](double ratio) {
         int need = spheres + 1;
         while (need <= kMaxSpheres &&
-               fullest_ratio(shape, size, need, fit.shape_volume_m3) < 1.0 - 0.5 * kVolumeTolerance)
+               fullest_ratio(shape, size, need, target) < 1.0 - 0.5 * kVolumeTolerance)
             ++need;
         char pct[32];
         std::snprintf(pct, sizeof pct, "%.1f", 100.0 * ratio);
@@ -388,47 +425,81 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
                              " % of the shape's volume within its extents; use at least " +
                              std::to_string(need) + " spheres");
     };
-    if (layout.columns < 2)
-        return too_few(0.0);
 
-    auto volume_at = [&](double knob) {
-        return union_volume(shaped(layout, p, knobs_at(knob, size), size), kSearchResolution);
-    };
-    const double target = fit.shape_volume_m3;
-    const double v_full = volume_at(0.0);
-    if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
-        return too_few(v_full / target);
-
-    // Bisection along the knob path (the union volume falls along it).
-    double knob = 0.0;
-    if (v_full > target) {
-        double lo = 0.0, hi = 2.0;
-        if (volume_at(hi) > target) {
-            knob = hi; // the thinnest, most gathered clump; the tolerance check below decides
-        } else {
-            for (int it = 0; it < 30; ++it) {
-                knob = 0.5 * (lo + hi);
-                const double v = volume_at(knob);
-                if (std::abs(v / target - 1.0) < kSearchTolerance)
-                    break;
-                (v > target ? lo : hi) = knob;
+    // The first layout that meets the tolerances wins; the columns of pairs come first.
+    double best_full = 0.0, overfill = 0.0;
+    for (const Layout& layout : candidate_layouts(spheres, size)) {
+        if (layout.columns < 2)
+            continue;
+        auto volume_at = [&](double knob) {
+            return union_volume(shaped(layout, p, knobs_at(knob, size), size), kSearchResolution);
+        };
+        const double v_full = volume_at(0.0);
+        best_full = std::max(best_full, v_full / target);
+        if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
+            continue;
+        // Bisection along the knob path (the union volume falls along it).
+        double knob = 0.0;
+        if (v_full > target) {
+            double lo = 0.0, hi = 2.0;
+            if (volume_at(hi) > target) {
+                knob = hi; // the thinnest, most gathered clump; the check below decides
+            } else {
+                for (int it = 0; it < 30; ++it) {
+                    knob = 0.5 * (lo + hi);
+                    const double v = volume_at(knob);
+                    if (std::abs(v / target - 1.0) < kSearchTolerance)
+                        break;
+                    (v > target ? lo : hi) = knob;
+                }
             }
         }
+        auto spheres_fit = shaped(layout, p, knobs_at(knob, size), size);
+        const double volume = union_volume(spheres_fit, kFinalResolution);
+        const double err = volume / target - 1.0;
+        if (std::abs(err) <= kVolumeTolerance && extents_ok(spheres_fit, size)) {
+            fit.spheres = std::move(spheres_fit);
+            fit.clump_volume_m3 = volume;
+            return fit;
+        }
+        if (overfill == 0.0 || std::abs(err) < std::abs(overfill))
+            overfill = err;
     }
-    fit.spheres = shaped(layout, p, knobs_at(knob, size), size);
-    fit.clump_volume_m3 = union_volume(fit.spheres, kFinalResolution);
-    const double err = fit.clump_volume_m3 / target - 1.0;
-    if (std::abs(err) > kVolumeTolerance || !extents_ok(fit.spheres, size)) {
-        char pct[32];
-        std::snprintf(pct, sizeof pct, "%+.1f", 100.0 * err);
-        return Error::at(ErrorCode::invalid_value, "/spheres",
-                         describe(shape, size) + ": " + std::to_string(spheres) +
-                             " spheres miss the shape's volume by " + pct +
-                             " % even with the thinnest, most gathered tips; two rows of spheres "
-                             "no larger than T/2 overfill short thick seeds at high counts: use "
-                             "fewer spheres (5..12 fit every preset class)");
+    if (overfill == 0.0)
+        return too_few(best_full);
+    char pct[32];
+    std::snprintf(pct, sizeof pct, "%+.1f", 100.0 * overfill);
+    return Error::at(ErrorCode::invalid_value, "/spheres",
+                     describe(shape, size) + ": " + std::to_string(spheres) +
+                         " spheres miss the shape's volume by " + pct +
+                         " % or its extents even with the thinnest, most gathered tips (spheres "
+                         "no larger than T/2 overfill short thick seeds at high counts): use "
+                         "fewer spheres (6..12 fit every preset class at its mean size)");
+}
+
+Result<SeedClumpFit> fit_seed_clump_near(SeedShape shape, const SeedSize& size, int spheres) {
+    auto first = fit_seed_clump(shape, size, spheres);
+    const bool count_error = !first.ok() && !first.error().fields.empty() &&
+                             first.error().fields.front().path == "/spheres";
+    if (first.ok() || spheres < 2 || spheres > kMaxSpheres || !count_error)
+        return first;
+    // Nearest counts first, more before fewer (a thin seed needs more, a short thick one fewer);
+    // counts whose fullest clump cannot hold the volume are skipped without a full fit.
+    const double volume = shape_volume(shape, size);
+    for (int step = 1; step < kMaxSpheres; ++step) {
+        for (int n : {spheres + step, spheres - step}) {
+            if (n < 2 || n > kMaxSpheres)
+                continue;
+            if (n > spheres && fullest_ratio(shape, size, n, volume) < 1.0 - 0.5 * kVolumeTolerance)
+                continue;
+            auto fit = fit_seed_clump(shape, size, n);
+            if (fit.ok())
+                return fit;
+        }
+        if (spheres + step > kMaxSpheres && spheres - step < 2)
+            break;
     }
-    return fit;
+    return first;
 }
 
 double seed_density_kg_m3(const SeedClumpFit& fit, double mass_kg) {

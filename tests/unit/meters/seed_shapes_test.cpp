@@ -181,6 +181,31 @@ TEST(SeedShapes, RefusesBadSizesAndCounts) {
     EXPECT_NE(four.error().message.find("at least 5"), std::string::npos) << four.error().message;
 }
 
+// A seed drawn thin from its class (flat large, W and T 2.5 sd from the mean) cannot hold its
+// volume in 8 spheres no larger than T/2; the near fit takes the nearest count that can.
+TEST(SeedShapes, ThinDrawnSeedTakesTheNearestCountThatFits) {
+    const SeedSize thin{10.28e-3, 6.94e-3, 2.53e-3};
+    auto eight = meters::fit_seed_clump(SeedShape::flat_kernel, thin, 8);
+    ASSERT_FALSE(eight.ok());
+    EXPECT_NE(eight.error().message.find("use at least 12"), std::string::npos)
+        << eight.error().message;
+    auto near = meters::fit_seed_clump_near(SeedShape::flat_kernel, thin, 8);
+    ASSERT_TRUE(near.ok()) << near.error().message;
+    EXPECT_GE(near->spheres.size(), 12u);
+    EXPECT_NEAR(near->clump_volume_m3 / near->shape_volume_m3, 1.0, 0.03);
+    const Eigen::Vector3d e = extents(near->spheres);
+    EXPECT_NEAR(e.x() / thin.length_m, 1.0, 0.02);
+    EXPECT_NEAR(e.y() / thin.width_m, 1.0, 0.02);
+    EXPECT_NEAR(e.z() / thin.thickness_m, 1.0, 0.02);
+    // a count that fits is kept as asked
+    auto mean = meters::fit_seed_clump_near(SeedShape::flat_kernel, mean_size(presets()[1].cls), 8);
+    ASSERT_TRUE(mean.ok());
+    EXPECT_EQ(mean->spheres.size(), 8u);
+    // sizes out of order are still refused, not searched
+    EXPECT_FALSE(
+        meters::fit_seed_clump_near(SeedShape::flat_kernel, {0.005, 0.006, 0.004}, 8).ok());
+}
+
 // Volume, extents, mass and inertia for every preset class at its mean size.
 TEST(SeedShapes, EveryPresetClassFitsVolumeExtentsMassAndInertia) {
     for (const auto& p : presets()) {

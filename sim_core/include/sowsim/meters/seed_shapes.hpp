@@ -47,6 +47,12 @@ struct SeedClumpFit {
 // The shape constants and volumes of each shape are stated in sim_core/src/meters/seed_shapes.cpp.
 Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int spheres);
 
+// fit_seed_clump at `spheres`, or else at the nearest count that meets the tolerances (more
+// spheres tried before fewer): a seed drawn thin from its class (T small against W) needs more
+// spheres than the class mean. The fit's spheres.size() is the count used; the first error when
+// no count up to 128 fits.
+Result<SeedClumpFit> fit_seed_clump_near(SeedShape shape, const SeedSize& size, int spheres);
+
 // The density that gives the fitted clump the mass `mass_kg` (mass / clump union volume); 0 when
 // the fit has no volume.
 double seed_density_kg_m3(const SeedClumpFit& fit, double mass_kg);

@@ -208,6 +208,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     RandomStream irng(seed, stream_id(replicate, Purpose::insertion));
     std::map<std::uint32_t, Attribution> attributed;
     std::vector<double> pending_boosts; // read-out times of detected misses
+    std::vector<double> max_opening(geo.parts.size(), 0.0); // sprung parts, at chunk ends
     std::map<std::uint32_t, double> peaks;
     std::int64_t counted_releases = 0;
     std::int64_t next_snapshot_step = settings.snapshot_every_steps > 0 ? 0 : -1;
@@ -463,6 +464,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                              {}};
         }
         obs.take_mean();
+        for (std::size_t w = 0; w < geo.parts.size(); ++w)
+            if (geo.parts[w].spring)
+                max_opening[w] = std::max(max_opening[w], sim.wall_opening_m(b.walls[w]));
         if (!ran) {
             if (ran.error().code == ErrorCode::simulation_diverged) {
                 // Where it happened: the deepest contact now (a jam names its part).
@@ -593,6 +597,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     s.push_back({"seeds_removed", std::to_string(rec.seeds_removed)});
     s.push_back({"seeds_in_box_at_end", std::to_string(rec.seeds_in_box_at_end)});
     s.push_back({"damage_force_threshold_n", num(damage_n)});
+    for (std::size_t w = 0; w < geo.parts.size(); ++w)
+        if (geo.parts[w].spring)
+            s.push_back({"max_opening_mm_" + geo.parts[w].name, num(1e3 * max_opening[w])});
     if (!blocked.empty()) {
         std::string list;
         for (auto p : blocked)

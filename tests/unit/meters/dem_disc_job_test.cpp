@@ -166,7 +166,7 @@ TEST(DemDiscJob, DISABLED_Profile) {
     auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
     ASSERT_TRUE(spec.ok());
     sowsim::meters::MeterRunSettings s;
-    s.shear_modulus_scale = 0.01;
+    s.shear_modulus_scale = 0.05;
     s.rayleigh_fraction = 0.35;
     s.max_simulated_s = std::getenv("SIM_S") ? std::atof(std::getenv("SIM_S")) : 0.5;
     s.releases_wanted = 1000;

@@ -114,15 +114,21 @@ def dem_coarse_jobs_per_device():
         SUBMITTED[device] = r.json()["id"]
     # One worker runs them in turn; each must finish well inside its budget.
     done = S.wait_jobs([jid for jid, _ in submitted.values()], timeout_s=JOB_TIMEOUT_S * max(1, len(submitted)))
+    failed = {}
     for device, (jid, t0) in submitted.items():
         job = done[jid]
         if job["state"] == "failed" and "not built yet" in json.dumps(job["error"]):
             SKIPPED[device] = "DEM builder not built yet (%s)" % job["error"].get("message", job["error"])
             print("  SKIP %s: %s" % (device, SKIPPED[device]))
             continue
-        assert job["state"] == "succeeded", (device, job["state"], job["error"])
+        if job["state"] != "succeeded":
+            failed[device] = "%s: %s" % (job["state"], (job["error"] or {}).get("detail", job["error"]))
+            print("  %s: %s %s" % (device, jid, failed[device][:300]))
+            continue
         RAN[device] = job
-        print("  %s: %s succeeded" % (device, jid))
+        print("  %s: %s succeeded in %.1f s" % (device, jid, time.time() - t0))
+    # Every device with a builder must run; the report above names each one that did not.
+    assert not failed, "dem_coarse failed for %s" % sorted(failed)
     assert RAN, "no device ran dem_coarse: %s" % SKIPPED
 
 

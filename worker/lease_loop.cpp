@@ -20,10 +20,12 @@ using std::chrono::milliseconds;
 using json = nlohmann::json;
 
 // Heartbeats come at a third of the lease (so two may be lost before it lapses), at most every
-// two seconds so progress stays fresh, and a running job gets its first after one second.
-constexpr milliseconds kMaxBeatInterval{2000};
+// 0.7 s: a user's cancel is answered on the next heartbeat and a DEM job must stop within a
+// second of it (the run polls the flag between chunks of a few tens of milliseconds). A running
+// job gets its first beat after half a second; analytic jobs end before that and send none.
+constexpr milliseconds kMaxBeatInterval{700};
 constexpr milliseconds kMinBeatInterval{200};
-constexpr milliseconds kFirstBeatAfterStart{1000};
+constexpr milliseconds kFirstBeatAfterStart{500};
 constexpr milliseconds kBeatRetry{500};
 constexpr milliseconds kMaxBackoff{5000};
 constexpr milliseconds kDeliverPatience{120000};

@@ -22,11 +22,11 @@ const std::vector<Route>& route_table() {
         add_job_routes(t);
         add_result_routes(t);
         add_trace_routes(t);
+        add_geometry_routes(t);
         add_worker_routes(t);
         add_sweep_routes(t);
         add_analysis_routes(t);
         add_schedule_routes(t);
-        add_geometry_routes(t);
         add_static_routes(t);
         return t;
     }();

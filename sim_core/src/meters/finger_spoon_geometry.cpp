@@ -475,8 +475,40 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
         "seed tube below the outlet: the fall to the belt is the free-flight stage",
         "gravity and centrifugal load on the finger follower (the engine's follower feels only "
         "the spring, the groove and the seeds)"};
+    // The filling slot: the cup's ends lie on the finger's closed line, so between them and the
+    // opened finger the slot is the filling opening wide; at the cup's deepest point W / 2 more.
+    // The design rule 1.5 w >= W >= 1.2 t sizes it to the seed's thickness: a flat seed drops into
+    // it edge-on through the spoon's inner end (which faces up at the bottom of the plate). The
+    // open top of the spoon faces along the horizontal axis, across gravity.
+    const double slot_end_mm = groove.filling_opening_mm;
+    const double slot_centre_mm = slot_end_mm + 1e3 * cup_depth;
+    double d_eq_min_mm = 1e9, t_min_mm = 1e9;
+    for (const analytic::SeedClass& c : p.seeds.classes) {
+        if (!(c.weight > 0.0))
+            continue;
+        d_eq_min_mm = std::min(d_eq_min_mm,
+                               std::cbrt(c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean));
+        t_min_mm = std::min(t_min_mm, c.thickness_mm.mean);
+    }
+    if (d_eq_min_mm > slot_end_mm)
+        out.one_sphere_refusal =
+            "one sphere per seed cannot represent the finger-spoon clamp: the filling slot "
+            "between the spoon's ends and the opened finger is " +
+            num(slot_end_mm) + " mm wide (" + num(slot_centre_mm) +
+            " mm at the cup's deepest point, W / 2 = " + num(1e3 * cup_depth) +
+            " mm more), sized to the seed's thickness (mean " + num(t_min_mm) +
+            " mm: a flat seed enters edge-on), while the volume-equivalent sphere (" +
+            num(d_eq_min_mm) +
+            " mm) could enter only through the spoon's open top, which faces along the "
+            "horizontal rotor axis, across gravity, so no spoon would fill; use dem_fine "
+            "(multi-sphere seeds fitted to length, width and thickness)";
+
     const double to_deg = 1.0 / kDeg;
     out.dimensions = {
+        {"filling_slot_end_mm", slot_end_mm},
+        {"filling_slot_centre_mm", slot_centre_mm},
+        {"seed_thickness_min_mm", t_min_mm},
+        {"seed_volume_equivalent_diameter_min_mm", d_eq_min_mm},
         {"spoon_pitch_deg", pitch * to_deg},
         {"spoon_pair_span_deg", footprint * to_deg},
         {"spoon_height_mm", 1e3 * spoon_height},

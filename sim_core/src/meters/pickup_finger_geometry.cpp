@@ -62,9 +62,14 @@ constexpr int kCornerSegments = 4;
 // Unpublished sizes (our readings, in `dimensions`).
 constexpr double kDeltaToThetaDeg = 225.0; // clamp closed (delta 45) at the bottom (theta 270)
 constexpr double kHousingClearanceM = 5e-3;
-constexpr double kSlotHalfM = 3e-3;       // box-wall slot around the passing splint
-constexpr double kFrontRoomM = 10e-3;     // splint at its widest gap to the front cover
-constexpr double kWallAfterOpenDeg = 5.0; // box wall after the drop opening
+constexpr double kSlotHalfM = 3e-3;   // box-wall slot around the passing splint
+constexpr double kFrontRoomM = 10e-3; // splint at its widest gap to the front cover
+// Box wall after the drop opening: a released tuber keeps the clamp's speed (omega R = 1.3 m/s)
+// while it leaves outwards under the centrifugal and gravity load (about 12 m/s^2 there), so it
+// needs about 25 deg of turn to clear the housing; a wall 5 deg after the opening pinched the
+// tuber between the splint and the wall's edge (whole-meter DEM run: overlap guard at 1.5 s).
+constexpr double kWallAfterOpenDeg = 30.0;
+constexpr double kOutletAheadM = 80e-3; // the outlet reaches this far along the tuber's carry
 constexpr double kRollerSpacingDeg = 10.0;
 constexpr double kStrokeHalfSpanDeg = 4.0;
 constexpr double kSplintPlateM = 2e-3; // steel splint under its 1 mm cover
@@ -441,7 +446,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene) {
 
     // --- outlet below the drop opening -----------------------------------------------------------
     const Vec3 release_point = frame.point(r_centre, release, 0.5e-3 * gaps.fill_mm);
-    const double x_lo = release_point.x() - 70e-3, x_hi = release_point.x() + 10e-3;
+    const double x_lo = release_point.x() - 70e-3, x_hi = release_point.x() + kOutletAheadM;
     double z_top = release_point.z();
     for (double x = x_lo; x <= x_hi; x += 1e-3)
         if (std::abs(x) < r_housing)

@@ -444,102 +444,44 @@ TEST(FingerSpoonGeometry, DemFingerClampsASeedAndReleasesItAtTheDrop) {
 
 namespace {
 
-// The whole meter turning (one sphere per seed, G x 0.01 as dem_coarse, contact parameters
-// assumed as above): seeds inserted over the chamber build the seed mass, the spoons pass through
-// it, and filled spoons release into the outlet.
-// DISABLED (open, 2026-12-17): it runs without a guard trip (3 s simulated, 47428 steps, 3.4 s
-// wall on 1 thread) since the chamber no longer widens beyond the housing (a seed riding on the
-// spoon's outer end was pinched where the wider chamber stepped, or ramped, back to the housing:
-// overlap guard at 0.36 s), but the spoons paddle the seed mass up the channel out of the
-// chamber: at 2 s the seeds lay between 0 and 120 deg (filling ends at 42.5, brush comb at 72.5),
-// only 63 of 242 are in the seed region at 3 s, the 5 spoons between readout and release carry
-// none and 3 seeds were released. Opening the channel inwards up to the comb (no hub there)
-// changes nothing (0 filled), so the fill itself fails: the 8.6 mm volume-equivalent sphere fits
-// the filling slot (cup 3.6 + finger 6 mm = 9.6 mm) only from the open top of the spoon, the
-// slot's ends being 6 mm wide, and gravity lies in the plate plane. Needs flat (multi-sphere)
-// seeds or a reading of W / the filling opening that admits a sphere; and an escape for the seeds
-// the spoons push out of the seed mass (run with --gtest_also_run_disabled_tests).
-TEST(FingerSpoonGeometry, DISABLED_DemTurningPlateFillsSpoonsAndReleasesAtTheOutlet) {
-    const scene::Scene s = default_scene();
-    const auto g = build(s);
-    const double mm = 1e-3;
-    const scene::MaterialRecord* maize =
-        scene::find_material("maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)");
-    dem::MaterialTable mats;
-    const auto ms =
-        mats.add({"maize", maize->density_kg_m3, 0.01 * maize->shear_modulus_pa, maize->poisson});
-    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
-    mats.set_pair(ms, mw, {0.5, 0.4, 0.01});
-    mats.set_pair(ms, ms, {0.5, 0.3, 0.01});
-    const double radius = 0.5 * std::cbrt(11.03 * 10.45 * 5.43) * mm;
-    dem::SimulationConfig cfg;
-    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(ms));
-    cfg.domain = g.domain;
-    cfg.threads = 1;
-    cfg.sample_every = 0;
-    cfg.guards.escape = dem::EscapePolicy::remove;
-    cfg.time_step_limits.max_impact_speed_m_s = 1.0;
-    auto sim = dem::Simulation::create(cfg, mats);
-    ASSERT_TRUE(sim.ok()) << sim.error().message;
-    for (const auto& p : g.parts) {
-        dem::WallOptions wo;
-        wo.name = p.name;
-        wo.material = mw;
-        wo.motion = p.motion;
-        if (p.spring) {
-            const auto& sp = *p.spring;
-            wo.spring = dem::WallSpring{sp.direction,
-                                        sp.mass_kg,
-                                        sp.preload_n,
-                                        sp.stiffness_n_m,
-                                        2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg),
-                                        sp.cam,
-                                        sp.phase_offset_rad,
-                                        sp.max_opening_m};
-        }
-        ASSERT_TRUE(sim->add_mesh(p.mesh, wo).ok()) << p.name;
-    }
-    dem::InserterConfig ins;
-    ins.region = g.seed_source;
-    ins.rate = 2000;
-    ins.max_count = g.seeds_to_keep;
-    ins.material = ms;
-    ins.diameters = dem::SizeDistribution::fixed(2 * radius);
-    ins.velocity_m_s = Eigen::Vector3d(0, 0, -0.2);
-    ASSERT_TRUE(sim->add_inserter(ins).ok());
-    auto out = sim->add_removal_region({g.outlet});
-    ASSERT_TRUE(out.ok());
-    const double T = 3.0;
-    auto run = sim->run_for(T);
-    ASSERT_TRUE(run.ok()) << run.error().message;
-    const auto released = sim->removal_status(*out).removed;
-    const auto inserted = sim->inserter_status(dem::InserterIdx{0}).inserted;
-    int in_region = 0;
-    for (auto id : sim->body_ids())
-        in_region += g.seed_region.contains(sim->position(id)) ? 1 : 0;
-    // Spoons now between the readout and the release: seeds within their capture radius.
-    const double turned = g.parts[g.rotor_part].motion.rotation_angle_rad(T);
-    int read = 0, filled = 0, total = 0;
-    for (const auto& pk : g.pockets) {
-        const double a = g.fill_start_rad +
-                         std::fmod(pk.phase0_rad + turned - g.fill_start_rad + 8 * kPi, 2 * kPi);
-        if (a < g.readout_rad || a > g.release_rad)
-            continue;
-        ++read;
-        const Eigen::Vector3d c = g.parts[g.rotor_part].motion.pose(T).apply(pk.centre_m);
-        int n = 0;
-        for (auto id : sim->body_ids())
-            n += (sim->position(id) - c).norm() < pk.capture_radius_m ? 1 : 0;
-        filled += n > 0 ? 1 : 0;
-        total += n;
-    }
-    std::printf("%.1f s: inserted %lld, alive %zu (in the seed region %d), released %lld; %d "
-                "spoons carrying: %d filled, %d seeds; %lld steps, %.1f s wall\n",
-                T, (long long)inserted, sim->body_count(), in_region, (long long)released, read,
-                filled, total, (long long)sim->step(), sim->timings().total_s);
-    EXPECT_GT(inserted, g.seeds_to_keep / 2);
-    EXPECT_GT(released, 0);
-    EXPECT_GT(filled, read / 2);
+double dimension(const meters::MeterGeometry& g, const std::string& name) {
+    for (const auto& [n, v] : g.dimensions)
+        if (n == name)
+            return v;
+    ADD_FAILURE() << "no dimension " << name;
+    return std::nan("");
+}
+
+// The filling slot against the one-sphere seed. The whole meter turning with one
+// volume-equivalent sphere per seed filled no spoon (3 s, 3 released, the spoons paddled the seed
+// mass up to the brush): the slot between the cup's ends and the opened finger is the 6 mm
+// filling opening (9.6 mm at the cup's deepest point), sized to a maize seed's thickness, so the
+// 8.55 mm sphere of the round-large class could enter only through the spoon's open top, which
+// faces along the horizontal axis. The builder says so (dem_coarse is refused on it, see
+// tests/unit/meters/dem_spoon_jobs_test.cpp); a class whose sphere fits the slot is not refused.
+TEST(FingerSpoonGeometry, OneSphereSeedCannotEnterTheFillingSlot) {
+    const auto g = build(default_scene());
+    EXPECT_DOUBLE_EQ(dimension(g, "filling_slot_end_mm"), 6.0);
+    EXPECT_NEAR(dimension(g, "filling_slot_centre_mm"), 6.0 + 0.5 * 7.2, 1e-12);
+    EXPECT_DOUBLE_EQ(dimension(g, "seed_thickness_min_mm"), 5.43);
+    const double d_eq = std::cbrt(11.03 * 10.45 * 5.43);
+    EXPECT_NEAR(dimension(g, "seed_volume_equivalent_diameter_min_mm"), d_eq, 1e-9);
+    EXPECT_GT(d_eq, dimension(g, "filling_slot_end_mm"));
+    EXPECT_LT(dimension(g, "seed_thickness_min_mm"), dimension(g, "filling_slot_end_mm"));
+    ASSERT_FALSE(g.one_sphere_refusal.empty());
+    EXPECT_NE(g.one_sphere_refusal.find("6 mm wide"), std::string::npos) << g.one_sphere_refusal;
+    EXPECT_NE(g.one_sphere_refusal.find("8.554 mm"), std::string::npos) << g.one_sphere_refusal;
+    EXPECT_NE(g.one_sphere_refusal.find("dem_fine"), std::string::npos);
+
+    // Round small maize: 7.29 x 6.31 x 3.52 mm, sphere 5.45 mm < 6 mm.
+    auto job = scene::parse_job_document(
+        R"({"fidelity": "analytic", "scene": {"device": "finger_spoon",
+            "seeds": {"mixture": [{"class": "maize_round_small"}]}}})");
+    ASSERT_TRUE(job.ok()) << job.error().message;
+    const auto small = build(job.value().scene);
+    EXPECT_NEAR(dimension(small, "seed_volume_equivalent_diameter_min_mm"),
+                std::cbrt(7.29 * 6.31 * 3.52), 1e-9);
+    EXPECT_TRUE(small.one_sphere_refusal.empty()) << small.one_sphere_refusal;
 }
 
 } // namespace

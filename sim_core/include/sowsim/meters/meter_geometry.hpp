@@ -114,6 +114,11 @@ struct MeterGeometry {
     // Derived dimensions the builder computed (name with unit, value), reported in results and
     // checked by tests: {"slot_length_mm", 2.3}, {"hull_sphere_radius_mm", ...}.
     std::vector<std::pair<std::string, double>> dimensions;
+
+    // Non-empty where the pockets cannot take the one-sphere (volume-equivalent) seed of
+    // dem_coarse at all, with the reason and its figures; run_meter refuses such a level
+    // (ErrorCode::unsupported) instead of reporting a fill rate of zero.
+    std::string one_sphere_refusal;
 };
 
 // The device's builder, dispatched on scene.device (one file per device).

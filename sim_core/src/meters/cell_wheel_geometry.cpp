@@ -27,6 +27,12 @@ constexpr double max_facet_rad = 4.0 * pi / 180.0;
 constexpr const char* wheel_material = "ABS (cell wheel, brush bristles)";
 constexpr const char* housing_material = "stainless steel (meter housing)";
 
+std::string num(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
 double wrap_2pi(double a) {
     a = std::fmod(a, 2.0 * pi);
     return a < 0.0 ? a + 2.0 * pi : a;
@@ -47,10 +53,11 @@ Result<geometry::TriangleMesh> brush_mesh(const detail::CellWheelLayout& L) {
     return mesh;
 }
 
-// Upstream and downstream walls and the two side plates of the seed box.
+// Upstream and downstream walls and the two side plates of the seed box. One row: the plates
+// stand over the rim, their lower edge an arc hopper_gap above it; several rows: at the faces.
 Result<geometry::TriangleMesh> hopper_mesh(const detail::CellWheelLayout& L) {
     detail::MeshBuilder m;
-    const double ys = 0.5 * L.wheel_width_m + L.side_gap_m;
+    const double ys = L.hopper_half_width_m;
     const double top = L.hopper_top_z_m;
     m.rectangle(Vec3(L.upstream_x_m, -ys, L.upstream_bottom_z_m), Vec3(0.0, 2.0 * ys, 0.0),
                 Vec3(0.0, 0.0, top - L.upstream_bottom_z_m), 1, 1);
@@ -59,29 +66,58 @@ Result<geometry::TriangleMesh> hopper_mesh(const detail::CellWheelLayout& L) {
         m.rectangle(Vec3(L.downstream_x_m, -ys, zb), Vec3(0.0, 2.0 * ys, 0.0),
                     Vec3(0.0, 0.0, top - zb), 1, 1);
     const double x_end = std::max(L.nip_x_m, L.downstream_x_m) + 5e-3;
-    const double z_low = L.hopper_low_z_m - 5e-3;
-    for (const double s : {-1.0, 1.0})
-        m.rectangle(Vec3(L.upstream_x_m, s * ys, z_low), Vec3(x_end - L.upstream_x_m, 0.0, 0.0),
-                    Vec3(0.0, 0.0, top - z_low), 1, 1);
+    if (ys > 0.5 * L.wheel_width_m) {
+        const double z_low = L.hopper_low_z_m - 5e-3;
+        for (const double s : {-1.0, 1.0})
+            m.rectangle(Vec3(L.upstream_x_m, s * ys, z_low), Vec3(x_end - L.upstream_x_m, 0.0, 0.0),
+                        Vec3(0.0, 0.0, top - z_low), 1, 1);
+    } else {
+        const double r = L.wheel_radius_m + L.hopper_gap_m;
+        const double a0 = std::asin(std::clamp(L.upstream_x_m / r, -1.0, 1.0));
+        const double a1 = std::asin(std::clamp(x_end / r, -1.0, 1.0));
+        const int n = std::max(2, static_cast<int>(std::ceil((a1 - a0) / max_facet_rad)));
+        for (const double s : {-1.0, 1.0}) {
+            std::vector<std::uint32_t> lo, hi;
+            for (int i = 0; i <= n; ++i) {
+                const double a = a0 + (a1 - a0) * i / n;
+                lo.push_back(m.vertex(Vec3(r * std::sin(a), s * ys, r * std::cos(a))));
+                hi.push_back(m.vertex(Vec3(r * std::sin(a), s * ys, top)));
+            }
+            for (int i = 0; i < n; ++i) {
+                m.triangle_facing(lo[i], lo[i + 1], hi[i + 1], Vec3(0.0, -s, 0.0));
+                m.triangle_facing(lo[i], hi[i + 1], hi[i], Vec3(0.0, -s, 0.0));
+            }
+        }
+    }
     return m.build("hopper");
 }
 
-// Cylindrical shell guard_gap above the rim from the brush contact to the guard end.
-Result<geometry::TriangleMesh> guard_mesh(const detail::CellWheelLayout& L) {
+// Guard segment k: a lip rising guard_lip_rise over its leading guard_lip_rad (lying over the
+// previous segment's end), then the shell guard_gap above the rim to the next segment's start.
+// The plate covers the row's cell band only: a seed a hull carries past the brush is not held
+// on the wheel and falls off its side (removed where it leaves the region of interest).
+Result<geometry::TriangleMesh> guard_segment_mesh(const detail::CellWheelLayout& L, int row,
+                                                  int k) {
     detail::MeshBuilder m;
     const double r = L.wheel_radius_m + L.guard_gap_m;
-    const double a0 = L.phi_brush_rad, a1 = L.phi_guard_end_rad;
-    const int n = std::max(1, static_cast<int>(std::ceil((a1 - a0) / max_facet_rad)));
-    const double y0 = -0.5 * L.wheel_width_m, y1 = 0.5 * L.wheel_width_m;
+    const double span = (L.phi_guard_end_rad - L.phi_brush_rad) / L.guard_segments;
+    const double a0 = L.phi_brush_rad + k * span;
+    const double a1 = std::min(L.phi_guard_end_rad, a0 + span + L.guard_lip_rad);
+    const double yc = L.row_centre_y_m(row);
+    const double y0 = yc - L.cell_band_half_m, y1 = yc + L.cell_band_half_m;
     std::vector<std::uint32_t> lo, hi;
-    for (int i = 0; i <= n; ++i) {
-        const double a = a0 + (a1 - a0) * i / n;
-        lo.push_back(m.vertex(Vec3(r * std::sin(a), y0, r * std::cos(a))));
-        hi.push_back(m.vertex(Vec3(r * std::sin(a), y1, r * std::cos(a))));
-    }
-    for (int i = 0; i < n; ++i)
+    auto add = [&](double a, double rr) {
+        lo.push_back(m.vertex(Vec3(rr * std::sin(a), y0, rr * std::cos(a))));
+        hi.push_back(m.vertex(Vec3(rr * std::sin(a), y1, rr * std::cos(a))));
+    };
+    add(a0, r + L.guard_lip_rise_m);
+    const double s0 = a0 + L.guard_lip_rad;
+    const int n = std::max(1, static_cast<int>(std::ceil((a1 - s0) / max_facet_rad)));
+    for (int i = 0; i <= n; ++i)
+        add(s0 + (a1 - s0) * i / n, r);
+    for (std::size_t i = 0; i + 1 < lo.size(); ++i)
         m.quad(lo[i], lo[i + 1], hi[i + 1], hi[i]);
-    return m.build("guard shell");
+    return m.build("guard segment " + std::to_string(k + 1) + " of row " + std::to_string(row + 1));
 }
 
 void add_bounds(geometry::Aabb& box, const geometry::TriangleMesh& mesh) {
@@ -111,9 +147,14 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     auto hopper = hopper_mesh(L);
     if (!hopper)
         return hopper.error();
-    auto guard = guard_mesh(L);
-    if (!guard)
-        return guard.error();
+    std::vector<geometry::TriangleMesh> guard;
+    for (int r = 0; r < L.rows; ++r)
+        for (int k = 0; k < L.guard_segments; ++k) {
+            auto seg = guard_segment_mesh(L, r, k);
+            if (!seg)
+                return seg.error();
+            guard.push_back(std::move(*seg));
+        }
 
     MeterGeometry out;
     auto wheel_motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitY(), L.omega_rad_s);
@@ -126,17 +167,37 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     add_bounds(box, *wheel);
     add_bounds(box, *brush);
     add_bounds(box, *hopper);
-    add_bounds(box, *guard);
+    std::size_t tri_guard = 0;
+    for (const auto& seg : guard) {
+        add_bounds(box, seg);
+        tri_guard += seg.triangle_count();
+    }
     const std::size_t tri_wheel = wheel->triangle_count(), tri_brush = brush->triangle_count(),
-                      tri_hopper = hopper->triangle_count(), tri_guard = guard->triangle_count();
+                      tri_hopper = hopper->triangle_count();
     out.parts.push_back(
         {"wheel", PartRole::rotor, std::move(*wheel), *wheel_motion, wheel_material, std::nullopt});
     out.parts.push_back({"brush", PartRole::driven, std::move(*brush), *brush_motion,
                          wheel_material, std::nullopt});
     out.parts.push_back({"hopper", PartRole::stationary, std::move(*hopper),
                          geometry::RigidMotion::stationary(), housing_material, std::nullopt});
-    out.parts.push_back({"guard", PartRole::stationary, std::move(*guard),
-                         geometry::RigidMotion::stationary(), housing_material, std::nullopt});
+    const double span = (L.phi_guard_end_rad - L.phi_brush_rad) / L.guard_segments;
+    for (int j = 0; j < L.rows * L.guard_segments; ++j) {
+        const int k = j % L.guard_segments;
+        const double mid = L.phi_brush_rad + (k + 0.5) * span;
+        SpringFollower plate;
+        plate.direction = Vec3(std::sin(mid), 0.0, std::cos(mid));
+        plate.mass_kg = L.guard_mass_kg;
+        plate.preload_n = L.guard_preload_n;
+        plate.stiffness_n_m = L.guard_stiffness_n_m;
+        plate.max_opening_m = L.guard_max_opening_m;
+        char name[32];
+        if (L.rows == 1)
+            std::snprintf(name, sizeof name, "guard_%02d", k + 1);
+        else
+            std::snprintf(name, sizeof name, "guard_r%d_%02d", j / L.guard_segments + 1, k + 1);
+        out.parts.push_back({name, PartRole::sprung, std::move(guard[static_cast<std::size_t>(j)]),
+                             geometry::RigidMotion::stationary(), housing_material, plate});
+    }
     out.rotor_part = 0;
 
     // Angles are measured from the upstream hopper wall, so the zones increase in the order a
@@ -168,23 +229,28 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
         }
     }
 
-    // Seed layer: inserted just above the layer top inside the hopper, counted over the layer.
-    const double margin = 0.5 * L.seed_length_m + 1.0 * mm;
-    const double src_lo = L.layer_top_z_m + 1.0 * mm;
-    const double src_hi = L.hopper_top_z_m - 5.0 * mm;
-    const Vec3 ba = L.brush_axis_point;
-    double x_right = L.downstream_x_m;
-    if (src_hi < ba.z()) { // the brush arc bounds the box on the right, nearest its axle at top
-        const double dz = ba.z() - src_hi;
-        x_right =
-            ba.x() -
-            std::sqrt(std::max(0.0, L.brush_contact_radius_m * L.brush_contact_radius_m - dz * dz));
+    // Seed layer: inserted anywhere in the hopper from just above the hull tops to 2 mm over the
+    // layer top, so the empty hopper fills where the seeds belong (a seed dropped from above
+    // the layer falls ~55 mm and meets a hull at ~1.1 m/s) and a top-up lands in the free space
+    // at the top of the bed; counted over the layer. The box keeps clear of the upstream wall,
+    // the side plates and the brush (its largest x free of the brush over the box's heights).
+    const double src_lo = R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * mm;
+    const double src_hi = L.layer_top_z_m + 2.0 * mm;
+    double x_right = L.upstream_x_m;
+    for (int i = 0; i <= 400; ++i) {
+        const double x = L.upstream_x_m + (L.nip_x_m - L.upstream_x_m) * i / 400.0;
+        bool clear = x <= L.downstream_x_m;
+        for (int k = 0; k <= 100 && clear; ++k)
+            clear = !L.inside_brush(x, src_lo + (src_hi - src_lo) * k / 100.0);
+        if (!clear)
+            break;
+        x_right = x;
     }
-    out.seed_source.min = Vec3(L.upstream_x_m + margin, -0.5 * L.wheel_width_m + margin, src_lo);
-    out.seed_source.max = Vec3(x_right - margin, 0.5 * L.wheel_width_m - margin, src_hi);
-    out.seed_region.min =
-        Vec3(L.upstream_x_m, -0.5 * L.wheel_width_m - L.side_gap_m, L.hopper_low_z_m);
-    out.seed_region.max = Vec3(L.nip_x_m, 0.5 * L.wheel_width_m + L.side_gap_m, L.layer_top_z_m);
+    const double ys = std::min(L.hopper_half_width_m, 0.5 * L.wheel_width_m) - 0.5 * mm;
+    out.seed_source.min = Vec3(L.upstream_x_m + 0.5 * mm, -ys, src_lo);
+    out.seed_source.max = Vec3(x_right - 0.5 * mm, ys, src_hi);
+    out.seed_region.min = Vec3(L.upstream_x_m, -L.hopper_half_width_m, L.hopper_low_z_m);
+    out.seed_region.max = Vec3(L.nip_x_m, L.hopper_half_width_m, L.layer_top_z_m);
     out.seeds_to_keep = L.seeds_to_keep;
     if (!out.seed_source.valid())
         return Error::at(ErrorCode::invalid_value, "/scene/geometry/brush_diameter_mm",
@@ -209,11 +275,18 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
         "torsion-spring ejector: the seed falls from the open cell at the drop point and the "
         "release is taken where it enters the outlet region below it",
         "toothed plate that cleans the brush: the brush is a rigid envelope that holds no seeds",
-        std::string("sprung guard plate: modelled as a rigid shell ") + clearance +
-            " mm above the rim",
+        std::string("guard plate flex: the sprung plate is ") + std::to_string(L.guard_segments) +
+            " rigid segments over each row's cell band, each sprung along its mid radius "
+            "(preload " +
+            num(L.guard_preload_n) + " N, " + num(L.guard_stiffness_n_m) + " N/m, " +
+            num(L.guard_mass_kg * 1e3) + " g, our figures), " + clearance +
+            " mm above the rim when closed",
         std::string("brush bristle flex: the bristles are their bent-tip envelope, a rigid "
                     "cylinder ") +
-            clearance + " mm above the rim",
+            clearance +
+            " mm above the rim; a seed a cell or a hull pushes into it cannot make it yield "
+            "(the engine's sprung walls move along a direction that turns with the wall, so a "
+            "turning sprung brush cannot be built)",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
     };
@@ -245,6 +318,11 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     d.push_back({"rim_speed_m_s", L.rim_speed_m_s});
     d.push_back({"brush_cut_mm", L.brush_cut_m / mm});
     d.push_back({"brush_contact_radius_mm", L.brush_contact_radius_m / mm});
+    d.push_back({"guard_max_opening_mm", L.guard_max_opening_m / mm});
+    d.push_back({"guard_lip_rise_mm", L.guard_lip_rise_m / mm});
+    d.push_back({"guard_segments", double(L.guard_segments)});
+    d.push_back({"guard_preload_n", L.guard_preload_n});
+    d.push_back({"guard_stiffness_n_m", L.guard_stiffness_n_m});
     d.push_back({"brush_axis_distance_mm", L.brush_axis_distance_m / mm});
     d.push_back({"brush_omega_rad_s", L.brush_omega_rad_s});
     d.push_back({"brush_envelope_speed_ratio",
@@ -258,6 +336,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene) {
     d.push_back({"largest_seed_sphere_mm", L.seed_sphere_max_m / mm});
     d.push_back({"hopper_wall_gap_mm", L.hopper_gap_m / mm});
     d.push_back({"hopper_side_gap_mm", L.side_gap_m / mm});
+    d.push_back({"hopper_width_mm", 2.0 * L.hopper_half_width_m / mm});
     d.push_back({"hopper_top_mm", L.hopper_top_z_m / mm});
     d.push_back({"seed_layer_top_mm", L.layer_top_z_m / mm});
     d.push_back({"layer_volume_mm3", L.layer_volume_m3 / (mm * mm * mm)});

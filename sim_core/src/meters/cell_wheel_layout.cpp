@@ -30,6 +30,14 @@ constexpr double packing_fraction = 0.6;
 constexpr double min_web_mm = 1.5;
 constexpr double min_hull_web_mm = 0.2;
 constexpr double min_slot_mm = 0.2;
+// Sprung guard plate (our figures; no published stiffness): it holds seeds in their cells
+// against their weight (0.4 mN) and lifts for a second seed a cell carries at a few hundredths
+// of a newton (~0.05 of the seed radius of overlap at dem_coarse); a 2 g follower answers
+// within milliseconds.
+constexpr double guard_preload_n = 0.02;
+constexpr double guard_stiffness_n_m = 5.0;
+constexpr double follower_mass_kg = 0.002;
+constexpr double guard_segment_max_deg = 15.0;
 
 const std::string geo = "/scene/geometry/";
 
@@ -56,6 +64,11 @@ double CellWheelLayout::cell_phi_rad(int k) const {
 
 double CellWheelLayout::row_centre_y_m(int r) const {
     return -0.5 * wheel_width_m + (r + 0.5) * row_width_m;
+}
+
+bool CellWheelLayout::inside_brush(double x, double z) const {
+    const double bx = x - brush_axis_point.x(), bz = z - brush_axis_point.z();
+    return bx * bx + bz * bz < brush_contact_radius_m * brush_contact_radius_m;
 }
 
 Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
@@ -244,6 +257,12 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
                                         L.brush_axis_distance_m * std::cos(L.phi_brush_rad));
     L.brush_omega_rad_s = g.brush_speed_ratio * L.rim_speed_m_s / L.brush_radius_m;
 
+    // What a cell or a hull carries at most (a seed on a hull or on a seated seed): the sprung
+    // guard plate's largest opening.
+    L.carried_height_m =
+        std::max(L.has_hulls ? L.hull_height_m : 0.0, std::max(0.0, L.seed_sphere_max_m - C)) +
+        L.seed_sphere_max_m + clearance_margin_mm * mm;
+
     // Readout: the first angle past the brush where its envelope is a seed length off the rim
     // (nothing the brush still touches can be inside a pocket's capture radius there).
     const geometry::Vec3 axis = L.brush_axis_point;
@@ -269,8 +288,31 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
 
     // Housing.
     L.guard_gap_m = L.rim_clearance_m;
+    // The sprung guard plate (devices.md: "flexible guard plate (sprung)"): segments of at most
+    // 15 deg, each sprung along the radius at its middle, each with a 45 deg lip rising one
+    // largest seed over its leading end (lying over the previous segment's end), so a seed
+    // carried on a hull meets an underside that lifts the plate instead of an edge that presses
+    // the plate shut.
+    L.guard_segments =
+        std::max(1, static_cast<int>(std::ceil((L.phi_guard_end_rad - L.phi_brush_rad) /
+                                               (guard_segment_max_deg * deg))));
+    L.guard_lip_rise_m = L.seed_sphere_max_m;
+    L.guard_lip_rad = L.guard_lip_rise_m / R;
+    L.guard_preload_n = guard_preload_n;
+    L.guard_stiffness_n_m = guard_stiffness_n_m;
+    L.guard_mass_kg = follower_mass_kg;
+    L.guard_max_opening_m = L.carried_height_m;
     L.hopper_gap_m = hopper_gap_mm * mm;
     L.side_gap_m = side_gap_mm * mm;
+    // One row: the side plates stand over the rim just outside the hull bands (hopper_gap above
+    // it), so the layer covers what fills the cells (the cell and the hulls that stir the seeds
+    // beside it) and not the plain rim out to the wheel faces: the minimal scene, 35 % fewer
+    // seeds at defaults, at the same layer height. Several rows: plates at the wheel faces.
+    L.hopper_half_width_m =
+        L.rows == 1
+            ? std::min(0.5 * L.wheel_width_m,
+                       L.has_hulls ? L.hull_band_outer_m : L.cell_band_half_m + L.seed_length_m)
+            : 0.5 * L.wheel_width_m + L.side_gap_m;
     L.upstream_x_m = R * std::sin(L.phi_ref_rad);
     L.upstream_bottom_z_m = R * std::cos(L.phi_ref_rad) + L.hopper_gap_m;
     L.downstream_x_m = axis.x() - L.brush_contact_radius_m;
@@ -296,7 +338,6 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
         const double z0 = L.hopper_low_z_m, z1 = L.layer_top_z_m;
         const int n = 400;
         const double dx = (x1 - x0) / n, dz = (z1 - z0) / n;
-        const double rb2 = L.brush_contact_radius_m * L.brush_contact_radius_m;
         long inside = 0;
         for (int i = 0; i < n; ++i) {
             const double x = x0 + (i + 0.5) * dx;
@@ -304,8 +345,7 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
                 const double z = z0 + (k + 0.5) * dz;
                 if (x * x + z * z < R * R)
                     continue;
-                const double bx = x - axis.x(), bz = z - axis.z();
-                if (bx * bx + bz * bz < rb2)
+                if (L.inside_brush(x, z))
                     continue;
                 if (x > L.downstream_x_m && z > axis.z())
                     continue;
@@ -314,7 +354,7 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
         }
         L.layer_area_m2 = double(inside) * dx * dz;
     }
-    L.layer_volume_m3 = L.layer_area_m2 * L.wheel_width_m;
+    L.layer_volume_m3 = L.layer_area_m2 * 2.0 * L.hopper_half_width_m;
     L.packing_fraction = packing_fraction;
     L.seeds_to_keep =
         static_cast<int>(std::lround(L.packing_fraction * L.layer_volume_m3 / L.seed_volume_m3));

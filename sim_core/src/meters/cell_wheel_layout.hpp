@@ -27,13 +27,15 @@
 //   riding on a seated one stands far prouder and is swept; it turns the same way as the wheel
 //   so its surface at the contact runs back towards the hopper, at omega_b = ratio x v_rim / r_b
 //   (the study's surface speed, at the nominal bristle-tip radius);
-// - guard shell c above the rim (the sprung plate as rigid, the same clearance) from the brush
-//   contact to half a cell opening before the drop point (the hulls pass through it: walls do
-//   not collide);
-// - hopper walls 1.0 mm above the rim (below the thinnest seed, 2.0 mm), side plates 0.5 mm off
-//   the wheel faces;
+// - guard plate c above the rim from the brush contact to half a cell opening before the drop
+//   point, over the row's cell band only (a seed a hull carries past the brush falls off the
+//   side), in sprung segments of <= 15 deg, each lifting along its mid radius, with a 45 deg
+//   lip one largest seed high over its leading end (the hulls pass beside it);
+// - hopper walls 1.0 mm above the rim (below the thinnest seed, 2.0 mm); one row: side plates
+//   over the rim just outside the hull bands with their lower edge 1.0 mm above it (the layer
+//   over what fills the cells); several rows: 0.5 mm off the wheel faces;
 // - seeds_to_keep: the layer volume (hopper cross-section from the rim to the layer top, times
-//   the wheel width) x a random packing fraction 0.6 / the mean seed volume (class mean mass /
+//   the hopper width) x a random packing fraction 0.6 / the mean seed volume (class mean mass /
 //   seed density, class weights as number shares).
 #pragma once
 
@@ -102,12 +104,21 @@ struct CellWheelLayout {
     double brush_axis_distance_m = 0.0;
     geometry::Vec3 brush_axis_point = geometry::Vec3::Zero(); // at y = 0
     double brush_omega_rad_s = 0.0;
+    double carried_height_m = 0.0; // tallest thing a cell or a hull carries (+ 0.3 mm)
+    // guard plate: sprung segments, each radial at its middle
+    int guard_segments = 0;
+    double guard_lip_rad = 0.0, guard_lip_rise_m = 0.0;
+    double guard_preload_n = 0.0, guard_stiffness_n_m = 0.0, guard_mass_kg = 0.0;
+    double guard_max_opening_m = 0.0;
+    // Whether (x, z) lies inside the brush envelope.
+    bool inside_brush(double x, double z) const;
 
     // housing
     double rim_clearance_m = 0.0; // brush envelope and guard shell above the rim
     double guard_gap_m = 0.0;
     double hopper_gap_m = 0.0;
     double side_gap_m = 0.0;
+    double hopper_half_width_m = 0.0; // side plates at +/- this (one row: over the rim)
     double upstream_x_m = 0.0;
     double upstream_bottom_z_m = 0.0;
     double downstream_x_m = 0.0; // vertical wall tangent to the brush envelope on the hopper side

@@ -158,7 +158,9 @@ void expect_error(const Edit& edit, const std::string& path) {
 
 TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     const MeterGeometry g = build();
-    ASSERT_EQ(g.parts.size(), 4u);
+    // wheel, brush, hopper and the guard plate in 10 sprung segments of 14.6 deg (30 .. 176 deg).
+    ASSERT_EQ(g.parts.size(), 13u);
+    EXPECT_NEAR(dim(g, "guard_segments"), 10.0, 0.0);
     const double theta = 35.0 * pi / 180;
     const double a1 = 3.8 / std::tan(theta) - 3.1; // devices.md: A1 = C/tan(theta) - B/2 (2.3)
     EXPECT_NEAR(dim(g, "guide_slot_length_mm"), a1, 1e-9);
@@ -176,14 +178,27 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     EXPECT_EQ(g.seeds_to_keep, std::lround(0.6 * dim(g, "layer_volume_mm3") / v_seed));
     EXPECT_GT(g.seeds_to_keep, 100);
     // The layer cross-section is bounded by the 53.92 mm layer height over the 60 deg opening.
-    const double area = dim(g, "layer_volume_mm3") / dim(g, "wheel_width_mm");
+    // One row: the side plates stand just outside the hull bands (14.5 + 1.6 + 1 mm).
+    EXPECT_NEAR(dim(g, "hopper_width_mm"), 2 * (14.5 + 1.6 + 1.0), 1e-9);
+    const double area = dim(g, "layer_volume_mm3") / dim(g, "hopper_width_mm");
     EXPECT_GT(area, 0.6 * 53.92 * 41.0);
     EXPECT_LT(area, (53.92 + 60.0 - 52.0) * 60.0);
 
     EXPECT_EQ(part(g, "wheel").role, PartRole::rotor);
     EXPECT_EQ(part(g, "brush").role, PartRole::driven);
     EXPECT_EQ(part(g, "hopper").role, PartRole::stationary);
-    EXPECT_EQ(part(g, "guard").role, PartRole::stationary);
+    for (const MeterPart& p : g.parts)
+        if (p.name.rfind("guard_", 0) == 0) {
+            EXPECT_EQ(p.role, PartRole::sprung) << p.name;
+            ASSERT_TRUE(p.spring.has_value()) << p.name;
+            EXPECT_GT(p.spring->preload_n, 0.0);
+            // Radial at the segment's middle: it lifts away from the rim.
+            const Vec3 mid = 0.5 * (p.mesh.bounds().lo + p.mesh.bounds().hi);
+            EXPECT_GT(p.spring->direction.dot(Vec3(mid.x(), 0, mid.z()).normalized()), 0.95)
+                << p.name;
+            // Over the cell band only.
+            EXPECT_LT(p.mesh.bounds().hi.y(), 0.5 * 7.2 * mm + 1.01 * mm) << p.name;
+        }
     EXPECT_EQ(part(g, "wheel").material, "ABS (cell wheel, brush bristles)");
     EXPECT_EQ(part(g, "brush").material, "ABS (cell wheel, brush bristles)");
     EXPECT_EQ(part(g, "hopper").material, "stainless steel (meter housing)");
@@ -279,8 +294,10 @@ TEST(CellWheelGeometry, PocketsSitInTheCellsInPassingOrder) {
     EXPECT_NEAR(g.drop_point_m.z(), -R, 1e-12);
     EXPECT_LT(g.outlet.max.z(), -R);
     EXPECT_TRUE(g.outlet.contains(g.drop_point_m - Vec3(0, 0, 5 * mm)));
-    // The insertion box is above the counted layer, inside the hopper opening.
-    EXPECT_GT(g.seed_source.min.z(), g.seed_region.max.z());
+    // The insertion box fills the hopper from just above the hull tops to 2 mm over the counted
+    // layer, inside the hopper opening.
+    EXPECT_NEAR(g.seed_source.min.z(), R + 0.43 * 3.2 * mm + 0.5 * mm, 1e-12);
+    EXPECT_NEAR(g.seed_source.max.z(), g.seed_region.max.z() + 2 * mm, 1e-12);
     EXPECT_NEAR(g.seed_region.max.z(), R + 53.92 * mm, 1e-12);
     EXPECT_GT(g.seed_source.min.x(), -R * std::sin(pi / 6));
     const auto hb = part(g, "hopper").mesh.bounds();
@@ -441,7 +458,7 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
         EXPECT_NEAR(part(g, "hopper").mesh.bounds().hi.z() -
                         part(base, "hopper").mesh.bounds().hi.z(),
                     (70.0 - 53.92) * mm, 1e-9);
-        EXPECT_NEAR(g.seed_source.min.z() - base.seed_source.min.z(), (70.0 - 53.92) * mm, 1e-9);
+        EXPECT_NEAR(g.seed_source.max.z() - base.seed_source.max.z(), (70.0 - 53.92) * mm, 1e-9);
         EXPECT_GT(g.seeds_to_keep, base.seeds_to_keep + 100);
     }
     // opening_override_mm and seed_wheel_friction_deg only feed the analytic edge-drop limit and
@@ -657,12 +674,22 @@ Result<TurningScene> turning_scene(const MeterGeometry& g, const std::set<std::s
     if (!sim)
         return sim.error();
     for (const MeterPart& p : g.parts) {
-        if (!parts.count(p.name))
+        // "guard" selects every sprung guard segment (guard_01, guard_02, ...).
+        if (!parts.count(p.name) && !(parts.count("guard") && p.name.rfind("guard_", 0) == 0))
             continue;
         dem::WallOptions wo;
         wo.name = p.name;
         wo.material = p.material == "ABS (cell wheel, brush bristles)" ? mabs : msteel;
         wo.motion = moving ? p.motion : geometry::RigidMotion::stationary();
+        if (p.spring) {
+            dem::WallSpring w;
+            w.direction = p.spring->direction;
+            w.mass_kg = p.spring->mass_kg;
+            w.preload_n = p.spring->preload_n;
+            w.stiffness_n_m = p.spring->stiffness_n_m;
+            w.max_opening_m = p.spring->max_opening_m;
+            wo.spring = w;
+        }
         if (auto w = sim->add_mesh(p.mesh, wo); !w)
             return w.error();
     }
@@ -720,7 +747,11 @@ TEST(CellWheelGeometry, SeedsToKeepFillTheHopperToTheLayerHeight) {
     auto s = turning_scene(g, {"wheel", "hopper", "brush"}, 0.01, false);
     ASSERT_TRUE(s.ok()) << s.error().message;
     dem::InserterConfig ins;
+    // Poured from above the layer inside the hopper (the engine's inserter needs free room; the
+    // run's top-up fills the whole insertion box).
     ins.region = g.seed_source;
+    ins.region.min.z() = g.seed_region.max.z() + 1 * mm;
+    ins.region.max.z() = part(g, "hopper").mesh.bounds().hi.z() - 1 * mm;
     ins.rate = 4000;
     ins.max_count = g.seeds_to_keep;
     ins.material = s->seed;

@@ -446,6 +446,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         // repeats bit-identically; within it, sub-runs of 400 steps keep progress and cancel
         // responsive (well under a second for a few hundred seeds).
         Result<void> ran;
+        const std::int64_t step_at_chunk = sim.step();
         for (std::int64_t done = 0; done < steps && ran;) {
             // A fixed step count: where run() is split must not depend on the machine (a run()
             // call may rebuild the neighbour lists, which changes the summation order).
@@ -472,11 +473,13 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                 // Where it happened: the deepest contact now (a jam names its part).
                 std::string where;
                 double worst = 0.0;
+                dem::BodyId jammed{};
                 for (const dem::ContactInfo& c : sim.contacts()) {
                     const double f = c.overlap_m / sim.radius(c.a);
                     if (f <= worst)
                         continue;
                     worst = f;
+                    jammed = c.a;
                     std::ostringstream o;
                     o.precision(4);
                     const Vec3 p = sim.position(c.a);
@@ -487,12 +490,52 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                       << ", overlap " << f << " of its radius";
                     where = o.str();
                 }
-                return Error{ErrorCode::simulation_diverged,
-                             "DEM replicate " + std::to_string(replicate + 1) + " at t = " +
-                                 num(sim.time_s()) + " s: " + ran.error().message + where,
-                             ran.error().fields};
+                // A jam, not a blow-up: the seed is squeezed past the overlap limit no faster than
+                // the highest impact speed the time step was sized for, i.e. slowly, between a
+                // driven part and the housing or the seeds behind it. A rigid wall gives without
+                // limit where a real meter crushes the seed (or stalls); the run takes the seed
+                // out as crushed, a damage event, and goes on. Many crushed seeds mean the
+                // geometry jams this seed representation: that fails the run with the count.
+                const double crush_speed_m_s = sim.time_step_report().impact_speed_m_s;
+                const std::int64_t crush_limit =
+                    std::max<std::int64_t>(3, rec.seeds_inserted / 20);
+                if (jammed.valid() && sim.alive(jammed) &&
+                    ran.error().message.find("overlap of body") != std::string::npos &&
+                    sim.velocity(jammed).norm() <= crush_speed_m_s &&
+                    rec.seeds_crushed < crush_limit) {
+                    SeedEvent ev;
+                    ev.kind = SeedEventKind::crushed;
+                    ev.time_s = sim.time_s();
+                    ev.body = jammed.value;
+                    ev.position_m = sim.position(jammed);
+                    ev.velocity_m_s = sim.velocity(jammed);
+                    if (auto it = attributed.find(jammed.value); it != attributed.end()) {
+                        ev.pocket = it->second.pocket;
+                        ev.pocket_pass = it->second.pass;
+                    }
+                    peaks[jammed.value] =
+                        std::max(peaks[jammed.value], sim.peak_contact_force_n(jammed));
+                    rec.events.push_back(ev);
+                    sim.remove_body(jammed);
+                    ++rec.seeds_removed;
+                    ++rec.seeds_crushed;
+                    steps = sim.step() - step_at_chunk; // the chunk ends at the trip
+                    ran = {};
+                } else {
+                    return Error{ErrorCode::simulation_diverged,
+                                 "DEM replicate " + std::to_string(replicate + 1) + " at t = " +
+                                     num(sim.time_s()) + " s: " + ran.error().message + where +
+                                     (rec.seeds_crushed >= crush_limit
+                                          ? "; " + std::to_string(rec.seeds_crushed) +
+                                                " seeds were already crushed (limit " +
+                                                std::to_string(crush_limit) +
+                                                "): the parts jam this seed representation"
+                                          : std::string()),
+                                 ran.error().fields};
+                }
             }
-            return ran.take_error();
+            if (!ran)
+                return ran.take_error();
         }
         rec.steps += steps;
         rec.particle_steps += steps * static_cast<std::int64_t>(sim.body_count());
@@ -595,6 +638,11 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     s.push_back({"seeds_released", std::to_string(rec.seeds_released)});
     s.push_back({"seeds_released_counted", std::to_string(counted_releases)});
     s.push_back({"seeds_removed", std::to_string(rec.seeds_removed)});
+    s.push_back({"seeds_crushed",
+                 std::to_string(rec.seeds_crushed) +
+                     " (squeezed past the overlap guard between a driven part and the housing or "
+                     "other seeds at no more than the time step's impact speed; taken out as "
+                     "crushed, counted in seeds_removed and as damage)"});
     s.push_back({"seeds_in_box_at_end", std::to_string(rec.seeds_in_box_at_end)});
     s.push_back({"damage_force_threshold_n", num(damage_n)});
     for (std::size_t w = 0; w < geo.parts.size(); ++w)

@@ -215,7 +215,7 @@ void add_events(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps) {
     const std::string p = "/dem/events/";
     auto& ds = t.datasets;
     ds.push_back(DatasetSpec::i32(p + "kind", kind, "",
-                                  "0 released (entered the outlet), 1 removed elsewhere"));
+                                  "0 released (entered the outlet), 1 removed elsewhere, 2 crushed"));
     ds.push_back(DatasetSpec::f64(p + "time_s", time, "s", "the step it happened"));
     ds.push_back(DatasetSpec::i64(p + "body", body, "", "seed body id (stable within a replicate)"));
     ds.push_back(DatasetSpec::i32(p + "pocket", pocket, "",

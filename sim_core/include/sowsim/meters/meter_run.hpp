@@ -41,6 +41,7 @@ struct MeterRunSettings {
 enum class SeedEventKind : std::int32_t {
     released = 0, // entered the outlet: the release that lands on the belt
     removed = 1,  // left the region of interest elsewhere (spilled, escaped the domain)
+    crushed = 2,  // squeezed past the overlap guard by a driven part: taken out as damaged
 };
 
 struct SeedEvent {
@@ -102,7 +103,8 @@ struct MeterRunRecord {
     std::vector<ParticleFrame> frames;
     std::int64_t seeds_inserted = 0;
     std::int64_t seeds_released = 0;
-    std::int64_t seeds_removed = 0;
+    std::int64_t seeds_removed = 0; // includes seeds_crushed
+    std::int64_t seeds_crushed = 0;
     std::int64_t seeds_in_box_at_end = 0; // inserted = in box + released + removed
     double simulated_s = 0.0;
     std::int64_t steps = 0;

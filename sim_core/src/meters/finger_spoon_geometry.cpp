@@ -52,7 +52,8 @@ constexpr int kCupSegments = 8;
 
 // Unpublished sizes (our readings, reported in `dimensions`).
 constexpr double kHousingClearanceM = 2.0e-3; // spoon/finger tips to the housing wall
-constexpr double kWindowClearanceM = 1.0e-3;  // loaded spoon to the brush / end-wall window
+constexpr double kWindowClearanceM = 3.0e-3;  // loaded spoon to the brush / end-wall window
+constexpr double kBrushStandOutM = 8.0e-3;    // brush window above the spoon top
 constexpr double kFingerPlateThicknessM = 1.5e-3;
 constexpr double kFollowerRodAreaM2 = 12.0e-6; // 4 x 3 mm steel rod, groove roller to finger
 constexpr double kRollerMassKg = 3.0e-3;
@@ -230,6 +231,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
     const double window_lo = r_in - kWindowClearanceM;
     const double window_hi = r_out + kWindowClearanceM;
     const double window_top = spoon_height + kWindowClearanceM;
+    // The brush lets a seed standing edge-on in the spoon pass (it may stand out of the spoon by
+    // up to its length less the spoon height); a rigid bar lower pinched such a seed against
+    // the spoon (whole-meter run with 17-sphere seeds: overlap guard at 0.54 s).
+    const double brush_window_top = std::min(cover_gap, spoon_height + kBrushStandOutM);
 
     MeterGeometry out;
     out.rotor = {Vec3::Zero(), frame.axis, frame.reference, omega};
@@ -370,7 +375,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
                            frame.point(r0, comb_angle(r0), a1));
         };
         comb(r_hub, window_lo, 0.0, cover_gap);
-        comb(window_lo, window_hi, window_top, cover_gap);
+        if (brush_window_top < cover_gap - 0.5e-3)
+            comb(window_lo, window_hi, brush_window_top, cover_gap);
         if (r_housing - window_hi > 0.5e-3)
             comb(window_hi, r_housing, 0.0, cover_gap);
         auto mesh = brush.build("brush");
@@ -522,6 +528,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
         {"cover_gap_mm", 1e3 * cover_gap},
         {"brush_angle_deg", wrap_pi(brush_angle) * to_deg},
         {"brush_window_mm", 1e3 * (window_hi - window_lo)},
+        {"brush_window_top_mm", 1e3 * brush_window_top},
         {"arc_arm_groove_shift_mm", groove.shift_mm},
         {"groove_closed_travel_mm", groove.closed_travel_mm},
         {"groove_outer_radius_mm", 1e3 * groove_outer_m},

@@ -10,11 +10,23 @@
 // sits inside the hopper for any geometry.
 //
 // The study prints only the cell count, so the cross-section is ours and reported in
-// `dimensions`: cell width 9 mm (radial, a common maize disc, the analytic header's 13.5 x 9 mm
-// cells) or 1.05 x the widest seed, disc thickness 1.02 x the largest volume-equivalent diameter
-// that occurs (sizes at mean + 3 sd; one seed deep), cutoff clearance 0.15 of the mean diameter, hopper ring 6 mm wider than the cells on each side, seed
-// layer 2.5 diameters deep.
+// `dimensions` (a reading, for the coarse level's one volume-equivalent sphere of diameter d, the
+// class shape's volume): the cell length along the rim is the scene's; the cell width (radial) is
+// 1.1 d (the largest seeds, beyond +1.3 sd, do not drop in and are struck off: the cell grades the
+// seed, and a narrow cell leaves no room beside a seed for a second); the disc thickness (cell
+// depth) is 0.75 d. Why so shallow: in a 13.5 mm cell a second seed wedged between the first and
+// the cell's leading edge sits with its centre ~6 mm up (DEM, d ~ 7 mm); the cutoff edge must
+// meet it BELOW its centre, so the push lifts it back out of the cell, and only a cutoff edge
+// below that height does. A seed alone in a cell then stands a quarter of its size proud and lifts
+// the sprung cutoff as it passes (it meets the edge above its centre); the second seed, in the
+// leading part of the cell, reaches the cutoff first and is struck off before the first lifts it.
+// The cutoff: a vertical plate across the ring band at the end of the fill zone, lower edge 0.03 d
+// above the disc, 45 deg off radial in plan (the held-back seeds slide inwards along it), sprung
+// upward (preload 1 N, 2000 N/m, lift <= 0.3 d; a preload of 3 N crushed a seed past the overlap
+// guard at G x 0.05). Guard rings at the hopper radii run all the way round, so a struck-off seed
+// that left the hopper stays on the disc until it reaches a cell or the hopper again.
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/seed_shapes.hpp"
 
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/geometry/mesh_generators.hpp"
@@ -128,12 +140,41 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         return Error::at(ErrorCode::invalid_value, at + "cells", "a disc needs at least 2 cells");
     const double rc = g.cell_radius_mm * 1e-3;
     const double len = g.cell_length_mm * 1e-3;
-    // Cell width: 9 mm (a common maize disc), widened to 1.05 x the widest seed that occurs
-    // (W mean + 3 sd) so that every seed can drop into a cell instead of riding on its rim.
-    double max_width = 0.0;
-    for (const auto& c : p.seeds.classes)
-        max_width = std::max(max_width, (c.width_mm.mean + 3.0 * c.width_mm.sd) * 1e-3);
-    const double width = std::max(9e-3, 1.05 * max_width);
+
+    // Seed size figures of the population: weighted mean volume-equivalent diameter, the largest
+    // d_eq that occurs (mean + 3 sd; d_eq ~ cbrt(L W T), relative sd sqrt(sum (sd_i/mean_i)^2)/3),
+    // largest length.
+    double wsum = 0.0, d_eq = 0.0, v_seed = 0.0, max_len = 0.0, d_eq_max = 0.0;
+    for (const auto& c : p.seeds.classes) {
+        const double l = c.length_mm.mean * 1e-3, w = c.width_mm.mean * 1e-3,
+                     t = c.thickness_mm.mean * 1e-3;
+        if (!(l > 0.0 && w > 0.0 && t > 0.0))
+            continue;
+        // The class's shape volume (kidney, wedge, ellipsoid: seed_shapes), as the coarse
+        // level's one sphere has it: d_eq = cbrt(6 V / pi).
+        double sz[3] = {l, w, t};
+        std::sort(sz, sz + 3, [](double a, double b) { return a > b; });
+        auto fit = fit_seed_clump(shape_of_class(c.name), SeedSize{sz[0], sz[1], sz[2]}, 1);
+        if (!fit)
+            return Error{fit.error().code, "seed class " + c.name + ": " + fit.error().message,
+                         fit.error().fields};
+        const double vol = fit.value().shape_volume_m3;
+        const double d = std::cbrt(6.0 * vol / pi);
+        const double rel = std::sqrt(std::pow(c.length_mm.sd / c.length_mm.mean, 2) +
+                                     std::pow(c.width_mm.sd / c.width_mm.mean, 2) +
+                                     std::pow(c.thickness_mm.sd / c.thickness_mm.mean, 2)) /
+                           3.0;
+        wsum += c.weight;
+        d_eq += c.weight * d;
+        v_seed += c.weight * vol;
+        max_len = std::max(max_len, (c.length_mm.mean + 3.0 * c.length_mm.sd) * 1e-3);
+        d_eq_max = std::max(d_eq_max, d * (1.0 + 3.0 * rel));
+    }
+    if (!(wsum > 0.0) || !(d_eq > 0.0))
+        return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class with a size");
+    d_eq /= wsum;
+    v_seed /= wsum;
+    const double width = 1.1 * d_eq;
     const double pitch = 2.0 * pi / n;
     if (!(rc > width) || !(len > 0.0))
         return Error::at(ErrorCode::invalid_value, at + "cell_radius_mm",
@@ -142,43 +183,27 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         return Error::at(ErrorCode::invalid_value, at + "cell_length_mm",
                          "cells x (cell length + 1 mm) must fit on the inner cell circle");
 
-    // Seed size figures of the population (means weighted, largest length).
-    double wsum = 0.0, d_eq = 0.0, v_seed = 0.0, max_len = 0.0, d_eq_max = 0.0;
-    for (const auto& c : p.seeds.classes) {
-        const double l = c.length_mm.mean * 1e-3, w = c.width_mm.mean * 1e-3,
-                     t = c.thickness_mm.mean * 1e-3;
-        wsum += c.weight;
-        d_eq += c.weight * std::cbrt(l * w * t);
-        v_seed += c.weight * pi / 6.0 * l * w * t;
-        max_len = std::max(max_len, (c.length_mm.mean + 3.0 * c.length_mm.sd) * 1e-3);
-        d_eq_max = std::max(d_eq_max, 1e-3 * std::cbrt((c.length_mm.mean + 3.0 * c.length_mm.sd) *
-                                                       (c.width_mm.mean + 3.0 * c.width_mm.sd) *
-                                                       (c.thickness_mm.mean + 3.0 * c.thickness_mm.sd)));
-    }
-    if (!(wsum > 0.0) || !(d_eq > 0.0))
-        return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class with a size");
-    d_eq /= wsum;
-    v_seed /= wsum;
-
-    // A seed in a cell lies below the disc top, so the cutoff, just above the disc, meets a
-    // second seed below its centre and rolls it back out of the cell instead of wedging it.
-    const double h = 1.02 * d_eq_max;      // disc thickness = cell depth
-    const double cutoff_gap = 0.15 * d_eq; // clearance of the cutoff above the disc
+    const double h = 0.75 * d_eq;          // disc thickness = cell depth
+    const double cutoff_gap = 0.03 * d_eq; // clearance of the cutoff edge above the disc
     const double layer = 2.5 * d_eq;       // seed layer kept in the hopper
     const double hop_h = layer + 3.5 * d_eq;
     const double rci = rc - 0.5 * width, rco = rc + 0.5 * width;
     const double r0 = std::max(rci - 12e-3, 0.25 * rci), r1 = rco + 12e-3;
-    const double rhi = rci - 6e-3, rho = rco + 6e-3; // hopper ring
+    const double rhi = rci - 6e-3, rho = rco + 6e-3; // hopper ring and guard rings
     const double fill = g.fill_zone_deg * pi / 180.0;
     const double centre = pi;
     const double release = centre + g.fill_zone_centre_pitches * pitch;
     const double fill_start = centre - 0.5 * fill, fill_end = centre + 0.5 * fill;
-    const double ramp = (hop_h - cutoff_gap) / rc; // angular run of the 45 deg cutoff ramp
+    // The cutoff plate spans the ring band within [fill_end, fill_end + sweep], 30 deg off
+    // radial with its outer end upstream, so the seeds it holds back slide inward along it.
+    constexpr double cutoff_plan_deg = 45.0;
+    const double sweep =
+        ((rho - rhi) * std::tan(cutoff_plan_deg * pi / 180.0) + 2e-3) / rhi;
     const double hole_half = (0.5 * len + 2e-3) / rc;
     const double readout_ahead = std::min(2.0 * pitch, 0.5 * (release - fill_end));
-    if (!(release - fill_end - ramp > pitch))
+    if (!(release - fill_end - sweep > pitch))
         return Error::at(ErrorCode::invalid_value, at + "fill_zone_centre_pitches",
-                         "the fill zone and its cutoff ramp must end at least one pitch before "
+                         "the fill zone and its cutoff must end at least one pitch before "
                          "the outlet");
     if (!(fill_start + 2.0 * pi - release > hole_half + 0.5 * pitch))
         return Error::at(ErrorCode::invalid_value, at + "fill_zone_deg",
@@ -265,14 +290,17 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         out.outlet.max = Vec3(hi.x() + 1e-3, hi.y() + 1e-3, -tube_top);
         out.drop_point_m = polar(rc, release, 0.0);
     }
-    // --- hopper over the fill zone and the cutoff at its downstream end ------------------------
+    // --- hopper over the fill zone, guard rings round the rest, cutoff ---------------------------
     {
         Soup s;
-        arc_wall(s, rhi, fill_start, fill_end + ramp, h + 0.5e-3, h + hop_h);
-        arc_wall(s, rho, fill_start, fill_end + ramp, h + 0.5e-3, h + hop_h);
-        // Upstream wall half a seed diameter above the disc: a cell that carried a seed round (or a
-        // seed on top of it) passes; the disc drags the hopper's seeds away from this wall.
-        radial_wall(s, fill_start, rhi, rho, h + 0.5 * d_eq, h + hop_h);
+        // The rings run the whole turn: outside the hopper they keep whatever rides on the disc
+        // top (a struck-off seed, a second seed on a filled cell) on the disc.
+        arc_wall(s, rhi, fill_start, fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+        arc_wall(s, rho, fill_start, fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+        // Upstream wall 1.2 seed diameters above the disc: a seed lying on the disc top that came
+        // round passes under it back into the hopper; the disc drags the hopper's seeds away
+        // from this wall.
+        radial_wall(s, fill_start, rhi, rho, h + 1.2 * d_eq, h + hop_h);
         auto mesh = mesh_of(s, "hopper");
         if (!mesh)
             return mesh.take_error();
@@ -280,25 +308,27 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
                              "steel (carbon, Q235/45#/65Mn)", {}});
     }
     {
-        // A 45 deg ramp rising downstream from its edge at the end of the fill zone: a seed that
-        // rides above a cell meets a face whose push is backward and up, so it is lifted out and
-        // rolls back into the hopper; a vertical edge would press it into the cell and wedge it.
         Soup s;
-        quad(s, polar(rhi, fill_end, h + cutoff_gap), polar(rho, fill_end, h + cutoff_gap),
-             polar(rho, fill_end + ramp, h + hop_h), polar(rhi, fill_end + ramp, h + hop_h));
+        // Straight plate through the ring band's middle at fill_end + sweep / 2, 30 deg off that
+        // radial, 1 mm past each ring so no seed slips round its ends.
+        const double a_mid = fill_end + 0.5 * sweep;
+        const Vec3 mid = polar(0.5 * (rhi + rho), a_mid, h + cutoff_gap);
+        const Vec3 u(std::cos(a_mid), std::sin(a_mid), 0.0), t(-std::sin(a_mid), std::cos(a_mid), 0.0);
+        const double plan = cutoff_plan_deg * pi / 180.0;
+        const Vec3 e = std::cos(plan) * u - std::sin(plan) * t; // outward and upstream
+        const double half_len = 0.5 * (rho - rhi) / std::cos(plan) + 1e-3;
+        const Vec3 a0 = mid + half_len * e, a1 = mid - half_len * e;
+        const Vec3 up(0.0, 0.0, hop_h - cutoff_gap);
+        quad(s, a0, a1, a1 + up, a0 + up);
         auto mesh = mesh_of(s, "cutoff");
         if (!mesh)
             return mesh.take_error();
-        // Spring-loaded, as cutoffs are: a seed wedged under its edge lifts it (and passes as a
-        // double) instead of being crushed by the kinematic disc. Preload 1 N (the seed bed
-        // pressing on it must not lift it; a wedged seed reaches that well before the overlap
-        // guard), 50 N/m, at most one seed diameter of lift (our figures).
         SpringFollower spring;
         spring.direction = Vec3::UnitZ();
         spring.mass_kg = 0.005;
         spring.preload_n = 1.0;
-        spring.stiffness_n_m = 50.0;
-        spring.max_opening_m = d_eq;
+        spring.stiffness_n_m = 2000.0;
+        spring.max_opening_m = 0.3 * d_eq;
         out.parts.push_back({"cutoff", PartRole::sprung, std::move(mesh.value()), {},
                              "steel (carbon, Q235/45#/65Mn)", spring});
     }
@@ -309,6 +339,8 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         k.index = i;
         k.part = out.rotor_part;
         k.phase0_rad = angle_mod(cell_angles[static_cast<std::size_t>(i)]);
+        // Mid-depth of the cell; the read-out also asks for the seed centre below the disc top
+        // (a seed lying on the disc over the cell is not in it).
         k.centre_m = polar(rc, k.phase0_rad, 0.5 * h);
         k.capture_radius_m = 0.5 * std::sqrt(len * len + width * width);
         out.pockets.push_back(k);
@@ -348,8 +380,11 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
 
     out.left_out = {
         "hopper above the seed layer and its lid: seeds are inserted to keep the layer",
-        "disc rim, hub and bottom face: no seed reaches them (the hopper ring confines the seeds "
-        "to the cell band)",
+        "disc rim, hub and bottom face: no seed reaches them (the hopper and guard rings confine "
+        "the seeds to the cell band)",
+        "cell cross-section for a seed standing on edge (T wide, W deep): the cell is sized for "
+        "the coarse level's volume-equivalent sphere at every level (the builder is not told the "
+        "level)",
         "frame, drive shaft and gearbox: carry no seed (the shaft drive is the disc's motion)",
         "seed tube below its start and the furrow opener: the flight to the belt is the "
         "free-flight stage",
@@ -360,6 +395,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         {"disc_inner_radius_mm", r0 * 1e3},
         {"disc_outer_radius_mm", r1 * 1e3},
         {"cutoff_clearance_mm", cutoff_gap * 1e3},
+        {"cutoff_plan_angle_deg", cutoff_plan_deg},
+        {"cutoff_spring_preload_n", 1.0},
+        {"cutoff_spring_stiffness_n_m", 2000.0},
+        {"cutoff_max_lift_mm", 0.3 * d_eq * 1e3},
+        {"seed_d_eq_mean_mm", d_eq * 1e3},
+        {"seed_d_eq_max_mm", d_eq_max * 1e3},
         {"hopper_inner_radius_mm", rhi * 1e3},
         {"hopper_outer_radius_mm", rho * 1e3},
         {"seed_layer_mm", layer * 1e3},

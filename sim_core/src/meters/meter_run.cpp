@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -260,12 +261,21 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                               std::sqrt(1 - u1) * std::sin(2 * pi * u2),
                               std::sqrt(1 - u1) * std::cos(2 * pi * u2),
                               std::sqrt(u1) * std::sin(2 * pi * u3));
-            dem::ClumpSpec spec;
-            spec.clump = b.templates[static_cast<std::size_t>(v)];
-            spec.material = b.seed_material;
-            spec.position_m = p;
-            spec.orientation = q.normalized();
-            auto id = sim.add_clump(spec);
+            Result<dem::BodyId> id = dem::BodyId{};
+            if (var.plain_sphere && !b.class_materials.empty()) {
+                dem::SphereSpec spec;
+                spec.radius_m = var.sphere_radius_m;
+                spec.material = b.class_materials[static_cast<std::size_t>(var.class_index)];
+                spec.position_m = p;
+                id = sim.add_sphere(spec);
+            } else {
+                dem::ClumpSpec spec;
+                spec.clump = b.templates[static_cast<std::size_t>(v)];
+                spec.material = b.seed_material;
+                spec.position_m = p;
+                spec.orientation = q.normalized();
+                id = sim.add_clump(spec);
+            }
             if (!id)
                 return id.take_error();
             occupied.push_back({p, r});
@@ -351,8 +361,14 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             rd.pocket = i;
             rd.pass = passes[static_cast<std::size_t>(i)]++;
             const double r2 = pk.capture_radius_m * pk.capture_radius_m;
+            // The disc's pocket centres sit at mid-depth of the cell (the disc stays level): a
+            // seed whose centre is above the disc top lies on the disc, not in the cell.
+            const double top_z = scene.device == scene::Device::horizontal_disc
+                                     ? 2.0 * centre.z()
+                                     : std::numeric_limits<double>::infinity();
             for (dem::BodyId id : sim.body_ids())
-                if ((sim.position(id) - centre).squaredNorm() <= r2) {
+                if ((sim.position(id) - centre).squaredNorm() <= r2 &&
+                    sim.position(id).z() < top_z) {
                     ++rd.seeds;
                     attributed[id.value] = {i, rd.pass,
                                             static_cast<std::int64_t>(rec.readings.size())};
@@ -682,9 +698,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
           << tm.rebuilds << " rebuilds";
         s.push_back({"engine_timings", o.str()});
     }
-    s.push_back({"assumption_energy_guard",
-                 "the energy-balance guard is off (seeds inserted between chunks add potential "
-                 "energy it cannot see); non-finite, overlap and escape guards are on"});
+    s.push_back({"guards", "energy balance (every " +
+                               std::to_string(sim.config().guards.energy_check_every) +
+                               " steps), non-finite, overlap and escape guards on"});
     rec.cpu_s = cpu_now_s() - cpu0;
     rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     s.push_back({"simulated_s", num(rec.simulated_s)});

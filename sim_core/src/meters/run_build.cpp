@@ -52,8 +52,25 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     for (const auto& v : seeds.variants)
         density = std::min(density, v.density_kg_m3);
     const double g_seed = seed_rec->shear_modulus_pa * settings.shear_modulus_scale;
+    // Plain-sphere seeds take their mass from the material: one seed material per class.
+    const bool spheres = seeds.plain_spheres &&
+                         seeds.class_density_kg_m3.size() ==
+                             seeds.class_cumulative_weight.size();
     const dem::MaterialIdx seed_m =
-        mats.add({std::string(seed_rec->name), density, g_seed, seed_rec->poisson});
+        mats.add({std::string(seed_rec->name), spheres ? seeds.class_density_kg_m3[0] : density,
+                  g_seed, seed_rec->poisson});
+    std::vector<dem::MaterialIdx> seed_mats{seed_m};
+    for (std::size_t c = 1; spheres && c < seeds.class_density_kg_m3.size(); ++c)
+        seed_mats.push_back(mats.add({std::string(seed_rec->name) + " (class " +
+                                          std::to_string(c) + ")",
+                                      seeds.class_density_kg_m3[c], g_seed, seed_rec->poisson}));
+    if (spheres) {
+        std::string d;
+        for (double r : seeds.class_density_kg_m3)
+            d += (d.empty() ? "" : ", ") + num(r);
+        rec.push_back({"seed_bodies", "plain spheres; density by class (class mass over class "
+                                      "sphere volume) " + d + " kg/m3"});
+    }
     rec.push_back({"seed_material", std::string(seed_rec->name) + " (G " +
                                         num(seed_rec->shear_modulus_pa) + " Pa, nu " +
                                         num(seed_rec->poisson) + "; " +
@@ -63,7 +80,10 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     std::map<std::string, dem::MaterialIdx> wall_mats;
     const std::string seed_name(seed_rec->name);
     const auto ss = scene::interaction(seed_name, seed_name);
-    mats.set_pair(seed_m, seed_m, {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3});
+    for (std::size_t i = 0; i < seed_mats.size(); ++i)
+        for (std::size_t j = i; j < seed_mats.size(); ++j)
+            mats.set_pair(seed_mats[i], seed_mats[j],
+                          {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3});
     rec.push_back({"pair_seed_seed", describe_pair(seed_name, seed_name, ss)});
     if (ss.any_assumed())
         assumptions.push_back("seed-seed interaction values marked * are not published: "
@@ -80,7 +100,8 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
             mats.add({part.material, w->density_kg_m3, w->shear_modulus_pa, w->poisson});
         wall_mats[part.material] = wm;
         const auto sw = scene::interaction(seed_name, part.material);
-        mats.set_pair(seed_m, wm, {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
+        for (dem::MaterialIdx sm : seed_mats)
+            mats.set_pair(sm, wm, {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
         rec.push_back({"pair_seed_" + part.name, describe_pair(seed_name, part.material, sw)});
         if (sw.any_assumed())
             assumptions.push_back("seed-" + part.material +
@@ -91,7 +112,9 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
         return ok.take_error();
 
     dem::SimulationConfig cfg;
-    const double tr = dem::rayleigh_time_s(seeds.smallest_sphere_m, mats.material(seed_m));
+    double tr = 1e30;
+    for (dem::MaterialIdx sm : seed_mats)
+        tr = std::min(tr, dem::rayleigh_time_s(seeds.smallest_sphere_m, mats.material(sm)));
     // With a softened seed the Hertz contact duration at the highest impact speed, not T_R, is
     // often the binding limit: dt is the smaller of the level's fraction of T_R and t_c / (10.5)
     // (the engine asks for >= 10 steps per contact). Impact speed as the engine estimates it:
@@ -137,10 +160,8 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     cfg.contact = dem::ContactOptions{}; // EDEM standard rolling friction (cdt), spec defaults
     cfg.force_time_step = settings.force_time_step;
     cfg.guards.escape = dem::EscapePolicy::remove;
-    // Seeds are added between chunks (add_clump), which raises the total energy by their
-    // potential energy without an engine inserter to account for it: the energy-balance guard
-    // would trip on every top-up. The other guards (non-finite, overlap, escape) stay on.
-    cfg.guards.energy_check_every = 0;
+    // Seeds are added between chunks; the engine accounts a body added between runs (and a
+    // removed one) in its energy balance, so the energy guard stays on at its default interval.
     // A meter scene holds a few hundred seeds: there the OpenMP barriers of every step cost more
     // than the split saves (on the shared 2-core build machine 2 threads ran 30x slower than 1).
     // Unless the caller fixes the count, one thread below 1500 seeds.
@@ -151,7 +172,7 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     if (!sim)
         return sim.take_error();
 
-    BuiltRun out{std::move(sim.value()), seed_m, {}, {}, {}, g_seed, {}, {}};
+    BuiltRun out{std::move(sim.value()), seed_m, {}, {}, {}, g_seed, {}, {}, {}};
     for (const MeterPart& part : geometry.parts) {
         dem::WallOptions opt;
         opt.name = part.name;
@@ -186,6 +207,8 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     if (!outlet)
         return outlet.take_error();
     out.outlet = outlet.value();
+    if (spheres)
+        out.class_materials = seed_mats;
     out.settings = std::move(rec);
     out.assumptions = std::move(assumptions);
     return out;

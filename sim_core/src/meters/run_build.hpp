@@ -23,6 +23,8 @@ struct BuiltRun {
     double seed_shear_modulus_pa = 0.0; // after scaling
     std::vector<std::pair<std::string, std::string>> settings;
     std::vector<std::string> assumptions;
+    // Plain-sphere seeds: the seed material of each class (its density gives the class's mass).
+    std::vector<dem::MaterialIdx> class_materials;
 };
 
 Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace sowsim::meters::detail {
 namespace {
@@ -38,6 +39,7 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
         return Error{ErrorCode::invalid_value, "seed variants and spheres must be >= 1", {}};
     SeedTemplates t;
     t.per_class = variants;
+    t.plain_spheres = spheres == 1;
     double wsum = 0.0;
     for (const auto& c : population.classes)
         wsum += std::max(c.weight, 0.0);
@@ -50,7 +52,7 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
         acc += std::max(c.weight, 0.0) / wsum;
         t.class_cumulative_weight.push_back(ci + 1 == population.classes.size() ? 1.0 : acc);
         const SeedShape shape = shape_of_class(c.name);
-        double class_mass = 0.0;
+        double class_mass = 0.0, class_volume = 0.0;
         for (int v = 0; v < variants; ++v) {
             double s[3] = {truncated_normal(rng, c.length_mm), truncated_normal(rng, c.width_mm),
                            truncated_normal(rng, c.thickness_mm)};
@@ -75,8 +77,21 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
             t.smallest_sphere_m = std::min(t.smallest_sphere_m, sv.clump.min_radius_m());
             t.largest_bounding_radius_m =
                 std::max(t.largest_bounding_radius_m, sv.clump.bounding_radius_m());
+            if (t.plain_spheres) {
+                sv.plain_sphere = true;
+                sv.sphere_radius_m = sv.clump.min_radius_m();
+                class_volume += 4.0 / 3.0 * std::numbers::pi * std::pow(sv.sphere_radius_m, 3);
+            }
             class_mass += mass;
             t.variants.push_back(std::move(sv));
+        }
+        if (t.plain_spheres) {
+            const double rho = class_mass / class_volume;
+            t.class_density_kg_m3.push_back(rho);
+            for (int v = 0; v < variants; ++v)
+                t.variants[t.variants.size() - static_cast<std::size_t>(variants) +
+                           static_cast<std::size_t>(v)]
+                    .density_kg_m3 = rho;
         }
         mass_acc += std::max(c.weight, 0.0) / wsum * class_mass / variants;
     }

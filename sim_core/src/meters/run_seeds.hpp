@@ -3,6 +3,10 @@
 // (normals truncated at mean -/+ 3 sd and at 0.3 mean, as the analytic level), fitted as a clump
 // of `spheres` spheres, with density = drawn mass / clump volume so the clump has that mass.
 // Insertion picks a class by its weight, then one of its templates uniformly.
+// One-sphere seeds (spheres == 1) are inserted as plain spheres, not 1-sphere clumps (the
+// engine's sphere path skips the clump bookkeeping): a plain sphere's mass is its material's
+// density times its volume, so each class gets one density, sum of its drawn masses over the sum
+// of its sphere volumes (the class's mean mass is kept; a seed's own mass follows its volume).
 #pragma once
 
 #include "sowsim/analytic/seeds.hpp"
@@ -23,6 +27,8 @@ struct SeedVariant {
     double density_kg_m3 = 0.0;
     double shape_volume_m3 = 0.0;
     dem::ClumpTemplate clump;
+    bool plain_sphere = false;   // insert as dem::Simulation::add_sphere
+    double sphere_radius_m = 0.0; // plain_sphere only
 };
 
 struct SeedTemplates {
@@ -32,6 +38,8 @@ struct SeedTemplates {
     double smallest_sphere_m = 0.0;
     double largest_bounding_radius_m = 0.0;
     double mean_mass_kg = 0.0;
+    bool plain_spheres = false;               // every variant is a plain sphere
+    std::vector<double> class_density_kg_m3; // plain spheres: by class index
 
     // Draws the template index of the next inserted seed.
     int pick(RandomStream& rng) const;

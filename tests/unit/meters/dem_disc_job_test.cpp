@@ -26,6 +26,14 @@ std::string disc_job(const std::string& fidelity, int spacings, int replicates) 
            std::to_string(spacings) + "}}}";
 }
 
+// The scene's defaults (5 km/h, 20 cm) with the sample size given.
+std::string default_disc_job(const std::string& fidelity, int spacings) {
+    return R"({"fidelity": ")" + fidelity +
+           R"(", "seed": 7, "replicates": 1, "scene": {"device": "horizontal_disc",
+               "sample": {"spacings_per_replicate": )" +
+           std::to_string(spacings) + "}}}";
+}
+
 sowsim::runner::JobOutput run(const std::string& doc) {
     auto spec = sowsim::scene::parse_job_document(doc);
     EXPECT_TRUE(spec.ok()) << (spec.ok() ? "" : spec.error().message);
@@ -76,6 +84,15 @@ TEST(DemDiscJob, CoarseFillsReleasesConservesAndRepeats) {
         EXPECT_TRUE(std::isfinite(metric(a, name))) << name;
     EXPECT_NEAR(metric(a, "qualified_pct") + metric(a, "multiple_pct") + metric(a, "miss_pct"),
                 100.0, 1e-9);
+    // One seed per cell as the meter does it (cell cross-section from the seed, the cutoff
+    // striking the second seed off, guard rings round the disc): before, with a disc one largest
+    // seed deep and a soft-sprung 45 deg ramp, 45-95 % of the cells carried several seeds and the
+    // extras fell off the open disc (682 removed in a 100-seed run). Bounds: at most 2 seeds
+    // leave the meter other than through the outlet, at most 30 % multiple fill, at least 60 %
+    // single fill over the 20 read-outs (one multiple read-out is 5 %).
+    EXPECT_LE(d.seeds_removed, 2);
+    EXPECT_LE(metric(a, "multiple_fill_pct"), 30.0);
+    EXPECT_GE(metric(a, "single_fill_pct"), 60.0);
 
 }
 
@@ -163,7 +180,9 @@ TEST(DemDiscJob, SelfCompensationReseedsAfterABlockedCell) {
 
 // Not in the default run: prints the engine's stage timings of a short coarse disc replicate.
 TEST(DemDiscJob, DISABLED_Profile) {
-    auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
+    auto spec = sowsim::scene::parse_job_document(
+        std::getenv("DEFAULT_SCENE") ? default_disc_job("dem_coarse", 20)
+                                     : disc_job("dem_coarse", 20, 1));
     ASSERT_TRUE(spec.ok());
     sowsim::meters::MeterRunSettings s;
     s.shear_modulus_scale = 0.05;
@@ -175,6 +194,14 @@ TEST(DemDiscJob, DISABLED_Profile) {
     for (const auto& [k, v] : rec.value().settings)
         if (k.rfind("pair", 0) != 0)
             std::printf("%s = %s\n", k.c_str(), v.c_str());
+    if (std::getenv("PRINT_EVENTS")) {
+        for (const auto& r : rec.value().readings)
+            std::printf("reading t %.3f pocket %d pass %lld seeds %d\n", r.time_s, r.pocket,
+                        static_cast<long long>(r.pass), r.seeds);
+        for (const auto& e : rec.value().events)
+            std::printf("event %d t %.3f body %u pocket %d pass %lld\n", static_cast<int>(e.kind),
+                        e.time_s, e.body, e.pocket, static_cast<long long>(e.pocket_pass));
+    }
 }
 
 // Not in the default run: the performance figure of issue 7 (seconds per 100 released seeds).

@@ -110,6 +110,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     if (!geo_r)
         return geo_r.take_error();
     MeterGeometry& geo = geo_r.value();
+    if (settings.spheres_per_seed == 1 && !geo.one_sphere_refusal.empty())
+        return Error{ErrorCode::unsupported, geo.one_sphere_refusal, {}};
     if (geo.pockets.empty() || !geo.outlet.valid() || !geo.seed_source.valid())
         return Error{ErrorCode::internal, "meter geometry without pockets, outlet or seed source",
                      {}};

@@ -45,7 +45,10 @@ meters::MeterRunSettings settings_for(scene::Fidelity level, const scene::JobSpe
                                       const analytic::DerivedKinematics& kin) {
     meters::MeterRunSettings s;
     if (level == scene::Fidelity::dem_coarse) {
-        s.shear_modulus_scale = 0.05;
+        // Whole tubers under the sprung clamps: at x 0.05 the softened tubers trip the 0.25 r
+        // overlap guard within 1 s (tuber on tuber where the clamps rise out of the seed box);
+        // x 0.2 runs clean over replicates 0..2 (tests/unit/meters/dem_spoon_jobs_test.cpp).
+        s.shear_modulus_scale = spec.scene.device == scene::Device::pickup_finger ? 0.2 : 0.05;
         s.rayleigh_fraction = 0.35;
         s.spheres_per_seed = 1;
         s.settle_s = 0.3;

@@ -16,3 +16,15 @@ sowsim_add_gtest(NAME test_meters_dem_device_jobs
   SOURCES dem_device_jobs_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
   LABELS unit TIMEOUT 180)
+
+# engineer "spoonrun": whole-meter dem jobs of the finger spoon and the pickup finger.
+sowsim_add_gtest(NAME test_meters_dem_spoon_jobs
+  SOURCES dem_spoon_jobs_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
+  LABELS unit TIMEOUT 120)
+
+# engineer "wheelrun": the ginseng cell wheel's dem_coarse job through runner::run_job.
+sowsim_add_gtest(NAME test_meters_dem_cell_wheel_job
+  SOURCES dem_cell_wheel_job_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
+  LABELS bench TIMEOUT 600)

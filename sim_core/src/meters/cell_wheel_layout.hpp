@@ -105,12 +105,20 @@ struct CellWheelLayout {
     geometry::Vec3 brush_axis_point = geometry::Vec3::Zero(); // at y = 0
     double brush_omega_rad_s = 0.0;
     double carried_height_m = 0.0; // tallest thing a cell or a hull carries (+ 0.3 mm)
+    // The brush as a sprung wiper and a turning core (cell_wheel_layout.cpp, "Brush"):
+    double brush_core_radius_m = 0.0; // rigid, turning
+    double brush_core_gap_m = 0.0;    // core above the rim at the nip
+    double wiper_face_angle_rad = 0.0;
+    std::vector<geometry::Vec3> wiper_outline; // convex, x-z plane at y = 0
+    double wiper_preload_n = 0.0, wiper_stiffness_n_m = 0.0, wiper_mass_kg = 0.0;
+    double wiper_max_opening_m = 0.0;
+    geometry::Vec3 wiper_direction = geometry::Vec3::UnitZ(); // opening direction
     // guard plate: sprung segments, each radial at its middle
     int guard_segments = 0;
     double guard_lip_rad = 0.0, guard_lip_rise_m = 0.0;
     double guard_preload_n = 0.0, guard_stiffness_n_m = 0.0, guard_mass_kg = 0.0;
     double guard_max_opening_m = 0.0;
-    // Whether (x, z) lies inside the brush envelope.
+    // Whether (x, z) lies inside the brush (its core or the wiper).
     bool inside_brush(double x, double z) const;
 
     // housing

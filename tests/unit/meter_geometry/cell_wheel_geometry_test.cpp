@@ -158,8 +158,9 @@ void expect_error(const Edit& edit, const std::string& path) {
 
 TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     const MeterGeometry g = build();
-    // wheel, brush, hopper and the guard plate in 10 sprung segments of 14.6 deg (30 .. 176 deg).
-    ASSERT_EQ(g.parts.size(), 13u);
+    // wheel, brush core, hopper, brush wiper and the guard plate in 10 sprung segments of
+    // 14.6 deg (30 .. 176 deg).
+    ASSERT_EQ(g.parts.size(), 14u);
     EXPECT_NEAR(dim(g, "guard_segments"), 10.0, 0.0);
     const double theta = 35.0 * pi / 180;
     const double a1 = 3.8 / std::tan(theta) - 3.1; // devices.md: A1 = C/tan(theta) - B/2 (2.3)
@@ -433,9 +434,20 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
                 r = std::max(r, std::hypot(v.x() - dist * a.x(), v.z() - dist * a.z()));
             return r;
         };
-        EXPECT_NEAR(brush_radius(base), 37.5 * mm, 1e-9); // 40 - 2.5 cut: tangent to the rim
+        // The envelope (40 - 2.5 cut) is tangent to the rim at the clearance; the turning core
+        // stands the core gap (two largest seeds + 0.3 mm) above the rim; the wiper's edge is the
+        // envelope's contact point.
+        const double core_gap = dim(base, "brush_core_gap_mm");
+        EXPECT_NEAR(core_gap, 2 * dim(base, "largest_seed_sphere_mm") + 0.3, 1e-9);
+        EXPECT_NEAR(brush_radius(base), (37.5 - (core_gap - dim(base, "rim_clearance_mm"))) * mm,
+                    1e-9);
+        double lowest = 1e9;
+        for (const Vec3& v : part(base, "brush_wiper").mesh.vertices())
+            lowest = std::min(lowest, std::hypot(v.x(), v.z()));
+        EXPECT_NEAR(lowest, (60 + dim(base, "rim_clearance_mm")) * mm, 1e-9);
+        EXPECT_EQ(part(base, "brush_wiper").role, PartRole::sprung);
         const MeterGeometry g = build([](auto& p) { p.geometry.brush_diameter_mm = 100; });
-        EXPECT_NEAR(brush_radius(g), 47.5 * mm, 1e-9);
+        EXPECT_NEAR(brush_radius(g), (47.5 - (core_gap - dim(g, "rim_clearance_mm"))) * mm, 1e-9);
         EXPECT_NEAR(dim(g, "brush_axis_distance_mm"), 60 + dim(g, "rim_clearance_mm") + 47.5, 1e-9);
         // The clearance lets the largest seed (means + 2 sd: 6.5 x 5.8 x 3.6 mm) pass seated as
         // one volume-equivalent sphere in the 3.8 mm deep cell, but not a seed riding on it.
@@ -703,7 +715,7 @@ Result<TurningScene> turning_scene(const MeterGeometry& g, const std::set<std::s
 // or the guard entry within a fraction of a second (a DEM-level question, not a geometry one).
 TEST(CellWheelGeometry, HopperHoldsTheLayerAndTheCellsUnderItFill) {
     const MeterGeometry g = build();
-    auto s = turning_scene(g, {"wheel", "hopper", "brush"}, 0.01, false);
+    auto s = turning_scene(g, {"wheel", "hopper", "brush", "brush_wiper"}, 0.01, false);
     ASSERT_TRUE(s.ok()) << s.error().message;
     dem::InserterConfig ins;
     ins.region = g.seed_source;
@@ -744,7 +756,7 @@ TEST(CellWheelGeometry, HopperHoldsTheLayerAndTheCellsUnderItFill) {
 // height (the packing fraction 0.6 of the reading).
 TEST(CellWheelGeometry, SeedsToKeepFillTheHopperToTheLayerHeight) {
     const MeterGeometry g = build();
-    auto s = turning_scene(g, {"wheel", "hopper", "brush"}, 0.01, false);
+    auto s = turning_scene(g, {"wheel", "hopper", "brush", "brush_wiper"}, 0.01, false);
     ASSERT_TRUE(s.ok()) << s.error().message;
     dem::InserterConfig ins;
     // Poured from above the layer inside the hopper (the engine's inserter needs free room; the

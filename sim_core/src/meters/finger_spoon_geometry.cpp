@@ -488,33 +488,41 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
     // open top of the spoon faces along the horizontal axis, across gravity.
     const double slot_end_mm = groove.filling_opening_mm;
     const double slot_centre_mm = slot_end_mm + 1e3 * cup_depth;
-    double d_eq_min_mm = 1e9, t_min_mm = 1e9;
+    // Every class must fit: a mixture whose large classes cannot enter would fill with its
+    // small seeds only and report their fill as the mixture's.
+    double d_eq_max_mm = 0.0, t_of_max_mm = 0.0;
+    std::string class_of_max;
     for (const analytic::SeedClass& c : p.seeds.classes) {
         if (!(c.weight > 0.0))
             continue;
-        d_eq_min_mm = std::min(d_eq_min_mm,
-                               std::cbrt(c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean));
-        t_min_mm = std::min(t_min_mm, c.thickness_mm.mean);
+        const double d = std::cbrt(c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean);
+        if (d > d_eq_max_mm) {
+            d_eq_max_mm = d;
+            t_of_max_mm = c.thickness_mm.mean;
+            class_of_max = c.name;
+        }
     }
-    if (d_eq_min_mm > slot_end_mm)
+    if (d_eq_max_mm > slot_end_mm)
         out.one_sphere_refusal =
             "one sphere per seed cannot represent the finger-spoon clamp: the filling slot "
             "between the spoon's ends and the opened finger is " +
             num(slot_end_mm) + " mm wide (" + num(slot_centre_mm) +
             " mm at the cup's deepest point, W / 2 = " + num(1e3 * cup_depth) +
-            " mm more), sized to the seed's thickness (mean " + num(t_min_mm) +
-            " mm: a flat seed enters edge-on), while the volume-equivalent sphere (" +
-            num(d_eq_min_mm) +
+            " mm more), sized to the seed's thickness (class " + class_of_max + ": mean " +
+            num(t_of_max_mm) +
+            " mm, a flat seed enters edge-on), while its volume-equivalent "
+            "sphere (" +
+            num(d_eq_max_mm) +
             " mm) could enter only through the spoon's open top, which faces along the "
-            "horizontal rotor axis, across gravity, so no spoon would fill; use dem_fine "
-            "(multi-sphere seeds fitted to length, width and thickness)";
+            "horizontal rotor axis, across gravity, so its seeds would fill no spoon; use "
+            "dem_fine (multi-sphere seeds fitted to length, width and thickness)";
 
     const double to_deg = 1.0 / kDeg;
     out.dimensions = {
         {"filling_slot_end_mm", slot_end_mm},
         {"filling_slot_centre_mm", slot_centre_mm},
-        {"seed_thickness_min_mm", t_min_mm},
-        {"seed_volume_equivalent_diameter_min_mm", d_eq_min_mm},
+        {"seed_thickness_of_largest_sphere_mm", t_of_max_mm},
+        {"seed_volume_equivalent_diameter_max_mm", d_eq_max_mm},
         {"spoon_pitch_deg", pitch * to_deg},
         {"spoon_pair_span_deg", footprint * to_deg},
         {"spoon_height_mm", 1e3 * spoon_height},

@@ -463,11 +463,12 @@ TEST(FingerSpoonGeometry, OneSphereSeedCannotEnterTheFillingSlot) {
     const auto g = build(default_scene());
     EXPECT_DOUBLE_EQ(dimension(g, "filling_slot_end_mm"), 6.0);
     EXPECT_NEAR(dimension(g, "filling_slot_centre_mm"), 6.0 + 0.5 * 7.2, 1e-12);
-    EXPECT_DOUBLE_EQ(dimension(g, "seed_thickness_min_mm"), 5.43);
+    EXPECT_DOUBLE_EQ(dimension(g, "seed_thickness_of_largest_sphere_mm"), 5.43);
     const double d_eq = std::cbrt(11.03 * 10.45 * 5.43);
-    EXPECT_NEAR(dimension(g, "seed_volume_equivalent_diameter_min_mm"), d_eq, 1e-9);
+    EXPECT_NEAR(dimension(g, "seed_volume_equivalent_diameter_max_mm"), d_eq, 1e-9);
     EXPECT_GT(d_eq, dimension(g, "filling_slot_end_mm"));
-    EXPECT_LT(dimension(g, "seed_thickness_min_mm"), dimension(g, "filling_slot_end_mm"));
+    EXPECT_LT(dimension(g, "seed_thickness_of_largest_sphere_mm"),
+              dimension(g, "filling_slot_end_mm"));
     ASSERT_FALSE(g.one_sphere_refusal.empty());
     EXPECT_NE(g.one_sphere_refusal.find("6 mm wide"), std::string::npos) << g.one_sphere_refusal;
     EXPECT_NE(g.one_sphere_refusal.find("8.554 mm"), std::string::npos) << g.one_sphere_refusal;
@@ -479,9 +480,22 @@ TEST(FingerSpoonGeometry, OneSphereSeedCannotEnterTheFillingSlot) {
             "seeds": {"mixture": [{"class": "maize_round_small"}]}}})");
     ASSERT_TRUE(job.ok()) << job.error().message;
     const auto small = build(job.value().scene);
-    EXPECT_NEAR(dimension(small, "seed_volume_equivalent_diameter_min_mm"),
+    EXPECT_NEAR(dimension(small, "seed_volume_equivalent_diameter_max_mm"),
                 std::cbrt(7.29 * 6.31 * 3.52), 1e-9);
     EXPECT_TRUE(small.one_sphere_refusal.empty()) << small.one_sphere_refusal;
+
+    // The ungraded mixture: round small fits, flat small (10.67 x 6.40 x 4.01 mm, 6.49 mm) and
+    // the large classes do not; the refusal names the class with the largest sphere.
+    job = scene::parse_job_document(
+        R"({"fidelity": "analytic", "scene": {"device": "finger_spoon",
+            "seeds": {"mixture": [{"class": "maize_round_small"}, {"class": "maize_flat_small"},
+                                  {"class": "maize_flat_large"}]}}})");
+    ASSERT_TRUE(job.ok()) << job.error().message;
+    const auto mix = build(job.value().scene);
+    EXPECT_NEAR(dimension(mix, "seed_volume_equivalent_diameter_max_mm"),
+                std::cbrt(12.35 * 9.24 * 4.70), 1e-9);
+    EXPECT_NE(mix.one_sphere_refusal.find("flat large"), std::string::npos)
+        << mix.one_sphere_refusal;
 }
 
 } // namespace

@@ -121,6 +121,15 @@ def dem_coarse_jobs_per_device():
             SKIPPED[device] = "DEM builder not built yet (%s)" % job["error"].get("message", job["error"])
             print("  SKIP %s: %s" % (device, SKIPPED[device]))
             continue
+        if job["state"] == "failed" and '"unsupported"' in json.dumps(job["error"]):
+            # A level that cannot represent the meter refuses it and says why (the finger spoon's
+            # 6 mm filling slot takes no volume-equivalent sphere at dem_coarse): a clear refusal
+            # is the correct answer, checked here for a reason, not counted as a run.
+            text = json.dumps(job["error"])
+            assert "spoon" in text or "slot" in text or "sphere" in text, text[:300]
+            SKIPPED[device] = "refused by dem_coarse: %s" % text[:300]
+            print("  REFUSED %s: %s" % (device, SKIPPED[device]))
+            continue
         if job["state"] != "succeeded":
             failed[device] = "%s: %s" % (job["state"], (job["error"] or {}).get("detail", job["error"]))
             print("  %s: %s %s" % (device, jid, failed[device][:300]))

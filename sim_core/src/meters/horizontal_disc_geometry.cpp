@@ -24,7 +24,9 @@
 // above the disc, 45 deg off radial in plan (the held-back seeds slide inwards along it), sprung
 // upward (preload 1 N, 2000 N/m, lift <= 0.3 d; a preload of 3 N crushed a seed past the overlap
 // guard at G x 0.05). Guard rings at the hopper radii run all the way round, so a struck-off seed
-// that left the hopper stays on the disc until it reaches a cell or the hopper again.
+// that left the hopper stays on the disc until it reaches a cell or the hopper again. A knockout
+// over the outlet pushes what the cell holds down through the hole (two softened seeds squeezed
+// end to end into a cell otherwise ride round for ever, held by friction on the end walls).
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 
@@ -333,6 +335,33 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
                              "steel (carbon, Q235/45#/65Mn)", spring});
     }
 
+    {
+        // Knockout over the outlet (real plate meters have one): a ceiling over the cell path that
+        // descends along the travel, from above the seeds' tops to 1 mm above the base plate,
+        // while the cell is over the hole. Two softened seeds can squeeze end to end into the
+        // cell (d1 + d2 a little over the cell length) and then hold by friction against its end
+        // walls; the knockout pushes them down through the hole. Only the middle 0.6 of the cell
+        // width, so it never meets the hole's edges.
+        Soup s;
+        const double a0 = release - hole_half, a1 = release + (2e-3 / rc);
+        const double z_hi = h + 0.6 * d_eq, z_lo = 1e-3;
+        const double ri = rc - 0.3 * width, ro = rc + 0.3 * width;
+        std::vector<double> a;
+        subdivide(a, a0, a1, 4);
+        a.push_back(a1);
+        for (std::size_t k = 0; k + 1 < a.size(); ++k) {
+            const double z0 = z_hi + (z_lo - z_hi) * (a[k] - a0) / (a1 - a0);
+            const double z1 = z_hi + (z_lo - z_hi) * (a[k + 1] - a0) / (a1 - a0);
+            quad(s, polar(ri, a[k], z0), polar(ro, a[k], z0), polar(ro, a[k + 1], z1),
+                 polar(ri, a[k + 1], z1));
+        }
+        auto mesh = mesh_of(s, "knockout");
+        if (!mesh)
+            return mesh.take_error();
+        out.parts.push_back({"knockout", PartRole::stationary, std::move(mesh.value()), {},
+                             "steel (carbon, Q235/45#/65Mn)", {}});
+    }
+
     // --- pockets, zones, regions ---------------------------------------------------------------
     for (int i = 0; i < n; ++i) {
         Pocket k;
@@ -399,6 +428,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         {"cutoff_spring_preload_n", 1.0},
         {"cutoff_spring_stiffness_n_m", 2000.0},
         {"cutoff_max_lift_mm", 0.3 * d_eq * 1e3},
+        {"knockout_width_mm", 0.6 * width * 1e3},
         {"seed_d_eq_mean_mm", d_eq * 1e3},
         {"seed_d_eq_max_mm", d_eq_max * 1e3},
         {"hopper_inner_radius_mm", rhi * 1e3},

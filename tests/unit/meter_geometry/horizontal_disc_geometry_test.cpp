@@ -211,3 +211,24 @@ TEST(HorizontalDiscGeometry, RefusesGeometriesThatCannotWork) {
     ASSERT_FALSE(g2.ok());
     EXPECT_NE(g2.error().message.find("fill zone"), std::string::npos) << g2.error().message;
 }
+
+// The knockout over the outlet: a ceiling over the middle of the cell path that descends along
+// the travel to 1 mm above the base plate, inside the outlet hole's angular span around release.
+TEST(HorizontalDiscGeometry, KnockoutDescendsIntoTheCellOverTheOutlet) {
+    const auto g = build(scene_with(""));
+    const auto* k = part(g, "knockout");
+    ASSERT_NE(k, nullptr);
+    const double h = dimension(g, "disc_thickness_mm") * 1e-3;
+    const double half = 0.5 * dimension(g, "outlet_hole_length_mm") * 1e-3 / 0.080;
+    double zmin = 1e9, zmax = -1e9;
+    for (const auto& v : k->mesh.vertices()) {
+        zmin = std::min(zmin, v.z());
+        zmax = std::max(zmax, v.z());
+        EXPECT_LE(std::fabs(std::remainder(std::atan2(v.y(), v.x()) - g.release_rad, 2.0 * kPi)),
+                  half + 1e-9);
+        EXPECT_NEAR(std::hypot(v.x(), v.y()), 0.080,
+                    0.5 * 0.6 * dimension(g, "cell_width_mm") * 1e-3 + 1e-9);
+    }
+    EXPECT_NEAR(zmin, 1e-3, 1e-12);
+    EXPECT_GT(zmax, h); // starts above the disc top: meets a protruding seed from above
+}

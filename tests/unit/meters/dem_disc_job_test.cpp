@@ -189,18 +189,29 @@ TEST(DemDiscJob, DISABLED_Profile) {
     s.rayleigh_fraction = 0.35;
     s.max_simulated_s = std::getenv("SIM_S") ? std::atof(std::getenv("SIM_S")) : 0.5;
     s.releases_wanted = 1000;
+    s.snapshot_every_steps = std::getenv("PRINT_LOW") ? 20000 : 0;
     auto rec = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
     ASSERT_TRUE(rec.ok()) << rec.error().message;
     for (const auto& [k, v] : rec.value().settings)
         if (k.rfind("pair", 0) != 0)
             std::printf("%s = %s\n", k.c_str(), v.c_str());
+    if (std::getenv("PRINT_LOW") && !rec.value().frames.empty()) {
+        const auto& f = rec.value().frames.back();
+        for (std::size_t i = 0; i < f.x.size(); ++i)
+            if (f.z[i] < 0.012)
+                std::printf("low body %u angle %.2f deg r %.2f mm z %.2f mm radius %.2f mm\n",
+                            f.body[i], std::atan2(f.y[i], f.x[i]) * 180.0 / 3.14159265358979,
+                            1e3 * std::hypot(f.x[i], f.y[i]), 1e3 * f.z[i], 1e3 * f.radius_m[i]);
+    }
     if (std::getenv("PRINT_EVENTS")) {
         for (const auto& r : rec.value().readings)
             std::printf("reading t %.3f pocket %d pass %lld seeds %d\n", r.time_s, r.pocket,
                         static_cast<long long>(r.pass), r.seeds);
         for (const auto& e : rec.value().events)
-            std::printf("event %d t %.3f body %u pocket %d pass %lld\n", static_cast<int>(e.kind),
-                        e.time_s, e.body, e.pocket, static_cast<long long>(e.pocket_pass));
+            std::printf("event %d t %.3f body %u pocket %d pass %lld at (%.4f %.4f %.4f)\n",
+                        static_cast<int>(e.kind), e.time_s, e.body, e.pocket,
+                        static_cast<long long>(e.pocket_pass), e.position_m.x(),
+                        e.position_m.y(), e.position_m.z());
     }
 }
 

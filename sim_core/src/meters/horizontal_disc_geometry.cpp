@@ -12,9 +12,9 @@
 // The study prints only the cell count, so the cross-section is ours and reported in
 // `dimensions` (a reading, for the coarse level's one volume-equivalent sphere of diameter d, the
 // class shape's volume): the cell length along the rim is the scene's; the cell width (radial) is
-// 1.1 d (the largest seeds, beyond +1.3 sd, do not drop in and are struck off: the cell grades the
-// seed, and a narrow cell leaves no room beside a seed for a second); the disc thickness (cell
-// depth) is 0.75 d. Why so shallow: in a 13.5 mm cell a second seed wedged between the first and
+// 1.05 x the largest d that occurs (d at mean + 3 sd), so every seed drops in (a cell of 1.1 d
+// kept the large seeds out: they rode on the cells, and with seed 42 only 17 % of the cells held
+// one seed); the disc thickness (cell depth) is 0.75 d. Why so shallow: in a 13.5 mm cell a second seed wedged between the first and
 // the cell's leading edge sits with its centre ~6 mm up (DEM, d ~ 7 mm); the cutoff edge must
 // meet it BELOW its centre, so the push lifts it back out of the cell, and only a cutoff edge
 // below that height does. A seed alone in a cell then stands a quarter of its size proud and lifts
@@ -176,7 +176,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class with a size");
     d_eq /= wsum;
     v_seed /= wsum;
-    const double width = 1.1 * d_eq;
+    const double width = 1.05 * d_eq_max;
     const double pitch = 2.0 * pi / n;
     if (!(rc > width) || !(len > 0.0))
         return Error::at(ErrorCode::invalid_value, at + "cell_radius_mm",

@@ -122,7 +122,8 @@ TEST(HorizontalDiscGeometry, PocketsZonesAndCellWallsFollowTheFields) {
 }
 
 // Cross-section from the seed (a stated reading): with d the volume-equivalent diameter of the
-// class's shape (the coarse level's sphere), disc thickness 0.75 d and cell width 1.1 d. A larger
+// class's shape (the coarse level's sphere), disc thickness 0.75 d and cell width 1.05 x the
+// largest d (mean + 3 sd, relative sd sqrt(sum (sd_i/mean_i)^2) / 3). A larger
 // seed class gives a thicker disc and a wider cell.
 TEST(HorizontalDiscGeometry, CellCrossSectionFollowsTheSeed) {
     const auto g = build(scene_with(""));
@@ -136,7 +137,7 @@ TEST(HorizontalDiscGeometry, CellCrossSectionFollowsTheSeed) {
     EXPECT_NEAR(dimension(g, "seed_d_eq_mean_mm"), d, 1e-9);
     EXPECT_NEAR(dimension(g, "seed_d_eq_max_mm"), d * (1.0 + 3.0 * rel), 1e-9);
     EXPECT_NEAR(dimension(g, "disc_thickness_mm"), 0.75 * d, 1e-9);
-    EXPECT_NEAR(dimension(g, "cell_width_mm"), 1.1 * d, 1e-9);
+    EXPECT_NEAR(dimension(g, "cell_width_mm"), 1.05 * d * (1.0 + 3.0 * rel), 1e-9);
     // The disc top face is at z = thickness, and the pocket centre at mid-depth.
     double top = 0.0;
     for (const auto& v : part(g, "disc")->mesh.vertices())

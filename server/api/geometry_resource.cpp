@@ -114,7 +114,12 @@ void parts(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
     for (auto& p : doc["parts"])
         p["stl"] = base + "?part=" + url_encode(p.value("name", std::string())) + at;
     doc["job_id"] = id;
-    doc["links"] = {{"all_parts_stl", base + ".stl" + (at.empty() ? "" : "?" + at.substr(1))},
+    // Appended, not concatenated from temporaries: g++ 12 warns falsely (-Wrestrict) on the latter.
+    std::string all_parts = base;
+    all_parts.append(".stl");
+    if (!at.empty())
+        all_parts.append("?").append(at, 1, std::string::npos);
+    doc["links"] = {{"all_parts_stl", all_parts},
                     {"trace_xdmf", "/v1/jobs/" + id + "/trace.xdmf"}};
     send_json(res, 200, doc);
 }

@@ -16,7 +16,7 @@ sowsim_add_gtest(NAME pickup_finger_geometry_test
   LIBS sowsim::meters
   LABELS unit)
 
-# engineer "discrun": horizontal disc builder (every geometry field, cross-section from the seed).
+# horizontal disc builder (every geometry field, cross-section from the seed).
 sowsim_add_gtest(NAME horizontal_disc_geometry_test
   SOURCES horizontal_disc_geometry_test.cpp
   LIBS sowsim::meters

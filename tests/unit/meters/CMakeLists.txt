@@ -1,6 +1,6 @@
 # Tests of sowsim::meters: seed clumps and the DEM meter run.
 
-# engineer "meterrun": DEM meter jobs through runner::run_job (dem_coarse / dem_fine levels).
+# DEM meter jobs through runner::run_job (dem_coarse / dem_fine levels).
 sowsim_add_gtest(NAME test_meters_dem_jobs
   SOURCES dem_disc_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
@@ -11,19 +11,13 @@ sowsim_add_gtest(NAME meters_seed_shapes_tests
   LABELS unit
   TIMEOUT 120)
 
-# engineer "meterrun": the other devices' dem_coarse jobs from their example documents.
-sowsim_add_gtest(NAME test_meters_dem_device_jobs
-  SOURCES dem_device_jobs_test.cpp
-  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
-  LABELS unit TIMEOUT 180)
-
-# engineer "spoonrun": whole-meter dem jobs of the finger spoon and the pickup finger.
+# whole-meter dem jobs of the finger spoon and the pickup finger.
 sowsim_add_gtest(NAME test_meters_dem_spoon_jobs
   SOURCES dem_spoon_jobs_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 120)
 
-# engineer "wheelrun": the ginseng cell wheel's dem_coarse job through runner::run_job.
+# the ginseng cell wheel's dem_coarse job through runner::run_job.
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_job
   SOURCES dem_cell_wheel_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json

@@ -121,7 +121,7 @@ def dem_coarse_jobs_per_device():
             SKIPPED[device] = "DEM builder not built yet (%s)" % job["error"].get("message", job["error"])
             print("  SKIP %s: %s" % (device, SKIPPED[device]))
             continue
-        if job["state"] == "failed" and '"unsupported"' in json.dumps(job["error"]):
+        if job["state"] == "failed" and (job["error"] or {}).get("type", "").endswith(":unsupported"):
             # A level that cannot represent the meter refuses it and says why (the finger spoon's
             # 6 mm filling slot takes no volume-equivalent sphere at dem_coarse): a clear refusal
             # is the correct answer, checked here for a reason, not counted as a run.

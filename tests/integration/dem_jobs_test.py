@@ -3,8 +3,8 @@
 
 Per device (taken from the server's own job schema, so a new device is picked up without editing
 this file): a bounded dem_coarse job (1 replicate, a small spacings sample) goes through server
-and worker; a device whose DEM builder does not exist yet fails its job with "not built yet" and
-is skipped with the reason printed. For each device that runs: the result document (fidelity,
+and worker; every device must run, or be refused by the level with a stated reason
+(`unsupported`, checked). For each device that runs: the result document (fidelity,
 level_settings, >= 20 releases, seed conservation where the result states the counts), the trace
 in h5py (every /dem dataset of schemas/trace.md with its documented shape), the XDMF sidecar
 (parsed with xml.etree; every DataItem names an existing dataset with its dimensions), the
@@ -117,10 +117,6 @@ def dem_coarse_jobs_per_device():
     failed = {}
     for device, (jid, t0) in submitted.items():
         job = done[jid]
-        if job["state"] == "failed" and "not built yet" in json.dumps(job["error"]):
-            SKIPPED[device] = "DEM builder not built yet (%s)" % job["error"].get("message", job["error"])
-            print("  SKIP %s: %s" % (device, SKIPPED[device]))
-            continue
         if job["state"] == "failed" and (job["error"] or {}).get("type", "").endswith(":unsupported"):
             # A level that cannot represent the meter refuses it and says why (the finger spoon's
             # 6 mm filling slot takes no volume-equivalent sphere at dem_coarse): a clear refusal

@@ -313,15 +313,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
         chamber.add_radial_strip(frame, fill_start, r_hub, window_lo, 0.0, cover_gap);
         chamber.add_radial_strip(frame, fill_start, window_lo, window_hi, window_top, cover_gap);
         chamber.add_radial_strip(frame, fill_start, window_hi, r_chamber, 0.0, cover_gap);
-        auto mesh = chamber.build("seed chamber");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"seed_chamber",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kHousingMaterial,
-                             std::nullopt});
+        if (auto ok = detail::add_stationary_part(out, "seed_chamber",
+                                                  chamber.build("seed chamber"), kHousingMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- housing: hub outside the filling zone, outer wall over clearing and guiding ----------
@@ -333,30 +328,20 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
         if (fill_start + 2.0 * kPi - drop_end > 1e-6) // zones short of 360 deg: closed there
             housing.add_arc_band(frame, r_housing, drop_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
                                  kMaxStepRad);
-        auto mesh = housing.build("housing");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"housing",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kHousingMaterial,
-                             std::nullopt});
+        if (auto ok = detail::add_stationary_part(out, "housing", housing.build("housing"),
+                                                  kHousingMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- cover -------------------------------------------------------------------------------
     {
         MeshAccumulator cover;
         cover.add_annular_sector(frame, 0.0, r_plate, 0.0, 2.0 * kPi, cover_gap, kMaxStepRad);
-        auto mesh = cover.build("cover");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"cover",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kCoverMaterial,
-                             std::nullopt});
+        if (auto ok =
+                detail::add_stationary_part(out, "cover", cover.build("cover"), kCoverMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- brush: a comb across the channel with the loaded spoon's window ----------------------
@@ -379,15 +364,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene) {
             comb(window_lo, window_hi, brush_window_top, cover_gap);
         if (r_housing - window_hi > 0.5e-3)
             comb(window_hi, r_housing, 0.0, cover_gap);
-        auto mesh = brush.build("brush");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"brush",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kBrushMaterial,
-                             std::nullopt});
+        if (auto ok =
+                detail::add_stationary_part(out, "brush", brush.build("brush"), kBrushMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- seed mass: pile at the bottom of the chamber ------------------------------------------

@@ -104,4 +104,17 @@ Result<geometry::TriangleMesh> MeshAccumulator::build(const std::string& what) c
     return mesh;
 }
 
+Result<void> add_stationary_part(MeterGeometry& out, std::string name,
+                                 Result<geometry::TriangleMesh> mesh, std::string material) {
+    if (!mesh.ok())
+        return mesh.take_error();
+    out.parts.push_back({std::move(name),
+                         PartRole::stationary,
+                         std::move(mesh.value()),
+                         {},
+                         std::move(material),
+                         std::nullopt});
+    return {};
+}
+
 } // namespace sowsim::meters::detail

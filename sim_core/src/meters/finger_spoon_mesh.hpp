@@ -6,6 +6,7 @@
 
 #include "sowsim/common/result.hpp"
 #include "sowsim/geometry/triangle_mesh.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
 
 #include <string>
 #include <vector>
@@ -60,5 +61,10 @@ private:
     std::vector<Vec3> vertices_;
     std::vector<geometry::Triangle> triangles_;
 };
+
+// Appends a built mesh to `out` as a stationary part (housing, cover, guard, chamber, brush);
+// a failed build passes its error through.
+Result<void> add_stationary_part(MeterGeometry& out, std::string name,
+                                 Result<geometry::TriangleMesh> mesh, std::string material);
 
 } // namespace sowsim::meters::detail

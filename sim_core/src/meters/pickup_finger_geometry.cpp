@@ -365,15 +365,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene) {
             housing.add_radial_strip(frame, wall_angle, slot_r1, r_housing, slot_lo, slot_hi);
         if (box_depth - slot_hi > 0.5e-3)
             housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, slot_hi, box_depth);
-        auto mesh = housing.build("housing");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"housing",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kHousingMaterial,
-                             std::nullopt});
+        if (auto ok = detail::add_stationary_part(out, "housing", housing.build("housing"),
+                                                  kHousingMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- guard plate: from its top A down to the seed-box wall's inner end
@@ -383,15 +378,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene) {
         const Vec3 foot = frame.point(wall_inner, wall_angle, 0.0);
         MeshAccumulator guard;
         guard.add_quad(top, foot, foot + box_depth * frame.axis, top + box_depth * frame.axis);
-        auto mesh = guard.build("guard plate");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"guard",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kHousingMaterial,
-                             std::nullopt});
+        if (auto ok = detail::add_stationary_part(out, "guard", guard.build("guard plate"),
+                                                  kHousingMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- front cover
@@ -399,15 +389,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene) {
     {
         MeshAccumulator cover;
         cover.add_annular_sector(frame, 0.0, r_cover, 0.0, 2.0 * kPi, box_depth, kMaxStepRad);
-        auto mesh = cover.build("front cover");
-        if (!mesh.ok())
-            return mesh.take_error();
-        out.parts.push_back({"cover",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             kCoverMaterial,
-                             std::nullopt});
+        if (auto ok = detail::add_stationary_part(out, "cover", cover.build("front cover"),
+                                                  kCoverMaterial);
+            !ok)
+            return ok.take_error();
     }
 
     // --- seed box: tubers at the bottom, level with the splints' inner ends --------------------

@@ -23,8 +23,8 @@ namespace sowsim::scene {
 #define SOWSIM_FIDELITIES(X)                                                                       \
     X(analytic, "analytic", "closed-form kinematics + stochastic per-cell fill model (fidelity.md)") \
     X(dem_coarse, "dem_coarse",                                                                    \
-      "DEM: one volume-equivalent sphere per seed, seed shear modulus x0.05, dt <= 0.35 T_R and "   \
-      "t_c / 10.5, fill zone + short steady window (fidelity.md)")                                                  \
+      "DEM: one volume-equivalent sphere per seed, softened seed G (x0.05; tubers x0.2), dt "     \
+      "<= 0.35 T_R and t_c / 10.5, fill zone + short steady window (fidelity.md)")                 \
     X(dem_fine, "dem_fine",                                                                        \
       "DEM: 8-sphere seed clumps fitted to the shape, the material table's shear modulus, dt 0.2 " \
       "T_R, full fill-to-drop path (fidelity.md)")

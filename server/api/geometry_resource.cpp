@@ -119,8 +119,7 @@ void parts(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
     all_parts.append(".stl");
     if (!at.empty())
         all_parts.append("?").append(at, 1, std::string::npos);
-    doc["links"] = {{"all_parts_stl", all_parts},
-                    {"trace_xdmf", "/v1/jobs/" + id + "/trace.xdmf"}};
+    doc["links"] = {{"all_parts_stl", all_parts}, {"trace_xdmf", "/v1/jobs/" + id + "/trace.xdmf"}};
     send_json(res, 200, doc);
 }
 

@@ -99,7 +99,8 @@ Result<std::string> job_geometry(std::string_view document, std::string_view for
             names += p.name;
         }
         return Error::at(ErrorCode::not_found, "/query/part",
-                         "no part '" + std::string(part) + "' in this meter (parts: " + names + ")");
+                         "no part '" + std::string(part) + "' in this meter (parts: " + names +
+                             ")");
     }
     if (format == "stl_binary")
         return Error::at(ErrorCode::invalid_value, "/query/part", "binary STL needs one part");

@@ -23,11 +23,11 @@ struct Options {
     std::string static_dir; // default: the source tree's web_static
     std::string schema_dir; // default: the source tree's schemas
     int workers = 0;
-    int worker_threads = 0;    // 0: the worker's default
-    int worker_max_jobs = 0;   // 0: the worker's default
-    std::string worker_binary; // default: sowsim-worker next to this executable
-    int http_threads = 32;      // connection threads started up front (more start on demand)
-    int max_connections = 512;  // served at once; the next connection gets 503
+    int worker_threads = 0;        // 0: the worker's default
+    int worker_max_jobs = 0;       // 0: the worker's default
+    std::string worker_binary;     // default: sowsim-worker next to this executable
+    int http_threads = 32;         // connection threads started up front (more start on demand)
+    int max_connections = 512;     // served at once; the next connection gets 503
     int header_timeout_ms = 10000; // a request's headers, from its first byte
     int body_timeout_ms = 120000;  // a request's body, from the end of its headers
     bool sync_full = false;

@@ -14,19 +14,20 @@
 // class shape's volume): the cell length along the rim is the scene's; the cell width (radial) is
 // 1.05 x the largest d that occurs (d at mean + 3 sd), so every seed drops in (a cell of 1.1 d
 // kept the large seeds out: they rode on the cells, and with seed 42 only 17 % of the cells held
-// one seed); the disc thickness (cell depth) is 0.75 d. Why so shallow: in a 13.5 mm cell a second seed wedged between the first and
-// the cell's leading edge sits with its centre ~6 mm up (DEM, d ~ 7 mm); the cutoff edge must
-// meet it BELOW its centre, so the push lifts it back out of the cell, and only a cutoff edge
-// below that height does. A seed alone in a cell then stands a quarter of its size proud and lifts
-// the sprung cutoff as it passes (it meets the edge above its centre); the second seed, in the
-// leading part of the cell, reaches the cutoff first and is struck off before the first lifts it.
-// The cutoff: a vertical plate across the ring band at the end of the fill zone, lower edge 0.03 d
-// above the disc, 45 deg off radial in plan (the held-back seeds slide inwards along it), sprung
-// upward (preload 1 N, 2000 N/m, lift <= 0.3 d; a preload of 3 N crushed a seed past the overlap
-// guard at G x 0.05). Guard rings at the hopper radii run all the way round, so a struck-off seed
-// that left the hopper stays on the disc until it reaches a cell or the hopper again. A knockout
-// over the outlet pushes what the cell holds down through the hole (two softened seeds squeezed
-// end to end into a cell otherwise ride round for ever, held by friction on the end walls).
+// one seed); the disc thickness (cell depth) is 0.75 d. Why so shallow: in a 13.5 mm cell a second
+// seed wedged between the first and the cell's leading edge sits with its centre ~6 mm up (DEM, d ~
+// 7 mm); the cutoff edge must meet it BELOW its centre, so the push lifts it back out of the cell,
+// and only a cutoff edge below that height does. A seed alone in a cell then stands a quarter of
+// its size proud and lifts the sprung cutoff as it passes (it meets the edge above its centre); the
+// second seed, in the leading part of the cell, reaches the cutoff first and is struck off before
+// the first lifts it. The cutoff: a vertical plate across the ring band at the end of the fill
+// zone, lower edge 0.03 d above the disc, 45 deg off radial in plan (the held-back seeds slide
+// inwards along it), sprung upward (preload 1 N, 2000 N/m, lift <= 0.3 d; a preload of 3 N crushed
+// a seed past the overlap guard at G x 0.05). Guard rings at the hopper radii run all the way
+// round, so a struck-off seed that left the hopper stays on the disc until it reaches a cell or the
+// hopper again. A knockout over the outlet pushes what the cell holds down through the hole (two
+// softened seeds squeezed end to end into a cell otherwise ride round for ever, held by friction on
+// the end walls).
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 
@@ -199,8 +200,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
     // The cutoff plate spans the ring band within [fill_end, fill_end + sweep], 30 deg off
     // radial with its outer end upstream, so the seeds it holds back slide inward along it.
     constexpr double cutoff_plan_deg = 45.0;
-    const double sweep =
-        ((rho - rhi) * std::tan(cutoff_plan_deg * pi / 180.0) + 2e-3) / rhi;
+    const double sweep = ((rho - rhi) * std::tan(cutoff_plan_deg * pi / 180.0) + 2e-3) / rhi;
     const double hole_half = (0.5 * len + 2e-3) / rc;
     const double readout_ahead = std::min(2.0 * pitch, 0.5 * (release - fill_end));
     if (!(release - fill_end - sweep > pitch))
@@ -253,8 +253,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         auto motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitZ(), omega);
         if (!motion)
             return motion.take_error();
-        out.parts.push_back({"disc", PartRole::rotor, std::move(mesh.value()),
-                             std::move(motion.value()), "PMMA (acrylic, plexiglass)", {}});
+        out.parts.push_back({"disc",
+                             PartRole::rotor,
+                             std::move(mesh.value()),
+                             std::move(motion.value()),
+                             "PMMA (acrylic, plexiglass)",
+                             {}});
         out.rotor_part = 0;
     }
     // --- base plate with the outlet hole, and the seed tube start ------------------------------
@@ -268,14 +272,18 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         auto mesh = mesh_of(s, "base plate");
         if (!mesh)
             return mesh.take_error();
-        out.parts.push_back({"base_plate", PartRole::stationary, std::move(mesh.value()), {},
-                             "steel (carbon, Q235/45#/65Mn)", {}});
+        out.parts.push_back({"base_plate",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             "steel (carbon, Q235/45#/65Mn)",
+                             {}});
     }
     {
         Soup s;
         const double a0 = release - hole_half, a1 = release + hole_half;
-        const Vec3 c00 = polar(hri, a0, 0.0), c10 = polar(hro, a0, 0.0),
-                   c11 = polar(hro, a1, 0.0), c01 = polar(hri, a1, 0.0);
+        const Vec3 c00 = polar(hri, a0, 0.0), c10 = polar(hro, a0, 0.0), c11 = polar(hro, a1, 0.0),
+                   c01 = polar(hri, a1, 0.0);
         const Vec3 down(0.0, 0.0, -tube_len);
         quad(s, c00, c10, c10 + down, c00 + down);
         quad(s, c10, c11, c11 + down, c10 + down);
@@ -284,8 +292,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         auto mesh = mesh_of(s, "seed tube");
         if (!mesh)
             return mesh.take_error();
-        out.parts.push_back({"seed_tube", PartRole::stationary, std::move(mesh.value()), {},
-                             "steel (carbon, Q235/45#/65Mn)", {}});
+        out.parts.push_back({"seed_tube",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             "steel (carbon, Q235/45#/65Mn)",
+                             {}});
         Vec3 lo = c00.cwiseMin(c10).cwiseMin(c11).cwiseMin(c01);
         Vec3 hi = c00.cwiseMax(c10).cwiseMax(c11).cwiseMax(c01);
         out.outlet.min = Vec3(lo.x() - 1e-3, lo.y() - 1e-3, -tube_len - 5e-3);
@@ -306,8 +318,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         auto mesh = mesh_of(s, "hopper");
         if (!mesh)
             return mesh.take_error();
-        out.parts.push_back({"hopper", PartRole::stationary, std::move(mesh.value()), {},
-                             "steel (carbon, Q235/45#/65Mn)", {}});
+        out.parts.push_back({"hopper",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             "steel (carbon, Q235/45#/65Mn)",
+                             {}});
     }
     {
         Soup s;
@@ -315,7 +331,8 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         // radial, 1 mm past each ring so no seed slips round its ends.
         const double a_mid = fill_end + 0.5 * sweep;
         const Vec3 mid = polar(0.5 * (rhi + rho), a_mid, h + cutoff_gap);
-        const Vec3 u(std::cos(a_mid), std::sin(a_mid), 0.0), t(-std::sin(a_mid), std::cos(a_mid), 0.0);
+        const Vec3 u(std::cos(a_mid), std::sin(a_mid), 0.0),
+            t(-std::sin(a_mid), std::cos(a_mid), 0.0);
         const double plan = cutoff_plan_deg * pi / 180.0;
         const Vec3 e = std::cos(plan) * u - std::sin(plan) * t; // outward and upstream
         const double half_len = 0.5 * (rho - rhi) / std::cos(plan) + 1e-3;
@@ -331,8 +348,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         spring.preload_n = 1.0;
         spring.stiffness_n_m = 2000.0;
         spring.max_opening_m = 0.3 * d_eq;
-        out.parts.push_back({"cutoff", PartRole::sprung, std::move(mesh.value()), {},
-                             "steel (carbon, Q235/45#/65Mn)", spring});
+        out.parts.push_back({"cutoff",
+                             PartRole::sprung,
+                             std::move(mesh.value()),
+                             {},
+                             "steel (carbon, Q235/45#/65Mn)",
+                             spring});
     }
 
     {
@@ -358,8 +379,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
         auto mesh = mesh_of(s, "knockout");
         if (!mesh)
             return mesh.take_error();
-        out.parts.push_back({"knockout", PartRole::stationary, std::move(mesh.value()), {},
-                             "steel (carbon, Q235/45#/65Mn)", {}});
+        out.parts.push_back({"knockout",
+                             PartRole::stationary,
+                             std::move(mesh.value()),
+                             {},
+                             "steel (carbon, Q235/45#/65Mn)",
+                             {}});
     }
 
     // --- pockets, zones, regions ---------------------------------------------------------------
@@ -395,15 +420,15 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene) 
     }
     {
         const double hx = 0.5 * (rho - rhi) - 1.5e-3;
-        const double hy = std::min(std::sqrt(std::max(rho * rho - (rc + hx) * (rc + hx), 0.0)) -
-                                       1e-3,
-                                   0.8 * rc * std::sin(0.5 * fill));
+        const double hy =
+            std::min(std::sqrt(std::max(rho * rho - (rc + hx) * (rc + hx), 0.0)) - 1e-3,
+                     0.8 * rc * std::sin(0.5 * fill));
         out.seed_source.min = Vec3(-rc - hx, -hy, h + layer + 2e-3);
         out.seed_source.max = Vec3(-rc + hx, hy, h + hop_h - 2e-3);
     }
     const double sector_area = 0.5 * fill * (rho * rho - rhi * rhi);
-    out.seeds_to_keep = std::max(1, static_cast<int>(std::lround(0.55 * sector_area * layer /
-                                                                 v_seed)));
+    out.seeds_to_keep =
+        std::max(1, static_cast<int>(std::lround(0.55 * sector_area * layer / v_seed)));
     out.domain.min = Vec3(-r1 - 20e-3, -r1 - 20e-3, -tube_len - 20e-3);
     out.domain.max = Vec3(r1 + 20e-3, r1 + 20e-3, h + hop_h + 30e-3);
 

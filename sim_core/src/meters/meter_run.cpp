@@ -113,8 +113,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     if (settings.spheres_per_seed == 1 && !geo.one_sphere_refusal.empty())
         return Error{ErrorCode::unsupported, geo.one_sphere_refusal, {}};
     if (geo.pockets.empty() || !geo.outlet.valid() || !geo.seed_source.valid())
-        return Error{ErrorCode::internal, "meter geometry without pockets, outlet or seed source",
-                     {}};
+        return Error{
+            ErrorCode::internal, "meter geometry without pockets, outlet or seed source", {}};
     if (settings.releases_wanted < 1)
         return Error{ErrorCode::invalid_value, "releases_wanted must be >= 1", {}};
 
@@ -142,8 +142,12 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             if (!lid)
                 return lid.take_error();
             rotor_parts.push_back(geo.parts.size());
-            geo.parts.push_back({"plug_" + std::to_string(p), PartRole::rotor,
-                                 std::move(lid.value()), disc.motion, disc.material, {}});
+            geo.parts.push_back({"plug_" + std::to_string(p),
+                                 PartRole::rotor,
+                                 std::move(lid.value()),
+                                 disc.motion,
+                                 disc.material,
+                                 {}});
         }
     }
     const bool self_comp = scene.device == scene::Device::horizontal_disc &&
@@ -195,11 +199,11 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     for (int i = 0; i < npk; ++i)
         crossings[static_cast<std::size_t>(i)] =
             static_cast<std::int64_t>(std::floor(past_readout(i, 0.0) / (2.0 * pi)));
-    // A reading counts once the hopper has settled: its pocket entered the fill zone after settle_s.
+    // A reading counts once the hopper has settled: its pocket entered the fill zone after
+    // settle_s.
     double fill_to_readout = sense * (geo.readout_rad - geo.fill_start_rad);
     fill_to_readout = std::fmod(fill_to_readout + 4.0 * pi, 2.0 * pi);
-    const double count_from_s =
-        settings.settle_s + (omega0 > 0.0 ? fill_to_readout / omega0 : 0.0);
+    const double count_from_s = settings.settle_s + (omega0 > 0.0 ? fill_to_readout / omega0 : 0.0);
 
     const double damage_n = settings.damage_force_threshold_n > 0.0
                                 ? settings.damage_force_threshold_n
@@ -210,7 +214,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     obs.outlet = b.outlet;
     RandomStream irng(seed, stream_id(replicate, Purpose::insertion));
     std::map<std::uint32_t, Attribution> attributed;
-    std::vector<double> pending_boosts; // read-out times of detected misses
+    std::vector<double> pending_boosts;                     // read-out times of detected misses
     std::vector<double> max_opening(geo.parts.size(), 0.0); // sprung parts, at chunk ends
     std::map<std::uint32_t, double> peaks;
     std::int64_t counted_releases = 0;
@@ -237,8 +241,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         for (dem::BodyId id : sim.body_ids()) {
             const Vec3 p = sim.position(id);
             const double r = sim.radius(id);
-            dem::Box grown{geo.seed_source.min - Vec3::Constant(r + seeds.largest_bounding_radius_m),
-                           geo.seed_source.max + Vec3::Constant(r + seeds.largest_bounding_radius_m)};
+            dem::Box grown{
+                geo.seed_source.min - Vec3::Constant(r + seeds.largest_bounding_radius_m),
+                geo.seed_source.max + Vec3::Constant(r + seeds.largest_bounding_radius_m)};
             if (grown.contains(p))
                 occupied.push_back({p, r});
         }
@@ -259,10 +264,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             const double u1 = irng.uniform(), u2 = irng.uniform(), u3 = irng.uniform();
             if (!free)
                 continue;
-            const dem::Quat q(std::sqrt(u1) * std::cos(2 * pi * u3),
-                              std::sqrt(1 - u1) * std::sin(2 * pi * u2),
-                              std::sqrt(1 - u1) * std::cos(2 * pi * u2),
-                              std::sqrt(u1) * std::sin(2 * pi * u3));
+            const dem::Quat q(
+                std::sqrt(u1) * std::cos(2 * pi * u3), std::sqrt(1 - u1) * std::sin(2 * pi * u2),
+                std::sqrt(1 - u1) * std::cos(2 * pi * u2), std::sqrt(u1) * std::sin(2 * pi * u3));
             Result<dem::BodyId> id = dem::BodyId{};
             if (var.plain_sphere && !b.class_materials.empty()) {
                 dem::SphereSpec spec;
@@ -330,8 +334,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         const double t_cmd = t_read + cell_dt; // the seed of the cell before has dropped
         commands.push_back({t_cmd + sp.response_latency_s, sense * 2.0 * omega0});
         commands.push_back({t_cmd + cell_dt + sp.response_latency_s, sense * omega0});
-        auto prof = geometry::PiecewiseLinearProfile::rate_limited(
-            sense * omega0, commands, sp.motor_acceleration_rad_s2);
+        auto prof = geometry::PiecewiseLinearProfile::rate_limited(sense * omega0, commands,
+                                                                   sp.motor_acceleration_rad_s2);
         if (!prof)
             return prof.take_error();
         auto motion = geometry::RigidMotion::create(
@@ -355,8 +359,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             crossings[static_cast<std::size_t>(i)] = c;
             const Pocket& pk = geo.pockets[static_cast<std::size_t>(i)];
             const geometry::Pose pose =
-                pk.part == geo.rotor_part ? rotor_motion.pose(t)
-                                          : geo.parts[static_cast<std::size_t>(pk.part)].motion.pose(t);
+                pk.part == geo.rotor_part
+                    ? rotor_motion.pose(t)
+                    : geo.parts[static_cast<std::size_t>(pk.part)].motion.pose(t);
             const Vec3 centre = pose.apply(pk.centre_m);
             PocketReading rd;
             rd.time_s = t;
@@ -394,12 +399,12 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     };
     auto next_readout_time = [&](double t) {
         double best = 1e300;
-        const double w = std::max(std::fabs(rotor_motion.angular_velocity(t).dot(geo.rotor.dir)),
-                                  1e-9);
+        const double w =
+            std::max(std::fabs(rotor_motion.angular_velocity(t).dot(geo.rotor.dir)), 1e-9);
         for (int i = 0; i < npk; ++i) {
-            const double ahead = static_cast<double>(crossings[static_cast<std::size_t>(i)] + 1) *
-                                     2.0 * pi -
-                                 past_readout(i, t);
+            const double ahead =
+                static_cast<double>(crossings[static_cast<std::size_t>(i)] + 1) * 2.0 * pi -
+                past_readout(i, t);
             best = std::min(best, t + std::max(ahead, 0.0) / w);
         }
         return best;
@@ -458,8 +463,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         if (counted_releases >= settings.releases_wanted || t >= t_max - 0.5 * dt)
             break;
         double t_stop = std::min({t + series_dt, next_readout_time(t), t_max});
-        std::int64_t steps =
-            std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil((t_stop - t) / dt - 1e-9)));
+        std::int64_t steps = std::max<std::int64_t>(
+            1, static_cast<std::int64_t>(std::ceil((t_stop - t) / dt - 1e-9)));
         // The chunk (what happens between chunks) depends on simulated time only, so a replicate
         // repeats bit-identically; within it, sub-runs of 400 steps keep progress and cancel
         // responsive (well under a second for a few hundred seeds).
@@ -515,8 +520,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                 // out as crushed, a damage event, and goes on. Many crushed seeds mean the
                 // geometry jams this seed representation: that fails the run with the count.
                 const double crush_speed_m_s = sim.time_step_report().impact_speed_m_s;
-                const std::int64_t crush_limit =
-                    std::max<std::int64_t>(3, rec.seeds_inserted / 20);
+                const std::int64_t crush_limit = std::max<std::int64_t>(3, rec.seeds_inserted / 20);
                 if (jammed.valid() && sim.alive(jammed) &&
                     ran.error().message.find("overlap of body") != std::string::npos &&
                     sim.velocity(jammed).norm() <= crush_speed_m_s &&
@@ -557,8 +561,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         }
         rec.steps += steps;
         rec.particle_steps += steps * static_cast<std::int64_t>(sim.body_count());
-        max_particles = std::max<std::int64_t>(max_particles,
-                                               static_cast<std::int64_t>(sim.body_count()));
+        max_particles =
+            std::max<std::int64_t>(max_particles, static_cast<std::int64_t>(sim.body_count()));
         const double tn = sim.time_s();
         handle_removed();
         read_pockets(tn);

@@ -20,9 +20,10 @@ std::string num(double v) {
 
 std::string describe_pair(const std::string& a, const std::string& b,
                           const scene::InteractionValues& v) {
-    std::string s = a + " / " + b + ": e " + num(v.restitution) + (v.restitution_assumed ? "*" : "") +
-                    ", mu_s " + num(v.static_friction) + (v.static_friction_assumed ? "*" : "") +
-                    ", mu_r " + num(v.rolling_friction) + (v.rolling_friction_assumed ? "*" : "");
+    std::string s = a + " / " + b + ": e " + num(v.restitution) +
+                    (v.restitution_assumed ? "*" : "") + ", mu_s " + num(v.static_friction) +
+                    (v.static_friction_assumed ? "*" : "") + ", mu_r " + num(v.rolling_friction) +
+                    (v.rolling_friction_assumed ? "*" : "");
     if (!v.source.empty())
         s += " (" + v.source + "; " + v.reliability + ")";
     return s;
@@ -42,7 +43,8 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
                              "the DEM levels need both");
     if (!(settings.shear_modulus_scale > 0.0) || !(settings.rayleigh_fraction > 0.0))
         return Error{ErrorCode::invalid_value,
-                     "shear-modulus scale and Rayleigh fraction must be positive", {}};
+                     "shear-modulus scale and Rayleigh fraction must be positive",
+                     {}};
 
     std::vector<std::pair<std::string, std::string>> rec;
     std::vector<std::string> assumptions;
@@ -54,22 +56,22 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     const double g_seed = seed_rec->shear_modulus_pa * settings.shear_modulus_scale;
     // Plain-sphere seeds take their mass from the material: one seed material per class.
     const bool spheres = seeds.plain_spheres &&
-                         seeds.class_density_kg_m3.size() ==
-                             seeds.class_cumulative_weight.size();
+                         seeds.class_density_kg_m3.size() == seeds.class_cumulative_weight.size();
     const dem::MaterialIdx seed_m =
         mats.add({std::string(seed_rec->name), spheres ? seeds.class_density_kg_m3[0] : density,
                   g_seed, seed_rec->poisson});
     std::vector<dem::MaterialIdx> seed_mats{seed_m};
     for (std::size_t c = 1; spheres && c < seeds.class_density_kg_m3.size(); ++c)
-        seed_mats.push_back(mats.add({std::string(seed_rec->name) + " (class " +
-                                          std::to_string(c) + ")",
-                                      seeds.class_density_kg_m3[c], g_seed, seed_rec->poisson}));
+        seed_mats.push_back(
+            mats.add({std::string(seed_rec->name) + " (class " + std::to_string(c) + ")",
+                      seeds.class_density_kg_m3[c], g_seed, seed_rec->poisson}));
     if (spheres) {
         std::string d;
         for (double r : seeds.class_density_kg_m3)
             d += (d.empty() ? "" : ", ") + num(r);
         rec.push_back({"seed_bodies", "plain spheres; density by class (class mass over class "
-                                      "sphere volume) " + d + " kg/m3"});
+                                      "sphere volume) " +
+                                          d + " kg/m3"});
     }
     rec.push_back({"seed_material", std::string(seed_rec->name) + " (G " +
                                         num(seed_rec->shear_modulus_pa) + " Pa, nu " +
@@ -134,8 +136,8 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     for (const auto& v : seeds.variants) {
         // The engine's view of the mass may be the material density times the sphere volume.
         const double r = v.clump.min_radius_m();
-        const double m = std::min(v.clump.mass_kg(), density * 4.0 / 3.0 * 3.141592653589793 *
-                                                         r * r * r);
+        const double m =
+            std::min(v.clump.mass_kg(), density * 4.0 / 3.0 * 3.141592653589793 * r * r * r);
         const double e_ss = sm.youngs_modulus_pa() / (2.0 * (1.0 - sm.poisson * sm.poisson));
         tc = std::min(tc, dem::hertz_contact_time_s(0.5 * m, 0.5 * r, e_ss, impact));
         for (const auto& [name, wm] : wall_mats) {

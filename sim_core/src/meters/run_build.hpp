@@ -17,7 +17,7 @@ namespace sowsim::meters::detail {
 struct BuiltRun {
     dem::Simulation sim;
     dem::MaterialIdx seed_material;
-    std::vector<dem::WallIdx> walls; // by MeterGeometry::parts index
+    std::vector<dem::WallIdx> walls;         // by MeterGeometry::parts index
     std::vector<dem::TemplateIdx> templates; // by SeedTemplates::variants index
     dem::RegionIdx outlet;
     double seed_shear_modulus_pa = 0.0; // after scaling

@@ -61,19 +61,19 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
             const double mass = truncated_normal(rng, c.mass_g) * 1e-3;
             auto fit = fit_seed_clump(shape, size, spheres);
             if (!fit)
-                return Error{fit.error().code,
-                             "seed class " + c.name + ": " + fit.error().message,
+                return Error{fit.error().code, "seed class " + c.name + ": " + fit.error().message,
                              fit.error().fields};
             const double vol = fit.value().clump_volume_m3;
             if (!(vol > 0.0) || !(mass > 0.0))
                 return Error{ErrorCode::invalid_value,
-                             "seed class " + c.name + ": clump volume or mass not positive", {}};
+                             "seed class " + c.name + ": clump volume or mass not positive",
+                             {}};
             auto clump = dem::ClumpTemplate::create(fit.value().spheres, mass / vol);
             if (!clump)
                 return clump.take_error();
-            SeedVariant sv{static_cast<int>(ci), shape,        size,
-                           mass,                mass / vol,    fit.value().shape_volume_m3,
-                           std::move(clump.value())};
+            SeedVariant sv{
+                static_cast<int>(ci),    shape, size, mass, mass / vol, fit.value().shape_volume_m3,
+                std::move(clump.value())};
             t.smallest_sphere_m = std::min(t.smallest_sphere_m, sv.clump.min_radius_m());
             t.largest_bounding_radius_m =
                 std::max(t.largest_bounding_radius_m, sv.clump.bounding_radius_m());

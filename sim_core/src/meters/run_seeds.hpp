@@ -27,18 +27,18 @@ struct SeedVariant {
     double density_kg_m3 = 0.0;
     double shape_volume_m3 = 0.0;
     dem::ClumpTemplate clump;
-    bool plain_sphere = false;   // insert as dem::Simulation::add_sphere
+    bool plain_sphere = false;    // insert as dem::Simulation::add_sphere
     double sphere_radius_m = 0.0; // plain_sphere only
 };
 
 struct SeedTemplates {
-    std::vector<SeedVariant> variants; // class-major: class c owns [c * per_class, ...)
+    std::vector<SeedVariant> variants;           // class-major: class c owns [c * per_class, ...)
     std::vector<double> class_cumulative_weight; // normalised, last = 1
     int per_class = 1;
     double smallest_sphere_m = 0.0;
     double largest_bounding_radius_m = 0.0;
     double mean_mass_kg = 0.0;
-    bool plain_spheres = false;               // every variant is a plain sphere
+    bool plain_spheres = false;              // every variant is a plain sphere
     std::vector<double> class_density_kg_m3; // plain spheres: by class index
 
     // Draws the template index of the next inserted seed.

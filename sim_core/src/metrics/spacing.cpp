@@ -76,9 +76,9 @@ SpacingIndices spacing_indices(std::span<const double> spacings_m, const Spacing
     const double undefined = std::nan("");
     r.mean_qualified_m = qualified.n > 0 ? qualified.mean : undefined;
     r.sd_qualified_m = qualified.n > 1 ? qualified.sd() : undefined;
-    r.cv_qualified_pct =
-        qualified.n > 1 && qualified.mean > 0.0 ? 100.0 * r.sd_qualified_m / qualified.mean
-                                                : undefined;
+    r.cv_qualified_pct = qualified.n > 1 && qualified.mean > 0.0
+                             ? 100.0 * r.sd_qualified_m / qualified.mean
+                             : undefined;
     r.precision_iso_pct = qualified.n > 1 ? 100.0 * r.sd_qualified_m / L : undefined;
     r.mean_all_m = all.n > 0 ? all.mean : undefined;
     r.sd_all_m = all.n > 1 ? all.sd() : undefined;

@@ -89,8 +89,7 @@ Result<void> fill_output(const scene::JobSpec& spec, const meters::MeterRunRecor
         const double beta = speed > 0.0 ? std::atan2(-v_z, -u_h) : 0.0;
         const double height = e.position_m.z() - belt_z;
         if (!(height > 0.0))
-            return Error::at(ErrorCode::invalid_value,
-                             "/scene/release/drop_height_m",
+            return Error::at(ErrorCode::invalid_value, "/scene/release/drop_height_m",
                              "the belt lies above the DEM release point (release at " +
                                  std::to_string(e.position_m.z() - rec.drop_point_m.z()) +
                                  " m from the drop point)");
@@ -159,14 +158,13 @@ Result<void> fill_output(const scene::JobSpec& spec, const meters::MeterRunRecor
               [](const analytic::SeedLanding& a, const analytic::SeedLanding& b) {
                   return a.landing_x_m < b.landing_x_m;
               });
-    const std::size_t wanted =
-        static_cast<std::size_t>(scene.sample.spacings_per_replicate) + 1;
+    const std::size_t wanted = static_cast<std::size_t>(scene.sample.spacings_per_replicate) + 1;
     if (out.landings.size() > wanted)
         out.landings.resize(wanted);
     for (std::size_t i = 1; i < out.landings.size(); ++i)
         out.spacings_m.push_back(out.landings[i].landing_x_m - out.landings[i - 1].landing_x_m);
-    out.indices =
-        metrics::spacing_indices(out.spacings_m, metrics::SpacingOptions{kin.theoretical_spacing_m});
+    out.indices = metrics::spacing_indices(out.spacings_m,
+                                           metrics::SpacingOptions{kin.theoretical_spacing_m});
     for (const meters::PocketReading& r : rec.readings)
         if (r.counted)
             out.fill_counts.push_back(r.seeds);
@@ -204,14 +202,24 @@ void dem_metrics(const meters::MeterRunRecord& rec, std::vector<analytic::Metric
     m.push_back({"simulated_s", rec.simulated_s});
     m.push_back({"cpu_s", rec.cpu_s});
     m.push_back({"wall_s_per_100_released",
-                 rec.seeds_released > 0 ? 100.0 * rec.wall_s / static_cast<double>(rec.seeds_released) : nan});
+                 rec.seeds_released > 0
+                     ? 100.0 * rec.wall_s / static_cast<double>(rec.seeds_released)
+                     : nan});
 }
 
 bool is_count_setting(const std::string& name) {
-    static const char* k[] = {"seeds_inserted",      "seeds_released", "seeds_released_counted",
-                              "seeds_removed",       "seeds_in_box_at_end", "simulated_s",
-                              "steps",               "max_particles", "particle_steps",
-                              "cpu_s",               "wall_s",        "counted_from_s"};
+    static const char* k[] = {"seeds_inserted",
+                              "seeds_released",
+                              "seeds_released_counted",
+                              "seeds_removed",
+                              "seeds_in_box_at_end",
+                              "simulated_s",
+                              "steps",
+                              "max_particles",
+                              "particle_steps",
+                              "cpu_s",
+                              "wall_s",
+                              "counted_from_s"};
     return std::any_of(std::begin(k), std::end(k), [&](const char* s) { return name == s; });
 }
 
@@ -279,7 +287,8 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
     add("cpu_s", cpu);
     add("wall_s", wall);
     add("particle_steps_per_s", wall > 0.0 ? static_cast<double>(pstep) / wall : 0.0);
-    add("wall_s_per_100_released", released > 0 ? 100.0 * wall / static_cast<double>(released) : 0.0);
+    add("wall_s_per_100_released",
+        released > 0 ? 100.0 * wall / static_cast<double>(released) : 0.0);
     return {};
 }
 

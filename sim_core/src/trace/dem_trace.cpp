@@ -78,8 +78,8 @@ void add_runs(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps) {
     const std::string p = "/dem/runs/";
     ds.push_back(DatasetSpec::i32(p + "replicate", rep, "", "replicate"));
     ds.push_back(DatasetSpec::i64(p + "seeds_inserted", inserted, "1", "seeds inserted"));
-    ds.push_back(DatasetSpec::i64(p + "seeds_released", released, "1",
-                                  "seeds released through the outlet"));
+    ds.push_back(
+        DatasetSpec::i64(p + "seeds_released", released, "1", "seeds released through the outlet"));
     ds.push_back(DatasetSpec::i64(p + "seeds_removed", removed, "1",
                                   "seeds that left the region of interest elsewhere"));
     ds.push_back(DatasetSpec::i64(p + "seeds_in_box_at_end", in_box, "1",
@@ -107,8 +107,8 @@ void add_runs(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps) {
         {"/dem/runs", std::string("one row per replicate: counts, time step, cost, settings")});
 
     // Totals over the replicates as attributes of /dem (h5py: f["/dem"].attrs).
-    std::int64_t tot_inserted = 0, tot_released = 0, tot_removed = 0, tot_in_box = 0,
-                 tot_steps = 0, tot_particle_steps = 0, most_particles = 0, tot_over = 0;
+    std::int64_t tot_inserted = 0, tot_released = 0, tot_removed = 0, tot_in_box = 0, tot_steps = 0,
+                 tot_particle_steps = 0, most_particles = 0, tot_over = 0;
     double tot_simulated = 0, tot_cpu = 0, tot_wall = 0;
     for (const auto& r : reps) {
         const MeterRunRecord& m = *r.record;
@@ -181,8 +181,7 @@ void add_series(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps) {
     ds.push_back(DatasetSpec::f64(p + "shaft_power_w", power, "W", "rotor drive power"));
     ds.push_back(
         DatasetSpec::f64(p + "kinetic_energy_j", energy, "J", "kinetic energy of the seeds"));
-    ds.push_back(
-        DatasetSpec::f64(p + "rotor_omega_rad_s", omega, "rad/s", "rotor angular speed"));
+    ds.push_back(DatasetSpec::f64(p + "rotor_omega_rad_s", omega, "rad/s", "rotor angular speed"));
     ds.push_back(DatasetSpec::i32(p + "replicate", rep, "", "replicate"));
     t.group_descriptions.push_back(
         {"/dem/series", std::string("sampled state of the run over time")});
@@ -214,12 +213,13 @@ void add_events(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps) {
         c, reps, [](const MeterRunRecord& m) -> const auto& { return m.events; }, n);
     const std::string p = "/dem/events/";
     auto& ds = t.datasets;
-    ds.push_back(DatasetSpec::i32(p + "kind", kind, "",
-                                  "0 released (entered the outlet), 1 removed elsewhere, 2 crushed"));
+    ds.push_back(DatasetSpec::i32(
+        p + "kind", kind, "", "0 released (entered the outlet), 1 removed elsewhere, 2 crushed"));
     ds.push_back(DatasetSpec::f64(p + "time_s", time, "s", "the step it happened"));
-    ds.push_back(DatasetSpec::i64(p + "body", body, "", "seed body id (stable within a replicate)"));
-    ds.push_back(DatasetSpec::i32(p + "pocket", pocket, "",
-                                  "pocket that carried it at readout, -1 none"));
+    ds.push_back(
+        DatasetSpec::i64(p + "body", body, "", "seed body id (stable within a replicate)"));
+    ds.push_back(
+        DatasetSpec::i32(p + "pocket", pocket, "", "pocket that carried it at readout, -1 none"));
     ds.push_back(DatasetSpec::i64(p + "pass", pass, "",
                                   "which pass of that pocket it was read in, -1 none"));
     ds.push_back(DatasetSpec::f64_matrix(p + "position_m", position, n, 3, "m",
@@ -304,7 +304,8 @@ void add_frames(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps,
         }
     // Thin uniformly (every stride-th frame of each replicate) rather than cut the end off.
     const std::uint64_t stride =
-        budget_bytes == 0 ? 1 : std::max<std::uint64_t>(1, (bytes + budget_bytes - 1) / budget_bytes);
+        budget_bytes == 0 ? 1
+                          : std::max<std::uint64_t>(1, (bytes + budget_bytes - 1) / budget_bytes);
     std::size_t written = 0;
     for (const auto& r : reps) {
         const auto& frames = r.record->frames;
@@ -356,15 +357,14 @@ void add_frames(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps,
                 names.push_back(part.name);
                 trans.insert(trans.end(), {part.translation_m.x(), part.translation_m.y(),
                                            part.translation_m.z()});
-                rot.insert(rot.end(),
-                           {part.rotation.w(), part.rotation.x(), part.rotation.y(),
-                            part.rotation.z()});
+                rot.insert(rot.end(), {part.rotation.w(), part.rotation.x(), part.rotation.y(),
+                                       part.rotation.z()});
             }
             t.datasets.push_back(DatasetSpec::strings(g + "/parts/name", std::move(names),
                                                       "part name (as GET .../geometry lists)"));
-            t.datasets.push_back(DatasetSpec::f64_matrix(
-                g + "/parts/translation_m", trans, p, 3, "m",
-                "translation of the part from its t = 0 placement"));
+            t.datasets.push_back(
+                DatasetSpec::f64_matrix(g + "/parts/translation_m", trans, p, 3, "m",
+                                        "translation of the part from its t = 0 placement"));
             t.datasets.push_back(DatasetSpec::f64_matrix(
                 g + "/parts/rotation", rot, p, 4, "1",
                 "unit quaternion (w, x, y, z) from its t = 0 placement (applied first)"));
@@ -393,7 +393,8 @@ std::string settings_json(const meters::MeterRunRecord& record) {
 
 void add_dem_group(DemColumns& columns, TraceContent& content,
                    const std::vector<const meters::MeterRunRecord*>& records,
-                   const std::vector<std::int32_t>& replicate_ids, std::uint64_t frame_budget_bytes) {
+                   const std::vector<std::int32_t>& replicate_ids,
+                   std::uint64_t frame_budget_bytes) {
     std::vector<Rep> reps;
     for (std::size_t i = 0; i < records.size(); ++i)
         if (records[i] != nullptr)

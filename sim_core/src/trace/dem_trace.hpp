@@ -41,6 +41,7 @@ std::string settings_json(const meters::MeterRunRecord& record);
 // record is not null; nothing when all are. replicate_ids[i] is the replicate of records[i].
 void add_dem_group(DemColumns& columns, TraceContent& content,
                    const std::vector<const meters::MeterRunRecord*>& records,
-                   const std::vector<std::int32_t>& replicate_ids, std::uint64_t frame_budget_bytes);
+                   const std::vector<std::int32_t>& replicate_ids,
+                   std::uint64_t frame_budget_bytes);
 
 } // namespace sowsim::trace::detail

@@ -165,8 +165,7 @@ Result<std::vector<Attribute>> object_attributes(hid_t file, std::string_view pa
         return Error::at(ErrorCode::not_found, "/path", "no object '" + p + "' in this trace");
     AttributeVisit visit;
     hsize_t index = 0;
-    if (H5Aiterate2(object.get(), H5_INDEX_NAME, H5_ITER_INC, &index, visit_attribute, &visit) <
-        0)
+    if (H5Aiterate2(object.get(), H5_INDEX_NAME, H5_ITER_INC, &index, visit_attribute, &visit) < 0)
         return Error{ErrorCode::io_error, "could not read the attributes of '" + p + "'", {}};
     return std::move(visit.attributes);
 }

@@ -228,17 +228,35 @@ const char* dtype_name(DType dtype) {
 
 DatasetSpec DatasetSpec::f64(std::string path, std::span<const double> values, std::string units,
                              std::string description) {
-    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}, false};
+    return {std::move(path),
+            {values.size()},
+            values,
+            std::move(units),
+            std::move(description),
+            {},
+            false};
 }
 
 DatasetSpec DatasetSpec::i64(std::string path, std::span<const std::int64_t> values,
                              std::string units, std::string description) {
-    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}, false};
+    return {std::move(path),
+            {values.size()},
+            values,
+            std::move(units),
+            std::move(description),
+            {},
+            false};
 }
 
 DatasetSpec DatasetSpec::i32(std::string path, std::span<const std::int32_t> values,
                              std::string units, std::string description) {
-    return {std::move(path), {values.size()}, values, std::move(units), std::move(description), {}, false};
+    return {std::move(path),
+            {values.size()},
+            values,
+            std::move(units),
+            std::move(description),
+            {},
+            false};
 }
 
 DatasetSpec DatasetSpec::strings(std::string path, std::vector<std::string> values,
@@ -250,7 +268,8 @@ DatasetSpec DatasetSpec::strings(std::string path, std::vector<std::string> valu
 DatasetSpec DatasetSpec::f64_matrix(std::string path, std::span<const double> values,
                                     std::uint64_t rows, std::uint64_t cols, std::string units,
                                     std::string description) {
-    return {std::move(path), {rows, cols}, values, std::move(units), std::move(description), {}, false};
+    return {std::move(path),        {rows, cols}, values, std::move(units),
+            std::move(description), {},           false};
 }
 
 Result<std::string> write_image(const TraceContent& content) {

@@ -123,8 +123,8 @@ Result<std::string> write_xdmf(std::string_view image, const XdmfOptions& option
     Handle frames(H5Gopen2(f, "/dem/frames", H5P_DEFAULT), H5Gclose);
     std::vector<std::string> names;
     hsize_t index = 0;
-    if (!frames.valid() || H5Literate(frames.get(), H5_INDEX_NAME, H5_ITER_INC, &index,
-                                       collect_name, &names) < 0)
+    if (!frames.valid() ||
+        H5Literate(frames.get(), H5_INDEX_NAME, H5_ITER_INC, &index, collect_name, &names) < 0)
         return Error{ErrorCode::io_error, "could not list /dem/frames of the trace", {}};
 
     const std::string h5 = options.h5_file.empty() ? std::string("trace.h5") : options.h5_file;

@@ -1,5 +1,5 @@
-// sowsim_bench_dem: the LIGGGHTS anchor scenes (tests/bench/dem/liggghts) run in sowsim with the same
-// physics, initial states, time step and step counts; prints PTPS per phase, the engine's time
+// sowsim_bench_dem: the LIGGGHTS anchor scenes (tests/bench/dem/liggghts) run in sowsim with the
+// same physics, initial states, time step and step counts; prints PTPS per phase, the engine's time
 // split, bulk state (bed top, centre of mass, kinetic energy) and peak RSS.
 //
 //   sowsim_bench_dem --scene drum_5000 [--threads 2] [--data-dir DIR] [--steps1 N] [--steps2 N]

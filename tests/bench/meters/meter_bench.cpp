@@ -80,7 +80,8 @@ int main(int argc, char** argv) {
     const double cpu0 = process_cpu_s();
     const auto t0 = std::chrono::steady_clock::now();
     auto out = sowsim::runner::run_job(*spec, control);
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu_s = process_cpu_s() - cpu0;
     if (!out.ok()) {
         std::fprintf(stderr, "%s %s: %s\n", device.c_str(), level.c_str(),

@@ -40,8 +40,7 @@ void expect_contains(const std::string& text, const std::string& part) {
 } // namespace
 
 TEST(Stl, LiggghtsDrumHas480TrianglesMatchingTheGenerator) {
-    const std::string bytes =
-        read_file(std::string(SOWSIM_LIGGGHTS_DATA_DIR) + "/drum_5000.stl");
+    const std::string bytes = read_file(std::string(SOWSIM_LIGGGHTS_DATA_DIR) + "/drum_5000.stl");
     ASSERT_FALSE(bytes.empty());
     auto parsed = parse_stl(bytes);
     ASSERT_TRUE(parsed.ok()) << parsed.error().message;

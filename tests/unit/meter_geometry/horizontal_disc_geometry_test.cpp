@@ -1,8 +1,8 @@
 // Horizontal disc DEM geometry (sim_core/src/meters/horizontal_disc_geometry.cpp): every geometry
 // field of the scene schema's horizontal_disc block reaches the built walls, pockets or zones;
 // the cell cross-section follows the seed (one mean seed flush with the disc top); the cutoff is a
-// vertical plate (its face pushes a protruding seed horizontally); guard rings close the disc all the
-// way round; impossible geometries are refused with their path.
+// vertical plate (its face pushes a protruding seed horizontally); guard rings close the disc all
+// the way round; impossible geometries are refused with their path.
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/scene/job.hpp"
@@ -22,8 +22,7 @@ constexpr double kPi = 3.14159265358979323846;
 scene::Scene scene_with(const std::string& geometry, const std::string& seeds = "") {
     const std::string doc = R"({"name": "hd", "fidelity": "analytic", "scene": {"device": )"
                             R"("horizontal_disc", "geometry": {)" +
-                            geometry + "}" + (seeds.empty() ? "" : ", \"seeds\": " + seeds) +
-                            "}}";
+                            geometry + "}" + (seeds.empty() ? "" : ", \"seeds\": " + seeds) + "}}";
     auto job = scene::parse_job_document(doc);
     EXPECT_TRUE(job.ok()) << (job.ok() ? "" : job.error().message) << "\n" << doc;
     return job.ok() ? job.value().scene : scene::Scene{};
@@ -102,7 +101,8 @@ TEST(HorizontalDiscGeometry, PocketsZonesAndCellWallsFollowTheFields) {
     for (std::size_t i = 0; i < g.pockets.size(); ++i) {
         const auto& k = g.pockets[i];
         EXPECT_NEAR(std::hypot(k.centre_m.x(), k.centre_m.y()), 0.090, 1e-12);
-        EXPECT_NEAR(angle_mod(g.pockets[0].phase0_rad - k.phase0_rad), angle_mod(static_cast<double>(i) * pitch), 1e-9);
+        EXPECT_NEAR(angle_mod(g.pockets[0].phase0_rad - k.phase0_rad),
+                    angle_mod(static_cast<double>(i) * pitch), 1e-9);
     }
     EXPECT_NEAR(g.release_rad, angle_mod(kPi + 10 * pitch), 1e-12);
     EXPECT_NEAR(angle_mod(g.fill_end_rad - g.fill_start_rad), 100.0 * kPi / 180.0, 1e-12);
@@ -131,7 +131,8 @@ TEST(HorizontalDiscGeometry, CellCrossSectionFollowsTheSeed) {
                                       {11.5e-3, 8.5e-3, 5.0e-3}, 1);
     ASSERT_TRUE(fit.ok());
     const double d = 1e3 * std::cbrt(6.0 * fit.value().shape_volume_m3 / kPi);
-    EXPECT_LT(d, std::cbrt(11.5 * 8.5 * 5.0)); // the dent kernel is fuller nowhere than the ellipsoid
+    EXPECT_LT(d,
+              std::cbrt(11.5 * 8.5 * 5.0)); // the dent kernel is fuller nowhere than the ellipsoid
     const double rel =
         std::sqrt(std::pow(0.8 / 11.5, 2) + std::pow(0.8 / 8.5, 2) + std::pow(0.8 / 5.0, 2)) / 3.0;
     EXPECT_NEAR(dimension(g, "seed_d_eq_mean_mm"), d, 1e-9);
@@ -145,12 +146,12 @@ TEST(HorizontalDiscGeometry, CellCrossSectionFollowsTheSeed) {
     EXPECT_NEAR(top * 1e3, 0.75 * d, 1e-9);
     EXPECT_NEAR(g.pockets[0].centre_m.z() * 1e3, 0.5 * 0.75 * d, 1e-9);
 
-    const auto big = build(scene_with(
-        "", R"({"mixture": [{"class": "custom", "length_mm": {"mean": 12.5, "sd": 0.3},
+    const auto big = build(
+        scene_with("", R"({"mixture": [{"class": "custom", "length_mm": {"mean": 12.5, "sd": 0.3},
                "width_mm": {"mean": 10, "sd": 0.5}, "thickness_mm": {"mean": 7, "sd": 0.5},
                "mass_g": {"mean": 0.5, "sd": 0.02}}]})"));
-    auto big_fit = meters::fit_seed_clump(meters::shape_of_class("custom"),
-                                          {12.5e-3, 10e-3, 7e-3}, 1);
+    auto big_fit =
+        meters::fit_seed_clump(meters::shape_of_class("custom"), {12.5e-3, 10e-3, 7e-3}, 1);
     ASSERT_TRUE(big_fit.ok());
     EXPECT_NEAR(dimension(big, "disc_thickness_mm"),
                 0.75e3 * std::cbrt(6.0 * big_fit.value().shape_volume_m3 / kPi), 1e-9);
@@ -180,15 +181,14 @@ TEST(HorizontalDiscGeometry, CutoffIsAVerticalPlateAndRingsCloseTheDisc) {
         mid += v;
     mid /= static_cast<double>(cutoff->mesh.vertices().size());
     const Eigen::Vector3d tangent(-mid.y(), mid.x(), 0.0);
-    const double off_radial =
-        std::acos(std::fabs(n0.dot(tangent.normalized()))) * 180.0 / kPi;
+    const double off_radial = std::acos(std::fabs(n0.dot(tangent.normalized()))) * 180.0 / kPi;
     EXPECT_NEAR(off_radial, dimension(g, "cutoff_plan_angle_deg"), 1e-6);
 
     // Rings: hopper vertices at the hopper's inner and outer radius cover every 10 deg sector.
     const auto* hopper = part(g, "hopper");
     ASSERT_NE(hopper, nullptr);
-    for (double r_mm : {dimension(g, "hopper_inner_radius_mm"),
-                        dimension(g, "hopper_outer_radius_mm")}) {
+    for (double r_mm :
+         {dimension(g, "hopper_inner_radius_mm"), dimension(g, "hopper_outer_radius_mm")}) {
         std::vector<int> sector(36, 0);
         for (const auto& v : hopper->mesh.vertices())
             if (std::fabs(std::hypot(v.x(), v.y()) * 1e3 - r_mm) < 1e-6)
@@ -196,7 +196,8 @@ TEST(HorizontalDiscGeometry, CutoffIsAVerticalPlateAndRingsCloseTheDisc) {
                                                   (2.0 * kPi) * 36.0) %
                          36];
         for (int s = 0; s < 36; ++s)
-            EXPECT_GT(sector[static_cast<std::size_t>(s)], 0) << "ring r " << r_mm << " sector " << s;
+            EXPECT_GT(sector[static_cast<std::size_t>(s)], 0)
+                << "ring r " << r_mm << " sector " << s;
     }
 }
 

@@ -59,7 +59,8 @@ TEST(DemDiscJob, CoarseFillsReleasesConservesAndRepeats) {
     omp_set_num_threads(2);
     const auto t0 = std::chrono::steady_clock::now();
     const auto a = run(disc_job("dem_coarse", 20, 1));
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(a.replicate_results.size(), 1u);
     const auto& rep = a.replicate_results[0];
     ASSERT_TRUE(rep.dem.has_value());
@@ -93,7 +94,6 @@ TEST(DemDiscJob, CoarseFillsReleasesConservesAndRepeats) {
     EXPECT_LE(d.seeds_removed, 2);
     EXPECT_LE(metric(a, "multiple_fill_pct"), 30.0);
     EXPECT_GE(metric(a, "single_fill_pct"), 60.0);
-
 }
 
 // Two replicates of the same short run (the fill of the hopper and the first cells, 0.6 s) give
@@ -180,9 +180,9 @@ TEST(DemDiscJob, SelfCompensationReseedsAfterABlockedCell) {
 
 // Not in the default run: prints the engine's stage timings of a short coarse disc replicate.
 TEST(DemDiscJob, DISABLED_Profile) {
-    auto spec = sowsim::scene::parse_job_document(
-        std::getenv("DEFAULT_SCENE") ? default_disc_job("dem_coarse", 20)
-                                     : disc_job("dem_coarse", 20, 1));
+    auto spec = sowsim::scene::parse_job_document(std::getenv("DEFAULT_SCENE")
+                                                      ? default_disc_job("dem_coarse", 20)
+                                                      : disc_job("dem_coarse", 20, 1));
     ASSERT_TRUE(spec.ok());
     sowsim::meters::MeterRunSettings s;
     s.shear_modulus_scale = 0.05;
@@ -210,8 +210,8 @@ TEST(DemDiscJob, DISABLED_Profile) {
         for (const auto& e : rec.value().events)
             std::printf("event %d t %.3f body %u pocket %d pass %lld at (%.4f %.4f %.4f)\n",
                         static_cast<int>(e.kind), e.time_s, e.body, e.pocket,
-                        static_cast<long long>(e.pocket_pass), e.position_m.x(),
-                        e.position_m.y(), e.position_m.z());
+                        static_cast<long long>(e.pocket_pass), e.position_m.x(), e.position_m.y(),
+                        e.position_m.z());
     }
 }
 
@@ -230,22 +230,22 @@ TEST(DemDiscJob, DISABLED_PerHundredReleased) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const auto out = run(doc);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_EQ(out.replicate_results.size(), 1u);
     const auto& d = *out.replicate_results[0].dem;
-    std::printf("device %s level %s: released %lld (counted %lld), removed %lld, inserted %lld, "
-                "max particles %lld, simulated %.3f s, steps %lld, wall %.1f s, cpu %.1f s, "
-                "wall per 100 released %.1f s, cpu per 100 released %.1f s, particle-steps/s "
-                "%.3g\n",
-                out.device_name.c_str(), out.fidelity_name.c_str(),
-                static_cast<long long>(d.seeds_released),
-                static_cast<long long>(d.seeds_released_counted),
-                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_inserted),
-                static_cast<long long>(d.max_particles), d.simulated_s,
-                static_cast<long long>(d.steps), wall, d.cpu_s,
-                100.0 * wall / static_cast<double>(d.seeds_released),
-                100.0 * d.cpu_s / static_cast<double>(d.seeds_released),
-                static_cast<double>(d.particle_steps) / wall);
+    std::printf(
+        "device %s level %s: released %lld (counted %lld), removed %lld, inserted %lld, "
+        "max particles %lld, simulated %.3f s, steps %lld, wall %.1f s, cpu %.1f s, "
+        "wall per 100 released %.1f s, cpu per 100 released %.1f s, particle-steps/s "
+        "%.3g\n",
+        out.device_name.c_str(), out.fidelity_name.c_str(),
+        static_cast<long long>(d.seeds_released), static_cast<long long>(d.seeds_released_counted),
+        static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_inserted),
+        static_cast<long long>(d.max_particles), d.simulated_s, static_cast<long long>(d.steps),
+        wall, d.cpu_s, 100.0 * wall / static_cast<double>(d.seeds_released),
+        100.0 * d.cpu_s / static_cast<double>(d.seeds_released),
+        static_cast<double>(d.particle_steps) / wall);
     for (const auto& m : out.metrics)
         std::printf("  %s = %g\n", m.name.c_str(), m.stats.mean);
     for (const auto& e : d.events)

@@ -121,7 +121,8 @@ TEST(ParseJob, StructuralErrorsNameTheField) {
                      ErrorCode::schema_violation);
     ASSERT_EQ(e.fields.size(), 1u);
     EXPECT_EQ(e.fields[0].path, "/fidelity");
-    EXPECT_EQ(e.fields[0].message, R"(must be one of "analytic", "dem_coarse", "dem_fine" (got "dem-coarse"))");
+    EXPECT_EQ(e.fields[0].message,
+              R"(must be one of "analytic", "dem_coarse", "dem_fine" (got "dem-coarse"))");
 
     e = expect_error(R"({"replicates": 0})", ErrorCode::schema_violation);
     ASSERT_EQ(e.fields.size(), 2u); // replicates >= 1 and scene missing

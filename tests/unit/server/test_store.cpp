@@ -282,8 +282,9 @@ TEST_F(StoreTest, FailedPublishRollsCompletionBack) {
 TEST_F(StoreTest, RetryableFailureBacksOffNonRetryableFailsAtOnce) {
     const auto job = submit();
     lease(1);
-    db::Failure f{job.id, 1, "w1", "{\"code\":\"io_error\",\"message\":\"flaky\",\"errors\":[]}",
-                  true, tokens[job.id]};
+    db::Failure f{job.id, 1,
+                  "w1",   "{\"code\":\"io_error\",\"message\":\"flaky\",\"errors\":[]}",
+                  true,   tokens[job.id]};
     auto r = store->fail_job(f);
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(r->state, db::JobState::queued);
@@ -298,9 +299,10 @@ TEST_F(StoreTest, RetryableFailureBacksOffNonRetryableFailsAtOnce) {
     EXPECT_EQ(stale.error().code, ErrorCode::conflict);
     db::Failure forged{job.id, 2, "w1", "{}", false, "forged"};
     EXPECT_EQ(store->fail_job(forged).error().code, ErrorCode::conflict);
-    db::Failure fatal{job.id, 2, "w1",
-                      "{\"code\":\"simulation_diverged\",\"message\":\"NaN\",\"errors\":[]}",
-                      false, tokens[job.id]};
+    db::Failure fatal{
+        job.id, 2,
+        "w1",   "{\"code\":\"simulation_diverged\",\"message\":\"NaN\",\"errors\":[]}",
+        false,  tokens[job.id]};
     auto done = store->fail_job(fatal);
     ASSERT_TRUE(done.ok());
     EXPECT_EQ(done->state, db::JobState::failed);

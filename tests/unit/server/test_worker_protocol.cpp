@@ -205,9 +205,10 @@ TEST(WorkerProtocol, LapsedLeaseIsRequeuedAndTheOldWorkerHearsLost) {
     json again = lease(c, "alive", 1);
     ASSERT_EQ(again["jobs"].size(), 1u);
     EXPECT_EQ(again["jobs"][0]["attempt"], 2);
-    auto hb = post_json(c, "/v1/workers/heartbeat",
-                        {{"worker_id", "dead"},
-                         {"jobs", {{{"id", job.id}, {"attempt", 1}, {"lease_token", dead_token}}}}});
+    auto hb =
+        post_json(c, "/v1/workers/heartbeat",
+                  {{"worker_id", "dead"},
+                   {"jobs", {{{"id", job.id}, {"attempt", 1}, {"lease_token", dead_token}}}}});
     EXPECT_EQ(body_json(hb)["jobs"][0]["action"], "lost");
     // Its late result is fenced off (409 naming the lease token); the new lease's is taken.
     auto stale = complete(c, job.id, 1, "dead", "{}", nullptr, dead_token);
@@ -258,8 +259,8 @@ TEST(WorkerProtocol, ResultDocumentsAreCheckedAgainstTheSchema) {
     const auto job = s.store().submit_job(new_job("cell_wheel", 5.0)).value().job;
     auto c = s.client();
     const std::string token = lease(c, "w1", 1)["jobs"][0]["lease_token"];
-    auto r = complete(c, job.id, 1, "w1", "{\"metrics\":{\"qualified_pct\":\"high\"}}", nullptr,
-                      token);
+    auto r =
+        complete(c, job.id, 1, "w1", "{\"metrics\":{\"qualified_pct\":\"high\"}}", nullptr, token);
     ASSERT_EQ(r->status, 422) << r->body;
     EXPECT_EQ(body_json(r)["errors"][0]["path"].get<std::string>().rfind("/result", 0), 0u);
     EXPECT_EQ(s.store().get_job(job.id)->state, db::JobState::leased);

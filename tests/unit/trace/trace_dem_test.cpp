@@ -222,8 +222,7 @@ TEST(TraceDem, ValuesReadBackAsRecorded) {
     const auto& r1 = *job.output.replicate_results[1].dem;
     const std::size_t n_ev = r0.events.size() + r1.events.size();
     const auto present = datasets_of(*image);
-    ASSERT_EQ(present.at("/dem/events/position_m").shape,
-              (std::vector<std::uint64_t>{n_ev, 3}));
+    ASSERT_EQ(present.at("/dem/events/position_m").shape, (std::vector<std::uint64_t>{n_ev, 3}));
     EXPECT_EQ(present.at("/dem/events/kind").dtype, DType::i32);
     EXPECT_EQ(present.at("/dem/events/body").dtype, DType::i64);
 
@@ -335,7 +334,8 @@ TEST(TraceDem, FramesAreThinnedUniformlyUnderTheBudget) {
     EXPECT_EQ(std::get<std::int64_t>(frames["stride"]), 4);
     EXPECT_EQ(std::get<std::int64_t>(frames["count"]), 6); // frames 0, 4, 8 of each replicate
     auto third = attributes_of(*image, "/dem/frames/000002");
-    EXPECT_EQ(std::get<double>(third["time_s"]), job.output.replicate_results[0].dem->frames[8].time_s);
+    EXPECT_EQ(std::get<double>(third["time_s"]),
+              job.output.replicate_results[0].dem->frames[8].time_s);
 }
 
 struct DataItem {
@@ -348,8 +348,8 @@ std::vector<DataItem> data_items(const std::string& xml) {
     std::vector<DataItem> out;
     const std::regex item(
         R"re(<DataItem Dimensions="([0-9 ]+)" NumberType="(\w+)" Precision="([0-9]+)" Format="HDF">([^:<]+):([^<]+)</DataItem>)re");
-    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item);
-         it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item); it != std::sregex_iterator();
+         ++it) {
         DataItem d;
         std::istringstream dims((*it)[1].str());
         for (std::uint64_t v; dims >> v;)
@@ -411,8 +411,8 @@ TEST(TraceDem, XdmfParsesAndLargeFramesAreCompressedForH5py) {
     ASSERT_TRUE(image.ok());
     auto xdmf = write_xdmf(*image, {"trace.h5", 0});
     ASSERT_TRUE(xdmf.ok());
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("sowsim-xdmf-test-" + std::to_string(::getpid()));
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("sowsim-xdmf-test-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "trace.h5", std::ios::binary) << *image;
     std::ofstream(dir / "trace.xdmf") << *xdmf;

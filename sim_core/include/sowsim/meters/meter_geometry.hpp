@@ -56,9 +56,9 @@ struct SpringFollower {
 struct MeterPart {
     std::string name; // stable, lower_snake ("wheel", "hopper", "brush", "spoon_03_finger")
     PartRole role = PartRole::stationary;
-    geometry::TriangleMesh mesh;  // world coordinates at t = 0
-    geometry::RigidMotion motion; // stationary for stationary parts
-    std::string material;         // a wall material of scene::materials() by exact name
+    geometry::TriangleMesh mesh;          // world coordinates at t = 0
+    geometry::RigidMotion motion;         // stationary for stationary parts
+    std::string material;                 // a wall material of scene::materials() by exact name
     std::optional<SpringFollower> spring; // role == sprung only
 };
 
@@ -67,7 +67,7 @@ struct MeterPart {
 struct Pocket {
     int index = 0; // 0 .. pockets-1 in the order they pass the outlet (row-major for rows > 1)
     int row = 0;
-    int part = 0;  // index into MeterGeometry::parts of the part that carries it
+    int part = 0;                 // index into MeterGeometry::parts of the part that carries it
     Vec3 centre_m = Vec3::Zero(); // world at t = 0
     double capture_radius_m = 0.0;
     double phase0_rad = 0.0; // angle about the rotor axis at t = 0 (see MeterGeometry::angle_of)

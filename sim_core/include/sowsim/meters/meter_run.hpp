@@ -48,7 +48,7 @@ struct SeedEvent {
     SeedEventKind kind = SeedEventKind::released;
     double time_s = 0.0;
     std::uint32_t body = 0;
-    std::int32_t pocket = -1;     // pocket it was carried in at readout (-1: none)
+    std::int32_t pocket = -1;      // pocket it was carried in at readout (-1: none)
     std::int64_t pocket_pass = -1; // which pass of that pocket (0, 1, ...) it was read in
     Vec3 position_m = Vec3::Zero();
     Vec3 velocity_m_s = Vec3::Zero();
@@ -96,9 +96,9 @@ struct ParticleFrame {
 };
 
 struct MeterRunRecord {
-    std::vector<SeedEvent> events;          // time order
-    std::vector<PocketReading> readings;    // time order
-    std::vector<SeedPeak> peaks;            // per seed ever present
+    std::vector<SeedEvent> events;       // time order
+    std::vector<PocketReading> readings; // time order
+    std::vector<SeedPeak> peaks;         // per seed ever present
     std::vector<SeriesSample> series;
     std::vector<ParticleFrame> frames;
     std::int64_t seeds_inserted = 0;

@@ -21,9 +21,10 @@ namespace sowsim::scene {
 
 // X(enumerator, "wire name", "what it is")
 #define SOWSIM_FIDELITIES(X)                                                                       \
-    X(analytic, "analytic", "closed-form kinematics + stochastic per-cell fill model (fidelity.md)") \
+    X(analytic, "analytic",                                                                        \
+      "closed-form kinematics + stochastic per-cell fill model (fidelity.md)")                     \
     X(dem_coarse, "dem_coarse",                                                                    \
-      "DEM: one volume-equivalent sphere per seed, softened seed G (x0.05; tubers x0.2), dt "     \
+      "DEM: one volume-equivalent sphere per seed, softened seed G (x0.05; tubers x0.2), dt "      \
       "<= 0.35 T_R and t_c / 10.5, fill zone + short steady window (fidelity.md)")                 \
     X(dem_fine, "dem_fine",                                                                        \
       "DEM: 8-sphere seed clumps fitted to the shape, the material table's shear modulus, dt 0.2 " \

@@ -77,40 +77,51 @@ std::optional<std::string> job_document(const httplib::Request& req, httplib::Re
     return std::move(job->document);
 }
 
-void send_geometry_error(httplib::Response& res, Error e) {
-    // The builder names scene fields (/scene/geometry/...) of the stored document; those are
-    // the job's, not this request's, so they stay as they are.
-    send_error(res, e);
+// What both geometry routes start from: the query (only part and t_s) and the job's document,
+// or a problem already sent.
+struct GeometryRequest {
+    GeometryQuery query;
+    std::string document;
+};
+
+std::optional<GeometryRequest> geometry_request(const httplib::Request& req, httplib::Response& res,
+                                                ApiContext& ctx) {
+    if (!reject_unknown_params(req, res, {"part", "t_s"}))
+        return std::nullopt;
+    auto q = read_query(req, res);
+    if (!q)
+        return std::nullopt;
+    auto document = job_document(req, res, ctx);
+    if (!document)
+        return std::nullopt;
+    return GeometryRequest{std::move(*q), std::move(*document)};
 }
 
 void parts(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    if (!reject_unknown_params(req, res, {"part", "t_s"}))
+    auto r = geometry_request(req, res, ctx);
+    if (!r)
         return;
-    auto q = read_query(req, res);
-    if (!q)
-        return;
-    auto document = job_document(req, res, ctx);
-    if (!document)
-        return;
+    const GeometryQuery& q = r->query;
+    const std::string& document = r->document;
     const std::string id = req.matches[1].str();
-    if (!q->part.empty()) {
-        auto stl = ctx.bridges.job_geometry(*document, "stl_binary", q->part, q->t_s);
+    if (!q.part.empty()) {
+        auto stl = ctx.bridges.job_geometry(document, "stl_binary", q.part, q.t_s);
         if (!stl)
-            return send_geometry_error(res, stl.take_error());
+            return send_error(res, stl.take_error());
         res.set_header("Content-Disposition",
-                       "attachment; filename=\"" + id + "_" + q->part + ".stl\"");
+                       "attachment; filename=\"" + id + "_" + q.part + ".stl\"");
         res.status = 200;
         res.set_content(*stl, "model/stl");
         return;
     }
-    auto body = ctx.bridges.job_geometry(*document, "json", "", q->t_s);
+    auto body = ctx.bridges.job_geometry(document, "json", "", q.t_s);
     if (!body)
-        return send_geometry_error(res, body.take_error());
+        return send_error(res, body.take_error());
     json doc = json::parse(*body, nullptr, false);
     if (doc.is_discarded())
         return send_problem(res, Problem::of("internal", "the geometry bridge answered no JSON"));
     const std::string base = "/v1/jobs/" + id + "/geometry";
-    const std::string at = q->t_s > 0.0 ? "&t_s=" + std::to_string(q->t_s) : "";
+    const std::string at = q.t_s > 0.0 ? "&t_s=" + std::to_string(q.t_s) : "";
     for (auto& p : doc["parts"])
         p["stl"] = base + "?part=" + url_encode(p.value("name", std::string())) + at;
     doc["job_id"] = id;
@@ -124,17 +135,14 @@ void parts(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
 }
 
 void all_parts_stl(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    if (!reject_unknown_params(req, res, {"part", "t_s"}))
+    auto r = geometry_request(req, res, ctx);
+    if (!r)
         return;
-    auto q = read_query(req, res);
-    if (!q)
-        return;
-    auto document = job_document(req, res, ctx);
-    if (!document)
-        return;
-    auto stl = ctx.bridges.job_geometry(*document, "stl_ascii", q->part, q->t_s);
+    const GeometryQuery& q = r->query;
+    const std::string& document = r->document;
+    auto stl = ctx.bridges.job_geometry(document, "stl_ascii", q.part, q.t_s);
     if (!stl)
-        return send_geometry_error(res, stl.take_error());
+        return send_error(res, stl.take_error());
     res.set_header("Content-Disposition",
                    "attachment; filename=\"" + req.matches[1].str() + ".stl\"");
     res.status = 200;

@@ -7,6 +7,7 @@ add_library(sowsim_analytic STATIC
   fill_model.cpp
   motor_profile.cpp
   simulate.cpp
-  disclosure.cpp)
+  disclosure.cpp
+  calibration.cpp)
 add_library(sowsim::analytic ALIAS sowsim_analytic)
 target_link_libraries(sowsim_analytic PUBLIC sowsim::common sowsim::metrics)

@@ -13,3 +13,9 @@ sowsim_add_gtest(NAME analytic_disclosure_test
   LIBS sowsim::runner sowsim::scene sowsim::schema nlohmann_json::nlohmann_json
   LABELS unit
   TIMEOUT 120)
+# The fill calibration fit: a known surface recovered from synthetic counts.
+sowsim_add_gtest(NAME analytic_fill_calibration_test
+  SOURCES fill_calibration_test.cpp
+  LIBS sowsim::analytic
+  LABELS unit
+  TIMEOUT 120)

@@ -3,6 +3,7 @@ add_library(sowsim_dem STATIC
   material.cpp
   population.cpp
   simulation.cpp
+  checkpoint.cpp
   neighbour.cpp
   walls.cpp
   step.cpp

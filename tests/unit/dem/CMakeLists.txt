@@ -3,3 +3,8 @@ sowsim_add_gtest(NAME dem_unit_tests
   LIBS sowsim::dem
   LABELS unit
   TIMEOUT 120)
+sowsim_add_gtest(NAME dem_checkpoint_tests
+  SOURCES test_checkpoint.cpp
+  LIBS sowsim::dem
+  LABELS unit
+  TIMEOUT 120)

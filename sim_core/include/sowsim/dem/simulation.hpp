@@ -54,6 +54,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -243,6 +244,19 @@ public:
     void reset_timings();
     // The guard that stopped the last run() (kind none when it did not trip a guard).
     GuardTrip last_guard_trip() const;
+
+    // ---- checkpoints (between runs) --------------------------------------------------------
+    // Everything the next step depends on as bytes (a framed, digested buffer; see
+    // checkpoint_codec.hpp): bodies, history, neighbour lists, walls' kinematic and spring state,
+    // inserters, step counter and rebuild schedule. Set-up is not in it.
+    Result<std::vector<std::uint8_t>> export_state() const;
+    // Restores an exported state into a Simulation set up the same way (same config, materials,
+    // templates, walls, inserters and removal regions, added in the same order): the runs that
+    // follow are bit-identical to the exporter's at the same thread count. A corrupt, foreign or
+    // mismatched buffer is Error{invalid_value, "/checkpoint"} naming the defect and leaves this
+    // simulation unchanged. A wall motion set by set_wall_motion is not in the state: set it
+    // again after the import.
+    Result<void> import_state(std::span<const std::uint8_t> bytes);
 
     struct Impl; // opaque engine state (sim_core/src/dem); public only so its stage functions can
                  // name it

@@ -15,8 +15,11 @@ add_library(sowsim_meters STATIC
   pickup_finger_splint.cpp
   seed_shapes.cpp
   meter_run.cpp
+  meter_checkpoint.cpp
   run_build.cpp
-  run_seeds.cpp)
+  run_seeds.cpp
+  angle_of_repose.cpp
+  repose_fit.cpp)
 add_library(sowsim::meters ALIAS sowsim_meters)
 target_include_directories(sowsim_meters PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sowsim_meters

@@ -72,6 +72,8 @@ double* parameter_slot(DeviceScene& s, std::string_view name) {
             return &s.pickup_finger.fill.capture_rate_1_s;
         if (name == "extra_entry_share")
             return &s.pickup_finger.fill.extra_entry_share;
+        if (name == "clear_coeff")
+            return &s.pickup_finger.fill.clear_coeff;
         break;
     case DeviceKind::finger_spoon:
         break;
@@ -360,7 +362,10 @@ std::vector<std::string> calibrated_fill_parameters(DeviceKind device) {
     case DeviceKind::cell_wheel:
         return {"entry_rate_1_s", "extra_rate_1_s"};
     case DeviceKind::pickup_finger:
-        return {"capture_rate_1_s", "extra_entry_share"};
+        // The clearing rate too: the extras a clamp keeps are entry against clearing, and the
+        // DEM's multiples (up to ~80 % with long splints) lie beyond what entry alone can reach
+        // under the shipped clearing rate.
+        return {"capture_rate_1_s", "extra_entry_share", "clear_coeff"};
     case DeviceKind::finger_spoon:
         break;
     }

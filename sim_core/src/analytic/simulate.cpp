@@ -586,6 +586,8 @@ void flat_metrics(const ReplicateOutput& out, std::vector<MetricValue>& m) {
     m.push_back({"single_fill_pct", out.fill.single_fill_pct});
     m.push_back({"missing_fill_pct", out.fill.missing_fill_pct});
     m.push_back({"multiple_fill_pct", out.fill.multiple_fill_pct});
+    // The denominator of the three fill rates: a calibration turns them back into cell counts.
+    m.push_back({"fill_cells_counted", static_cast<double>(out.fill.n_cells)});
     m.push_back({"seeds_per_m", out.density.seeds_per_m});
     m.push_back({"seeds_per_m_cv_pct", out.density.seeds_per_m_cv_pct});
     m.push_back({"skip_single_pct", s.skip_single_pct});

@@ -1,8 +1,8 @@
 // sowsim::analytic — calibrating the per-cell fill model from DEM fill counts (spec/fidelity.md:
 // "its fill probabilities are calibrated from DEM runs of the same device").
 //
-// A calibration fits two free parameters of the device's fill model, one that sets how often a
-// cell takes its first seed and one that sets how often it keeps a second (the names below), as a
+// A calibration fits the free parameters of the device's fill model that set how often a cell
+// takes its first seed and how often it keeps a second (the names below), each as a
 // log-linear response surface over the design's factors:
 //   log p_j(x) = c_j0 + sum_i c_ji z_i,   z_i = (x_i - centre_i) / half_range_i,
 // so the mechanism (fill time, edge-drop limit speed, room beside the seated seed ...) stays the
@@ -24,9 +24,9 @@
 
 namespace sowsim::analytic {
 
-// The fill parameters a calibration fits for a device: {first-seed rate, extra-seed rate}
+// The fill parameters a calibration fits for a device: {first-seed rate, extra-seed rate ...}
 // (horizontal disc: entry_efficiency, extra_entry_share; cell wheel: entry_rate_1_s,
-// extra_rate_1_s; pickup finger: capture_rate_1_s, extra_entry_share). Empty for the finger
+// extra_rate_1_s; pickup finger: capture_rate_1_s, extra_entry_share, clear_coeff). Empty for the finger
 // spoon, whose DEM does not complete yet: its knobs stay the published-point fit.
 std::vector<std::string> calibrated_fill_parameters(DeviceKind device);
 // Read or set one of them by name (the member name of the device's *FillModel); invalid_value

@@ -1,0 +1,6 @@
+# The shipped default calibrations: make_default_calibration runs a calibration request's DEM
+# design through runner::run_job and writes schemas/calibrations/<device>.json
+# (run_default_calibrations.sh). A tool, not a test: nothing registered with CTest.
+add_executable(sowsim_make_default_calibration make_default_calibration.cpp)
+target_link_libraries(sowsim_make_default_calibration PRIVATE sowsim::runner sowsim::scene
+                      nlohmann_json::nlohmann_json)

@@ -2,9 +2,9 @@
 // events), then the same flight, landing, spacing and index code as the analytic level, so the
 // result document, the histogram and the trace read a DEM job like an analytic one.
 //
-// dem_coarse (fidelity.md): one volume-equivalent sphere per seed, seed shear modulus x 0.05 (the
-// common softening; at x 0.01 seeds pressed by the disc against the cutoff reached the overlap
-// guard, 25 % of the radius, at a few newtons), dt = 0.35 T_R or, where shorter, 1/10.5 of the
+// dem_coarse (fidelity.md): one volume-equivalent sphere per seed, seed shear modulus softened by
+// the level's rule (coarse_softening: x 0.05, or stiffer where the device's springs or its impacts
+// would press two seeds too far into each other), dt = 0.35 T_R or, where shorter, 1/10.5 of the
 // Hertz contact time (the binding limit for softened seeds), settle 0.3 s, then the steady window
 // until the sample is released.
 // dem_fine: clumps fitted to each drawn seed shape (8 spheres, up to 24 for thin draws), the seed
@@ -13,13 +13,16 @@
 
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/common/random.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
+#include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/metrics/fill.hpp"
 #include "sowsim/metrics/spacing.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace sowsim::runner::detail {
@@ -34,6 +37,129 @@ constexpr std::uint64_t landing_purpose = 13;
 // spacings, 29 read-outs each) gave the same fill at x 0.2 and x 0.4: single 44.8 % [28.4,
 // 62.5], multiple 0 % [0, 11.7], empty 55.2 % [37.6, 71.6] (Wilson 95 %); 120 vs 183 s CPU.
 constexpr double k_fine_shear_modulus_scale = 0.2;
+
+const analytic::SeedPopulation& population_of(const analytic::DeviceScene& s) {
+    switch (s.device) {
+    case analytic::DeviceKind::cell_wheel:
+        return s.cell_wheel.seeds;
+    case analytic::DeviceKind::finger_spoon:
+        return s.finger_spoon.seeds;
+    case analytic::DeviceKind::horizontal_disc:
+        return s.horizontal_disc.seeds;
+    case analytic::DeviceKind::pickup_finger:
+        return s.pickup_finger.seeds;
+    }
+    return s.cell_wheel.seeds;
+}
+
+std::string num(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return b;
+}
+
+// The highest impact speed a seed meets in the built meter, as the time-step check takes it
+// (meters/run_build.cpp, the same definition): a free fall from the top of the insertion box to
+// the lowest pocket on its circle or the outlet plane, plus the rotor's tip speed.
+double highest_impact_speed_m_s(const meters::MeterGeometry& g) {
+    const meters::MeterPart& rotor = g.parts[static_cast<std::size_t>(g.rotor_part)];
+    const meters::Vec3& axis = g.rotor.dir;
+    double rim_m = 0.0;
+    for (const meters::Vec3& v : rotor.mesh.vertices()) {
+        const meters::Vec3 d = v - g.rotor.point_m;
+        rim_m = std::max(rim_m, (d - d.dot(axis) * axis).norm());
+    }
+    double lowest_m = g.outlet.max.z();
+    for (const meters::Pocket& pk : g.pockets) {
+        const meters::Vec3 d = pk.centre_m - g.rotor.point_m;
+        const double r = (d - d.dot(axis) * axis).norm();
+        const double horizontal = std::sqrt(std::max(0.0, 1.0 - axis.z() * axis.z()));
+        lowest_m =
+            std::min(lowest_m, g.rotor.point_m.z() + d.dot(axis) * axis.z() - r * horizontal);
+    }
+    const double fall_m = std::max(g.seed_source.max.z() - lowest_m, 0.0);
+    return std::sqrt(2.0 * 9.81 * fall_m) + std::fabs(g.rotor.omega_rad_s) * rim_m;
+}
+
+// dem_coarse's softening of the seed G, one rule for every device: the smallest scale s at which
+// two seeds struck together at the highest impact speed v of the time-step check peak under 0.2 r,
+// 80 % of the engine's 0.25 r overlap guard (Hertz, two equal spheres of radius r and mass m:
+// delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) with m* = m / 2, R* = r / 2, E* = E / (2 (1 -
+// nu^2)), E = 2 G (1 + nu) scaled by s, so delta_max ~ s^(-2/5)), at least x 0.05 (the common
+// softening; at x 0.01 the disc's seeds reached the guard at a few newtons) and at most 1 (the
+// material's own G). r and m are the smallest class's volume-equivalent sphere at its mean size
+// and mass (the seed the level simulates). The potato meter's tubers are the case it was made
+// for: G 2 MPa, r 22 mm, 52 g, struck at ~3.1 m/s: x 0.48; at x 0.05 tubers ran into each other
+// past the guard (3 crushed in 20 spacings, the job failed at 30). The proposal to bound instead
+// the overlap under the largest sprung-part force (preload + stiffness x largest opening) at 0.1 r
+// gave the pickup x 0.075, where every one of seeds 1-4 and 7 failed on the guard at 50 spacings:
+// the clamp's 3.9 N is not what presses tubers together; it is stated beside the rule (the held
+// overlap at the chosen scale), not applied. Clump seeds touch through spheres smaller than r,
+// which the rule does not bound: a clump at dem_coarse keeps x 0.05.
+struct Softening {
+    double scale = 0.05;
+    std::string basis;
+};
+
+Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
+    constexpr double floor_scale = 0.05, struck_overlap = 0.2;
+    Softening out;
+    out.basis = "x " + num(floor_scale) + ", the level's floor";
+    if (spheres_per_seed != 1)
+        return out;
+    auto geo = meters::build_geometry(spec.scene, meters::GeometryOptions{spheres_per_seed});
+    const scene::MaterialRecord* m = spec.scene.seed_material;
+    if (!geo || !m || !(m->shear_modulus_pa > 0.0) || geo.value().parts.empty())
+        return out; // run_meter reports the geometry or material error itself
+    double force_n = 0.0;
+    std::string part = "none";
+    for (const meters::MeterPart& p : geo.value().parts)
+        if (p.spring) {
+            const double f =
+                p.spring->preload_n + p.spring->stiffness_n_m * p.spring->max_opening_m;
+            if (f > force_n) {
+                force_n = f;
+                part = p.name;
+            }
+        }
+    double r = 0.0, mass = 0.0;
+    std::string cls;
+    for (const analytic::SeedClass& c : population_of(spec.scene.analytic).classes) {
+        double sz[3] = {c.length_mm.mean * 1e-3, c.width_mm.mean * 1e-3,
+                        c.thickness_mm.mean * 1e-3};
+        std::sort(sz, sz + 3, [](double a, double b) { return a > b; });
+        auto fit = meters::fit_seed_clump(meters::shape_of_class(c.name), {sz[0], sz[1], sz[2]}, 1);
+        if (!fit)
+            continue;
+        const double rc = std::cbrt(3.0 * fit.value().shape_volume_m3 / (4.0 * std::numbers::pi));
+        if (cls.empty() || rc < r) {
+            r = rc;
+            mass = c.mass_g.mean * 1e-3;
+            cls = c.name;
+        }
+    }
+    if (cls.empty() || !(mass > 0.0))
+        return out;
+    const double e = 2.0 * m->shear_modulus_pa * (1.0 + m->poisson);
+    const double e_star = e / (2.0 * (1.0 - m->poisson * m->poisson));
+    const double r_star = 0.5 * r;
+    const double held_full =
+        std::pow(3.0 * force_n / (4.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0) / r;
+    const double v = highest_impact_speed_m_s(geo.value());
+    const double struck_full =
+        std::pow(15.0 * 0.5 * mass * v * v / (16.0 * e_star * std::sqrt(r_star)), 0.4) / r;
+    const double s_struck = std::pow(struck_full / struck_overlap, 2.5);
+    out.scale = std::clamp(s_struck, floor_scale, 1.0);
+    out.basis = "x " + num(out.scale) + " = max(" + num(floor_scale) + ", " + num(s_struck) +
+                ") capped at 1: two " + num(2e3 * r) + " mm " + cls +
+                " seeds (volume-equivalent at the mean size, " + num(1e3 * mass) +
+                " g) struck together at " + num(v) +
+                " m/s (the time step's highest impact speed) peak at " + num(struck_overlap) +
+                " r at x " + num(s_struck) + " (Hertz); held by the " + num(force_n) +
+                " N of part " + part + " (preload + stiffness x largest opening) they overlap " +
+                num(held_full * std::pow(out.scale, -2.0 / 3.0)) + " r at x " + num(out.scale);
+    return out;
+}
 
 const analytic::ReleaseParams& release_of(const analytic::DeviceScene& s) {
     switch (s.device) {
@@ -53,12 +179,9 @@ meters::MeterRunSettings settings_for(scene::Fidelity level, const scene::JobSpe
                                       const analytic::DerivedKinematics& kin) {
     meters::MeterRunSettings s;
     if (level == scene::Fidelity::dem_coarse) {
-        // Whole tubers under the sprung clamps: at x 0.05 the softened tubers trip the 0.25 r
-        // overlap guard within 1 s (tuber on tuber where the clamps rise out of the seed box);
-        // x 0.2 runs clean over replicates 0..2 (tests/unit/meters/dem_spoon_jobs_test.cpp).
-        s.shear_modulus_scale = spec.scene.device == scene::Device::pickup_finger ? 0.2 : 0.05;
         s.rayleigh_fraction = 0.35;
-        s.spheres_per_seed = 1;
+        s.spheres_per_seed = spec.dem.spheres_per_seed.value_or(1);
+        s.shear_modulus_scale = coarse_softening(spec, s.spheres_per_seed).scale;
         // A few-sphere clump asked for in the job's dem block: thin draws are fitted thicker
         // rather than with the 15-80 spheres they would need (stated as an assumption).
         s.thicken_thin_seeds = true;
@@ -333,6 +456,12 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
             out.level_settings = {{"level", std::string(scene::to_string(level)), 0.0},
                                   {"model", std::string(scene::describe(level)), 0.0}};
             out.level_settings.push_back({"overridden_by_job", overridden_names(spec.dem), 0.0});
+            if (level == scene::Fidelity::dem_coarse)
+                out.level_settings.push_back(
+                    {"shear_modulus_scale_rule",
+                     coarse_softening(spec, settings.spheres_per_seed).basis +
+                         (spec.dem.shear_modulus_scale ? " (overridden by the job)" : ""),
+                     0.0});
             for (const auto& [name, text] : m.settings)
                 if (!is_count_setting(name))
                     out.level_settings.push_back({name, text, 0.0});

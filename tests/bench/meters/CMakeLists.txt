@@ -1,10 +1,20 @@
 # DEM meter levels: seconds per 100 released seeds per device and level (tests/bench/meters/
 # run_meter_bench.sh prints the table). The program reads the example documents from the source
 # tree.
+add_library(sowsim_bench_examples STATIC bench_examples.cpp)
+target_link_libraries(sowsim_bench_examples PUBLIC nlohmann_json::nlohmann_json
+                      PRIVATE sowsim::options)
+target_compile_definitions(sowsim_bench_examples PRIVATE SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 add_executable(sowsim_bench_meters meter_bench.cpp)
 target_link_libraries(sowsim_bench_meters PRIVATE sowsim::runner sowsim::scene
-                      nlohmann_json::nlohmann_json sowsim::options)
-target_compile_definitions(sowsim_bench_meters PRIVATE SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                      sowsim_bench_examples sowsim::options)
+
+# Diagnostics of the meter levels (read-outs, events, the pickup's clamps frame by frame): the
+# probes that were DISABLED_ tests; nothing asserted, nothing registered with CTest.
+add_executable(sowsim_probe_meters meter_probe.cpp)
+target_link_libraries(sowsim_probe_meters PRIVATE sowsim::runner sowsim::meters sowsim::scene
+                      sowsim_bench_examples sowsim::options)
 
 # Bounded CI form: the disc at dem_coarse for a handful of spacings; the figures are printed, not
 # asserted (the machine is shared).

@@ -3,6 +3,8 @@
 // it. Prints one `meter ...` line per run (seconds per 100 released seeds, particles,
 // particle-steps/s, the indices) for tests/bench/meters/run_meter_bench.sh to tabulate.
 // The bench program reads the example documents from the source tree; sim_core does no I/O.
+#include "bench_examples.hpp"
+
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -13,22 +15,11 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
-#include <map>
-#include <sstream>
 #include <string>
 
 namespace {
 
 using json = nlohmann::json;
-
-// One example per device; the disc runs without compensation (the meter alone).
-const std::map<std::string, std::string> k_examples = {
-    {"cell_wheel", "cell_wheel_ginseng.json"},
-    {"finger_spoon", "finger_spoon_maize.json"},
-    {"horizontal_disc", "horizontal_disc_maize_self.json"},
-    {"pickup_finger", "pickup_finger_potato.json"},
-};
 
 double process_cpu_s() {
     timespec ts{};
@@ -59,13 +50,10 @@ int main(int argc, char** argv) {
         return usage();
     const std::string device = argv[1], level = argv[2];
     const int spacings = std::atoi(argv[3]);
-    const auto example = k_examples.find(device);
-    if (example == k_examples.end() || spacings < 1)
+    auto example = sowsim::bench::example_job(device);
+    if (!example || spacings < 1)
         return usage();
-    std::ifstream in(std::string(SOWSIM_SOURCE_DIR) + "/schemas/examples/" + example->second);
-    std::stringstream text;
-    text << in.rdbuf();
-    json doc = json::parse(text.str());
+    json doc = std::move(*example);
     doc["fidelity"] = level;
     doc["replicates"] = 1;
     if (argc > 4)

@@ -4,7 +4,6 @@
 // outlet: >= 20 counted releases, tubers conserved, finite indices, the same run twice gives
 // identical events. The fill is not yet trustworthy (clamps carry two tubers side by side along
 // the splint in about half the read-outs), so no fill-quality bound is asserted here.
-#include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -16,23 +15,15 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <string>
 #include <vector>
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string pickup_job(int spacings, const std::string& extra = "") {
     return R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1)" + extra +
            R"(, "scene": {"device": "pickup_finger", "sample": {"spacings_per_replicate": )" +
            std::to_string(spacings) + "}}}";
-}
-
-double env_or(const char* name, double fallback) {
-    const char* v = std::getenv(name);
-    return v ? std::atof(v) : fallback;
 }
 
 sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
@@ -102,138 +93,39 @@ TEST(DemPickupJob, CoarseFillsClampsCarriesAndDropsTubers) {
     EXPECT_EQ(b_r.value().replicate_results[0].output.spacings_m, rep.output.spacings_m);
 }
 
-// Diagnosis: every counted read-out with the tubers it counted, in the splint's frame, and the
-// story of each clamp pass from closing to read-out (how many tubers touch the splint).
-TEST(DemPickupJob, DISABLED_Probe) {
-    const double g_scale = env_or("G_SCALE", 0.2);
-    const double sim_s = env_or("SIM_S", 3.0);
-    const int every = static_cast<int>(env_or("EVERY", 5));
-    auto spec = sowsim::scene::parse_job_document(pickup_job(20));
-    ASSERT_TRUE(spec.ok());
-    auto geo_r = sowsim::meters::build_geometry(spec.value().scene);
-    ASSERT_TRUE(geo_r.ok()) << geo_r.error().message;
-    const auto& geo = geo_r.value();
-    std::map<std::string, double> dim;
-    for (const auto& [k, v] : geo.dimensions) {
-        dim[k] = v;
-        std::printf("dim %s = %g\n", k.c_str(), v);
+// dem_coarse's softening rule (runner/dem_level.cpp): a whole tuber (G 2 MPa, 52 g) struck at the
+// time step's highest impact speed must peak under 0.2 r, which needs about x 0.48 of its G. At the
+// level's floor x 0.05 tubers run into each other past the 0.25 r overlap guard: over these 20
+// spacings 3 are taken out as crushed (one more and the job fails naming the guard; at 30
+// spacings it does), none at the rule's scale. The rule and both of its figures are stated in
+// level_settings.
+TEST(DemPickupJob, CoarseSofteningRuleKeepsTubersOffTheOverlapGuard) {
+    omp_set_num_threads(2);
+    auto ruled = run(pickup_job(20));
+    ASSERT_TRUE(ruled.ok()) << ruled.error().message;
+    double scale = 0.0;
+    std::string rule;
+    for (const auto& s : ruled.value().level_settings) {
+        if (s.name == "shear_modulus_scale")
+            scale = std::atof(s.text.c_str());
+        if (s.name == "shear_modulus_scale_rule")
+            rule = s.text;
     }
-    auto settings_r = sowsim::runner::dem_run_settings(spec.value());
-    ASSERT_TRUE(settings_r.ok());
-    sowsim::meters::MeterRunSettings s = settings_r.value();
-    s.shear_modulus_scale = g_scale;
-    s.max_simulated_s = sim_s;
-    s.releases_wanted = 1000;
-    s.snapshot_every_steps = every;
-    s.threads = 2;
-    auto rec_r = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
-    ASSERT_TRUE(rec_r.ok()) << rec_r.error().message;
-    const auto& rec = rec_r.value();
-    for (const auto& [k, v] : rec.settings)
-        if (k.rfind("pair", 0) != 0 && std::getenv("PRINT_SETTINGS"))
-            std::printf("%s = %s\n", k.c_str(), v.c_str());
-    std::printf(
-        "dt %.3g s, steps %lld, inserted %lld released %lld removed %lld crushed %lld\n", rec.dt_s,
-        static_cast<long long>(rec.steps), static_cast<long long>(rec.seeds_inserted),
-        static_cast<long long>(rec.seeds_released), static_cast<long long>(rec.seeds_removed),
-        static_cast<long long>(rec.seeds_crushed));
+    std::printf("rule: %s\n", rule.c_str());
+    EXPECT_GT(scale, 0.3);
+    EXPECT_LE(scale, 1.0);
+    EXPECT_NE(rule.find("held"), std::string::npos) << rule;
+    EXPECT_NE(rule.find("struck"), std::string::npos) << rule;
+    EXPECT_NE(rule.find("splint_"), std::string::npos) << "names the sprung part: " << rule;
 
-    const double r_pitch = 1e-3 * dim["splint_pitch_circle_radius_mm"];
-    const double gap_min = 20e-3; // the scene's default limit-ring gap
-    // Splint centres at t = 0 and their own frame.
-    struct Clamp {
-        int part = -1;
-        sowsim::meters::Vec3 c0, er, et;
+    auto floor = run(pickup_job(20, R"(, "dem": {"shear_modulus_scale": 0.05})"));
+    ASSERT_TRUE(floor.ok()) << floor.error().message;
+    const auto crushed = [](const sowsim::runner::JobOutput& o) {
+        return o.replicate_results.at(0).dem->seeds_crushed;
     };
-    std::vector<Clamp> clamps;
-    for (std::size_t i = 0; i < geo.parts.size(); ++i)
-        if (geo.parts[i].name.rfind("splint_", 0) == 0) {
-            const auto& pk = geo.pockets[clamps.size()];
-            Clamp c;
-            c.part = static_cast<int>(i);
-            c.er = sowsim::meters::Vec3(std::cos(pk.phase0_rad), 0.0, std::sin(pk.phase0_rad));
-            c.et = sowsim::meters::Vec3(-std::sin(pk.phase0_rad), 0.0, std::cos(pk.phase0_rad));
-            c.c0 = r_pitch * c.er + sowsim::meters::Vec3(0.0, -gap_min, 0.0);
-            clamps.push_back(c);
-        }
-    auto pose_of = [&](const sowsim::meters::ParticleFrame& f, int part) {
-        sowsim::geometry::Pose p;
-        p.translation = f.parts[static_cast<std::size_t>(part)].translation_m;
-        p.rotation = f.parts[static_cast<std::size_t>(part)].rotation;
-        return p;
-    };
-    // One line per clamp per frame in the window of interest: angle, gap, tubers touching the
-    // splint (overlap > 0 within the splint's outline, +- half width / half length + radius).
-    const double half_w = 0.5e-3 * 35.0, half_l = 0.5e-3 * 72.0;
-    const int watch = static_cast<int>(env_or("WATCH", -1));
-    for (const auto& f : rec.frames) {
-        for (std::size_t k = 0; k < clamps.size(); ++k) {
-            if (watch >= 0 && static_cast<int>(k) != watch)
-                continue;
-            const auto P = pose_of(f, clamps[k].part);
-            const auto cw = P.apply(clamps[k].c0);
-            double ang = std::atan2(cw.z(), cw.x()) * 180.0 / kPi;
-            if (ang < 0)
-                ang += 360.0;
-            const double gap = -cw.y();
-            const bool window = ang > 250.0 || ang < 70.0;
-            if (!window)
-                continue;
-            std::string line;
-            int touching = 0, near = 0;
-            for (std::size_t i = 0; i < f.x.size(); ++i) {
-                const sowsim::meters::Vec3 p(f.x[i], f.y[i], f.z[i]);
-                const auto q = P.apply_inverse(p);
-                const double ur = q.dot(clamps[k].er) - r_pitch;
-                const double ut = q.dot(clamps[k].et);
-                const double ax = -p.y();
-                const double rad = f.radius_m[i];
-                if (std::fabs(ur) > half_l + rad || std::fabs(ut) > half_w + rad)
-                    continue;
-                ++near;
-                const double ov = ax + rad - gap; // into the splint
-                const bool under = std::fabs(ur) <= half_l && std::fabs(ut) <= half_w;
-                touching += (ov > 0.0 && under) ? 1 : 0;
-                char b[200];
-                std::snprintf(b, sizeof b,
-                              " [%u ur %+.0f ut %+.0f ax %.1f r %.1f ov %+.1f d %.1f v %.2f]",
-                              f.body[i], 1e3 * ur, 1e3 * ut, 1e3 * ax, 1e3 * rad, 1e3 * ov,
-                              1e3 * (ax - rad), std::hypot(f.vx[i], std::hypot(f.vy[i], f.vz[i])));
-                line += b;
-            }
-            if (near)
-                std::printf("t %.3f clamp %zu ang %.1f gap %.1f touch %d near %d%s\n", f.time_s, k,
-                            ang, 1e3 * gap, touching, near, line.c_str());
-        }
-    }
-    for (const auto& r : rec.readings)
-        std::printf("reading t %.3f pocket %d pass %lld seeds %d counted %d\n", r.time_s, r.pocket,
-                    static_cast<long long>(r.pass), r.seeds, r.counted ? 1 : 0);
-}
-
-// Diagnosis: the job's indices at a chosen softening and seed (G_SCALE, SEED, SPACINGS).
-TEST(DemPickupJob, DISABLED_Indices) {
-    const std::string g = std::getenv("G_SCALE") ? std::getenv("G_SCALE") : "0.2";
-    const int spacings = static_cast<int>(env_or("SPACINGS", 50));
-    std::string doc = pickup_job(spacings, R"(, "dem": {"shear_modulus_scale": )" + g + "}");
-    if (const char* seed = std::getenv("SEED"))
-        doc.replace(doc.find("\"seed\": 7"), 9, std::string("\"seed\": ") + seed);
-    auto spec = sowsim::scene::parse_job_document(doc);
-    ASSERT_TRUE(spec.ok()) << spec.error().message;
-    sowsim::runner::NullControl control;
-    auto out = sowsim::runner::run_job(spec.value(), control);
-    ASSERT_TRUE(out.ok()) << out.error().message;
-    const auto& rep = out.value().replicate_results.at(0);
-    const auto& d = *rep.dem;
-    int fills[4] = {0, 0, 0, 0};
-    for (const auto& r : d.readings)
-        if (r.counted)
-            ++fills[std::min(r.seeds, 3)];
-    const auto& s = rep.output.indices;
-    std::printf("G x%s: released %lld removed %lld crushed %lld, %.2f s cpu; readings 0/1/2/3+: "
-                "%d %d %d %d; qualified %.1f multiple %.1f miss %.1f\n",
-                g.c_str(), static_cast<long long>(d.seeds_released),
-                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
-                d.cpu_s, fills[0], fills[1], fills[2], fills[3], s.qualified_pct, s.multiple_pct,
-                s.miss_pct);
+    std::printf("crushed: %lld at x %g, %lld at x 0.05\n",
+                static_cast<long long>(crushed(ruled.value())), scale,
+                static_cast<long long>(crushed(floor.value())));
+    EXPECT_GE(crushed(floor.value()), 2);
+    EXPECT_LT(crushed(ruled.value()), crushed(floor.value()));
 }

@@ -1,0 +1,390 @@
+// Diagnostics of the DEM meter levels (not tests: nothing is asserted; they print what a run did
+// so a fill or clearing problem can be traced to the seeds that caused it).
+//   sowsim_probe_meters readings DEVICE LEVEL SPACINGS [SEED [DEM [SCENE]]]
+//       one replicate of the device's example scene (as sowsim_bench_meters runs it), SCENE a
+//       JSON merge patch onto its "scene" block: the level settings, every pocket read-out and
+//       every seed event, then the indices.
+//   sowsim_probe_meters disc-frames LEVEL SPACINGS SIM_S EVERY [SEED [DEM [SCENE]]]
+//       the disc example scene with particle frames every EVERY steps: per frame the cutoff's
+//       lift, the seeds sitting in cells (centre below the disc top) in the fill zone, between
+//       the fill zone's end and the read-out, and after it, the seeds within one seed size of
+//       the cutoff plate and the seeds in the hopper, then the read-outs and events.
+//   sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]
+//       the default pickup-finger scene: every clamp in the window round the fill and clearing
+//       zones, per particle frame, with the tubers near its splint in the splint's frame.
+//   sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]
+//       the default pickup-finger job's read-outs and indices at a chosen softening and seed.
+// The example documents are read from the source tree; sim_core does no I/O.
+#include "bench_examples.hpp"
+
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/meter_run.hpp"
+#include "sowsim/runner/runner.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using json = nlohmann::json;
+constexpr double kPi = 3.14159265358979323846;
+
+double arg_or(int argc, char** argv, int i, double fallback) {
+    return argc > i ? std::atof(argv[i]) : fallback;
+}
+
+void print_settings(const sowsim::runner::JobOutput& out) {
+    for (const auto& s : out.level_settings)
+        std::printf("setting %s = %s %g\n", s.name.c_str(), s.text.c_str(), s.value);
+}
+
+void print_record(const sowsim::meters::MeterRunRecord& d) {
+    for (const auto& r : d.readings)
+        std::printf("reading t %.4f pocket %d pass %lld seeds %d counted %d\n", r.time_s, r.pocket,
+                    static_cast<long long>(r.pass), r.seeds, r.counted ? 1 : 0);
+    static const char* kinds[] = {"released", "removed", "crushed"};
+    for (const auto& e : d.events)
+        std::printf("event t %.4f %s body %u pocket %d pass %lld counted %d at (%.1f %.1f %.1f) mm "
+                    "v (%.2f %.2f %.2f)\n",
+                    e.time_s, kinds[static_cast<int>(e.kind)], e.body, e.pocket,
+                    static_cast<long long>(e.pocket_pass), e.counted ? 1 : 0,
+                    1e3 * e.position_m.x(), 1e3 * e.position_m.y(), 1e3 * e.position_m.z(),
+                    e.velocity_m_s.x(), e.velocity_m_s.y(), e.velocity_m_s.z());
+    std::printf("inserted %lld released %lld (counted %lld) removed %lld (crushed %lld) in box "
+                "%lld, %.3f s simulated, %lld steps, dt %.4g s, %.2f s cpu\n",
+                static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),
+                static_cast<long long>(d.seeds_released_counted),
+                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
+                static_cast<long long>(d.seeds_in_box_at_end), d.simulated_s,
+                static_cast<long long>(d.steps), d.dt_s, d.cpu_s);
+}
+
+// The device's example job as the bench runs it (one replicate, the meter alone), with the
+// optional seed, dem block and scene patch of argv[first..first+2].
+std::optional<sowsim::scene::JobSpec> example_spec(const std::string& device,
+                                                   const std::string& level, int spacings, int argc,
+                                                   char** argv, int first) {
+    auto doc = sowsim::bench::example_job(device);
+    if (!doc) {
+        std::fprintf(stderr, "no example scene for device %s\n", device.c_str());
+        return std::nullopt;
+    }
+    json& j = *doc;
+    j["fidelity"] = level;
+    j["replicates"] = 1;
+    j["scene"]["sample"]["spacings_per_replicate"] = spacings;
+    j["scene"].erase("compensation");
+    if (argc > first)
+        j["seed"] = std::stoull(argv[first]);
+    if (argc > first + 1 && std::string(argv[first + 1]) != "{}")
+        j["dem"] = json::parse(argv[first + 1]);
+    if (argc > first + 2)
+        j["scene"].merge_patch(json::parse(argv[first + 2]));
+    auto spec = sowsim::scene::parse_job_document(j.dump());
+    if (!spec.ok()) {
+        std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+        return std::nullopt;
+    }
+    return std::move(spec.value());
+}
+
+int readings(int argc, char** argv) {
+    if (argc < 5)
+        return 2;
+    auto spec = example_spec(argv[2], argv[3], std::atoi(argv[4]), argc, argv, 5);
+    if (!spec)
+        return 1;
+    const auto run_settings = sowsim::runner::dem_run_settings(*spec);
+    if (!run_settings.ok()) {
+        std::fprintf(stderr, "settings: %s\n", run_settings.error().message.c_str());
+        return 1;
+    }
+    std::printf("run shear_modulus_scale %g spheres_per_seed %d rayleigh_fraction %g\n",
+                run_settings->shear_modulus_scale, run_settings->spheres_per_seed,
+                run_settings->rayleigh_fraction);
+    if (auto g = sowsim::meters::build_geometry(
+            spec->scene, sowsim::meters::GeometryOptions{run_settings->spheres_per_seed});
+        g.ok())
+        for (const auto& [k, v] : g->dimensions)
+            std::printf("dim %s = %g\n", k.c_str(), v);
+    if (std::getenv("SETTINGS_ONLY"))
+        return 0;
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(*spec, control);
+    if (!out.ok()) {
+        std::fprintf(stderr, "run: %s\n", out.error().message.c_str());
+        return 1;
+    }
+    print_settings(*out);
+    const auto& rep = out->replicate_results.at(0);
+    if (rep.dem)
+        print_record(*rep.dem);
+    const auto& s = rep.output.indices;
+    std::printf("indices: qualified %.2f multiple %.2f miss %.2f; fill single %.2f multiple %.2f "
+                "empty %.2f over %zu read-outs\n",
+                s.qualified_pct, s.multiple_pct, s.miss_pct, rep.output.fill.single_fill_pct,
+                rep.output.fill.multiple_fill_pct, rep.output.fill.missing_fill_pct,
+                rep.output.fill_counts.size());
+    return 0;
+}
+
+double angle_in(double a, double from, double to) {
+    // a within [from, to] going round in increasing angle
+    const double two_pi = 2.0 * kPi;
+    const double span = std::fmod(std::fmod(to - from, two_pi) + two_pi, two_pi);
+    const double off = std::fmod(std::fmod(a - from, two_pi) + two_pi, two_pi);
+    return off <= span;
+}
+
+int disc_frames(int argc, char** argv) {
+    if (argc < 6)
+        return 2;
+    auto spec = example_spec("horizontal_disc", argv[2], std::atoi(argv[3]), argc, argv, 6);
+    if (!spec)
+        return 1;
+    sowsim::meters::MeterRunSettings s = sowsim::runner::dem_run_settings(*spec).value();
+    s.max_simulated_s = std::atof(argv[4]);
+    s.releases_wanted = 100000;
+    s.snapshot_every_steps = std::atoll(argv[5]);
+    auto geo_r = sowsim::meters::build_geometry(
+        spec->scene, sowsim::meters::GeometryOptions{s.spheres_per_seed});
+    if (!geo_r.ok()) {
+        std::fprintf(stderr, "geometry: %s\n", geo_r.error().message.c_str());
+        return 1;
+    }
+    const auto& geo = geo_r.value();
+    std::map<std::string, double> dim;
+    for (const auto& [k, v] : geo.dimensions) {
+        dim[k] = v;
+        std::printf("dim %s = %g\n", k.c_str(), v);
+    }
+    std::size_t cutoff = 0;
+    for (std::size_t i = 0; i < geo.parts.size(); ++i)
+        if (geo.parts[i].name == "cutoff")
+            cutoff = i;
+    const double h = 1e-3 * dim["disc_thickness_mm"];
+    const double d = 1e-3 * dim["seed_d_eq_mean_mm"];
+    const double r_in = 1e-3 * dim["hopper_inner_radius_mm"];
+    const double r_out = 1e-3 * dim["hopper_outer_radius_mm"];
+    auto rec_r = sowsim::meters::run_meter(spec->scene, s, spec->seed, 0);
+    if (!rec_r.ok()) {
+        std::fprintf(stderr, "run: %s\n", rec_r.error().message.c_str());
+        return 1;
+    }
+    const auto& rec = rec_r.value();
+    // The cutoff plate: the part's mesh vertices give its plane's trace on the disc.
+    const auto& verts = geo.parts[cutoff].mesh.vertices();
+    sowsim::meters::Vec3 a = verts.front(), b = verts.front();
+    for (const auto& v : verts) {
+        if ((v - verts.front()).head<2>().norm() > (b - a).head<2>().norm())
+            b = v;
+    }
+    const Eigen::Vector2d c0 = a.head<2>(), c1 = b.head<2>();
+    const Eigen::Vector2d u = (c1 - c0).normalized();
+    std::printf("# frame: t lift_mm in_cells_fill in_cells_to_readout in_cells_after "
+                "at_cutoff hopper\n");
+    for (const auto& f : rec.frames) {
+        int fill = 0, to_read = 0, after = 0, at_cut = 0, hopper = 0;
+        for (std::size_t i = 0; i < f.x.size(); ++i) {
+            const double ang = std::atan2(f.y[i], f.x[i]);
+            const double r = std::hypot(f.x[i], f.y[i]);
+            const Eigen::Vector2d p(f.x[i], f.y[i]);
+            const double along = (p - c0).dot(u);
+            const double off = std::fabs((p - c0).x() * u.y() - (p - c0).y() * u.x());
+            if (f.z[i] < h) {
+                if (angle_in(ang, geo.fill_start_rad, geo.fill_end_rad))
+                    ++fill;
+                else if (angle_in(ang, geo.fill_end_rad, geo.readout_rad))
+                    ++to_read;
+                else
+                    ++after;
+            } else if (r > r_in && r < r_out &&
+                       angle_in(ang, geo.fill_start_rad, geo.fill_end_rad)) {
+                ++hopper;
+            }
+            if (off < d && along > -d && along < (c1 - c0).norm() + d && f.z[i] < h + 1.5 * d)
+                ++at_cut;
+        }
+        std::printf("frame %.3f %.2f %d %d %d %d %d\n", f.time_s,
+                    1e3 * f.parts[cutoff].translation_m.z(), fill, to_read, after, at_cut, hopper);
+    }
+    print_record(rec);
+    return 0;
+}
+
+std::string pickup_job(int spacings, int seed, const std::string& g_scale) {
+    return R"({"fidelity": "dem_coarse", "seed": )" + std::to_string(seed) +
+           R"(, "replicates": 1, "dem": {"shear_modulus_scale": )" + g_scale +
+           R"(}, "scene": {"device": "pickup_finger", "sample": {"spacings_per_replicate": )" +
+           std::to_string(spacings) + "}}}";
+}
+
+// Every counted read-out with the tubers it counted, in the splint's frame, and the story of each
+// clamp pass from closing to read-out (how many tubers touch the splint).
+int pickup_clamps(int argc, char** argv) {
+    const std::string g_scale = argc > 2 ? argv[2] : "0.2";
+    const double sim_s = arg_or(argc, argv, 3, 3.0);
+    const int every = static_cast<int>(arg_or(argc, argv, 4, 5));
+    const int watch = static_cast<int>(arg_or(argc, argv, 5, -1));
+    auto spec = sowsim::scene::parse_job_document(pickup_job(20, 7, g_scale));
+    if (!spec.ok()) {
+        std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+        return 1;
+    }
+    auto geo_r = sowsim::meters::build_geometry(spec->scene);
+    if (!geo_r.ok()) {
+        std::fprintf(stderr, "geometry: %s\n", geo_r.error().message.c_str());
+        return 1;
+    }
+    const auto& geo = geo_r.value();
+    std::map<std::string, double> dim;
+    for (const auto& [k, v] : geo.dimensions) {
+        dim[k] = v;
+        std::printf("dim %s = %g\n", k.c_str(), v);
+    }
+    sowsim::meters::MeterRunSettings s = sowsim::runner::dem_run_settings(*spec).value();
+    s.max_simulated_s = sim_s;
+    s.releases_wanted = 1000;
+    s.snapshot_every_steps = every;
+    s.threads = 2;
+    auto rec_r = sowsim::meters::run_meter(spec->scene, s, 7, 0);
+    if (!rec_r.ok()) {
+        std::fprintf(stderr, "run: %s\n", rec_r.error().message.c_str());
+        return 1;
+    }
+    const auto& rec = rec_r.value();
+    for (const auto& [k, v] : rec.settings)
+        if (k.rfind("pair", 0) != 0)
+            std::printf("setting %s = %s\n", k.c_str(), v.c_str());
+
+    const double r_pitch = 1e-3 * dim["splint_pitch_circle_radius_mm"];
+    const double gap_min = 1e-3 * spec->scene.splint_gaps.min_mm;
+    const double half_w = 0.5e-3 * spec->scene.analytic.pickup_finger.geometry.splint_width_mm;
+    const double half_l = 0.5e-3 * spec->scene.analytic.pickup_finger.geometry.splint_length_mm;
+    // Splint centres at t = 0 and their own frame (radial er, tangential et in the disc plane).
+    struct Clamp {
+        int part = -1;
+        sowsim::meters::Vec3 c0, er, et;
+    };
+    std::vector<Clamp> clamps;
+    for (std::size_t i = 0; i < geo.parts.size(); ++i)
+        if (geo.parts[i].name.rfind("splint_", 0) == 0) {
+            const auto& pk = geo.pockets[clamps.size()];
+            Clamp c;
+            c.part = static_cast<int>(i);
+            c.er = sowsim::meters::Vec3(std::cos(pk.phase0_rad), 0.0, std::sin(pk.phase0_rad));
+            c.et = sowsim::meters::Vec3(-std::sin(pk.phase0_rad), 0.0, std::cos(pk.phase0_rad));
+            c.c0 = r_pitch * c.er + sowsim::meters::Vec3(0.0, -gap_min, 0.0);
+            clamps.push_back(c);
+        }
+    for (const auto& f : rec.frames) {
+        for (std::size_t k = 0; k < clamps.size(); ++k) {
+            if (watch >= 0 && static_cast<int>(k) != watch)
+                continue;
+            sowsim::geometry::Pose P;
+            P.translation = f.parts[static_cast<std::size_t>(clamps[k].part)].translation_m;
+            P.rotation = f.parts[static_cast<std::size_t>(clamps[k].part)].rotation;
+            const auto cw = P.apply(clamps[k].c0);
+            double ang = std::atan2(cw.z(), cw.x()) * 180.0 / kPi;
+            if (ang < 0)
+                ang += 360.0;
+            const double gap = -cw.y();
+            if (!(ang > 250.0 || ang < 70.0))
+                continue;
+            std::string line;
+            int touching = 0, near = 0;
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                const sowsim::meters::Vec3 p(f.x[i], f.y[i], f.z[i]);
+                const auto q = P.apply_inverse(p);
+                const double ur = q.dot(clamps[k].er) - r_pitch;
+                const double ut = q.dot(clamps[k].et);
+                const double ax = -p.y();
+                const double rad = f.radius_m[i];
+                if (std::fabs(ur) > half_l + rad || std::fabs(ut) > half_w + rad)
+                    continue;
+                ++near;
+                const double ov = ax + rad - gap; // into the splint
+                const bool under = std::fabs(ur) <= half_l && std::fabs(ut) <= half_w;
+                touching += (ov > 0.0 && under) ? 1 : 0;
+                char b[200];
+                std::snprintf(b, sizeof b,
+                              " [%u ur %+.0f ut %+.0f ax %.1f r %.1f ov %+.1f d %.1f v %.2f]",
+                              f.body[i], 1e3 * ur, 1e3 * ut, 1e3 * ax, 1e3 * rad, 1e3 * ov,
+                              1e3 * (ax - rad), std::hypot(f.vx[i], std::hypot(f.vy[i], f.vz[i])));
+                line += b;
+            }
+            if (near)
+                std::printf("t %.3f clamp %zu ang %.1f gap %.1f touch %d near %d%s\n", f.time_s, k,
+                            ang, 1e3 * gap, touching, near, line.c_str());
+        }
+    }
+    print_record(rec);
+    return 0;
+}
+
+int pickup_indices(int argc, char** argv) {
+    const std::string g_scale = argc > 2 ? argv[2] : "0.2";
+    const int spacings = static_cast<int>(arg_or(argc, argv, 3, 50));
+    const int seed = static_cast<int>(arg_or(argc, argv, 4, 7));
+    auto spec = sowsim::scene::parse_job_document(pickup_job(spacings, seed, g_scale));
+    if (!spec.ok()) {
+        std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+        return 1;
+    }
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(*spec, control);
+    if (!out.ok()) {
+        std::fprintf(stderr, "run: %s\n", out.error().message.c_str());
+        return 1;
+    }
+    const auto& rep = out->replicate_results.at(0);
+    const auto& d = *rep.dem;
+    int fills[4] = {0, 0, 0, 0};
+    for (const auto& r : d.readings)
+        if (r.counted)
+            ++fills[std::min(r.seeds, 3)];
+    const auto& s = rep.output.indices;
+    std::printf("G x%s seed %d: released %lld removed %lld crushed %lld, %.2f s cpu; readings "
+                "0/1/2/3+: %d %d %d %d; qualified %.1f multiple %.1f miss %.1f\n",
+                g_scale.c_str(), seed, static_cast<long long>(d.seeds_released),
+                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
+                d.cpu_s, fills[0], fills[1], fills[2], fills[3], s.qualified_pct, s.multiple_pct,
+                s.miss_pct);
+    return 0;
+}
+
+int usage() {
+    std::fprintf(stderr,
+                 "usage: sowsim_probe_meters readings DEVICE LEVEL SPACINGS [SEED [DEM [SCENE]]]\n"
+                 "       sowsim_probe_meters disc-frames LEVEL SPACINGS SIM_S EVERY [SEED [DEM "
+                 "[SCENE]]]\n"
+                 "       sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]\n"
+                 "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n");
+    return 2;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2)
+        return usage();
+    const std::string what = argv[1];
+    int rc = 2;
+    if (what == "readings")
+        rc = readings(argc, argv);
+    else if (what == "disc-frames")
+        rc = disc_frames(argc, argv);
+    else if (what == "pickup-clamps")
+        rc = pickup_clamps(argc, argv);
+    else if (what == "pickup-indices")
+        rc = pickup_indices(argc, argv);
+    return rc == 2 ? usage() : rc;
+}

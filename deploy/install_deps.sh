@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Installs every system package sowsim needs to build, test and benchmark (Debian). clang with
 # its sanitizer and libFuzzer runtimes (libclang-rt-dev), OpenMP (libomp-dev) and llvm-symbolizer
-# (llvm) serve tests/sanitize/run.sh and tests/fuzz/run_fuzz.sh.
+# (llvm) serve tests/sanitize/run.sh and tests/fuzz/run_fuzz.sh; slurm-wlm and munge the real
+# single-node Slurm of tests/integration/slurm_sweep_test.py (deploy/slurm/local_slurm.sh; the
+# packages start no daemon); python3-yaml the Kubernetes manifest test.
 # Idempotent: packages already present are skipped by apt-get; npm packages are only
-# fetched when tests/browser/node_modules is missing.
+# fetched when tests/browser/node_modules lacks one of them.
 set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev libhdf5-dev hdf5-tools
   libcpp-httplib-dev libssl-dev openssl libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-h5py python3-numpy curl time procps
+  python3 python3-h5py python3-numpy python3-yaml curl time procps
   chromium
   clang libclang-rt-dev libomp-dev llvm
+  slurm-wlm munge
 )
 
 missing=()
@@ -31,6 +34,7 @@ if ! command -v npm >/dev/null 2>&1; then
 fi
 
 root=$(cd "$(dirname "$0")/.." && pwd)
-if [ -f "$root/tests/browser/package.json" ] && [ ! -d "$root/tests/browser/node_modules/playwright-core" ]; then
+if [ -f "$root/tests/browser/package.json" ] && { [ ! -d "$root/tests/browser/node_modules/playwright-core" ] ||
+   [ ! -d "$root/tests/browser/node_modules/@redocly/cli" ]; }; then
   (cd "$root/tests/browser" && npm install --no-audit --no-fund)
 fi

@@ -51,6 +51,10 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 constexpr double max_step_rad = 3.0 * pi / 180.0; // mesh angular resolution
+// The fastest operating point of the study (devices.md §3: v_m 3..7 km/h, L 15..25 cm), for which
+// the outlet hole is sized.
+constexpr double k_fastest_planter_kmh = 7.0;
+constexpr double k_shortest_spacing_m = 0.15;
 using Soup = std::vector<std::array<Vec3, 3>>;
 
 Vec3 polar(double r, double phi, double z) {
@@ -242,22 +246,34 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // radial with its outer end upstream, so the seeds it holds back slide inward along it.
     constexpr double cutoff_plan_deg = 45.0;
     const double sweep = ((rho - rhi) * std::tan(cutoff_plan_deg * pi / 180.0) + 2e-3) / rhi;
-    const double hole_half = (0.5 * len + 2e-3) / rc;
-    const double readout_ahead = std::min(2.0 * pitch, 0.5 * (release - fill_end));
-    if (!(release - fill_end - sweep > pitch))
-        return Error::at(ErrorCode::invalid_value, at + "fill_zone_centre_pitches",
-                         "the fill zone and its cutoff must end at least one pitch before "
-                         "the outlet");
-    if (!(fill_start + 2.0 * pi - release > hole_half + 0.5 * pitch))
-        return Error::at(ErrorCode::invalid_value, at + "fill_zone_deg",
-                         "the fill zone reaches the outlet (fill zone and the pitches upstream "
-                         "overlap the outlet hole)");
-
+    const double hole_half = (0.5 * len + 2e-3) / rc; // upstream edge, from the release angle
     // Omega from the operating point (n = 1000 v_m / (60 z L) in general).
     const analytic::OperatingValues ov = analytic::operating_values(p.operating.point, n);
     if (!ov.ok)
         return Error::at(ErrorCode::invalid_value, "/scene/operating", ov.message);
     const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
+    // The hole's downstream edge. A seed leaves its through cell only by falling out of it (or
+    // being pushed by the knockout); until its top is below the base plate the cell's trailing
+    // wall carries it on, so a seed that reaches the far edge half fallen is caught between the
+    // wall and the edge (dem_fine at 7 km/h, 15 cm: a 10.9 mm tall kernel on edge needs 47 ms,
+    // 17 mm of travel, and the 17.5 mm hole jammed it past the overlap guard). So the far edge
+    // lies the cell's travel during the tallest seed's free fall through its own height beyond
+    // the cell's end, at the fastest disc speed of the study (7 km/h at 15 cm, devices.md §3) or
+    // the scene's if faster: one hole for every operating point, as on the real plate.
+    const double tallest = clump ? w_max : d_eq_max;
+    const double design_rpm = std::max(ov.meter_speed_rpm, 1000.0 * k_fastest_planter_kmh /
+                                                               (60.0 * n * k_shortest_spacing_m));
+    const double fall_travel = 2.0 * pi * design_rpm / 60.0 * rc * std::sqrt(2.0 * tallest / 9.81);
+    const double hole_ahead = (0.5 * len + 2e-3 + fall_travel) / rc; // downstream edge
+    const double readout_ahead = std::min(2.0 * pitch, 0.5 * (release - fill_end));
+    if (!(release - fill_end - sweep > pitch))
+        return Error::at(ErrorCode::invalid_value, at + "fill_zone_centre_pitches",
+                         "the fill zone and its cutoff must end at least one pitch before "
+                         "the outlet");
+    if (!(fill_start + 2.0 * pi - release > hole_ahead + 0.5 * pitch))
+        return Error::at(ErrorCode::invalid_value, at + "fill_zone_deg",
+                         "the fill zone reaches the outlet (fill zone and the pitches upstream "
+                         "overlap the outlet hole)");
 
     MeterGeometry out;
     out.rotor.point_m = Vec3::Zero();
@@ -308,8 +324,9 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     const double tube_len = tube_top + 20e-3;
     {
         Soup s;
-        plate(s, polar_spans({angle_mod(release)}, hole_half), {r0 - 5e-3, hri, hro, r1 + 5e-3},
-              0.0);
+        const double hole_mid = release + 0.5 * (hole_ahead - hole_half);
+        plate(s, polar_spans({angle_mod(hole_mid)}, 0.5 * (hole_ahead + hole_half)),
+              {r0 - 5e-3, hri, hro, r1 + 5e-3}, 0.0);
         auto mesh = mesh_of(s, "base plate");
         if (!mesh)
             return mesh.take_error();
@@ -322,14 +339,13 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     }
     {
         Soup s;
-        const double a0 = release - hole_half, a1 = release + hole_half;
-        const Vec3 c00 = polar(hri, a0, 0.0), c10 = polar(hro, a0, 0.0), c11 = polar(hro, a1, 0.0),
-                   c01 = polar(hri, a1, 0.0);
-        const Vec3 down(0.0, 0.0, -tube_len);
-        quad(s, c00, c10, c10 + down, c00 + down);
-        quad(s, c10, c11, c11 + down, c10 + down);
-        quad(s, c11, c01, c01 + down, c11 + down);
-        quad(s, c01, c00, c00 + down, c01 + down);
+        const double a0 = release - hole_half, a1 = release + hole_ahead;
+        // Walls along the hole's arcs (chords across a hole several degrees long would cut into
+        // the cell band), its ends radial.
+        arc_wall(s, hri, a0, a1, -tube_len, 0.0);
+        arc_wall(s, hro, a0, a1, -tube_len, 0.0);
+        radial_wall(s, a0, hri, hro, -tube_len, 0.0);
+        radial_wall(s, a1, hri, hro, -tube_len, 0.0);
         auto mesh = mesh_of(s, "seed tube");
         if (!mesh)
             return mesh.take_error();
@@ -339,8 +355,13 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                              {},
                              "steel (carbon, Q235/45#/65Mn)",
                              {}});
-        Vec3 lo = c00.cwiseMin(c10).cwiseMin(c11).cwiseMin(c01);
-        Vec3 hi = c00.cwiseMax(c10).cwiseMax(c11).cwiseMax(c01);
+        Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+        for (int k = 0; k <= 32; ++k)
+            for (double r : {hri, hro}) {
+                const Vec3 q = polar(r, a0 + (a1 - a0) * k / 32.0, 0.0);
+                lo = lo.cwiseMin(q);
+                hi = hi.cwiseMax(q);
+            }
         out.outlet.min = Vec3(lo.x() - 1e-3, lo.y() - 1e-3, -tube_len - 5e-3);
         out.outlet.max = Vec3(hi.x() + 1e-3, hi.y() + 1e-3, -tube_top);
         out.drop_point_m = polar(rc, release, 0.0);
@@ -410,7 +431,8 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         // end has passed the hole's edge (descending from the hole's start pressed such a seed
         // onto the plate edge past the overlap guard: Dan Yu 508, G x 0.2, seed 42, 2.35 s).
         const double a0 = clump ? release - hole_half + cell_half : release - hole_half;
-        const double a1 = release + (2e-3 / rc);
+        // It reaches the plate where the cell's leading end meets the hole's far edge.
+        const double a1 = release + hole_ahead - cell_half;
         const double z_hi = clump ? std::max(h + 0.6 * d_eq, w_max + 1e-3) : h + 0.6 * d_eq;
         const double z_lo = 1e-3;
         const double ri = rc - 0.3 * width, ro = rc + 0.3 * width;
@@ -512,7 +534,10 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         {"hopper_inner_radius_mm", rhi * 1e3},
         {"hopper_outer_radius_mm", rho * 1e3},
         {"seed_layer_mm", layer * 1e3},
-        {"outlet_hole_length_mm", 2.0 * hole_half * rc * 1e3},
+        {"outlet_hole_length_mm", (hole_half + hole_ahead) * rc * 1e3},
+        {"outlet_hole_beyond_release_mm", hole_ahead * rc * 1e3},
+        {"outlet_fall_travel_mm", fall_travel * 1e3},
+        {"outlet_design_rpm", design_rpm},
         {"outlet_plane_depth_mm", tube_top * 1e3},
         {"meter_speed_rpm", ov.meter_speed_rpm},
     };

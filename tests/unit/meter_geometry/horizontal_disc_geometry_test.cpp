@@ -244,22 +244,71 @@ TEST(HorizontalDiscGeometry, RefusesGeometriesThatCannotWork) {
 }
 
 // The knockout over the outlet: a ceiling over the middle of the cell path that descends along
-// the travel to 1 mm above the base plate, inside the outlet hole's angular span around release.
+// the travel to 1 mm above the base plate, inside the outlet hole's angular span (from its
+// upstream edge before release to its far edge beyond it).
 TEST(HorizontalDiscGeometry, KnockoutDescendsIntoTheCellOverTheOutlet) {
     const auto g = build(scene_with(""));
     const auto* k = part(g, "knockout");
     ASSERT_NE(k, nullptr);
     const double h = dimension(g, "disc_thickness_mm") * 1e-3;
-    const double half = 0.5 * dimension(g, "outlet_hole_length_mm") * 1e-3 / 0.080;
+    const double ahead = dimension(g, "outlet_hole_beyond_release_mm") * 1e-3 / 0.080;
+    const double behind = dimension(g, "outlet_hole_length_mm") * 1e-3 / 0.080 - ahead;
     double zmin = 1e9, zmax = -1e9;
     for (const auto& v : k->mesh.vertices()) {
         zmin = std::min(zmin, v.z());
         zmax = std::max(zmax, v.z());
-        EXPECT_LE(std::fabs(std::remainder(std::atan2(v.y(), v.x()) - g.release_rad, 2.0 * kPi)),
-                  half + 1e-9);
+        const double a = std::remainder(std::atan2(v.y(), v.x()) - g.release_rad, 2.0 * kPi);
+        EXPECT_GE(a, -behind - 1e-9);
+        EXPECT_LE(a, ahead + 1e-9);
         EXPECT_NEAR(std::hypot(v.x(), v.y()), 0.080,
                     0.5 * 0.6 * dimension(g, "cell_width_mm") * 1e-3 + 1e-9);
     }
     EXPECT_NEAR(zmin, 1e-3, 1e-12);
     EXPECT_GT(zmax, h); // starts above the disc top: meets a protruding seed from above
+}
+
+// The outlet hole's far edge lies beyond the cell's end by the cell's travel while the tallest
+// seed falls through its own height, at the study's fastest disc speed (7 km/h at 15 cm, 18 cells:
+// n = 1000 v_m / (1080 L) = 43.2 r/min): a seed still half in its cell at the far edge is caught
+// between the cell wall and the edge. The sphere level's tallest seed is its largest sphere, a
+// clump on edge stands its largest width W tall. The hole is the same at every operating point,
+// and no base-plate triangle lies over it in the cell band.
+TEST(HorizontalDiscGeometry, OutletHoleLetsTheTallestSeedFallOutBeforeItsFarEdge) {
+    auto scene_at = [](double kmh, double spacing_m) {
+        auto job = scene::parse_job_document(
+            R"({"name": "hd", "fidelity": "analytic", "scene": {"device": "horizontal_disc", )"
+            R"("operating": {"planter_speed_kmh": )" +
+            std::to_string(kmh) + R"(, "spacing_m": )" + std::to_string(spacing_m) + "}}}");
+        EXPECT_TRUE(job.ok()) << (job.ok() ? "" : job.error().message);
+        return job.ok() ? job.value().scene : scene::Scene{};
+    };
+    const scene::Scene slow = scene_at(3.0, 0.25), fast = scene_at(7.0, 0.15);
+    const auto& geo = fast.analytic.horizontal_disc.geometry;
+    const double rc = geo.cell_radius_mm * 1e-3, len = geo.cell_length_mm * 1e-3;
+    const double omega = 2.0 * kPi * (1000.0 * 7.0 / (1080.0 * 0.15)) / 60.0;
+    for (int spheres : {1, 8}) {
+        auto gs = meters::build_horizontal_disc_geometry(slow, {spheres});
+        auto gf = meters::build_horizontal_disc_geometry(fast, {spheres});
+        ASSERT_TRUE(gs.ok() && gf.ok());
+        const double tall = spheres == 1 ? dimension(gf.value(), "seed_d_eq_max_mm") * 1e-3
+                                         : dimension(gf.value(), "seed_width_max_mm") * 1e-3;
+        const double ahead = 0.5 * len + 2e-3 + omega * rc * std::sqrt(2.0 * tall / 9.81);
+        EXPECT_NEAR(dimension(gf.value(), "outlet_hole_beyond_release_mm") * 1e-3, ahead, 1e-9)
+            << spheres << " spheres";
+        EXPECT_NEAR(dimension(gs.value(), "outlet_hole_beyond_release_mm"),
+                    dimension(gf.value(), "outlet_hole_beyond_release_mm"), 1e-9);
+        const auto* plate = part(gf.value(), "base_plate");
+        ASSERT_NE(plate, nullptr);
+        const double w = dimension(gf.value(), "cell_width_mm") * 1e-3;
+        const auto& vs = plate->mesh.vertices();
+        for (const auto& t : plate->mesh.triangles()) {
+            const meters::Vec3 c = (vs[t[0]] + vs[t[1]] + vs[t[2]]) / 3.0;
+            const double a =
+                std::remainder(std::atan2(c.y(), c.x()) - gf.value().release_rad, 2.0 * kPi);
+            const double r = std::hypot(c.x(), c.y());
+            const bool over_hole = a > -(0.5 * len + 2e-3) / rc && a < ahead / rc;
+            EXPECT_FALSE(over_hole && std::fabs(r - rc) < 0.5 * w)
+                << spheres << " spheres: plate over the hole at " << a * rc * 1e3 << " mm";
+        }
+    }
 }

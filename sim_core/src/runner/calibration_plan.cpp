@@ -5,6 +5,7 @@
 #include "sowsim/analytic/calibration.hpp"
 #include "sowsim/common/random.hpp"
 #include "sowsim/doe/json_api.hpp"
+#include "sowsim/scene/job.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -127,8 +128,13 @@ Result<std::string> plan_calibration_json(std::string_view text) {
                                     " points; a calibration is limited to " +
                                     std::to_string(kMaxRuns) + " runs with its held-back points");
 
+    // The design's pointers address the canonical document (defaults filled), as for sweeps.
     json doc_base = base;
     doc_base["fidelity"] = level;
+    auto canonical = scene::parse_job_document(doc_base.dump());
+    if (!canonical)
+        return prefixed(canonical.take_error(), "/base");
+    doc_base = json::parse(canonical->canonical_json);
     doc_base["replicates"] = req["replicates"];
     const std::uint64_t seed0 = base.value("seed", std::uint64_t{1});
     const std::string prefix = req.value("name", base.value("name", std::string("calibration")));

@@ -1,8 +1,11 @@
 // The OpenAPI 3.1 document, generated from the route table (nothing here lists routes by hand).
-// Request and response bodies point at the JSON Schemas served under /v1/schemas/, which are the
-// files of schemas/; errors point at error.schema.json.
+// Request and response bodies point at components/schemas, which hold the wire schemas of
+// schemas/ as embedded at build time (the same text /v1/schemas/ serves), so the document resolves
+// on its own: a linter or client generator reading the file has no server to fetch them from.
+// Errors point at the error schema.
 #include "api/context.hpp"
 #include "api/routes.hpp"
+#include "sowsim/schema/validator.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -11,8 +14,85 @@
 namespace sowsim::api {
 namespace {
 
-std::string schema_ref(const char* name) {
-    return std::string("/v1/schemas/") + name + ".schema.json";
+std::string schema_ref(const std::string& name) { return "#/components/schemas/" + name; }
+
+// "job.schema.json#/$defs/x" -> "job", "/$defs/x"; "#/$defs/x" -> "", "/$defs/x".
+std::pair<std::string, std::string> split_ref(const std::string& ref) {
+    const std::size_t hash = ref.find('#');
+    std::string file = ref.substr(0, hash);
+    std::string pointer = hash == std::string::npos ? "" : ref.substr(hash + 1);
+    if (const std::size_t dot = file.find(".schema.json"); dot != std::string::npos)
+        file.resize(dot);
+    return {file, pointer};
+}
+
+std::string repointed(const std::string& ref, const std::string& owner) {
+    const auto [file, pointer] = split_ref(ref);
+    return schema_ref(file.empty() ? owner : file) + pointer;
+}
+
+// A schema's references (each $ref and each discriminator mapping) re-pointed into
+// components/schemas: its own "#/..." pointers under its component, a sibling file to that
+// file's component.
+void repoint_refs(json& node, const std::string& owner) {
+    if (node.is_array()) {
+        for (json& item : node)
+            repoint_refs(item, owner);
+        return;
+    }
+    if (!node.is_object())
+        return;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+        if (it.key() == "$ref" && it->is_string()) {
+            *it = repointed(it->get<std::string>(), owner);
+        } else if (it.key() == "discriminator" && it->contains("mapping")) {
+            for (auto& target : (*it)["mapping"])
+                if (target.is_string())
+                    target = repointed(target.get<std::string>(), owner);
+        } else {
+            repoint_refs(*it, owner);
+        }
+    }
+}
+
+json embedded_components() {
+    json out = json::object();
+    for (schema::SchemaId id : {
+#define SOWSIM_OPENAPI_SCHEMA_ID(id, file) schema::SchemaId::id,
+             SOWSIM_SCHEMA_FILES(SOWSIM_OPENAPI_SCHEMA_ID)
+#undef SOWSIM_OPENAPI_SCHEMA_ID
+         }) {
+        json s = json::parse(schema::embedded_schema_text(id));
+        const std::string name = split_ref(std::string(schema::schema_file_name(id))).first;
+        // $id would rebase every reference inside on the file's name; the component is reached
+        // by its pointer instead (the served file under /v1/schemas/ keeps both).
+        s.erase("$id");
+        s.erase("$schema");
+        repoint_refs(s, name);
+        out[name] = std::move(s);
+    }
+    return out;
+}
+
+// The 4XX answers a route can give, from what the HTTP layer checks before and around its
+// handler (route_table.cpp's gate): every request can be malformed (400 from the parser); a token
+// is checked on routes with an auth kind or the read scope; path parameters name something that
+// may not exist; bodies have a size limit, a media type and a schema.
+std::vector<std::pair<int, const char*>> client_errors(const Route& r) {
+    std::vector<std::pair<int, const char*>> out = {{400, "Malformed request"}};
+    if (r.auth != Auth::none || needs_read_scope(r)) {
+        out.emplace_back(401, "Missing or unknown token");
+        out.emplace_back(403, "The token lacks the scope this route needs");
+    }
+    if (!path_parameters(r.path).empty())
+        out.emplace_back(404, "No such resource");
+    if (r.body != BodyKind::none) {
+        out.emplace_back(413, "Body over the route's size limit");
+        out.emplace_back(415, "Wrong Content-Type");
+    }
+    if (r.body == BodyKind::json_doc)
+        out.emplace_back(422, "The document fails its schema or the scene checks");
+    return out;
 }
 
 std::string operation_id(const Route& r) {
@@ -42,6 +122,7 @@ int success_status(const Route& r) {
 std::string openapi_json(const std::string& server_url) {
     json doc;
     doc["openapi"] = "3.1.0";
+    doc["components"]["schemas"] = embedded_components();
     doc["info"] = {{"title", "sowsim batch service"},
                    {"version", "1"},
                    {"description", "Seed-metering simulation jobs, sweeps, results and traces. "
@@ -134,6 +215,9 @@ std::string openapi_json(const std::string& server_url) {
             ok_content[r.produces] = json::object();
         op["responses"][std::to_string(success_status(r))] = {{"description", "Success"},
                                                               {"content", ok_content}};
+        for (const auto& [status, why] : client_errors(r))
+            op["responses"][std::to_string(status)] = {{"$ref", "#/components/responses/Problem"},
+                                                       {"description", why}};
         op["responses"]["default"] = {{"$ref", "#/components/responses/Problem"}};
         std::string method = r.method;
         std::transform(method.begin(), method.end(), method.begin(),

@@ -69,9 +69,15 @@ TEST(Http, OpenApiIsServedAndSchemasResolve) {
     EXPECT_EQ(doc["servers"][0]["url"], "http://127.0.0.1:" + std::to_string(s.port));
     const std::string ref = doc["paths"]["/v1/jobs"]["post"]["requestBody"]["content"]
                                ["application/json"]["schema"]["$ref"];
-    auto schema = c.Get(ref.c_str());
-    ASSERT_EQ(schema->status, 200) << ref;
-    EXPECT_EQ(body_json(schema)["$id"], "job.schema.json");
+    EXPECT_EQ(ref, "#/components/schemas/job");
+    // The component is the served file less the keywords that would rebase its references.
+    auto schema = c.Get("/v1/schemas/job.schema.json");
+    ASSERT_EQ(schema->status, 200);
+    json served = body_json(schema);
+    EXPECT_EQ(served["$id"], "job.schema.json");
+    const json& component = doc["components"]["schemas"]["job"];
+    EXPECT_EQ(component["properties"].size(), served["properties"].size());
+    EXPECT_EQ(component["properties"]["scene"]["$ref"], "#/components/schemas/scene");
     expect_problem(c.Get("/v1/schemas/nope.schema.json"), 404, "not_found", "");
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <regex>
 #include <set>
 
@@ -49,6 +50,50 @@ TEST(RouteTable, OpenApiDeclaresEveryOperationsSecurity) {
     EXPECT_EQ(scheme_of("get", "/v1/openapi.json"), "");
     EXPECT_TRUE(doc["components"]["securitySchemes"].contains("readToken"));
     EXPECT_TRUE(doc["components"]["securitySchemes"].contains("adminToken"));
+}
+
+// The document resolves on its own (a linter or generator reading the file has no server): every
+// $ref is a pointer into the document that lands on an object.
+TEST(RouteTable, OpenApiReferencesResolveInsideTheDocument) {
+    const auto doc = nlohmann::json::parse(api::openapi_json("http://127.0.0.1:1"));
+    int refs = 0;
+    std::function<void(const nlohmann::json&, const std::string&)> walk =
+        [&](const nlohmann::json& node, const std::string& where) {
+            if (node.is_object()) {
+                for (auto it = node.begin(); it != node.end(); ++it) {
+                    const bool mapping = it.key() == "mapping" && where.ends_with("discriminator");
+                    if (mapping) {
+                        for (const auto& target : *it) {
+                            ++refs;
+                            const nlohmann::json::json_pointer pointer(
+                                target.get<std::string>().substr(1));
+                            EXPECT_TRUE(doc.contains(pointer)) << where << ": " << target;
+                        }
+                    } else if (it.key() == "$ref" && it->is_string()) {
+                        ++refs;
+                        const std::string ref = it->get<std::string>();
+                        ASSERT_EQ(ref.rfind("#/", 0), 0u) << where << ": " << ref;
+                        const nlohmann::json::json_pointer pointer(ref.substr(1));
+                        ASSERT_TRUE(doc.contains(pointer)) << where << ": " << ref;
+                        EXPECT_TRUE(doc.at(pointer).is_object()) << where << ": " << ref;
+                    } else {
+                        walk(*it, where + "/" + it.key());
+                    }
+                }
+            } else if (node.is_array()) {
+                for (const auto& item : node)
+                    walk(item, where + "/[]");
+            }
+        };
+    walk(doc, "");
+    EXPECT_GT(refs, 50); // the scene's $defs alone give dozens
+    for (const char* name : {"job", "scene", "result", "error", "sweep", "trade_study"})
+        EXPECT_TRUE(doc["components"]["schemas"].contains(name)) << name;
+    // A route with a JSON body declares the 4XX answers the HTTP layer gives before its handler.
+    const auto& post_jobs = doc["paths"]["/v1/jobs"]["post"]["responses"];
+    for (const char* status : {"400", "401", "403", "413", "415", "422"})
+        EXPECT_TRUE(post_jobs.contains(status)) << status;
+    EXPECT_FALSE(doc["paths"]["/healthz"]["get"]["responses"].contains("401"));
 }
 
 TEST(RouteTable, EveryNamedSchemaExists) {

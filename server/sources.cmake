@@ -14,6 +14,7 @@ add_library(sowsim_server_lib STATIC
   db/store_tokens.cpp
   db/store_backup.cpp
   db/store_trade_studies.cpp
+  db/store_calibrations.cpp
   api/problem.cpp
   api/context.cpp
   api/sha256.cpp
@@ -35,6 +36,7 @@ add_library(sowsim_server_lib STATIC
   api/trade_studies_resource.cpp
   api/trade_study_plan.cpp
   api/trade_study_analysis.cpp
+  api/calibrations_resource.cpp
   app/options.cpp
   app/tokens.cpp
   app/token_command.cpp

@@ -74,6 +74,11 @@ struct Bridges {
     std::function<Result<std::string>(std::string_view spec, std::string_view run_table)>
         analyze_sweep;
     std::function<Result<std::string>(std::string_view)> analyze_table;
+    // Calibrations (sowsim/runner/calibration.hpp): a request -> its DEM runs; the stored spec and
+    // the finished runs -> the fitted calibration document.
+    std::function<Result<std::string>(std::string_view)> plan_calibration;
+    std::function<Result<std::string>(std::string_view spec, std::string_view runs)>
+        fit_calibration;
     // Cron (server/cron.hpp): the first firing strictly after `after_ms`; errors name
     // "cron"/"timezone" fields.
     std::function<Result<db::Millis>(const std::string& cron, const std::string& timezone,

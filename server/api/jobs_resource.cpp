@@ -1,4 +1,5 @@
 // /v1/jobs: submit (idempotent with Idempotency-Key), get, list, cancel, events.
+#include "api/calibrations.hpp"
 #include "api/context.hpp"
 #include "api/routes.hpp"
 #include "api/trade_studies.hpp"
@@ -57,7 +58,10 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
                      Problem::of("not_ready", "job validation is not available in this build"));
         return;
     }
-    auto canonical = ctx.bridges.validate_job(req.body);
+    auto resolved = resolve_job_calibration(ctx, req.body);
+    if (!resolved)
+        return send_error(res, resolved.error());
+    auto canonical = ctx.bridges.validate_job(*resolved);
     if (!canonical) {
         send_error(res, canonical.error());
         return;
@@ -166,6 +170,7 @@ void cancel_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     if (!job)
         return send_error(res, job.error());
     trade_study_job_finished(ctx, req.matches[1].str());
+    calibration_job_finished(ctx, req.matches[1].str());
     send_json(res, 200, job_json(*job, true));
 }
 

@@ -59,6 +59,7 @@ void add_analysis_routes(std::vector<Route>& table);
 void add_schedule_routes(std::vector<Route>& table);
 void add_token_routes(std::vector<Route>& table);
 void add_trade_study_routes(std::vector<Route>& table);
+void add_calibration_routes(std::vector<Route>& table);
 
 // "/v1/jobs/{id}" -> "/v1/jobs/([^/]+)"; "{path:.+}" -> "(.+)"; literal parts regex-escaped.
 std::string path_regex(const std::string& path_template);

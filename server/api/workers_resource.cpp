@@ -4,6 +4,7 @@
 // complete wins), fail (retry with backoff until max_attempts).
 #include "api/context.hpp"
 #include "api/routes.hpp"
+#include "api/calibrations.hpp"
 #include "api/trade_studies.hpp"
 
 #include <httplib.h>
@@ -314,6 +315,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     case db::CompleteOutcome::recorded: {
         ctx.metrics.jobs_completed.fetch_add(1);
         trade_study_job_finished(ctx, done.job_id);
+        calibration_job_finished(ctx, done.job_id);
         if (out->job.started_at && out->job.finished_at)
             ctx.metrics.job_duration_s.observe(
                 static_cast<double>(*out->job.finished_at - *out->job.started_at) * 1e-3);
@@ -365,8 +367,10 @@ void fail(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     if (!job)
         return send_error(res, job.error());
     ctx.metrics.jobs_failed_attempts.fetch_add(1);
-    if (db::is_terminal(job->state))
+    if (db::is_terminal(job->state)) {
         trade_study_job_finished(ctx, job->id);
+        calibration_job_finished(ctx, job->id);
+    }
     send_json(
         res, 200,
         {{"status", job->state == db::JobState::queued ? "requeued" : db::to_string(job->state)},

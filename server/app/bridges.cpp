@@ -9,6 +9,7 @@
 #include "sowsim/trace/image.hpp"
 #include "sowsim/trace/xdmf.hpp"
 #include "sowsim/doe/json_api.hpp"
+#include "sowsim/runner/calibration.hpp"
 #include "cron.hpp"
 
 namespace sowsim::app {
@@ -58,6 +59,10 @@ api::Bridges sim_core_bridges() {
         return doe::analyze_sweep_json(spec, table);
     };
     b.analyze_table = [](std::string_view req) { return doe::analyze_table_json(req); };
+    b.plan_calibration = [](std::string_view req) { return runner::plan_calibration_json(req); };
+    b.fit_calibration = [](std::string_view spec, std::string_view runs) {
+        return runner::fit_calibration_json(spec, runs);
+    };
     b.next_fire = [](const std::string& expr, const std::string& tz,
                      db::Millis after_ms) -> Result<db::Millis> {
         // Cron works in whole seconds: the next firing strictly after the second holding after_ms.

@@ -1,5 +1,6 @@
 #include "app/service.hpp"
 
+#include "api/calibrations.hpp"
 #include "api/routes.hpp"
 #include "api/sweeps.hpp"
 #include "api/trade_studies.hpp"
@@ -39,8 +40,10 @@ struct Service::Impl {
             if (stopping)
                 break;
             lock.unlock();
-            if (auto reaped = store->reap_expired_leases(); reaped && reaped->failed > 0)
+            if (auto reaped = store->reap_expired_leases(); reaped && reaped->failed > 0) {
                 api::settle_running_trade_studies(*ctx);
+                api::settle_running_calibrations(*ctx);
+            }
             lock.lock();
         }
     }

@@ -184,6 +184,36 @@ CREATE TABLE api_tokens (
   revoked_at INTEGER
 );
 )SQL"},
+    {8, "calibrations of the analytic fill model and their DEM runs", R"SQL(
+CREATE TABLE calibrations (
+  seq             INTEGER PRIMARY KEY AUTOINCREMENT,
+  id              TEXT NOT NULL UNIQUE,
+  name            TEXT,
+  device          TEXT NOT NULL,
+  version         INTEGER NOT NULL,
+  state           TEXT NOT NULL CHECK (state IN ('running','completed','failed','cancelled')),
+  spec            TEXT NOT NULL,
+  n_runs          INTEGER NOT NULL,
+  fit             TEXT,
+  fit_error       TEXT,
+  idempotency_key TEXT UNIQUE,
+  body_hash       TEXT,
+  created_at      INTEGER NOT NULL,
+  updated_at      INTEGER NOT NULL,
+  finished_at     INTEGER,
+  UNIQUE (device, version)
+);
+CREATE INDEX calibrations_state_seq ON calibrations (state, seq);
+
+CREATE TABLE calibration_runs (
+  calibration_seq INTEGER NOT NULL REFERENCES calibrations (seq) ON DELETE CASCADE,
+  run             INTEGER NOT NULL,
+  job_seq         INTEGER NOT NULL REFERENCES jobs (seq),
+  spec            TEXT NOT NULL,
+  PRIMARY KEY (calibration_seq, run)
+) WITHOUT ROWID;
+CREATE INDEX calibration_runs_job ON calibration_runs (job_seq);
+)SQL"},
 };
 
 } // namespace

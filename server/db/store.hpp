@@ -12,6 +12,7 @@
 #pragma once
 
 #include "sowsim/common/result.hpp"
+#include "db/calibrations.hpp"
 #include "db/trade_studies.hpp"
 
 #include <atomic>
@@ -428,6 +429,27 @@ public:
                                                   std::optional<std::string> analysis_json,
                                                   std::optional<std::string> analysis_error_json);
     Result<TradeStudyRecord> cancel_trade_study(std::string_view id);
+
+    // ---- calibrations (store_calibrations.cpp) ----
+    // The calibration (next version of its device) and its run jobs in one transaction; same
+    // idempotency key and body: the existing one (created = false). run_specs[i] describes jobs[i].
+    Result<CalibrationRecord> create_calibration(const NewCalibration& calibration,
+                                                 std::vector<NewJob> jobs,
+                                                 const std::vector<std::string>& run_specs,
+                                                 bool& created);
+    Result<CalibrationRecord> get_calibration(std::string_view id);
+    Result<CalibrationPage> list_calibrations(std::optional<std::string> state,
+                                              std::optional<std::string> device, int limit,
+                                              std::optional<std::int64_t> before_seq);
+    Result<std::vector<CalibrationRunRow>> calibration_runs(std::string_view id);
+    // The running calibration a job is a run of, if any.
+    Result<std::optional<std::string>> running_calibration_of_job(std::string_view job_id);
+    // Stores the fit (completed) or its error (failed) once; one no longer running is returned
+    // unchanged.
+    Result<CalibrationRecord> finish_calibration(std::string_view id,
+                                                 std::optional<std::string> fit_json,
+                                                 std::optional<std::string> fit_error_json);
+    Result<CalibrationRecord> cancel_calibration(std::string_view id);
 
     // ---- schedules ----
     Result<ScheduleRecord> create_schedule(ScheduleRecord schedule);

@@ -1,0 +1,27 @@
+// sowsim::api internal — calibrations of the analytic fill model: a designed DEM sweep of one
+// device queued as ordinary jobs, fitted (through Bridges::fit_calibration) when its last run is
+// terminal, stored versioned per device, and named by analytic jobs (resolve_job_calibration).
+#pragma once
+
+#include "api/context.hpp"
+
+#include <string>
+
+namespace sowsim::api {
+
+// Called when a job reached a terminal state: when it is the last unfinished run of a running
+// calibration, the fit is computed and stored (once; a concurrent caller finds it done).
+void calibration_job_finished(ApiContext& ctx, const std::string& job_id);
+
+// The same for every running calibration: the paths that end runs without a worker's report (a
+// lease lapsed past its attempts).
+void settle_running_calibrations(ApiContext& ctx);
+
+// A job document as submitted -> the same with a stored calibration's id in "calibration"
+// replaced by the calibration's coefficients (id, version, device, level, source, surface), so
+// the canonical document carries everything a worker needs. Unchanged when the job names none,
+// "default" or "none". Errors (422 naming /calibration): an unknown id, a calibration without a
+// fit (running, failed, cancelled), another device, a job that does not run at the analytic level.
+Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& body);
+
+} // namespace sowsim::api

@@ -1,0 +1,353 @@
+// /v1/calibrations: create (every DEM run queued in one transaction, versioned per device), list,
+// get (progress, runs, and once the last run ended the fit with its held-back errors), cancel.
+// The fit is computed by calibration_job_finished, which the paths that end a job call, never by
+// a read.
+#include "api/calibrations.hpp"
+#include "api/routes.hpp"
+
+#include <httplib.h>
+
+namespace sowsim::api {
+namespace {
+
+Error prefixed(Error e, const std::string& prefix, const std::string& what) {
+    e.message = what + ": " + e.message;
+    for (auto& f : e.fields)
+        f.path = prefix + f.path;
+    if (e.fields.empty())
+        e.fields.push_back({prefix, e.message});
+    return e;
+}
+
+struct Planned {
+    json spec;
+    std::vector<db::NewJob> jobs;
+    std::vector<std::string> run_specs;
+};
+
+Result<Planned> plan(ApiContext& ctx, const json& request) {
+    if (!ctx.bridges.validate_job || !ctx.bridges.plan_calibration ||
+        !ctx.bridges.fit_calibration)
+        return Error{ErrorCode::unsupported,
+                     "calibrations need the scene, doe and runner modules, absent from this build",
+                     {}};
+    if (request.contains("base") && request["base"].is_object()) {
+        // The base as a job first, so its own problems come back under /base.
+        if (auto base = ctx.bridges.validate_job(request["base"].dump()); !base)
+            return prefixed(base.take_error(), "/base", "base");
+    }
+    auto planned = ctx.bridges.plan_calibration(request.dump());
+    if (!planned)
+        return planned.take_error();
+    const json p = json::parse(*planned);
+    Planned out;
+    out.spec = p["spec"];
+    for (const json& run : p["runs"]) {
+        const std::string role = run["role"];
+        const int point = run["point"];
+        auto canonical = ctx.bridges.validate_job(run["document"].dump());
+        if (!canonical) {
+            // A design or held-back point that makes the scene invalid: say which and why.
+            Error e = canonical.take_error();
+            std::string detail = e.message;
+            if (!e.fields.empty())
+                detail = e.fields.front().path + ": " + e.fields.front().message;
+            const std::string at =
+                role == "held_back" ? "/held_back/" + std::to_string(point) : "/design";
+            return Error::at(ErrorCode::invalid_value, at,
+                             role + " point " + std::to_string(point + 1) + " " +
+                                 run["set"].dump() + " is not a valid job: " + detail);
+        }
+        json doc = json::parse(*canonical);
+        db::NewJob job;
+        job.document = *canonical;
+        job.device = doc["scene"].value("device", std::string());
+        job.fidelity = doc.value("fidelity", std::string());
+        job.name = doc.value("name", std::string());
+        for (const auto& t : doc.value("tags", json::array()))
+            if (t.is_string())
+                job.tags.push_back(t.get<std::string>());
+        job.priority = doc.value("priority", 0);
+        job.max_attempts = ctx.settings.max_attempts;
+        job.body_hash = sha256_hex(*canonical);
+        out.jobs.push_back(std::move(job));
+        out.run_specs.push_back(
+            json{{"role", role}, {"point", point}, {"set", run["set"]}}.dump());
+    }
+    return out;
+}
+
+json calibration_json(const db::CalibrationRecord& s, bool full) {
+    json by_state = json::object();
+    std::int64_t terminal = 0;
+    for (const auto& [state, n] : s.runs_by_state) {
+        by_state[db::to_string(state)] = n;
+        if (db::is_terminal(state))
+            terminal += n;
+    }
+    json o;
+    o["id"] = s.id;
+    o["name"] = s.name ? json(*s.name) : json(nullptr);
+    o["device"] = s.device;
+    o["version"] = s.version;
+    o["state"] = s.state;
+    o["n_runs"] = s.n_runs;
+    o["progress"] = {{"total", s.n_runs},
+                     {"terminal", terminal},
+                     {"by_state", by_state},
+                     {"fraction", s.n_runs > 0 ? static_cast<double>(terminal) / s.n_runs : 1.0}};
+    o["created_at"] = rfc3339(s.created_at);
+    o["updated_at"] = rfc3339(s.updated_at);
+    o["finished_at"] = s.finished_at ? json(rfc3339(*s.finished_at)) : json(nullptr);
+    auto parsed = [](const std::optional<std::string>& t) {
+        const json j = t ? json::parse(*t, nullptr, false) : json(nullptr);
+        return j.is_discarded() ? json(nullptr) : j;
+    };
+    if (full) {
+        o["spec"] = parsed(s.spec_json);
+        o["fit"] = parsed(s.fit_json);
+        o["fit_error"] = parsed(s.fit_error_json);
+    } else {
+        const json fit = parsed(s.fit_json);
+        o["held_back_summary"] =
+            fit.is_object() ? fit.value("held_back_summary", json(nullptr)) : json(nullptr);
+    }
+    const std::string base = "/v1/calibrations/" + s.id;
+    o["links"] = {{"self", base}, {"cancel", base + "/cancel"}};
+    return o;
+}
+
+void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    std::optional<std::string> key;
+    if (req.has_header("Idempotency-Key")) {
+        key = req.get_header_value("Idempotency-Key");
+        if (key->empty() || key->size() > 200)
+            return send_problem(res, Problem::at("bad_request", "/header/Idempotency-Key",
+                                                 "must be 1 to 200 characters"));
+    }
+    auto body = parse_json_body(req, res);
+    if (!body)
+        return;
+    auto p = plan(ctx, *body);
+    if (!p)
+        return send_error(res, p.error());
+    db::NewCalibration c;
+    if (p->spec.contains("name") && p->spec["name"].is_string())
+        c.name = p->spec["name"].get<std::string>();
+    c.device = p->spec["base"]["scene"].value("device", std::string());
+    c.spec_json = p->spec.dump();
+    c.idempotency_key = key;
+    c.body_hash = sha256_hex(body->dump()); // canonical: sorted keys
+    bool created = false;
+    const std::size_t n = p->jobs.size();
+    auto rec = ctx.store.create_calibration(c, std::move(p->jobs), p->run_specs, created);
+    if (!rec) {
+        if (rec.error().code == ErrorCode::conflict && key)
+            return send_problem(res, Problem::at("idempotency_conflict", "/header/Idempotency-Key",
+                                                 rec.error().message));
+        return send_error(res, rec.error());
+    }
+    if (created)
+        ctx.metrics.jobs_submitted.fetch_add(n);
+    res.set_header("Location", "/v1/calibrations/" + rec->id);
+    send_json(res, created ? 201 : 200, calibration_json(*rec, true));
+}
+
+void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    if (!reject_unknown_params(req, res, {}))
+        return;
+    auto s = ctx.store.get_calibration(req.matches[1].str());
+    if (!s)
+        return send_error(res, s.error());
+    json body = calibration_json(*s, true);
+    auto rows = ctx.store.calibration_runs(s->id);
+    if (!rows)
+        return send_error(res, rows.error());
+    json runs = json::array();
+    for (const auto& r : *rows)
+        runs.push_back({{"run", r.run},
+                        {"job_id", r.job_id},
+                        {"state", db::to_string(r.state)},
+                        {"spec", json::parse(r.spec_json, nullptr, false)}});
+    body["runs"] = runs;
+    send_json(res, 200, body);
+}
+
+void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    if (!reject_unknown_params(req, res, {"state", "device", "limit", "cursor"}))
+        return;
+    auto limit = parse_limit(req, res, 50, 500);
+    if (!limit)
+        return;
+    std::optional<std::int64_t> before;
+    if (auto c = query(req, "cursor")) {
+        auto v = decode_cursor(*c);
+        if (!v || v->size() != 2 || (*v)[0] != "calibrations" || !(*v)[1].is_number_integer())
+            return send_problem(
+                res, Problem::at("bad_request", "/query/cursor", "not a cursor this list issued"));
+        before = (*v)[1].get<std::int64_t>();
+    }
+    auto state = query(req, "state");
+    if (state && *state != "running" && *state != "completed" && *state != "failed" &&
+        *state != "cancelled")
+        return send_problem(res,
+                            Problem::at("bad_request", "/query/state",
+                                        "state must be running, completed, failed or cancelled"));
+    auto page = ctx.store.list_calibrations(state, query(req, "device"), *limit, before);
+    if (!page)
+        return send_error(res, page.error());
+    json items = json::array();
+    for (const auto& s : page->items)
+        items.push_back(calibration_json(s, false));
+    send_json(res, 200,
+              {{"items", items},
+               {"next_cursor",
+                page->next_before_seq
+                    ? json(encode_cursor(json::array({"calibrations", *page->next_before_seq})))
+                    : json(nullptr)}});
+}
+
+void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    auto s = ctx.store.cancel_calibration(req.matches[1].str());
+    if (!s)
+        return send_error(res, s.error());
+    send_json(res, 200, calibration_json(*s, true));
+}
+
+void settle_calibration(ApiContext& ctx, const std::string& id) {
+    auto cal = ctx.store.get_calibration(id);
+    if (!cal || cal->state != "running")
+        return;
+    for (const auto& [state, n] : cal->runs_by_state)
+        if (!db::is_terminal(state) && n > 0)
+            return;
+    auto rows = ctx.store.calibration_runs(cal->id);
+    if (!rows || !ctx.bridges.fit_calibration)
+        return;
+    std::optional<std::string> fit, error;
+    // The caller is a completion that is already recorded: nothing here may turn it into a
+    // failure, so a fit that cannot be made is stored as the calibration's fit_error.
+    try {
+        json runs = json::array();
+        for (const auto& r : *rows) {
+            const json spec = json::parse(r.spec_json);
+            json result = r.result_json ? json::parse(*r.result_json, nullptr, false) : json();
+            if (result.is_discarded())
+                result = nullptr;
+            runs.push_back({{"job_id", r.job_id},
+                            {"role", spec.value("role", std::string("fit"))},
+                            {"point", spec.value("point", 0)},
+                            {"state", db::to_string(r.state)},
+                            {"document", json::parse(r.document_json)},
+                            {"result", result}});
+        }
+        auto fitted = ctx.bridges.fit_calibration(cal->spec_json, runs.dump());
+        if (fitted) {
+            json doc = {{"id", cal->id},
+                        {"version", cal->version},
+                        {"device", cal->device}};
+            const json f = json::parse(*fitted);
+            doc["level"] = f.value("level", std::string());
+            doc["source"] = "POST /v1/calibrations: fitted to " +
+                            std::to_string(f["fit"]["points"].size()) + " " +
+                            doc["level"].get<std::string>() + " design points (" +
+                            std::to_string(rows->size()) + " DEM jobs)";
+            for (const auto& [k, v] : f.items())
+                if (!doc.contains(k))
+                    doc[k] = v;
+            fit = doc.dump();
+        } else {
+            error = Problem::from(fitted.error()).to_json();
+        }
+    } catch (const std::exception& ex) {
+        error = Problem::of("internal", std::string("calibration fit failed: ") + ex.what())
+                    .to_json();
+    }
+    (void)ctx.store.finish_calibration(cal->id, fit, error);
+}
+
+} // namespace
+
+void calibration_job_finished(ApiContext& ctx, const std::string& job_id) {
+    auto id = ctx.store.running_calibration_of_job(job_id);
+    if (id && *id)
+        settle_calibration(ctx, **id);
+}
+
+void settle_running_calibrations(ApiContext& ctx) {
+    std::optional<std::int64_t> before;
+    do {
+        auto page = ctx.store.list_calibrations(std::string("running"), std::nullopt, 100, before);
+        if (!page)
+            return;
+        for (const auto& c : page->items)
+            settle_calibration(ctx, c.id);
+        before = page->next_before_seq;
+    } while (before);
+}
+
+Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& body) {
+    json doc = json::parse(body, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() || !doc.contains("calibration") ||
+        !doc["calibration"].is_string())
+        return body; // nothing to resolve; the schema judges everything else
+    const std::string id = doc["calibration"];
+    const std::string fidelity = doc.value("fidelity", std::string("analytic"));
+    if (fidelity != "analytic")
+        return Error::at(ErrorCode::invalid_value, "/calibration",
+                         "a calibration sets the analytic level's fill model; this job runs at " +
+                             fidelity);
+    if (id == "default" || id == "none")
+        return body;
+    auto cal = ctx.store.get_calibration(id);
+    if (!cal) {
+        if (cal.error().code == ErrorCode::not_found)
+            return Error::at(ErrorCode::invalid_value, "/calibration",
+                             "no stored calibration '" + id +
+                                 "' (GET /v1/calibrations lists them; \"default\" is the "
+                                 "device's shipped one)");
+        return cal.take_error();
+    }
+    if (cal->state != "completed" || !cal->fit_json)
+        return Error::at(ErrorCode::invalid_value, "/calibration",
+                         "calibration '" + id + "' is " + cal->state + " and has no fit to use");
+    const std::string device =
+        doc.contains("scene") && doc["scene"].is_object()
+            ? doc["scene"].value("device", std::string())
+            : std::string();
+    if (device != cal->device)
+        return Error::at(ErrorCode::invalid_value, "/calibration",
+                         "calibration '" + id + "' is for the " + cal->device +
+                             ", this job's scene is a " + device);
+    const json fit = json::parse(*cal->fit_json);
+    json carried = json::object();
+    for (const char* k : {"id", "version", "device", "level", "source", "surface"})
+        carried[k] = fit.at(k);
+    doc["calibration"] = std::move(carried);
+    return doc.dump();
+}
+
+void add_calibration_routes(std::vector<Route>& t) {
+    // The request is described by schemas/calibration.schema.json; checked field by field by
+    // runner::plan_calibration_json (the schema module does not embed it yet).
+    t.push_back({"POST", "/v1/calibrations", Auth::client, BodyKind::json_doc, "", "",
+                 "Create a calibration of the analytic fill model: a designed DEM sweep of one "
+                 "device over geometry and operating factors (plus held-back points), every run "
+                 "a job queued at once; when the last ends the fill model's rates are fitted "
+                 "and stored with their error against DEM at the held-back points. Versioned per "
+                 "device. Idempotency-Key honoured.",
+                 "application/json", "", create});
+    t.push_back({"GET", "/v1/calibrations", Auth::none, BodyKind::none, "", "",
+                 "List calibrations, newest first.", "application/json",
+                 "state,device,limit,cursor", list});
+    t.push_back({"GET", "/v1/calibrations/{id}", Auth::none, BodyKind::none, "", "",
+                 "A calibration: progress, runs, and once the last run ended the fit (surface "
+                 "coefficients with standard errors, fit points, held-back errors with 95 % "
+                 "intervals). Jobs name it with \"calibration\": \"<id>\".",
+                 "application/json", "", get_one});
+    t.push_back({"POST", "/v1/calibrations/{id}/cancel", Auth::client, BodyKind::json_doc, "", "",
+                 "Cancel every unfinished run of the calibration.", "application/json", "",
+                 cancel});
+}
+
+} // namespace sowsim::api

@@ -5,6 +5,8 @@
 // purpose)) only.
 #include "sowsim/meters/meter_run.hpp"
 
+#include "sowsim/meters/meter_checkpoint.hpp"
+
 #include "run_build.hpp"
 #include "run_seeds.hpp"
 #include "sowsim/geometry/mesh_generators.hpp"
@@ -102,7 +104,8 @@ struct Attribution {
 } // namespace
 
 Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettings& settings,
-                                 std::uint64_t seed, int replicate, const MeterProgress& progress) {
+                                 std::uint64_t seed, int replicate, const MeterProgress& progress,
+                                 const MeterCheckpoints& checkpoints) {
     const auto wall0 = std::chrono::steady_clock::now();
     const double cpu0 = cpu_now_s();
     auto geo_r = build_geometry(scene, GeometryOptions{settings.spheres_per_seed});
@@ -329,11 +332,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     std::vector<geometry::ProfilePoint> commands;
     const double pitch = 2.0 * pi / npk;
     const double cell_dt = omega0 > 0.0 ? pitch / omega0 : 0.0;
-    auto boost = [&](double t_read) -> Result<void> {
+    // The disc's motion from every command so far (a resumed run rebuilds it the same way).
+    auto drive_motor = [&]() -> Result<void> {
         const analytic::SelfCompensationParams& sp = comp.self;
-        const double t_cmd = t_read + cell_dt; // the seed of the cell before has dropped
-        commands.push_back({t_cmd + sp.response_latency_s, sense * 2.0 * omega0});
-        commands.push_back({t_cmd + cell_dt + sp.response_latency_s, sense * omega0});
         auto prof = geometry::PiecewiseLinearProfile::rate_limited(sense * omega0, commands,
                                                                    sp.motor_acceleration_rad_s2);
         if (!prof)
@@ -350,6 +351,13 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         for (const auto& v : prof.value().points())
             rec.motor_profile.push_back({v.t_s, std::fabs(v.value) * 60.0 / (2.0 * pi)});
         return {};
+    };
+    auto boost = [&](double t_read) -> Result<void> {
+        const analytic::SelfCompensationParams& sp = comp.self;
+        const double t_cmd = t_read + cell_dt; // the seed of the cell before has dropped
+        commands.push_back({t_cmd + sp.response_latency_s, sense * 2.0 * omega0});
+        commands.push_back({t_cmd + cell_dt + sp.response_latency_s, sense * omega0});
+        return drive_motor();
     };
     auto read_pockets = [&](double t) {
         for (int i = 0; i < npk; ++i) {
@@ -443,16 +451,156 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         rec.frames.push_back(std::move(f));
     };
 
-    if (auto ok = top_up(); !ok)
-        return ok.take_error();
-    // The check needs the seeds in place (smallest sphere, pairs in use).
-    const dem::TimeStepReport ts = sim.time_step_report();
-    rec.rayleigh_time_s = ts.rayleigh_time_s;
-    if (!settings.force_time_step)
-        if (auto ok = sim.check_time_step(); !ok)
-            return ok.take_error();
     const double t_max = settings.max_simulated_s;
     std::string stage = "filling";
+    dem::TimeStepReport ts;
+    // Checkpoints: at the first chunk boundary at or after each multiple of every_s.
+    const double cp_every = checkpoints.every_s > 0.0 ? std::max(checkpoints.every_s, dt) : 0.0;
+    double next_checkpoint_t = cp_every;
+    double cpu_before_s = 0.0, wall_before_s = 0.0; // spent before the checkpoint resumed from
+    // The run's identity in its state: a state of another replicate, seed or level is refused.
+    const std::string state_key =
+        std::to_string(seed) + "/" + std::to_string(replicate) + "/" + num(dt) + "/" +
+        std::to_string(npk) + "/" + std::to_string(geo.parts.size()) + "/" +
+        std::to_string(settings.spheres_per_seed) + "/" + num(settings.shear_modulus_scale) + "/" +
+        std::to_string(settings.releases_wanted) + "/" + num(settings.max_simulated_s) + "/" +
+        num(settings.settle_s) + "/" + std::to_string(settings.snapshot_every_steps) + "/" +
+        num(settings.series_every_s);
+    constexpr std::string_view kStateMagic = "SOWDEMMT";
+    constexpr std::uint32_t kStateVersion = 1;
+    auto save_state = [&]() -> Result<std::vector<std::uint8_t>> {
+        auto engine = sim.export_state();
+        if (!engine)
+            return engine.take_error();
+        dem::ByteWriter w;
+        w.put_string(state_key);
+        w.put_bytes(*engine);
+        encode_record(w, rec);
+        w.put_vec(crossings);
+        w.put_vec(passes);
+        w.put<std::uint64_t>(attributed.size());
+        for (const auto& [id, a] : attributed) {
+            w.put(id);
+            w.put(a.pocket);
+            w.put(a.pass);
+            w.put(a.reading);
+        }
+        w.put_vec(max_opening);
+        w.put<std::uint64_t>(peaks.size());
+        for (const auto& [id, f] : peaks) {
+            w.put(id);
+            w.put(f);
+        }
+        w.put(counted_releases);
+        w.put(next_snapshot_step);
+        w.put(next_series_t);
+        w.put(max_particles);
+        w.put_string(stage);
+        w.put_vec(commands);
+        w.put(irng.counter());
+        w.put(obs.last_step);
+        w.put(ts.hertz_contact_time_s);
+        w.put(ts.steps_per_contact);
+        w.put(ts.impact_speed_m_s);
+        w.put(cpu_before_s + (cpu_now_s() - cpu0));
+        w.put(wall_before_s +
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+        w.put(next_checkpoint_t);
+        const auto payload = w.take();
+        return dem::frame(kStateMagic, kStateVersion, payload);
+    };
+    auto restore_state = [&](std::span<const std::uint8_t> bytes) -> Result<void> {
+        auto payload = dem::unframe(bytes, kStateMagic, kStateVersion, "DEM replicate checkpoint");
+        if (!payload)
+            return payload.take_error();
+        auto refuse = [](const std::string& why) {
+            return Error::at(ErrorCode::invalid_value, "/checkpoint",
+                             "DEM replicate checkpoint refused: " + why);
+        };
+        dem::ByteReader r(*payload);
+        std::string key;
+        r.get_string(key, "run key");
+        if (r.ok() && key != state_key)
+            return refuse("written for run '" + key + "', this run is '" + state_key + "'");
+        std::vector<std::uint8_t> engine;
+        r.get_bytes(engine, "engine state");
+        decode_record(r, rec);
+        r.get_vec(crossings, "pocket crossings");
+        r.get_vec(passes, "pocket passes");
+        std::uint64_t n = 0;
+        r.get(n, "attributions");
+        if (r.ok() && n > r.remaining() / 24)
+            return refuse("attribution count " + std::to_string(n) + " does not fit");
+        for (std::uint64_t k = 0; k < n && r.ok(); ++k) {
+            std::uint32_t id = 0;
+            Attribution a;
+            r.get(id, "attribution body");
+            r.get(a.pocket, "attribution pocket");
+            r.get(a.pass, "attribution pass");
+            r.get(a.reading, "attribution reading");
+            attributed[id] = a;
+        }
+        r.get_vec(max_opening, "spring openings");
+        r.get(n, "peaks");
+        if (r.ok() && n > r.remaining() / 12)
+            return refuse("peak count " + std::to_string(n) + " does not fit");
+        for (std::uint64_t k = 0; k < n && r.ok(); ++k) {
+            std::uint32_t id = 0;
+            double f = 0.0;
+            r.get(id, "peak body");
+            r.get(f, "peak force");
+            peaks[id] = f;
+        }
+        r.get(counted_releases, "counted releases");
+        r.get(next_snapshot_step, "next snapshot");
+        r.get(next_series_t, "next series sample");
+        r.get(max_particles, "max particles");
+        r.get_string(stage, "stage");
+        r.get_vec(commands, "motor commands");
+        std::uint64_t draws = 0;
+        r.get(draws, "insertion stream position");
+        r.get(obs.last_step, "last sample step");
+        r.get(ts.hertz_contact_time_s, "contact time");
+        r.get(ts.steps_per_contact, "steps per contact");
+        r.get(ts.impact_speed_m_s, "impact speed");
+        r.get(cpu_before_s, "cpu seconds");
+        r.get(wall_before_s, "wall seconds");
+        r.get(next_checkpoint_t, "next checkpoint");
+        if (!r.ok())
+            return refuse(r.error());
+        if (!r.at_end())
+            return refuse(std::to_string(r.remaining()) + " bytes left over");
+        if (crossings.size() != static_cast<std::size_t>(npk) ||
+            passes.size() != static_cast<std::size_t>(npk) ||
+            max_opening.size() != geo.parts.size())
+            return refuse("pocket or part counts differ from this meter's");
+        for (const auto& [id, a] : attributed)
+            if (a.reading < 0 || static_cast<std::size_t>(a.reading) >= rec.readings.size())
+                return refuse("an attribution names reading " + std::to_string(a.reading));
+        if (auto ok = sim.import_state(engine); !ok)
+            return ok;
+        // The insertion stream is counter-based: its position is the number of draws made.
+        while (irng.counter() < draws)
+            (void)irng.next_u64();
+        if (!commands.empty())
+            if (auto ok = drive_motor(); !ok)
+                return ok;
+        ts.rayleigh_time_s = rec.rayleigh_time_s;
+        return {};
+    };
+    if (!checkpoints.resume.empty()) {
+        if (auto ok = restore_state(checkpoints.resume); !ok)
+            return ok.take_error();
+    } else {
+        if (auto ok = top_up(); !ok)
+            return ok.take_error();
+        // The check needs the seeds in place (smallest sphere, pairs in use).
+        ts = sim.time_step_report();
+        rec.rayleigh_time_s = ts.rayleigh_time_s;
+        if (!settings.force_time_step)
+            if (auto ok = sim.check_time_step(); !ok)
+                return ok.take_error();
+    }
     for (;;) {
         const double t = sim.time_s();
         if (counted_releases >= settings.releases_wanted || t >= t_max - 0.5 * dt)
@@ -587,6 +735,20 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                              "cancelled at t = " + num(tn) + " s of DEM replicate " +
                                  std::to_string(replicate + 1),
                              {}};
+        }
+        if (cp_every > 0.0 && tn >= next_checkpoint_t - 0.5 * dt) {
+            while (next_checkpoint_t <= tn + 0.5 * dt)
+                next_checkpoint_t += cp_every;
+            if (checkpoints.sink) {
+                const auto save0 = std::chrono::steady_clock::now();
+                auto state = save_state();
+                if (!state)
+                    return state.take_error();
+                checkpoints.sink(
+                    std::move(*state), tn,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - save0)
+                        .count());
+            }
         }
     }
 
@@ -725,8 +887,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     s.push_back({"guards", "energy balance (every " +
                                std::to_string(sim.config().guards.energy_check_every) +
                                " steps), non-finite, overlap and escape guards on"});
-    rec.cpu_s = cpu_now_s() - cpu0;
-    rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    rec.cpu_s = cpu_before_s + (cpu_now_s() - cpu0);
+    rec.wall_s = wall_before_s +
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     s.push_back({"simulated_s", num(rec.simulated_s)});
     s.push_back({"steps", std::to_string(rec.steps)});
     s.push_back({"max_particles", std::to_string(rec.max_particles)});

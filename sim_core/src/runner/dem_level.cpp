@@ -13,6 +13,7 @@
 
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/common/random.hpp"
+#include "sowsim/meters/meter_checkpoint.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
@@ -431,6 +432,27 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
 
     out.replicate_results.resize(static_cast<std::size_t>(spec.replicates));
     meters::MeterRunTotals totals;
+    // Checkpoints (issue 9 item 3): the finished replicates' records and the running one's state.
+    const double checkpoint_every_s =
+        spec.dem.checkpoint_every_s.value_or(scene::DemOverrides::kDefaultCheckpointEveryS);
+    meters::DemJobProgress job_progress;
+    job_progress.key = std::string(scene::to_string(level)) + "/" +
+                       std::string(scene::to_string(spec.device)) + "/" +
+                       std::to_string(spec.seed) + "/" + std::to_string(spec.replicates);
+    if (const auto blob = control.resume_checkpoint(); !blob.empty()) {
+        auto p = meters::decode_job_progress(blob, job_progress.key);
+        if (p && p->finished.size() < static_cast<std::size_t>(spec.replicates)) {
+            job_progress = std::move(*p);
+            control.resumed({static_cast<int>(job_progress.finished.size()),
+                             static_cast<int>(job_progress.finished.size()),
+                             job_progress.running.empty() ? 0.0 : job_progress.running_simulated_s,
+                             0.0});
+        } else {
+            out.warnings.push_back(
+                "checkpoint not used, the job ran from the start: " +
+                (p ? std::string("it holds every replicate already") : p.error().message));
+        }
+    }
     for (int r = 0; r < spec.replicates; ++r) {
         if (control.cancelled())
             return Error{
@@ -443,7 +465,47 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
             control.progress((r + f) / spec.replicates, label + " " + stage);
             return !control.cancelled();
         };
-        auto rec = meters::run_meter(spec.scene, settings, spec.seed, r, progress);
+        const auto ur = static_cast<std::size_t>(r);
+        meters::MeterCheckpoints checkpoints;
+        checkpoints.every_s = checkpoint_every_s;
+        checkpoints.sink = [&](std::vector<std::uint8_t> state, double simulated_s,
+                               double save_wall_s) {
+            const auto encode0 = std::chrono::steady_clock::now();
+            job_progress.running = std::move(state);
+            job_progress.running_simulated_s = simulated_s;
+            auto bytes = meters::encode_job_progress(job_progress);
+            const double encode_s =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - encode0).count();
+            control.checkpoint(std::move(bytes), {r, static_cast<int>(job_progress.finished.size()),
+                                                  simulated_s, save_wall_s + encode_s});
+        };
+        // The state resumed from is read before the first new checkpoint replaces it.
+        std::vector<std::uint8_t> resume_state;
+        if (ur == job_progress.finished.size())
+            resume_state = std::move(job_progress.running);
+        checkpoints.resume = resume_state;
+        Result<meters::MeterRunRecord> rec = Error{ErrorCode::internal, "not run", {}};
+        if (ur < job_progress.finished.size()) {
+            rec = job_progress.finished[ur]; // finished before the checkpoint: not recomputed
+        } else {
+            rec = meters::run_meter(spec.scene, settings, spec.seed, r, progress, checkpoints);
+            if (!rec && !checkpoints.resume.empty() && !rec.error().fields.empty() &&
+                rec.error().fields[0].path == "/checkpoint") {
+                out.warnings.push_back(
+                    "checkpoint of replicate " + std::to_string(r + 1) +
+                    " not used, the replicate ran from its start: " + rec.error().message);
+                checkpoints.resume = {};
+                rec = meters::run_meter(spec.scene, settings, spec.seed, r, progress, checkpoints);
+            }
+            if (rec && checkpoint_every_s > 0.0) {
+                job_progress.finished.push_back(rec.value());
+                job_progress.running.clear();
+                job_progress.running_simulated_s = 0.0;
+                if (r + 1 < spec.replicates)
+                    control.checkpoint(meters::encode_job_progress(job_progress),
+                                       {r + 1, r + 1, 0.0, 0.0});
+            }
+        }
         if (!rec)
             return rec.take_error();
         if (auto ok = fill_output(spec, rec.value(), out.kinematics, r, rep.output); !ok)

@@ -119,6 +119,8 @@ Result<JobSpec> parse_job_document(std::string_view text) {
             spec.dem.spheres_per_seed = dem.at("spheres_per_seed").get<int>();
         if (dem.contains("snapshot_every_steps"))
             spec.dem.snapshot_every_steps = dem.at("snapshot_every_steps").get<std::int64_t>();
+        if (dem.contains("checkpoint_every_s"))
+            spec.dem.checkpoint_every_s = dem.at("checkpoint_every_s").get<double>();
     }
 
     const json& s = doc.at("scene");

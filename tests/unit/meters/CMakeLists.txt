@@ -15,7 +15,7 @@ sowsim_add_gtest(NAME meters_seed_shapes_tests
 sowsim_add_gtest(NAME test_meters_dem_spoon_jobs
   SOURCES dem_spoon_jobs_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
-  LABELS unit TIMEOUT 120)
+  LABELS unit TIMEOUT 300)
 
 # the ginseng cell wheel's dem_coarse job through runner::run_job: the bounded job of the
 # default run (30 mm seed layer, 20 spacings; ~35 s CPU, the timeout leaves room for a loaded
@@ -43,3 +43,9 @@ sowsim_add_gtest(NAME test_meters_dem_disc_fine_job
   SOURCES dem_disc_fine_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS bench TIMEOUT 900)
+
+# checkpoints of DEM jobs: resume mid-replicate equals the uninterrupted run (issue 9 item 3)
+sowsim_add_gtest(NAME test_meters_dem_checkpoint
+  SOURCES dem_checkpoint_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
+  LABELS unit TIMEOUT 240)

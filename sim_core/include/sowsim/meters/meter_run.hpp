@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -167,8 +168,27 @@ struct MeterRunTotals {
 // label; returning false cancels the run (Error{cancelled}).
 using MeterProgress = std::function<bool(double fraction, const std::string& stage)>;
 
+// Checkpoints of a long replicate. Every `every_s` simulated seconds (at the first chunk boundary
+// at or after each multiple) run_meter hands `sink` its whole state: the engine's
+// (dem::Simulation::export_state) and the run's own (record so far, pocket crossings and
+// attributions, peaks, counters, the insertion stream's position, the motor commands). Taking one
+// changes nothing in the run, so a run with a sink and one without take identical paths. Given a
+// `resume` state from such a sink, run_meter builds the meter as usual, restores the state in
+// place of the initial fill and goes on: the record it returns equals the uninterrupted run's
+// field for field at the same thread count (cpu_s and wall_s add the time spent before the
+// checkpoint; the engine timings' seconds are this process's). A state of another scene, seed,
+// replicate or settings is Error{invalid_value, "/checkpoint"}.
+struct MeterCheckpoints {
+    double every_s = 0.0; // 0: no checkpoints
+    // save_wall_s: what exporting and encoding the state took.
+    std::function<void(std::vector<std::uint8_t> state, double simulated_s, double save_wall_s)>
+        sink;
+    std::span<const std::uint8_t> resume;
+};
+
 Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettings& settings,
                                  std::uint64_t seed, int replicate,
-                                 const MeterProgress& progress = {});
+                                 const MeterProgress& progress = {},
+                                 const MeterCheckpoints& checkpoints = {});
 
 } // namespace sowsim::meters

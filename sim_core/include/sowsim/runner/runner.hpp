@@ -19,11 +19,20 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace sowsim::runner {
+
+// Where a DEM job stands at a checkpoint.
+struct CheckpointInfo {
+    int replicate = 0;           // the replicate running (== replicates_finished between them)
+    int replicates_finished = 0; // complete and kept in the checkpoint
+    double simulated_s = 0.0;    // of the running replicate (0 between replicates)
+    double save_wall_s = 0.0;    // exporting and encoding it took this long
+};
 
 // What the caller (the worker: heartbeats, cancel from the server) lends the run.
 class RunControl {
@@ -33,6 +42,14 @@ public:
     virtual void progress(double fraction, std::string_view stage) = 0;
     // Polled between replicates; true ends the run with ErrorCode::cancelled.
     virtual bool cancelled() const = 0;
+    // Long DEM jobs (the job's dem.checkpoint_every_s): a checkpoint the run resumes from (empty:
+    // none) ...
+    virtual std::span<const std::uint8_t> resume_checkpoint() const { return {}; }
+    // ... told when the run accepted it (a refused one becomes a result warning and the run
+    // starts over) ...
+    virtual void resumed(const CheckpointInfo&) {}
+    // ... and each new checkpoint, from the simulating thread between chunks: keep it short.
+    virtual void checkpoint(std::vector<std::uint8_t>, const CheckpointInfo&) {}
 };
 
 // Reports nothing, never cancels (tests, command-line use).

@@ -45,6 +45,10 @@ struct DemOverrides {
     std::optional<double> shear_modulus_scale;
     std::optional<int> spheres_per_seed;
     std::optional<std::int64_t> snapshot_every_steps;
+    // Simulated seconds between checkpoints of a long replicate (0: none); changes no result, so
+    // it is not an override of the level's model. Unset: kDefaultCheckpointEveryS.
+    std::optional<double> checkpoint_every_s;
+    static constexpr double kDefaultCheckpointEveryS = 10.0;
     bool any() const {
         return time_step_fraction || shear_modulus_scale || spheres_per_seed ||
                snapshot_every_steps;

@@ -1,0 +1,218 @@
+// Checkpoints of DEM jobs through runner::run_job: a disc dem_coarse job resumed from a
+// checkpoint taken mid-replicate (the first replicate finished and kept in it) gives records and
+// metrics identical to the uninterrupted job's, taking checkpoints changes nothing, and a
+// corrupt or foreign checkpoint is not used (a warning, the job runs from the start).
+#include "sowsim/meters/meter_checkpoint.hpp"
+#include "sowsim/runner/runner.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+using sowsim::meters::MeterRunRecord;
+
+std::string disc_job(double checkpoint_every_s) {
+    return R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 2,
+               "dem": {"checkpoint_every_s": )" +
+           std::to_string(checkpoint_every_s) + R"(},
+               "scene": {"device": "horizontal_disc",
+               "operating": {"planter_speed_kmh": 7.0, "spacing_m": 0.15},
+               "seeds": {"mixture": [{"class": "maize_dan_yu_508"}]},
+               "sample": {"spacings_per_replicate": 8}}})";
+}
+
+struct Saved {
+    std::vector<std::uint8_t> bytes;
+    sowsim::runner::CheckpointInfo info;
+};
+
+class Recorder final : public sowsim::runner::RunControl {
+public:
+    std::vector<Saved> saved;
+    std::vector<std::uint8_t> resume;
+    std::vector<sowsim::runner::CheckpointInfo> resumed_at;
+    void progress(double, std::string_view) override {}
+    bool cancelled() const override { return false; }
+    std::span<const std::uint8_t> resume_checkpoint() const override { return resume; }
+    void resumed(const sowsim::runner::CheckpointInfo& info) override {
+        resumed_at.push_back(info);
+    }
+    void checkpoint(std::vector<std::uint8_t> bytes,
+                    const sowsim::runner::CheckpointInfo& info) override {
+        saved.push_back({std::move(bytes), info});
+    }
+};
+
+sowsim::runner::JobOutput run(const std::string& doc, Recorder& control) {
+    auto spec = sowsim::scene::parse_job_document(doc);
+    EXPECT_TRUE(spec.ok()) << (spec.ok() ? "" : spec.error().message);
+    if (!spec.ok())
+        return {};
+    auto out = sowsim::runner::run_job(spec.value(), control);
+    EXPECT_TRUE(out.ok()) << (out.ok() ? "" : out.error().message);
+    return out.ok() ? std::move(out.value()) : sowsim::runner::JobOutput{};
+}
+
+bool same(double a, double b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_v(const sowsim::meters::Vec3& a, const sowsim::meters::Vec3& b) {
+    return same(a.x(), b.x()) && same(a.y(), b.y()) && same(a.z(), b.z());
+}
+
+// Every field, bit for bit, but the seconds the runs took.
+void expect_same_record(const MeterRunRecord& a, const MeterRunRecord& b) {
+    ASSERT_EQ(a.events.size(), b.events.size());
+    for (std::size_t i = 0; i < a.events.size(); ++i) {
+        const auto &x = a.events[i], &y = b.events[i];
+        EXPECT_TRUE(x.kind == y.kind && same(x.time_s, y.time_s) && x.body == y.body &&
+                    x.pocket == y.pocket && x.pocket_pass == y.pocket_pass &&
+                    same_v(x.position_m, y.position_m) && same_v(x.velocity_m_s, y.velocity_m_s) &&
+                    x.counted == y.counted)
+            << "event " << i;
+    }
+    ASSERT_EQ(a.readings.size(), b.readings.size());
+    for (std::size_t i = 0; i < a.readings.size(); ++i)
+        EXPECT_TRUE(same(a.readings[i].time_s, b.readings[i].time_s) &&
+                    a.readings[i].pocket == b.readings[i].pocket &&
+                    a.readings[i].pass == b.readings[i].pass &&
+                    a.readings[i].seeds == b.readings[i].seeds &&
+                    a.readings[i].counted == b.readings[i].counted)
+            << "reading " << i;
+    ASSERT_EQ(a.peaks.size(), b.peaks.size());
+    for (std::size_t i = 0; i < a.peaks.size(); ++i)
+        EXPECT_TRUE(a.peaks[i].body == b.peaks[i].body &&
+                    same(a.peaks[i].max_contact_force_n, b.peaks[i].max_contact_force_n))
+            << "peak " << i;
+    ASSERT_EQ(a.series.size(), b.series.size());
+    for (std::size_t i = 0; i < a.series.size(); ++i) {
+        const auto &x = a.series[i], &y = b.series[i];
+        EXPECT_TRUE(same(x.time_s, y.time_s) && x.seeds_in_box == y.seeds_in_box &&
+                    x.seeds_total == y.seeds_total && same(x.shaft_torque_nm, y.shaft_torque_nm) &&
+                    same(x.shaft_power_w, y.shaft_power_w) &&
+                    same(x.kinetic_energy_j, y.kinetic_energy_j) &&
+                    same(x.rotor_omega_rad_s, y.rotor_omega_rad_s))
+            << "series sample " << i;
+    }
+    EXPECT_EQ(a.frames.size(), b.frames.size());
+    EXPECT_EQ(a.seeds_inserted, b.seeds_inserted);
+    EXPECT_EQ(a.seeds_released, b.seeds_released);
+    EXPECT_EQ(a.seeds_removed, b.seeds_removed);
+    EXPECT_EQ(a.seeds_crushed, b.seeds_crushed);
+    EXPECT_EQ(a.seeds_in_box_at_end, b.seeds_in_box_at_end);
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(a.particle_steps, b.particle_steps);
+    EXPECT_EQ(a.max_particles, b.max_particles);
+    EXPECT_EQ(a.seeds_released_counted, b.seeds_released_counted);
+    EXPECT_EQ(a.seeds_over_damage_threshold, b.seeds_over_damage_threshold);
+    EXPECT_TRUE(same(a.simulated_s, b.simulated_s));
+    EXPECT_TRUE(same(a.dt_s, b.dt_s));
+    EXPECT_TRUE(same(a.rayleigh_time_s, b.rayleigh_time_s));
+    ASSERT_EQ(a.settings.size(), b.settings.size());
+    for (std::size_t i = 0; i < a.settings.size(); ++i) {
+        EXPECT_EQ(a.settings[i].first, b.settings[i].first);
+        const std::string& k = a.settings[i].first;
+        if (k != "cpu_s" && k != "wall_s" && k != "engine_timings") {
+            EXPECT_EQ(a.settings[i].second, b.settings[i].second) << k;
+        }
+    }
+}
+
+void expect_same_output(const sowsim::runner::JobOutput& a, const sowsim::runner::JobOutput& b) {
+    ASSERT_EQ(a.replicate_results.size(), b.replicate_results.size());
+    for (std::size_t r = 0; r < a.replicate_results.size(); ++r) {
+        ASSERT_TRUE(a.replicate_results[r].dem && b.replicate_results[r].dem);
+        expect_same_record(*a.replicate_results[r].dem, *b.replicate_results[r].dem);
+        EXPECT_EQ(a.replicate_results[r].output.spacings_m,
+                  b.replicate_results[r].output.spacings_m);
+    }
+    ASSERT_EQ(a.metrics.size(), b.metrics.size());
+    for (std::size_t m = 0; m < a.metrics.size(); ++m) {
+        const std::string& name = a.metrics[m].name;
+        ASSERT_EQ(name, b.metrics[m].name);
+        if (name.find("cpu") != std::string::npos || name.find("wall") != std::string::npos)
+            continue; // seconds the runs took
+        for (std::size_t r = 0; r < a.metrics[m].per_replicate.size(); ++r) {
+            const double x = a.metrics[m].per_replicate[r], y = b.metrics[m].per_replicate[r];
+            EXPECT_TRUE(same(x, y) || (std::isnan(x) && std::isnan(y))) << name;
+        }
+    }
+}
+
+} // namespace
+
+TEST(DemJobCheckpoint, ResumedMidReplicateEqualsUninterruptedRun) {
+    omp_set_num_threads(1);
+    Recorder plain;
+    const auto reference = run(disc_job(0.0), plain);
+    EXPECT_TRUE(plain.saved.empty()) << "checkpoint_every_s 0 takes none";
+
+    Recorder cp;
+    const auto with_checkpoints = run(disc_job(0.25), cp);
+    expect_same_output(reference, with_checkpoints); // taking checkpoints changes nothing
+    ASSERT_GE(cp.saved.size(), 3u);
+    // One between the replicates (replicate 1 finished, nothing running) and some inside each.
+    int between = 0, in_second = 0;
+    for (const Saved& s : cp.saved) {
+        between += s.info.replicate == 1 && s.info.simulated_s == 0.0;
+        in_second += s.info.replicate == 1 && s.info.simulated_s > 0.0;
+    }
+    EXPECT_EQ(between, 1);
+    ASSERT_GE(in_second, 1);
+    std::printf("%zu checkpoints, sizes %zu .. %zu bytes\n", cp.saved.size(),
+                cp.saved.front().bytes.size(), cp.saved.back().bytes.size());
+
+    // The last checkpoint inside the second replicate: replicate 1 comes from it, replicate 2
+    // goes on from its middle.
+    const Saved* mid = nullptr;
+    for (const Saved& s : cp.saved)
+        if (s.info.replicate == 1 && s.info.simulated_s > 0.0)
+            mid = &s;
+    ASSERT_NE(mid, nullptr);
+    Recorder again;
+    again.resume = mid->bytes;
+    const auto resumed = run(disc_job(0.25), again);
+    ASSERT_EQ(again.resumed_at.size(), 1u);
+    EXPECT_EQ(again.resumed_at[0].replicates_finished, 1);
+    EXPECT_EQ(again.resumed_at[0].simulated_s, mid->info.simulated_s);
+    EXPECT_EQ(resumed.warnings, with_checkpoints.warnings);
+    expect_same_output(reference, resumed);
+    // Checkpoints after the resume are those of the uninterrupted run, byte for byte
+    // (cpu and wall seconds aside, which live in the running state: compare their count).
+    std::size_t later = 0;
+    for (const Saved& s : cp.saved)
+        later += s.info.replicate == 1 && s.info.simulated_s > mid->info.simulated_s;
+    EXPECT_EQ(again.saved.size(), later);
+}
+
+TEST(DemJobCheckpoint, CorruptOrForeignCheckpointIsNotUsed) {
+    omp_set_num_threads(1);
+    Recorder cp;
+    const auto reference = run(disc_job(0.5), cp);
+    ASSERT_FALSE(cp.saved.empty());
+    Recorder corrupt;
+    corrupt.resume = cp.saved.back().bytes;
+    corrupt.resume[corrupt.resume.size() / 2] ^= 0x01;
+    const auto fresh = run(disc_job(0.5), corrupt);
+    EXPECT_TRUE(corrupt.resumed_at.empty());
+    ASSERT_FALSE(fresh.warnings.empty());
+    bool named = false;
+    for (const auto& w : fresh.warnings)
+        named |= w.find("checkpoint not used") != std::string::npos &&
+                 w.find("digest") != std::string::npos;
+    EXPECT_TRUE(named);
+    expect_same_output(reference, fresh);
+
+    // a checkpoint of another job (seed 8) is refused by its key
+    auto other = sowsim::meters::decode_job_progress(cp.saved.back().bytes, "dem_coarse/x/8/2");
+    ASSERT_FALSE(other.ok());
+    EXPECT_NE(other.error().message.find("this job is"), std::string::npos);
+}

@@ -15,6 +15,7 @@ add_library(sowsim_server_lib STATIC
   db/store_backup.cpp
   db/store_trade_studies.cpp
   db/store_calibrations.cpp
+  db/store_checkpoints.cpp
   api/problem.cpp
   api/context.cpp
   api/sha256.cpp
@@ -29,6 +30,7 @@ add_library(sowsim_server_lib STATIC
   api/geometry_resource.cpp
   api/system_resource.cpp
   api/tokens_resource.cpp
+  api/checkpoints_resource.cpp
   api/static_resource.cpp
   api/sweeps_resource.cpp
   api/analyses_resource.cpp

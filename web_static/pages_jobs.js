@@ -101,6 +101,13 @@ const JobsPage = (() => {
     async function refresh() {
       const job = await Api.get(`/v1/jobs/${encodeURIComponent(id)}`);
       const terminal = ["succeeded", "failed", "cancelled"].includes(job.state);
+      // Long DEM jobs: the last checkpoint and every resume after a lost worker (job events).
+      let resumes = [], lastCheckpoint = null;
+      if (job.fidelity !== "analytic") {
+        const ev = (await Api.get(`/v1/jobs/${encodeURIComponent(id)}/events`)).events || [];
+        resumes = ev.filter(e => e.kind === "resumed_from_checkpoint");
+        lastCheckpoint = ev.filter(e => e.kind === "checkpoint_saved").pop() || null;
+      }
       const head = `<div class="card"><dl class="kv">
         <dt>state</dt><dd id="job-state">${Fmt.state(job.state)} ${terminal ? "" : `<span id="job-progress" data-progress="${Number(job.progress || 0)}">${Fmt.bar(job.progress)} ${Fmt.num(100 * (job.progress || 0), 1)} %</span>`}
           <span class="muted" id="job-stage">${Fmt.esc(job.stage || "")}</span></dd>
@@ -108,6 +115,8 @@ const JobsPage = (() => {
         <dt>name</dt><dd>${Fmt.esc(job.name || "")}</dd><dt>tags</dt><dd>${Fmt.esc((job.tags || []).join(", "))}</dd>
         <dt>attempts</dt><dd>${job.attempts ?? 0} of ${job.max_attempts ?? "?"}</dd>
         <dt>worker</dt><dd>${Fmt.esc(job.worker_id || "–")}</dd>
+        ${lastCheckpoint ? `<dt>checkpoint</dt><dd id="job-checkpoint">${Fmt.esc((lastCheckpoint.detail || {}).message || "saved")} · ${Fmt.time(lastCheckpoint.at)}</dd>` : ""}
+        ${resumes.length ? `<dt>resumed</dt><dd id="job-resumed">${resumes.map(e => `<div>${Fmt.esc((e.detail || {}).message || "resumed from checkpoint")} · ${Fmt.time(e.at)}</div>`).join("")}</dd>` : ""}
         <dt>created</dt><dd>${Fmt.time(job.created_at)}</dd><dt>finished</dt><dd>${Fmt.time(job.finished_at)}</dd>
         ${job.sweep_id ? `<dt>sweep</dt><dd><a href="#/sweeps/${encodeURIComponent(job.sweep_id)}">${Fmt.esc(job.sweep_id)}</a></dd>` : ""}
         </dl>

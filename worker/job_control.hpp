@@ -5,13 +5,31 @@
 #include "sowsim/common/result.hpp"
 
 #include <atomic>
+#include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace sowsim::worker {
 
+// Where a DEM job stood at a checkpoint (runner::CheckpointInfo without the runner's header).
+struct CheckpointPoint {
+    int replicate = 0; // 0-based, running
+    int replicates_finished = 0;
+    double simulated_s = 0.0;
+    double save_wall_s = 0.0; // what taking it cost the simulation
+};
+
 class JobControl {
 public:
+    // Long DEM jobs: the checkpoint fetched for this lease (empty: none) ...
+    std::vector<std::uint8_t> resume_checkpoint;
+    // ... told when the run resumed from it, and handed each new checkpoint. Both are called on
+    // the simulating thread and must return quickly (the lease loop queues the upload).
+    std::function<void(const CheckpointPoint&)> on_resumed;
+    std::function<void(std::vector<std::uint8_t>, const CheckpointPoint&)> on_checkpoint;
+
     std::atomic<bool> cancel{false}; // the user cancelled: stop, the server already knows
     std::atomic<bool> lost{false};   // the lease is no longer ours: stop, upload nothing
     // The worker is shutting down (SIGTERM): stop, and the lease loop hands the job back. Read

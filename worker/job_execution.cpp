@@ -42,6 +42,18 @@ public:
         control_.report(value, stage_label(stage));
     }
     bool cancelled() const override { return control_.should_stop(); }
+    std::span<const std::uint8_t> resume_checkpoint() const override {
+        return control_.resume_checkpoint;
+    }
+    void resumed(const runner::CheckpointInfo& info) override {
+        if (control_.on_resumed)
+            control_.on_resumed({info.replicate, info.replicates_finished, info.simulated_s, 0.0});
+    }
+    void checkpoint(std::vector<std::uint8_t> bytes, const runner::CheckpointInfo& info) override {
+        if (control_.on_checkpoint)
+            control_.on_checkpoint(std::move(bytes), {info.replicate, info.replicates_finished,
+                                                      info.simulated_s, info.save_wall_s});
+    }
 
 private:
     JobControl& control_;

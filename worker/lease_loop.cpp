@@ -8,6 +8,8 @@
 #include <condition_variable>
 #include <cstdio>
 #include <ctime>
+#include <deque>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -64,6 +66,26 @@ std::optional<double> seconds_until(const std::string& rfc3339) {
     return at - now;
 }
 
+// Whether a job document asks for checkpoints: a DEM level whose dem.checkpoint_every_s is not 0
+// (absent means the runner's default, 10 simulated s). A document the worker cannot read asks for
+// none; the run then fails on it the usual way.
+bool wants_checkpoints(const std::string& document) {
+    const auto doc = json::parse(document, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() ||
+        doc.value("fidelity", std::string()) == "analytic")
+        return false;
+    if (doc.contains("dem") && doc["dem"].is_object() && doc["dem"].contains("checkpoint_every_s"))
+        return !(doc["dem"]["checkpoint_every_s"].is_number() &&
+                 doc["dem"]["checkpoint_every_s"].get<double>() == 0.0);
+    return true;
+}
+
+std::string fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
 // Sleeps up to `duration`, waking early when stop is raised.
 void nap(milliseconds duration, const std::atomic<bool>& stop) {
     const auto until = Clock::now() + duration;
@@ -78,7 +100,8 @@ public:
         : o_(options), execute_(execute), stop_(stop),
           api_(options.server_url, options.token,
                milliseconds(options.wait_ms) + std::chrono::seconds(15)),
-          beat_api_(options.server_url, options.token, std::chrono::seconds(15)) {}
+          beat_api_(options.server_url, options.token, std::chrono::seconds(15)),
+          upload_api_(options.server_url, options.token, std::chrono::seconds(60)) {}
 
     int run() {
         if (!api_.valid()) {
@@ -86,6 +109,7 @@ public:
             return 2;
         }
         std::thread beats([this] { heartbeat_loop(); });
+        std::thread uploads([this] { upload_loop(); });
         log(o_, "started, leasing from " + o_.server_url);
         milliseconds backoff{100};
         while (!stop_ && (o_.exit_after == 0 || done_ < o_.exit_after)) {
@@ -106,6 +130,12 @@ public:
         }
         wake_.notify_all();
         beats.join();
+        {
+            std::lock_guard lock(upload_mu_);
+            uploads_finished_ = true;
+        }
+        upload_cv_.notify_all();
+        uploads.join();
         log(o_, "stopped after " + std::to_string(done_) + " job(s)");
         return 0;
     }
@@ -114,8 +144,24 @@ private:
     const WorkerOptions& o_;
     const Executor& execute_;
     const std::atomic<bool>& stop_;
-    net::ApiClient api_;      // lease, complete, fail: the main thread only
-    net::ApiClient beat_api_; // heartbeats: the heartbeat thread only
+    net::ApiClient api_;        // lease, complete, fail: the main thread only
+    net::ApiClient beat_api_;   // heartbeats: the heartbeat thread only
+    net::ApiClient upload_api_; // checkpoint uploads: the upload thread only
+
+    // Checkpoints go up on their own thread so the simulation never waits on the network. Only
+    // the newest checkpoint of a job matters: one not yet sent is replaced by the next (and
+    // dropped once its job ended); resume reports are never dropped.
+    struct Upload {
+        bool resumed = false; // a resume report rather than a checkpoint
+        std::string job_id;
+        std::string lease_token;
+        std::vector<std::uint8_t> bytes;
+        CheckpointPoint point;
+    };
+    std::mutex upload_mu_;
+    std::condition_variable upload_cv_;
+    std::deque<Upload> uploads_;
+    bool uploads_finished_ = false;
     std::mutex mutex_;
     std::condition_variable wake_;
     std::vector<std::shared_ptr<HeldJob>> held_;
@@ -182,8 +228,10 @@ private:
             wake_.notify_all();
             if (!job->control->should_stop()) {
                 job->control->report(0.0, "starting");
+                prepare_checkpoints(*job);
                 const auto t0 = Clock::now();
                 Execution result = execute_(job->document, *job->control);
+                drop_uploads(job->id); // the job is over: its last state is the result
                 last_job_long_ = Clock::now() - t0 > milliseconds(500);
                 if (result.outcome == Outcome::stopped && job->control->shutting_down() &&
                     !job->control->cancel && !job->control->lost)
@@ -314,6 +362,109 @@ private:
             std::this_thread::sleep_for(backoff);
             backoff = std::min(backoff * 2, kMaxBackoff);
         }
+    }
+
+    // Fetches the checkpoint a job left (a re-leased job whose last worker died) and routes the
+    // run's checkpoints to the upload thread. A failed fetch is logged and the job starts over.
+    void prepare_checkpoints(HeldJob& job) {
+        if (!wants_checkpoints(job.document))
+            return;
+        const std::string id = job.id, token = job.lease_token;
+        job.control->on_checkpoint = [this, id, token](std::vector<std::uint8_t> bytes,
+                                                       const CheckpointPoint& point) {
+            {
+                std::lock_guard lock(upload_mu_);
+                for (auto it = uploads_.begin(); it != uploads_.end();)
+                    it = !it->resumed && it->job_id == id ? uploads_.erase(it) : std::next(it);
+                uploads_.push_back({false, id, token, std::move(bytes), point});
+            }
+            upload_cv_.notify_all();
+        };
+        job.control->on_resumed = [this, id, token](const CheckpointPoint& point) {
+            {
+                std::lock_guard lock(upload_mu_);
+                uploads_.push_back({true, id, token, {}, point});
+            }
+            upload_cv_.notify_all();
+        };
+        const auto t0 = Clock::now();
+        auto r = api_.get("/v1/workers/checkpoint?job_id=" + id + "&lease_token=" + token);
+        if (r.status == 404)
+            return; // none stored: a first start
+        if (!r.ok()) {
+            if (!r.answered())
+                api_.reset_connection();
+            log(o_, "checkpoint of job " + id +
+                        " could not be fetched, starting over: " + net::describe_problem(r));
+            return;
+        }
+        job.control->resume_checkpoint.assign(r.body.begin(), r.body.end());
+        log(o_, "job " + id + ": fetched its checkpoint (" + std::to_string(r.body.size()) +
+                    " bytes) in " + fmt(std::chrono::duration<double>(Clock::now() - t0).count()) +
+                    " s");
+    }
+
+    void drop_uploads(const std::string& job_id) {
+        std::lock_guard lock(upload_mu_);
+        for (auto it = uploads_.begin(); it != uploads_.end();)
+            it = !it->resumed && it->job_id == job_id ? uploads_.erase(it) : std::next(it);
+    }
+
+    void upload_loop() {
+        std::unique_lock lock(upload_mu_);
+        while (true) {
+            upload_cv_.wait(lock, [&] { return uploads_finished_ || !uploads_.empty(); });
+            if (uploads_.empty())
+                return; // finished and nothing left
+            Upload u = std::move(uploads_.front());
+            uploads_.pop_front();
+            lock.unlock();
+            send_upload(u);
+            lock.lock();
+        }
+    }
+
+    // One try: a checkpoint that does not go up is logged and the run goes on (the next one
+    // replaces it); a 409 means the lease is gone.
+    void send_upload(const Upload& u) {
+        const auto t0 = Clock::now();
+        net::Response r;
+        if (u.resumed) {
+            const json body{{"job_id", u.job_id},
+                            {"lease_token", u.lease_token},
+                            {"worker_id", o_.worker_id},
+                            {"simulated_s", u.point.simulated_s},
+                            {"replicates_finished", u.point.replicates_finished}};
+            r = upload_api_.post_json("/v1/workers/checkpoint/resumed", body.dump());
+        } else {
+            const std::vector<net::FormPart> parts{
+                {"job_id", u.job_id, "", ""},
+                {"lease_token", u.lease_token, "", ""},
+                {"worker_id", o_.worker_id, "", ""},
+                {"simulated_s", fmt(u.point.simulated_s), "", ""},
+                {"replicate", std::to_string(u.point.replicate + 1), "", ""},
+                {"replicates_finished", std::to_string(u.point.replicates_finished), "", ""},
+                {"checkpoint", std::string(u.bytes.begin(), u.bytes.end()), "checkpoint.bin",
+                 "application/octet-stream"}};
+            r = upload_api_.put_form("/v1/workers/checkpoint", parts);
+        }
+        const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+        if (!r.ok()) {
+            if (!r.answered())
+                upload_api_.reset_connection();
+            log(o_, std::string(u.resumed ? "resume report" : "checkpoint upload") + " of job " +
+                        u.job_id + " failed (the run goes on): " + net::describe_problem(r));
+            return;
+        }
+        if (u.resumed)
+            log(o_, "job " + u.job_id +
+                        " resumed from its checkpoint at t = " + fmt(u.point.simulated_s) + " s (" +
+                        std::to_string(u.point.replicates_finished) + " replicates finished)");
+        else
+            log(o_, "job " + u.job_id + ": checkpoint at t = " + fmt(u.point.simulated_s) +
+                        " s of replicate " + std::to_string(u.point.replicate + 1) + ", " +
+                        std::to_string(u.bytes.size()) + " bytes, saved in " +
+                        fmt(u.point.save_wall_s) + " s, uploaded in " + fmt(took) + " s");
     }
 
     void heartbeat_loop() {

@@ -31,6 +31,7 @@ const std::vector<Route>& route_table() {
         add_token_routes(t);
         add_trade_study_routes(t);
         add_calibration_routes(t);
+        add_checkpoint_routes(t);
         add_static_routes(t);
         return t;
     }();

@@ -58,6 +58,7 @@ void add_sweep_routes(std::vector<Route>& table);
 void add_analysis_routes(std::vector<Route>& table);
 void add_schedule_routes(std::vector<Route>& table);
 void add_token_routes(std::vector<Route>& table);
+void add_checkpoint_routes(std::vector<Route>& table);
 void add_trade_study_routes(std::vector<Route>& table);
 void add_calibration_routes(std::vector<Route>& table);
 

@@ -184,6 +184,25 @@ CREATE TABLE api_tokens (
   revoked_at INTEGER
 );
 )SQL"},
+    {7, "checkpoints of long DEM jobs (latest per job), dropped when the job ends", R"SQL(
+CREATE TABLE job_checkpoints (
+  job_seq             INTEGER PRIMARY KEY REFERENCES jobs (seq) ON DELETE CASCADE,
+  attempt             INTEGER NOT NULL,
+  worker_id           TEXT NOT NULL,
+  simulated_s         REAL NOT NULL,
+  replicate           INTEGER NOT NULL,
+  replicates_finished INTEGER NOT NULL,
+  size_bytes          INTEGER NOT NULL,
+  sha256              TEXT NOT NULL,
+  saved_at            INTEGER NOT NULL,
+  data                TEXT NOT NULL
+);
+CREATE TRIGGER job_checkpoints_drop_when_done AFTER UPDATE OF state ON jobs
+  WHEN NEW.state IN ('succeeded', 'failed', 'cancelled')
+BEGIN
+  DELETE FROM job_checkpoints WHERE job_seq = NEW.seq;
+END;
+)SQL"},
     {8, "calibrations of the analytic fill model and their DEM runs", R"SQL(
 CREATE TABLE calibrations (
   seq             INTEGER PRIMARY KEY AUTOINCREMENT,

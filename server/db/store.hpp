@@ -12,6 +12,7 @@
 #pragma once
 
 #include "sowsim/common/result.hpp"
+#include "db/checkpoints.hpp"
 #include "db/calibrations.hpp"
 #include "db/trade_studies.hpp"
 
@@ -142,6 +143,12 @@ const char* to_string(HeartbeatAction action);
 struct HeartbeatAnswer {
     std::string id;
     HeartbeatAction action = HeartbeatAction::lost;
+};
+
+struct JobIdentity {
+    std::string device;
+    std::string fidelity;
+    std::int64_t replicates = 3; // job.schema.json's default when the document leaves it out
 };
 
 struct Completion {
@@ -364,6 +371,9 @@ public:
     // Several jobs in one transaction (sweeps): all or none.
     Result<std::vector<JobRecord>> submit_jobs(const std::vector<NewJob>& jobs);
     Result<JobRecord> get_job(std::string_view id, bool with_document = true);
+    // What a worker's result must agree with (device, fidelity, replicates), read without
+    // loading the document into the server; nullopt: no such job.
+    Result<std::optional<JobIdentity>> job_identity(std::string_view id);
     Result<JobPage> list_jobs(const JobQuery& query);
     // queued: cancelled now; leased/running: flagged, the next heartbeat ends it; terminal:
     // conflict.
@@ -429,6 +439,18 @@ public:
                                                   std::optional<std::string> analysis_json,
                                                   std::optional<std::string> analysis_error_json);
     Result<TradeStudyRecord> cancel_trade_study(std::string_view id);
+
+    // ---- checkpoints of long DEM jobs (store_checkpoints.cpp) ----
+    // Replaces the job's checkpoint, in one transaction with the check that cp.lease_token holds
+    // the job now (conflict otherwise), and records a checkpoint_saved event.
+    Result<CheckpointRecord> save_job_checkpoint(const NewCheckpoint& cp);
+    // The job's latest checkpoint (nullopt: none), bytes only when asked; not_found: no job;
+    // given a lease token, conflict unless it holds the job now.
+    Result<std::optional<CheckpointRecord>>
+    job_checkpoint(std::string_view job_id, bool with_bytes,
+                   std::optional<std::string_view> lease_token = std::nullopt);
+    // The lease holder resumed from the checkpoint: a resumed_from_checkpoint event.
+    Result<void> record_checkpoint_resume(const CheckpointResume& resume);
 
     // ---- calibrations (store_calibrations.cpp) ----
     // The calibration (next version of its device) and its run jobs in one transaction; same

@@ -40,6 +40,15 @@ if(TARGET sowsim-server AND TARGET sowsim-worker AND TARGET sowsim)
     TIMEOUT 600
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
     FAIL_REGULAR_EXPRESSION "^FAIL ")
+  # Long DEM jobs survive a dead worker (issue 9 item 3): SIGKILL mid job, resume from the
+  # checkpoint, result and trace equal to an uninterrupted run's.
+  add_test(NAME integration_checkpoint_resume
+    COMMAND ${SOWSIM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume_test.py)
+  set_tests_properties(integration_checkpoint_resume PROPERTIES
+    LABELS integration
+    TIMEOUT 240
+    ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
+    FAIL_REGULAR_EXPRESSION "^FAIL ")
 else()
   message(STATUS "integration tests: sowsim-server, sowsim-worker or sowsim not built; skipped")
 endif()

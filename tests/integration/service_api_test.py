@@ -479,6 +479,32 @@ def other_resources_answer():
 
 
 @cases.case
+def checkpoint_routes_answer():
+    """The checkpoint routes (issue 9 item 3; exercised end to end in checkpoint_resume_test.py):
+    fenced by the lease, so a token that holds nothing gets 409; a job has no checkpoint once
+    it ended."""
+    doc = harness.example_document("cell_wheel")
+    jid = S.submit(doc).json()["id"]
+    S.wait_jobs([jid], timeout_s=60)
+    r = S.get("/v1/jobs/%s/checkpoint" % jid)
+    assert r.status == 200 and r.json()["checkpoint"] is None, (r.status, r.body[:200])
+    body, ctype = harness.multipart(
+        {"job_id": jid, "lease_token": "none", "worker_id": "w", "simulated_s": "1",
+         "replicate": "1", "replicates_finished": "0"},
+        [("checkpoint", "c.bin", "application/octet-stream", b"x")])
+    r = S.request("PUT", "/v1/workers/checkpoint", body, token="worker",
+                  headers={"Content-Type": ctype}, validate=False)
+    assert r.status == 409, (r.status, r.body[:200])
+    r = S.get("/v1/workers/checkpoint?job_id=%s&lease_token=none" % jid, token="worker",
+              validate=False)
+    assert r.status == 409, (r.status, r.body[:200])
+    r = S.post("/v1/workers/checkpoint/resumed",
+               {"job_id": jid, "lease_token": "none", "worker_id": "w", "simulated_s": 1.0,
+                "replicates_finished": 0}, token="worker", validate=False)
+    assert r.status == 409, (r.status, r.body[:200])
+
+
+@cases.case
 def every_route_exercised():
     table = set(S.validator.route_table())
     # The dashboard's static files are not API routes.

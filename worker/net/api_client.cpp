@@ -102,6 +102,14 @@ Response ApiClient::post_form(const std::string& path, const std::vector<FormPar
     return convert(http_->Post(path.c_str(), items));
 }
 
+Response ApiClient::put_form(const std::string& path, const std::vector<FormPart>& parts) {
+    httplib::MultipartFormDataItems items;
+    items.reserve(parts.size());
+    for (const auto& p : parts)
+        items.push_back({p.name, p.content, p.filename, p.content_type});
+    return convert(http_->Put(path.c_str(), items));
+}
+
 std::string read_token(const std::string& token_file, const std::string& role) {
     std::ifstream in(token_file);
     std::string line;

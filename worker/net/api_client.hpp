@@ -49,6 +49,7 @@ public:
     Response post_json(const std::string& path, const std::string& body,
                        const std::vector<std::pair<std::string, std::string>>& headers = {});
     Response post_form(const std::string& path, const std::vector<FormPart>& parts);
+    Response put_form(const std::string& path, const std::vector<FormPart>& parts);
     void set_read_timeout(std::chrono::milliseconds timeout);
     // Drops the connection so the next request opens a fresh one (after a server restart).
     void reset_connection();

@@ -45,7 +45,7 @@ TEST(Http, HealthReadyAndMetrics) {
     EXPECT_EQ(h->status, 200);
     auto r = c.Get("/readyz");
     EXPECT_EQ(r->status, 200);
-    EXPECT_EQ(body_json(r)["schema_version"], 6);
+    EXPECT_EQ(body_json(r)["schema_version"], 8);
     s.store().submit_job(new_job("cell_wheel", 5.0)).value();
     auto m = c.Get("/metrics");
     ASSERT_EQ(m->status, 200);

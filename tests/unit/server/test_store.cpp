@@ -67,11 +67,11 @@ struct StoreTest : ::testing::Test {
 };
 
 TEST_F(StoreTest, MigratesOnceAndReopens) {
-    EXPECT_EQ(store->schema_version(), 6);
+    EXPECT_EQ(store->schema_version(), 8);
     submit();
     store.reset();
     store = open();
-    EXPECT_EQ(store->schema_version(), 6);
+    EXPECT_EQ(store->schema_version(), 8);
     auto page = store->list_jobs({});
     ASSERT_TRUE(page.ok());
     EXPECT_EQ(page->items.size(), 1u);

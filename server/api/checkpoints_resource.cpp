@@ -1,0 +1,182 @@
+// Checkpoints of long DEM jobs (issue 9 item 3). The worker holding a job's lease uploads the
+// runner's checkpoint (PUT, multipart, fenced by the lease token like completions: a lapsed or
+// foreign lease gets 409), the next holder fetches it (GET, the bytes with their digest) and
+// reports that it resumed from it (POST .../resumed); the job's events record both. GET
+// /v1/jobs/{id}/checkpoint shows what is stored (no bytes).
+#include "api/context.hpp"
+#include "api/routes.hpp"
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+
+namespace sowsim::api {
+namespace {
+
+using json = nlohmann::json;
+
+constexpr std::size_t kMaxLeaseTokenLength = 64;
+
+json checkpoint_json(const db::CheckpointRecord& c) {
+    return {{"job_id", c.job_id},
+            {"attempt", c.attempt},
+            {"worker_id", c.worker_id},
+            {"simulated_s", c.simulated_s},
+            {"replicate", c.replicate + 1},
+            {"replicates_finished", c.replicates_finished},
+            {"size_bytes", c.size_bytes},
+            {"sha256", c.sha256},
+            {"saved_at", rfc3339(c.saved_at)}};
+}
+
+std::optional<std::string> form_field(const httplib::Request& req, const char* name) {
+    if (!req.has_file(name))
+        return std::nullopt;
+    return req.get_file_value(name).content;
+}
+
+std::optional<double> parse_number(const std::string& text, double lo, double hi) {
+    if (text.empty())
+        return std::nullopt;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (*end != '\0' || !(v >= lo && v <= hi))
+        return std::nullopt;
+    return v;
+}
+
+void put_checkpoint(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    std::vector<FieldError> errors;
+    for (const auto& [name, part] : req.files)
+        if (name != "job_id" && name != "lease_token" && name != "worker_id" &&
+            name != "simulated_s" && name != "replicate" && name != "replicates_finished" &&
+            name != "checkpoint")
+            errors.push_back({"/" + name, "unknown form field"});
+    auto need = [&](const char* name) -> std::string {
+        auto v = form_field(req, name);
+        if (!v || v->empty()) {
+            errors.push_back({std::string("/") + name, "is required"});
+            return {};
+        }
+        return *v;
+    };
+    db::NewCheckpoint cp;
+    cp.job_id = need("job_id");
+    if (!cp.job_id.empty() && !is_job_id(cp.job_id))
+        errors.push_back({"/job_id", "is not a job id (j_ and 13 base32 characters)"});
+    cp.lease_token = need("lease_token");
+    if (cp.lease_token.size() > kMaxLeaseTokenLength)
+        errors.push_back({"/lease_token", "is longer than " + std::to_string(kMaxLeaseTokenLength) +
+                                              " characters"});
+    cp.worker_id = need("worker_id");
+    if (cp.worker_id.size() > 256)
+        errors.push_back({"/worker_id", "is longer than 256 characters"});
+    const std::string t = need("simulated_s");
+    if (auto v = parse_number(t, 0.0, 1e9))
+        cp.simulated_s = *v;
+    else if (!t.empty())
+        errors.push_back({"/simulated_s", "must be a number in [0, 1e9]"});
+    const std::string rep = need("replicate");
+    if (auto v = parse_number(rep, 1.0, 1e6); v && *v == static_cast<int>(*v))
+        cp.replicate = static_cast<int>(*v) - 1;
+    else if (!rep.empty())
+        errors.push_back({"/replicate", "must be an integer >= 1 (the replicate running)"});
+    const std::string fin = need("replicates_finished");
+    if (auto v = parse_number(fin, 0.0, 1e6); v && *v == static_cast<int>(*v))
+        cp.replicates_finished = static_cast<int>(*v);
+    else if (!fin.empty())
+        errors.push_back({"/replicates_finished", "must be an integer >= 0"});
+    cp.bytes = need("checkpoint");
+    if (!errors.empty()) {
+        send_problem(res, Problem::of("schema_violation",
+                                      errors.front().path + ": " + errors.front().message, errors));
+        return;
+    }
+    cp.sha256 = sha256_hex(cp.bytes);
+    auto saved = ctx.store.save_job_checkpoint(cp);
+    if (!saved)
+        return send_error(res, saved.error());
+    send_json(res, 200, {{"status", "stored"}, {"checkpoint", checkpoint_json(*saved)}});
+}
+
+void get_worker_checkpoint(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    if (!reject_unknown_params(req, res, {"job_id", "lease_token"}))
+        return;
+    const std::string job_id = query(req, "job_id").value_or("");
+    const std::string token = query(req, "lease_token").value_or("");
+    if (!is_job_id(job_id))
+        return send_problem(res, Problem::at("schema_violation", "/job_id",
+                                             "job_id must be a job id (j_ and 13 base32 "
+                                             "characters)"));
+    if (token.empty() || token.size() > kMaxLeaseTokenLength)
+        return send_problem(res, Problem::at("schema_violation", "/lease_token",
+                                             "lease_token is required (the job's lease)"));
+    // Fenced like the upload: only the lease holding the job now reads it (409 otherwise).
+    auto cp = ctx.store.job_checkpoint(job_id, true, token);
+    if (!cp)
+        return send_error(res, cp.error());
+    if (!*cp)
+        return send_problem(
+            res, Problem::at("not_found", "/job_id", "job " + job_id + " has no checkpoint"));
+    const db::CheckpointRecord& c = **cp;
+    res.set_header("X-Checkpoint-Sha256", c.sha256);
+    res.set_header("X-Checkpoint-Simulated-S", std::to_string(c.simulated_s));
+    res.set_header("X-Checkpoint-Attempt", std::to_string(c.attempt));
+    res.set_header("X-Checkpoint-Replicates-Finished", std::to_string(c.replicates_finished));
+    res.status = 200;
+    res.set_content(c.bytes, "application/octet-stream");
+}
+
+void post_resumed(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    auto body = parse_json_body(req, res);
+    if (!body)
+        return;
+    ObjectReader r(*body, "");
+    db::CheckpointResume resume;
+    resume.job_id = r.str("job_id", true).value_or("");
+    resume.lease_token = r.str("lease_token", true, kMaxLeaseTokenLength).value_or("");
+    resume.worker_id = r.str("worker_id", true).value_or("");
+    resume.simulated_s = r.number("simulated_s", true, 0.0, 1e9).value_or(0.0);
+    resume.replicates_finished =
+        static_cast<int>(r.integer("replicates_finished", true, 0, 1000000).value_or(0));
+    if (!resume.job_id.empty() && !is_job_id(resume.job_id))
+        r.add_error("/job_id", "is not a job id (j_ and 13 base32 characters)");
+    if (!r.finish(res))
+        return;
+    if (auto ok = ctx.store.record_checkpoint_resume(resume); !ok)
+        return send_error(res, ok.error());
+    send_json(res, 200, {{"status", "recorded"}});
+}
+
+void get_job_checkpoint(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    const std::string id = req.matches[1].str();
+    if (!is_job_id(id))
+        return send_problem(res, Problem::at("not_found", "", "no job with id '" + id + "'"));
+    auto cp = ctx.store.job_checkpoint(id, false);
+    if (!cp)
+        return send_error(res, cp.error());
+    send_json(res, 200, {{"checkpoint", *cp ? checkpoint_json(**cp) : json(nullptr)}});
+}
+
+} // namespace
+
+void add_checkpoint_routes(std::vector<Route>& t) {
+    t.push_back({"PUT", "/v1/workers/checkpoint", Auth::worker, BodyKind::multipart, "", "",
+                 "Store the checkpoint of a running DEM job (the latest replaces the one before); "
+                 "fenced by the job's lease token (409 when the lease is not held).",
+                 "application/json", "", put_checkpoint});
+    t.push_back({"GET", "/v1/workers/checkpoint", Auth::worker, BodyKind::none, "", "",
+                 "The checkpoint of a job this lease holds (bytes; digest in X-Checkpoint-Sha256); "
+                 "404 when the job has none.",
+                 "application/octet-stream", "job_id,lease_token", get_worker_checkpoint});
+    t.push_back({"POST", "/v1/workers/checkpoint/resumed", Auth::worker, BodyKind::json_doc, "", "",
+                 "Record that the lease holder resumed the job from its checkpoint.",
+                 "application/json", "", post_resumed});
+    t.push_back({"GET", "/v1/jobs/{id}/checkpoint", Auth::none, BodyKind::none, "", "",
+                 "What is stored of the job's latest checkpoint (attempt, simulated time, size, "
+                 "sha256; null when none).",
+                 "application/json", "", get_job_checkpoint});
+}
+
+} // namespace sowsim::api

@@ -199,27 +199,24 @@ bool ObjectReader::finish(httplib::Response& res) {
     return false;
 }
 
-std::string csv_cell(const json& v) {
+std::string csv_cell(const json& v, int significant_digits) {
     if (v.is_null())
         return "";
-    if (v.is_string()) {
-        const std::string s = v.get<std::string>();
-        if (s.find_first_of(",\"\r\n") == std::string::npos)
-            return s;
-        std::string q = "\"";
-        for (char ch : s) {
-            if (ch == '"')
-                q += '"';
-            q += ch;
-        }
-        return q + "\"";
-    }
     if (v.is_number_float()) {
         char buf[40];
-        std::snprintf(buf, sizeof buf, "%.10g", v.get<double>());
+        std::snprintf(buf, sizeof buf, "%.*g", significant_digits, v.get<double>());
         return buf;
     }
-    return v.dump();
+    std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+    if (s.find_first_of(",\"\r\n") == std::string::npos)
+        return s;
+    std::string q = "\"";
+    for (char ch : s) {
+        if (ch == '"')
+            q += '"';
+        q += ch;
+    }
+    return q + "\"";
 }
 
 std::string rfc3339(db::Millis ms) {

@@ -142,8 +142,10 @@ private:
 
 // ---- rendering ----
 std::string rfc3339(db::Millis ms);
-// One CSV cell (RFC 4180 quoting; null empty; doubles with 10 significant digits).
-std::string csv_cell(const json& v);
+// One CSV cell (RFC 4180 quoting of any text with a comma, quote or line break, a dumped array
+// or object included; null empty; doubles with `significant_digits`: 10 for the analysis tables,
+// 17 where a value must read back exactly).
+std::string csv_cell(const json& v, int significant_digits = 10);
 std::optional<db::Millis> parse_rfc3339(std::string_view text);
 json job_json(const db::JobRecord& job, bool with_document);
 json error_object_json(const std::optional<std::string>& error_json);

@@ -107,36 +107,8 @@ bool split_filter(const std::string& key, size_t prefix, std::string& path, std:
     return true;
 }
 
-void csv_field(std::string& out, const std::string& s) {
-    if (s.find_first_of(",\"\n\r") == std::string::npos) {
-        out += s;
-        return;
-    }
-    out += '"';
-    for (char ch : s) {
-        if (ch == '"')
-            out += '"';
-        out += ch;
-    }
-    out += '"';
-}
-
-std::string csv_number(const json& v) {
-    if (v.is_null())
-        return "";
-    if (v.is_number_integer())
-        return std::to_string(v.get<std::int64_t>());
-    if (v.is_number()) {
-        char buf[40];
-        std::snprintf(buf, sizeof buf, "%.17g", v.get<double>());
-        return buf;
-    }
-    if (v.is_boolean())
-        return v.get<bool>() ? "true" : "false";
-    if (v.is_string())
-        return v.get<std::string>();
-    return v.dump();
-}
+// Enough significant digits that every double in the export reads back as the stored value.
+constexpr int kExactDigits = 17;
 
 void flatten(const json& j, const std::string& prefix, std::map<std::string, json>& out) {
     if (j.is_object()) {
@@ -295,14 +267,10 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
     }
     std::string out = "job_id,device,fidelity,finished_at,sweep_id,tags";
     for (const auto& c : metric_cols) {
-        out += ',';
-        csv_field(out, c);
+        out += ',' + csv_cell(c);
     }
     for (const auto& c : scene_cols) {
-        out += ',';
-        std::string column = "scene.";
-        column += c;
-        csv_field(out, column);
+        out += ',' + csv_cell("scene." + c);
     }
     out += "\r\n";
     for (size_t i = 0; i < page->items.size(); ++i) {
@@ -316,26 +284,20 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
                 if (t.is_string())
                     tags += t.get_ref<const std::string&>();
             }
-        csv_field(out, r.job_id);
-        out += ',';
-        csv_field(out, r.device);
-        out += ',';
-        csv_field(out, r.fidelity);
-        out += ',' + rfc3339(r.finished_at) + ',';
-        csv_field(out, r.sweep_id.value_or(""));
-        out += ',';
-        csv_field(out, tags);
+        out += csv_cell(r.job_id) + ',' + csv_cell(r.device) + ',' + csv_cell(r.fidelity) + ',' +
+               rfc3339(r.finished_at) + ',' + csv_cell(r.sweep_id.value_or("")) + ',' +
+               csv_cell(tags);
         for (const auto& c : metric_cols) {
             out += ',';
             auto it = metric_rows[i].find(c);
             if (it != metric_rows[i].end())
-                csv_field(out, csv_number(it->second));
+                out += csv_cell(it->second, kExactDigits);
         }
         for (const auto& c : scene_cols) {
             out += ',';
             auto it = scene_rows[i].find(c);
             if (it != scene_rows[i].end())
-                csv_field(out, csv_number(it->second));
+                out += csv_cell(it->second, kExactDigits);
         }
         out += "\r\n";
     }

@@ -147,7 +147,7 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& b
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0)
         return Error{ErrorCode::io_error,
-                     std::string("cannot create trace file: ") + std::strerror(errno),
+                     "cannot create trace file in " + dir.string() + ": " + std::strerror(errno),
                      {}};
     size_t done = 0;
     while (done < bytes.size()) {
@@ -159,7 +159,7 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& b
             ::close(fd);
             ::unlink(path.c_str());
             return Error{ErrorCode::io_error,
-                         std::string("cannot write trace file: ") + std::strerror(err),
+                         "cannot write trace file in " + dir.string() + ": " + std::strerror(err),
                          {}};
         }
         done += static_cast<size_t>(n);
@@ -177,24 +177,20 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& b
 
 // Field errors when a result does not belong to its job (another device, fidelity or replicate
 // count than the job document asked for); empty when it fits.
-std::vector<FieldError> result_mismatch(const db::JobRecord& job, const json& result) {
+std::vector<FieldError> result_mismatch(const std::string& job_id, const db::JobIdentity& job,
+                                        const json& result) {
     std::vector<FieldError> errors;
     auto check = [&](const char* key, const json& wanted) {
         if (!result.contains(key))
             return; // the result schema requires it; validate_result reported its absence
         if (result[key] != wanted)
             errors.push_back({std::string("/result/") + key, "is " + result[key].dump() +
-                                                                 " but job " + job.id +
+                                                                 " but job " + job_id +
                                                                  " asked for " + wanted.dump()});
     };
     check("device", job.device);
     check("fidelity", job.fidelity);
-    const json doc = json::parse(job.document, nullptr, false);
-    if (doc.is_object()) {
-        // job.schema.json: replicates defaults to 3 when the document leaves it out.
-        const json wanted = doc.contains("replicates") ? doc["replicates"] : json(3);
-        check("replicates", wanted);
-    }
+    check("replicates", job.replicates);
     return errors;
 }
 
@@ -240,18 +236,26 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     std::string result_text = need("result");
     json result;
     if (!result_text.empty()) {
+        // The validator hands back the document as the store keeps it (compact, its own key
+        // order), so the result is parsed once more for its metrics and never re-serialised.
+        bool valid = true;
         if (ctx.bridges.validate_result) {
             auto v = ctx.bridges.validate_result(result_text);
             if (!v) {
+                valid = false;
                 for (const auto& f : v.error().fields)
                     errors.push_back({"/result" + f.path, f.message});
                 if (v.error().fields.empty())
                     errors.push_back({"/result", v.error().message});
+            } else {
+                done.result_json = std::move(*v);
             }
         }
-        result = json::parse(result_text, nullptr, false);
+        result = json::parse(valid && !done.result_json.empty() ? done.result_json : result_text,
+                             nullptr, false);
         if (result.is_discarded() || !result.is_object()) {
-            errors.push_back({"/result", "must be a JSON object"});
+            if (valid)
+                errors.push_back({"/result", "must be a JSON object"});
         } else if (result.contains("metrics") && result["metrics"].is_object()) {
             for (auto it = result["metrics"].begin(); it != result["metrics"].end(); ++it)
                 if (it->is_number())
@@ -263,13 +267,19 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
                                       errors.front().path + ": " + errors.front().message, errors));
         return;
     }
-    done.result_json = result.dump(-1, ' ', false, json::error_handler_t::replace);
+    if (done.result_json.empty()) // no validator in this build: store what was parsed
+        done.result_json = result.dump(-1, ' ', false, json::error_handler_t::replace);
 
     // The result must be of the job it is filed under: same device, fidelity and replicates.
-    auto job = ctx.store.get_job(done.job_id, true);
+    auto job = ctx.store.job_identity(done.job_id);
     if (!job)
         return send_error(res, job.error());
-    if (auto mismatch = result_mismatch(*job, result); !mismatch.empty()) {
+    if (!*job) {
+        send_problem(res,
+                     Problem::at("not_found", "/job_id", "no job with id '" + done.job_id + "'"));
+        return;
+    }
+    if (auto mismatch = result_mismatch(done.job_id, **job, result); !mismatch.empty()) {
         send_problem(res, Problem::of("schema_violation",
                                       mismatch.front().path + ": " + mismatch.front().message,
                                       mismatch));

@@ -46,6 +46,18 @@ Statement& Statement::bind(int index, const std::optional<std::string>& value) {
 Statement& Statement::bind(int index, const std::optional<std::int64_t>& value) {
     return value ? bind(index, *value) : bind_null(index);
 }
+Statement& Statement::bind(int index, const std::optional<double>& value) {
+    return value ? bind(index, *value) : bind_null(index);
+}
+Statement& Statement::bind(int index, const Value& value) {
+    if (const auto* i = std::get_if<std::int64_t>(&value))
+        return bind(index, *i);
+    if (const auto* d = std::get_if<double>(&value))
+        return bind(index, *d);
+    if (const auto* t = std::get_if<std::string>(&value))
+        return bind(index, std::string_view(*t));
+    return bind_null(index);
+}
 Statement& Statement::bind_null(int index) {
     sqlite3_bind_null(stmt_, index);
     return *this;
@@ -181,11 +193,10 @@ Result<void> Connection::exec(const std::string& sql_text) {
     char* message = nullptr;
     const int rc = sqlite3_exec(db_, sql_text.c_str(), nullptr, nullptr, &message);
     if (rc != SQLITE_OK) {
-        std::string m = message ? message : sqlite3_errstr(rc);
+        // sqlite3_exec's message is the connection's error message, which sqlite_error reads
+        // together with the database file a full disk must name.
         sqlite3_free(message);
-        Error e = sqlite_error(nullptr, rc, "exec failed");
-        e.message = "exec failed: " + m;
-        return e;
+        return sqlite_error(db_, rc, "exec failed");
     }
     return {};
 }
@@ -195,6 +206,9 @@ std::int64_t Connection::last_insert_rowid() const {
 }
 int Connection::changes() const {
     return sqlite3_changes(db_);
+}
+bool Connection::in_transaction() const {
+    return sqlite3_get_autocommit(db_) == 0;
 }
 
 } // namespace sowsim::db::sql

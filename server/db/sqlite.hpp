@@ -12,17 +12,25 @@
 
 #include "sowsim/common/result.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 #include <string>
 #include <string_view>
 #include <memory>
 #include <unordered_map>
+#include <variant>
+#include <vector>
 
 struct sqlite3;
 struct sqlite3_stmt;
 
 namespace sowsim::db::sql {
+
+// A value bound to or read from a column when the statement's shape is built at run time
+// (filters from query parameters): NULL, integer, real or text.
+using Value = std::variant<std::monostate, std::int64_t, double, std::string>;
 
 // One cached prepared statement and whether a Statement handle currently holds it.
 struct CachedStatement {
@@ -57,7 +65,17 @@ public:
     }
     Statement& bind(int index, const std::optional<std::string>& value);
     Statement& bind(int index, const std::optional<std::int64_t>& value);
+    Statement& bind(int index, const std::optional<double>& value);
+    Statement& bind(int index, std::nullptr_t) { return bind_null(index); }
+    Statement& bind(int index, const Value& value);
     Statement& bind_null(int index);
+    // Binds the arguments to parameters 1, 2, ... in order; a std::vector<Value> argument
+    // binds each of its elements in turn (the arguments of a filter built at run time).
+    template <class... Args> Statement& bind_all(const Args&... args) {
+        [[maybe_unused]] int index = 1; // unused when there is nothing to bind
+        (bind_next(index, args), ...);
+        return *this;
+    }
 
     // true: a row is available; false: done. Errors are reported through ok()/error().
     bool step();
@@ -76,6 +94,12 @@ public:
     std::optional<double> opt_real(int column) const;
 
 private:
+    template <class T> void bind_next(int& index, const T& value) { bind(index++, value); }
+    void bind_next(int& index, const std::vector<Value>& values) {
+        for (const Value& v : values)
+            bind(index++, v);
+    }
+
     sqlite3_stmt* stmt_;
     CachedStatement* entry_;
     bool failed_ = false;
@@ -99,8 +123,54 @@ public:
     void set_cache_capacity(std::size_t capacity) { cache_capacity_ = capacity; }
     std::size_t cached_statements() const { return cache_.size(); }
     Result<void> exec(const std::string& sql_text); // for DDL and pragmas, never with user data
+
+    // The one prepare / bind / step block of the store. Each prepares (cached) the text, binds
+    // args to ?1, ?2, ... in order and steps; a failure at any stage comes back as the Error.
+    //   run:   a statement that returns no rows (INSERT, UPDATE, DELETE).
+    //   each:  row(stmt) for every row.
+    //   first: row(stmt) of the first row, or nullopt when there is none; the statement is
+    //          still stepped to its end (an UPDATE ... RETURNING has done all its work by then).
+    template <class... Args> Result<void> run(std::string_view sql_text, const Args&... args) {
+        auto st = prepare(sql_text);
+        if (!st)
+            return st.take_error();
+        st->bind_all(args...);
+        return st->run();
+    }
+    template <class Row, class... Args>
+    Result<void> each(std::string_view sql_text, Row&& row, const Args&... args) {
+        auto st = prepare(sql_text);
+        if (!st)
+            return st.take_error();
+        st->bind_all(args...);
+        while (st->step())
+            row(static_cast<const Statement&>(*st));
+        if (st->failed())
+            return st->error();
+        return {};
+    }
+    template <class Row, class... Args>
+    auto first(std::string_view sql_text, Row&& row, const Args&... args)
+        -> Result<std::optional<std::invoke_result_t<Row&, const Statement&>>> {
+        using T = std::invoke_result_t<Row&, const Statement&>;
+        auto st = prepare(sql_text);
+        if (!st)
+            return st.take_error();
+        st->bind_all(args...);
+        std::optional<T> out;
+        if (st->step()) {
+            out.emplace(row(static_cast<const Statement&>(*st)));
+            while (st->step()) {
+            }
+        }
+        if (st->failed())
+            return st->error();
+        return out;
+    }
     std::int64_t last_insert_rowid() const;
     int changes() const;
+    // false in autocommit mode: no BEGIN is open, or SQLite rolled it back after an error.
+    bool in_transaction() const;
     sqlite3* handle() const { return db_; }
 
 private:

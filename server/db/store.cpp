@@ -135,30 +135,16 @@ Store::~Store() {
 
 Result<std::vector<std::pair<JobState, std::int64_t>>> Store::count_by_state() {
     return impl_->read(
-        [&](sql::Connection& c) -> Result<std::vector<std::pair<JobState, std::int64_t>>> {
-            auto st = c.prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
-            if (!st)
-                return st.take_error();
-            std::vector<std::pair<JobState, std::int64_t>> counts;
-            for (JobState s : kAllJobStates)
-                counts.emplace_back(s, 0);
-            while (st->step()) {
-                if (auto s = parse_job_state(st->text(0)))
-                    counts[static_cast<size_t>(*s)].second = st->int64(1);
-            }
-            if (st->failed())
-                return st->error();
-            return counts;
+        [&](sql::Connection& c) {
+            return count_states(c, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
         });
 }
 
 Result<void> Store::ping() {
     return impl_->read([&](sql::Connection& c) -> Result<void> {
-        auto st = c.prepare("SELECT 1");
-        if (!st)
-            return st.take_error();
-        if (!st->step())
-            return st->error();
+        auto one = c.first("SELECT 1", [](const sql::Statement& st) { return st.int64(0); });
+        if (!one)
+            return one.take_error();
         return {};
     });
 }

@@ -5,8 +5,12 @@
 #include "db/sqlite.hpp"
 #include "db/store.hpp"
 
+#include <atomic>
 #include <condition_variable>
+#include <exception>
+#include <functional>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 namespace sowsim::db {
@@ -19,22 +23,44 @@ public:
             free_readers_.push_back(&r);
     }
 
-    // Runs fn(conn) in BEGIN IMMEDIATE on the writer connection; an error (from fn or from COMMIT)
-    // rolls everything back, so a failed request changes nothing.
+    // Runs fn(conn) on the writer connection inside BEGIN IMMEDIATE ... COMMIT; an error (from fn
+    // or from COMMIT) undoes fn's changes, so a failed request changes nothing.
+    //
+    // Group commit: calls that arrive while a transaction is being written queue up, and the
+    // next caller to find the writer free runs every queued fn in one transaction, each inside
+    // its own SAVEPOINT (a failing fn rolls back to it and leaves the others' work in place).
+    // Every caller returns only after that shared COMMIT, so a success still means committed,
+    // with exactly the durability the store was opened with (synchronous NORMAL or FULL); what
+    // is shared is the WAL append of the pages they all touch (and with FULL, the fsync). An
+    // idle store runs one fn per transaction, as before: no caller ever waits for company.
     template <class Fn> auto write(Fn&& fn) -> decltype(fn(std::declval<sql::Connection&>())) {
-        std::lock_guard lock(write_mu_);
-        if (auto r = writer_.exec("BEGIN IMMEDIATE"); !r)
-            return r.take_error();
-        auto result = fn(writer_);
-        if (!result) {
-            (void)writer_.exec("ROLLBACK");
-            return result;
-        }
-        if (auto r = writer_.exec("COMMIT"); !r) {
-            (void)writer_.exec("ROLLBACK");
-            return r.take_error();
-        }
-        return result;
+        using R = decltype(fn(std::declval<sql::Connection&>()));
+        std::optional<R> result;
+        WriteTask task;
+        task.run = [&](sql::Connection& c) -> bool {
+            try {
+                result.emplace(fn(c));
+            } catch (const std::exception& e) {
+                // An exception must not leave the shared transaction open for the rest.
+                result.emplace(Error{ErrorCode::internal,
+                                     std::string("store write failed: ") + e.what(),
+                                     {}});
+            }
+            return static_cast<bool>(*result);
+        };
+        task.fail = [&](const Error& e) { result.emplace(e); };
+        submit_write(task);
+        return std::move(*result);
+    }
+
+    // How many write() calls were committed and in how many transactions (a test and the
+    // bench read the ratio).
+    std::uint64_t writes_committed() const { return writes_committed_.load(); }
+    std::uint64_t write_groups() const { return write_groups_.load(); }
+    // Calls waiting for the transaction in progress to end (they will share the next one).
+    std::size_t queued_writes() {
+        std::lock_guard lock(queue_mu_);
+        return pending_.size();
     }
 
     // Runs fn(conn) on a pooled read connection inside one read transaction (a consistent view).
@@ -58,6 +84,109 @@ public:
     }
 
 private:
+    // One queued write() call: run() executes it (true: it succeeded), fail() records an error
+    // that ended its transaction (BEGIN or COMMIT failed).
+    struct WriteTask {
+        std::function<bool(sql::Connection&)> run;
+        std::function<void(const Error&)> fail;
+        bool done = false;
+    };
+
+    // Queues the task and returns once it is committed or has failed; the caller that finds no
+    // group in progress leads: it takes every queued task (its own included) and commits them.
+    void submit_write(WriteTask& task) {
+        std::unique_lock lock(queue_mu_);
+        pending_.push_back(&task);
+        while (!task.done) {
+            if (group_running_) {
+                queue_cv_.wait(lock);
+                continue;
+            }
+            group_running_ = true;
+            std::vector<WriteTask*> group;
+            group.swap(pending_);
+            lock.unlock();
+            run_group(group);
+            lock.lock();
+            for (WriteTask* t : group)
+                t->done = true;
+            group_running_ = false;
+            queue_cv_.notify_all();
+        }
+    }
+
+    void run_group(const std::vector<WriteTask*>& group) {
+        std::lock_guard lock(write_mu_);
+        std::size_t next = 0;
+        while (next < group.size())
+            next = run_transaction(group, next);
+    }
+
+    // Runs group[first...] in one transaction; returns the index after the last task it settled
+    // (group.size() unless SQLite itself rolled the transaction back part way).
+    std::size_t run_transaction(const std::vector<WriteTask*>& group, std::size_t first) {
+        if (auto r = writer_.exec("BEGIN IMMEDIATE"); !r) {
+            for (std::size_t i = first; i < group.size(); ++i)
+                group[i]->fail(r.error());
+            return group.size();
+        }
+        std::vector<WriteTask*> kept;
+        const bool alone = group.size() - first == 1;
+        std::size_t i = first;
+        for (; i < group.size(); ++i) {
+            WriteTask* t = group[i];
+            if (alone) {
+                if (t->run(writer_))
+                    kept.push_back(t);
+                continue;
+            }
+            if (auto r = exec_cached("SAVEPOINT group_member"); !r) {
+                t->fail(r.error());
+                continue;
+            }
+            if (t->run(writer_)) {
+                kept.push_back(t);
+                (void)exec_cached("RELEASE group_member");
+                continue;
+            }
+            if (!writer_.in_transaction()) {
+                // Some errors (disk full, I/O) make SQLite roll the whole transaction back: the
+                // work of the calls before this one is gone too, and a SAVEPOINT now would
+                // open (and RELEASE commit) a transaction of its own. Those calls fail; the
+                // ones after it start a fresh transaction.
+                for (WriteTask* k : kept)
+                    k->fail(Error{ErrorCode::io_error,
+                                  "the write was rolled back with a concurrent request that "
+                                  "failed in the same transaction; retry",
+                                  {}});
+                return i + 1;
+            }
+            (void)exec_cached("ROLLBACK TO group_member");
+            (void)exec_cached("RELEASE group_member");
+        }
+        if (kept.empty()) {
+            (void)writer_.exec("ROLLBACK");
+            return i;
+        }
+        if (auto r = writer_.exec("COMMIT"); !r) {
+            (void)writer_.exec("ROLLBACK");
+            for (WriteTask* k : kept)
+                k->fail(r.error());
+            return i;
+        }
+        writes_committed_.fetch_add(kept.size());
+        write_groups_.fetch_add(1);
+        return i;
+    }
+
+    // Savepoint statements run once per grouped call: prepared once, not parsed each time.
+    Result<void> exec_cached(const char* text) {
+        auto st = writer_.prepare(text);
+        if (!st)
+            return st.take_error();
+        return st->run();
+    }
+
     sql::Connection* acquire_reader() {
         std::unique_lock lock(reader_mu_);
         reader_cv_.wait(lock, [&] { return !free_readers_.empty(); });
@@ -73,6 +202,12 @@ private:
         reader_cv_.notify_one();
     }
 
+    std::mutex queue_mu_;
+    std::condition_variable queue_cv_;
+    std::vector<WriteTask*> pending_;
+    bool group_running_ = false;
+    std::atomic<std::uint64_t> writes_committed_{0};
+    std::atomic<std::uint64_t> write_groups_{0};
     std::mutex write_mu_;
     sql::Connection writer_;
     std::mutex reader_mu_;
@@ -80,6 +215,60 @@ private:
     std::vector<sql::Connection> readers_;
     std::vector<sql::Connection*> free_readers_;
 };
+
+// WHERE clauses of a list assembled from optional query parameters, with their values in order.
+struct Filters {
+    std::string sql;
+    std::vector<sql::Value> args;
+    void add(bool on, const char* clause, sql::Value value) {
+        if (!on)
+            return;
+        sql += clause;
+        args.push_back(std::move(value));
+    }
+};
+
+// One page of a newest-first list keyed by seq (jobs, sweeps, trade studies): `select_from` is
+// "SELECT <columns> FROM <table>"; the filters, the cursor (rows strictly older than
+// before_seq), the order and the limit are added here. One row more than the page is read, so a
+// full page knows whether another follows (next_before_seq). row(stmt) makes an item with .seq.
+template <class Page, class Row>
+Result<Page> keyset_page(sql::Connection& c, const std::string& select_from, Filters filters,
+                         std::optional<std::int64_t> before_seq, int limit, Row&& row) {
+    filters.add(before_seq.has_value(), " AND seq < ?", before_seq.value_or(0));
+    const std::string text = select_from + " WHERE 1 = 1" + filters.sql + " ORDER BY seq DESC LIMIT ?";
+    filters.args.emplace_back(static_cast<std::int64_t>(limit) + 1);
+    Page page;
+    if (auto r = c.each(
+            text, [&](const sql::Statement& st) { page.items.push_back(row(st)); }, filters.args);
+        !r)
+        return r.take_error();
+    if (static_cast<int>(page.items.size()) > limit) {
+        page.items.pop_back();
+        page.next_before_seq = page.items.back().seq;
+    }
+    return page;
+}
+
+// Rows of (state, count) from `sql_text` as one count per JobState (zero where none), in
+// kAllJobStates order: the per-state tallies of the job queue, a sweep's runs and a study's rungs.
+template <class... Args>
+Result<std::vector<std::pair<JobState, std::int64_t>>>
+count_states(sql::Connection& c, std::string_view sql_text, const Args&... args) {
+    std::vector<std::pair<JobState, std::int64_t>> counts;
+    for (JobState s : kAllJobStates)
+        counts.emplace_back(s, 0);
+    auto r = c.each(
+        sql_text,
+        [&](const sql::Statement& st) {
+            if (auto s = parse_job_state(st.text(0)))
+                counts[static_cast<size_t>(*s)].second = st.int64(1);
+        },
+        args...);
+    if (!r)
+        return r.take_error();
+    return counts;
+}
 
 // Numbered migrations (migrations.cpp): brings the database to the newest schema version.
 Result<int> migrate(sql::Connection& conn, Millis now);

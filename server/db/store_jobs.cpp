@@ -50,15 +50,8 @@ std::string next_job_id(Millis now) {
 Result<std::optional<JobRecord>> load_job(sql::Connection& c, std::string_view id,
                                           bool with_document) {
     static const std::string q = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?";
-    auto st = c.prepare(q);
-    if (!st)
-        return st.take_error();
-    st->bind(1, id);
-    if (st->step())
-        return std::optional<JobRecord>(read_job(*st, with_document));
-    if (st->failed())
-        return st->error();
-    return std::optional<JobRecord>();
+    return c.first(
+        q, [&](const sql::Statement& st) { return read_job(st, with_document); }, id);
 }
 
 Error job_not_found(std::string_view id) {
@@ -120,29 +113,28 @@ std::string json_quote(std::string_view s) {
 
 Result<void> add_event(sql::Connection& c, std::int64_t job_seq, Millis at, const char* kind,
                        const std::string& detail_json) {
-    auto st = c.prepare("INSERT INTO job_events (job_seq, at, kind, detail) VALUES (?, ?, ?, ?)");
-    if (!st)
-        return st.take_error();
-    st->bind(1, job_seq).bind(2, at).bind(3, kind).bind(4, detail_json);
-    return st->run();
+    return c.run("INSERT INTO job_events (job_seq, at, kind, detail) VALUES (?, ?, ?, ?)", job_seq,
+                 at, kind, detail_json);
 }
 
 Result<SubmitOutcome> insert_job(sql::Connection& c, const NewJob& job, Millis now) {
     if (job.idempotency_key) {
-        auto st = c.prepare(std::string("SELECT ") + kJobColumns +
-                            ", body_hash FROM jobs WHERE idempotency_key = ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, *job.idempotency_key);
-        if (st->step()) {
-            if (st->text(24) != job.body_hash) {
+        static const std::string q = std::string("SELECT ") + kJobColumns +
+                                     ", body_hash FROM jobs WHERE idempotency_key = ?";
+        auto earlier = c.first(
+            q,
+            [](const sql::Statement& st) {
+                return std::make_pair(read_job(st, true), st.text(24));
+            },
+            *job.idempotency_key);
+        if (!earlier)
+            return earlier.take_error();
+        if (*earlier) {
+            if ((*earlier)->second != job.body_hash)
                 return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
                                  "this Idempotency-Key was used before with a different body");
-            }
-            return SubmitOutcome{read_job(*st, true), false};
+            return SubmitOutcome{std::move((*earlier)->first), false};
         }
-        if (st->failed())
-            return st->error();
     }
     JobRecord rec;
     rec.id = next_job_id(now);
@@ -173,25 +165,20 @@ Result<SubmitOutcome> insert_job(sql::Connection& c, const NewJob& job, Millis n
         tags += "]";
         rec.tags_json = tags;
     }
-    auto st = c.prepare(
-        "INSERT INTO jobs (id, state, device, fidelity, name, tags, priority, max_attempts,"
-        " created_at, updated_at, idempotency_key, body_hash, sweep_id, sweep_run, document)"
-        " VALUES (?, 'queued', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    if (!st)
-        return st.take_error();
-    st->bind(1, rec.id).bind(2, rec.device).bind(3, rec.fidelity).bind(4, rec.name);
-    st->bind(5, rec.tags_json).bind(6, rec.priority).bind(7, rec.max_attempts);
-    st->bind(8, now).bind(9, now).bind(10, job.idempotency_key).bind(11, job.body_hash);
-    st->bind(12, rec.sweep_id).bind(13, rec.sweep_run).bind(14, rec.document);
-    if (auto r = st->run(); !r)
+    if (auto r = c.run(
+            "INSERT INTO jobs (id, state, device, fidelity, name, tags, priority, max_attempts,"
+            " created_at, updated_at, idempotency_key, body_hash, sweep_id, sweep_run, document)"
+            " VALUES (?, 'queued', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            rec.id, rec.device, rec.fidelity, rec.name, rec.tags_json, rec.priority,
+            rec.max_attempts, now, now, job.idempotency_key, job.body_hash, rec.sweep_id,
+            rec.sweep_run, rec.document);
+        !r)
         return r.take_error();
     rec.seq = c.last_insert_rowid();
     for (const auto& tag : job.tags) {
-        auto t = c.prepare("INSERT OR IGNORE INTO job_tags (tag, job_seq) VALUES (?, ?)");
-        if (!t)
-            return t.take_error();
-        t->bind(1, tag).bind(2, rec.seq);
-        if (auto r = t->run(); !r)
+        if (auto r = c.run("INSERT OR IGNORE INTO job_tags (tag, job_seq) VALUES (?, ?)", tag,
+                           rec.seq);
+            !r)
             return r.take_error();
     }
     if (auto r = add_event(c, rec.seq, now, "submitted", "{}"); !r)
@@ -236,50 +223,31 @@ Result<JobRecord> Store::get_job(std::string_view id, bool with_document) {
     });
 }
 
+Result<std::optional<JobIdentity>> Store::job_identity(std::string_view id) {
+    return impl_->read([&](sql::Connection& c) {
+        return c.first(
+            "SELECT device, fidelity, COALESCE(json_extract(document, '$.replicates'), 3)"
+            " FROM jobs WHERE id = ?",
+            [](const sql::Statement& st) {
+                return JobIdentity{st.text(0), st.text(1), st.int64(2)};
+            },
+            id);
+    });
+}
+
 Result<JobPage> Store::list_jobs(const JobQuery& q) {
-    std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE 1 = 1";
-    std::vector<std::string> text_args;
-    if (q.state)
-        sql += " AND state = ?";
-    if (q.device)
-        sql += " AND device = ?";
-    if (q.fidelity)
-        sql += " AND fidelity = ?";
-    if (q.sweep_id)
-        sql += " AND sweep_id = ?";
-    if (q.tag)
-        sql += " AND seq IN (SELECT job_seq FROM job_tags WHERE tag = ?)";
-    if (q.before_seq)
-        sql += " AND seq < ?";
-    sql += " ORDER BY seq DESC LIMIT ?";
-    return impl_->read([&](sql::Connection& c) -> Result<JobPage> {
-        auto st = c.prepare(sql);
-        if (!st)
-            return st.take_error();
-        int i = 1;
-        if (q.state)
-            st->bind(i++, to_string(*q.state));
-        if (q.device)
-            st->bind(i++, *q.device);
-        if (q.fidelity)
-            st->bind(i++, *q.fidelity);
-        if (q.sweep_id)
-            st->bind(i++, *q.sweep_id);
-        if (q.tag)
-            st->bind(i++, *q.tag);
-        if (q.before_seq)
-            st->bind(i++, *q.before_seq);
-        st->bind(i++, q.limit + 1);
-        JobPage page;
-        while (st->step())
-            page.items.push_back(read_job(*st, false));
-        if (st->failed())
-            return st->error();
-        if (static_cast<int>(page.items.size()) > q.limit) {
-            page.items.pop_back();
-            page.next_before_seq = page.items.back().seq;
-        }
-        return page;
+    Filters f;
+    f.add(q.state.has_value(), " AND state = ?",
+          q.state ? std::string(to_string(*q.state)) : std::string());
+    f.add(q.device.has_value(), " AND device = ?", q.device.value_or(""));
+    f.add(q.fidelity.has_value(), " AND fidelity = ?", q.fidelity.value_or(""));
+    f.add(q.sweep_id.has_value(), " AND sweep_id = ?", q.sweep_id.value_or(""));
+    f.add(q.tag.has_value(), " AND seq IN (SELECT job_seq FROM job_tags WHERE tag = ?)",
+          q.tag.value_or(""));
+    static const std::string select = std::string("SELECT ") + kJobColumns + " FROM jobs";
+    return impl_->read([&](sql::Connection& c) {
+        return keyset_page<JobPage>(c, select, std::move(f), q.before_seq, q.limit,
+                                    [](const sql::Statement& st) { return read_job(st, false); });
     });
 }
 
@@ -297,22 +265,17 @@ Result<JobRecord> Store::cancel_job(std::string_view id) {
                 ErrorCode::conflict, std::string("job is already ") + to_string(rec.state), {}};
         }
         if (rec.state == JobState::queued) {
-            auto st = c.prepare("UPDATE jobs SET state = 'cancelled', finished_at = ?,"
-                                " updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, now).bind(2, now).bind(3, rec.seq);
-            if (auto r = st->run(); !r)
+            if (auto r = c.run("UPDATE jobs SET state = 'cancelled', finished_at = ?,"
+                               " updated_at = ? WHERE seq = ?",
+                               now, now, rec.seq);
+                !r)
                 return r.take_error();
             rec.state = JobState::cancelled;
             rec.finished_at = now;
         } else {
-            auto st =
-                c.prepare("UPDATE jobs SET cancel_requested = 1, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, now).bind(2, rec.seq);
-            if (auto r = st->run(); !r)
+            if (auto r = c.run("UPDATE jobs SET cancel_requested = 1, updated_at = ? WHERE seq = ?",
+                               now, rec.seq);
+                !r)
                 return r.take_error();
             rec.cancel_requested = true;
         }
@@ -328,16 +291,16 @@ Result<JobRecord> Store::cancel_job(std::string_view id) {
 
 Result<std::vector<JobEvent>> Store::job_events(std::string_view id) {
     return impl_->read([&](sql::Connection& c) -> Result<std::vector<JobEvent>> {
-        auto st = c.prepare("SELECT e.at, e.kind, e.detail FROM job_events e JOIN jobs j"
-                            " ON j.seq = e.job_seq WHERE j.id = ? ORDER BY e.id");
-        if (!st)
-            return st.take_error();
-        st->bind(1, id);
         std::vector<JobEvent> events;
-        while (st->step())
-            events.push_back({st->int64(0), st->text(1), st->text(2)});
-        if (st->failed())
-            return st->error();
+        if (auto r = c.each(
+                "SELECT e.at, e.kind, e.detail FROM job_events e JOIN jobs j"
+                " ON j.seq = e.job_seq WHERE j.id = ? ORDER BY e.id",
+                [&](const sql::Statement& st) {
+                    events.push_back({st.int64(0), st.text(1), st.text(2)});
+                },
+                id);
+            !r)
+            return r.take_error();
         if (events.empty()) {
             auto job = load_job(c, id, false);
             if (!job)

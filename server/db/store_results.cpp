@@ -6,17 +6,6 @@
 namespace sowsim::db {
 namespace {
 
-void bind_value(sql::Statement& st, int index, const SqlValue& v) {
-    if (std::holds_alternative<std::int64_t>(v))
-        st.bind(index, std::get<std::int64_t>(v));
-    else if (std::holds_alternative<double>(v))
-        st.bind(index, std::get<double>(v));
-    else if (std::holds_alternative<std::string>(v))
-        st.bind(index, std::get<std::string>(v));
-    else
-        st.bind_null(index);
-}
-
 SqlValue column_value(const sql::Statement& st, int column) {
     if (st.is_null(column))
         return std::monostate{};
@@ -28,18 +17,20 @@ SqlValue column_value(const sql::Statement& st, int column) {
 }
 
 Result<std::int64_t> job_seq_of(sql::Connection& c, std::string_view id, JobState* state) {
-    auto st = c.prepare("SELECT seq, state FROM jobs WHERE id = ?");
-    if (!st)
-        return st.take_error();
-    st->bind(1, id);
-    if (!st->step()) {
-        if (st->failed())
-            return st->error();
+    auto row = c.first(
+        "SELECT seq, state FROM jobs WHERE id = ?",
+        [](const sql::Statement& st) {
+            return std::make_pair(st.int64(0),
+                                  parse_job_state(st.text(1)).value_or(JobState::queued));
+        },
+        id);
+    if (!row)
+        return row.take_error();
+    if (!*row)
         return Error{ErrorCode::not_found, "no job with id '" + std::string(id) + "'", {}};
-    }
     if (state)
-        *state = parse_job_state(st->text(1)).value_or(JobState::queued);
-    return st->int64(0);
+        *state = (*row)->second;
+    return (*row)->first;
 }
 
 } // namespace
@@ -50,14 +41,13 @@ Result<std::string> Store::get_result(std::string_view job_id) {
         auto seq = job_seq_of(c, job_id, &state);
         if (!seq)
             return seq.take_error();
-        auto st = c.prepare("SELECT result FROM results WHERE job_seq = ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, *seq);
-        if (st->step())
-            return st->text(0);
-        if (st->failed())
-            return st->error();
+        auto result = c.first(
+            "SELECT result FROM results WHERE job_seq = ?",
+            [](const sql::Statement& st) { return st.text(0); }, *seq);
+        if (!result)
+            return result.take_error();
+        if (*result)
+            return std::move(**result);
         return Error{ErrorCode::not_found,
                      std::string("job ") + std::string(job_id) + " has no result (state " +
                          to_string(state) + ")",
@@ -71,14 +61,16 @@ Result<TraceRecord> Store::get_trace(std::string_view job_id) {
         auto seq = job_seq_of(c, job_id, &state);
         if (!seq)
             return seq.take_error();
-        auto st = c.prepare("SELECT path, size, sha256 FROM traces WHERE job_seq = ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, *seq);
-        if (st->step())
-            return TraceRecord{st->text(0), st->int64(1), st->opt_text(2)};
-        if (st->failed())
-            return st->error();
+        auto trace = c.first(
+            "SELECT path, size, sha256 FROM traces WHERE job_seq = ?",
+            [](const sql::Statement& st) {
+                return TraceRecord{st.text(0), st.int64(1), st.opt_text(2)};
+            },
+            *seq);
+        if (!trace)
+            return trace.take_error();
+        if (*trace)
+            return std::move(**trace);
         return Error{ErrorCode::not_found,
                      std::string("job ") + std::string(job_id) + " has no trace (state " +
                          to_string(state) + ")",
@@ -177,28 +169,26 @@ Result<ResultsPage> Store::query_results(const ResultsQuery& q) {
     const std::string sql = results_sql(q, args);
 
     return impl_->read([&](sql::Connection& c) -> Result<ResultsPage> {
-        auto st = c.prepare(sql);
-        if (!st)
-            return st.take_error();
-        for (size_t i = 0; i < args.size(); ++i)
-            bind_value(*st, static_cast<int>(i + 1), args[i]);
         ResultsPage page;
-        while (st->step()) {
-            ResultRow row;
-            row.seq = st->int64(0);
-            row.job_id = st->text(1);
-            row.device = st->text(2);
-            row.fidelity = st->text(3);
-            row.finished_at = st->int64(4);
-            row.tags_json = st->text(5);
-            row.metrics_json = st->opt_text(6).value_or("{}");
-            row.scene_json = st->opt_text(7).value_or("{}");
-            row.sweep_id = st->opt_text(8);
-            row.sort_key = column_value(*st, 9);
-            page.items.push_back(std::move(row));
-        }
-        if (st->failed())
-            return st->error();
+        auto listed = c.each(
+            sql,
+            [&](const sql::Statement& st) {
+                ResultRow row;
+                row.seq = st.int64(0);
+                row.job_id = st.text(1);
+                row.device = st.text(2);
+                row.fidelity = st.text(3);
+                row.finished_at = st.int64(4);
+                row.tags_json = st.text(5);
+                row.metrics_json = st.opt_text(6).value_or("{}");
+                row.scene_json = st.opt_text(7).value_or("{}");
+                row.sweep_id = st.opt_text(8);
+                row.sort_key = column_value(st, 9);
+                page.items.push_back(std::move(row));
+            },
+            args);
+        if (!listed)
+            return listed.take_error();
         if (static_cast<int>(page.items.size()) > q.limit) {
             page.items.pop_back();
             page.next = std::make_pair(page.items.back().sort_key, page.items.back().seq);

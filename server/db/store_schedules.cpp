@@ -28,15 +28,7 @@ ScheduleRecord read_schedule(const sql::Statement& st) {
 Result<std::optional<ScheduleRecord>> load(sql::Connection& c, std::string_view id) {
     static const std::string q =
         std::string("SELECT ") + kScheduleColumns + " FROM schedules WHERE id = ?";
-    auto st = c.prepare(q);
-    if (!st)
-        return st.take_error();
-    st->bind(1, id);
-    if (st->step())
-        return std::optional<ScheduleRecord>(read_schedule(*st));
-    if (st->failed())
-        return st->error();
-    return std::optional<ScheduleRecord>();
+    return c.first(q, read_schedule, id);
 }
 
 Error schedule_not_found(std::string_view id) {
@@ -50,22 +42,12 @@ Result<ScheduleRecord> Store::create_schedule(ScheduleRecord s) {
     return impl_->write([&](sql::Connection& c) -> Result<ScheduleRecord> {
         s.id = next_id("c_", now);
         s.created_at = s.updated_at = now;
-        auto st = c.prepare(
-            "INSERT INTO schedules (id, name, cron, timezone, template, overlap, enabled,"
-            " next_fire_at, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-        if (!st)
-            return st.take_error();
-        st->bind(1, s.id)
-            .bind(2, s.name)
-            .bind(3, s.cron)
-            .bind(4, s.timezone)
-            .bind(5, s.template_json);
-        st->bind(6, s.overlap)
-            .bind(7, s.enabled ? 1 : 0)
-            .bind(8, s.next_fire_at)
-            .bind(9, now)
-            .bind(10, now);
-        if (auto r = st->run(); !r)
+        if (auto r = c.run(
+                "INSERT INTO schedules (id, name, cron, timezone, template, overlap, enabled,"
+                " next_fire_at, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                s.id, s.name, s.cron, s.timezone, s.template_json, s.overlap, s.enabled ? 1 : 0,
+                s.next_fire_at, now, now);
+            !r)
             return r.take_error();
         s.seq = c.last_insert_rowid();
         return s;
@@ -85,26 +67,19 @@ Result<ScheduleRecord> Store::get_schedule(std::string_view id) {
 
 Result<std::vector<ScheduleRecord>> Store::list_schedules() {
     return impl_->read([&](sql::Connection& c) -> Result<std::vector<ScheduleRecord>> {
-        auto st = c.prepare(std::string("SELECT ") + kScheduleColumns +
-                            " FROM schedules ORDER BY seq DESC");
-        if (!st)
-            return st.take_error();
+        static const std::string q =
+            std::string("SELECT ") + kScheduleColumns + " FROM schedules ORDER BY seq DESC";
         std::vector<ScheduleRecord> out;
-        while (st->step())
-            out.push_back(read_schedule(*st));
-        if (st->failed())
-            return st->error();
+        auto r = c.each(q, [&](const sql::Statement& st) { out.push_back(read_schedule(st)); });
+        if (!r)
+            return r.take_error();
         return out;
     });
 }
 
 Result<void> Store::delete_schedule(std::string_view id) {
     return impl_->write([&](sql::Connection& c) -> Result<void> {
-        auto st = c.prepare("DELETE FROM schedules WHERE id = ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, id);
-        if (auto r = st->run(); !r)
+        if (auto r = c.run("DELETE FROM schedules WHERE id = ?", id); !r)
             return r;
         if (c.changes() == 0)
             return schedule_not_found(id);
@@ -119,34 +94,30 @@ Result<std::vector<ScheduleRun>> Store::schedule_history(std::string_view id, in
             return s.take_error();
         if (!*s)
             return schedule_not_found(id);
-        auto st =
-            c.prepare("SELECT scheduled_for, fired_at, outcome, sweep_id, detail FROM schedule_runs"
-                      " WHERE schedule_seq = ? ORDER BY id DESC LIMIT ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, (*s)->seq).bind(2, limit);
         std::vector<ScheduleRun> out;
-        while (st->step())
-            out.push_back({st->int64(0), st->int64(1), st->text(2), st->opt_text(3), st->text(4)});
-        if (st->failed())
-            return st->error();
+        auto r = c.each(
+            "SELECT scheduled_for, fired_at, outcome, sweep_id, detail FROM schedule_runs"
+            " WHERE schedule_seq = ? ORDER BY id DESC LIMIT ?",
+            [&](const sql::Statement& st) {
+                out.push_back({st.int64(0), st.int64(1), st.text(2), st.opt_text(3), st.text(4)});
+            },
+            (*s)->seq, limit);
+        if (!r)
+            return r.take_error();
         return out;
     });
 }
 
 Result<std::vector<ScheduleRecord>> Store::due_schedules(Millis now) {
     return impl_->read([&](sql::Connection& c) -> Result<std::vector<ScheduleRecord>> {
-        auto st = c.prepare(
+        static const std::string q =
             std::string("SELECT ") + kScheduleColumns +
-            " FROM schedules WHERE enabled = 1 AND next_fire_at <= ? ORDER BY next_fire_at");
-        if (!st)
-            return st.take_error();
-        st->bind(1, now);
+            " FROM schedules WHERE enabled = 1 AND next_fire_at <= ? ORDER BY next_fire_at";
         std::vector<ScheduleRecord> out;
-        while (st->step())
-            out.push_back(read_schedule(*st));
-        if (st->failed())
-            return st->error();
+        auto r = c.each(
+            q, [&](const sql::Statement& st) { out.push_back(read_schedule(st)); }, now);
+        if (!r)
+            return r.take_error();
         return out;
     });
 }
@@ -160,24 +131,15 @@ Result<void> Store::record_schedule_fire(std::string_view id, const ScheduleRun&
             return s.take_error();
         if (!*s)
             return schedule_not_found(id);
-        auto st =
-            c.prepare("INSERT INTO schedule_runs (schedule_seq, scheduled_for, fired_at, outcome,"
-                      " sweep_id, detail) VALUES (?, ?, ?, ?, ?, ?)");
-        if (!st)
-            return st.take_error();
-        st->bind(1, (*s)->seq)
-            .bind(2, run.scheduled_for)
-            .bind(3, run.fired_at)
-            .bind(4, run.outcome);
-        st->bind(5, run.sweep_id).bind(6, run.detail_json);
-        if (auto r = st->run(); !r)
+        if (auto r = c.run("INSERT INTO schedule_runs (schedule_seq, scheduled_for, fired_at,"
+                           " outcome, sweep_id, detail) VALUES (?, ?, ?, ?, ?, ?)",
+                           (*s)->seq, run.scheduled_for, run.fired_at, run.outcome, run.sweep_id,
+                           run.detail_json);
+            !r)
             return r;
-        auto u = c.prepare("UPDATE schedules SET next_fire_at = ?, last_fire_at = ?, updated_at = "
-                           "? WHERE seq = ?");
-        if (!u)
-            return u.take_error();
-        u->bind(1, next_fire_at).bind(2, run.scheduled_for).bind(3, now).bind(4, (*s)->seq);
-        return u->run();
+        return c.run("UPDATE schedules SET next_fire_at = ?, last_fire_at = ?, updated_at = ?"
+                     " WHERE seq = ?",
+                     next_fire_at, run.scheduled_for, now, (*s)->seq);
     });
 }
 

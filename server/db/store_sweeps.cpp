@@ -30,38 +30,24 @@ SweepRecord read_sweep(const sql::Statement& st) {
 }
 
 Result<void> load_run_counts(sql::Connection& c, SweepRecord& s) {
-    auto st = c.prepare(
-        "SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ? AND sweep_run >= 1 GROUP BY state");
-    if (!st)
-        return st.take_error();
-    st->bind(1, s.id);
-    s.runs_by_state.clear();
-    for (JobState state : kAllJobStates)
-        s.runs_by_state.emplace_back(state, 0);
-    while (st->step())
-        if (auto state = parse_job_state(st->text(0)))
-            s.runs_by_state[static_cast<size_t>(*state)].second = st->int64(1);
-    if (st->failed())
-        return st->error();
+    auto counts = count_states(
+        c, "SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ? AND sweep_run >= 1 GROUP BY state",
+        s.id);
+    if (!counts)
+        return counts.take_error();
+    s.runs_by_state = std::move(*counts);
     return {};
 }
 
 Result<std::optional<SweepRecord>> load_sweep(sql::Connection& c, std::string_view id) {
     static const std::string q =
         std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE id = ?";
-    auto st = c.prepare(q);
-    if (!st)
-        return st.take_error();
-    st->bind(1, id);
-    if (!st->step()) {
-        if (st->failed())
-            return st->error();
-        return std::optional<SweepRecord>();
-    }
-    SweepRecord s = read_sweep(*st);
-    if (auto r = load_run_counts(c, s); !r)
+    auto s = c.first(q, read_sweep, id);
+    if (!s || !*s)
+        return s;
+    if (auto r = load_run_counts(c, **s); !r)
         return r.take_error();
-    return std::optional<SweepRecord>(std::move(s));
+    return s;
 }
 
 Error sweep_not_found(std::string_view id) {
@@ -76,35 +62,32 @@ Result<SweepRecord> Store::create_sweep(const NewSweep& sweep, std::vector<NewJo
     created = false;
     auto out = impl_->write([&](sql::Connection& c) -> Result<SweepRecord> {
         if (sweep.idempotency_key) {
-            auto st = c.prepare("SELECT id, body_hash FROM sweeps WHERE idempotency_key = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, *sweep.idempotency_key);
-            if (st->step()) {
-                if (st->text(1) != sweep.body_hash)
+            auto earlier = c.first(
+                "SELECT id, body_hash FROM sweeps WHERE idempotency_key = ?",
+                [](const sql::Statement& st) { return std::make_pair(st.text(0), st.text(1)); },
+                *sweep.idempotency_key);
+            if (!earlier)
+                return earlier.take_error();
+            if (*earlier) {
+                if ((*earlier)->second != sweep.body_hash)
                     return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
                                      "this Idempotency-Key was used before with a different body");
-                const std::string id = st->text(0);
-                auto existing = load_sweep(c, id);
+                auto existing = load_sweep(c, (*earlier)->first);
                 if (!existing)
                     return existing.take_error();
+                if (!*existing)
+                    return sweep_not_found((*earlier)->first);
                 return std::move(**existing);
             }
-            if (st->failed())
-                return st->error();
         }
         const std::string id = next_id("s_", now);
-        auto st = c.prepare(
-            "INSERT INTO sweeps (id, name, state, base, spec, design, n_runs, schedule_id,"
-            " idempotency_key, body_hash, created_at, updated_at)"
-            " VALUES (?, ?, 'running', ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-        if (!st)
-            return st.take_error();
-        st->bind(1, id).bind(2, sweep.name).bind(3, sweep.base_json).bind(4, sweep.spec_json);
-        st->bind(5, sweep.design_json).bind(6, static_cast<std::int64_t>(jobs.size()));
-        st->bind(7, sweep.schedule_id).bind(8, sweep.idempotency_key).bind(9, sweep.body_hash);
-        st->bind(10, now).bind(11, now);
-        if (auto r = st->run(); !r)
+        if (auto r = c.run("INSERT INTO sweeps (id, name, state, base, spec, design, n_runs,"
+                           " schedule_id, idempotency_key, body_hash, created_at, updated_at)"
+                           " VALUES (?, ?, 'running', ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                           id, sweep.name, sweep.base_json, sweep.spec_json, sweep.design_json,
+                           static_cast<std::int64_t>(jobs.size()), sweep.schedule_id,
+                           sweep.idempotency_key, sweep.body_hash, now, now);
+            !r)
             return r.take_error();
         for (size_t i = 0; i < jobs.size(); ++i) {
             jobs[i].sweep_id = id;
@@ -139,36 +122,15 @@ Result<SweepRecord> Store::get_sweep(std::string_view id) {
 Result<SweepPage> Store::list_sweeps(std::optional<std::string> state,
                                      std::optional<std::string> schedule_id, int limit,
                                      std::optional<std::int64_t> before_seq) {
-    std::string sql = std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE 1 = 1";
-    if (state)
-        sql += " AND state = ?";
-    if (schedule_id)
-        sql += " AND schedule_id = ?";
-    if (before_seq)
-        sql += " AND seq < ?";
-    sql += " ORDER BY seq DESC LIMIT ?";
+    Filters f;
+    f.add(state.has_value(), " AND state = ?", state.value_or(""));
+    f.add(schedule_id.has_value(), " AND schedule_id = ?", schedule_id.value_or(""));
+    static const std::string select = std::string("SELECT ") + kSweepColumns + " FROM sweeps";
     return impl_->read([&](sql::Connection& c) -> Result<SweepPage> {
-        auto st = c.prepare(sql);
-        if (!st)
-            return st.take_error();
-        int i = 1;
-        if (state)
-            st->bind(i++, *state);
-        if (schedule_id)
-            st->bind(i++, *schedule_id);
-        if (before_seq)
-            st->bind(i++, *before_seq);
-        st->bind(i++, limit + 1);
-        SweepPage page;
-        while (st->step())
-            page.items.push_back(read_sweep(*st));
-        if (st->failed())
-            return st->error();
-        if (static_cast<int>(page.items.size()) > limit) {
-            page.items.pop_back();
-            page.next_before_seq = page.items.back().seq;
-        }
-        for (auto& s : page.items)
+        auto page = keyset_page<SweepPage>(c, select, std::move(f), before_seq, limit, read_sweep);
+        if (!page)
+            return page;
+        for (auto& s : page->items)
             if (auto r = load_run_counts(c, s); !r)
                 return r.take_error();
         return page;
@@ -182,19 +144,19 @@ Result<std::vector<SweepRun>> Store::sweep_runs(std::string_view id) {
             return s.take_error();
         if (!*s)
             return sweep_not_found(id);
-        auto st = c.prepare("SELECT j.sweep_run, j.id, j.state, json_extract(r.result, '$.metrics')"
-                            " FROM jobs j LEFT JOIN results r ON r.job_seq = j.seq"
-                            " WHERE j.sweep_id = ? ORDER BY j.sweep_run");
-        if (!st)
-            return st.take_error();
-        st->bind(1, id);
         std::vector<SweepRun> runs;
-        while (st->step())
-            runs.push_back({st->int64(0), st->text(1),
-                            parse_job_state(st->text(2)).value_or(JobState::queued),
-                            st->opt_text(3)});
-        if (st->failed())
-            return st->error();
+        auto r = c.each(
+            "SELECT j.sweep_run, j.id, j.state, json_extract(r.result, '$.metrics')"
+            " FROM jobs j LEFT JOIN results r ON r.job_seq = j.seq"
+            " WHERE j.sweep_id = ? ORDER BY j.sweep_run",
+            [&](const sql::Statement& st) {
+                runs.push_back({st.int64(0), st.text(1),
+                                parse_job_state(st.text(2)).value_or(JobState::queued),
+                                st.opt_text(3)});
+            },
+            id);
+        if (!r)
+            return r.take_error();
         return runs;
     });
 }
@@ -223,14 +185,11 @@ Result<SweepRecord> Store::complete_sweep(std::string_view id,
             verification_id = r->job.id;
             queued = true;
         }
-        auto st =
-            c.prepare("UPDATE sweeps SET state = 'completed', analysis = ?, analysis_error = ?,"
-                      " verification_job_id = ?, finished_at = ?, updated_at = ? WHERE id = ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, analysis_json).bind(2, analysis_error_json).bind(3, verification_id);
-        st->bind(4, now).bind(5, now).bind(6, id);
-        if (auto r = st->run(); !r)
+        if (auto r = c.run("UPDATE sweeps SET state = 'completed', analysis = ?,"
+                           " analysis_error = ?, verification_job_id = ?, finished_at = ?,"
+                           " updated_at = ? WHERE id = ?",
+                           analysis_json, analysis_error_json, verification_id, now, now, id);
+            !r)
             return r.take_error();
         auto rec = load_sweep(c, id);
         if (!rec)
@@ -252,26 +211,20 @@ Result<SweepRecord> Store::cancel_sweep(std::string_view id) {
             return sweep_not_found(id);
         if ((*s)->state != "running")
             return Error{ErrorCode::conflict, "sweep is already " + (*s)->state, {}};
-        auto q = c.prepare("UPDATE jobs SET state = 'cancelled', finished_at = ?, updated_at = ?"
-                           " WHERE sweep_id = ? AND state = 'queued'");
-        if (!q)
-            return q.take_error();
-        q->bind(1, now).bind(2, now).bind(3, id);
-        if (auto r = q->run(); !r)
+        if (auto r = c.run("UPDATE jobs SET state = 'cancelled', finished_at = ?, updated_at = ?"
+                           " WHERE sweep_id = ? AND state = 'queued'",
+                           now, now, id);
+            !r)
             return r.take_error();
-        auto a = c.prepare("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
-                           " WHERE sweep_id = ? AND state IN ('leased','running')");
-        if (!a)
-            return a.take_error();
-        a->bind(1, now).bind(2, id);
-        if (auto r = a->run(); !r)
+        if (auto r = c.run("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
+                           " WHERE sweep_id = ? AND state IN ('leased','running')",
+                           now, id);
+            !r)
             return r.take_error();
-        auto u = c.prepare(
-            "UPDATE sweeps SET state = 'cancelled', finished_at = ?, updated_at = ? WHERE id = ?");
-        if (!u)
-            return u.take_error();
-        u->bind(1, now).bind(2, now).bind(3, id);
-        if (auto r = u->run(); !r)
+        if (auto r = c.run("UPDATE sweeps SET state = 'cancelled', finished_at = ?, updated_at = ?"
+                           " WHERE id = ?",
+                           now, now, id);
+            !r)
             return r.take_error();
         auto rec = load_sweep(c, id);
         if (!rec)
@@ -282,18 +235,14 @@ Result<SweepRecord> Store::cancel_sweep(std::string_view id) {
 
 Result<std::optional<SweepRecord>> Store::latest_sweep_of_schedule(std::string_view schedule_id) {
     return impl_->read([&](sql::Connection& c) -> Result<std::optional<SweepRecord>> {
-        auto st =
-            c.prepare("SELECT id FROM sweeps WHERE schedule_id = ? ORDER BY seq DESC LIMIT 1");
-        if (!st)
-            return st.take_error();
-        st->bind(1, schedule_id);
-        if (!st->step()) {
-            if (st->failed())
-                return st->error();
+        auto id = c.first(
+            "SELECT id FROM sweeps WHERE schedule_id = ? ORDER BY seq DESC LIMIT 1",
+            [](const sql::Statement& st) { return st.text(0); }, schedule_id);
+        if (!id)
+            return id.take_error();
+        if (!*id)
             return std::optional<SweepRecord>();
-        }
-        const std::string id = st->text(0);
-        return load_sweep(c, id);
+        return load_sweep(c, **id);
     });
 }
 

@@ -25,38 +25,26 @@ TradeStudyRecord read_study(const sql::Statement& st) {
 }
 
 Result<void> load_rung_counts(sql::Connection& c, TradeStudyRecord& s) {
-    auto st = c.prepare("SELECT j.state, COUNT(*) FROM trade_study_rungs r"
-                        " JOIN jobs j ON j.seq = r.job_seq WHERE r.study_seq = ? GROUP BY j.state");
-    if (!st)
-        return st.take_error();
-    st->bind(1, s.seq);
-    s.rungs_by_state.clear();
-    for (JobState state : kAllJobStates)
-        s.rungs_by_state.emplace_back(state, 0);
-    while (st->step())
-        if (auto state = parse_job_state(st->text(0)))
-            s.rungs_by_state[static_cast<size_t>(*state)].second = st->int64(1);
-    if (st->failed())
-        return st->error();
+    auto counts = count_states(c,
+                               "SELECT j.state, COUNT(*) FROM trade_study_rungs r"
+                               " JOIN jobs j ON j.seq = r.job_seq WHERE r.study_seq = ?"
+                               " GROUP BY j.state",
+                               s.seq);
+    if (!counts)
+        return counts.take_error();
+    s.rungs_by_state = std::move(*counts);
     return {};
 }
 
 Result<std::optional<TradeStudyRecord>> load_study(sql::Connection& c, std::string_view id) {
     static const std::string q =
         std::string("SELECT ") + kStudyColumns + " FROM trade_studies WHERE id = ?";
-    auto st = c.prepare(q);
-    if (!st)
-        return st.take_error();
-    st->bind(1, id);
-    if (!st->step()) {
-        if (st->failed())
-            return st->error();
-        return std::optional<TradeStudyRecord>();
-    }
-    TradeStudyRecord s = read_study(*st);
-    if (auto r = load_rung_counts(c, s); !r)
+    auto s = c.first(q, read_study, id);
+    if (!s || !*s)
+        return s;
+    if (auto r = load_rung_counts(c, **s); !r)
         return r.take_error();
-    return std::optional<TradeStudyRecord>(std::move(s));
+    return s;
 }
 
 Error study_not_found(std::string_view id) {
@@ -94,30 +82,26 @@ Result<TradeStudyRecord> Store::create_trade_study(const NewTradeStudy& study,
         return Error{ErrorCode::internal, "trade study: one rung description per job", {}};
     auto out = impl_->write([&](sql::Connection& c) -> Result<TradeStudyRecord> {
         if (study.idempotency_key) {
-            auto st =
-                c.prepare("SELECT id, body_hash FROM trade_studies WHERE idempotency_key = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, *study.idempotency_key);
-            if (st->step()) {
-                if (st->text(1) != study.body_hash)
+            auto earlier = c.first(
+                "SELECT id, body_hash FROM trade_studies WHERE idempotency_key = ?",
+                [](const sql::Statement& st) { return std::make_pair(st.text(0), st.text(1)); },
+                *study.idempotency_key);
+            if (!earlier)
+                return earlier.take_error();
+            if (*earlier) {
+                if ((*earlier)->second != study.body_hash)
                     return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
                                      "this Idempotency-Key was used before with a different body");
-                return reload(c, st->text(0));
+                return reload(c, (*earlier)->first);
             }
-            if (st->failed())
-                return st->error();
         }
         const std::string id = next_id("t_", now);
-        auto st = c.prepare("INSERT INTO trade_studies (id, name, state, spec, n_rungs,"
-                            " idempotency_key, body_hash, created_at, updated_at)"
-                            " VALUES (?, ?, 'running', ?, ?, ?, ?, ?, ?)");
-        if (!st)
-            return st.take_error();
-        st->bind(1, id).bind(2, study.name).bind(3, study.spec_json);
-        st->bind(4, static_cast<std::int64_t>(jobs.size())).bind(5, study.idempotency_key);
-        st->bind(6, study.body_hash).bind(7, now).bind(8, now);
-        if (auto r = st->run(); !r)
+        if (auto r = c.run("INSERT INTO trade_studies (id, name, state, spec, n_rungs,"
+                           " idempotency_key, body_hash, created_at, updated_at)"
+                           " VALUES (?, ?, 'running', ?, ?, ?, ?, ?, ?)",
+                           id, study.name, study.spec_json, static_cast<std::int64_t>(jobs.size()),
+                           study.idempotency_key, study.body_hash, now, now);
+            !r)
             return r.take_error();
         const std::int64_t study_seq = c.last_insert_rowid();
         for (size_t i = 0; i < jobs.size(); ++i) {
@@ -125,13 +109,11 @@ Result<TradeStudyRecord> Store::create_trade_study(const NewTradeStudy& study,
             auto job = insert_job(c, jobs[i], now);
             if (!job)
                 return job.take_error();
-            auto link = c.prepare("INSERT INTO trade_study_rungs (study_seq, rung, job_seq, spec)"
-                                  " VALUES (?, ?, ?, ?)");
-            if (!link)
-                return link.take_error();
-            link->bind(1, study_seq).bind(2, static_cast<std::int64_t>(i));
-            link->bind(3, job->job.seq).bind(4, rung_specs[i]);
-            if (auto r = link->run(); !r)
+            if (auto r = c.run("INSERT INTO trade_study_rungs (study_seq, rung, job_seq, spec)"
+                               " VALUES (?, ?, ?, ?)",
+                               study_seq, static_cast<std::int64_t>(i), job->job.seq,
+                               rung_specs[i]);
+                !r)
                 return r.take_error();
         }
         created = true;
@@ -151,32 +133,16 @@ Result<TradeStudyRecord> Store::get_trade_study(std::string_view id) {
 
 Result<TradeStudyPage> Store::list_trade_studies(std::optional<std::string> state, int limit,
                                                  std::optional<std::int64_t> before_seq) {
-    std::string sql = std::string("SELECT ") + kStudyColumns + " FROM trade_studies WHERE 1 = 1";
-    if (state)
-        sql += " AND state = ?";
-    if (before_seq)
-        sql += " AND seq < ?";
-    sql += " ORDER BY seq DESC LIMIT ?";
+    Filters f;
+    f.add(state.has_value(), " AND state = ?", state.value_or(""));
+    static const std::string select =
+        std::string("SELECT ") + kStudyColumns + " FROM trade_studies";
     return impl_->read([&](sql::Connection& c) -> Result<TradeStudyPage> {
-        auto st = c.prepare(sql);
-        if (!st)
-            return st.take_error();
-        int i = 1;
-        if (state)
-            st->bind(i++, *state);
-        if (before_seq)
-            st->bind(i++, *before_seq);
-        st->bind(i++, limit + 1);
-        TradeStudyPage page;
-        while (st->step())
-            page.items.push_back(read_study(*st));
-        if (st->failed())
-            return st->error();
-        if (static_cast<int>(page.items.size()) > limit) {
-            page.items.pop_back();
-            page.next_before_seq = page.items.back().seq;
-        }
-        for (auto& s : page.items)
+        auto page =
+            keyset_page<TradeStudyPage>(c, select, std::move(f), before_seq, limit, read_study);
+        if (!page)
+            return page;
+        for (auto& s : page->items)
             if (auto r = load_rung_counts(c, s); !r)
                 return r.take_error();
         return page;
@@ -191,43 +157,37 @@ Result<std::vector<TradeRungRow>> Store::trade_study_rungs(std::string_view id) 
         if (!*s)
             return study_not_found(id);
         // Only the parts the analysis reads: a DEM result's histogram and series stay in SQLite.
-        auto st = c.prepare("SELECT r.rung, j.id, j.state, r.spec,"
-                            " CASE WHEN res.result IS NULL THEN NULL ELSE json_object("
-                            "  'metric_stats', json_extract(res.result, '$.metric_stats'),"
-                            "  'sample', json_extract(res.result, '$.sample'),"
-                            "  'level_settings', json_extract(res.result, '$.level_settings'),"
-                            "  'timing', json_extract(res.result, '$.timing')) END,"
-                            " j.error"
-                            " FROM trade_study_rungs r JOIN jobs j ON j.seq = r.job_seq"
-                            " LEFT JOIN results res ON res.job_seq = j.seq"
-                            " WHERE r.study_seq = ? ORDER BY r.rung");
-        if (!st)
-            return st.take_error();
-        st->bind(1, (*s)->seq);
         std::vector<TradeRungRow> rows;
-        while (st->step())
-            rows.push_back({st->int64(0), st->text(1),
-                            parse_job_state(st->text(2)).value_or(JobState::queued), st->text(3),
-                            st->opt_text(4), st->opt_text(5)});
-        if (st->failed())
-            return st->error();
+        auto r = c.each(
+            "SELECT r.rung, j.id, j.state, r.spec,"
+            " CASE WHEN res.result IS NULL THEN NULL ELSE json_object("
+            "  'metric_stats', json_extract(res.result, '$.metric_stats'),"
+            "  'sample', json_extract(res.result, '$.sample'),"
+            "  'level_settings', json_extract(res.result, '$.level_settings'),"
+            "  'timing', json_extract(res.result, '$.timing')) END,"
+            " j.error"
+            " FROM trade_study_rungs r JOIN jobs j ON j.seq = r.job_seq"
+            " LEFT JOIN results res ON res.job_seq = j.seq"
+            " WHERE r.study_seq = ? ORDER BY r.rung",
+            [&](const sql::Statement& st) {
+                rows.push_back({st.int64(0), st.text(1),
+                                parse_job_state(st.text(2)).value_or(JobState::queued),
+                                st.text(3), st.opt_text(4), st.opt_text(5)});
+            },
+            (*s)->seq);
+        if (!r)
+            return r.take_error();
         return rows;
     });
 }
 
 Result<std::optional<std::string>> Store::running_trade_study_of_job(std::string_view job_id) {
     return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
-        auto st = c.prepare("SELECT t.id FROM jobs j JOIN trade_study_rungs r ON r.job_seq = j.seq"
-                            " JOIN trade_studies t ON t.seq = r.study_seq"
-                            " WHERE j.id = ? AND t.state = 'running' LIMIT 1");
-        if (!st)
-            return st.take_error();
-        st->bind(1, job_id);
-        if (st->step())
-            return std::optional<std::string>(st->text(0));
-        if (st->failed())
-            return st->error();
-        return std::optional<std::string>();
+        return c.first(
+            "SELECT t.id FROM jobs j JOIN trade_study_rungs r ON r.job_seq = j.seq"
+            " JOIN trade_studies t ON t.seq = r.study_seq"
+            " WHERE j.id = ? AND t.state = 'running' LIMIT 1",
+            [](const sql::Statement& st) { return st.text(0); }, job_id);
     });
 }
 
@@ -239,14 +199,10 @@ Store::complete_trade_study(std::string_view id, std::optional<std::string> anal
         return with_study(c, id, [&](TradeStudyRecord& s) -> Result<TradeStudyRecord> {
             if (s.state != "running")
                 return std::move(s); // computed once
-            auto st =
-                c.prepare("UPDATE trade_studies SET state = 'completed', analysis = ?,"
-                          " analysis_error = ?, finished_at = ?, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, analysis_json).bind(2, analysis_error_json).bind(3, now).bind(4, now);
-            st->bind(5, s.seq);
-            if (auto r = st->run(); !r)
+            if (auto r = c.run("UPDATE trade_studies SET state = 'completed', analysis = ?,"
+                               " analysis_error = ?, finished_at = ?, updated_at = ? WHERE seq = ?",
+                               analysis_json, analysis_error_json, now, now, s.seq);
+                !r)
                 return r.take_error();
             return reload(c, id);
         });
@@ -259,29 +215,22 @@ Result<TradeStudyRecord> Store::cancel_trade_study(std::string_view id) {
         return with_study(c, id, [&](TradeStudyRecord& s) -> Result<TradeStudyRecord> {
             if (s.state != "running")
                 return Error{ErrorCode::conflict, "trade study is already " + s.state, {}};
-            auto q =
-                c.prepare("UPDATE jobs SET state = 'cancelled', finished_at = ?, updated_at = ?"
-                          " WHERE state = 'queued' AND seq IN"
-                          " (SELECT job_seq FROM trade_study_rungs WHERE study_seq = ?)");
-            if (!q)
-                return q.take_error();
-            q->bind(1, now).bind(2, now).bind(3, s.seq);
-            if (auto r = q->run(); !r)
+            if (auto r = c.run("UPDATE jobs SET state = 'cancelled', finished_at = ?,"
+                               " updated_at = ? WHERE state = 'queued' AND seq IN"
+                               " (SELECT job_seq FROM trade_study_rungs WHERE study_seq = ?)",
+                               now, now, s.seq);
+                !r)
                 return r.take_error();
-            auto a = c.prepare("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
+            if (auto r = c.run("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
                                " WHERE state IN ('leased','running') AND seq IN"
-                               " (SELECT job_seq FROM trade_study_rungs WHERE study_seq = ?)");
-            if (!a)
-                return a.take_error();
-            a->bind(1, now).bind(2, s.seq);
-            if (auto r = a->run(); !r)
+                               " (SELECT job_seq FROM trade_study_rungs WHERE study_seq = ?)",
+                               now, s.seq);
+                !r)
                 return r.take_error();
-            auto u = c.prepare("UPDATE trade_studies SET state = 'cancelled', finished_at = ?,"
-                               " updated_at = ? WHERE seq = ?");
-            if (!u)
-                return u.take_error();
-            u->bind(1, now).bind(2, now).bind(3, s.seq);
-            if (auto r = u->run(); !r)
+            if (auto r = c.run("UPDATE trade_studies SET state = 'cancelled', finished_at = ?,"
+                               " updated_at = ? WHERE seq = ?",
+                               now, now, s.seq);
+                !r)
                 return r.take_error();
             return reload(c, id);
         });

@@ -37,54 +37,46 @@ Result<ReapResult> reap_in_txn(sql::Connection& c, Millis now) {
         std::string worker;
     };
     std::vector<Lapsed> lapsed;
-    {
-        auto st = c.prepare("SELECT seq, attempts, max_attempts, cancel_requested, worker_id"
-                            " FROM jobs INDEXED BY jobs_active_lease WHERE state IN "
-                            "('leased','running') AND lease_expires_at < ?");
-        if (!st)
-            return st.take_error();
-        st->bind(1, now);
-        while (st->step())
-            lapsed.push_back({st->int64(0), static_cast<int>(st->int64(1)),
-                              static_cast<int>(st->int64(2)), st->int64(3) != 0, st->text(4)});
-        if (st->failed())
-            return st->error();
-    }
+    if (auto r = c.each(
+            "SELECT seq, attempts, max_attempts, cancel_requested, worker_id"
+            " FROM jobs INDEXED BY jobs_active_lease WHERE state IN "
+            "('leased','running') AND lease_expires_at < ?",
+            [&](const sql::Statement& st) {
+                lapsed.push_back({st.int64(0), static_cast<int>(st.int64(1)),
+                                  static_cast<int>(st.int64(2)), st.int64(3) != 0, st.text(4)});
+            },
+            now);
+        !r)
+        return r.take_error();
     ReapResult out;
     for (const Lapsed& l : lapsed) {
         const std::string detail = "{\"worker_id\":" + json_quote(l.worker) +
                                    ",\"attempt\":" + std::to_string(l.attempts) + "}";
         if (l.cancel) {
-            auto st = c.prepare(
-                "UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
-                " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, now).bind(2, now).bind(3, l.seq);
-            if (auto r = st->run(); !r)
+            if (auto r = c.run(
+                    "UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
+                    " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?",
+                    now, now, l.seq);
+                !r)
                 return r.take_error();
         } else if (l.attempts >= l.max_attempts) {
             const std::string error =
                 "{\"code\":\"lease_expired\",\"message\":\"the worker's lease lapsed on attempt " +
                 std::to_string(l.attempts) + " of " + std::to_string(l.max_attempts) +
                 "; no attempts left\",\"errors\":[]}";
-            auto st = c.prepare(
-                "UPDATE jobs SET state = 'failed', error = ?, worker_id = NULL, lease_token = NULL,"
-                " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, error).bind(2, now).bind(3, now).bind(4, l.seq);
-            if (auto r = st->run(); !r)
+            if (auto r = c.run("UPDATE jobs SET state = 'failed', error = ?, worker_id = NULL,"
+                               " lease_token = NULL, lease_expires_at = NULL, finished_at = ?,"
+                               " updated_at = ? WHERE seq = ?",
+                               error, now, now, l.seq);
+                !r)
                 return r.take_error();
             ++out.failed;
         } else {
-            auto st = c.prepare("UPDATE jobs SET state = 'queued', worker_id = NULL,"
-                                " lease_token = NULL, lease_expires_at = NULL, progress = 0,"
-                                " stage = NULL, not_before = ?, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, now).bind(2, now).bind(3, l.seq);
-            if (auto r = st->run(); !r)
+            if (auto r = c.run("UPDATE jobs SET state = 'queued', worker_id = NULL,"
+                               " lease_token = NULL, lease_expires_at = NULL, progress = 0,"
+                               " stage = NULL, not_before = ?, updated_at = ? WHERE seq = ?",
+                               now, now, l.seq);
+                !r)
                 return r.take_error();
             ++out.requeued;
         }
@@ -112,50 +104,40 @@ struct ActiveJob {
 };
 
 Result<std::optional<ActiveJob>> load_active(sql::Connection& c, std::string_view id) {
-    auto st = c.prepare(
+    return c.first(
         "SELECT seq, state, attempts, worker_id, cancel_requested, started_at, max_attempts,"
-        " lease_token, completed_token FROM jobs WHERE id = ?");
-    if (!st)
-        return st.take_error();
-    st->bind(1, id);
-    if (!st->step()) {
-        if (st->failed())
-            return st->error();
-        return std::optional<ActiveJob>();
-    }
-    ActiveJob a;
-    a.seq = st->int64(0);
-    a.state = parse_job_state(st->text(1)).value_or(JobState::queued);
-    a.attempts = static_cast<int>(st->int64(2));
-    a.worker_id = st->opt_text(3);
-    a.cancel = st->int64(4) != 0;
-    a.started_at = st->opt_int64(5);
-    a.max_attempts = static_cast<int>(st->int64(6));
-    a.lease_token = st->opt_text(7);
-    a.completed_token = st->opt_text(8);
-    return std::optional<ActiveJob>(a);
+        " lease_token, completed_token FROM jobs WHERE id = ?",
+        [](const sql::Statement& st) {
+            ActiveJob a;
+            a.seq = st.int64(0);
+            a.state = parse_job_state(st.text(1)).value_or(JobState::queued);
+            a.attempts = static_cast<int>(st.int64(2));
+            a.worker_id = st.opt_text(3);
+            a.cancel = st.int64(4) != 0;
+            a.started_at = st.opt_int64(5);
+            a.max_attempts = static_cast<int>(st.int64(6));
+            a.lease_token = st.opt_text(7);
+            a.completed_token = st.opt_text(8);
+            return a;
+        },
+        id);
 }
 
 Result<JobRecord> reload(sql::Connection& c, std::int64_t seq) {
     static const std::string q = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq = ?";
-    auto st = c.prepare(q);
-    if (!st)
-        return st.take_error();
-    st->bind(1, seq);
-    if (st->step())
-        return read_job(*st, false);
-    if (st->failed())
-        return st->error();
-    return Error{ErrorCode::internal, "job vanished inside its transaction", {}};
+    auto job = c.first(q, [](const sql::Statement& st) { return read_job(st, false); }, seq);
+    if (!job)
+        return job.take_error();
+    if (!*job)
+        return Error{ErrorCode::internal, "job vanished inside its transaction", {}};
+    return std::move(**job);
 }
 
 Result<void> mark_cancelled(sql::Connection& c, std::int64_t seq, Millis now) {
-    auto st = c.prepare("UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
-                        " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
-    if (!st)
-        return st.take_error();
-    st->bind(1, now).bind(2, now).bind(3, seq);
-    if (auto r = st->run(); !r)
+    if (auto r = c.run("UPDATE jobs SET state = 'cancelled', worker_id = NULL, lease_token = NULL,"
+                       " lease_expires_at = NULL, finished_at = ?, updated_at = ? WHERE seq = ?",
+                       now, now, seq);
+        !r)
         return r;
     return add_event(c, seq, now, "cancelled", "{}");
 }
@@ -192,47 +174,39 @@ Result<std::vector<LeasedJob>> Store::lease_jobs(const LeaseRequest& req) {
             return r.take_error();
         reaped = *r;
         std::vector<std::int64_t> picked;
-        {
-            auto st = c.prepare(
-                req.fidelities.empty()
-                    // Without the hint SQLite picks jobs_state_seq and sorts the whole queue on
-                    // every lease; this index yields the rows already in lease order.
-                    ? "SELECT seq FROM jobs INDEXED BY jobs_queue_order WHERE state = 'queued'"
-                      " AND not_before <= ? ORDER BY priority DESC, seq LIMIT ?"
-                    : "SELECT seq FROM jobs INDEXED BY jobs_queue_order WHERE state = 'queued'"
-                      " AND not_before <= ?"
-                      " AND fidelity IN (SELECT value FROM json_each(?))"
-                      " ORDER BY priority DESC, seq LIMIT ?");
-            if (!st)
-                return st.take_error();
-            int i = 1;
-            st->bind(i++, now);
-            if (!req.fidelities.empty())
-                st->bind(i++, fidelities);
-            st->bind(i++, req.max_jobs);
-            while (st->step())
-                picked.push_back(st->int64(0));
-            if (st->failed())
-                return st->error();
-        }
+        auto pick = [&](const sql::Statement& st) { picked.push_back(st.int64(0)); };
+        // Without the hint SQLite picks jobs_state_seq and sorts the whole queue on every lease;
+        // this index yields the rows already in lease order.
+        auto listed =
+            req.fidelities.empty()
+                ? c.each("SELECT seq FROM jobs INDEXED BY jobs_queue_order WHERE state = 'queued'"
+                         " AND not_before <= ? ORDER BY priority DESC, seq LIMIT ?",
+                         pick, now, req.max_jobs)
+                : c.each("SELECT seq FROM jobs INDEXED BY jobs_queue_order WHERE state = 'queued'"
+                         " AND not_before <= ? AND fidelity IN (SELECT value FROM json_each(?))"
+                         " ORDER BY priority DESC, seq LIMIT ?",
+                         pick, now, fidelities, req.max_jobs);
+        if (!listed)
+            return listed.take_error();
         std::vector<LeasedJob> leased;
         const Millis expires = now + req.lease_ms;
         for (std::int64_t seq : picked) {
             const std::string token = new_lease_token();
-            auto st =
-                c.prepare("UPDATE jobs SET state = 'leased', attempts = attempts + 1,"
-                          " worker_id = ?, lease_expires_at = ?, started_at = ?, updated_at = ?,"
-                          " progress = 0, stage = 'leased', lease_token = ? WHERE seq = ?"
-                          " RETURNING id, attempts, document");
-            if (!st)
-                return st.take_error();
-            st->bind(1, req.worker_id).bind(2, expires).bind(3, now).bind(4, now);
-            st->bind(5, token).bind(6, seq);
-            if (!st->step())
-                return st->error();
-            LeasedJob job{st->text(0), static_cast<int>(st->int64(1)), expires, st->text(2), token};
-            while (st->step()) {
-            }
+            auto row = c.first(
+                "UPDATE jobs SET state = 'leased', attempts = attempts + 1,"
+                " worker_id = ?, lease_expires_at = ?, started_at = ?, updated_at = ?,"
+                " progress = 0, stage = 'leased', lease_token = ? WHERE seq = ?"
+                " RETURNING id, attempts, document",
+                [&](const sql::Statement& st) {
+                    return LeasedJob{st.text(0), static_cast<int>(st.int64(1)), expires,
+                                     st.text(2), token};
+                },
+                req.worker_id, expires, now, now, token, seq);
+            if (!row)
+                return row.take_error();
+            if (!*row)
+                return Error{ErrorCode::internal, "a picked job vanished inside its lease", {}};
+            LeasedJob job = std::move(**row);
             const std::string detail = "{\"worker_id\":" + json_quote(req.worker_id) +
                                        ",\"attempt\":" + std::to_string(job.attempt) + "}";
             if (auto e = add_event(c, seq, now, "leased", detail); !e)
@@ -269,18 +243,14 @@ Result<std::vector<HeartbeatAnswer>> Store::heartbeat(const std::string& worker_
                     return e.take_error();
                 answer.action = HeartbeatAction::cancel;
             } else if (ours) {
-                auto st = c.prepare("UPDATE jobs SET state = 'running', lease_expires_at = ?,"
-                                    " progress = COALESCE(?, progress), stage = COALESCE(?, stage),"
-                                    " updated_at = ? WHERE seq = ?");
-                if (!st)
-                    return st.take_error();
-                st->bind(1, now + lease_ms);
-                if (item.progress)
-                    st->bind(2, std::clamp(*item.progress, 0.0, 1.0));
-                else
-                    st->bind_null(2);
-                st->bind(3, item.stage).bind(4, now).bind(5, (*a)->seq);
-                if (auto e = st->run(); !e)
+                const std::optional<double> progress =
+                    item.progress ? std::optional<double>(std::clamp(*item.progress, 0.0, 1.0))
+                                  : std::nullopt;
+                if (auto e = c.run("UPDATE jobs SET state = 'running', lease_expires_at = ?,"
+                                   " progress = COALESCE(?, progress),"
+                                   " stage = COALESCE(?, stage), updated_at = ? WHERE seq = ?",
+                                   now + lease_ms, progress, item.stage, now, (*a)->seq);
+                    !e)
                     return e.take_error();
                 if ((*a)->state == JobState::leased) {
                     if (auto e = add_event(c, (*a)->seq, now, "running", "{}"); !e)
@@ -333,44 +303,31 @@ Store::complete_job(const Completion& done,
                     return path.take_error();
                 trace_path = std::move(*path);
             }
-            auto st =
-                c.prepare("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)");
-            if (!st)
-                return st.take_error();
-            st->bind(1, job.seq).bind(2, done.result_json).bind(3, now);
-            if (auto e = st->run(); !e)
+            if (auto e = c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
+                               job.seq, done.result_json, now);
+                !e)
                 return e.take_error();
             for (const auto& [name, value] : done.metrics) {
-                auto m = c.prepare("INSERT OR REPLACE INTO result_metrics (job_seq, name, value) "
-                                   "VALUES (?, ?, ?)");
-                if (!m)
-                    return m.take_error();
-                m->bind(1, job.seq).bind(2, name).bind(3, value);
-                if (auto e = m->run(); !e)
+                if (auto e = c.run("INSERT OR REPLACE INTO result_metrics (job_seq, name, value)"
+                                   " VALUES (?, ?, ?)",
+                                   job.seq, name, value);
+                    !e)
                     return e.take_error();
             }
             if (trace_path) {
-                auto t = c.prepare("INSERT OR REPLACE INTO traces (job_seq, path, size, sha256) "
-                                   "VALUES (?, ?, ?, ?)");
-                if (!t)
-                    return t.take_error();
-                t->bind(1, job.seq)
-                    .bind(2, *trace_path)
-                    .bind(3, *done.trace_size)
-                    .bind(4, done.trace_sha256);
-                if (auto e = t->run(); !e)
+                if (auto e = c.run("INSERT OR REPLACE INTO traces (job_seq, path, size, sha256)"
+                                   " VALUES (?, ?, ?, ?)",
+                                   job.seq, *trace_path, *done.trace_size, done.trace_sha256);
+                    !e)
                     return e.take_error();
             }
-            auto u =
-                c.prepare("UPDATE jobs SET state = 'succeeded', progress = 1, stage = 'done',"
-                          " error = NULL, lease_expires_at = NULL, worker_id = ?,"
-                          " completed_token = lease_token, lease_token = NULL,"
-                          " started_at = COALESCE(started_at, ?), finished_at = ?, updated_at = ?"
-                          " WHERE seq = ?");
-            if (!u)
-                return u.take_error();
-            u->bind(1, done.worker_id).bind(2, now).bind(3, now).bind(4, now).bind(5, job.seq);
-            if (auto e = u->run(); !e)
+            if (auto e = c.run("UPDATE jobs SET state = 'succeeded', progress = 1, stage = 'done',"
+                               " error = NULL, lease_expires_at = NULL, worker_id = ?,"
+                               " completed_token = lease_token, lease_token = NULL,"
+                               " started_at = COALESCE(started_at, ?), finished_at = ?,"
+                               " updated_at = ? WHERE seq = ?",
+                               done.worker_id, now, now, now, job.seq);
+                !e)
                 return e.take_error();
             const std::string detail = "{\"worker_id\":" + json_quote(done.worker_id) +
                                        ",\"attempt\":" + std::to_string(done.attempt) + "}";
@@ -413,25 +370,20 @@ Result<JobRecord> Store::fail_job(const Failure& f) {
             const int shift = std::min(job.attempts - 1, 20);
             const Millis backoff = std::min(options_.retry_backoff_base_ms << std::max(shift, 0),
                                             options_.retry_backoff_max_ms);
-            auto st = c.prepare("UPDATE jobs SET state = 'queued', error = ?, worker_id = NULL,"
-                                " lease_token = NULL, lease_expires_at = NULL, progress = 0,"
-                                " stage = NULL, not_before = ?, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, f.error_json).bind(2, now + backoff).bind(3, now).bind(4, job.seq);
-            if (auto e = st->run(); !e)
+            if (auto e = c.run("UPDATE jobs SET state = 'queued', error = ?, worker_id = NULL,"
+                               " lease_token = NULL, lease_expires_at = NULL, progress = 0,"
+                               " stage = NULL, not_before = ?, updated_at = ? WHERE seq = ?",
+                               f.error_json, now + backoff, now, job.seq);
+                !e)
                 return e.take_error();
             if (auto e = add_event(c, job.seq, now, "retry_scheduled", detail); !e)
                 return e.take_error();
             requeued = true;
         } else {
-            auto st =
-                c.prepare("UPDATE jobs SET state = 'failed', error = ?, lease_expires_at = NULL,"
-                          " lease_token = NULL, finished_at = ?, updated_at = ? WHERE seq = ?");
-            if (!st)
-                return st.take_error();
-            st->bind(1, f.error_json).bind(2, now).bind(3, now).bind(4, job.seq);
-            if (auto e = st->run(); !e)
+            if (auto e = c.run("UPDATE jobs SET state = 'failed', error = ?, lease_expires_at = NULL,"
+                               " lease_token = NULL, finished_at = ?, updated_at = ? WHERE seq = ?",
+                               f.error_json, now, now, job.seq);
+                !e)
                 return e.take_error();
             if (auto e = add_event(c, job.seq, now, "failed", detail); !e)
                 return e.take_error();
@@ -477,15 +429,12 @@ Result<std::vector<ReleaseAnswer>> Store::release_jobs(const std::string& worker
                 // The attempt is given back (attempts - 1): a worker that was told to stop did not
                 // fail the job, so a hand-back must not bring it nearer to max_attempts. No
                 // backoff either: another worker may start it at once.
-                auto st =
-                    c.prepare("UPDATE jobs SET state = 'queued', attempts = attempts - 1,"
-                              " worker_id = NULL, lease_token = NULL, lease_expires_at = NULL,"
-                              " progress = 0, stage = NULL, not_before = ?, updated_at = ?"
-                              " WHERE seq = ?");
-                if (!st)
-                    return st.take_error();
-                st->bind(1, now).bind(2, now).bind(3, (*a)->seq);
-                if (auto e = st->run(); !e)
+                if (auto e = c.run("UPDATE jobs SET state = 'queued', attempts = attempts - 1,"
+                                   " worker_id = NULL, lease_token = NULL, lease_expires_at = NULL,"
+                                   " progress = 0, stage = NULL, not_before = ?, updated_at = ?"
+                                   " WHERE seq = ?",
+                                   now, now, (*a)->seq);
+                    !e)
                     return e.take_error();
                 const std::string detail = "{\"worker_id\":" + json_quote(worker_id) +
                                            ",\"attempt\":" + std::to_string(item.attempt) +

@@ -19,16 +19,24 @@
 //   spring's, through DEM contacts.
 // - seed_chamber: over the filling zone the channel between plate and cover (its outer wall
 //   continues the housing) is open inwards (no hub), with an end wall on the dropping
-//   side (a window lets the spoon pass). The seed mass lies at the bottom; seeds_to_keep keeps it
-//   one seed length above the innermost spoon edge at the bottom and below the end wall's
-//   window.
-// - housing: the inner hub wall outside the filling zone and the outer wall just outside the
-//   spoons over the clearing and guiding zones; the dropping zone is open outwards (the outlet).
+//   side (a window lets the spoon pass). Beyond the spoon tops its floor slopes down to the
+//   plate (kFloorSlopeDeg), so the seed mass beside the spoons slides onto their open tops:
+//   seeds enter a spoon edge-on through its inner end or flat-side-down through its open top.
+//   The seed mass lies at the bottom; seeds_to_keep keeps it one seed length below the end
+//   wall's window.
+// - housing: the outer wall just outside the spoons over the clearing and guiding zones (the
+//   dropping zone is open outwards: the outlet) and the inner hub wall over the guiding and
+//   dropping zones. The clearing zone is open inwards like the filling zone: seeds the rising
+//   spoons carry out of the seed mass, or the brush strips, fall back to it past the hub (a hub
+//   there made a channel in which the spoons paddled the seed mass up to the brush and crushed
+//   it: 4-sphere seeds, crushed-seed limit at 0.86-1.07 s).
 // - cover: the transparent front cover (axial offset one seed length beyond the spoons).
-// - brush: the pig-bristle brush read as a rigid stationary comb across the channel a quarter into
-//   the clearing zone (its outer end there, leaning 60 deg forward to its inner end), with a
-//   window the size of a loaded spoon pair: seeds riding on top of the spoon or beside it are
-//   stripped inwards and fall back into the chamber (bristle flexibility is left out).
+// - brush: the pig-bristle brush read as a comb across the channel a quarter into the clearing
+//   zone (its outer end there, leaning 60 deg forward to its inner end), with a window the size
+//   of a loaded spoon pair: seeds riding on top of the spoon or beside it are stripped inwards
+//   and fall back into the chamber. The bristles give way: the comb is a sprung part that a
+//   seed pressed against it by a spoon pushes along the spoons' path (a rigid comb crushed the
+//   seeds queued at it).
 #include "finger_spoon_cam.hpp"
 #include "finger_spoon_mesh.hpp"
 #include "sowsim/analytic/kinematics.hpp"
@@ -62,6 +70,17 @@ constexpr double kSteelDensity = 7850.0;
 constexpr double kPileFraction = 0.6; // random packing of the seed mass
 constexpr double kCombLeanDeg = 60.0; // brush comb, from the radial line
 constexpr double kSourceLayers = 6.0; // seed source height above the pile, in seed lengths
+// Chamber floor beyond the spoon tops, sloping down towards the plate (from the horizontal at the
+// bottom of the plate): steeper than maize on steel slides (friction angle ~17-22 deg), so the
+// seed mass beside the spoons is fed onto their open tops.
+constexpr double kFloorSlopeDeg = 45.0;
+// Pig-bristle brush read as a comb that gives way along the spoons' path (our figures: a bristle
+// tuft's effective mass, a preload that stops a free seed sliding on the spoon, a soft spring
+// over one seed length, damped near critically).
+constexpr double kBrushMassKg = 5.0e-3;
+constexpr double kBrushPreloadN = 0.05;
+constexpr double kBrushStiffnessNm = 5.0;
+constexpr double kBrushDampingNsM = 0.3;
 
 constexpr const char* kPlateMaterial = "steel (carbon, Q235/45#/65Mn)";
 constexpr const char* kHousingMaterial = "stainless steel 304";
@@ -234,6 +253,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     const double r_chamber = r_housing;
     const double r_plate = r_chamber + 5e-3;
     const double cover_gap = spoon_height + seed_len_max_m;
+    const double r_floor_cover =
+        r_chamber - std::tan(kFloorSlopeDeg * kDeg) * (cover_gap - spoon_height);
     const double groove_outer_m = 1e-3 * (g.cam_base_radius_mm + groove.closed_travel_mm);
     if (r_hub <= 0.0)
         return invalid({"/scene/geometry/rotation_radius_mm"},
@@ -261,6 +282,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // up to its length less the spoon height); a rigid bar lower pinched such a seed against
     // the spoon (whole-meter run with 17-sphere seeds: overlap guard at 0.54 s).
     const double brush_window_top = std::min(cover_gap, spoon_height + kBrushStandOutM);
+    const double brush_give_m = seed_len_max_m; // a pinched seed pushes it this far at most
 
     MeterGeometry out;
     out.rotor = {Vec3::Zero(), frame.axis, frame.reference, omega};
@@ -334,7 +356,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // --- seed chamber over the filling zone ---------------------------------------------------
     {
         MeshAccumulator chamber;
-        chamber.add_arc_band(frame, r_chamber, fill_start, fill_end, 0.0, cover_gap, kMaxStepRad);
+        chamber.add_arc_band(frame, r_chamber, fill_start, fill_end, 0.0, spoon_height,
+                             kMaxStepRad);
+        chamber.add_cone_band(frame, r_chamber, r_floor_cover, fill_start, fill_end, spoon_height,
+                              cover_gap, kMaxStepRad);
         // End wall on the dropping side, with the spoon's window.
         chamber.add_radial_strip(frame, fill_start, r_hub, window_lo, 0.0, cover_gap);
         chamber.add_radial_strip(frame, fill_start, window_lo, window_hi, window_top, cover_gap);
@@ -348,7 +373,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // --- housing: hub outside the filling zone, outer wall over clearing and guiding ----------
     {
         MeshAccumulator housing;
-        housing.add_arc_band(frame, r_hub, fill_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
+        housing.add_arc_band(frame, r_hub, clear_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
                              kMaxStepRad);
         housing.add_arc_band(frame, r_housing, fill_end, guide_end, 0.0, cover_gap, kMaxStepRad);
         if (fill_start + 2.0 * kPi - drop_end > 1e-6) // zones short of 360 deg: closed there
@@ -390,23 +415,34 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             comb(window_lo, window_hi, brush_window_top, cover_gap);
         if (r_housing - window_hi > 0.5e-3)
             comb(window_hi, r_housing, 0.0, cover_gap);
-        if (auto ok =
-                detail::add_stationary_part(out, "brush", brush.build("brush"), kBrushMaterial);
-            !ok)
-            return ok.take_error();
+        auto mesh = brush.build("brush");
+        if (!mesh.ok())
+            return mesh.take_error();
+        SpringFollower bristles;
+        bristles.direction = frame.tangential(brush_angle);
+        bristles.direction_in_world = true;
+        bristles.mass_kg = kBrushMassKg;
+        bristles.preload_n = kBrushPreloadN;
+        bristles.stiffness_n_m = kBrushStiffnessNm;
+        bristles.damping_n_s_m = kBrushDampingNsM;
+        bristles.max_opening_m = brush_give_m;
+        out.parts.push_back({"brush", PartRole::sprung, std::move(mesh.value()), {},
+                             kBrushMaterial, bristles});
     }
 
     // --- seed mass: pile at the bottom of the chamber ------------------------------------------
-    // One seed length above the innermost spoon edge at the bottom (a spoon passing the bottom is
-    // buried), and one below the end wall's window (seeds would trickle through it into the
-    // dropping zone).
+    // Up to one seed length below the end wall's window (higher, seeds trickle through it into
+    // the dropping zone or are pinched in it by the entering spoon): the spoons are buried over
+    // the middle of the filling zone. A pile only one seed length over the spoons' inner end at
+    // the bottom covered it for +-22 of the 85 deg (whole-meter run, 4-sphere seeds: every
+    // spoon empty).
     const double half_fill = 0.5 * g.filling_zone_deg * kDeg;
     double pile_top = -(r_in - seed_len_max_m);
     if (half_fill < 0.5 * kPi)
-        pile_top = std::min(pile_top, -window_hi * std::cos(half_fill) - seed_len_max_m);
+        pile_top = -window_hi * std::cos(half_fill) - seed_len_max_m;
     pile_top = std::max(pile_top, -r_chamber + seed_len_max_m);
     geometry::Aabb pile;
-    double pile_area = 0.0;
+    double pile_volume = 0.0;
     {
         const double step = 1e-3;
         for (double x = -r_chamber; x <= r_chamber; x += step)
@@ -414,7 +450,12 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                 const double r = std::hypot(x, z);
                 const double ang = std::atan2(-x, -z); // frame angle of (x, ., z)
                 if (r <= r_chamber && std::abs(ang) <= half_fill) {
-                    pile_area += step * step;
+                    // axial room at this radius: the full gap inside the sloping floor
+                    const double width =
+                        r <= r_floor_cover ? cover_gap
+                                           : spoon_height + (r_chamber - r) /
+                                                                std::tan(kFloorSlopeDeg * kDeg);
+                    pile_volume += step * step * width;
                     pile.add(Vec3(x, 0.0, z));
                 }
             }
@@ -424,10 +465,18 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                        "a " + num(g.filling_zone_deg) +
                            " deg filling zone leaves no room for the seed mass in the chamber");
     out.seeds_to_keep = std::max(
-        1, static_cast<int>(std::lround(kPileFraction * pile_area * cover_gap / seed_volume_m3)));
+        1, static_cast<int>(std::lround(kPileFraction * pile_volume / seed_volume_m3)));
     pile.add(Vec3(pile.lo.x(), cover_gap, pile_top + seed_len_max_m));
     pile.add(Vec3(pile.hi.x(), 0.0, pile.lo.z()));
-    out.seed_region = box_of(pile);
+    // The mass is counted over the whole lower half on the rising side, up to the chamber's end
+    // wall: the turning plate and spoons drag the bed up the rising side as in a drum, and a
+    // count over the pile's own box topped the meter up to 2000 seeds in 2.5 s (one sphere per
+    // seed) while the bed climbed to 100 deg. So the seed mass is fixed and the bed takes the
+    // shape the plate gives it.
+    out.seed_region = dem::Box{Vec3(-r_housing, 0.0, -r_chamber),
+                               Vec3(std::max(pile.hi.x(), r_chamber * std::sin(
+                                                              std::min(half_fill, 0.5 * kPi))),
+                                    cover_gap, 0.0)};
     {
         // Above the pile, clear of the spoon track (seeds are not inserted into a passing spoon)
         // and inside the filling zone's wedge (the end walls reach in to the hub only). Tall:
@@ -490,7 +539,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         "arc arm linkage: only its effect on the filling-zone groove is modelled",
         "drive shaft, bearings, frame: carry no seed",
         "seed hopper above the chamber: the seed mass is kept by insertion (seed_source)",
-        "bristle flexibility: the pig-bristle brush is a rigid comb with a spoon-sized window",
+        "single bristles: the pig-bristle brush is one comb with a spoon-sized window that gives "
+        "way as a whole along the spoons' path (" +
+            num(kBrushPreloadN) + " N + " + num(kBrushStiffnessNm) + " N/m, up to " +
+            num(1e3 * brush_give_m) + " mm)",
         "seed tube below the outlet: the fall to the belt is the free-flight stage",
         "gravity and centrifugal load on the finger follower (the engine's follower feels only "
         "the spring, the groove and the seeds)"};
@@ -498,9 +550,13 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // opened finger the slot is the filling opening wide; at the cup's deepest point W / 2 more.
     // The design rule 1.5 w >= W >= 1.2 t sizes it to the seed's thickness: a flat seed drops into
     // it edge-on through the spoon's inner end (which faces up at the bottom of the plate). The
-    // open top of the spoon faces along the horizontal axis, across gravity.
+    // open top of the spoon faces along the horizontal axis; the sloping chamber floor feeds the
+    // seed mass onto it, and a seed lying on it enters where it fits the opened pocket's
+    // outline (the cup's length by the slot at its deepest point) and the spoon's height.
     const double slot_end_mm = groove.filling_opening_mm;
     const double slot_centre_mm = slot_end_mm + 1e3 * cup_depth;
+    const double top_entry_mm =
+        std::min({slot_centre_mm, 1e3 * 2.0 * half_len, 1e3 * spoon_height});
     // Every class must fit: a mixture whose large classes cannot enter would fill with its
     // small seeds only and report their fill as the mixture's.
     double d_eq_max_mm = 0.0, t_of_max_mm = 0.0;
@@ -516,7 +572,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         }
     }
     const int clump_spheres = fewest_clump_spheres(p.seeds);
-    if (d_eq_max_mm > slot_end_mm) {
+    if (d_eq_max_mm > slot_end_mm && d_eq_max_mm > top_entry_mm) {
         const std::string remedy =
             clump_spheres > 0
                 ? "set dem.spheres_per_seed >= " + std::to_string(clump_spheres) +
@@ -534,15 +590,30 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             " mm, a flat seed enters edge-on), while its volume-equivalent "
             "sphere (" +
             num(d_eq_max_mm) +
-            " mm) could enter only through the spoon's open top, which faces along the "
-            "horizontal rotor axis, across gravity, so its seeds would fill no spoon; " +
+            " mm) does not fit it, nor the spoon's open top (" + num(top_entry_mm) +
+            " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " +
             remedy;
     }
 
+    out.assumptions = {
+        "finger-spoon brush: the comb gives way along the spoons' path against " +
+            num(kBrushPreloadN) + " N preload + " + num(kBrushStiffnessNm) + " N/m, mass " +
+            num(1e3 * kBrushMassKg) + " g, damping " + num(kBrushDampingNsM) + " N s/m, up to " +
+            num(1e3 * brush_give_m) +
+            " mm (not published: the preload strips a free seed, a seed pinched by a spoon "
+            "pushes it aside)",
+        "finger-spoon seed chamber: the floor beyond the spoon tops slopes " +
+            num(kFloorSlopeDeg) +
+            " deg down to the plate (not published: steeper than maize slides on steel, so the "
+            "seed mass reaches the spoons' open tops)",
+        "finger-spoon seed mass: kept up to " + num(-1e3 * pile_top) +
+            " mm below the axis, one seed length below the chamber end wall's window (not "
+            "published: the study's seed level is not given)"};
     const double to_deg = 1.0 / kDeg;
     out.dimensions = {
         {"filling_slot_end_mm", slot_end_mm},
         {"filling_slot_centre_mm", slot_centre_mm},
+        {"open_top_entry_mm", top_entry_mm},
         {"seed_thickness_of_largest_sphere_mm", t_of_max_mm},
         {"seed_volume_equivalent_diameter_max_mm", d_eq_max_mm},
         {"fewest_clump_spheres_per_seed", static_cast<double>(clump_spheres)},
@@ -557,6 +628,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         {"chamber_outer_radius_mm", 1e3 * r_chamber},
         {"plate_radius_mm", 1e3 * r_plate},
         {"cover_gap_mm", 1e3 * cover_gap},
+        {"chamber_floor_radius_at_cover_mm", 1e3 * r_floor_cover},
+        {"chamber_floor_slope_deg", kFloorSlopeDeg},
+        {"brush_give_mm", 1e3 * brush_give_m},
         {"brush_angle_deg", wrap_pi(brush_angle) * to_deg},
         {"brush_window_mm", 1e3 * (window_hi - window_lo)},
         {"brush_window_top_mm", 1e3 * brush_window_top},

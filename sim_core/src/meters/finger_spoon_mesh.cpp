@@ -63,6 +63,18 @@ void MeshAccumulator::add_arc_band(const PlateFrame& f, double radius_m, double 
     }
 }
 
+void MeshAccumulator::add_cone_band(const PlateFrame& f, double r0_m, double r1_m,
+                                    double angle0_rad, double angle1_rad, double axial0_m,
+                                    double axial1_m, double max_step_rad) {
+    const int n = arc_segments(angle1_rad - angle0_rad, max_step_rad);
+    for (int i = 0; i < n; ++i) {
+        const double t0 = angle0_rad + (angle1_rad - angle0_rad) * i / n;
+        const double t1 = angle0_rad + (angle1_rad - angle0_rad) * (i + 1) / n;
+        add_quad(f.point(r0_m, t0, axial0_m), f.point(r0_m, t1, axial0_m),
+                 f.point(r1_m, t1, axial1_m), f.point(r1_m, t0, axial1_m));
+    }
+}
+
 void MeshAccumulator::add_radial_strip(const PlateFrame& f, double angle_rad, double r0_m,
                                        double r1_m, double axial0_m, double axial1_m) {
     add_quad(f.point(r0_m, angle_rad, axial0_m), f.point(r1_m, angle_rad, axial0_m),

@@ -42,6 +42,9 @@ public:
     // Cylindrical band at radius r over [angle0, angle1], axial [axial0, axial1].
     void add_arc_band(const PlateFrame& f, double radius_m, double angle0_rad, double angle1_rad,
                       double axial0_m, double axial1_m, double max_step_rad);
+    // Conical band over [angle0, angle1]: radius r0 at axial a0 to r1 at axial a1.
+    void add_cone_band(const PlateFrame& f, double r0_m, double r1_m, double angle0_rad,
+                       double angle1_rad, double axial0_m, double axial1_m, double max_step_rad);
     // Flat strip in the radial-axial plane at `angle`: radius [r0, r1], axial [a0, a1].
     void add_radial_strip(const PlateFrame& f, double angle_rad, double r0_m, double r1_m,
                           double axial0_m, double axial1_m);

@@ -21,3 +21,10 @@ target_link_libraries(sowsim_probe_meters PRIVATE sowsim::runner sowsim::meters 
 add_test(NAME bench.meters_disc_coarse
          COMMAND sowsim_bench_meters horizontal_disc dem_coarse 10)
 set_tests_properties(bench.meters_disc_coarse PROPERTIES LABELS bench TIMEOUT 300)
+
+# Finger-spoon diagnosis (where the seeds are, per-pocket read-outs, events): not a test.
+add_executable(sowsim_probe_finger_spoon finger_spoon_probe.cpp)
+target_link_libraries(sowsim_probe_finger_spoon PRIVATE sowsim::runner sowsim::meters sowsim::scene
+                      nlohmann_json::nlohmann_json sowsim::options)
+target_compile_definitions(sowsim_probe_finger_spoon PRIVATE
+                           SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

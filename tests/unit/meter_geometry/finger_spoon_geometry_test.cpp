@@ -72,7 +72,7 @@ TEST(FingerSpoonGeometry, DefaultPartsPocketsAndMaterials) {
     ASSERT_EQ(g.parts.size(), 23u);
     EXPECT_EQ(g.parts[g.rotor_part].name, "plate");
     EXPECT_EQ(g.parts[g.rotor_part].role, meters::PartRole::rotor);
-    for (const char* name : {"seed_chamber", "housing", "cover", "brush"}) {
+    for (const char* name : {"seed_chamber", "housing", "cover"}) {
         const auto* p = part(g, name);
         ASSERT_NE(p, nullptr) << name;
         EXPECT_EQ(p->role, meters::PartRole::stationary);
@@ -188,6 +188,8 @@ TEST(FingerSpoonGeometry, FingersAreSprungWithThePreloadAndTheAnalyticGroove) {
             EXPECT_FALSE(p.spring.has_value()) << p.name;
             continue;
         }
+        if (p.name == "brush")
+            continue; // FingerSpoonGeometry.BrushGivesWayAlongTheSpoonPath
         ++sprung;
         ASSERT_TRUE(p.spring.has_value()) << p.name;
         const auto& sp = *p.spring;
@@ -216,6 +218,67 @@ TEST(FingerSpoonGeometry, FingersAreSprungWithThePreloadAndTheAnalyticGroove) {
     s.analytic.finger_spoon.clamping.spring_force_n = 0.4;
     const auto g2 = build(s);
     EXPECT_DOUBLE_EQ(part(g2, "finger_05")->spring->preload_n, 0.4);
+}
+
+// The brush is a stationary comb that gives way along the spoons' path at its angle (fixed in
+// the world), soft and light next to the finger spring, by at most one seed length.
+TEST(FingerSpoonGeometry, BrushGivesWayAlongTheSpoonPath) {
+    const auto g = build(default_scene());
+    const auto* brush = part(g, "brush");
+    ASSERT_NE(brush, nullptr);
+    EXPECT_EQ(brush->role, meters::PartRole::sprung);
+    EXPECT_TRUE(brush->motion.is_stationary());
+    ASSERT_TRUE(brush->spring.has_value());
+    const auto& sp = *brush->spring;
+    EXPECT_TRUE(sp.direction_in_world);
+    const double a = 72.5 * kDeg; // a quarter into the 120 deg clearing zone
+    // frame tangent at angle a (angle 0 at -z turning towards -x): (-cos a, 0, sin a)
+    EXPECT_NEAR(sp.direction.x(), -std::cos(a), 1e-12);
+    EXPECT_NEAR(sp.direction.y(), 0.0, 1e-12);
+    EXPECT_NEAR(sp.direction.z(), std::sin(a), 1e-12);
+    EXPECT_GT(sp.preload_n, 0.0);
+    EXPECT_LT(sp.preload_n, 0.25); // softer than the finger spring that holds the seed
+    EXPECT_GT(sp.damping_n_s_m, 0.0);
+    EXPECT_NEAR(sp.max_opening_m, 1e-3 * (11.03 + 2.0 * 0.73), 0.2e-3); // the longest seed
+    EXPECT_FALSE(g.assumptions.empty());
+}
+
+// Seed room: the clearing zone is open inwards (no hub there: seeds the spoons lift out of the
+// mass fall back), the hub closes the guiding and dropping zones, and the chamber floor beyond
+// the spoon tops slopes down to the plate at 45 deg.
+TEST(FingerSpoonGeometry, ClearingZoneOpenInwardsAndChamberFloorSlopesToThePlate) {
+    const auto g = build(default_scene());
+    double hub = std::nan(""), chamber = std::nan(""), floor_at_cover = std::nan(""),
+           spoon_top = std::nan(""), cover = std::nan("");
+    for (const auto& [n, v] : g.dimensions) {
+        hub = n == "hub_radius_mm" ? 1e-3 * v : hub;
+        chamber = n == "chamber_outer_radius_mm" ? 1e-3 * v : chamber;
+        floor_at_cover = n == "chamber_floor_radius_at_cover_mm" ? 1e-3 * v : floor_at_cover;
+        spoon_top = n == "spoon_height_mm" ? 1e-3 * v : spoon_top;
+        cover = n == "cover_gap_mm" ? 1e-3 * v : cover;
+    }
+    ASSERT_TRUE(std::isfinite(hub) && std::isfinite(floor_at_cover) && std::isfinite(cover));
+    EXPECT_NEAR(chamber - floor_at_cover, cover - spoon_top, 1e-12); // 45 deg
+    int hub_vertices_clearing = 0, hub_vertices_guiding = 0;
+    for (const auto& v : part(g, "housing")->mesh.vertices()) {
+        if (std::abs(std::hypot(v.x(), v.z()) - hub) > 1e-9)
+            continue;
+        const double deg = std::atan2(-v.x(), -v.z()) / kDeg;
+        hub_vertices_clearing += deg > 43.0 && deg < 162.0;
+        hub_vertices_guiding += deg > 163.0 || deg < -43.0;
+    }
+    EXPECT_EQ(hub_vertices_clearing, 0);
+    EXPECT_GT(hub_vertices_guiding, 0);
+    int cone = 0;
+    for (const auto& v : part(g, "seed_chamber")->mesh.vertices()) {
+        const double r = std::hypot(v.x(), v.z());
+        if (std::abs(v.y() - cover) < 1e-12 && std::abs(r - floor_at_cover) < 1e-9)
+            ++cone;
+        if (v.y() > spoon_top + 1e-9 && std::abs(std::atan2(-v.x(), -v.z())) < 42.0 * kDeg) {
+            EXPECT_LE(r, chamber - (v.y() - spoon_top) + 1e-9); // nothing outside the slope
+        }
+    }
+    EXPECT_GT(cone, 10);
 }
 
 TEST(FingerSpoonGeometry, ArcArmChangesTheGrooveOnlyAroundTheFillingZone) {
@@ -454,55 +517,66 @@ double dimension(const meters::MeterGeometry& g, const std::string& name) {
     return std::nan("");
 }
 
-// The filling slot against the one-sphere seed. The whole meter turning with one
-// volume-equivalent sphere per seed filled no spoon (3 s, 3 released, the spoons paddled the seed
-// mass up to the brush): the slot between the cup's ends and the opened finger is the 6 mm
-// filling opening (9.6 mm at the cup's deepest point), sized to a maize seed's thickness, so the
-// 8.55 mm sphere of the round-large class could enter only through the spoon's open top, which
-// faces along the horizontal axis. The builder says so (dem_coarse is refused on it, see
-// tests/unit/meters/dem_spoon_jobs_test.cpp); a class whose sphere fits the slot is not refused.
-TEST(FingerSpoonGeometry, OneSphereSeedCannotEnterTheFillingSlot) {
+// The filling slot and the open top against the one-sphere seed. The slot between the cup's
+// ends and the opened finger is the 6 mm filling opening (9.6 mm at the cup's deepest point),
+// sized to a maize seed's thickness: the 8.55 mm volume-equivalent sphere of the round-large
+// class does not fit it, but it fits the spoon's open top (the opened pocket's outline, 13.5 x
+// 9.6 mm, 13.5 mm deep), onto which the sloping chamber floor feeds the seed mass. So dem_coarse
+// runs the example (tests/unit/meters/dem_spoon_jobs_test.cpp). With the arc arm at 0 the
+// finger opens 3 mm and the top 6.6 mm: the sphere fits neither, and the level is refused with
+// the remedy (the fewest clump spheres that carry the seed's thickness).
+TEST(FingerSpoonGeometry, OneSphereSeedEntersThroughTheOpenTopOrIsRefused) {
     const auto g = build(default_scene());
     EXPECT_DOUBLE_EQ(dimension(g, "filling_slot_end_mm"), 6.0);
     EXPECT_NEAR(dimension(g, "filling_slot_centre_mm"), 6.0 + 0.5 * 7.2, 1e-12);
+    EXPECT_NEAR(dimension(g, "open_top_entry_mm"), 6.0 + 0.5 * 7.2, 1e-12);
     EXPECT_DOUBLE_EQ(dimension(g, "seed_thickness_of_largest_sphere_mm"), 5.43);
     const double d_eq = std::cbrt(11.03 * 10.45 * 5.43);
     EXPECT_NEAR(dimension(g, "seed_volume_equivalent_diameter_max_mm"), d_eq, 1e-9);
     EXPECT_GT(d_eq, dimension(g, "filling_slot_end_mm"));
-    EXPECT_LT(dimension(g, "seed_thickness_of_largest_sphere_mm"),
-              dimension(g, "filling_slot_end_mm"));
-    ASSERT_FALSE(g.one_sphere_refusal.empty());
-    EXPECT_NE(g.one_sphere_refusal.find("6 mm wide"), std::string::npos) << g.one_sphere_refusal;
-    EXPECT_NE(g.one_sphere_refusal.find("8.554 mm"), std::string::npos) << g.one_sphere_refusal;
-    EXPECT_NE(g.one_sphere_refusal.find("dem_fine"), std::string::npos);
-    // The remedy: round large at its mean size needs 4 spheres (3 fill 79 % of its volume).
+    EXPECT_LT(d_eq, dimension(g, "open_top_entry_mm"));
+    EXPECT_TRUE(g.one_sphere_refusal.empty()) << g.one_sphere_refusal;
+    // round large at its mean size needs 4 spheres (3 fill 79 % of its volume)
     EXPECT_DOUBLE_EQ(dimension(g, "fewest_clump_spheres_per_seed"), 4.0);
-    EXPECT_NE(g.one_sphere_refusal.find("set dem.spheres_per_seed >= 4"), std::string::npos)
-        << g.one_sphere_refusal;
 
-    // Round small maize: 7.29 x 6.31 x 3.52 mm, sphere 5.45 mm < 6 mm.
+    scene::Scene narrow = default_scene();
+    narrow.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
+    const auto n = build(narrow);
+    EXPECT_NEAR(dimension(n, "filling_slot_end_mm"), 3.0, 1e-9);
+    EXPECT_NEAR(dimension(n, "open_top_entry_mm"), 3.0 + 3.6, 1e-9);
+    ASSERT_FALSE(n.one_sphere_refusal.empty());
+    EXPECT_NE(n.one_sphere_refusal.find("3 mm wide"), std::string::npos) << n.one_sphere_refusal;
+    EXPECT_NE(n.one_sphere_refusal.find("8.554 mm"), std::string::npos) << n.one_sphere_refusal;
+    EXPECT_NE(n.one_sphere_refusal.find("open top (6.6 mm"), std::string::npos)
+        << n.one_sphere_refusal;
+    EXPECT_NE(n.one_sphere_refusal.find("dem_fine"), std::string::npos);
+    EXPECT_NE(n.one_sphere_refusal.find("set dem.spheres_per_seed >= 4"), std::string::npos)
+        << n.one_sphere_refusal;
+
+    // Round small maize: 7.29 x 6.31 x 3.52 mm, sphere 5.45 mm: fits even the 3 mm slot's top.
     auto job = scene::parse_job_document(
         R"({"fidelity": "analytic", "scene": {"device": "finger_spoon",
             "seeds": {"mixture": [{"class": "maize_round_small"}]}}})");
     ASSERT_TRUE(job.ok()) << job.error().message;
+    job.value().scene.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
     const auto small = build(job.value().scene);
     EXPECT_NEAR(dimension(small, "seed_volume_equivalent_diameter_max_mm"),
                 std::cbrt(7.29 * 6.31 * 3.52), 1e-9);
     EXPECT_TRUE(small.one_sphere_refusal.empty()) << small.one_sphere_refusal;
 
-    // The ungraded mixture: round small fits, flat small (10.67 x 6.40 x 4.01 mm, 6.49 mm) and
-    // the large classes do not; the refusal names the class with the largest sphere.
+    // A mixture at the narrow arm: the refusal names the class with the largest sphere; the flat
+    // classes need 5 spheres at their mean sizes (4 fill 85-93 % of their volume).
     job = scene::parse_job_document(
         R"({"fidelity": "analytic", "scene": {"device": "finger_spoon",
             "seeds": {"mixture": [{"class": "maize_round_small"}, {"class": "maize_flat_small"},
                                   {"class": "maize_flat_large"}]}}})");
     ASSERT_TRUE(job.ok()) << job.error().message;
+    job.value().scene.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
     const auto mix = build(job.value().scene);
     EXPECT_NEAR(dimension(mix, "seed_volume_equivalent_diameter_max_mm"),
                 std::cbrt(12.35 * 9.24 * 4.70), 1e-9);
     EXPECT_NE(mix.one_sphere_refusal.find("flat large"), std::string::npos)
         << mix.one_sphere_refusal;
-    // The flat classes need 5 spheres at their mean sizes (4 fill 85-93 % of their volume).
     EXPECT_DOUBLE_EQ(dimension(mix, "fewest_clump_spheres_per_seed"), 5.0);
     EXPECT_NE(mix.one_sphere_refusal.find("set dem.spheres_per_seed >= 5"), std::string::npos)
         << mix.one_sphere_refusal;

@@ -1,29 +1,50 @@
 // Whole-meter DEM jobs of the finger-spoon meter through runner::run_job (the pickup finger's job
 // is in dem_pickup_job_test.cpp).
 //
-// One sphere per seed (dem_coarse as the level defines it): refused (unsupported). The spoon's
-// filling slot is sized to a maize seed's thickness (6 mm between the cup's ends and the opened
-// finger, 9.6 mm at the cup's deepest point; round large 11.03 x 10.45 x 5.43 mm enters edge-on),
-// the volume-equivalent sphere (8.554 mm) only fits through the spoon's open top, which faces
-// along the horizontal axis: a whole-meter run with it filled no spoon in 3 s. The refusal names
-// the remedy, the fewest clump spheres that carry the seed's thickness (4 for round large).
+// dem_coarse as the level defines it (one volume-equivalent sphere per seed): the spoons pass
+// through the seed mass at the bottom of the chamber with their fingers held open by the groove,
+// the sloping chamber floor feeds the mass onto the spoons' open tops, the groove lets the finger
+// close on what entered (the spring preload clamps it through DEM contacts), the clearing zone
+// lets the extras fall back past the sprung brush, and the groove opens the finger again over
+// the outlet. The job must fill and release >= 20 counted seeds within the default run's
+// budget, conserve seeds and repeat bit-identically at a fixed thread count.
 //
-// The coarse configuration (dem_coarse with dem.spheres_per_seed = 4) does not run yet: the
-// softened clumps jam in the rising spoon track (the crushed-seed limit is reached within 1 s);
-// its job test belongs here once it runs.
+// What it does not yet show is a good fill: the opened pocket (13.5 mm along the cup, 9.6 mm
+// across at its deepest point, 13.5 mm deep along the axis) takes two to five volume-equivalent
+// spheres of the mixture's small classes (5.4-6.5 mm) where a flat seed fills it edge-on alone,
+// and the flat finger clamps them together: at seed 7 the counted read-outs are multiples or
+// empty (the first run: 7 read-outs, 3 empty, 4 multiple, no single). So the test bounds the
+// empties, not the singles.
+//
+// Time: ~11 CPU s per run on this machine (498 particles, 2.14 s simulated), so the budget is
+// asserted on the run's CPU seconds: under the shared machine's load the wall clock says more
+// about the other jobs than about this one.
+#include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace {
 
-std::string job(const std::string& fidelity, int spacings) {
-    return R"({"fidelity": ")" + fidelity + R"(", "seed": 7, "replicates": 1, )" +
-           R"("scene": {"device": "finger_spoon", "sample": {"spacings_per_replicate": )" +
+// The example's ungraded mixture of the four maize classes at the optimum (30.5 r/min, arc arm
+// 12 mm), planter 6.1 km/h.
+std::string job(const std::string& fidelity, int spacings, double arc_arm_mm = 12.0) {
+    return R"({"fidelity": ")" + fidelity + R"(", "seed": 7, "replicates": 1)" +
+           R"(, "scene": {"device": "finger_spoon",
+              "operating": {"meter_speed_rpm": 30.5, "planter_speed_kmh": 6.1,
+                            "arc_arm_adjustment_mm": )" +
+           std::to_string(arc_arm_mm) + R"(},
+              "seeds": {"mixture": [{"class": "maize_flat_large"}, {"class": "maize_flat_small"},
+                                    {"class": "maize_round_large"},
+                                    {"class": "maize_round_small"}]},
+              "sample": {"spacings_per_replicate": )" +
            std::to_string(spacings) + "}}}";
 }
 
@@ -35,20 +56,90 @@ sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
     return sowsim::runner::run_job(spec.value(), control);
 }
 
+std::string setting(const sowsim::meters::MeterRunRecord& rec, const std::string& name) {
+    for (const auto& [n, text] : rec.settings)
+        if (n == name)
+            return text;
+    return "";
+}
+
 } // namespace
 
-TEST(DemSpoonJobs, FingerSpoonOneSphereIsRefusedNamingTheSlotAndTheRemedy) {
+TEST(DemSpoonJobs, CoarseFillsClampsCarriesAndReleasesSeeds) {
+    omp_set_num_threads(2);
+    const std::string doc = job("dem_coarse", 20);
     const auto t0 = std::chrono::steady_clock::now();
-    auto out = run(job("dem_coarse", 20));
+    auto a_r = run(doc);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ASSERT_FALSE(out.ok()) << "the one-sphere finger-spoon job ran";
+    ASSERT_TRUE(a_r.ok()) << a_r.error().message;
+    const auto& a = a_r.value();
+    ASSERT_EQ(a.replicate_results.size(), 1u);
+    const auto& rep = a.replicate_results[0];
+    ASSERT_TRUE(rep.dem.has_value());
+    const auto& d = *rep.dem;
+    int counted = 0, singles = 0, multiples = 0, empty = 0;
+    for (const auto& r : d.readings) {
+        if (!r.counted)
+            continue;
+        ++counted;
+        singles += r.seeds == 1 ? 1 : 0;
+        multiples += r.seeds > 1 ? 1 : 0;
+        empty += r.seeds == 0 ? 1 : 0;
+    }
+    std::printf("finger spoon dem_coarse: inserted %lld released %lld (counted %lld) removed %lld "
+                "(crushed %lld) in box %lld, %.3f s simulated, %lld steps, %lld particles, "
+                "%.2f s wall, %.2f s cpu; counted read-outs %d: %d empty, %d single, %d multiple; "
+                "qualified %.1f %%, multiple %.1f %%, miss %.1f %%\n",
+                static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),
+                static_cast<long long>(d.seeds_released_counted),
+                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
+                static_cast<long long>(d.seeds_in_box_at_end), d.simulated_s,
+                static_cast<long long>(d.steps), static_cast<long long>(d.max_particles), wall,
+                d.cpu_s, counted, empty, singles, multiples, rep.output.indices.qualified_pct,
+                rep.output.indices.multiple_pct, rep.output.indices.miss_pct);
+    EXPECT_EQ(setting(d, "spheres_per_seed"), "1 (volume-equivalent sphere)");
+    EXPECT_GE(d.seeds_released_counted, 20);
+    EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
+    // The spoons fill: at least half the counted read-outs hold seeds.
+    EXPECT_GT(counted, 0);
+    EXPECT_LE(2 * empty, counted);
+    EXPECT_EQ(rep.output.spacings_m.size(), 20u);
+    const auto& s = rep.output.indices;
+    EXPECT_TRUE(std::isfinite(s.qualified_pct) && std::isfinite(s.multiple_pct) &&
+                std::isfinite(s.miss_pct) && std::isfinite(s.cv_all_pct));
+    EXPECT_NEAR(s.qualified_pct + s.multiple_pct + s.miss_pct, 100.0, 1e-9);
+    EXPECT_LT(d.cpu_s, 60.0); // < 60 s wall on the quiet 2-core machine even on one core
+
+    // The same job again at the same thread count: the same run, step for step.
+    auto b_r = run(doc);
+    ASSERT_TRUE(b_r.ok()) << b_r.error().message;
+    const auto& e = *b_r.value().replicate_results.at(0).dem;
+    EXPECT_EQ(e.steps, d.steps);
+    EXPECT_EQ(e.seeds_inserted, d.seeds_inserted);
+    ASSERT_EQ(e.events.size(), d.events.size());
+    for (std::size_t i = 0; i < d.events.size(); ++i) {
+        EXPECT_EQ(e.events[i].time_s, d.events[i].time_s);
+        EXPECT_EQ(e.events[i].position_m, d.events[i].position_m);
+        EXPECT_EQ(e.events[i].velocity_m_s, d.events[i].velocity_m_s);
+    }
+    EXPECT_EQ(b_r.value().replicate_results[0].output.spacings_m, rep.output.spacings_m);
+}
+
+// The arc arm at 0 closes the filling opening to 3 mm (6.6 mm at the cup's deepest point): the
+// 8.55 mm volume-equivalent sphere of the round-large class fits neither the slot nor the open
+// top, so dem_coarse is refused before any simulation, naming the figures and the remedy.
+TEST(DemSpoonJobs, NarrowArcArmOneSphereIsRefusedNamingTheOpeningAndTheRemedy) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto out = run(job("dem_coarse", 20, 0.0));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_FALSE(out.ok()) << "the one-sphere job ran at a 3 mm opening";
     EXPECT_EQ(out.error().code, sowsim::ErrorCode::unsupported) << out.error().message;
     const std::string& m = out.error().message;
-    EXPECT_NE(m.find("filling slot"), std::string::npos) << m;
-    EXPECT_NE(m.find("6 mm wide"), std::string::npos) << m;
+    EXPECT_NE(m.find("3 mm wide"), std::string::npos) << m;
+    EXPECT_NE(m.find("open top (6.6 mm"), std::string::npos) << m;
     EXPECT_NE(m.find("8.554 mm"), std::string::npos) << m;
-    EXPECT_NE(m.find("set dem.spheres_per_seed >= 4"), std::string::npos) << m;
-    EXPECT_NE(m.find("dem_fine"), std::string::npos) << m;
-    EXPECT_LT(wall, 5.0); // refused before any simulation
+    EXPECT_NE(m.find("set dem.spheres_per_seed >= 5"), std::string::npos) << m;
+    EXPECT_LT(wall, 5.0);
 }

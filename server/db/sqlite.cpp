@@ -9,6 +9,13 @@ Error sqlite_error(sqlite3* db, int rc, std::string_view what) {
     message += ": ";
     message += db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
     const int primary = rc & 0xff;
+    // SQLite says "database or disk is full" without saying which disk; an operator needs the
+    // path to know what to free.
+    if (primary == SQLITE_FULL) {
+        const char* file = db ? sqlite3_db_filename(db, "main") : nullptr;
+        message += std::string(" (no space left on the disk holding ") +
+                   (file && *file ? file : "the database") + ")";
+    }
     const ErrorCode code =
         (primary == SQLITE_BUSY || primary == SQLITE_LOCKED || primary == SQLITE_CONSTRAINT)
             ? ErrorCode::conflict

@@ -26,3 +26,16 @@ if(TARGET sowsim-server AND TARGET sowsim-worker)
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
     FAIL_REGULAR_EXPRESSION "^FAIL ")
 endif()
+
+if(TARGET sowsim-server AND TARGET sowsim-worker)
+  # The data directory on a tmpfs of a few MB that fills up: clear refusals naming the disk,
+  # nothing stored lost, reads served, recovery when space returns (root for the mount).
+  add_test(NAME integration_disk_full
+    COMMAND ${SOWSIM_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/tests/integration/disk_full_test.py)
+  set_tests_properties(integration_disk_full PROPERTIES
+    LABELS integration
+    TIMEOUT 300
+    SKIP_RETURN_CODE 77
+    ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
+    FAIL_REGULAR_EXPRESSION "^FAIL ")
+endif()

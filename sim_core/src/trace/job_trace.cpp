@@ -13,7 +13,6 @@
 #include <ctime>
 #include <deque>
 #include <limits>
-#include <ranges>
 
 #ifndef SOWSIM_VERSION
 #define SOWSIM_VERSION "unknown"
@@ -56,6 +55,24 @@ std::int32_t flag(bool b) {
 }
 
 // Pools one table over the replicates: `size(rep)` rows each, a replicate column at the end.
+// The replicates by reference over TraceInput's pointers. Not std::views::transform: clang 14, the
+// compiler of the sanitizer and fuzz builds (tests/sanitize/run.sh), cannot instantiate libstdc++
+// 12's range adaptors, so this file did not build there.
+struct ReplicateRefs {
+    const std::vector<const analytic::ReplicateOutput*>& items;
+    struct Iterator {
+        std::vector<const analytic::ReplicateOutput*>::const_iterator at;
+        const analytic::ReplicateOutput& operator*() const { return **at; }
+        Iterator& operator++() {
+            ++at;
+            return *this;
+        }
+        bool operator!=(const Iterator& other) const { return at != other.at; }
+    };
+    Iterator begin() const { return {items.begin()}; }
+    Iterator end() const { return {items.end()}; }
+};
+
 template <class Reps, class Size>
 std::vector<std::int32_t>& replicate_column(Columns& c, const Reps& reps, const Size& size,
                                             std::size_t total) {
@@ -71,9 +88,7 @@ Result<std::string> write_trace(const TraceInput& in) {
     if (in.spec == nullptr)
         return Error{ErrorCode::internal, "write_trace without a job spec", {}};
     const auto& spec = *in.spec;
-    const auto reps = in.replicates |
-                      std::views::transform([](const analytic::ReplicateOutput* p)
-                                                -> const analytic::ReplicateOutput& { return *p; });
+    const ReplicateRefs reps{in.replicates};
     const std::size_t r_count = in.replicates.size();
     Columns c;
     TraceContent t;

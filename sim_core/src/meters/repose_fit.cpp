@@ -7,13 +7,15 @@
 // walking out from the sector's highest point, the surface first falls below foot_height_d
 // diameters (one layer of seeds lying on the plate stands ~1 d; stray seeds that rolled away are
 // not a heap). Apex and foot are left out as dem_verification.md asks, since the apex is rounded
-// by the last seeds that slid off and the foot by those that rolled out.
+// by the last seeds that slid off and the foot by those that rolled out. The angle is the line
+// through the fitted points of all sectors together; the sectors' own lines give its spread.
 #include "sowsim/meters/angle_of_repose.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <utility>
 
 namespace sowsim::meters {
 namespace {
@@ -91,6 +93,7 @@ Result<ReposeFit> fit_repose_angle(std::span<const dem::Vec3> centres_m,
 
     double foot_sum = 0.0, angle_sum = 0.0;
     std::vector<double> angles;
+    std::vector<std::pair<double, double>> pooled; // every fitted sector's points (r, z)
     for (int s = 0; s < sectors; ++s) {
         const auto& row = bins[static_cast<std::size_t>(s)];
         for (const Bin& b : row)
@@ -153,6 +156,7 @@ Result<ReposeFit> fit_repose_angle(std::span<const dem::Vec3> centres_m,
             if (row[k].filled && row[k].r >= r_from && row[k].r <= r_to) {
                 const double e = row[k].top - (zm + slope * (row[k].r - rm));
                 ss += e * e;
+                pooled.emplace_back(row[k].r, row[k].top);
             }
         ReposeSectorFit f;
         f.azimuth_deg = az_deg;
@@ -171,12 +175,29 @@ Result<ReposeFit> fit_repose_angle(std::span<const dem::Vec3> centres_m,
         fit.height_angle_deg = std::atan(fit.heap_height_m / fit.foot_radius_m) * kDegPerRad;
     if (!angles.empty()) {
         const double mean = angle_sum / static_cast<double>(angles.size());
-        fit.angle_deg = mean;
+        fit.sector_mean_angle_deg = mean;
         double v = 0.0;
         for (double a : angles)
             v += (a - mean) * (a - mean);
         fit.angle_sd_deg =
             angles.size() > 1 ? std::sqrt(v / static_cast<double>(angles.size() - 1)) : 0.0;
+        // One line through the points of every fitted sector: a sector holds a handful of points
+        // on a surface rough by a seed radius, so its own slope scatters by several degrees
+        // (the sector spread above); the pooled line averages that roughness out.
+        double pr = 0.0, pz = 0.0;
+        for (const auto& [r, z] : pooled) {
+            pr += r;
+            pz += z;
+        }
+        pr /= static_cast<double>(pooled.size());
+        pz /= static_cast<double>(pooled.size());
+        double prr = 0.0, prz = 0.0;
+        for (const auto& [r, z] : pooled) {
+            prr += (r - pr) * (r - pr);
+            prz += (r - pr) * (z - pz);
+        }
+        fit.angle_deg = std::atan(-prz / prr) * kDegPerRad;
+        fit.pooled_points = static_cast<int>(pooled.size());
     }
     return fit;
 }

@@ -54,7 +54,9 @@ TEST(ReposeFit, RecoversTheAngleOfASyntheticConeExactly) {
         ASSERT_EQ(f->sectors.size(), 8u) << f->note;
         ASSERT_TRUE(f->angle_deg.has_value());
         EXPECT_NEAR(*f->angle_deg, theta, 1e-9);
+        EXPECT_NEAR(f->sector_mean_angle_deg, theta, 1e-9);
         EXPECT_LT(f->angle_sd_deg, 1e-9);
+        EXPECT_GE(f->pooled_points, 3 * 8);
         for (const auto& s : f->sectors) {
             EXPECT_NEAR(s.angle_deg, theta, 1e-9) << "sector " << s.azimuth_deg;
             EXPECT_LT(s.rms_residual_m, 1e-12);

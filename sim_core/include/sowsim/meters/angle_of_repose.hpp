@@ -59,9 +59,13 @@ struct ReposeSurfacePoint {
 struct ReposeFit {
     std::vector<ReposeSectorFit> sectors; // the fitted sectors only
     int sectors_not_fitted = 0;
-    // Mean and sample standard deviation over the fitted sectors; empty when no sector could be
-    // fitted (a heap under foot_height_d: a spread layer, not a heap; see height_angle_deg).
+    // The angle of one least-squares line through the points of every fitted sector (each in
+    // its own apex-to-foot range); empty when no sector could be fitted (a heap under
+    // foot_height_d: a spread layer, not a heap).
     std::optional<double> angle_deg;
+    int pooled_points = 0;
+    // Mean and sample standard deviation of the sectors' own angles (the azimuthal spread).
+    double sector_mean_angle_deg = 0.0;
     double angle_sd_deg = 0.0;
     double heap_height_m = 0.0;      // highest sphere top over the plate
     double foot_radius_m = 0.0;      // mean over all sectors (0 where a sector has no heap)

@@ -22,8 +22,9 @@
 //   side (a window lets the spoon pass). Beyond the spoon tops its floor slopes down to the
 //   plate (kFloorSlopeDeg), so the seed mass beside the spoons slides onto their open tops:
 //   seeds enter a spoon edge-on through its inner end or flat-side-down through its open top.
-//   The seed mass lies at the bottom; seeds_to_keep keeps it one seed length below the end
-//   wall's window.
+//   seeds_to_keep is the mass that fills the chamber to one seed length below the end wall's
+//   window, counted over the lower half of the meter (the turning plate drags the bed up the
+//   rising side).
 // - housing: the outer wall just outside the spoons over the clearing and guiding zones (the
 //   dropping zone is open outwards: the outlet) and the inner hub wall over the guiding and
 //   dropping zones. The clearing zone is open inwards like the filling zone: seeds the rising
@@ -375,10 +376,17 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         MeshAccumulator housing;
         housing.add_arc_band(frame, r_hub, clear_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
                              kMaxStepRad);
-        housing.add_arc_band(frame, r_housing, fill_end, guide_end, 0.0, cover_gap, kMaxStepRad);
+        // Beyond the spoon tops the outer wall keeps the chamber floor's slope: where a
+        // cylinder met the sloping floor at the end of the filling zone, seeds sliding down it
+        // fell through the step out of the meter (24 of 522 removed in the 20-spacing job).
+        const auto outer_wall = [&](double a0, double a1) {
+            housing.add_arc_band(frame, r_housing, a0, a1, 0.0, spoon_height, kMaxStepRad);
+            housing.add_cone_band(frame, r_housing, r_floor_cover, a0, a1, spoon_height,
+                                  cover_gap, kMaxStepRad);
+        };
+        outer_wall(fill_end, guide_end);
         if (fill_start + 2.0 * kPi - drop_end > 1e-6) // zones short of 360 deg: closed there
-            housing.add_arc_band(frame, r_housing, drop_end, fill_start + 2.0 * kPi, 0.0, cover_gap,
-                                 kMaxStepRad);
+            outer_wall(drop_end, fill_start + 2.0 * kPi);
         if (auto ok = detail::add_stationary_part(out, "housing", housing.build("housing"),
                                                   kHousingMaterial);
             !ok)
@@ -431,11 +439,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     }
 
     // --- seed mass: pile at the bottom of the chamber ------------------------------------------
-    // Up to one seed length below the end wall's window (higher, seeds trickle through it into
-    // the dropping zone or are pinched in it by the entering spoon): the spoons are buried over
-    // the middle of the filling zone. A pile only one seed length over the spoons' inner end at
-    // the bottom covered it for +-22 of the 85 deg (whole-meter run, 4-sphere seeds: every
-    // spoon empty).
+    // As much seed as fills the chamber up to one seed length below the end wall's window
+    // (higher, seeds trickle through it into the dropping zone or are pinched in it by the
+    // entering spoon).
     const double half_fill = 0.5 * g.filling_zone_deg * kDeg;
     double pile_top = -(r_in - seed_len_max_m);
     if (half_fill < 0.5 * kPi)
@@ -606,7 +612,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num(kFloorSlopeDeg) +
             " deg down to the plate (not published: steeper than maize slides on steel, so the "
             "seed mass reaches the spoons' open tops)",
-        "finger-spoon seed mass: kept up to " + num(-1e3 * pile_top) +
+        "finger-spoon seed mass: " + std::to_string(out.seeds_to_keep) +
+            " seeds kept in the lower half of the meter, what fills the chamber at rest up to " +
+            num(-1e3 * pile_top) +
             " mm below the axis, one seed length below the chamber end wall's window (not "
             "published: the study's seed level is not given)"};
     const double to_deg = 1.0 / kDeg;

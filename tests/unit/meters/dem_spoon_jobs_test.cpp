@@ -12,11 +12,11 @@
 // What it does not yet show is a good fill: the opened pocket (13.5 mm along the cup, 9.6 mm
 // across at its deepest point, 13.5 mm deep along the axis) takes two to five volume-equivalent
 // spheres of the mixture's small classes (5.4-6.5 mm) where a flat seed fills it edge-on alone,
-// and the flat finger clamps them together: at seed 7 the counted read-outs are multiples or
-// empty (the first run: 7 read-outs, 3 empty, 4 multiple, no single). So the test bounds the
-// empties, not the singles.
+// and the flat finger clamps them together: at seed 7 the 7 counted read-outs are 6 multiple,
+// 1 single, 0 empty (qualified 20 %, multiple 80 % over the 20 spacings). So the test bounds the
+// empties, not the multiples.
 //
-// Time: ~11 CPU s per run on this machine (498 particles, 2.14 s simulated), so the budget is
+// Time: ~11 CPU s per run on this machine (478 particles, 2.13 s simulated), so the budget is
 // asserted on the run's CPU seconds: under the shared machine's load the wall clock says more
 // about the other jobs than about this one.
 #include "sowsim/meters/meter_run.hpp"

@@ -13,6 +13,8 @@ namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 constexpr const char* ginseng = "ginseng seed (stratified, 'Da Ma Ya' type)";
+constexpr const char* ginseng_repose =
+    "ginseng seed (stratified, 'Da Ma Ya' type), repose-calibrated dem_coarse sphere";
 constexpr const char* maize = "maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)";
 constexpr const char* maize_poly = "maize (polyhedral model, Agriculture 2024)";
 constexpr const char* soybean = "soybean";
@@ -57,6 +59,18 @@ const Row k_rows[] = {
     {ginseng, abs_wheel, 0.321, 0.457, 0.06,
      "ginseng cell-wheel device study, Table 1 (calibrated EDEM parameters)",
      "published-device-study"},
+    // The dem_coarse sphere's repose calibration (materials.cpp, materials.json): e and mu_s
+    // published, mu_r x 1.905; the ABS pair was not in the calibration scene and takes the same
+    // factor.
+    {ginseng_repose, ginseng_repose, 0.431, 0.613, 0.1657,
+     "Table 1 e, mu_s; mu_r 0.087 x 1.905 from the angle-of-repose calibration",
+     "calibrated-in-project"},
+    {ginseng_repose, stainless_housing, 0.465, 0.414, 0.1429,
+     "Table 1 e, mu_s; mu_r 0.075 x 1.905 from the angle-of-repose calibration",
+     "calibrated-in-project"},
+    {ginseng_repose, abs_wheel, 0.321, 0.457, 0.1143,
+     "Table 1 e, mu_s; mu_r 0.06 x 1.905 (factor of the steel calibration carried over)",
+     "calibrated-in-project"},
     {maize, maize, 0.178, 0.432, 0.082,
      "Trans. CSAM 2021 suppl. (file 2021s001), coated maize seed-seed (read as the dent maize "
      "seed-seed pair)",

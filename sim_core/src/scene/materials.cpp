@@ -12,11 +12,21 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // name, kind, density kg/m3, shear modulus Pa, Poisson, L, W, T mm, 1000-seed mass g, source,
 // reliability
-const std::array<MaterialRecord, 32> k_materials = {{
+const std::array<MaterialRecord, 33> k_materials = {{
     {"ginseng seed (stratified, 'Da Ma Ya' type)", MaterialKind::seed, 972.0, 12800000.0, 0.37, 5.8,
      4.7, 3.0, 43.24,
      "ginseng cell-wheel device study, Table 1 (calibrated EDEM parameters) and section 2.1",
      "published-device-study"},
+    // The project's own calibration of the row above for the dem_coarse one-sphere seed: same
+    // intrinsic values, rolling friction x 1.905 so that the lifted-cylinder heap stands at the
+    // published 30.05 deg (interactions.cpp; provenance in materials.json's calibration block).
+    {"ginseng seed (stratified, 'Da Ma Ya' type), repose-calibrated dem_coarse sphere",
+     MaterialKind::seed, 972.0, 12800000.0, 0.37, 5.8, 4.7, 3.0, 43.24,
+     "sowsim angle-of-repose calibration (meters::run_angle_of_repose, 1000 one-sphere seeds, "
+     "40 mm tube lifted at 0.05 m/s, dem_coarse G x 0.05, sweep at 4393e90 with the pooled "
+     "read-out) of the published ginseng row: rolling friction of every pair x 1.905, from a line "
+     "through 19 heaps at x 1.5-2.25 (14.7 deg per unit, heap scatter 1.7 deg), for 30.05 deg",
+     "calibrated-in-project"},
     {"stainless steel (meter housing)", MaterialKind::wall, 7800.0, 70000000000.0, 0.3, nan, nan,
      nan, nan, "ginseng cell-wheel device study, Table 1", "published-device-study"},
     {"ABS (cell wheel, brush bristles)", MaterialKind::wall, 1250.0, 3000000000.0, 0.34, nan, nan,

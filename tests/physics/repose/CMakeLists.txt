@@ -8,3 +8,8 @@ sowsim_add_gtest(NAME repose_scene_test
   SOURCES repose_scene_test.cpp
   LIBS sowsim::meters
   LABELS physics TIMEOUT 240)
+# the calibrated material row: selected by a job, reproduces its angle (~15 s CPU)
+sowsim_add_gtest(NAME repose_calibrated_row_test
+  SOURCES repose_calibrated_row_test.cpp
+  LIBS sowsim::meters sowsim::scene
+  LABELS physics TIMEOUT 240)

@@ -56,17 +56,19 @@ Result<void> check_scene(const ReposeScene& s) {
         return bad("/repose/seed/shear_modulus_pa",
                    "seed shear_modulus_pa must be > 0 and poisson in (-1, 0.5)");
     if (!pair_ok(s.seed_seed))
-        return bad("/repose/seed_seed", "seed-seed restitution must be in (0, 1] and frictions >= 0");
+        return bad("/repose/seed_seed",
+                   "seed-seed restitution must be in (0, 1] and frictions >= 0");
     struct Named {
         const char* path;
         const char* name;
         const ReposeWall* wall;
     };
-    for (const Named& w : {Named{"/repose/plate", "plate", &s.plate},
-                           Named{"/repose/tube", "tube", &s.tube}}) {
+    for (const Named& w :
+         {Named{"/repose/plate", "plate", &s.plate}, Named{"/repose/tube", "tube", &s.tube}}) {
         if (!pair_ok(w.wall->with_seed))
-            return bad(w.path, std::string(w.name) +
-                                   " restitution with the seed must be in (0, 1] and frictions >= 0");
+            return bad(w.path,
+                       std::string(w.name) +
+                           " restitution with the seed must be in (0, 1] and frictions >= 0");
         if (!(w.wall->shear_modulus_pa > 0.0) || !(w.wall->poisson > -1.0 && w.wall->poisson < 0.5))
             return bad(w.path, std::string(w.name) +
                                    " shear_modulus_pa must be > 0 and poisson in (-1, 0.5)");
@@ -151,8 +153,8 @@ Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
     std::vector<SeedKind> kinds;
     if (!spheres) {
         for (int k = 0; k < sd.variants; ++k) {
-            const double f =
-                sd.variants == 1 ? 1.0
+            const double f = sd.variants == 1
+                                 ? 1.0
                                  : 1.0 + sd.size_spread * (2.0 * (k + 0.5) / sd.variants - 1.0);
             SeedSize size{sd.size.length_m * f, sd.size.width_m * f, sd.size.thickness_m * f};
             auto fit = fit_seed_clump(sd.shape, size, sd.spheres_per_seed);
@@ -228,8 +230,8 @@ Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
     const double impact = std::sqrt(2.0 * kGravity * fill_top) + scene.lift_speed_m_s;
     const double tr = dem::rayleigh_time_s(min_r, seed_mat);
     const double m_min = density * 4.0 / 3.0 * kPi * min_r * min_r * min_r;
-    double tc = dem::hertz_contact_time_s(0.5 * m_min, 0.5 * min_r, e_eff(seed_mat, seed_mat),
-                                          impact);
+    double tc =
+        dem::hertz_contact_time_s(0.5 * m_min, 0.5 * min_r, e_eff(seed_mat, seed_mat), impact);
     for (const auto* w : {&plate_mat, &tube_mat})
         tc = std::min(tc, dem::hertz_contact_time_s(m_min, min_r, e_eff(seed_mat, *w), impact));
     const double dt = std::min(scene.time_step_fraction * tr, tc / 10.5);
@@ -341,11 +343,11 @@ Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
 
     const double t0 = sim.time_s();
     const double cruise = std::max(0.0, out.lift_height_m / scene.lift_speed_m_s - kRamp_s);
-    auto profile = geometry::PiecewiseLinearProfile::create(
-        {{t0, 0.0},
-         {t0 + kRamp_s, scene.lift_speed_m_s},
-         {t0 + kRamp_s + cruise, scene.lift_speed_m_s},
-         {t0 + 2.0 * kRamp_s + cruise, 0.0}});
+    auto profile =
+        geometry::PiecewiseLinearProfile::create({{t0, 0.0},
+                                                  {t0 + kRamp_s, scene.lift_speed_m_s},
+                                                  {t0 + kRamp_s + cruise, scene.lift_speed_m_s},
+                                                  {t0 + 2.0 * kRamp_s + cruise, 0.0}});
     if (!profile)
         return profile.take_error();
     geometry::TranslationSpec lift;

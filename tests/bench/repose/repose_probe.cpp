@@ -72,20 +72,20 @@ int main(int argc, char** argv) {
         return 1;
     }
     const ReposeFit& f = r->fit;
-    std::printf("repose mu_ss=%g mu_sw=%g mu_rss=%g mu_rsw=%g seeds=%d spheres=%d seed=%llu "
-                "angle_deg=%s sector_mean_deg=%.3f sd_deg=%.3f points=%d sectors=%zu unfitted=%d height_angle_deg=%.3f "
-                "heap_height_mm=%.2f foot_mm=%.2f in_heap=%d at_rest=%d vmax=%.4f dt_s=%.3e "
-                "dt_frac=%.3f column_mm=%.2f sim_s=%.3f steps=%lld cpu_s=%.2f\n",
-                s.seed_seed.static_friction, mu_sw, s.seed_seed.rolling_friction, mu_rsw,
-                s.seed_count, s.seed.spheres_per_seed,
-                static_cast<unsigned long long>(s.random_seed),
-                f.angle_deg ? std::to_string(*f.angle_deg).c_str() : "none", f.sector_mean_angle_deg,
-                f.angle_sd_deg, f.pooled_points,
-                f.sectors.size(), f.sectors_not_fitted, f.height_angle_deg.value_or(0.0),
-                f.heap_height_m * 1e3, f.foot_radius_m * 1e3, r->seeds_in_heap, r->at_rest ? 1 : 0,
-                r->max_speed_at_readout_m_s, r->dt_s, r->rayleigh_fraction,
-                r->column_height_m * 1e3, r->simulated_s, static_cast<long long>(r->steps),
-                r->cpu_s);
+    std::printf(
+        "repose mu_ss=%g mu_sw=%g mu_rss=%g mu_rsw=%g seeds=%d spheres=%d seed=%llu "
+        "angle_deg=%s sector_mean_deg=%.3f sd_deg=%.3f points=%d sectors=%zu unfitted=%d "
+        "height_angle_deg=%.3f "
+        "heap_height_mm=%.2f foot_mm=%.2f in_heap=%d at_rest=%d vmax=%.4f dt_s=%.3e "
+        "dt_frac=%.3f column_mm=%.2f sim_s=%.3f steps=%lld cpu_s=%.2f\n",
+        s.seed_seed.static_friction, mu_sw, s.seed_seed.rolling_friction, mu_rsw, s.seed_count,
+        s.seed.spheres_per_seed, static_cast<unsigned long long>(s.random_seed),
+        f.angle_deg ? std::to_string(*f.angle_deg).c_str() : "none", f.sector_mean_angle_deg,
+        f.angle_sd_deg, f.pooled_points, f.sectors.size(), f.sectors_not_fitted,
+        f.height_angle_deg.value_or(0.0), f.heap_height_m * 1e3, f.foot_radius_m * 1e3,
+        r->seeds_in_heap, r->at_rest ? 1 : 0, r->max_speed_at_readout_m_s, r->dt_s,
+        r->rayleigh_fraction, r->column_height_m * 1e3, r->simulated_s,
+        static_cast<long long>(r->steps), r->cpu_s);
     if (profile != 0.0) {
         for (const auto& p : f.surface)
             std::fprintf(stderr, "surface sector=%d r_mm=%.2f z_mm=%.2f\n", p.sector, p.r_m * 1e3,

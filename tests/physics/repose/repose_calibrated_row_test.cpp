@@ -74,8 +74,8 @@ TEST(ReposeCalibratedRow, ReproducesThePublishedAngle) {
     const auto ss = scene::interaction(kCalibrated, kCalibrated);
     const auto sw = scene::interaction(kCalibrated, kSteel);
     s.seed_seed = {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3};
-    s.plate.with_seed = s.tube.with_seed = {sw.restitution, sw.static_friction,
-                                            sw.rolling_friction, 0.3};
+    s.plate.with_seed =
+        s.tube.with_seed = {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3};
     double sum = 0.0;
     for (std::uint64_t seed : {101u, 102u, 103u}) {
         s.random_seed = seed;

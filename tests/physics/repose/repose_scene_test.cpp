@@ -10,7 +10,7 @@
 // needs a base that holds; here the plate gives none.
 //
 // Heaps of 800 seeds keep each run at a few CPU seconds; the friction values are far enough
-// apart that run-to-run scatter (~1-2 deg at this size) cannot reorder them.
+// apart that the heap-to-heap scatter (~2 deg at this size) is unlikely to reorder them.
 #include "sowsim/meters/angle_of_repose.hpp"
 
 #include <gtest/gtest.h>
@@ -43,7 +43,10 @@ double angle_of(const ReposeScene& s) {
 
 TEST(ReposeScene, AngleRisesWithSeedSeedStaticFriction) {
     std::array<double, 3> angle{};
-    const std::array<double, 3> mu{0.1, 0.3, 0.9};
+    // For one-sphere seeds the heap is held by rolling friction: the angle climbs steeply up to
+    // mu_s ~ 0.2-0.3 and then only slowly (0.05 leaves a layer too flat to fit, 0.3 gave 14.1 and
+    // 0.9 15.8 deg), so the top value is taken far out.
+    const std::array<double, 3> mu{0.1, 0.2, 0.9};
     for (std::size_t i = 0; i < mu.size(); ++i) {
         ReposeScene s = base_scene();
         s.seed_seed.static_friction = mu[i];

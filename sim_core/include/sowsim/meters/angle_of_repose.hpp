@@ -31,12 +31,12 @@ namespace sowsim::meters {
 
 // How the surface is read. The heap stands on the plane z = plate_z about a vertical axis.
 struct ReposeFitOptions {
-    int azimuth_sectors = 8;         // equal sectors about the axis, each fitted on its own
-    double bin_width_d = 1.0;        // radial bin width, in seed diameters
-    double apex_exclusion_d = 2.0;   // left out beyond the sector's highest point
-    double base_exclusion_d = 2.0;   // left out inside the sector's foot
-    double foot_height_d = 1.5;      // the foot: where the surface falls below this over the plate
-    int min_points = 3;              // a sector with fewer surface points in range is not fitted
+    int azimuth_sectors = 8;       // equal sectors about the axis, each fitted on its own
+    double bin_width_d = 1.0;      // radial bin width, in seed diameters
+    double apex_exclusion_d = 2.0; // left out beyond the sector's highest point
+    double base_exclusion_d = 2.0; // left out inside the sector's foot
+    double foot_height_d = 1.5;    // the foot: where the surface falls below this over the plate
+    int min_points = 3;            // a sector with fewer surface points in range is not fitted
 };
 
 struct ReposeSectorFit {
@@ -67,8 +67,8 @@ struct ReposeFit {
     // Mean and sample standard deviation of the sectors' own angles (the azimuthal spread).
     double sector_mean_angle_deg = 0.0;
     double angle_sd_deg = 0.0;
-    double heap_height_m = 0.0;      // highest sphere top over the plate
-    double foot_radius_m = 0.0;      // mean over all sectors (0 where a sector has no heap)
+    double heap_height_m = 0.0; // highest sphere top over the plate
+    double foot_radius_m = 0.0; // mean over all sectors (0 where a sector has no heap)
     // atan(heap height / foot radius): a cone's angle when the surface is straight (a check on
     // the fit); empty when no sector has a foot.
     std::optional<double> height_angle_deg;
@@ -131,7 +131,7 @@ struct ReposeAssumption {
 struct ReposeResult {
     ReposeFit fit;
     int seeds_inserted = 0;
-    int seeds_in_heap = 0;  // alive at the read-out (escaped seeds are removed at the domain)
+    int seeds_in_heap = 0; // alive at the read-out (escaped seeds are removed at the domain)
     int spheres_per_seed = 1;
     double seed_diameter_m = 0.0; // volume-equivalent diameter of the mean seed
     double seed_density_kg_m3 = 0.0;

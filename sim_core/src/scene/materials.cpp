@@ -1,6 +1,8 @@
 // The material table, copied from shared/data/materials.json (material and interaction parameters
-// with their reliability; units SI, sizes mm). Copied rather than read so that sim_core does no
-// file I/O; tests/unit/scene/materials_test.cpp checks the copy against the file.
+// with their reliability; units SI, sizes mm), plus the rows this project calibrated itself
+// (reliability calibrated-in-project, their provenance in tests/data/materials.json). Copied rather
+// than read so that sim_core does no file I/O; tests/unit/scene/materials_test.cpp checks the copy
+// against tests/data/materials.json.
 #include "sowsim/scene/materials.hpp"
 
 #include <array>

@@ -13,6 +13,12 @@
 # targets are built. Seeds come from schemas/examples/ (make_seeds.py); the corpus grows in
 # $FUZZ_BUILD_DIR/fuzz-corpus/<target> across runs, crashing inputs go to fuzz-artifacts/.
 # Exit status 1 when any target crashed.
+#
+# FUZZ_TIMEOUT_S: an input running longer (wall clock, which is what libFuzzer measures) is a hang;
+# default 10 s, 120 s when the script runs niced: at nice 15 on a loaded machine the first input,
+# which also builds the embedded schema validators, took 12-14 s of wall time and was reported as
+# a timeout after 1-2 executions. Slow units (libFuzzer keeps those over 10 s as slow-unit-*) are
+# not crashes and are not counted.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${FUZZ_BUILD_DIR:-$root/build-asan}
@@ -23,7 +29,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
   --total-seconds) total=$2; shift 2 ;;
   --seconds-per-target) per_target=$2; shift 2 ;;
-  -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+  -h | --help) sed -n '2,22p' "$0"; exit 0 ;;
   fuzz_*) targets+=("$1"); shift ;;
   *) echo "run_fuzz.sh: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -51,20 +57,24 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 export OMP_NUM_THREADS=1
 
+niceness=$(nice)
+timeout_s=${FUZZ_TIMEOUT_S:-$([ "$niceness" -gt 0 ] && echo 120 || echo 10)}
+echo "per-input timeout ${timeout_s} s (niceness $niceness)"
+
 crashed=0
 printf '%-24s %8s %12s %10s %8s %s\n' target seconds executions exec/s corpus crashes
 for t in "${targets[@]}"; do
   corpus="$build/fuzz-corpus/$t"
   mkdir -p "$corpus"
   log="$build/fuzz-logs/$t.log"
-  before=$(find "$build/fuzz-artifacts" -name "$t-*" | wc -l)
+  before=$(find "$build/fuzz-artifacts" -name "$t-*" ! -name "$t-slow-unit-*" | wc -l)
   rc=0
-  "$build/fuzz/$t" -max_total_time="$per_target" -timeout=10 -rss_limit_mb=2048 \
+  "$build/fuzz/$t" -max_total_time="$per_target" -timeout="$timeout_s" -rss_limit_mb=2048 \
     -max_len=65536 -print_final_stats=1 -dict="$seeds/$t.dict" \
     -artifact_prefix="$build/fuzz-artifacts/$t-" "$corpus" "$seeds/$t" >"$log" 2>&1 || rc=$?
   execs=$(grep -oE 'stat::number_of_executed_units:[[:space:]]+[0-9]+' "$log" | tail -1 | awk '{print $2}' || true)
   rate=$(grep -oE 'stat::average_exec_per_sec:[[:space:]]+[0-9]+' "$log" | tail -1 | awk '{print $2}' || true)
-  after=$(find "$build/fuzz-artifacts" -name "$t-*" | wc -l)
+  after=$(find "$build/fuzz-artifacts" -name "$t-*" ! -name "$t-slow-unit-*" | wc -l)
   new=$((after - before))
   if [ "$rc" -ne 0 ] && [ "$new" -eq 0 ]; then
     new=1 # died without an artifact (the fuzzer itself failed): still a failure

@@ -26,8 +26,7 @@ struct Planned {
 };
 
 Result<Planned> plan(ApiContext& ctx, const json& request) {
-    if (!ctx.bridges.validate_job || !ctx.bridges.plan_calibration ||
-        !ctx.bridges.fit_calibration)
+    if (!ctx.bridges.validate_job || !ctx.bridges.plan_calibration || !ctx.bridges.fit_calibration)
         return Error{ErrorCode::unsupported,
                      "calibrations need the scene, doe and runner modules, absent from this build",
                      {}};
@@ -71,8 +70,7 @@ Result<Planned> plan(ApiContext& ctx, const json& request) {
         job.max_attempts = ctx.settings.max_attempts;
         job.body_hash = sha256_hex(*canonical);
         out.jobs.push_back(std::move(job));
-        out.run_specs.push_back(
-            json{{"role", role}, {"point", point}, {"set", run["set"]}}.dump());
+        out.run_specs.push_back(json{{"role", role}, {"point", point}, {"set", run["set"]}}.dump());
     }
     return out;
 }
@@ -243,9 +241,7 @@ void settle_calibration(ApiContext& ctx, const std::string& id) {
         }
         auto fitted = ctx.bridges.fit_calibration(cal->spec_json, runs.dump());
         if (fitted) {
-            json doc = {{"id", cal->id},
-                        {"version", cal->version},
-                        {"device", cal->device}};
+            json doc = {{"id", cal->id}, {"version", cal->version}, {"device", cal->device}};
             const json f = json::parse(*fitted);
             doc["level"] = f.value("level", std::string());
             doc["source"] = "POST /v1/calibrations: fitted to " +
@@ -260,8 +256,8 @@ void settle_calibration(ApiContext& ctx, const std::string& id) {
             error = Problem::from(fitted.error()).to_json();
         }
     } catch (const std::exception& ex) {
-        error = Problem::of("internal", std::string("calibration fit failed: ") + ex.what())
-                    .to_json();
+        error =
+            Problem::of("internal", std::string("calibration fit failed: ") + ex.what()).to_json();
     }
     (void)ctx.store.finish_calibration(cal->id, fit, error);
 }
@@ -311,10 +307,9 @@ Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& 
     if (cal->state != "completed" || !cal->fit_json)
         return Error::at(ErrorCode::invalid_value, "/calibration",
                          "calibration '" + id + "' is " + cal->state + " and has no fit to use");
-    const std::string device =
-        doc.contains("scene") && doc["scene"].is_object()
-            ? doc["scene"].value("device", std::string())
-            : std::string();
+    const std::string device = doc.contains("scene") && doc["scene"].is_object()
+                                   ? doc["scene"].value("device", std::string())
+                                   : std::string();
     if (device != cal->device)
         return Error::at(ErrorCode::invalid_value, "/calibration",
                          "calibration '" + id + "' is for the " + cal->device +

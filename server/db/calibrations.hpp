@@ -27,7 +27,7 @@ struct CalibrationRecord {
     std::string id;
     std::optional<std::string> name;
     std::string device;
-    int version = 0; // 1, 2, ... per device, in creation order
+    int version = 0;   // 1, 2, ... per device, in creation order
     std::string state; // running | completed | failed | cancelled
     std::string spec_json;
     int n_runs = 0;

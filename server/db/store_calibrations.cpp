@@ -9,8 +9,8 @@ namespace sowsim::db {
 namespace {
 
 // The prepare / bind / step steps this file repeats, on the plain Statement API.
-template <class... Args> Result<sql::Statement> bound(sql::Connection& c, std::string_view text,
-                                                     const Args&... args) {
+template <class... Args>
+Result<sql::Statement> bound(sql::Connection& c, std::string_view text, const Args&... args) {
     auto st = c.prepare(text);
     if (!st)
         return st.take_error();
@@ -116,9 +116,8 @@ auto with_calibration(sql::Connection& c, std::string_view id, Fn&& fn)
 }
 
 Result<CalibrationRecord> reload(sql::Connection& c, std::string_view id) {
-    return with_calibration(c, id, [](CalibrationRecord& s) -> Result<CalibrationRecord> {
-        return std::move(s);
-    });
+    return with_calibration(
+        c, id, [](CalibrationRecord& s) -> Result<CalibrationRecord> { return std::move(s); });
 }
 
 } // namespace
@@ -133,8 +132,8 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
         return Error{ErrorCode::internal, "calibration: one run description per job", {}};
     auto out = impl_->write([&](sql::Connection& c) -> Result<CalibrationRecord> {
         if (cal.idempotency_key) {
-            auto prior = first_row(c, 
-                "SELECT id, body_hash FROM calibrations WHERE idempotency_key = ?",
+            auto prior = first_row(
+                c, "SELECT id, body_hash FROM calibrations WHERE idempotency_key = ?",
                 [](const sql::Statement& st) {
                     return std::make_pair(st.text(0), st.opt_text(1).value_or(""));
                 },
@@ -149,18 +148,19 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
             }
         }
         // The version is the device's next one, taken inside the write transaction.
-        auto version = first_row(c, 
-            "SELECT COALESCE(MAX(version), 0) + 1 FROM calibrations WHERE device = ?",
+        auto version = first_row(
+            c, "SELECT COALESCE(MAX(version), 0) + 1 FROM calibrations WHERE device = ?",
             [](const sql::Statement& st) { return st.int64(0); }, cal.device);
         if (!version)
             return version.take_error();
         const std::string id = next_id("c_", now);
-        if (auto r = exec_bound(c, "INSERT INTO calibrations (id, name, device, version, state, spec,"
-                           " n_runs, idempotency_key, body_hash, created_at, updated_at)"
-                           " VALUES (?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)",
-                           id, cal.name, cal.device, version->value_or(1), cal.spec_json,
-                           static_cast<std::int64_t>(jobs.size()), cal.idempotency_key,
-                           cal.body_hash, now, now);
+        if (auto r = exec_bound(c,
+                                "INSERT INTO calibrations (id, name, device, version, state, spec,"
+                                " n_runs, idempotency_key, body_hash, created_at, updated_at)"
+                                " VALUES (?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)",
+                                id, cal.name, cal.device, version->value_or(1), cal.spec_json,
+                                static_cast<std::int64_t>(jobs.size()), cal.idempotency_key,
+                                cal.body_hash, now, now);
             !r)
             return r.take_error();
         const std::int64_t cal_seq = c.last_insert_rowid();
@@ -169,7 +169,9 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
             auto job = insert_job(c, jobs[i], now);
             if (!job)
                 return job.take_error();
-            if (auto r = exec_bound(c, "INSERT INTO calibration_runs (calibration_seq, run, job_seq, spec)"
+            if (auto r =
+                    exec_bound(c,
+                               "INSERT INTO calibration_runs (calibration_seq, run, job_seq, spec)"
                                " VALUES (?, ?, ?, ?)",
                                cal_seq, static_cast<std::int64_t>(i), job->job.seq, run_specs[i]);
                 !r)
@@ -234,11 +236,12 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
         if (!s)
             return s.take_error();
         if (!*s)
-            return Error{ErrorCode::not_found, "no calibration with id '" + std::string(id) + "'",
-                         {}};
+            return Error{
+                ErrorCode::not_found, "no calibration with id '" + std::string(id) + "'", {}};
         // Only the parts the fit reads: a DEM result's histogram and series stay in SQLite.
         std::vector<CalibrationRunRow> rows;
-        auto r = each_row(c, 
+        auto r = each_row(
+            c,
             "SELECT r.run, j.id, j.state, r.spec, j.document,"
             " CASE WHEN res.result IS NULL THEN NULL ELSE json_object("
             "  'metric_stats', json_extract(res.result, '$.metric_stats'),"
@@ -248,8 +251,8 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
             " WHERE r.calibration_seq = ? ORDER BY r.run",
             [&](const sql::Statement& st) {
                 rows.push_back({st.int64(0), st.text(1),
-                                parse_job_state(st.text(2)).value_or(JobState::queued),
-                                st.text(3), st.text(4), st.opt_text(5)});
+                                parse_job_state(st.text(2)).value_or(JobState::queued), st.text(3),
+                                st.text(4), st.opt_text(5)});
             },
             (*s)->seq);
         if (!r)
@@ -260,7 +263,8 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
 
 Result<std::optional<std::string>> Store::running_calibration_of_job(std::string_view job_id) {
     return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
-        return first_row(c, 
+        return first_row(
+            c,
             "SELECT k.id FROM jobs j JOIN calibration_runs r ON r.job_seq = j.seq"
             " JOIN calibrations k ON k.seq = r.calibration_seq"
             " WHERE j.id = ? AND k.state = 'running' LIMIT 1",
@@ -277,9 +281,10 @@ Result<CalibrationRecord> Store::finish_calibration(std::string_view id,
             if (s.state != "running")
                 return std::move(s); // fitted once
             const std::string state = fit_json ? "completed" : "failed";
-            if (auto r = exec_bound(c, "UPDATE calibrations SET state = ?, fit = ?, fit_error = ?,"
-                               " finished_at = ?, updated_at = ? WHERE seq = ?",
-                               state, fit_json, fit_error_json, now, now, s.seq);
+            if (auto r = exec_bound(c,
+                                    "UPDATE calibrations SET state = ?, fit = ?, fit_error = ?,"
+                                    " finished_at = ?, updated_at = ? WHERE seq = ?",
+                                    state, fit_json, fit_error_json, now, now, s.seq);
                 !r)
                 return r.take_error();
             return reload(c, id);
@@ -293,21 +298,26 @@ Result<CalibrationRecord> Store::cancel_calibration(std::string_view id) {
         return with_calibration(c, id, [&](CalibrationRecord& s) -> Result<CalibrationRecord> {
             if (s.state != "running")
                 return Error{ErrorCode::conflict, "calibration is already " + s.state, {}};
-            if (auto r = exec_bound(c, "UPDATE jobs SET state = 'cancelled', finished_at = ?,"
+            if (auto r =
+                    exec_bound(c,
+                               "UPDATE jobs SET state = 'cancelled', finished_at = ?,"
                                " updated_at = ? WHERE state = 'queued' AND seq IN"
                                " (SELECT job_seq FROM calibration_runs WHERE calibration_seq = ?)",
                                now, now, s.seq);
                 !r)
                 return r.take_error();
-            if (auto r = exec_bound(c, "UPDATE jobs SET cancel_requested = 1, updated_at = ?"
+            if (auto r =
+                    exec_bound(c,
+                               "UPDATE jobs SET cancel_requested = 1, updated_at = ?"
                                " WHERE state IN ('leased','running') AND seq IN"
                                " (SELECT job_seq FROM calibration_runs WHERE calibration_seq = ?)",
                                now, s.seq);
                 !r)
                 return r.take_error();
-            if (auto r = exec_bound(c, "UPDATE calibrations SET state = 'cancelled', finished_at = ?,"
-                               " updated_at = ? WHERE seq = ?",
-                               now, now, s.seq);
+            if (auto r = exec_bound(c,
+                                    "UPDATE calibrations SET state = 'cancelled', finished_at = ?,"
+                                    " updated_at = ? WHERE seq = ?",
+                                    now, now, s.seq);
                 !r)
                 return r.take_error();
             return reload(c, id);

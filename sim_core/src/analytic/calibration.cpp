@@ -209,7 +209,8 @@ std::vector<double> nelder_mead(F& f, std::vector<double> x0, double step, int m
                                 bool& converged) {
     const std::size_t n = x0.size();
     const double dn = static_cast<double>(n);
-    const double alpha = 1.0, beta = 1.0 + 2.0 / dn, gamma = 0.75 - 0.5 / dn, delta = 1.0 - 1.0 / dn;
+    const double alpha = 1.0, beta = 1.0 + 2.0 / dn, gamma = 0.75 - 0.5 / dn,
+                 delta = 1.0 - 1.0 / dn;
     std::vector<std::vector<double>> x(n + 1, x0);
     std::vector<double> fx(n + 1);
     for (std::size_t i = 0; i < n; ++i)
@@ -426,16 +427,15 @@ Result<FillFit> fit_fill_surface(DeviceKind device, std::vector<CalibrationFacto
         return Error::at(ErrorCode::invalid_value, "/design", "no design point to fit");
     for (std::size_t i = 0; i < factors.size(); ++i)
         if (!(factors[i].half_range > 0.0) || !std::isfinite(factors[i].centre))
-            return Error::at(ErrorCode::invalid_value,
-                             "/design/factors/" + std::to_string(i),
+            return Error::at(ErrorCode::invalid_value, "/design/factors/" + std::to_string(i),
                              "a factor needs a finite centre and a half range > 0 (low < high)");
     const Layout L{names.size(), options.linear ? factors.size() + 1 : 1};
     const int dof = 2 * static_cast<int>(observations.size()) - static_cast<int>(L.size());
     if (dof < 0)
         return Error::at(ErrorCode::invalid_value, "/design",
                          std::to_string(observations.size()) + " design points give " +
-                             std::to_string(2 * observations.size()) +
-                             " fill rates for " + std::to_string(L.size()) +
+                             std::to_string(2 * observations.size()) + " fill rates for " +
+                             std::to_string(L.size()) +
                              " coefficients: add points or use a constant surface");
 
     FillSurface surface;

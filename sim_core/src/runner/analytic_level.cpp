@@ -33,10 +33,9 @@ void describe_calibration(const AppliedCalibration& c, JobOutput& out) {
         out.level_settings.push_back({"calibration_factors", joined(c.factors), 0.0});
     if (!c.kept_from_job.empty())
         out.level_settings.push_back({"calibration_kept_from_job", joined(c.kept_from_job), 0.0});
-    const std::string basis = c.id == "none"
-                                  ? c.source
-                                  : "calibrated from " + c.level + " DEM: calibration " + c.id +
-                                        " v" + std::to_string(c.version);
+    const std::string basis = c.id == "none" ? c.source
+                                             : "calibrated from " + c.level + " DEM: calibration " +
+                                                   c.id + " v" + std::to_string(c.version);
     for (auto& a : out.assumptions) {
         if (a.name.rfind("/scene/fill/", 0) != 0)
             continue;

@@ -133,7 +133,8 @@ Result<an::FillSurface> parse_surface(const json& cal, an::DeviceKind device) {
 json surface_json(const an::FillSurface& s, bool linear) {
     json factors = json::array(), params = json::array();
     for (const auto& f : s.factors)
-        factors.push_back({{"pointer", f.pointer}, {"centre", f.centre}, {"half_range", f.half_range}});
+        factors.push_back(
+            {{"pointer", f.pointer}, {"centre", f.centre}, {"half_range", f.half_range}});
     for (const auto& p : s.parameters) {
         json se = json::array();
         for (double v : p.standard_errors)
@@ -207,15 +208,14 @@ json rates_json(const an::FillRates& r) {
 json dem_json(const an::FillObservation& o) {
     const double n = static_cast<double>(o.n_empty + o.n_single + o.n_multiple);
     json out = {{"cells", n}};
-    const std::pair<const char*, double> parts[] = {{"empty", static_cast<double>(o.n_empty)},
-                                                    {"single", static_cast<double>(o.n_single)},
-                                                    {"multiple",
-                                                     static_cast<double>(o.n_multiple)}};
+    const std::pair<const char*, double> parts[] = {
+        {"empty", static_cast<double>(o.n_empty)},
+        {"single", static_cast<double>(o.n_single)},
+        {"multiple", static_cast<double>(o.n_multiple)}};
     for (const auto& [name, k] : parts) {
         const auto [lo, hi] = wilson(k, n);
-        out[std::string(name) + "_pct"] = {{"value", 100.0 * k / n},
-                                            {"ci95_low", 100.0 * lo},
-                                            {"ci95_high", 100.0 * hi}};
+        out[std::string(name) + "_pct"] = {
+            {"value", 100.0 * k / n}, {"ci95_low", 100.0 * lo}, {"ci95_high", 100.0 * hi}};
     }
     return out;
 }
@@ -453,11 +453,10 @@ Result<AppliedCalibration> apply_job_calibration(const scene::JobSpec& spec,
             return v.take_error();
         const double z = (*v - f.centre) / f.half_range;
         if (std::abs(z) > 1.0 + 1e-9)
-            out.warnings.push_back(f.pointer + " = " + fmt(*v) +
-                                   " lies outside the calibrated range [" +
-                                   fmt(f.centre - f.half_range) + ", " +
-                                   fmt(f.centre + f.half_range) +
-                                   "]: the fill surface is extrapolated");
+            out.warnings.push_back(
+                f.pointer + " = " + fmt(*v) + " lies outside the calibrated range [" +
+                fmt(f.centre - f.half_range) + ", " + fmt(f.centre + f.half_range) +
+                "]: the fill surface is extrapolated");
         x.push_back(*v);
         out.factors.push_back(f.pointer);
     }

@@ -60,8 +60,8 @@ Result<std::string> plan_calibration_json(std::string_view text) {
         return Error{ErrorCode::invalid_json, "the calibration request is not JSON", {}};
     if (!req.is_object())
         return field("", "the calibration request must be an object");
-    static const char* known[] = {"name", "base", "factors", "design", "level",
-                                  "replicates", "held_back", "terms"};
+    static const char* known[] = {"name",  "base",       "factors",   "design",
+                                  "level", "replicates", "held_back", "terms"};
     for (const auto& [k, v] : req.items()) {
         bool ok = false;
         for (const char* n : known)
@@ -69,7 +69,8 @@ Result<std::string> plan_calibration_json(std::string_view text) {
         if (!ok)
             return Error::at(ErrorCode::schema_violation, "/" + k, "unknown field");
     }
-    if (req.contains("name") && (!req["name"].is_string() || req["name"].get<std::string>().size() > 200))
+    if (req.contains("name") &&
+        (!req["name"].is_string() || req["name"].get<std::string>().size() > 200))
         return field("/name", "must be a string of at most 200 characters");
     if (!req.contains("base") || !req["base"].is_object())
         return field("/base", "required: the job document the design varies");
@@ -117,8 +118,8 @@ Result<std::string> plan_calibration_json(std::string_view text) {
         return field("/design/replicates",
                      "use the request's replicates (replicates of each DEM job)");
 
-    auto expanded =
-        doe::expand_design_json(json{{"factors", req["factors"]}, {"design", req["design"]}}.dump());
+    auto expanded = doe::expand_design_json(
+        json{{"factors", req["factors"]}, {"design", req["design"]}}.dump());
     if (!expanded)
         return expanded.take_error(); // its paths (/factors/..., /design/...) are the request's
     const json design = json::parse(*expanded);

@@ -101,8 +101,8 @@ int main(int argc, char** argv) {
                          "%-9s point %2d: %s  cells %4.0f  empty %5.1f  single %5.1f  multiple "
                          "%5.1f %%  cpu %6.1f s\n",
                          r["role"].get<std::string>().c_str(), r["point"].get<int>(),
-                         r["set"].dump().c_str(), m.value("fill_cells_counted", 0.0) *
-                                                      job->replicates,
+                         r["set"].dump().c_str(),
+                         m.value("fill_cells_counted", 0.0) * job->replicates,
                          m.value("missing_fill_pct", 0.0), m.value("single_fill_pct", 0.0),
                          m.value("multiple_fill_pct", 0.0), cpu);
         }
@@ -122,8 +122,9 @@ int main(int argc, char** argv) {
                 {"device", device},
                 {"level", cal["level"]},
                 {"source", "shipped default: tests/bench/calibration/make_default_calibration.cpp "
-                           "on " + request_path.substr(request_path.rfind('/') + 1) +
-                               " at commit " + commit}};
+                           "on " +
+                               request_path.substr(request_path.rfind('/') + 1) + " at commit " +
+                               commit}};
     for (const auto& [k, v] : cal.items())
         if (!doc.contains(k))
             doc[k] = v;

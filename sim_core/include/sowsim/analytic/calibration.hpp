@@ -26,8 +26,8 @@ namespace sowsim::analytic {
 
 // The fill parameters a calibration fits for a device: {first-seed rate, extra-seed rate ...}
 // (horizontal disc: entry_efficiency, extra_entry_share; cell wheel: entry_rate_1_s,
-// extra_rate_1_s; pickup finger: capture_rate_1_s, extra_entry_share, clear_coeff). Empty for the finger
-// spoon, whose DEM does not complete yet: its knobs stay the published-point fit.
+// extra_rate_1_s; pickup finger: capture_rate_1_s, extra_entry_share, clear_coeff). Empty for the
+// finger spoon, whose DEM does not complete yet: its knobs stay the published-point fit.
 std::vector<std::string> calibrated_fill_parameters(DeviceKind device);
 // Read or set one of them by name (the member name of the device's *FillModel); invalid_value
 // naming /scene/fill/<name> for a name the device's calibration does not fit.
@@ -49,10 +49,10 @@ struct CalibrationFactor {
 };
 
 struct CalibratedParameter {
-    std::string name;                     // fill parameter
-    double log_intercept = 0.0;           // c_j0
-    std::vector<double> log_slopes;       // c_ji, one per factor (empty: constant surface)
-    std::vector<double> standard_errors;  // of {c_j0, c_j1 ...}; NaN where not identified
+    std::string name;                    // fill parameter
+    double log_intercept = 0.0;          // c_j0
+    std::vector<double> log_slopes;      // c_ji, one per factor (empty: constant surface)
+    std::vector<double> standard_errors; // of {c_j0, c_j1 ...}; NaN where not identified
 };
 
 struct FillSurface {

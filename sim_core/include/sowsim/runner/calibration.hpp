@@ -45,14 +45,14 @@ std::string_view shipped_calibration(std::string_view device);
 
 // What made an analytic job's fill probabilities, for level_settings and assumptions.
 struct AppliedCalibration {
-    std::string id;      // "none" when the scene's own fill block was used
+    std::string id; // "none" when the scene's own fill block was used
     int version = 0;
-    std::string level;   // the DEM level it was fitted at ("" for none)
-    std::string source;  // how it was made, or why there is none
-    std::vector<std::string> parameters;         // the fill parameters it set
-    std::vector<std::string> factors;            // the pointers its surface depends on
-    std::vector<std::string> kept_from_job;      // parameters the job's fill block set itself
-    std::vector<std::string> warnings;           // factors outside the calibrated box
+    std::string level;                      // the DEM level it was fitted at ("" for none)
+    std::string source;                     // how it was made, or why there is none
+    std::vector<std::string> parameters;    // the fill parameters it set
+    std::vector<std::string> factors;       // the pointers its surface depends on
+    std::vector<std::string> kept_from_job; // parameters the job's fill block set itself
+    std::vector<std::string> warnings;      // factors outside the calibrated box
 };
 
 // Applies the job's "calibration" (an embedded object, "default" or absent: the device's shipped

@@ -1,8 +1,9 @@
 // The horizontal disc at dem_fine through runner::run_job (label bench: ~40-60 s CPU, minutes of
 // wall time on the shared 2-core machine; the bounded unit variant is DemDiscJob.
-// FineRepeatsBitIdentically in dem_disc_job_test.cpp): 20 spacings at 5 km/h, 20 cm with
-// multi-sphere clumps (the count following each drawn shape), cells sized for the clump on edge
-// and the level's softened G; it fills and releases at least 20 seeds and conserves them.
+// FineRepeatsBitIdentically in dem_disc_job_test.cpp): 20 spacings at 5 km/h, 20 cm and at the
+// study's fastest 7 km/h, 15 cm with multi-sphere clumps (the count following each drawn shape),
+// cells sized for the clump on edge and the level's softened G; it fills and releases at least 20
+// seeds and conserves them (240 and 161 s CPU).
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -15,10 +16,11 @@
 
 namespace {
 
-std::string disc_job(const std::string& fidelity, int spacings) {
+std::string disc_job(const std::string& fidelity, int spacings, double kmh, double spacing_m) {
     return R"({"fidelity": ")" + fidelity + R"(", "seed": 7, "replicates": 1,
                "scene": {"device": "horizontal_disc",
-               "operating": {"planter_speed_kmh": 5.0, "spacing_m": 0.20},
+               "operating": {"planter_speed_kmh": )" +
+           std::to_string(kmh) + R"(, "spacing_m": )" + std::to_string(spacing_m) + R"(},
                "seeds": {"mixture": [{"class": "maize_dan_yu_508"}]},
                "sample": {"spacings_per_replicate": )" +
            std::to_string(spacings) + "}}}";
@@ -47,15 +49,11 @@ bool any_setting_contains(const sowsim::runner::JobOutput& out, const std::strin
     return false;
 }
 
-} // namespace
-
 // dem_fine: multi-sphere clumps (the count following each drawn shape), cells sized for the clump
-// on edge, the level's softened G; 20 spacings at 5 km/h, 20 cm (at 7 km/h, 15 cm the 17.5 mm
-// outlet hole is too short for a clump standing up to 10.9 mm tall to drop out of its cell: seeds
-// jam at the hole edge and the job fails on the crushed-seed limit — left for the next session).
-TEST(DemDiscFineJob, FillsReleasesAndConserves) {
+// on edge, the level's softened G, 20 spacings at an operating point of the study.
+void fills_releases_and_conserves(double kmh, double spacing_m) {
     omp_set_num_threads(2);
-    auto spec = sowsim::scene::parse_job_document(disc_job("dem_fine", 20));
+    auto spec = sowsim::scene::parse_job_document(disc_job("dem_fine", 20, kmh, spacing_m));
     ASSERT_TRUE(spec.ok()) << spec.error().message;
     sowsim::runner::NullControl control;
     auto out = sowsim::runner::run_job(spec.value(), control);
@@ -65,9 +63,11 @@ TEST(DemDiscFineJob, FillsReleasesAndConserves) {
     const auto& rep = a.replicate_results[0];
     ASSERT_TRUE(rep.dem.has_value());
     const auto& d = *rep.dem;
-    std::printf("dem_fine: inserted %lld released %lld (counted %lld) removed %lld (crushed %lld) "
+    std::printf("dem_fine at %g km/h, %g m: inserted %lld released %lld (counted %lld) removed "
+                "%lld (crushed %lld) "
                 "in box %lld, %g s simulated, %lld steps, %g s cpu, dt %g (%g T_R)\n",
-                static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),
+                kmh, spacing_m, static_cast<long long>(d.seeds_inserted),
+                static_cast<long long>(d.seeds_released),
                 static_cast<long long>(d.seeds_released_counted),
                 static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
                 static_cast<long long>(d.seeds_in_box_at_end), d.simulated_s,
@@ -96,4 +96,18 @@ TEST(DemDiscFineJob, FillsReleasesAndConserves) {
     EXPECT_EQ(setting(a, "dimension_cell_sized_for_clump"), "1");
     EXPECT_TRUE(any_setting_contains(a, "assumption_", "seed density"));
     EXPECT_TRUE(any_setting_contains(a, "assumption_", "1000-seed mass"));
+}
+
+} // namespace
+
+// The example's operating point.
+TEST(DemDiscFineJob, FillsReleasesAndConservesAt5KmhAnd20Cm) {
+    fills_releases_and_conserves(5.0, 0.20);
+}
+
+// The study's fastest disc speed: the outlet hole is sized so that a clump standing up to 10.9 mm
+// tall falls out of its cell before the hole's far edge (with the 17.5 mm hole of the cell length
+// alone, seeds jammed at the edge and the job failed on the crushed-seed limit).
+TEST(DemDiscFineJob, FillsReleasesAndConservesAt7KmhAnd15Cm) {
+    fills_releases_and_conserves(7.0, 0.15);
 }

@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
   --total-seconds) total=$2; shift 2 ;;
   --seconds-per-target) per_target=$2; shift 2 ;;
-  -h | --help) sed -n '2,22p' "$0"; exit 0 ;;
+  -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
   fuzz_*) targets+=("$1"); shift ;;
   *) echo "run_fuzz.sh: unknown argument $1" >&2; exit 2 ;;
   esac

@@ -3,6 +3,10 @@
 # The shipped default calibrations (schemas/calibrations/<device>.json) embedded at build time.
 set(SOWSIM_CALIBRATION_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../../schemas/calibrations)
 file(GLOB SOWSIM_CALIBRATION_FILES CONFIGURE_DEPENDS ${SOWSIM_CALIBRATION_DIR}/*.json)
+# The list itself is a dependency: a removed file must re-embed too (CONFIGURE_DEPENDS re-runs
+# this when the glob changes; file(CONFIGURE) rewrites the list only when it differs).
+set(calibration_list ${CMAKE_CURRENT_BINARY_DIR}/calibration_files.txt)
+file(CONFIGURE OUTPUT ${calibration_list} CONTENT "${SOWSIM_CALIBRATION_FILES}\n")
 set(embedded_calibrations_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_calibrations_generated.cpp)
 add_custom_command(
   OUTPUT ${embedded_calibrations_cpp}
@@ -10,7 +14,8 @@ add_custom_command(
           -DCALIBRATION_DIR=${SOWSIM_CALIBRATION_DIR}
           "-DDEVICES=cell_wheel,finger_spoon,horizontal_disc,pickup_finger"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_calibrations.cmake
-  DEPENDS ${SOWSIM_CALIBRATION_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_calibrations.cmake
+  DEPENDS ${SOWSIM_CALIBRATION_FILES} ${calibration_list}
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_calibrations.cmake
   COMMENT "Embedding schemas/calibrations/*.json"
   VERBATIM)
 

@@ -1,0 +1,174 @@
+// The shipped calibrations (schemas/calibrations/<device>.json, embedded): every geometry field a
+// calibration's DEM design moved, the calibrated analytic level moves too, in the same direction;
+// the field is no longer listed as not modelled; a job's result names the calibration it used.
+// Fields checked (those of the shipped designs): horizontal disc /scene/geometry/cell_length_mm;
+// pickup finger /scene/geometry/splint_length_mm and /scene/geometry/clearing_shift_mm. The finger
+// spoon ships none (its DEM does not complete) and the cell wheel none: its DEM fit
+// (tests/bench/calibration/results/cell_wheel.not_shipped.json) saturates the model, whose
+// multiples cannot exceed the brush's keep share (30 %) while the DEM's reach 56-81 %, and left
+// the analytic level blind to the cell and seed sizes; both say so in their results.
+#include "sowsim/analytic/calibration.hpp"
+#include "sowsim/runner/calibration.hpp"
+#include "sowsim/runner/runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+using json = nlohmann::json;
+namespace an = sowsim::analytic;
+
+namespace {
+
+json shipped(const std::string& device) {
+    const auto text = sowsim::runner::shipped_calibration(device);
+    EXPECT_FALSE(text.empty()) << device << " ships no calibration";
+    return text.empty() ? json() : json::parse(text);
+}
+
+// The calibration's own base job at the analytic level with `pointer` set to `value` (the other
+// factors at their centres).
+sowsim::scene::JobSpec job_at(const json& cal, const std::string& pointer, double value) {
+    json doc = cal["provenance"]["request"]["base"];
+    doc["fidelity"] = "analytic";
+    doc["replicates"] = 1;
+    for (const json& f : cal["surface"]["factors"]) {
+        const std::string p = f["pointer"];
+        doc[json::json_pointer(p)] = p == pointer ? value : f["centre"].get<double>();
+    }
+    auto spec = sowsim::scene::parse_job_document(doc.dump());
+    EXPECT_TRUE(spec.ok()) << (spec.ok() ? "" : spec.error().message);
+    return spec.ok() ? std::move(*spec) : sowsim::scene::JobSpec{};
+}
+
+an::FillRates calibrated_rates(const sowsim::scene::JobSpec& spec) {
+    an::DeviceScene scene = spec.scene.analytic;
+    auto applied = sowsim::runner::apply_job_calibration(spec, scene);
+    EXPECT_TRUE(applied.ok()) << (applied.ok() ? "" : applied.error().message);
+    return an::expected_fill_rates(scene, 1024);
+}
+
+struct Pooled {
+    double cells = 0, empty = 0, multiple = 0;
+};
+
+void check_device(const std::string& device, int expected_geometry_fields) {
+    const json cal = shipped(device);
+    ASSERT_TRUE(cal.is_object());
+    EXPECT_EQ(cal["device"], device);
+    EXPECT_EQ(cal["level"], "dem_coarse");
+    int checked = 0;
+    for (const json& f : cal["surface"]["factors"]) {
+        const std::string pointer = f["pointer"];
+        if (pointer.rfind("/scene/geometry/", 0) != 0)
+            continue;
+        const double lo = f["centre"].get<double>() - f["half_range"].get<double>();
+        const double hi = f["centre"].get<double>() + f["half_range"].get<double>();
+        // DEM at the low and the high level of this field, pooled over the other factors.
+        std::map<int, Pooled> dem;
+        for (const json& p : cal["fit"]["points"]) {
+            const double x = p["factors"][pointer];
+            const int side = std::abs(x - lo) < 1e-9 ? 0 : std::abs(x - hi) < 1e-9 ? 1 : -1;
+            if (side < 0)
+                continue;
+            const double n = p["dem"]["cells"];
+            dem[side].cells += n;
+            dem[side].empty += n * p["dem"]["empty_pct"]["value"].get<double>() / 100.0;
+            dem[side].multiple += n * p["dem"]["multiple_pct"]["value"].get<double>() / 100.0;
+        }
+        ASSERT_EQ(dem.size(), 2u) << device << " " << pointer;
+        const an::FillRates a_lo = calibrated_rates(job_at(cal, pointer, lo));
+        const an::FillRates a_hi = calibrated_rates(job_at(cal, pointer, hi));
+        bool dem_moved = false;
+        for (int rate = 0; rate < 2; ++rate) {
+            auto share = [&](const Pooled& p) {
+                return (rate == 0 ? p.empty : p.multiple) / p.cells;
+            };
+            const double d = share(dem[1]) - share(dem[0]);
+            const double p = 0.5 * (share(dem[0]) + share(dem[1]));
+            const double se =
+                std::sqrt(std::max(p * (1 - p), 1e-4) * (1.0 / dem[0].cells + 1.0 / dem[1].cells));
+            if (std::abs(d) < 2.0 * se)
+                continue; // DEM did not move this rate beyond its sampling noise
+            dem_moved = true;
+            const double a = rate == 0 ? a_hi.empty - a_lo.empty : a_hi.multiple - a_lo.multiple;
+            EXPECT_GT(a * d, 0.0) << device << " " << pointer << " rate " << rate << ": DEM " << d
+                                  << ", calibrated analytic " << a;
+            EXPECT_GT(std::abs(a), 0.2 * std::abs(d)) << device << " " << pointer;
+        }
+        // The analytic answer moves whether or not the DEM sample resolved it: the field is
+        // modelled through the surface.
+        EXPECT_NE(a_lo.empty + 2 * a_lo.multiple, a_hi.empty + 2 * a_hi.multiple) << pointer;
+        sowsim::runner::NullControl control;
+        auto out = sowsim::runner::run_job(job_at(cal, pointer, lo), control);
+        ASSERT_TRUE(out.ok()) << out.error().message;
+        for (const auto& n : out->not_modelled)
+            EXPECT_NE(n.field, pointer) << device;
+        std::cout << device << " " << pointer << ": DEM moved " << (dem_moved ? "yes" : "no")
+                  << "; calibrated analytic empty " << 100 * a_lo.empty << " -> "
+                  << 100 * a_hi.empty << " %, multiple " << 100 * a_lo.multiple << " -> "
+                  << 100 * a_hi.multiple << " %\n";
+        ++checked;
+    }
+    EXPECT_EQ(checked, expected_geometry_fields) << device;
+}
+
+} // namespace
+
+TEST(ShippedCalibrations, HorizontalDiscCellLength) {
+    check_device("horizontal_disc", 1);
+}
+
+TEST(ShippedCalibrations, PickupFingerSplintAndClearing) {
+    check_device("pickup_finger", 2);
+}
+
+TEST(ShippedCalibrations, ResultsNameTheCalibration) {
+    const json cal = shipped("pickup_finger");
+    ASSERT_TRUE(cal.is_object());
+    sowsim::runner::NullControl control;
+    auto out =
+        sowsim::runner::run_job(job_at(cal, "/scene/geometry/splint_length_mm", 72), control);
+    ASSERT_TRUE(out.ok());
+    std::map<std::string, std::string> ls;
+    for (const auto& s : out->level_settings)
+        ls[s.name] = s.text.empty() ? std::to_string(static_cast<int>(s.value)) : s.text;
+    EXPECT_EQ(ls["calibration_id"], "default-pickup_finger");
+    EXPECT_EQ(ls["calibration_level"], "dem_coarse");
+    EXPECT_NE(ls["calibration_source"].find("make_default_calibration"), std::string::npos);
+    bool basis = false;
+    for (const auto& a : out->assumptions)
+        if (a.name == "/scene/fill/capture_rate_1_s")
+            basis = a.basis.find("calibrated from dem_coarse DEM") != std::string::npos;
+    EXPECT_TRUE(basis);
+}
+
+class Uncalibrated : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Uncalibrated, StaysOnThePublishedPointFitAndSaysSo) {
+    EXPECT_TRUE(sowsim::runner::shipped_calibration(GetParam()).empty());
+    json doc = {{"fidelity", "analytic"},
+                {"replicates", 1},
+                {"scene", {{"device", GetParam()}, {"sample", {{"spacings_per_replicate", 30}}}}}};
+    auto spec = sowsim::scene::parse_job_document(doc.dump());
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(*spec, control);
+    ASSERT_TRUE(out.ok());
+    std::string source;
+    for (const auto& s : out->level_settings)
+        if (s.name == "calibration_source")
+            source = s.text;
+    EXPECT_EQ(source, "uncalibrated: published-point fit");
+    for (const auto& a : out->assumptions) {
+        if (a.name.rfind("/scene/fill/", 0) == 0) {
+            EXPECT_EQ(a.basis.rfind("uncalibrated: published-point fit", 0), 0u) << a.name;
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedCalibrations, Uncalibrated,
+                         ::testing::Values("finger_spoon", "cell_wheel"));

@@ -38,12 +38,14 @@ double wrap_2pi(double a) {
     return a < 0.0 ? a + 2.0 * pi : a;
 }
 
-Result<geometry::TriangleMesh> brush_mesh(const detail::CellWheelLayout& L) {
+// Tuft k of the brush envelope, counted from the wheel's -y face.
+Result<geometry::TriangleMesh> brush_mesh(const detail::CellWheelLayout& L, int k) {
     geometry::CylinderMeshSpec spec;
-    spec.base_center = L.brush_axis_point - Vec3(0.0, 0.5 * L.wheel_width_m, 0.0);
+    spec.base_center =
+        L.brush_axis_point + Vec3(0.0, -0.5 * L.wheel_width_m + k * L.brush_tuft_width_m, 0.0);
     spec.axis_dir = Vec3::UnitY();
     spec.radius_m = L.brush_contact_radius_m;
-    spec.length_m = L.wheel_width_m;
+    spec.length_m = L.brush_tuft_width_m;
     spec.segments = static_cast<int>(std::ceil(2.0 * pi / max_facet_rad));
     spec.axial_divisions = 1;
     spec.cap_rings = 1;
@@ -129,8 +131,8 @@ void add_bounds(geometry::Aabb& box, const geometry::TriangleMesh& mesh) {
 } // namespace
 
 Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
-                                                const GeometryOptions& /*options*/) {
-    auto layout = detail::cell_wheel_layout(scene);
+                                                const GeometryOptions& options) {
+    auto layout = detail::cell_wheel_layout(scene, options.spheres_per_seed);
     if (!layout)
         return layout.error();
     const detail::CellWheelLayout& L = *layout;
@@ -142,9 +144,13 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     auto wheel = detail::build_wheel_mesh(L, &stats);
     if (!wheel)
         return wheel.error();
-    auto brush = brush_mesh(L);
-    if (!brush)
-        return brush.error();
+    std::vector<geometry::TriangleMesh> brush;
+    for (int k = 0; k < L.brush_tufts; ++k) {
+        auto tuft = brush_mesh(L, k);
+        if (!tuft)
+            return tuft.error();
+        brush.push_back(std::move(*tuft));
+    }
     auto hopper = hopper_mesh(L);
     if (!hopper)
         return hopper.error();
@@ -166,18 +172,21 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
 
     geometry::Aabb box;
     add_bounds(box, *wheel);
-    add_bounds(box, *brush);
+    std::size_t tri_brush = 0;
+    for (const auto& tuft : brush) {
+        add_bounds(box, tuft);
+        tri_brush += tuft.triangle_count();
+    }
     add_bounds(box, *hopper);
     std::size_t tri_guard = 0;
     for (const auto& seg : guard) {
         add_bounds(box, seg);
         tri_guard += seg.triangle_count();
     }
-    const std::size_t tri_wheel = wheel->triangle_count(), tri_brush = brush->triangle_count(),
-                      tri_hopper = hopper->triangle_count();
+    const std::size_t tri_wheel = wheel->triangle_count(), tri_hopper = hopper->triangle_count();
     out.parts.push_back(
         {"wheel", PartRole::rotor, std::move(*wheel), *wheel_motion, wheel_material, std::nullopt});
-    {
+    for (int k = 0; k < L.brush_tufts; ++k) {
         // turns at the brush speed and gives way along the wheel radius (fixed in the world)
         SpringFollower b;
         b.direction = L.brush_direction;
@@ -187,8 +196,10 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         b.stiffness_n_m = L.brush_stiffness_n_m;
         b.damping_n_s_m = L.brush_damping_n_s_m;
         b.max_opening_m = L.brush_max_opening_m;
-        out.parts.push_back(
-            {"brush", PartRole::sprung, std::move(*brush), *brush_motion, wheel_material, b});
+        char name[32];
+        std::snprintf(name, sizeof name, "brush_%02d", k + 1);
+        out.parts.push_back({name, PartRole::sprung, std::move(brush[static_cast<std::size_t>(k)]),
+                             *brush_motion, wheel_material, b});
     }
     out.parts.push_back({"hopper", PartRole::stationary, std::move(*hopper),
                          geometry::RigidMotion::stationary(), housing_material, std::nullopt});
@@ -225,7 +236,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
 
     // Pockets: a seed of the mean thickness lying on the floor of the cell.
     const double centre_depth =
-        L.cell_depth_m - 0.5 * std::min(L.seed_mean_thickness_m, L.cell_depth_m);
+        L.floor_depth_m - 0.5 * std::min(L.seed_mean_thickness_m, L.cell_depth_m);
     for (int r = 0; r < L.rows; ++r) {
         for (int k = 0; k < L.cells; ++k) {
             const double phi = L.cell_phi_rad(k);
@@ -295,12 +306,14 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             " mm above the rim when closed",
         std::string("brush bristles: the bent-tip envelope (") +
             num(L.brush_contact_radius_m / mm) + " mm, " + clearance +
-            " mm above the rim when closed) is one cylinder turning at the brush speed that "
-            "gives way as a whole along the wheel radius through its axle against " +
+            " mm above the rim when closed) turns at the brush speed in " +
+            std::to_string(L.brush_tufts) + " tufts of " + num(L.brush_tuft_width_m / mm) +
+            " mm across the wheel, each giving way on its own along the wheel radius through "
+            "its axle against " +
             num(L.brush_preload_n) + " N + " + num(L.brush_stiffness_n_m) + " N/m (" +
             num(L.brush_mass_kg * 1e3) + " g, " + num(L.brush_damping_n_s_m) +
             " N s/m; our figures, up to " + num(L.brush_max_opening_m / mm) +
-            " mm): single bristles bending round a seed are not modelled",
+            " mm): single bristles bending round a seed within a tuft are not modelled",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
     };
@@ -308,19 +321,36 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         out.left_out.push_back("the machine's other two rows: one row answers the fill and "
                                "spacing question (rows = 1)");
     out.assumptions = {
-        "cell wheel brush bristles: the envelope gives way along the wheel radius against " +
+        "cell wheel brush bristles: each of the " + std::to_string(L.brush_tufts) + " tufts (" +
+            num(L.brush_tuft_width_m / mm) +
+            " mm, no wider than the narrowest seed class) gives way along the wheel radius "
+            "against " +
             num(L.brush_preload_n) + " N preload + " + num(L.brush_stiffness_n_m) +
             " N/m, follower mass " + num(L.brush_mass_kg * 1e3) + " g, damping " +
             num(L.brush_damping_n_s_m) +
-            " N s/m (not published: the preload holds the bed, a proud second seed lifts it)",
+            " N s/m (not published: the preload holds back a seed the bed pushes, 230 times its "
+            "weight; a second seed a cell drives into the brush lifts its tuft)",
         std::string("cell wheel brush and guard clearance ") + clearance +
-            " mm above the rim when closed (not published: the largest seed's volume-equivalent "
-            "sphere seated in the cell passes + 0.3 mm) and bristle cut 2.5 mm (devices.md: 2..3)",
+            " mm above the rim when closed (not published: the largest seed seated in the cell, " +
+            (options.spheres_per_seed > 1 ? std::string("lying flat, its thickness ")
+                                          : std::string("its volume-equivalent sphere ")) +
+            num(L.seated_height_m / mm) +
+            " mm, passes + 0.3 mm, at least 0.5 mm) and bristle cut 2.5 mm (devices.md: 2..3)",
         "cell wheel guard plate: " + std::to_string(L.guard_segments) +
             " sprung segments per row, each " + num(L.guard_preload_n) + " N + " +
             num(L.guard_stiffness_n_m) + " N/m, " + num(L.guard_mass_kg * 1e3) +
             " g (not published: devices.md says only 'flexible guard plate (sprung)')",
     };
+
+    if (L.floor_depth_m > L.cell_depth_m)
+        out.assumptions.push_back(
+            "cell wheel storage floor " + num(L.floor_depth_m / mm) + " mm deep instead of " +
+            num(L.cell_depth_m / mm) +
+            " mm (the opening, the guide slot and its plane as the scene gives them): the level's "
+            "one-sphere seed (" +
+            num(L.seed_sphere_max_m / mm) + " mm for the largest) is thicker than the seed (" +
+            num(L.seed_thickness_max_m / mm) +
+            " mm) by that much, so seated it keeps the study's H_max < C margin under the rim");
 
     auto& d = out.dimensions;
     d.push_back({"wheel_radius_mm", R / mm});
@@ -332,6 +362,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"cell_gap_between_openings_mm", (L.pitch_m - L.opening_m) / mm});
     d.push_back({"guide_slot_length_mm", L.slot_length_m / mm});
     d.push_back({"storage_depth_mm", L.storage_depth_m / mm});
+    d.push_back({"cell_floor_depth_mm", L.floor_depth_m / mm});
     d.push_back({"cell_opening_mm", L.opening_m / mm});
     d.push_back(
         {"guide_slot_length_closed_form_mm",
@@ -347,6 +378,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"brush_cut_mm", L.brush_cut_m / mm});
     d.push_back({"brush_contact_radius_mm", L.brush_contact_radius_m / mm});
     d.push_back({"guard_max_opening_mm", L.guard_max_opening_m / mm});
+    d.push_back({"brush_tufts", double(L.brush_tufts)});
+    d.push_back({"brush_tuft_width_mm", L.brush_tuft_width_m / mm});
     d.push_back({"brush_preload_n", L.brush_preload_n});
     d.push_back({"brush_stiffness_n_m", L.brush_stiffness_n_m});
     d.push_back({"brush_mass_g", L.brush_mass_kg * 1e3});
@@ -367,6 +400,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"guard_gap_mm", L.guard_gap_m / mm});
     d.push_back({"rim_clearance_mm", L.rim_clearance_m / mm});
     d.push_back({"largest_seed_sphere_mm", L.seed_sphere_max_m / mm});
+    d.push_back({"largest_seed_thickness_mm", L.seed_thickness_max_m / mm});
+    d.push_back({"seated_seed_height_mm", L.seated_height_m / mm});
     d.push_back({"hopper_wall_gap_mm", L.hopper_gap_m / mm});
     d.push_back({"hopper_side_gap_mm", L.side_gap_m / mm});
     d.push_back({"hopper_width_mm", 2.0 * L.hopper_half_width_m / mm});

@@ -38,13 +38,16 @@ constexpr double guard_preload_n = 0.02;
 constexpr double guard_stiffness_n_m = 5.0;
 constexpr double follower_mass_kg = 0.0005;
 constexpr double guard_segment_max_deg = 15.0;
-// Brush bristles giving way (our figures; the study gives none): the envelope slides radially
-// against preload 0.1 N + 10 N/m. The preload is above what the bed presses on the brush along
-// the radius (~0.03 N: lateral pressure ~110 Pa over the brush's upstream face ~9 x 52 mm, times
-// sin 30 deg) and 230 times a seed's weight (0.42 mN), so the closed brush holds the bed; a
-// seed that a cell or a hull drives into it lifts it with at most preload + k x (largest
-// opening) ~0.16 N, about 0.1 of a seed radius of overlap at dem_coarse. Mass 1 g: the bent tips
-// that move, not the brush wheel; damping 0.1 N s/m is half of critical at that mass.
+// Brush bristles giving way (our figures; the study gives none): each tuft of the envelope
+// slides radially against preload 0.1 N + 10 N/m. The preload is above what the bed presses on
+// the whole brush along the radius (~0.03 N: lateral pressure ~110 Pa over its upstream face
+// ~9 x 52 mm, times sin 30 deg) and 230 times a seed's weight (0.42 mN), so a tuft holds back
+// the seeds the bed pushes into it. Mass 1 g: the bent tips that move, not the brush wheel;
+// damping 0.1 N s/m is half of critical at that mass. Bristles bend where a seed presses them,
+// not across the whole wheel, so the envelope is cut into tufts no wider than a seed, each on
+// its own spring: as one piece, a seed on a hull (14.5 mm off the cell line, 5.7 mm proud)
+// lifted the whole brush 4.1 mm. Sharing the figures out by tuft width (8 mN each) let the bed
+// push rim seeds under the tufts (dem_coarse probe: 14 of 26 releases from no cell).
 constexpr double brush_preload_n = 0.1;
 constexpr double brush_stiffness_n_m = 10.0;
 constexpr double brush_mass_kg = 0.001;
@@ -82,7 +85,7 @@ bool CellWheelLayout::inside_brush(double x, double z) const {
     return bx * bx + bz * bz < brush_contact_radius_m * brush_contact_radius_m;
 }
 
-Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
+Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres_per_seed) {
     const analytic::CellWheelParams& p = scene.analytic.cell_wheel;
     const analytic::CellWheelGeometry& g = p.geometry;
     CellWheelLayout L;
@@ -235,24 +238,47 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
         vol += w * v;
         thick += w * t;
         L.seed_length_m = std::max(L.seed_length_m, l);
+        if (w > 0.0)
+            L.seed_min_width_m = L.seed_min_width_m > 0.0 ? std::min(L.seed_min_width_m, wd) : wd;
         const double big = std::cbrt((c.length_mm.mean + 2 * c.length_mm.sd) *
                                      (c.width_mm.mean + 2 * c.width_mm.sd) *
                                      (c.thickness_mm.mean + 2 * c.thickness_mm.sd)) *
                            mm;
         L.seed_sphere_max_m = std::max(L.seed_sphere_max_m, big);
+        L.seed_thickness_max_m =
+            std::max(L.seed_thickness_max_m, (c.thickness_mm.mean + 2 * c.thickness_mm.sd) * mm);
     }
-    if (!(wsum > 0.0) || !(vol > 0.0))
+    if (!(wsum > 0.0) || !(vol > 0.0) || !(L.seed_min_width_m > 0.0))
         return Error::at(ErrorCode::invalid_value, "/scene/seeds/mixture",
                          "the seed mixture has no class with a positive weight and size");
     L.seed_volume_m3 = vol / wsum;
     L.seed_mean_thickness_m = thick / wsum;
 
     // A rigid surface cannot bend over a seated seed as the bristles and the sprung plate do: the
-    // brush envelope and the guard keep a clearance that lets the largest seed's
-    // volume-equivalent sphere (the coarsest seed a run uses) pass seated in a cell, while a seed
-    // riding on a seated one stands far prouder and is swept.
-    L.rim_clearance_m =
-        std::max(min_clearance_mm * mm, L.seed_sphere_max_m - C + clearance_margin_mm * mm);
+    // brush envelope and the guard keep a clearance that lets the largest seed, as the level
+    // models it, pass seated in a cell, while a seed riding on a seated one stands far prouder
+    // and is swept. A multi-sphere seed keeps the seed's flat shape: on the cell floor it stands
+    // its thickness high, below the rim when H_max < C (devices.md's design rule).
+    L.seated_height_m = spheres_per_seed > 1 ? L.seed_thickness_max_m : L.seed_sphere_max_m;
+    // The rule H_max < C keeps a seated seed below the rim, so nothing a cell carries stands in
+    // the brush's way but a second seed. The one-sphere seed is its volume-equivalent sphere,
+    // 5.14 mm across for a seed 3.6 mm thick: on the 3.8 mm floor it stood 1.34 mm proud and,
+    // driven by the cell's trailing wall, pushed the seeds resting on the rim web ahead of it
+    // under the brush and the guard (dem_coarse: about half the releases came from no cell).
+    // The storage floor is lowered by what the level's seed is thicker than the real one (the
+    // opening, the guide slot and its plane stay as built from C), so the seated seed keeps the
+    // study's margin C - H_max under the rim and the brush and the guard close to the smallest
+    // clearance over the rim web (dem_coarse probe: 2 of 28 releases from no cell, was 11 of 27).
+    L.floor_depth_m = C + std::max(0.0, L.seated_height_m - L.seed_thickness_max_m);
+    if (L.floor_depth_m > 0.5 * R)
+        return field_error(geo + "cell_depth_mm",
+                           "the cell floor lowered for the simulated seed (" +
+                               fmt(L.floor_depth_m / mm) +
+                               " mm) reaches past half the wheel "
+                               "radius (" +
+                               fmt(0.5 * R / mm) + " mm)");
+    L.rim_clearance_m = std::max(min_clearance_mm * mm,
+                                 L.seated_height_m - L.floor_depth_m + clearance_margin_mm * mm);
 
     // Brush.
     L.brush_radius_m = 0.5 * g.brush_diameter_mm * mm;
@@ -270,9 +296,9 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
 
     // What a cell or a hull carries at most (a seed on a hull or on a seated seed): the sprung
     // guard plate's largest opening.
-    L.carried_height_m =
-        std::max(L.has_hulls ? L.hull_height_m : 0.0, std::max(0.0, L.seed_sphere_max_m - C)) +
-        L.seed_sphere_max_m + clearance_margin_mm * mm;
+    L.carried_height_m = std::max(L.has_hulls ? L.hull_height_m : 0.0,
+                                  std::max(0.0, L.seed_sphere_max_m - L.floor_depth_m)) +
+                         L.seed_sphere_max_m + clearance_margin_mm * mm;
     // Brush. A rigid envelope pinches: a cell or a hull is driven kinematically, and the seed it
     // pushes (a second seed in the guide slot ahead of the seated one, a seed on a hull) meets
     // it in a converging gap with the two contact normals nearly opposite, a force chain that
@@ -282,6 +308,10 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene) {
     // axle (a world-fixed direction; devices.md's brush does not move round the wheel), up to
     // the tallest thing a cell or a hull carries, against the spring.
     L.brush_direction = geometry::Vec3(std::sin(L.phi_brush_rad), 0.0, std::cos(L.phi_brush_rad));
+    // Tufts no wider than the narrowest seed class's mean width: a seed lifts the bristles over
+    // itself, and a neighbour beside it across the axle meets bristles that stayed down.
+    L.brush_tufts = static_cast<int>(std::ceil(L.wheel_width_m / L.seed_min_width_m - 1e-9));
+    L.brush_tuft_width_m = L.wheel_width_m / L.brush_tufts;
     L.brush_preload_n = brush_preload_n;
     L.brush_stiffness_n_m = brush_stiffness_n_m;
     L.brush_mass_kg = brush_mass_kg;

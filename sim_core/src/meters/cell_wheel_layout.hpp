@@ -20,15 +20,17 @@
 //   hopper opening"), centred on the wheel top; its downstream end is the brush contact;
 // - brush: the bristles (devices.md: cutting 2..3 mm into the rim, we take 2.5) bend against the
 //   rim, so the surface a seed meets is the bent-tip envelope, a cylinder of radius r_b - 2.5 mm;
-//   closed, it keeps the rim clearance c = max(0.5 mm, d_big - C + 0.3 mm), d_big the
-//   volume-equivalent diameter of the largest seed (class means + 2 sd: the coarsest seed a run
-//   uses, one sphere, seated in the cell stands d_big - C proud of the rim), so its axle is
+//   closed, it keeps the rim clearance c = max(0.5 mm, h_big - C + 0.3 mm), h_big the height
+//   of the largest seed (class means + 2 sd) lying on the cell floor as the level models it:
+//   one sphere, the volume-equivalent diameter (it stands h_big - C proud of the rim); a
+//   multi-sphere clump, the seed's thickness (below the rim when H_max < C), so its axle is
 //   R + c + r_b - 2.5 mm from the wheel axle; it turns the same way as the wheel so its surface
 //   at the contact runs back towards the hopper, at omega_b = ratio x v_rim / r_b (the study's
-//   surface speed, at the nominal bristle-tip radius); the bristles yield: the envelope gives
-//   way along the wheel radius through the brush axle against a spring (our figures, in
-//   cell_wheel_layout.cpp), so a seed riding on a seated one or on a hull is swept back by the
-//   turning surface under a bounded force instead of being pinched against a rigid nip;
+//   surface speed, at the nominal bristle-tip radius); the bristles yield: the envelope, in
+//   tufts across the axle no wider than a seed, gives way tuft by tuft along the wheel radius
+//   through the brush axle against a spring (our figures, in cell_wheel_layout.cpp), so a seed
+//   riding on a seated one or on a hull is swept back by the turning surface under a bounded
+//   force instead of being pinched against a rigid nip, and lifts only the bristles over it;
 // - guard plate c above the rim from the brush contact to half a cell opening before the drop
 //   point, over the row's cell band only (a seed a hull carries past the brush falls off the
 //   side), in sprung segments of <= 15 deg, each lifting along its mid radius, with a 45 deg
@@ -68,6 +70,7 @@ struct CellWheelLayout {
     double cell_length_m = 0.0; // A, along the axle
     double cell_width_m = 0.0;  // B, along the rim
     double cell_depth_m = 0.0;  // C
+    double floor_depth_m = 0.0; // the storage floor as built: C, lowered for a proud sphere
     bool has_slot = false;
     double slot_angle_rad = 0.0;
     double slot_end_u_m = 0.0;    // u where the slot meets the rim: C / tan(theta)
@@ -108,8 +111,12 @@ struct CellWheelLayout {
     double brush_omega_rad_s = 0.0;
     double carried_height_m = 0.0; // tallest thing a cell or a hull carries (+ 0.3 mm)
     // The brush gives way (cell_wheel_layout.cpp, "Brush"): its envelope turns about the axle and
-    // slides along brush_direction (world, radial to the wheel) against preload + k s.
+    // slides along brush_direction (world, radial to the wheel) against preload + k s, in
+    // brush_tufts tufts side by side across the wheel, each on its own spring (the figures
+    // below are one tuft's).
     geometry::Vec3 brush_direction = geometry::Vec3::UnitZ();
+    int brush_tufts = 1;
+    double brush_tuft_width_m = 0.0;
     double brush_preload_n = 0.0, brush_stiffness_n_m = 0.0, brush_mass_kg = 0.0;
     double brush_damping_n_s_m = 0.0, brush_max_opening_m = 0.0;
     // guard plate: sprung segments, each radial at its middle
@@ -135,11 +142,14 @@ struct CellWheelLayout {
     double hopper_low_z_m = 0.0;         // lowest rim point under the hopper
 
     // seeds and the layer
-    double seed_length_m = 0.0; // largest class mean length
+    double seed_length_m = 0.0;    // largest class mean length
+    double seed_min_width_m = 0.0; // smallest class mean width
     double seed_mean_thickness_m = 0.0;
     double seed_volume_m3 = 0.0;
     double seed_sphere_max_m = 0.0; // volume-equivalent diameter of the largest seed (mean + 2 sd)
-    double layer_area_m2 = 0.0;     // hopper cross-section (x-z) holding the layer
+    double seed_thickness_max_m = 0.0; // thickness of the thickest seed (mean + 2 sd)
+    double seated_height_m = 0.0;      // the largest seed on the cell floor as the level models it
+    double layer_area_m2 = 0.0;        // hopper cross-section (x-z) holding the layer
     double layer_volume_m3 = 0.0;
     double packing_fraction = 0.0;
     int seeds_to_keep = 0;
@@ -151,6 +161,8 @@ struct CellWheelLayout {
 
 // The layout, or Error{invalid_value} naming the field (JSON pointer into the job document,
 // "/scene/geometry/cell_depth_mm") for geometry that cannot be built.
-Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene);
+// spheres_per_seed: the seed as the level simulates it (1: the volume-equivalent sphere, which
+// stands prouder seated in a cell than the flat seed a clump keeps).
+Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres_per_seed = 1);
 
 } // namespace sowsim::meters::detail

@@ -60,15 +60,17 @@ std::vector<Vec2> ellipse_samples(double half_u, double half_y) {
 // The pocket of one cell: returns its rim outline (counter-clockwise seen from outside).
 Hole build_pocket(MeshBuilder& m, const CellWheelLayout& L, const CellFrame& f) {
     const int n = ellipse_segments, q = n / 4;
-    const double C = L.cell_depth_m;
+    const double C = L.cell_depth_m;   // the slot's plane runs through this depth at the centre
+    const double Cf = L.floor_depth_m; // the storage floor, at or below it
+    const bool lowered = Cf > C + 1e-9;
     const std::vector<Vec2> e = ellipse_samples(0.5 * L.cell_width_m, 0.5 * L.cell_length_m);
     auto at = [&](int j) { return e[static_cast<std::size_t>(((j % n) + n) % n)]; };
 
     std::vector<std::uint32_t> floor(n), rim(n);
     for (int j = 0; j < n; ++j) {
-        floor[j] = m.vertex(f(at(j).u, at(j).v, -C));
+        floor[j] = m.vertex(f(at(j).u, at(j).v, -Cf));
     }
-    const std::uint32_t centre = m.vertex(f(0.0, 0.0, -C));
+    const std::uint32_t centre = m.vertex(f(0.0, 0.0, -Cf));
     for (int j = 0; j < n; ++j)
         m.triangle(centre, floor[j], floor[(j + 1) % n]);
 
@@ -98,7 +100,8 @@ Hole build_pocket(MeshBuilder& m, const CellWheelLayout& L, const CellFrame& f) 
     std::vector<std::uint32_t> top(lead.size()), end(lead.size());
     for (std::size_t i = 0; i < lead.size(); ++i) {
         const Vec2 p = at(lead[i]);
-        const bool tip = i == 0 || i + 1 == lead.size(); // (0, -/+A/2): ramp meets the floor
+        // (0, -/+A/2): the ramp meets the floor unless the floor was lowered below the slot
+        const bool tip = (i == 0 || i + 1 == lead.size()) && !lowered;
         top[i] = tip ? floor[(lead[i] + n) % n] : m.vertex(f(p.u, p.v, -(C - p.u * tan_t)));
         end[i] = m.vertex(f(us, p.v, 0.0));
     }
@@ -110,11 +113,24 @@ Hole build_pocket(MeshBuilder& m, const CellWheelLayout& L, const CellFrame& f) 
     // Trailing half on the rim (alpha pi/2 .. 3 pi/2), full depth.
     for (int j = q; j <= 3 * q; ++j)
         rim[j] = m.vertex(f(at(j).u, at(j).v, 0.0));
-    for (int j = q; j < 3 * q; ++j)
-        wall(rim[j], rim[j + 1], floor[j + 1], floor[j]);
+    for (int j = q; j < 3 * q; ++j) {
+        if (lowered && j == q) { // the ramp's tip splits the wall's edge rim[q] - floor[q]
+            const std::uint32_t t = top.back();
+            m.triangle(rim[j], rim[j + 1], t);
+            m.triangle(rim[j + 1], floor[j + 1], t);
+            m.triangle(floor[j + 1], floor[j], t);
+        } else if (lowered && j + 1 == 3 * q) { // ... and rim[3q] - floor[3q]
+            const std::uint32_t t = top.front();
+            m.triangle(rim[j], rim[j + 1], t);
+            m.triangle(rim[j], t, floor[j + 1]);
+            m.triangle(rim[j], floor[j + 1], floor[j]);
+        } else {
+            wall(rim[j], rim[j + 1], floor[j + 1], floor[j]);
+        }
+    }
     // Slot sides (y = -A/2 and +A/2): triangles from the rim edge down to the ramp edge.
-    m.triangle(rim[3 * q], end.front(), floor[3 * q]);
-    m.triangle(end.back(), rim[q], floor[q]);
+    m.triangle(rim[3 * q], end.front(), top.front());
+    m.triangle(end.back(), rim[q], top.back());
 
     for (int j = q; j <= 3 * q; ++j) {
         hole.ids.push_back(rim[j]);

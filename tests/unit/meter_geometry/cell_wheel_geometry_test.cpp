@@ -66,6 +66,23 @@ const MeterPart& part(const MeterGeometry& g, const std::string& name) {
     return g.parts.front();
 }
 
+// Depth of the storage floor as built (lowered below C for the one-sphere seed).
+double floor_depth(const MeterGeometry& g) {
+    return dim(g, "cell_floor_depth_mm") * mm;
+}
+// What the largest seed's volume-equivalent sphere (means + 2 sd: 6.5 x 5.8 x 3.6 mm) is thicker
+// than the seed: the one-sphere level lowers the floor by this much.
+const double sphere_excess_mm = std::cbrt(6.5 * 5.8 * 3.6) - 3.6;
+
+// The brush envelope's tufts (brush_01, brush_02, ...), in order across the axle.
+std::vector<const MeterPart*> brush_tufts(const MeterGeometry& g) {
+    std::vector<const MeterPart*> out;
+    for (const MeterPart& p : g.parts)
+        if (p.name.rfind("brush_", 0) == 0)
+            out.push_back(&p);
+    return out;
+}
+
 double radius_xz(const Vec3& p) {
     return std::hypot(p.x(), p.z());
 }
@@ -158,9 +175,12 @@ void expect_error(const Edit& edit, const std::string& path) {
 
 TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     const MeterGeometry g = build();
-    // wheel, brush, hopper and the guard plate in 10 sprung segments of 14.6 deg (30 .. 176 deg).
-    ASSERT_EQ(g.parts.size(), 13u);
+    // wheel, the brush in 12 tufts (52 mm / 4.7 mm seed width, rounded up), hopper and the guard
+    // plate in 10 sprung segments of 14.6 deg (30 .. 176 deg).
+    ASSERT_EQ(g.parts.size(), 24u);
     EXPECT_NEAR(dim(g, "guard_segments"), 10.0, 0.0);
+    EXPECT_NEAR(dim(g, "brush_tufts"), 12.0, 0.0);
+    EXPECT_NEAR(dim(g, "brush_tuft_width_mm"), 52.0 / 12, 1e-12);
     const double theta = 35.0 * pi / 180;
     const double a1 = 3.8 / std::tan(theta) - 3.1; // devices.md: A1 = C/tan(theta) - B/2 (2.3)
     EXPECT_NEAR(dim(g, "guide_slot_length_mm"), a1, 1e-9);
@@ -187,8 +207,24 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     EXPECT_EQ(part(g, "wheel").role, PartRole::rotor);
     // The brush turns and gives way along the wheel radius through its axle, fixed in the
     // world: the contact point stays at the fill end however far the brush has turned.
-    {
-        const MeterPart& b = part(g, "brush");
+    const auto tufts = brush_tufts(g);
+    ASSERT_EQ(tufts.size(), 12u);
+    double y_covered = -0.5 * 52 * mm;
+    for (const MeterPart* t : tufts) {
+        // side by side across the wheel, each on its own spring: 0.1 N + 10 N/m, 1 g, 0.1 N s/m
+        EXPECT_NEAR(t->mesh.bounds().lo.y(), y_covered, 1e-9) << t->name;
+        y_covered = t->mesh.bounds().hi.y();
+        ASSERT_TRUE(t->spring.has_value()) << t->name;
+        EXPECT_NEAR(t->spring->preload_n, 0.1, 1e-12);
+        EXPECT_NEAR(t->spring->stiffness_n_m, 10.0, 1e-12);
+        EXPECT_NEAR(t->spring->mass_kg, 0.001, 1e-15);
+        EXPECT_NEAR(t->spring->damping_n_s_m, 0.1, 1e-12);
+        EXPECT_NEAR(t->motion.angular_velocity(0).y(), tufts[0]->motion.angular_velocity(0).y(),
+                    0.0);
+    }
+    EXPECT_NEAR(y_covered, 0.5 * 52 * mm, 1e-9);
+    for (const MeterPart* tuft : tufts) {
+        const MeterPart& b = *tuft;
         EXPECT_EQ(b.role, PartRole::sprung);
         ASSERT_TRUE(b.spring.has_value());
         EXPECT_TRUE(b.spring->direction_in_world);
@@ -199,7 +235,8 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
         EXPECT_GT(b.spring->damping_n_s_m, 0.0);
         // it opens as far as the tallest thing a cell or a hull carries (a seed on a hull)
         EXPECT_NEAR(b.spring->max_opening_m,
-                    (std::max(0.43 * 3.2, dim(g, "largest_seed_sphere_mm") - 3.8) +
+                    (std::max(0.43 * 3.2,
+                              dim(g, "largest_seed_sphere_mm") - dim(g, "cell_floor_depth_mm")) +
                      dim(g, "largest_seed_sphere_mm") + 0.3 + 1.0 - dim(g, "rim_clearance_mm")) *
                         mm,
                     1e-12);
@@ -221,7 +258,7 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
             EXPECT_LT(p.mesh.bounds().hi.y(), 0.5 * 7.2 * mm + 1.01 * mm) << p.name;
         }
     EXPECT_EQ(part(g, "wheel").material, "ABS (cell wheel, brush bristles)");
-    EXPECT_EQ(part(g, "brush").material, "ABS (cell wheel, brush bristles)");
+    EXPECT_EQ(part(g, "brush_01").material, "ABS (cell wheel, brush bristles)");
     EXPECT_EQ(part(g, "hopper").material, "stainless steel (meter housing)");
     for (const MeterPart& p : g.parts)
         EXPECT_NE(scene::find_material(p.material), nullptr) << p.material;
@@ -234,6 +271,48 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
                 dim(g, "triangles_wheel"), dim(g, "pocket_triangles"), dim(g, "hull_triangles"),
                 dim(g, "rim_triangles"), dim(g, "triangles_brush"), dim(g, "triangles_hopper"),
                 dim(g, "triangles_guard"), dim(g, "triangles_total"), g.seeds_to_keep);
+}
+
+// The seed as the level models it lies below the rim in its cell, as the study's rule H_max < C
+// has the real seed: a multi-sphere clump keeps the flat shape (3.6 mm thick at most) and sits
+// on the 3.8 mm floor; the one-sphere seed is the volume-equivalent sphere (5.14 mm for the
+// largest), so its floor is lowered by the 1.54 mm the sphere is thicker, the opening and the
+// slot unchanged. The brush and the guard then close to the 0.5 mm minimum over the rim web.
+// A cell shallower than the seed is thick keeps them up by the excess + 0.3 mm.
+TEST(CellWheelGeometry, TheLevelsSeedSitsBelowTheRimAndTheBrushClosesOverTheWeb) {
+    const MeterGeometry g1 = build();
+    auto clump = build_cell_wheel_geometry(make_scene(), GeometryOptions{8});
+    ASSERT_TRUE(clump.ok()) << clump.error().message;
+    const MeterGeometry& g8 = clump.value();
+    const double sphere = std::cbrt(6.5 * 5.8 * 3.6);
+    EXPECT_NEAR(dim(g1, "seated_seed_height_mm"), sphere, 1e-9);
+    EXPECT_NEAR(dim(g8, "seated_seed_height_mm"), 3.6, 1e-9);
+    EXPECT_NEAR(dim(g8, "largest_seed_thickness_mm"), 3.6, 1e-9);
+    EXPECT_NEAR(dim(g1, "cell_floor_depth_mm"), 3.8 + sphere - 3.6, 1e-9);
+    EXPECT_NEAR(dim(g8, "cell_floor_depth_mm"), 3.8, 1e-12);
+    for (const MeterGeometry* g : {&g1, &g8}) {
+        EXPECT_NEAR(dim(*g, "rim_clearance_mm"), 0.5, 1e-12);
+        EXPECT_NEAR(dim(*g, "guard_gap_mm"), 0.5, 1e-12);
+        // the slot and the opening are the scene's
+        EXPECT_NEAR(dim(*g, "cell_opening_mm"), 6.2 + 3.8 / std::tan(35 * pi / 180) - 3.1, 1e-9);
+        EXPECT_NEAR(dim(*g, "storage_depth_mm"),
+                    3.8 - (3.8 / std::tan(35 * pi / 180) - 3.1) * std::tan(35 * pi / 180), 1e-9);
+    }
+    EXPECT_LT(signed_volume(part(g1, "wheel").mesh), signed_volume(part(g8, "wheel").mesh));
+    for (const int spheres : {1, 8}) {
+        auto shallow = build_cell_wheel_geometry(
+            make_scene([](auto& p) { p.geometry.cell_depth_mm = 3.0; }), GeometryOptions{spheres});
+        ASSERT_TRUE(shallow.ok()) << shallow.error().message;
+        EXPECT_NEAR(dim(shallow.value(), "rim_clearance_mm"), 3.6 - 3.0 + 0.3, 1e-9) << spheres;
+    }
+    bool lowered = false, flat = false;
+    for (const std::string& a : g1.assumptions)
+        lowered |= a.find("storage floor 5.34 mm deep instead of 3.8 mm") != std::string::npos;
+    for (const std::string& a : g8.assumptions) {
+        flat |= a.find("lying flat, its thickness 3.6 mm") != std::string::npos;
+        EXPECT_EQ(a.find("storage floor"), std::string::npos) << a;
+    }
+    EXPECT_TRUE(lowered && flat) << "the floor and the clearance state their basis";
 }
 
 TEST(CellWheelGeometry, WheelIsClosedOutwardGenusZeroWithoutDegenerateTriangles) {
@@ -278,11 +357,13 @@ TEST(CellWheelGeometry, PocketsSitInTheCellsInPassingOrder) {
     const MeterGeometry g = build([](auto& p) { p.geometry.rows = 2; });
     ASSERT_EQ(g.pockets.size(), 40u);
     const double R = 0.06, C = 3.8 * mm, T = 3.0 * mm;
+    const double Cf = floor_depth(g);
+    EXPECT_NEAR(Cf, C + sphere_excess_mm * mm, 1e-12);
     const auto& wheel = part(g, "wheel");
     for (const Pocket& pk : g.pockets) {
         EXPECT_EQ(pk.index, pk.row * 20 + (pk.index % 20));
         EXPECT_EQ(pk.part, 0);
-        EXPECT_NEAR(radius_xz(pk.centre_m), R - C + 0.5 * T, 1e-12);
+        EXPECT_NEAR(radius_xz(pk.centre_m), R - Cf + 0.5 * T, 1e-12);
         EXPECT_NEAR(pk.centre_m.y(), (pk.row - 0.5) * 52 * mm, 1e-12);
         EXPECT_NEAR(pk.capture_radius_m, 0.5 * dim(g, "cell_opening_mm") * mm, 1e-15);
         // Pocket k reaches the release angle k-th: half a pitch before it at t = 0.
@@ -303,8 +384,10 @@ TEST(CellWheelGeometry, PocketsSitInTheCellsInPassingOrder) {
         double at = std::atan2(Vec3(ct.x(), 0, ct.z()).dot(side), Vec3(ct.x(), 0, ct.z()).dot(ref));
         double want = std::fmod(pk.phase0_rad + g.rotor.omega_rad_s * t, 2 * pi);
         EXPECT_NEAR(std::fmod(at + 2 * pi, 2 * pi), want, 1e-9);
-        // A floor outline surrounds it: 16 outline points + the fan centre at depth C.
-        EXPECT_EQ(floor_of(g, pk, C).size(), 17u);
+        // A floor outline surrounds it: 16 outline points + the fan centre at the floor depth;
+        // the slot's ramp ends at depth C at the cell's two ends across the axle.
+        EXPECT_EQ(floor_of(g, pk, Cf).size(), 17u);
+        EXPECT_EQ(floor_of(g, pk, C).size(), 2u);
     }
     // Zones in the order a pocket meets them; the drop point is the wheel bottom.
     EXPECT_EQ(g.fill_start_rad, 0.0);
@@ -369,17 +452,19 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
         return std::array<double, 3>{umin, umax, ymax};
     };
     {
-        const auto e = extents(base, 3.8 * mm);
+        const double Cf = floor_depth(base);
+        const auto e = extents(base, Cf);
         EXPECT_NEAR(e[0], -3.1 * mm, 1e-9);
         EXPECT_NEAR(e[1], 3.1 * mm, 1e-9);
         EXPECT_NEAR(e[2], 3.6 * mm, 1e-9);
         const MeterGeometry gl = build([](auto& p) { p.geometry.cell_length_mm = 8.0; });
-        EXPECT_NEAR(extents(gl, 3.8 * mm)[2], 4.0 * mm, 1e-9);
+        EXPECT_NEAR(extents(gl, Cf)[2], 4.0 * mm, 1e-9);
         const MeterGeometry gw = build([](auto& p) { p.geometry.cell_width_mm = 5.8; });
-        EXPECT_NEAR(extents(gw, 3.8 * mm)[0], -2.9 * mm, 1e-9);
+        EXPECT_NEAR(extents(gw, Cf)[0], -2.9 * mm, 1e-9);
         const MeterGeometry gd = build([](auto& p) { p.geometry.cell_depth_mm = 4.2; });
-        EXPECT_TRUE(floor_of(gd, gd.pockets[0], 3.8 * mm).empty());
-        EXPECT_EQ(floor_of(gd, gd.pockets[0], 4.2 * mm).size(), 17u); // floor further from the rim
+        EXPECT_TRUE(floor_of(gd, gd.pockets[0], Cf).empty());
+        EXPECT_EQ(floor_of(gd, gd.pockets[0], (4.2 + sphere_excess_mm) * mm).size(),
+                  17u); // floor further from the rim
         EXPECT_LT(radius_xz(gd.pockets[0].centre_m), radius_xz(p0.centre_m));
         EXPECT_LT(signed_volume(part(gd, "wheel").mesh), signed_volume(part(base, "wheel").mesh));
     }
@@ -450,32 +535,31 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
             const Vec3 a(std::sin(pi / 6), 0, std::cos(pi / 6));
             const double dist = dim(g, "brush_axis_distance_mm") * mm;
             double r = 0;
-            for (const Vec3& v : part(g, "brush").mesh.vertices())
-                r = std::max(r, std::hypot(v.x() - dist * a.x(), v.z() - dist * a.z()));
+            for (const MeterPart* t : brush_tufts(g))
+                for (const Vec3& v : t->mesh.vertices())
+                    r = std::max(r, std::hypot(v.x() - dist * a.x(), v.z() - dist * a.z()));
             return r;
         };
         // The envelope (40 - 2.5 cut) stands the clearance above the rim when closed.
         EXPECT_NEAR(brush_radius(base), 37.5 * mm, 1e-9);
         double lowest = 1e9;
-        for (const Vec3& v : part(base, "brush").mesh.vertices())
-            lowest = std::min(lowest, std::hypot(v.x(), v.z()));
+        for (const MeterPart* t : brush_tufts(base))
+            for (const Vec3& v : t->mesh.vertices())
+                lowest = std::min(lowest, std::hypot(v.x(), v.z()));
         EXPECT_NEAR(lowest, (60 + dim(base, "rim_clearance_mm")) * mm, 1e-5); // facets of 4 deg
         const MeterGeometry g = build([](auto& p) { p.geometry.brush_diameter_mm = 100; });
         EXPECT_NEAR(brush_radius(g), 47.5 * mm, 1e-9);
         EXPECT_NEAR(dim(g, "brush_axis_distance_mm"), 60 + dim(g, "rim_clearance_mm") + 47.5, 1e-9);
-        // The clearance lets the largest seed (means + 2 sd: 6.5 x 5.8 x 3.6 mm) pass seated as
-        // one volume-equivalent sphere in the 3.8 mm deep cell, but not a seed riding on it.
-        const double big = std::cbrt(6.5 * 5.8 * 3.6);
-        EXPECT_NEAR(dim(base, "rim_clearance_mm"), big - 3.8 + 0.3, 1e-9);
-        EXPECT_LT(dim(base, "rim_clearance_mm"), 2.0); // the thinnest seed, 2.0 mm
+        // The largest seed's sphere seated on the lowered floor is below the rim: the brush
+        // closes to the 0.5 mm minimum, below the thinnest seed (2.0 mm) on the rim web.
+        EXPECT_NEAR(dim(base, "rim_clearance_mm"), 0.5, 1e-12);
+        EXPECT_LT(dim(base, "rim_clearance_mm"), 2.0);
         EXPECT_NEAR(dim(base, "guard_gap_mm"), dim(base, "rim_clearance_mm"), 1e-12);
-        const MeterGeometry gc = build([](auto& p) { p.geometry.cell_depth_mm = 5.5; });
-        EXPECT_NEAR(dim(gc, "rim_clearance_mm"), 0.5, 1e-12);
         EXPECT_GT(g.readout_rad, base.readout_rad);
-        const double w = part(base, "brush").motion.angular_velocity(0).y();
+        const double w = part(base, "brush_01").motion.angular_velocity(0).y();
         EXPECT_NEAR(w * 0.040, 1.7 * base.rotor.omega_rad_s * R, 1e-12); // surface speed ratio
         const MeterGeometry gr = build([](auto& p) { p.geometry.brush_speed_ratio = 2.0; });
-        EXPECT_NEAR(part(gr, "brush").motion.angular_velocity(0).y(), w * 2.0 / 1.7, 1e-12);
+        EXPECT_NEAR(part(gr, "brush_07").motion.angular_velocity(0).y(), w * 2.0 / 1.7, 1e-12);
         EXPECT_GT(w, 0.0); // same sense as the wheel: the brush surface runs back at the contact
     }
     // seed_layer_height_mm (operating block): a taller layer, taller hopper, more seeds.
@@ -658,10 +742,10 @@ TEST(CellWheelGeometry, SeedDroppedOverACellSettlesInItsPocket) {
     const Vec3 p = sim->position(*id);
     EXPECT_LT(sim->velocity(*id).norm(), 1e-3) << "at rest";
     EXPECT_LT((p - top->centre_m).norm(), top->capture_radius_m) << "in the pocket";
-    // Below the rim, on the floor (C = 3.8 mm, the sphere 4.33 mm across): its centre about
-    // C - r below the rim.
+    // Below the rim, on the floor (lowered to 5.34 mm for the sphere, 4.33 mm across): its centre
+    // about that depth - r below the rim.
     EXPECT_LT(radius_xz(p), 0.06 - 1.0 * mm);
-    EXPECT_NEAR(radius_xz(p), 0.06 - 3.8 * mm + radius, 0.3 * mm);
+    EXPECT_NEAR(radius_xz(p), 0.06 - floor_depth(g) + radius, 0.3 * mm);
     std::printf("seed settled %.3f mm from the pocket centre (capture radius %.2f mm), %.3f mm "
                 "below the rim\n",
                 (p - top->centre_m).norm() / mm, top->capture_radius_m / mm,
@@ -700,8 +784,11 @@ Result<TurningScene> turning_scene(const MeterGeometry& g, const std::set<std::s
     if (!sim)
         return sim.error();
     for (const MeterPart& p : g.parts) {
-        // "guard" selects every sprung guard segment (guard_01, guard_02, ...).
-        if (!parts.count(p.name) && !(parts.count("guard") && p.name.rfind("guard_", 0) == 0))
+        // "guard" selects every sprung guard segment (guard_01, guard_02, ...), "brush" every
+        // brush tuft (brush_01, ...).
+        const bool guard = parts.count("guard") && p.name.rfind("guard_", 0) == 0;
+        const bool brush = parts.count("brush") && p.name.rfind("brush_", 0) == 0;
+        if (!parts.count(p.name) && !guard && !brush)
             continue;
         dem::WallOptions wo;
         wo.name = p.name;
@@ -823,7 +910,7 @@ TEST(CellWheelGeometry, SeatedSeedRidesUnderTheGuardAndIsReleasedAtTheOutlet) {
         if (p.phase0_rad > g.readout_rad && (!pk || p.phase0_rad < pk->phase0_rad))
             pk = &p;
     ASSERT_NE(pk, nullptr);
-    const double R = 0.06, C = 3.8 * mm;
+    const double R = 0.06, C = floor_depth(g);
     const Vec3 radial = Vec3(pk->centre_m.x(), 0, pk->centre_m.z()).normalized();
     const Vec3 start = radial * (R - C + s->radius_m + 0.05 * mm) + Vec3(0, pk->centre_m.y(), 0);
     const Vec3 v0 = part(g, "wheel").motion.velocity_at(0.0, start);
@@ -844,11 +931,11 @@ TEST(CellWheelGeometry, SeatedSeedRidesUnderTheGuardAndIsReleasedAtTheOutlet) {
 
 // What the scene's cell holds at dem_coarse: the one-sphere seed is the volume-equivalent
 // sphere, 4.33 mm for the mean seed (5.8 x 4.7 x 3.0) and 5.14 mm for the largest (means + 2 sd),
-// both thicker than the flat seed's 3.0 mm, so seated on the floor of the 3.8 mm deep cell they
-// stand proud of the rim (0.53 and 1.34 mm); the closed brush and the guard keep 0.3 mm over the
-// largest, so a seated seed never carries the brush's spring and a second seed on it (> 4 mm
-// proud) always meets the brush.
-TEST(CellWheelGeometry, SeatedSpheresStandProudBelowTheClosedBrush) {
+// both thicker than the flat seed, so the floor is lowered by 1.54 mm (to 5.34 mm): seated on it
+// they lie below the rim (1.0 and 0.2 mm, the latter the study's C - H_max), so a seated seed
+// never pushes what rests on the rim web and a second seed on it (> 4 mm proud) meets the brush
+// 0.5 mm above the rim.
+TEST(CellWheelGeometry, SeatedSpheresLieBelowTheRimUnderTheClosedBrush) {
     const MeterGeometry g = build();
     const Pocket* top = &g.pockets[0];
     for (const Pocket& p : g.pockets)
@@ -873,9 +960,10 @@ TEST(CellWheelGeometry, SeatedSpheresStandProudBelowTheClosedBrush) {
                     2 * r / mm, proud.back() / mm, clearance / mm);
     }
     // on the floor: 2 r - C above the rim, less the Hertz overlap
-    EXPECT_NEAR(proud[0], std::cbrt(5.8 * 4.7 * 3.0) * mm - 3.8 * mm, 0.05 * mm);
-    EXPECT_NEAR(proud[1], 2 * largest - 3.8 * mm, 0.05 * mm);
-    EXPECT_NEAR(clearance - proud[1], 0.3 * mm, 0.05 * mm);
+    EXPECT_NEAR(proud[0], std::cbrt(5.8 * 4.7 * 3.0) * mm - floor_depth(g), 0.05 * mm);
+    EXPECT_NEAR(proud[1], 2 * largest - floor_depth(g), 0.05 * mm);
+    EXPECT_NEAR(proud[1], (3.6 - 3.8) * mm, 0.05 * mm); // the study's margin under the rim
+    EXPECT_NEAR(clearance - proud[1], 0.7 * mm, 0.05 * mm);
 }
 
 } // namespace

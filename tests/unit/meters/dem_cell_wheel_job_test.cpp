@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -108,14 +109,20 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
             }
     }
     std::printf("  releases: %d from a pocket read at the read-out, %d from none (%d of them "
-                "over the cell band, %d within 10 ms of a pocket's release)\n",
-                from_pocket, from_none, none_in_cell_band, none_with_a_cell);
-    std::printf("  largest openings (mm): brush %s, guard segments",
-                setting(a, "max_opening_mm_brush").c_str());
-    for (const auto& [k, v] : d.settings)
-        if (k.rfind("max_opening_mm_guard", 0) == 0)
-            std::printf(" %s", v.c_str());
-    std::printf("\n");
+                "over the cell band, %d within 10 ms of a pocket's release): %.0f %% attributed\n",
+                from_pocket, from_none, none_in_cell_band, none_with_a_cell,
+                100.0 * from_pocket / std::max(1, from_pocket + from_none));
+    for (const char* part : {"brush", "guard"}) {
+        std::printf("  largest openings (mm), %s:", part);
+        for (const auto& [k, v] : d.settings)
+            if (k.rfind(std::string("max_opening_mm_") + part, 0) == 0)
+                std::printf(" %s", v.c_str());
+        std::printf("\n");
+    }
+    // The releases come from the cells: seeds resting on the rim web between the cells no longer
+    // ride past the brush and under the guard (59 % attributed before the seated sphere was
+    // kept below the rim, 93 % after).
+    EXPECT_GE(from_pocket, 0.8 * (from_pocket + from_none));
     EXPECT_GE(d.seeds_released_counted, 20);
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
     EXPECT_EQ(rep.output.spacings_m.size(), std::size_t(spacings));
@@ -125,7 +132,7 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
     EXPECT_NEAR(s.qualified_pct + s.multiple_pct + s.miss_pct, 100.0, 1e-9);
     bool brush = false, guard = false, brush_assumed = false;
     for (const auto& [k, v] : d.settings) {
-        brush |= v.find("gives way as a whole along the wheel radius") != std::string::npos;
+        brush |= v.find("each giving way on its own along the wheel radius") != std::string::npos;
         guard |= v.find("guard plate flex") != std::string::npos;
         brush_assumed |= k.rfind("assumption_", 0) == 0 &&
                          v.find("brush bristles") != std::string::npos &&

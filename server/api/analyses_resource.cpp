@@ -22,7 +22,8 @@ void analyze(const httplib::Request& req, httplib::Response& res, ApiContext& ct
 } // namespace
 
 void add_analysis_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/analyses", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/analyses", Auth::client, BodyKind::json_doc,
+                 "service/analysis_request", "service/analysis",
                  "Fit, ANOVA, reduced model and desirability optimum for a table of runs.",
                  "application/json", "", analyze});
 }

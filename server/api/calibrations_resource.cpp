@@ -325,22 +325,25 @@ Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& 
 void add_calibration_routes(std::vector<Route>& t) {
     // The request is described by schemas/calibration.schema.json; checked field by field by
     // runner::plan_calibration_json (the schema module does not embed it yet).
-    t.push_back({"POST", "/v1/calibrations", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/calibrations", Auth::client, BodyKind::json_doc, "calibration",
+                 "service/calibration_state",
                  "Create a calibration of the analytic fill model: a designed DEM sweep of one "
                  "device over geometry and operating factors (plus held-back points), every run "
                  "a job queued at once; when the last ends the fill model's rates are fitted "
                  "and stored with their error against DEM at the held-back points. Versioned per "
                  "device. Idempotency-Key honoured.",
-                 "application/json", "", create});
-    t.push_back({"GET", "/v1/calibrations", Auth::none, BodyKind::none, "", "",
-                 "List calibrations, newest first.", "application/json",
+                 "application/json", "", create, Success::created_or_replayed});
+    t.push_back({"GET", "/v1/calibrations", Auth::none, BodyKind::none, "",
+                 "service/calibration_list", "List calibrations, newest first.", "application/json",
                  "state,device,limit,cursor", list});
-    t.push_back({"GET", "/v1/calibrations/{id}", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/calibrations/{id}", Auth::none, BodyKind::none, "",
+                 "service/calibration_state",
                  "A calibration: progress, runs, and once the last run ended the fit (surface "
                  "coefficients with standard errors, fit points, held-back errors with 95 % "
                  "intervals). Jobs name it with \"calibration\": \"<id>\".",
                  "application/json", "", get_one});
-    t.push_back({"POST", "/v1/calibrations/{id}/cancel", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/calibrations/{id}/cancel", Auth::client, BodyKind::json_doc,
+                 "service/cancel_request", "service/calibration_state",
                  "Cancel every unfinished run of the calibration.", "application/json", "",
                  cancel});
 }

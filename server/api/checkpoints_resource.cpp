@@ -162,7 +162,8 @@ void get_job_checkpoint(const httplib::Request& req, httplib::Response& res, Api
 } // namespace
 
 void add_checkpoint_routes(std::vector<Route>& t) {
-    t.push_back({"PUT", "/v1/workers/checkpoint", Auth::worker, BodyKind::multipart, "", "",
+    t.push_back({"PUT", "/v1/workers/checkpoint", Auth::worker, BodyKind::multipart,
+                 "service/checkpoint_form", "service/checkpoint_stored",
                  "Store the checkpoint of a running DEM job (the latest replaces the one before); "
                  "fenced by the job's lease token (409 when the lease is not held).",
                  "application/json", "", put_checkpoint});
@@ -170,10 +171,12 @@ void add_checkpoint_routes(std::vector<Route>& t) {
                  "The checkpoint of a job this lease holds (bytes; digest in X-Checkpoint-Sha256); "
                  "404 when the job has none.",
                  "application/octet-stream", "job_id,lease_token", get_worker_checkpoint});
-    t.push_back({"POST", "/v1/workers/checkpoint/resumed", Auth::worker, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/workers/checkpoint/resumed", Auth::worker, BodyKind::json_doc,
+                 "service/resumed_request", "service/recorded",
                  "Record that the lease holder resumed the job from its checkpoint.",
                  "application/json", "", post_resumed});
-    t.push_back({"GET", "/v1/jobs/{id}/checkpoint", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/jobs/{id}/checkpoint", Auth::none, BodyKind::none, "",
+                 "service/checkpoint",
                  "What is stored of the job's latest checkpoint (attempt, simulated time, size, "
                  "sha256; null when none).",
                  "application/json", "", get_job_checkpoint});

@@ -152,7 +152,8 @@ void all_parts_stl(const httplib::Request& req, httplib::Response& res, ApiConte
 } // namespace
 
 void add_geometry_routes(std::vector<Route>& t) {
-    t.push_back({"GET", "/v1/jobs/{id}/geometry", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/jobs/{id}/geometry", Auth::none, BodyKind::none, "",
+                 "service/geometry",
                  "The job's meter as parts (name, role, material, triangles, bounds, STL link), "
                  "pockets, zones and derived dimensions; ?part=NAME answers that part as binary "
                  "STL (model/stl). ?t_s places moving parts at that time.",

@@ -14,7 +14,13 @@
 namespace sowsim::api {
 namespace {
 
-std::string schema_ref(const std::string& name) { return "#/components/schemas/" + name; }
+// "job" -> the job schema's component; "service/job_list" -> one $def of the service schema.
+std::string schema_ref(const std::string& name) {
+    const std::size_t slash = name.find('/');
+    if (slash == std::string::npos)
+        return "#/components/schemas/" + name;
+    return "#/components/schemas/" + name.substr(0, slash) + "/$defs/" + name.substr(slash + 1);
+}
 
 // "job.schema.json#/$defs/x" -> "job", "/$defs/x"; "#/$defs/x" -> "", "/$defs/x".
 std::pair<std::string, std::string> split_ref(const std::string& ref) {
@@ -92,6 +98,8 @@ std::vector<std::pair<int, const char*>> client_errors(const Route& r) {
     }
     if (r.body == BodyKind::json_doc)
         out.emplace_back(422, "The document fails its schema or the scene checks");
+    if (r.success == Success::created_or_replayed)
+        out.emplace_back(409, "The Idempotency-Key was used with another document");
     return out;
 }
 
@@ -110,11 +118,18 @@ std::string operation_id(const Route& r) {
     return id;
 }
 
-int success_status(const Route& r) {
-    const std::string path = r.path;
-    return std::string(r.method) == "POST" && (path == "/v1/jobs" || path == "/v1/trade-studies")
-               ? 201
-               : 200;
+std::vector<std::pair<int, const char*>> success_statuses(const Route& r) {
+    switch (r.success) {
+    case Success::created:
+        return {{201, "Created"}};
+    case Success::created_or_replayed:
+        return {{201, "Created"}, {200, "An earlier request with the same Idempotency-Key"}};
+    case Success::no_content:
+        return {{204, "Done"}};
+    case Success::ok:
+        break;
+    }
+    return {{200, "Success"}};
 }
 
 } // namespace
@@ -171,7 +186,7 @@ std::string openapi_json(const std::string& server_url) {
                                   {"in", "query"},
                                   {"required", false},
                                   {"schema", {{"type", "string"}}}});
-        if (std::string(r.path) == "/v1/jobs" && std::string(r.method) == "POST")
+        if (r.success == Success::created_or_replayed)
             params.push_back({{"name", "Idempotency-Key"},
                               {"in", "header"},
                               {"required", false},
@@ -193,19 +208,21 @@ std::string openapi_json(const std::string& server_url) {
             op["requestBody"] = {{"required", true},
                                  {"content", {{"application/json", {{"schema", schema}}}}}};
         } else if (r.body == BodyKind::multipart) {
-            json props = json::object();
-            props["job_id"] = {{"type", "string"}};
-            props["attempt"] = {{"type", "string"}};
-            props["worker_id"] = {{"type", "string"}};
-            props["result"] = {{"$ref", schema_ref("result")}};
-            props["trace"] = {{"type", "string"}, {"contentMediaType", "application/x-hdf5"}};
-            json schema = {{"type", "object"},
-                           {"required", json::array({"job_id", "attempt", "worker_id", "result"})},
-                           {"properties", props}};
+            // Parts that are documents or files get their own media type; the rest are text.
             json encoding = json::object();
-            encoding["result"] = {{"contentType", "application/json"}};
-            encoding["trace"] = {{"contentType", "application/x-hdf5"}};
-            json media = {{"schema", schema}, {"encoding", encoding}};
+            const json form = json::parse(schema::embedded_schema_text(schema::SchemaId::service));
+            const std::string name = r.request_schema;
+            const std::string def = name.substr(name.find('/') + 1);
+            if (form["$defs"].contains(def))
+                for (const auto& [part, spec] : form["$defs"][def]["properties"].items()) {
+                    if (spec.contains("$ref"))
+                        encoding[part] = {{"contentType", "application/json"}};
+                    else if (spec.contains("contentMediaType"))
+                        encoding[part] = {{"contentType", spec["contentMediaType"]}};
+                }
+            json media = {{"schema", {{"$ref", schema_ref(r.request_schema)}}}};
+            if (!encoding.empty())
+                media["encoding"] = encoding;
             op["requestBody"] = {{"required", true}, {"content", {{"multipart/form-data", media}}}};
         }
         json ok_content;
@@ -213,8 +230,12 @@ std::string openapi_json(const std::string& server_url) {
             ok_content[r.produces] = {{"schema", {{"$ref", schema_ref(r.response_schema)}}}};
         else
             ok_content[r.produces] = json::object();
-        op["responses"][std::to_string(success_status(r))] = {{"description", "Success"},
-                                                              {"content", ok_content}};
+        for (const auto& [status, why] : success_statuses(r)) {
+            json answer = {{"description", why}};
+            if (status != 204)
+                answer["content"] = ok_content;
+            op["responses"][std::to_string(status)] = std::move(answer);
+        }
         for (const auto& [status, why] : client_errors(r))
             op["responses"][std::to_string(status)] = {{"$ref", "#/components/responses/Problem"},
                                                        {"description", why}};

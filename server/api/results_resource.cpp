@@ -314,7 +314,7 @@ void add_result_routes(std::vector<Route>& t) {
                  "The result document of a succeeded job (404 until then).", "application/json", "",
                  get_result});
     t.push_back(
-        {"GET", "/v1/results", Auth::none, BodyKind::none, "", "",
+        {"GET", "/v1/results", Auth::none, BodyKind::none, "", "service/results_page",
          "Query results across jobs: filters metric.<name>.<op>=v and scene.<path>.<op>=v "
          "(op eq ne lt lte gt gte), sort=[-]finished_at|metric.<name>|scene.<path>, "
          "format=json|csv (CSV: next page cursor in X-Next-Cursor).",

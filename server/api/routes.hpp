@@ -27,6 +27,9 @@ class ApiContext;
 // route_table.cpp); client: the submit scope; worker: the worker scope; admin: the admin scope.
 enum class Auth { none, client, worker, admin };
 enum class BodyKind { none, json_doc, multipart };
+// The success answers a route declares: ok 200; created 201; created_or_replayed 201 for a new
+// resource and 200 when an Idempotency-Key replays an earlier one; no_content 204.
+enum class Success { ok, created, created_or_replayed, no_content };
 
 using Handler = std::function<void(const httplib::Request&, httplib::Response&, ApiContext&)>;
 
@@ -35,12 +38,15 @@ struct Route {
     const char* path;   // OpenAPI template, e.g. "/v1/jobs/{id}"
     Auth auth = Auth::none;
     BodyKind body = BodyKind::none;
-    const char* request_schema;  // name of schemas/<name>.schema.json, or "" when none
-    const char* response_schema; // likewise for the success response
+    // The body's and the success answer's schema: "<file>" for schemas/<file>.schema.json, or
+    // "<file>/<def>" for one of its $defs (service/job_list); "" when the route has none.
+    const char* request_schema;
+    const char* response_schema;
     const char* summary;
     const char* produces; // success content type
     const char* query;    // documented query parameters, comma-separated ("" when none)
     Handler handler;
+    Success success = Success::ok;
 };
 
 // The one table. Order matters only where templates overlap (first match wins in httplib).

@@ -55,9 +55,9 @@ void schema_file(const httplib::Request& req, httplib::Response& res, ApiContext
 } // namespace
 
 void add_system_routes(std::vector<Route>& t) {
-    t.push_back({"GET", "/healthz", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/healthz", Auth::none, BodyKind::none, "", "service/health",
                  "Liveness: the process answers.", "application/json", "", healthz});
-    t.push_back({"GET", "/readyz", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/readyz", Auth::none, BodyKind::none, "", "service/health",
                  "Readiness: the database answers and the server is not shutting down.",
                  "application/json", "", readyz});
     t.push_back(

@@ -75,16 +75,18 @@ void revoke_token(const httplib::Request& req, httplib::Response& res, ApiContex
 } // namespace
 
 void add_token_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/tokens", Auth::admin, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/tokens", Auth::admin, BodyKind::json_doc, "service/token_request",
+                 "service/token",
                  "Create a scoped API token (read, submit, admin, worker); the answer holds the "
                  "token, which is not stored and cannot be shown again.",
-                 "application/json", "", create_token});
-    t.push_back({"GET", "/v1/tokens", Auth::admin, BodyKind::none, "", "",
+                 "application/json", "", create_token, Success::created});
+    t.push_back({"GET", "/v1/tokens", Auth::admin, BodyKind::none, "", "service/token_list",
                  "List the API tokens (ids, names, scopes, creation and revocation; never the "
                  "tokens).",
                  "application/json", "", list_tokens});
-    t.push_back({"POST", "/v1/tokens/{id:tk_[0-9a-f]+}/revoke", Auth::admin, BodyKind::json_doc, "",
-                 "", "Revoke an API token: it stops working at once.", "application/json", "",
+    t.push_back({"POST", "/v1/tokens/{id:tk_[0-9a-f]+}/revoke", Auth::admin, BodyKind::json_doc,
+                 "service/cancel_request", "service/token",
+                 "Revoke an API token: it stops working at once.", "application/json", "",
                  revoke_token});
 }
 

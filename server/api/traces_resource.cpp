@@ -176,11 +176,12 @@ void add_trace_routes(std::vector<Route>& t) {
     t.push_back({"GET", "/v1/jobs/{id}/trace", Auth::none, BodyKind::none, "", "",
                  "The job's HDF5 trace file (layout in schemas/trace.md).", "application/x-hdf5",
                  "", download});
-    t.push_back({"GET", "/v1/jobs/{id}/trace/datasets", Auth::none, BodyKind::none, "", "",
-                 "Datasets in the trace: path, shape, dtype.", "application/json", "", datasets});
-    t.push_back({"GET", "/v1/jobs/{id}/trace/data", Auth::none, BodyKind::none, "", "",
-                 "Rows [start, start+count) of one dataset as JSON.", "application/json",
-                 "path,start,count", data});
+    t.push_back({"GET", "/v1/jobs/{id}/trace/datasets", Auth::none, BodyKind::none, "",
+                 "service/trace_datasets", "Datasets in the trace: path, shape, dtype.",
+                 "application/json", "", datasets});
+    t.push_back({"GET", "/v1/jobs/{id}/trace/data", Auth::none, BodyKind::none, "",
+                 "service/trace_data", "Rows [start, start+count) of one dataset as JSON.",
+                 "application/json", "path,start,count", data});
     t.push_back({"GET", "/v1/jobs/{id}/trace.xdmf", Auth::none, BodyKind::none, "", "",
                  "XDMF 3 sidecar of a DEM trace: its particle frames as a temporal collection "
                  "of Polyvertex grids referencing NAME.h5:/dem/frames/<n>/... (h5: the HDF5 "

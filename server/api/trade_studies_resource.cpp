@@ -276,20 +276,23 @@ void settle_running_trade_studies(ApiContext& ctx) {
 }
 
 void add_trade_study_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/trade-studies", Auth::client, BodyKind::json_doc, "trade_study", "",
+    t.push_back({"POST", "/v1/trade-studies", Auth::client, BodyKind::json_doc, "trade_study",
+                 "service/trade_study_state",
                  "Create a trade study: one scene at each fidelity level and along ladders of "
                  "time-step fraction, shear-modulus scale, spheres per seed, seeds released and "
                  "replicates; every rung is a job, all queued at once. Idempotency-Key honoured.",
-                 "application/json", "", create});
-    t.push_back({"GET", "/v1/trade-studies", Auth::none, BodyKind::none, "", "",
-                 "List trade studies, newest first.", "application/json", "state,limit,cursor",
-                 list});
-    t.push_back({"GET", "/v1/trade-studies/{id}", Auth::none, BodyKind::none, "", "",
+                 "application/json", "", create, Success::created_or_replayed});
+    t.push_back({"GET", "/v1/trade-studies", Auth::none, BodyKind::none, "",
+                 "service/trade_study_list", "List trade studies, newest first.",
+                 "application/json", "state,limit,cursor", list});
+    t.push_back({"GET", "/v1/trade-studies/{id}", Auth::none, BodyKind::none, "",
+                 "service/trade_study_state",
                  "A trade study: progress, rungs, and once the last rung finished the analysis "
                  "(indices with 95 % intervals, error against the reference, cost, Pareto fronts, "
                  "convergence per ladder); format=csv gives the trade table.",
                  "application/json", "format", get_one});
-    t.push_back({"POST", "/v1/trade-studies/{id}/cancel", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/trade-studies/{id}/cancel", Auth::client, BodyKind::json_doc,
+                 "service/cancel_request", "service/trade_study_state",
                  "Cancel every unfinished rung of the study.", "application/json", "", cancel});
 }
 

@@ -10,7 +10,6 @@ import json
 import os
 import re
 
-import contract_schemas
 
 
 class SchemaError(AssertionError):
@@ -168,7 +167,6 @@ class OpenApiValidator:
         self.unvalidated = set()
         self.undeclared = set()
         self.checked = 0
-        self.checked_by_contract = 0
 
     def route_table(self):
         return sorted((m, t) for m, t, _, _ in self.routes)
@@ -215,10 +213,5 @@ class OpenApiValidator:
             self.v.check(json.loads(body), media["schema"], self.openapi, what)
             self.checked += 1
             return
-        # No schema in the OpenAPI document: the contract's shape (service_contracts.md).
-        fallback = contract_schemas.BY_ROUTE.get((method, template))
-        if fallback is None:
-            self.unvalidated.add((method, template, status))
-            return
-        self.v.check(json.loads(body), fallback, {}, what + " (contract schema)")
-        self.checked_by_contract += 1
+        # A JSON answer whose route names no schema: every-route tests fail on these.
+        self.unvalidated.add((method, template, status))

@@ -505,19 +505,45 @@ def checkpoint_routes_answer():
 
 
 @cases.case
+def calibration_routes_answer():
+    """The calibration routes answer and match their schemas (the fit itself:
+    calibrations_test.py). Cancelled at once, so no DEM run is waited for."""
+    base = harness.example_document("pickup_finger")
+    base.pop("fidelity", None)
+    base.pop("replicates", None)
+    body = {"name": "api check", "base": base,
+            "factors": [{"name": "splint", "pointer": "/scene/geometry/splint_length_mm",
+                         "low": 62, "high": 82}],
+            "design": {"type": "full_factorial_2", "center_points": 1}}
+    r = S.post("/v1/calibrations", body)
+    assert r.status == 201, (r.status, r.body[:300])
+    cid = r.json()["id"]
+    assert cid in [c["id"] for c in S.get("/v1/calibrations").json()["items"]]
+    assert S.get("/v1/calibrations/" + cid).json()["device"] == "pickup_finger"
+    r = S.post("/v1/calibrations/%s/cancel" % cid, {})
+    assert r.status == 200 and r.json()["state"] == "cancelled", (r.status, r.body[:300])
+    expect_problem(S.get("/v1/calibrations/c_0000000000000"), (404,))
+
+
+@cases.case
 def every_route_exercised():
     table = set(S.validator.route_table())
     # The dashboard's static files are not API routes.
     api = {(m, t) for m, t in table if t.startswith("/v1/") or t in ("/healthz", "/readyz", "/metrics")}
     missing = sorted(api - S.exercised)
     v = S.validator
+    print("  %d routes; %d answers validated against the schemas their routes name in openapi.json"
+          % (len(api), v.checked))
+    # One source of truth: every JSON answer is checked against the schema its route declares
+    # (schemas/*.schema.json through /v1/openapi.json), and every 2xx status is declared.
+    problems = []
+    if missing:
+        problems.append("routes never exercised: %s" % missing)
     if v.unvalidated:
-        print("  JSON answers with no schema in openapi.json nor in the contract: %s" % sorted(v.unvalidated))
+        problems.append("JSON answers whose route names no schema: %s" % sorted(v.unvalidated))
     if v.undeclared:
-        print("  2xx statuses missing from openapi.json: %s" % sorted(v.undeclared))
-    print("  %d routes; answers validated: %d against openapi.json/schemas, %d against the contract's shapes"
-          % (len(api), v.checked, v.checked_by_contract))
-    assert not missing, "routes never exercised: %s" % missing
+        problems.append("2xx statuses missing from openapi.json: %s" % sorted(v.undeclared))
+    assert not problems, "; ".join(problems)
 
 
 def main():

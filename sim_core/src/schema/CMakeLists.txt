@@ -1,7 +1,8 @@
 # sowsim_schema: JSON Schema subset validator + the schemas of schemas/ embedded at build time.
 set(SOWSIM_SCHEMA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../../schemas)
 set(SOWSIM_SCHEMA_FILES scene.schema.json job.schema.json result.schema.json error.schema.json
-                        sweep.schema.json trade_study.schema.json)
+                        sweep.schema.json trade_study.schema.json service.schema.json
+                        calibration.schema.json)
 set(schema_paths "")
 foreach(name IN LISTS SOWSIM_SCHEMA_FILES)
   list(APPEND schema_paths ${SOWSIM_SCHEMA_DIR}/${name})

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <regex>
 #include <set>
@@ -87,13 +88,30 @@ TEST(RouteTable, OpenApiReferencesResolveInsideTheDocument) {
         };
     walk(doc, "");
     EXPECT_GT(refs, 50); // the scene's $defs alone give dozens
-    for (const char* name : {"job", "scene", "result", "error", "sweep", "trade_study"})
+    for (const char* name :
+         {"job", "scene", "result", "error", "sweep", "trade_study", "service", "calibration"})
         EXPECT_TRUE(doc["components"]["schemas"].contains(name)) << name;
     // A route with a JSON body declares the 4XX answers the HTTP layer gives before its handler.
     const auto& post_jobs = doc["paths"]["/v1/jobs"]["post"]["responses"];
     for (const char* status : {"400", "401", "403", "413", "415", "422"})
         EXPECT_TRUE(post_jobs.contains(status)) << status;
     EXPECT_FALSE(doc["paths"]["/healthz"]["get"]["responses"].contains("401"));
+}
+
+// One source of truth for the wire: every JSON body and every JSON answer (worker protocol
+// included) names its schema, so the OpenAPI document renders it and the integration tests
+// validate each answer against it. The API description itself is the one exception.
+TEST(RouteTable, EveryJsonBodyAndAnswerNamesItsSchema) {
+    for (const auto& r : api::route_table()) {
+        const std::string what = std::string(r.method) + " " + r.path;
+        if (r.body != api::BodyKind::none) {
+            EXPECT_NE(std::string(r.request_schema), "") << what << " takes a body";
+        }
+        if (std::string(r.produces) == "application/json" && what != "GET /v1/openapi.json" &&
+            r.success != api::Success::no_content) {
+            EXPECT_NE(std::string(r.response_schema), "") << what << " answers JSON";
+        }
+    }
 }
 
 TEST(RouteTable, EveryNamedSchemaExists) {
@@ -104,11 +122,20 @@ TEST(RouteTable, EveryNamedSchemaExists) {
             if (!*name)
                 continue;
             ++named;
-            EXPECT_TRUE(std::filesystem::exists(dir / (std::string(name) + ".schema.json")))
+            const std::string text = name;
+            const std::string file = text.substr(0, text.find('/'));
+            const std::filesystem::path path = dir / (file + ".schema.json");
+            ASSERT_TRUE(std::filesystem::exists(path))
                 << r.method << " " << r.path << " names " << name;
+            if (file != text) {
+                std::ifstream in(path);
+                const auto schema = nlohmann::json::parse(in);
+                EXPECT_TRUE(schema["$defs"].contains(text.substr(file.size() + 1)))
+                    << r.method << " " << r.path << " names " << name;
+            }
         }
     }
-    EXPECT_GE(named, 2); // job (request of POST /v1/jobs) and result at least
+    EXPECT_GE(named, 40); // every JSON body and answer of the service and worker protocol
     EXPECT_TRUE(std::filesystem::exists(dir / "error.schema.json")); // every error response
 }
 

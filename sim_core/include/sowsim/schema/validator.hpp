@@ -33,7 +33,9 @@ namespace sowsim::schema {
     X(result, "result.schema.json")                                                                \
     X(error, "error.schema.json")                                                                  \
     X(sweep, "sweep.schema.json")                                                                  \
-    X(trade_study, "trade_study.schema.json")
+    X(trade_study, "trade_study.schema.json")                                                      \
+    X(service, "service.schema.json")                                                              \
+    X(calibration, "calibration.schema.json")
 
 enum class SchemaId {
 #define SOWSIM_SCHEMA_ENUM(id, file) id,

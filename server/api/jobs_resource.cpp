@@ -1,8 +1,8 @@
 // /v1/jobs: submit (idempotent with Idempotency-Key), get, list, cancel, events.
 #include "api/calibrations.hpp"
 #include "api/context.hpp"
+#include "api/job_end.hpp"
 #include "api/routes.hpp"
-#include "api/trade_studies.hpp"
 
 #include <httplib.h>
 
@@ -169,8 +169,7 @@ void cancel_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     auto job = ctx.store.cancel_job(req.matches[1].str());
     if (!job)
         return send_error(res, job.error());
-    trade_study_job_finished(ctx, req.matches[1].str());
-    calibration_job_finished(ctx, req.matches[1].str());
+    job_ended(ctx, req.matches[1].str());
     send_json(res, 200, job_json(*job, true));
 }
 

@@ -10,6 +10,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <mutex>
 
 namespace sowsim::api {
@@ -140,10 +141,17 @@ void run_due_schedules(ApiContext& ctx) {
         run.detail_json = "{}";
         bool overlap = false;
         if (auto last = ctx.store.latest_sweep_of_schedule(s.id); last && *last) {
-            auto fresh = refresh_sweep(ctx, (*last)->id);
-            overlap = fresh && fresh->state == "running";
+            // The overlap is a design run still unfinished, read from the runs themselves: a
+            // sweep whose runs all ended but whose settle has not happened yet (or failed) does
+            // not hold the schedule back.
+            const db::SweepRecord& sweep = **last;
+            overlap = sweep.state == "running" &&
+                      std::any_of(sweep.runs_by_state.begin(), sweep.runs_by_state.end(),
+                                  [](const auto& row) {
+                                      return !db::is_terminal(row.first) && row.second > 0;
+                                  });
             if (overlap)
-                run.detail_json = json{{"running_sweep_id", (*last)->id}}.dump();
+                run.detail_json = json{{"running_sweep_id", sweep.id}}.dump();
         }
         if (overlap) {
             run.outcome = "skipped_overlap";

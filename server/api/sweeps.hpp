@@ -1,6 +1,6 @@
 // sowsim::api internal — designed sweeps, shared by the sweep routes and the schedules that
-// create sweeps: expansion of a sweep request into validated job documents, the lazy one-time
-// analysis when every run is terminal, and the JSON views.
+// create sweeps: expansion of a sweep request into validated job documents, the one-time
+// analysis when the last run ends, and the JSON views.
 #pragma once
 
 #include "api/context.hpp"
@@ -18,9 +18,13 @@ Result<CreatedSweep> create_sweep_from_body(ApiContext& ctx, const std::string& 
                                             std::optional<std::string> schedule_id);
 // Validates a sweep document without storing anything (schedule templates).
 Result<void> check_sweep_body(ApiContext& ctx, const std::string& body);
-// When every design run is terminal and no analysis is stored yet: computes and stores it (and
-// queues the verification job if the spec asks). Returns the sweep as it is afterwards.
-Result<db::SweepRecord> refresh_sweep(ApiContext& ctx, const std::string& sweep_id);
+// Called when a job reached a terminal state: when it was the last unfinished design run of a
+// running sweep, the analysis is computed and stored once (and the verification job queued if
+// the spec asks).
+void sweep_job_finished(ApiContext& ctx, const std::string& job_id);
+// The same for every running sweep: at start-up (runs that ended while the server was down, or
+// whose settle failed) and for the paths that end runs without naming them (reaped leases).
+void settle_running_sweeps(ApiContext& ctx);
 json sweep_json(const db::SweepRecord& sweep, bool full);
 
 // Fires every due schedule once (overlap policy skip); called by the scheduler thread.

@@ -1,5 +1,7 @@
-// /v1/sweeps: create (design expanded into jobs in one transaction), get (progress; analysis
-// once every run is terminal), list, cancel, runs and analysis as JSON or CSV.
+// /v1/sweeps: create (design expanded into jobs in one transaction), get (progress; the analysis
+// once every run is terminal), list, cancel, runs and analysis as JSON or CSV. The analysis is
+// computed by sweep_job_finished, which the paths that end a job call, never by a GET: reads do
+// not write.
 #include "api/routes.hpp"
 #include "api/sweeps.hpp"
 
@@ -232,27 +234,19 @@ Result<CreatedSweep> create_sweep_from_body(ApiContext& ctx, const std::string& 
     return CreatedSweep{std::move(*rec), created};
 }
 
-Result<db::SweepRecord> refresh_sweep(ApiContext& ctx, const std::string& sweep_id) {
-    auto sweep = ctx.store.get_sweep(sweep_id);
-    if (!sweep || sweep->state != "running")
-        return sweep;
-    std::int64_t pending = 0;
-    for (const auto& [state, n] : sweep->runs_by_state)
-        if (!db::is_terminal(state))
-            pending += n;
-    if (pending > 0 || !ctx.bridges.analyze_sweep)
-        return sweep;
-    auto runs = ctx.store.sweep_runs(sweep_id);
-    if (!runs)
-        return runs.take_error();
-    const json spec = json::parse(sweep->spec_json, nullptr, false);
+namespace {
+
+// The run table doe::analyze_sweep_json reads: each design run's state and its numeric metrics
+// (only the requested responses when the spec names some).
+json analysis_table(const db::SweepRecord& sweep, const std::vector<db::SweepRun>& runs) {
+    const json spec = json::parse(sweep.spec_json, nullptr, false);
     std::set<std::string> responses;
     if (spec.contains("responses") && spec["responses"].is_array())
         for (const auto& r : spec["responses"])
             if (r.is_string())
                 responses.insert(r.get<std::string>());
     json table = json::array();
-    for (const auto& r : *runs) {
+    for (const auto& r : runs) {
         if (r.run < 1)
             continue;
         json values = json::object();
@@ -265,40 +259,92 @@ Result<db::SweepRecord> refresh_sweep(ApiContext& ctx, const std::string& sweep_
         }
         table.push_back({{"run", r.run}, {"state", db::to_string(r.state)}, {"values", values}});
     }
-    auto analysis = ctx.bridges.analyze_sweep(sweep->spec_json, json{{"runs", table}}.dump());
+    return table;
+}
+
+// The verification job at the analysis' optimum, when the sweep asked for one; otherwise no job.
+// A document the optimum cannot make is the sweep's analysis_error.
+void plan_verification(ApiContext& ctx, const db::SweepRecord& sweep, const json& analysis,
+                       std::optional<db::NewJob>& job_out, std::optional<std::string>& error_out) {
+    const bool wanted = json::parse(sweep.spec_json, nullptr, false).contains("verification");
+    if (!wanted || !analysis.contains("verification") || !analysis["verification"].is_object() ||
+        !analysis["verification"].contains("set"))
+        return;
+    auto doc = ctx.bridges.apply_factors(sweep.base_json,
+                                         json{{"set", analysis["verification"]["set"]}}.dump());
+    if (!doc) {
+        error_out = Problem::from(doc.take_error()).to_json();
+        return;
+    }
+    json d = json::parse(*doc, nullptr, false);
+    if (analysis["verification"].contains("replicates"))
+        d["replicates"] = analysis["verification"]["replicates"];
+    json tags = d.contains("tags") && d["tags"].is_array() ? d["tags"] : json::array();
+    if (std::find(tags.begin(), tags.end(), "verification") == tags.end())
+        tags.push_back("verification");
+    d["tags"] = tags;
+    auto job = job_from_document(ctx, d.dump());
+    if (job)
+        job_out = std::move(*job);
+    else
+        error_out = Problem::from(prefixed(job.take_error(), "/verification")).to_json();
+}
+
+// Computes and stores the analysis of a running sweep whose design runs are all terminal (and
+// queues its verification job). complete_sweep stores once, so two callers racing on the last
+// runs leave one analysis and at most one verification job.
+void settle_sweep(ApiContext& ctx, const std::string& sweep_id) {
+    if (!ctx.bridges.analyze_sweep)
+        return;
+    auto sweep = ctx.store.get_sweep(sweep_id);
+    if (!sweep || sweep->state != "running")
+        return;
+    for (const auto& [state, n] : sweep->runs_by_state)
+        if (!db::is_terminal(state) && n > 0)
+            return;
+    auto runs = ctx.store.sweep_runs(sweep_id);
+    if (!runs)
+        return; // the store is failing: the start-up settle retries
     std::optional<std::string> analysis_json, error_json;
     std::optional<db::NewJob> verification;
-    if (analysis) {
-        analysis_json = *analysis;
-        const json a = json::parse(*analysis, nullptr, false);
-        // Verification runs only when the sweep asked for them (spec "verification").
-        const bool wanted = json::parse(sweep->spec_json, nullptr, false).contains("verification");
-        if (wanted && a.contains("verification") && a["verification"].is_object() &&
-            a["verification"].contains("set")) {
-            auto doc = ctx.bridges.apply_factors(sweep->base_json,
-                                                 json{{"set", a["verification"]["set"]}}.dump());
-            if (doc) {
-                json d = json::parse(*doc, nullptr, false);
-                if (a["verification"].contains("replicates"))
-                    d["replicates"] = a["verification"]["replicates"];
-                json tags = d.contains("tags") && d["tags"].is_array() ? d["tags"] : json::array();
-                if (std::find(tags.begin(), tags.end(), "verification") == tags.end())
-                    tags.push_back("verification");
-                d["tags"] = tags;
-                auto job = job_from_document(ctx, d.dump());
-                if (job)
-                    verification = std::move(*job);
-                else
-                    error_json =
-                        Problem::from(prefixed(job.take_error(), "/verification")).to_json();
-            } else {
-                error_json = Problem::from(doc.take_error()).to_json();
-            }
+    // The caller is a job end that is already recorded: nothing here may turn it into a
+    // failure, so an analysis that throws is stored as the sweep's analysis_error.
+    try {
+        auto analysis = ctx.bridges.analyze_sweep(
+            sweep->spec_json, json{{"runs", analysis_table(*sweep, *runs)}}.dump());
+        if (analysis) {
+            analysis_json = *analysis;
+            plan_verification(ctx, *sweep, json::parse(*analysis), verification, error_json);
+        } else {
+            error_json = Problem::from(analysis.error()).to_json();
         }
-    } else {
-        error_json = Problem::from(analysis.error()).to_json();
+    } catch (const std::exception& ex) {
+        analysis_json.reset();
+        verification.reset();
+        error_json =
+            Problem::of("internal", std::string("sweep analysis failed: ") + ex.what()).to_json();
     }
-    return ctx.store.complete_sweep(sweep_id, analysis_json, error_json, std::move(verification));
+    (void)ctx.store.complete_sweep(sweep_id, analysis_json, error_json, std::move(verification));
+}
+
+} // namespace
+
+void sweep_job_finished(ApiContext& ctx, const std::string& job_id) {
+    auto id = ctx.store.finished_running_sweep_of_job(job_id);
+    if (id && *id)
+        settle_sweep(ctx, **id);
+}
+
+void settle_running_sweeps(ApiContext& ctx) {
+    std::optional<std::int64_t> before;
+    do {
+        auto page = ctx.store.list_sweeps(std::string("running"), std::nullopt, 100, before);
+        if (!page)
+            return;
+        for (const auto& sweep : page->items)
+            settle_sweep(ctx, sweep.id);
+        before = page->next_before_seq;
+    } while (before);
 }
 
 json sweep_json(const db::SweepRecord& s, bool full) {
@@ -369,7 +415,7 @@ void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx
 }
 
 void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    auto s = refresh_sweep(ctx, req.matches[1].str());
+    auto s = ctx.store.get_sweep(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
     json body = sweep_json(*s, true);
@@ -505,7 +551,7 @@ void analysis(const httplib::Request& req, httplib::Response& res, ApiContext& c
     if (format != "json" && format != "csv")
         return send_problem(
             res, Problem::at("bad_request", "/query/format", "format must be json or csv"));
-    auto s = refresh_sweep(ctx, req.matches[1].str());
+    auto s = ctx.store.get_sweep(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
     if (!s->analysis_json) {

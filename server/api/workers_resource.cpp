@@ -4,8 +4,7 @@
 // complete wins), fail (retry with backoff until max_attempts).
 #include "api/context.hpp"
 #include "api/routes.hpp"
-#include "api/calibrations.hpp"
-#include "api/trade_studies.hpp"
+#include "api/job_end.hpp"
 
 #include <httplib.h>
 
@@ -128,8 +127,13 @@ void heartbeat(const httplib::Request& req, httplib::Response& res, ApiContext& 
     if (!answers)
         return send_error(res, answers.error());
     json out = json::array();
-    for (const auto& a : *answers)
+    for (const auto& a : *answers) {
+        // A cancel answer means this beat marked the job cancelled: it may have been its
+        // group's last unfinished job.
+        if (a.action == db::HeartbeatAction::cancel)
+            job_ended(ctx, a.id);
         out.push_back({{"id", a.id}, {"action", db::to_string(a.action)}});
+    }
     send_json(res, 200,
               {{"jobs", std::move(out)},
                {"lease_seconds", static_cast<double>(ctx.settings.lease_ms) / 1000.0}});
@@ -324,8 +328,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return;
     case db::CompleteOutcome::recorded: {
         ctx.metrics.jobs_completed.fetch_add(1);
-        trade_study_job_finished(ctx, done.job_id);
-        calibration_job_finished(ctx, done.job_id);
+        job_ended(ctx, done.job_id);
         if (out->job.started_at && out->job.finished_at)
             ctx.metrics.job_duration_s.observe(
                 static_cast<double>(*out->job.finished_at - *out->job.started_at) * 1e-3);
@@ -338,6 +341,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
                                       "job " + done.job_id + " already has a recorded result"));
         return;
     case db::CompleteOutcome::not_active:
+        job_ended(ctx, done.job_id); // the user's cancel may have just won over this result
         send_problem(res, Problem::at("conflict", "/job_id",
                                       std::string("job ") + done.job_id + " is " +
                                           db::to_string(out->job.state)));
@@ -377,10 +381,8 @@ void fail(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     if (!job)
         return send_error(res, job.error());
     ctx.metrics.jobs_failed_attempts.fetch_add(1);
-    if (db::is_terminal(job->state)) {
-        trade_study_job_finished(ctx, job->id);
-        calibration_job_finished(ctx, job->id);
-    }
+    if (db::is_terminal(job->state))
+        job_ended(ctx, job->id);
     send_json(
         res, 200,
         {{"status", job->state == db::JobState::queued ? "requeued" : db::to_string(job->state)},
@@ -414,8 +416,11 @@ void release(const httplib::Request& req, httplib::Response& res, ApiContext& ct
     if (!answers)
         return send_error(res, answers.error());
     json out = json::array();
-    for (const auto& a : *answers)
+    for (const auto& a : *answers) {
+        if (a.outcome == db::ReleaseOutcome::cancelled)
+            job_ended(ctx, a.id);
         out.push_back({{"id", a.id}, {"outcome", db::to_string(a.outcome)}});
+    }
     send_json(res, 200, {{"jobs", std::move(out)}});
 }
 

@@ -1,9 +1,8 @@
 #include "app/service.hpp"
 
-#include "api/calibrations.hpp"
+#include "api/job_end.hpp"
 #include "api/routes.hpp"
 #include "api/sweeps.hpp"
-#include "api/trade_studies.hpp"
 #include "app/http_server.hpp"
 
 #include <httplib.h>
@@ -34,15 +33,20 @@ struct Service::Impl {
     bool stopped = false;
 
     void reap_loop() {
+        // Leases also lapse inside lease and heartbeat transactions, which answer no group:
+        // any lapse counted since the last pass (one that failed a job past its attempts among
+        // them) is followed by a settle pass.
+        std::uint64_t lapses_seen = store->lease_expiries_total();
         std::unique_lock lock(mu);
         while (!stopping) {
             cv.wait_for(lock, std::chrono::milliseconds(500));
             if (stopping)
                 break;
             lock.unlock();
-            if (auto reaped = store->reap_expired_leases(); reaped && reaped->failed > 0) {
-                api::settle_running_trade_studies(*ctx);
-                api::settle_running_calibrations(*ctx);
+            (void)store->reap_expired_leases();
+            if (const std::uint64_t lapses = store->lease_expiries_total(); lapses != lapses_seen) {
+                lapses_seen = lapses;
+                api::settle_running_groups(*ctx);
             }
             lock.lock();
         }
@@ -105,6 +109,9 @@ Result<std::unique_ptr<Service>> Service::create(const Options& options, api::Br
     // completion rate; temp file + rename still never shows a half-written trace.
     s.durable_traces = options.sync_full;
     impl->ctx = std::make_unique<api::ApiContext>(*impl->store, std::move(s), std::move(bridges));
+    // Jobs that ended while no server was running (or whose group's settle failed) would
+    // otherwise leave their sweep, trade study or calibration running for good.
+    api::settle_running_groups(*impl->ctx);
 
     HttpLimits limits;
     limits.max_connections = options.max_connections;

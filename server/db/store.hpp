@@ -420,6 +420,10 @@ public:
     Result<SweepRecord> cancel_sweep(std::string_view id);
     // The newest sweep a schedule created (overlap check).
     Result<std::optional<SweepRecord>> latest_sweep_of_schedule(std::string_view schedule_id);
+    // The running sweep job_id is a design run of, when none of that sweep's design runs is
+    // still unfinished (the job-end hook's test: one indexed read per ended job, nothing more
+    // unless it was the sweep's last run).
+    Result<std::optional<std::string>> finished_running_sweep_of_job(std::string_view job_id);
 
     // ---- trade studies (store_trade_studies.cpp) ----
     // The study and its rung jobs in one transaction; same idempotency key and body: the existing

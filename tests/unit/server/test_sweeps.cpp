@@ -72,34 +72,70 @@ httplib::Result post(httplib::Client& c, const char* path, const json& body,
     return c.Post(path, h, body.dump(), "application/json");
 }
 
+// The surface evaluated at a leased run's factor values (the CCD's coded box: 30 +- 15/alpha
+// r/min, 12 +- 12/alpha mm).
+double surface_at(const json& document) {
+    const double speed = document["scene"]["operating"]["meter_speed_rpm"];
+    const double adjust = document["scene"]["operating"]["arc_arm_adjustment_mm"];
+    const double alpha = std::sqrt(2.0); // rotatable, k = 2: (2^k)^(1/4)
+    return surface((speed - 30.0) / (15.0 / alpha), (adjust - 12.0) / (12.0 / alpha));
+}
+
+json lease_all(httplib::Client& c) {
+    return body_json(
+        post(c, "/v1/workers/lease", {{"worker_id", "fake"}, {"max_jobs", 64}}, kWorkerToken))
+        ["jobs"];
+}
+
+void complete_leased(httplib::Client& c, const json& j) {
+    httplib::MultipartFormDataItems items = {
+        {"job_id", j["id"], "", ""},
+        {"attempt", std::to_string(j["attempt"].get<int>()), "", ""},
+        {"worker_id", "fake", "", ""},
+        {"lease_token", j["lease_token"], "", ""},
+        {"result", json{{"metrics", {{"qualified_pct", surface_at(j["document"])}}}}.dump(),
+         "r.json", "application/json"}};
+    auto up = c.Post("/v1/workers/complete", LiveServer::bearer(kWorkerToken), items);
+    EXPECT_EQ(up->status, 200) << up->body;
+}
+
 // Leases everything queued and completes it with the surface evaluated at the run's factors.
-int run_all(LiveServer& s, httplib::Client& c) {
+int run_all(httplib::Client& c) {
+    int done = 0;
+    for (json jobs = lease_all(c); !jobs.empty(); jobs = lease_all(c))
+        for (const auto& j : jobs) {
+            complete_leased(c, j);
+            ++done;
+        }
+    return done;
+}
+
+// The same through the store alone, as if the runs had ended while no server was running: no
+// job-end hook sees them.
+int run_all_behind_the_server(db::Store& store) {
     int done = 0;
     for (;;) {
-        auto r =
-            post(c, "/v1/workers/lease", {{"worker_id", "fake"}, {"max_jobs", 64}}, kWorkerToken);
-        const json jobs = body_json(r)["jobs"];
-        if (jobs.empty())
+        db::LeaseRequest req;
+        req.worker_id = "offline";
+        req.max_jobs = 64;
+        auto leased = store.lease_jobs(req);
+        EXPECT_TRUE(leased.ok());
+        if (!leased || leased->empty())
             return done;
-        for (const auto& j : jobs) {
-            const double speed = j["document"]["scene"]["operating"]["meter_speed_rpm"];
-            const double adjust = j["document"]["scene"]["operating"]["arc_arm_adjustment_mm"];
-            const double alpha = std::sqrt(2.0); // rotatable, k = 2: (2^k)^(1/4)
-            const double q =
-                surface((speed - 30.0) / (15.0 / alpha), (adjust - 12.0) / (12.0 / alpha));
-            httplib::MultipartFormDataItems items = {
-                {"job_id", j["id"], "", ""},
-                {"attempt", std::to_string(j["attempt"].get<int>()), "", ""},
-                {"worker_id", "fake", "", ""},
-                {"lease_token", j["lease_token"], "", ""},
-                {"result", json{{"metrics", {{"qualified_pct", q}}}}.dump(), "r.json",
-                 "application/json"}};
-            auto up = c.Post("/v1/workers/complete", LiveServer::bearer(kWorkerToken), items);
-            EXPECT_EQ(up->status, 200) << up->body;
+        for (const auto& j : *leased) {
+            db::Completion done_run;
+            done_run.job_id = j.id;
+            done_run.attempt = j.attempt;
+            done_run.worker_id = req.worker_id;
+            done_run.lease_token = j.lease_token;
+            const double q = surface_at(json::parse(j.document));
+            done_run.result_json = json{{"metrics", {{"qualified_pct", q}}}}.dump();
+            done_run.metrics = {{"qualified_pct", q}};
+            auto r = store.complete_job(done_run, [] { return Result<std::string>(""); });
+            EXPECT_TRUE(r.ok() && r->outcome == db::CompleteOutcome::recorded);
             ++done;
         }
     }
-    (void)s;
 }
 
 TEST(Sweeps, CcdSweepRecoversTheSurfaceAndQueuesVerification) {
@@ -123,7 +159,8 @@ TEST(Sweeps, CcdSweepRecoversTheSurfaceAndQueuesVerification) {
     auto no_analysis = c.Get(("/v1/sweeps/" + id + "/analysis").c_str());
     EXPECT_EQ(no_analysis->status, 404);
 
-    EXPECT_EQ(run_all(s, c), 11);
+    // 11 design runs, then the verification job queued as the 11th completed (no GET between).
+    EXPECT_EQ(run_all(c), 12);
     auto done = c.Get(("/v1/sweeps/" + id).c_str());
     ASSERT_EQ(done->status, 200);
     const json d = body_json(done);
@@ -156,6 +193,88 @@ TEST(Sweeps, CcdSweepRecoversTheSurfaceAndQueuesVerification) {
     auto listed = body_json(c.Get("/v1/sweeps"));
     ASSERT_EQ(listed["items"].size(), 1u);
     EXPECT_EQ(listed["items"][0]["state"], "completed");
+}
+
+TEST(Sweeps, TheLastRunEndingFinishesTheSweepWithNoRead) {
+    LiveServer s(test_bridges());
+    if (!have_sweeps(s))
+        GTEST_SKIP() << "scene/doe modules not in this build";
+    auto c = s.client();
+    const std::string id = body_json(post(c, "/v1/sweeps", ccd_request()))["id"];
+    const json jobs = lease_all(c);
+    ASSERT_EQ(jobs.size(), 11u);
+    for (size_t i = 0; i + 1 < jobs.size(); ++i)
+        complete_leased(c, jobs[i]);
+    EXPECT_EQ(s.store().get_sweep(id)->state, "running");
+    // The last run is cancelled while it runs: it ends at its worker's next heartbeat, and
+    // that beat is what finishes the sweep. No GET of the sweep is made before the checks.
+    const json& last = jobs[10];
+    ASSERT_EQ(post(c, ("/v1/jobs/" + last["id"].get<std::string>() + "/cancel").c_str(),
+                   json::object())
+                  ->status,
+              200);
+    EXPECT_EQ(s.store().get_sweep(id)->state, "running");
+    auto beat = post(c, "/v1/workers/heartbeat",
+                     {{"worker_id", "fake"},
+                      {"jobs",
+                       {{{"id", last["id"]},
+                         {"attempt", last["attempt"]},
+                         {"lease_token", last["lease_token"]}}}}},
+                     kWorkerToken);
+    ASSERT_EQ(body_json(beat)["jobs"][0]["action"], "cancel") << beat->body;
+    const auto sweep = s.store().get_sweep(id);
+    ASSERT_TRUE(sweep.ok());
+    EXPECT_EQ(sweep->state, "completed");
+    ASSERT_TRUE(sweep->analysis_json.has_value());
+    // Ten exact points of the quadratic (one axial point missing) still give it exactly.
+    const json coef =
+        json::parse(*sweep->analysis_json)["responses"]["qualified_pct"]["coefficients"];
+    EXPECT_NEAR(coef["intercept"].get<double>(), 88.93, 1e-6);
+    EXPECT_NEAR(coef["speed*adjust"].get<double>(), -0.27, 1e-6);
+    ASSERT_TRUE(sweep->verification_job_id.has_value());
+    EXPECT_EQ(s.store().get_job(*sweep->verification_job_id)->state, db::JobState::queued);
+}
+
+TEST(Sweeps, AReadChangesNothingAndARestartSettlesRunsThatEndedWhileDown) {
+    TempDir shared;
+    const auto same_data = [&](app::Options& o) { o.data_dir = (shared.path / "data").string(); };
+    std::string id;
+    {
+        LiveServer s(test_bridges(), same_data);
+        if (!have_sweeps(s))
+            GTEST_SKIP() << "scene/doe modules not in this build";
+        auto c = s.client();
+        id = body_json(post(c, "/v1/sweeps", ccd_request()))["id"];
+        EXPECT_EQ(run_all_behind_the_server(s.store()), 11);
+        const auto before = s.store().get_sweep(id);
+        ASSERT_TRUE(before.ok());
+        // Every run is terminal, but reading the sweep and its analysis must not finish it.
+        s.clock.advance(5000);
+        const json got = body_json(c.Get(("/v1/sweeps/" + id).c_str()));
+        EXPECT_EQ(got["state"], "running");
+        EXPECT_EQ(got["progress"]["terminal"], 11);
+        EXPECT_EQ(c.Get(("/v1/sweeps/" + id + "/analysis").c_str())->status, 404);
+        const auto after = s.store().get_sweep(id);
+        ASSERT_TRUE(after.ok());
+        EXPECT_EQ(after->state, "running");
+        EXPECT_FALSE(after->analysis_json.has_value());
+        EXPECT_FALSE(after->verification_job_id.has_value());
+        EXPECT_EQ(after->updated_at, before->updated_at);
+        db::JobQuery q;
+        q.sweep_id = id;
+        EXPECT_EQ(s.store().list_jobs(q)->items.size(), 11u);
+    }
+    // The next server settles what ended while it was away, before anyone asks.
+    LiveServer again(test_bridges(), same_data);
+    const auto sweep = again.store().get_sweep(id);
+    ASSERT_TRUE(sweep.ok());
+    EXPECT_EQ(sweep->state, "completed");
+    ASSERT_TRUE(sweep->analysis_json.has_value());
+    const json coef =
+        json::parse(*sweep->analysis_json)["responses"]["qualified_pct"]["coefficients"];
+    EXPECT_NEAR(coef["intercept"].get<double>(), 88.93, 1e-6);
+    EXPECT_NEAR(coef["speed"].get<double>(), -2.69, 1e-6);
+    EXPECT_TRUE(sweep->verification_job_id.has_value());
 }
 
 TEST(Sweeps, BadSweepsNameTheFieldAndCreateNothing) {

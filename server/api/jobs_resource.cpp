@@ -195,18 +195,22 @@ bool reject_unknown_params(const httplib::Request& req, httplib::Response& res,
 }
 
 void add_job_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/jobs", Auth::client, BodyKind::json_doc, "job", "",
+    t.push_back({"POST", "/v1/jobs", Auth::client, BodyKind::json_doc, "job",
+                 "service/job_with_document",
                  "Submit a job document; Idempotency-Key makes retries safe.", "application/json",
-                 "", submit_job});
-    t.push_back({"GET", "/v1/jobs", Auth::none, BodyKind::none, "", "",
+                 "", submit_job, Success::created_or_replayed});
+    t.push_back({"GET", "/v1/jobs", Auth::none, BodyKind::none, "", "service/job_list",
                  "List jobs, newest first, with filters and cursor pagination.", "application/json",
                  "state,device,fidelity,tag,sweep_id,limit,cursor", list_jobs});
-    t.push_back({"GET", "/v1/jobs/{id}", Auth::none, BodyKind::none, "", "",
-                 "One job with its canonical document.", "application/json", "", get_job});
-    t.push_back({"POST", "/v1/jobs/{id}/cancel", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"GET", "/v1/jobs/{id}", Auth::none, BodyKind::none, "",
+                 "service/job_with_document", "One job with its canonical document.",
+                 "application/json", "", get_job});
+    t.push_back({"POST", "/v1/jobs/{id}/cancel", Auth::client, BodyKind::json_doc,
+                 "service/cancel_request", "service/job",
                  "Cancel a job (queued: at once; leased/running: at the next heartbeat).",
                  "application/json", "", cancel_job});
-    t.push_back({"GET", "/v1/jobs/{id}/events", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/jobs/{id}/events", Auth::none, BodyKind::none, "",
+                 "service/job_events",
                  "The job's history: submitted, leased, lease_expired, retry_scheduled, ...",
                  "application/json", "", job_events});
 }

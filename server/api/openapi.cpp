@@ -220,7 +220,9 @@ std::string openapi_json(const std::string& server_url) {
                     else if (spec.contains("contentMediaType"))
                         encoding[part] = {{"contentType", spec["contentMediaType"]}};
                 }
-            json media = {{"schema", {{"$ref", schema_ref(r.request_schema)}}}};
+            json media = {{"schema", *r.request_schema
+                                         ? json{{"$ref", schema_ref(r.request_schema)}}
+                                         : json{{"type", "object"}}}};
             if (!encoding.empty())
                 media["encoding"] = encoding;
             op["requestBody"] = {{"required", true}, {"content", {{"multipart/form-data", media}}}};

@@ -176,17 +176,19 @@ void run_due_schedules(ApiContext& ctx) {
 }
 
 void add_schedule_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/schedules", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/schedules", Auth::client, BodyKind::json_doc,
+                 "service/schedule_request", "service/schedule",
                  "Create a schedule: cron + timezone + sweep template; overlap policy skip; "
                  "missed fires after downtime collapse into one.",
-                 "application/json", "", create});
-    t.push_back({"GET", "/v1/schedules", Auth::none, BodyKind::none, "", "", "List schedules.",
-                 "application/json", "", list});
-    t.push_back({"GET", "/v1/schedules/{id}", Auth::none, BodyKind::none, "", "",
+                 "application/json", "", create, Success::created});
+    t.push_back({"GET", "/v1/schedules", Auth::none, BodyKind::none, "", "service/schedule_list",
+                 "List schedules.", "application/json", "", list});
+    t.push_back({"GET", "/v1/schedules/{id}", Auth::none, BodyKind::none, "", "service/schedule",
                  "A schedule with its next fire time and its firing history.", "application/json",
                  "", get_one});
     t.push_back({"DELETE", "/v1/schedules/{id}", Auth::client, BodyKind::none, "", "",
-                 "Delete a schedule (its sweeps stay).", "text/plain", "", remove});
+                 "Delete a schedule (its sweeps stay).", "text/plain", "", remove,
+                 Success::no_content});
 }
 
 } // namespace sowsim::api

@@ -605,22 +605,25 @@ void analysis(const httplib::Request& req, httplib::Response& res, ApiContext& c
 } // namespace
 
 void add_sweep_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/sweeps", Auth::client, BodyKind::json_doc, "sweep", "",
+    t.push_back({"POST", "/v1/sweeps", Auth::client, BodyKind::json_doc, "sweep", "service/sweep",
                  "Create a designed sweep: base job document + factors (JSON pointers) + design; "
                  "all its jobs are queued at once. Idempotency-Key honoured.",
-                 "application/json", "", create});
-    t.push_back({"GET", "/v1/sweeps", Auth::none, BodyKind::none, "", "",
+                 "application/json", "", create, Success::created_or_replayed});
+    t.push_back({"GET", "/v1/sweeps", Auth::none, BodyKind::none, "", "service/sweep_list",
                  "List sweeps, newest first.", "application/json", "state,schedule_id,limit,cursor",
                  list});
-    t.push_back({"GET", "/v1/sweeps/{id}", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/sweeps/{id}", Auth::none, BodyKind::none, "", "service/sweep",
                  "A sweep: progress, failed runs, and the analysis once every run is terminal.",
                  "application/json", "", get_one});
-    t.push_back({"POST", "/v1/sweeps/{id}/cancel", Auth::client, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/sweeps/{id}/cancel", Auth::client, BodyKind::json_doc,
+                 "service/cancel_request", "service/sweep",
                  "Cancel every unfinished run of the sweep.", "application/json", "", cancel});
-    t.push_back({"GET", "/v1/sweeps/{id}/runs", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/sweeps/{id}/runs", Auth::none, BodyKind::none, "",
+                 "service/sweep_runs",
                  "The design runs with their jobs, states and metrics (format=json|csv).",
                  "application/json", "format", runs});
-    t.push_back({"GET", "/v1/sweeps/{id}/analysis", Auth::none, BodyKind::none, "", "",
+    t.push_back({"GET", "/v1/sweeps/{id}/analysis", Auth::none, BodyKind::none, "",
+                 "service/sweep_analysis",
                  "The stored analysis (format=json|csv: coefficients and ANOVA per term).",
                  "application/json", "format", analysis});
 }

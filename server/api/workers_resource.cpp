@@ -427,19 +427,24 @@ void release(const httplib::Request& req, httplib::Response& res, ApiContext& ct
 } // namespace
 
 void add_worker_routes(std::vector<Route>& t) {
-    t.push_back({"POST", "/v1/workers/lease", Auth::worker, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/workers/lease", Auth::worker, BodyKind::json_doc,
+                 "service/lease_request", "service/lease",
                  "Lease up to max_jobs queued jobs; long-polls up to wait_ms when none is queued.",
                  "application/json", "", lease});
-    t.push_back({"POST", "/v1/workers/heartbeat", Auth::worker, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/workers/heartbeat", Auth::worker, BodyKind::json_doc,
+                 "service/heartbeat_request", "service/heartbeat",
                  "Extend leases and report progress; answers continue, cancel or lost per job.",
                  "application/json", "", heartbeat});
-    t.push_back({"POST", "/v1/workers/complete", Auth::worker, BodyKind::multipart, "", "",
+    t.push_back({"POST", "/v1/workers/complete", Auth::worker, BodyKind::multipart,
+                 "service/complete_form", "service/completion",
                  "Record result (and trace) of a job; the first complete wins, later ones get 409.",
                  "application/json", "", complete});
-    t.push_back({"POST", "/v1/workers/fail", Auth::worker, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/workers/fail", Auth::worker, BodyKind::json_doc,
+                 "service/fail_request", "service/completion",
                  "Report a failed attempt; retryable errors are requeued with backoff.",
                  "application/json", "", fail});
-    t.push_back({"POST", "/v1/workers/release", Auth::worker, BodyKind::json_doc, "", "",
+    t.push_back({"POST", "/v1/workers/release", Auth::worker, BodyKind::json_doc,
+                 "service/release_request", "service/release",
                  "Hand leased jobs back unfinished (worker shutdown): queued again at once, the "
                  "attempt not counted; answers released, cancelled or not_held per job.",
                  "application/json", "", release});

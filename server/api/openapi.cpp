@@ -9,18 +9,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <set>
 #include <sstream>
 
 namespace sowsim::api {
 namespace {
-
-// "job" -> the job schema's component; "service/job_list" -> one $def of the service schema.
-std::string schema_ref(const std::string& name) {
-    const std::size_t slash = name.find('/');
-    if (slash == std::string::npos)
-        return "#/components/schemas/" + name;
-    return "#/components/schemas/" + name.substr(0, slash) + "/$defs/" + name.substr(slash + 1);
-}
 
 // "job.schema.json#/$defs/x" -> "job", "/$defs/x"; "#/$defs/x" -> "", "/$defs/x".
 std::pair<std::string, std::string> split_ref(const std::string& ref) {
@@ -32,9 +25,44 @@ std::pair<std::string, std::string> split_ref(const std::string& ref) {
     return {file, pointer};
 }
 
+// A catalogue is a schema file that is only a list of $defs (service.schema.json): its defs become
+// components of their own ("service.job_list"), since the file as a whole is no body's shape.
+bool is_catalogue(const std::string& file) {
+    static const std::set<std::string> names = [] {
+        std::set<std::string> out;
+        for (schema::SchemaId id : {
+#define SOWSIM_OPENAPI_SCHEMA_ID(id, file) schema::SchemaId::id,
+                 SOWSIM_SCHEMA_FILES(SOWSIM_OPENAPI_SCHEMA_ID)
+#undef SOWSIM_OPENAPI_SCHEMA_ID
+             }) {
+            const json s = json::parse(schema::embedded_schema_text(id));
+            if (s.contains("$defs") && !s.contains("properties"))
+                out.insert(split_ref(std::string(schema::schema_file_name(id))).first);
+        }
+        return out;
+    }();
+    return names.count(file) > 0;
+}
+
+// "job" -> the job schema's component; "service/job_list" -> the catalogue's def as its own
+// component; a pointer into a file ("job", "/$defs/x") -> into that file's component.
+std::string schema_ref(const std::string& name, const std::string& pointer = "") {
+    const std::size_t slash = name.find('/');
+    if (slash != std::string::npos)
+        return "#/components/schemas/" + name.substr(0, slash) + "." + name.substr(slash + 1);
+    constexpr std::string_view defs = "/$defs/";
+    if (is_catalogue(name) && pointer.rfind(defs, 0) == 0) {
+        const std::string rest = pointer.substr(defs.size());
+        const std::size_t end = rest.find('/');
+        return "#/components/schemas/" + name + "." + rest.substr(0, end) +
+               (end == std::string::npos ? "" : rest.substr(end));
+    }
+    return "#/components/schemas/" + name + pointer;
+}
+
 std::string repointed(const std::string& ref, const std::string& owner) {
     const auto [file, pointer] = split_ref(ref);
-    return schema_ref(file.empty() ? owner : file) + pointer;
+    return schema_ref(file.empty() ? owner : file, pointer);
 }
 
 // A schema's references (each $ref and each discriminator mapping) re-pointed into
@@ -75,7 +103,12 @@ json embedded_components() {
         s.erase("$id");
         s.erase("$schema");
         repoint_refs(s, name);
-        out[name] = std::move(s);
+        if (is_catalogue(name)) {
+            for (auto& [def, schema] : s["$defs"].items())
+                out[name + "." + def] = std::move(schema);
+        } else {
+            out[name] = std::move(s);
+        }
     }
     return out;
 }

@@ -88,8 +88,8 @@ TEST(RouteTable, OpenApiReferencesResolveInsideTheDocument) {
         };
     walk(doc, "");
     EXPECT_GT(refs, 50); // the scene's $defs alone give dozens
-    for (const char* name :
-         {"job", "scene", "result", "error", "sweep", "trade_study", "service", "calibration"})
+    for (const char* name : {"job", "scene", "result", "error", "sweep", "trade_study",
+                             "service.job_list", "calibration"})
         EXPECT_TRUE(doc["components"]["schemas"].contains(name)) << name;
     // A route with a JSON body declares the 4XX answers the HTTP layer gives before its handler.
     const auto& post_jobs = doc["paths"]["/v1/jobs"]["post"]["responses"];

@@ -1,6 +1,9 @@
 // An in-process sowsim server on an ephemeral loopback port, with a settable store clock.
 #pragma once
 
+#include <chrono>
+#include <thread>
+
 #include "app/service.hpp"
 #include "test_support.hpp"
 
@@ -49,6 +52,15 @@ struct LiveServer {
             throw std::runtime_error(p.error().message);
         port = *p;
         thread = std::thread([this] { service->serve(); });
+        // httplib's stop() is lost when it comes before the accept loop has started (the loop
+        // then blocks in accept for good and the destructor's join hangs): wait until it serves.
+        httplib::Client probe("127.0.0.1", port);
+        probe.set_connection_timeout(0, 200000);
+        for (int i = 0; i < 250; ++i) {
+            if (auto r = probe.Get("/healthz"); r && r->status == 200)
+                break;
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
     }
     ~LiveServer() {
         service->stop();

@@ -199,6 +199,22 @@ bool ObjectReader::finish(httplib::Response& res) {
     return false;
 }
 
+json progress_json(const std::vector<std::pair<db::JobState, std::int64_t>>& by_state,
+                   std::int64_t total) {
+    json states = json::object();
+    std::int64_t terminal = 0;
+    for (const auto& [state, n] : by_state) {
+        states[db::to_string(state)] = n;
+        if (db::is_terminal(state))
+            terminal += n;
+    }
+    return {
+        {"total", total},
+        {"terminal", terminal},
+        {"by_state", states},
+        {"fraction", total > 0 ? static_cast<double>(terminal) / static_cast<double>(total) : 1.0}};
+}
+
 std::string csv_cell(const json& v, int significant_digits) {
     if (v.is_null())
         return "";

@@ -148,6 +148,9 @@ std::string rfc3339(db::Millis ms);
 std::string csv_cell(const json& v, int significant_digits = 10);
 std::optional<db::Millis> parse_rfc3339(std::string_view text);
 json job_json(const db::JobRecord& job, bool with_document);
+// A job group's (sweep, trade study, calibration) progress: total, terminal, by_state, fraction.
+json progress_json(const std::vector<std::pair<db::JobState, std::int64_t>>& by_state,
+                   std::int64_t total);
 json error_object_json(const std::optional<std::string>& error_json);
 
 // ---- cursors: opaque base64url of a small JSON array ----

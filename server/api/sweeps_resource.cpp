@@ -348,22 +348,12 @@ void settle_running_sweeps(ApiContext& ctx) {
 }
 
 json sweep_json(const db::SweepRecord& s, bool full) {
-    json by_state = json::object();
-    std::int64_t terminal = 0;
-    for (const auto& [state, n] : s.runs_by_state) {
-        by_state[db::to_string(state)] = n;
-        if (db::is_terminal(state))
-            terminal += n;
-    }
     json o;
     o["id"] = s.id;
     o["name"] = s.name ? json(*s.name) : json(nullptr);
     o["state"] = s.state;
     o["n_runs"] = s.n_runs;
-    o["progress"] = {{"total", s.n_runs},
-                     {"terminal", terminal},
-                     {"by_state", by_state},
-                     {"fraction", s.n_runs > 0 ? static_cast<double>(terminal) / s.n_runs : 1.0}};
+    o["progress"] = progress_json(s.runs_by_state, s.n_runs);
     o["schedule_id"] = s.schedule_id ? json(*s.schedule_id) : json(nullptr);
     o["created_at"] = rfc3339(s.created_at);
     o["updated_at"] = rfc3339(s.updated_at);

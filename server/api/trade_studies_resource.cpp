@@ -77,22 +77,12 @@ Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
 }
 
 json study_json(const db::TradeStudyRecord& s, bool full) {
-    json by_state = json::object();
-    std::int64_t terminal = 0;
-    for (const auto& [state, n] : s.rungs_by_state) {
-        by_state[db::to_string(state)] = n;
-        if (db::is_terminal(state))
-            terminal += n;
-    }
     json o;
     o["id"] = s.id;
     o["name"] = s.name ? json(*s.name) : json(nullptr);
     o["state"] = s.state;
     o["n_rungs"] = s.n_rungs;
-    o["progress"] = {{"total", s.n_rungs},
-                     {"terminal", terminal},
-                     {"by_state", by_state},
-                     {"fraction", s.n_rungs > 0 ? static_cast<double>(terminal) / s.n_rungs : 1.0}};
+    o["progress"] = progress_json(s.rungs_by_state, s.n_rungs);
     o["created_at"] = rfc3339(s.created_at);
     o["updated_at"] = rfc3339(s.updated_at);
     o["finished_at"] = s.finished_at ? json(rfc3339(*s.finished_at)) : json(nullptr);

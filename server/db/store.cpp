@@ -134,10 +134,9 @@ Store::~Store() {
 }
 
 Result<std::vector<std::pair<JobState, std::int64_t>>> Store::count_by_state() {
-    return impl_->read(
-        [&](sql::Connection& c) {
-            return count_states(c, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
-        });
+    return impl_->read([&](sql::Connection& c) {
+        return count_states(c, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+    });
 }
 
 Result<void> Store::ping() {

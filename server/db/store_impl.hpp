@@ -42,9 +42,8 @@ public:
                 result.emplace(fn(c));
             } catch (const std::exception& e) {
                 // An exception must not leave the shared transaction open for the rest.
-                result.emplace(Error{ErrorCode::internal,
-                                     std::string("store write failed: ") + e.what(),
-                                     {}});
+                result.emplace(
+                    Error{ErrorCode::internal, std::string("store write failed: ") + e.what(), {}});
             }
             return static_cast<bool>(*result);
         };
@@ -236,7 +235,8 @@ template <class Page, class Row>
 Result<Page> keyset_page(sql::Connection& c, const std::string& select_from, Filters filters,
                          std::optional<std::int64_t> before_seq, int limit, Row&& row) {
     filters.add(before_seq.has_value(), " AND seq < ?", before_seq.value_or(0));
-    const std::string text = select_from + " WHERE 1 = 1" + filters.sql + " ORDER BY seq DESC LIMIT ?";
+    const std::string text =
+        select_from + " WHERE 1 = 1" + filters.sql + " ORDER BY seq DESC LIMIT ?";
     filters.args.emplace_back(static_cast<std::int64_t>(limit) + 1);
     Page page;
     if (auto r = c.each(

@@ -176,8 +176,8 @@ Result<SubmitOutcome> insert_job(sql::Connection& c, const NewJob& job, Millis n
         return r.take_error();
     rec.seq = c.last_insert_rowid();
     for (const auto& tag : job.tags) {
-        if (auto r = c.run("INSERT OR IGNORE INTO job_tags (tag, job_seq) VALUES (?, ?)", tag,
-                           rec.seq);
+        if (auto r =
+                c.run("INSERT OR IGNORE INTO job_tags (tag, job_seq) VALUES (?, ?)", tag, rec.seq);
             !r)
             return r.take_error();
     }

@@ -246,8 +246,7 @@ Result<std::optional<SweepRecord>> Store::latest_sweep_of_schedule(std::string_v
     });
 }
 
-Result<std::optional<std::string>>
-Store::finished_running_sweep_of_job(std::string_view job_id) {
+Result<std::optional<std::string>> Store::finished_running_sweep_of_job(std::string_view job_id) {
     return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
         return c.first(
             "SELECT s.id FROM jobs j JOIN sweeps s ON s.id = j.sweep_id"

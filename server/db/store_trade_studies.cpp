@@ -109,10 +109,10 @@ Result<TradeStudyRecord> Store::create_trade_study(const NewTradeStudy& study,
             auto job = insert_job(c, jobs[i], now);
             if (!job)
                 return job.take_error();
-            if (auto r = c.run("INSERT INTO trade_study_rungs (study_seq, rung, job_seq, spec)"
-                               " VALUES (?, ?, ?, ?)",
-                               study_seq, static_cast<std::int64_t>(i), job->job.seq,
-                               rung_specs[i]);
+            if (auto r =
+                    c.run("INSERT INTO trade_study_rungs (study_seq, rung, job_seq, spec)"
+                          " VALUES (?, ?, ?, ?)",
+                          study_seq, static_cast<std::int64_t>(i), job->job.seq, rung_specs[i]);
                 !r)
                 return r.take_error();
         }
@@ -171,8 +171,8 @@ Result<std::vector<TradeRungRow>> Store::trade_study_rungs(std::string_view id) 
             " WHERE r.study_seq = ? ORDER BY r.rung",
             [&](const sql::Statement& st) {
                 rows.push_back({st.int64(0), st.text(1),
-                                parse_job_state(st.text(2)).value_or(JobState::queued),
-                                st.text(3), st.opt_text(4), st.opt_text(5)});
+                                parse_job_state(st.text(2)).value_or(JobState::queued), st.text(3),
+                                st.opt_text(4), st.opt_text(5)});
             },
             (*s)->seq);
         if (!r)

@@ -125,7 +125,8 @@ Result<std::optional<ActiveJob>> load_active(sql::Connection& c, std::string_vie
 
 Result<JobRecord> reload(sql::Connection& c, std::int64_t seq) {
     static const std::string q = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE seq = ?";
-    auto job = c.first(q, [](const sql::Statement& st) { return read_job(st, false); }, seq);
+    auto job = c.first(
+        q, [](const sql::Statement& st) { return read_job(st, false); }, seq);
     if (!job)
         return job.take_error();
     if (!*job)
@@ -198,8 +199,8 @@ Result<std::vector<LeasedJob>> Store::lease_jobs(const LeaseRequest& req) {
                 " progress = 0, stage = 'leased', lease_token = ? WHERE seq = ?"
                 " RETURNING id, attempts, document",
                 [&](const sql::Statement& st) {
-                    return LeasedJob{st.text(0), static_cast<int>(st.int64(1)), expires,
-                                     st.text(2), token};
+                    return LeasedJob{st.text(0), static_cast<int>(st.int64(1)), expires, st.text(2),
+                                     token};
                 },
                 req.worker_id, expires, now, now, token, seq);
             if (!row)
@@ -303,8 +304,9 @@ Store::complete_job(const Completion& done,
                     return path.take_error();
                 trace_path = std::move(*path);
             }
-            if (auto e = c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
-                               job.seq, done.result_json, now);
+            if (auto e =
+                    c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
+                          job.seq, done.result_json, now);
                 !e)
                 return e.take_error();
             for (const auto& [name, value] : done.metrics) {
@@ -380,9 +382,10 @@ Result<JobRecord> Store::fail_job(const Failure& f) {
                 return e.take_error();
             requeued = true;
         } else {
-            if (auto e = c.run("UPDATE jobs SET state = 'failed', error = ?, lease_expires_at = NULL,"
-                               " lease_token = NULL, finished_at = ?, updated_at = ? WHERE seq = ?",
-                               f.error_json, now, now, job.seq);
+            if (auto e =
+                    c.run("UPDATE jobs SET state = 'failed', error = ?, lease_expires_at = NULL,"
+                          " lease_token = NULL, finished_at = ?, updated_at = ? WHERE seq = ?",
+                          f.error_json, now, now, job.seq);
                 !e)
                 return e.take_error();
             if (auto e = add_event(c, job.seq, now, "failed", detail); !e)

@@ -381,8 +381,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         // fell through the step out of the meter (24 of 522 removed in the 20-spacing job).
         const auto outer_wall = [&](double a0, double a1) {
             housing.add_arc_band(frame, r_housing, a0, a1, 0.0, spoon_height, kMaxStepRad);
-            housing.add_cone_band(frame, r_housing, r_floor_cover, a0, a1, spoon_height,
-                                  cover_gap, kMaxStepRad);
+            housing.add_cone_band(frame, r_housing, r_floor_cover, a0, a1, spoon_height, cover_gap,
+                                  kMaxStepRad);
         };
         outer_wall(fill_end, guide_end);
         if (fill_start + 2.0 * kPi - drop_end > 1e-6) // zones short of 360 deg: closed there
@@ -434,8 +434,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         bristles.stiffness_n_m = kBrushStiffnessNm;
         bristles.damping_n_s_m = kBrushDampingNsM;
         bristles.max_opening_m = brush_give_m;
-        out.parts.push_back({"brush", PartRole::sprung, std::move(mesh.value()), {},
-                             kBrushMaterial, bristles});
+        out.parts.push_back(
+            {"brush", PartRole::sprung, std::move(mesh.value()), {}, kBrushMaterial, bristles});
     }
 
     // --- seed mass: pile at the bottom of the chamber ------------------------------------------
@@ -458,9 +458,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                 if (r <= r_chamber && std::abs(ang) <= half_fill) {
                     // axial room at this radius: the full gap inside the sloping floor
                     const double width =
-                        r <= r_floor_cover ? cover_gap
-                                           : spoon_height + (r_chamber - r) /
-                                                                std::tan(kFloorSlopeDeg * kDeg);
+                        r <= r_floor_cover
+                            ? cover_gap
+                            : spoon_height + (r_chamber - r) / std::tan(kFloorSlopeDeg * kDeg);
                     pile_volume += step * step * width;
                     pile.add(Vec3(x, 0.0, z));
                 }
@@ -470,8 +470,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         return invalid({"/scene/geometry/filling_zone_deg"},
                        "a " + num(g.filling_zone_deg) +
                            " deg filling zone leaves no room for the seed mass in the chamber");
-    out.seeds_to_keep = std::max(
-        1, static_cast<int>(std::lround(kPileFraction * pile_volume / seed_volume_m3)));
+    out.seeds_to_keep =
+        std::max(1, static_cast<int>(std::lround(kPileFraction * pile_volume / seed_volume_m3)));
     pile.add(Vec3(pile.lo.x(), cover_gap, pile_top + seed_len_max_m));
     pile.add(Vec3(pile.hi.x(), 0.0, pile.lo.z()));
     // The mass is counted over the whole lower half on the rising side, up to the chamber's end
@@ -479,10 +479,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // count over the pile's own box topped the meter up to 2000 seeds in 2.5 s (one sphere per
     // seed) while the bed climbed to 100 deg. So the seed mass is fixed and the bed takes the
     // shape the plate gives it.
-    out.seed_region = dem::Box{Vec3(-r_housing, 0.0, -r_chamber),
-                               Vec3(std::max(pile.hi.x(), r_chamber * std::sin(
-                                                              std::min(half_fill, 0.5 * kPi))),
-                                    cover_gap, 0.0)};
+    out.seed_region =
+        dem::Box{Vec3(-r_housing, 0.0, -r_chamber),
+                 Vec3(std::max(pile.hi.x(), r_chamber * std::sin(std::min(half_fill, 0.5 * kPi))),
+                      cover_gap, 0.0)};
     {
         // Above the pile, clear of the spoon track (seeds are not inserted into a passing spoon)
         // and inside the filling zone's wedge (the end walls reach in to the hub only). Tall:
@@ -595,10 +595,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num(t_of_max_mm) +
             " mm, a flat seed enters edge-on), while its volume-equivalent "
             "sphere (" +
-            num(d_eq_max_mm) +
-            " mm) does not fit it, nor the spoon's open top (" + num(top_entry_mm) +
-            " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " +
-            remedy;
+            num(d_eq_max_mm) + " mm) does not fit it, nor the spoon's open top (" +
+            num(top_entry_mm) +
+            " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " + remedy;
     }
 
     out.assumptions = {
@@ -608,8 +607,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num(1e3 * brush_give_m) +
             " mm (not published: the preload strips a free seed, a seed pinched by a spoon "
             "pushes it aside)",
-        "finger-spoon seed chamber: the floor beyond the spoon tops slopes " +
-            num(kFloorSlopeDeg) +
+        "finger-spoon seed chamber: the floor beyond the spoon tops slopes " + num(kFloorSlopeDeg) +
             " deg down to the plate (not published: steeper than maize slides on steel, so the "
             "seed mass reaches the spoons' open tops)",
         "finger-spoon seed mass: " + std::to_string(out.seeds_to_keep) +

@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
     doc["fidelity"] = "dem_coarse";
     doc["replicates"] = 1;
     doc["scene"]["sample"]["spacings_per_replicate"] = 1000;
-    doc["dem"] = argc > 2 ? nlohmann::json::parse(argv[2]) : nlohmann::json{{"spheres_per_seed", 4}};
+    doc["dem"] =
+        argc > 2 ? nlohmann::json::parse(argv[2]) : nlohmann::json{{"spheres_per_seed", 4}};
     if (!doc["dem"].contains("snapshot_every_steps"))
         doc["dem"]["snapshot_every_steps"] = 4000;
     if (argc > 3)
@@ -61,8 +62,8 @@ int main(int argc, char** argv) {
         return 1;
     }
     settings->max_simulated_s = sim_s;
-    auto geo = sowsim::meters::build_geometry(spec->scene,
-                                              sowsim::meters::GeometryOptions{settings->spheres_per_seed});
+    auto geo = sowsim::meters::build_geometry(
+        spec->scene, sowsim::meters::GeometryOptions{settings->spheres_per_seed});
     if (!geo.ok()) {
         std::fprintf(stderr, "geometry: %s\n", geo.error().message.c_str());
         return 1;
@@ -77,15 +78,14 @@ int main(int argc, char** argv) {
         std::printf("run failed: %s\n", rec.error().message.c_str());
         return 1;
     }
-    std::printf("inserted=%lld released=%lld removed=%lld crushed=%lld in_box=%lld sim=%.3f "
-                "steps=%lld particles=%lld cpu=%.1f dt=%.3g\n",
-                static_cast<long long>(rec->seeds_inserted),
-                static_cast<long long>(rec->seeds_released),
-                static_cast<long long>(rec->seeds_removed),
-                static_cast<long long>(rec->seeds_crushed),
-                static_cast<long long>(rec->seeds_in_box_at_end), rec->simulated_s,
-                static_cast<long long>(rec->steps), static_cast<long long>(rec->max_particles),
-                rec->cpu_s, rec->dt_s);
+    std::printf(
+        "inserted=%lld released=%lld removed=%lld crushed=%lld in_box=%lld sim=%.3f "
+        "steps=%lld particles=%lld cpu=%.1f dt=%.3g\n",
+        static_cast<long long>(rec->seeds_inserted), static_cast<long long>(rec->seeds_released),
+        static_cast<long long>(rec->seeds_removed), static_cast<long long>(rec->seeds_crushed),
+        static_cast<long long>(rec->seeds_in_box_at_end), rec->simulated_s,
+        static_cast<long long>(rec->steps), static_cast<long long>(rec->max_particles), rec->cpu_s,
+        rec->dt_s);
     for (const auto& r : rec->readings)
         std::printf("reading t=%.3f pocket=%d pass=%lld seeds=%d counted=%d\n", r.time_s, r.pocket,
                     static_cast<long long>(r.pass), r.seeds, r.counted ? 1 : 0);

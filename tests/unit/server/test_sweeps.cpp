@@ -82,9 +82,8 @@ double surface_at(const json& document) {
 }
 
 json lease_all(httplib::Client& c) {
-    return body_json(
-        post(c, "/v1/workers/lease", {{"worker_id", "fake"}, {"max_jobs", 64}}, kWorkerToken))
-        ["jobs"];
+    return body_json(post(c, "/v1/workers/lease", {{"worker_id", "fake"}, {"max_jobs", 64}},
+                          kWorkerToken))["jobs"];
 }
 
 void complete_leased(httplib::Client& c, const json& j) {
@@ -209,10 +208,10 @@ TEST(Sweeps, TheLastRunEndingFinishesTheSweepWithNoRead) {
     // The last run is cancelled while it runs: it ends at its worker's next heartbeat, and
     // that beat is what finishes the sweep. No GET of the sweep is made before the checks.
     const json& last = jobs[10];
-    ASSERT_EQ(post(c, ("/v1/jobs/" + last["id"].get<std::string>() + "/cancel").c_str(),
-                   json::object())
-                  ->status,
-              200);
+    ASSERT_EQ(
+        post(c, ("/v1/jobs/" + last["id"].get<std::string>() + "/cancel").c_str(), json::object())
+            ->status,
+        200);
     EXPECT_EQ(s.store().get_sweep(id)->state, "running");
     auto beat = post(c, "/v1/workers/heartbeat",
                      {{"worker_id", "fake"},

@@ -63,8 +63,7 @@ TEST_F(WritePath, HelpersBindInOrderAndReadRows) {
     auto got = impl->read([&](db::sql::Connection& c) {
         return c.first(
             "SELECT v, x FROM t WHERE k = ?",
-            [](const db::sql::Statement& st) { return std::make_pair(st.text(0), st.real(1)); },
-            7);
+            [](const db::sql::Statement& st) { return std::make_pair(st.text(0), st.real(1)); }, 7);
     });
     ASSERT_TRUE(got.ok());
     ASSERT_TRUE(got->has_value());
@@ -88,7 +87,8 @@ TEST_F(WritePath, HelpersBindInOrderAndReadRows) {
 }
 
 TEST_F(WritePath, HelperErrorsNameTheFailure) {
-    auto bad = impl->write([&](db::sql::Connection& c) { return c.run("INSERT INTO nope VALUES (1)"); });
+    auto bad =
+        impl->write([&](db::sql::Connection& c) { return c.run("INSERT INTO nope VALUES (1)"); });
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("no such table"), std::string::npos) << bad.error().message;
     ASSERT_TRUE(insert(1, "a").ok());

@@ -7,6 +7,8 @@
 namespace sowsim::geometry {
 namespace {
 
+constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+
 Error invalid(std::string message) {
     return Error{ErrorCode::invalid_value, std::move(message), {}};
 }
@@ -134,7 +136,8 @@ TranslationSpec TranslationSpec::constant(const Vec3& v) {
 
 Result<RigidMotion> RigidMotion::create(std::optional<RotationSpec> rotation,
                                         std::optional<TranslationSpec> translation,
-                                        std::optional<FollowerSpec> follower) {
+                                        std::optional<FollowerSpec> follower,
+                                        std::optional<BodyRotationSpec> body_rotation) {
     RigidMotion m;
     if (rotation) {
         if (!rotation->axis_point.allFinite() || !rotation->axis_dir.allFinite() ||
@@ -151,9 +154,34 @@ Result<RigidMotion> RigidMotion::create(std::optional<RotationSpec> rotation,
             return invalid("follower needs a driver profile or a rotation to take its phase from");
         follower->direction.normalize();
     }
+    if (body_rotation) {
+        BodyRotationSpec& b = *body_rotation;
+        if (!b.axis_point.allFinite() || !b.axis_dir.allFinite() || !(b.axis_dir.norm() > 0.0))
+            return invalid("body rotation needs a finite axis point and a non-zero axis direction");
+        if (!(b.lever_arm_m > 0.0) || !std::isfinite(b.lever_arm_m))
+            return invalid("body rotation lever_arm_m must be positive (got " +
+                           std::to_string(b.lever_arm_m) + " m)");
+        if (!std::isfinite(b.phase_offset_rad))
+            return invalid("body rotation phase offset must be finite");
+        if (!b.driver_omega_rad_s && !rotation)
+            return invalid(
+                "body rotation needs a driver profile or a rotation to take its phase from");
+        // Every law segment is monotone, so |s| is largest at a segment's start or end.
+        double s_max = 0.0;
+        for (const CamSegment& seg : b.law.segments())
+            for (const double deg : {seg.start_deg, seg.start_deg + seg.span_deg})
+                s_max = std::max(s_max, std::abs(b.law.displacement_m(deg * kRadPerDeg)));
+        s_max = std::max(s_max, std::abs(b.law.displacement_m(0.0)));
+        if (!(s_max < b.lever_arm_m))
+            return invalid("body rotation: the law's largest displacement " +
+                           std::to_string(s_max) + " m reaches the lever arm " +
+                           std::to_string(b.lever_arm_m) + " m (asin(s / arm) needs |s| < arm)");
+        b.axis_dir.normalize();
+    }
     m.rotation_ = std::move(rotation);
     m.translation_ = std::move(translation);
     m.follower_ = std::move(follower);
+    m.body_rotation_ = std::move(body_rotation);
     return m;
 }
 
@@ -169,6 +197,40 @@ double RigidMotion::rotation_angle_rad(double t) const {
     return rotation_ ? rotation_->omega_rad_s.integral(t) : 0.0;
 }
 
+double RigidMotion::rotation_rate_rad_s(double t) const {
+    return rotation_ ? rotation_->omega_rad_s.value(t) : 0.0;
+}
+
+double RigidMotion::body_rotation_phase_rad(double t) const {
+    if (!body_rotation_)
+        return 0.0;
+    const double driver = body_rotation_->driver_omega_rad_s
+                              ? body_rotation_->driver_omega_rad_s->integral(t)
+                              : rotation_angle_rad(t);
+    return body_rotation_->phase_offset_rad + driver;
+}
+
+double RigidMotion::body_phase_rate(double t) const {
+    return body_rotation_->driver_omega_rad_s ? body_rotation_->driver_omega_rad_s->value(t)
+                                              : rotation_->omega_rad_s.value(t);
+}
+
+double RigidMotion::body_rotation_angle_rad(double t) const {
+    if (!body_rotation_)
+        return 0.0;
+    return std::asin(body_rotation_->law.displacement_m(body_rotation_phase_rad(t)) /
+                     body_rotation_->lever_arm_m);
+}
+
+// phi = asin(s / a), so phi' = s' / sqrt(a^2 - s^2) with s' = ds/dphase * dphase/dt.
+double RigidMotion::body_rotation_rate_rad_s(double t) const {
+    if (!body_rotation_)
+        return 0.0;
+    const CamState cs = body_rotation_->law.evaluate(body_rotation_phase_rad(t));
+    const double a = body_rotation_->lever_arm_m;
+    return cs.ds_m_per_rad * body_phase_rate(t) / std::sqrt(a * a - cs.s_m * cs.s_m);
+}
+
 double RigidMotion::follower_phase_rad(double t) const {
     if (!follower_)
         return 0.0;
@@ -182,10 +244,17 @@ Pose RigidMotion::pose(double t) const {
     Vec3 shift = Vec3::Zero(); // s d - axis point, then rotated
     if (follower_)
         shift = follower_->law.displacement_m(follower_phase_rad(t)) * follower_->direction;
+    Quat body = Quat::Identity();
+    if (body_rotation_) {
+        body = Quat(Eigen::AngleAxisd(body_rotation_angle_rad(t), body_rotation_->axis_dir));
+        shift += body_rotation_->axis_point - body * body_rotation_->axis_point;
+    }
     if (rotation_) {
-        p.rotation = Quat(Eigen::AngleAxisd(rotation_angle_rad(t), rotation_->axis_dir));
-        p.translation = p.rotation * (shift - rotation_->axis_point) + rotation_->axis_point;
+        const Quat carrier(Eigen::AngleAxisd(rotation_angle_rad(t), rotation_->axis_dir));
+        p.rotation = (carrier * body).normalized();
+        p.translation = carrier * (shift - rotation_->axis_point) + rotation_->axis_point;
     } else {
+        p.rotation = body;
         p.translation = shift;
     }
     if (translation_)
@@ -195,7 +264,15 @@ Pose RigidMotion::pose(double t) const {
 }
 
 Vec3 RigidMotion::angular_velocity(double t) const {
-    return rotation_ ? Vec3(rotation_->axis_dir * rotation_->omega_rad_s.value(t)) : Vec3::Zero();
+    Vec3 w =
+        rotation_ ? Vec3(rotation_->axis_dir * rotation_->omega_rad_s.value(t)) : Vec3::Zero();
+    if (body_rotation_) {
+        const Quat carrier = rotation_
+                                 ? Quat(Eigen::AngleAxisd(rotation_angle_rad(t), rotation_->axis_dir))
+                                 : Quat::Identity();
+        w += body_rotation_rate_rad_s(t) * (carrier * body_rotation_->axis_dir);
+    }
+    return w;
 }
 
 Vec3 RigidMotion::velocity_at(double t, const Vec3& world_point) const {
@@ -210,7 +287,8 @@ Vec3 RigidMotion::velocity_at(double t, const Vec3& world_point) const {
     Quat rot = Quat::Identity();
     if (rotation_) {
         rot = Quat(Eigen::AngleAxisd(rotation_angle_rad(t), rotation_->axis_dir));
-        v += angular_velocity(t).cross(world_point - rotation_->axis_point - u);
+        v += (rotation_->axis_dir * rotation_->omega_rad_s.value(t))
+                 .cross(world_point - rotation_->axis_point - u);
     }
     if (follower_) {
         const double phase_rate = follower_->driver_omega_rad_s
@@ -218,6 +296,12 @@ Vec3 RigidMotion::velocity_at(double t, const Vec3& world_point) const {
                                       : rotation_->omega_rad_s.value(t);
         const CamState cs = follower_->law.evaluate(follower_phase_rad(t));
         v += rot * follower_->direction * (cs.ds_m_per_rad * phase_rate);
+    }
+    if (body_rotation_) {
+        // The body axis turns with the carrier only (B leaves its own axis fixed).
+        const Vec3 axis_world = pose(t).apply(body_rotation_->axis_point);
+        v += body_rotation_rate_rad_s(t) *
+             (rot * body_rotation_->axis_dir).cross(world_point - axis_world);
     }
     return v;
 }

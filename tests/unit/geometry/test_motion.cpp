@@ -225,3 +225,137 @@ TEST(CamLaw, FingerSpoonGrooveMatchesTheStudyFormulas) {
     ASSERT_TRUE(harmonic_r0.ok());
     EXPECT_NEAR(harmonic_r0->displacement_m(17.5 * kDeg), 0.025, 1e-12);
 }
+
+namespace {
+
+// One clearing stroke: a harmonic rise of h over [30, 34] deg of phase and back over [34, 38].
+CamLaw stroke_law(double h) {
+    return CamLaw::create({{CamSegmentKind::harmonic, 30.0, 4.0, h},
+                           {CamSegmentKind::harmonic, 34.0, 4.0, -h}},
+                          0.0)
+        .value();
+}
+
+} // namespace
+
+// A part carried round the z axis at omega turns about its own (tangential) axis through q =
+// (R, 0, 0), pushed by a lever of arm a: phi = asin(s / a). A point l along the radius from q is
+// at ((R + l cos phi) cos theta, (R + l cos phi) sin theta, -l sin phi), theta = omega t; its
+// velocity is that path's derivative and the angular velocity is omega e_z + phi' (-sin theta,
+// cos theta, 0) with phi' = s' omega / sqrt(a^2 - s^2).
+TEST(RigidMotion, BodyRotationAgainstItsClosedForm) {
+    const double omega = 5.236, R = 0.25, a = 0.036, h = 0.00475, l = 0.03;
+    RotationSpec rot;
+    rot.axis_dir = {0, 0, 1};
+    rot.omega_rad_s = AngularProfile::constant(omega);
+    BodyRotationSpec b;
+    b.axis_point = {R, 0, 0};
+    b.axis_dir = {0, 2, 0}; // normalised by create
+    b.law = stroke_law(h);
+    b.lever_arm_m = a;
+    const RigidMotion m = RigidMotion::create(rot, std::nullopt, std::nullopt, b).value();
+    const double span = 4.0 * kDeg;
+    int in_stroke = 0;
+    for (double t = 0.0; t < 0.2; t += 0.00137) {
+        const double theta = omega * t;
+        double s = 0.0, ds = 0.0; // ds/dtheta
+        if (theta > 30 * kDeg && theta < 38 * kDeg) {
+            const bool rising = theta < 34 * kDeg;
+            const double x = (theta - (rising ? 30 : 34) * kDeg) / span;
+            s = rising ? 0.5 * h * (1 - std::cos(kPi * x)) : h - 0.5 * h * (1 - std::cos(kPi * x));
+            ds = (rising ? 1 : -1) * 0.5 * h * kPi / span * std::sin(kPi * x);
+            ++in_stroke;
+        }
+        const double phi = std::asin(s / a);
+        const double phi_dot = ds * omega / std::sqrt(a * a - s * s);
+        EXPECT_NEAR(m.rotation_angle_rad(t), theta, 1e-12);
+        EXPECT_NEAR(m.rotation_rate_rad_s(t), omega, 1e-12);
+        EXPECT_NEAR(m.body_rotation_angle_rad(t), phi, 1e-12) << "t " << t;
+        EXPECT_NEAR(m.body_rotation_rate_rad_s(t), phi_dot, 1e-9) << "t " << t;
+
+        const Vec3 x0(R + l, 0.0, 0.0);
+        const double rr = R + l * std::cos(phi);
+        const Vec3 x = m.pose(t).apply(x0);
+        EXPECT_LT((x - Vec3(rr * std::cos(theta), rr * std::sin(theta), -l * std::sin(phi))).norm(),
+                  1e-12)
+            << "t " << t;
+        const Vec3 v(-l * std::sin(phi) * phi_dot * std::cos(theta) - rr * omega * std::sin(theta),
+                     -l * std::sin(phi) * phi_dot * std::sin(theta) + rr * omega * std::cos(theta),
+                     -l * std::cos(phi) * phi_dot);
+        EXPECT_LT((m.velocity_at(t, x) - v).norm(), 1e-9) << "t " << t;
+        const Vec3 w(-phi_dot * std::sin(theta), phi_dot * std::cos(theta), omega);
+        EXPECT_LT((m.angular_velocity(t) - w).norm(), 1e-9) << "t " << t;
+        // The axis itself only rides on the carrier.
+        EXPECT_LT((m.pose(t).apply(b.axis_point) - R * Vec3(std::cos(theta), std::sin(theta), 0))
+                      .norm(),
+                  1e-12);
+    }
+    EXPECT_GT(in_stroke, 10);
+    // At the top of the stroke the ends of a 72 mm part about its centre differ by 2 a sin(phi)
+    // = 2 h in their distance to the carrier's plane.
+    const double t_top = 34 * kDeg / omega;
+    const Vec3 inner = m.pose(t_top).apply(Vec3(R - a, 0, 0));
+    const Vec3 outer = m.pose(t_top).apply(Vec3(R + a, 0, 0));
+    EXPECT_NEAR(inner.z() - outer.z(), 2 * h, 1e-12);
+}
+
+// Body rotation composed with a follower, a translation and a varying carrier speed: the velocity
+// field and the angular velocity agree with finite differences of the pose.
+TEST(RigidMotion, BodyRotationComposesWithFollowerAndTranslation) {
+    RotationSpec rot;
+    rot.axis_point = {0.01, -0.02, 0.0};
+    rot.axis_dir = {0.2, 0.1, 1.0};
+    rot.omega_rad_s = PiecewiseLinearProfile::create({{0.0, 3.0}, {0.3, 7.0}}).value();
+    FollowerSpec f;
+    f.law = stroke_law(0.004);
+    f.direction = {1, 0, 0};
+    f.phase_offset_rad = 0.2;
+    BodyRotationSpec b;
+    b.axis_point = {0.2, 0.01, 0.0};
+    b.axis_dir = {0, 1, 0.3};
+    b.law = stroke_law(0.006);
+    b.lever_arm_m = 0.01;
+    b.phase_offset_rad = 0.1;
+    const RigidMotion m = RigidMotion::create(rot, TranslationSpec::constant({0.1, 0, -0.05}), f, b)
+                              .value();
+    const Vec3 x0(0.23, 0.02, 0.015);
+    int turning = 0;
+    for (double t = 0.0; t < 0.3; t += 0.0043) {
+        const double hstep = 1e-6;
+        const Pose p = m.pose(t), pa = m.pose(t + hstep), pb = m.pose(t - hstep);
+        const Vec3 fd = (pa.apply(x0) - pb.apply(x0)) / (2 * hstep);
+        EXPECT_LT((m.velocity_at(t, p.apply(x0)) - fd).norm(), 1e-6) << "t " << t;
+        // omega from dq/dt = 0.5 (0, w) q.
+        const Quat dq((pa.rotation.coeffs() - pb.rotation.coeffs()) / (2 * hstep));
+        const Vec3 w_fd = 2.0 * (dq * p.rotation.conjugate()).vec();
+        EXPECT_LT((m.angular_velocity(t) - w_fd).norm(), 1e-5) << "t " << t;
+        turning += std::abs(m.body_rotation_rate_rad_s(t)) > 0.1 ? 1 : 0;
+    }
+    EXPECT_GT(turning, 3);
+}
+
+TEST(RigidMotion, BodyRotationRefusesWhatItCannotTurn) {
+    RotationSpec rot;
+    rot.omega_rad_s = AngularProfile::constant(1.0);
+    BodyRotationSpec b;
+    b.axis_dir = {0, 1, 0};
+    b.law = stroke_law(0.005);
+    b.lever_arm_m = 0.005; // s reaches the arm: the lever's dead point
+    auto dead = RigidMotion::create(rot, std::nullopt, std::nullopt, b);
+    ASSERT_FALSE(dead.ok());
+    EXPECT_NE(dead.error().message.find("lever arm"), std::string::npos) << dead.error().message;
+    b.lever_arm_m = 0.0;
+    EXPECT_FALSE(RigidMotion::create(rot, std::nullopt, std::nullopt, b).ok());
+    b.lever_arm_m = 0.02;
+    b.axis_dir = Vec3::Zero();
+    EXPECT_FALSE(RigidMotion::create(rot, std::nullopt, std::nullopt, b).ok());
+    b.axis_dir = {0, 1, 0};
+    EXPECT_FALSE(RigidMotion::create(std::nullopt, std::nullopt, std::nullopt, b).ok())
+        << "no phase source";
+    EXPECT_TRUE(RigidMotion::create(rot, std::nullopt, std::nullopt, b).ok());
+    // A driver is a phase source of its own.
+    b.driver_omega_rad_s = AngularProfile::constant(2.0);
+    const RigidMotion driven = RigidMotion::create(std::nullopt, std::nullopt, std::nullopt, b).value();
+    EXPECT_FALSE(driven.is_stationary());
+    EXPECT_NEAR(driven.body_rotation_phase_rad(0.3), 0.6, 1e-15);
+}

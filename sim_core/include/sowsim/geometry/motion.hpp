@@ -8,6 +8,9 @@
 //   x(t) = R(theta(t)) (x0 + s(phase(t)) d - p) + p + u(t)
 // The follower's phase is the motion's own rotation angle plus an offset (a spoon on the rotating
 // plate following a fixed groove), or the angle of a separate driver profile.
+// An optional body rotation (BodyRotationSpec) turns the part about its own axis first, so the
+// axis rides with the follower and the carrier rotation:
+//   x(t) = R(theta(t)) (B(phi(t)) (x0 - q) + q + s(phase(t)) d - p) + p + u(t)
 #pragma once
 
 #include <optional>
@@ -167,34 +170,67 @@ struct FollowerSpec {
     std::optional<AngularProfile> driver_omega_rad_s;
 };
 
+// A part turning about its own axis while it is carried (the pickup finger's splint swung on its
+// crank by the clearing switch): a lever of arm lever_arm_m fixed to the part has its tip pushed
+// by the cam law's displacement s(phase), normal to the lever at rest, so the part turns by
+//   phi = asin(s / lever_arm_m)
+// about axis_dir through axis_point (the body's reference frame, i.e. world at t = 0; both move
+// with the follower and the carrier). Positive phi is right-handed about axis_dir. The phase is
+// phase_offset_rad plus the driver's angle when set, else plus the carrier rotation's angle.
+struct BodyRotationSpec {
+    Vec3 axis_point = Vec3::Zero();
+    Vec3 axis_dir = Vec3::UnitX(); // normalised by RigidMotion::create
+    CamLaw law;
+    double lever_arm_m = 0.0;
+    double phase_offset_rad = 0.0;
+    std::optional<AngularProfile> driver_omega_rad_s;
+};
+
 class RigidMotion {
 public:
     RigidMotion() = default; // stationary
     static RigidMotion stationary() { return RigidMotion{}; }
     // invalid_value for a zero/non-finite axis or follower direction, or a follower with neither a
     // driver nor a rotation.
+    // A body rotation is also refused (invalid_value) for a lever arm that is not positive, a law
+    // whose largest |s| reaches the lever arm (the lever would pass its dead point, phi' -> inf),
+    // or no phase source.
     static Result<RigidMotion> create(std::optional<RotationSpec> rotation,
                                       std::optional<TranslationSpec> translation,
-                                      std::optional<FollowerSpec> follower = std::nullopt);
+                                      std::optional<FollowerSpec> follower = std::nullopt,
+                                      std::optional<BodyRotationSpec> body_rotation = std::nullopt);
     // Constant-speed rotation (the drum).
     static Result<RigidMotion> rotating(const Vec3& axis_point, const Vec3& axis_dir,
                                         double omega_rad_s);
 
-    bool is_stationary() const { return !rotation_ && !translation_ && !follower_; }
+    bool is_stationary() const {
+        return !rotation_ && !translation_ && !follower_ && !body_rotation_;
+    }
 
+    // The carrier rotation's angle and signed rate about its axis (a body rotation not included:
+    // grooves and cams take their phase from the carrier).
     double rotation_angle_rad(double t) const;
+    double rotation_rate_rad_s(double t) const;
     double follower_phase_rad(double t) const;
+    // The body rotation's phase, angle phi and rate phi' (0 without one).
+    double body_rotation_phase_rad(double t) const;
+    double body_rotation_angle_rad(double t) const;
+    double body_rotation_rate_rad_s(double t) const;
     // Maps reference-frame points to world at time t.
     Pose pose(double t) const;
     // Velocity of the body point that is at world_point at time t: omega x (x - p - u) + v + R d
     // s_dot.
+    // With a body rotation add phi' (R b) x (x - q_world).
     Vec3 velocity_at(double t, const Vec3& world_point) const;
+    // The carrier's omega plus phi' R b.
     Vec3 angular_velocity(double t) const;
 
 private:
     std::optional<RotationSpec> rotation_;
     std::optional<TranslationSpec> translation_;
     std::optional<FollowerSpec> follower_;
+    std::optional<BodyRotationSpec> body_rotation_;
+    double body_phase_rate(double t) const;
 };
 
 } // namespace sowsim::geometry

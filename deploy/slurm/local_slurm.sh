@@ -17,7 +17,10 @@
 # (slurmctld port, default 6817; slurmd uses the next one), SOWSIM_SLURM_NO_INSTALL=1.
 #
 # Facts this relies on (Debian bookworm, slurm-wlm 22.05 + munge 0.5.15, measured by the project's
-# ops notes): packages start nothing (policy-rc.d), /run/munge is made by systemd only, munged refuses
+# ops notes): packages start nothing where policy-rc.d forbids it (without one, munge's postinst
+# starts munged through /etc/init.d, which start() then uses and stop() leaves alone, and
+# slurmctld/slurmd's init scripts start nothing without /etc/slurm/slurm.conf; deploy/README.md
+# says how that was checked), /run/munge is made by systemd only, munged refuses
 # to run as root, NodeName must be `hostname -s` and its CPUs/memory what `slurmd -C` detects (more
 # drains the node), no cgroup plugins without a delegated hierarchy, CR_Core (CR_Core_Memory without
 # DefMemPerCPU charges every job the whole node), batch_sched_delay=0 + bf_interval=1 start jobs each

@@ -25,17 +25,27 @@
 //   2.0 + k (gap_fill - gap_min) at the filling gap (3.3 N at the defaults against the printed
 //   3.6 N: the printed 2.0..3.6 N over z = 49..89 mm is a stiffer spring than the formula gives;
 //   see analytic/pickup_finger.hpp).
-// - Clearing swing: the crank arm turns in its sleeve when a clearing roller strikes the switch,
-//   so the splint swings in its own plane, along its path over the disc face (our reading of
-//   "swings it (rotation)"; the clearing shift is the splint end's largest displacement over the
-//   disc). Modelled as a prescribed follower along the splint's path (a rigid motion has one
-//   rotation, the disc's; the swing's own small rotation is left out): three harmonic strokes
-//   and back, one per clearing roller at clearing_release_angle_deg and 10 deg either side, of
-//   clearing_shift_mm / 2 (the splint centre's travel when its far end moves by the shift about
-//   a pivot at the near end). A stroke away from the disc face, as read before, does nothing:
-//   the leaf spring follows it (its 2.8 N pushes the 77 g splint after it at 36 m/s^2, and the
-//   tubers' 1-2 mm overlaps spring back), so in a whole-meter run the gap opened by 2 mm of the
-//   4.75 mm stroke and no clamped tuber came loose.
+// - Clearing swing: a clearing roller strikes the clearing switch and the crank arm turns in its
+//   sleeve, so the splint tilts about its own axis while the disc carries it (a
+//   geometry::BodyRotationSpec riding on the disc's rotation). The study's clearing shift is "the
+//   largest difference of the splint ends' distance to the disc while it swings", so the axis is
+//   tangential (across the splint) and lies in the splint's face at the limit-ring gap, at its
+//   mid-length: the outer end lifts off the disc face by shift / 2 while the inner end comes
+//   shift / 2 closer, and the ends differ by L sin(phi) = shift. Of two tubers clamped side by
+//   side along the splint the outer one is let go while the inner one takes the clamp force; a
+//   single tuber stays clamped, the leaf spring pressing the splint after it. Three strokes, one
+//   per clearing roller at clearing_release_angle_deg and 10 deg either side, each a harmonic
+//   rise over 4 deg of disc turn and back. The switch is a lever of half the splint's length
+//   (unpublished; with it the cam's rise is shift / 2 and phi = asin(shift / L)). Before, the
+//   swing was read as a translation of the splint along its path (a rigid motion had one
+//   rotation, the disc's); a stroke away from the disc face as a whole does nothing, the leaf
+//   spring following it (its 2.8 N pushes the 77 g splint after it at 36 m/s^2).
+//   Approximation: the engine applies the leaf spring's opening s before this motion, so the
+//   tilt turns about the axis at the limit-ring gap rather than at the opened splint; at a 20 mm
+//   opening and 7.6 deg that also slides the splint by s sin(phi) = 2.6 mm along its length.
+//   The strokes fall in the slideway cam's dwell (theta 0..104 deg is delta 135..239 deg), so
+//   the groove, which takes its phase from the disc's angle alone, never drives the spring while
+//   the splint is tilted.
 // - Seed box: the bottom of the housing between the disc and the front cover, closed towards the
 //   drop by a radial wall 5 deg after the drop opening (a slot lets the open splint through) and
 //   towards the carrying channel by the guard plate from A down to that wall. Extras that pass
@@ -214,7 +224,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
 
     const double spring_max_opening_m = cam_params.open_m + kFrontRoomM - kCoverM;
 
-    const double swing_m = 0.5e-3 * g.clearing_shift_mm;
+    const double lever_arm_m = 0.5 * length; // the clearing switch's arm (unpublished)
+    const double swing_m = 0.5e-3 * g.clearing_shift_mm; // the roller's push on the switch
+    if (!(swing_m < lever_arm_m))
+        return invalid({"/scene/geometry/clearing_shift_mm", "/scene/geometry/splint_length_mm"},
+                       "a clearing shift of " + num(g.clearing_shift_mm) +
+                           " mm cannot be the difference of the ends' distance to the disc of a " +
+                           num(g.splint_length_mm) + " mm splint (it must be shorter than the splint)");
     std::optional<geometry::CamLaw> swing;
     if (swing_m > 0.0) {
         std::vector<geometry::CamSegment> strokes;
@@ -309,10 +325,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
 
         geometry::RotationSpec rot{frame.origin, frame.axis,
                                    geometry::AngularProfile::constant(omega)};
-        std::optional<geometry::FollowerSpec> follower;
-        if (swing)
-            follower = geometry::FollowerSpec{*swing, et, theta, std::nullopt};
-        auto motion = geometry::RigidMotion::create(rot, std::nullopt, follower);
+        std::optional<geometry::BodyRotationSpec> tilt;
+        if (swing) {
+            // positive phi lifts the outer end (er from the centre) off the disc face (axis)
+            tilt = geometry::BodyRotationSpec{centre, er.cross(frame.axis), *swing, lever_arm_m,
+                                              theta, std::nullopt};
+        }
+        auto motion = geometry::RigidMotion::create(rot, std::nullopt, std::nullopt, tilt);
         if (!motion.ok())
             return motion.take_error();
 
@@ -444,8 +463,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         "crank arms, sleeves and leaf-spring bodies: off the tubers' path; the spring acts through "
         "each splint's SpringFollower",
         "slideway cam and roller: their travel is each splint's cam bound",
-        "clearing rollers and clearing switch: their swing is a prescribed stroke of the splint "
-        "along its path (translation; the swing's own rotation is not modelled)",
+        "clearing rollers and clearing switch: their strike is a prescribed tilt of the splint "
+        "about its own tangential axis at mid-length (asin(s / arm), arm half the splint), "
+        "turning about the limit-ring gap rather than the opened splint",
+        "crank arm's inertia in the tilt: the tilt is prescribed, not driven by a force",
         "leaf-spring tip rotation theta1: the splint translates only",
         "limit ring: the follower's s >= 0",
         "frame, drive, shaft: carry no tuber",
@@ -474,7 +495,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"spring_preload_deflection_mm", 1e3 * kPreloadN * per_newton.tip_displacement_m},
         {"clamp_force_at_fill_gap_n", kPreloadN + stiffness * cam_params.fill_m},
         {"splint_follower_mass_g", 1e3 * follower_mass},
-        {"clearing_stroke_mm", 1e3 * swing_m},
+        {"clearing_switch_push_mm", 1e3 * swing_m},
+        {"clearing_switch_arm_mm", 1e3 * lever_arm_m},
+        {"clearing_tilt_deg", std::asin(swing_m / lever_arm_m) * to_deg},
         {"clearing_roller_angles_deg_first", g.clearing_release_angle_deg - kRollerSpacingDeg},
         {"clearing_roller_angles_deg_last", g.clearing_release_angle_deg + kRollerSpacingDeg},
         {"guard_top_radius_mm", 1e3 * std::hypot(guard_x, guard_z)},

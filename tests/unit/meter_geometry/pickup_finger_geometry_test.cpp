@@ -54,19 +54,35 @@ double theta_of(const Eigen::Vector3d& p) {
     return std::atan2(p.z(), p.x());
 }
 
-// Clamp 0's displacement by its clearing follower when it stands at theta_deg: splint minus
-// disc motion of one splint vertex, taken back into the t = 0 frame; along the splint's path
-// (d/dtheta of the radial direction), or, with axial, away from the disc face.
-double swing_offset(const meters::MeterGeometry& g, double theta_deg, bool axial = false) {
+// Clamp 0 standing at theta_deg: a point of its splint (t = 0 placement) carried by the splint's
+// motion, taken back into the disc's t = 0 frame (so only the splint's own motion is left).
+Eigen::Vector3d on_splint(const meters::MeterGeometry& g, double theta_deg,
+                          const Eigen::Vector3d& x0) {
     const double phase0 = g.pockets[0].phase0_rad;
     const double t =
         std::fmod((theta_deg * kDeg - phase0) + 4.0 * kPi, 2.0 * kPi) / g.rotor.omega_rad_s;
-    const auto splint_pose = g.parts[1].motion.pose(t);
-    const auto disc_pose = g.parts[0].motion.pose(t);
-    const Eigen::Vector3d x0 = g.parts[1].mesh.vertices()[0];
-    const Eigen::Vector3d d = disc_pose.rotate_inverse(splint_pose.apply(x0) - disc_pose.apply(x0));
-    const Eigen::Vector3d along(-std::sin(phase0), 0.0, std::cos(phase0));
-    return axial ? d.dot(-Eigen::Vector3d::UnitY()) : d.dot(along);
+    return g.parts[0].motion.pose(t).apply_inverse(g.parts[1].motion.pose(t).apply(x0));
+}
+
+// Clamp 0's splint centre (t = 0, in its face at the limit-ring gap) and its radial direction.
+Eigen::Vector3d splint_centre(const meters::MeterGeometry& g, double gap_min_m) {
+    const double phase0 = g.pockets[0].phase0_rad;
+    const double r = 1e-3 * dimension(g, "splint_pitch_circle_radius_mm");
+    return Eigen::Vector3d(r * std::cos(phase0), -gap_min_m, r * std::sin(phase0));
+}
+
+// The clearing tilt at theta_deg: the outer end's and the inner end's lift off the disc face
+// (distance gained, m) relative to the untilted splint.
+std::pair<double, double> end_lifts(const meters::MeterGeometry& g, double theta_deg,
+                                    double gap_min_m, double length_m) {
+    const double phase0 = g.pockets[0].phase0_rad;
+    const Eigen::Vector3d er(std::cos(phase0), 0.0, std::sin(phase0));
+    const Eigen::Vector3d c = splint_centre(g, gap_min_m);
+    const Eigen::Vector3d outer = c + 0.5 * length_m * er, inner = c - 0.5 * length_m * er;
+    const auto lift = [&](const Eigen::Vector3d& x0) {
+        return -on_splint(g, theta_deg, x0).y() - gap_min_m;
+    };
+    return {lift(outer), lift(inner)};
 }
 
 std::vector<double> fingerprint(const meters::MeterGeometry& g) {
@@ -257,20 +273,35 @@ TEST(PickupFingerGeometry, SplintsCarryTheLeafSpringAndTheSlidewayCam) {
         EXPECT_NEAR(g.parts[1 + k].spring->phase_offset_rad, g.pockets[k].phase0_rad - 225 * kDeg,
                     1e-12);
 
-    // The clearing swing: at each roller (theta = 20, 30, 40 deg) the splint has swung
-    // clearing_shift / 2 along its path (ahead of where the disc's rotation alone puts it), in the
-    // plane of the disc face: its distance to the face is unchanged.
-    const auto offset_at = [&](double theta_deg) { return swing_offset(g, theta_deg); };
-    for (double at : {0.0, 20.0, 25.0, 30.0, 40.0, 120.0})
-        EXPECT_NEAR(swing_offset(g, at, true), 0.0, 1e-12) << at;
-    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg), 0.5e-3 * pg.clearing_shift_mm, 1e-9);
-    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg - 10.0), 0.5e-3 * pg.clearing_shift_mm,
-                1e-9);
-    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg + 10.0), 0.5e-3 * pg.clearing_shift_mm,
-                1e-9);
-    EXPECT_NEAR(offset_at(pg.clearing_release_angle_deg + 5.0), 0.0, 1e-9);
-    EXPECT_NEAR(offset_at(120.0), 0.0, 1e-9);
-    EXPECT_NEAR(offset_at(270.0), 0.0, 1e-9);
+    // The clearing tilt: at each roller (theta = 20, 30, 40 deg) the splint has turned about its
+    // own tangential axis at mid-length so that its ends' distances to the disc face differ by
+    // the clearing shift, the outer end lifted by half of it and the inner end lowered as much;
+    // the centre stays where the disc carries it, and between strokes nothing is tilted.
+    const double gap_min = 1e-3 * s.splint_gaps.min_mm, length = 1e-3 * pg.splint_length_mm;
+    const double shift = 1e-3 * pg.clearing_shift_mm;
+    const double phi = std::asin(shift / length);
+    for (double at : {pg.clearing_release_angle_deg - 10.0, pg.clearing_release_angle_deg,
+                      pg.clearing_release_angle_deg + 10.0}) {
+        const auto [outer, inner] = end_lifts(g, at, gap_min, length);
+        EXPECT_NEAR(outer - inner, shift, 1e-9) << at;
+        EXPECT_NEAR(outer, 0.5 * shift, 1e-9) << at;
+        EXPECT_NEAR(inner, -0.5 * shift, 1e-9) << at;
+        // The ends also come 0.5 L (1 - cos phi) closer to the centre along the splint.
+        const Eigen::Vector3d c = splint_centre(g, gap_min);
+        const Eigen::Vector3d er = Eigen::Vector3d(c.x(), 0.0, c.z()).normalized();
+        EXPECT_NEAR((on_splint(g, at, c + 0.5 * length * er) - c).dot(er),
+                    0.5 * length * std::cos(phi), 1e-9);
+    }
+    for (double at : {0.0, 25.0, 35.0, 45.0, 120.0, 270.0}) {
+        const auto [outer, inner] = end_lifts(g, at, gap_min, length);
+        EXPECT_NEAR(outer, 0.0, 1e-12) << at;
+        EXPECT_NEAR(inner, 0.0, 1e-12) << at;
+    }
+    for (double at : {0.0, 22.0, 30.0, 38.0, 200.0}) {
+        const Eigen::Vector3d c = splint_centre(g, gap_min);
+        EXPECT_LT((on_splint(g, at, c) - c).norm(), 1e-12) << at;
+    }
+    EXPECT_NEAR(dimension(g, "clearing_tilt_deg"), phi / kDeg, 1e-9);
 }
 
 TEST(PickupFingerGeometry, ClearingStrokesFollowTheReleaseAngleAndTheShift) {
@@ -278,20 +309,32 @@ TEST(PickupFingerGeometry, ClearingStrokesFollowTheReleaseAngleAndTheShift) {
     s.analytic.pickup_finger.geometry.clearing_release_angle_deg = 45.0;
     s.analytic.pickup_finger.geometry.clearing_shift_mm = 15.0;
     const auto g = build(s);
-    const auto offset_at = [&](double theta_deg) { return swing_offset(g, theta_deg); };
+    const double gap_min = 1e-3 * s.splint_gaps.min_mm;
+    const double length = 1e-3 * s.analytic.pickup_finger.geometry.splint_length_mm;
+    const auto difference_at = [&](double theta_deg) {
+        const auto [outer, inner] = end_lifts(g, theta_deg, gap_min, length);
+        return outer - inner;
+    };
     for (double at : {35.0, 45.0, 55.0})
-        EXPECT_NEAR(offset_at(at), 7.5e-3, 1e-9) << at;
-    EXPECT_NEAR(offset_at(30.0), 0.0, 1e-9);
-    EXPECT_NEAR(offset_at(50.0), 0.0, 1e-9);
-    EXPECT_GT(offset_at(47.0), 0.0);
+        EXPECT_NEAR(difference_at(at), 15e-3, 1e-9) << at;
+    EXPECT_NEAR(difference_at(30.0), 0.0, 1e-12);
+    EXPECT_NEAR(difference_at(50.0), 0.0, 1e-12);
+    EXPECT_GT(difference_at(47.0), 0.0);
 
-    s.analytic.pickup_finger.geometry.clearing_shift_mm = 0.0; // no swing at all
+    s.analytic.pickup_finger.geometry.clearing_shift_mm = 0.0; // no tilt at all
     const auto still = build(s);
     for (std::size_t k = 0; k < still.pockets.size(); ++k)
         for (double t : {0.0, 0.1, 0.2, 0.3}) {
             const auto a = still.parts[1 + k].motion.pose(t), b = still.parts[0].motion.pose(t);
             EXPECT_LT((a.translation - b.translation).norm(), 1e-15);
+            EXPECT_LT(a.rotation.angularDistance(b.rotation), 1e-15);
         }
+
+    // A shift as long as the splint cannot be an end-to-end difference: refused naming it.
+    s.analytic.pickup_finger.geometry.clearing_shift_mm = 72.0;
+    auto refused = meters::build_pickup_finger_geometry(s);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().fields.at(0).path, "/scene/geometry/clearing_shift_mm");
 }
 
 TEST(PickupFingerGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
@@ -506,6 +549,129 @@ TEST(PickupFingerGeometry, DemSplintClampsATuberAndDropsIt) {
         !sim->alive(*tuber) ||
         (sim->position(*tuber) - pocket_at(sim->time_s())).norm() > 2.0 * pocket.capture_radius_m;
     EXPECT_TRUE(gone) << "the tuber is still in the clamp after the drop";
+}
+
+} // namespace
+
+namespace {
+
+// The clearing tilt sheds the second of two tubers clamped side by side along the splint (the
+// dem_coarse runs' commonest multiple): the same disc-and-one-splint scene as above, two whole
+// tubers (volume-equivalent spheres, 44 mm) against the disc face 22.5 mm either side of the
+// splint's mid-length as the splint closes on them. Through the three clearing strokes the outer
+// end lifts 4.75 mm off its tuber, which falls away; the inner one stays clamped. With the
+// clearing shift 0 (no tilt) the splint carries both over the top: the test fails without the
+// mechanism.
+struct TwoTuberPass {
+    int clamped_after_clearing = 0; // tubers touching the splint at theta 90 deg
+    int in_clamp_at_130 = 0;        // tubers within the pocket's capture radius at theta 130
+};
+
+TwoTuberPass two_tubers_through_clearing(double clearing_shift_mm) {
+    scene::Scene s = default_scene();
+    s.analytic.pickup_finger.geometry.clearing_shift_mm = clearing_shift_mm;
+    const auto g = build(s);
+    const double mm = 1e-3;
+    const std::size_t k = 9;
+    const auto& pocket = g.pockets[k];
+    const auto& splint = g.parts[1 + k];
+    const auto& sp = *splint.spring;
+    const double omega = g.rotor.omega_rad_s;
+    const auto time_at_theta = [&](double theta_deg) {
+        return std::fmod(theta_deg * kDeg - pocket.phase0_rad + 4.0 * kPi, 2.0 * kPi) / omega;
+    };
+    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
+    dem::MaterialTable mats;
+    const auto mt =
+        mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
+    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
+    const auto mh = mats.add({"hdpe", 950.0, 3.5e8, 0.42});
+    for (auto m : {mt, mw, mh})
+        mats.set_pair(mt, m, {0.4, 0.5, 0.05});
+    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
+    dem::SimulationConfig cfg;
+    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(mt));
+    cfg.domain = g.domain;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    cfg.guards.escape = dem::EscapePolicy::remove;
+    cfg.time_step_limits.max_impact_speed_m_s = 2.0;
+    auto sim = dem::Simulation::create(cfg, mats);
+    EXPECT_TRUE(sim.ok());
+    dem::WallOptions disc;
+    disc.name = "disc";
+    disc.material = mw;
+    disc.motion = g.parts[0].motion;
+    EXPECT_TRUE(sim->add_mesh(g.parts[0].mesh, disc).ok());
+    dem::WallOptions so;
+    so.name = splint.name;
+    so.material = mh;
+    so.motion = splint.motion;
+    dem::WallSpring ws;
+    ws.direction = sp.direction;
+    ws.mass_kg = sp.mass_kg;
+    ws.preload_n = sp.preload_n;
+    ws.stiffness_n_m = sp.stiffness_n_m;
+    ws.damping_n_s_m = 2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg);
+    ws.cam = sp.cam;
+    ws.phase_offset_rad = sp.phase_offset_rad;
+    ws.max_opening_m = sp.max_opening_m;
+    so.spring = ws;
+    auto sw = sim->add_mesh(splint.mesh, so);
+    EXPECT_TRUE(sw.ok());
+
+    TwoTuberPass out;
+    if (!sim.ok() || !sw.ok())
+        return out;
+    EXPECT_TRUE(sim->run_for(time_at_theta(260.7)).ok());
+    const double t_in = sim->time_s();
+    const auto disc_pose = g.parts[0].motion.pose(t_in);
+    const Eigen::Vector3d centre = disc_pose.apply(pocket.centre_m);
+    const Eigen::Vector3d er = Eigen::Vector3d(centre.x(), 0.0, centre.z()).normalized();
+    std::vector<dem::BodyId> tubers;
+    for (double side : {-1.0, 1.0}) {
+        Eigen::Vector3d at = centre + side * 22.5 * mm * er;
+        at.y() = -(radius + 0.5 * mm);
+        auto b = sim->add_sphere(
+            {radius, mt, at, g.parts[0].motion.velocity_at(t_in, at), Eigen::Vector3d::Zero()});
+        EXPECT_TRUE(b.ok());
+        if (b.ok())
+            tubers.push_back(*b);
+    }
+    const auto run_to = [&](double theta_deg) {
+        const double t = t_in + std::fmod((theta_deg - 260.7) * kDeg + 4.0 * kPi, 2.0 * kPi) / omega;
+        auto r = sim->run_for(t - sim->time_s());
+        EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+    };
+    // Both are clamped before the clearing zone.
+    run_to(10.0);
+    int before = 0;
+    for (const auto& c : sim->contacts())
+        before += c.wall.valid() && c.wall.value == sw->value ? 1 : 0;
+    EXPECT_EQ(before, 2) << "both tubers clamped on the rising side";
+    run_to(90.0);
+    for (const auto& c : sim->contacts())
+        out.clamped_after_clearing += c.wall.valid() && c.wall.value == sw->value ? 1 : 0;
+    run_to(130.0);
+    const Eigen::Vector3d pocket_now = g.parts[0].motion.pose(sim->time_s()).apply(pocket.centre_m);
+    for (const auto b : tubers)
+        out.in_clamp_at_130 += sim->alive(b) && (sim->position(b) - pocket_now).norm() <
+                                                    pocket.capture_radius_m
+                                   ? 1
+                                   : 0;
+    std::printf("clearing shift %.1f mm: %d tubers against the splint at 10 deg, %d at 90 deg, %d "
+                "in the clamp at 130 deg\n",
+                clearing_shift_mm, before, out.clamped_after_clearing, out.in_clamp_at_130);
+    return out;
+}
+
+TEST(PickupFingerGeometry, DemClearingTiltShedsTheSecondOfTwoTubers) {
+    const TwoTuberPass tilted = two_tubers_through_clearing(9.5);
+    EXPECT_EQ(tilted.clamped_after_clearing, 1);
+    EXPECT_EQ(tilted.in_clamp_at_130, 1);
+    const TwoTuberPass flat = two_tubers_through_clearing(0.0);
+    EXPECT_EQ(flat.clamped_after_clearing, 2);
+    EXPECT_EQ(flat.in_clamp_at_130, 2);
 }
 
 } // namespace

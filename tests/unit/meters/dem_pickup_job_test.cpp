@@ -1,9 +1,9 @@
 // The pickup-finger potato meter at dem_coarse through runner::run_job (whole tubers, 20 spacings,
 // 1 replicate, 2 threads): the tubers fill the open clamps in the seed box, the splints close on
-// them, the clearing strokes act, the clamps carry them over the top and drop them into the
-// outlet: >= 20 counted releases, tubers conserved, finite indices, the same run twice gives
-// identical events. The fill is not yet trustworthy (clamps carry two tubers side by side along
-// the splint in about half the read-outs), so no fill-quality bound is asserted here.
+// them, the clearing strokes tilt the splints, the clamps carry them over the top and drop them
+// into the outlet: >= 20 counted releases, tubers conserved, finite indices, the same run twice
+// gives identical events; and the clearing tilt sheds the second tuber of a clamp (against the
+// same job without it).
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -20,10 +20,29 @@
 
 namespace {
 
-std::string pickup_job(int spacings, const std::string& extra = "") {
+std::string pickup_job(int spacings, const std::string& extra = "",
+                       const std::string& geometry = "") {
     return R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1)" + extra +
-           R"(, "scene": {"device": "pickup_finger", "sample": {"spacings_per_replicate": )" +
-           std::to_string(spacings) + "}}}";
+           R"(, "scene": {"device": "pickup_finger", )" +
+           (geometry.empty() ? "" : R"("geometry": {)" + geometry + "}, ") +
+           R"("sample": {"spacings_per_replicate": )" + std::to_string(spacings) + "}}}";
+}
+
+struct Counts {
+    int counted = 0, empty = 0, single = 0, multiple = 0;
+};
+
+Counts count_readings(const sowsim::meters::MeterRunRecord& d) {
+    Counts c;
+    for (const auto& r : d.readings) {
+        if (!r.counted)
+            continue;
+        ++c.counted;
+        c.empty += r.seeds == 0 ? 1 : 0;
+        c.single += r.seeds == 1 ? 1 : 0;
+        c.multiple += r.seeds > 1 ? 1 : 0;
+    }
+    return c;
 }
 
 sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
@@ -96,9 +115,9 @@ TEST(DemPickupJob, CoarseFillsClampsCarriesAndDropsTubers) {
 // dem_coarse's softening rule (runner/dem_level.cpp): a whole tuber (G 2 MPa, 52 g) struck at the
 // time step's highest impact speed must peak under 0.2 r, which needs about x 0.48 of its G. At the
 // level's floor x 0.05 tubers run into each other past the 0.25 r overlap guard: over these 20
-// spacings 3 are taken out as crushed (one more and the job fails naming the guard; at 30
-// spacings it does), none at the rule's scale. The rule and both of its figures are stated in
-// level_settings.
+// spacings the job fails on the guard once a fourth tuber would be taken out as crushed (with the
+// clearing tilt; 3 crushed and a finished job before it), at the rule's scale at most one is. The
+// rule and both of its figures are stated in level_settings.
 TEST(DemPickupJob, CoarseSofteningRuleKeepsTubersOffTheOverlapGuard) {
     omp_set_num_threads(2);
     auto ruled = run(pickup_job(20));
@@ -118,14 +137,47 @@ TEST(DemPickupJob, CoarseSofteningRuleKeepsTubersOffTheOverlapGuard) {
     EXPECT_NE(rule.find("struck"), std::string::npos) << rule;
     EXPECT_NE(rule.find("splint_"), std::string::npos) << "names the sprung part: " << rule;
 
+    const long long crushed_ruled = ruled.value().replicate_results.at(0).dem->seeds_crushed;
     auto floor = run(pickup_job(20, R"(, "dem": {"shear_modulus_scale": 0.05})"));
-    ASSERT_TRUE(floor.ok()) << floor.error().message;
-    const auto crushed = [](const sowsim::runner::JobOutput& o) {
-        return o.replicate_results.at(0).dem->seeds_crushed;
-    };
-    std::printf("crushed: %lld at x %g, %lld at x 0.05\n",
-                static_cast<long long>(crushed(ruled.value())), scale,
-                static_cast<long long>(crushed(floor.value())));
-    EXPECT_GE(crushed(floor.value()), 2);
-    EXPECT_LT(crushed(ruled.value()), crushed(floor.value()));
+    // At the floor the tubers either fail the job on the overlap guard (named) or at least two
+    // are taken out as crushed.
+    const long long crushed_floor =
+        floor.ok() ? floor.value().replicate_results.at(0).dem->seeds_crushed : -1;
+    std::printf("crushed: %lld at x %g; at x 0.05 %s\n", crushed_ruled, scale,
+                floor.ok() ? ("finished, " + std::to_string(crushed_floor) + " crushed").c_str()
+                           : floor.error().message.c_str());
+    if (floor.ok()) {
+        EXPECT_GE(crushed_floor, 2);
+        EXPECT_LT(crushed_ruled, crushed_floor);
+    } else {
+        EXPECT_NE(floor.error().message.find("overlap"), std::string::npos)
+            << floor.error().message;
+        EXPECT_LE(crushed_ruled, 1);
+    }
+}
+
+// The clearing tilt is what sheds the second tuber: the same job with clearing_shift_mm 0 (the
+// splints never tilt) drops more multiples onto the bed (seed 7, 20 spacings: 40 % with the tilt,
+// 65 % without). The read-outs are printed, not compared: the read-out is taken as the last stroke
+// ends, before a tuber it let go has fallen out of the clamp's capture sphere.
+TEST(DemPickupJob, ClearingTiltShedsTheSecondTuber) {
+    omp_set_num_threads(2);
+    auto tilted = run(pickup_job(20));
+    ASSERT_TRUE(tilted.ok()) << tilted.error().message;
+    auto flat = run(pickup_job(20, "", R"("clearing_shift_mm": 0)"));
+    ASSERT_TRUE(flat.ok()) << flat.error().message;
+    const Counts a = count_readings(*tilted.value().replicate_results.at(0).dem);
+    const Counts b = count_readings(*flat.value().replicate_results.at(0).dem);
+    const auto& ia = tilted.value().replicate_results.at(0).output.indices;
+    const auto& ib = flat.value().replicate_results.at(0).output.indices;
+    std::printf("read-outs empty/single/multiple of counted: tilt %d/%d/%d of %d, no tilt %d/%d/%d "
+                "of %d; indices qualified/multiple/miss %%: tilt %.1f/%.1f/%.1f, no tilt "
+                "%.1f/%.1f/%.1f\n",
+                a.empty, a.single, a.multiple, a.counted, b.empty, b.single, b.multiple, b.counted,
+                ia.qualified_pct, ia.multiple_pct, ia.miss_pct, ib.qualified_pct, ib.multiple_pct,
+                ib.miss_pct);
+    ASSERT_GT(a.counted, 10);
+    ASSERT_GT(b.counted, 10);
+    EXPECT_LT(ia.multiple_pct, ib.multiple_pct);
+    EXPECT_GT(ia.qualified_pct, ib.qualified_pct);
 }

@@ -1,5 +1,7 @@
 #include "run_build.hpp"
 
+#include "sowsim/meters/impact_speed.hpp"
+
 #include "sowsim/scene/interactions.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -30,6 +32,39 @@ std::string describe_pair(const std::string& a, const std::string& b,
 }
 
 } // namespace
+
+} // namespace sowsim::meters::detail
+
+namespace sowsim::meters {
+
+ImpactSpeed highest_impact_speed(const MeterGeometry& geometry) {
+    ImpactSpeed out;
+    if (geometry.parts.empty())
+        return out;
+    const MeterPart& rotor = geometry.parts[static_cast<std::size_t>(geometry.rotor_part)];
+    const Vec3& axis = geometry.rotor.dir;
+    double rim_m = 0.0;
+    for (const Vec3& v : rotor.mesh.vertices()) {
+        const Vec3 d = v - geometry.rotor.point_m;
+        rim_m = std::max(rim_m, (d - d.dot(axis) * axis).norm());
+    }
+    double lowest_m = geometry.outlet.max.z();
+    for (const Pocket& pk : geometry.pockets) {
+        const Vec3 d = pk.centre_m - geometry.rotor.point_m;
+        const Vec3 circle_centre = geometry.rotor.point_m + d.dot(axis) * axis;
+        const double r = (d - d.dot(axis) * axis).norm();
+        const double horizontal = std::sqrt(std::max(0.0, 1.0 - axis.z() * axis.z()));
+        lowest_m = std::min(lowest_m, circle_centre.z() - r * horizontal);
+    }
+    out.free_fall_m = std::max(geometry.seed_source.max.z() - lowest_m, 0.0);
+    out.rotor_tip_m_s = std::fabs(geometry.rotor.omega_rad_s) * rim_m;
+    out.speed_m_s = std::sqrt(2.0 * 9.81 * out.free_fall_m) + out.rotor_tip_m_s;
+    return out;
+}
+
+} // namespace sowsim::meters
+
+namespace sowsim::meters::detail {
 
 Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
                            const SeedTemplates& seeds, const MeterRunSettings& settings) {
@@ -120,34 +155,14 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
         tr = std::min(tr, dem::rayleigh_time_s(seeds.smallest_sphere_m, mats.material(sm)));
     // With a softened seed the Hertz contact duration at the highest impact speed, not T_R, is
     // often the binding limit: dt is the smaller of the level's fraction of T_R and t_c / (10.5)
-    // (the engine asks for >= 10 steps per contact). The highest impact speed: a free fall from
-    // the top of the insertion box to the lowest point a seed still meets a part (the lowest
-    // pocket on its circle, or the outlet plane where a falling seed leaves the scene if that
-    // is lower), plus the rotor's tip speed. (The whole domain height, used before, counted the
-    // margins below the outlet and above the hopper that no seed falls through: ~2.0 instead of
-    // ~1.5 m/s on the disc, a 6 % shorter step.)
-    const MeterPart& rotor = geometry.parts[static_cast<std::size_t>(geometry.rotor_part)];
-    const Vec3& axis = geometry.rotor.dir;
-    double rim_m = 0.0;
-    for (const Vec3& v : rotor.mesh.vertices()) {
-        const Vec3 d = v - geometry.rotor.point_m;
-        rim_m = std::max(rim_m, (d - d.dot(axis) * axis).norm());
-    }
-    double lowest_m = geometry.outlet.max.z();
-    for (const Pocket& pk : geometry.pockets) {
-        const Vec3 d = pk.centre_m - geometry.rotor.point_m;
-        const Vec3 circle_centre = geometry.rotor.point_m + d.dot(axis) * axis;
-        const double r = (d - d.dot(axis) * axis).norm();
-        const double horizontal = std::sqrt(std::max(0.0, 1.0 - axis.z() * axis.z()));
-        lowest_m = std::min(lowest_m, circle_centre.z() - r * horizontal);
-    }
-    const double fall_m = std::max(geometry.seed_source.max.z() - lowest_m, 0.0);
-    const double tip_m_s = std::fabs(geometry.rotor.omega_rad_s) * rim_m;
-    const double impact = std::sqrt(2.0 * 9.81 * fall_m) + tip_m_s;
-    rec.push_back({"impact_speed_m_s", num(impact) + " (free fall " + num(1e3 * fall_m) +
+    // (the engine asks for >= 10 steps per contact), at the meter's highest impact speed.
+    const ImpactSpeed speed = highest_impact_speed(geometry);
+    const double impact = speed.speed_m_s;
+    rec.push_back({"impact_speed_m_s", num(impact) + " (free fall " +
+                                           num(1e3 * speed.free_fall_m) +
                                            " mm from the insertion box top to the lowest "
                                            "pocket or outlet plane, plus the rotor tip speed " +
-                                           num(tip_m_s) + " m/s)"});
+                                           num(speed.rotor_tip_m_s) + " m/s)"});
     cfg.time_step_limits.max_impact_speed_m_s = impact;
     const dem::Material& sm = mats.material(seed_m);
     double tc = 1e30;

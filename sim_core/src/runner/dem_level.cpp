@@ -13,6 +13,7 @@
 
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/common/random.hpp"
+#include "sowsim/meters/impact_speed.hpp"
 #include "sowsim/meters/meter_checkpoint.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
@@ -57,29 +58,6 @@ std::string num(double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.4g", v);
     return b;
-}
-
-// The highest impact speed a seed meets in the built meter, as the time-step check takes it
-// (meters/run_build.cpp, the same definition): a free fall from the top of the insertion box to
-// the lowest pocket on its circle or the outlet plane, plus the rotor's tip speed.
-double highest_impact_speed_m_s(const meters::MeterGeometry& g) {
-    const meters::MeterPart& rotor = g.parts[static_cast<std::size_t>(g.rotor_part)];
-    const meters::Vec3& axis = g.rotor.dir;
-    double rim_m = 0.0;
-    for (const meters::Vec3& v : rotor.mesh.vertices()) {
-        const meters::Vec3 d = v - g.rotor.point_m;
-        rim_m = std::max(rim_m, (d - d.dot(axis) * axis).norm());
-    }
-    double lowest_m = g.outlet.max.z();
-    for (const meters::Pocket& pk : g.pockets) {
-        const meters::Vec3 d = pk.centre_m - g.rotor.point_m;
-        const double r = (d - d.dot(axis) * axis).norm();
-        const double horizontal = std::sqrt(std::max(0.0, 1.0 - axis.z() * axis.z()));
-        lowest_m =
-            std::min(lowest_m, g.rotor.point_m.z() + d.dot(axis) * axis.z() - r * horizontal);
-    }
-    const double fall_m = std::max(g.seed_source.max.z() - lowest_m, 0.0);
-    return std::sqrt(2.0 * 9.81 * fall_m) + std::fabs(g.rotor.omega_rad_s) * rim_m;
 }
 
 // dem_coarse's softening of the seed G, one rule for every device: the smallest scale s at which
@@ -146,7 +124,7 @@ Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
     const double r_star = 0.5 * r;
     const double held_full =
         std::pow(3.0 * force_n / (4.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0) / r;
-    const double v = highest_impact_speed_m_s(geo.value());
+    const double v = meters::highest_impact_speed(geo.value()).speed_m_s;
     const double struck_full =
         std::pow(15.0 * 0.5 * mass * v * v / (16.0 * e_star * std::sqrt(r_star)), 0.4) / r;
     const double s_struck = std::pow(struck_full / struck_overlap, 2.5);
@@ -211,6 +189,8 @@ meters::MeterRunSettings settings_for(scene::Fidelity level, const scene::JobSpe
     }
     if (o.snapshot_every_steps)
         s.snapshot_every_steps = *o.snapshot_every_steps;
+    if (o.scene_extent)
+        s.scene_extent = *o.scene_extent;
     s.seed_size_variants = 8;
     s.releases_wanted = spec.scene.analytic.sample.spacings_per_replicate + 1;
     // Room for a poor fill: three cell intervals per wanted seed beyond one turn and the settle.
@@ -246,12 +226,17 @@ Result<void> fill_output(const scene::JobSpec& spec, const meters::MeterRunRecor
                              "the belt lies above the DEM release point (release at " +
                                  std::to_string(e.position_m.z() - rec.drop_point_m.z()) +
                                  " m from the drop point)");
-        const analytic::Flight f = analytic::free_flight(v_m, speed, beta, height);
-        // The belt bounce is not in the DEM scene: the analytic level's landing scatter.
+        // Maximal scene: the event is the first touch of the belt, which moves at v_m under the
+        // meter, so the ground position is where the meter was plus where under it the seed
+        // touched; no flight is left.
+        const double dx_m =
+            rec.fall_in_dem ? 0.0 : analytic::free_flight(v_m, speed, beta, height).dx_m;
+        // The belt bounce is not in the DEM scene (a seed sticks at its first touch at either
+        // extent): the analytic level's landing scatter.
         RandomStream rng(spec.seed, (static_cast<std::uint64_t>(replicate) << 36) ^
                                         (landing_purpose << 32) ^ static_cast<std::uint64_t>(k));
         const double x = v_m * e.time_s + (e.position_m - rec.drop_point_m).dot(rec.travel_dir) +
-                         f.dx_m + rel.landing_jitter_m * rng.normal();
+                         dx_m + rel.landing_jitter_m * rng.normal();
         std::int32_t cell = -1;
         if (e.pocket >= 0)
             for (std::size_t i = 0; i < rec.readings.size(); ++i)
@@ -371,6 +356,7 @@ std::string overridden_names(const scene::DemOverrides& o) {
     add(o.shear_modulus_scale.has_value(), "shear_modulus_scale");
     add(o.spheres_per_seed.has_value(), "spheres_per_seed");
     add(o.snapshot_every_steps.has_value(), "snapshot_every_steps");
+    add(o.scene_extent.has_value(), "scene_extent");
     return names.empty() ? "none" : names;
 }
 
@@ -439,10 +425,16 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
     job_progress.key = std::string(scene::to_string(level)) + "/" +
                        std::string(scene::to_string(spec.device)) + "/" +
                        std::to_string(spec.seed) + "/" + std::to_string(spec.replicates);
+    job_progress.threads = meters::process_threads();
+    // The replicate a checkpoint resumed, and the thread count that wrote it (-1: none).
+    int resumed_replicate = -1, written_threads = 0;
     if (const auto blob = control.resume_checkpoint(); !blob.empty()) {
         auto p = meters::decode_job_progress(blob, job_progress.key);
         if (p && p->finished.size() < static_cast<std::size_t>(spec.replicates)) {
             job_progress = std::move(*p);
+            written_threads = job_progress.threads;
+            resumed_replicate = static_cast<int>(job_progress.finished.size());
+            job_progress.threads = meters::process_threads(); // what later checkpoints record
             control.resumed({static_cast<int>(job_progress.finished.size()),
                              static_cast<int>(job_progress.finished.size()),
                              job_progress.running.empty() ? 0.0 : job_progress.running_simulated_s,
@@ -453,6 +445,7 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
                 (p ? std::string("it holds every replicate already") : p.error().message));
         }
     }
+    std::string thread_note; // a resume at another thread count, said in level_settings
     for (int r = 0; r < spec.replicates; ++r) {
         if (control.cancelled())
             return Error{
@@ -484,6 +477,8 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
         if (ur == job_progress.finished.size())
             resume_state = std::move(job_progress.running);
         checkpoints.resume = resume_state;
+        if (checkpoint_every_s > 0.0)
+            checkpoints.wanted_now = [&] { return control.checkpoint_wanted(); };
         Result<meters::MeterRunRecord> rec = Error{ErrorCode::internal, "not run", {}};
         if (ur < job_progress.finished.size()) {
             rec = job_progress.finished[ur]; // finished before the checkpoint: not recomputed
@@ -508,6 +503,13 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
         }
         if (!rec)
             return rec.take_error();
+        if (r == resumed_replicate && !checkpoints.resume.empty()) {
+            bool differs = false;
+            thread_note = meters::thread_resume_note(rec.value(), r, written_threads,
+                                                     job_progress.threads, differs);
+            if (differs)
+                out.warnings.push_back(thread_note);
+        }
         if (auto ok = fill_output(spec, rec.value(), out.kinematics, r, rep.output); !ok)
             return ok.take_error();
         analytic::flat_metrics(rep.output, rep.metrics);
@@ -532,6 +534,8 @@ Result<void> run_dem(scene::Fidelity level, const scene::JobSpec& spec, RunContr
         rep.dem = std::move(rec.value());
         rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
+    if (!thread_note.empty())
+        out.level_settings.push_back({"resumed_at_other_thread_count", thread_note, 0.0});
     auto add = [&](const char* name, double v) { out.level_settings.push_back({name, "", v}); };
     add("releases_wanted_per_replicate", settings.releases_wanted);
     const meters::MeterRunTotals& t = totals;

@@ -1,0 +1,21 @@
+// The highest speed at which a seed meets something in a built meter: the time-step check's
+// impact speed (meters::run_meter) and dem_coarse's softening rule (runner/dem_level.cpp) take
+// it from this one definition, so the rule bounds the impacts the step was sized for.
+#pragma once
+
+#include "sowsim/meters/meter_geometry.hpp"
+
+namespace sowsim::meters {
+
+struct ImpactSpeed {
+    // Free fall from the top of the insertion box to the lowest point a seed still meets a part:
+    // the lowest pocket on its circle, or the outlet plane where a falling seed leaves the scene
+    // if that is lower. (The whole domain height counted margins no seed falls through.)
+    double free_fall_m = 0.0;
+    double rotor_tip_m_s = 0.0; // |omega| times the rotor mesh's largest radius
+    double speed_m_s = 0.0;     // sqrt(2 g free_fall_m) + rotor_tip_m_s
+};
+
+ImpactSpeed highest_impact_speed(const MeterGeometry& geometry);
+
+} // namespace sowsim::meters

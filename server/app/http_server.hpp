@@ -19,6 +19,9 @@
 
 #include <httplib.h>
 
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <cstdint>
 #include <string>
@@ -45,6 +48,18 @@ public:
     bool tls() const { return tls_ != nullptr; }
     // After bind_to_port / bind_to_any_port: re-listen with limits.backlog. false on failure.
     bool raise_backlog();
+    // Closes the listening socket, whether or not the accept loop runs yet. httplib's stop() acts
+    // only once listen_after_bind() has marked the server running, so a stop in the first
+    // milliseconds of a process (a SIGTERM right after bind) was lost and the loop, starting
+    // later, waited in accept for good; the loop tests the socket before each wait, so with it
+    // closed here it returns at once, or wakes from its wait on the shut-down socket.
+    void stop_listening() {
+        const socket_t sock = svr_sock_.exchange(INVALID_SOCKET);
+        if (sock != INVALID_SOCKET) {
+            ::shutdown(sock, SHUT_RDWR);
+            ::close(sock);
+        }
+    }
     std::size_t open_connections() const { return open_.load(); }
     std::uint64_t refused_connections() const { return refused_.load(); }
     std::uint64_t timed_out_requests() const { return timed_out_.load(); }

@@ -179,7 +179,7 @@ void Service::stop() {
     // requests in flight have been answered.
     impl_->ctx->shutting_down.store(true);
     impl_->store->wake_all();
-    impl_->http->stop();
+    impl_->http->stop_listening();
     if (impl_->reaper.joinable())
         impl_->reaper.join();
     if (impl_->scheduler.joinable())

@@ -31,3 +31,15 @@ if(TARGET sowsim-server AND TARGET sowsim-worker)
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
     FAIL_REGULAR_EXPRESSION "^FAIL ")
 endif()
+
+# A SIGTERM in the first milliseconds of sowsim-server ends it (40 starts, each within 10 s):
+# httplib's stop() before its accept loop ran was lost and the process waited in accept for good.
+if(TARGET sowsim-server)
+  add_test(NAME integration_sigterm_at_start
+    COMMAND ${SOWSIM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/sigterm_at_start_test.py)
+  set_tests_properties(integration_sigterm_at_start PROPERTIES
+    LABELS integration
+    TIMEOUT 240
+    ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
+    FAIL_REGULAR_EXPRESSION "^FAIL ")
+endif()

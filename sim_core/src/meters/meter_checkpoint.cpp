@@ -3,7 +3,10 @@
 // record read back compares equal field by field.
 #include "sowsim/meters/meter_checkpoint.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <charconv>
 
 namespace sowsim::meters {
 
@@ -13,7 +16,7 @@ using dem::ByteWriter;
 namespace {
 
 constexpr std::string_view kJobMagic = "SOWDEMJB";
-constexpr std::uint32_t kJobVersion = 1;
+constexpr std::uint32_t kJobVersion = 2; // 2: the record's fall stage
 
 void put_v3(ByteWriter& w, const Vec3& v) {
     w.put(v.x());
@@ -117,6 +120,8 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
     put_v3(w, rec.drop_point_m);
     put_v3(w, rec.travel_dir);
     put_bool(w, rec.compensation_enabled);
+    put_bool(w, rec.fall_in_dem);
+    w.put(rec.belt_z_m);
     w.put_vec(rec.compensation_events);
     w.put_vec(rec.motor_profile);
     w.put_vec(rec.blocked_pockets);
@@ -206,15 +211,59 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
     get_v3(r, rec.drop_point_m, "drop point");
     get_v3(r, rec.travel_dir, "travel direction");
     get_bool(r, rec.compensation_enabled, "compensation");
+    get_bool(r, rec.fall_in_dem, "fall stage");
+    r.get(rec.belt_z_m, "belt plane");
     r.get_vec(rec.compensation_events, "compensation events");
     r.get_vec(rec.motor_profile, "motor profile");
     r.get_vec(rec.blocked_pockets, "blocked pockets");
     return r.ok();
 }
 
+int process_threads() {
+    return std::max(1, omp_get_max_threads());
+}
+
+int engine_threads(const MeterRunRecord& record, int process_threads) {
+    for (const auto& [name, value] : record.settings) {
+        if (name != "threads")
+            continue;
+        if (value.rfind("all", 0) == 0)
+            return process_threads;
+        int n = 0;
+        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), n);
+        return ec == std::errc() && end == value.data() + value.size() && n > 0 ? n : 0;
+    }
+    return 0;
+}
+
+std::string thread_resume_note(const MeterRunRecord& rec, int replicate, int written_threads,
+                               int resumed_threads, bool& differs) {
+    differs = false;
+    if (written_threads == resumed_threads)
+        return {};
+    const int before = engine_threads(rec, written_threads);
+    const int after = engine_threads(rec, resumed_threads);
+    const std::string head = "replicate " + std::to_string(replicate + 1) +
+                             " resumed from a checkpoint written at " +
+                             std::to_string(written_threads) + " OpenMP threads by a process of " +
+                             std::to_string(resumed_threads) + ": ";
+    if (before > 0 && before == after)
+        return head + "its DEM engine ran on " + std::to_string(after) +
+               " thread(s) either way, so it is bit-identical to an uninterrupted run";
+    differs = true;
+    // Across thread counts the engine sums a sphere's contact forces in another grouping.
+    return head + "its DEM engine ran on " +
+           (before > 0 ? std::to_string(before) : std::string("an unknown count of")) +
+           " thread(s) before and " +
+           (after > 0 ? std::to_string(after) : std::string("an unknown count")) +
+           " after, so it agrees with an uninterrupted run to rounding, not bit for bit "
+           "(bit-identity is promised at the same thread count only)";
+}
+
 std::vector<std::uint8_t> encode_job_progress(const DemJobProgress& p) {
     ByteWriter w;
     w.put_string(p.key);
+    w.put<std::int32_t>(p.threads);
     w.put<std::uint64_t>(p.finished.size());
     for (const MeterRunRecord& rec : p.finished)
         encode_record(w, rec);
@@ -236,6 +285,11 @@ Result<DemJobProgress> decode_job_progress(std::span<const std::uint8_t> bytes,
         return Error::at(ErrorCode::invalid_value, "/checkpoint",
                          "DEM job checkpoint refused: written for '" + p.key + "', this job is '" +
                              expected_key + "'");
+    std::int32_t threads = 0;
+    r.get(threads, "writer threads");
+    if (r.ok() && (threads < 1 || threads > 4096))
+        r.fail("writer threads", std::to_string(threads) + " is not a thread count");
+    p.threads = threads;
     std::uint64_t n = 0;
     get_count(r, n, 64, "finished replicates");
     p.finished.assign(static_cast<std::size_t>(n), MeterRunRecord{});

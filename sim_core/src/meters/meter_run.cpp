@@ -736,9 +736,11 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                                  std::to_string(replicate + 1),
                              {}};
         }
-        if (cp_every > 0.0 && tn >= next_checkpoint_t - 0.5 * dt) {
+        const bool scheduled = cp_every > 0.0 && tn >= next_checkpoint_t - 0.5 * dt;
+        if (scheduled)
             while (next_checkpoint_t <= tn + 0.5 * dt)
                 next_checkpoint_t += cp_every;
+        if (scheduled || (checkpoints.wanted_now && checkpoints.wanted_now())) {
             if (checkpoints.sink) {
                 const auto save0 = std::chrono::steady_clock::now();
                 auto state = save_state();

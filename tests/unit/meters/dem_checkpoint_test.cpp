@@ -1,7 +1,10 @@
 // Checkpoints of DEM jobs through runner::run_job: a disc dem_coarse job resumed from a
 // checkpoint taken mid-replicate (the first replicate finished and kept in it) gives records and
 // metrics identical to the uninterrupted job's, taking checkpoints changes nothing, and a
-// corrupt or foreign checkpoint is not used (a warning, the job runs from the start).
+// corrupt or foreign checkpoint is not used (a warning, the job runs from the start). A checkpoint
+// asked for at once (a worker draining at SIGTERM) comes at the next chunk boundary and resumes
+// bit-identically too; the writer's thread count travels in the checkpoint and a resume at
+// another count is said in the result.
 #include "sowsim/meters/meter_checkpoint.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -32,6 +35,7 @@ std::string disc_job(double checkpoint_every_s) {
 struct Saved {
     std::vector<std::uint8_t> bytes;
     sowsim::runner::CheckpointInfo info;
+    bool wanted = false; // asked for through checkpoint_wanted(), off the schedule
 };
 
 class Recorder final : public sowsim::runner::RunControl {
@@ -39,16 +43,29 @@ public:
     std::vector<Saved> saved;
     std::vector<std::uint8_t> resume;
     std::vector<sowsim::runner::CheckpointInfo> resumed_at;
-    void progress(double, std::string_view) override {}
+    // > 0: one checkpoint is wanted at once when the job's progress first passes this (what a
+    // worker draining at SIGTERM asks for).
+    double want_one_past = 0.0;
+    void progress(double fraction, std::string_view) override {
+        if (want_one_past > 0.0 && fraction > want_one_past && !asked_) {
+            asked_ = true;
+            wanted_ = true;
+        }
+    }
     bool cancelled() const override { return false; }
+    bool checkpoint_wanted() const override { return wanted_; }
     std::span<const std::uint8_t> resume_checkpoint() const override { return resume; }
     void resumed(const sowsim::runner::CheckpointInfo& info) override {
         resumed_at.push_back(info);
     }
     void checkpoint(std::vector<std::uint8_t> bytes,
                     const sowsim::runner::CheckpointInfo& info) override {
-        saved.push_back({std::move(bytes), info});
+        saved.push_back({std::move(bytes), info, wanted_});
+        wanted_ = false;
     }
+
+private:
+    bool asked_ = false, wanted_ = false;
 };
 
 sowsim::runner::JobOutput run(const std::string& doc, Recorder& control) {
@@ -215,4 +232,88 @@ TEST(DemJobCheckpoint, CorruptOrForeignCheckpointIsNotUsed) {
     auto other = sowsim::meters::decode_job_progress(cp.saved.back().bytes, "dem_coarse/x/8/2");
     ASSERT_FALSE(other.ok());
     EXPECT_NE(other.error().message.find("this job is"), std::string::npos);
+}
+
+TEST(DemJobCheckpoint, CheckpointWantedNowComesAtTheNextChunkAndResumesBitIdentical) {
+    omp_set_num_threads(1);
+    // No scheduled checkpoint inside a replicate (every 100 simulated s): the one inside the
+    // second replicate is the one asked for.
+    Recorder asked;
+    asked.want_one_past = 0.7; // halfway through the second of two replicates
+    const auto uninterrupted = run(disc_job(100.0), asked);
+    const Saved* off = nullptr;
+    int between = 0;
+    for (const Saved& s : asked.saved) {
+        between += s.info.replicate == 1 && s.info.simulated_s == 0.0;
+        if (s.wanted)
+            off = &s;
+    }
+    EXPECT_EQ(between, 1);
+    ASSERT_NE(off, nullptr) << "the wanted checkpoint never came";
+    EXPECT_EQ(asked.saved.size(), 2u);
+    EXPECT_EQ(off->info.replicate, 1);
+    EXPECT_EQ(off->info.replicates_finished, 1);
+    EXPECT_GT(off->info.simulated_s, 0.0);
+    std::printf("wanted checkpoint at t = %.4f s of replicate 2, %zu bytes\n",
+                off->info.simulated_s, off->bytes.size());
+
+    Recorder again;
+    again.resume = off->bytes;
+    const auto resumed = run(disc_job(100.0), again);
+    ASSERT_EQ(again.resumed_at.size(), 1u);
+    EXPECT_EQ(again.resumed_at[0].simulated_s, off->info.simulated_s);
+    expect_same_output(uninterrupted, resumed);
+    EXPECT_EQ(resumed.warnings, uninterrupted.warnings);
+    for (const auto& s : resumed.level_settings)
+        EXPECT_NE(s.name, "resumed_at_other_thread_count") << "same thread count: " << s.text;
+}
+
+TEST(DemJobCheckpoint, WriterThreadCountTravelsAndIsChecked) {
+    sowsim::meters::DemJobProgress p;
+    p.key = "dem_coarse/horizontal_disc/7/2";
+    p.threads = 3;
+    p.running = {1, 2, 3};
+    p.running_simulated_s = 0.5;
+    const auto bytes = sowsim::meters::encode_job_progress(p);
+    auto back = sowsim::meters::decode_job_progress(bytes, p.key);
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EQ(back->threads, 3);
+    EXPECT_EQ(back->running, p.running);
+
+    p.threads = 0; // no process runs on no threads: a corrupt field, refused by name
+    auto bad = sowsim::meters::decode_job_progress(sowsim::meters::encode_job_progress(p), p.key);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("writer threads"), std::string::npos) << bad.error().message;
+    ASSERT_FALSE(bad.error().fields.empty());
+    EXPECT_EQ(bad.error().fields[0].path, "/checkpoint");
+}
+
+TEST(DemJobCheckpoint, ResumeAtAnotherThreadCountIsSaid) {
+    MeterRunRecord fixed; // below 1500 seeds the meter fixes its engine at one thread
+    fixed.settings = {{"spheres_per_seed", "1"}, {"threads", "1"}};
+    MeterRunRecord all; // a large meter runs the engine on every thread of the process
+    all.settings = {{"threads", "all (OpenMP)"}};
+    using sowsim::meters::engine_threads;
+    using sowsim::meters::thread_resume_note;
+    EXPECT_EQ(engine_threads(fixed, 4), 1);
+    EXPECT_EQ(engine_threads(all, 4), 4);
+    EXPECT_EQ(engine_threads(MeterRunRecord{}, 4), 0);
+
+    bool differs = true;
+    EXPECT_EQ(thread_resume_note(all, 1, 2, 2, differs), "");
+    EXPECT_FALSE(differs);
+
+    const std::string same_engine = thread_resume_note(fixed, 1, 2, 1, differs);
+    EXPECT_FALSE(differs);
+    EXPECT_NE(same_engine.find("replicate 2 resumed from a checkpoint written at 2 OpenMP threads "
+                               "by a process of 1"),
+              std::string::npos)
+        << same_engine;
+    EXPECT_NE(same_engine.find("bit-identical to an uninterrupted run"), std::string::npos);
+
+    const std::string other_engine = thread_resume_note(all, 0, 2, 1, differs);
+    EXPECT_TRUE(differs);
+    EXPECT_NE(other_engine.find("ran on 2 thread(s) before and 1 after"), std::string::npos)
+        << other_engine;
+    EXPECT_NE(other_engine.find("not bit for bit"), std::string::npos) << other_engine;
 }

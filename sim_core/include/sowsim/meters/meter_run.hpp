@@ -184,6 +184,10 @@ struct MeterCheckpoints {
     std::function<void(std::vector<std::uint8_t> state, double simulated_s, double save_wall_s)>
         sink;
     std::span<const std::uint8_t> resume;
+    // Polled at each chunk boundary: true hands `sink` a checkpoint there and then, off the
+    // every_s schedule (which it leaves as it was, so the run and its later checkpoints are
+    // those of a run without it).
+    std::function<bool()> wanted_now;
 };
 
 Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettings& settings,

@@ -50,6 +50,9 @@ public:
     virtual void resumed(const CheckpointInfo&) {}
     // ... and each new checkpoint, from the simulating thread between chunks: keep it short.
     virtual void checkpoint(std::vector<std::uint8_t>, const CheckpointInfo&) {}
+    // ... and one now, off the schedule (the worker drains at SIGTERM: the job goes back with no
+    // work lost): polled at each chunk boundary of a DEM replicate of a checkpointing job.
+    virtual bool checkpoint_wanted() const { return false; }
 };
 
 // Reports nothing, never cancels (tests, command-line use).

@@ -42,6 +42,7 @@
 #include "finger_spoon_mesh.hpp"
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/one_sphere_seed.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -82,6 +83,11 @@ constexpr double kBrushMassKg = 5.0e-3;
 constexpr double kBrushPreloadN = 0.05;
 constexpr double kBrushStiffnessNm = 5.0;
 constexpr double kBrushDampingNsM = 0.3;
+
+// The one-sphere seed (dem_coarse): a flat kernel fills the pocket edge-on, its length along the
+// cup and its width along the spoon's height; its volume-equivalent sphere is far smaller than
+// both, so two to five of them fit where one kernel does.
+constexpr OneSphereRule kOneSphereRule = OneSphereRule::arithmetic_mean_diameter;
 
 constexpr const char* kPlateMaterial = "steel (carbon, Q235/45#/65Mn)";
 constexpr const char* kHousingMaterial = "stainless steel 304";
@@ -171,7 +177,7 @@ dem::Box box_of(const geometry::Aabb& b) {
 } // namespace
 
 Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
-                                                  const GeometryOptions& /*options*/) {
+                                                  const GeometryOptions& options) {
     const analytic::FingerSpoonParams& p = scene.analytic.finger_spoon;
     const analytic::FingerSpoonGeometry& g = p.geometry;
 
@@ -565,12 +571,16 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         std::min({slot_centre_mm, 1e3 * 2.0 * half_len, 1e3 * spoon_height});
     // Every class must fit: a mixture whose large classes cannot enter would fill with its
     // small seeds only and report their fill as the mixture's.
+    out.one_sphere_rule = kOneSphereRule;
     double d_eq_max_mm = 0.0, t_of_max_mm = 0.0;
     std::string class_of_max;
     for (const analytic::SeedClass& c : p.seeds.classes) {
         if (!(c.weight > 0.0))
             continue;
-        const double d = std::cbrt(c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean);
+        double m[3] = {c.length_mm.mean, c.width_mm.mean, c.thickness_mm.mean};
+        std::sort(m, m + 3, [](double a, double b) { return a > b; });
+        const double d = 1e3 * one_sphere_diameter_m(kOneSphereRule, shape_of_class(c.name),
+                                                     {1e-3 * m[0], 1e-3 * m[1], 1e-3 * m[2]});
         if (d > d_eq_max_mm) {
             d_eq_max_mm = d;
             t_of_max_mm = c.thickness_mm.mean;
@@ -592,11 +602,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num(slot_end_mm) + " mm wide (" + num(slot_centre_mm) +
             " mm at the cup's deepest point, W / 2 = " + num(1e3 * cup_depth) +
             " mm more), sized to the seed's thickness (class " + class_of_max + ": mean " +
-            num(t_of_max_mm) +
-            " mm, a flat seed enters edge-on), while its volume-equivalent "
-            "sphere (" +
-            num(d_eq_max_mm) + " mm) does not fit it, nor the spoon's open top (" +
-            num(top_entry_mm) +
+            num(t_of_max_mm) + " mm, a flat seed enters edge-on), while its one-sphere seed (" +
+            describe(kOneSphereRule) + ", " + num(d_eq_max_mm) +
+            " mm) does not fit it, nor the spoon's open top (" + num(top_entry_mm) +
             " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " + remedy;
     }
 
@@ -615,13 +623,22 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num(-1e3 * pile_top) +
             " mm below the axis, one seed length below the chamber end wall's window (not "
             "published: the study's seed level is not given)"};
+    if (options.spheres_per_seed == 1)
+        out.assumptions.push_back(
+            std::string("finger-spoon one-sphere seed (one_sphere_rule ") +
+            to_string(kOneSphereRule) + "): " + describe(kOneSphereRule) +
+            ", not the volume-equivalent sphere of fidelity.md (largest class mean " +
+            num(d_eq_max_mm) +
+            " mm): a flat kernel fills the pocket edge-on with its length and width, which "
+            "the seed's mean extent represents better than its volume; the density is what "
+            "keeps the 1000-seed mass");
     const double to_deg = 1.0 / kDeg;
     out.dimensions = {
         {"filling_slot_end_mm", slot_end_mm},
         {"filling_slot_centre_mm", slot_centre_mm},
         {"open_top_entry_mm", top_entry_mm},
         {"seed_thickness_of_largest_sphere_mm", t_of_max_mm},
-        {"seed_volume_equivalent_diameter_max_mm", d_eq_max_mm},
+        {"one_sphere_seed_diameter_max_mm", d_eq_max_mm},
         {"fewest_clump_spheres_per_seed", static_cast<double>(clump_spheres)},
         {"spoon_pitch_deg", pitch * to_deg},
         {"spoon_pair_span_deg", footprint * to_deg},

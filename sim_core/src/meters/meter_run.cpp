@@ -171,9 +171,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         break;
     }
     RandomStream trng(seed, stream_id(replicate, Purpose::templates));
+    const OneSphereRule sphere_rule = settings.one_sphere_rule.value_or(geo.one_sphere_rule);
     auto seeds_r = detail::make_seed_templates(
         *population, settings.spheres_per_seed, settings.seed_size_variants, trng,
-        settings.thicken_thin_seeds, settings.max_spheres_per_seed);
+        settings.thicken_thin_seeds, settings.max_spheres_per_seed, sphere_rule);
     if (!seeds_r)
         return seeds_r.take_error();
     const detail::SeedTemplates& seeds = seeds_r.value();
@@ -791,7 +792,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     s.push_back({"time_step_forced", settings.force_time_step ? "true" : "false"});
     s.push_back({"spheres_per_seed",
                  settings.spheres_per_seed == 1
-                     ? std::string("1 (volume-equivalent sphere)")
+                     ? "1 (" + describe(sphere_rule) + ")"
                      : std::to_string(seeds.min_spheres) + ".." +
                            std::to_string(seeds.max_spheres) + " over the size variants (from " +
                            std::to_string(settings.spheres_per_seed) + ", up to " +

@@ -1,8 +1,50 @@
 #include "run_seeds.hpp"
 
+#include "sowsim/meters/one_sphere_seed.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+namespace sowsim::meters {
+
+const char* to_string(OneSphereRule rule) {
+    switch (rule) {
+    case OneSphereRule::volume_equivalent:
+        return "volume_equivalent";
+    case OneSphereRule::arithmetic_mean_diameter:
+        return "arithmetic_mean_diameter";
+    }
+    return "volume_equivalent";
+}
+
+std::string describe(OneSphereRule rule) {
+    switch (rule) {
+    case OneSphereRule::volume_equivalent:
+        return "volume-equivalent sphere";
+    case OneSphereRule::arithmetic_mean_diameter:
+        return "sphere of the seed's arithmetic mean diameter (L + W + T) / 3 (Mohsenin 1986), "
+               "mass kept";
+    }
+    return "volume-equivalent sphere";
+}
+
+double one_sphere_diameter_m(OneSphereRule rule, SeedShape shape, const SeedSize& size) {
+    switch (rule) {
+    case OneSphereRule::volume_equivalent:
+        if (auto fit = fit_seed_clump(shape, size, 1))
+            return 2.0 * fit.value().spheres.front().radius_m;
+        return 0.0;
+    case OneSphereRule::arithmetic_mean_diameter:
+        if (!(size.thickness_m > 0.0) || !(size.width_m >= size.thickness_m) ||
+            !(size.length_m >= size.width_m))
+            return 0.0;
+        return (size.length_m + size.width_m + size.thickness_m) / 3.0;
+    }
+    return 0.0;
+}
+
+} // namespace sowsim::meters
 
 namespace sowsim::meters::detail {
 namespace {
@@ -68,7 +110,7 @@ int SeedTemplates::pick(RandomStream& rng) const {
 
 Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& population, int spheres,
                                           int variants, RandomStream& rng, bool thicken_thin_seeds,
-                                          int max_spheres) {
+                                          int max_spheres, OneSphereRule one_sphere_rule) {
     if (population.classes.empty())
         return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class");
     if (variants < 1 || spheres < 1)
@@ -113,6 +155,11 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
             if (!fit)
                 return Error{fit.error().code, "seed class " + c.name + ": " + fit.error().message,
                              fit.error().fields};
+            if (spheres == 1 && one_sphere_rule != OneSphereRule::volume_equivalent) {
+                const double r = 0.5 * one_sphere_diameter_m(one_sphere_rule, shape, size);
+                fit.value().spheres = {{dem::Vec3::Zero(), r}};
+                fit.value().clump_volume_m3 = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+            }
             const double vol = fit.value().clump_volume_m3;
             if (!(vol > 0.0) || !(mass > 0.0))
                 return Error{ErrorCode::invalid_value,

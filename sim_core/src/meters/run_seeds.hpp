@@ -17,6 +17,7 @@
 #include "sowsim/common/random.hpp"
 #include "sowsim/common/result.hpp"
 #include "sowsim/dem/clump_template.hpp"
+#include "sowsim/meters/one_sphere_seed.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 
 #include <string>
@@ -63,8 +64,11 @@ struct SeedTemplates {
 // thicken_thin_seeds (dem_coarse clumps): a variant drawn too thin for `spheres` spheres (the fit
 // refuses the count) is fitted at the thinnest thickness the count fills, its L, W and mass kept;
 // otherwise such a draw fails the run with the fit's message.
-Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& population, int spheres,
-                                          int variants, RandomStream& rng,
-                                          bool thicken_thin_seeds = false, int max_spheres = 0);
+// one_sphere_rule (spheres == 1 only): how big each drawn seed's sphere is (one_sphere_seed.hpp);
+// the class's mass is kept through its density whatever the size.
+Result<SeedTemplates>
+make_seed_templates(const analytic::SeedPopulation& population, int spheres, int variants,
+                    RandomStream& rng, bool thicken_thin_seeds = false, int max_spheres = 0,
+                    OneSphereRule one_sphere_rule = OneSphereRule::volume_equivalent);
 
 } // namespace sowsim::meters::detail

@@ -3,7 +3,8 @@
 // the seeds are (plate angle x radius band), what every pocket held at the read-out, and the
 // events. Used to see where seeds jam, which zones the spoons paddle them through and whether
 // the spoons fill.
-//   sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED]]
+//   sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [ONE_SPHERE_RULE]]]
+// ONE_SPHERE_RULE (volume_equivalent | arithmetic_mean_diameter) overrides the builder's rule.
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
@@ -34,7 +35,7 @@ double dim(const sowsim::meters::MeterGeometry& g, const std::string& name) {
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED]]\n");
+        std::fprintf(stderr, "usage: sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [RULE]]]\n");
         return 2;
     }
     const double sim_s = std::atof(argv[1]);
@@ -62,6 +63,17 @@ int main(int argc, char** argv) {
         return 1;
     }
     settings->max_simulated_s = sim_s;
+    if (argc > 4) {
+        const std::string rule = argv[4];
+        if (rule == "volume_equivalent")
+            settings->one_sphere_rule = sowsim::meters::OneSphereRule::volume_equivalent;
+        else if (rule == "arithmetic_mean_diameter")
+            settings->one_sphere_rule = sowsim::meters::OneSphereRule::arithmetic_mean_diameter;
+        else {
+            std::fprintf(stderr, "unknown one-sphere rule %s\n", rule.c_str());
+            return 2;
+        }
+    }
     auto geo = sowsim::meters::build_geometry(
         spec->scene, sowsim::meters::GeometryOptions{settings->spheres_per_seed});
     if (!geo.ok()) {
@@ -93,6 +105,30 @@ int main(int argc, char** argv) {
         std::printf("event t=%.3f kind=%d pocket=%d pos=(%.1f %.1f %.1f) mm\n", e.time_s,
                     static_cast<int>(e.kind), e.pocket, 1e3 * e.position_m.x(),
                     1e3 * e.position_m.y(), 1e3 * e.position_m.z());
+    // Where the releases come from: the pocket read-outs they were attributed to (a pocket
+    // that held n at the read-out and released m), and releases no read-out carried (riders).
+    {
+        std::map<std::pair<int, long long>, int> released_from;
+        int unattributed = 0, released = 0;
+        for (const auto& e : rec->events) {
+            if (e.kind != sowsim::meters::SeedEventKind::released || !e.counted)
+                continue;
+            ++released;
+            if (e.pocket < 0)
+                ++unattributed;
+            else
+                ++released_from[{e.pocket, static_cast<long long>(e.pocket_pass)}];
+        }
+        std::map<std::pair<int, int>, int> held_released; // (held, released) -> read-outs
+        for (const auto& r : rec->readings)
+            if (r.counted) {
+                const auto it = released_from.find({r.pocket, static_cast<long long>(r.pass)});
+                ++held_released[{r.seeds, it == released_from.end() ? 0 : it->second}];
+            }
+        std::printf("counted releases %d, unattributed %d\n", released, unattributed);
+        for (const auto& [k, n] : held_released)
+            std::printf("read-outs holding %d that released %d: %d\n", k.first, k.second, n);
+    }
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:
     // inside the spoon track (i), on it (t), outside it (o).
     for (const auto& f : rec->frames) {

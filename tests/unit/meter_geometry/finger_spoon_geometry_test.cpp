@@ -5,6 +5,8 @@
 #include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/stl.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/one_sphere_seed.hpp"
+#include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/scene/job.hpp"
 
 #include <gtest/gtest.h>
@@ -517,22 +519,25 @@ double dimension(const meters::MeterGeometry& g, const std::string& name) {
     return std::nan("");
 }
 
-// The filling slot and the open top against the one-sphere seed. The slot between the cup's
-// ends and the opened finger is the 6 mm filling opening (9.6 mm at the cup's deepest point),
-// sized to a maize seed's thickness: the 8.55 mm volume-equivalent sphere of the round-large
-// class does not fit it, but it fits the spoon's open top (the opened pocket's outline, 13.5 x
-// 9.6 mm, 13.5 mm deep), onto which the sloping chamber floor feeds the seed mass. So dem_coarse
-// runs the example (tests/unit/meters/dem_spoon_jobs_test.cpp). With the arc arm at 0 the
-// finger opens 3 mm and the top 6.6 mm: the sphere fits neither, and the level is refused with
-// the remedy (the fewest clump spheres that carry the seed's thickness).
+// The filling slot and the open top against the one-sphere seed, sized by the builder's rule
+// (one_sphere_seed.hpp: the arithmetic mean diameter (L + W + T) / 3, the seed's extent in the
+// pocket rather than its volume). The slot between the cup's ends and the opened finger is the
+// 6 mm filling opening (9.6 mm at the cup's deepest point), sized to a maize seed's thickness:
+// the 8.97 mm sphere of the round-large class does not fit it, but it fits the spoon's open top
+// (the opened pocket's outline, 13.5 x 9.6 mm, 13.5 mm deep), onto which the sloping chamber
+// floor feeds the seed mass. So dem_coarse runs the example
+// (tests/unit/meters/dem_spoon_jobs_test.cpp). With the arc arm at 0 the finger opens 3 mm and
+// the top 6.6 mm: the sphere fits neither, and the level is refused with the remedy (the fewest
+// clump spheres that carry the seed's thickness).
 TEST(FingerSpoonGeometry, OneSphereSeedEntersThroughTheOpenTopOrIsRefused) {
     const auto g = build(default_scene());
     EXPECT_DOUBLE_EQ(dimension(g, "filling_slot_end_mm"), 6.0);
     EXPECT_NEAR(dimension(g, "filling_slot_centre_mm"), 6.0 + 0.5 * 7.2, 1e-12);
     EXPECT_NEAR(dimension(g, "open_top_entry_mm"), 6.0 + 0.5 * 7.2, 1e-12);
     EXPECT_DOUBLE_EQ(dimension(g, "seed_thickness_of_largest_sphere_mm"), 5.43);
-    const double d_eq = std::cbrt(11.03 * 10.45 * 5.43);
-    EXPECT_NEAR(dimension(g, "seed_volume_equivalent_diameter_max_mm"), d_eq, 1e-9);
+    EXPECT_EQ(g.one_sphere_rule, meters::OneSphereRule::arithmetic_mean_diameter);
+    const double d_eq = (11.03 + 10.45 + 5.43) / 3.0;
+    EXPECT_NEAR(dimension(g, "one_sphere_seed_diameter_max_mm"), d_eq, 1e-9);
     EXPECT_GT(d_eq, dimension(g, "filling_slot_end_mm"));
     EXPECT_LT(d_eq, dimension(g, "open_top_entry_mm"));
     EXPECT_TRUE(g.one_sphere_refusal.empty()) << g.one_sphere_refusal;
@@ -546,22 +551,24 @@ TEST(FingerSpoonGeometry, OneSphereSeedEntersThroughTheOpenTopOrIsRefused) {
     EXPECT_NEAR(dimension(n, "open_top_entry_mm"), 3.0 + 3.6, 1e-9);
     ASSERT_FALSE(n.one_sphere_refusal.empty());
     EXPECT_NE(n.one_sphere_refusal.find("3 mm wide"), std::string::npos) << n.one_sphere_refusal;
-    EXPECT_NE(n.one_sphere_refusal.find("8.554 mm"), std::string::npos) << n.one_sphere_refusal;
+    EXPECT_NE(n.one_sphere_refusal.find("8.97 mm"), std::string::npos) << n.one_sphere_refusal;
+    EXPECT_NE(n.one_sphere_refusal.find("arithmetic mean diameter"), std::string::npos)
+        << n.one_sphere_refusal;
     EXPECT_NE(n.one_sphere_refusal.find("open top (6.6 mm"), std::string::npos)
         << n.one_sphere_refusal;
     EXPECT_NE(n.one_sphere_refusal.find("dem_fine"), std::string::npos);
     EXPECT_NE(n.one_sphere_refusal.find("set dem.spheres_per_seed >= 4"), std::string::npos)
         << n.one_sphere_refusal;
 
-    // Round small maize: 7.29 x 6.31 x 3.52 mm, sphere 5.45 mm: fits even the 3 mm slot's top.
+    // Round small maize: 7.29 x 6.31 x 3.52 mm, sphere 5.71 mm: fits even the 3 mm slot's top.
     auto job = scene::parse_job_document(
         R"({"fidelity": "analytic", "scene": {"device": "finger_spoon",
             "seeds": {"mixture": [{"class": "maize_round_small"}]}}})");
     ASSERT_TRUE(job.ok()) << job.error().message;
     job.value().scene.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
     const auto small = build(job.value().scene);
-    EXPECT_NEAR(dimension(small, "seed_volume_equivalent_diameter_max_mm"),
-                std::cbrt(7.29 * 6.31 * 3.52), 1e-9);
+    EXPECT_NEAR(dimension(small, "one_sphere_seed_diameter_max_mm"), (7.29 + 6.31 + 3.52) / 3.0,
+                1e-9);
     EXPECT_TRUE(small.one_sphere_refusal.empty()) << small.one_sphere_refusal;
 
     // A mixture at the narrow arm: the refusal names the class with the largest sphere; the flat
@@ -573,13 +580,37 @@ TEST(FingerSpoonGeometry, OneSphereSeedEntersThroughTheOpenTopOrIsRefused) {
     ASSERT_TRUE(job.ok()) << job.error().message;
     job.value().scene.analytic.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
     const auto mix = build(job.value().scene);
-    EXPECT_NEAR(dimension(mix, "seed_volume_equivalent_diameter_max_mm"),
-                std::cbrt(12.35 * 9.24 * 4.70), 1e-9);
+    EXPECT_NEAR(dimension(mix, "one_sphere_seed_diameter_max_mm"), (12.35 + 9.24 + 4.70) / 3.0,
+                1e-9);
     EXPECT_NE(mix.one_sphere_refusal.find("flat large"), std::string::npos)
         << mix.one_sphere_refusal;
     EXPECT_DOUBLE_EQ(dimension(mix, "fewest_clump_spheres_per_seed"), 5.0);
     EXPECT_NE(mix.one_sphere_refusal.find("set dem.spheres_per_seed >= 5"), std::string::npos)
         << mix.one_sphere_refusal;
+}
+
+// The one-sphere rules: the volume-equivalent sphere holds the shape's volume (round kernel: an
+// ellipsoid 11.03 x 10.45 x 5.43 mm whose thickest section is T, V = pi/6 L W T / M(0.25)), the
+// arithmetic mean diameter is the mean of the three axes; unordered sizes give 0, not a number.
+TEST(FingerSpoonGeometry, OneSphereRulesSizeTheSphere) {
+    const meters::SeedSize s{11.03e-3, 10.45e-3, 5.43e-3};
+    const double u = (-1.0 + std::sqrt(1.0 + 8.0 * 0.25 * 0.25)) / (4.0 * 0.25);
+    const double m = (1.0 + 0.25 * u) * std::sqrt(1.0 - u * u);
+    const double v = kPi / 6.0 * s.length_m * s.width_m * s.thickness_m / m;
+    EXPECT_NEAR(meters::one_sphere_diameter_m(meters::OneSphereRule::volume_equivalent,
+                                              meters::SeedShape::round_kernel, s),
+                std::cbrt(6.0 * v / kPi), 1e-9);
+    EXPECT_NEAR(meters::one_sphere_diameter_m(meters::OneSphereRule::arithmetic_mean_diameter,
+                                              meters::SeedShape::round_kernel, s),
+                (11.03e-3 + 10.45e-3 + 5.43e-3) / 3.0, 1e-15);
+    EXPECT_EQ(meters::one_sphere_diameter_m(meters::OneSphereRule::arithmetic_mean_diameter,
+                                            meters::SeedShape::round_kernel,
+                                            {5.43e-3, 10.45e-3, 11.03e-3}),
+              0.0);
+    EXPECT_STREQ(meters::to_string(meters::OneSphereRule::arithmetic_mean_diameter),
+                 "arithmetic_mean_diameter");
+    EXPECT_EQ(meters::describe(meters::OneSphereRule::volume_equivalent),
+              "volume-equivalent sphere");
 }
 
 } // namespace

@@ -98,7 +98,10 @@ TEST(DemSpoonJobs, CoarseFillsClampsCarriesAndReleasesSeeds) {
                 static_cast<long long>(d.steps), static_cast<long long>(d.max_particles), wall,
                 d.cpu_s, counted, empty, singles, multiples, rep.output.indices.qualified_pct,
                 rep.output.indices.multiple_pct, rep.output.indices.miss_pct);
-    EXPECT_EQ(setting(d, "spheres_per_seed"), "1 (volume-equivalent sphere)");
+    EXPECT_EQ(
+        setting(d, "spheres_per_seed").rfind("1 (sphere of the seed's arithmetic mean diameter", 0),
+        0u)
+        << setting(d, "spheres_per_seed");
     EXPECT_GE(d.seeds_released_counted, 20);
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
     // The spoons fill: at least half the counted read-outs hold seeds.
@@ -127,8 +130,9 @@ TEST(DemSpoonJobs, CoarseFillsClampsCarriesAndReleasesSeeds) {
 }
 
 // The arc arm at 0 closes the filling opening to 3 mm (6.6 mm at the cup's deepest point): the
-// 8.55 mm volume-equivalent sphere of the round-large class fits neither the slot nor the open
-// top, so dem_coarse is refused before any simulation, naming the figures and the remedy.
+// 8.97 mm one-sphere seed of the round-large class (its arithmetic mean diameter) fits neither the
+// slot nor the open top, so dem_coarse is refused before any simulation, naming the figures and
+// the remedy.
 TEST(DemSpoonJobs, NarrowArcArmOneSphereIsRefusedNamingTheOpeningAndTheRemedy) {
     const auto t0 = std::chrono::steady_clock::now();
     auto out = run(job("dem_coarse", 20, 0.0));
@@ -139,7 +143,7 @@ TEST(DemSpoonJobs, NarrowArcArmOneSphereIsRefusedNamingTheOpeningAndTheRemedy) {
     const std::string& m = out.error().message;
     EXPECT_NE(m.find("3 mm wide"), std::string::npos) << m;
     EXPECT_NE(m.find("open top (6.6 mm"), std::string::npos) << m;
-    EXPECT_NE(m.find("8.554 mm"), std::string::npos) << m;
+    EXPECT_NE(m.find("8.97 mm"), std::string::npos) << m;
     EXPECT_NE(m.find("set dem.spheres_per_seed >= 5"), std::string::npos) << m;
     EXPECT_LT(wall, 5.0);
 }

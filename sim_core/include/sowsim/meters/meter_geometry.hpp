@@ -17,6 +17,7 @@
 #include "sowsim/dem/types.hpp"
 #include "sowsim/geometry/motion.hpp"
 #include "sowsim/geometry/triangle_mesh.hpp"
+#include "sowsim/meters/one_sphere_seed.hpp"
 
 #include <limits>
 #include <optional>
@@ -132,6 +133,9 @@ struct MeterGeometry {
     // dem_coarse at all, with the reason and its figures; run_meter refuses such a level
     // (ErrorCode::unsupported) instead of reporting a fill rate of zero.
     std::string one_sphere_refusal;
+    // How the one-sphere seed is sized for these pockets (one_sphere_seed.hpp); the builder
+    // checks its pockets (one_sphere_refusal) with the same rule.
+    OneSphereRule one_sphere_rule = OneSphereRule::volume_equivalent;
 };
 
 // What the level tells the builder about the seed it will simulate, for the few dimensions the

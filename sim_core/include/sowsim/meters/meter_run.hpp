@@ -8,9 +8,11 @@
 #include "sowsim/analytic/output.hpp"
 #include "sowsim/common/result.hpp"
 #include "sowsim/dem/types.hpp"
+#include "sowsim/meters/one_sphere_seed.hpp"
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -41,6 +43,8 @@ struct MeterRunSettings {
     int threads = 0;                       // OpenMP threads (0 = all)
     bool force_time_step = false;
     double damage_force_threshold_n = 0.0; // 0 = the seed class default (stated in the result)
+    // One-sphere seeds: the sphere's size rule (one_sphere_seed.hpp); unset, the device's
+    // (MeterGeometry::one_sphere_rule).
 };
 
 enum class SeedEventKind : std::int32_t {

@@ -15,6 +15,7 @@ add_library(sowsim_meters STATIC
   pickup_finger_splint.cpp
   seed_shapes.cpp
   meter_run.cpp
+  dem_fall.cpp
   meter_checkpoint.cpp
   run_build.cpp
   run_seeds.cpp

@@ -10,6 +10,7 @@
 #include "run_build.hpp"
 #include "run_seeds.hpp"
 #include "sowsim/geometry/mesh_generators.hpp"
+#include "sowsim/meters/dem_fall.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -156,18 +157,23 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                            comp.mode == analytic::CompensationMode::self;
 
     const analytic::SeedPopulation* population = nullptr;
+    double drop_height_m = 0.0;
     switch (scene.device) {
     case scene::Device::cell_wheel:
         population = &scene.analytic.cell_wheel.seeds;
+        drop_height_m = scene.analytic.cell_wheel.release.drop_height_m;
         break;
     case scene::Device::finger_spoon:
         population = &scene.analytic.finger_spoon.seeds;
+        drop_height_m = scene.analytic.finger_spoon.release.drop_height_m;
         break;
     case scene::Device::horizontal_disc:
         population = &scene.analytic.horizontal_disc.seeds;
+        drop_height_m = scene.analytic.horizontal_disc.release.drop_height_m;
         break;
     case scene::Device::pickup_finger:
         population = &scene.analytic.pickup_finger.seeds;
+        drop_height_m = scene.analytic.pickup_finger.release.drop_height_m;
         break;
     }
     RandomStream trng(seed, stream_id(replicate, Purpose::templates));
@@ -178,6 +184,22 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     if (!seeds_r)
         return seeds_r.take_error();
     const detail::SeedTemplates& seeds = seeds_r.value();
+
+    // The maximal scene: the full box as the domain, and the belt's landing slab in place of the
+    // outlet as the region whose entry is a release (the outlet's walls stay; its box takes no
+    // one). The time step then allows for the impact speed of the whole fall.
+    const bool fall_in_dem = settings.scene_extent == scene::SceneExtent::maximal;
+    const dem::Box outlet_box = geo.outlet, region_of_interest = geo.domain;
+    FallStage fall;
+    if (fall_in_dem) {
+        auto f = plan_fall_stage(geo, drop_height_m, seeds.largest_bounding_radius_m,
+                                 "/scene/release/drop_height_m");
+        if (!f)
+            return f.take_error();
+        fall = std::move(f.value());
+        geo.domain = fall.full_box;
+        geo.outlet = fall.landing_region;
+    }
 
     auto built_r = detail::build_run(scene, geo, seeds, settings);
     if (!built_r)
@@ -221,6 +243,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     std::vector<double> pending_boosts;                     // read-out times of detected misses
     std::vector<double> max_opening(geo.parts.size(), 0.0); // sprung parts, at chunk ends
     std::map<std::uint32_t, double> peaks;
+    // Maximal scene: the radius at which each seed touches the belt (a sphere's own; a clump's
+    // bounding radius, whatever its orientation at the touch).
+    std::map<std::uint32_t, double> touch_radius;
+    const double gravity_m_s2 = -sim.config().gravity_m_s2.z();
     std::int64_t counted_releases = 0;
     std::int64_t next_snapshot_step = settings.snapshot_every_steps > 0 ? 0 : -1;
     const double dt = rec.dt_s;
@@ -288,6 +314,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             }
             if (!id)
                 return id.take_error();
+            if (fall_in_dem)
+                touch_radius[id.value().value] = var.plain_sphere ? var.sphere_radius_m : r;
             occupied.push_back({p, r});
             ++rec.seeds_inserted;
             --want;
@@ -302,6 +330,18 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             ev.body = e.id.value;
             ev.position_m = e.position_m;
             ev.velocity_m_s = e.velocity_m_s;
+            if (fall_in_dem && ev.kind == SeedEventKind::released) {
+                const auto r = touch_radius.find(e.id.value);
+                const BeltTouch t =
+                    touch_belt(e.time_s, e.position_m, e.velocity_m_s,
+                               r != touch_radius.end() ? r->second : seeds.largest_bounding_radius_m,
+                               fall.belt_z_m, gravity_m_s2);
+                ev.time_s = t.time_s;
+                ev.position_m = t.position_m;
+                ev.velocity_m_s = t.velocity_m_s;
+            }
+            if (fall_in_dem)
+                touch_radius.erase(e.id.value);
             auto it = attributed.find(e.id.value);
             if (it != attributed.end()) {
                 ev.pocket = it->second.pocket;
@@ -452,7 +492,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         rec.frames.push_back(std::move(f));
     };
 
-    const double t_max = settings.max_simulated_s;
+    // The last seeds released still have to fall to the belt in the maximal scene.
+    const double t_max = settings.max_simulated_s + (fall_in_dem ? fall.fall_time_s : 0.0);
     std::string stage = "filling";
     dem::TimeStepReport ts;
     // Checkpoints: at the first chunk boundary at or after each multiple of every_s.
@@ -466,9 +507,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         std::to_string(settings.spheres_per_seed) + "/" + num(settings.shear_modulus_scale) + "/" +
         std::to_string(settings.releases_wanted) + "/" + num(settings.max_simulated_s) + "/" +
         num(settings.settle_s) + "/" + std::to_string(settings.snapshot_every_steps) + "/" +
-        num(settings.series_every_s);
+        num(settings.series_every_s) + "/" + scene::to_string(settings.scene_extent);
     constexpr std::string_view kStateMagic = "SOWDEMMT";
-    constexpr std::uint32_t kStateVersion = 1;
+    constexpr std::uint32_t kStateVersion = 2; // 2: touch radii of the maximal scene
     auto save_state = [&]() -> Result<std::vector<std::uint8_t>> {
         auto engine = sim.export_state();
         if (!engine)
@@ -491,6 +532,11 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         for (const auto& [id, f] : peaks) {
             w.put(id);
             w.put(f);
+        }
+        w.put<std::uint64_t>(touch_radius.size());
+        for (const auto& [id, r] : touch_radius) {
+            w.put(id);
+            w.put(r);
         }
         w.put(counted_releases);
         w.put(next_snapshot_step);
@@ -551,6 +597,16 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             r.get(id, "peak body");
             r.get(f, "peak force");
             peaks[id] = f;
+        }
+        r.get(n, "touch radii");
+        if (r.ok() && n > r.remaining() / 12)
+            return refuse("touch radius count " + std::to_string(n) + " does not fit");
+        for (std::uint64_t k = 0; k < n && r.ok(); ++k) {
+            std::uint32_t id = 0;
+            double radius = 0.0;
+            r.get(id, "touch body");
+            r.get(radius, "touch radius");
+            touch_radius[id] = radius;
         }
         r.get(counted_releases, "counted releases");
         r.get(next_snapshot_step, "next snapshot");
@@ -771,6 +827,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         rec.motor_profile.push_back({0.0, omega0 * 60.0 / (2.0 * pi)});
     rec.drop_point_m = geo.drop_point_m;
     rec.travel_dir = geo.travel_dir;
+    rec.fall_in_dem = fall_in_dem;
+    rec.belt_z_m = fall.belt_z_m;
     rec.counted_from_s = count_from_s;
     rec.seeds_released_counted = counted_releases;
     if (rec.seeds_inserted != rec.seeds_in_box_at_end + rec.seeds_released + rec.seeds_removed)
@@ -819,10 +877,29 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
           << ", " << x.max.y() << ", " << x.max.z() << "] m";
         return o.str();
     };
-    s.push_back({"region_of_interest", box(geo.domain) + " (seeds leaving it are removed)"});
+    if (fall_in_dem) {
+        s.push_back({"scene_extent",
+                     "maximal: the full box round every part built, and the fall to the belt in "
+                     "DEM; the parts in parts_left_out stay out at every extent (no seed touches "
+                     "them, or their effect is modelled as stated there); seeds are still kept "
+                     "at the declared layer by insertion (a hopper emptied over the run would "
+                     "change the layer the question names)"});
+        s.push_back({"fall_stage", fall.description});
+        s.push_back({"region_of_interest",
+                     box(geo.domain) + " (the full box; the minimal scene's region " +
+                         box(region_of_interest) + "; seeds leaving the full box are removed)"});
+        s.push_back({"landing_region", box(geo.outlet) + " (over the belt plane: a release is "
+                                                         "the first touch of the belt)"});
+    } else {
+        s.push_back({"scene_extent",
+                     "minimal: the parts the question needs, seeds removed past the region of "
+                     "interest, a release taken at the outlet and flown to the belt in closed "
+                     "form by the runner"});
+        s.push_back({"region_of_interest", box(geo.domain) + " (seeds leaving it are removed)"});
+    }
     s.push_back({"seed_region", box(geo.seed_region)});
     s.push_back({"seeds_to_keep", std::to_string(geo.seeds_to_keep)});
-    s.push_back({"outlet_region", box(geo.outlet)});
+    s.push_back({"outlet_region", box(outlet_box)});
     s.push_back({"settle_s", num(settings.settle_s)});
     s.push_back({"counted_from_s", num(count_from_s)});
     s.push_back({"seeds_inserted", std::to_string(rec.seeds_inserted)});

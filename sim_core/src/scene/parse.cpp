@@ -121,6 +121,10 @@ Result<JobSpec> parse_job_document(std::string_view text) {
             spec.dem.snapshot_every_steps = dem.at("snapshot_every_steps").get<std::int64_t>();
         if (dem.contains("checkpoint_every_s"))
             spec.dem.checkpoint_every_s = dem.at("checkpoint_every_s").get<double>();
+        if (dem.contains("scene_extent")) // the schema's enum admits only these two
+            spec.dem.scene_extent = dem.at("scene_extent").get<std::string>() == "maximal"
+                                        ? SceneExtent::maximal
+                                        : SceneExtent::minimal;
     }
 
     const json& s = doc.at("scene");
@@ -205,6 +209,10 @@ std::string scene_json(const Scene& scene) {
     s["compensation"] = std::move(comp);
     s["sample"] = std::move(sample);
     return s.dump();
+}
+
+const char* to_string(SceneExtent extent) {
+    return extent == SceneExtent::maximal ? "maximal" : "minimal";
 }
 
 } // namespace sowsim::scene

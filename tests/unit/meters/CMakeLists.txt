@@ -49,3 +49,10 @@ sowsim_add_gtest(NAME test_meters_dem_checkpoint
   SOURCES dem_checkpoint_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 240)
+
+# the maximal scene's DEM fall: a seed released at a known velocity lands where drag-free free
+# flight says; a maximal pickup-finger job conserves its tubers and lands them on the belt.
+sowsim_add_gtest(NAME test_meters_dem_fall
+  SOURCES dem_fall_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene sowsim::analytic sowsim::dem OpenMP::OpenMP_CXX
+  LABELS unit TIMEOUT 240)

@@ -9,6 +9,7 @@
 #include "sowsim/common/result.hpp"
 #include "sowsim/dem/types.hpp"
 #include "sowsim/meters/one_sphere_seed.hpp"
+#include "sowsim/scene/job.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -16,10 +17,6 @@
 #include <span>
 #include <string>
 #include <vector>
-
-namespace sowsim::scene {
-struct Scene;
-}
 
 namespace sowsim::meters {
 
@@ -45,10 +42,16 @@ struct MeterRunSettings {
     double damage_force_threshold_n = 0.0; // 0 = the seed class default (stated in the result)
     // One-sphere seeds: the sphere's size rule (one_sphere_seed.hpp); unset, the device's
     // (MeterGeometry::one_sphere_rule).
+    std::optional<OneSphereRule> one_sphere_rule;
+    // minimal: a release is the entry into the outlet (removed there; the runner flies it to the
+    // belt). maximal: the full box and the DEM fall (meters/dem_fall.hpp): a release is the first
+    // touch of the belt plane, and the run goes on past max_simulated_s by the longest fall.
+    scene::SceneExtent scene_extent = scene::SceneExtent::minimal;
 };
 
 enum class SeedEventKind : std::int32_t {
-    released = 0, // entered the outlet: the release that lands on the belt
+    released = 0, // entered the outlet: the release that lands on the belt (maximal scene: the
+                  // landing itself, the first touch of the belt; MeterRunRecord::fall_in_dem)
     removed = 1,  // left the region of interest elsewhere (spilled, escaped the domain)
     crushed = 2,  // squeezed past the overlap guard by a driven part: taken out as damaged
 };
@@ -132,6 +135,10 @@ struct MeterRunRecord {
     // measured down from it) and the planter's travel direction.
     Vec3 drop_point_m = Vec3::Zero();
     Vec3 travel_dir = Vec3::UnitX();
+    // The fall ran in DEM (maximal scene): each released event is the seed's first touch of the
+    // belt plane at belt_z_m (time, centre, velocity at that touch), not its outlet entry.
+    bool fall_in_dem = false;
+    double belt_z_m = 0.0;
     double counted_from_s = 0.0; // readings from here on are counted
     std::int64_t seeds_released_counted = 0;
     // DEM-coupled compensation (horizontal disc, compensation.mode self): the miss sensor's

@@ -38,6 +38,13 @@ struct Scene {
     SplintGaps splint_gaps; // pickup_finger only
 };
 
+// How much of the device and its bench a DEM run builds (fidelity.md "Modelling only what the
+// scene requires"): minimal = what the question needs (seeds leaving the region of interest are
+// removed, a release is taken at the outlet and flown to the belt in closed form); maximal = the
+// full box round every part, and the seeds fall in DEM from the outlet onto the belt plane.
+enum class SceneExtent { minimal, maximal };
+const char* to_string(SceneExtent extent);
+
 // The job's "dem" block: overrides of a DEM level's own settings (trade-study ladders). An unset
 // field keeps the level's value; the result's level_settings name each override.
 struct DemOverrides {
@@ -45,13 +52,14 @@ struct DemOverrides {
     std::optional<double> shear_modulus_scale;
     std::optional<int> spheres_per_seed;
     std::optional<std::int64_t> snapshot_every_steps;
+    std::optional<SceneExtent> scene_extent; // unset: minimal
     // Simulated seconds between checkpoints of a long replicate (0: none); changes no result, so
     // it is not an override of the level's model. Unset: kDefaultCheckpointEveryS.
     std::optional<double> checkpoint_every_s;
     static constexpr double kDefaultCheckpointEveryS = 10.0;
     bool any() const {
         return time_step_fraction || shear_modulus_scale || spheres_per_seed ||
-               snapshot_every_steps;
+               snapshot_every_steps || scene_extent;
     }
 };
 

@@ -1,0 +1,176 @@
+// The maximal scene's DEM fall (meters/dem_fall.hpp): (1) a seed released at a known velocity
+// falls in the engine onto the landing slab and touch_belt() puts its first touch of the belt
+// where drag-free free flight (analytic::free_flight, the minimal scene's stage) says; (2) a whole
+// pickup-finger job with "scene_extent": "maximal" conserves its tubers with the fall stage on,
+// lands every release on the belt plane, states the extent and is refused for a belt that cuts
+// the meter.
+#include "sowsim/analytic/operating.hpp"
+#include "sowsim/dem/simulation.hpp"
+#include "sowsim/meters/dem_fall.hpp"
+#include "sowsim/meters/meter_run.hpp"
+#include "sowsim/runner/runner.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <string>
+
+namespace {
+
+using sowsim::dem::Vec3;
+namespace dem = sowsim::dem;
+
+struct Landing {
+    double time_s = 0.0;
+    double x_m = 0.0;
+};
+
+class RemovalLog final : public dem::Observer {
+public:
+    std::vector<dem::BodyRemoved> removed;
+    void on_sample(const dem::Sample&) override {}
+    void on_removed(const dem::BodyRemoved& e) override { removed.push_back(e); }
+};
+
+// One sphere from height_m above the belt (z = 0) with velocity (u, 0, w) in an empty box, the
+// belt's landing slab as the run's removal region, as run_meter sets it up.
+Landing fall_in_dem(double height_m, double u, double w, double radius_m, double dt_s) {
+    dem::MaterialTable mats;
+    const auto m = mats.add({"maize", 1200.0, 1e7, 0.3});
+    mats.set_pair(m, m, {0.5, 0.3, 0.0, 0.3});
+    dem::SimulationConfig cfg;
+    cfg.dt_s = dt_s;
+    cfg.domain = {Vec3(-1.0, -0.2, -2.0 * radius_m), Vec3(1.0, 0.2, height_m + 0.1)};
+    cfg.force_time_step = true;
+    cfg.threads = 1;
+    auto sim = dem::Simulation::create(cfg, mats);
+    EXPECT_TRUE(sim.ok()) << sim.error().message;
+    const double slab = 1.5 * radius_m; // "the largest seed's radius" above the belt
+    auto region = sim->add_removal_region({{Vec3(-1.0, -0.2, -radius_m), Vec3(1.0, 0.2, slab)}});
+    EXPECT_TRUE(region.ok());
+    auto id = sim->add_sphere({radius_m, m, Vec3(0.0, 0.0, height_m), Vec3(u, 0.0, w)});
+    EXPECT_TRUE(id.ok());
+    RemovalLog log;
+    for (int chunk = 0; chunk < 1000 && log.removed.empty(); ++chunk)
+        EXPECT_TRUE(sim->run(200, &log).ok());
+    EXPECT_EQ(log.removed.size(), 1u);
+    if (log.removed.empty())
+        return {};
+    const dem::BodyRemoved& e = log.removed[0];
+    EXPECT_TRUE(e.region == region.value());
+    const auto touch = sowsim::meters::touch_belt(e.time_s, e.position_m, e.velocity_m_s, radius_m,
+                                                  0.0, -cfg.gravity_m_s2.z());
+    EXPECT_NEAR(touch.position_m.z(), radius_m, 1e-12);
+    return {touch.time_s, touch.position_m.x()};
+}
+
+TEST(DemFall, SeedReleasedAtAKnownVelocityLandsWhereDragFreeFreeFlightSays) {
+    const double r = 0.004, dt = 2e-5;
+    struct Case {
+        double height, u, w;
+    } cases[] = {{0.12, 0.0, 0.0}, {0.12, -0.7, -0.3}, {0.25, 1.2, 0.4}, {0.05, 0.3, -1.5}};
+    for (const Case& c : cases) {
+        const Landing got = fall_in_dem(c.height, c.u, c.w, r, dt);
+        // The centre reaches the touch r above the belt: free flight over height - r. The
+        // analytic stage's beta is below the horizontal, pointing backward.
+        const double speed = std::hypot(c.u, c.w);
+        const double beta = speed > 0.0 ? std::atan2(-c.w, -c.u) : 0.0;
+        const auto f = sowsim::analytic::free_flight(0.0, speed, beta, c.height - r);
+        // Tolerance: one step's travel (contact/step tolerance); velocity Verlet under constant
+        // gravity is exact at the steps, so the agreement is far closer.
+        const double step_travel = dt * std::hypot(speed, 9.81 * f.tau_s) + 1e-12;
+        EXPECT_NEAR(got.x_m, f.dx_m, step_travel) << "h " << c.height << " u " << c.u;
+        EXPECT_NEAR(got.time_s, f.tau_s, dt) << "h " << c.height << " u " << c.u;
+        EXPECT_NEAR(got.x_m, f.dx_m, 1e-9) << "h " << c.height << " u " << c.u;
+    }
+}
+
+TEST(DemFall, TouchBeltGoesBackForASeedAlreadyPastTheTouchAndLeavesARisingOneAlone) {
+    // 1 mm below the touch height, falling at 2 m/s: the touch was ~0.5 ms ago.
+    const auto back =
+        sowsim::meters::touch_belt(1.0, Vec3(0.0, 0.0, 0.004), Vec3(0.5, 0.0, -2.0), 0.005, 0.0,
+                                   9.81);
+    EXPECT_LT(back.time_s, 1.0);
+    EXPECT_NEAR(back.time_s, 1.0 - 0.001 / 2.0, 2e-6);
+    EXPECT_NEAR(back.position_m.x(), 0.5 * (back.time_s - 1.0), 1e-12);
+    EXPECT_DOUBLE_EQ(back.position_m.z(), 0.005);
+    const auto rising = sowsim::meters::touch_belt(1.0, Vec3(0.0, 0.0, 0.004),
+                                                   Vec3(0.0, 0.0, 1.0), 0.005, 0.0, 9.81);
+    EXPECT_DOUBLE_EQ(rising.time_s, 1.0);
+}
+
+sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
+    auto spec = sowsim::scene::parse_job_document(doc);
+    if (!spec.ok())
+        return spec.take_error();
+    sowsim::runner::NullControl control;
+    return sowsim::runner::run_job(spec.value(), control);
+}
+
+std::string pickup_job(const std::string& dem, const std::string& release = "") {
+    return R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1, "dem": {)" + dem +
+           R"(}, "scene": {"device": "pickup_finger", )" + release +
+           R"("sample": {"spacings_per_replicate": 12}}})";
+}
+
+std::string setting(const sowsim::runner::JobOutput& out, const std::string& name) {
+    for (const auto& s : out.level_settings)
+        if (s.name == name)
+            return s.text;
+    return "";
+}
+
+TEST(DemFall, MaximalPickupJobConservesTubersAndLandsEveryReleaseOnTheBelt) {
+    omp_set_num_threads(1);
+    const std::string doc = pickup_job(R"("scene_extent": "maximal")");
+    auto spec = sowsim::scene::parse_job_document(doc);
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    const double drop_height_m = spec.value().scene.analytic.pickup_finger.release.drop_height_m;
+    auto out_r = run(doc);
+    ASSERT_TRUE(out_r.ok()) << out_r.error().message;
+    const auto& out = out_r.value();
+    ASSERT_EQ(out.replicate_results.size(), 1u);
+    const auto& rep = out.replicate_results[0];
+    ASSERT_TRUE(rep.dem.has_value());
+    const auto& d = *rep.dem;
+    EXPECT_TRUE(d.fall_in_dem);
+    EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
+    EXPECT_GE(d.seeds_released_counted, 13);
+    // The belt lies drop_height_m (the scene's default) below the drop point, and a landing is
+    // its first touch: a tuber's centre one radius above it.
+    EXPECT_GT(drop_height_m, 0.05);
+    EXPECT_NEAR(d.belt_z_m, d.drop_point_m.z() - drop_height_m, 1e-12);
+    int landings = 0;
+    for (const auto& e : d.events) {
+        if (e.kind != sowsim::meters::SeedEventKind::released)
+            continue;
+        ++landings;
+        const double above = e.position_m.z() - d.belt_z_m;
+        EXPECT_GT(above, 0.012) << "body " << e.body; // tubers are 25-35 mm across
+        EXPECT_LT(above, 0.035) << "body " << e.body;
+        EXPECT_LT(e.velocity_m_s.z(), -std::sqrt(2.0 * 9.81 * 0.5 * drop_height_m))
+            << "a seed falling the drop height lands faster than half that fall gives";
+    }
+    EXPECT_EQ(landings, d.seeds_released);
+    EXPECT_EQ(setting(out, "overridden_by_job"), "scene_extent");
+    EXPECT_EQ(setting(out, "scene_extent").rfind("maximal", 0), 0u) << setting(out, "scene_extent");
+    EXPECT_NE(setting(out, "fall_stage").find("belt plane"), std::string::npos);
+    ASSERT_EQ(rep.output.spacings_m.size(), 12u);
+    for (double s : rep.output.spacings_m)
+        EXPECT_TRUE(std::isfinite(s) && s >= 0.0);
+    EXPECT_TRUE(std::isfinite(rep.output.indices.qualified_pct));
+}
+
+TEST(DemFall, MaximalSceneRefusesABeltThatCutsTheMeterNamingTheDropHeight) {
+    auto out_r = run(pickup_job(R"("scene_extent": "maximal")",
+                                R"("release": {"drop_height_m": 0.01}, )"));
+    ASSERT_FALSE(out_r.ok());
+    ASSERT_FALSE(out_r.error().fields.empty()) << out_r.error().message;
+    EXPECT_EQ(out_r.error().fields[0].path, "/scene/release/drop_height_m");
+    EXPECT_NE(out_r.error().message.find("maximal scene's belt plane"), std::string::npos)
+        << out_r.error().message;
+}
+
+} // namespace

@@ -63,6 +63,10 @@ def print_table(study, indices_shown):
         print(line)
         if r["status"] != "ok" and r.get("problem"):
             print("       %s: %s" % (r["problem"].get("code"), (r["problem"].get("message") or "")[:160]))
+    cpu = [r["cost"]["cpu_s"] for r in a["rungs"] if r["cost"].get("cpu_s") is not None]
+    wall = [r["cost"]["wall_s"] for r in a["rungs"] if r["cost"].get("wall_s") is not None]
+    print("rungs' CPU s summed: %.1f (%.1f min); rungs' wall s summed: %.1f" % (
+        sum(cpu), sum(cpu) / 60, sum(wall)))
     print("Pareto fronts (rungs by rising cost, each closer to the reference than every cheaper one):")
     for n, front in a["pareto"].items():
         print("  %-20s %s" % (n, " -> ".join(label(a["rungs"][i]["spec"]) for i in front)))
@@ -75,6 +79,57 @@ def print_table(study, indices_shown):
         for n, p in l["per_index"].items():
             if p["verdict"] == "converged":
                 print("    %-20s converged from %s" % (n, p["converged_from"]))
+
+
+def run_study(body, url, token, timeout):
+    """Submits one study, polls it to its end and returns (study, wall s); (None, wall) when it
+    timed out (it is cancelled then)."""
+
+    def call(method, path, payload=None):
+        req = urllib.request.Request(url + path, method=method,
+                                     data=None if payload is None else json.dumps(payload).encode())
+        req.add_header("Accept", "application/json")
+        # Reads need a token too unless the server runs with --public-read.
+        req.add_header("Authorization", "Bearer " + token)
+        if payload is not None:
+            req.add_header("Content-Type", "application/json")
+        with urllib.request.urlopen(req, timeout=60) as r:
+            return json.loads(r.read())
+
+    t0 = time.time()
+    study = call("POST", "/v1/trade-studies", body)
+    sid = study["id"]
+    print("submitted %s: %d rungs" % (sid, study["n_rungs"]), flush=True)
+    last = None
+    reported = set()
+    while True:
+        study = call("GET", "/v1/trade-studies/" + sid)
+        p = study["progress"]
+        if p["terminal"] != last:
+            print("  %6.0f s: %d/%d rungs terminal %s" % (time.time() - t0, p["terminal"], p["total"],
+                                                         json.dumps(p["by_state"])), flush=True)
+            last = p["terminal"]
+            # Each rung's cost as it ends, so a study stopped early still says what it spent.
+            for r in study.get("rungs") or []:
+                if r["rung"] in reported or r.get("state") not in ("succeeded", "failed", "cancelled"):
+                    continue
+                reported.add(r["rung"])
+                cpu = "-"
+                if r["state"] == "succeeded":
+                    try:
+                        ls = call("GET", "/v1/jobs/%s/result" % r["job_id"]).get("level_settings", {})
+                        cpu = "%.1f" % ls["cpu_s"] if isinstance(ls.get("cpu_s"), (int, float)) else "-"
+                    except Exception as e:  # noqa: BLE001  a progress line must not end the run
+                        cpu = "? (%s)" % e
+                print("          rung %d %s: %s, CPU s %s" % (r["rung"], label(r["spec"]), r["state"], cpu),
+                      flush=True)
+        if study["state"] != "running":
+            return study, time.time() - t0
+        if time.time() - t0 > timeout:
+            print("timed out after %.0f s; cancelling" % (time.time() - t0))
+            call("POST", "/v1/trade-studies/%s/cancel" % sid, {})
+            return None, time.time() - t0
+        time.sleep(2)
 
 
 def main():
@@ -104,43 +159,16 @@ def main():
         own = harness.Server(workers=args.workers, lease_seconds=30).start()
         url, token = own.url, own.client_token
 
-    def call(method, path, payload=None):
-        req = urllib.request.Request(url + path, method=method,
-                                     data=None if payload is None else json.dumps(payload).encode())
-        req.add_header("Accept", "application/json")
-        # Reads need a token too unless the server runs with --public-read.
-        req.add_header("Authorization", "Bearer " + token)
-        if payload is not None:
-            req.add_header("Content-Type", "application/json")
-        with urllib.request.urlopen(req, timeout=60) as r:
-            return json.loads(r.read())
-
     try:
-        t0 = time.time()
-        study = call("POST", "/v1/trade-studies", body)
-        sid = study["id"]
-        print("submitted %s: %d rungs" % (sid, study["n_rungs"]), flush=True)
-        last = None
-        while True:
-            study = call("GET", "/v1/trade-studies/" + sid)
-            p = study["progress"]
-            if p["terminal"] != last:
-                print("  %6.0f s: %d/%d rungs terminal %s" % (time.time() - t0, p["terminal"], p["total"],
-                                                             json.dumps(p["by_state"])), flush=True)
-                last = p["terminal"]
-            if study["state"] != "running":
-                break
-            if time.time() - t0 > args.timeout:
-                print("timed out after %.0f s; cancelling" % (time.time() - t0))
-                call("POST", "/v1/trade-studies/%s/cancel" % sid, {})
-                return 1
-            time.sleep(2)
-        wall = time.time() - t0
+        study, wall = run_study(body, url, token, args.timeout)
+        if study is None:
+            return 1
         if args.json_out:
             with open(args.json_out, "w") as f:
                 json.dump(study, f, indent=1)
         if not study.get("analysis"):
-            print("study %s ended %s without an analysis: %s" % (sid, study["state"], study.get("analysis_error")))
+            print("study %s ended %s without an analysis: %s" % (study["id"], study["state"],
+                                                                study.get("analysis_error")))
             return 1
         print_table(study, [n for n in args.indices.split(",") if n])
         print("study wall time: %.1f s (%.1f min)" % (wall, wall / 60))

@@ -124,6 +124,17 @@ void arc_wall(Soup& s, double r, double a0, double a1, double z0, double z1) {
              polar(r, a[k], z1));
 }
 
+// A conical band between radius r_top at z_top and r_bottom at z_bottom over [a0, a1].
+void slanted_band(Soup& s, double r_top, double r_bottom, double a0, double a1, double z_top,
+                  double z_bottom) {
+    std::vector<double> a;
+    subdivide(a, a0, a1);
+    a.push_back(a1);
+    for (std::size_t k = 0; k + 1 < a.size(); ++k)
+        quad(s, polar(r_bottom, a[k], z_bottom), polar(r_bottom, a[k + 1], z_bottom),
+             polar(r_top, a[k + 1], z_top), polar(r_top, a[k], z_top));
+}
+
 void radial_wall(Soup& s, double phi, double r0, double r1, double z0, double z1) {
     quad(s, polar(r0, phi, z0), polar(r1, phi, z0), polar(r1, phi, z1), polar(r0, phi, z1));
 }
@@ -218,6 +229,14 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                          "cells x (cell length + 1 mm) must fit on the inner cell circle");
 
     const double h = 0.75 * depth_basis;          // disc thickness = cell depth
+    // The on-edge cell's entry is chamfered at 45 deg along its long sides, the mouth as wide as
+    // the widest kernel lying flat (W_max): a kernel lying flat over the slot then rests in the
+    // chamfer's V below its centre and tips onto its edge into the cell, as on a real edge-drop
+    // plate, instead of bridging the slot on its two sharp edges (a flat kernel, W 8.5 mm, is
+    // wider than the 7.8 mm slot, so without the chamfer only a kernel already standing on edge
+    // and aligned with the slot drops in). The one-sphere cell is wider than its seed every way
+    // and needs no tipping: no chamfer there.
+    const double chamfer = clump ? std::clamp(0.5 * (w_max - width), 0.0, 0.5 * h) : 0.0;
     const double cutoff_gap = 0.03 * depth_basis; // clearance of the cutoff edge above the disc
     // Lift of the sprung cutoff: a single seed passes under it. The widest clump on edge (W at
     // mean + 3 sd) stands W_max - h proud; the sphere keeps the lift its tests were tuned with.
@@ -292,18 +311,26 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         // subdivision; a moving mesh costs a transform per triangle and step.
         Soup s;
         const auto spans = polar_spans(cell_angles, cell_half, true);
-        const std::array<double, 4> r{r0, rci, rco, r1};
+        const std::array<double, 4> r{r0, rci - chamfer, rco + chamfer, r1};
         plate(s, spans, r, h);
+        const double z_edge = h - chamfer; // where the chamfer meets the cell's straight walls
         for (const Span& sp : spans) {
             if (sp.open) {
-                arc_wall(s, rci, sp.a0, sp.a1, 0.0, h);
-                arc_wall(s, rco, sp.a0, sp.a1, 0.0, h);
+                arc_wall(s, rci, sp.a0, sp.a1, 0.0, z_edge);
+                arc_wall(s, rco, sp.a0, sp.a1, 0.0, z_edge);
+                if (chamfer > 0.0) {
+                    slanted_band(s, rci - chamfer, rci, sp.a0, sp.a1, h, z_edge);
+                    slanted_band(s, rco + chamfer, rco, sp.a0, sp.a1, h, z_edge);
+                }
             }
         }
-        for (double c : cell_angles) {
-            radial_wall(s, c - cell_half, rci, rco, 0.0, h);
-            radial_wall(s, c + cell_half, rci, rco, 0.0, h);
-        }
+        for (double c : cell_angles)
+            for (double phi : {c - cell_half, c + cell_half}) {
+                radial_wall(s, phi, rci, rco, 0.0, z_edge);
+                if (chamfer > 0.0) // the end wall across the chamfered mouth
+                    quad(s, polar(rci, phi, z_edge), polar(rco, phi, z_edge),
+                         polar(rco + chamfer, phi, h), polar(rci - chamfer, phi, h));
+            }
         auto mesh = mesh_of(s, "disc");
         if (!mesh)
             return mesh.take_error();
@@ -516,6 +543,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     };
     out.dimensions = {
         {"cell_width_mm", width * 1e3},
+        {"cell_entry_chamfer_mm", chamfer * 1e3},
         {"disc_thickness_mm", h * 1e3},
         {"disc_inner_radius_mm", r0 * 1e3},
         {"disc_outer_radius_mm", r1 * 1e3},

@@ -187,6 +187,44 @@ TEST(HorizontalDiscGeometry, ClumpLevelSizesTheCellFromTheSeedsOwnDimensions) {
     EXPECT_NE(fingerprint(sphere), fingerprint(clump));
 }
 
+// The clump level's on-edge cell has a 45 deg chamfered entry along its long sides, the mouth as
+// wide as the widest kernel lying flat (W_max = 8.5 + 3 x 0.8 mm), so a flat kernel tips into the
+// slot; below the chamfer the slot keeps its 1.05 T_max width. The one-sphere cell has none.
+TEST(HorizontalDiscGeometry, ClumpCellHasAChamferedEntryTheSphereCellNone) {
+    const auto sphere = build(scene_with(""));
+    auto clump_r = meters::build_horizontal_disc_geometry(scene_with(""), {8});
+    ASSERT_TRUE(clump_r.ok()) << clump_r.error().message;
+    const auto& clump = clump_r.value();
+    const double width = dimension(clump, "cell_width_mm") * 1e-3;
+    const double c = dimension(clump, "cell_entry_chamfer_mm") * 1e-3;
+    EXPECT_NEAR(c, 0.5 * ((8.5 + 3 * 0.8) * 1e-3 - width), 1e-12);
+    EXPECT_EQ(dimension(sphere, "cell_entry_chamfer_mm"), 0.0);
+    const double h = dimension(clump, "disc_thickness_mm") * 1e-3;
+    const double rc = clump.pockets[0].centre_m.head<2>().norm();
+    // Per cell: the mouth's edge at the top face, the chamfer's foot at h - c on the slot wall, on
+    // both long sides; the sphere disc has no vertex between its two faces.
+    int mouth = 0, foot = 0;
+    for (const auto& v : part(clump, "disc")->mesh.vertices()) {
+        const double r = v.head<2>().norm();
+        for (double side : {-1.0, 1.0}) {
+            mouth += std::abs(v.z() - h) < 1e-12 &&
+                             std::abs(r - (rc + side * (0.5 * width + c))) < 1e-9
+                         ? 1
+                         : 0;
+            foot += std::abs(v.z() - (h - c)) < 1e-12 &&
+                            std::abs(r - (rc + side * 0.5 * width)) < 1e-9
+                        ? 1
+                        : 0;
+        }
+    }
+    EXPECT_GE(mouth, 4 * static_cast<int>(clump.pockets.size()));
+    EXPECT_GE(foot, 4 * static_cast<int>(clump.pockets.size()));
+    for (const auto& v : part(sphere, "disc")->mesh.vertices())
+        EXPECT_TRUE(std::abs(v.z()) < 1e-12 ||
+                    std::abs(v.z() - dimension(sphere, "disc_thickness_mm") * 1e-3) < 1e-12)
+            << v.transpose();
+}
+
 // The cutoff is a vertical plate (horizontal normals) whose lower edge is the clearance above the
 // disc top, 30 deg off radial in plan; it is sprung upward only. The hopper part holds rings
 // that run the whole turn at both radii (no open disc edge outside the hopper).

@@ -264,12 +264,11 @@ Pose RigidMotion::pose(double t) const {
 }
 
 Vec3 RigidMotion::angular_velocity(double t) const {
-    Vec3 w =
-        rotation_ ? Vec3(rotation_->axis_dir * rotation_->omega_rad_s.value(t)) : Vec3::Zero();
+    Vec3 w = rotation_ ? Vec3(rotation_->axis_dir * rotation_->omega_rad_s.value(t)) : Vec3::Zero();
     if (body_rotation_) {
-        const Quat carrier = rotation_
-                                 ? Quat(Eigen::AngleAxisd(rotation_angle_rad(t), rotation_->axis_dir))
-                                 : Quat::Identity();
+        const Quat carrier =
+            rotation_ ? Quat(Eigen::AngleAxisd(rotation_angle_rad(t), rotation_->axis_dir))
+                      : Quat::Identity();
         w += body_rotation_rate_rad_s(t) * (carrier * body_rotation_->axis_dir);
     }
     return w;

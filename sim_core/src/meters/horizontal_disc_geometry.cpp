@@ -228,7 +228,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         return Error::at(ErrorCode::invalid_value, at + "cell_length_mm",
                          "cells x (cell length + 1 mm) must fit on the inner cell circle");
 
-    const double h = 0.75 * depth_basis;          // disc thickness = cell depth
+    const double h = 0.75 * depth_basis; // disc thickness = cell depth
     // The on-edge cell's entry is chamfered at 45 deg along its long sides, the mouth as wide as
     // the widest kernel lying flat (W_max): a kernel lying flat over the slot then rests in the
     // chamfer's V below its centre and tips onto its edge into the cell, as on a real edge-drop

@@ -224,13 +224,14 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
 
     const double spring_max_opening_m = cam_params.open_m + kFrontRoomM - kCoverM;
 
-    const double lever_arm_m = 0.5 * length; // the clearing switch's arm (unpublished)
+    const double lever_arm_m = 0.5 * length;             // the clearing switch's arm (unpublished)
     const double swing_m = 0.5e-3 * g.clearing_shift_mm; // the roller's push on the switch
     if (!(swing_m < lever_arm_m))
         return invalid({"/scene/geometry/clearing_shift_mm", "/scene/geometry/splint_length_mm"},
                        "a clearing shift of " + num(g.clearing_shift_mm) +
                            " mm cannot be the difference of the ends' distance to the disc of a " +
-                           num(g.splint_length_mm) + " mm splint (it must be shorter than the splint)");
+                           num(g.splint_length_mm) +
+                           " mm splint (it must be shorter than the splint)");
     std::optional<geometry::CamLaw> swing;
     if (swing_m > 0.0) {
         std::vector<geometry::CamSegment> strokes;
@@ -329,7 +330,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         if (swing) {
             // positive phi lifts the outer end (er from the centre) off the disc face (axis)
             tilt = geometry::BodyRotationSpec{centre, er.cross(frame.axis), *swing, lever_arm_m,
-                                              theta, std::nullopt};
+                                              theta,  std::nullopt};
         }
         auto motion = geometry::RigidMotion::create(rot, std::nullopt, std::nullopt, tilt);
         if (!motion.ok())

@@ -158,8 +158,7 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     // (the engine asks for >= 10 steps per contact), at the meter's highest impact speed.
     const ImpactSpeed speed = highest_impact_speed(geometry);
     const double impact = speed.speed_m_s;
-    rec.push_back({"impact_speed_m_s", num(impact) + " (free fall " +
-                                           num(1e3 * speed.free_fall_m) +
+    rec.push_back({"impact_speed_m_s", num(impact) + " (free fall " + num(1e3 * speed.free_fall_m) +
                                            " mm from the insertion box top to the lowest "
                                            "pocket or outlet plane, plus the rotor tip speed " +
                                            num(speed.rotor_tip_m_s) + " m/s)"});

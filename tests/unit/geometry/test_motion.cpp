@@ -286,9 +286,9 @@ TEST(RigidMotion, BodyRotationAgainstItsClosedForm) {
         const Vec3 w(-phi_dot * std::sin(theta), phi_dot * std::cos(theta), omega);
         EXPECT_LT((m.angular_velocity(t) - w).norm(), 1e-9) << "t " << t;
         // The axis itself only rides on the carrier.
-        EXPECT_LT((m.pose(t).apply(b.axis_point) - R * Vec3(std::cos(theta), std::sin(theta), 0))
-                      .norm(),
-                  1e-12);
+        EXPECT_LT(
+            (m.pose(t).apply(b.axis_point) - R * Vec3(std::cos(theta), std::sin(theta), 0)).norm(),
+            1e-12);
     }
     EXPECT_GT(in_stroke, 10);
     // At the top of the stroke the ends of a 72 mm part about its centre differ by 2 a sin(phi)
@@ -316,8 +316,8 @@ TEST(RigidMotion, BodyRotationComposesWithFollowerAndTranslation) {
     b.law = stroke_law(0.006);
     b.lever_arm_m = 0.01;
     b.phase_offset_rad = 0.1;
-    const RigidMotion m = RigidMotion::create(rot, TranslationSpec::constant({0.1, 0, -0.05}), f, b)
-                              .value();
+    const RigidMotion m =
+        RigidMotion::create(rot, TranslationSpec::constant({0.1, 0, -0.05}), f, b).value();
     const Vec3 x0(0.23, 0.02, 0.015);
     int turning = 0;
     for (double t = 0.0; t < 0.3; t += 0.0043) {
@@ -355,7 +355,8 @@ TEST(RigidMotion, BodyRotationRefusesWhatItCannotTurn) {
     EXPECT_TRUE(RigidMotion::create(rot, std::nullopt, std::nullopt, b).ok());
     // A driver is a phase source of its own.
     b.driver_omega_rad_s = AngularProfile::constant(2.0);
-    const RigidMotion driven = RigidMotion::create(std::nullopt, std::nullopt, std::nullopt, b).value();
+    const RigidMotion driven =
+        RigidMotion::create(std::nullopt, std::nullopt, std::nullopt, b).value();
     EXPECT_FALSE(driven.is_stationary());
     EXPECT_NEAR(driven.body_rotation_phase_rad(0.3), 0.6, 1e-15);
 }

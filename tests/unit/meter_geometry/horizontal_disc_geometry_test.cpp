@@ -207,14 +207,14 @@ TEST(HorizontalDiscGeometry, ClumpCellHasAChamferedEntryTheSphereCellNone) {
     for (const auto& v : part(clump, "disc")->mesh.vertices()) {
         const double r = v.head<2>().norm();
         for (double side : {-1.0, 1.0}) {
-            mouth += std::abs(v.z() - h) < 1e-12 &&
-                             std::abs(r - (rc + side * (0.5 * width + c))) < 1e-9
-                         ? 1
-                         : 0;
-            foot += std::abs(v.z() - (h - c)) < 1e-12 &&
-                            std::abs(r - (rc + side * 0.5 * width)) < 1e-9
-                        ? 1
-                        : 0;
+            mouth +=
+                std::abs(v.z() - h) < 1e-12 && std::abs(r - (rc + side * (0.5 * width + c))) < 1e-9
+                    ? 1
+                    : 0;
+            foot +=
+                std::abs(v.z() - (h - c)) < 1e-12 && std::abs(r - (rc + side * 0.5 * width)) < 1e-9
+                    ? 1
+                    : 0;
         }
     }
     EXPECT_GE(mouth, 4 * static_cast<int>(clump.pockets.size()));

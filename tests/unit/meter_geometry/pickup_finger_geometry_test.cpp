@@ -639,7 +639,8 @@ TwoTuberPass two_tubers_through_clearing(double clearing_shift_mm) {
             tubers.push_back(*b);
     }
     const auto run_to = [&](double theta_deg) {
-        const double t = t_in + std::fmod((theta_deg - 260.7) * kDeg + 4.0 * kPi, 2.0 * kPi) / omega;
+        const double t =
+            t_in + std::fmod((theta_deg - 260.7) * kDeg + 4.0 * kPi, 2.0 * kPi) / omega;
         auto r = sim->run_for(t - sim->time_s());
         EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
     };
@@ -655,10 +656,9 @@ TwoTuberPass two_tubers_through_clearing(double clearing_shift_mm) {
     run_to(130.0);
     const Eigen::Vector3d pocket_now = g.parts[0].motion.pose(sim->time_s()).apply(pocket.centre_m);
     for (const auto b : tubers)
-        out.in_clamp_at_130 += sim->alive(b) && (sim->position(b) - pocket_now).norm() <
-                                                    pocket.capture_radius_m
-                                   ? 1
-                                   : 0;
+        out.in_clamp_at_130 +=
+            sim->alive(b) && (sim->position(b) - pocket_now).norm() < pocket.capture_radius_m ? 1
+                                                                                              : 0;
     std::printf("clearing shift %.1f mm: %d tubers against the splint at 10 deg, %d at 90 deg, %d "
                 "in the clamp at 130 deg\n",
                 clearing_shift_mm, before, out.clamped_after_clearing, out.in_clamp_at_130);

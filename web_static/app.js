@@ -28,6 +28,8 @@
     [/^#\/schedules$/, (v, c) => SweepsPage.schedules(v, c), "schedules"],
     [/^#\/trade-studies\/([^/]+)$/, (v, c, m) => TradePage.detail(v, c, decodeURIComponent(m[1])), "trade"],
     [/^#\/trade-studies$/, (v, c) => TradePage.list(v, c), "trade"],
+    [/^#\/calibrations\/([^/]+)$/, (v, c, m) => CalibrationsPage.detail(v, c, decodeURIComponent(m[1])), "calibrations"],
+    [/^#\/calibrations$/, (v, c) => CalibrationsPage.list(v, c), "calibrations"],
     [/^(#\/jobs)?$/, (v, c) => JobsPage.list(v, c), "jobs"],
   ];
 

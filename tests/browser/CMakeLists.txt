@@ -6,7 +6,7 @@ if(NOT SOWSIM_NODE OR NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node_modules/playwr
   return()
 endif()
 
-foreach(test_name dashboard sweep_page dem_job_page trade_study_page access openapi_lint)
+foreach(test_name dashboard sweep_page dem_job_page trade_study_page calibrations_page access openapi_lint)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}.test.mjs)
     add_test(NAME browser.${test_name}
              COMMAND ${SOWSIM_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}.test.mjs

@@ -135,7 +135,20 @@ void Simulation::Impl::compute_ranges() {
 }
 
 Result<void> Simulation::Impl::rebuild() {
+    if (auto r = rebuild_begin(); !r)
+        return r;
+    const auto parts = static_cast<std::uint32_t>(std::max(nthreads, 1));
+    for (std::uint32_t t = 0; t < parts; ++t)
+        rebuild_search(t, parts);
+    rebuild_merge(parts);
+    for (std::uint32_t t = 0; t < parts; ++t)
+        rebuild_place(t, parts);
+    return rebuild_end();
+}
+
+Result<void> Simulation::Impl::rebuild_begin() {
     auto t_start = Clock::now();
+    auto& rs = rebuild_scratch;
     const int hs = history_stride;
     const auto hsz = static_cast<std::size_t>(hs);
     const std::size_t n_old = el.size();
@@ -144,7 +157,8 @@ Result<void> Simulation::Impl::rebuild() {
     // Rows exist for the elements present at the last rebuild; elements inserted since are
     // appended after them and have no history yet.
     std::vector<std::uint64_t> old_keys;
-    std::vector<double> old_h;
+    std::vector<double>& old_h = rs.old_h;
+    old_h.clear();
     const std::size_t rows_old = row_start.empty() ? 0 : row_start.size() - 1;
     if (rows_old > 0 && rows_old <= n_old && hist.size() == nbr.size() * hsz) {
         for (std::size_t i = 0; i < rows_old; ++i)
@@ -163,21 +177,19 @@ Result<void> Simulation::Impl::rebuild() {
                     old_h.push_back(sign * h[q]);
             }
     }
-    std::vector<std::uint32_t> old_order(old_keys.size());
+    std::vector<std::uint32_t>& old_order = rs.old_order;
+    old_order.resize(old_keys.size());
     std::iota(old_order.begin(), old_order.end(), 0u);
     std::sort(old_order.begin(), old_order.end(),
               [&](std::uint32_t a, std::uint32_t b) { return old_keys[a] < old_keys[b]; });
-    std::vector<std::uint64_t> sorted_keys(old_keys.size());
+    std::vector<std::uint64_t>& sorted_keys = rs.sorted_keys;
+    sorted_keys.resize(old_keys.size());
     for (std::size_t k = 0; k < old_order.size(); ++k)
         sorted_keys[k] = old_keys[old_order[k]];
 
-    struct OldWall {
-        std::uint32_t uid;
-        std::uint64_t key;
-        std::uint32_t patch;
-        std::uint32_t src;
-    };
-    std::vector<OldWall> old_walls;
+    using OldWall = detail::RebuildScratch::OldWall;
+    std::vector<OldWall>& old_walls = rs.old_walls;
+    old_walls.clear();
     const std::size_t wall_rows_old = ws_start.empty() ? 0 : ws_start.size() - 1;
     if (wall_rows_old > 0 && wall_rows_old <= n_old) {
         for (std::size_t i = 0; i < wall_rows_old; ++i)
@@ -188,7 +200,8 @@ Result<void> Simulation::Impl::rebuild() {
     std::sort(old_walls.begin(), old_walls.end(), [](const OldWall& a, const OldWall& b) {
         return a.uid != b.uid ? a.uid < b.uid : a.key < b.key;
     });
-    std::vector<double> old_wall_h(old_walls.size() * hsz);
+    std::vector<double>& old_wall_h = rs.old_wall_h;
+    old_wall_h.resize(old_walls.size() * hsz);
     for (std::size_t k = 0; k < old_walls.size(); ++k)
         for (std::size_t q = 0; q < hsz; ++q)
             old_wall_h[k * hsz + q] = ws_hist[old_walls[k].src * hsz + q];
@@ -342,70 +355,126 @@ Result<void> Simulation::Impl::rebuild() {
         for (std::size_t i = 0; i < n; ++i)
             cell_order[fill[elem_cell[i]]++] = static_cast<std::uint32_t>(i);
     }
+    // the searches of rebuild_search write their rows' local offsets here, part by part
+    row_start.assign(n + 1, 0);
+    rs.parts.resize(static_cast<std::size_t>(std::max(nthreads, 1)));
     timings.binning_s += seconds_since(t_start);
-    auto t_nbr = Clock::now();
+    rs.t_neighbour = Clock::now();
+    return {};
+}
 
-    // 5. Half neighbour list: same cell with j > i, plus the 13 forward cells.
+// The pairs of rows [i0, i1): same cell with j > i, plus the 13 forward cells. Each part of the
+// rows is searched on its own (in parallel in the step loop) and the parts are joined in row
+// order, so the list is the same at any thread count.
+void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
     static constexpr int kStencil[13][3] = {
         {1, 0, 0},  {-1, 1, 0}, {0, 1, 0}, {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
         {-1, 0, 1}, {0, 0, 1},  {1, 0, 1}, {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
-    row_start.assign(n + 1, 0);
-    nbr.clear();
+    auto& rs = rebuild_scratch;
+    const std::size_t n = el.size();
+    const auto i0 = static_cast<std::uint32_t>(n * part / parts);
+    const auto i1 = static_cast<std::uint32_t>(n * (part + 1) / parts);
+    std::vector<std::uint32_t>& out = rs.parts[part];
+    out.clear();
     const double skin = config.skin_m;
-    for (std::size_t i = 0; i < n; ++i) {
-        row_start[i] = static_cast<std::uint32_t>(nbr.size());
-        const double xi = el.x[i], yi = el.y[i], zi = el.z[i], ri = el.radius[i] + skin;
-        const std::int32_t oi = el.owner[i];
+    const double* __restrict X = el.x.data();
+    const double* __restrict Y = el.y.data();
+    const double* __restrict Z = el.z.data();
+    const double* __restrict R = el.radius.data();
+    const std::int32_t* __restrict O = el.owner.data();
+    const std::uint32_t* __restrict order = cell_order.data();
+    const auto unx = static_cast<std::uint32_t>(nx), uny = static_cast<std::uint32_t>(ny);
+    for (std::uint32_t i = i0; i < i1; ++i) {
+        row_start[i] = static_cast<std::uint32_t>(out.size()); // local until rebuild_place
+        const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + skin;
+        const std::int32_t oi = O[i];
         const std::uint32_t c = elem_cell[i];
-        const int cx = static_cast<int>(c % static_cast<std::uint32_t>(nx));
-        const int cy =
-            static_cast<int>((c / static_cast<std::uint32_t>(nx)) % static_cast<std::uint32_t>(ny));
-        const int cz =
-            static_cast<int>(c / (static_cast<std::uint32_t>(nx) * static_cast<std::uint32_t>(ny)));
+        const int cx = static_cast<int>(c % unx);
+        const int cy = static_cast<int>((c / unx) % uny);
+        const int cz = static_cast<int>(c / (unx * uny));
         auto test = [&](std::uint32_t j) {
-            const double dx = xi - el.x[j], dy = yi - el.y[j], dz = zi - el.z[j];
-            const double cut = ri + el.radius[j];
-            if (dx * dx + dy * dy + dz * dz < cut * cut && (oi < 0 || oi != el.owner[j]))
-                nbr.push_back(j);
+            const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+            const double cut = ri + R[j];
+            if (dx * dx + dy * dy + dz * dz < cut * cut && (oi < 0 || oi != O[j]))
+                out.push_back(j);
         };
         for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
-            const std::uint32_t j = cell_order[k];
+            const std::uint32_t j = order[k];
             if (j > i)
                 test(j);
         }
-        for (const auto& s : kStencil) {
-            const int x2 = cx + s[0], y2 = cy + s[1], z2 = cz + s[2];
+        for (const auto& st : kStencil) {
+            const int x2 = cx + st[0], y2 = cy + st[1], z2 = cz + st[2];
             if (x2 < 0 || x2 >= nx || y2 < 0 || y2 >= ny || z2 >= nz)
                 continue;
             const std::size_t c2 = (static_cast<std::size_t>(z2) * ny + y2) * nx + x2;
             for (std::uint32_t k = cell_start[c2]; k < cell_start[c2 + 1]; ++k)
-                test(cell_order[k]);
+                test(order[k]);
         }
     }
-    row_start[n] = static_cast<std::uint32_t>(nbr.size());
-    nbr_i.resize(nbr.size());
-    for (std::size_t i = 0; i < n; ++i)
-        for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k)
-            nbr_i[k] = static_cast<std::uint32_t>(i);
+}
 
-    // 6. Carry pair history.
-    hist.assign(nbr.size() * hsz, 0.0);
-    if (!sorted_keys.empty()) {
-        for (std::size_t i = 0; i < n; ++i)
-            for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
-                const std::uint32_t ui = el.uid[i], uj = el.uid[nbr[k]];
-                const std::uint64_t key =
-                    (static_cast<std::uint64_t>(std::min(ui, uj)) << 32) | std::max(ui, uj);
-                const auto it = std::lower_bound(sorted_keys.begin(), sorted_keys.end(), key);
-                if (it == sorted_keys.end() || *it != key)
-                    continue;
-                const std::size_t src =
-                    old_order[static_cast<std::size_t>(it - sorted_keys.begin())];
-                const double sign = ui < uj ? 1.0 : -1.0;
-                for (std::size_t q = 0; q < hsz; ++q)
-                    hist[k * hsz + q] = sign * old_h[src * hsz + q];
-            }
+// Offsets of the parts in the joined list (one thread; the parts are searched).
+void Simulation::Impl::rebuild_merge(std::uint32_t parts) {
+    auto& rs = rebuild_scratch;
+    rs.part_base.assign(parts + 1, 0);
+    for (std::uint32_t t = 0; t < parts; ++t)
+        rs.part_base[t + 1] = rs.part_base[t] + static_cast<std::uint32_t>(rs.parts[t].size());
+    const std::size_t total = rs.part_base[parts];
+    row_start[el.size()] = static_cast<std::uint32_t>(total);
+    nbr.resize(total);
+    nbr_i.resize(total);
+    hist.resize(total * static_cast<std::size_t>(history_stride));
+}
+
+// Part `part` of the joined list: its entries, their rows, and the history each pair carries over
+// from the last list (looked up by the pair's uids).
+void Simulation::Impl::rebuild_place(std::uint32_t part, std::uint32_t parts) {
+    auto& rs = rebuild_scratch;
+    const std::size_t n = el.size();
+    const auto hsz = static_cast<std::size_t>(history_stride);
+    const auto i0 = static_cast<std::uint32_t>(n * part / parts);
+    const auto i1 = static_cast<std::uint32_t>(n * (part + 1) / parts);
+    const std::uint32_t base = rs.part_base[part];
+    const std::vector<std::uint32_t>& src = rs.parts[part];
+    std::copy(src.begin(), src.end(), nbr.begin() + base);
+    for (std::uint32_t i = i0; i < i1; ++i)
+        row_start[i] += base;
+    for (std::uint32_t i = i0; i < i1; ++i) {
+        const std::uint32_t k1 = i + 1 < i1 ? row_start[i + 1] : rs.part_base[part + 1];
+        for (std::uint32_t k = row_start[i]; k < k1; ++k)
+            nbr_i[k] = i;
     }
+    const std::uint32_t kb = base, ke = rs.part_base[part + 1];
+    std::fill(hist.begin() + static_cast<std::ptrdiff_t>(kb * hsz),
+              hist.begin() + static_cast<std::ptrdiff_t>(ke * hsz), 0.0);
+    const auto& sorted_keys = rs.sorted_keys;
+    if (sorted_keys.empty())
+        return;
+    for (std::uint32_t k = kb; k < ke; ++k) {
+        const std::uint32_t ui = el.uid[nbr_i[k]], uj = el.uid[nbr[k]];
+        const std::uint64_t key =
+            (static_cast<std::uint64_t>(std::min(ui, uj)) << 32) | std::max(ui, uj);
+        const auto it = std::lower_bound(sorted_keys.begin(), sorted_keys.end(), key);
+        if (it == sorted_keys.end() || *it != key)
+            continue;
+        const std::size_t from = rs.old_order[static_cast<std::size_t>(it - sorted_keys.begin())];
+        const double sign = ui < uj ? 1.0 : -1.0;
+        for (std::size_t q = 0; q < hsz; ++q)
+            hist[k * hsz + q] = sign * rs.old_h[from * hsz + q];
+    }
+}
+
+// Wall candidates, contact slots and their history, the skin test's reference state and the
+// threads' work ranges (one thread).
+Result<void> Simulation::Impl::rebuild_end() {
+    auto& rs = rebuild_scratch;
+    const std::size_t n = el.size();
+    const auto hsz = static_cast<std::size_t>(history_stride);
+    const double skin = config.skin_m;
+    using OldWall = detail::RebuildScratch::OldWall;
+    const std::vector<OldWall>& old_walls = rs.old_walls;
+    const std::vector<double>& old_wall_h = rs.old_wall_h;
 
     // 7. Wall candidates, contact slots and their history.
     const double max_r = r_max;
@@ -515,7 +584,7 @@ Result<void> Simulation::Impl::rebuild() {
     compute_ranges();
     need_rebuild = false;
     ++timings.rebuilds;
-    timings.neighbour_s += seconds_since(t_nbr);
+    timings.neighbour_s += seconds_since(rs.t_neighbour);
     return {};
 }
 

@@ -41,6 +41,7 @@ struct Simulation::Impl {
     std::vector<std::uint32_t> nbr;
     std::vector<std::uint32_t> nbr_i; // row (element i) of each entry
     detail::DVec hist;
+    detail::RebuildScratch rebuild_scratch;
 
     // wall candidates (CSR by element) and wall contact slots (CSR by element)
     std::vector<std::uint32_t> wc_start, wc_wall, wc_tri_start, wc_tris;
@@ -105,7 +106,14 @@ struct Simulation::Impl {
     void update_wall_kinematics(double t); // walls.cpp
     void advance_springs(double t_next);   // walls.cpp: sprung walls' slider, one step
     double max_wall_displacement() const;  // walls.cpp
-    Result<void> rebuild();                // neighbour.cpp (serial)
+    // Neighbour rebuild (neighbour.cpp) in stages: begin and end on one thread, search and place
+    // per part of the rows (every thread in the step loop; rebuild() runs them all in turn).
+    Result<void> rebuild();
+    Result<void> rebuild_begin();
+    void rebuild_search(std::uint32_t part, std::uint32_t parts);
+    void rebuild_merge(std::uint32_t parts);
+    void rebuild_place(std::uint32_t part, std::uint32_t parts);
+    Result<void> rebuild_end();
     void compute_ranges();
     template <class Rolling> void run_steps(std::int64_t n); // step.cpp
     template <class Rolling> void prime_forces();

@@ -14,6 +14,7 @@
 #include "sowsim/geometry/primitives.hpp"
 #include "sowsim/geometry/triangle_mesh.hpp"
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -61,8 +62,9 @@ struct Elements {
     X(vx)                                                                                          \
     X(vy)                                                                                          \
     X(vz)                                                                                          \
-    X(wx) X(wy) X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0)   \
-        X(z0) X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component)     \
+    X(wx)                                                                                          \
+    X(wy) X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0)   \
+        X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component)           \
             X(body_id) X(uid)
 
 struct Clumps {
@@ -99,6 +101,11 @@ struct Wall {
     geometry::MeshBins bins;
     double bins_margin = 0.0;
     geometry::Aabb body_bounds; // of the geometry in its body frame (mesh/cylinder)
+    // Balls (body frame) holding every vertex of the geometry, for the motion bound of the skin
+    // test: a rigid motion moves no surface point farther than it moves some vertex, and no point
+    // of a ball of radius rho farther than its centre plus 2 sin(theta/2) rho.
+    std::vector<Vec3> motion_ball_centre;
+    std::vector<double> motion_ball_radius;
 
     // kinematics at the current step
     geometry::Pose pose;
@@ -155,6 +162,7 @@ struct WallAccum {
 struct ThreadBuffers {
     static constexpr std::size_t kBlock = 256; // neighbour entries per SIMD block
     std::vector<std::uint32_t> blk_k = std::vector<std::uint32_t>(kBlock);
+    std::vector<std::uint8_t> blk_touch = std::vector<std::uint8_t>(kBlock);
     DVec blk_out = DVec(9 * kBlock);
     DVec blk_ratio = DVec(kBlock);
     DVec blk_hist = DVec(6 * kBlock);
@@ -177,6 +185,25 @@ struct ThreadBuffers {
     std::uint32_t slot_overflow_elem = kNone;
     std::uint32_t slot_overflow_count = 0;
     char pad[64];
+};
+
+// What a neighbour rebuild carries from its first stage (before the elements are re-sorted) to
+// the later ones: the old pair and wall histories keyed by uid, and the searched parts.
+struct RebuildScratch {
+    struct OldWall {
+        std::uint32_t uid;
+        std::uint64_t key;
+        std::uint32_t patch;
+        std::uint32_t src;
+    };
+    std::vector<std::uint64_t> sorted_keys; // old touching pairs (smaller uid << 32 | larger)
+    std::vector<std::uint32_t> old_order;   // sorted position -> row of old_h
+    DVec old_h;                             // their histories, oriented from the smaller uid
+    std::vector<OldWall> old_walls;         // old wall slots by (uid, key)
+    DVec old_wall_h;
+    std::vector<std::vector<std::uint32_t>> parts; // neighbours found per part of the rows
+    std::vector<std::uint32_t> part_base;          // offset of each part in the joined list
+    std::chrono::steady_clock::time_point t_neighbour;
 };
 
 struct InserterState {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 namespace sowsim::dem {
@@ -50,6 +51,83 @@ Result<void> check_wall_options(const Simulation::Impl& im, const WallOptions& o
 double rotation_rate(const geometry::RigidMotion& m, double t, double dt) {
     const double w = m.angular_velocity(t).norm();
     return m.rotation_angle_rad(t + dt) >= m.rotation_angle_rad(t - dt) ? w : -w;
+}
+
+// Groups the points into at most 4 x 4 x 4 balls by a grid over their bounding box: a few dozen
+// balls bound a mesh of any size, and for the drum's long strips (vertices on the two end rings
+// only) each ball spans a few degrees of the ring, so the bound is within a few per cent of the
+// largest vertex displacement where the box of the whole drum overstated it by sqrt(2).
+void set_motion_balls(detail::Wall& w, const std::vector<Vec3>& points) {
+    w.motion_ball_centre.clear();
+    w.motion_ball_radius.clear();
+    if (points.empty())
+        return;
+    geometry::Aabb box;
+    for (const Vec3& p : points)
+        box.add(p);
+    constexpr int k = 4;
+    const Vec3 ext = (box.hi - box.lo).cwiseMax(1e-12);
+    auto cell = [&](const Vec3& p) {
+        int c = 0;
+        for (int a = 0; a < 3; ++a) {
+            const int i = std::clamp(static_cast<int>((p[a] - box.lo[a]) / ext[a] * k), 0, k - 1);
+            c = c * k + i;
+        }
+        return c;
+    };
+    std::vector<geometry::Aabb> cells(k * k * k);
+    std::vector<std::uint8_t> used(k * k * k, 0);
+    for (const Vec3& p : points) {
+        const int c = cell(p);
+        cells[static_cast<std::size_t>(c)].add(p);
+        used[static_cast<std::size_t>(c)] = 1;
+    }
+    std::vector<double> radius(k * k * k, 0.0);
+    for (const Vec3& p : points) {
+        const auto c = static_cast<std::size_t>(cell(p));
+        const Vec3 centre = 0.5 * (cells[c].lo + cells[c].hi);
+        radius[c] = std::max(radius[c], (p - centre).norm());
+    }
+    for (std::size_t c = 0; c < cells.size(); ++c)
+        if (used[c]) {
+            w.motion_ball_centre.push_back(0.5 * (cells[c].lo + cells[c].hi));
+            w.motion_ball_radius.push_back(radius[c]);
+        }
+}
+
+// Corners of a box, the points of a geometry whose surface lies in it.
+std::vector<Vec3> box_corners(const geometry::Aabb& b) {
+    std::vector<Vec3> out;
+    for (int k = 0; k < 8; ++k)
+        out.emplace_back((k & 1) ? b.hi.x() : b.lo.x(), (k & 2) ? b.hi.y() : b.lo.y(),
+                         (k & 4) ? b.hi.z() : b.lo.z());
+    return out;
+}
+
+// How far any point of the wall's surface has moved since the last rebuild, at most. A plane's
+// displacement field is affine, so within the domain it is largest at one of the domain's corners;
+// a mesh or cylinder is bounded through its vertex balls (set_motion_balls).
+double displacement_bound(const detail::Wall& w, const Box& domain) {
+    if (w.kind == detail::WallKind::plane || w.motion_ball_centre.empty()) {
+        const geometry::Pose rel = w.pose * w.pose_at_rebuild.inverse();
+        geometry::Aabb box;
+        box.add(domain.min);
+        box.add(domain.max);
+        double d2 = 0.0;
+        for (const Vec3& c : box_corners(box))
+            d2 = std::max(d2, (rel.apply(c) - c).squaredNorm());
+        return std::sqrt(d2);
+    }
+    // |(R - R0) u| = |(R R0^T - I) R0 u| <= 2 sin(theta / 2) |u|, theta the angle of R R0^T
+    const double theta = w.pose.rotation.angularDistance(w.pose_at_rebuild.rotation);
+    const double spread = 2.0 * std::sin(0.5 * std::min(theta, std::numbers::pi));
+    double d = 0.0;
+    for (std::size_t k = 0; k < w.motion_ball_centre.size(); ++k) {
+        const Vec3& c = w.motion_ball_centre[k];
+        const double dc = (w.pose.apply(c) - w.pose_at_rebuild.apply(c)).norm();
+        d = std::max(d, dc + spread * w.motion_ball_radius[k]);
+    }
+    return d;
 }
 
 // Pose, rotation, spin and the velocity field v(x) = v_origin + omega x x of a moving wall at t.
@@ -136,6 +214,7 @@ Result<WallIdx> Simulation::add_cylinder(const geometry::Cylinder& cylinder,
         w.body_bounds.add(c + e);
         w.body_bounds.add(c - e);
     }
+    set_motion_balls(w, box_corners(w.body_bounds));
     im.walls.push_back(std::move(w));
     im.mark_dirty();
     return WallIdx{static_cast<std::uint32_t>(im.walls.size() - 1)};
@@ -149,6 +228,7 @@ Result<WallIdx> Simulation::add_mesh(geometry::TriangleMesh mesh, const WallOpti
         return Error::at(ErrorCode::invalid_value, "/wall/mesh", "mesh wall has no triangles");
     auto w = make_wall(im, options, detail::WallKind::mesh);
     w.body_bounds = mesh.bounds();
+    set_motion_balls(w, mesh.vertices());
     w.mesh = std::move(mesh);
     w.bins_margin = 0.0; // bins are built at the first rebuild, for the largest sphere + skin
     im.walls.push_back(std::move(w));
@@ -185,31 +265,7 @@ void Simulation::Impl::update_wall_kinematics(double t) {
         if (!w.moving)
             continue;
         set_kinematics(w, t);
-        // The displacement field since the rebuild is affine, so its norm is largest at a corner of
-        // any box holding the relevant surface: the geometry's bounds, or the domain for planes.
-        const geometry::Pose rel = w.pose * w.pose_at_rebuild.inverse();
-        geometry::Aabb box;
-        if (w.kind == detail::WallKind::plane) {
-            box.add(config.domain.min);
-            box.add(config.domain.max);
-        } else {
-            box.add(w.pose_at_rebuild.apply(w.body_bounds.lo));
-            box.add(w.pose_at_rebuild.apply(w.body_bounds.hi));
-            // a rotated box: take the world box of all eight corners
-            for (int k = 0; k < 8; ++k) {
-                const Vec3 c((k & 1) ? w.body_bounds.hi.x() : w.body_bounds.lo.x(),
-                             (k & 2) ? w.body_bounds.hi.y() : w.body_bounds.lo.y(),
-                             (k & 4) ? w.body_bounds.hi.z() : w.body_bounds.lo.z());
-                box.add(w.pose_at_rebuild.apply(c));
-            }
-        }
-        double d2 = 0.0;
-        for (int k = 0; k < 8; ++k) {
-            const Vec3 c((k & 1) ? box.hi.x() : box.lo.x(), (k & 2) ? box.hi.y() : box.lo.y(),
-                         (k & 4) ? box.hi.z() : box.lo.z());
-            d2 = std::max(d2, (rel.apply(c) - c).squaredNorm());
-        }
-        w.displacement_since_rebuild = std::sqrt(d2);
+        w.displacement_since_rebuild = displacement_bound(w, config.domain);
     }
 }
 

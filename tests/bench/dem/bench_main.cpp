@@ -12,7 +12,9 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -101,6 +103,32 @@ Bulk bulk_state(const dem::Simulation& sim) {
     b.comx_m /= mass;
     b.comz_m /= mass;
     return b;
+}
+
+// FNV-1a over the bit patterns of every body's position, velocity and spin in id order: two
+// kernels that are meant to be bit-identical give the same digest, any last-bit difference a
+// different one (the bulk figures above print 6 digits, far too few to show it).
+std::uint64_t state_digest(const dem::Simulation& sim) {
+    const auto snap = sim.snapshot();
+    std::vector<std::size_t> order(snap.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+        order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return snap.id[a] < snap.id[b]; });
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&h](double v) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &v, sizeof bits);
+        for (int k = 0; k < 8; ++k) {
+            h ^= (bits >> (8 * k)) & 0xffu;
+            h *= 1099511628211ull;
+        }
+    };
+    for (std::size_t k : order)
+        for (const auto* v : {&snap.x, &snap.y, &snap.z, &snap.vx, &snap.vy, &snap.vz, &snap.wx,
+                              &snap.wy, &snap.wz})
+            mix((*v)[k]);
+    return h;
 }
 
 int fail(const char* what, const sowsim::Error& e) {
@@ -209,7 +237,40 @@ int main(int argc, char** argv) {
             return fail("add_mesh", r.error());
     }
 
+    dem::TemplateIdx clump{};
+    if (spec.spheres_per_body == 4) {
+        // a regular tetrahedron of spheres: centre of mass at the body centre by symmetry
+        const double a = sowsim::bench::clump_centre_offset_m / std::sqrt(3.0);
+        std::vector<dem::ClumpSphere> spheres;
+        for (const auto& d :
+             {dem::Vec3(1, 1, 1), dem::Vec3(1, -1, -1), dem::Vec3(-1, 1, -1), dem::Vec3(-1, -1, 1)})
+            spheres.push_back({a * d, sowsim::bench::clump_sphere_radius_m});
+        auto t = dem::ClumpTemplate::create(spheres, phys::seed_density);
+        if (!t)
+            return fail("clump template", t.error());
+        auto idx = sim.add_template(std::move(t.value()));
+        if (!idx)
+            return fail("add_template", idx.error());
+        clump = *idx;
+    }
     for (const auto& p : particles) {
+        if (spec.spheres_per_body == 4) {
+            // orientation from the id (deterministic, spread over all directions)
+            const double u = std::fmod(0.6180339887 * static_cast<double>(p.id), 1.0);
+            const double v = std::fmod(0.7548776662 * static_cast<double>(p.id), 1.0);
+            const double w = std::fmod(0.5698402910 * static_cast<double>(p.id), 1.0);
+            const double tau = 2.0 * std::numbers::pi;
+            dem::ClumpSpec c;
+            c.clump = clump;
+            c.material = seed;
+            c.position_m = dem::Vec3(p.x, p.y, p.z);
+            c.orientation = dem::Quat(
+                std::sqrt(1 - u) * std::sin(tau * v), std::sqrt(1 - u) * std::cos(tau * v),
+                std::sqrt(u) * std::sin(tau * w), std::sqrt(u) * std::cos(tau * w));
+            if (auto r = sim.add_clump(c); !r)
+                return fail("add_clump", r.error());
+            continue;
+        }
         dem::SphereSpec s;
         s.radius_m = 0.5 * p.diameter_m;
         s.material = seed;
@@ -240,6 +301,8 @@ int main(int argc, char** argv) {
         const Bulk b = bulk_state(sim);
         const double n = static_cast<double>(sim.body_count());
         const double ptps = seconds > 0 ? n * static_cast<double>(steps[phase - 1]) / seconds : 0.0;
+        const double spheres = n * spec.spheres_per_body;
+        const double sphere_ptps = ptps * spec.spheres_per_body;
         std::printf("phase %d: %ld steps in %.3f s, PTPS %.4g; split binning %.2f neighbour %.2f "
                     "pair %.2f walls %.2f "
                     "integration %.2f other %.2f s; %lld rebuilds; zmax %.2f mm, com (x, z) (%.2f, "
@@ -254,12 +317,13 @@ int main(int argc, char** argv) {
                     "binning_s=%.6f contacts_s=%.6f forces_s=%.6f walls_s=%.6f integration_s=%.6f "
                     "other_s=%.6f "
                     "rebuilds=%lld zmax_m=%.6g comx_m=%.6g comz_m=%.6g ke_j=%.6g rke_j=%.6g "
-                    "contacts=%zu rss_mib=%.1f\n",
+                    "contacts=%zu rss_mib=%.1f spheres=%.0f sphere_ptps=%.6g digest=%016llx\n",
                     spec.name.c_str(), args.threads, phase, sim.body_count(), steps[phase - 1],
                     spec.dt_s, seconds, ptps, t.binning_s, t.neighbour_s, t.pair_force_s,
                     t.wall_force_s, t.integration_s, t.other_s, static_cast<long long>(t.rebuilds),
                     b.zmax_m, b.comx_m, b.comz_m, e.translational_j, e.rotational_j,
-                    sim.contact_count(), peak_rss_mib());
+                    sim.contact_count(), peak_rss_mib(), spheres, sphere_ptps,
+                    static_cast<unsigned long long>(state_digest(sim)));
         std::fflush(stdout);
     }
     return 0;

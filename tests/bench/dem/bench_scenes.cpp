@@ -20,6 +20,11 @@ const std::vector<SceneSpec>& scene_table() {
          0.084, 0.084},
         {"drum_20000", SceneKind::drum, "drum_20000.csv", "drum_20000.stl", 1.1687e-5, 21390, 21390,
          0.084, 0.336},
+        // settle_mono_5000's state with 4-sphere clumps (20000 spheres): dt = 0.2 T_R of the 1 mm
+        // component (T_R = 2.921884e-5 s, half that of the 2 mm sphere), 0.2 s of fall and 0.1 s
+        // of bed; run_vs_liggghts.sh shortens both with STEPS1/STEPS2 like the other scenes
+        {"settle_clump_5000", SceneKind::settle, "settle_mono_5000.csv", "", 5.8438e-6, 34226,
+         17113, 0.084, 0.084, 4},
     };
     return table;
 }

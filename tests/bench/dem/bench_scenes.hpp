@@ -21,7 +21,15 @@ struct SceneSpec {
     long steps2;            // phase 2: dense bed (settle) / rotating bed (drum)
     double width_m = 0.084; // box x extent (settle)
     double length_m;        // box y extent Ly
+    // 4: every sphere of the initial state becomes a rigid 4-sphere clump inside it (sowsim only;
+    // LIGGGHTS 3.8 public has no clumps to compare with)
+    int spheres_per_body = 1;
 };
+
+// The 4-sphere clump of the clump scene: component radius and centre distance from the body
+// centre, so that the clump fits inside the 4 mm sphere it replaces (no initial overlap).
+inline constexpr double clump_sphere_radius_m = 0.0010;
+inline constexpr double clump_centre_offset_m = 0.0010;
 
 const std::vector<SceneSpec>& scene_table();
 std::optional<SceneSpec> find_scene(std::string_view name);

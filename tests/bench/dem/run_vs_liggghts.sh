@@ -2,17 +2,21 @@
 # Runs the LIGGGHTS anchor scenes (tests/bench/dem/liggghts) and the same scenes in sowsim, one after
 # the other on this machine, for 1 and 2 cores (LIGGGHTS MPI ranks / sowsim OpenMP threads), and
 # prints a table plus one line per scene and core count:
-#   ratio <scene> cores=<n> <sowsim PTPS / LIGGGHTS PTPS>       (phase 2, the headline phase)
+#   ratio <scene>_<phase> cores=<n> <sowsim PTPS / LIGGGHTS PTPS>   (phase fall and settled)
 #
 # Environment:
 #   BUILD_DIR       build tree holding tests/bench/dem/sowsim_bench_dem (default <repo>/build)
 #   BENCH_BIN       the benchmark program itself (overrides BUILD_DIR)
 #   LIGGGHTS_REF    the anchor inputs: in.settle, in.drum, data/ (default: liggghts/ beside this
 #                   script, a copy of the anchor folder; see its README.md)
-#   SCENES          space-separated scene list (default: all five; QUICK: settle_mono_5000 drum_5000)
+#   SCENES          space-separated scene list (default: the five anchor scenes; QUICK:
+#                   settle_mono_5000 drum_5000); settle_clump_5000 is the 4-sphere clump form of
+#                   settle_mono_5000 (sowsim only)
 #   CORES           default "1 2"
 #   QUICK=1         short step counts (bounded CI run); LIGGGHTS is skipped unless LIGGGHTS=1
 #   STEPS2=N        phase-2 steps for both codes (default: the scene's own count)
+#   STEPS1=N        phase-1 steps for both codes (default: the scene's own count); a shorter fall
+#                   is its early part (fewer contacts), so quote it with the figures
 #   LIGGGHTS=0|1    run LIGGGHTS (default 1, QUICK: 0)
 #   LIGGGHTS_DIR    keep LIGGGHTS logs here; with REUSE_LIGGGHTS=1 existing logs are reused
 #   OUT_DIR         where all logs go (default: a fresh temporary folder)
@@ -38,6 +42,7 @@ else
 fi
 # STEPS2=N shortens phase 2 for both codes alike (e.g. on a loaded machine); the ratio stays fair.
 if [ -n "${STEPS2:-}" ]; then quick_args+=(--steps2 "$STEPS2"); fi
+if [ -n "${STEPS1:-}" ]; then quick_args+=(--steps1 "$STEPS1"); fi
 OUT_DIR=${OUT_DIR:-$(mktemp -d /tmp/sowsim_vs_liggghts.XXXXXX)}
 LIGGGHTS_DIR=${LIGGGHTS_DIR:-$OUT_DIR/liggghts}
 mkdir -p "$OUT_DIR/sowsim" "$LIGGGHTS_DIR"
@@ -124,6 +129,7 @@ run_liggghts() {  # scene np
   n1=$(scene_param "$scene" steps1); n2=$(scene_param "$scene" steps2); ly=$(scene_param "$scene" ly_m)
   if [ "$QUICK" = 1 ]; then n1=${quick_args[1]}; n2=${quick_args[3]}; fi
   if [ -n "${STEPS2:-}" ]; then n2=$STEPS2; fi
+  if [ -n "${STEPS1:-}" ]; then n1=$STEPS1; fi
   csv=$(scene_param "$scene" csv)
   write_data "$ref/data/$csv" "$work/$scene.data" "$kind" "$ly"
   local launch=()
@@ -156,7 +162,9 @@ run_sowsim() {  # scene threads
 
 for scene in $SCENES; do
   for n in $CORES; do
-    if [ "$LIGGGHTS" = 1 ]; then run_liggghts "$scene" "$n"; fi
+    # clump scenes are sowsim's own (LIGGGHTS-PUBLIC 3.8 has no multisphere); the summary prints
+    # their cost per sphere against the sphere scene of the same initial state
+    if [ "$LIGGGHTS" = 1 ] && [[ $scene != *clump* ]]; then run_liggghts "$scene" "$n"; fi
     if [ "$SOWSIM" = 1 ]; then run_sowsim "$scene" "$n"; fi
   done
 done

@@ -11,6 +11,9 @@ import os
 import re
 import sys
 
+# Phase 1 is the fall and impact (settle) or the drop and spin-up (drum); phase 2 the settled
+# bed, resting (settle) or turning (drum).
+PHASE_NAME = {1: "fall", 2: "settled"}
 LOOP = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 BRK = re.compile(r"^(Pair|Neigh|Comm|Outpt|Other)\s+time \(%\) = ([\d.eE+-]+) \(([\d.eE+-]+)\)")
 
@@ -19,6 +22,17 @@ def max_rss_mib(path):
     try:
         m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", open(path).read())
         return int(m.group(1)) / 1024 if m else None
+    except OSError:
+        return None
+
+
+def cpu_seconds(path):
+    """User + system CPU seconds of the whole job (/usr/bin/time -v; all ranks for mpirun)."""
+    try:
+        text = open(path).read()
+        u = re.search(r"User time \(seconds\): ([\d.]+)", text)
+        s = re.search(r"System time \(seconds\): ([\d.]+)", text)
+        return float(u.group(1)) + float(s.group(1)) if u and s else None
     except OSError:
         return None
 
@@ -122,14 +136,43 @@ def main():
                     f(L["comz"] * 1e3 if "comz" in L else None, "%.1f"),
                     f(float(S["comz_m"]) * 1e3 if "comz_m" in S else None, "%.1f"),
                     f(ke_l), f(ke_s)))
-                if ph == 2:
-                    ratio_lines.append("ratio %s cores=%s %s" % (scene, n, f(ratio, "%.3f") if ratio else "n/a"))
+                if "clump" not in scene:
+                    ratio_lines.append("ratio %s_%s cores=%s %s" % (
+                        scene, PHASE_NAME[ph], n, f(ratio, "%.3f") if ratio else "n/a"))
             rss_l = max_rss_mib(os.path.join(a.liggghts, "%s_np%s.time" % (scene, n)))
             rss_s = max_rss_mib(os.path.join(a.sowsim, "%s_t%s.time" % (scene, n)))
             rss_self = next((p.get("rss_mib") for p in sp if "rss_mib" in p), None)
+            cpu_l = cpu_seconds(os.path.join(a.liggghts, "%s_np%s.time" % (scene, n)))
+            cpu_s = cpu_seconds(os.path.join(a.sowsim, "%s_t%s.time" % (scene, n)))
+            mem_lines.append("cpu %s cores=%s LIGGGHTS_user_sys_s=%s sowsim_user_sys_s=%s (whole job, both "
+                             "phases and set-up)" % (scene, n, f(cpu_l, "%.1f"), f(cpu_s, "%.1f")))
             mem_lines.append("memory %s cores=%s LIGGGHTS_peak_rss_MiB=%s (largest process) sowsim_peak_rss_MiB=%s (getrusage: %s)" % (
                 scene, n, f(rss_l, "%.0f"), f(rss_s, "%.0f"), f(rss_self, "%.0f")))
+    # Clump scenes: body and sphere PTPS, and the cost of a sphere-step against the sphere scene of
+    # the same initial state (settle_clump_5000 -> settle_mono_5000) at the same core count.
+    clump_lines = []
+    for scene in scenes:
+        if "clump" not in scene:
+            continue
+        base = scene.replace("clump", "mono")
+        for n in cores:
+            sp = sowsim(os.path.join(a.sowsim, "%s_t%s" % (scene, n)))
+            bp = sowsim(os.path.join(a.sowsim, "%s_t%s" % (base, n)))
+            for ph in (1, 2):
+                S = next((p for p in sp if p.get("phase") == str(ph)), {})
+                B = next((p for p in bp if p.get("phase") == str(ph)), {})
+                if not S:
+                    continue
+                cost = "n/a (run %s too)" % base
+                if B and float(S.get("sphere_ptps", 0)) > 0:
+                    cost = "%.2f" % (float(B["ptps"]) / float(S["sphere_ptps"]))
+                clump_lines.append("clump %s_%s cores=%s body_ptps=%s sphere_ptps=%s spheres=%s "
+                                   "cost_per_sphere_step_vs_%s=%s" % (
+                                       scene, PHASE_NAME[ph], n, f(S.get("ptps")),
+                                       f(S.get("sphere_ptps")), S.get("spheres", "-"), base, cost))
     print()
+    for ln in clump_lines:
+        print(ln)
     for ln in mem_lines:
         print(ln)
     for ln in problems:

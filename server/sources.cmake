@@ -39,6 +39,7 @@ add_library(sowsim_server_lib STATIC
   api/trade_study_plan.cpp
   api/trade_study_analysis.cpp
   api/calibrations_resource.cpp
+  api/job_group.cpp
   api/job_end.cpp
   app/options.cpp
   app/tokens.cpp

@@ -11,7 +11,7 @@ void analyze(const httplib::Request& req, httplib::Response& res, ApiContext& ct
     if (!ctx.bridges.analyze_table)
         return send_problem(
             res,
-            Problem::of("unsupported", "analyses need the doe module, absent from this build"));
+            Problem::of(ProblemCode::unsupported, "analyses need the doe module, absent from this build"));
     auto out = ctx.bridges.analyze_table(req.body);
     if (!out)
         return send_error(res, out.error());

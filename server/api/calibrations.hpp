@@ -17,11 +17,22 @@ void calibration_job_finished(ApiContext& ctx, const std::string& job_id);
 // lease lapsed past its attempts).
 void settle_running_calibrations(ApiContext& ctx);
 
-// A job document as submitted -> the same with a stored calibration's id in "calibration"
-// replaced by the calibration's coefficients (id, version, device, level, source, surface), so
-// the canonical document carries everything a worker needs. Unchanged when the job names none,
-// "default" or "none". Errors (422 naming /calibration): an unknown id, a calibration without a
-// fit (running, failed, cancelled), another device, a job that does not run at the analytic level.
+// Which fidelity a document naming a calibration must have.
+enum class CalibrationLevel {
+    document_fidelity, // the document's own fidelity must be analytic (a job, a sweep's base)
+    any,               // the runs made from it set their own (a trade study's base)
+};
+
+// A job document -> the same with a stored calibration's id in "calibration" replaced by the
+// calibration's coefficients (id, version, device, level, source, surface), so the canonical
+// document carries everything a worker needs. Unchanged when it names none, "default" or
+// "none". Errors (422 naming /calibration): an unknown id, a calibration without a fit (running,
+// failed, cancelled), another device, and with document_fidelity a document that does not run at
+// the analytic level.
+Result<json> resolve_calibration_in(ApiContext& ctx, json doc, CalibrationLevel level);
+
+// The same on a submitted body (POST /v1/jobs); a body that is not a JSON object is returned as
+// it is, for the schema to judge.
 Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& body);
 
 } // namespace sowsim::api

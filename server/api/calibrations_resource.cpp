@@ -3,21 +3,13 @@
 // The fit is computed by calibration_job_finished, which the paths that end a job call, never by
 // a read.
 #include "api/calibrations.hpp"
+#include "api/job_group.hpp"
 #include "api/routes.hpp"
 
 #include <httplib.h>
 
 namespace sowsim::api {
 namespace {
-
-Error prefixed(Error e, const std::string& prefix, const std::string& what) {
-    e.message = what + ": " + e.message;
-    for (auto& f : e.fields)
-        f.path = prefix + f.path;
-    if (e.fields.empty())
-        e.fields.push_back({prefix, e.message});
-    return e;
-}
 
 struct Planned {
     json spec;
@@ -33,7 +25,7 @@ Result<Planned> plan(ApiContext& ctx, const json& request) {
     if (request.contains("base") && request["base"].is_object()) {
         // The base as a job first, so its own problems come back under /base.
         if (auto base = ctx.bridges.validate_job(request["base"].dump()); !base)
-            return prefixed(base.take_error(), "/base", "base");
+            return under(base.take_error(), "/base", "base");
     }
     auto planned = ctx.bridges.plan_calibration(request.dump());
     if (!planned)
@@ -44,10 +36,10 @@ Result<Planned> plan(ApiContext& ctx, const json& request) {
     for (const json& run : p["runs"]) {
         const std::string role = run["role"];
         const int point = run["point"];
-        auto canonical = ctx.bridges.validate_job(run["document"].dump());
-        if (!canonical) {
+        auto job = group_job(ctx, run["document"].dump());
+        if (!job) {
             // A design or held-back point that makes the scene invalid: say which and why.
-            Error e = canonical.take_error();
+            Error e = job.take_error();
             std::string detail = e.message;
             if (!e.fields.empty())
                 detail = e.fields.front().path + ": " + e.fields.front().message;
@@ -57,19 +49,7 @@ Result<Planned> plan(ApiContext& ctx, const json& request) {
                              role + " point " + std::to_string(point + 1) + " " +
                                  run["set"].dump() + " is not a valid job: " + detail);
         }
-        json doc = json::parse(*canonical);
-        db::NewJob job;
-        job.document = *canonical;
-        job.device = doc["scene"].value("device", std::string());
-        job.fidelity = doc.value("fidelity", std::string());
-        job.name = doc.value("name", std::string());
-        for (const auto& t : doc.value("tags", json::array()))
-            if (t.is_string())
-                job.tags.push_back(t.get<std::string>());
-        job.priority = doc.value("priority", 0);
-        job.max_attempts = ctx.settings.max_attempts;
-        job.body_hash = sha256_hex(*canonical);
-        out.jobs.push_back(std::move(job));
+        out.jobs.push_back(std::move(*job));
         out.run_specs.push_back(json{{"role", role}, {"point", point}, {"set", run["set"]}}.dump());
     }
     return out;
@@ -106,13 +86,9 @@ json calibration_json(const db::CalibrationRecord& s, bool full) {
 }
 
 void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::optional<std::string> key;
-    if (req.has_header("Idempotency-Key")) {
-        key = req.get_header_value("Idempotency-Key");
-        if (key->empty() || key->size() > 200)
-            return send_problem(res, Problem::at("bad_request", "/header/Idempotency-Key",
-                                                 "must be 1 to 200 characters"));
-    }
+    const IdempotencyHeader key = read_idempotency_key(req, res);
+    if (!key.ok)
+        return;
     auto body = parse_json_body(req, res);
     if (!body)
         return;
@@ -124,21 +100,16 @@ void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx
         c.name = p->spec["name"].get<std::string>();
     c.device = p->spec["base"]["scene"].value("device", std::string());
     c.spec_json = p->spec.dump();
-    c.idempotency_key = key;
+    c.idempotency_key = key.key;
     c.body_hash = sha256_hex(body->dump()); // canonical: sorted keys
     bool created = false;
     const std::size_t n = p->jobs.size();
     auto rec = ctx.store.create_calibration(c, std::move(p->jobs), p->run_specs, created);
-    if (!rec) {
-        if (rec.error().code == ErrorCode::conflict && key)
-            return send_problem(res, Problem::at("idempotency_conflict", "/header/Idempotency-Key",
-                                                 rec.error().message));
-        return send_error(res, rec.error());
-    }
+    if (!rec)
+        return send_group_create_error(res, rec.error(), key.key);
     if (created)
         ctx.metrics.jobs_submitted.fetch_add(n);
-    res.set_header("Location", "/v1/calibrations/" + rec->id);
-    send_json(res, created ? 201 : 200, calibration_json(*rec, true));
+    send_group_created(res, created, "/v1/calibrations/" + rec->id, calibration_json(*rec, true));
 }
 
 void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -162,37 +133,17 @@ void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ct
 }
 
 void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    if (!reject_unknown_params(req, res, {"state", "device", "limit", "cursor"}))
+    auto q = read_group_list_query(req, res, "calibrations",
+                                   {"running", "completed", "failed", "cancelled"}, {"device"});
+    if (!q)
         return;
-    auto limit = parse_limit(req, res, 50, 500);
-    if (!limit)
-        return;
-    std::optional<std::int64_t> before;
-    if (auto c = query(req, "cursor")) {
-        auto v = decode_cursor(*c);
-        if (!v || v->size() != 2 || (*v)[0] != "calibrations" || !(*v)[1].is_number_integer())
-            return send_problem(
-                res, Problem::at("bad_request", "/query/cursor", "not a cursor this list issued"));
-        before = (*v)[1].get<std::int64_t>();
-    }
-    auto state = query(req, "state");
-    if (state && *state != "running" && *state != "completed" && *state != "failed" &&
-        *state != "cancelled")
-        return send_problem(res,
-                            Problem::at("bad_request", "/query/state",
-                                        "state must be running, completed, failed or cancelled"));
-    auto page = ctx.store.list_calibrations(state, query(req, "device"), *limit, before);
+    auto page = ctx.store.list_calibrations(q->state, query(req, "device"), q->limit, q->before_seq);
     if (!page)
         return send_error(res, page.error());
     json items = json::array();
     for (const auto& s : page->items)
         items.push_back(calibration_json(s, false));
-    send_json(res, 200,
-              {{"items", items},
-               {"next_cursor",
-                page->next_before_seq
-                    ? json(encode_cursor(json::array({"calibrations", *page->next_before_seq})))
-                    : json(nullptr)}});
+    send_json(res, 200, group_page_json(std::move(items), page->next_before_seq, "calibrations"));
 }
 
 void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -247,7 +198,7 @@ void settle_calibration(ApiContext& ctx, const std::string& id) {
         }
     } catch (const std::exception& ex) {
         error =
-            Problem::of("internal", std::string("calibration fit failed: ") + ex.what()).to_json();
+            Problem::of(ProblemCode::internal, std::string("calibration fit failed: ") + ex.what()).to_json();
     }
     (void)ctx.store.finish_calibration(cal->id, fit, error);
 }
@@ -272,19 +223,17 @@ void settle_running_calibrations(ApiContext& ctx) {
     } while (before);
 }
 
-Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& body) {
-    json doc = json::parse(body, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object() || !doc.contains("calibration") ||
-        !doc["calibration"].is_string())
-        return body; // nothing to resolve; the schema judges everything else
+Result<json> resolve_calibration_in(ApiContext& ctx, json doc, CalibrationLevel level) {
+    if (!doc.is_object() || !doc.contains("calibration") || !doc["calibration"].is_string())
+        return doc; // nothing to resolve; the schema judges everything else
     const std::string id = doc["calibration"];
     const std::string fidelity = doc.value("fidelity", std::string("analytic"));
-    if (fidelity != "analytic")
+    if (level == CalibrationLevel::document_fidelity && fidelity != "analytic")
         return Error::at(ErrorCode::invalid_value, "/calibration",
                          "a calibration sets the analytic level's fill model; this job runs at " +
                              fidelity);
     if (id == "default" || id == "none")
-        return body;
+        return doc;
     auto cal = ctx.store.get_calibration(id);
     if (!cal) {
         if (cal.error().code == ErrorCode::not_found)
@@ -309,7 +258,18 @@ Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& 
     for (const char* k : {"id", "version", "device", "level", "source", "surface"})
         carried[k] = fit.at(k);
     doc["calibration"] = std::move(carried);
-    return doc.dump();
+    return doc;
+}
+
+Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& body) {
+    json doc = json::parse(body, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() || !doc.contains("calibration") ||
+        !doc["calibration"].is_string())
+        return body; // unchanged bytes: the validator reports their own offsets
+    auto resolved = resolve_calibration_in(ctx, std::move(doc), CalibrationLevel::document_fidelity);
+    if (!resolved)
+        return resolved.take_error();
+    return resolved->dump();
 }
 
 void add_calibration_routes(std::vector<Route>& t) {

@@ -30,69 +30,30 @@ json checkpoint_json(const db::CheckpointRecord& c) {
             {"saved_at", rfc3339(c.saved_at)}};
 }
 
-std::optional<std::string> form_field(const httplib::Request& req, const char* name) {
-    if (!req.has_file(name))
-        return std::nullopt;
-    return req.get_file_value(name).content;
-}
-
-std::optional<double> parse_number(const std::string& text, double lo, double hi) {
-    if (text.empty())
-        return std::nullopt;
-    char* end = nullptr;
-    const double v = std::strtod(text.c_str(), &end);
-    if (*end != '\0' || !(v >= lo && v <= hi))
-        return std::nullopt;
-    return v;
-}
-
 void put_checkpoint(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::vector<FieldError> errors;
-    for (const auto& [name, part] : req.files)
-        if (name != "job_id" && name != "lease_token" && name != "worker_id" &&
-            name != "simulated_s" && name != "replicate" && name != "replicates_finished" &&
-            name != "checkpoint")
-            errors.push_back({"/" + name, "unknown form field"});
-    auto need = [&](const char* name) -> std::string {
-        auto v = form_field(req, name);
-        if (!v || v->empty()) {
-            errors.push_back({std::string("/") + name, "is required"});
-            return {};
-        }
-        return *v;
-    };
+    FormReader form(req, {"job_id", "lease_token", "worker_id", "simulated_s", "replicate",
+                          "replicates_finished", "checkpoint"});
     db::NewCheckpoint cp;
-    cp.job_id = need("job_id");
+    cp.job_id = form.required("job_id");
     if (!cp.job_id.empty() && !is_job_id(cp.job_id))
-        errors.push_back({"/job_id", "is not a job id (j_ and 13 base32 characters)"});
-    cp.lease_token = need("lease_token");
+        form.add_error("/job_id", "is not a job id (j_ and 13 base32 characters)");
+    cp.lease_token = form.required("lease_token");
     if (cp.lease_token.size() > kMaxLeaseTokenLength)
-        errors.push_back({"/lease_token", "is longer than " + std::to_string(kMaxLeaseTokenLength) +
-                                              " characters"});
-    cp.worker_id = need("worker_id");
+        form.add_error("/lease_token", "is longer than " + std::to_string(kMaxLeaseTokenLength) +
+                                           " characters");
+    cp.worker_id = form.required("worker_id");
     if (cp.worker_id.size() > 256)
-        errors.push_back({"/worker_id", "is longer than 256 characters"});
-    const std::string t = need("simulated_s");
-    if (auto v = parse_number(t, 0.0, 1e9))
+        form.add_error("/worker_id", "is longer than 256 characters");
+    if (auto v = form.number("simulated_s", 0.0, 1e9, "a number in [0, 1e9]"))
         cp.simulated_s = *v;
-    else if (!t.empty())
-        errors.push_back({"/simulated_s", "must be a number in [0, 1e9]"});
-    const std::string rep = need("replicate");
-    if (auto v = parse_number(rep, 1.0, 1e6); v && *v == static_cast<int>(*v))
+    if (auto v = form.integer("replicate", 1, 1000000,
+                              "an integer >= 1 (the replicate running)"))
         cp.replicate = static_cast<int>(*v) - 1;
-    else if (!rep.empty())
-        errors.push_back({"/replicate", "must be an integer >= 1 (the replicate running)"});
-    const std::string fin = need("replicates_finished");
-    if (auto v = parse_number(fin, 0.0, 1e6); v && *v == static_cast<int>(*v))
+    if (auto v = form.integer("replicates_finished", 0, 1000000, "an integer >= 0"))
         cp.replicates_finished = static_cast<int>(*v);
-    else if (!fin.empty())
-        errors.push_back({"/replicates_finished", "must be an integer >= 0"});
-    cp.bytes = need("checkpoint");
-    if (!errors.empty()) {
-        send_problem(res, Problem::of("schema_violation",
-                                      errors.front().path + ": " + errors.front().message, errors));
+    cp.bytes = form.required("checkpoint");
+    if (!form.finish(res))
         return;
-    }
     cp.sha256 = sha256_hex(cp.bytes);
     auto saved = ctx.store.save_job_checkpoint(cp);
     if (!saved)
@@ -106,11 +67,11 @@ void get_worker_checkpoint(const httplib::Request& req, httplib::Response& res, 
     const std::string job_id = query(req, "job_id").value_or("");
     const std::string token = query(req, "lease_token").value_or("");
     if (!is_job_id(job_id))
-        return send_problem(res, Problem::at("schema_violation", "/job_id",
+        return send_problem(res, Problem::at(ProblemCode::schema_violation, "/job_id",
                                              "job_id must be a job id (j_ and 13 base32 "
                                              "characters)"));
     if (token.empty() || token.size() > kMaxLeaseTokenLength)
-        return send_problem(res, Problem::at("schema_violation", "/lease_token",
+        return send_problem(res, Problem::at(ProblemCode::schema_violation, "/lease_token",
                                              "lease_token is required (the job's lease)"));
     // Fenced like the upload: only the lease holding the job now reads it (409 otherwise).
     auto cp = ctx.store.job_checkpoint(job_id, true, token);
@@ -118,7 +79,7 @@ void get_worker_checkpoint(const httplib::Request& req, httplib::Response& res, 
         return send_error(res, cp.error());
     if (!*cp)
         return send_problem(
-            res, Problem::at("not_found", "/job_id", "job " + job_id + " has no checkpoint"));
+            res, Problem::at(ProblemCode::not_found, "/job_id", "job " + job_id + " has no checkpoint"));
     const db::CheckpointRecord& c = **cp;
     res.set_header("X-Checkpoint-Sha256", c.sha256);
     res.set_header("X-Checkpoint-Simulated-S", std::to_string(c.simulated_s));
@@ -152,7 +113,7 @@ void post_resumed(const httplib::Request& req, httplib::Response& res, ApiContex
 void get_job_checkpoint(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     const std::string id = req.matches[1].str();
     if (!is_job_id(id))
-        return send_problem(res, Problem::at("not_found", "", "no job with id '" + id + "'"));
+        return send_problem(res, Problem::at(ProblemCode::not_found, "", "no job with id '" + id + "'"));
     auto cp = ctx.store.job_checkpoint(id, false);
     if (!cp)
         return send_error(res, cp.error());

@@ -5,6 +5,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <cstdio>
@@ -34,7 +35,7 @@ std::optional<json> parse_json_body(const httplib::Request& req, httplib::Respon
     // Handlers dump and copy what they parsed (a schedule's sweep template, error messages):
     // both recurse per level, and a 100,000-deep body crashed the server in dump().
     if (json_nesting_depth(req.body) > kMaxJsonDepth) {
-        send_problem(res, Problem::at("invalid_json", "",
+        send_problem(res, Problem::at(ProblemCode::invalid_json, "",
                                       "the body nests deeper than " +
                                           std::to_string(kMaxJsonDepth) + " levels"));
         return std::nullopt;
@@ -49,7 +50,7 @@ std::optional<json> parse_json_body(const httplib::Request& req, httplib::Respon
         } catch (const json::parse_error& e) {
             where = "the body is not valid JSON (byte " + std::to_string(e.byte) + ")";
         }
-        send_problem(res, Problem::at("invalid_json", "", where));
+        send_problem(res, Problem::at(ProblemCode::invalid_json, "", where));
         return std::nullopt;
     }
     return j;
@@ -195,7 +196,82 @@ bool ObjectReader::finish(httplib::Response& res) {
     std::string detail = errors_.front().path + ": " + errors_.front().message;
     if (errors_.size() > 1)
         detail += " (and " + std::to_string(errors_.size() - 1) + " more)";
-    send_problem(res, Problem::of("schema_violation", detail, errors_));
+    send_problem(res, Problem::of(ProblemCode::schema_violation, detail, errors_));
+    return false;
+}
+
+FormReader::FormReader(const httplib::Request& req, std::initializer_list<const char*> fields)
+    : req_(req) {
+    for (auto it = req.files.begin(); it != req.files.end();
+         it = req.files.upper_bound(it->first)) {
+        const std::string& name = it->first;
+        bool known = false;
+        for (const char* f : fields)
+            known = known || name == f;
+        if (!known)
+            errors_.push_back({"/" + name, "unknown form field"});
+        else if (const auto n = req.files.count(name); n > 1)
+            errors_.push_back({"/" + name, "sent " + std::to_string(n) + " times; send it once"});
+    }
+}
+
+const std::string* FormReader::optional(const char* name) const {
+    auto it = req_.files.find(name);
+    return it == req_.files.end() ? nullptr : &it->second.content;
+}
+
+std::string FormReader::required(const char* name) {
+    const std::string* v = optional(name);
+    if (!v || v->empty()) {
+        errors_.push_back({std::string("/") + name, "is required"});
+        return {};
+    }
+    return *v;
+}
+
+std::optional<std::int64_t> FormReader::integer(const char* name, std::int64_t min,
+                                                std::int64_t max, const char* what) {
+    const std::string text = required(name);
+    if (text.empty())
+        return std::nullopt;
+    // Digits only: strtol alone would take " 7", "+7" and "7 " as 7.
+    const bool digits = text.size() <= 18 && std::all_of(text.begin(), text.end(), [](char ch) {
+                            return ch >= '0' && ch <= '9';
+                        });
+    const std::int64_t v = digits ? std::stoll(text) : 0;
+    if (!digits || v < min || v > max) {
+        errors_.push_back({std::string("/") + name, std::string("must be ") + what});
+        return std::nullopt;
+    }
+    return v;
+}
+
+std::optional<double> FormReader::number(const char* name, double min, double max,
+                                         const char* what) {
+    const std::string text = required(name);
+    if (text.empty())
+        return std::nullopt;
+    // A JSON-style decimal: strtod alone also reads hexadecimal ("0x10" as 16), "inf" and
+    // leading blanks.
+    const bool decimal =
+        text.find_first_not_of("0123456789.eE+-") == std::string::npos &&
+        (std::isdigit(static_cast<unsigned char>(text.front())) || text.front() == '-');
+    char* end = nullptr;
+    const double v = decimal ? std::strtod(text.c_str(), &end) : 0.0;
+    if (!decimal || *end != '\0' || !std::isfinite(v) || v < min || v > max) {
+        errors_.push_back({std::string("/") + name, std::string("must be ") + what});
+        return std::nullopt;
+    }
+    return v;
+}
+
+bool FormReader::finish(httplib::Response& res) {
+    if (errors_.empty())
+        return true;
+    std::string detail = errors_.front().path + ": " + errors_.front().message;
+    if (errors_.size() > 1)
+        detail += " (and " + std::to_string(errors_.size() - 1) + " more)";
+    send_problem(res, Problem::of(ProblemCode::schema_violation, detail, errors_));
     return false;
 }
 
@@ -293,8 +369,9 @@ json error_object_json(const std::optional<std::string>& error_json) {
     const std::string code = e.value("code", std::string("internal"));
     json out;
     out["type"] = "urn:sowsim:problem:" + code;
-    const ProblemKind& kind = problem_kind(code);
-    out["title"] = std::string(kind.code) == code ? kind.title : code;
+    // A worker may report a code this server does not know (a newer worker): keep its name.
+    const std::optional<ProblemCode> known = problem_code_named(code);
+    out["title"] = known ? std::string(problem_kind(*known).title) : code;
     out["detail"] = e.value("message", std::string());
     out["errors"] = e.contains("errors") && e["errors"].is_array() ? e["errors"] : json::array();
     return out;
@@ -428,7 +505,7 @@ std::optional<int> parse_limit(const httplib::Request& req, httplib::Response& r
     char* end = nullptr;
     const long n = std::strtol(v->c_str(), &end, 10);
     if (v->empty() || *end != '\0' || n < 1 || n > max) {
-        send_problem(res, Problem::at("bad_request", "/query/limit",
+        send_problem(res, Problem::at(ProblemCode::bad_request, "/query/limit",
                                       "limit must be an integer from 1 to " + std::to_string(max)));
         return std::nullopt;
     }

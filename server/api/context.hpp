@@ -140,6 +140,35 @@ private:
     bool not_object_ = false;
 };
 
+// Reads a multipart form (the worker protocol's uploads) field by field, collecting errors with
+// "/<field>" paths: a part not in `fields` is unknown, a part sent twice is refused (which copy
+// would count is not the sender's to guess), a required one must be non-empty.
+// Use: FormReader f(req, {"job_id", ...}); auto id = f.required("job_id"); if (!f.finish(res)) return;
+class FormReader {
+public:
+    FormReader(const httplib::Request& req, std::initializer_list<const char*> fields);
+    // The part's bytes; empty with an "is required" error when it is absent or empty.
+    std::string required(const char* name);
+    // The part's bytes when it was sent (it may be empty).
+    const std::string* optional(const char* name) const;
+    // A required decimal integer in [min, max] (no sign, space or other text around it); `what`
+    // completes "must be ..." in its error.
+    std::optional<std::int64_t> integer(const char* name, std::int64_t min, std::int64_t max,
+                                        const char* what);
+    // A required finite decimal number in [min, max].
+    std::optional<double> number(const char* name, double min, double max, const char* what);
+    void add_error(std::string path, std::string message) {
+        errors_.push_back({std::move(path), std::move(message)});
+    }
+    bool ok() const { return errors_.empty(); }
+    // Sends a 422 schema_violation naming every error and returns false if anything was wrong.
+    bool finish(httplib::Response& res);
+
+private:
+    const httplib::Request& req_;
+    std::vector<FieldError> errors_;
+};
+
 // ---- rendering ----
 std::string rfc3339(db::Millis ms);
 // One CSV cell (RFC 4180 quoting of any text with a comma, quote or line break, a dumped array

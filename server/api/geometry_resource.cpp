@@ -44,7 +44,7 @@ std::optional<GeometryQuery> read_query(const httplib::Request& req, httplib::Re
     GeometryQuery q;
     if (auto p = query(req, "part")) {
         if (!plain_part_name(*p)) {
-            send_problem(res, Problem::at("bad_request", "/query/part",
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/query/part",
                                           "part must be a part name as the parts list gives it"));
             return std::nullopt;
         }
@@ -54,7 +54,7 @@ std::optional<GeometryQuery> read_query(const httplib::Request& req, httplib::Re
         char* end = nullptr;
         q.t_s = std::strtod(t->c_str(), &end);
         if (t->empty() || *end != '\0' || !std::isfinite(q.t_s) || q.t_s < 0.0 || q.t_s > 1e6) {
-            send_problem(res, Problem::at("bad_request", "/query/t_s",
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/query/t_s",
                                           "t_s must be a time in seconds from 0 to 1e6"));
             return std::nullopt;
         }
@@ -66,7 +66,7 @@ std::optional<GeometryQuery> read_query(const httplib::Request& req, httplib::Re
 std::optional<std::string> job_document(const httplib::Request& req, httplib::Response& res,
                                         ApiContext& ctx) {
     if (!ctx.bridges.job_geometry) {
-        send_problem(res, Problem::of("unsupported", "meter geometry is not in this build"));
+        send_problem(res, Problem::of(ProblemCode::unsupported, "meter geometry is not in this build"));
         return std::nullopt;
     }
     auto job = ctx.store.get_job(req.matches[1].str(), true);
@@ -119,7 +119,7 @@ void parts(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
         return send_error(res, body.take_error());
     json doc = json::parse(*body, nullptr, false);
     if (doc.is_discarded())
-        return send_problem(res, Problem::of("internal", "the geometry bridge answered no JSON"));
+        return send_problem(res, Problem::of(ProblemCode::internal, "the geometry bridge answered no JSON"));
     const std::string base = "/v1/jobs/" + id + "/geometry";
     const std::string at = q.t_s > 0.0 ? "&t_s=" + std::to_string(q.t_s) : "";
     for (auto& p : doc["parts"])

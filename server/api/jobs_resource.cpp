@@ -24,7 +24,7 @@ std::optional<db::NewJob> new_job_from_canonical(const std::string& canonical, i
     json doc = json::parse(canonical, nullptr, false);
     if (doc.is_discarded() || !doc.is_object() || !doc.contains("scene") ||
         !doc["scene"].is_object() || !doc["scene"].contains("device")) {
-        send_problem(res, Problem::of("internal", "the validated document lacks /scene/device"));
+        send_problem(res, Problem::of(ProblemCode::internal, "the validated document lacks /scene/device"));
         return std::nullopt;
     }
     db::NewJob job;
@@ -48,14 +48,14 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     if (req.has_header("Idempotency-Key")) {
         key = req.get_header_value("Idempotency-Key");
         if (!valid_idempotency_key(*key)) {
-            send_problem(res, Problem::at("bad_request", "/header/Idempotency-Key",
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/header/Idempotency-Key",
                                           "must be 1 to 200 visible ASCII characters"));
             return;
         }
     }
     if (!ctx.bridges.validate_job) {
         send_problem(res,
-                     Problem::of("not_ready", "job validation is not available in this build"));
+                     Problem::of(ProblemCode::not_ready, "job validation is not available in this build"));
         return;
     }
     auto resolved = resolve_job_calibration(ctx, req.body);
@@ -76,7 +76,7 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     auto out = ctx.store.submit_job(*job);
     if (!out) {
         if (out.error().code == ErrorCode::conflict && key) {
-            send_problem(res, Problem::at("idempotency_conflict", "/header/Idempotency-Key",
+            send_problem(res, Problem::at(ProblemCode::idempotency_conflict, "/header/Idempotency-Key",
                                           out.error().message));
         } else {
             send_error(res, out.error());
@@ -105,7 +105,7 @@ bool only_known_params(const httplib::Request& req, httplib::Response& res,
             ok = ok || name == k;
         if (!ok) {
             send_problem(res,
-                         Problem::at("bad_request", "/query/" + name, "unknown query parameter"));
+                         Problem::at(ProblemCode::bad_request, "/query/" + name, "unknown query parameter"));
             return false;
         }
     }
@@ -122,8 +122,7 @@ void list_jobs(const httplib::Request& req, httplib::Response& res, ApiContext& 
         if (!q.state) {
             send_problem(
                 res,
-                Problem::at(
-                    "bad_request", "/query/state",
+                Problem::at(ProblemCode::bad_request, "/query/state",
                     "state must be one of queued, leased, running, succeeded, failed, cancelled"));
             return;
         }
@@ -140,7 +139,7 @@ void list_jobs(const httplib::Request& req, httplib::Response& res, ApiContext& 
         auto v = decode_cursor(*c);
         if (!v || v->size() != 2 || (*v)[0] != "jobs" || !(*v)[1].is_number_integer()) {
             send_problem(
-                res, Problem::at("bad_request", "/query/cursor", "not a cursor this list issued"));
+                res, Problem::at(ProblemCode::bad_request, "/query/cursor", "not a cursor this list issued"));
             return;
         }
         q.before_seq = (*v)[1].get<std::int64_t>();

@@ -165,6 +165,27 @@ std::vector<std::pair<int, const char*>> success_statuses(const Route& r) {
     return {{200, "Success"}};
 }
 
+// The problem table (problem.hpp) as the document's list of codes: a client can switch on the
+// type URN knowing every value it may see and the status each comes with.
+json problem_codes_json() {
+    json out = json::array();
+    for (const ProblemKind& k : problem_kinds())
+        out.push_back({{"type", std::string("urn:sowsim:problem:") + k.name},
+                       {"code", k.name},
+                       {"status", k.status},
+                       {"title", k.title}});
+    return out;
+}
+
+std::string problem_codes_description() {
+    std::string text = "Problem details. The type is urn:sowsim:problem:<code>, the code one of:\n\n"
+                       "| code | status | title |\n|---|---|---|\n";
+    for (const ProblemKind& k : problem_kinds())
+        text += std::string("| ") + k.name + " | " + std::to_string(k.status) + " | " + k.title +
+                " |\n";
+    return text;
+}
+
 } // namespace
 
 std::string openapi_json(const std::string& server_url) {
@@ -198,7 +219,8 @@ std::string openapi_json(const std::string& server_url) {
           {"description", "a token with the admin scope (sowsim-server "
                           "token create --scopes admin)"}}}};
     doc["components"]["responses"]["Problem"] = {
-        {"description", "Problem details"},
+        {"description", problem_codes_description()},
+        {"x-problem-codes", problem_codes_json()},
         {"content", {{"application/problem+json", {{"schema", {{"$ref", schema_ref("error")}}}}}}}};
     json paths = json::object();
     for (const Route& r : route_table()) {

@@ -142,41 +142,41 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
             format = value;
             if (format != "json" && format != "csv")
                 return send_problem(
-                    res, Problem::at("bad_request", where, "format must be json or csv"));
+                    res, Problem::at(ProblemCode::bad_request, where, "format must be json or csv"));
         } else if (key == "finished_after" || key == "finished_before") {
             auto t = parse_rfc3339(value);
             if (!t)
                 return send_problem(
-                    res, Problem::at("bad_request", where, "must be an RFC 3339 UTC time"));
+                    res, Problem::at(ProblemCode::bad_request, where, "must be an RFC 3339 UTC time"));
             (key == "finished_after" ? q.finished_after : q.finished_before) = *t;
         } else if (key.rfind("metric.", 0) == 0) {
             if (!split_filter(key, 7, path, op_text) || !valid_name(path))
                 return send_problem(
-                    res, Problem::at("bad_request", where, "expected metric.<name>.<op>"));
+                    res, Problem::at(ProblemCode::bad_request, where, "expected metric.<name>.<op>"));
             auto op = db::parse_compare_op(op_text);
             if (!op)
-                return send_problem(res, Problem::at("bad_request", where,
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
                                                      "op must be eq, ne, lt, lte, gt or gte"));
             auto v = parse_number(value);
             if (!v)
                 return send_problem(
-                    res, Problem::at("bad_request", where, "metric filters compare with a number"));
+                    res, Problem::at(ProblemCode::bad_request, where, "metric filters compare with a number"));
             q.metric_filters.push_back({path, *op, *v});
         } else if (key.rfind("scene.", 0) == 0) {
             if (!split_filter(key, 6, path, op_text))
                 return send_problem(
-                    res, Problem::at("bad_request", where, "expected scene.<dot.path>.<op>"));
+                    res, Problem::at(ProblemCode::bad_request, where, "expected scene.<dot.path>.<op>"));
             auto json_path = scene_json_path(path);
             if (!json_path)
-                return send_problem(res, Problem::at("bad_request", where,
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
                                                      "scene path segments are [A-Za-z0-9_]+"));
             auto op = db::parse_compare_op(op_text);
             if (!op)
-                return send_problem(res, Problem::at("bad_request", where,
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
                                                      "op must be eq, ne, lt, lte, gt or gte"));
             q.scene_filters.push_back({*json_path, *op, scene_value(value)});
         } else {
-            return send_problem(res, Problem::at("bad_request", where, "unknown query parameter"));
+            return send_problem(res, Problem::at(ProblemCode::bad_request, where, "unknown query parameter"));
         }
     }
     if (auto s = query(req, "sort")) {
@@ -195,7 +195,7 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
         } else {
             return send_problem(
                 res,
-                Problem::at("bad_request", "/query/sort",
+                Problem::at(ProblemCode::bad_request, "/query/sort",
                             "sort by [-]finished_at, [-]metric.<name> or [-]scene.<dot.path>"));
         }
     }
@@ -215,7 +215,7 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
             key = json_to_sql((*v)[2]);
         if (!key)
             return send_problem(
-                res, Problem::at("bad_request", "/query/cursor", "not a cursor this query issued"));
+                res, Problem::at(ProblemCode::bad_request, "/query/cursor", "not a cursor this query issued"));
         q.after = std::make_pair(*key, (*v)[3].get<std::int64_t>());
     }
     auto page = ctx.store.query_results(q);

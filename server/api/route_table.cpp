@@ -137,7 +137,7 @@ bool authorized(const Route& route, const httplib::Request& req, httplib::Respon
     const std::string prefix = "Bearer ";
     if (header.size() <= prefix.size() || header.compare(0, prefix.size(), prefix) != 0) {
         res.set_header("WWW-Authenticate", "Bearer");
-        send_problem(res, Problem::at("unauthorized", "/header/Authorization",
+        send_problem(res, Problem::at(ProblemCode::unauthorized, "/header/Authorization",
                                       std::string("an Authorization: Bearer <token> header with "
                                                   "the ") +
                                           to_string(*need) + " scope is required"));
@@ -147,7 +147,7 @@ bool authorized(const Route& route, const httplib::Request& req, httplib::Respon
     const std::optional<Scopes> have = ctx.tokens.scopes_of(token);
     if (!have) {
         res.set_header("WWW-Authenticate", "Bearer error=\"invalid_token\"");
-        send_problem(res, Problem::at("unauthorized", "/header/Authorization",
+        send_problem(res, Problem::at(ProblemCode::unauthorized, "/header/Authorization",
                                       "the bearer token is not valid (unknown or revoked)"));
         return false;
     }
@@ -156,7 +156,7 @@ bool authorized(const Route& route, const httplib::Request& req, httplib::Respon
     res.set_header("WWW-Authenticate", "Bearer error=\"insufficient_scope\", scope=\"" +
                                            std::string(to_string(*need)) + "\"");
     send_problem(res,
-                 Problem::at("forbidden", "/header/Authorization",
+                 Problem::at(ProblemCode::forbidden, "/header/Authorization",
                              std::string("this route needs a token with the ") + to_string(*need) +
                                  " scope; this one has " + scopes_text(*have)));
     return false;
@@ -186,19 +186,19 @@ bool body_acceptable(const Route& route, const httplib::Request& req, httplib::R
     if (route.body == BodyKind::json_doc) {
         if (req.body.size() > ctx.settings.json_body_limit) {
             send_problem(res,
-                         Problem::at("payload_too_large", "",
+                         Problem::at(ProblemCode::payload_too_large, "",
                                      "JSON bodies are limited to " +
                                          std::to_string(ctx.settings.json_body_limit) + " bytes"));
             return false;
         }
         const std::string type = req.get_header_value("Content-Type");
         if ((!req.body.empty() || !type.empty()) && !is_json_media_type(type)) {
-            send_problem(res, Problem::at("unsupported_media_type", "/header/Content-Type",
+            send_problem(res, Problem::at(ProblemCode::unsupported_media_type, "/header/Content-Type",
                                           "expected application/json or application/*+json"));
             return false;
         }
     } else if (route.body == BodyKind::multipart && !req.is_multipart_form_data()) {
-        send_problem(res, Problem::at("unsupported_media_type", "/header/Content-Type",
+        send_problem(res, Problem::at(ProblemCode::unsupported_media_type, "/header/Content-Type",
                                       "expected multipart/form-data"));
         return false;
     }
@@ -260,14 +260,14 @@ httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
         return httplib::Server::HandlerResponse::Handled;
     };
     if (!found && allowed.empty())
-        return refuse(Problem::at("not_found", "", "no route for " + req.method + " " + req.path));
+        return refuse(Problem::at(ProblemCode::not_found, "", "no route for " + req.method + " " + req.path));
     if (!found) {
         std::string allow;
         for (const auto& m : allowed)
             allow += (allow.empty() ? "" : ", ") + m + (m == "GET" ? ", HEAD" : "");
         res.set_header("Allow", allow);
         return refuse(
-            Problem::at("method_not_allowed", "",
+            Problem::at(ProblemCode::method_not_allowed, "",
                         req.method + " is not allowed on " + req.path + "; allowed: " + allow));
     }
     const Route& route = *found->route;
@@ -285,38 +285,38 @@ httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
     const std::size_t limit =
         multipart ? ctx.settings.upload_body_limit : ctx.settings.json_body_limit;
     if (chunked && !multipart)
-        return refuse(Problem::at("length_required", "/header/Content-Length",
+        return refuse(Problem::at(ProblemCode::length_required, "/header/Content-Length",
                                   "this route takes a body with a Content-Length, not chunked"));
     if (!length_ok)
-        return refuse(Problem::at("bad_request", "/header/Content-Length",
+        return refuse(Problem::at(ProblemCode::bad_request, "/header/Content-Length",
                                   "Content-Length must be a decimal byte count"));
     if (length > limit)
-        return refuse(Problem::at("payload_too_large", "",
+        return refuse(Problem::at(ProblemCode::payload_too_large, "",
                                   std::string(multipart ? "uploads" : "JSON bodies") +
                                       " are limited to " + std::to_string(limit) +
                                       " bytes; this one declares " + std::to_string(length)));
     const std::string type = req.get_header_value("Content-Type");
     if (route.body == BodyKind::json_doc && (has_body || !type.empty()) &&
         !is_json_media_type(type))
-        return refuse(Problem::at("unsupported_media_type", "/header/Content-Type",
+        return refuse(Problem::at(ProblemCode::unsupported_media_type, "/header/Content-Type",
                                   "expected application/json or application/*+json"));
     if (multipart && type.rfind("multipart/form-data", 0) != 0)
-        return refuse(Problem::at("unsupported_media_type", "/header/Content-Type",
+        return refuse(Problem::at(ProblemCode::unsupported_media_type, "/header/Content-Type",
                                   "expected multipart/form-data"));
     return httplib::Server::HandlerResponse::Unhandled;
 }
 
 // httplib's own statuses (a request line over its limit, a bad range, ...) as problem codes.
-const char* code_for_status(int status) {
+ProblemCode code_for_status(int status) {
     switch (status) {
     case 413:
-        return "payload_too_large";
+        return ProblemCode::payload_too_large;
     case 414:
-        return "uri_too_long";
+        return ProblemCode::uri_too_long;
     case 416:
-        return "range_not_satisfiable";
+        return ProblemCode::range_not_satisfiable;
     default:
-        return status >= 500 ? "internal" : "bad_request";
+        return status >= 500 ? ProblemCode::internal : ProblemCode::bad_request;
     }
 }
 
@@ -340,7 +340,7 @@ void register_routes(httplib::Server& server, ApiContext& ctx) {
                     route.handler(req, res, ctx);
             } catch (const std::exception& e) {
                 // Handlers report errors as problems; reaching here is a bug, not user input.
-                send_problem(res, Problem::of("internal", std::string("unexpected: ") + e.what()));
+                send_problem(res, Problem::of(ProblemCode::internal, std::string("unexpected: ") + e.what()));
             }
             const double dt =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -367,10 +367,10 @@ void register_routes(httplib::Server& server, ApiContext& ctx) {
             if (!res.body.empty())
                 return httplib::Server::HandlerResponse::Unhandled;
             if (res.status == 404) {
-                send_problem(res, Problem::at("not_found", "",
+                send_problem(res, Problem::at(ProblemCode::not_found, "",
                                               "no route for " + req.method + " " + req.path));
             } else if (res.status == 413) {
-                send_problem(res, Problem::at("payload_too_large", "",
+                send_problem(res, Problem::at(ProblemCode::payload_too_large, "",
                                               "request bodies are limited to " +
                                                   std::to_string(ctx.settings.upload_body_limit) +
                                                   " bytes"));
@@ -388,7 +388,7 @@ void register_routes(httplib::Server& server, ApiContext& ctx) {
         }));
     server.set_exception_handler(
         [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
-            send_problem(res, Problem::of("internal", "unexpected server error"));
+            send_problem(res, Problem::of(ProblemCode::internal, "unexpected server error"));
         });
 }
 

@@ -58,16 +58,16 @@ bool safe_relative(const std::string& rel) {
 void serve(const std::string& rel, httplib::Response& res, const ApiContext& ctx) {
     namespace fs = std::filesystem;
     if (!safe_relative(rel))
-        return send_problem(res, Problem::at("not_found", "", "no such file"));
+        return send_problem(res, Problem::at(ProblemCode::not_found, "", "no such file"));
     std::error_code ec;
     const fs::path root = fs::weakly_canonical(ctx.settings.static_dir, ec);
     const fs::path file = fs::weakly_canonical(root / rel, ec);
     const std::string r = root.string() + "/";
     if (ec || file.string().compare(0, r.size(), r) != 0 || !fs::is_regular_file(file, ec))
-        return send_problem(res, Problem::at("not_found", "", "no such file"));
+        return send_problem(res, Problem::at(ProblemCode::not_found, "", "no such file"));
     std::ifstream in(file, std::ios::binary);
     if (!in)
-        return send_problem(res, Problem::at("not_found", "", "no such file"));
+        return send_problem(res, Problem::at(ProblemCode::not_found, "", "no such file"));
     res.status = 200;
     res.set_header("Cache-Control", "no-cache");
     res.set_content(

@@ -2,6 +2,7 @@
 // once every run is terminal), list, cancel, runs and analysis as JSON or CSV. The analysis is
 // computed by sweep_job_finished, which the paths that end a job call, never by a GET: reads do
 // not write.
+#include "api/job_group.hpp"
 #include "api/routes.hpp"
 #include "api/sweeps.hpp"
 
@@ -16,14 +17,6 @@
 namespace sowsim::api {
 namespace {
 
-Error prefixed(Error e, const std::string& prefix) {
-    for (auto& f : e.fields)
-        f.path = prefix + f.path;
-    if (e.fields.empty())
-        e.fields.push_back({prefix, e.message});
-    return e;
-}
-
 constexpr const char* kSpecKeys[] = {"factors", "design", "responses",    "model",
                                      "reduce",  "goals",  "optimization", "verification"};
 
@@ -34,27 +27,6 @@ struct Expanded {
     std::vector<db::NewJob> jobs;
     std::optional<std::string> name;
 };
-
-Result<db::NewJob> job_from_document(ApiContext& ctx, const std::string& document) {
-    auto canonical = ctx.bridges.validate_job(document);
-    if (!canonical)
-        return canonical.take_error();
-    json doc = json::parse(*canonical, nullptr, false);
-    db::NewJob job;
-    job.document = *canonical;
-    job.device = doc["scene"].value("device", std::string());
-    job.fidelity = doc.value("fidelity", std::string("analytic"));
-    if (doc.contains("name") && doc["name"].is_string())
-        job.name = doc["name"].get<std::string>();
-    if (doc.contains("tags") && doc["tags"].is_array())
-        for (const auto& t : doc["tags"])
-            if (t.is_string())
-                job.tags.push_back(t.get<std::string>());
-    job.priority = doc.value("priority", 0);
-    job.max_attempts = ctx.settings.max_attempts;
-    job.body_hash = sha256_hex(*canonical);
-    return job;
-}
 
 constexpr std::uint64_t kMaxSweepRuns = 5000;
 
@@ -149,9 +121,9 @@ Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
     Expanded out;
     if (req.contains("name"))
         out.name = req["name"].get<std::string>();
-    auto base = ctx.bridges.validate_job(req["base"].dump());
+    auto base = group_base(ctx, req["base"], BaseLevel::base_decides);
     if (!base)
-        return prefixed(base.take_error(), "/base");
+        return base.take_error();
     out.base_canonical = *base;
     out.spec = json::object();
     for (const char* k : kSpecKeys)
@@ -180,21 +152,21 @@ Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
     for (size_t i = 0; i < d["runs"].size(); ++i) {
         auto doc = ctx.bridges.apply_factors(out.base_canonical, d["runs"][i].dump());
         if (!doc)
-            return prefixed(doc.take_error(), "/base");
+            return under(doc.take_error(), "/base");
         // Each run gets its own seed, so replicated design points are independent replicates
         // (pure error and lack of fit need that); 53 bits keep it exact in any JSON reader.
         json run_doc = json::parse(*doc);
         run_doc["seed"] = mix64(base_seed ^ mix64(i + 1)) >> 11;
         run_doc["name"] = run_name(out.name, run_doc, d, i);
         doc = run_doc.dump();
-        auto job = job_from_document(ctx, *doc);
+        auto job = group_job(ctx, *doc);
         if (!job) {
             // A factor level that makes the scene invalid: say which run and which field.
             Error e = job.take_error();
             e.message = "design run " + std::to_string(i + 1) + ": " + e.message;
             for (auto& f : e.fields)
                 f.message = "run " + std::to_string(i + 1) + ": " + f.message;
-            return prefixed(std::move(e), "/base");
+            return under(std::move(e), "/base");
         }
         out.jobs.push_back(std::move(*job));
     }
@@ -283,11 +255,11 @@ void plan_verification(ApiContext& ctx, const db::SweepRecord& sweep, const json
     if (std::find(tags.begin(), tags.end(), "verification") == tags.end())
         tags.push_back("verification");
     d["tags"] = tags;
-    auto job = job_from_document(ctx, d.dump());
+    auto job = group_job(ctx, d.dump());
     if (job)
         job_out = std::move(*job);
     else
-        error_out = Problem::from(prefixed(job.take_error(), "/verification")).to_json();
+        error_out = Problem::from(under(job.take_error(), "/verification")).to_json();
 }
 
 // Computes and stores the analysis of a running sweep whose design runs are all terminal (and
@@ -322,7 +294,7 @@ void settle_sweep(ApiContext& ctx, const std::string& sweep_id) {
         analysis_json.reset();
         verification.reset();
         error_json =
-            Problem::of("internal", std::string("sweep analysis failed: ") + ex.what()).to_json();
+            Problem::of(ProblemCode::internal, std::string("sweep analysis failed: ") + ex.what()).to_json();
     }
     (void)ctx.store.complete_sweep(sweep_id, analysis_json, error_json, std::move(verification));
 }
@@ -385,23 +357,14 @@ json sweep_json(const db::SweepRecord& s, bool full) {
 namespace {
 
 void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::optional<std::string> key;
-    if (req.has_header("Idempotency-Key")) {
-        key = req.get_header_value("Idempotency-Key");
-        if (key->empty() || key->size() > 200)
-            return send_problem(res, Problem::at("bad_request", "/header/Idempotency-Key",
-                                                 "must be 1 to 200 characters"));
-    }
-    auto out = create_sweep_from_body(ctx, req.body, key, std::nullopt);
-    if (!out) {
-        const Error& e = out.error();
-        if (e.code == ErrorCode::conflict && key)
-            return send_problem(
-                res, Problem::at("idempotency_conflict", "/header/Idempotency-Key", e.message));
-        return send_error(res, e);
-    }
-    res.set_header("Location", "/v1/sweeps/" + out->sweep.id);
-    send_json(res, out->created ? 201 : 200, sweep_json(out->sweep, true));
+    const IdempotencyHeader key = read_idempotency_key(req, res);
+    if (!key.ok)
+        return;
+    auto out = create_sweep_from_body(ctx, req.body, key.key, std::nullopt);
+    if (!out)
+        return send_group_create_error(res, out.error(), key.key);
+    send_group_created(res, out->created, "/v1/sweeps/" + out->sweep.id,
+                       sweep_json(out->sweep, true));
 }
 
 void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -423,35 +386,17 @@ void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ct
 }
 
 void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    if (!reject_unknown_params(req, res, {"state", "schedule_id", "limit", "cursor"}))
+    auto q = read_group_list_query(req, res, "sweeps", {"running", "completed", "cancelled"},
+                                   {"schedule_id"});
+    if (!q)
         return;
-    auto limit = parse_limit(req, res, 50, 500);
-    if (!limit)
-        return;
-    std::optional<std::int64_t> before;
-    if (auto c = query(req, "cursor")) {
-        auto v = decode_cursor(*c);
-        if (!v || v->size() != 2 || (*v)[0] != "sweeps" || !(*v)[1].is_number_integer())
-            return send_problem(
-                res, Problem::at("bad_request", "/query/cursor", "not a cursor this list issued"));
-        before = (*v)[1].get<std::int64_t>();
-    }
-    auto state = query(req, "state");
-    if (state && *state != "running" && *state != "completed" && *state != "cancelled")
-        return send_problem(res, Problem::at("bad_request", "/query/state",
-                                             "state must be running, completed or cancelled"));
-    auto page = ctx.store.list_sweeps(state, query(req, "schedule_id"), *limit, before);
+    auto page = ctx.store.list_sweeps(q->state, query(req, "schedule_id"), q->limit, q->before_seq);
     if (!page)
         return send_error(res, page.error());
     json items = json::array();
     for (const auto& s : page->items)
         items.push_back(sweep_json(s, false));
-    send_json(
-        res, 200,
-        {{"items", items},
-         {"next_cursor", page->next_before_seq
-                             ? json(encode_cursor(json::array({"sweeps", *page->next_before_seq})))
-                             : json(nullptr)}});
+    send_json(res, 200, group_page_json(std::move(items), page->next_before_seq, "sweeps"));
 }
 
 void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -467,7 +412,7 @@ void runs(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     const std::string format = query(req, "format").value_or("json");
     if (format != "json" && format != "csv")
         return send_problem(
-            res, Problem::at("bad_request", "/query/format", "format must be json or csv"));
+            res, Problem::at(ProblemCode::bad_request, "/query/format", "format must be json or csv"));
     auto s = ctx.store.get_sweep(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
@@ -540,7 +485,7 @@ void analysis(const httplib::Request& req, httplib::Response& res, ApiContext& c
     const std::string format = query(req, "format").value_or("json");
     if (format != "json" && format != "csv")
         return send_problem(
-            res, Problem::at("bad_request", "/query/format", "format must be json or csv"));
+            res, Problem::at(ProblemCode::bad_request, "/query/format", "format must be json or csv"));
     auto s = ctx.store.get_sweep(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
@@ -548,11 +493,11 @@ void analysis(const httplib::Request& req, httplib::Response& res, ApiContext& c
         if (s->analysis_error_json) {
             json err = json::parse(*s->analysis_error_json, nullptr, false);
             return send_problem(
-                res, Problem::of("invalid_value",
+                res, Problem::of(ProblemCode::invalid_value,
                                  "the analysis failed: " + err.value("detail", std::string())));
         }
         return send_problem(res,
-                            Problem::of("not_found", "no analysis yet: the sweep is " + s->state));
+                            Problem::of(ProblemCode::not_found, "no analysis yet: the sweep is " + s->state));
     }
     if (format == "json") {
         res.status = 200;

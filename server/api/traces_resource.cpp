@@ -31,7 +31,7 @@ void download(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return;
     auto file = std::make_shared<std::ifstream>(*path, std::ios::binary);
     if (!*file)
-        return send_problem(res, Problem::of("io_error", "the trace file is missing on disk"));
+        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     if (rec.sha256)
         res.set_header("ETag", "\"" + *rec.sha256 + "\"");
     res.set_header("Content-Disposition",
@@ -59,13 +59,13 @@ std::optional<std::string> read_all(const std::string& path) {
 
 void datasets(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     if (!ctx.bridges.list_datasets)
-        return send_problem(res, Problem::of("unsupported", "trace reading is not in this build"));
+        return send_problem(res, Problem::of(ProblemCode::unsupported, "trace reading is not in this build"));
     auto path = trace_file(req, res, ctx, nullptr);
     if (!path)
         return;
     auto bytes = read_all(*path);
     if (!bytes)
-        return send_problem(res, Problem::of("io_error", "the trace file is missing on disk"));
+        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     auto body = ctx.bridges.list_datasets(*bytes);
     if (!body)
         return send_error(res, body.error());
@@ -81,7 +81,7 @@ std::optional<std::int64_t> int_param(const httplib::Request& req, httplib::Resp
     char* end = nullptr;
     const long long n = std::strtoll(v->c_str(), &end, 10);
     if (v->empty() || *end != '\0' || n < 0 || n > max) {
-        send_problem(res, Problem::at("bad_request", std::string("/query/") + name,
+        send_problem(res, Problem::at(ProblemCode::bad_request, std::string("/query/") + name,
                                       std::string(name) + " must be an integer from 0 to " +
                                           std::to_string(max)));
         return std::nullopt;
@@ -93,10 +93,10 @@ void data(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     if (!reject_unknown_params(req, res, {"path", "start", "count"}))
         return;
     if (!ctx.bridges.read_dataset)
-        return send_problem(res, Problem::of("unsupported", "trace reading is not in this build"));
+        return send_problem(res, Problem::of(ProblemCode::unsupported, "trace reading is not in this build"));
     auto dataset = query(req, "path");
     if (!dataset || dataset->empty() || (*dataset)[0] != '/')
-        return send_problem(res, Problem::at("bad_request", "/query/path",
+        return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/path",
                                              "path must name a dataset, e.g. /spacings/spacing_m"));
     auto start = int_param(req, res, "start", 0, std::int64_t{1} << 40);
     if (!start)
@@ -109,7 +109,7 @@ void data(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
         return;
     auto bytes = read_all(*path);
     if (!bytes)
-        return send_problem(res, Problem::of("io_error", "the trace file is missing on disk"));
+        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     auto body = ctx.bridges.read_dataset(*bytes, *dataset, *start, *count);
     if (!body) {
         // The reader names its inputs "/path" and "/start"; on the wire they are query parameters.
@@ -118,7 +118,7 @@ void data(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
             if (!f.path.empty() && f.path.rfind("/query", 0) != 0)
                 f.path = "/query" + f.path;
         if (e.code == ErrorCode::invalid_value || e.code == ErrorCode::schema_violation)
-            return send_problem(res, Problem::of("bad_request", e.message, e.fields));
+            return send_problem(res, Problem::of(ProblemCode::bad_request, e.message, e.fields));
         return send_error(res, e);
     }
     res.status = 200;
@@ -139,7 +139,7 @@ void xdmf(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     if (!reject_unknown_params(req, res, {"replicate", "h5"}))
         return;
     if (!ctx.bridges.trace_xdmf)
-        return send_problem(res, Problem::of("unsupported", "XDMF is not in this build"));
+        return send_problem(res, Problem::of(ProblemCode::unsupported, "XDMF is not in this build"));
     auto replicate = int_param(req, res, "replicate", 0, 100000);
     if (!replicate)
         return;
@@ -147,7 +147,7 @@ void xdmf(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     std::string h5 = id + ".h5";
     if (auto name = query(req, "h5")) {
         if (!plain_file_name(*name))
-            return send_problem(res, Problem::at("bad_request", "/query/h5",
+            return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/h5",
                                                  "h5 must be a plain file name like run.h5"));
         h5 = *name;
     }
@@ -156,7 +156,7 @@ void xdmf(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
         return;
     auto bytes = read_all(*path);
     if (!bytes)
-        return send_problem(res, Problem::of("io_error", "the trace file is missing on disk"));
+        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     auto body = ctx.bridges.trace_xdmf(*bytes, h5, static_cast<int>(*replicate));
     if (!body) {
         Error e = body.take_error();

@@ -2,6 +2,7 @@
 // rungs, and the analysis once the last rung finished; ?format=csv: the trade table), cancel.
 // The analysis is computed by trade_study_job_finished, which the worker completion and failure
 // paths call when a job becomes terminal, never by a read.
+#include "api/job_group.hpp"
 #include "api/routes.hpp"
 #include "api/trade_studies.hpp"
 
@@ -9,15 +10,6 @@
 
 namespace sowsim::api {
 namespace {
-
-Error prefixed(Error e, const std::string& prefix, const std::string& what) {
-    e.message = what + ": " + e.message;
-    for (auto& f : e.fields)
-        f.path = prefix + f.path;
-    if (e.fields.empty())
-        e.fields.push_back({prefix, e.message});
-    return e;
-}
 
 struct Expanded {
     json request; // defaults filled, base canonical
@@ -35,42 +27,36 @@ Result<Expanded> expand(ApiContext& ctx, const std::string& body) {
         return checked.take_error();
     Expanded out;
     out.request = json::parse(*checked, nullptr, false);
-    auto base = ctx.bridges.validate_job(out.request["base"].dump());
+    // Each rung sets its own level, so a calibration id in the base is resolved whatever the
+    // base's fidelity, and carried by the analytic rung only (below).
+    auto base = group_base(ctx, out.request["base"], BaseLevel::runs_decide);
     if (!base)
-        return prefixed(base.take_error(), "/base", "base");
+        return base.take_error();
     out.request["base"] = json::parse(*base);
     auto plan = plan_trade_study(out.request);
     if (!plan)
         return plan.take_error();
     for (const TradeRungPlan& rung : *plan) {
         const std::string name = rung.document.value("name", std::string());
-        auto canonical = ctx.bridges.validate_job(rung.document.dump());
-        if (!canonical) {
+        json document = rung.document;
+        // The calibration sets the analytic level's fill model; a DEM rung has none to set.
+        if (document.value("fidelity", std::string("analytic")) != "analytic")
+            document.erase("calibration");
+        auto job = group_job(ctx, document.dump());
+        if (!job) {
             // A rung the job schema or the scene checks refuse: name the request field that
             // made it (the ladder value or the level) and the rung.
             const std::string at = rung.spec.contains("request_path")
                                        ? rung.spec["request_path"].get<std::string>()
                                        : "/levels";
-            Error e = canonical.take_error();
+            Error e = job.take_error();
             std::string detail = e.message;
             if (!e.fields.empty())
                 detail = e.fields.front().path + ": " + e.fields.front().message;
             return Error::at(ErrorCode::invalid_value, at,
                              "rung '" + name + "' is not a valid job: " + detail);
         }
-        json doc = json::parse(*canonical);
-        db::NewJob job;
-        job.document = *canonical;
-        job.device = doc["scene"].value("device", std::string());
-        job.fidelity = doc.value("fidelity", std::string("analytic"));
-        job.name = name;
-        for (const auto& t : doc.value("tags", json::array()))
-            if (t.is_string())
-                job.tags.push_back(t.get<std::string>());
-        job.priority = doc.value("priority", 0);
-        job.max_attempts = ctx.settings.max_attempts;
-        job.body_hash = sha256_hex(*canonical);
-        out.jobs.push_back(std::move(job));
+        out.jobs.push_back(std::move(*job));
         out.rung_specs.push_back(rung.spec.dump());
     }
     return out;
@@ -120,13 +106,9 @@ std::vector<TradeRungOutcome> outcomes(const std::vector<db::TradeRungRow>& rows
 }
 
 void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::optional<std::string> key;
-    if (req.has_header("Idempotency-Key")) {
-        key = req.get_header_value("Idempotency-Key");
-        if (key->empty() || key->size() > 200)
-            return send_problem(res, Problem::at("bad_request", "/header/Idempotency-Key",
-                                                 "must be 1 to 200 characters"));
-    }
+    const IdempotencyHeader key = read_idempotency_key(req, res);
+    if (!key.ok)
+        return;
     auto e = expand(ctx, req.body);
     if (!e)
         return send_error(res, e.error());
@@ -134,21 +116,16 @@ void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx
     if (e->request.contains("name") && e->request["name"].is_string())
         s.name = e->request["name"].get<std::string>();
     s.spec_json = e->request.dump();
-    s.idempotency_key = key;
+    s.idempotency_key = key.key;
     s.body_hash = sha256_hex(json::parse(req.body).dump()); // canonical: sorted keys
     bool created = false;
     const std::size_t n = e->jobs.size();
     auto rec = ctx.store.create_trade_study(s, std::move(e->jobs), e->rung_specs, created);
-    if (!rec) {
-        if (rec.error().code == ErrorCode::conflict && key)
-            return send_problem(res, Problem::at("idempotency_conflict", "/header/Idempotency-Key",
-                                                 rec.error().message));
-        return send_error(res, rec.error());
-    }
+    if (!rec)
+        return send_group_create_error(res, rec.error(), key.key);
     if (created)
         ctx.metrics.jobs_submitted.fetch_add(n);
-    res.set_header("Location", "/v1/trade-studies/" + rec->id);
-    send_json(res, created ? 201 : 200, study_json(*rec, true));
+    send_group_created(res, created, "/v1/trade-studies/" + rec->id, study_json(*rec, true));
 }
 
 void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -157,14 +134,14 @@ void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ct
     const std::string format = query(req, "format").value_or("json");
     if (format != "json" && format != "csv")
         return send_problem(
-            res, Problem::at("bad_request", "/query/format", "format must be json or csv"));
+            res, Problem::at(ProblemCode::bad_request, "/query/format", "format must be json or csv"));
     auto s = ctx.store.get_trade_study(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
     if (format == "csv") {
         if (!s->analysis_json)
             return send_problem(
-                res, Problem::of("not_found", "no trade table yet: the study is " + s->state));
+                res, Problem::of(ProblemCode::not_found, "no trade table yet: the study is " + s->state));
         res.status = 200;
         res.set_content(trade_table_csv(json::parse(*s->analysis_json)), "text/csv; charset=utf-8");
         return;
@@ -184,35 +161,17 @@ void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ct
 }
 
 void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    if (!reject_unknown_params(req, res, {"state", "limit", "cursor"}))
+    auto q = read_group_list_query(req, res, "trade-studies", {"running", "completed", "cancelled"},
+                                   {});
+    if (!q)
         return;
-    auto limit = parse_limit(req, res, 50, 500);
-    if (!limit)
-        return;
-    std::optional<std::int64_t> before;
-    if (auto c = query(req, "cursor")) {
-        auto v = decode_cursor(*c);
-        if (!v || v->size() != 2 || (*v)[0] != "trade-studies" || !(*v)[1].is_number_integer())
-            return send_problem(
-                res, Problem::at("bad_request", "/query/cursor", "not a cursor this list issued"));
-        before = (*v)[1].get<std::int64_t>();
-    }
-    auto state = query(req, "state");
-    if (state && *state != "running" && *state != "completed" && *state != "cancelled")
-        return send_problem(res, Problem::at("bad_request", "/query/state",
-                                             "state must be running, completed or cancelled"));
-    auto page = ctx.store.list_trade_studies(state, *limit, before);
+    auto page = ctx.store.list_trade_studies(q->state, q->limit, q->before_seq);
     if (!page)
         return send_error(res, page.error());
     json items = json::array();
     for (const auto& s : page->items)
         items.push_back(study_json(s, false));
-    send_json(res, 200,
-              {{"items", items},
-               {"next_cursor",
-                page->next_before_seq
-                    ? json(encode_cursor(json::array({"trade-studies", *page->next_before_seq})))
-                    : json(nullptr)}});
+    send_json(res, 200, group_page_json(std::move(items), page->next_before_seq, "trade-studies"));
 }
 
 void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -239,7 +198,7 @@ void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
         const json request = json::parse(study->spec_json);
         analysis = analyze_trade_study(request, outcomes(*rows)).dump();
     } catch (const std::exception& ex) {
-        error = Problem::of("internal", std::string("trade-study analysis failed: ") + ex.what())
+        error = Problem::of(ProblemCode::internal, std::string("trade-study analysis failed: ") + ex.what())
                     .to_json();
     }
     (void)ctx.store.complete_trade_study(study->id, analysis, error);

@@ -267,7 +267,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
         }
     }
     if (!errors.empty()) {
-        send_problem(res, Problem::of("schema_violation",
+        send_problem(res, Problem::of(ProblemCode::schema_violation,
                                       errors.front().path + ": " + errors.front().message, errors));
         return;
     }
@@ -280,11 +280,11 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return send_error(res, job.error());
     if (!*job) {
         send_problem(res,
-                     Problem::at("not_found", "/job_id", "no job with id '" + done.job_id + "'"));
+                     Problem::at(ProblemCode::not_found, "/job_id", "no job with id '" + done.job_id + "'"));
         return;
     }
     if (auto mismatch = result_mismatch(done.job_id, **job, result); !mismatch.empty()) {
-        send_problem(res, Problem::of("schema_violation",
+        send_problem(res, Problem::of(ProblemCode::schema_violation,
                                       mismatch.front().path + ": " + mismatch.front().message,
                                       mismatch));
         return;
@@ -321,7 +321,7 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
         send_json(res, 200, {{"status", "recorded"}, {"job", job_json(out->job, false)}});
         return;
     case db::CompleteOutcome::stale_lease:
-        send_problem(res, Problem::at("lease_expired", "/lease_token",
+        send_problem(res, Problem::at(ProblemCode::lease_expired, "/lease_token",
                                       "this lease token does not hold job " + done.job_id +
                                           " (its lease lapsed and the job was leased again or "
                                           "requeued, or it was never leased with this token)"));
@@ -337,18 +337,18 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     }
     case db::CompleteOutcome::already_completed:
         ctx.metrics.duplicate_completions.fetch_add(1);
-        send_problem(res, Problem::at("already_completed", "/job_id",
+        send_problem(res, Problem::at(ProblemCode::already_completed, "/job_id",
                                       "job " + done.job_id + " already has a recorded result"));
         return;
     case db::CompleteOutcome::not_active:
         job_ended(ctx, done.job_id); // the user's cancel may have just won over this result
-        send_problem(res, Problem::at("conflict", "/job_id",
+        send_problem(res, Problem::at(ProblemCode::conflict, "/job_id",
                                       std::string("job ") + done.job_id + " is " +
                                           db::to_string(out->job.state)));
         return;
     case db::CompleteOutcome::not_found:
         send_problem(res,
-                     Problem::at("not_found", "/job_id", "no job with id '" + done.job_id + "'"));
+                     Problem::at(ProblemCode::not_found, "/job_id", "no job with id '" + done.job_id + "'"));
         return;
     }
 }

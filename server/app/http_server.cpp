@@ -426,7 +426,7 @@ bool HttpServer::raise_backlog() {
 void HttpServer::refuse(socket_t sock) {
     static const std::string reply = problem_response(
         503, "Service Unavailable",
-        api::Problem::of("too_many_connections", "the server is serving its limit of " +
+        api::Problem::of(api::ProblemCode::too_many_connections, "the server is serving its limit of " +
                                                      std::to_string(limits_.max_connections) +
                                                      " connections; retry after a second"),
         "Retry-After: 1\r\n");

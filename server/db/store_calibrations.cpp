@@ -3,57 +3,8 @@
 // cancellation of every run.
 #include "db/store_impl.hpp"
 
-#include <type_traits>
-
 namespace sowsim::db {
 namespace {
-
-// The prepare / bind / step steps this file repeats, on the plain Statement API.
-template <class... Args>
-Result<sql::Statement> bound(sql::Connection& c, std::string_view text, const Args&... args) {
-    auto st = c.prepare(text);
-    if (!st)
-        return st.take_error();
-    int i = 1;
-    (st->bind(i++, args), ...);
-    return st;
-}
-
-template <class... Args>
-Result<void> exec_bound(sql::Connection& c, std::string_view text, const Args&... args) {
-    auto st = bound(c, text, args...);
-    if (!st)
-        return st.take_error();
-    return st->run();
-}
-
-template <class Row, class... Args>
-Result<void> each_row(sql::Connection& c, std::string_view text, Row&& row, const Args&... args) {
-    auto st = bound(c, text, args...);
-    if (!st)
-        return st.take_error();
-    while (st->step())
-        row(static_cast<const sql::Statement&>(*st));
-    if (st->failed())
-        return st->error();
-    return {};
-}
-
-template <class Row, class... Args>
-auto first_row(sql::Connection& c, std::string_view text, Row&& row, const Args&... args)
-    -> Result<std::optional<std::invoke_result_t<Row&, const sql::Statement&>>> {
-    std::optional<std::invoke_result_t<Row&, const sql::Statement&>> out;
-    auto r = each_row(
-        c, text,
-        [&](const sql::Statement& st) {
-            if (!out)
-                out.emplace(row(st));
-        },
-        args...);
-    if (!r)
-        return r.take_error();
-    return out;
-}
 
 const char* const kCalibrationColumns =
     "seq, id, name, device, version, state, spec, n_runs, fit, fit_error, created_at, updated_at,"
@@ -78,24 +29,21 @@ CalibrationRecord read_calibration(const sql::Statement& st) {
 }
 
 Result<void> load_run_counts(sql::Connection& c, CalibrationRecord& s) {
-    s.runs_by_state.clear();
-    for (JobState state : kAllJobStates)
-        s.runs_by_state.emplace_back(state, 0);
-    return each_row(
-        c,
-        "SELECT j.state, COUNT(*) FROM calibration_runs r JOIN jobs j ON j.seq = r.job_seq"
-        " WHERE r.calibration_seq = ? GROUP BY j.state",
-        [&](const sql::Statement& st) {
-            if (auto state = parse_job_state(st.text(0)))
-                s.runs_by_state[static_cast<size_t>(*state)].second = st.int64(1);
-        },
-        s.seq);
+    auto counts = count_states(c,
+                               "SELECT j.state, COUNT(*) FROM calibration_runs r"
+                               " JOIN jobs j ON j.seq = r.job_seq WHERE r.calibration_seq = ?"
+                               " GROUP BY j.state",
+                               s.seq);
+    if (!counts)
+        return counts.take_error();
+    s.runs_by_state = std::move(*counts);
+    return {};
 }
 
 Result<std::optional<CalibrationRecord>> load(sql::Connection& c, std::string_view id) {
     static const std::string q =
         std::string("SELECT ") + kCalibrationColumns + " FROM calibrations WHERE id = ?";
-    auto rec = first_row(c, q, read_calibration, id);
+    auto rec = c.first(q, read_calibration, id);
     if (!rec)
         return rec.take_error();
     if (*rec)
@@ -132,8 +80,8 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
         return Error{ErrorCode::internal, "calibration: one run description per job", {}};
     auto out = impl_->write([&](sql::Connection& c) -> Result<CalibrationRecord> {
         if (cal.idempotency_key) {
-            auto prior = first_row(
-                c, "SELECT id, body_hash FROM calibrations WHERE idempotency_key = ?",
+            auto prior = c.first(
+                "SELECT id, body_hash FROM calibrations WHERE idempotency_key = ?",
                 [](const sql::Statement& st) {
                     return std::make_pair(st.text(0), st.opt_text(1).value_or(""));
                 },
@@ -148,14 +96,13 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
             }
         }
         // The version is the device's next one, taken inside the write transaction.
-        auto version = first_row(
-            c, "SELECT COALESCE(MAX(version), 0) + 1 FROM calibrations WHERE device = ?",
+        auto version = c.first(
+            "SELECT COALESCE(MAX(version), 0) + 1 FROM calibrations WHERE device = ?",
             [](const sql::Statement& st) { return st.int64(0); }, cal.device);
         if (!version)
             return version.take_error();
         const std::string id = next_id("c_", now);
-        if (auto r = exec_bound(c,
-                                "INSERT INTO calibrations (id, name, device, version, state, spec,"
+        if (auto r = c.run("INSERT INTO calibrations (id, name, device, version, state, spec,"
                                 " n_runs, idempotency_key, body_hash, created_at, updated_at)"
                                 " VALUES (?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)",
                                 id, cal.name, cal.device, version->value_or(1), cal.spec_json,
@@ -170,8 +117,7 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
             if (!job)
                 return job.take_error();
             if (auto r =
-                    exec_bound(c,
-                               "INSERT INTO calibration_runs (calibration_seq, run, job_seq, spec)"
+                    c.run("INSERT INTO calibration_runs (calibration_seq, run, job_seq, spec)"
                                " VALUES (?, ?, ?, ?)",
                                cal_seq, static_cast<std::int64_t>(i), job->job.seq, run_specs[i]);
                 !r)
@@ -192,38 +138,17 @@ Result<CalibrationRecord> Store::get_calibration(std::string_view id) {
 Result<CalibrationPage> Store::list_calibrations(std::optional<std::string> state,
                                                  std::optional<std::string> device, int limit,
                                                  std::optional<std::int64_t> before_seq) {
-    std::string text =
-        std::string("SELECT ") + kCalibrationColumns + " FROM calibrations WHERE 1 = 1";
-    if (state)
-        text += " AND state = ?";
-    if (device)
-        text += " AND device = ?";
-    if (before_seq)
-        text += " AND seq < ?";
-    text += " ORDER BY seq DESC LIMIT ?";
+    Filters f;
+    f.add(state.has_value(), " AND state = ?", state.value_or(""));
+    f.add(device.has_value(), " AND device = ?", device.value_or(""));
+    static const std::string select =
+        std::string("SELECT ") + kCalibrationColumns + " FROM calibrations";
     return impl_->read([&](sql::Connection& c) -> Result<CalibrationPage> {
-        auto st = c.prepare(text);
-        if (!st)
-            return st.take_error();
-        int i = 1;
-        if (state)
-            st->bind(i++, *state);
-        if (device)
-            st->bind(i++, *device);
-        if (before_seq)
-            st->bind(i++, *before_seq);
-        st->bind(i++, limit + 1);
-        CalibrationPage page;
-        while (st->step())
-            page.items.push_back(read_calibration(*st));
-        if (st->failed())
-            return st->error();
-        // One row more than the page was read: a full page knows whether another follows.
-        if (static_cast<int>(page.items.size()) > limit) {
-            page.items.pop_back();
-            page.next_before_seq = page.items.back().seq;
-        }
-        for (auto& s : page.items)
+        auto page =
+            keyset_page<CalibrationPage>(c, select, std::move(f), before_seq, limit, read_calibration);
+        if (!page)
+            return page;
+        for (auto& s : page->items)
             if (auto r = load_run_counts(c, s); !r)
                 return r.take_error();
         return page;
@@ -240,8 +165,7 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
                 ErrorCode::not_found, "no calibration with id '" + std::string(id) + "'", {}};
         // Only the parts the fit reads: a DEM result's histogram and series stay in SQLite.
         std::vector<CalibrationRunRow> rows;
-        auto r = each_row(
-            c,
+        auto r = c.each(
             "SELECT r.run, j.id, j.state, r.spec, j.document,"
             " CASE WHEN res.result IS NULL THEN NULL ELSE json_object("
             "  'metric_stats', json_extract(res.result, '$.metric_stats'),"
@@ -263,8 +187,7 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
 
 Result<std::optional<std::string>> Store::running_calibration_of_job(std::string_view job_id) {
     return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
-        return first_row(
-            c,
+        return c.first(
             "SELECT k.id FROM jobs j JOIN calibration_runs r ON r.job_seq = j.seq"
             " JOIN calibrations k ON k.seq = r.calibration_seq"
             " WHERE j.id = ? AND k.state = 'running' LIMIT 1",
@@ -281,8 +204,7 @@ Result<CalibrationRecord> Store::finish_calibration(std::string_view id,
             if (s.state != "running")
                 return std::move(s); // fitted once
             const std::string state = fit_json ? "completed" : "failed";
-            if (auto r = exec_bound(c,
-                                    "UPDATE calibrations SET state = ?, fit = ?, fit_error = ?,"
+            if (auto r = c.run("UPDATE calibrations SET state = ?, fit = ?, fit_error = ?,"
                                     " finished_at = ?, updated_at = ? WHERE seq = ?",
                                     state, fit_json, fit_error_json, now, now, s.seq);
                 !r)
@@ -299,23 +221,20 @@ Result<CalibrationRecord> Store::cancel_calibration(std::string_view id) {
             if (s.state != "running")
                 return Error{ErrorCode::conflict, "calibration is already " + s.state, {}};
             if (auto r =
-                    exec_bound(c,
-                               "UPDATE jobs SET state = 'cancelled', finished_at = ?,"
+                    c.run("UPDATE jobs SET state = 'cancelled', finished_at = ?,"
                                " updated_at = ? WHERE state = 'queued' AND seq IN"
                                " (SELECT job_seq FROM calibration_runs WHERE calibration_seq = ?)",
                                now, now, s.seq);
                 !r)
                 return r.take_error();
             if (auto r =
-                    exec_bound(c,
-                               "UPDATE jobs SET cancel_requested = 1, updated_at = ?"
+                    c.run("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
                                " WHERE state IN ('leased','running') AND seq IN"
                                " (SELECT job_seq FROM calibration_runs WHERE calibration_seq = ?)",
                                now, s.seq);
                 !r)
                 return r.take_error();
-            if (auto r = exec_bound(c,
-                                    "UPDATE calibrations SET state = 'cancelled', finished_at = ?,"
+            if (auto r = c.run("UPDATE calibrations SET state = 'cancelled', finished_at = ?,"
                                     " updated_at = ? WHERE seq = ?",
                                     now, now, s.seq);
                 !r)

@@ -4,7 +4,8 @@
 set(SOWSIM_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with h5py for the integration tests")
 
 if(TARGET sowsim-server AND TARGET sowsim-worker AND TARGET sowsim)
-  foreach(test_name service_api crash_recovery hardening trade_studies calibrations)
+  foreach(test_name service_api crash_recovery hardening trade_studies calibrations
+      group_calibration forms)
     add_test(NAME integration_${test_name}
       COMMAND ${SOWSIM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}_test.py)
     set_tests_properties(integration_${test_name} PROPERTIES

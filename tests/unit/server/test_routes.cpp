@@ -1,4 +1,4 @@
-// The route table, the OpenAPI document generated from it, and the problem table.
+// The route table and the OpenAPI document generated from it (the problem table: test_problems.cpp).
 #include "api/problem.hpp"
 #include "api/routes.hpp"
 
@@ -169,33 +169,4 @@ TEST(RouteTable, WritesNeedTokensAndWorkerRoutesTheWorkerToken) {
         else
             EXPECT_EQ(r.auth, api::Auth::none) << path;
     }
-}
-
-TEST(ProblemTable, EveryErrorCodeHasARowAndStatusesAreErrors) {
-    for (int c = 0; c <= static_cast<int>(ErrorCode::internal); ++c) {
-        const char* name = to_string(static_cast<ErrorCode>(c));
-        EXPECT_EQ(std::string(api::problem_kind(static_cast<ErrorCode>(c)).code), name);
-    }
-    std::set<std::string> codes;
-    for (const auto& k : api::problem_kinds()) {
-        EXPECT_TRUE(codes.insert(k.code).second) << k.code;
-        EXPECT_GE(k.status, 400);
-        EXPECT_LT(k.status, 600);
-    }
-    EXPECT_EQ(api::problem_kind(ErrorCode::not_found).status, 404);
-    EXPECT_EQ(api::problem_kind(ErrorCode::invalid_json).status, 400);
-    EXPECT_EQ(api::problem_kind(ErrorCode::schema_violation).status, 422);
-    EXPECT_EQ(api::problem_kind("payload_too_large").status, 413);
-}
-
-TEST(ProblemTable, ProblemJsonHasTheContractShape) {
-    Error e = Error::at(ErrorCode::invalid_value, "/scene/operating/planter_speed_kmh",
-                        "must be positive");
-    const auto j = nlohmann::json::parse(api::Problem::from(e).to_json());
-    EXPECT_EQ(j["type"], "urn:sowsim:problem:invalid_value");
-    EXPECT_EQ(j["status"], 422);
-    EXPECT_EQ(j["title"], "Invalid value");
-    EXPECT_EQ(j["detail"], "must be positive");
-    ASSERT_EQ(j["errors"].size(), 1u);
-    EXPECT_EQ(j["errors"][0]["path"], "/scene/operating/planter_speed_kmh");
 }

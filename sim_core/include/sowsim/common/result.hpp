@@ -14,44 +14,38 @@
 
 namespace sowsim {
 
+// X(enumerator): the one list of error codes. The server's problem table (server/api/problem.hpp)
+// must carry a row of the same name for each, or it does not compile.
+#define SOWSIM_ERROR_CODES(X)                                                                      \
+    X(invalid_json)        /* the document is not JSON at all */                                   \
+    X(schema_violation)    /* structure: unknown field, wrong type, missing, out of range */       \
+    X(invalid_value)       /* semantics: physically impossible or inconsistent values */           \
+    X(unstable_time_step)  /* time step above the stability limit and not forced */                \
+    X(unsupported)         /* valid but not supported (a fidelity level a device lacks) */         \
+    X(simulation_diverged) /* a runtime guard tripped */                                           \
+    X(cancelled)                                                                                   \
+    X(not_found)                                                                                   \
+    X(conflict)                                                                                    \
+    X(io_error)                                                                                    \
+    X(internal)
+
 enum class ErrorCode {
-    invalid_json,        // the document is not JSON at all
-    schema_violation,    // structure: unknown field, wrong type, missing field, out of schema range
-    invalid_value,       // semantics: physically impossible or inconsistent values
-    unstable_time_step,  // time step above the stability limit and not forced
-    unsupported,         // valid but not supported (e.g. fidelity level a device lacks)
-    simulation_diverged, // a runtime guard tripped
-    cancelled,
-    not_found,
-    conflict,
-    io_error,
-    internal,
+#define SOWSIM_ERROR_CODE_ENUM(id) id,
+    SOWSIM_ERROR_CODES(SOWSIM_ERROR_CODE_ENUM)
+#undef SOWSIM_ERROR_CODE_ENUM
 };
+
+#define SOWSIM_ERROR_CODE_ONE(id) +1
+inline constexpr int error_code_count = 0 SOWSIM_ERROR_CODES(SOWSIM_ERROR_CODE_ONE);
+#undef SOWSIM_ERROR_CODE_ONE
 
 inline const char* to_string(ErrorCode code) {
     switch (code) {
-    case ErrorCode::invalid_json:
-        return "invalid_json";
-    case ErrorCode::schema_violation:
-        return "schema_violation";
-    case ErrorCode::invalid_value:
-        return "invalid_value";
-    case ErrorCode::unstable_time_step:
-        return "unstable_time_step";
-    case ErrorCode::unsupported:
-        return "unsupported";
-    case ErrorCode::simulation_diverged:
-        return "simulation_diverged";
-    case ErrorCode::cancelled:
-        return "cancelled";
-    case ErrorCode::not_found:
-        return "not_found";
-    case ErrorCode::conflict:
-        return "conflict";
-    case ErrorCode::io_error:
-        return "io_error";
-    case ErrorCode::internal:
-        return "internal";
+#define SOWSIM_ERROR_CODE_NAME(id)                                                                 \
+    case ErrorCode::id:                                                                            \
+        return #id;
+        SOWSIM_ERROR_CODES(SOWSIM_ERROR_CODE_NAME)
+#undef SOWSIM_ERROR_CODE_NAME
     }
     return "internal";
 }

@@ -1,0 +1,145 @@
+#include "api/job_group.hpp"
+#include "api/calibrations.hpp"
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+namespace sowsim::api {
+
+IdempotencyHeader read_idempotency_key(const httplib::Request& req, httplib::Response& res) {
+    IdempotencyHeader out;
+    if (!req.has_header("Idempotency-Key"))
+        return out;
+    std::string key = req.get_header_value("Idempotency-Key");
+    // The same rule as POST /v1/jobs: a key is compared byte for byte, so invisible characters
+    // would make two keys that look alike different ones.
+    const bool visible = std::all_of(key.begin(), key.end(),
+                                     [](char ch) { return ch >= 0x21 && ch <= 0x7e; });
+    if (key.empty() || key.size() > 200 || !visible) {
+        send_problem(res, Problem::at(ProblemCode::bad_request, "/header/Idempotency-Key",
+                                      "must be 1 to 200 visible ASCII characters"));
+        out.ok = false;
+        return out;
+    }
+    out.key = std::move(key);
+    return out;
+}
+
+Error under(Error e, const std::string& prefix, const std::string& what) {
+    if (!what.empty())
+        e.message = what + ": " + e.message;
+    for (auto& f : e.fields)
+        f.path = prefix + f.path;
+    if (e.fields.empty())
+        e.fields.push_back({prefix, e.message});
+    return e;
+}
+
+Result<std::string> group_base(ApiContext& ctx, const json& base, BaseLevel level) {
+    if (!ctx.bridges.validate_job)
+        return Error{ErrorCode::unsupported, "job validation is not in this build", {}};
+    auto resolved = resolve_calibration_in(ctx, base,
+                                           level == BaseLevel::base_decides
+                                               ? CalibrationLevel::document_fidelity
+                                               : CalibrationLevel::any);
+    if (!resolved)
+        return under(resolved.take_error(), "/base", "base");
+    auto canonical = ctx.bridges.validate_job(resolved->dump());
+    if (!canonical)
+        return under(canonical.take_error(), "/base", "base");
+    return canonical;
+}
+
+Result<db::NewJob> group_job(ApiContext& ctx, const std::string& document) {
+    auto canonical = ctx.bridges.validate_job(document);
+    if (!canonical)
+        return canonical.take_error();
+    const json doc = json::parse(*canonical, nullptr, false);
+    if (doc.is_discarded() || !doc.contains("scene") || !doc["scene"].is_object())
+        return Error{ErrorCode::internal, "the validated document lacks /scene", {}};
+    db::NewJob job;
+    job.document = *canonical;
+    job.device = doc["scene"].value("device", std::string());
+    job.fidelity = doc.value("fidelity", std::string("analytic"));
+    if (doc.contains("name") && doc["name"].is_string())
+        job.name = doc["name"].get<std::string>();
+    if (doc.contains("tags") && doc["tags"].is_array())
+        for (const auto& t : doc["tags"])
+            if (t.is_string())
+                job.tags.push_back(t.get<std::string>());
+    job.priority = doc.value("priority", 0);
+    job.max_attempts = ctx.settings.max_attempts;
+    job.body_hash = sha256_hex(*canonical);
+    return job;
+}
+
+void send_group_created(httplib::Response& res, bool created, const std::string& location,
+                        const json& body) {
+    res.set_header("Location", location);
+    send_json(res, created ? 201 : 200, body);
+}
+
+void send_group_create_error(httplib::Response& res, const Error& error,
+                             const std::optional<std::string>& key) {
+    if (error.code == ErrorCode::conflict && key)
+        return send_problem(res, Problem::at(ProblemCode::idempotency_conflict,
+                                             "/header/Idempotency-Key", error.message));
+    send_error(res, error);
+}
+
+std::optional<GroupListQuery> read_group_list_query(const httplib::Request& req,
+                                                    httplib::Response& res,
+                                                    std::string_view cursor_tag,
+                                                    std::initializer_list<const char*> states,
+                                                    std::initializer_list<const char*> filters) {
+    std::vector<const char*> known = {"state", "limit", "cursor"};
+    known.insert(known.end(), filters.begin(), filters.end());
+    for (const auto& [name, value] : req.params) {
+        (void)value;
+        if (std::none_of(known.begin(), known.end(),
+                         [&](const char* k) { return name == k; })) {
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/query/" + name,
+                                          "unknown query parameter '" + name + "'"));
+            return std::nullopt;
+        }
+    }
+    GroupListQuery out;
+    auto limit = parse_limit(req, res, 50, 500);
+    if (!limit)
+        return std::nullopt;
+    out.limit = *limit;
+    if (auto c = query(req, "cursor")) {
+        auto v = decode_cursor(*c);
+        if (!v || v->size() != 2 || (*v)[0] != cursor_tag || !(*v)[1].is_number_integer()) {
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/query/cursor",
+                                          "not a cursor this list issued"));
+            return std::nullopt;
+        }
+        out.before_seq = (*v)[1].get<std::int64_t>();
+    }
+    out.state = query(req, "state");
+    if (out.state && std::none_of(states.begin(), states.end(),
+                                  [&](const char* s) { return *out.state == s; })) {
+        std::string allowed;
+        std::size_t i = 0;
+        for (const char* s : states)
+            allowed += std::string(i++ == 0 ? "" : i == states.size() ? " or " : ", ") + s;
+        send_problem(res, Problem::at(ProblemCode::bad_request, "/query/state",
+                                      "state must be " + allowed));
+        return std::nullopt;
+    }
+    return out;
+}
+
+json group_page_json(json items, const std::optional<std::int64_t>& next_before_seq,
+                     std::string_view cursor_tag) {
+    return {{"items", std::move(items)},
+            {"next_cursor", next_before_seq ? json(encode_cursor(json::array(
+                                                  {std::string(cursor_tag), *next_before_seq})))
+                                            : json(nullptr)}};
+}
+
+} // namespace sowsim::api

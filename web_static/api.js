@@ -96,7 +96,20 @@ const Api = (() => {
     return s ? `?${s}` : "";
   }
 
-  return { get, post, query, token, setToken };
+  // The device names, from the scene schema the server validates with (its device enum is the
+  // registry's list, checked by tests/unit/scene/device_list_test.cpp), so a new device appears in
+  // every filter without an edit here.
+  let deviceNames = null;
+  function devices() {
+    if (!deviceNames) {
+      deviceNames = get("/v1/schemas/scene.schema.json")
+        .then(s => s.properties.device.enum)
+        .catch(e => { deviceNames = null; throw e; });
+    }
+    return deviceNames;
+  }
+
+  return { get, post, query, token, setToken, devices };
 })();
 
 // Formatting helpers shared by the pages.

@@ -5,7 +5,6 @@
 
 const JobsPage = (() => {
   const states = ["", "queued", "leased", "running", "succeeded", "failed", "cancelled"];
-  const devices = ["", "cell_wheel", "finger_spoon", "horizontal_disc", "pickup_finger"];
   let filter = { state: "", device: "", tag: "" };
 
   function options(values, selected) {
@@ -13,6 +12,7 @@ const JobsPage = (() => {
   }
 
   async function list(view, ctx) {
+    const devices = ["", ...await Api.devices()];
     view.innerHTML = `
       <h2>Jobs</h2>
       <div class="filters">

@@ -15,11 +15,12 @@ const ResultsPage = (() => {
 
   async function show(view, ctx) {
     const f = saved;
+    const devices = await Api.devices();
     const opt = (vals, sel) => vals.map(v => `<option${v === sel ? " selected" : ""}>${v}</option>`).join("");
     view.innerHTML = `
       <h2>Results</h2>
       <form class="filters" id="rf">
-        <label>device<select name="device">${opt(["", "cell_wheel", "finger_spoon", "horizontal_disc", "pickup_finger"], f.device)}</select></label>
+        <label>device<select name="device">${opt(["", ...devices], f.device)}</select></label>
         <label>fidelity<input name="fidelity" value="${Fmt.esc(f.fidelity)}" size="8"></label>
         <label>tag<input name="tag" value="${Fmt.esc(f.tag)}" size="8"></label>
         <label>metric<input name="metric" value="${Fmt.esc(f.metric)}" size="14"></label>

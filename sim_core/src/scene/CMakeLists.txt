@@ -6,6 +6,11 @@ add_library(sowsim_scene STATIC
   interactions.cpp
   seeds_map.cpp
   checks.cpp
+  device_hooks.cpp
+  device_cell_wheel.cpp
+  device_finger_spoon.cpp
+  device_horizontal_disc.cpp
+  device_pickup_finger.cpp
   parse.cpp)
 add_library(sowsim::scene ALIAS sowsim_scene)
 target_link_libraries(sowsim_scene

@@ -1,7 +1,6 @@
 // parse_job_document: schema (with defaults) -> typed scene -> semantic checks.
 #include "checks.hpp"
-#include "fields.hpp"
-#include "seeds_map.hpp"
+#include "device_hooks.hpp"
 
 #include "sowsim/scene/job.hpp"
 #include "sowsim/schema/validator.hpp"
@@ -10,8 +9,8 @@ namespace sowsim::scene {
 namespace {
 
 using detail::json;
-using detail::Reader;
-using detail::Writer;
+using detail::member;
+using detail::read_part;
 namespace an = sowsim::analytic;
 
 an::DeviceKind analytic_kind(Device device) {
@@ -23,46 +22,6 @@ an::DeviceKind analytic_kind(Device device) {
 #undef SOWSIM_DEVICE_KIND
     }
     return an::DeviceKind::cell_wheel;
-}
-
-const json& member(const json& j, const char* key) {
-    static const json empty = json::object();
-    auto it = j.find(key);
-    return it == j.end() ? empty : *it;
-}
-
-// Reads the device part named `key` of the scene document into `part` (operating, geometry ...).
-template <class T> void read_part(const json& scene, const char* key, T& part) {
-    Reader r{member(scene, key)};
-    detail::visit(r, part);
-}
-
-template <class Params>
-void read_device(const json& s, Params& p, std::vector<FieldError>& errors) {
-    // The operating point is whatever two (or three) values the document gives; the struct's
-    // default point must not fill the gaps.
-    p.operating.point = {};
-    read_part(s, "operating", p.operating);
-    read_part(s, "geometry", p.geometry);
-    read_part(s, "fill", p.fill);
-    read_part(s, "release", p.release);
-    const json& seeds = member(s, "seeds");
-    if (auto it = seeds.find("mixture"); it != seeds.end())
-        detail::read_mixture(*it, "/scene/seeds/mixture", p.seeds, errors);
-}
-
-template <class Params> void write_device(json& s, Params p) {
-    auto put = [&](const char* key, auto& part) {
-        json obj = json::object();
-        Writer w{obj};
-        detail::visit(w, part);
-        s[key] = std::move(obj);
-    };
-    put("operating", p.operating);
-    put("geometry", p.geometry);
-    put("fill", p.fill);
-    put("release", p.release);
-    s["seeds"]["mixture"] = detail::write_mixture(p.seeds);
 }
 
 Error invalid(std::vector<FieldError> errors) {
@@ -139,26 +98,7 @@ Result<JobSpec> parse_job_document(std::string_view text) {
     scene.device = *device;
     scene.analytic.device = analytic_kind(*device);
     std::vector<FieldError> errors;
-    switch (*device) {
-    case Device::cell_wheel:
-        read_device(s, scene.analytic.cell_wheel, errors);
-        break;
-    case Device::finger_spoon:
-        read_device(s, scene.analytic.finger_spoon, errors);
-        read_part(s, "clamping", scene.analytic.finger_spoon.clamping);
-        break;
-    case Device::horizontal_disc:
-        read_device(s, scene.analytic.horizontal_disc, errors);
-        break;
-    case Device::pickup_finger: {
-        read_device(s, scene.analytic.pickup_finger, errors);
-        const json& g = member(s, "geometry");
-        scene.splint_gaps.min_mm = g.value("splint_gap_min_mm", scene.splint_gaps.min_mm);
-        scene.splint_gaps.fill_mm = g.value("splint_gap_fill_mm", scene.splint_gaps.fill_mm);
-        scene.splint_gaps.drop_mm = g.value("splint_gap_drop_mm", scene.splint_gaps.drop_mm);
-        break;
-    }
-    }
+    detail::device_hooks(*device).read(s, scene, errors);
     read_part(s, "compensation", scene.analytic.compensation);
     read_part(s, "sample", scene.analytic.sample);
     scene.allow_beyond_limit = member(s, "operating").value("allow_beyond_limit", false);
@@ -177,37 +117,11 @@ Result<JobSpec> parse_job_document(std::string_view text) {
 std::string scene_json(const Scene& scene) {
     json s = json::object();
     s["device"] = std::string(to_string(scene.device));
-    an::DeviceScene a = scene.analytic;
-    switch (scene.device) {
-    case Device::cell_wheel:
-        write_device(s, a.cell_wheel);
-        break;
-    case Device::finger_spoon: {
-        write_device(s, a.finger_spoon);
-        json c = json::object();
-        Writer w{c};
-        detail::visit(w, a.finger_spoon.clamping);
-        s["clamping"] = std::move(c);
-        break;
-    }
-    case Device::horizontal_disc:
-        write_device(s, a.horizontal_disc);
-        break;
-    case Device::pickup_finger:
-        write_device(s, a.pickup_finger);
-        s["geometry"]["splint_gap_min_mm"] = scene.splint_gaps.min_mm;
-        s["geometry"]["splint_gap_fill_mm"] = scene.splint_gaps.fill_mm;
-        s["geometry"]["splint_gap_drop_mm"] = scene.splint_gaps.drop_mm;
-        break;
-    }
+    detail::device_hooks(scene.device).write(s, scene);
     s["operating"]["allow_beyond_limit"] = scene.allow_beyond_limit;
     s["seeds"]["material"] = scene.seed_material ? std::string(scene.seed_material->name) : "";
-    json comp = json::object(), sample = json::object();
-    Writer wc{comp}, ws{sample};
-    detail::visit(wc, a.compensation);
-    detail::visit(ws, a.sample);
-    s["compensation"] = std::move(comp);
-    s["sample"] = std::move(sample);
+    s["compensation"] = detail::write_part(scene.analytic.compensation);
+    s["sample"] = detail::write_part(scene.analytic.sample);
     return s.dump();
 }
 

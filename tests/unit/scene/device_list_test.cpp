@@ -1,0 +1,163 @@
+// The newcomer test: reads the one device list (SOWSIM_DEVICES, registry.hpp) and checks that
+// everything else that names devices agrees with it, so a device added as one row plus its files
+// is complete, and a list kept by hand somewhere else fails here: every device enum in schemas/,
+// the scene schema's oneOf and discriminator, one example per device that parses and writes back
+// through the device's hooks, and a dashboard that names no device itself.
+#include "device_hooks.hpp"
+#include "test_files.hpp"
+
+#include "sowsim/scene/device_parts.hpp"
+#include "sowsim/scene/job.hpp"
+#include "sowsim/scene/registry.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <set>
+
+using nlohmann::json;
+using namespace sowsim::scene;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> registry_devices() {
+    return {device_names().begin(), device_names().end()};
+}
+
+// Every "enum" array anywhere in `j` that holds at least one device name, with its JSON pointer.
+void device_enums(const json& j, const std::string& at,
+                  std::vector<std::pair<std::string, json>>& out) {
+    const auto devices = registry_devices();
+    if (j.is_object()) {
+        for (const auto& [k, v] : j.items()) {
+            if (k == "enum" && v.is_array() && std::any_of(v.begin(), v.end(), [&](const json& e) {
+                    return e.is_string() && std::find(devices.begin(), devices.end(),
+                                                      e.get<std::string>()) != devices.end();
+                }))
+                out.emplace_back(at + "/enum", v);
+            device_enums(v, at + "/" + k, out);
+        }
+    } else if (j.is_array()) {
+        for (std::size_t i = 0; i < j.size(); ++i)
+            device_enums(j[i], at + "/" + std::to_string(i), out);
+    }
+}
+
+} // namespace
+
+TEST(DeviceList, EveryDeviceEnumInTheSchemasIsTheRegistryList) {
+    int files = 0, lists = 0;
+    for (const auto& entry : fs::directory_iterator(scene_test::source_dir() / "schemas")) {
+        if (entry.path().extension() != ".json")
+            continue;
+        ++files;
+        const json schema = json::parse(scene_test::read_file(entry.path()));
+        std::vector<std::pair<std::string, json>> found;
+        device_enums(schema, "", found);
+        for (const auto& [at, values] : found) {
+            ++lists;
+            EXPECT_EQ(values.get<std::vector<std::string>>(), registry_devices())
+                << entry.path().filename() << " " << at;
+        }
+    }
+    EXPECT_GE(files, 5);
+    // scene (device), job (calibration device), result (device), service (job list filter).
+    EXPECT_GE(lists, 4);
+}
+
+TEST(DeviceList, SceneSchemaHasOneBranchPerDevice) {
+    const json s = json::parse(
+        scene_test::read_file(scene_test::source_dir() / "schemas" / "scene.schema.json"));
+    std::set<std::string> refs;
+    for (const auto& branch : s.at("oneOf"))
+        refs.insert(branch.at("$ref").get<std::string>());
+    std::set<std::string> expected;
+    for (auto name : device_names()) {
+        const std::string key(name);
+        expected.insert("#/$defs/" + key);
+        EXPECT_EQ(s.at("discriminator").at("mapping").at(key), "#/$defs/" + key);
+        EXPECT_EQ(s.at("$defs").at(key).at("properties").at("device").at("const"), key);
+    }
+    EXPECT_EQ(refs, expected);
+    EXPECT_EQ(s.at("discriminator").at("mapping").size(), device_names().size());
+}
+
+// Each device's read and write hooks agree: the scene written back from a parsed example parses
+// to the same scene.
+TEST(DeviceList, EveryDeviceHasAnExampleThatRoundTripsThroughItsHooks) {
+    for (auto name : device_names()) {
+        const std::string device(name);
+        std::vector<fs::path> examples;
+        for (const auto& entry :
+             fs::directory_iterator(scene_test::source_dir() / "schemas" / "examples"))
+            if (entry.path().filename().string().rfind(device + "_", 0) == 0 &&
+                entry.path().extension() == ".json")
+                examples.push_back(entry.path());
+        ASSERT_FALSE(examples.empty()) << "no schemas/examples/" << device << "_*.json";
+        for (const auto& path : examples) {
+            auto first = parse_job_document(scene_test::read_file(path));
+            ASSERT_TRUE(first.ok()) << path << ": " << first.error().message;
+            EXPECT_EQ(to_string(first->device), device) << path;
+            const std::string written = scene_json(first->scene);
+            json doc = json::parse(scene_test::read_file(path));
+            doc["scene"] = json::parse(written);
+            auto second = parse_job_document(doc.dump());
+            ASSERT_TRUE(second.ok()) << path << ": " << second.error().message;
+            EXPECT_EQ(scene_json(second->scene), written) << path;
+        }
+    }
+}
+
+// The parts reached through the list are the device's own, as its scene document shows them.
+TEST(DeviceList, SeedsAndReleaseAreTheDevicesOwn) {
+    int seen = 0;
+    for (const char* example : scene_test::k_examples) {
+        auto parsed = parse_job_document(scene_test::example(example));
+        ASSERT_TRUE(parsed.ok()) << example;
+        const Scene& scene = parsed->scene;
+        const json written = json::parse(scene_json(scene));
+        EXPECT_EQ(seed_population(scene).classes.size(), written.at("seeds").at("mixture").size())
+            << example;
+        EXPECT_DOUBLE_EQ(release_params(scene).drop_height_m,
+                         written.at("release").at("drop_height_m").get<double>())
+            << example;
+        ++seen;
+    }
+    EXPECT_EQ(seen, 5);
+}
+
+TEST(DeviceList, EveryDeviceHasItsHooks) {
+    for (auto name : device_names()) {
+        const auto device = device_from_string(name);
+        ASSERT_TRUE(device.has_value());
+        const detail::DeviceHooks& hooks = detail::device_hooks(*device);
+        EXPECT_NE(hooks.read, nullptr) << name;
+        EXPECT_NE(hooks.write, nullptr) << name;
+        EXPECT_NE(hooks.check, nullptr) << name;
+    }
+}
+
+// The dashboard reads the device names from the scene schema (Api.devices in api.js); a literal
+// list in a page would miss the next device.
+TEST(DeviceList, TheDashboardNamesNoDeviceItself) {
+    int files = 0;
+    for (const auto& entry : fs::directory_iterator(scene_test::source_dir() / "web_static")) {
+        if (entry.path().extension() != ".js" && entry.path().extension() != ".html")
+            continue;
+        ++files;
+        const std::string text = scene_test::read_file(entry.path());
+        for (auto name : device_names()) {
+            // Appended piecewise: "\"" + std::string(name) trips g++ 12's false -Wrestrict.
+            std::string quoted(1, '"');
+            quoted += name;
+            quoted += '"';
+            EXPECT_EQ(text.find(quoted), std::string::npos)
+                << entry.path().filename() << " names " << name;
+        }
+    }
+    EXPECT_GE(files, 3);
+}

@@ -9,9 +9,9 @@ namespace {
 
 void analyze(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     if (!ctx.bridges.analyze_table)
-        return send_problem(
-            res,
-            Problem::of(ProblemCode::unsupported, "analyses need the doe module, absent from this build"));
+        return send_problem(res,
+                            Problem::of(ProblemCode::unsupported,
+                                        "analyses need the doe module, absent from this build"));
     auto out = ctx.bridges.analyze_table(req.body);
     if (!out)
         return send_error(res, out.error());

@@ -137,7 +137,8 @@ void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
                                    {"running", "completed", "failed", "cancelled"}, {"device"});
     if (!q)
         return;
-    auto page = ctx.store.list_calibrations(q->state, query(req, "device"), q->limit, q->before_seq);
+    auto page =
+        ctx.store.list_calibrations(q->state, query(req, "device"), q->limit, q->before_seq);
     if (!page)
         return send_error(res, page.error());
     json items = json::array();
@@ -198,7 +199,8 @@ void settle_calibration(ApiContext& ctx, const std::string& id) {
         }
     } catch (const std::exception& ex) {
         error =
-            Problem::of(ProblemCode::internal, std::string("calibration fit failed: ") + ex.what()).to_json();
+            Problem::of(ProblemCode::internal, std::string("calibration fit failed: ") + ex.what())
+                .to_json();
     }
     (void)ctx.store.finish_calibration(cal->id, fit, error);
 }
@@ -266,7 +268,8 @@ Result<std::string> resolve_job_calibration(ApiContext& ctx, const std::string& 
     if (doc.is_discarded() || !doc.is_object() || !doc.contains("calibration") ||
         !doc["calibration"].is_string())
         return body; // unchanged bytes: the validator reports their own offsets
-    auto resolved = resolve_calibration_in(ctx, std::move(doc), CalibrationLevel::document_fidelity);
+    auto resolved =
+        resolve_calibration_in(ctx, std::move(doc), CalibrationLevel::document_fidelity);
     if (!resolved)
         return resolved.take_error();
     return resolved->dump();

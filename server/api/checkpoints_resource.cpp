@@ -39,15 +39,14 @@ void put_checkpoint(const httplib::Request& req, httplib::Response& res, ApiCont
         form.add_error("/job_id", "is not a job id (j_ and 13 base32 characters)");
     cp.lease_token = form.required("lease_token");
     if (cp.lease_token.size() > kMaxLeaseTokenLength)
-        form.add_error("/lease_token", "is longer than " + std::to_string(kMaxLeaseTokenLength) +
-                                           " characters");
+        form.add_error("/lease_token",
+                       "is longer than " + std::to_string(kMaxLeaseTokenLength) + " characters");
     cp.worker_id = form.required("worker_id");
     if (cp.worker_id.size() > 256)
         form.add_error("/worker_id", "is longer than 256 characters");
     if (auto v = form.number("simulated_s", 0.0, 1e9, "a number in [0, 1e9]"))
         cp.simulated_s = *v;
-    if (auto v = form.integer("replicate", 1, 1000000,
-                              "an integer >= 1 (the replicate running)"))
+    if (auto v = form.integer("replicate", 1, 1000000, "an integer >= 1 (the replicate running)"))
         cp.replicate = static_cast<int>(*v) - 1;
     if (auto v = form.integer("replicates_finished", 0, 1000000, "an integer >= 0"))
         cp.replicates_finished = static_cast<int>(*v);
@@ -78,8 +77,8 @@ void get_worker_checkpoint(const httplib::Request& req, httplib::Response& res, 
     if (!cp)
         return send_error(res, cp.error());
     if (!*cp)
-        return send_problem(
-            res, Problem::at(ProblemCode::not_found, "/job_id", "job " + job_id + " has no checkpoint"));
+        return send_problem(res, Problem::at(ProblemCode::not_found, "/job_id",
+                                             "job " + job_id + " has no checkpoint"));
     const db::CheckpointRecord& c = **cp;
     res.set_header("X-Checkpoint-Sha256", c.sha256);
     res.set_header("X-Checkpoint-Simulated-S", std::to_string(c.simulated_s));
@@ -113,7 +112,8 @@ void post_resumed(const httplib::Request& req, httplib::Response& res, ApiContex
 void get_job_checkpoint(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     const std::string id = req.matches[1].str();
     if (!is_job_id(id))
-        return send_problem(res, Problem::at(ProblemCode::not_found, "", "no job with id '" + id + "'"));
+        return send_problem(res,
+                            Problem::at(ProblemCode::not_found, "", "no job with id '" + id + "'"));
     auto cp = ctx.store.job_checkpoint(id, false);
     if (!cp)
         return send_error(res, cp.error());

@@ -143,7 +143,8 @@ private:
 // Reads a multipart form (the worker protocol's uploads) field by field, collecting errors with
 // "/<field>" paths: a part not in `fields` is unknown, a part sent twice is refused (which copy
 // would count is not the sender's to guess), a required one must be non-empty.
-// Use: FormReader f(req, {"job_id", ...}); auto id = f.required("job_id"); if (!f.finish(res)) return;
+// Use: FormReader f(req, {"job_id", ...}); auto id = f.required("job_id"); if (!f.finish(res))
+// return;
 class FormReader {
 public:
     FormReader(const httplib::Request& req, std::initializer_list<const char*> fields);

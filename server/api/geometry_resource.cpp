@@ -66,7 +66,8 @@ std::optional<GeometryQuery> read_query(const httplib::Request& req, httplib::Re
 std::optional<std::string> job_document(const httplib::Request& req, httplib::Response& res,
                                         ApiContext& ctx) {
     if (!ctx.bridges.job_geometry) {
-        send_problem(res, Problem::of(ProblemCode::unsupported, "meter geometry is not in this build"));
+        send_problem(res,
+                     Problem::of(ProblemCode::unsupported, "meter geometry is not in this build"));
         return std::nullopt;
     }
     auto job = ctx.store.get_job(req.matches[1].str(), true);
@@ -119,7 +120,8 @@ void parts(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
         return send_error(res, body.take_error());
     json doc = json::parse(*body, nullptr, false);
     if (doc.is_discarded())
-        return send_problem(res, Problem::of(ProblemCode::internal, "the geometry bridge answered no JSON"));
+        return send_problem(
+            res, Problem::of(ProblemCode::internal, "the geometry bridge answered no JSON"));
     const std::string base = "/v1/jobs/" + id + "/geometry";
     const std::string at = q.t_s > 0.0 ? "&t_s=" + std::to_string(q.t_s) : "";
     for (auto& p : doc["parts"])

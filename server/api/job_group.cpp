@@ -16,8 +16,8 @@ IdempotencyHeader read_idempotency_key(const httplib::Request& req, httplib::Res
     std::string key = req.get_header_value("Idempotency-Key");
     // The same rule as POST /v1/jobs: a key is compared byte for byte, so invisible characters
     // would make two keys that look alike different ones.
-    const bool visible = std::all_of(key.begin(), key.end(),
-                                     [](char ch) { return ch >= 0x21 && ch <= 0x7e; });
+    const bool visible =
+        std::all_of(key.begin(), key.end(), [](char ch) { return ch >= 0x21 && ch <= 0x7e; });
     if (key.empty() || key.size() > 200 || !visible) {
         send_problem(res, Problem::at(ProblemCode::bad_request, "/header/Idempotency-Key",
                                       "must be 1 to 200 visible ASCII characters"));
@@ -99,8 +99,7 @@ std::optional<GroupListQuery> read_group_list_query(const httplib::Request& req,
     known.insert(known.end(), filters.begin(), filters.end());
     for (const auto& [name, value] : req.params) {
         (void)value;
-        if (std::none_of(known.begin(), known.end(),
-                         [&](const char* k) { return name == k; })) {
+        if (std::none_of(known.begin(), known.end(), [&](const char* k) { return name == k; })) {
             send_problem(res, Problem::at(ProblemCode::bad_request, "/query/" + name,
                                           "unknown query parameter '" + name + "'"));
             return std::nullopt;
@@ -127,8 +126,8 @@ std::optional<GroupListQuery> read_group_list_query(const httplib::Request& req,
         std::size_t i = 0;
         for (const char* s : states)
             allowed += std::string(i++ == 0 ? "" : i == states.size() ? " or " : ", ") + s;
-        send_problem(res, Problem::at(ProblemCode::bad_request, "/query/state",
-                                      "state must be " + allowed));
+        send_problem(
+            res, Problem::at(ProblemCode::bad_request, "/query/state", "state must be " + allowed));
         return std::nullopt;
     }
     return out;
@@ -137,9 +136,10 @@ std::optional<GroupListQuery> read_group_list_query(const httplib::Request& req,
 json group_page_json(json items, const std::optional<std::int64_t>& next_before_seq,
                      std::string_view cursor_tag) {
     return {{"items", std::move(items)},
-            {"next_cursor", next_before_seq ? json(encode_cursor(json::array(
-                                                  {std::string(cursor_tag), *next_before_seq})))
-                                            : json(nullptr)}};
+            {"next_cursor",
+             next_before_seq
+                 ? json(encode_cursor(json::array({std::string(cursor_tag), *next_before_seq})))
+                 : json(nullptr)}};
 }
 
 } // namespace sowsim::api

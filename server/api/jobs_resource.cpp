@@ -24,7 +24,8 @@ std::optional<db::NewJob> new_job_from_canonical(const std::string& canonical, i
     json doc = json::parse(canonical, nullptr, false);
     if (doc.is_discarded() || !doc.is_object() || !doc.contains("scene") ||
         !doc["scene"].is_object() || !doc["scene"].contains("device")) {
-        send_problem(res, Problem::of(ProblemCode::internal, "the validated document lacks /scene/device"));
+        send_problem(
+            res, Problem::of(ProblemCode::internal, "the validated document lacks /scene/device"));
         return std::nullopt;
     }
     db::NewJob job;
@@ -54,8 +55,8 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
         }
     }
     if (!ctx.bridges.validate_job) {
-        send_problem(res,
-                     Problem::of(ProblemCode::not_ready, "job validation is not available in this build"));
+        send_problem(res, Problem::of(ProblemCode::not_ready,
+                                      "job validation is not available in this build"));
         return;
     }
     auto resolved = resolve_job_calibration(ctx, req.body);
@@ -76,8 +77,8 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     auto out = ctx.store.submit_job(*job);
     if (!out) {
         if (out.error().code == ErrorCode::conflict && key) {
-            send_problem(res, Problem::at(ProblemCode::idempotency_conflict, "/header/Idempotency-Key",
-                                          out.error().message));
+            send_problem(res, Problem::at(ProblemCode::idempotency_conflict,
+                                          "/header/Idempotency-Key", out.error().message));
         } else {
             send_error(res, out.error());
         }
@@ -104,8 +105,8 @@ bool only_known_params(const httplib::Request& req, httplib::Response& res,
         for (const char* k : known)
             ok = ok || name == k;
         if (!ok) {
-            send_problem(res,
-                         Problem::at(ProblemCode::bad_request, "/query/" + name, "unknown query parameter"));
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/query/" + name,
+                                          "unknown query parameter"));
             return false;
         }
     }
@@ -122,7 +123,8 @@ void list_jobs(const httplib::Request& req, httplib::Response& res, ApiContext& 
         if (!q.state) {
             send_problem(
                 res,
-                Problem::at(ProblemCode::bad_request, "/query/state",
+                Problem::at(
+                    ProblemCode::bad_request, "/query/state",
                     "state must be one of queued, leased, running, succeeded, failed, cancelled"));
             return;
         }
@@ -138,8 +140,8 @@ void list_jobs(const httplib::Request& req, httplib::Response& res, ApiContext& 
     if (auto c = query(req, "cursor")) {
         auto v = decode_cursor(*c);
         if (!v || v->size() != 2 || (*v)[0] != "jobs" || !(*v)[1].is_number_integer()) {
-            send_problem(
-                res, Problem::at(ProblemCode::bad_request, "/query/cursor", "not a cursor this list issued"));
+            send_problem(res, Problem::at(ProblemCode::bad_request, "/query/cursor",
+                                          "not a cursor this list issued"));
             return;
         }
         q.before_seq = (*v)[1].get<std::int64_t>();

@@ -178,8 +178,9 @@ json problem_codes_json() {
 }
 
 std::string problem_codes_description() {
-    std::string text = "Problem details. The type is urn:sowsim:problem:<code>, the code one of:\n\n"
-                       "| code | status | title |\n|---|---|---|\n";
+    std::string text =
+        "Problem details. The type is urn:sowsim:problem:<code>, the code one of:\n\n"
+        "| code | status | title |\n|---|---|---|\n";
     for (const ProblemKind& k : problem_kinds())
         text += std::string("| ") + k.name + " | " + std::to_string(k.status) + " | " + k.title +
                 " |\n";

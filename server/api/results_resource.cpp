@@ -141,31 +141,31 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
         else if (key == "format") {
             format = value;
             if (format != "json" && format != "csv")
-                return send_problem(
-                    res, Problem::at(ProblemCode::bad_request, where, "format must be json or csv"));
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
+                                                     "format must be json or csv"));
         } else if (key == "finished_after" || key == "finished_before") {
             auto t = parse_rfc3339(value);
             if (!t)
-                return send_problem(
-                    res, Problem::at(ProblemCode::bad_request, where, "must be an RFC 3339 UTC time"));
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
+                                                     "must be an RFC 3339 UTC time"));
             (key == "finished_after" ? q.finished_after : q.finished_before) = *t;
         } else if (key.rfind("metric.", 0) == 0) {
             if (!split_filter(key, 7, path, op_text) || !valid_name(path))
-                return send_problem(
-                    res, Problem::at(ProblemCode::bad_request, where, "expected metric.<name>.<op>"));
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
+                                                     "expected metric.<name>.<op>"));
             auto op = db::parse_compare_op(op_text);
             if (!op)
                 return send_problem(res, Problem::at(ProblemCode::bad_request, where,
                                                      "op must be eq, ne, lt, lte, gt or gte"));
             auto v = parse_number(value);
             if (!v)
-                return send_problem(
-                    res, Problem::at(ProblemCode::bad_request, where, "metric filters compare with a number"));
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
+                                                     "metric filters compare with a number"));
             q.metric_filters.push_back({path, *op, *v});
         } else if (key.rfind("scene.", 0) == 0) {
             if (!split_filter(key, 6, path, op_text))
-                return send_problem(
-                    res, Problem::at(ProblemCode::bad_request, where, "expected scene.<dot.path>.<op>"));
+                return send_problem(res, Problem::at(ProblemCode::bad_request, where,
+                                                     "expected scene.<dot.path>.<op>"));
             auto json_path = scene_json_path(path);
             if (!json_path)
                 return send_problem(res, Problem::at(ProblemCode::bad_request, where,
@@ -176,7 +176,8 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
                                                      "op must be eq, ne, lt, lte, gt or gte"));
             q.scene_filters.push_back({*json_path, *op, scene_value(value)});
         } else {
-            return send_problem(res, Problem::at(ProblemCode::bad_request, where, "unknown query parameter"));
+            return send_problem(
+                res, Problem::at(ProblemCode::bad_request, where, "unknown query parameter"));
         }
     }
     if (auto s = query(req, "sort")) {
@@ -214,8 +215,8 @@ void query_results(const httplib::Request& req, httplib::Response& res, ApiConte
             (*v)[3].is_number_integer())
             key = json_to_sql((*v)[2]);
         if (!key)
-            return send_problem(
-                res, Problem::at(ProblemCode::bad_request, "/query/cursor", "not a cursor this query issued"));
+            return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/cursor",
+                                                 "not a cursor this query issued"));
         q.after = std::make_pair(*key, (*v)[3].get<std::int64_t>());
     }
     auto page = ctx.store.query_results(q);

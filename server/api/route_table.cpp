@@ -193,8 +193,9 @@ bool body_acceptable(const Route& route, const httplib::Request& req, httplib::R
         }
         const std::string type = req.get_header_value("Content-Type");
         if ((!req.body.empty() || !type.empty()) && !is_json_media_type(type)) {
-            send_problem(res, Problem::at(ProblemCode::unsupported_media_type, "/header/Content-Type",
-                                          "expected application/json or application/*+json"));
+            send_problem(res,
+                         Problem::at(ProblemCode::unsupported_media_type, "/header/Content-Type",
+                                     "expected application/json or application/*+json"));
             return false;
         }
     } else if (route.body == BodyKind::multipart && !req.is_multipart_form_data()) {
@@ -260,7 +261,8 @@ httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
         return httplib::Server::HandlerResponse::Handled;
     };
     if (!found && allowed.empty())
-        return refuse(Problem::at(ProblemCode::not_found, "", "no route for " + req.method + " " + req.path));
+        return refuse(
+            Problem::at(ProblemCode::not_found, "", "no route for " + req.method + " " + req.path));
     if (!found) {
         std::string allow;
         for (const auto& m : allowed)
@@ -340,7 +342,8 @@ void register_routes(httplib::Server& server, ApiContext& ctx) {
                     route.handler(req, res, ctx);
             } catch (const std::exception& e) {
                 // Handlers report errors as problems; reaching here is a bug, not user input.
-                send_problem(res, Problem::of(ProblemCode::internal, std::string("unexpected: ") + e.what()));
+                send_problem(res, Problem::of(ProblemCode::internal,
+                                              std::string("unexpected: ") + e.what()));
             }
             const double dt =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

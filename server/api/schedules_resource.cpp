@@ -35,7 +35,8 @@ json schedule_json(const db::ScheduleRecord& s) {
 
 void create(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     if (!ctx.bridges.next_fire)
-        return send_problem(res, Problem::of(ProblemCode::unsupported, "schedules need the cron module"));
+        return send_problem(
+            res, Problem::of(ProblemCode::unsupported, "schedules need the cron module"));
     auto body = parse_json_body(req, res);
     if (!body)
         return;

@@ -294,7 +294,8 @@ void settle_sweep(ApiContext& ctx, const std::string& sweep_id) {
         analysis_json.reset();
         verification.reset();
         error_json =
-            Problem::of(ProblemCode::internal, std::string("sweep analysis failed: ") + ex.what()).to_json();
+            Problem::of(ProblemCode::internal, std::string("sweep analysis failed: ") + ex.what())
+                .to_json();
     }
     (void)ctx.store.complete_sweep(sweep_id, analysis_json, error_json, std::move(verification));
 }
@@ -411,8 +412,8 @@ void runs(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
         return;
     const std::string format = query(req, "format").value_or("json");
     if (format != "json" && format != "csv")
-        return send_problem(
-            res, Problem::at(ProblemCode::bad_request, "/query/format", "format must be json or csv"));
+        return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/format",
+                                             "format must be json or csv"));
     auto s = ctx.store.get_sweep(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
@@ -484,8 +485,8 @@ void analysis(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return;
     const std::string format = query(req, "format").value_or("json");
     if (format != "json" && format != "csv")
-        return send_problem(
-            res, Problem::at(ProblemCode::bad_request, "/query/format", "format must be json or csv"));
+        return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/format",
+                                             "format must be json or csv"));
     auto s = ctx.store.get_sweep(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
@@ -496,8 +497,8 @@ void analysis(const httplib::Request& req, httplib::Response& res, ApiContext& c
                 res, Problem::of(ProblemCode::invalid_value,
                                  "the analysis failed: " + err.value("detail", std::string())));
         }
-        return send_problem(res,
-                            Problem::of(ProblemCode::not_found, "no analysis yet: the sweep is " + s->state));
+        return send_problem(
+            res, Problem::of(ProblemCode::not_found, "no analysis yet: the sweep is " + s->state));
     }
     if (format == "json") {
         res.status = 200;

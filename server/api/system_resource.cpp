@@ -18,7 +18,8 @@ void readyz(const httplib::Request&, httplib::Response& res, ApiContext& ctx) {
     if (ctx.shutting_down.load())
         return send_problem(res, Problem::of(ProblemCode::not_ready, "shutting down"));
     if (auto ping = ctx.store.ping(); !ping)
-        return send_problem(res, Problem::of(ProblemCode::not_ready, "database: " + ping.error().message));
+        return send_problem(
+            res, Problem::of(ProblemCode::not_ready, "database: " + ping.error().message));
     send_json(res, 200, {{"status", "ready"}, {"schema_version", ctx.store.schema_version()}});
 }
 
@@ -45,7 +46,8 @@ void schema_file(const httplib::Request& req, httplib::Response& res, ApiContext
         std::filesystem::path(ctx.settings.schema_dir) / req.matches[1].str();
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        return send_problem(res, Problem::at(ProblemCode::not_found, "", "no schema " + req.matches[1].str()));
+        return send_problem(
+            res, Problem::at(ProblemCode::not_found, "", "no schema " + req.matches[1].str()));
     res.status = 200;
     res.set_content(
         std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()),

@@ -31,7 +31,8 @@ void download(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return;
     auto file = std::make_shared<std::ifstream>(*path, std::ios::binary);
     if (!*file)
-        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
+        return send_problem(
+            res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     if (rec.sha256)
         res.set_header("ETag", "\"" + *rec.sha256 + "\"");
     res.set_header("Content-Disposition",
@@ -59,13 +60,15 @@ std::optional<std::string> read_all(const std::string& path) {
 
 void datasets(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     if (!ctx.bridges.list_datasets)
-        return send_problem(res, Problem::of(ProblemCode::unsupported, "trace reading is not in this build"));
+        return send_problem(
+            res, Problem::of(ProblemCode::unsupported, "trace reading is not in this build"));
     auto path = trace_file(req, res, ctx, nullptr);
     if (!path)
         return;
     auto bytes = read_all(*path);
     if (!bytes)
-        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
+        return send_problem(
+            res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     auto body = ctx.bridges.list_datasets(*bytes);
     if (!body)
         return send_error(res, body.error());
@@ -93,7 +96,8 @@ void data(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     if (!reject_unknown_params(req, res, {"path", "start", "count"}))
         return;
     if (!ctx.bridges.read_dataset)
-        return send_problem(res, Problem::of(ProblemCode::unsupported, "trace reading is not in this build"));
+        return send_problem(
+            res, Problem::of(ProblemCode::unsupported, "trace reading is not in this build"));
     auto dataset = query(req, "path");
     if (!dataset || dataset->empty() || (*dataset)[0] != '/')
         return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/path",
@@ -109,7 +113,8 @@ void data(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
         return;
     auto bytes = read_all(*path);
     if (!bytes)
-        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
+        return send_problem(
+            res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     auto body = ctx.bridges.read_dataset(*bytes, *dataset, *start, *count);
     if (!body) {
         // The reader names its inputs "/path" and "/start"; on the wire they are query parameters.
@@ -139,7 +144,8 @@ void xdmf(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     if (!reject_unknown_params(req, res, {"replicate", "h5"}))
         return;
     if (!ctx.bridges.trace_xdmf)
-        return send_problem(res, Problem::of(ProblemCode::unsupported, "XDMF is not in this build"));
+        return send_problem(res,
+                            Problem::of(ProblemCode::unsupported, "XDMF is not in this build"));
     auto replicate = int_param(req, res, "replicate", 0, 100000);
     if (!replicate)
         return;
@@ -156,7 +162,8 @@ void xdmf(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
         return;
     auto bytes = read_all(*path);
     if (!bytes)
-        return send_problem(res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
+        return send_problem(
+            res, Problem::of(ProblemCode::io_error, "the trace file is missing on disk"));
     auto body = ctx.bridges.trace_xdmf(*bytes, h5, static_cast<int>(*replicate));
     if (!body) {
         Error e = body.take_error();

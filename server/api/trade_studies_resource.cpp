@@ -133,15 +133,15 @@ void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ct
         return;
     const std::string format = query(req, "format").value_or("json");
     if (format != "json" && format != "csv")
-        return send_problem(
-            res, Problem::at(ProblemCode::bad_request, "/query/format", "format must be json or csv"));
+        return send_problem(res, Problem::at(ProblemCode::bad_request, "/query/format",
+                                             "format must be json or csv"));
     auto s = ctx.store.get_trade_study(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
     if (format == "csv") {
         if (!s->analysis_json)
-            return send_problem(
-                res, Problem::of(ProblemCode::not_found, "no trade table yet: the study is " + s->state));
+            return send_problem(res, Problem::of(ProblemCode::not_found,
+                                                 "no trade table yet: the study is " + s->state));
         res.status = 200;
         res.set_content(trade_table_csv(json::parse(*s->analysis_json)), "text/csv; charset=utf-8");
         return;
@@ -161,8 +161,8 @@ void get_one(const httplib::Request& req, httplib::Response& res, ApiContext& ct
 }
 
 void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    auto q = read_group_list_query(req, res, "trade-studies", {"running", "completed", "cancelled"},
-                                   {});
+    auto q =
+        read_group_list_query(req, res, "trade-studies", {"running", "completed", "cancelled"}, {});
     if (!q)
         return;
     auto page = ctx.store.list_trade_studies(q->state, q->limit, q->before_seq);
@@ -198,7 +198,8 @@ void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
         const json request = json::parse(study->spec_json);
         analysis = analyze_trade_study(request, outcomes(*rows)).dump();
     } catch (const std::exception& ex) {
-        error = Problem::of(ProblemCode::internal, std::string("trade-study analysis failed: ") + ex.what())
+        error = Problem::of(ProblemCode::internal,
+                            std::string("trade-study analysis failed: ") + ex.what())
                     .to_json();
     }
     (void)ctx.store.complete_trade_study(study->id, analysis, error);

@@ -424,12 +424,13 @@ bool HttpServer::raise_backlog() {
 }
 
 void HttpServer::refuse(socket_t sock) {
-    static const std::string reply = problem_response(
-        503, "Service Unavailable",
-        api::Problem::of(api::ProblemCode::too_many_connections, "the server is serving its limit of " +
-                                                     std::to_string(limits_.max_connections) +
-                                                     " connections; retry after a second"),
-        "Retry-After: 1\r\n");
+    static const std::string reply =
+        problem_response(503, "Service Unavailable",
+                         api::Problem::of(api::ProblemCode::too_many_connections,
+                                          "the server is serving its limit of " +
+                                              std::to_string(limits_.max_connections) +
+                                              " connections; retry after a second"),
+                         "Retry-After: 1\r\n");
     send_all(sock, reply, 1000);
     // Briefly: one thread answers every refused connection.
     discard_until_closed(sock, 50);

@@ -103,11 +103,11 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
             return version.take_error();
         const std::string id = next_id("c_", now);
         if (auto r = c.run("INSERT INTO calibrations (id, name, device, version, state, spec,"
-                                " n_runs, idempotency_key, body_hash, created_at, updated_at)"
-                                " VALUES (?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)",
-                                id, cal.name, cal.device, version->value_or(1), cal.spec_json,
-                                static_cast<std::int64_t>(jobs.size()), cal.idempotency_key,
-                                cal.body_hash, now, now);
+                           " n_runs, idempotency_key, body_hash, created_at, updated_at)"
+                           " VALUES (?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?)",
+                           id, cal.name, cal.device, version->value_or(1), cal.spec_json,
+                           static_cast<std::int64_t>(jobs.size()), cal.idempotency_key,
+                           cal.body_hash, now, now);
             !r)
             return r.take_error();
         const std::int64_t cal_seq = c.last_insert_rowid();
@@ -116,8 +116,7 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
             auto job = insert_job(c, jobs[i], now);
             if (!job)
                 return job.take_error();
-            if (auto r =
-                    c.run("INSERT INTO calibration_runs (calibration_seq, run, job_seq, spec)"
+            if (auto r = c.run("INSERT INTO calibration_runs (calibration_seq, run, job_seq, spec)"
                                " VALUES (?, ?, ?, ?)",
                                cal_seq, static_cast<std::int64_t>(i), job->job.seq, run_specs[i]);
                 !r)
@@ -144,8 +143,8 @@ Result<CalibrationPage> Store::list_calibrations(std::optional<std::string> stat
     static const std::string select =
         std::string("SELECT ") + kCalibrationColumns + " FROM calibrations";
     return impl_->read([&](sql::Connection& c) -> Result<CalibrationPage> {
-        auto page =
-            keyset_page<CalibrationPage>(c, select, std::move(f), before_seq, limit, read_calibration);
+        auto page = keyset_page<CalibrationPage>(c, select, std::move(f), before_seq, limit,
+                                                 read_calibration);
         if (!page)
             return page;
         for (auto& s : page->items)
@@ -205,8 +204,8 @@ Result<CalibrationRecord> Store::finish_calibration(std::string_view id,
                 return std::move(s); // fitted once
             const std::string state = fit_json ? "completed" : "failed";
             if (auto r = c.run("UPDATE calibrations SET state = ?, fit = ?, fit_error = ?,"
-                                    " finished_at = ?, updated_at = ? WHERE seq = ?",
-                                    state, fit_json, fit_error_json, now, now, s.seq);
+                               " finished_at = ?, updated_at = ? WHERE seq = ?",
+                               state, fit_json, fit_error_json, now, now, s.seq);
                 !r)
                 return r.take_error();
             return reload(c, id);
@@ -220,23 +219,21 @@ Result<CalibrationRecord> Store::cancel_calibration(std::string_view id) {
         return with_calibration(c, id, [&](CalibrationRecord& s) -> Result<CalibrationRecord> {
             if (s.state != "running")
                 return Error{ErrorCode::conflict, "calibration is already " + s.state, {}};
-            if (auto r =
-                    c.run("UPDATE jobs SET state = 'cancelled', finished_at = ?,"
+            if (auto r = c.run("UPDATE jobs SET state = 'cancelled', finished_at = ?,"
                                " updated_at = ? WHERE state = 'queued' AND seq IN"
                                " (SELECT job_seq FROM calibration_runs WHERE calibration_seq = ?)",
                                now, now, s.seq);
                 !r)
                 return r.take_error();
-            if (auto r =
-                    c.run("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
+            if (auto r = c.run("UPDATE jobs SET cancel_requested = 1, updated_at = ?"
                                " WHERE state IN ('leased','running') AND seq IN"
                                " (SELECT job_seq FROM calibration_runs WHERE calibration_seq = ?)",
                                now, s.seq);
                 !r)
                 return r.take_error();
             if (auto r = c.run("UPDATE calibrations SET state = 'cancelled', finished_at = ?,"
-                                    " updated_at = ? WHERE seq = ?",
-                                    now, now, s.seq);
+                               " updated_at = ? WHERE seq = ?",
+                               now, now, s.seq);
                 !r)
                 return r.take_error();
             return reload(c, id);

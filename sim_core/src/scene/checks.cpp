@@ -44,8 +44,8 @@ std::string meter_speed_path(const an::OperatingPoint& p) {
 
 } // namespace
 
-void check_limit(const CheckContext& c, const an::OperatingPoint& point, double n_rpm, double limit_rpm,
-                 const std::string& what) {
+void check_limit(const CheckContext& c, const an::OperatingPoint& point, double n_rpm,
+                 double limit_rpm, const std::string& what) {
     if (!(limit_rpm > 0.0) || n_rpm <= limit_rpm * (1.0 + k_limit_tolerance))
         return;
     const std::string text = "meter speed " + fmt(n_rpm, 4) + " r/min exceeds " + what + " " +

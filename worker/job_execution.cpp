@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <thread>
 
 namespace sowsim::worker {
@@ -14,6 +15,12 @@ namespace {
 // The server refuses a heartbeat whose stage is longer than this (and the lease would lapse),
 // so a level's label is cut here, at a UTF-8 character boundary.
 constexpr std::size_t kMaxStageBytes = 64;
+
+// How long a SIGTERM waits for the running DEM job's checkpoint. A chunk is at most a hundredth
+// of a simulated second (the series interval): under a second of CPU even for the slowest level
+// measured (cell wheel dem_fine, ~79 CPU s per simulated second), so this bound is for a stalled
+// machine; it stays well inside the deploy files' stop timeouts (deploy/).
+constexpr std::chrono::seconds kDrainLimit{20};
 
 std::string stage_label(std::string_view stage) {
     if (stage.size() <= kMaxStageBytes)
@@ -41,7 +48,16 @@ public:
         last_ = value;
         control_.report(value, stage_label(stage));
     }
-    bool cancelled() const override { return control_.should_stop(); }
+    // SIGTERM stops the run at once unless the job checkpoints: then it runs on to its next
+    // chunk boundary (a hundredth of a simulated second at most), hands over a checkpoint there
+    // and stops, so the job goes back with no work lost. A drain that has not brought one within
+    // kDrainLimit stops anyway; the job then resumes from its last scheduled checkpoint.
+    bool cancelled() const override {
+        if (control_.cancel || control_.lost)
+            return true;
+        return control_.shutting_down() && !draining();
+    }
+    bool checkpoint_wanted() const override { return control_.shutting_down() && draining(); }
     std::span<const std::uint8_t> resume_checkpoint() const override {
         return control_.resume_checkpoint;
     }
@@ -50,16 +66,31 @@ public:
             control_.on_resumed({info.replicate, info.replicates_finished, info.simulated_s, 0.0});
     }
     void checkpoint(std::vector<std::uint8_t> bytes, const runner::CheckpointInfo& info) override {
+        if (control_.shutting_down())
+            drained_ = true; // this one holds the run's state at the stop (or a replicate's end)
         if (control_.on_checkpoint)
             control_.on_checkpoint(std::move(bytes), {info.replicate, info.replicates_finished,
                                                       info.simulated_s, info.save_wall_s});
     }
 
 private:
+    // Polled on the simulating thread only (cancelled() and checkpoint_wanted() are const for the
+    // runner, hence mutable).
+    bool draining() const {
+        if (drained_ || !control_.on_checkpoint)
+            return false;
+        const auto now = std::chrono::steady_clock::now();
+        if (!drain_started_)
+            drain_started_ = now;
+        return now - *drain_started_ < kDrainLimit;
+    }
+
     JobControl& control_;
     double offset_;
     double scale_;
     double last_ = 0.0;
+    mutable bool drained_ = false;
+    mutable std::optional<std::chrono::steady_clock::time_point> drain_started_;
 };
 
 bool retryable(ErrorCode code) {

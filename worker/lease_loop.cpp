@@ -35,6 +35,10 @@ constexpr milliseconds kDeliverPatience{120000};
 // A release that cannot be delivered this long is given up: the lease then lapses as it would
 // have for a killed worker.
 constexpr milliseconds kReleasePatience{3000};
+// A drained job's last checkpoint may take this long to go up before its job is handed back
+// (a cell wheel checkpoint of 0.5 MB took 0.4-0.5 s); with the run's drain (job_execution.cpp,
+// 20 s at most) and the release, within the deploy files' 60 s stop timeout.
+constexpr milliseconds kUploadFlushPatience{15000};
 
 struct HeldJob {
     std::string id;
@@ -122,6 +126,7 @@ public:
             backoff = milliseconds(100);
             run_batch();
         }
+        flush_uploads();
         release_held();
         {
             std::lock_guard lock(mutex_);
@@ -162,6 +167,7 @@ private:
     std::condition_variable upload_cv_;
     std::deque<Upload> uploads_;
     bool uploads_finished_ = false;
+    bool uploading_ = false; // an upload is on the wire (upload_mu_)
     std::mutex mutex_;
     std::condition_variable wake_;
     std::vector<std::shared_ptr<HeldJob>> held_;
@@ -231,7 +237,11 @@ private:
                 prepare_checkpoints(*job);
                 const auto t0 = Clock::now();
                 Execution result = execute_(job->document, *job->control);
-                drop_uploads(job->id); // the job is over: its last state is the result
+                // Stopped by SIGTERM, the run's last checkpoint still goes up (run() waits for it
+                // before handing the job back); otherwise the job is over and its last state is
+                // the result.
+                if (!(result.outcome == Outcome::stopped && job->control->shutting_down()))
+                    drop_uploads(job->id);
                 last_job_long_ = Clock::now() - t0 > milliseconds(500);
                 if (result.outcome == Outcome::stopped && job->control->shutting_down() &&
                     !job->control->cancel && !job->control->lost)
@@ -404,6 +414,18 @@ private:
                     " s");
     }
 
+    // Shutdown: the checkpoints still queued or in flight (a drained job's last one) go up before
+    // release_held() hands their jobs back, since the lease fences them and a released job's
+    // would be refused.
+    void flush_uploads() {
+        std::unique_lock lock(upload_mu_);
+        const bool flushed = upload_cv_.wait_for(lock, kUploadFlushPatience,
+                                                 [&] { return uploads_.empty() && !uploading_; });
+        if (!flushed)
+            log(o_, "checkpoint upload still running at shutdown; the job resumes from an "
+                    "earlier one");
+    }
+
     void drop_uploads(const std::string& job_id) {
         std::lock_guard lock(upload_mu_);
         for (auto it = uploads_.begin(); it != uploads_.end();)
@@ -418,9 +440,12 @@ private:
                 return; // finished and nothing left
             Upload u = std::move(uploads_.front());
             uploads_.pop_front();
+            uploading_ = true;
             lock.unlock();
             send_upload(u);
             lock.lock();
+            uploading_ = false;
+            upload_cv_.notify_all(); // flush_uploads() waits for the queue to empty
         }
     }
 
@@ -464,7 +489,8 @@ private:
             log(o_, "job " + u.job_id + ": checkpoint at t = " + fmt(u.point.simulated_s) +
                         " s of replicate " + std::to_string(u.point.replicate + 1) + ", " +
                         std::to_string(u.bytes.size()) + " bytes, saved in " +
-                        fmt(u.point.save_wall_s) + " s, uploaded in " + fmt(took) + " s");
+                        fmt(u.point.save_wall_s) + " s, uploaded in " + fmt(took) + " s" +
+                        (stop_ ? " (at shutdown)" : ""));
     }
 
     void heartbeat_loop() {

@@ -48,8 +48,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   cmake --build "$build" -j "$(nproc)" --target "${missing[@]}"
 fi
 
-seeds="$build/fuzz-seeds"
+# Seeds per invocation, so two runs over different targets can share the build (in parallel).
+seeds="$build/fuzz-seeds-$$"
 rm -rf "$seeds"
+trap 'rm -rf "$seeds"' EXIT
 /usr/bin/python3 "$root/tests/fuzz/make_seeds.py" "$seeds"
 mkdir -p "$build/fuzz-artifacts" "$build/fuzz-logs"
 # Leaks are crashes too; a report also goes to the sanitizer log dir when the caller set one.

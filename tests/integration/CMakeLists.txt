@@ -42,12 +42,13 @@ if(TARGET sowsim-server AND TARGET sowsim-worker AND TARGET sowsim)
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
     FAIL_REGULAR_EXPRESSION "^FAIL ")
   # Long DEM jobs survive a dead worker (issue 9 item 3): SIGKILL mid job, resume from the
-  # checkpoint, result and trace equal to an uninterrupted run's.
+  # checkpoint, result and trace equal to an uninterrupted run's; SIGTERM: a last checkpoint at
+  # the stop, the resume from it equal too; a resume at another --threads says so.
   add_test(NAME integration_checkpoint_resume
     COMMAND ${SOWSIM_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_resume_test.py)
   set_tests_properties(integration_checkpoint_resume PROPERTIES
     LABELS integration
-    TIMEOUT 240
+    TIMEOUT 480
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}"
     FAIL_REGULAR_EXPRESSION "^FAIL ")
 else()

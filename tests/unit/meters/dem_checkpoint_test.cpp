@@ -317,3 +317,31 @@ TEST(DemJobCheckpoint, ResumeAtAnotherThreadCountIsSaid) {
         << other_engine;
     EXPECT_NE(other_engine.find("not bit for bit"), std::string::npos) << other_engine;
 }
+
+TEST(DemJobCheckpoint, ResumedByAProcessOfAnotherThreadCountSaysSo) {
+    omp_set_num_threads(2);
+    Recorder asked;
+    asked.want_one_past = 0.7;
+    const auto written = run(disc_job(100.0), asked);
+    const Saved* off = nullptr;
+    for (const Saved& s : asked.saved)
+        if (s.wanted)
+            off = &s;
+    ASSERT_NE(off, nullptr);
+    omp_set_num_threads(1);
+    Recorder again;
+    again.resume = off->bytes;
+    const auto resumed = run(disc_job(100.0), again);
+    ASSERT_EQ(again.resumed_at.size(), 1u);
+    std::string note;
+    for (const auto& s : resumed.level_settings)
+        if (s.name == "resumed_at_other_thread_count")
+            note = s.text;
+    EXPECT_NE(note.find("replicate 2 resumed from a checkpoint written at 2 OpenMP threads by a "
+                        "process of 1"),
+              std::string::npos)
+        << "note: '" << note << "'";
+    // the disc's few hundred seeds run the engine on one thread at any process count
+    EXPECT_NE(note.find("bit-identical"), std::string::npos) << note;
+    expect_same_output(written, resumed);
+}

@@ -12,6 +12,7 @@
 #include "sowsim/geometry/mesh_generators.hpp"
 #include "sowsim/meters/dem_fall.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/scene/device_parts.hpp"
 #include "sowsim/scene/job.hpp"
 
 #include <algorithm>
@@ -156,26 +157,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     const bool self_comp = scene.device == scene::Device::horizontal_disc &&
                            comp.mode == analytic::CompensationMode::self;
 
-    const analytic::SeedPopulation* population = nullptr;
-    double drop_height_m = 0.0;
-    switch (scene.device) {
-    case scene::Device::cell_wheel:
-        population = &scene.analytic.cell_wheel.seeds;
-        drop_height_m = scene.analytic.cell_wheel.release.drop_height_m;
-        break;
-    case scene::Device::finger_spoon:
-        population = &scene.analytic.finger_spoon.seeds;
-        drop_height_m = scene.analytic.finger_spoon.release.drop_height_m;
-        break;
-    case scene::Device::horizontal_disc:
-        population = &scene.analytic.horizontal_disc.seeds;
-        drop_height_m = scene.analytic.horizontal_disc.release.drop_height_m;
-        break;
-    case scene::Device::pickup_finger:
-        population = &scene.analytic.pickup_finger.seeds;
-        drop_height_m = scene.analytic.pickup_finger.release.drop_height_m;
-        break;
-    }
+    const analytic::SeedPopulation* population = &scene::seed_population(scene);
+    const double drop_height_m = scene::release_params(scene).drop_height_m;
     RandomStream trng(seed, stream_id(replicate, Purpose::templates));
     const OneSphereRule sphere_rule = settings.one_sphere_rule.value_or(geo.one_sphere_rule);
     auto seeds_r = detail::make_seed_templates(

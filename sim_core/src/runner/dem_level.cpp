@@ -18,6 +18,7 @@
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
+#include "sowsim/scene/device_parts.hpp"
 #include "sowsim/metrics/fill.hpp"
 #include "sowsim/metrics/spacing.hpp"
 
@@ -39,20 +40,6 @@ constexpr std::uint64_t landing_purpose = 13;
 // spacings, 29 read-outs each) gave the same fill at x 0.2 and x 0.4: single 44.8 % [28.4,
 // 62.5], multiple 0 % [0, 11.7], empty 55.2 % [37.6, 71.6] (Wilson 95 %); 120 vs 183 s CPU.
 constexpr double k_fine_shear_modulus_scale = 0.2;
-
-const analytic::SeedPopulation& population_of(const analytic::DeviceScene& s) {
-    switch (s.device) {
-    case analytic::DeviceKind::cell_wheel:
-        return s.cell_wheel.seeds;
-    case analytic::DeviceKind::finger_spoon:
-        return s.finger_spoon.seeds;
-    case analytic::DeviceKind::horizontal_disc:
-        return s.horizontal_disc.seeds;
-    case analytic::DeviceKind::pickup_finger:
-        return s.pickup_finger.seeds;
-    }
-    return s.cell_wheel.seeds;
-}
 
 std::string num(double v) {
     char b[32];
@@ -103,7 +90,7 @@ Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
         }
     double r = 0.0, mass = 0.0;
     std::string cls;
-    for (const analytic::SeedClass& c : population_of(spec.scene.analytic).classes) {
+    for (const analytic::SeedClass& c : scene::seed_population(spec.scene).classes) {
         double sz[3] = {c.length_mm.mean * 1e-3, c.width_mm.mean * 1e-3,
                         c.thickness_mm.mean * 1e-3};
         std::sort(sz, sz + 3, [](double a, double b) { return a > b; });
@@ -138,20 +125,6 @@ Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
                 " N of part " + part + " (preload + stiffness x largest opening) they overlap " +
                 num(held_full * std::pow(out.scale, -2.0 / 3.0)) + " r at x " + num(out.scale);
     return out;
-}
-
-const analytic::ReleaseParams& release_of(const analytic::DeviceScene& s) {
-    switch (s.device) {
-    case analytic::DeviceKind::cell_wheel:
-        return s.cell_wheel.release;
-    case analytic::DeviceKind::finger_spoon:
-        return s.finger_spoon.release;
-    case analytic::DeviceKind::horizontal_disc:
-        return s.horizontal_disc.release;
-    case analytic::DeviceKind::pickup_finger:
-        return s.pickup_finger.release;
-    }
-    return s.cell_wheel.release;
 }
 
 meters::MeterRunSettings settings_for(scene::Fidelity level, const scene::JobSpec& spec,
@@ -206,7 +179,7 @@ Result<void> fill_output(const scene::JobSpec& spec, const meters::MeterRunRecor
                          const analytic::DerivedKinematics& kin, int replicate,
                          analytic::ReplicateOutput& out) {
     const analytic::DeviceScene& scene = spec.scene.analytic;
-    const analytic::ReleaseParams& rel = release_of(scene);
+    const analytic::ReleaseParams& rel = scene::release_params(spec.scene);
     const double v_m = kin.planter_speed_m_s;
     const double belt_z = rec.drop_point_m.z() - rel.drop_height_m;
     out = analytic::ReplicateOutput{};

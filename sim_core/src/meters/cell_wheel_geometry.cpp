@@ -55,6 +55,31 @@ Result<geometry::TriangleMesh> brush_mesh(const detail::CellWheelLayout& L, int 
     return mesh;
 }
 
+// Radial unit vector (world, in the x-z plane) of bristle-tip row k round the brush at t = 0.
+Vec3 tip_row_dir(const detail::CellWheelLayout& L, int k) {
+    const double a = 2.0 * pi * k / L.brush_tip_rows;
+    return Vec3(std::sin(a), 0.0, std::cos(a));
+}
+
+// Bristle-tip bar of row k over the cell band of wheel row `row`: a round bar across the axle
+// whose outer side lies on the nominal tip circle.
+Result<geometry::TriangleMesh> tip_bar_mesh(const detail::CellWheelLayout& L, int row, int k) {
+    geometry::CylinderMeshSpec spec;
+    const double rc = L.brush_radius_m - L.brush_tip_bar_radius_m;
+    spec.base_center = L.brush_axis_point + rc * tip_row_dir(L, k) +
+                       Vec3(0.0, L.row_centre_y_m(row) - L.cell_band_half_m, 0.0);
+    spec.axis_dir = Vec3::UnitY();
+    spec.radius_m = L.brush_tip_bar_radius_m;
+    spec.length_m = 2.0 * L.cell_band_half_m;
+    spec.segments = 12;
+    spec.axial_divisions = 1;
+    spec.cap_rings = 1;
+    auto mesh = geometry::make_cylinder_mesh(spec);
+    if (!mesh)
+        return Error{ErrorCode::internal, "bristle tip mesh: " + mesh.error().message, {}};
+    return mesh;
+}
+
 // Upstream and downstream walls and the two side plates of the seed box. One row: the plates
 // stand over the rim, their lower edge an arc hopper_gap above it; several rows: at the faces.
 Result<geometry::TriangleMesh> hopper_mesh(const detail::CellWheelLayout& L) {
@@ -151,6 +176,14 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             return tuft.error();
         brush.push_back(std::move(*tuft));
     }
+    std::vector<geometry::TriangleMesh> tips; // row-major: wheel row, then tip row
+    for (int r = 0; r < L.rows; ++r)
+        for (int k = 0; k < L.brush_tip_rows; ++k) {
+            auto bar = tip_bar_mesh(L, r, k);
+            if (!bar)
+                return bar.error();
+            tips.push_back(std::move(*bar));
+        }
     auto hopper = hopper_mesh(L);
     if (!hopper)
         return hopper.error();
@@ -177,6 +210,11 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         add_bounds(box, tuft);
         tri_brush += tuft.triangle_count();
     }
+    std::size_t tri_tips = 0;
+    for (const auto& bar : tips) {
+        add_bounds(box, bar);
+        tri_tips += bar.triangle_count();
+    }
     add_bounds(box, *hopper);
     std::size_t tri_guard = 0;
     for (const auto& seg : guard) {
@@ -200,6 +238,25 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         std::snprintf(name, sizeof name, "brush_%02d", k + 1);
         out.parts.push_back({name, PartRole::sprung, std::move(brush[static_cast<std::size_t>(k)]),
                              *brush_motion, wheel_material, b});
+    }
+    for (int j = 0; j < L.rows * L.brush_tip_rows; ++j) {
+        // turns with the brush and gives way towards its axle, along its own radius
+        SpringFollower tip;
+        tip.direction = -tip_row_dir(L, j % L.brush_tip_rows);
+        tip.direction_in_world = false;
+        tip.mass_kg = L.brush_tip_mass_kg;
+        tip.preload_n = L.brush_tip_preload_n;
+        tip.stiffness_n_m = L.brush_tip_stiffness_n_m;
+        tip.damping_n_s_m = L.brush_tip_damping_n_s_m;
+        tip.max_opening_m = L.brush_tip_max_opening_m;
+        char name[40];
+        if (L.rows == 1)
+            std::snprintf(name, sizeof name, "bristle_tips_%02d", j + 1);
+        else
+            std::snprintf(name, sizeof name, "bristle_tips_r%d_%02d", j / L.brush_tip_rows + 1,
+                          j % L.brush_tip_rows + 1);
+        out.parts.push_back({name, PartRole::sprung, std::move(tips[static_cast<std::size_t>(j)]),
+                             *brush_motion, wheel_material, tip});
     }
     out.parts.push_back({"hopper", PartRole::stationary, std::move(*hopper),
                          geometry::RigidMotion::stationary(), housing_material, std::nullopt});
@@ -256,7 +313,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     // layer top, so the empty hopper fills where the seeds belong (a seed dropped from above
     // the layer falls ~55 mm and meets a hull at ~1.1 m/s) and a top-up lands in the free space
     // at the top of the bed; counted over the layer. The box keeps clear of the upstream wall,
-    // the side plates and the brush (its largest x free of the brush over the box's heights).
+    // the side plates and the brush (its largest x free of the bristle tips' circle over the
+    // box's heights).
     const double src_lo = R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * mm;
     const double src_hi = L.layer_top_z_m + 2.0 * mm;
     double x_right = L.upstream_x_m;
@@ -264,7 +322,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         const double x = L.upstream_x_m + (L.nip_x_m - L.upstream_x_m) * i / 400.0;
         bool clear = x <= L.downstream_x_m;
         for (int k = 0; k <= 100 && clear; ++k)
-            clear = !L.inside_brush(x, src_lo + (src_hi - src_lo) * k / 100.0);
+            clear = !L.inside_tip_circle(x, src_lo + (src_hi - src_lo) * k / 100.0);
         if (!clear)
             break;
         x_right = x;
@@ -314,6 +372,13 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(L.brush_mass_kg * 1e3) + " g, " + num(L.brush_damping_n_s_m) +
             " N s/m; our figures, up to " + num(L.brush_max_opening_m / mm) +
             " mm): single bristles bending round a seed within a tuft are not modelled",
+        std::string("brush bristle tips: over the cell band the free tips reach ") +
+            num(L.brush_cut_m / mm) + " mm past the envelope (" + num(L.brush_tip_depth_m / mm) +
+            " mm into the cell mouth and slot at the contact) as " +
+            std::to_string(L.brush_tip_rows) + " round bars (" +
+            num(2.0 * L.brush_tip_bar_radius_m / mm) +
+            " mm thick) round the brush, each giving way towards the brush axle; the bent "
+            "bristles over the solid rim are the envelope",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
     };
@@ -330,6 +395,13 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(L.brush_damping_n_s_m) +
             " N s/m (not published: the preload holds back a seed the bed pushes, 230 times its "
             "weight; a second seed a cell drives into the brush lifts its tuft)",
+        "cell wheel bristle tips: " + std::to_string(L.brush_tip_rows) +
+            " rows (one cell width apart on the tip circle) of round bars " +
+            num(2.0 * L.brush_tip_bar_radius_m / mm) + " mm thick over the cell band, each " +
+            num(L.brush_tip_preload_n) + " N + " + num(L.brush_tip_stiffness_n_m) + " N/m, " +
+            num(L.brush_tip_mass_kg * 1e3) + " g, " + num(L.brush_tip_damping_n_s_m) +
+            " N s/m (not published: the tips sweep a second seed out of the slot and ride over "
+            "the seated one)",
         std::string("cell wheel brush and guard clearance ") + clearance +
             " mm above the rim when closed (not published: the largest seed seated in the cell, " +
             (options.spheres_per_seed > 1 ? std::string("lying flat, its thickness ")
@@ -385,6 +457,11 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"brush_mass_g", L.brush_mass_kg * 1e3});
     d.push_back({"brush_damping_n_s_m", L.brush_damping_n_s_m});
     d.push_back({"brush_max_opening_mm", L.brush_max_opening_m / mm});
+    d.push_back({"brush_tip_rows", double(L.brush_tip_rows)});
+    d.push_back({"brush_tip_depth_mm", L.brush_tip_depth_m / mm});
+    d.push_back({"brush_tip_bar_radius_mm", L.brush_tip_bar_radius_m / mm});
+    d.push_back({"brush_tip_preload_n", L.brush_tip_preload_n});
+    d.push_back({"brush_tip_max_opening_mm", L.brush_tip_max_opening_m / mm});
     d.push_back({"guard_lip_rise_mm", L.guard_lip_rise_m / mm});
     d.push_back({"guard_segments", double(L.guard_segments)});
     d.push_back({"guard_preload_n", L.guard_preload_n});
@@ -419,7 +496,9 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"triangles_brush", double(tri_brush)});
     d.push_back({"triangles_hopper", double(tri_hopper)});
     d.push_back({"triangles_guard", double(tri_guard)});
-    d.push_back({"triangles_total", double(tri_wheel + tri_brush + tri_hopper + tri_guard)});
+    d.push_back({"triangles_brush_tips", double(tri_tips)});
+    d.push_back(
+        {"triangles_total", double(tri_wheel + tri_brush + tri_tips + tri_hopper + tri_guard)});
     return out;
 }
 

@@ -52,6 +52,23 @@ constexpr double brush_preload_n = 0.1;
 constexpr double brush_stiffness_n_m = 10.0;
 constexpr double brush_mass_kg = 0.001;
 constexpr double brush_damping_n_s_m = 0.1;
+// Bristle tips (our figures; the study gives only the 2..3 mm cut). Where the rim is solid the
+// bristles lie bent on it, which the envelope above stands for; over an opening (cell mouth,
+// guide slot) their free tips spring down into it by the cut and sweep it at the brush speed.
+// The envelope cannot do that: kept clear of the rim for the seated seed, it meets a second seed
+// in the slot only on its top and presses it down onto the seated one (dem_coarse probe: the
+// extra seed of a double read-out lay in the slot, its centre at the rim, and rode to the drop).
+// Tip bars: round (radius 1 mm, a bundle's bent-over end), so a head-on push on a seed the cell
+// holds has a share along the bar's slide and the bar rides over it rather than jamming; rows
+// one cell width apart along the tip circle, so each cell passes under several rows while they
+// reach into it. Preload 0.03 N: 70 seed weights, ten times what the bed presses on one bar
+// (~110 Pa over ~20 mm^2), so the bed does not hold the tips open; 5 N/m; 0.2 g (the tips that
+// move); damping 0.03 N s/m, about half of critical.
+constexpr double brush_tip_bar_radius_mm = 1.0;
+constexpr double brush_tip_preload_n = 0.03;
+constexpr double brush_tip_stiffness_n_m = 5.0;
+constexpr double brush_tip_mass_kg = 0.0002;
+constexpr double brush_tip_damping_n_s_m = 0.03;
 
 const std::string geo = "/scene/geometry/";
 
@@ -78,6 +95,11 @@ double CellWheelLayout::cell_phi_rad(int k) const {
 
 double CellWheelLayout::row_centre_y_m(int r) const {
     return -0.5 * wheel_width_m + (r + 0.5) * row_width_m;
+}
+
+bool CellWheelLayout::inside_tip_circle(double x, double z) const {
+    const double bx = x - brush_axis_point.x(), bz = z - brush_axis_point.z();
+    return bx * bx + bz * bz < brush_radius_m * brush_radius_m;
 }
 
 bool CellWheelLayout::inside_brush(double x, double z) const {
@@ -317,13 +339,25 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     L.brush_mass_kg = brush_mass_kg;
     L.brush_damping_n_s_m = brush_damping_n_s_m;
     L.brush_max_opening_m = L.carried_height_m + 1.0 * mm - L.rim_clearance_m;
+    // Bristle tips over the cell band: free, they reach the nominal brush radius, brush_cut
+    // beyond the envelope, so rim_clearance - cut below the rim at the contact; they give way
+    // back to the envelope (and a bar radius more, so a tip over a seed riding on the rim is
+    // not the last thing holding it down).
+    L.brush_tip_rows = static_cast<int>(std::ceil(2.0 * pi * L.brush_radius_m / B - 1e-9));
+    L.brush_tip_bar_radius_m = brush_tip_bar_radius_mm * mm;
+    L.brush_tip_depth_m = L.brush_cut_m - L.rim_clearance_m;
+    L.brush_tip_preload_n = brush_tip_preload_n;
+    L.brush_tip_stiffness_n_m = brush_tip_stiffness_n_m;
+    L.brush_tip_mass_kg = brush_tip_mass_kg;
+    L.brush_tip_damping_n_s_m = brush_tip_damping_n_s_m;
+    L.brush_tip_max_opening_m = L.brush_cut_m + L.brush_tip_bar_radius_m;
 
-    // Readout: the first angle past the brush where its envelope is a seed length off the rim
-    // (nothing the brush still touches can be inside a pocket's capture radius there).
+    // Readout: the first angle past the brush where the bristle tips are a seed length off the
+    // rim (nothing the brush still touches can be inside a pocket's capture radius there).
     const geometry::Vec3 axis = L.brush_axis_point;
     auto gap = [&](double phi) {
         const geometry::Vec3 rim(R * std::sin(phi), 0.0, R * std::cos(phi));
-        return (rim - axis).norm() - L.brush_contact_radius_m;
+        return (rim - axis).norm() - L.brush_radius_m;
     };
     double lo = L.phi_brush_rad, hi = L.phi_brush_rad + 0.5 * pi;
     if (gap(hi) < L.seed_length_m) {

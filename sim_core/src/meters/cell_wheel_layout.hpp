@@ -31,6 +31,11 @@
 //   through the brush axle against a spring (our figures, in cell_wheel_layout.cpp), so a seed
 //   riding on a seated one or on a hull is swept back by the turning surface under a bounded
 //   force instead of being pinched against a rigid nip, and lifts only the bristles over it;
+// - bristle tips: over an opening the bristles are not held bent by the rim, so their free tips
+//   reach the nominal radius r_b, cut - c below the rim at the contact, into the cell mouth and
+//   the guide slot; over each row's cell band (where the openings are) they are rows of round
+//   bars on the tip circle, turning with the brush, each giving way towards the brush axle
+//   against its own spring, one cell width apart along the tip circle;
 // - guard plate c above the rim from the brush contact to half a cell opening before the drop
 //   point, over the row's cell band only (a seed a hull carries past the brush falls off the
 //   side), in sprung segments of <= 15 deg, each lifting along its mid radius, with a 45 deg
@@ -98,7 +103,7 @@ struct CellWheelLayout {
     double fill_angle_rad = 0.0;
     double phi_ref_rad = 0.0;     // fill start (upstream hopper wall), = -fill / 2
     double phi_brush_rad = 0.0;   // brush contact = fill end, = +fill / 2
-    double phi_readout_rad = 0.0; // the brush envelope a seed length off the rim
+    double phi_readout_rad = 0.0; // the bristle tips a seed length off the rim
     double phi_release_rad = 0.0; // the drop point (wheel bottom), pi
     double phi_guard_end_rad = 0.0;
 
@@ -119,13 +124,24 @@ struct CellWheelLayout {
     double brush_tuft_width_m = 0.0;
     double brush_preload_n = 0.0, brush_stiffness_n_m = 0.0, brush_mass_kg = 0.0;
     double brush_damping_n_s_m = 0.0, brush_max_opening_m = 0.0;
+    // Bristle tips (cell_wheel_layout.cpp, "Bristle tips"): over each row's cell band the tips
+    // reach the nominal brush radius, brush_cut below the envelope, as round bars across the
+    // band (radius brush_tip_bar_radius_m), brush_tip_rows of them round the brush, each sliding
+    // towards the brush axle against its own spring (the figures below are one bar's).
+    int brush_tip_rows = 0;
+    double brush_tip_bar_radius_m = 0.0;
+    double brush_tip_depth_m = 0.0; // how far below the rim the free tips reach at the contact
+    double brush_tip_preload_n = 0.0, brush_tip_stiffness_n_m = 0.0, brush_tip_mass_kg = 0.0;
+    double brush_tip_damping_n_s_m = 0.0, brush_tip_max_opening_m = 0.0;
     // guard plate: sprung segments, each radial at its middle
     int guard_segments = 0;
     double guard_lip_rad = 0.0, guard_lip_rise_m = 0.0;
     double guard_preload_n = 0.0, guard_stiffness_n_m = 0.0, guard_mass_kg = 0.0;
     double guard_max_opening_m = 0.0;
-    // Whether (x, z) lies inside the closed brush envelope.
+    // Whether (x, z) lies inside the closed brush envelope, or inside the circle its free bristle
+    // tips sweep (where no seed may be inserted).
     bool inside_brush(double x, double z) const;
+    bool inside_tip_circle(double x, double z) const;
 
     // housing
     double rim_clearance_m = 0.0; // brush envelope and guard shell above the rim

@@ -28,3 +28,9 @@ target_link_libraries(sowsim_probe_finger_spoon PRIVATE sowsim::runner sowsim::m
                       nlohmann_json::nlohmann_json sowsim::options)
 target_compile_definitions(sowsim_probe_finger_spoon PRIVATE
                            SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Cell-wheel diagnosis (where the seeds of each read-out lie in the cell's rim coordinates): not
+# a test.
+add_executable(sowsim_probe_cell_wheel cell_wheel_probe.cpp)
+target_link_libraries(sowsim_probe_cell_wheel PRIVATE sowsim::runner sowsim::meters sowsim::scene
+                      sowsim_bench_examples sowsim::options)

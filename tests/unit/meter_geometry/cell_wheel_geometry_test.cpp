@@ -177,7 +177,8 @@ TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     const MeterGeometry g = build();
     // wheel, the brush in 12 tufts (52 mm / 4.7 mm seed width, rounded up), hopper and the guard
     // plate in 10 sprung segments of 14.6 deg (30 .. 176 deg).
-    ASSERT_EQ(g.parts.size(), 24u);
+    // Over the cell band, 41 rows of bristle tips (2 pi 40 mm / 6.2 mm).
+    ASSERT_EQ(g.parts.size(), 24u + 41u);
     EXPECT_NEAR(dim(g, "guard_segments"), 10.0, 0.0);
     EXPECT_NEAR(dim(g, "brush_tufts"), 12.0, 0.0);
     EXPECT_NEAR(dim(g, "brush_tuft_width_mm"), 52.0 / 12, 1e-12);
@@ -785,10 +786,11 @@ Result<TurningScene> turning_scene(const MeterGeometry& g, const std::set<std::s
         return sim.error();
     for (const MeterPart& p : g.parts) {
         // "guard" selects every sprung guard segment (guard_01, guard_02, ...), "brush" every
-        // brush tuft (brush_01, ...).
+        // brush tuft (brush_01, ...), "bristle_tips" every tip bar (bristle_tips_01, ...).
         const bool guard = parts.count("guard") && p.name.rfind("guard_", 0) == 0;
         const bool brush = parts.count("brush") && p.name.rfind("brush_", 0) == 0;
-        if (!parts.count(p.name) && !guard && !brush)
+        const bool tips = parts.count("bristle_tips") && p.name.rfind("bristle_tips_", 0) == 0;
+        if (!parts.count(p.name) && !guard && !brush && !tips)
             continue;
         dem::WallOptions wo;
         wo.name = p.name;
@@ -964,6 +966,48 @@ TEST(CellWheelGeometry, SeatedSpheresLieBelowTheRimUnderTheClosedBrush) {
     EXPECT_NEAR(proud[1], 2 * largest - floor_depth(g), 0.05 * mm);
     EXPECT_NEAR(proud[1], (3.6 - 3.8) * mm, 0.05 * mm); // the study's margin under the rim
     EXPECT_NEAR(clearance - proud[1], 0.7 * mm, 0.05 * mm);
+}
+
+
+// The bristle tips reach past the envelope by the study's cut over the cell band only, each row a
+// round bar on the tip circle that turns with the brush and gives way towards its axle; at the
+// contact a free tip is cut - clearance (2 mm) below the rim, inside the cell mouth and slot.
+TEST(CellWheelGeometry, BristleTipsReachIntoTheCellMouthOverTheCellBand) {
+    const MeterGeometry g = build();
+    std::vector<const MeterPart*> tips;
+    for (const MeterPart& p : g.parts)
+        if (p.name.rfind("bristle_tips_", 0) == 0)
+            tips.push_back(&p);
+    ASSERT_EQ(tips.size(), 41u);
+    EXPECT_NEAR(dim(g, "brush_tip_rows"), 41.0, 0.0);
+    EXPECT_NEAR(dim(g, "brush_tip_depth_mm"), 2.5 - 0.5, 1e-12);
+    const double axis = dim(g, "brush_axis_distance_mm") * mm;
+    const Vec3 radial(std::sin(pi / 6), 0, std::cos(pi / 6)); // fill end, 60 deg opening
+    const Vec3 centre = axis * radial;
+    double nearest = 1.0;
+    for (const MeterPart* t : tips) {
+        ASSERT_TRUE(t->spring.has_value()) << t->name;
+        EXPECT_EQ(t->role, PartRole::sprung);
+        EXPECT_FALSE(t->spring->direction_in_world);
+        EXPECT_NEAR(t->spring->preload_n, 0.03, 1e-12);
+        EXPECT_NEAR(t->spring->max_opening_m, 3.5 * mm, 1e-12);
+        EXPECT_NEAR(t->motion.angular_velocity(0).y(),
+                    part(g, "brush_01").motion.angular_velocity(0).y(), 0.0);
+        // the bar's outer side on the 40 mm tip circle; it slides towards the brush axle
+        const auto b = t->mesh.bounds();
+        const Vec3 mid = 0.5 * (b.lo + b.hi);
+        const Vec3 out = Vec3(mid.x() - centre.x(), 0, mid.z() - centre.z());
+        EXPECT_NEAR(out.norm(), 39.0 * mm, 0.02 * mm) << t->name;
+        EXPECT_NEAR(t->spring->direction.dot(out.normalized()), -1.0, 1e-9) << t->name;
+        // across the cell band only
+        EXPECT_NEAR(b.lo.y(), -(3.6 + 1.0) * mm, 1e-9);
+        EXPECT_NEAR(b.hi.y(), (3.6 + 1.0) * mm, 1e-9);
+        for (const Vec3& v : t->mesh.vertices())
+            nearest = std::min(nearest, radius_xz(v));
+    }
+    // the lowest tip (the bar nearest the contact line) dips below the rim, not past the cut
+    EXPECT_LT(nearest, 0.06 - 1.9 * mm);
+    EXPECT_GT(nearest, 0.06 - 2.0 * mm - 1e-9);
 }
 
 } // namespace

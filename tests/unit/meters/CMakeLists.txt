@@ -56,3 +56,11 @@ sowsim_add_gtest(NAME test_meters_dem_fall
   SOURCES dem_fall_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene sowsim::analytic sowsim::dem OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 240)
+
+# the cell wheel's dem_fine job (multi-sphere clumps; minutes of CPU): bench label.
+sowsim_add_gtest(NAME test_meters_dem_cell_wheel_fine_job
+  SOURCES dem_cell_wheel_job_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
+  LABELS bench TIMEOUT 1800)
+target_compile_definitions(test_meters_dem_cell_wheel_fine_job PRIVATE
+  SOWSIM_CELL_WHEEL_FINE=1)

@@ -8,7 +8,9 @@
 //   layer at the study's lowest height (30 mm; 53.92 in the example), which halves the seeds
 //   the hopper keeps, and 20 spacings;
 // - test_meters_dem_cell_wheel_bench (bench, SOWSIM_CELL_WHEEL_EXAMPLE_LAYER): the example's
-//   layer, 20 spacings.
+//   layer, 20 spacings;
+// - test_meters_dem_cell_wheel_fine_job (bench, SOWSIM_CELL_WHEEL_FINE): dem_fine (multi-sphere
+//   clumps), the 30 mm layer, 10 spacings, one run (minutes of CPU).
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -26,14 +28,26 @@
 
 namespace {
 
-#ifdef SOWSIM_CELL_WHEEL_EXAMPLE_LAYER
+#if defined(SOWSIM_CELL_WHEEL_FINE)
+#define CELL_WHEEL_JOB_TEST FineJobFillsReleasesAndConserves
+constexpr double layer_mm = 30.0;
+constexpr const char* level = "dem_fine";
+constexpr int spacings = 10;
+constexpr bool repeat = false; // a second run would double minutes of CPU for a property the
+                               // dem_coarse variants and the engine's tests already check
+#elif defined(SOWSIM_CELL_WHEEL_EXAMPLE_LAYER)
 #define CELL_WHEEL_JOB_TEST ExampleLayerFillsReleasesConservesAndRepeats
 constexpr double layer_mm = 0.0; // the example's
+constexpr const char* level = "dem_coarse";
+constexpr int spacings = 20;
+constexpr bool repeat = true;
 #else
 #define CELL_WHEEL_JOB_TEST BoundedJobFillsReleasesConservesAndRepeats
 constexpr double layer_mm = 30.0;
-#endif
+constexpr const char* level = "dem_coarse";
 constexpr int spacings = 20;
+constexpr bool repeat = true;
+#endif
 
 std::string cell_wheel_job() {
     std::ifstream in(std::filesystem::path(SOWSIM_SOURCE_DIR) / "schemas" / "examples" /
@@ -41,7 +55,7 @@ std::string cell_wheel_job() {
     std::stringstream ss;
     ss << in.rdbuf();
     auto doc = nlohmann::json::parse(ss.str());
-    doc["fidelity"] = "dem_coarse";
+    doc["fidelity"] = level;
     doc["replicates"] = 1;
     doc["scene"]["sample"]["spacings_per_replicate"] = spacings;
     if (layer_mm > 0.0)
@@ -76,10 +90,10 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
     ASSERT_TRUE(rep.dem.has_value());
     const auto& d = *rep.dem;
     std::printf(
-        "cell wheel dem_coarse (layer %s mm): inserted %lld released %lld (counted %lld) removed "
+        "cell wheel %s (layer %s mm): inserted %lld released %lld (counted %lld) removed "
         "%lld (crushed %lld) in box %lld, max particles %lld, %.2f s simulated, %lld steps, "
         "%.1f s cpu, %.1f s wall\n",
-        layer_mm > 0.0 ? std::to_string(layer_mm).c_str() : "53.92",
+        level, layer_mm > 0.0 ? std::to_string(layer_mm).c_str() : "53.92",
         static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),
         static_cast<long long>(d.seeds_released_counted), static_cast<long long>(d.seeds_removed),
         static_cast<long long>(d.seeds_crushed), static_cast<long long>(d.seeds_in_box_at_end),
@@ -119,14 +133,17 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
                 std::printf(" %s", v.c_str());
         std::printf("\n");
     }
-    // The releases come from the cells: seeds resting on the rim web between the cells no longer
-    // ride past the brush and under the guard (30 mm layer: 59 % attributed before the seated
-    // sphere was kept below the rim, 93 % after). Under the example's 53.9 mm layer the deeper
-    // bed still presses more rim seeds past the brush (19 of 27, 70 %, at feb4aa8): a known gap
-    // of the one-sphere seed (issue 7), guarded here against getting worse, not called fixed.
-    const double least_attributed = layer_mm > 0.0 ? 0.8 : 0.65;
-    EXPECT_GE(from_pocket, least_attributed * (from_pocket + from_none));
-    EXPECT_GE(d.seeds_released_counted, 20);
+    // The brush clears the cells (the mechanism of the bristle tips, cell_wheel_layout.cpp): a
+    // second seed wedged in the cell mouth beside the seated one, its centre at the rim, met
+    // only the envelope's underside, which pressed it back against the trailing edge at its
+    // centre height and lifted over it. Before the tips (example layer, 20 spacings,
+    // sowsim_probe_cell_wheel): 12 of 18 counted read-outs multiple, 16 of 21 counted releases
+    // from a read pocket (76 %); with them 0 of 28 and 21 of 21. The study's bench fill test:
+    // single 93.67 %, missing 2.50 % (so multiple <= 3.83 %); 10 % leaves room for the spread of
+    // 20 read-outs (one multiple is 5 %).
+    EXPECT_LE(rep.output.fill.multiple_fill_pct, 10.0);
+    EXPECT_GE(from_pocket, 0.9 * (from_pocket + from_none));
+    EXPECT_GE(d.seeds_released_counted, spacings);
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
     EXPECT_EQ(rep.output.spacings_m.size(), std::size_t(spacings));
     EXPECT_FALSE(rep.output.fill_counts.empty());
@@ -145,6 +162,8 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
     EXPECT_TRUE(brush_assumed) << "the brush spring is named as an assumption";
     EXPECT_FALSE(setting(a, "threads").empty());
 
+    if (!repeat)
+        return;
     // Bit-identical at the same (fixed, one) thread count.
     const auto b = run(doc);
     ASSERT_EQ(b.replicate_results.size(), 1u);

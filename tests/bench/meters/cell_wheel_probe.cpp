@@ -1,0 +1,194 @@
+// Diagnosis of the cell wheel's fill at a DEM level (not a test: nothing is asserted). Runs the
+// example scene (one replicate, as sowsim_bench_meters does) with particle frames and, at every
+// pocket read-out, prints each seed near the pocket in the cell's rim coordinates: u along the rim
+// from the cell centre (positive in the direction of motion, the guide-slot side), y along the
+// axle from the row centre, the depth of the seed's centre below the rim and its radius, and where
+// it lies (storage, slot, over the mouth, on the rim). A summary counts where the extra seeds of
+// the multiple read-outs sit.
+//   sowsim_probe_cell_wheel LEVEL SPACINGS [SEED [DEM [SCENE [FRAME_EVERY_S]]]]
+// DEM is the job's "dem" block (JSON, "{}" for none), SCENE a JSON merge patch onto "scene".
+#include "bench_examples.hpp"
+
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/meter_run.hpp"
+#include "sowsim/runner/runner.hpp"
+#include "sowsim/scene/job.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+using json = nlohmann::json;
+constexpr double kPi = 3.14159265358979323846;
+
+double dimension(const sowsim::meters::MeterGeometry& g, const std::string& name) {
+    for (const auto& [k, v] : g.dimensions)
+        if (k == name)
+            return v;
+    return std::nan("");
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr,
+                     "usage: %s LEVEL SPACINGS [SEED [DEM [SCENE [FRAME_EVERY_S]]]]\n", argv[0]);
+        return 2;
+    }
+    auto doc = sowsim::bench::example_job("cell_wheel");
+    if (!doc)
+        return 1;
+    json& j = *doc;
+    j["fidelity"] = argv[1];
+    j["replicates"] = 1;
+    j["scene"]["sample"]["spacings_per_replicate"] = std::atoi(argv[2]);
+    if (argc > 3)
+        j["seed"] = std::stoull(argv[3]);
+    if (argc > 4 && std::string(argv[4]) != "{}")
+        j["dem"] = json::parse(argv[4]);
+    if (argc > 5 && std::string(argv[5]) != "{}")
+        j["scene"].merge_patch(json::parse(argv[5]));
+    const double frame_every_s = argc > 6 ? std::atof(argv[6]) : 0.004;
+    auto spec = sowsim::scene::parse_job_document(j.dump());
+    if (!spec.ok()) {
+        std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+        return 1;
+    }
+    auto settings = sowsim::runner::dem_run_settings(*spec);
+    if (!settings.ok()) {
+        std::fprintf(stderr, "settings: %s\n", settings.error().message.c_str());
+        return 1;
+    }
+    auto geo = sowsim::meters::build_geometry(
+        spec->scene, sowsim::meters::GeometryOptions{settings->spheres_per_seed});
+    if (!geo.ok()) {
+        std::fprintf(stderr, "geometry: %s\n", geo.error().message.c_str());
+        return 1;
+    }
+    const double mm = 1e-3;
+    const double R = dimension(*geo, "wheel_radius_mm") * mm;
+    const double half_b = 0.5 * spec->scene.analytic.cell_wheel.geometry.cell_width_mm * mm;
+    const double half_a = 0.5 * spec->scene.analytic.cell_wheel.geometry.cell_length_mm * mm;
+    const double slot_end = half_b + dimension(*geo, "guide_slot_length_mm") * mm;
+    for (const char* k : {"cell_floor_depth_mm", "rim_clearance_mm", "pocket_centre_depth_mm",
+                          "pocket_capture_radius_mm", "readout_angle_deg", "fill_angle_deg",
+                          "guide_slot_length_mm", "largest_seed_sphere_mm", "brush_tufts"})
+        std::printf("dim %s = %g\n", k, dimension(*geo, k));
+
+    // A first run without frames gives dt; frames every frame_every_s of simulated time.
+    sowsim::meters::MeterRunSettings s = *settings;
+    {
+        sowsim::meters::MeterRunSettings dry = s;
+        dry.max_simulated_s = 1e-3;
+        auto r = sowsim::meters::run_meter(spec->scene, dry, spec->seed, 0);
+        if (!r.ok()) {
+            std::fprintf(stderr, "run: %s\n", r.error().message.c_str());
+            return 1;
+        }
+        s.snapshot_every_steps =
+            std::max<std::int64_t>(1, std::llround(frame_every_s / r->dt_s));
+        std::printf("dt %.4g s, frames every %lld steps\n", r->dt_s,
+                    static_cast<long long>(s.snapshot_every_steps));
+    }
+    auto run = sowsim::meters::run_meter(spec->scene, s, spec->seed, 0);
+    if (!run.ok()) {
+        std::fprintf(stderr, "run: %s\n", run.error().message.c_str());
+        return 1;
+    }
+    const auto& rec = *run;
+    std::printf("inserted %lld released %lld (counted %lld) removed %lld in box %lld, %.2f s "
+                "simulated, %.1f s cpu\n",
+                static_cast<long long>(rec.seeds_inserted),
+                static_cast<long long>(rec.seeds_released),
+                static_cast<long long>(rec.seeds_released_counted),
+                static_cast<long long>(rec.seeds_removed),
+                static_cast<long long>(rec.seeds_in_box_at_end), rec.simulated_s, rec.cpu_s);
+
+    std::map<std::string, int> where_extra, where_single;
+    int counted = 0, multiples = 0, empties = 0;
+    for (const auto& rd : rec.readings) {
+        if (!rd.counted)
+            continue;
+        ++counted;
+        multiples += rd.seeds > 1;
+        empties += rd.seeds == 0;
+        // the frame nearest the read-out
+        const sowsim::meters::ParticleFrame* best = nullptr;
+        for (const auto& f : rec.frames)
+            if (!best || std::fabs(f.time_s - rd.time_s) < std::fabs(best->time_s - rd.time_s))
+                best = &f;
+        if (!best)
+            continue;
+        const auto& pk = geo->pockets[static_cast<std::size_t>(rd.pocket)];
+        const auto& wheel_pose = best->parts.at(static_cast<std::size_t>(geo->rotor_part));
+        const sowsim::meters::Vec3 c = wheel_pose.rotation * pk.centre_m + wheel_pose.translation_m;
+        const double phi_c = std::atan2(c.x(), c.z());
+        struct Near {
+            double u, y, depth, r, dist;
+        };
+        std::vector<Near> near;
+        for (std::size_t i = 0; i < best->x.size(); ++i) {
+            const sowsim::meters::Vec3 p(best->x[i], best->y[i], best->z[i]);
+            if ((p - c).norm() > 9.0 * mm)
+                continue;
+            double dphi = std::atan2(p.x(), p.z()) - phi_c;
+            dphi = std::remainder(dphi, 2.0 * kPi);
+            const double rho = std::hypot(p.x(), p.z());
+            near.push_back({R * dphi, p.y() - c.y(), R - rho, best->radius_m[i], (p - c).norm()});
+        }
+        std::sort(near.begin(), near.end(),
+                  [](const Near& a, const Near& b) { return a.depth > b.depth; });
+        std::printf("read t %.3f (frame %+.1f ms) pocket %d seeds %d:", rd.time_s,
+                    1e3 * (best->time_s - rd.time_s), rd.pocket, rd.seeds);
+        int k = 0;
+        for (const auto& n : near) {
+            const bool in = n.dist <= pk.capture_radius_m;
+            std::string where;
+            if (n.depth > 0.0 && std::fabs(n.u) <= half_b && std::fabs(n.y) <= half_a)
+                where = n.depth - n.r > 0.0 ? "storage" : "mouth";
+            else if (n.depth > -n.r && n.u > half_b && n.u <= slot_end + n.r &&
+                     std::fabs(n.y) <= half_a)
+                where = "slot";
+            else
+                where = "rim";
+            std::printf(" [%s%s u %+.2f y %+.2f depth %+.2f r %.2f]", in ? "IN " : "", where.c_str(),
+                        n.u / mm, n.y / mm, n.depth / mm, n.r / mm);
+            if (in) {
+                if (rd.seeds == 1)
+                    ++where_single[where];
+                else if (k++ > 0)
+                    ++where_extra[where];
+            }
+        }
+        std::printf("\n");
+    }
+    std::printf("counted read-outs %d: multiple %d, empty %d\n", counted, multiples, empties);
+    std::printf("single seeds lie:");
+    for (const auto& [k, v] : where_single)
+        std::printf(" %s %d", k.c_str(), v);
+    std::printf("\nextra seeds (beyond the deepest) of multiples lie:");
+    for (const auto& [k, v] : where_extra)
+        std::printf(" %s %d", k.c_str(), v);
+    std::printf("\n");
+    int from_pocket = 0, from_none = 0;
+    for (const auto& ev : rec.events)
+        if (ev.kind == sowsim::meters::SeedEventKind::released && ev.counted)
+            (ev.pocket >= 0 ? from_pocket : from_none) += 1;
+    std::printf("counted releases: %d from a pocket read at the read-out, %d from none (%.0f %% "
+                "attributed)\n",
+                from_pocket, from_none,
+                100.0 * from_pocket / std::max(1, from_pocket + from_none));
+    for (const auto& [k, v] : rec.settings)
+        if (k.rfind("max_opening_mm_", 0) == 0)
+            std::printf("%s = %s\n", k.c_str(), v.c_str());
+    return 0;
+}

@@ -3,7 +3,7 @@
 // the seeds are (plate angle x radius band), what every pocket held at the read-out, and the
 // events. Used to see where seeds jam, which zones the spoons paddle them through and whether
 // the spoons fill.
-//   sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [ONE_SPHERE_RULE]]]
+//   sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [ONE_SPHERE_RULE [JOB_JSON]]]]
 // ONE_SPHERE_RULE (volume_equivalent | arithmetic_mean_diameter) overrides the builder's rule.
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
@@ -35,11 +35,15 @@ double dim(const sowsim::meters::MeterGeometry& g, const std::string& name) {
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [RULE]]]\n");
+        std::fprintf(stderr,
+                     "usage: sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [RULE [JOB]]]]\n");
         return 2;
     }
     const double sim_s = std::atof(argv[1]);
-    std::ifstream in(std::string(SOWSIM_SOURCE_DIR) + "/schemas/examples/finger_spoon_maize.json");
+    // A sixth argument names another job document (a single class, another operating point).
+    std::ifstream in(argc > 5 ? std::string(argv[5])
+                              : std::string(SOWSIM_SOURCE_DIR) +
+                                    "/schemas/examples/finger_spoon_maize.json");
     std::stringstream text;
     text << in.rdbuf();
     nlohmann::json doc = nlohmann::json::parse(text.str());

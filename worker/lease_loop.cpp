@@ -39,12 +39,21 @@ constexpr milliseconds kReleasePatience{3000};
 // (a cell wheel checkpoint of 0.5 MB took 0.4-0.5 s); with the run's drain (job_execution.cpp,
 // 20 s at most) and the release, within the deploy files' 60 s stop timeout.
 constexpr milliseconds kUploadFlushPatience{15000};
+// Results of short jobs go up together (POST /v1/workers/complete-batch: one request, one
+// transaction): up to this many, held no longer than kMaxCompleteHold after the first finished,
+// and never past the end of the leased batch or a job that ran long.
+constexpr std::size_t kMaxCompleteBatch = 16;
+constexpr milliseconds kMaxCompleteHold{20};
 
 struct HeldJob {
     std::string id;
     int attempt = 0;
     std::string lease_token; // fences heartbeats, complete and fail to this lease
     std::string document;
+    bool checkpoints = false; // a DEM level that asks for checkpoints (wants_checkpoints)
+    // An analytic job without a debug sleep: milliseconds, so results of those before it may
+    // wait for it and go up together.
+    bool quick = false;
     milliseconds beat_interval{kMaxBeatInterval};
     Clock::time_point next_beat;
     std::shared_ptr<JobControl> control = std::make_shared<JobControl>();
@@ -73,15 +82,19 @@ std::optional<double> seconds_until(const std::string& rfc3339) {
 // Whether a job document asks for checkpoints: a DEM level whose dem.checkpoint_every_s is not 0
 // (absent means the runner's default, 10 simulated s). A document the worker cannot read asks for
 // none; the run then fails on it the usual way.
-bool wants_checkpoints(const std::string& document) {
-    const auto doc = json::parse(document, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object() ||
+bool wants_checkpoints(const json& doc) {
+    if (!doc.is_object() ||
         doc.value("fidelity", std::string()) == "analytic")
         return false;
     if (doc.contains("dem") && doc["dem"].is_object() && doc["dem"].contains("checkpoint_every_s"))
         return !(doc["dem"]["checkpoint_every_s"].is_number() &&
                  doc["dem"]["checkpoint_every_s"].get<double>() == 0.0);
     return true;
+}
+
+bool is_quick(const json& doc) {
+    return doc.is_object() && doc.value("fidelity", std::string()) == "analytic" &&
+           !doc.contains("debug");
 }
 
 std::string fmt(double v) {
@@ -176,6 +189,16 @@ private:
     // Batches pay off for millisecond jobs; a worker busy with long jobs leases one at a time so
     // it does not sit on jobs another worker could start.
     bool last_job_long_ = false;
+    // Succeeded jobs whose results wait to go up in one complete-batch request (main thread).
+    struct Finished {
+        std::string id;
+        int attempt = 0;
+        std::string lease_token;
+        std::string result_json;
+        std::string trace;
+    };
+    std::vector<Finished> finished_jobs_;
+    Clock::time_point first_finished_at_;
 
     // Leases a batch into held_; false on a transport or server error (caller backs off).
     bool lease() {
@@ -207,7 +230,16 @@ private:
             job->lease_token = j.value("lease_token", std::string());
             // The document may arrive as an object or as its JSON text.
             const auto& d = j.contains("document") ? j["document"] : json();
-            job->document = d.is_string() ? d.get<std::string>() : d.dump();
+            if (d.is_string()) {
+                job->document = d.get<std::string>();
+                const json parsed = json::parse(job->document, nullptr, false);
+                job->checkpoints = wants_checkpoints(parsed);
+                job->quick = is_quick(parsed);
+            } else {
+                job->document = d.dump();
+                job->checkpoints = wants_checkpoints(d);
+                job->quick = is_quick(d);
+            }
             const auto left = seconds_until(j.value("lease_expires_at", std::string()));
             const auto lease = milliseconds(static_cast<long>(1000.0 * left.value_or(30.0)));
             job->beat_interval = std::clamp(lease / 3, kMinBeatInterval, kMaxBeatInterval);
@@ -222,16 +254,23 @@ private:
     void run_batch() {
         while (true) {
             std::shared_ptr<HeldJob> job;
+            bool over = false;
             {
                 std::lock_guard lock(mutex_);
-                if (held_.empty())
-                    return;
-                job = held_.front();
-                if (stop_)
-                    return; // run() hands the rest back
-                job->next_beat = std::min(job->next_beat, Clock::now() + kFirstBeatAfterStart);
+                over = held_.empty() || stop_; // stop: run() hands the rest back
+                if (!over) {
+                    job = held_.front();
+                    job->next_beat =
+                        std::min(job->next_beat, Clock::now() + kFirstBeatAfterStart);
+                }
+            }
+            if (over) {
+                flush_completions(); // results already made go up before anything else
+                return;
             }
             wake_.notify_all();
+            if (!job->quick)
+                flush_completions(); // a long job must not hold back results already made
             if (!job->control->should_stop()) {
                 job->control->report(0.0, "starting");
                 prepare_checkpoints(*job);
@@ -244,8 +283,10 @@ private:
                     drop_uploads(job->id);
                 last_job_long_ = Clock::now() - t0 > milliseconds(500);
                 if (result.outcome == Outcome::stopped && job->control->shutting_down() &&
-                    !job->control->cancel && !job->control->lost)
+                    !job->control->cancel && !job->control->lost) {
+                    flush_completions();
                     return; // stopped by SIGTERM: still held, run() hands it back
+                }
                 deliver(*job, result);
             } else if (job->control->cancel) {
                 log(o_, "job " + job->id + " cancelled before it started");
@@ -274,17 +315,21 @@ private:
         }
         if (result.outcome == Outcome::succeeded) {
             job.control->report(1.0, "uploading");
-            const std::vector<net::FormPart> parts{
-                {"job_id", job.id, "", ""},
-                {"attempt", std::to_string(job.attempt), "", ""},
-                {"worker_id", o_.worker_id, "", ""},
-                {"lease_token", job.lease_token, "", ""},
-                {"result", result.result_json, "result.json", "application/json"},
-                {"trace", result.trace, "trace.h5", "application/x-hdf5"}};
-            send_until_answered("complete of job " + job.id,
-                                [&] { return api_.post_form("/v1/workers/complete", parts); });
+            if (finished_jobs_.empty())
+                first_finished_at_ = Clock::now();
+            finished_jobs_.push_back(
+                {job.id, job.attempt, job.lease_token, result.result_json, result.trace});
+            bool batch_ends = false;
+            {
+                std::lock_guard lock(mutex_);
+                batch_ends = held_.size() <= 1; // this job is the last one leased
+            }
+            if (batch_ends || last_job_long_ || finished_jobs_.size() >= kMaxCompleteBatch ||
+                Clock::now() - first_finished_at_ >= kMaxCompleteHold)
+                flush_completions();
             return;
         }
+        flush_completions(); // keep the server's view in the order the jobs ended
         json errors = json::array();
         for (const auto& f : result.error.fields)
             errors.push_back({{"path", f.path}, {"message", f.message}});
@@ -302,6 +347,54 @@ private:
         const std::string text = body.dump();
         send_until_answered("fail of job " + job.id,
                             [&] { return api_.post_json("/v1/workers/fail", text); });
+    }
+
+    // Uploads the finished results: one job through complete (its answer as before), several
+    // through complete-batch, whose answer says per job whether it was recorded or refused.
+    void flush_completions() {
+        if (finished_jobs_.empty())
+            return;
+        std::vector<Finished> batch;
+        batch.swap(finished_jobs_);
+        if (batch.size() == 1) {
+            const Finished& f = batch.front();
+            const std::vector<net::FormPart> parts{
+                {"job_id", f.id, "", ""},
+                {"attempt", std::to_string(f.attempt), "", ""},
+                {"worker_id", o_.worker_id, "", ""},
+                {"lease_token", f.lease_token, "", ""},
+                {"result", f.result_json, "result.json", "application/json"},
+                {"trace", f.trace, "trace.h5", "application/x-hdf5"}};
+            send_until_answered("complete of job " + f.id,
+                                [&] { return api_.post_form("/v1/workers/complete", parts); });
+            return;
+        }
+        json jobs = json::array();
+        std::vector<net::FormPart> parts{{"worker_id", o_.worker_id, "", ""}, {"jobs", "", "", ""}};
+        for (const Finished& f : batch)
+            jobs.push_back({{"job_id", f.id}, {"attempt", f.attempt}, {"lease_token", f.lease_token}});
+        parts[1].content = jobs.dump();
+        for (const Finished& f : batch)
+            parts.push_back({"result", f.result_json, "result.json", "application/json"});
+        for (const Finished& f : batch)
+            parts.push_back({"trace", f.trace, "trace.h5", "application/x-hdf5"});
+        const std::string what = "complete of " + std::to_string(batch.size()) + " jobs";
+        auto r = send_until_answered(
+            what, [&] { return api_.post_form("/v1/workers/complete-batch", parts); });
+        if (!r.ok())
+            return;
+        auto doc = json::parse(r.body, nullptr, false);
+        if (doc.is_discarded() || !doc.contains("jobs") || !doc["jobs"].is_array()) {
+            log(o_, what + ": the answer is not the documented JSON");
+            return;
+        }
+        for (const auto& a : doc["jobs"]) {
+            if (a.value("status", std::string()) == "recorded" || !a.contains("problem"))
+                continue;
+            const auto& p = a["problem"];
+            log(o_, "complete of job " + a.value("job_id", std::string()) +
+                        " refused: " + p.value("detail", std::string()));
+        }
     }
 
     // Shutdown: every job still held (the one the signal stopped, and those of the batch not
@@ -347,25 +440,26 @@ private:
 
     // Retries while the server cannot be reached or answers 5xx; a 4xx is final (409 on
     // complete means another attempt won, which is fine).
-    template <class Send> void send_until_answered(const std::string& what, const Send& send) {
+    template <class Send>
+    net::Response send_until_answered(const std::string& what, const Send& send) {
         const auto give_up = Clock::now() + kDeliverPatience;
         milliseconds backoff{100};
         while (true) {
             auto r = send();
             if (r.ok())
-                return;
+                return r;
             if (r.status == 409) {
                 log(o_, what + " refused (another lease holds or completed the job): " +
                             net::describe_problem(r));
-                return;
+                return r;
             }
             if (r.answered() && r.status < 500 && r.status != 429) {
                 log(o_, what + " refused: " + net::describe_problem(r));
-                return;
+                return r;
             }
             if (Clock::now() > give_up) {
                 log(o_, what + " given up: " + net::describe_problem(r));
-                return;
+                return r;
             }
             if (!r.answered())
                 api_.reset_connection();
@@ -377,7 +471,7 @@ private:
     // Fetches the checkpoint a job left (a re-leased job whose last worker died) and routes the
     // run's checkpoints to the upload thread. A failed fetch is logged and the job starts over.
     void prepare_checkpoints(HeldJob& job) {
-        if (!wants_checkpoints(job.document))
+        if (!job.checkpoints)
             return;
         const std::string id = job.id, token = job.lease_token;
         job.control->on_checkpoint = [this, id, token](std::vector<std::uint8_t> bytes,

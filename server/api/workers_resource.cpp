@@ -1,7 +1,8 @@
 // /v1/workers/*: the worker protocol (worker token). Lease in batches with long-poll, heartbeat
 // (progress; answers continue / cancel / lost; may long-poll for a cancel), release (hand back
 // unfinished at shutdown), complete (multipart result + trace; the first
-// complete wins), fail (retry with backoff until max_attempts).
+// complete wins), complete-batch (several completions in one request and one transaction),
+// fail (retry with backoff until max_attempts).
 #include "api/context.hpp"
 #include "api/routes.hpp"
 #include "api/job_end.hpp"
@@ -17,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <utility>
 
 namespace sowsim::api {
 namespace {
@@ -52,18 +54,23 @@ void lease(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
             return send_error(res, jobs.error());
         const auto now = std::chrono::steady_clock::now();
         if (!jobs->empty() || now >= deadline || ctx.shutting_down.load()) {
-            json items = json::array();
-            for (const auto& j : *jobs) {
-                json doc = json::parse(j.document, nullptr, false);
-                items.push_back({{"id", j.id},
-                                 {"attempt", j.attempt},
-                                 {"lease_token", j.lease_token},
-                                 {"lease_expires_at", rfc3339(j.lease_expires_at)},
-                                 {"document", doc.is_discarded() ? json(nullptr) : doc}});
+            // The stored document is the canonical text the submit validated (compact JSON):
+            // it goes into the answer as it is, not parsed and serialised again per lease.
+            std::string answer = "{\"jobs\":[";
+            for (std::size_t i = 0; i < jobs->size(); ++i) {
+                const auto& j = (*jobs)[i];
+                std::string head = json{{"id", j.id},
+                                        {"attempt", j.attempt},
+                                        {"lease_token", j.lease_token},
+                                        {"lease_expires_at", rfc3339(j.lease_expires_at)}}
+                                       .dump();
+                head.back() = ','; // the object stays open for the document
+                answer += (i ? "," : "") + head + "\"document\":" + j.document + "}";
             }
-            send_json(res, 200,
-                      {{"jobs", std::move(items)},
-                       {"lease_seconds", static_cast<double>(ctx.settings.lease_ms) / 1000.0}});
+            answer += "],\"lease_seconds\":" +
+                    json(static_cast<double>(ctx.settings.lease_ms) / 1000.0).dump() + "}";
+            res.status = 200;
+            res.set_content(answer, "application/json");
             return;
         }
         // Woken by a submit or requeue; the short cap also catches retries whose backoff ended.
@@ -204,6 +211,148 @@ std::optional<std::string> form_field(const httplib::Request& req, const char* n
     return req.get_file_value(name).content;
 }
 
+// The checks of one completion's identity fields (shared by complete and complete-batch);
+// `base` prefixes the paths ("" or "/jobs/3").
+void check_completion_fields(const db::Completion& done, const std::string& base,
+                             std::vector<FieldError>& errors) {
+    // Checked before anything else uses it: the id names a trace file later.
+    if (!done.job_id.empty() && !is_job_id(done.job_id))
+        errors.push_back({base + "/job_id", "is not a job id (j_ and 13 base32 characters)"});
+    if (done.lease_token.size() > kMaxLeaseTokenLength)
+        errors.push_back({base + "/lease_token", "is longer than " +
+                                                     std::to_string(kMaxLeaseTokenLength) +
+                                                     " characters"});
+}
+
+// Validates the result document into done.result_json and done.metrics; errors go under
+// `base` + "/result".
+void read_result(ApiContext& ctx, const std::string& result_text, const std::string& base,
+                 db::Completion& done, json& result, std::vector<FieldError>& errors) {
+    if (result_text.empty())
+        return;
+    // The validator hands back the document as the store keeps it (compact, its own key
+    // order), so the result is parsed once more for its metrics and never re-serialised.
+    bool valid = true;
+    if (ctx.bridges.validate_result) {
+        auto v = ctx.bridges.validate_result(result_text);
+        if (!v) {
+            valid = false;
+            for (const auto& f : v.error().fields)
+                errors.push_back({base + "/result" + f.path, f.message});
+            if (v.error().fields.empty())
+                errors.push_back({base + "/result", v.error().message});
+        } else {
+            done.result_json = std::move(*v);
+        }
+    }
+    result = json::parse(valid && !done.result_json.empty() ? done.result_json : result_text,
+                         nullptr, false);
+    if (result.is_discarded() || !result.is_object()) {
+        if (valid)
+            errors.push_back({base + "/result", "must be a JSON object"});
+        return;
+    }
+    if (result.contains("metrics") && result["metrics"].is_object()) {
+        for (auto it = result["metrics"].begin(); it != result["metrics"].end(); ++it)
+            if (it->is_number())
+                done.metrics.emplace_back(it.key(), it->get<double>());
+    }
+    if (done.result_json.empty()) // no validator in this build: store what was parsed
+        done.result_json = result.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+// A completion whose fields were read: the checks that need the store (the result belongs to
+// its job) and the trace staged in a temporary file. A refusal is a Problem; a storage
+// failure an Error.
+struct StagedCompletion {
+    db::Completion done;
+    std::optional<std::string> temp_path;
+    std::optional<Problem> refused;
+    ~StagedCompletion() {
+        if (temp_path)
+            ::unlink(temp_path->c_str()); // lost the race, or the store refused
+    }
+    StagedCompletion() = default;
+    StagedCompletion(StagedCompletion&& o) noexcept
+        : done(std::move(o.done)), temp_path(std::exchange(o.temp_path, std::nullopt)),
+          refused(std::move(o.refused)) {}
+    StagedCompletion& operator=(StagedCompletion&&) = delete;
+};
+
+Result<void> stage(ApiContext& ctx, const json& result, const std::string* trace,
+                   StagedCompletion& s) {
+    auto job = ctx.store.job_identity(s.done.job_id);
+    if (!job)
+        return job.take_error();
+    if (!*job) {
+        s.refused = Problem::at(ProblemCode::not_found, "/job_id",
+                                "no job with id '" + s.done.job_id + "'");
+        return {};
+    }
+    // The result must be of the job it is filed under: same device, fidelity and replicates.
+    if (auto mismatch = result_mismatch(s.done.job_id, **job, result); !mismatch.empty()) {
+        s.refused =
+            Problem::of(ProblemCode::schema_violation,
+                        mismatch.front().path + ": " + mismatch.front().message, mismatch);
+        return {};
+    }
+    if (trace) {
+        auto written = write_temp_trace(ctx, *trace);
+        if (!written)
+            return written.take_error();
+        s.temp_path = *written;
+        s.done.trace_size = static_cast<std::int64_t>(trace->size());
+        s.done.trace_sha256 = sha256_hex(*trace);
+    }
+    return {};
+}
+
+// Moves the staged trace to its published name; the store calls it inside the transaction
+// that records the winning completion.
+Result<std::string> publish(const ApiContext& ctx, StagedCompletion& s) {
+    const std::string final_name = s.done.job_id + ".h5";
+    const std::string target = (std::filesystem::path(ctx.settings.trace_dir) / final_name).string();
+    if (::rename(s.temp_path->c_str(), target.c_str()) != 0)
+        return Error{
+            ErrorCode::io_error, std::string("cannot publish trace: ") + std::strerror(errno), {}};
+    s.temp_path.reset();
+    return final_name;
+}
+
+// What the store's outcome means for the caller: the job when recorded (or replayed), else the
+// problem; counts the metrics and runs the job-end hooks once per recorded result.
+std::optional<Problem> settle(ApiContext& ctx, const db::Completion& done,
+                              const db::CompleteResult& out) {
+    switch (out.outcome) {
+    case db::CompleteOutcome::replayed:
+        return std::nullopt;
+    case db::CompleteOutcome::stale_lease:
+        return Problem::at(ProblemCode::lease_expired, "/lease_token",
+                           "this lease token does not hold job " + done.job_id +
+                               " (its lease lapsed and the job was leased again or "
+                               "requeued, or it was never leased with this token)");
+    case db::CompleteOutcome::recorded:
+        ctx.metrics.jobs_completed.fetch_add(1);
+        job_ended(ctx, done.job_id);
+        if (out.job.started_at && out.job.finished_at)
+            ctx.metrics.job_duration_s.observe(
+                static_cast<double>(*out.job.finished_at - *out.job.started_at) * 1e-3);
+        return std::nullopt;
+    case db::CompleteOutcome::already_completed:
+        ctx.metrics.duplicate_completions.fetch_add(1);
+        return Problem::at(ProblemCode::already_completed, "/job_id",
+                           "job " + done.job_id + " already has a recorded result");
+    case db::CompleteOutcome::not_active:
+        job_ended(ctx, done.job_id); // the user's cancel may have just won over this result
+        return Problem::at(ProblemCode::conflict, "/job_id",
+                           std::string("job ") + done.job_id + " is " +
+                               db::to_string(out.job.state));
+    case db::CompleteOutcome::not_found:
+        break;
+    }
+    return Problem::at(ProblemCode::not_found, "/job_id", "no job with id '" + done.job_id + "'");
+}
+
 void complete(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     std::vector<FieldError> errors;
     for (const auto& [name, part] : req.files) {
@@ -211,7 +360,8 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
             name != "trace" && name != "lease_token")
             errors.push_back({"/" + name, "unknown form field"});
     }
-    db::Completion done;
+    StagedCompletion s;
+    db::Completion& done = s.done;
     auto need = [&](const char* name) -> std::string {
         auto v = form_field(req, name);
         if (!v || v->empty()) {
@@ -221,14 +371,9 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
         return *v;
     };
     done.job_id = need("job_id");
-    // Checked before anything else uses it: the id names a trace file later.
-    if (!done.job_id.empty() && !is_job_id(done.job_id))
-        errors.push_back({"/job_id", "is not a job id (j_ and 13 base32 characters)"});
     done.worker_id = need("worker_id");
     done.lease_token = need("lease_token");
-    if (done.lease_token.size() > kMaxLeaseTokenLength)
-        errors.push_back({"/lease_token", "is longer than " + std::to_string(kMaxLeaseTokenLength) +
-                                              " characters"});
+    check_completion_fields(done, "", errors);
     const std::string attempt = need("attempt");
     if (!attempt.empty()) {
         char* end = nullptr;
@@ -237,120 +382,127 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
             errors.push_back({"/attempt", "must be a positive integer"});
         done.attempt = static_cast<int>(a);
     }
-    std::string result_text = need("result");
     json result;
-    if (!result_text.empty()) {
-        // The validator hands back the document as the store keeps it (compact, its own key
-        // order), so the result is parsed once more for its metrics and never re-serialised.
-        bool valid = true;
-        if (ctx.bridges.validate_result) {
-            auto v = ctx.bridges.validate_result(result_text);
-            if (!v) {
-                valid = false;
-                for (const auto& f : v.error().fields)
-                    errors.push_back({"/result" + f.path, f.message});
-                if (v.error().fields.empty())
-                    errors.push_back({"/result", v.error().message});
-            } else {
-                done.result_json = std::move(*v);
-            }
-        }
-        result = json::parse(valid && !done.result_json.empty() ? done.result_json : result_text,
-                             nullptr, false);
-        if (result.is_discarded() || !result.is_object()) {
-            if (valid)
-                errors.push_back({"/result", "must be a JSON object"});
-        } else if (result.contains("metrics") && result["metrics"].is_object()) {
-            for (auto it = result["metrics"].begin(); it != result["metrics"].end(); ++it)
-                if (it->is_number())
-                    done.metrics.emplace_back(it.key(), it->get<double>());
-        }
-    }
+    read_result(ctx, need("result"), "", done, result, errors);
     if (!errors.empty()) {
         send_problem(res, Problem::of(ProblemCode::schema_violation,
                                       errors.front().path + ": " + errors.front().message, errors));
         return;
     }
-    if (done.result_json.empty()) // no validator in this build: store what was parsed
-        done.result_json = result.dump(-1, ' ', false, json::error_handler_t::replace);
-
-    // The result must be of the job it is filed under: same device, fidelity and replicates.
-    auto job = ctx.store.job_identity(done.job_id);
-    if (!job)
-        return send_error(res, job.error());
-    if (!*job) {
-        send_problem(res,
-                     Problem::at(ProblemCode::not_found, "/job_id", "no job with id '" + done.job_id + "'"));
-        return;
-    }
-    if (auto mismatch = result_mismatch(done.job_id, **job, result); !mismatch.empty()) {
-        send_problem(res, Problem::of(ProblemCode::schema_violation,
-                                      mismatch.front().path + ": " + mismatch.front().message,
-                                      mismatch));
-        return;
-    }
-
-    std::optional<std::string> temp_path;
-    if (req.has_file("trace")) {
-        const std::string& bytes = req.get_file_value("trace").content;
-        auto written = write_temp_trace(ctx, bytes);
-        if (!written)
-            return send_error(res, written.error());
-        temp_path = *written;
-        done.trace_size = static_cast<std::int64_t>(bytes.size());
-        done.trace_sha256 = sha256_hex(bytes);
-    }
-    const std::string final_name = done.job_id + ".h5";
-    auto publish = [&]() -> Result<std::string> {
-        const std::string target =
-            (std::filesystem::path(ctx.settings.trace_dir) / final_name).string();
-        if (::rename(temp_path->c_str(), target.c_str()) != 0)
-            return Error{ErrorCode::io_error,
-                         std::string("cannot publish trace: ") + std::strerror(errno),
-                         {}};
-        temp_path.reset();
-        return final_name;
-    };
-    auto out = ctx.store.complete_job(done, publish);
-    if (temp_path)
-        ::unlink(temp_path->c_str()); // lost the race, or the store refused
+    const auto part = req.files.find("trace");
+    const std::string* trace = part == req.files.end() ? nullptr : &part->second.content;
+    if (auto staged = stage(ctx, result, trace, s); !staged)
+        return send_error(res, staged.error());
+    if (s.refused)
+        return send_problem(res, *s.refused);
+    auto out = ctx.store.complete_job(done, [&] { return publish(ctx, s); });
     if (!out)
         return send_error(res, out.error());
-    switch (out->outcome) {
-    case db::CompleteOutcome::replayed:
-        send_json(res, 200, {{"status", "recorded"}, {"job", job_json(out->job, false)}});
-        return;
-    case db::CompleteOutcome::stale_lease:
-        send_problem(res, Problem::at(ProblemCode::lease_expired, "/lease_token",
-                                      "this lease token does not hold job " + done.job_id +
-                                          " (its lease lapsed and the job was leased again or "
-                                          "requeued, or it was never leased with this token)"));
-        return;
-    case db::CompleteOutcome::recorded: {
-        ctx.metrics.jobs_completed.fetch_add(1);
-        job_ended(ctx, done.job_id);
-        if (out->job.started_at && out->job.finished_at)
-            ctx.metrics.job_duration_s.observe(
-                static_cast<double>(*out->job.finished_at - *out->job.started_at) * 1e-3);
-        send_json(res, 200, {{"status", "recorded"}, {"job", job_json(out->job, false)}});
+    if (auto problem = settle(ctx, done, *out))
+        return send_problem(res, *problem);
+    send_json(res, 200, {{"status", "recorded"}, {"job", job_json(out->job, false)}});
+}
+
+// Several completions of one worker in one request and one transaction: a worker that runs
+// millisecond jobs would otherwise spend a request, a multipart parse and a commit on each.
+// Parts: worker_id; jobs, a JSON array of {job_id, attempt, lease_token}; then one result and
+// one trace part per job, in the order of jobs. The answer lists each job's outcome in order:
+// recorded (its job) or refused (the problem the single complete would have answered); a
+// malformed form is refused as a whole (422), a storage error fails it as a whole (5xx: send it
+// again; completions already won are then replayed, not recorded twice).
+constexpr std::size_t kMaxBatchCompletions = 64;
+
+void complete_batch(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
+    std::vector<FieldError> errors;
+    for (auto it = req.files.begin(); it != req.files.end(); it = req.files.upper_bound(it->first)) {
+        const std::string& name = it->first;
+        if (name != "worker_id" && name != "jobs" && name != "result" && name != "trace")
+            errors.push_back({"/" + name, "unknown form field"});
+        else if ((name == "worker_id" || name == "jobs") && req.files.count(name) > 1)
+            errors.push_back({"/" + name, "sent " + std::to_string(req.files.count(name)) +
+                                              " times; send it once"});
+    }
+    const std::string worker_id = form_field(req, "worker_id").value_or("");
+    if (worker_id.empty())
+        errors.push_back({"/worker_id", "is required"});
+    const json jobs = json::parse(form_field(req, "jobs").value_or(""), nullptr, false);
+    if (!jobs.is_array() || jobs.empty() || jobs.size() > kMaxBatchCompletions) {
+        errors.push_back({"/jobs", "must be a JSON array of 1 to " +
+                                       std::to_string(kMaxBatchCompletions) +
+                                       " {job_id, attempt, lease_token} objects"});
+        send_problem(res, Problem::of(ProblemCode::schema_violation,
+                                      errors.back().path + ": " + errors.back().message, errors));
         return;
     }
-    case db::CompleteOutcome::already_completed:
-        ctx.metrics.duplicate_completions.fetch_add(1);
-        send_problem(res, Problem::at(ProblemCode::already_completed, "/job_id",
-                                      "job " + done.job_id + " already has a recorded result"));
-        return;
-    case db::CompleteOutcome::not_active:
-        job_ended(ctx, done.job_id); // the user's cancel may have just won over this result
-        send_problem(res, Problem::at(ProblemCode::conflict, "/job_id",
-                                      std::string("job ") + done.job_id + " is " +
-                                          db::to_string(out->job.state)));
-        return;
-    case db::CompleteOutcome::not_found:
-        send_problem(res,
-                     Problem::at(ProblemCode::not_found, "/job_id", "no job with id '" + done.job_id + "'"));
+    std::vector<const std::string*> results, traces;
+    for (auto [it, end] = req.files.equal_range("result"); it != end; ++it)
+        results.push_back(&it->second.content);
+    for (auto [it, end] = req.files.equal_range("trace"); it != end; ++it)
+        traces.push_back(&it->second.content);
+    if (results.size() != jobs.size())
+        errors.push_back({"/result", "sent " + std::to_string(results.size()) + " times for " +
+                                         std::to_string(jobs.size()) + " jobs; send one per job"});
+    if (!traces.empty() && traces.size() != jobs.size())
+        errors.push_back({"/trace", "sent " + std::to_string(traces.size()) + " times for " +
+                                        std::to_string(jobs.size()) +
+                                        " jobs; send one per job or none"});
+    std::vector<StagedCompletion> staged(jobs.size());
+    std::vector<json> parsed(jobs.size());
+    const json none = json::object();
+    ObjectReader collected(none, ""); // gathers every item's errors, unknown fields included
+    for (std::size_t i = 0; i < jobs.size() && errors.empty(); ++i) {
+        const std::string base = "/jobs/" + std::to_string(i);
+        ObjectReader r(jobs[i], base);
+        db::Completion& done = staged[i].done;
+        done.worker_id = worker_id;
+        done.job_id = r.str("job_id", true).value_or("");
+        done.attempt = static_cast<int>(r.integer("attempt", true, 1, 1000000).value_or(0));
+        done.lease_token = r.str("lease_token", true, kMaxLeaseTokenLength).value_or("");
+        r.finish_into(collected);
+        check_completion_fields(done, base, collected.errors());
+        read_result(ctx, *results[i], base, done, parsed[i], collected.errors());
+    }
+    errors.insert(errors.end(), collected.errors().begin(), collected.errors().end());
+    if (!errors.empty()) {
+        send_problem(res, Problem::of(ProblemCode::schema_violation,
+                                      errors.front().path + ": " + errors.front().message, errors));
         return;
     }
+    // Each job's own refusals (unknown job, a result of another job) leave the rest to go on.
+    std::vector<db::Completion> batch;
+    std::vector<std::size_t> index; // batch position -> staged position
+    for (std::size_t i = 0; i < staged.size(); ++i) {
+        if (auto s = stage(ctx, parsed[i], traces.empty() ? nullptr : traces[i], staged[i]); !s)
+            return send_error(res, s.error());
+        if (staged[i].refused)
+            continue;
+        batch.push_back(staged[i].done);
+        index.push_back(i);
+    }
+    std::vector<std::optional<db::CompleteResult>> outcomes(staged.size());
+    if (!batch.empty()) {
+        auto out = ctx.store.complete_jobs(
+            batch, [&](std::size_t k) { return publish(ctx, staged[index[k]]); });
+        if (!out)
+            return send_error(res, out.error());
+        for (std::size_t k = 0; k < index.size(); ++k)
+            outcomes[index[k]] = std::move((*out)[k]);
+    }
+    json items = json::array();
+    for (std::size_t i = 0; i < staged.size(); ++i) {
+        std::optional<Problem> problem = staged[i].refused;
+        if (!problem)
+            problem = settle(ctx, staged[i].done, *outcomes[i]);
+        if (problem)
+            items.push_back({{"job_id", staged[i].done.job_id},
+                             {"status", "refused"},
+                             {"problem", json::parse(problem->to_json())}});
+        else
+            items.push_back({{"job_id", staged[i].done.job_id},
+                             {"status", "recorded"},
+                             {"job", job_json(outcomes[i]->job, false)}});
+    }
+    send_json(res, 200, {{"jobs", std::move(items)}});
 }
 
 void fail(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
@@ -439,6 +591,11 @@ void add_worker_routes(std::vector<Route>& t) {
                  "service/complete_form", "service/completion",
                  "Record result (and trace) of a job; the first complete wins, later ones get 409.",
                  "application/json", "", complete});
+    t.push_back({"POST", "/v1/workers/complete-batch", Auth::worker, BodyKind::multipart,
+                 "service/complete_batch_form", "service/complete_batch",
+                 "Record the results (and traces) of several jobs in one transaction; each job's "
+                 "outcome is answered as complete would (recorded, or refused with its problem).",
+                 "application/json", "", complete_batch});
     t.push_back({"POST", "/v1/workers/fail", Auth::worker, BodyKind::json_doc,
                  "service/fail_request", "service/completion",
                  "Report a failed attempt; retryable errors are requeued with backoff.",

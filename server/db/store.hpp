@@ -389,6 +389,12 @@ public:
     // winning completion moves its trace into place; its failure rolls the completion back.
     Result<CompleteResult> complete_job(const Completion& completion,
                                         const std::function<Result<std::string>()>& publish_trace);
+    // Several completions in one write transaction (POST /v1/workers/complete-batch), answered
+    // in order, each as complete_job would; publish_trace(i) publishes batch[i]'s trace. A
+    // storage error fails the whole batch and changes nothing in the database.
+    Result<std::vector<CompleteResult>>
+    complete_jobs(const std::vector<Completion>& batch,
+                  const std::function<Result<std::string>(std::size_t)>& publish_trace);
     Result<JobRecord> fail_job(const Failure& failure);
     // reason (the worker's words, e.g. "worker shutdown") goes into each job's released event.
     Result<std::vector<ReleaseAnswer>> release_jobs(const std::string& worker_id,

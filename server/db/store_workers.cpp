@@ -268,79 +268,110 @@ Result<std::vector<HeartbeatAnswer>> Store::heartbeat(const std::string& worker_
     return out;
 }
 
+namespace {
+
+// One completion inside the caller's write transaction (complete_job, complete_jobs).
+Result<CompleteResult> complete_in_txn(sql::Connection& c, const Completion& done,
+                                       const std::function<Result<std::string>()>& publish_trace,
+                                       Millis now) {
+    auto a = load_active(c, done.job_id);
+    if (!a)
+        return a.take_error();
+    CompleteResult out;
+    if (!*a)
+        return out; // not_found
+    const ActiveJob job = **a;
+    if (job.state == JobState::succeeded) {
+        // The lease that recorded the result retrying (its answer was lost) gets its 200.
+        const bool same = job.completed_token && !done.lease_token.empty() &&
+                          *job.completed_token == done.lease_token;
+        out.outcome = same ? CompleteOutcome::replayed : CompleteOutcome::already_completed;
+    } else if (is_terminal(job.state)) {
+        out.outcome = CompleteOutcome::not_active;
+    } else if (!job.held_by(done.lease_token)) {
+        // A lapsed lease whose job went to another worker, a requeued job, or a token that
+        // was never issued for this job: only the current lease may record a result.
+        out.outcome = CompleteOutcome::stale_lease;
+    } else if (job.cancel) {
+        // The user's cancel wins over a result that arrives before the worker heard of it.
+        if (auto e = mark_cancelled(c, job.seq, now); !e)
+            return e.take_error();
+        out.outcome = CompleteOutcome::not_active;
+    } else {
+        std::optional<std::string> trace_path;
+        if (done.trace_size) {
+            auto path = publish_trace();
+            if (!path)
+                return path.take_error();
+            trace_path = std::move(*path);
+        }
+        if (auto e =
+                c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
+                      job.seq, done.result_json, now);
+            !e)
+            return e.take_error();
+        for (const auto& [name, value] : done.metrics) {
+            if (auto e = c.run("INSERT OR REPLACE INTO result_metrics (job_seq, name, value)"
+                               " VALUES (?, ?, ?)",
+                               job.seq, name, value);
+                !e)
+                return e.take_error();
+        }
+        if (trace_path) {
+            if (auto e = c.run("INSERT OR REPLACE INTO traces (job_seq, path, size, sha256)"
+                               " VALUES (?, ?, ?, ?)",
+                               job.seq, *trace_path, *done.trace_size, done.trace_sha256);
+                !e)
+                return e.take_error();
+        }
+        if (auto e = c.run("UPDATE jobs SET state = 'succeeded', progress = 1, stage = 'done',"
+                           " error = NULL, lease_expires_at = NULL, worker_id = ?,"
+                           " completed_token = lease_token, lease_token = NULL,"
+                           " started_at = COALESCE(started_at, ?), finished_at = ?,"
+                           " updated_at = ? WHERE seq = ?",
+                           done.worker_id, now, now, now, job.seq);
+            !e)
+            return e.take_error();
+        const std::string detail = "{\"worker_id\":" + json_quote(done.worker_id) +
+                                   ",\"attempt\":" + std::to_string(done.attempt) + "}";
+        if (auto e = add_event(c, job.seq, now, "succeeded", detail); !e)
+            return e.take_error();
+        out.outcome = CompleteOutcome::recorded;
+    }
+    auto rec = reload(c, job.seq);
+    if (!rec)
+        return rec.take_error();
+    out.job = std::move(*rec);
+    return out;
+}
+
+} // namespace
+
 Result<CompleteResult>
 Store::complete_job(const Completion& done,
                     const std::function<Result<std::string>()>& publish_trace) {
     const Millis now = options_.clock();
     return impl_->write([&](sql::Connection& c) -> Result<CompleteResult> {
-        auto a = load_active(c, done.job_id);
-        if (!a)
-            return a.take_error();
-        CompleteResult out;
-        if (!*a)
-            return out; // not_found
-        const ActiveJob job = **a;
-        if (job.state == JobState::succeeded) {
-            // The lease that recorded the result retrying (its answer was lost) gets its 200.
-            const bool same = job.completed_token && !done.lease_token.empty() &&
-                              *job.completed_token == done.lease_token;
-            out.outcome = same ? CompleteOutcome::replayed : CompleteOutcome::already_completed;
-        } else if (is_terminal(job.state)) {
-            out.outcome = CompleteOutcome::not_active;
-        } else if (!job.held_by(done.lease_token)) {
-            // A lapsed lease whose job went to another worker, a requeued job, or a token that
-            // was never issued for this job: only the current lease may record a result.
-            out.outcome = CompleteOutcome::stale_lease;
-        } else if (job.cancel) {
-            // The user's cancel wins over a result that arrives before the worker heard of it.
-            if (auto e = mark_cancelled(c, job.seq, now); !e)
-                return e.take_error();
-            out.outcome = CompleteOutcome::not_active;
-        } else {
-            std::optional<std::string> trace_path;
-            if (done.trace_size) {
-                auto path = publish_trace();
-                if (!path)
-                    return path.take_error();
-                trace_path = std::move(*path);
-            }
-            if (auto e =
-                    c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
-                          job.seq, done.result_json, now);
-                !e)
-                return e.take_error();
-            for (const auto& [name, value] : done.metrics) {
-                if (auto e = c.run("INSERT OR REPLACE INTO result_metrics (job_seq, name, value)"
-                                   " VALUES (?, ?, ?)",
-                                   job.seq, name, value);
-                    !e)
-                    return e.take_error();
-            }
-            if (trace_path) {
-                if (auto e = c.run("INSERT OR REPLACE INTO traces (job_seq, path, size, sha256)"
-                                   " VALUES (?, ?, ?, ?)",
-                                   job.seq, *trace_path, *done.trace_size, done.trace_sha256);
-                    !e)
-                    return e.take_error();
-            }
-            if (auto e = c.run("UPDATE jobs SET state = 'succeeded', progress = 1, stage = 'done',"
-                               " error = NULL, lease_expires_at = NULL, worker_id = ?,"
-                               " completed_token = lease_token, lease_token = NULL,"
-                               " started_at = COALESCE(started_at, ?), finished_at = ?,"
-                               " updated_at = ? WHERE seq = ?",
-                               done.worker_id, now, now, now, job.seq);
-                !e)
-                return e.take_error();
-            const std::string detail = "{\"worker_id\":" + json_quote(done.worker_id) +
-                                       ",\"attempt\":" + std::to_string(done.attempt) + "}";
-            if (auto e = add_event(c, job.seq, now, "succeeded", detail); !e)
-                return e.take_error();
-            out.outcome = CompleteOutcome::recorded;
+        return complete_in_txn(c, done, publish_trace, now);
+    });
+}
+
+Result<std::vector<CompleteResult>>
+Store::complete_jobs(const std::vector<Completion>& batch,
+                     const std::function<Result<std::string>(std::size_t)>& publish_trace) {
+    const Millis now = options_.clock();
+    // One transaction for the batch: one WAL append and (with --durability full) one fsync for
+    // all of them. A storage error undoes the whole batch, which the worker then sends again;
+    // the completions it had already won are replayed (200), not recorded twice.
+    return impl_->write([&](sql::Connection& c) -> Result<std::vector<CompleteResult>> {
+        std::vector<CompleteResult> out;
+        out.reserve(batch.size());
+        for (std::size_t i = 0; i < batch.size(); ++i) {
+            auto r = complete_in_txn(c, batch[i], [&] { return publish_trace(i); }, now);
+            if (!r)
+                return r.take_error();
+            out.push_back(std::move(*r));
         }
-        auto rec = reload(c, job.seq);
-        if (!rec)
-            return rec.take_error();
-        out.job = std::move(*rec);
         return out;
     });
 }

@@ -363,6 +363,20 @@ def worker_protocol_without_workers():
     expect_problem(P.request("POST", "/v1/workers/complete", body=body3, token="worker",
                              content_type=ctype3), (409,))
     assert P.get("/v1/jobs/%s/trace" % leased[0]["id"]).body == trace
+    # The batch form: the recorded job again (replayed, not stored twice) beside a token that
+    # holds nothing (refused alone, with the problem complete would have answered).
+    jobs_part = json.dumps([
+        {"job_id": leased[0]["id"], "attempt": 1, "lease_token": leased[0]["lease_token"]},
+        {"job_id": leased[1]["id"], "attempt": 1, "lease_token": "e" * 32}])
+    body4, ctype4 = multipart({"worker_id": "it-w1", "jobs": jobs_part},
+                              [("result", "result.json", "application/json", result)] * 2 +
+                              [("trace", "trace.h5", "application/x-hdf5", trace)] * 2)
+    batch = P.request("POST", "/v1/workers/complete-batch", body=body4, token="worker",
+                      content_type=ctype4)
+    assert batch.status == 200, (batch.status, batch.body)
+    outcomes = [(i["job_id"], i["status"]) for i in batch.json()["jobs"]]
+    assert outcomes == [(leased[0]["id"], "recorded"), (leased[1]["id"], "refused")], outcomes
+    assert batch.json()["jobs"][1]["problem"]["status"] == 409, batch.body
     # Retryable failure -> queued again (attempts kept); non-retryable -> failed at once.
     f1 = P.post("/v1/workers/fail", {"worker_id": "it-w1", "job_id": leased[1]["id"], "attempt": 1,
                                      "lease_token": leased[1]["lease_token"],

@@ -148,10 +148,12 @@ def run_once(build_dir, args, docs, rate=None):
             t.join()
         t_submitted = time.time()
         deadline = t0 + args.timeout_s
+        # The figures come from the jobs' own timestamps, so this poll only decides when to
+        # stop; every 0.25 s keeps its /metrics renders out of the server's CPU per job.
         while time.time() < deadline:
             if count_done(server) >= len(ids):
                 break
-            time.sleep(0.05)
+            time.sleep(0.25)
         t_done = time.time()
         out = {
             "server_hwm": vm_hwm_kib(server.proc.pid),

@@ -252,6 +252,109 @@ TEST(WorkerProtocol, MalformedRequestsNameTheField) {
     EXPECT_EQ(body_json(no_token)["errors"][0]["path"], "/lease_token");
 }
 
+httplib::Result complete_batch(httplib::Client& c, const std::string& worker, const json& jobs,
+                               const std::vector<std::string>& results,
+                               const std::vector<std::string>& traces) {
+    httplib::MultipartFormDataItems items = {{"worker_id", worker, "", ""},
+                                             {"jobs", jobs.dump(), "", ""}};
+    for (const auto& r : results)
+        items.push_back({"result", r, "result.json", "application/json"});
+    for (const auto& t : traces)
+        items.push_back({"trace", t, "trace.h5", "application/x-hdf5"});
+    return c.Post("/v1/workers/complete-batch", LiveServer::bearer(kWorkerToken), items);
+}
+
+// One request records several jobs, each result and trace under its own job (the parts are
+// matched by position), a job the batch may not complete is refused alone, and a retry of the
+// batch gets the recorded ones back as recorded, not stored twice.
+TEST(WorkerProtocol, BatchCompleteRecordsEachJobAndRefusesOnlyTheStaleOne) {
+    LiveServer s(bridges_without_result_schema());
+    std::vector<std::string> ids;
+    for (double speed : {5.0, 6.0, 7.0})
+        ids.push_back(s.store().submit_job(new_job("cell_wheel", speed)).value().job.id);
+    auto c = s.client();
+    const json leased = lease(c, "w1", 3);
+    ASSERT_EQ(leased["jobs"].size(), 3u);
+    json jobs = json::array();
+    std::vector<std::string> results, traces;
+    for (std::size_t i = 0; i < 3; ++i) {
+        const auto& j = leased["jobs"][i];
+        // The third carries a token that was never issued: only it may be refused.
+        jobs.push_back({{"job_id", j["id"]},
+                        {"attempt", j["attempt"]},
+                        {"lease_token",
+                         i == 2 ? std::string(32, 'e') : j["lease_token"].get<std::string>()}});
+        results.push_back("{\"metrics\":{\"qualified_pct\":" + std::to_string(90 + i) + "}}");
+        traces.push_back("\x89HDF\r\n\x1a\n" + std::string(1000 + 100 * i, static_cast<char>('a' + i)));
+    }
+    auto r = complete_batch(c, "w1", jobs, results, traces);
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    const json answer = body_json(r);
+    ASSERT_EQ(answer["jobs"].size(), 3u);
+    for (std::size_t i = 0; i < 2; ++i) {
+        const std::string id = jobs[i]["job_id"];
+        EXPECT_EQ(answer["jobs"][i]["job_id"], id);
+        EXPECT_EQ(answer["jobs"][i]["status"], "recorded");
+        EXPECT_EQ(answer["jobs"][i]["job"]["state"], "succeeded");
+        auto trace = c.Get(("/v1/jobs/" + id + "/trace").c_str());
+        ASSERT_EQ(trace->status, 200);
+        EXPECT_EQ(trace->body, traces[i]);
+        auto res = body_json(c.Get(("/v1/jobs/" + id + "/result").c_str()));
+        EXPECT_DOUBLE_EQ(res["metrics"]["qualified_pct"].get<double>(), 90.0 + static_cast<double>(i));
+    }
+    EXPECT_EQ(answer["jobs"][2]["status"], "refused");
+    EXPECT_EQ(answer["jobs"][2]["problem"]["type"], "urn:sowsim:problem:lease_expired");
+    EXPECT_EQ(answer["jobs"][2]["problem"]["status"], 409);
+    EXPECT_EQ(s.store().get_job(jobs[2]["job_id"].get<std::string>())->state,
+              db::JobState::leased);
+
+    auto retry = complete_batch(c, "w1", jobs, results, traces);
+    ASSERT_EQ(retry->status, 200) << retry->body;
+    EXPECT_EQ(body_json(retry)["jobs"][0]["status"], "recorded");
+    EXPECT_EQ(body_json(retry)["jobs"][1]["status"], "recorded");
+    EXPECT_EQ(body_json(retry)["jobs"][2]["status"], "refused");
+    auto metrics = c.Get("/metrics");
+    EXPECT_NE(metrics->body.find("sowsim_jobs{state=\"succeeded\"} 2"), std::string::npos);
+    EXPECT_NE(metrics->body.find("sowsim_jobs_completed_total 2"), std::string::npos)
+        << "a replayed completion was counted again";
+    const auto tmp = std::filesystem::path(s.dir.path) / "data" / "traces" / ".tmp";
+    EXPECT_TRUE(std::filesystem::is_empty(tmp));
+}
+
+TEST(WorkerProtocol, MalformedBatchCompletesNameTheField) {
+    LiveServer s(bridges_without_result_schema());
+    const auto job = s.store().submit_job(new_job("cell_wheel", 5.0)).value().job;
+    auto c = s.client();
+    const json j = lease(c, "w1", 1)["jobs"][0];
+    const json one = json::array(
+        {{{"job_id", j["id"]}, {"attempt", j["attempt"]}, {"lease_token", j["lease_token"]}}});
+    auto first_path = [](const httplib::Result& r) {
+        return body_json(r)["errors"][0]["path"].get<std::string>();
+    };
+    auto no_result = complete_batch(c, "w1", one, {}, {});
+    ASSERT_EQ(no_result->status, 422);
+    EXPECT_EQ(first_path(no_result), "/result");
+    auto not_array = complete_batch(c, "w1", json::object(), {"{}"}, {});
+    ASSERT_EQ(not_array->status, 422);
+    EXPECT_EQ(first_path(not_array), "/jobs");
+    json no_token = one;
+    no_token[0].erase("lease_token");
+    auto missing = complete_batch(c, "w1", no_token, {"{}"}, {});
+    ASSERT_EQ(missing->status, 422);
+    EXPECT_EQ(first_path(missing), "/jobs/0/lease_token");
+    json extra = one;
+    extra[0]["colour"] = 1;
+    auto unknown = complete_batch(c, "w1", extra, {"{}"}, {});
+    ASSERT_EQ(unknown->status, 422);
+    EXPECT_EQ(first_path(unknown), "/jobs/0/colour");
+    auto traces = complete_batch(c, "w1", one, {"{}"}, {"a", "b"});
+    ASSERT_EQ(traces->status, 422);
+    EXPECT_EQ(first_path(traces), "/trace");
+    // Nothing was recorded by any of them.
+    EXPECT_EQ(s.store().get_job(job.id)->state, db::JobState::leased);
+}
+
 TEST(WorkerProtocol, ResultDocumentsAreCheckedAgainstTheSchema) {
     LiveServer s; // with the real result schema
     if (!s.service->context().bridges.validate_result)

@@ -56,8 +56,11 @@ constexpr double brush_damping_n_s_m = 0.1;
 // bristles lie bent on it, which the envelope above stands for; over an opening (cell mouth,
 // guide slot) their free tips spring down into it by the cut and sweep it at the brush speed.
 // The envelope cannot do that: kept clear of the rim for the seated seed, it meets a second seed
-// in the slot only on its top and presses it down onto the seated one (dem_coarse probe: the
-// extra seed of a double read-out lay in the slot, its centre at the rim, and rode to the drop).
+// in the cell only on its top (dem_coarse probe, sowsim_probe_cell_wheel: the extra seed of a
+// double read-out lay in the mouth beside the seated one, against the trailing wall with its
+// centre at the rim; pushed back at its centre height against the trailing edge it had no way
+// up, the tuft lifted over it and it rode to the drop). A tip low in the mouth pushes it below
+// its centre, so back and up, over the trailing edge.
 // Tip bars: round (radius 1 mm, a bundle's bent-over end), so a head-on push on a seed the cell
 // holds has a share along the bar's slide and the bar rides over it rather than jamming; rows
 // one cell width apart along the tip circle, so each cell passes under several rows while they
@@ -340,7 +343,7 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     L.brush_damping_n_s_m = brush_damping_n_s_m;
     L.brush_max_opening_m = L.carried_height_m + 1.0 * mm - L.rim_clearance_m;
     // Bristle tips over the cell band: free, they reach the nominal brush radius, brush_cut
-    // beyond the envelope, so rim_clearance - cut below the rim at the contact; they give way
+    // beyond the envelope, so cut - rim_clearance below the rim at the contact; they give way
     // back to the envelope (and a bar radius more, so a tip over a seed riding on the rim is
     // not the last thing holding it down).
     L.brush_tip_rows = static_cast<int>(std::ceil(2.0 * pi * L.brush_radius_m / B - 1e-9));

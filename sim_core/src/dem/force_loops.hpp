@@ -72,31 +72,20 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     for (std::uint32_t kb = k_begin; kb < k_end; kb += static_cast<std::uint32_t>(kBlock)) {
         const std::uint32_t ke =
             std::min<std::uint32_t>(kb + static_cast<std::uint32_t>(kBlock), k_end);
-        // Which entries touch, in a SIMD pass; then a branchless compaction (the touching share
-        // of a settled bed's list is near one half, so a branch on it mispredicts all the time):
-        // every entry's history is copied to the next block slot, which only a touching entry
-        // keeps, and a separated entry's history is cleared.
-        const std::uint32_t nk = ke - kb;
-        std::uint8_t* __restrict tf = b.blk_touch.data();
-#pragma omp simd
-        for (std::uint32_t c = 0; c < nk; ++c) {
-            const std::uint32_t i = NI[kb + c], j = NBR[kb + c];
+        std::size_t nc = 0;
+        for (std::uint32_t k = kb; k < ke; ++k) {
+            const std::uint32_t i = NI[k], j = NBR[k];
             const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
             const double rs = R[i] + R[j];
-            tf[c] = dx * dx + dy * dy + dz * dz < rs * rs;
-        }
-        std::size_t nc = 0;
-        for (std::uint32_t c = 0; c < nk; ++c) {
-            const std::uint32_t k = kb + c;
-            const bool t = tf[c] != 0;
             double* __restrict h = HIST + static_cast<std::size_t>(k) * H;
-            for (std::size_t q = 0; q < H; ++q) {
-                const double v = h[q];
-                th[q * kBlock + nc] = v;
-                h[q] = t ? v : 0.0;
+            if (dx * dx + dy * dy + dz * dz < rs * rs) {
+                for (std::size_t q = 0; q < H; ++q)
+                    th[q * kBlock + nc] = h[q];
+                ck[nc++] = k;
+            } else {
+                for (std::size_t q = 0; q < H; ++q)
+                    h[q] = 0.0;
             }
-            ck[nc] = k;
-            nc += t ? 1u : 0u;
         }
         touching += static_cast<std::int64_t>(nc);
         // The contact body is a lambda so that its locals (ContactIn/ContactOut, passed by

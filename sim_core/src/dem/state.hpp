@@ -162,7 +162,6 @@ struct WallAccum {
 struct ThreadBuffers {
     static constexpr std::size_t kBlock = 256; // neighbour entries per SIMD block
     std::vector<std::uint32_t> blk_k = std::vector<std::uint32_t>(kBlock);
-    std::vector<std::uint8_t> blk_touch = std::vector<std::uint8_t>(kBlock);
     DVec blk_out = DVec(9 * kBlock);
     DVec blk_ratio = DVec(kBlock);
     DVec blk_hist = DVec(6 * kBlock);

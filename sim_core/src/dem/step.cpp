@@ -1,7 +1,6 @@
 // The time-step loop: velocity Verlet (LIGGGHTS nve/sphere order) with one OpenMP parallel region
 // per chunk of steps, static work split, per-thread force buffers reduced in thread order.
 #include "force_loops.hpp"
-#include "integrate.hpp"
 #include "rolling_models.hpp"
 #include "simulation_impl.hpp"
 
@@ -42,6 +41,34 @@ inline void rotor_substep(int a, double tau, const Vec3& inertia, Vec3& pi, Quat
     q = q * r;
 }
 } // namespace
+
+// Sums the thread buffers of element i into el.f/el.t (and zeroes them); keeps the peak force.
+static inline void reduce_element(Simulation::Impl& im, std::size_t i) {
+    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, pk = im.el.peak_f2[i];
+    for (auto& b : im.bufs) {
+        pk = std::max(pk, b.pk[i]);
+        b.pk[i] = 0;
+        fx += b.fx[i];
+        fy += b.fy[i];
+        fz += b.fz[i];
+        tx += b.tx[i];
+        ty += b.ty[i];
+        tz += b.tz[i];
+        b.fx[i] = 0;
+        b.fy[i] = 0;
+        b.fz[i] = 0;
+        b.tx[i] = 0;
+        b.ty[i] = 0;
+        b.tz[i] = 0;
+    }
+    im.el.fx[i] = fx;
+    im.el.fy[i] = fy;
+    im.el.fz[i] = fz;
+    im.el.tx[i] = tx;
+    im.el.ty[i] = ty;
+    im.el.tz[i] = tz;
+    im.el.peak_f2[i] = pk;
+}
 
 // Index of the first removal region holding p, or -1.
 static inline int region_of(const std::vector<Box>& boxes, double x, double y, double z) {
@@ -120,7 +147,6 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     const double dt = config.dt_s, h = 0.5 * dt;
     const double gx = config.gravity_m_s2.x(), gy = config.gravity_m_s2.y(),
                  gz = config.gravity_m_s2.z();
-    const detail::Gravity grav{gx, gy, gz};
     const double skin = config.skin_m;
     const bool guard = config.guards.enabled;
     const double ov_frac = config.guards.max_overlap_fraction;
@@ -155,8 +181,26 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             double d2max = 0.0;
             {
                 auto& e = el;
-                d2max =
-                    detail::kick_drift_singles(e, elem_range[ut], elem_range[ut + 1], h, dt, grav);
+                for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i) {
+                    if (e.owner[i] >= 0)
+                        continue;
+                    const double im_ = e.inv_mass[i], ii = e.inv_inertia[i];
+                    const double vx = e.vx[i] + h * (e.fx[i] * im_ + gx);
+                    const double vy = e.vy[i] + h * (e.fy[i] * im_ + gy);
+                    const double vz = e.vz[i] + h * (e.fz[i] * im_ + gz);
+                    e.vx[i] = vx;
+                    e.vy[i] = vy;
+                    e.vz[i] = vz;
+                    const double x = e.x[i] + dt * vx, y = e.y[i] + dt * vy, z = e.z[i] + dt * vz;
+                    e.x[i] = x;
+                    e.y[i] = y;
+                    e.z[i] = z;
+                    e.wx[i] += h * e.tx[i] * ii;
+                    e.wy[i] += h * e.ty[i] * ii;
+                    e.wz[i] += h * e.tz[i] * ii;
+                    const double dx = x - e.x0[i], dy = y - e.y0[i], dz = z - e.z0[i];
+                    d2max = std::max(d2max, dx * dx + dy * dy + dz * dz);
+                }
                 auto& c = cl;
                 for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
                     const double inv_m = 1.0 / c.mass[k];
@@ -332,9 +376,21 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 ta = Clock::now();
             {
                 auto& e = el;
-                detail::reduce_elements(e, bufs, elem_range[ut], elem_range[ut + 1]);
-                const double sum =
-                    detail::kick_singles(e, elem_range[ut], elem_range[ut + 1], h, grav);
+                double sum = 0.0;
+                for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i) {
+                    reduce_element(*this, i);
+                    if (e.owner[i] >= 0)
+                        continue;
+                    const double im_ = e.inv_mass[i], ii = e.inv_inertia[i];
+                    e.vx[i] += h * (e.fx[i] * im_ + gx);
+                    e.vy[i] += h * (e.fy[i] * im_ + gy);
+                    e.vz[i] += h * (e.fz[i] * im_ + gz);
+                    e.wx[i] += h * e.tx[i] * ii;
+                    e.wy[i] += h * e.ty[i] * ii;
+                    e.wz[i] += h * e.tz[i] * ii;
+                    sum += e.vx[i] + e.vy[i] + e.vz[i] + e.wx[i] + e.wy[i] + e.wz[i] + e.x[i] +
+                           e.y[i] + e.z[i];
+                }
                 if (any_region) {
                     // a vectorised screen against the regions' bounding box, then the exact test
                     // over this thread's range only when a centre lies in it
@@ -502,7 +558,8 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
         detail::wall_forces<Rolling>(*this, tid, 0xfffffffeu);
 #pragma omp barrier
         const auto ut = static_cast<std::size_t>(tid);
-        detail::reduce_elements(el, bufs, elem_range[ut], elem_range[ut + 1]);
+        for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
+            reduce_element(*this, i);
 #pragma omp barrier
         for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k)
             gather_clump(*this, k);

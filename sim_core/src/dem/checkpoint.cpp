@@ -437,7 +437,10 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         if ((b.kind == BodyKind::single && b.slot >= n) ||
             (b.kind == BodyKind::clump && b.slot >= nc))
             return refuse("a body's slot is out of range");
-    const bool walls_ok = im.wc_start.empty() || im.wc_start.size() == n + 1;
+    // Seeds inserted since the last rebuild are appended without wall candidates (as they are
+    // without neighbour rows); the pending rebuild gives them theirs before the next forces.
+    const bool walls_ok = im.wc_start.empty() || im.wc_start.size() == n + 1 ||
+                          (im.need_rebuild && im.wc_start.size() < n + 1);
     if (!walls_ok)
         return refuse("wall candidate lists do not match the elements");
     for (std::uint32_t e : im.wall_elems)

@@ -24,8 +24,9 @@ namespace sowsim::scene {
     X(analytic, "analytic",                                                                        \
       "closed-form kinematics + stochastic per-cell fill model (fidelity.md)")                     \
     X(dem_coarse, "dem_coarse",                                                                    \
-      "DEM: one volume-equivalent sphere per seed, softened seed G (x0.05; tubers x0.2), dt "      \
-      "<= 0.35 T_R and t_c / 10.5, fill zone + short steady window (fidelity.md)")                 \
+      "DEM: one sphere per seed (sized by the device's one-sphere rule), seed G softened by "      \
+      "shear_modulus_scale_rule (x0.05, tubers about x0.48), dt <= 0.35 T_R and t_c / 10.5, "      \
+      "fill zone + short steady window (fidelity.md)")                                             \
     X(dem_fine, "dem_fine",                                                                        \
       "DEM: seed clumps fitted to each drawn shape (8 spheres, up to 24 for thin seeds), seed G "  \
       "x0.2 (converged against x0.4 on the disc), dt 0.2 T_R, full fill-to-drop path "             \

@@ -83,8 +83,7 @@ std::optional<double> seconds_until(const std::string& rfc3339) {
 // (absent means the runner's default, 10 simulated s). A document the worker cannot read asks for
 // none; the run then fails on it the usual way.
 bool wants_checkpoints(const json& doc) {
-    if (!doc.is_object() ||
-        doc.value("fidelity", std::string()) == "analytic")
+    if (!doc.is_object() || doc.value("fidelity", std::string()) == "analytic")
         return false;
     if (doc.contains("dem") && doc["dem"].is_object() && doc["dem"].contains("checkpoint_every_s"))
         return !(doc["dem"]["checkpoint_every_s"].is_number() &&
@@ -260,8 +259,7 @@ private:
                 over = held_.empty() || stop_; // stop: run() hands the rest back
                 if (!over) {
                     job = held_.front();
-                    job->next_beat =
-                        std::min(job->next_beat, Clock::now() + kFirstBeatAfterStart);
+                    job->next_beat = std::min(job->next_beat, Clock::now() + kFirstBeatAfterStart);
                 }
             }
             if (over) {
@@ -372,7 +370,8 @@ private:
         json jobs = json::array();
         std::vector<net::FormPart> parts{{"worker_id", o_.worker_id, "", ""}, {"jobs", "", "", ""}};
         for (const Finished& f : batch)
-            jobs.push_back({{"job_id", f.id}, {"attempt", f.attempt}, {"lease_token", f.lease_token}});
+            jobs.push_back(
+                {{"job_id", f.id}, {"attempt", f.attempt}, {"lease_token", f.lease_token}});
         parts[1].content = jobs.dump();
         for (const Finished& f : batch)
             parts.push_back({"result", f.result_json, "result.json", "application/json"});

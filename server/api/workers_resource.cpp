@@ -68,7 +68,7 @@ void lease(const httplib::Request& req, httplib::Response& res, ApiContext& ctx)
                 answer += (i ? "," : "") + head + "\"document\":" + j.document + "}";
             }
             answer += "],\"lease_seconds\":" +
-                    json(static_cast<double>(ctx.settings.lease_ms) / 1000.0).dump() + "}";
+                      json(static_cast<double>(ctx.settings.lease_ms) / 1000.0).dump() + "}";
             res.status = 200;
             res.set_content(answer, "application/json");
             return;
@@ -219,9 +219,9 @@ void check_completion_fields(const db::Completion& done, const std::string& base
     if (!done.job_id.empty() && !is_job_id(done.job_id))
         errors.push_back({base + "/job_id", "is not a job id (j_ and 13 base32 characters)"});
     if (done.lease_token.size() > kMaxLeaseTokenLength)
-        errors.push_back({base + "/lease_token", "is longer than " +
-                                                     std::to_string(kMaxLeaseTokenLength) +
-                                                     " characters"});
+        errors.push_back(
+            {base + "/lease_token",
+             "is longer than " + std::to_string(kMaxLeaseTokenLength) + " characters"});
 }
 
 // Validates the result document into done.result_json and done.metrics; errors go under
@@ -291,9 +291,8 @@ Result<void> stage(ApiContext& ctx, const json& result, const std::string* trace
     }
     // The result must be of the job it is filed under: same device, fidelity and replicates.
     if (auto mismatch = result_mismatch(s.done.job_id, **job, result); !mismatch.empty()) {
-        s.refused =
-            Problem::of(ProblemCode::schema_violation,
-                        mismatch.front().path + ": " + mismatch.front().message, mismatch);
+        s.refused = Problem::of(ProblemCode::schema_violation,
+                                mismatch.front().path + ": " + mismatch.front().message, mismatch);
         return {};
     }
     if (trace) {
@@ -311,7 +310,8 @@ Result<void> stage(ApiContext& ctx, const json& result, const std::string* trace
 // that records the winning completion.
 Result<std::string> publish(const ApiContext& ctx, StagedCompletion& s) {
     const std::string final_name = s.done.job_id + ".h5";
-    const std::string target = (std::filesystem::path(ctx.settings.trace_dir) / final_name).string();
+    const std::string target =
+        (std::filesystem::path(ctx.settings.trace_dir) / final_name).string();
     if (::rename(s.temp_path->c_str(), target.c_str()) != 0)
         return Error{
             ErrorCode::io_error, std::string("cannot publish trace: ") + std::strerror(errno), {}};
@@ -414,7 +414,8 @@ constexpr std::size_t kMaxBatchCompletions = 64;
 
 void complete_batch(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     std::vector<FieldError> errors;
-    for (auto it = req.files.begin(); it != req.files.end(); it = req.files.upper_bound(it->first)) {
+    for (auto it = req.files.begin(); it != req.files.end();
+         it = req.files.upper_bound(it->first)) {
         const std::string& name = it->first;
         if (name != "worker_id" && name != "jobs" && name != "result" && name != "trace")
             errors.push_back({"/" + name, "unknown form field"});

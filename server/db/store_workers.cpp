@@ -305,9 +305,8 @@ Result<CompleteResult> complete_in_txn(sql::Connection& c, const Completion& don
                 return path.take_error();
             trace_path = std::move(*path);
         }
-        if (auto e =
-                c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
-                      job.seq, done.result_json, now);
+        if (auto e = c.run("INSERT INTO results (job_seq, result, recorded_at) VALUES (?, ?, ?)",
+                           job.seq, done.result_json, now);
             !e)
             return e.take_error();
         for (const auto& [name, value] : done.metrics) {
@@ -367,7 +366,8 @@ Store::complete_jobs(const std::vector<Completion>& batch,
         std::vector<CompleteResult> out;
         out.reserve(batch.size());
         for (std::size_t i = 0; i < batch.size(); ++i) {
-            auto r = complete_in_txn(c, batch[i], [&] { return publish_trace(i); }, now);
+            auto r = complete_in_txn(
+                c, batch[i], [&] { return publish_trace(i); }, now);
             if (!r)
                 return r.take_error();
             out.push_back(std::move(*r));

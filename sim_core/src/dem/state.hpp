@@ -63,9 +63,10 @@ struct Elements {
     X(vy)                                                                                          \
     X(vz)                                                                                          \
     X(wx)                                                                                          \
-    X(wy) X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0)   \
-        X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component)           \
-            X(body_id) X(uid)
+    X(wy)                                                                                          \
+    X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) X(fx)   \
+        X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component) X(body_id)      \
+            X(uid)
 
 struct Clumps {
     DVec x, y, z, vx, vy, vz;

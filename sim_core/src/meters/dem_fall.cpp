@@ -33,8 +33,8 @@ Result<FallStage> plan_fall_stage(const MeterGeometry& geometry, double drop_hei
     if (!(f.belt_z_m + 2.0 * r < outlet.max.z()))
         return Error::at(ErrorCode::invalid_value, drop_height_path,
                          "the maximal scene's belt plane " + mm(drop_height_m) +
-                             " mm below the drop point lies within two seed radii (" +
-                             mm(2.0 * r) + " mm) of the outlet's top: the DEM fall needs "
+                             " mm below the drop point lies within two seed radii (" + mm(2.0 * r) +
+                             " mm) of the outlet's top: the DEM fall needs "
                              "the belt below the outlet");
     // A belt through a part would hold seeds on a surface the bench does not have.
     for (const MeterPart& p : geometry.parts)
@@ -73,7 +73,8 @@ Result<FallStage> plan_fall_stage(const MeterGeometry& geometry, double drop_hei
 
     std::ostringstream o;
     o.precision(4);
-    o << "DEM from the outlet to the belt plane at z = " << f.belt_z_m << " m (" << mm(drop_height_m)
+    o << "DEM from the outlet to the belt plane at z = " << f.belt_z_m << " m ("
+      << mm(drop_height_m)
       << " mm below the drop point, moving at the planter speed; a seed sticks at its first "
          "touch): past the outlet walls the builder makes, seed-seed contacts in flight "
          "included; landed when its centre comes within "

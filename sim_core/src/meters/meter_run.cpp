@@ -315,10 +315,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             ev.velocity_m_s = e.velocity_m_s;
             if (fall_in_dem && ev.kind == SeedEventKind::released) {
                 const auto r = touch_radius.find(e.id.value);
-                const BeltTouch t =
-                    touch_belt(e.time_s, e.position_m, e.velocity_m_s,
-                               r != touch_radius.end() ? r->second : seeds.largest_bounding_radius_m,
-                               fall.belt_z_m, gravity_m_s2);
+                const BeltTouch t = touch_belt(
+                    e.time_s, e.position_m, e.velocity_m_s,
+                    r != touch_radius.end() ? r->second : seeds.largest_bounding_radius_m,
+                    fall.belt_z_m, gravity_m_s2);
                 ev.time_s = t.time_s;
                 ev.position_m = t.position_m;
                 ev.velocity_m_s = t.velocity_m_s;

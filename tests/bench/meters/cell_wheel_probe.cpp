@@ -40,8 +40,8 @@ double dimension(const sowsim::meters::MeterGeometry& g, const std::string& name
 
 int main(int argc, char** argv) {
     if (argc < 3) {
-        std::fprintf(stderr,
-                     "usage: %s LEVEL SPACINGS [SEED [DEM [SCENE [FRAME_EVERY_S]]]]\n", argv[0]);
+        std::fprintf(stderr, "usage: %s LEVEL SPACINGS [SEED [DEM [SCENE [FRAME_EVERY_S]]]]\n",
+                     argv[0]);
         return 2;
     }
     auto doc = sowsim::bench::example_job("cell_wheel");
@@ -94,8 +94,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "run: %s\n", r.error().message.c_str());
             return 1;
         }
-        s.snapshot_every_steps =
-            std::max<std::int64_t>(1, std::llround(frame_every_s / r->dt_s));
+        s.snapshot_every_steps = std::max<std::int64_t>(1, std::llround(frame_every_s / r->dt_s));
         std::printf("dt %.4g s, frames every %lld steps\n", r->dt_s,
                     static_cast<long long>(s.snapshot_every_steps));
     }
@@ -160,8 +159,8 @@ int main(int argc, char** argv) {
                 where = "slot";
             else
                 where = "rim";
-            std::printf(" [%s%s u %+.2f y %+.2f depth %+.2f r %.2f]", in ? "IN " : "", where.c_str(),
-                        n.u / mm, n.y / mm, n.depth / mm, n.r / mm);
+            std::printf(" [%s%s u %+.2f y %+.2f depth %+.2f r %.2f]", in ? "IN " : "",
+                        where.c_str(), n.u / mm, n.y / mm, n.depth / mm, n.r / mm);
             if (in) {
                 if (rd.seeds == 1)
                     ++where_single[where];
@@ -185,8 +184,7 @@ int main(int argc, char** argv) {
             (ev.pocket >= 0 ? from_pocket : from_none) += 1;
     std::printf("counted releases: %d from a pocket read at the read-out, %d from none (%.0f %% "
                 "attributed)\n",
-                from_pocket, from_none,
-                100.0 * from_pocket / std::max(1, from_pocket + from_none));
+                from_pocket, from_none, 100.0 * from_pocket / std::max(1, from_pocket + from_none));
     for (const auto& [k, v] : rec.settings)
         if (k.rfind("max_opening_mm_", 0) == 0)
             std::printf("%s = %s\n", k.c_str(), v.c_str());

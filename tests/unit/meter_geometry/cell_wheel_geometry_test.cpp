@@ -968,7 +968,6 @@ TEST(CellWheelGeometry, SeatedSpheresLieBelowTheRimUnderTheClosedBrush) {
     EXPECT_NEAR(clearance - proud[1], 0.7 * mm, 0.05 * mm);
 }
 
-
 // The bristle tips reach past the envelope by the study's cut over the cell band only, each row a
 // round bar on the tip circle that turns with the brush and gives way towards its axle; at the
 // contact a free tip is cut - clearance (2 mm) below the rim, inside the cell mouth and slot.

@@ -89,15 +89,14 @@ TEST(DemFall, SeedReleasedAtAKnownVelocityLandsWhereDragFreeFreeFlightSays) {
 
 TEST(DemFall, TouchBeltGoesBackForASeedAlreadyPastTheTouchAndLeavesARisingOneAlone) {
     // 1 mm below the touch height, falling at 2 m/s: the touch was ~0.5 ms ago.
-    const auto back =
-        sowsim::meters::touch_belt(1.0, Vec3(0.0, 0.0, 0.004), Vec3(0.5, 0.0, -2.0), 0.005, 0.0,
-                                   9.81);
+    const auto back = sowsim::meters::touch_belt(1.0, Vec3(0.0, 0.0, 0.004), Vec3(0.5, 0.0, -2.0),
+                                                 0.005, 0.0, 9.81);
     EXPECT_LT(back.time_s, 1.0);
     EXPECT_NEAR(back.time_s, 1.0 - 0.001 / 2.0, 2e-6);
     EXPECT_NEAR(back.position_m.x(), 0.5 * (back.time_s - 1.0), 1e-12);
     EXPECT_DOUBLE_EQ(back.position_m.z(), 0.005);
-    const auto rising = sowsim::meters::touch_belt(1.0, Vec3(0.0, 0.0, 0.004),
-                                                   Vec3(0.0, 0.0, 1.0), 0.005, 0.0, 9.81);
+    const auto rising = sowsim::meters::touch_belt(1.0, Vec3(0.0, 0.0, 0.004), Vec3(0.0, 0.0, 1.0),
+                                                   0.005, 0.0, 9.81);
     EXPECT_DOUBLE_EQ(rising.time_s, 1.0);
 }
 
@@ -164,8 +163,8 @@ TEST(DemFall, MaximalPickupJobConservesTubersAndLandsEveryReleaseOnTheBelt) {
 }
 
 TEST(DemFall, MaximalSceneRefusesABeltThatCutsTheMeterNamingTheDropHeight) {
-    auto out_r = run(pickup_job(R"("scene_extent": "maximal")",
-                                R"("release": {"drop_height_m": 0.01}, )"));
+    auto out_r =
+        run(pickup_job(R"("scene_extent": "maximal")", R"("release": {"drop_height_m": 0.01}, )"));
     ASSERT_FALSE(out_r.ok());
     ASSERT_FALSE(out_r.error().fields.empty()) << out_r.error().message;
     EXPECT_EQ(out_r.error().fields[0].path, "/scene/release/drop_height_m");

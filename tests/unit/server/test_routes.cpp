@@ -1,4 +1,5 @@
-// The route table and the OpenAPI document generated from it (the problem table: test_problems.cpp).
+// The route table and the OpenAPI document generated from it (the problem table:
+// test_problems.cpp).
 #include "api/problem.hpp"
 #include "api/routes.hpp"
 

@@ -280,12 +280,13 @@ TEST(WorkerProtocol, BatchCompleteRecordsEachJobAndRefusesOnlyTheStaleOne) {
     for (std::size_t i = 0; i < 3; ++i) {
         const auto& j = leased["jobs"][i];
         // The third carries a token that was never issued: only it may be refused.
-        jobs.push_back({{"job_id", j["id"]},
-                        {"attempt", j["attempt"]},
-                        {"lease_token",
-                         i == 2 ? std::string(32, 'e') : j["lease_token"].get<std::string>()}});
+        jobs.push_back(
+            {{"job_id", j["id"]},
+             {"attempt", j["attempt"]},
+             {"lease_token", i == 2 ? std::string(32, 'e') : j["lease_token"].get<std::string>()}});
         results.push_back("{\"metrics\":{\"qualified_pct\":" + std::to_string(90 + i) + "}}");
-        traces.push_back("\x89HDF\r\n\x1a\n" + std::string(1000 + 100 * i, static_cast<char>('a' + i)));
+        traces.push_back("\x89HDF\r\n\x1a\n" +
+                         std::string(1000 + 100 * i, static_cast<char>('a' + i)));
     }
     auto r = complete_batch(c, "w1", jobs, results, traces);
     ASSERT_TRUE(r);
@@ -301,13 +302,13 @@ TEST(WorkerProtocol, BatchCompleteRecordsEachJobAndRefusesOnlyTheStaleOne) {
         ASSERT_EQ(trace->status, 200);
         EXPECT_EQ(trace->body, traces[i]);
         auto res = body_json(c.Get(("/v1/jobs/" + id + "/result").c_str()));
-        EXPECT_DOUBLE_EQ(res["metrics"]["qualified_pct"].get<double>(), 90.0 + static_cast<double>(i));
+        EXPECT_DOUBLE_EQ(res["metrics"]["qualified_pct"].get<double>(),
+                         90.0 + static_cast<double>(i));
     }
     EXPECT_EQ(answer["jobs"][2]["status"], "refused");
     EXPECT_EQ(answer["jobs"][2]["problem"]["type"], "urn:sowsim:problem:lease_expired");
     EXPECT_EQ(answer["jobs"][2]["problem"]["status"], 409);
-    EXPECT_EQ(s.store().get_job(jobs[2]["job_id"].get<std::string>())->state,
-              db::JobState::leased);
+    EXPECT_EQ(s.store().get_job(jobs[2]["job_id"].get<std::string>())->state, db::JobState::leased);
 
     auto retry = complete_batch(c, "w1", jobs, results, traces);
     ASSERT_EQ(retry->status, 200) << retry->body;

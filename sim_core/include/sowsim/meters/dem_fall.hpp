@@ -29,7 +29,7 @@ struct FallStage {
     // The maximal scene's domain: the builder's region of interest, every part's bounding box and
     // the fall column down to the belt. A seed leaving it is removed (and counted).
     dem::Box full_box;
-    double fall_time_s = 0.0;          // from rest at the outlet's top to the belt
+    double fall_time_s = 0.0;           // from rest at the outlet's top to the belt
     double drift_speed_bound_m_s = 0.0; // sideways speed the column allows for
     std::string description;            // for level_settings
 };

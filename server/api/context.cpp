@@ -182,6 +182,18 @@ void ObjectReader::add_unknown_fields() {
     }
 }
 
+// One schema_violation problem naming the first field error and how many more: what the JSON
+// body reader and the multipart form reader both answer.
+static bool send_field_errors(httplib::Response& res, const std::vector<FieldError>& errors) {
+    if (errors.empty())
+        return true;
+    std::string detail = errors.front().path + ": " + errors.front().message;
+    if (errors.size() > 1)
+        detail += " (and " + std::to_string(errors.size() - 1) + " more)";
+    send_problem(res, Problem::of(ProblemCode::schema_violation, detail, errors));
+    return false;
+}
+
 void ObjectReader::finish_into(ObjectReader& parent) {
     add_unknown_fields();
     for (auto& e : errors_)
@@ -191,13 +203,7 @@ void ObjectReader::finish_into(ObjectReader& parent) {
 
 bool ObjectReader::finish(httplib::Response& res) {
     add_unknown_fields();
-    if (errors_.empty())
-        return true;
-    std::string detail = errors_.front().path + ": " + errors_.front().message;
-    if (errors_.size() > 1)
-        detail += " (and " + std::to_string(errors_.size() - 1) + " more)";
-    send_problem(res, Problem::of(ProblemCode::schema_violation, detail, errors_));
-    return false;
+    return send_field_errors(res, errors_);
 }
 
 FormReader::FormReader(const httplib::Request& req, std::initializer_list<const char*> fields)
@@ -266,13 +272,7 @@ std::optional<double> FormReader::number(const char* name, double min, double ma
 }
 
 bool FormReader::finish(httplib::Response& res) {
-    if (errors_.empty())
-        return true;
-    std::string detail = errors_.front().path + ": " + errors_.front().message;
-    if (errors_.size() > 1)
-        detail += " (and " + std::to_string(errors_.size() - 1) + " more)";
-    send_problem(res, Problem::of(ProblemCode::schema_violation, detail, errors_));
-    return false;
+    return send_field_errors(res, errors_);
 }
 
 json progress_json(const std::vector<std::pair<db::JobState, std::int64_t>>& by_state,

@@ -82,8 +82,8 @@ Result<FallStage> plan_fall_stage(const MeterGeometry& geometry, double drop_hei
       << "in closed form under gravity; fall column " << mm(2.0 * drift) << " mm wider than the "
       << "outlet (" << f.drift_speed_bound_m_s << " m/s sideways over the " << f.fall_time_s
       << " s fall): a seed leaving it is removed. The time step's impact speed is the fall's "
-         "to the belt (the landing slab takes the outlet plane's place in impact_speed_m_s). No "
-         "seed tube: devices.md publishes none.";
+         "onto the lowest part over the column (impact_speed_m_s): the belt is met in closed "
+         "form, never in a DEM contact. No seed tube: devices.md publishes none.";
     f.description = o.str();
     return f;
 }

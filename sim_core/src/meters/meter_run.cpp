@@ -170,7 +170,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
 
     // The maximal scene: the full box as the domain, and the belt's landing slab in place of the
     // outlet as the region whose entry is a release (the outlet's walls stay; its box takes no
-    // one). The time step then allows for the impact speed of the whole fall.
+    // one). The time step then allows for the fall onto the lowest part over the column.
     const bool fall_in_dem = settings.scene_extent == scene::SceneExtent::maximal;
     const dem::Box outlet_box = geo.outlet, region_of_interest = geo.domain;
     FallStage fall;
@@ -181,10 +181,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             return f.take_error();
         fall = std::move(f.value());
         geo.domain = fall.full_box;
-        geo.outlet = fall.landing_region;
     }
 
-    auto built_r = detail::build_run(scene, geo, seeds, settings);
+    auto built_r = detail::build_run(scene, geo, seeds, settings,
+                                     fall_in_dem ? &fall.landing_region : nullptr);
     if (!built_r)
         return built_r.take_error();
     detail::BuiltRun& b = built_r.value();
@@ -871,8 +871,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         s.push_back({"region_of_interest",
                      box(geo.domain) + " (the full box; the minimal scene's region " +
                          box(region_of_interest) + "; seeds leaving the full box are removed)"});
-        s.push_back({"landing_region", box(geo.outlet) + " (over the belt plane: a release is "
-                                                         "the first touch of the belt)"});
+        s.push_back({"landing_region", box(fall.landing_region) +
+                                           " (over the belt plane: a release is "
+                                           "the first touch of the belt)"});
     } else {
         s.push_back({"scene_extent",
                      "minimal: the parts the question needs, seeds removed past the region of "

@@ -62,12 +62,38 @@ ImpactSpeed highest_impact_speed(const MeterGeometry& geometry) {
     return out;
 }
 
+ImpactSpeed highest_impact_speed(const MeterGeometry& geometry, const dem::Box& fall_column) {
+    ImpactSpeed out = highest_impact_speed(geometry);
+    double lowest_m = geometry.seed_source.max.z() - out.free_fall_m;
+    // A part's bounding footprint, not its vertices, decides: a wall can span the column with
+    // every vertex outside it.
+    for (const MeterPart& part : geometry.parts) {
+        const auto& vs = part.mesh.vertices();
+        if (vs.empty())
+            continue;
+        dem::Box b{vs.front(), vs.front()};
+        for (const Vec3& v : vs) {
+            b.min = b.min.cwiseMin(v);
+            b.max = b.max.cwiseMax(v);
+        }
+        const bool over_column =
+            b.max.x() >= fall_column.min.x() && b.min.x() <= fall_column.max.x() &&
+            b.max.y() >= fall_column.min.y() && b.min.y() <= fall_column.max.y();
+        if (over_column && b.max.z() > fall_column.max.z())
+            lowest_m = std::min(lowest_m, std::max(b.min.z(), fall_column.max.z()));
+    }
+    out.free_fall_m = std::max(geometry.seed_source.max.z() - lowest_m, 0.0);
+    out.speed_m_s = std::sqrt(2.0 * 9.81 * out.free_fall_m) + out.rotor_tip_m_s;
+    return out;
+}
+
 } // namespace sowsim::meters
 
 namespace sowsim::meters::detail {
 
 Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
-                           const SeedTemplates& seeds, const MeterRunSettings& settings) {
+                           const SeedTemplates& seeds, const MeterRunSettings& settings,
+                           const dem::Box* release_region) {
     const scene::MaterialRecord* seed_rec = scene.seed_material;
     if (!seed_rec)
         return Error::at(ErrorCode::invalid_value, "/scene/seeds/material", "no seed material");
@@ -156,12 +182,17 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     // With a softened seed the Hertz contact duration at the highest impact speed, not T_R, is
     // often the binding limit: dt is the smaller of the level's fraction of T_R and t_c / (10.5)
     // (the engine asks for >= 10 steps per contact), at the meter's highest impact speed.
-    const ImpactSpeed speed = highest_impact_speed(geometry);
+    const ImpactSpeed speed = release_region ? highest_impact_speed(geometry, *release_region)
+                                             : highest_impact_speed(geometry);
     const double impact = speed.speed_m_s;
-    rec.push_back({"impact_speed_m_s", num(impact) + " (free fall " + num(1e3 * speed.free_fall_m) +
-                                           " mm from the insertion box top to the lowest "
-                                           "pocket or outlet plane, plus the rotor tip speed " +
-                                           num(speed.rotor_tip_m_s) + " m/s)"});
+    rec.push_back({"impact_speed_m_s",
+                   num(impact) + " (free fall " + num(1e3 * speed.free_fall_m) +
+                       (release_region ? " mm from the insertion box top to the lowest point of "
+                                         "a part over the fall column (or the lowest pocket or "
+                                         "outlet plane, if lower; the belt is met in closed form)"
+                                       : " mm from the insertion box top to the lowest "
+                                         "pocket or outlet plane") +
+                       ", plus the rotor tip speed " + num(speed.rotor_tip_m_s) + " m/s)"});
     cfg.time_step_limits.max_impact_speed_m_s = impact;
     const dem::Material& sm = mats.material(seed_m);
     double tc = 1e30;
@@ -239,7 +270,7 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
             return t.take_error();
         out.templates.push_back(t.value());
     }
-    auto outlet = out.sim.add_removal_region({geometry.outlet});
+    auto outlet = out.sim.add_removal_region({release_region ? *release_region : geometry.outlet});
     if (!outlet)
         return outlet.take_error();
     out.outlet = outlet.value();

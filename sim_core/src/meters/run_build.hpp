@@ -1,6 +1,7 @@
 // Internal: a built meter turned into a dem::Simulation — materials (the seed's G scaled, walls
 // as the table gives them), pair coefficients from scene::interaction, mesh walls with their
-// motions, the outlet as a removal region, escapes removed — and the settings that record it.
+// motions, the outlet (or the maximal scene's landing slab) as a removal region, escapes removed —
+// and the settings that record it.
 #pragma once
 
 #include "run_seeds.hpp"
@@ -27,7 +28,10 @@ struct BuiltRun {
     std::vector<dem::MaterialIdx> class_materials;
 };
 
+// release_region: where entry is a release, when it is not the geometry's outlet (the maximal
+// scene's landing slab); the time step then allows for the fall onto the lowest part over it.
 Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
-                           const SeedTemplates& seeds, const MeterRunSettings& settings);
+                           const SeedTemplates& seeds, const MeterRunSettings& settings,
+                           const dem::Box* release_region = nullptr);
 
 } // namespace sowsim::meters::detail

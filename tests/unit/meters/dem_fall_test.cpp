@@ -7,6 +7,8 @@
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/dem/simulation.hpp"
 #include "sowsim/meters/dem_fall.hpp"
+#include "sowsim/meters/impact_speed.hpp"
+#include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -14,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -100,6 +103,46 @@ TEST(DemFall, TouchBeltGoesBackForASeedAlreadyPastTheTouchAndLeavesARisingOneAlo
     EXPECT_DOUBLE_EQ(rising.time_s, 1.0);
 }
 
+// The maximal scene's time step: a falling seed strikes parts down to the lowest one over the fall
+// column, never the belt (the landing slab takes it out first), so the impact speed must not grow
+// with the belt's depth. Before, the slab stood in for the outlet and a 300 mm drop set the step.
+TEST(DemFall, MaximalImpactSpeedFallsToTheLowestPartNotToTheBelt) {
+    for (const char* device : {"horizontal_disc", "cell_wheel", "finger_spoon", "pickup_finger"}) {
+        auto spec = sowsim::scene::parse_job_document(
+            std::string(R"({"fidelity": "dem_coarse", "scene": {"device": ")") + device + R"("}})");
+        ASSERT_TRUE(spec.ok()) << device << ": " << spec.error().message;
+        auto geo_r = sowsim::meters::build_geometry(spec.value().scene);
+        ASSERT_TRUE(geo_r.ok()) << device << ": " << geo_r.error().message;
+        const auto& geo = geo_r.value();
+        double lowest_part_m = 1e30;
+        for (const auto& p : geo.parts)
+            for (const Vec3& v : p.mesh.vertices())
+                lowest_part_m = std::min(lowest_part_m, v.z());
+        const double drop_near = geo.drop_point_m.z() - lowest_part_m + 0.05;
+        const double r = 0.004;
+        auto near = sowsim::meters::plan_fall_stage(geo, drop_near, r, "/d");
+        auto far = sowsim::meters::plan_fall_stage(geo, drop_near + 0.4, r, "/d");
+        ASSERT_TRUE(near.ok() && far.ok()) << device;
+        const auto minimal = sowsim::meters::highest_impact_speed(geo);
+        const auto a = sowsim::meters::highest_impact_speed(geo, near.value().landing_region);
+        const auto b = sowsim::meters::highest_impact_speed(geo, far.value().landing_region);
+        EXPECT_DOUBLE_EQ(a.free_fall_m, b.free_fall_m) << device << ": the belt's depth moved it";
+        EXPECT_DOUBLE_EQ(a.speed_m_s, b.speed_m_s) << device;
+        EXPECT_GE(a.free_fall_m, minimal.free_fall_m) << device;
+        // The column (drift bound over the fall) covers every part here, so the lowest part
+        // vertex sets the fall unless a pocket or the outlet plane is lower.
+        const double lowest_m =
+            std::min(lowest_part_m, geo.seed_source.max.z() - minimal.free_fall_m);
+        EXPECT_NEAR(a.free_fall_m, geo.seed_source.max.z() - lowest_m, 1e-12) << device;
+        // The old rule (the slab in the outlet's place) charged the fall to the belt.
+        auto slab_as_outlet = geo;
+        slab_as_outlet.outlet = far.value().landing_region;
+        EXPECT_GT(sowsim::meters::highest_impact_speed(slab_as_outlet).free_fall_m,
+                  a.free_fall_m + 0.4)
+            << device;
+    }
+}
+
 sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
     auto spec = sowsim::scene::parse_job_document(doc);
     if (!spec.ok())
@@ -156,6 +199,9 @@ TEST(DemFall, MaximalPickupJobConservesTubersAndLandsEveryReleaseOnTheBelt) {
     EXPECT_EQ(setting(out, "overridden_by_job"), "scene_extent");
     EXPECT_EQ(setting(out, "scene_extent").rfind("maximal", 0), 0u) << setting(out, "scene_extent");
     EXPECT_NE(setting(out, "fall_stage").find("belt plane"), std::string::npos);
+    EXPECT_NE(setting(out, "impact_speed_m_s").find("lowest point of a part over the fall column"),
+              std::string::npos)
+        << setting(out, "impact_speed_m_s");
     ASSERT_EQ(rep.output.spacings_m.size(), 12u);
     for (double s : rep.output.spacings_m)
         EXPECT_TRUE(std::isfinite(s) && s >= 0.0);

@@ -18,4 +18,11 @@ struct ImpactSpeed {
 
 ImpactSpeed highest_impact_speed(const MeterGeometry& geometry);
 
+// The maximal scene (meters/dem_fall.hpp): a released seed falls on past the outlet plane through
+// fall_column (the landing slab over the belt) and can still strike every part whose footprint
+// overlaps the column, down to the lowest point of such a part. The belt is not struck in DEM (the
+// slab takes a seed out before its first touch, and the touch is closed in free flight), so the
+// belt's depth does not size the time step; only the lowest part a falling seed meets does.
+ImpactSpeed highest_impact_speed(const MeterGeometry& geometry, const dem::Box& fall_column);
+
 } // namespace sowsim::meters

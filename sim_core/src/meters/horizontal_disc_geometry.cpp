@@ -331,6 +331,14 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                     quad(s, polar(rci, phi, z_edge), polar(rco, phi, z_edge),
                          polar(rco + chamfer, phi, h), polar(rci - chamfer, phi, h));
             }
+        if (options.every_part) {
+            // The closed plate: the bottom face (cells open through it) on the base plate, and
+            // the hub and rim edges. Each triangle of a moving mesh is transformed every step,
+            // which is the cost the minimal scene saves.
+            plate(s, spans, {r0, rci, rco, r1}, 0.0);
+            arc_wall(s, r0, 0.0, 2.0 * pi, 0.0, h);
+            arc_wall(s, r1, 0.0, 2.0 * pi, 0.0, h);
+        }
         auto mesh = mesh_of(s, "disc");
         if (!mesh)
             return mesh.take_error();
@@ -404,6 +412,16 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         // round passes under it back into the hopper; the disc drags the hopper's seeds away
         // from this wall.
         radial_wall(s, fill_start, rhi, rho, h + 1.2 * d_eq, h + hop_h);
+        if (options.every_part) {
+            // The lid over the fill zone and its cutoff, on the rings' tops (the insertion box
+            // stays 2 mm under it).
+            std::vector<double> a;
+            subdivide(a, fill_start, fill_end + sweep);
+            a.push_back(fill_end + sweep);
+            for (std::size_t k = 0; k + 1 < a.size(); ++k)
+                quad(s, polar(rhi, a[k], h + hop_h), polar(rho, a[k], h + hop_h),
+                     polar(rho, a[k + 1], h + hop_h), polar(rhi, a[k + 1], h + hop_h));
+        }
         auto mesh = mesh_of(s, "hopper");
         if (!mesh)
             return mesh.take_error();
@@ -530,9 +548,13 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     out.domain.max = Vec3(r1 + 20e-3, r1 + 20e-3, h + hop_h + 30e-3);
 
     out.left_out = {
-        "hopper above the seed layer and its lid: seeds are inserted to keep the layer",
-        "disc rim, hub and bottom face: no seed reaches them (the hopper and guard rings confine "
-        "the seeds to the cell band)",
+        options.every_part ? "hopper above the seed layer: seeds are inserted to keep the layer "
+                             "(its lid is built over the fill zone)"
+                           : "hopper above the seed layer and its lid: seeds are inserted to keep "
+                             "the layer",
+        options.every_part ? "" // the rim, hub and bottom face are built
+                           : "disc rim, hub and bottom face: no seed reaches them (the hopper "
+                             "and guard rings confine the seeds to the cell band)",
         clump ? "cell cross-section for a seed lying flat (W wide, T deep): the cell is sized "
                 "for the clump standing on edge (1.05 T_max wide, 0.75 W deep)"
               : "cell cross-section for the clump's own W and T: the cell is sized for the "
@@ -541,6 +563,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         "seed tube below its start and the furrow opener: the flight to the belt is the "
         "free-flight stage",
     };
+    std::erase(out.left_out, std::string());
     out.dimensions = {
         {"cell_width_mm", width * 1e3},
         {"cell_entry_chamfer_mm", chamfer * 1e3},

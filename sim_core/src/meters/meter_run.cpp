@@ -110,7 +110,9 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                                  const MeterCheckpoints& checkpoints) {
     const auto wall0 = std::chrono::steady_clock::now();
     const double cpu0 = cpu_now_s();
-    auto geo_r = build_geometry(scene, GeometryOptions{settings.spheres_per_seed});
+    auto geo_r = build_geometry(
+        scene, GeometryOptions{.spheres_per_seed = settings.spheres_per_seed,
+                               .every_part = settings.scene_extent == scene::SceneExtent::maximal});
     if (!geo_r)
         return geo_r.take_error();
     MeterGeometry& geo = geo_r.value();

@@ -143,6 +143,57 @@ TEST(DemFall, MaximalImpactSpeedFallsToTheLowestPartNotToTheBelt) {
     }
 }
 
+// "Every part" (GeometryOptions::every_part, the maximal scene): the disc builder adds the disc's
+// bottom face, hub and rim and the hopper lid, and stops listing them as left out.
+TEST(DemFall, EveryPartDiscBuildsTheBottomFaceRimAndLid) {
+    auto spec = sowsim::scene::parse_job_document(
+        R"({"fidelity": "dem_coarse", "scene": {"device": "horizontal_disc"}})");
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto minimal = sowsim::meters::build_geometry(spec.value().scene);
+    auto every = sowsim::meters::build_geometry(spec.value().scene, {.every_part = true});
+    ASSERT_TRUE(minimal.ok() && every.ok());
+    ASSERT_EQ(minimal.value().parts.size(), every.value().parts.size());
+    // Triangles of a part lying flat at height z (all three corners there).
+    auto flat_at = [](const sowsim::meters::MeterPart& p, double z) {
+        const auto& v = p.mesh.vertices();
+        int n = 0;
+        for (const auto& t : p.mesh.triangles())
+            n += std::fabs(v[t[0]].z() - z) < 1e-12 && std::fabs(v[t[1]].z() - z) < 1e-12 &&
+                 std::fabs(v[t[2]].z() - z) < 1e-12;
+        return n;
+    };
+    auto top_z = [](const sowsim::meters::MeterPart& p) {
+        double z = -1e30;
+        for (const Vec3& v : p.mesh.vertices())
+            z = std::max(z, v.z());
+        return z;
+    };
+    for (std::size_t i = 0; i < every.value().parts.size(); ++i) {
+        const auto& a = minimal.value().parts[i];
+        const auto& b = every.value().parts[i];
+        if (a.name == "disc") {
+            EXPECT_EQ(flat_at(a, 0.0), 0) << "the minimal disc has no bottom face";
+            EXPECT_GT(flat_at(b, 0.0), 100) << "the bottom face, cells open through it";
+            EXPECT_GT(b.mesh.triangles().size(), a.mesh.triangles().size() + 200);
+        } else if (a.name == "hopper") {
+            EXPECT_EQ(flat_at(a, top_z(a)), 0);
+            EXPECT_GT(flat_at(b, top_z(b)), 10) << "the lid";
+            EXPECT_GE(top_z(b), every.value().seed_source.max.z());
+        } else {
+            EXPECT_EQ(a.mesh.triangles().size(), b.mesh.triangles().size()) << a.name;
+        }
+    }
+    auto lists = [](const sowsim::meters::MeterGeometry& g, const std::string& what) {
+        for (const auto& l : g.left_out)
+            if (l.find(what) != std::string::npos)
+                return true;
+        return false;
+    };
+    EXPECT_TRUE(lists(minimal.value(), "disc rim, hub and bottom face"));
+    EXPECT_FALSE(lists(every.value(), "disc rim, hub and bottom face"));
+    EXPECT_TRUE(lists(every.value(), "frame, drive shaft")) << "still left out: unpublished";
+}
+
 sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
     auto spec = sowsim::scene::parse_job_document(doc);
     if (!spec.ok())

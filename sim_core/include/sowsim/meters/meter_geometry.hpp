@@ -143,6 +143,10 @@ struct MeterGeometry {
 // Every dimension the scene gives is built as given, whatever the level.
 struct GeometryOptions {
     int spheres_per_seed = 1; // 1 = the volume-equivalent sphere of dem_coarse
+    // The maximal scene (scene_extent maximal): also build the parts the minimal scene leaves out
+    // because no seed reaches them, so the comparison measures what leaving them out saves. A
+    // builder lists what it still leaves out (unpublished dimensions) in left_out.
+    bool every_part = false;
 };
 
 // The device's builder, dispatched on scene.device (one file per device).

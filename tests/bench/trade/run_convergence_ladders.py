@@ -39,7 +39,9 @@ def main():
     args = ap.parse_args()
 
     import harness  # the integration harness starts and stops the server
-    own = harness.Server(workers=args.workers, lease_seconds=30).start()
+    # One job per lease: see run_trade_study.py --worker-max-jobs.
+    own = harness.Server(workers=args.workers, lease_seconds=30,
+                         extra_args=("--worker-max-jobs", "1")).start()
     ok = True
     verdicts = []
     try:

@@ -1,14 +1,15 @@
 #!/usr/bin/python3
 """Submits a trade study and prints its trade table when the last rung is done.
 
-  run_trade_study.py [STUDY.json] [--server URL --token-file F] [--workers N] [--timeout S]
+  run_trade_study.py [STUDY.json] [--server URL --token-file F] [--workers N]
+                     [--worker-max-jobs K] [--timeout S]
 
 STUDY.json defaults to schemas/examples/trade_studies/horizontal_disc_levels_dt_g.json (the disc
 at analytic, dem_coarse and dem_fine, three time-step fractions and three shear-modulus scales at
 dem_coarse). Without --server it starts its own sowsim-server from BUILD_DIR (default build/) with
-N local workers (default 2) and a temporary data directory. Prints per rung the level or setting,
-status, CPU and wall seconds, particle-steps/s, each index with its 95 % interval and its error
-against the reference with its interval; then the Pareto front per index, each ladder's verdict,
+N local workers (default 2), each leasing K jobs at a time (default 1), and a temporary data
+directory. Prints per rung the level or setting, status, CPU and wall seconds, particle-steps/s,
+each index with its 95 % interval and its error against the reference with its interval; then the Pareto front per index, each ladder's verdict,
 and the study's own wall time. Standard library only."""
 
 import argparse
@@ -139,6 +140,11 @@ def main():
     ap.add_argument("--server")
     ap.add_argument("--token-file")
     ap.add_argument("--workers", type=int, default=2)
+    # A worker leases a batch before it knows its jobs are long: with the default batch (4) the
+    # first lease put the disc study's dt 0.18 rung behind dem_fine on one worker while the other
+    # went idle, so the study's wall time was dem_fine's plus the rung queued behind it. DEM rungs
+    # run for minutes, so one job per lease costs nothing here.
+    ap.add_argument("--worker-max-jobs", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--indices", default="qualified_pct,multiple_pct,miss_pct")
     ap.add_argument("--json-out", help="also write the finished study document here")
@@ -156,7 +162,8 @@ def main():
                     token = line.strip()[len("client="):]
     else:
         import harness  # the integration harness starts and stops the server
-        own = harness.Server(workers=args.workers, lease_seconds=30).start()
+        own = harness.Server(workers=args.workers, lease_seconds=30,
+                             extra_args=("--worker-max-jobs", str(args.worker_max_jobs))).start()
         url, token = own.url, own.client_token
 
     try:

@@ -9,8 +9,9 @@ at analytic, dem_coarse and dem_fine, three time-step fractions and three shear-
 dem_coarse). Without --server it starts its own sowsim-server from BUILD_DIR (default build/) with
 N local workers (default 2), each leasing K jobs at a time (default 1), and a temporary data
 directory. Prints per rung the level or setting, status, CPU and wall seconds, particle-steps/s,
-each index with its 95 % interval and its error against the reference with its interval; then the Pareto front per index, each ladder's verdict,
-and the study's own wall time. Standard library only."""
+each index with its 95 % interval and its error against the reference with its interval; then
+the Pareto front per index, each ladder's verdict, and the study's own wall time. Standard
+library only."""
 
 import argparse
 import json

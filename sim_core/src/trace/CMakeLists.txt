@@ -3,6 +3,7 @@
 # the XDMF sidecar of its particle frames (xdmf.cpp).
 add_library(sowsim_trace STATIC
   image_writer.cpp
+  image_direct.cpp
   image_reader.cpp
   image_json.cpp
   xdmf.cpp)

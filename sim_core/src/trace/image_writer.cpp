@@ -2,6 +2,7 @@
 #include "sowsim/trace/image.hpp"
 
 #include "hdf5_handle.hpp"
+#include "image_direct.hpp"
 
 #include <algorithm>
 #include <set>
@@ -272,7 +273,17 @@ DatasetSpec DatasetSpec::f64_matrix(std::string path, std::span<const double> va
             std::move(description), {},           false};
 }
 
-Result<std::string> write_image(const TraceContent& content) {
+Result<std::string> write_image(const TraceContent& content, ImageEncoder encoder) {
+    if (encoder != ImageEncoder::library) {
+        // Past kChunkBytes the library would chunk and deflate: only it can write that.
+        if (detail::direct_writer_fits(content, kChunkBytes))
+            return detail::write_image_direct(content);
+        if (encoder == ImageEncoder::direct)
+            return Error{ErrorCode::invalid_value,
+                         "direct HDF5 encoder: the content has a compressed dataset, one over " +
+                             std::to_string(kChunkBytes) + " bytes or too many strings",
+                         {}};
+    }
     detail::silence_hdf5_errors();
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     // 64 KiB growth steps: an analytic trace fits in one or two, so the image is rarely copied.

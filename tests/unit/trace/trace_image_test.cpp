@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <set>
+#include <sstream>
 
 namespace sowsim::trace {
 namespace {
@@ -248,6 +250,153 @@ TEST(TraceImage, OpensInH5py) {
     std::filesystem::remove(path);
     std::filesystem::remove(script_path);
     EXPECT_EQ(rc, 0);
+}
+
+// Everything a reader can see of an image: each dataset's shape, type, values and attributes,
+// each group's attributes and the root's.
+std::string visible_content(const std::string& image) {
+    std::ostringstream out;
+    auto list = list_datasets(image);
+    EXPECT_TRUE(list.ok());
+    if (!list.ok())
+        return {};
+    auto attributes_of = [&](const std::string& path) {
+        auto a = path == "/" ? read_root_attributes(image) : read_attributes(image, path);
+        EXPECT_TRUE(a.ok()) << path;
+        if (!a.ok())
+            return;
+        for (const auto& x : *a) {
+            out << "  @" << x.name << "=";
+            std::visit([&](const auto& v) { out << v; }, x.value);
+            out << " (" << x.value.index() << ")\n";
+        }
+    };
+    attributes_of("/");
+    std::set<std::string> groups;
+    for (const auto& d : *list) {
+        for (auto slash = d.path.find('/', 1); slash != std::string::npos;
+             slash = d.path.find('/', slash + 1))
+            groups.insert(d.path.substr(0, slash));
+        out << d.path << " " << dtype_name(d.dtype) << " [";
+        for (auto n : d.shape)
+            out << n << ",";
+        out << "]\n";
+        auto slice = read_dataset_slice(image, d.path, 0, d.shape[0]);
+        EXPECT_TRUE(slice.ok()) << d.path;
+        if (slice.ok()) {
+            for (double v : slice->f64)
+                out << std::hexfloat << v << " ";
+            for (auto v : slice->i64)
+                out << v << " ";
+            for (const auto& v : slice->str)
+                out << "'" << v << "' ";
+        }
+        out << "\n";
+        attributes_of(d.path);
+    }
+    for (const auto& g : groups) {
+        out << g << "/\n";
+        attributes_of(g);
+    }
+    return out.str();
+}
+
+// More datasets in one group than the default symbol table node (8 entries) holds, names
+// whose byte order differs from their insertion order, a root dataset, empty strings.
+struct Wide {
+    std::vector<std::vector<double>> columns;
+    TraceContent content;
+    Wide() {
+        content.root_attributes = {{"job_document", std::string(5000, 'x')},
+                                   {"empty", std::string()},
+                                   {"spacing_m", 0.0254}};
+        content.group_descriptions = {{"/events", std::string("many columns")}};
+        content.group_attributes = {{"/events/sub", {"count", std::int64_t{7}}}};
+        for (int k = 0; k < 21; ++k)
+            columns.push_back(std::vector<double>(static_cast<std::size_t>(k), 0.5 * k));
+        for (int k = 20; k >= 0; --k)
+            content.datasets.push_back(DatasetSpec::f64("/events/c" + std::to_string(k),
+                                                        columns[static_cast<std::size_t>(k)],
+                                                        k % 2 ? "m" : "", k % 3 ? "column" : ""));
+        content.datasets.push_back(
+            DatasetSpec::strings("/events/sub/names", {"", "Z", "a", std::string(300, 'y')}, ""));
+        content.datasets.push_back(DatasetSpec::f64("/top", columns[3], "s", "at the root"));
+    }
+};
+
+TEST(TraceImage, DirectEncoderMatchesTheLibraryWriter) {
+    Synthetic s(1000);
+    Wide w;
+    for (const TraceContent* content : {&s.content, &w.content}) {
+        auto library = write_image(*content, ImageEncoder::library);
+        auto direct = write_image(*content, ImageEncoder::direct);
+        ASSERT_TRUE(library.ok()) << library.error().message;
+        ASSERT_TRUE(direct.ok()) << direct.error().message;
+        EXPECT_NE(*library, *direct); // two encoders, not one called twice
+        const auto seen = visible_content(*direct);
+        EXPECT_GT(seen.size(), 200u);
+        EXPECT_EQ(seen, visible_content(*library));
+    }
+    // Small analytic-sized content goes to the direct encoder by itself, large or compressed
+    // content to the library; the direct encoder refuses what it cannot store.
+    EXPECT_EQ(*write_image(s.content), *write_image(s.content, ImageEncoder::direct));
+    Synthetic large(200000);
+    EXPECT_FALSE(write_image(large.content, ImageEncoder::direct).ok());
+    auto duplicate = w.content;
+    duplicate.datasets.push_back(duplicate.datasets.front());
+    auto refused = write_image(duplicate, ImageEncoder::direct);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_NE(refused.error().message.find("/events/c20"), std::string::npos)
+        << refused.error().message;
+}
+
+TEST(TraceImage, DirectEncoderOpensInH5pyAndH5dump) {
+    Wide w;
+    Synthetic s(100);
+    auto content = w.content;
+    for (const auto& d : s.content.datasets)
+        content.datasets.push_back(d);
+    content.root_attributes.push_back({"seed", std::uint64_t{18446744073709551615ULL}});
+    auto image = write_image(content, ImageEncoder::direct);
+    ASSERT_TRUE(image.ok()) << image.error().message;
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("sowsim_direct_test_" + std::to_string(::getpid()) + ".h5");
+    {
+        std::ofstream out(path, std::ios::binary);
+        out.write(image->data(), static_cast<std::streamsize>(image->size()));
+    }
+    if (std::system("command -v h5dump >/dev/null 2>&1") == 0) {
+        // h5dump walks every object and reads every value; it exits non-zero on a bad block.
+        EXPECT_EQ(std::system(("h5dump " + path.string() + " >/dev/null").c_str()), 0);
+    }
+    if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0) {
+        const std::string script =
+            "import h5py, sys\n"
+            "f = h5py.File(sys.argv[1], 'r')\n"
+            "assert f.attrs['seed'] == 18446744073709551615\n"
+            "assert f.attrs['job_document'] == 'x' * 5000 and f.attrs['empty'] == ''\n"
+            "assert sorted(f['/events'].keys())[:3] == ['c0', 'c1', 'c10']\n"
+            "assert len(f['/events']) == 22 and list(f['/events/c4'][:]) == [2.0] * 4\n"
+            "assert f['/events/c5'].attrs['units'] == 'm'\n"
+            "assert f['/events'].attrs['description'] == 'many columns'\n"
+            "assert f['/events/sub'].attrs['count'] == 7\n"
+            "names = [x.decode() for x in f['/events/sub/names'][:]]\n"
+            "assert names == ['', 'Z', 'a', 'y' * 300], names\n"
+            "assert list(f['/releases/seeds'][:4]) == [-1, 0, 1, 2]\n"
+            "assert f['/indices/per_replicate'][2, 3] == 12\n"
+            "assert f['/empty/values'].shape == (0,)\n"
+            "assert f['/top'].attrs['description'] == 'at the root'\n"
+            "print('h5py ok (direct)')\n";
+        const auto script_path = path.string() + ".py";
+        {
+            std::ofstream out(script_path);
+            out << script;
+        }
+        EXPECT_EQ(std::system(("/usr/bin/python3 " + script_path + " " + path.string()).c_str()),
+                  0);
+        std::filesystem::remove(script_path);
+    }
+    std::filesystem::remove(path);
 }
 
 } // namespace

@@ -71,9 +71,16 @@ struct TraceContent {
     std::vector<DatasetSpec> datasets;
 };
 
-// Writes the content as an HDF5 file image. Datasets up to a few KiB are stored compact (in the
-// object header), mid-sized ones contiguous, large ones chunked with shuffle + deflate level 1.
-Result<std::string> write_image(const TraceContent& content);
+// How write_image encodes. library: the HDF5 library on the core driver (datasets up to a few
+// KiB compact in their object header, mid-sized ones contiguous, large or `compress` ones chunked
+// with shuffle + deflate level 1). direct: the same content encoded byte by byte in the earliest
+// file format (contiguous datasets, no library calls; an order of magnitude less CPU for the
+// small analytic traces); refuses compressed or large datasets. automatic: direct when it fits.
+enum class ImageEncoder : std::uint8_t { automatic, library, direct };
+
+// Writes the content as an HDF5 file image.
+Result<std::string> write_image(const TraceContent& content,
+                                ImageEncoder encoder = ImageEncoder::automatic);
 
 struct DatasetInfo {
     std::string path;

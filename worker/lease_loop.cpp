@@ -361,8 +361,8 @@ private:
                 {"attempt", std::to_string(f.attempt), "", ""},
                 {"worker_id", o_.worker_id, "", ""},
                 {"lease_token", f.lease_token, "", ""},
-                {"result", f.result_json, "result.json", "application/json"},
-                {"trace", f.trace, "trace.h5", "application/x-hdf5"}};
+                {"result", {}, "result.json", "application/json", &f.result_json},
+                {"trace", {}, "trace.h5", "application/x-hdf5", &f.trace}};
             send_until_answered("complete of job " + f.id,
                                 [&] { return api_.post_form("/v1/workers/complete", parts); });
             return;
@@ -373,10 +373,11 @@ private:
             jobs.push_back(
                 {{"job_id", f.id}, {"attempt", f.attempt}, {"lease_token", f.lease_token}});
         parts[1].content = jobs.dump();
+        // The results and traces are borrowed from `batch`, which outlives the request.
         for (const Finished& f : batch)
-            parts.push_back({"result", f.result_json, "result.json", "application/json"});
+            parts.push_back({"result", {}, "result.json", "application/json", &f.result_json});
         for (const Finished& f : batch)
-            parts.push_back({"trace", f.trace, "trace.h5", "application/x-hdf5"});
+            parts.push_back({"trace", {}, "trace.h5", "application/x-hdf5", &f.trace});
         const std::string what = "complete of " + std::to_string(batch.size()) + " jobs";
         auto r = send_until_answered(
             what, [&] { return api_.post_form("/v1/workers/complete-batch", parts); });

@@ -12,6 +12,7 @@
 #include "lease_loop.hpp"
 #include "net/api_client.hpp"
 
+#include <malloc.h>
 #include <omp.h>
 #include <unistd.h>
 
@@ -50,6 +51,12 @@ bool parse_int(const char* text, long lo, long hi, long& out) {
 } // namespace
 
 int main(int argc, char** argv) {
+    // Every short job allocates and frees buffers of 0.1-2 MB (traces, batched upload bodies).
+    // glibc serves those from fresh mmaps or trims them back to the system, so each one
+    // page-faulted its memory in again: keep them in the heap for reuse. The heap then stays at
+    // its peak (a few MB for analytic batches; a DEM job's peak is its own).
+    mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
     sowsim::worker::WorkerOptions options;
     std::string token_file;
     long threads = 0;

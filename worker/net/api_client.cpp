@@ -3,7 +3,9 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
+#include <random>
 #include <fstream>
 
 namespace sowsim::net {
@@ -31,6 +33,58 @@ Response convert(const httplib::Result& result) {
     out.body = result->body;
     out.content_type = result->get_header_value("Content-Type");
     return out;
+}
+
+// A multipart/form-data body (RFC 7578) built in one buffer of its final size. cpp-httplib's
+// own encoder appends to a growing string and copies the parts twice on the way: with batched
+// completions (16 traces, ~1 MB) that was page faults and memmove in every worker request.
+struct EncodedForm {
+    std::string body;
+    std::string content_type;
+};
+
+std::string form_boundary() {
+    static constexpr char kAlphabet[] =
+        "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ";
+    thread_local std::mt19937_64 rng{std::random_device{}()};
+    std::string out = "sowsim-form-";
+    for (int i = 0; i < 24; ++i)
+        out += kAlphabet[rng() % (sizeof kAlphabet - 1)];
+    return out;
+}
+
+EncodedForm encode_form(const std::vector<FormPart>& parts) {
+    EncodedForm form;
+    const std::string boundary = form_boundary();
+    form.content_type = "multipart/form-data; boundary=" + boundary;
+    auto head = [&](const FormPart& p) {
+        std::string h =
+            "--" + boundary + "\r\nContent-Disposition: form-data; name=\"" + p.name + "\"";
+        if (!p.filename.empty())
+            h += "; filename=\"" + p.filename + "\"";
+        h += "\r\n";
+        if (!p.content_type.empty())
+            h += "Content-Type: " + p.content_type + "\r\n";
+        return h + "\r\n";
+    };
+    std::size_t size = boundary.size() + 6;
+    for (const auto& p : parts)
+        size += head(p).size() + p.data().size() + 2;
+    form.body.reserve(size);
+    for (const auto& p : parts) {
+        form.body += head(p);
+        form.body += p.data();
+        form.body += "\r\n";
+    }
+    form.body += "--" + boundary + "--\r\n";
+    return form;
+}
+
+// Streams the body from where it is instead of copying it into the request.
+httplib::ContentProvider body_provider(const std::string& body) {
+    return [&body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        return sink.write(body.data() + offset, std::min(length, body.size() - offset));
+    };
 }
 
 } // namespace
@@ -95,19 +149,15 @@ Response ApiClient::post_json(const std::string& path, const std::string& body,
 }
 
 Response ApiClient::post_form(const std::string& path, const std::vector<FormPart>& parts) {
-    httplib::MultipartFormDataItems items;
-    items.reserve(parts.size());
-    for (const auto& p : parts)
-        items.push_back({p.name, p.content, p.filename, p.content_type});
-    return convert(http_->Post(path.c_str(), items));
+    const auto form = encode_form(parts);
+    return convert(
+        http_->Post(path.c_str(), form.body.size(), body_provider(form.body), form.content_type));
 }
 
 Response ApiClient::put_form(const std::string& path, const std::vector<FormPart>& parts) {
-    httplib::MultipartFormDataItems items;
-    items.reserve(parts.size());
-    for (const auto& p : parts)
-        items.push_back({p.name, p.content, p.filename, p.content_type});
-    return convert(http_->Put(path.c_str(), items));
+    const auto form = encode_form(parts);
+    return convert(
+        http_->Put(path.c_str(), form.body.size(), body_provider(form.body), form.content_type));
 }
 
 std::string read_token(const std::string& token_file, const std::string& role) {

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct FormPart {
     std::string content;
     std::string filename;     // empty for a plain field
     std::string content_type; // empty for a plain field
+    // Sent instead of `content` when set: a large upload (a trace) the caller keeps alive until
+    // the request returns, so it is copied once, into the request body.
+    const std::string* borrowed = nullptr;
+    std::string_view data() const { return borrowed ? std::string_view(*borrowed) : content; }
 };
 
 class ApiClient {

@@ -11,7 +11,8 @@
 // - plate (rotor): the plate face (axial 0) with the 18 fixed spoons standing out of it towards
 //   +y. A fixed spoon is the half of the concave ellipse 4 u^2 / L^2 + 4 v^2 / W^2 = 1 whose major
 //   axis u is tilted from the radial direction by alpha towards the direction of motion; it stands
-//   L out of the plate (not printed) and its open side faces forward (+v).
+//   one seed width out of the plate (not printed: kSpoonHeightM) and its open side faces forward
+//   (+v).
 // - finger_kk (sprung): the dynamic finger, a flat plate on the ellipse's major axis (closed,
 //   s = 0) that opens along +v; its SpringFollower carries the groove (finger_spoon_cam.hpp),
 //   the spring preload (clamping.spring_force_n) and the follower mass. A seed in the spoon holds
@@ -66,6 +67,15 @@ constexpr double kHousingClearanceM = 2.0e-3; // spoon/finger tips to the housin
 constexpr double kWindowClearanceM = 3.0e-3;  // loaded spoon to the brush / end-wall window
 constexpr double kBrushStandOutM = 8.0e-3;    // brush window above the spoon top
 constexpr double kFingerPlateThicknessM = 1.5e-3;
+// How far the spoon (and its finger) stands out of the plate, not printed: one seed width. The
+// design rules put the seed's length along the cup (1.2 l >= L >= l sin alpha) and its thickness
+// across it (1.5 w >= W >= 1.2 t), so the seed's width lies along the axis; the spoon is as tall
+// as the mean width of the study's four graded maize classes (devices.md section 2 table: 9.24,
+// 6.40, 10.45, 6.31 mm). Hardware, so not the job's population. A spoon L = 13.5 mm tall held
+// two seeds one over the other, both under the flat finger (probe census at the start of the
+// clearing zone: 4.1 seeds per spoon, half of them in the outer axial half), which clamped them
+// together past the brush.
+constexpr double kSpoonHeightM = 1e-3 * (9.24 + 6.40 + 10.45 + 6.31) / 4.0;
 constexpr double kFollowerRodAreaM2 = 12.0e-6; // 4 x 3 mm steel rod, groove roller to finger
 constexpr double kRollerMassKg = 3.0e-3;
 constexpr double kSteelDensity = 7850.0;
@@ -219,7 +229,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     const double tilt = g.spoon_tilt_deg * kDeg;
     const double half_len = 0.5e-3 * g.clamping_depth_mm;  // a = L / 2
     const double cup_depth = 0.5e-3 * g.clamping_width_mm; // b = W / 2
-    const double spoon_height = 1e-3 * g.clamping_depth_mm;
+    const double spoon_height = kSpoonHeightM;
     const double max_opening = 1e-3 * groove.max_opening_mm + cup_depth;
     const double pitch = 2.0 * kPi / g.spoons;
 
@@ -564,11 +574,12 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // it edge-on through the spoon's inner end (which faces up at the bottom of the plate). The
     // open top of the spoon faces along the horizontal axis; the sloping chamber floor feeds the
     // seed mass onto it, and a seed lying on it enters where it fits the opened pocket's
-    // outline (the cup's length by the slot at its deepest point) and the spoon's height.
+    // outline (the cup's length by the slot at its deepest point). The spoon's height (one seed
+    // width) does not bound the entry: a seed standing out of the pocket is still clamped while
+    // its centre lies below the finger's top edge (every class: half a seed below one seed width).
     const double slot_end_mm = groove.filling_opening_mm;
     const double slot_centre_mm = slot_end_mm + 1e3 * cup_depth;
-    const double top_entry_mm =
-        std::min({slot_centre_mm, 1e3 * 2.0 * half_len, 1e3 * spoon_height});
+    const double top_entry_mm = std::min(slot_centre_mm, 1e3 * 2.0 * half_len);
     // Every class must fit: a mixture whose large classes cannot enter would fill with its
     // small seeds only and report their fill as the mixture's.
     out.one_sphere_rule = kOneSphereRule;
@@ -615,6 +626,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num(1e3 * brush_give_m) +
             " mm (not published: the preload strips a free seed, a seed pinched by a spoon "
             "pushes it aside)",
+        "finger-spoon spoon height: the spoons and fingers stand " + num(1e3 * spoon_height) +
+            " mm out of the plate (not published: one seed width, the mean width of the four "
+            "graded maize classes; the seed lies with its length along the cup and its "
+            "thickness across it, so a taller spoon holds a second seed over the clamped one)",
         "finger-spoon seed chamber: the floor beyond the spoon tops slopes " + num(kFloorSlopeDeg) +
             " deg down to the plate (not published: steeper than maize slides on steel, so the "
             "seed mass reaches the spoons' open tops)",

@@ -31,6 +31,118 @@ double dim(const sowsim::meters::MeterGeometry& g, const std::string& name) {
     return std::nan("");
 }
 
+// Angle in the plate frame of world point (x, z): 0 at -z, turning towards -x.
+double angle_of(double x, double z) {
+    return std::atan2(-x, -z);
+}
+
+// Where the seeds sit relative to the spoon pair they are nearest to, for spoons between the
+// end of the filling zone and the read-out, binned by the spoon's angle past the filling zone
+// (10 deg): in the pocket (between cup and finger, below the spoon top), on the finger's front
+// face (within one seed diameter ahead of it, below the spoon top + one radius), on top of the
+// spoon (above its top, over its outline), elsewhere within one pitch. For the seeds on the
+// finger face: their mean position along the face (u, from the cup centre towards the outer end)
+// and their mean speed relative to the plate.
+void where_in_spoons(const sowsim::meters::MeterGeometry& geo, const sowsim::scene::Scene& scene,
+                     const std::vector<sowsim::meters::ParticleFrame>& frames) {
+    using Vec3 = sowsim::geometry::Vec3;
+    const auto& g = scene.analytic.finger_spoon.geometry;
+    const double r2 = 1e-3 * g.rotation_radius_mm, tilt = g.spoon_tilt_deg * kPi / 180.0;
+    const double a = 0.5e-3 * g.clamping_depth_mm, b = 0.5e-3 * g.clamping_width_mm;
+    const double h = 1e-3 * g.clamping_depth_mm;
+    const double omega = geo.rotor.omega_rad_s;
+    const auto radial = [](double t) { return Vec3(-std::sin(t), 0.0, -std::cos(t)); };
+    const auto tangential = [](double t) { return Vec3(-std::cos(t), 0.0, std::sin(t)); };
+    struct Bin {
+        long long pocket = 0, face = 0, top = 0, other = 0, samples = 0;
+        double face_u = 0.0, face_v = 0.0, face_y = 0.0, face_speed = 0.0, opening = 0.0;
+        long long pocket_low = 0, pocket_outer = 0; // below half the spoon height; u > 0
+        long long pocket_touch = 0;                 // within 0.3 mm of the finger face
+        double pocket_d = 0.0;                      // sum of the pocket seeds' diameters
+    };
+    std::map<int, Bin> bins;
+    const double span = geo.readout_rad - geo.fill_end_rad;
+    for (const auto& f : frames) {
+        if (f.parts.empty())
+            continue;
+        const sowsim::dem::Quat rot = f.parts[static_cast<std::size_t>(geo.rotor_part)].rotation;
+        const sowsim::dem::Quat inv = rot.conjugate();
+        for (std::size_t k = 0; k < geo.pockets.size(); ++k) {
+            const double th0 = geo.pockets[k].phase0_rad;
+            const double now = th0 + omega * f.time_s;
+            double past = std::fmod(now - geo.fill_end_rad, 2.0 * kPi);
+            if (past < 0.0)
+                past += 2.0 * kPi;
+            if (past > span)
+                continue;
+            const Vec3 er = radial(th0), et = tangential(th0);
+            const Vec3 u = std::cos(tilt) * er + std::sin(tilt) * et;
+            const Vec3 v = -std::sin(tilt) * er + std::cos(tilt) * et;
+            const Vec3 c = r2 * er + 4.0 * b / (3.0 * kPi) * v;
+            // finger_kk follows the plate and opens along its own v: its translation is s R v.
+            char name[32];
+            std::snprintf(name, sizeof name, "finger_%02zu", k);
+            double opening = 0.0;
+            for (const auto& pp : f.parts)
+                if (pp.name == name)
+                    opening = pp.translation_m.dot(rot * v);
+            Bin& bin = bins[static_cast<int>(std::floor(past * 180.0 / kPi / 10.0))];
+            ++bin.samples;
+            bin.opening += opening;
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                const Vec3 p0 = inv * Vec3(f.x[i], f.y[i], f.z[i]);
+                const double dth = std::remainder(angle_of(p0.x(), p0.z()) - th0, 2.0 * kPi);
+                if (std::abs(dth) > kPi / static_cast<double>(geo.pockets.size()))
+                    continue;
+                const Vec3 d = p0 - c;
+                const double cu = d.dot(u), cv = d.dot(v), y = p0.y();
+                const double rad = f.radius_m[i];
+                const bool over =
+                    std::abs(cu) <= a + rad && cv >= -b - rad && cv <= opening + 2.0 * rad;
+                if (over && y > h + 0.5 * rad) {
+                    ++bin.top;
+                } else if (std::abs(cu) <= a && cv < opening && y <= h) {
+                    ++bin.pocket;
+                    bin.pocket_low += y < 0.5 * h ? 1 : 0;
+                    bin.pocket_outer += cu > 0.0 ? 1 : 0;
+                    bin.pocket_touch += opening - cv - rad < 0.3e-3 ? 1 : 0;
+                    bin.pocket_d += 2.0 * rad;
+                } else if (over && cv >= opening) {
+                    ++bin.face;
+                    bin.face_u += cu;
+                    bin.face_v += cv - opening;
+                    bin.face_y += y;
+                    // velocity relative to the plate: v - omega x r (axis +y)
+                    const Vec3 pw(f.x[i], f.y[i], f.z[i]);
+                    const Vec3 vr =
+                        Vec3(f.vx[i], f.vy[i], f.vz[i]) - omega * Vec3::UnitY().cross(pw);
+                    bin.face_speed += vr.norm();
+                } else {
+                    ++bin.other;
+                }
+            }
+        }
+    }
+    std::printf(
+        "spoon-frame census past the filling zone (per spoon sample; face: mean u along "
+        "the face from the cup centre, gap ahead of the finger, axial y, speed rel. plate)\n");
+    for (const auto& [k, bn] : bins) {
+        const double n = static_cast<double>(std::max<long long>(1, bn.samples));
+        const double nf = static_cast<double>(std::max<long long>(1, bn.face));
+        std::printf(
+            "past %3d-%3d deg: spoons %lld opening %.2f mm | pocket %.2f face %.2f top "
+            "%.2f other %.2f | pocket low/outer/at finger %.2f/%.2f/%.2f d %.2f mm | face u %.1f "
+            "mm gap %.1f mm y %.1f mm speed %.3f m/s\n",
+            10 * k, 10 * k + 10, bn.samples, 1e3 * bn.opening / n,
+            static_cast<double>(bn.pocket) / n, static_cast<double>(bn.face) / n,
+            static_cast<double>(bn.top) / n, static_cast<double>(bn.other) / n,
+            static_cast<double>(bn.pocket_low) / n, static_cast<double>(bn.pocket_outer) / n,
+            static_cast<double>(bn.pocket_touch) / n,
+            1e3 * bn.pocket_d / static_cast<double>(std::max<long long>(1, bn.pocket)),
+            1e3 * bn.face_u / nf, 1e3 * bn.face_v / nf, 1e3 * bn.face_y / nf, bn.face_speed / nf);
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -133,6 +245,7 @@ int main(int argc, char** argv) {
         for (const auto& [k, n] : held_released)
             std::printf("read-outs holding %d that released %d: %d\n", k.first, k.second, n);
     }
+    where_in_spoons(*geo, spec->scene, rec->frames);
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:
     // inside the spoon track (i), on it (t), outside it (o).
     for (const auto& f : rec->frames) {

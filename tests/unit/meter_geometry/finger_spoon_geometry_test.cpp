@@ -390,6 +390,67 @@ TEST(FingerSpoonGeometry, RefusesGeometriesThatCannotBeBuilt) {
 
 namespace {
 
+double dimension(const meters::MeterGeometry& g, const std::string& name);
+
+// One spoon of the plate in DEM: the plate (all its fixed spoons) and spoon k's finger on its
+// groove and spring, maize spheres (shear modulus x 0.01 as dem_coarse) of the radius given.
+struct OneSpoon {
+    dem::Simulation sim;
+    dem::WallIdx finger;
+    dem::MaterialIdx seed_material;
+};
+
+Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double radius) {
+    const auto& finger = g.parts[1 + k];
+    const scene::MaterialRecord* maize =
+        scene::find_material("maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)");
+    const scene::MaterialRecord* steel = scene::find_material(finger.material);
+    if (maize == nullptr || steel == nullptr || !finger.spring)
+        return Error{ErrorCode::invalid_value, "no maize/steel material or no finger spring", {}};
+    dem::MaterialTable mats;
+    const auto ms =
+        mats.add({"maize", maize->density_kg_m3, 0.01 * maize->shear_modulus_pa, maize->poisson});
+    const auto mw =
+        mats.add({"steel", steel->density_kg_m3, steel->shear_modulus_pa, steel->poisson});
+    mats.set_pair(ms, mw, {0.5, 0.4, 0.01});
+    mats.set_pair(ms, ms, {0.5, 0.4, 0.01});
+    dem::SimulationConfig cfg;
+    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(ms));
+    cfg.domain = g.domain;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    cfg.guards.escape = dem::EscapePolicy::remove;
+    cfg.time_step_limits.max_impact_speed_m_s = 1.0; // the spoon runs at 0.6 m/s
+    auto sim = dem::Simulation::create(cfg, mats);
+    if (!sim.ok())
+        return sim.take_error();
+    dem::WallOptions plate;
+    plate.name = "plate";
+    plate.material = mw;
+    plate.motion = g.parts[g.rotor_part].motion;
+    if (auto w = sim->add_mesh(g.parts[g.rotor_part].mesh, plate); !w.ok())
+        return w.take_error();
+    dem::WallOptions fo;
+    fo.name = finger.name;
+    fo.material = mw;
+    fo.motion = finger.motion;
+    const auto& sp = *finger.spring;
+    dem::WallSpring ws;
+    ws.direction = sp.direction;
+    ws.mass_kg = sp.mass_kg;
+    ws.preload_n = sp.preload_n;
+    ws.stiffness_n_m = sp.stiffness_n_m;
+    ws.damping_n_s_m = 2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg);
+    ws.cam = sp.cam;
+    ws.phase_offset_rad = sp.phase_offset_rad;
+    ws.max_opening_m = sp.max_opening_m;
+    fo.spring = ws;
+    auto fw = sim->add_mesh(finger.mesh, fo);
+    if (!fw.ok())
+        return fw.take_error();
+    return OneSpoon{std::move(sim.value()), fw.value(), ms};
+}
+
 // The clamping balance comes from DEM contacts: one seed (the volume-equivalent sphere of the
 // round-large class, 8.6 mm) lies in a spoon in the filling zone while the finger stands open
 // on the groove; the groove lets the finger close on it, the spring holds it through clearing and
@@ -411,55 +472,21 @@ TEST(FingerSpoonGeometry, DemFingerClampsASeedAndReleasesItAtTheDrop) {
     ASSERT_TRUE(finger.spring.has_value());
     ASSERT_NEAR(finger.spring->cam.displacement_m(phase0), 6 * mm, 1e-12);
 
-    const scene::MaterialRecord* maize =
-        scene::find_material("maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)");
-    const scene::MaterialRecord* steel = scene::find_material(finger.material);
-    ASSERT_NE(maize, nullptr);
-    ASSERT_NE(steel, nullptr);
-    dem::MaterialTable mats;
-    const auto ms =
-        mats.add({"maize", maize->density_kg_m3, 0.01 * maize->shear_modulus_pa, maize->poisson});
-    const auto mw =
-        mats.add({"steel", steel->density_kg_m3, steel->shear_modulus_pa, steel->poisson});
-    mats.set_pair(ms, mw, {0.5, 0.4, 0.01});
-    mats.set_pair(ms, ms, {0.5, 0.4, 0.01}); // required by the table; one seed only
     const double radius = 0.5 * std::cbrt(11.03 * 10.45 * 5.43) * mm;
-    dem::SimulationConfig cfg;
-    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(ms));
-    cfg.domain = g.domain;
-    cfg.threads = 1;
-    cfg.sample_every = 0;
-    cfg.guards.escape = dem::EscapePolicy::remove;
-    cfg.time_step_limits.max_impact_speed_m_s = 1.0; // the spoon runs at 0.6 m/s
-    auto sim = dem::Simulation::create(cfg, mats);
-    ASSERT_TRUE(sim.ok()) << sim.error().message;
-    dem::WallOptions plate;
-    plate.name = "plate";
-    plate.material = mw;
-    plate.motion = g.parts[g.rotor_part].motion;
-    ASSERT_TRUE(sim->add_mesh(g.parts[g.rotor_part].mesh, plate).ok());
-    dem::WallOptions fo;
-    fo.name = finger.name;
-    fo.material = mw;
-    fo.motion = finger.motion;
+    auto one = one_spoon(g, k, radius);
+    ASSERT_TRUE(one.ok()) << one.error().message;
+    dem::Simulation* sim = &one->sim;
+    const dem::WallIdx* fw = &one->finger;
+    const auto ms = one->seed_material;
     const auto& sp = *finger.spring;
-    dem::WallSpring ws;
-    ws.direction = sp.direction;
-    ws.mass_kg = sp.mass_kg;
-    ws.preload_n = sp.preload_n;
-    ws.stiffness_n_m = sp.stiffness_n_m;
-    ws.damping_n_s_m = 2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg);
-    ws.cam = sp.cam;
-    ws.phase_offset_rad = sp.phase_offset_rad;
-    ws.max_opening_m = sp.max_opening_m;
-    fo.spring = ws;
-    auto fw = sim->add_mesh(finger.mesh, fo);
-    ASSERT_TRUE(fw.ok()) << fw.error().message;
 
     // The seed against the bottom of the cup (cup depth W / 2 = 3.6 mm behind the major axis).
     const Eigen::Vector3d v = sp.direction;
-    const Eigen::Vector3d axis_centre =
-        pocket.centre_m + 4.0 * 3.6 * mm / (3.0 * kPi) * v; // the ellipse centre, mid-height
+    // The ellipse centre, on the plate face: the spoon stands one seed width (8.1 mm) out of the
+    // plate, less than this sphere, so the sphere rests against the plate, its centre below the
+    // finger's top edge.
+    Eigen::Vector3d axis_centre = pocket.centre_m + 4.0 * 3.6 * mm / (3.0 * kPi) * v;
+    axis_centre.y() = radius + 0.05 * mm;
     auto seed = sim->add_sphere({radius, ms, axis_centre + (radius - 3.6 * mm + 0.05 * mm) * v,
                                  Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
     ASSERT_TRUE(seed.ok());
@@ -505,6 +532,61 @@ TEST(FingerSpoonGeometry, DemFingerClampsASeedAndReleasesItAtTheDrop) {
     const bool gone =
         !sim->alive(*seed) || distance_to_pocket(sim->time_s()) > 3.0 * pocket.capture_radius_m;
     EXPECT_TRUE(gone) << "the seed is still in the spoon after the drop";
+}
+
+// The clearing zone's mechanism: the finger clamps one seed against the spoon, a seed lying over
+// it is not clamped and falls back. The spoon stands one seed width (8.1 mm) out of the plate, so
+// a second seed stacked axially over a clamped one (both the round-large volume-equivalent sphere,
+// 8.6 mm) has its centre above the finger's top edge: the finger does not reach it and gravity
+// takes it off the lower seed as the spoon rises through the clearing zone. With the spoon
+// L = 13.5 mm tall (the reading before) the finger, held open by the lower seed, pressed the upper
+// one against the cup too and carried both to the read-out.
+TEST(FingerSpoonGeometry, DemSeedStackedOverTheClampedOneIsNotClampedAndFallsBack) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    const double mm = 1e-3;
+    const std::size_t k = 13; // 35 deg into the filling zone, finger 6 mm open
+    const auto& pocket = g.pockets[k];
+    const double phase0 = pocket.phase0_rad - g.fill_start_rad;
+    const double radius = 0.5 * std::cbrt(11.03 * 10.45 * 5.43) * mm;
+    const double spoon_height = dimension(g, "spoon_height_mm") * mm;
+    ASSERT_LT(spoon_height, 3.0 * radius); // the upper seed's centre stands above the finger
+    ASSERT_GT(spoon_height, radius);       // the lower seed's centre lies below its top edge
+    auto one = one_spoon(g, k, radius);
+    ASSERT_TRUE(one.ok()) << one.error().message;
+    dem::Simulation& sim = one->sim;
+    const Eigen::Vector3d v = g.parts[1 + k].spring->direction;
+    Eigen::Vector3d at = pocket.centre_m + (4.0 * 3.6 * mm / (3.0 * kPi) + radius - 3.55 * mm) * v;
+    at.y() = radius + 0.05 * mm;
+    auto lower = sim.add_sphere(
+        {radius, one->seed_material, at, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+    at.y() = 3.0 * radius + 0.1 * mm;
+    auto upper = sim.add_sphere(
+        {radius, one->seed_material, at, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+    ASSERT_TRUE(lower.ok() && upper.ok());
+
+    // Distance from the pocket in the plate plane: a seed over the pocket is still in it.
+    const auto off_pocket = [&](dem::BodyId id) {
+        const Eigen::Vector3d c =
+            g.parts[g.rotor_part].motion.pose(sim.time_s()).apply(pocket.centre_m);
+        Eigen::Vector3d d = sim.position(id) - c;
+        d.y() = 0.0;
+        return d.norm();
+    };
+    // To 200 deg past the start of the filling zone, 5 deg before the read-out.
+    const double t_read = (200.0 * kDeg - phase0) / g.rotor.omega_rad_s;
+    auto run = sim.run_for(t_read);
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    ASSERT_TRUE(sim.alive(*lower));
+    std::printf("at 200 deg: lower seed %.2f mm off the pocket, upper seed %s %.2f mm, finger "
+                "open %.2f mm\n",
+                off_pocket(*lower) / mm, sim.alive(*upper) ? "alive" : "gone",
+                sim.alive(*upper) ? off_pocket(*upper) / mm : 0.0,
+                sim.wall_opening_m(one->finger) / mm);
+    EXPECT_LT(off_pocket(*lower), pocket.capture_radius_m);
+    EXPECT_TRUE(!sim.alive(*upper) || off_pocket(*upper) > 2.0 * pocket.capture_radius_m)
+        << "the stacked seed rode to the read-out " << off_pocket(*upper) / mm
+        << " mm off the pocket";
 }
 
 } // namespace

@@ -16,6 +16,12 @@ sowsim_add_gtest(NAME test_meters_dem_spoon_jobs
   SOURCES dem_spoon_jobs_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 300)
+# the finger spoon's dem_fine job (multi-sphere clumps; minutes of CPU): bench label.
+sowsim_add_gtest(NAME test_meters_dem_spoon_fine_job
+  SOURCES dem_spoon_jobs_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
+  LABELS bench TIMEOUT 1800)
+target_compile_definitions(test_meters_dem_spoon_fine_job PRIVATE SOWSIM_SPOON_FINE=1)
 
 # the ginseng cell wheel's dem_coarse job through runner::run_job: the bounded job of the
 # default run (30 mm seed layer, 20 spacings; ~35 s CPU, the timeout leaves room for a loaded

@@ -13,6 +13,7 @@ add_library(sowsim_meters STATIC
   horizontal_disc_geometry.cpp
   pickup_finger_geometry.cpp
   pickup_finger_splint.cpp
+  pickup_finger_clearing.cpp
   seed_shapes.cpp
   meter_run.cpp
   dem_fall.cpp

@@ -52,8 +52,10 @@
 //   above A fall into the carrying channel and leave through the drop opening with the clamped
 //   tuber, as in the study.
 #include "finger_spoon_mesh.hpp"
+#include "pickup_finger_clearing.hpp"
 #include "pickup_finger_splint.hpp"
 #include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/analytic/operating.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -87,7 +89,9 @@ constexpr double kFrontRoomM = 10e-3; // splint at its widest gap to the front c
 constexpr double kWallAfterOpenDeg = 30.0;
 constexpr double kOutletAheadM = 80e-3; // the outlet reaches this far along the tuber's carry
 constexpr double kRollerSpacingDeg = 10.0;
-constexpr double kStrokeHalfSpanDeg = 4.0;
+// The clearing rollers and the switch tip (unpublished): a 25 mm roller, the tip on the splints'
+// pitch circle. The strokes' timing follows from them, the disc speed and the leaf spring.
+constexpr double kRollerRadiusM = 12.5e-3;
 constexpr double kSplintPlateM = 2e-3; // steel splint under its 1 mm cover
 constexpr double kCoverM = 1e-3;       // polyolefin cover (devices.md)
 constexpr double kCrankAreaM2 = 20e-6; // crank arm 5 x 4 mm over the clamp length b
@@ -232,21 +236,24 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                            " mm cannot be the difference of the ends' distance to the disc of a " +
                            num(g.splint_length_mm) +
                            " mm splint (it must be shorter than the splint)");
+    // The switch returns under the leaf spring's preload on the splint's mass (the clamp's own
+    // spring; the arm's inertia in the tilt is left out).
+    const double return_accel = kPreloadN / follower_mass;
     std::optional<geometry::CamLaw> swing;
+    detail::ClearingStrokes strokes;
+    const std::vector<double> roller_angles = {g.clearing_release_angle_deg - kRollerSpacingDeg,
+                                               g.clearing_release_angle_deg,
+                                               g.clearing_release_angle_deg + kRollerSpacingDeg};
     if (swing_m > 0.0) {
-        std::vector<geometry::CamSegment> strokes;
-        for (int i = -1; i <= 1; ++i) {
-            const double at = g.clearing_release_angle_deg + i * kRollerSpacingDeg;
-            strokes.push_back({geometry::CamSegmentKind::harmonic, at - kStrokeHalfSpanDeg,
-                               kStrokeHalfSpanDeg, swing_m});
-            strokes.push_back(
-                {geometry::CamSegmentKind::harmonic, at, kStrokeHalfSpanDeg, -swing_m});
-        }
-        auto law = geometry::CamLaw::create(std::move(strokes), 0.0);
-        if (!law.ok())
-            return invalid({"/scene/geometry/clearing_release_angle_deg"},
-                           "the clearing strokes cannot be built: " + law.error().message);
-        swing = std::move(law.value());
+        auto built = detail::pickup_clearing_strokes(
+            {roller_angles, swing_m, kRollerRadiusM, r_pitch, omega, return_accel});
+        if (!built.ok())
+            return invalid({"/scene/geometry/clearing_shift_mm"},
+                           "the clearing strokes cannot be built: " + built.error().message);
+        strokes = std::move(built.value());
+        swing = strokes.law;
+    } else {
+        strokes.last_top_deg = strokes.end_deg = roller_angles.back();
     }
 
     // --- zones (study angles theta, increasing with the rotation) ---------------------------
@@ -257,8 +264,25 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double wall_angle = open_end + kWallAfterOpenDeg * kDeg;
     const double closed = wrap_2pi(
         (cam_params.close_start_deg + cam_params.close_span_deg + kDeltaToThetaDeg) * kDeg);
-    const double clear_end =
-        (g.clearing_release_angle_deg + kRollerSpacingDeg + kStrokeHalfSpanDeg) * kDeg;
+    const double clear_end = strokes.end_deg * kDeg;
+    // A tuber let go at the last roller's top (the splint centre, the worst case) is re-clamped
+    // while the splint is back within its reach; the read-out waits until it has flown the
+    // study's clearing trajectory out of the pocket's capture sphere, so it counts only what the
+    // clamp still holds.
+    const double capture_radius_m = 0.5 * length;
+    const double freed_clear_s = detail::freed_tuber_clear_s(
+        r_pitch, strokes.last_top_deg * kDeg, omega, capture_radius_m, analytic::gravity_m_s2, 1.0);
+    if (!(freed_clear_s > 0.0))
+        return invalid({"/scene/geometry/clearing_release_angle_deg"},
+                       "a tuber let go at the last clearing roller (" + num(strokes.last_top_deg) +
+                           " deg) stays within the splint's reach for a second");
+    const double readout_theta =
+        std::max(clear_end, strokes.last_top_deg * kDeg + omega * freed_clear_s);
+    if (readout_theta >= open_start)
+        return invalid({"/scene/geometry/clearing_release_angle_deg"},
+                       "a tuber let go at the last clearing roller (" + num(strokes.last_top_deg) +
+                           " deg) is within the splint's reach until " + num(readout_theta / kDeg) +
+                           " deg, past the drop opening at " + num(open_start / kDeg) + " deg");
 
     PlateFrame frame;
     frame.axis = -Vec3::UnitY();
@@ -270,7 +294,8 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     out.fill_start_rad = open_end - 2.0 * kPi; // clamp fully open after the drop
     out.fill_end_rad = closed - 2.0 * kPi;     // clamp closed at the bottom
     out.readout_rad =
-        clear_end + 2.0 * kPi * std::floor((out.fill_end_rad - clear_end) / (2.0 * kPi) + 1.0);
+        readout_theta +
+        2.0 * kPi * std::floor((out.fill_end_rad - readout_theta) / (2.0 * kPi) + 1.0);
     out.release_rad =
         release + 2.0 * kPi * std::floor((out.readout_rad - release) / (2.0 * kPi) + 1.0);
 
@@ -356,7 +381,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         // between the splint's back and the cover (seed 7, 28 counted read-outs of 0/1/2/3+
         // tubers: 3/3/17/5 with it there, 3/6/19/0 here).
         pocket.centre_m = frame.point(r_centre, theta, tuber_radius_m);
-        pocket.capture_radius_m = 0.5 * length;
+        pocket.capture_radius_m = capture_radius_m;
         pocket.phase0_rad = theta;
         out.pockets.push_back(pocket);
     }
@@ -474,6 +499,34 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         "seed hopper above the box: the seed mass is kept by insertion (seed_source)",
         "drop tube below the outlet: the fall to the bed is the free-flight stage"};
     const double to_deg = 1.0 / kDeg;
+    out.assumptions = {
+        "clearing rollers " + num(2e3 * kRollerRadiusM) + " mm in diameter, " +
+            num(kRollerSpacingDeg) +
+            " deg apart, striking a switch tip on the splints' pitch circle (unpublished): each "
+            "stroke rises while the tip climbs the roller (" +
+            num(strokes.rise_deg) + " deg of disc turn) and returns as fast as the leaf spring's " +
+            num(kPreloadN) + " N preload brings the " + num(1e3 * follower_mass) +
+            " g splint back (" + num(1e3 * strokes.spring_return_s) + " ms, " +
+            num(strokes.return_deg) + " deg)" +
+            (strokes.held_between_rollers ? "; the next roller takes the switch before it is back, "
+                                            "so the splint stays tilted from the first roller to "
+                                            "the last"
+                                          : ""),
+        "clearing switch lever half the splint's length (unpublished): the tilt is asin(shift / "
+        "length)",
+        "read-out at " + num(readout_theta * to_deg) +
+            " deg: when a tuber let go at the splint centre at the last roller (" +
+            num(strokes.last_top_deg) +
+            " deg) has flown the study's clearing trajectory out of "
+            "the pocket's " +
+            num(1e3 * capture_radius_m) + " mm capture sphere (" + num(1e3 * freed_clear_s) +
+            " ms)",
+        "leaf-spring preload " + num(kPreloadN) +
+            " N at the limit ring (the study's smallest clamp force)",
+        "seed box kept " + num(100.0 * kPileFraction) +
+            " % full of tubers up to the splints' inner ends (the hopper head is unpublished)",
+        "seed-box wall " + num(kWallAfterOpenDeg) + " deg after the drop opening, front cover " +
+            num(1e3 * kFrontRoomM) + " mm behind the splint at its widest gap (unpublished)"};
     out.dimensions = {
         {"splint_pitch_circle_radius_mm", 1e3 * r_pitch},
         {"disc_plate_radius_mm", 1e3 * r_disc},
@@ -501,6 +554,17 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"clearing_tilt_deg", std::asin(swing_m / lever_arm_m) * to_deg},
         {"clearing_roller_angles_deg_first", g.clearing_release_angle_deg - kRollerSpacingDeg},
         {"clearing_roller_angles_deg_last", g.clearing_release_angle_deg + kRollerSpacingDeg},
+        {"clearing_roller_radius_mm", 1e3 * kRollerRadiusM},
+        {"clearing_switch_radius_mm", 1e3 * r_pitch},
+        {"clearing_contact_half_chord_mm", 1e3 * strokes.contact_half_chord_m},
+        {"clearing_stroke_rise_deg", strokes.rise_deg},
+        {"clearing_stroke_return_deg", strokes.return_deg},
+        {"clearing_spring_return_ms", 1e3 * strokes.spring_return_s},
+        {"clearing_switch_return_accel_m_s2", return_accel},
+        {"clearing_switch_held_between_rollers", strokes.held_between_rollers ? 1.0 : 0.0},
+        {"clearing_end_deg", strokes.end_deg},
+        {"freed_tuber_clear_ms", 1e3 * freed_clear_s},
+        {"readout_deg", readout_theta * to_deg},
         {"guard_top_radius_mm", 1e3 * std::hypot(guard_x, guard_z)},
         {"pocket_capture_radius_mm", 0.5e3 * length},
         {"pocket_centre_off_disc_mm", 1e3 * tuber_radius_m},

@@ -234,6 +234,8 @@ int pickup_clamps(int argc, char** argv) {
     const double sim_s = arg_or(argc, argv, 3, 3.0);
     const int every = static_cast<int>(arg_or(argc, argv, 4, 5));
     const int watch = static_cast<int>(arg_or(argc, argv, 5, -1));
+    // The carry past the top to the drop too (riders that stay in the splint's reach).
+    const bool all_angles = std::getenv("PICKUP_ALL_ANGLES") != nullptr;
     auto spec = sowsim::scene::parse_job_document(pickup_job(20, 7, g_scale));
     if (!spec.ok()) {
         std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
@@ -297,7 +299,7 @@ int pickup_clamps(int argc, char** argv) {
             if (ang < 0)
                 ang += 360.0;
             const double gap = -cw.y();
-            if (!(ang > 250.0 || ang < 70.0))
+            if (!all_angles && !(ang > 250.0 || ang < 70.0))
                 continue;
             std::string line;
             int touching = 0, near = 0;

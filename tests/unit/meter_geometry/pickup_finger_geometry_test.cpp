@@ -276,7 +276,10 @@ TEST(PickupFingerGeometry, SplintsCarryTheLeafSpringAndTheSlidewayCam) {
     // The clearing tilt: at each roller (theta = 20, 30, 40 deg) the splint has turned about its
     // own tangential axis at mid-length so that its ends' distances to the disc face differ by
     // the clearing shift, the outer end lifted by half of it and the inner end lowered as much;
-    // the centre stays where the disc carries it, and between strokes nothing is tilted.
+    // the centre stays where the disc carries it. At 6 km/h the leaf spring cannot bring the
+    // switch back before the next roller (return 9.0 deg > 10 - 2.2 deg), so the splint stays
+    // tilted from the first roller to the last; before the first touch and after the last return
+    // nothing is tilted.
     const double gap_min = 1e-3 * s.splint_gaps.min_mm, length = 1e-3 * pg.splint_length_mm;
     const double shift = 1e-3 * pg.clearing_shift_mm;
     const double phi = std::asin(shift / length);
@@ -292,10 +295,23 @@ TEST(PickupFingerGeometry, SplintsCarryTheLeafSpringAndTheSlidewayCam) {
         EXPECT_NEAR((on_splint(g, at, c + 0.5 * length * er) - c).dot(er),
                     0.5 * length * std::cos(phi), 1e-9);
     }
-    for (double at : {0.0, 25.0, 35.0, 45.0, 120.0, 270.0}) {
+    ASSERT_EQ(dimension(g, "clearing_switch_held_between_rollers"), 1.0);
+    for (double at : {25.0, 35.0}) {
+        const auto [outer, inner] = end_lifts(g, at, gap_min, length);
+        EXPECT_NEAR(outer - inner, shift, 1e-9) << at;
+    }
+    const double first_touch =
+        pg.clearing_release_angle_deg - 10.0 - dimension(g, "clearing_stroke_rise_deg");
+    const double back = dimension(g, "clearing_end_deg");
+    for (double at : {0.0, first_touch - 0.01, back + 0.01, 120.0, 270.0}) {
         const auto [outer, inner] = end_lifts(g, at, gap_min, length);
         EXPECT_NEAR(outer, 0.0, 1e-12) << at;
         EXPECT_NEAR(inner, 0.0, 1e-12) << at;
+    }
+    for (double at : {first_touch + 0.5, back - 0.5}) {
+        const auto [outer, inner] = end_lifts(g, at, gap_min, length);
+        EXPECT_GT(outer - inner, 0.0) << at;
+        EXPECT_LT(outer - inner, shift) << at;
     }
     for (double at : {0.0, 22.0, 30.0, 38.0, 200.0}) {
         const Eigen::Vector3d c = splint_centre(g, gap_min);
@@ -317,8 +333,8 @@ TEST(PickupFingerGeometry, ClearingStrokesFollowTheReleaseAngleAndTheShift) {
     };
     for (double at : {35.0, 45.0, 55.0})
         EXPECT_NEAR(difference_at(at), 15e-3, 1e-9) << at;
-    EXPECT_NEAR(difference_at(30.0), 0.0, 1e-12);
-    EXPECT_NEAR(difference_at(50.0), 0.0, 1e-12);
+    EXPECT_NEAR(difference_at(35.0 - dimension(g, "clearing_stroke_rise_deg") - 0.01), 0.0, 1e-12);
+    EXPECT_NEAR(difference_at(dimension(g, "clearing_end_deg") + 0.01), 0.0, 1e-12);
     EXPECT_GT(difference_at(47.0), 0.0);
 
     s.analytic.pickup_finger.geometry.clearing_shift_mm = 0.0; // no tilt at all
@@ -335,6 +351,92 @@ TEST(PickupFingerGeometry, ClearingStrokesFollowTheReleaseAngleAndTheShift) {
     auto refused = meters::build_pickup_finger_geometry(s);
     ASSERT_FALSE(refused.ok());
     EXPECT_EQ(refused.error().fields.at(0).path, "/scene/geometry/clearing_shift_mm");
+}
+
+// The clearing strokes are timed by the mechanism, not by a span in degrees: the switch tip climbs
+// a roller of radius rho pushed h into its path over the half-chord sqrt(2 rho h - h^2), at the
+// tip's speed; it comes back no faster than the leaf spring drives it (a harmonic return with the
+// spring's preload over the splint's mass as its peak acceleration, T = pi sqrt(h / (2 a))). So the
+// climb is a fixed disc angle and the return a fixed time: at 3 km/h the strokes are apart, at
+// 6 km/h the next roller takes the switch before it is back and the splint stays tilted.
+TEST(PickupFingerGeometry, ClearingStrokeTimingFollowsTheRollerTheSpringAndTheSpeed) {
+    scene::Scene s = default_scene();
+    const auto& pg = s.analytic.pickup_finger.geometry;
+    const double gap_min = 1e-3 * s.splint_gaps.min_mm, length = 1e-3 * pg.splint_length_mm;
+    const auto fast = build(s);
+    s.analytic.pickup_finger.operating.point.planter_speed_kmh = 3.0;
+    s.analytic.pickup_finger.operating.point.meter_speed_rpm.reset();
+    const auto slow = build(s);
+    for (const auto* g : {&fast, &slow}) {
+        const double h = 1e-3 * dimension(*g, "clearing_switch_push_mm");
+        const double rho = 1e-3 * dimension(*g, "clearing_roller_radius_mm");
+        const double r_s = 1e-3 * dimension(*g, "clearing_switch_radius_mm");
+        const double a =
+            dimension(*g, "spring_preload_n") / (1e-3 * dimension(*g, "splint_follower_mass_g"));
+        const double omega = dimension(*g, "meter_omega_rad_s");
+        const double chord = std::sqrt(2.0 * rho * h - h * h);
+        EXPECT_NEAR(1e-3 * dimension(*g, "clearing_contact_half_chord_mm"), chord, 1e-12);
+        EXPECT_NEAR(dimension(*g, "clearing_stroke_rise_deg"), chord / r_s / kDeg, 1e-9);
+        const double t_back = kPi * std::sqrt(h / (2.0 * a));
+        EXPECT_NEAR(1e-3 * dimension(*g, "clearing_spring_return_ms"), t_back, 1e-12);
+        EXPECT_NEAR(dimension(*g, "clearing_stroke_return_deg"),
+                    std::max(chord / r_s, omega * t_back) / kDeg, 1e-9);
+    }
+    EXPECT_NEAR(dimension(slow, "meter_omega_rad_s"), 0.5 * dimension(fast, "meter_omega_rad_s"),
+                1e-9);
+    EXPECT_NEAR(dimension(slow, "clearing_stroke_return_deg"),
+                0.5 * dimension(fast, "clearing_stroke_return_deg"), 1e-9);
+    EXPECT_EQ(dimension(fast, "clearing_switch_held_between_rollers"), 1.0);
+    ASSERT_EQ(dimension(slow, "clearing_switch_held_between_rollers"), 0.0);
+    const double shift = 1e-3 * pg.clearing_shift_mm;
+    const auto difference = [&](const meters::MeterGeometry& g, double at) {
+        const auto [outer, inner] = end_lifts(g, at, gap_min, length);
+        return outer - inner;
+    };
+    const double gap_lo = 20.0 + dimension(slow, "clearing_stroke_return_deg");
+    const double gap_hi = 30.0 - dimension(slow, "clearing_stroke_rise_deg");
+    ASSERT_LT(gap_lo, gap_hi);
+    for (double at : {20.0, 30.0, 40.0}) {
+        EXPECT_NEAR(difference(slow, at), shift, 1e-9) << at;
+        EXPECT_NEAR(difference(fast, at), shift, 1e-9) << at;
+    }
+    EXPECT_NEAR(difference(slow, 0.5 * (gap_lo + gap_hi)), 0.0, 1e-12);
+    EXPECT_NEAR(difference(fast, 0.5 * (gap_lo + gap_hi)), shift, 1e-9);
+}
+
+// The read-out waits until a tuber let go at the splint centre at the last roller's top has flown
+// the study's clearing trajectory (x = R cos th - v0 t sin th, y = R sin th + v0 t cos th - g
+// t^2/2, v0 = omega R) out of the pocket's capture sphere while the splint turns on: before this it
+// was read at the end of the last stroke, when that tuber is still within a few millimetres.
+TEST(PickupFingerGeometry, ReadOutWaitsUntilALetGoTuberIsOutOfReach) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    const double R = 1e-3 * dimension(g, "clearing_switch_radius_mm");
+    const double omega = dimension(g, "meter_omega_rad_s");
+    const double reach = g.pockets[0].capture_radius_m;
+    const double th0 = dimension(g, "clearing_roller_angles_deg_last") * kDeg;
+    const double t = 1e-3 * dimension(g, "freed_tuber_clear_ms");
+    const auto apart = [&](double tt) {
+        const double v0 = omega * R, th = th0 + omega * tt;
+        const double x = R * std::cos(th0) - v0 * tt * std::sin(th0);
+        const double y = R * std::sin(th0) + v0 * tt * std::cos(th0) - 0.5 * 9.81 * tt * tt;
+        return std::hypot(x - R * std::cos(th), y - R * std::sin(th));
+    };
+    EXPECT_GT(apart(t), reach);
+    EXPECT_LT(apart(t - 2e-4), reach);
+    const double readout_deg = dimension(g, "readout_deg");
+    EXPECT_NEAR(readout_deg, (th0 + omega * t) / kDeg, 1e-9);
+    EXPECT_GT(readout_deg, dimension(g, "clearing_end_deg"));
+    // At the end of the last stroke the let-go tuber was still in reach.
+    const double at_end = (dimension(g, "clearing_end_deg") * kDeg - th0) / omega;
+    EXPECT_LT(apart(at_end), 0.5 * reach);
+    EXPECT_NEAR(std::fmod(g.readout_rad + 4.0 * kPi, 2.0 * kPi), readout_deg * kDeg, 1e-9);
+    EXPECT_LT(readout_deg, dimension(g, "drop_opening_start_deg"));
+    // Stated in the result as an assumption.
+    bool stated = false;
+    for (const auto& a : g.assumptions)
+        stated = stated || a.find("read-out at") != std::string::npos;
+    EXPECT_TRUE(stated);
 }
 
 TEST(PickupFingerGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {

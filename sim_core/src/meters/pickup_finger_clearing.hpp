@@ -1,0 +1,47 @@
+// The pickup finger's clearing (devices.md §4): the strokes the clearing rollers give the clearing
+// switch, timed from the roller's size, the switch's speed and the leaf spring's return, and the
+// time a tuber let go by the last stroke needs to leave the splint's reach (the read-out must not
+// count it). For its builder (pickup_finger_geometry.cpp).
+#pragma once
+
+#include "sowsim/common/result.hpp"
+#include "sowsim/geometry/motion.hpp"
+
+#include <vector>
+
+namespace sowsim::meters::detail {
+
+struct ClearingStrokeParams {
+    std::vector<double> roller_angles_deg; // disc angles at which the switch tip is on a roller top
+    double push_m = 0.0;                   // the roller's push on the switch
+    double roller_radius_m = 0.0;
+    double switch_radius_m = 0.0; // the switch tip's distance from the shaft
+    double omega_rad_s = 0.0;
+    double return_accel_m_s2 = 0.0; // what the leaf spring gives the switch on its way back
+};
+
+struct ClearingStrokes {
+    geometry::CamLaw law;              // the switch's push against the disc angle (deg)
+    double contact_half_chord_m = 0.0; // tip travel from touching a roller to its top
+    double rise_deg = 0.0;             // disc turn over that travel
+    double spring_return_s = 0.0;      // the spring's time to bring the switch back
+    double return_deg = 0.0;           // disc turn of the return
+    bool held_between_rollers = false; // the next roller comes before the switch is back
+    double first_touch_deg = 0.0;
+    double last_top_deg = 0.0;
+    double end_deg = 0.0; // the switch back at rest after the last roller
+};
+
+// invalid_value (message naming the figure) for a non-positive push, roller, radius, speed or
+// return acceleration, a push reaching the roller's radius, or rollers not in increasing order.
+Result<ClearingStrokes> pickup_clearing_strokes(const ClearingStrokeParams& p);
+
+// Time (s) until a tuber let go at the splint centre (radius_m from the shaft, disc angle
+// theta_rad, moving with the disc) is farther than reach_m from the splint centre, the tuber
+// flying the study's clearing trajectory x = R cos(theta) - v0 t sin(theta), y = R sin(theta) +
+// v0 t cos(theta) - g t^2 / 2 while the splint turns on. Negative when it stays within reach for
+// max_s (it rides along: the read-out cannot wait for it).
+double freed_tuber_clear_s(double radius_m, double theta_rad, double omega_rad_s, double reach_m,
+                           double gravity_m_s2, double max_s);
+
+} // namespace sowsim::meters::detail

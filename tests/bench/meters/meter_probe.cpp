@@ -328,6 +328,19 @@ int pickup_clamps(int argc, char** argv) {
                             ang, 1e3 * gap, touching, near, line.c_str());
         }
     }
+    // Where every tuber is at the last frame (disc angle, radius, distance off the disc face):
+    // tubers kept in the carrying channel or on the guard show here.
+    if (std::getenv("PICKUP_LAST_FRAME") && !rec.frames.empty()) {
+        const auto& f = rec.frames.back();
+        for (std::size_t i = 0; i < f.x.size(); ++i) {
+            double ang = std::atan2(f.z[i], f.x[i]) * 180.0 / kPi;
+            if (ang < 0)
+                ang += 360.0;
+            std::printf("tuber %u ang %.1f r %.1f ax %.1f v %.2f\n", f.body[i], ang,
+                        1e3 * std::hypot(f.x[i], f.z[i]), -1e3 * f.y[i],
+                        std::hypot(f.vx[i], std::hypot(f.vy[i], f.vz[i])));
+        }
+    }
     print_record(rec);
     return 0;
 }

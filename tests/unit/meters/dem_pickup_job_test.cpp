@@ -5,6 +5,7 @@
 // gives identical events. The tilt's shedding is tested on a two-tuber rig
 // (pickup_finger_geometry_test); in the whole meter it does not yet lower the multiples
 // measurably (seeds 1-3, 50 spacings), so no fill-quality bound is asserted here.
+#include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -16,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -136,4 +138,80 @@ TEST(DemPickupJob, CoarseSofteningRuleKeepsTubersOffTheOverlapGuard) {
             << floor.error().message;
         EXPECT_LE(crushed_ruled, 1);
     }
+}
+
+// The clearing strokes and the read-out in whole jobs at the study's slowest and a fast belt speed
+// (4.6 and 7.0 km/h, several clamp passes each): the switch climbs each roller over a fixed disc
+// angle and comes back in the leaf spring's fixed time, so at 4.6 km/h the three strokes are
+// apart and at 7.0 km/h the splint stays tilted from the first roller to the last; every read-out
+// of the job happens where a tuber let go at the last roller has flown the study's clearing
+// trajectory out of the pocket's reach (at the end of the last stroke, where it was read before,
+// that tuber is still within half the reach), and the job states the timing as an assumption.
+TEST(DemPickupJob, ClearingStrokesAndReadOutFollowTheBeltSpeed) {
+    omp_set_num_threads(2);
+    constexpr double kPi = 3.14159265358979323846, kDeg = kPi / 180.0;
+    struct Pass {
+        double omega = 0.0, return_deg = 0.0, return_ms = 0.0;
+        bool held = false;
+    };
+    std::vector<Pass> passes;
+    for (const char* kmh : {"4.6", "7.0"}) {
+        const std::string doc =
+            R"({"fidelity": "dem_coarse", "seed": 11, "replicates": 1, "scene": {"device": )"
+            R"("pickup_finger", "operating": {"planter_speed_kmh": )" +
+            std::string(kmh) + R"(, "spacing_m": 0.2}, "sample": {"spacings_per_replicate": 12}}})";
+        auto spec = sowsim::scene::parse_job_document(doc);
+        ASSERT_TRUE(spec.ok()) << spec.error().message;
+        auto geo = sowsim::meters::build_geometry(spec.value().scene);
+        ASSERT_TRUE(geo.ok()) << geo.error().message;
+        const auto& g = geo.value();
+        std::map<std::string, double> dim(g.dimensions.begin(), g.dimensions.end());
+        Pass p;
+        p.omega = g.rotor.omega_rad_s;
+        p.return_deg = dim.at("clearing_stroke_return_deg");
+        p.return_ms = dim.at("clearing_spring_return_ms");
+        p.held = dim.at("clearing_switch_held_between_rollers") == 1.0;
+        passes.push_back(p);
+
+        // The let-go tuber's flight (the study's trajectory) against the splint centre.
+        const double R = 1e-3 * dim.at("clearing_switch_radius_mm");
+        const double th0 = dim.at("clearing_roller_angles_deg_last") * kDeg;
+        const auto apart = [&](double theta_deg) {
+            const double t = (theta_deg * kDeg - th0) / p.omega, v0 = p.omega * R;
+            const double x = R * std::cos(th0) - v0 * t * std::sin(th0);
+            const double y = R * std::sin(th0) + v0 * t * std::cos(th0) - 4.905 * t * t;
+            return std::hypot(x - R * std::cos(th0 + p.omega * t),
+                              y - R * std::sin(th0 + p.omega * t));
+        };
+        const double reach = g.pockets.at(0).capture_radius_m;
+        const double readout_deg = dim.at("readout_deg");
+        EXPECT_GE(apart(readout_deg), reach) << kmh;
+        EXPECT_LT(apart(readout_deg - 0.1), reach) << kmh;
+        EXPECT_LT(apart(dim.at("clearing_end_deg")), 0.5 * reach) << kmh;
+
+        sowsim::runner::NullControl control;
+        auto out = sowsim::runner::run_job(spec.value(), control);
+        ASSERT_TRUE(out.ok()) << out.error().message;
+        const auto& rec = *out.value().replicate_results.at(0).dem;
+        ASSERT_GE(rec.readings.size(), 10u) << kmh;
+        EXPECT_EQ(rec.seeds_inserted,
+                  rec.seeds_in_box_at_end + rec.seeds_released + rec.seeds_removed);
+        // Each read-out where its clamp stands at the read-out angle (to one time step's turn).
+        for (const auto& r : rec.readings) {
+            const double theta =
+                g.pockets.at(static_cast<std::size_t>(r.pocket)).phase0_rad + p.omega * r.time_s;
+            const double off = std::remainder(theta - readout_deg * kDeg, 2.0 * kPi);
+            EXPECT_LT(std::fabs(off), p.omega * rec.dt_s * 1.001) << kmh << " t " << r.time_s;
+        }
+        bool stated = false;
+        for (const auto& a : out.value().assumptions)
+            stated = stated || (a.text.find("clearing rollers") != std::string::npos &&
+                                a.text.find("read-out") == std::string::npos);
+        EXPECT_TRUE(stated) << kmh;
+    }
+    EXPECT_FALSE(passes[0].held);
+    EXPECT_TRUE(passes[1].held);
+    EXPECT_NEAR(passes[0].return_ms, passes[1].return_ms, 1e-9);
+    EXPECT_NEAR(passes[1].return_deg / passes[0].return_deg, passes[1].omega / passes[0].omega,
+                1e-9);
 }

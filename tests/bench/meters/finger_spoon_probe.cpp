@@ -58,6 +58,7 @@ void where_in_spoons(const sowsim::meters::MeterGeometry& geo, const sowsim::sce
         double face_u = 0.0, face_v = 0.0, face_y = 0.0, face_speed = 0.0, opening = 0.0;
         long long pocket_low = 0, pocket_outer = 0; // below half the spoon height; u > 0
         long long pocket_touch = 0;                 // within 0.3 mm of the finger face
+        long long other_in = 0, other_out = 0;      // elsewhere: inside / outside the spoon track
         double pocket_d = 0.0;                      // sum of the pocket seeds' diameters
     };
     std::map<int, Bin> bins;
@@ -119,6 +120,9 @@ void where_in_spoons(const sowsim::meters::MeterGeometry& geo, const sowsim::sce
                     bin.face_speed += vr.norm();
                 } else {
                     ++bin.other;
+                    const double rr = std::hypot(p0.x(), p0.z());
+                    bin.other_in += rr < r2 - a ? 1 : 0;
+                    bin.other_out += rr > r2 + a ? 1 : 0;
                 }
             }
         }
@@ -131,11 +135,13 @@ void where_in_spoons(const sowsim::meters::MeterGeometry& geo, const sowsim::sce
         const double nf = static_cast<double>(std::max<long long>(1, bn.face));
         std::printf(
             "past %3d-%3d deg: spoons %lld opening %.2f mm | pocket %.2f face %.2f top "
-            "%.2f other %.2f | pocket low/outer/at finger %.2f/%.2f/%.2f d %.2f mm | face u %.1f "
+            "%.2f other %.2f (in/out %.2f/%.2f) | pocket low/outer/at finger %.2f/%.2f/%.2f d %.2f "
+            "mm | face u %.1f "
             "mm gap %.1f mm y %.1f mm speed %.3f m/s\n",
             10 * k, 10 * k + 10, bn.samples, 1e3 * bn.opening / n,
             static_cast<double>(bn.pocket) / n, static_cast<double>(bn.face) / n,
             static_cast<double>(bn.top) / n, static_cast<double>(bn.other) / n,
+            static_cast<double>(bn.other_in) / n, static_cast<double>(bn.other_out) / n,
             static_cast<double>(bn.pocket_low) / n, static_cast<double>(bn.pocket_outer) / n,
             static_cast<double>(bn.pocket_touch) / n,
             1e3 * bn.pocket_d / static_cast<double>(std::max<long long>(1, bn.pocket)),

@@ -59,7 +59,13 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
                                       "job validation is not available in this build"));
         return;
     }
-    auto resolved = resolve_job_calibration(ctx, req.body);
+    // Only a document naming a calibration is rewritten, and finding out costs a whole JSON
+    // parse before the validator's own. Without a \u escape anywhere, such a document has the
+    // key spelled out, so a body without it goes to the validator as it came.
+    const bool may_name_calibration = req.body.find("\"calibration\"") != std::string::npos ||
+                                      req.body.find("\\u") != std::string::npos;
+    auto resolved = may_name_calibration ? resolve_job_calibration(ctx, req.body)
+                                         : Result<std::string>(req.body);
     if (!resolved)
         return send_error(res, resolved.error());
     auto canonical = ctx.bridges.validate_job(*resolved);

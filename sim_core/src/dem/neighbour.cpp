@@ -49,14 +49,21 @@ void Elements::permute(const std::vector<std::uint32_t>& new_to_old) {
 }
 
 std::vector<std::uint32_t> Clumps::compact(const std::vector<std::uint8_t>& keep) {
-    std::vector<std::uint32_t> old_to_new(size(), kNone);
     std::vector<std::uint32_t> new_to_old;
     for (std::uint32_t c = 0; c < size(); ++c)
-        if (keep[c]) {
-            old_to_new[c] = static_cast<std::uint32_t>(new_to_old.size());
+        if (keep[c])
             new_to_old.push_back(c);
-        }
-    if (new_to_old.size() == size())
+    return reorder(new_to_old);
+}
+
+std::vector<std::uint32_t> Clumps::reorder(const std::vector<std::uint32_t>& new_to_old) {
+    std::vector<std::uint32_t> old_to_new(size(), kNone);
+    bool identity = new_to_old.size() == size();
+    for (std::size_t k = 0; k < new_to_old.size(); ++k) {
+        old_to_new[new_to_old[k]] = static_cast<std::uint32_t>(k);
+        identity = identity && new_to_old[k] == k;
+    }
+    if (identity)
         return old_to_new;
     DVec td;
     U32Vec tu;
@@ -299,16 +306,43 @@ Result<void> Simulation::Impl::rebuild_begin() {
         cells_old[i] = cell_of(el.x[i], el.y[i], el.z[i]);
     auto kept = [&](std::size_t i) { return bodies[el.body_id[i]].kind != BodyKind::none; };
     if (resort) {
+        // A clump moves as one unit: its components go together, in template order, into the
+        // cell of its first component, so the integration reads and writes them in sequence
+        // (scattered over the cells they cost a cache miss each, twice a step).
+        auto unit_of = [&](std::size_t i) -> std::int32_t { // -1: a single sphere
+            return el.owner[i];
+        };
+        auto leads = [&](std::size_t i) {
+            const std::int32_t c = unit_of(i);
+            return c < 0 || cl.elems[cl.elem_start[static_cast<std::size_t>(c)]] == i;
+        };
+        auto size_of = [&](std::size_t i) {
+            const std::int32_t c = unit_of(i);
+            if (c < 0)
+                return 1u;
+            const auto u = static_cast<std::size_t>(c);
+            return cl.elem_start[u + 1] - cl.elem_start[u];
+        };
         std::vector<std::uint32_t> count(ncell + 1, 0);
         for (std::size_t i = 0; i < n_old; ++i)
-            if (kept(i))
-                ++count[cells_old[i] + 1];
+            if (kept(i) && leads(i))
+                count[cells_old[i] + 1] += size_of(i);
         for (std::size_t c = 0; c < ncell; ++c)
             count[c + 1] += count[c];
         new_to_old.resize(count[ncell]);
-        for (std::size_t i = 0; i < n_old; ++i)
-            if (kept(i))
-                new_to_old[count[cells_old[i]]++] = static_cast<std::uint32_t>(i);
+        for (std::size_t i = 0; i < n_old; ++i) {
+            if (!kept(i) || !leads(i))
+                continue;
+            std::uint32_t& at = count[cells_old[i]];
+            const std::int32_t c = unit_of(i);
+            if (c < 0) {
+                new_to_old[at++] = static_cast<std::uint32_t>(i);
+                continue;
+            }
+            const auto u = static_cast<std::size_t>(c);
+            for (std::uint32_t k = cl.elem_start[u]; k < cl.elem_start[u + 1]; ++k)
+                new_to_old[at++] = cl.elems[k];
+        }
     } else {
         for (std::size_t i = 0; i < n_old; ++i)
             if (kept(i))
@@ -322,11 +356,23 @@ Result<void> Simulation::Impl::rebuild_begin() {
         for (std::size_t k = 0; k < new_to_old.size(); ++k)
             old_to_new[new_to_old[k]] = static_cast<std::uint32_t>(k);
         el.permute(new_to_old);
-        // clumps: drop removed ones, remap component slots and owners
-        std::vector<std::uint8_t> keep_clump(cl.size(), 0);
-        for (std::uint32_t c = 0; c < cl.size(); ++c)
-            keep_clump[c] = bodies[cl.body_id[c]].kind != BodyKind::none;
-        const auto clump_old_to_new = cl.compact(keep_clump);
+        const std::size_t n_new = new_to_old.size();
+        // clumps: drop removed ones, remap component slots and owners; after a re-sort the
+        // clumps follow their components' order, so the integration walks both in sequence
+        std::vector<std::uint32_t> clump_old_to_new;
+        if (resort) {
+            std::vector<std::uint32_t> clump_new_to_old;
+            clump_new_to_old.reserve(cl.size());
+            for (std::size_t k = 0; k < n_new; ++k)
+                if (el.owner[k] >= 0 && el.component[k] == 0)
+                    clump_new_to_old.push_back(static_cast<std::uint32_t>(el.owner[k]));
+            clump_old_to_new = cl.reorder(clump_new_to_old);
+        } else {
+            std::vector<std::uint8_t> keep_clump(cl.size(), 0);
+            for (std::uint32_t c = 0; c < cl.size(); ++c)
+                keep_clump[c] = bodies[cl.body_id[c]].kind != BodyKind::none;
+            clump_old_to_new = cl.compact(keep_clump);
+        }
         for (auto& e : cl.elems)
             e = old_to_new[e];
         for (std::size_t e = 0; e < el.size(); ++e)

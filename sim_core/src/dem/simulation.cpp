@@ -110,14 +110,17 @@ BodyId Simulation::Impl::insert_sphere_body(const SphereSpec& s) {
 
 void Simulation::Impl::update_clump_components(std::uint32_t c) {
     const Quat q(cl.qw[c], cl.qx[c], cl.qy[c], cl.qz[c]);
-    const Eigen::Matrix3d r = q.toRotationMatrix();
-    const ClumpTemplate& t = templates[cl.tmpl[c]];
+    update_clump_components(c, q.toRotationMatrix());
+}
+
+void Simulation::Impl::update_clump_components(std::uint32_t c, const Eigen::Matrix3d& r) {
+    const ClumpSphere* spheres = templates[cl.tmpl[c]].spheres().data();
     const Vec3 x(cl.x[c], cl.y[c], cl.z[c]);
     const Vec3 v(cl.vx[c], cl.vy[c], cl.vz[c]);
     const Vec3 w(cl.wx[c], cl.wy[c], cl.wz[c]);
     for (std::uint32_t k = cl.elem_start[c]; k < cl.elem_start[c + 1]; ++k) {
         const std::uint32_t e = cl.elems[k];
-        const Vec3 off = r * t.spheres()[el.component[e]].offset_m;
+        const Vec3 off = r * spheres[el.component[e]].offset_m;
         const Vec3 p = x + off;
         const Vec3 ve = v + w.cross(off);
         el.x[e] = p.x();
@@ -132,6 +135,24 @@ void Simulation::Impl::update_clump_components(std::uint32_t c) {
         el.rx[e] = off.x();
         el.ry[e] = off.y();
         el.rz[e] = off.z();
+    }
+}
+
+// After a kick the orientation is unchanged, so the world offsets the last drift stored in
+// el.r* are still exact: only the velocities need the new v and w.
+void Simulation::Impl::update_clump_velocities(std::uint32_t c) {
+    const Vec3 v(cl.vx[c], cl.vy[c], cl.vz[c]);
+    const Vec3 w(cl.wx[c], cl.wy[c], cl.wz[c]);
+    for (std::uint32_t k = cl.elem_start[c]; k < cl.elem_start[c + 1]; ++k) {
+        const std::uint32_t e = cl.elems[k];
+        const Vec3 off(el.rx[e], el.ry[e], el.rz[e]);
+        const Vec3 ve = v + w.cross(off);
+        el.vx[e] = ve.x();
+        el.vy[e] = ve.y();
+        el.vz[e] = ve.z();
+        el.wx[e] = w.x();
+        el.wy[e] = w.y();
+        el.wz[e] = w.z();
     }
 }
 

@@ -94,6 +94,8 @@ struct Simulation::Impl {
     BodyId insert_sphere_body(const SphereSpec& s);
     BodyId insert_clump_body(const ClumpSpec& s);
     void update_clump_components(std::uint32_t c);
+    void update_clump_components(std::uint32_t c, const Eigen::Matrix3d& r); // r: rotation of q
+    void update_clump_velocities(std::uint32_t c);         // v and w changed, orientation not
     void account_added_body(BodyId id, double sign = 1.0); // energy-guard bookkeeping
     void mark_dirty() {
         need_rebuild = true;

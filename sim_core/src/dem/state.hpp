@@ -64,9 +64,10 @@ struct Elements {
     X(vz)                                                                                          \
     X(wx)                                                                                          \
     X(wy)                                                                                          \
-    X(wz) X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) X(fx)   \
-        X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component) X(body_id)      \
-            X(uid)
+    X(wz)                                                                                          \
+    X(radius)                                                                                      \
+    X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) X(fx) X(fy) X(fz) X(tx) \
+        X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component) X(body_id) X(uid)
 
 struct Clumps {
     DVec x, y, z, vx, vy, vz;
@@ -85,6 +86,8 @@ struct Clumps {
     std::size_t size() const { return x.size(); }
     // Keeps clumps keep[c] != 0 in order; returns old -> new slot (kNone for dropped).
     std::vector<std::uint32_t> compact(const std::vector<std::uint8_t>& keep);
+    // Clump new_to_old[k] becomes slot k (clumps not listed are dropped); returns old -> new.
+    std::vector<std::uint32_t> reorder(const std::vector<std::uint32_t>& new_to_old);
 };
 
 enum class WallKind { plane, cylinder, mesh };

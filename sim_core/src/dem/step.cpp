@@ -132,10 +132,9 @@ static inline void gather_clump(Simulation::Impl& im, std::size_t c) {
     cl.tz[c] = t.z();
 }
 
-static inline void clump_omega(Simulation::Impl& im, std::size_t c) {
+// w = R I^-1 R^T L, with r the rotation matrix of the clump's current orientation.
+static inline void clump_omega(Simulation::Impl& im, std::size_t c, const Eigen::Matrix3d& r) {
     auto& cl = im.cl;
-    const Quat q(cl.qw[c], cl.qx[c], cl.qy[c], cl.qz[c]);
-    const Eigen::Matrix3d r = q.toRotationMatrix();
     const Vec3 inertia(cl.inertia_x[c], cl.inertia_y[c], cl.inertia_z[c]);
     const Vec3 w = r * (r.transpose() * Vec3(cl.lx[c], cl.ly[c], cl.lz[c])).cwiseQuotient(inertia);
     cl.wx[c] = w.x();
@@ -226,8 +225,10 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     c.qx[k] = q.x();
                     c.qy[k] = q.y();
                     c.qz[k] = q.z();
-                    clump_omega(*this, k);
-                    update_clump_components(k);
+                    // one rotation matrix of the new orientation for w and the component offsets
+                    const Eigen::Matrix3d r = q.toRotationMatrix();
+                    clump_omega(*this, k, r);
+                    update_clump_components(k, r);
                     for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
                         const std::uint32_t i = c.elems[m];
                         const double dx = e.x[i] - e.x0[i], dy = e.y[i] - e.y0[i],
@@ -439,8 +440,9 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     c.lx[k] += h * c.tx[k];
                     c.ly[k] += h * c.ty[k];
                     c.lz[k] += h * c.tz[k];
-                    clump_omega(*this, k);
-                    update_clump_components(k);
+                    const Quat q(c.qw[k], c.qx[k], c.qy[k], c.qz[k]);
+                    clump_omega(*this, k, q.toRotationMatrix());
+                    update_clump_velocities(k);
                     if (!std::isfinite(c.x[k] + c.vx[k] + c.lx[k] + c.ly[k] + c.lz[k] + c.vy[k] +
                                        c.vz[k]))
                         tb.bad_elem = c.elems[c.elem_start[k]];

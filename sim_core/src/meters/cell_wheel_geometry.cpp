@@ -147,6 +147,67 @@ Result<geometry::TriangleMesh> guard_segment_mesh(const detail::CellWheelLayout&
     return m.build("guard segment " + std::to_string(k + 1) + " of row " + std::to_string(row + 1));
 }
 
+// Where a seed is falling clear of the wheel: below the brush and the hopper, outside the outlet,
+// and farther from the axle than anything that still holds a seed (over a row's cell band the
+// guard segment fully open with its lip, elsewhere a seed on a hull; each plus the largest
+// seed), in horizontal bands whose inner edge follows that circle.
+// Seeds on the rim beside the cell band, past the brush, slide off it there; followed to the
+// domain's bottom (~130 mm at up to 1.6 m/s) they set the neighbour rebuilds (a particle moving
+// half the skin) to every ~6 steps (dem_coarse probe, 4 spacings: 7778 rebuilds in 47552 steps,
+// 2 in 3 of them for such a faller).
+std::vector<dem::Box> discard_regions(const detail::CellWheelLayout& L, const dem::Box& domain,
+                                      const dem::Box& outlet) {
+    const double R = L.wheel_radius_m, seed = L.seed_sphere_max_m;
+    const double r_guard =
+        R + L.guard_gap_m + L.guard_max_opening_m + L.guard_lip_rise_m + 0.5 * seed;
+    const double r_hull = R + (L.has_hulls ? L.hull_height_m : 0.0) + 1.5 * seed;
+    const double z_top =
+        std::min(L.brush_axis_point.z() - L.brush_radius_m - seed, L.hopper_low_z_m - 5e-3 - seed);
+    const double z_bottom = outlet.min.z();
+    const double x_clear = std::max(std::fabs(outlet.min.x()), std::fabs(outlet.max.x())) + seed;
+    // the guard's bands across the axle (rows in order), the hull bands between and beside them
+    std::vector<std::pair<double, double>> y_cuts; // (y_from, circle radius), domain order
+    double y = domain.min.y();
+    for (int r = 0; r < L.rows; ++r) {
+        const double y0 = L.row_centre_y_m(r) - L.cell_band_half_m - 0.5 * seed;
+        const double y1 = L.row_centre_y_m(r) + L.cell_band_half_m + 0.5 * seed;
+        if (y0 > y)
+            y_cuts.push_back({y, r_hull});
+        y_cuts.push_back({std::max(y, y0), r_guard});
+        y = y1;
+    }
+    y_cuts.push_back({y, r_hull});
+    // Few boxes: the engine screens every seed against their union at every step (which holds
+    // the wheel), then against each box. The seeds that fall leave the rim downstream of the
+    // brush, on the +x side; upstream the rim rises into the hopper.
+    std::vector<std::pair<double, double>> z_bands;
+    if (z_top > 0.0 && 0.0 > z_bottom)
+        z_bands = {{z_bottom, 0.0}, {0.0, 0.5 * z_top}, {0.5 * z_top, z_top}};
+    else if (z_top > z_bottom)
+        z_bands = {{z_bottom, z_top}};
+    std::vector<dem::Box> out;
+    for (const auto& [z0, z1] : z_bands) {
+        const double z_near =
+            (z0 <= 0.0 && z1 >= 0.0) ? 0.0 : std::min(std::fabs(z0), std::fabs(z1));
+        for (std::size_t k = 0; k < y_cuts.size(); ++k) {
+            const double ya = y_cuts[k].first;
+            const double yb = k + 1 < y_cuts.size() ? y_cuts[k + 1].first : domain.max.y();
+            if (!(yb > ya))
+                continue;
+            // Below the axle nothing holds a seed on the outside of the rim (it faces down, and a
+            // hull's leading face moves down at the rim speed, slower than the seed falls), so
+            // over a hull band a seed clear of the hull tops is falling there.
+            const double r_low = R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * seed;
+            const double rc = (z1 <= 0.0 && y_cuts[k].second == r_hull) ? r_low : y_cuts[k].second;
+            const double x_in =
+                std::max(x_clear, std::sqrt(std::max(0.0, rc * rc - z_near * z_near)));
+            if (domain.max.x() > x_in)
+                out.push_back({Vec3(x_in, ya, z0), Vec3(domain.max.x(), yb, z1)});
+        }
+    }
+    return out;
+}
+
 void add_bounds(geometry::Aabb& box, const geometry::TriangleMesh& mesh) {
     const geometry::Aabb b = mesh.bounds();
     box.add(b.lo);
@@ -240,9 +301,14 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
                              *brush_motion, wheel_material, b});
     }
     for (int j = 0; j < L.rows * L.brush_tip_rows; ++j) {
-        // turns with the brush and gives way towards its axle, along its own radius
+        // turns with the brush and gives way as a bent bristle's tip does: in towards the axle
+        // and back against the turn (the slide is in the brush's own frame)
         SpringFollower tip;
-        tip.direction = -tip_row_dir(L, j % L.brush_tip_rows);
+        const Vec3 out_dir = tip_row_dir(L, j % L.brush_tip_rows);
+        const Vec3 turn_dir =
+            (L.brush_omega_rad_s >= 0.0 ? 1.0 : -1.0) * Vec3::UnitY().cross(out_dir);
+        tip.direction =
+            -std::cos(L.brush_tip_bend_rad) * out_dir - std::sin(L.brush_tip_bend_rad) * turn_dir;
         tip.direction_in_world = false;
         tip.mass_kg = L.brush_tip_mass_kg;
         tip.preload_n = L.brush_tip_preload_n;
@@ -348,6 +414,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     box.add(out.seed_source.max);
     box.inflate(20.0 * mm);
     out.domain = {box.lo, box.hi};
+    out.discard_regions = discard_regions(L, out.domain, out.outlet);
 
     char clearance[32];
     std::snprintf(clearance, sizeof clearance, "%.2f", L.rim_clearance_m / mm);
@@ -377,10 +444,16 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             " mm into the cell mouth and slot at the contact) as " +
             std::to_string(L.brush_tip_rows) + " round bars (" +
             num(2.0 * L.brush_tip_bar_radius_m / mm) +
-            " mm thick) round the brush, each giving way towards the brush axle; the bent "
+            " mm thick) round the brush, each giving way along a bent bristle's tip path, " +
+            num(L.brush_tip_bend_rad * 180.0 / pi) +
+            " deg off the radius in towards the brush axle and back against its turn; the bent "
             "bristles over the solid rim are the envelope",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
+        "the fall of a seed that leaves the wheel clear of the guard, the brush and the "
+        "outlet: it is removed where it falls past the wheel (" +
+            std::to_string(out.discard_regions.size()) +
+            " boxes outside the guard or hull circle, below the brush), not at the domain's edge",
     };
     if (L.rows == 1)
         out.left_out.push_back("the machine's other two rows: one row answers the fill and "
@@ -400,8 +473,10 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(2.0 * L.brush_tip_bar_radius_m / mm) + " mm thick over the cell band, each " +
             num(L.brush_tip_preload_n) + " N + " + num(L.brush_tip_stiffness_n_m) + " N/m, " +
             num(L.brush_tip_mass_kg * 1e3) + " g, " + num(L.brush_tip_damping_n_s_m) +
-            " N s/m (not published: the tips sweep a second seed out of the slot and ride over "
-            "the seated one)",
+            " N s/m, sliding " + num(L.brush_tip_bend_rad * 180.0 / pi) +
+            " deg off the brush radius, in and back against the turn (not published: the tips "
+            "sweep a second seed out of the slot and ride over the seated one; a head-on push "
+            "bends them back)",
         std::string("cell wheel brush and guard clearance ") + clearance +
             " mm above the rim when closed (not published: the largest seed seated in the cell, " +
             (options.spheres_per_seed > 1 ? std::string("lying flat, its thickness ")
@@ -461,6 +536,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"brush_tip_depth_mm", L.brush_tip_depth_m / mm});
     d.push_back({"brush_tip_bar_radius_mm", L.brush_tip_bar_radius_m / mm});
     d.push_back({"brush_tip_preload_n", L.brush_tip_preload_n});
+    d.push_back({"brush_tip_bend_deg", L.brush_tip_bend_rad * 180.0 / pi});
     d.push_back({"brush_tip_max_opening_mm", L.brush_tip_max_opening_m / mm});
     d.push_back({"guard_lip_rise_mm", L.guard_lip_rise_m / mm});
     d.push_back({"guard_segments", double(L.guard_segments)});

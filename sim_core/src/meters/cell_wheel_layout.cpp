@@ -72,6 +72,14 @@ constexpr double brush_tip_preload_n = 0.03;
 constexpr double brush_tip_stiffness_n_m = 5.0;
 constexpr double brush_tip_mass_kg = 0.0002;
 constexpr double brush_tip_damping_n_s_m = 0.03;
+// A bristle is a cantilever from the brush hub: its free tip, pushed, bends back against the
+// brush's turn and, over the cut, in towards the axle. A tip that could only slide along its
+// radius was rigid to a push along its own path, and a multi-sphere seed the tip drove head-on
+// into the cell's trailing wall was crushed between two prescribed motions (dem_fine job: 33
+// seeds past the overlap guard on one tip bar at t = 4.06 s). The slide is 45 deg between the
+// two (our figure): a head-on push opens it at preload / sin 45 deg = 0.042 N, a radial one at
+// the same, and the radial retreat at full opening is still the cut plus the bar radius.
+constexpr double brush_tip_bend_deg = 45.0;
 
 const std::string geo = "/scene/geometry/";
 
@@ -353,7 +361,9 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     L.brush_tip_stiffness_n_m = brush_tip_stiffness_n_m;
     L.brush_tip_mass_kg = brush_tip_mass_kg;
     L.brush_tip_damping_n_s_m = brush_tip_damping_n_s_m;
-    L.brush_tip_max_opening_m = L.brush_cut_m + L.brush_tip_bar_radius_m;
+    L.brush_tip_bend_rad = brush_tip_bend_deg * deg;
+    L.brush_tip_max_opening_m =
+        (L.brush_cut_m + L.brush_tip_bar_radius_m) / std::cos(L.brush_tip_bend_rad);
 
     // Readout: the first angle past the brush where the bristle tips are a seed length off the
     // rim (nothing the brush still touches can be inside a pocket's capture radius there).

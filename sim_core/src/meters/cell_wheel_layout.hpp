@@ -127,8 +127,11 @@ struct CellWheelLayout {
     // Bristle tips (cell_wheel_layout.cpp, "Bristle tips"): over each row's cell band the tips
     // reach the nominal brush radius, brush_cut below the envelope, as round bars across the
     // band (radius brush_tip_bar_radius_m), brush_tip_rows of them round the brush, each sliding
-    // towards the brush axle against its own spring (the figures below are one bar's).
+    // against its own spring (the figures below are one bar's) along the path of a bent bristle's
+    // tip: towards the brush axle and back against the brush's turn, brush_tip_bend_rad off the
+    // radius.
     int brush_tip_rows = 0;
+    double brush_tip_bend_rad = 0.0;
     double brush_tip_bar_radius_m = 0.0;
     double brush_tip_depth_m = 0.0; // how far below the rim the free tips reach at the contact
     double brush_tip_preload_n = 0.0, brush_tip_stiffness_n_m = 0.0, brush_tip_mass_kg = 0.0;

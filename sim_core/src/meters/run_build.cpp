@@ -274,6 +274,9 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     if (!outlet)
         return outlet.take_error();
     out.outlet = outlet.value();
+    for (const dem::Box& box : geometry.discard_regions)
+        if (auto r = out.sim.add_removal_region({box}); !r)
+            return r.take_error();
     if (spheres)
         out.class_materials = seed_mats;
     out.settings = std::move(rec);

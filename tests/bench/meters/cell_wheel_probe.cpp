@@ -79,9 +79,11 @@ int main(int argc, char** argv) {
     const double half_b = 0.5 * spec->scene.analytic.cell_wheel.geometry.cell_width_mm * mm;
     const double half_a = 0.5 * spec->scene.analytic.cell_wheel.geometry.cell_length_mm * mm;
     const double slot_end = half_b + dimension(*geo, "guide_slot_length_mm") * mm;
-    for (const char* k : {"cell_floor_depth_mm", "rim_clearance_mm", "pocket_centre_depth_mm",
-                          "pocket_capture_radius_mm", "readout_angle_deg", "fill_angle_deg",
-                          "guide_slot_length_mm", "largest_seed_sphere_mm", "brush_tufts"})
+    for (const char* k :
+         {"cell_floor_depth_mm", "rim_clearance_mm", "pocket_centre_depth_mm",
+          "pocket_capture_radius_mm", "readout_angle_deg", "fill_angle_deg", "guide_slot_length_mm",
+          "largest_seed_sphere_mm", "brush_tufts", "wheel_radius_mm", "brush_axis_distance_mm",
+          "guard_end_angle_deg", "guard_max_opening_mm", "guard_gap_mm", "seed_layer_top_mm"})
         std::printf("dim %s = %g\n", k, dimension(*geo, k));
 
     // A first run without frames gives dt; frames every frame_every_s of simulated time.
@@ -186,7 +188,8 @@ int main(int argc, char** argv) {
                 "attributed)\n",
                 from_pocket, from_none, 100.0 * from_pocket / std::max(1, from_pocket + from_none));
     for (const auto& [k, v] : rec.settings)
-        if (k.rfind("max_opening_mm_", 0) == 0)
+        if (k.rfind("max_opening_mm_", 0) == 0 || k == "engine_timings" || k == "dt_s" ||
+            k == "dt_limited_by" || k == "steps")
             std::printf("%s = %s\n", k.c_str(), v.c_str());
     return 0;
 }

@@ -173,6 +173,65 @@ void expect_error(const Edit& edit, const std::string& path) {
     EXPECT_EQ(g.error().fields.front().path, path) << g.error().message;
 }
 
+// The bristle tips slide along a bent bristle's tip path: unit, in the brush's plane, 45 deg off
+// the radius, in towards the axle and back against the brush's turn; at full opening they have
+// drawn back radially by the cut plus the bar radius.
+TEST(CellWheelGeometry, BristleTipsBendBackAndIn) {
+    const MeterGeometry g = build();
+    int n = 0;
+    for (const MeterPart& p : g.parts) {
+        if (p.name.rfind("bristle_tips_", 0) != 0)
+            continue;
+        ++n;
+        ASSERT_TRUE(p.spring.has_value());
+        EXPECT_FALSE(p.spring->direction_in_world);
+        const Vec3 d = p.spring->direction;
+        EXPECT_NEAR(d.norm(), 1.0, 1e-12);
+        EXPECT_NEAR(d.y(), 0.0, 1e-12);
+        // the bar centre's velocity under the brush's turn (about +y) gives the turn direction,
+        // and the outward radius from the axle is turn x y
+        const geometry::Aabb b = p.mesh.bounds();
+        const Vec3 c = 0.5 * (b.lo + b.hi);
+        EXPECT_GT(p.motion.angular_velocity(0.0).y(), 0.0);
+        const Vec3 turn = p.motion.velocity_at(0.0, c).normalized();
+        const Vec3 radial_out = turn.cross(Vec3::UnitY()).normalized();
+        EXPECT_NEAR(d.dot(-radial_out), std::cos(pi / 4), 1e-9) << p.name;
+        EXPECT_NEAR(d.dot(-turn), std::sin(pi / 4), 1e-9) << p.name;
+        EXPECT_NEAR(p.spring->max_opening_m * std::cos(pi / 4),
+                    (dim(g, "brush_cut_mm") + dim(g, "brush_tip_bar_radius_mm")) * mm, 1e-12);
+    }
+    EXPECT_EQ(n, 41);
+    EXPECT_NEAR(dim(g, "brush_tip_bend_deg"), 45.0, 1e-12);
+}
+
+// The regions where a falling seed is removed hold no part, not the outlet and no point of the
+// guard circle (fully open, with its lip) or the brush, and lie below the brush and the hopper.
+TEST(CellWheelGeometry, DiscardRegionsAreClearOfEveryPart) {
+    const MeterGeometry g = build();
+    ASSERT_FALSE(g.discard_regions.empty());
+    const double R = dim(g, "wheel_radius_mm") * mm;
+    const double r_guard = R + (dim(g, "guard_gap_mm") + dim(g, "guard_max_opening_mm")) * mm;
+    for (const dem::Box& box : g.discard_regions) {
+        ASSERT_TRUE(box.valid());
+        for (const MeterPart& p : g.parts)
+            for (const Vec3& v : p.mesh.vertices())
+                EXPECT_FALSE(box.contains(v)) << p.name;
+        // the outlet and the discard boxes do not meet
+        EXPECT_TRUE(box.max.x() < g.outlet.min.x() || box.min.x() > g.outlet.max.x());
+        // every point of the box is outside the wheel rim; over the cell band outside the guard
+        const double x_near = box.min.x() > 0.0 ? box.min.x() : -box.max.x();
+        const double z_near = (box.min.z() <= 0.0 && box.max.z() >= 0.0)
+                                  ? 0.0
+                                  : std::min(std::fabs(box.min.z()), std::fabs(box.max.z()));
+        const double r_min = std::hypot(x_near, z_near);
+        EXPECT_GE(r_min, R - 1e-12);
+        if (box.min.y() < 4.6 * mm && box.max.y() > -4.6 * mm) {
+            EXPECT_GT(r_min, r_guard);
+        }
+        EXPECT_LT(box.max.z(), dim(g, "hopper_top_mm") * mm);
+    }
+}
+
 TEST(CellWheelGeometry, DefaultsGiveTheStudysClosedForms) {
     const MeterGeometry g = build();
     // wheel, the brush in 12 tufts (52 mm / 4.7 mm seed width, rounded up), hopper and the guard
@@ -989,15 +1048,16 @@ TEST(CellWheelGeometry, BristleTipsReachIntoTheCellMouthOverTheCellBand) {
         EXPECT_EQ(t->role, PartRole::sprung);
         EXPECT_FALSE(t->spring->direction_in_world);
         EXPECT_NEAR(t->spring->preload_n, 0.03, 1e-12);
-        EXPECT_NEAR(t->spring->max_opening_m, 3.5 * mm, 1e-12);
+        // 3.5 mm radially (the cut and the bar radius) along a slide 45 deg off the radius
+        EXPECT_NEAR(t->spring->max_opening_m * std::cos(pi / 4), 3.5 * mm, 1e-12);
         EXPECT_NEAR(t->motion.angular_velocity(0).y(),
                     part(g, "brush_01").motion.angular_velocity(0).y(), 0.0);
-        // the bar's outer side on the 40 mm tip circle; it slides towards the brush axle
+        // the bar's outer side on the 40 mm tip circle; it slides in towards the brush axle
         const auto b = t->mesh.bounds();
         const Vec3 mid = 0.5 * (b.lo + b.hi);
         const Vec3 out = Vec3(mid.x() - centre.x(), 0, mid.z() - centre.z());
         EXPECT_NEAR(out.norm(), 39.0 * mm, 0.02 * mm) << t->name;
-        EXPECT_NEAR(t->spring->direction.dot(out.normalized()), -1.0, 1e-9) << t->name;
+        EXPECT_NEAR(t->spring->direction.dot(out.normalized()), -std::cos(pi / 4), 1e-9) << t->name;
         // across the cell band only
         EXPECT_NEAR(b.lo.y(), -(3.6 + 1.0) * mm, 1e-9);
         EXPECT_NEAR(b.hi.y(), (3.6 + 1.0) * mm, 1e-9);

@@ -25,14 +25,18 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace {
 
 #if defined(SOWSIM_CELL_WHEEL_FINE)
 // Disabled: on the clean clone (e9c9067) the dem_fine job failed at t = 4.06 s with 33 clump
-// seeds crushed by the sprung bristle tips (bristle_tips_19 overlap guard, 396 CPU s): the tips
-// that sweep the cell mouth at dem_coarse jam multi-sphere seeds. Enable when the tips let a
-// clump pass (issue 7).
+// seeds crushed by the sprung bristle tips (bristle_tips_19 overlap guard, 396 CPU s): the tips,
+// sliding only along their radius, were rigid to a head-on push and jammed multi-sphere seeds
+// against the cell's trailing wall. The tips now slide 45 deg back against the brush's turn as
+// well as in (cell_wheel_layout.cpp, "bend"), so a head-on push opens them; this job has not yet
+// been rerun with that (session 6: 102 CPU s in 18 min wall at load 17, stopped unfinished).
+// Enable when it passes (issue 7).
 #define CELL_WHEEL_JOB_TEST DISABLED_FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";
@@ -74,6 +78,37 @@ sowsim::runner::JobOutput run(const std::string& doc) {
     auto out = sowsim::runner::run_job(spec.value(), control);
     EXPECT_TRUE(out.ok()) << (out.ok() ? "" : out.error().message);
     return out.ok() ? std::move(out.value()) : sowsim::runner::JobOutput{};
+}
+
+// P(X <= k) for X ~ Binomial(n, p).
+double binomial_cdf(int k, int n, double p) {
+    if (p <= 0.0)
+        return 1.0;
+    if (p >= 1.0)
+        return k >= n ? 1.0 : 0.0;
+    double sum = 0.0;
+    for (int i = 0; i <= k; ++i)
+        sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) +
+                        i * std::log(p) + (n - i) * std::log1p(-p));
+    return std::min(sum, 1.0);
+}
+
+// Exact (Clopper-Pearson) two-sided 95 % interval of a share from k events in n trials: the p at
+// which k or fewer (more) events have probability 2.5 %, found by bisection.
+std::pair<double, double> clopper_pearson_95(int k, int n) {
+    auto solve = [&](auto tail_above) {
+        double lo = 0.0, hi = 1.0;
+        for (int it = 0; it < 60; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (tail_above(mid) ? lo : hi) = mid;
+        }
+        return 0.5 * (lo + hi);
+    };
+    const double lower =
+        k == 0 ? 0.0 : solve([&](double p) { return 1.0 - binomial_cdf(k - 1, n, p) < 0.025; });
+    const double upper =
+        k == n ? 1.0 : solve([&](double p) { return binomial_cdf(k, n, p) > 0.025; });
+    return {lower, upper};
 }
 
 std::string setting(const sowsim::runner::JobOutput& out, const std::string& key) {
@@ -146,6 +181,22 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
     // single 93.67 %, missing 2.50 % (so multiple <= 3.83 %); 10 % leaves room for the spread of
     // 20 read-outs (one multiple is 5 %).
     EXPECT_LE(rep.output.fill.multiple_fill_pct, 10.0);
+    // Misses: the study's 1.40 % (bench fill test: 2.50 % missing) must lie inside the exact 95 %
+    // interval of the empty read-outs we count, so a handful of read-outs giving none is no
+    // departure (0 of 28: 0..12.3 %; the chance of 0 at 1.40 % is 0.986^28 = 67 %), while a
+    // meter that leaves cells empty far more often than the study fails.
+    const auto& fill = rep.output.fill;
+    const auto [miss_lo, miss_hi] =
+        clopper_pearson_95(static_cast<int>(fill.n_missing), static_cast<int>(fill.n_cells));
+    std::printf("  fill: %lld cells, %lld empty: 95 %% interval of the empty share %.2f..%.2f %% "
+                "(study 1.40 %% miss, 2.50 %% missing at the bench; P(0 empty | 1.40 %%) = %.0f "
+                "%%)\n",
+                static_cast<long long>(fill.n_cells), static_cast<long long>(fill.n_missing),
+                100.0 * miss_lo, 100.0 * miss_hi,
+                100.0 * std::pow(1.0 - 0.014, static_cast<double>(fill.n_cells)));
+    ASSERT_GT(fill.n_cells, 0);
+    EXPECT_LE(100.0 * miss_lo, 1.40);
+    EXPECT_GE(100.0 * miss_hi, 1.40);
     EXPECT_GE(from_pocket, 0.9 * (from_pocket + from_none));
     EXPECT_GE(d.seeds_released_counted, spacings);
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);

@@ -119,6 +119,10 @@ struct MeterGeometry {
     Vec3 travel_dir = Vec3::UnitX(); // planter travel, horizontal
 
     dem::Box domain; // everything happens inside; a seed leaving it is removed and counted
+    // Seeds entering one of these are removed (counted as removed, not released): where a seed
+    // is already falling clear of every part, so it is not followed to the domain's edge (a fast
+    // faller sets the neighbour-list rebuild rate of the whole scene).
+    std::vector<dem::Box> discard_regions;
 
     // Parts of the real device not built, each with the reason ("frame: carries no seed").
     std::vector<std::string> left_out;

@@ -31,6 +31,7 @@ namespace sowsim::api {
     X(not_found, 404, "Not found")                                                                 \
     X(conflict, 409, "Conflict")                                                                   \
     X(io_error, 500, "Storage error")                                                              \
+    X(storage_full, 507, "Insufficient storage")                                                   \
     X(internal, 500, "Internal error")                                                             \
     X(bad_request, 400, "Bad request parameter")                                                   \
     X(unauthorized, 401, "Missing or invalid bearer token")                                        \

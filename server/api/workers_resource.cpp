@@ -146,6 +146,12 @@ void heartbeat(const httplib::Request& req, httplib::Response& res, ApiContext& 
                {"lease_seconds", static_cast<double>(ctx.settings.lease_ms) / 1000.0}});
 }
 
+// ENOSPC/EDQUOT are a full disk (507: retry once space is freed), any other errno a storage
+// fault (500).
+ErrorCode write_error_code(int err) {
+    return err == ENOSPC || err == EDQUOT ? ErrorCode::storage_full : ErrorCode::io_error;
+}
+
 // Writes the upload to a temporary file (fsync'd) in the trace directory's .tmp folder; the
 // caller renames it into place only if its completion wins. The name holds no request text, so
 // nothing a worker sends can steer where it lands.
@@ -156,10 +162,12 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& b
                                      std::to_string(counter.fetch_add(1)) + ".h5.part"))
                                  .string();
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd < 0)
-        return Error{ErrorCode::io_error,
-                     "cannot create trace file in " + dir.string() + ": " + std::strerror(errno),
+    if (fd < 0) {
+        const int err = errno;
+        return Error{write_error_code(err),
+                     "cannot create trace file in " + dir.string() + ": " + std::strerror(err),
                      {}};
+    }
     size_t done = 0;
     while (done < bytes.size()) {
         const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
@@ -169,7 +177,7 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& b
             const int err = errno;
             ::close(fd);
             ::unlink(path.c_str());
-            return Error{ErrorCode::io_error,
+            return Error{write_error_code(err),
                          "cannot write trace file in " + dir.string() + ": " + std::strerror(err),
                          {}};
         }
@@ -179,8 +187,9 @@ Result<std::string> write_temp_trace(const ApiContext& ctx, const std::string& b
         const int err = errno;
         ::close(fd);
         ::unlink(path.c_str());
-        return Error{
-            ErrorCode::io_error, std::string("cannot sync trace file: ") + std::strerror(err), {}};
+        return Error{write_error_code(err),
+                     std::string("cannot sync trace file: ") + std::strerror(err),
+                     {}};
     }
     ::close(fd);
     return path;

@@ -16,10 +16,13 @@ Error sqlite_error(sqlite3* db, int rc, std::string_view what) {
         message += std::string(" (no space left on the disk holding ") +
                    (file && *file ? file : "the database") + ")";
     }
+    // A full disk is its own code (HTTP 507): the client can retry once space is freed, and
+    // nothing of the refused transaction was kept.
     const ErrorCode code =
         (primary == SQLITE_BUSY || primary == SQLITE_LOCKED || primary == SQLITE_CONSTRAINT)
             ? ErrorCode::conflict
-            : ErrorCode::io_error;
+        : primary == SQLITE_FULL ? ErrorCode::storage_full
+                                 : ErrorCode::io_error;
     return Error{code, std::move(message), {}};
 }
 

@@ -5,7 +5,7 @@
    two more are running in the worker when
 2. a filler file takes every free byte (those two finish while the disk is full: they stay
    unrecorded, neither succeeded without a trace nor lost); jobs are then submitted until the server refuses one: the
-   refusal is a problem document that names the disk (the data directory's path and "no space"),
+   refusal is a 507 storage_full problem document that names the disk (the data directory's path and "no space"),
    every job the server accepted (2xx) stays readable, nothing stored before is lost (results and
    traces byte-identical), /healthz and /readyz answer and reads go on being served;
 3. the filler is removed: new submissions are accepted again and every accepted job, the two in
@@ -144,7 +144,11 @@ def main():
         assert refusal is not None, "%d submissions accepted on a full disk" % MAX_SUBMITS_WHILE_FULL
         problem = refusal.json()
         print("refused after %d accepted: HTTP %d %s" % (len(accepted), refusal.status, json.dumps(problem)), flush=True)
-        assert refusal.status in (500, 503, 507), refusal.status
+        # 507 Insufficient Storage with its own code: a client can tell "free space and retry"
+        # from a storage fault (500).
+        assert refusal.status == 507, (refusal.status, problem)
+        assert problem.get("type") == "urn:sowsim:problem:storage_full", problem.get("type")
+        assert problem.get("status") == 507, problem.get("status")
         detail = problem.get("detail", "")
         assert "no space" in detail.lower() and data in detail, \
             "the refusal does not name the disk (data directory %s): %r" % (data, detail)

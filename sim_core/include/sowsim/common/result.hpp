@@ -27,6 +27,7 @@ namespace sowsim {
     X(not_found)                                                                                   \
     X(conflict)                                                                                    \
     X(io_error)                                                                                    \
+    X(storage_full) /* the disk holding the data is full: retry once space is freed */             \
     X(internal)
 
 enum class ErrorCode {

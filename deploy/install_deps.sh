@@ -3,13 +3,14 @@
 # its sanitizer and libFuzzer runtimes (libclang-rt-dev), OpenMP (libomp-dev) and llvm-symbolizer
 # (llvm) serve tests/sanitize/run.sh and tests/fuzz/run_fuzz.sh; slurm-wlm and munge the real
 # single-node Slurm of tests/integration/slurm_sweep_test.py (deploy/slurm/local_slurm.sh; the
-# packages start no daemon); python3-yaml the Kubernetes manifest test.
+# packages start no daemon); python3-yaml the Kubernetes manifest test; ccache lets the service
+# sanitizer tree reuse the Release build's sim_core objects (deploy/test.sh).
 # Idempotent: packages already present are skipped by apt-get; npm packages are only
 # fetched when tests/browser/node_modules lacks one of them.
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev libhdf5-dev hdf5-tools
   libcpp-httplib-dev libssl-dev openssl libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py python3-numpy python3-yaml curl time procps

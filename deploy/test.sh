@@ -8,6 +8,13 @@ build=${BUILD_DIR:-$root/build}
 cd "$root"
 
 bash deploy/install_deps.sh
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  # The service sanitizer tree (tests/sanitize/run.sh) compiles sim_core with these same flags:
+  # through ccache it reuses these objects instead of building the core a second time.
+  launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
+fi
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
 cmake --build "$build" -j "$(nproc)"
 ctest --test-dir "$build" --output-on-failure --timeout 900 -j 2 "$@"

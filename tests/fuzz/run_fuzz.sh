@@ -9,7 +9,7 @@
 #   tests/fuzz/run_fuzz.sh ... fuzz_http_request    only the named targets
 #
 # FUZZ_BUILD_DIR (default build-asan) holds the targets (fuzz/<target>); when they are missing it
-# is configured with clang, -DSOWSIM_FUZZ=ON and -DSOWSIM_SANITIZE=address,undefined and the
+# is configured by configure_fuzz_tree.sh (clang, -DSOWSIM_FUZZ=ON, ASan + UBSan) and the
 # targets are built. Seeds come from schemas/examples/ (make_seeds.py); the corpus grows in
 # $FUZZ_BUILD_DIR/fuzz-corpus/<target> across runs, crashing inputs go to fuzz-artifacts/.
 # Exit status 1 when any target crashed.
@@ -40,11 +40,7 @@ done
 missing=()
 for t in "${targets[@]}"; do [ -x "$build/fuzz/$t" ] || missing+=("$t"); done
 if [ ${#missing[@]} -gt 0 ]; then
-  launcher=()
-  command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-    -DSOWSIM_SANITIZE=address,undefined -DSOWSIM_FUZZ=ON "${launcher[@]}" >/dev/null
+  bash "$root/tests/fuzz/configure_fuzz_tree.sh" "$build"
   cmake --build "$build" -j "$(nproc)" --target "${missing[@]}"
 fi
 

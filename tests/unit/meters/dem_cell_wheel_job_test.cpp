@@ -34,9 +34,11 @@ namespace {
 // seeds crushed by the sprung bristle tips (bristle_tips_19 overlap guard, 396 CPU s): the tips,
 // sliding only along their radius, were rigid to a head-on push and jammed multi-sphere seeds
 // against the cell's trailing wall. The tips now slide 45 deg back against the brush's turn as
-// well as in (cell_wheel_layout.cpp, "bend"), so a head-on push opens them; this job has not yet
-// been rerun with that (session 6: 102 CPU s in 18 min wall at load 17, stopped unfinished).
-// Enable when it passes (issue 7).
+// well as in (cell_wheel_layout.cpp, "bend"), so a head-on push opens them. Rerun with that at
+// 6123ef2 (1 thread, load ~4, 223 CPU s, 2.88 s simulated, 456,830 steps): it runs to the end,
+// conserves seeds (649 = 617 + 14 + 18), 14 of 14 releases from a read cell, single fill 84.2 %,
+// but 3 of 19 cells empty (95 % interval 3.4..39.6 %, above the study's 1.40 % miss) and 6 clumps
+// crushed (overlap guard; not asserted here). Enable when it passes (issue 7).
 #define CELL_WHEEL_JOB_TEST DISABLED_FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";

@@ -14,8 +14,8 @@ IdempotencyHeader read_idempotency_key(const httplib::Request& req, httplib::Res
     if (!req.has_header("Idempotency-Key"))
         return out;
     std::string key = req.get_header_value("Idempotency-Key");
-    // The same rule as POST /v1/jobs: a key is compared byte for byte, so invisible characters
-    // would make two keys that look alike different ones.
+    // A key is compared byte for byte, so invisible characters would make two keys that look
+    // alike different ones.
     const bool visible =
         std::all_of(key.begin(), key.end(), [](char ch) { return ch >= 0x21 && ch <= 0x7e; });
     if (key.empty() || key.size() > 200 || !visible) {
@@ -57,12 +57,18 @@ Result<db::NewJob> group_job(ApiContext& ctx, const std::string& document) {
     auto canonical = ctx.bridges.validate_job(document);
     if (!canonical)
         return canonical.take_error();
-    const json doc = json::parse(*canonical, nullptr, false);
-    if (doc.is_discarded() || !doc.contains("scene") || !doc["scene"].is_object())
-        return Error{ErrorCode::internal, "the validated document lacks /scene", {}};
+    return job_row(*canonical, ctx.settings.max_attempts);
+}
+
+Result<db::NewJob> job_row(const std::string& canonical, int max_attempts) {
+    const json doc = json::parse(canonical, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object() || !doc.contains("scene") ||
+        !doc["scene"].is_object() || !doc["scene"].contains("device") ||
+        !doc["scene"]["device"].is_string())
+        return Error{ErrorCode::internal, "the validated document lacks /scene/device", {}};
     db::NewJob job;
-    job.document = *canonical;
-    job.device = doc["scene"].value("device", std::string());
+    job.document = canonical;
+    job.device = doc["scene"]["device"].get<std::string>();
     job.fidelity = doc.value("fidelity", std::string("analytic"));
     if (doc.contains("name") && doc["name"].is_string())
         job.name = doc["name"].get<std::string>();
@@ -70,9 +76,12 @@ Result<db::NewJob> group_job(ApiContext& ctx, const std::string& document) {
         for (const auto& t : doc["tags"])
             if (t.is_string())
                 job.tags.push_back(t.get<std::string>());
-    job.priority = doc.value("priority", 0);
-    job.max_attempts = ctx.settings.max_attempts;
-    job.body_hash = sha256_hex(*canonical);
+    if (doc.contains("priority") && doc["priority"].is_number_integer())
+        job.priority = doc["priority"].get<int>();
+    job.max_attempts = max_attempts;
+    // The canonical document, not the bytes: key order, spacing and spelled-out defaults do not
+    // make a retried submit a different one.
+    job.body_hash = sha256_hex(canonical);
     return job;
 }
 

@@ -1,5 +1,6 @@
 // /v1/jobs: submit (idempotent with Idempotency-Key), get, list, cancel, events.
 #include "api/calibrations.hpp"
+#include "api/job_group.hpp"
 #include "api/context.hpp"
 #include "api/job_end.hpp"
 #include "api/routes.hpp"
@@ -9,51 +10,11 @@
 namespace sowsim::api {
 namespace {
 
-bool valid_idempotency_key(const std::string& key) {
-    if (key.empty() || key.size() > 200)
-        return false;
-    for (char ch : key)
-        if (ch < 0x21 || ch > 0x7e)
-            return false;
-    return true;
-}
-
-// What the store indexes, read back from the canonical (validated, default-filled) document.
-std::optional<db::NewJob> new_job_from_canonical(const std::string& canonical, int max_attempts,
-                                                 httplib::Response& res) {
-    json doc = json::parse(canonical, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object() || !doc.contains("scene") ||
-        !doc["scene"].is_object() || !doc["scene"].contains("device")) {
-        send_problem(
-            res, Problem::of(ProblemCode::internal, "the validated document lacks /scene/device"));
-        return std::nullopt;
-    }
-    db::NewJob job;
-    job.document = canonical;
-    job.device = doc["scene"]["device"].get<std::string>();
-    job.fidelity = doc.value("fidelity", std::string("analytic"));
-    if (doc.contains("name") && doc["name"].is_string())
-        job.name = doc["name"].get<std::string>();
-    if (doc.contains("tags") && doc["tags"].is_array())
-        for (const auto& t : doc["tags"])
-            if (t.is_string())
-                job.tags.push_back(t.get<std::string>());
-    if (doc.contains("priority") && doc["priority"].is_number_integer())
-        job.priority = doc["priority"].get<int>();
-    job.max_attempts = max_attempts;
-    return job;
-}
-
 void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::optional<std::string> key;
-    if (req.has_header("Idempotency-Key")) {
-        key = req.get_header_value("Idempotency-Key");
-        if (!valid_idempotency_key(*key)) {
-            send_problem(res, Problem::at(ProblemCode::bad_request, "/header/Idempotency-Key",
-                                          "must be 1 to 200 visible ASCII characters"));
-            return;
-        }
-    }
+    const IdempotencyHeader header = read_idempotency_key(req, res);
+    if (!header.ok)
+        return;
+    const std::optional<std::string>& key = header.key;
     if (!ctx.bridges.validate_job) {
         send_problem(res, Problem::of(ProblemCode::not_ready,
                                       "job validation is not available in this build"));
@@ -73,13 +34,10 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
         send_error(res, canonical.error());
         return;
     }
-    auto job = new_job_from_canonical(*canonical, ctx.settings.max_attempts, res);
+    auto job = job_row(*canonical, ctx.settings.max_attempts);
     if (!job)
-        return;
+        return send_error(res, job.error());
     job->idempotency_key = key;
-    // The canonical document, not the bytes: key order, spacing and spelled-out defaults do not
-    // make a retried submit a different one.
-    job->body_hash = sha256_hex(*canonical);
     auto out = ctx.store.submit_job(*job);
     if (!out) {
         if (out.error().code == ErrorCode::conflict && key) {

@@ -26,59 +26,21 @@ constexpr double kLogLimit = 40.0;
 constexpr double kInterceptPriorSd = 10.0;
 
 const OperatingPoint& point_of(const DeviceScene& s) {
-    switch (s.device) {
-    case DeviceKind::cell_wheel:
-        return s.cell_wheel.operating.point;
-    case DeviceKind::finger_spoon:
-        return s.finger_spoon.operating.point;
-    case DeviceKind::horizontal_disc:
-        return s.horizontal_disc.operating.point;
-    case DeviceKind::pickup_finger:
-        return s.pickup_finger.operating.point;
-    }
-    return s.cell_wheel.operating.point;
+    return visit_params(s,
+                        [](const auto& p) -> const OperatingPoint& { return p.operating.point; });
 }
 
 const SeedPopulation& population_of(const DeviceScene& s) {
-    switch (s.device) {
-    case DeviceKind::cell_wheel:
-        return s.cell_wheel.seeds;
-    case DeviceKind::finger_spoon:
-        return s.finger_spoon.seeds;
-    case DeviceKind::horizontal_disc:
-        return s.horizontal_disc.seeds;
-    case DeviceKind::pickup_finger:
-        return s.pickup_finger.seeds;
-    }
-    return s.cell_wheel.seeds;
+    return visit_params(s, [](const auto& p) -> const SeedPopulation& { return p.seeds; });
 }
 
 double* parameter_slot(DeviceScene& s, std::string_view name) {
-    switch (s.device) {
-    case DeviceKind::horizontal_disc:
-        if (name == "entry_efficiency")
-            return &s.horizontal_disc.fill.entry_efficiency;
-        if (name == "extra_entry_share")
-            return &s.horizontal_disc.fill.extra_entry_share;
-        break;
-    case DeviceKind::cell_wheel:
-        if (name == "entry_rate_1_s")
-            return &s.cell_wheel.fill.entry_rate_1_s;
-        if (name == "extra_rate_1_s")
-            return &s.cell_wheel.fill.extra_rate_1_s;
-        break;
-    case DeviceKind::pickup_finger:
-        if (name == "capture_rate_1_s")
-            return &s.pickup_finger.fill.capture_rate_1_s;
-        if (name == "extra_entry_share")
-            return &s.pickup_finger.fill.extra_entry_share;
-        if (name == "clear_coeff")
-            return &s.pickup_finger.fill.clear_coeff;
-        break;
-    case DeviceKind::finger_spoon:
-        break;
-    }
-    return nullptr;
+    return visit_params(s, [name](auto& p) -> double* {
+        for (const auto& c : p.calibrated_fill)
+            if (c.name == name)
+                return &(p.fill.*c.value);
+        return nullptr;
+    });
 }
 
 Error unknown_parameter(const DeviceScene& s, std::string_view name) {
@@ -87,12 +49,13 @@ Error unknown_parameter(const DeviceScene& s, std::string_view name) {
     path.append(name);
     std::string message(name);
     message.append(" is not a calibrated fill parameter of the ");
-    message.append(to_string(s.device));
+    message.append(device_name(s.device));
     return Error::at(ErrorCode::invalid_value, std::move(path), std::move(message));
 }
 
 std::vector<SeedSample> draw_seeds(const DeviceScene& scene, int n) {
-    SeedSampler sampler(population_of(scene), scene.device == DeviceKind::finger_spoon);
+    SeedSampler sampler(population_of(scene),
+                        visit_params(scene, [](const auto& p) { return p.draws_seed_mass; }));
     RandomStream rng(kRateSeed, 1);
     NormalSource normal(rng);
     std::vector<SeedSample> seeds(static_cast<std::size_t>(std::max(n, 1)));
@@ -356,21 +319,14 @@ double quantile(std::vector<double> v, double q) {
 
 } // namespace
 
-std::vector<std::string> calibrated_fill_parameters(DeviceKind device) {
-    switch (device) {
-    case DeviceKind::horizontal_disc:
-        return {"entry_efficiency", "extra_entry_share"};
-    case DeviceKind::cell_wheel:
-        return {"entry_rate_1_s", "extra_rate_1_s"};
-    case DeviceKind::pickup_finger:
-        // The clearing rate too: the extras a clamp keeps are entry against clearing, and the
-        // DEM's multiples (up to ~80 % with long splints) lie beyond what entry alone can reach
-        // under the shipped clearing rate.
-        return {"capture_rate_1_s", "extra_entry_share", "clear_coeff"};
-    case DeviceKind::finger_spoon:
-        break;
-    }
-    return {};
+std::vector<std::string> calibrated_fill_parameters(Device device) {
+    const DeviceScene scene = default_scene(device);
+    return visit_params(scene, [](const auto& p) {
+        std::vector<std::string> names;
+        for (const auto& c : p.calibrated_fill)
+            names.emplace_back(c.name);
+        return names;
+    });
 }
 
 Result<double> fill_parameter(const DeviceScene& scene, std::string_view name) {
@@ -399,8 +355,8 @@ Result<void> apply_fill_surface(const FillSurface& surface, const std::vector<do
                                 DeviceScene& scene) {
     if (surface.device != scene.device)
         return Error::at(ErrorCode::invalid_value, "/calibration/device",
-                         "the calibration is for the " + std::string(to_string(surface.device)) +
-                             ", the scene is a " + std::string(to_string(scene.device)));
+                         "the calibration is for the " + std::string(device_name(surface.device)) +
+                             ", the scene is a " + std::string(device_name(scene.device)));
     if (x.size() != surface.factors.size())
         return Error{ErrorCode::internal, "calibration: one factor value per factor", {}};
     for (std::size_t i = 0; i < x.size(); ++i)
@@ -414,13 +370,13 @@ Result<void> apply_fill_surface(const FillSurface& surface, const std::vector<do
     return {};
 }
 
-Result<FillFit> fit_fill_surface(DeviceKind device, std::vector<CalibrationFactor> factors,
+Result<FillFit> fit_fill_surface(Device device, std::vector<CalibrationFactor> factors,
                                  const std::vector<FillObservation>& observations,
                                  const FitOptions& options) {
     const std::vector<std::string> names = calibrated_fill_parameters(device);
     if (names.empty())
         return Error::at(ErrorCode::invalid_value, "/device",
-                         "the " + std::string(to_string(device)) +
+                         "the " + std::string(device_name(device)) +
                              " has no calibrated fill parameters (its DEM level does not "
                              "complete yet)");
     if (observations.empty())
@@ -458,7 +414,7 @@ Result<FillFit> fit_fill_surface(DeviceKind device, std::vector<CalibrationFacto
         const std::string at = "/points/" + std::to_string(i);
         if (o.scene.device != device)
             return Error::at(ErrorCode::invalid_value, at + "/scene/device",
-                             "every design point must be a " + std::string(to_string(device)));
+                             "every design point must be a " + std::string(device_name(device)));
         if (o.factor_values.size() != surface.factors.size())
             return Error::at(ErrorCode::invalid_value, at,
                              "one factor value per calibration factor");

@@ -24,8 +24,15 @@ public:
     int cells() const { return cells_; }
 
 private:
+    // Each device's own part, one overload per SOWSIM_DEVICES row (dispatched by visit_params).
+#define SOWSIM_FILL_MODEL_DEVICE(id, name, params)                                                 \
+    void init(const params& p);                                                                    \
+    FillProbabilities device_at(const params& p, const SeedSample& seed, double t_fill,            \
+                                double omega) const;
+    SOWSIM_DEVICES(SOWSIM_FILL_MODEL_DEVICE)
+#undef SOWSIM_FILL_MODEL_DEVICE
+
     const DeviceScene* scene_;
-    DeviceKind device_;
     int cells_ = 1;
     double fill_angle_rad_ = 1.0;
     double drop_radius_m_ = 0.1;

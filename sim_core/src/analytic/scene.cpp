@@ -8,21 +8,7 @@
 
 namespace sowsim::analytic {
 
-std::string_view to_string(DeviceKind device) {
-    switch (device) {
-    case DeviceKind::cell_wheel:
-        return "cell_wheel";
-    case DeviceKind::finger_spoon:
-        return "finger_spoon";
-    case DeviceKind::horizontal_disc:
-        return "horizontal_disc";
-    case DeviceKind::pickup_finger:
-        return "pickup_finger";
-    }
-    return "cell_wheel";
-}
-
-DeviceScene default_scene(DeviceKind device) {
+DeviceScene default_scene(Device device) {
     DeviceScene s;
     s.device = device;
     return s;
@@ -110,130 +96,122 @@ private:
     std::vector<FieldError>& out_;
 };
 
+// Each device's own checks, one overload per device (dispatched by visit_params).
+void check_device(Checker& c, const CellWheelParams& p, const DeviceScene&) {
+    const std::string b = "/cell_wheel";
+    const CellWheelGeometry& g = p.geometry;
+    c.range(b + "/geometry/cells_per_row", g.cells_per_row, 1, 200);
+    c.positive(b + "/geometry/wheel_diameter_mm", g.wheel_diameter_mm);
+    c.positive(b + "/geometry/cell_width_mm", g.cell_width_mm);
+    c.positive(b + "/geometry/cell_depth_mm", g.cell_depth_mm);
+    c.range(b + "/geometry/guide_slot_angle_deg", g.guide_slot_angle_deg, 1.0, 90.0);
+    if (g.opening_override_mm)
+        c.positive(b + "/geometry/opening_override_mm", *g.opening_override_mm);
+    c.range(b + "/geometry/hull_height_ratio", g.hull_height_ratio, 0.0, 0.5);
+    c.positive(b + "/geometry/brush_speed_ratio", g.brush_speed_ratio);
+    c.positive(b + "/operating/seed_layer_height_mm", p.operating.seed_layer_height_mm);
+    c.positive(b + "/fill/fill_angle_deg", p.fill.fill_angle_deg);
+    c.non_negative(b + "/fill/entry_rate_1_s", p.fill.entry_rate_1_s);
+    c.non_negative(b + "/fill/extra_rate_1_s", p.fill.extra_rate_1_s);
+    c.operating(b, p.operating.point, std::max(g.cells_per_row, 1));
+    c.seeds(b, p.seeds);
+    c.release(b, p.release);
+}
+
+void check_device(Checker& c, const FingerSpoonParams& p, const DeviceScene&) {
+    const std::string b = "/finger_spoon";
+    c.range(b + "/geometry/spoons", p.geometry.spoons, 1, 200);
+    c.positive(b + "/geometry/rotation_radius_mm", p.geometry.rotation_radius_mm);
+    c.positive(b + "/geometry/filling_zone_deg", p.geometry.filling_zone_deg);
+    c.positive(b + "/geometry/clamping_depth_mm", p.geometry.clamping_depth_mm);
+    c.range(b + "/geometry/spoon_tilt_deg", p.geometry.spoon_tilt_deg, 0.0, 90.0);
+    c.non_negative(b + "/operating/arc_arm_adjustment_mm", p.operating.arc_arm_adjustment_mm);
+    {
+        // The opening comes from the groove: one that never opens in the filling zone would
+        // report every spoon empty as a result.
+        const double shift = p.fill.gap_per_adjust * (p.operating.arc_arm_adjustment_mm - 12.0);
+        if (!(mean_filling_opening_mm(p.geometry, shift) > 0.0))
+            c.fail(b + "/geometry/cam_segments",
+                   "the cam groove (with the arc arm at " +
+                       Checker::fmt(p.operating.arc_arm_adjustment_mm) +
+                       " mm) leaves the spoon closed over the whole filling zone");
+    }
+    c.non_negative(b + "/clamping/finger_mass_kg", p.clamping.finger_mass_kg);
+    c.positive(b + "/fill/softness_mm", p.fill.softness_mm);
+    c.positive(b + "/fill/gap_gain", p.fill.gap_gain);
+    c.range(b + "/fill/unstable_loss", p.fill.unstable_loss, 0.0, 1.0);
+    c.non_negative(b + "/clamping/spring_force_n", p.clamping.spring_force_n);
+    c.non_negative(b + "/clamping/friction_coefficient", p.clamping.friction_coefficient);
+    c.operating(b, p.operating.point, std::max(p.geometry.spoons, 1));
+    c.seeds(b, p.seeds);
+    c.release(b, p.release);
+}
+
+void check_device(Checker& c, const HorizontalDiscParams& p, const DeviceScene& scene) {
+    const std::string b = "/horizontal_disc";
+    c.range(b + "/geometry/cells", p.geometry.cells, 1, 200);
+    c.positive(b + "/geometry/cell_radius_mm", p.geometry.cell_radius_mm);
+    c.positive(b + "/geometry/cell_length_mm", p.geometry.cell_length_mm);
+    c.range(b + "/geometry/fill_zone_deg", p.geometry.fill_zone_deg, 1.0, 300.0);
+    if (scene.compensation.mode == CompensationMode::self &&
+        !fill_zone_clear_of_boost(p.geometry.fill_zone_centre_pitches, p.geometry.fill_zone_deg,
+                                  p.geometry.cells))
+        c.fail(b + "/geometry/fill_zone_centre_pitches",
+               "the fill zone must end at least 3 pitches before the outlet for "
+               "self-compensation");
+    c.operating(b, p.operating.point, std::max(p.geometry.cells, 1));
+    c.seeds(b, p.seeds);
+    c.release(b, p.release);
+}
+
+void check_device(Checker& c, const PickupFingerParams& p, const DeviceScene&) {
+    const std::string b = "/pickup_finger";
+    const PickupFingerGeometry& g = p.geometry;
+    c.range(b + "/geometry/clamps", g.clamps, 1, 100);
+    c.positive(b + "/geometry/disc_diameter_mm", g.disc_diameter_mm);
+    if (g.splint_distance_mm)
+        c.positive(b + "/geometry/splint_distance_mm", *g.splint_distance_mm);
+    c.positive(b + "/geometry/splint_length_mm", g.splint_length_mm);
+    c.non_negative(b + "/geometry/clearing_shift_mm", g.clearing_shift_mm);
+    c.positive(b + "/geometry/spring_thickness_mm", g.spring_thickness_mm);
+    c.positive(b + "/geometry/spring_width_mm", g.spring_width_mm);
+    c.positive(b + "/geometry/clamp_length_mm", g.clamp_length_mm);
+    c.positive(b + "/geometry/spring_modulus_pa", g.spring_modulus_pa);
+    c.positive(b + "/fill/fill_angle_deg", p.fill.fill_angle_deg);
+    c.positive(b + "/fill/hold_softness_mm", p.fill.hold_softness_mm);
+    c.non_negative(b + "/fill/extra_entry_share", p.fill.extra_entry_share);
+    c.operating(b, p.operating.point, std::max(g.clamps, 1));
+    c.seeds(b, p.seeds);
+    c.release(b, p.release);
+}
+
+// Self-compensation's boost cells must have left the fill zone; the devices other than the disc
+// fill half a turn before the drop point.
+bool boost_clear_of_fill(const CellWheelParams& p) {
+    return fill_zone_clear_of_boost(p.fill_centre_pitches(), p.fill.fill_angle_deg, p.cells());
+}
+bool boost_clear_of_fill(const FingerSpoonParams& p) {
+    return fill_zone_clear_of_boost(p.fill_centre_pitches(), p.geometry.filling_zone_deg,
+                                    p.cells());
+}
+bool boost_clear_of_fill(const PickupFingerParams& p) {
+    return fill_zone_clear_of_boost(p.fill_centre_pitches(), p.fill.fill_angle_deg, p.cells());
+}
+bool boost_clear_of_fill(const HorizontalDiscParams&) {
+    return true; // checked with its geometry (check_device), where the path names the field
+}
+
 } // namespace
 
 std::vector<FieldError> check_scene(const DeviceScene& scene) {
     std::vector<FieldError> errors;
     Checker c(errors);
-    switch (scene.device) {
-    case DeviceKind::cell_wheel: {
-        const std::string b = "/cell_wheel";
-        const CellWheelParams& p = scene.cell_wheel;
-        const CellWheelGeometry& g = p.geometry;
-        c.range(b + "/geometry/cells_per_row", g.cells_per_row, 1, 200);
-        c.positive(b + "/geometry/wheel_diameter_mm", g.wheel_diameter_mm);
-        c.positive(b + "/geometry/cell_width_mm", g.cell_width_mm);
-        c.positive(b + "/geometry/cell_depth_mm", g.cell_depth_mm);
-        c.range(b + "/geometry/guide_slot_angle_deg", g.guide_slot_angle_deg, 1.0, 90.0);
-        if (g.opening_override_mm)
-            c.positive(b + "/geometry/opening_override_mm", *g.opening_override_mm);
-        c.range(b + "/geometry/hull_height_ratio", g.hull_height_ratio, 0.0, 0.5);
-        c.positive(b + "/geometry/brush_speed_ratio", g.brush_speed_ratio);
-        c.positive(b + "/operating/seed_layer_height_mm", p.operating.seed_layer_height_mm);
-        c.positive(b + "/fill/fill_angle_deg", p.fill.fill_angle_deg);
-        c.non_negative(b + "/fill/entry_rate_1_s", p.fill.entry_rate_1_s);
-        c.non_negative(b + "/fill/extra_rate_1_s", p.fill.extra_rate_1_s);
-        c.operating(b, p.operating.point, std::max(g.cells_per_row, 1));
-        c.seeds(b, p.seeds);
-        c.release(b, p.release);
-        break;
-    }
-    case DeviceKind::finger_spoon: {
-        const std::string b = "/finger_spoon";
-        const FingerSpoonParams& p = scene.finger_spoon;
-        c.range(b + "/geometry/spoons", p.geometry.spoons, 1, 200);
-        c.positive(b + "/geometry/rotation_radius_mm", p.geometry.rotation_radius_mm);
-        c.positive(b + "/geometry/filling_zone_deg", p.geometry.filling_zone_deg);
-        c.positive(b + "/geometry/clamping_depth_mm", p.geometry.clamping_depth_mm);
-        c.range(b + "/geometry/spoon_tilt_deg", p.geometry.spoon_tilt_deg, 0.0, 90.0);
-        c.non_negative(b + "/operating/arc_arm_adjustment_mm", p.operating.arc_arm_adjustment_mm);
-        {
-            // The opening comes from the groove: one that never opens in the filling zone would
-            // report every spoon empty as a result.
-            const double shift = p.fill.gap_per_adjust * (p.operating.arc_arm_adjustment_mm - 12.0);
-            if (!(mean_filling_opening_mm(p.geometry, shift) > 0.0))
-                c.fail(b + "/geometry/cam_segments",
-                       "the cam groove (with the arc arm at " +
-                           Checker::fmt(p.operating.arc_arm_adjustment_mm) +
-                           " mm) leaves the spoon closed over the whole filling zone");
-        }
-        c.non_negative(b + "/clamping/finger_mass_kg", p.clamping.finger_mass_kg);
-        c.positive(b + "/fill/softness_mm", p.fill.softness_mm);
-        c.positive(b + "/fill/gap_gain", p.fill.gap_gain);
-        c.range(b + "/fill/unstable_loss", p.fill.unstable_loss, 0.0, 1.0);
-        c.non_negative(b + "/clamping/spring_force_n", p.clamping.spring_force_n);
-        c.non_negative(b + "/clamping/friction_coefficient", p.clamping.friction_coefficient);
-        c.operating(b, p.operating.point, std::max(p.geometry.spoons, 1));
-        c.seeds(b, p.seeds);
-        c.release(b, p.release);
-        break;
-    }
-    case DeviceKind::horizontal_disc: {
-        const std::string b = "/horizontal_disc";
-        const HorizontalDiscParams& p = scene.horizontal_disc;
-        c.range(b + "/geometry/cells", p.geometry.cells, 1, 200);
-        c.positive(b + "/geometry/cell_radius_mm", p.geometry.cell_radius_mm);
-        c.positive(b + "/geometry/cell_length_mm", p.geometry.cell_length_mm);
-        c.range(b + "/geometry/fill_zone_deg", p.geometry.fill_zone_deg, 1.0, 300.0);
-        if (scene.compensation.mode == CompensationMode::self &&
-            !fill_zone_clear_of_boost(p.geometry.fill_zone_centre_pitches, p.geometry.fill_zone_deg,
-                                      p.geometry.cells))
-            c.fail(b + "/geometry/fill_zone_centre_pitches",
-                   "the fill zone must end at least 3 pitches before the outlet for "
-                   "self-compensation");
-        c.operating(b, p.operating.point, std::max(p.geometry.cells, 1));
-        c.seeds(b, p.seeds);
-        c.release(b, p.release);
-        break;
-    }
-    case DeviceKind::pickup_finger: {
-        const std::string b = "/pickup_finger";
-        const PickupFingerParams& p = scene.pickup_finger;
-        const PickupFingerGeometry& g = p.geometry;
-        c.range(b + "/geometry/clamps", g.clamps, 1, 100);
-        c.positive(b + "/geometry/disc_diameter_mm", g.disc_diameter_mm);
-        if (g.splint_distance_mm)
-            c.positive(b + "/geometry/splint_distance_mm", *g.splint_distance_mm);
-        c.positive(b + "/geometry/splint_length_mm", g.splint_length_mm);
-        c.non_negative(b + "/geometry/clearing_shift_mm", g.clearing_shift_mm);
-        c.positive(b + "/geometry/spring_thickness_mm", g.spring_thickness_mm);
-        c.positive(b + "/geometry/spring_width_mm", g.spring_width_mm);
-        c.positive(b + "/geometry/clamp_length_mm", g.clamp_length_mm);
-        c.positive(b + "/geometry/spring_modulus_pa", g.spring_modulus_pa);
-        c.positive(b + "/fill/fill_angle_deg", p.fill.fill_angle_deg);
-        c.positive(b + "/fill/hold_softness_mm", p.fill.hold_softness_mm);
-        c.non_negative(b + "/fill/extra_entry_share", p.fill.extra_entry_share);
-        c.operating(b, p.operating.point, std::max(g.clamps, 1));
-        c.seeds(b, p.seeds);
-        c.release(b, p.release);
-        break;
-    }
-    }
+    visit_params(scene, [&](const auto& p) { check_device(c, p, scene); });
     const CompensationParams& k = scene.compensation;
     const std::string cb = "/compensation";
     if (k.mode == CompensationMode::self) {
-        // Other devices fill half a turn before the drop point.
-        bool clear = true;
-        switch (scene.device) {
-        case DeviceKind::cell_wheel: {
-            const int z = scene.cell_wheel.geometry.cells_per_row;
-            clear = fill_zone_clear_of_boost(0.5 * z, scene.cell_wheel.fill.fill_angle_deg, z);
-            break;
-        }
-        case DeviceKind::finger_spoon: {
-            const int z = scene.finger_spoon.geometry.spoons;
-            clear =
-                fill_zone_clear_of_boost(0.5 * z, scene.finger_spoon.geometry.filling_zone_deg, z);
-            break;
-        }
-        case DeviceKind::pickup_finger: {
-            const int z = scene.pickup_finger.geometry.clamps;
-            clear = fill_zone_clear_of_boost(0.5 * z, scene.pickup_finger.fill.fill_angle_deg, z);
-            break;
-        }
-        case DeviceKind::horizontal_disc:
-            break; // checked with its geometry above
-        }
+        const bool clear =
+            visit_params(scene, [](const auto& p) { return boost_clear_of_fill(p); });
         if (!clear)
             c.fail(cb + "/mode", "self-compensation needs the fill zone to end 3 pitches before "
                                  "the drop point (too few cells)");

@@ -33,28 +33,18 @@ std::uint64_t stream_id(int replicate, Purpose purpose, std::int64_t cell) {
            static_cast<std::uint64_t>(cell & 0xffffffff);
 }
 
-// Calls f with the device's own parameter struct (each has release, seeds and operating.point).
-template <class F> decltype(auto) with_device(const DeviceScene& s, F&& f) {
-    switch (s.device) {
-    case DeviceKind::cell_wheel:
-        return f(s.cell_wheel);
-    case DeviceKind::finger_spoon:
-        return f(s.finger_spoon);
-    case DeviceKind::horizontal_disc:
-        return f(s.horizontal_disc);
-    case DeviceKind::pickup_finger:
-        return f(s.pickup_finger);
-    }
-    return f(s.cell_wheel);
-}
 const ReleaseParams& release_params(const DeviceScene& s) {
-    return with_device(s, [](const auto& p) -> const ReleaseParams& { return p.release; });
+    return visit_params(s, [](const auto& p) -> const ReleaseParams& { return p.release; });
 }
 const SeedPopulation& seed_population(const DeviceScene& s) {
-    return with_device(s, [](const auto& p) -> const SeedPopulation& { return p.seeds; });
+    return visit_params(s, [](const auto& p) -> const SeedPopulation& { return p.seeds; });
 }
 const OperatingPoint& operating_point(const DeviceScene& s) {
-    return with_device(s, [](const auto& p) -> const OperatingPoint& { return p.operating.point; });
+    return visit_params(s,
+                        [](const auto& p) -> const OperatingPoint& { return p.operating.point; });
+}
+bool draws_seed_mass(const DeviceScene& s) {
+    return visit_params(s, [](const auto& p) { return p.draws_seed_mass; });
 }
 
 // Everything a pass needs, computed once per replicate.
@@ -77,15 +67,13 @@ struct Context {
 
     Context(const DeviceScene& s, std::uint64_t seed_, int replicate_)
         : scene(&s), seed(seed_), replicate(replicate_), fill(s),
-          sampler(seed_population(s), s.device == DeviceKind::finger_spoon),
-          release(&release_params(s)) {
+          sampler(seed_population(s), draws_seed_mass(s)), release(&release_params(s)) {
         cells = fill.cells();
         ov = operating_values(operating_point(s), cells);
         omega0 = 2.0 * pi * ov.meter_speed_rpm / 60.0;
         pitch_rad = 2.0 * pi / cells;
-        fill_centre_pitches = s.device == DeviceKind::horizontal_disc
-                                  ? s.horizontal_disc.geometry.fill_zone_centre_pitches
-                                  : 0.5 * cells;
+        fill_centre_pitches =
+            visit_params(s, [](const auto& p) { return p.fill_centre_pitches(); });
         sin_beta = std::sin(release->release_angle_deg * deg);
         cos_beta = std::cos(release->release_angle_deg * deg);
         nominal_dx_m = flight_dx(omega0, 0.0);

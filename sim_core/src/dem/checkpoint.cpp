@@ -26,25 +26,12 @@ constexpr std::string_view kMagic = "SOWDEMST";
 // 1: first layout.
 constexpr std::uint32_t kVersion = 1;
 
-void put_v3(ByteWriter& w, const Vec3& v) {
-    w.put(v.x());
-    w.put(v.y());
-    w.put(v.z());
-}
-bool get_v3(ByteReader& r, Vec3& v, const char* f) {
-    double a = 0, b = 0, c = 0;
-    r.get(a, f);
-    r.get(b, f);
-    r.get(c, f);
-    v = Vec3(a, b, c);
-    return r.ok();
-}
 void put_pose(ByteWriter& w, const geometry::Pose& p) {
     w.put(p.rotation.w());
     w.put(p.rotation.x());
     w.put(p.rotation.y());
     w.put(p.rotation.z());
-    put_v3(w, p.translation);
+    put_vec3(w, p.translation);
 }
 bool get_pose(ByteReader& r, geometry::Pose& p, const char* f) {
     double qw = 1, qx = 0, qy = 0, qz = 0;
@@ -53,19 +40,19 @@ bool get_pose(ByteReader& r, geometry::Pose& p, const char* f) {
     r.get(qy, f);
     r.get(qz, f);
     p.rotation = Quat(qw, qx, qy, qz);
-    return get_v3(r, p.translation, f);
+    return get_vec3(r, p.translation, f);
 }
 void put_load(ByteWriter& w, const WallLoad& l) {
-    put_v3(w, l.force_n);
-    put_v3(w, l.torque_nm);
-    put_v3(w, l.rolling_torque_nm);
+    put_vec3(w, l.force_n);
+    put_vec3(w, l.torque_nm);
+    put_vec3(w, l.rolling_torque_nm);
     w.put(l.power_w);
     w.put(l.contacts);
 }
 bool get_load(ByteReader& r, WallLoad& l, const char* f) {
-    get_v3(r, l.force_n, f);
-    get_v3(r, l.torque_nm, f);
-    get_v3(r, l.rolling_torque_nm, f);
+    get_vec3(r, l.force_n, f);
+    get_vec3(r, l.torque_nm, f);
+    get_vec3(r, l.rolling_torque_nm, f);
     r.get(l.power_w, f);
     return r.get(l.contacts, f);
 }
@@ -142,16 +129,16 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j)
                 w.put(wall.rot(i, j));
-        put_v3(w, wall.omega);
-        put_v3(w, wall.v_origin);
-        put_v3(w, wall.reference_world);
+        put_vec3(w, wall.omega);
+        put_vec3(w, wall.v_origin);
+        put_vec3(w, wall.reference_world);
         put_pose(w, wall.pose_at_rebuild);
         w.put(wall.displacement_since_rebuild);
         w.put(wall.work_j);
         w.put(wall.s);
         w.put(wall.s_dot);
         w.put(wall.f_along);
-        put_v3(w, wall.d_world);
+        put_vec3(w, wall.d_world);
         w.put(wall.bins_margin);
     }
     for (const auto& ins : im.inserters) {
@@ -173,8 +160,8 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     w.put_vec(im.ws_delta);
     w.put_vec(im.wall_elems);
 
-    put_v3(w, im.grid_origin);
-    put_v3(w, im.inv_cell);
+    put_vec3(w, im.grid_origin);
+    put_vec3(w, im.inv_cell);
     w.put(im.cell_size);
     w.put(im.nx);
     w.put(im.ny);
@@ -298,16 +285,16 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j)
                 r.get(wall.rot(i, j), "wall rotation");
-        get_v3(r, wall.omega, "wall omega");
-        get_v3(r, wall.v_origin, "wall velocity");
-        get_v3(r, wall.reference_world, "wall torque reference");
+        get_vec3(r, wall.omega, "wall omega");
+        get_vec3(r, wall.v_origin, "wall velocity");
+        get_vec3(r, wall.reference_world, "wall torque reference");
         get_pose(r, wall.pose_at_rebuild, "wall rebuild pose");
         r.get(wall.displacement_since_rebuild, "wall displacement");
         r.get(wall.work_j, "wall work");
         r.get(wall.s, "wall opening");
         r.get(wall.s_dot, "wall opening rate");
         r.get(wall.f_along, "wall spring force");
-        get_v3(r, wall.d_world, "wall spring direction");
+        get_vec3(r, wall.d_world, "wall spring direction");
         double margin = 0.0;
         r.get(margin, "wall bins margin");
         if (r.ok() && wall.kind == detail::WallKind::mesh && margin > 0.0 &&
@@ -339,8 +326,8 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     r.get_vec(im.ws_delta, "wall contact overlaps");
     r.get_vec(im.wall_elems, "wall elements");
 
-    get_v3(r, im.grid_origin, "grid origin");
-    get_v3(r, im.inv_cell, "grid cell inverse");
+    get_vec3(r, im.grid_origin, "grid origin");
+    get_vec3(r, im.inv_cell, "grid cell inverse");
     r.get(im.cell_size, "cell size");
     r.get(im.nx, "grid nx");
     r.get(im.ny, "grid ny");

@@ -18,37 +18,6 @@ namespace {
 constexpr std::string_view kJobMagic = "SOWDEMJB";
 constexpr std::uint32_t kJobVersion = 2; // 2: the record's fall stage
 
-void put_v3(ByteWriter& w, const Vec3& v) {
-    w.put(v.x());
-    w.put(v.y());
-    w.put(v.z());
-}
-void get_v3(ByteReader& r, Vec3& v, const char* f) {
-    double a = 0, b = 0, c = 0;
-    r.get(a, f);
-    r.get(b, f);
-    r.get(c, f);
-    v = Vec3(a, b, c);
-}
-void put_bool(ByteWriter& w, bool b) {
-    w.put<std::uint8_t>(b ? 1 : 0);
-}
-void get_bool(ByteReader& r, bool& b, const char* f) {
-    std::uint8_t v = 0;
-    r.get(v, f);
-    b = v != 0;
-}
-
-// A count read back must fit the bytes left at `min_bytes` each (a corrupt count would otherwise
-// ask for a huge allocation before the reads fail).
-bool get_count(ByteReader& r, std::uint64_t& n, std::size_t min_bytes, const char* f) {
-    if (!r.get(n, f))
-        return false;
-    if (n > r.remaining() / std::max<std::size_t>(min_bytes, 1))
-        return r.fail(f, "count " + std::to_string(n) + " does not fit the bytes left");
-    return true;
-}
-
 } // namespace
 
 void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
@@ -59,9 +28,9 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
         w.put(e.body);
         w.put(e.pocket);
         w.put(e.pocket_pass);
-        put_v3(w, e.position_m);
-        put_v3(w, e.velocity_m_s);
-        put_bool(w, e.counted);
+        dem::put_vec3(w, e.position_m);
+        dem::put_vec3(w, e.velocity_m_s);
+        dem::put_bool(w, e.counted);
     }
     w.put<std::uint64_t>(rec.readings.size());
     for (const PocketReading& p : rec.readings) {
@@ -69,7 +38,7 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
         w.put(p.pocket);
         w.put(p.pass);
         w.put(p.seeds);
-        put_bool(w, p.counted);
+        dem::put_bool(w, p.counted);
     }
     w.put<std::uint64_t>(rec.peaks.size());
     for (const SeedPeak& p : rec.peaks) {
@@ -97,7 +66,7 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
         w.put<std::uint64_t>(f.parts.size());
         for (const PartPose& p : f.parts) {
             w.put_string(p.name);
-            put_v3(w, p.translation_m);
+            dem::put_vec3(w, p.translation_m);
             w.put(p.rotation.w());
             w.put(p.rotation.x());
             w.put(p.rotation.y());
@@ -117,10 +86,10 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
         w.put_string(k);
         w.put_string(v);
     }
-    put_v3(w, rec.drop_point_m);
-    put_v3(w, rec.travel_dir);
-    put_bool(w, rec.compensation_enabled);
-    put_bool(w, rec.fall_in_dem);
+    dem::put_vec3(w, rec.drop_point_m);
+    dem::put_vec3(w, rec.travel_dir);
+    dem::put_bool(w, rec.compensation_enabled);
+    dem::put_bool(w, rec.fall_in_dem);
     w.put(rec.belt_z_m);
     w.put_vec(rec.compensation_events);
     w.put_vec(rec.motor_profile);
@@ -129,7 +98,7 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
 
 bool decode_record(ByteReader& r, MeterRunRecord& rec) {
     std::uint64_t n = 0;
-    get_count(r, n, 61, "record events");
+    r.get_count(n, 61, "record events");
     rec.events.assign(static_cast<std::size_t>(n), SeedEvent{});
     for (SeedEvent& e : rec.events) {
         std::int32_t kind = 0;
@@ -141,26 +110,26 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
         r.get(e.body, "event body");
         r.get(e.pocket, "event pocket");
         r.get(e.pocket_pass, "event pass");
-        get_v3(r, e.position_m, "event position");
-        get_v3(r, e.velocity_m_s, "event velocity");
-        get_bool(r, e.counted, "event counted");
+        dem::get_vec3(r, e.position_m, "event position");
+        dem::get_vec3(r, e.velocity_m_s, "event velocity");
+        dem::get_bool(r, e.counted, "event counted");
     }
-    get_count(r, n, 25, "record readings");
+    r.get_count(n, 25, "record readings");
     rec.readings.assign(static_cast<std::size_t>(n), PocketReading{});
     for (PocketReading& p : rec.readings) {
         r.get(p.time_s, "reading time");
         r.get(p.pocket, "reading pocket");
         r.get(p.pass, "reading pass");
         r.get(p.seeds, "reading seeds");
-        get_bool(r, p.counted, "reading counted");
+        dem::get_bool(r, p.counted, "reading counted");
     }
-    get_count(r, n, 12, "record peaks");
+    r.get_count(n, 12, "record peaks");
     rec.peaks.assign(static_cast<std::size_t>(n), SeedPeak{});
     for (SeedPeak& p : rec.peaks) {
         r.get(p.body, "peak body");
         r.get(p.max_contact_force_n, "peak force");
     }
-    get_count(r, n, 48, "record series");
+    r.get_count(n, 48, "record series");
     rec.series.assign(static_cast<std::size_t>(n), SeriesSample{});
     for (SeriesSample& s : rec.series) {
         r.get(s.time_s, "series time");
@@ -171,7 +140,7 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
         r.get(s.kinetic_energy_j, "series kinetic energy");
         r.get(s.rotor_omega_rad_s, "series omega");
     }
-    get_count(r, n, 8 + 13 * 8, "record frames");
+    r.get_count(n, 8 + 13 * 8, "record frames");
     rec.frames.assign(static_cast<std::size_t>(n), ParticleFrame{});
     for (ParticleFrame& f : rec.frames) {
         r.get(f.time_s, "frame time");
@@ -181,11 +150,11 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
              {&f.x, &f.y, &f.z, &f.qw, &f.qx, &f.qy, &f.qz, &f.vx, &f.vy, &f.vz, &f.radius_m})
             r.get_vec(*v, "frame arrays");
         std::uint64_t np = 0;
-        get_count(r, np, 8 + 7 * 8, "frame parts");
+        r.get_count(np, 8 + 7 * 8, "frame parts");
         f.parts.assign(static_cast<std::size_t>(np), PartPose{});
         for (PartPose& p : f.parts) {
             r.get_string(p.name, "frame part name");
-            get_v3(r, p.translation_m, "frame part translation");
+            dem::get_vec3(r, p.translation_m, "frame part translation");
             double qw = 1, qx = 0, qy = 0, qz = 0;
             r.get(qw, "frame part rotation");
             r.get(qx, "frame part rotation");
@@ -202,16 +171,16 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
     for (double* v : {&rec.simulated_s, &rec.dt_s, &rec.rayleigh_time_s, &rec.cpu_s, &rec.wall_s,
                       &rec.damage_force_threshold_n, &rec.counted_from_s})
         r.get(*v, "record figures");
-    get_count(r, n, 16, "record settings");
+    r.get_count(n, 16, "record settings");
     rec.settings.assign(static_cast<std::size_t>(n), {});
     for (auto& [k, v] : rec.settings) {
         r.get_string(k, "setting name");
         r.get_string(v, "setting value");
     }
-    get_v3(r, rec.drop_point_m, "drop point");
-    get_v3(r, rec.travel_dir, "travel direction");
-    get_bool(r, rec.compensation_enabled, "compensation");
-    get_bool(r, rec.fall_in_dem, "fall stage");
+    dem::get_vec3(r, rec.drop_point_m, "drop point");
+    dem::get_vec3(r, rec.travel_dir, "travel direction");
+    dem::get_bool(r, rec.compensation_enabled, "compensation");
+    dem::get_bool(r, rec.fall_in_dem, "fall stage");
     r.get(rec.belt_z_m, "belt plane");
     r.get_vec(rec.compensation_events, "compensation events");
     r.get_vec(rec.motor_profile, "motor profile");
@@ -291,7 +260,7 @@ Result<DemJobProgress> decode_job_progress(std::span<const std::uint8_t> bytes,
         r.fail("writer threads", std::to_string(threads) + " is not a thread count");
     p.threads = threads;
     std::uint64_t n = 0;
-    get_count(r, n, 64, "finished replicates");
+    r.get_count(n, 64, "finished replicates");
     p.finished.assign(static_cast<std::size_t>(n), MeterRunRecord{});
     for (MeterRunRecord& rec : p.finished)
         decode_record(r, rec);

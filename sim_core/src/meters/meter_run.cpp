@@ -46,18 +46,6 @@ std::string num(double v) {
     return s.str();
 }
 
-// Default damage thresholds (not published for these seeds: stated in every result).
-double default_damage_threshold_n(const scene::Scene& s) {
-    switch (s.device) {
-    case scene::Device::cell_wheel:
-        return 10.0; // ginseng seed
-    case scene::Device::pickup_finger:
-        return 100.0; // potato tuber
-    default:
-        return 50.0; // maize kernel
-    }
-}
-
 class Collector final : public dem::Observer {
 public:
     dem::RegionIdx outlet;
@@ -218,7 +206,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
 
     const double damage_n = settings.damage_force_threshold_n > 0.0
                                 ? settings.damage_force_threshold_n
-                                : default_damage_threshold_n(scene);
+                                : scene::default_damage_threshold_n(scene);
     rec.damage_force_threshold_n = damage_n;
 
     Collector obs;
@@ -513,16 +501,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             w.put(a.reading);
         }
         w.put_vec(max_opening);
-        w.put<std::uint64_t>(peaks.size());
-        for (const auto& [id, f] : peaks) {
-            w.put(id);
-            w.put(f);
-        }
-        w.put<std::uint64_t>(touch_radius.size());
-        for (const auto& [id, r] : touch_radius) {
-            w.put(id);
-            w.put(r);
-        }
+        dem::put_map(w, peaks);
+        dem::put_map(w, touch_radius);
         w.put(counted_releases);
         w.put(next_snapshot_step);
         w.put(next_series_t);
@@ -560,9 +540,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         r.get_vec(crossings, "pocket crossings");
         r.get_vec(passes, "pocket passes");
         std::uint64_t n = 0;
-        r.get(n, "attributions");
-        if (r.ok() && n > r.remaining() / 24)
-            return refuse("attribution count " + std::to_string(n) + " does not fit");
+        r.get_count(n, 4 + 4 + 2 * 8, "attributions"); // body, pocket, pass, reading
         for (std::uint64_t k = 0; k < n && r.ok(); ++k) {
             std::uint32_t id = 0;
             Attribution a;
@@ -573,26 +551,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             attributed[id] = a;
         }
         r.get_vec(max_opening, "spring openings");
-        r.get(n, "peaks");
-        if (r.ok() && n > r.remaining() / 12)
-            return refuse("peak count " + std::to_string(n) + " does not fit");
-        for (std::uint64_t k = 0; k < n && r.ok(); ++k) {
-            std::uint32_t id = 0;
-            double f = 0.0;
-            r.get(id, "peak body");
-            r.get(f, "peak force");
-            peaks[id] = f;
-        }
-        r.get(n, "touch radii");
-        if (r.ok() && n > r.remaining() / 12)
-            return refuse("touch radius count " + std::to_string(n) + " does not fit");
-        for (std::uint64_t k = 0; k < n && r.ok(); ++k) {
-            std::uint32_t id = 0;
-            double radius = 0.0;
-            r.get(id, "touch body");
-            r.get(radius, "touch radius");
-            touch_radius[id] = radius;
-        }
+        dem::get_map(r, peaks, "peak forces");
+        dem::get_map(r, touch_radius, "touch radii");
         r.get(counted_releases, "counted releases");
         r.get(next_snapshot_step, "next snapshot");
         r.get(next_series_t, "next series sample");

@@ -12,7 +12,6 @@ add_custom_command(
   OUTPUT ${embedded_calibrations_cpp}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded_calibrations_cpp}
           -DCALIBRATION_DIR=${SOWSIM_CALIBRATION_DIR}
-          "-DDEVICES=cell_wheel,finger_spoon,horizontal_disc,pickup_finger"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_calibrations.cmake
   DEPENDS ${SOWSIM_CALIBRATION_FILES} ${calibration_list}
           ${CMAKE_CURRENT_SOURCE_DIR}/embed_calibrations.cmake

@@ -92,7 +92,7 @@ Result<void> run_analytic(const scene::JobSpec& spec, RunControl& control, JobOu
     describe_calibration(*applied, out);
     // The finger-spoon study's "CV" (12.32 % next to 88.41 % qualified) can only be the CV of the
     // qualified spacings; metrics.md reads it as the CV of all spacings. Say which one we matched.
-    if (scene.device == analytic::DeviceKind::finger_spoon)
+    if (scene.device == analytic::Device::finger_spoon)
         out.level_settings.push_back(
             {"calibration_note",
              "the study's CV is read as cv_qualified_pct (calibrated to 12.3 %); cv_all_pct "

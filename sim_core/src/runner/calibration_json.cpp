@@ -3,6 +3,7 @@
 #include "sowsim/runner/calibration.hpp"
 
 #include "sowsim/analytic/calibration.hpp"
+#include "sowsim/scene/registry.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -33,40 +34,13 @@ std::string fmt(double v) {
     return buf;
 }
 
-std::optional<an::DeviceKind> kind_of(const std::string& name) {
-    for (an::DeviceKind k : {an::DeviceKind::cell_wheel, an::DeviceKind::finger_spoon,
-                             an::DeviceKind::horizontal_disc, an::DeviceKind::pickup_finger})
-        if (an::to_string(k) == name)
-            return k;
-    return std::nullopt;
-}
-
 int cells_of(const an::DeviceScene& s) {
-    switch (s.device) {
-    case an::DeviceKind::cell_wheel:
-        return s.cell_wheel.geometry.cells_per_row;
-    case an::DeviceKind::finger_spoon:
-        return s.finger_spoon.geometry.spoons;
-    case an::DeviceKind::horizontal_disc:
-        return s.horizontal_disc.geometry.cells;
-    case an::DeviceKind::pickup_finger:
-        return s.pickup_finger.geometry.clamps;
-    }
-    return 1;
+    return an::visit_params(s, [](const auto& p) { return p.cells(); });
 }
 
 const an::OperatingPoint& point_of(const an::DeviceScene& s) {
-    switch (s.device) {
-    case an::DeviceKind::cell_wheel:
-        return s.cell_wheel.operating.point;
-    case an::DeviceKind::finger_spoon:
-        return s.finger_spoon.operating.point;
-    case an::DeviceKind::horizontal_disc:
-        return s.horizontal_disc.operating.point;
-    case an::DeviceKind::pickup_finger:
-        return s.pickup_finger.operating.point;
-    }
-    return s.cell_wheel.operating.point;
+    return an::visit_params(
+        s, [](const auto& p) -> const an::OperatingPoint& { return p.operating.point; });
 }
 
 // A factor's value in a job: the operating point's three values from the resolved point (a job
@@ -93,7 +67,7 @@ Result<double> factor_value(const json& doc, const an::DeviceScene& scene,
     return doc.at(p).get<double>();
 }
 
-Result<an::FillSurface> parse_surface(const json& cal, an::DeviceKind device) {
+Result<an::FillSurface> parse_surface(const json& cal, an::Device device) {
     const std::string at = "/calibration/surface";
     if (!cal.contains("surface") || !cal["surface"].is_object())
         return Error::at(ErrorCode::invalid_value, at, "the calibration has no surface");
@@ -237,11 +211,11 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
     std::string device_name = spec.value("device", std::string());
     if (device_name.empty() && spec.contains("base") && spec["base"].contains("scene"))
         device_name = spec["base"]["scene"].value("device", std::string());
-    auto device = kind_of(device_name);
+    auto device = scene::device_from_string(device_name);
     if (!device)
         return Error::at(ErrorCode::invalid_value, "/device",
                          "unknown device '" + device_name + "'");
-    const an::DeviceKind kind = *device;
+    const an::Device kind = *device;
     const bool linear = spec.value("terms", std::string("linear")) == "linear";
 
     std::vector<an::CalibrationFactor> factors;
@@ -410,7 +384,7 @@ Result<AppliedCalibration> apply_job_calibration(const scene::JobSpec& spec,
     json cal;
     if (!doc.is_discarded() && doc.is_object() && doc.contains("calibration"))
         cal = doc["calibration"];
-    const std::string device = std::string(an::to_string(scene.device));
+    const std::string device = std::string(device_name(scene.device));
     if (cal.is_null() || cal == "default") {
         const std::string_view shipped = shipped_calibration(device);
         if (shipped.empty()) {

@@ -80,10 +80,8 @@ Result<std::string> plan_calibration_json(std::string_view text) {
         return field("/base/scene/device", "required: the device to calibrate");
     const std::string device = base["scene"]["device"].get<std::string>();
     bool has_params = false;
-    for (an::DeviceKind k : {an::DeviceKind::cell_wheel, an::DeviceKind::finger_spoon,
-                             an::DeviceKind::horizontal_disc, an::DeviceKind::pickup_finger})
-        if (an::to_string(k) == device)
-            has_params = !an::calibrated_fill_parameters(k).empty();
+    if (const auto k = scene::device_from_string(device))
+        has_params = !an::calibrated_fill_parameters(*k).empty();
     if (!has_params)
         return field("/base/scene/device",
                      "the " + device +

@@ -9,14 +9,6 @@
 namespace sowsim::scene::detail {
 namespace {
 
-void read(const json& s, Scene& scene, std::vector<FieldError>& errors) {
-    read_common_parts(s, scene.analytic.cell_wheel, errors);
-}
-
-void write(json& s, const Scene& scene) {
-    write_common_parts(s, scene.analytic.cell_wheel);
-}
-
 void check_cell_wheel(const CheckContext& c) {
     const auto& p = c.spec.scene.analytic.cell_wheel;
     const auto& g = p.geometry;
@@ -100,6 +92,9 @@ void check_cell_wheel(const CheckContext& c) {
 
 } // namespace
 
-const DeviceHooks cell_wheel_hooks = {read, write, check_cell_wheel};
+// Damage threshold: not published for the ginseng seed; stated in every DEM result.
+const DeviceHooks cell_wheel_hooks = {read_common_device<&an::DeviceScene::cell_wheel>,
+                                      write_common_device<&an::DeviceScene::cell_wheel>,
+                                      check_cell_wheel, 10.0};
 
 } // namespace sowsim::scene::detail

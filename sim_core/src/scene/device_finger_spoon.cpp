@@ -88,6 +88,7 @@ void check_finger_spoon(const CheckContext& c) {
 
 } // namespace
 
-const DeviceHooks finger_spoon_hooks = {read, write, check_finger_spoon};
+// Damage threshold: not published for the maize kernel; stated in every DEM result.
+const DeviceHooks finger_spoon_hooks = {read, write, check_finger_spoon, 50.0};
 
 } // namespace sowsim::scene::detail

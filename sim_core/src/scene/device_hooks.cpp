@@ -23,28 +23,18 @@ const json& member(const json& j, const char* key) {
 
 namespace sowsim::scene {
 
-// The third column of a device's row names both its analytic::DeviceKind and its member of
-// analytic::DeviceScene.
 const analytic::SeedPopulation& seed_population(const Scene& scene) {
-    switch (scene.device) {
-#define SOWSIM_DEVICE_SEEDS(id, name, kind)                                                        \
-    case Device::id:                                                                               \
-        return scene.analytic.kind.seeds;
-        SOWSIM_DEVICES(SOWSIM_DEVICE_SEEDS)
-#undef SOWSIM_DEVICE_SEEDS
-    }
-    return scene.analytic.cell_wheel.seeds;
+    return analytic::visit_params(
+        scene.analytic, [](const auto& p) -> const analytic::SeedPopulation& { return p.seeds; });
 }
 
 const analytic::ReleaseParams& release_params(const Scene& scene) {
-    switch (scene.device) {
-#define SOWSIM_DEVICE_RELEASE(id, name, kind)                                                      \
-    case Device::id:                                                                               \
-        return scene.analytic.kind.release;
-        SOWSIM_DEVICES(SOWSIM_DEVICE_RELEASE)
-#undef SOWSIM_DEVICE_RELEASE
-    }
-    return scene.analytic.cell_wheel.release;
+    return analytic::visit_params(
+        scene.analytic, [](const auto& p) -> const analytic::ReleaseParams& { return p.release; });
+}
+
+double default_damage_threshold_n(const Scene& scene) {
+    return detail::device_hooks(scene.device).default_damage_threshold_n;
 }
 
 } // namespace sowsim::scene

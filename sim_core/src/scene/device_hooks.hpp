@@ -1,7 +1,7 @@
 // What the scene layer does per device, one file each (device_<id>.cpp): read the device's parts
 // of a scene document into the typed scene, write them back, check their semantics. The table
-// that dispatches on the device is generated from SOWSIM_DEVICES (registry.hpp), so adding a
-// device is its row there plus its file here: a row without a file does not link.
+// that dispatches on the device is generated from SOWSIM_DEVICES (sowsim/common/devices.hpp), so
+// adding a device is its row there plus its file here: a row without a file does not link.
 #pragma once
 
 #include "checks.hpp"
@@ -35,6 +35,8 @@ struct DeviceHooks {
     void (*write)(json& scene_doc, const Scene& scene);
     // The device's semantic rules (the study's design rules and limits) with document paths.
     void (*check)(const CheckContext& c);
+    // The DEM's default damage threshold for the device's seed (scene/device_parts.hpp).
+    double default_damage_threshold_n;
 };
 
 #define SOWSIM_DEVICE_HOOKS_DECLARE(id, name, kind) extern const DeviceHooks id##_hooks;
@@ -81,6 +83,16 @@ template <class Params> void write_common_parts(json& s, const Params& p) {
     s["fill"] = write_part(p.fill);
     s["release"] = write_part(p.release);
     s["seeds"]["mixture"] = write_mixture(p.seeds);
+}
+
+// The read and write hooks of a device whose scene document has the common parts only; `params`
+// is its member of analytic::DeviceScene (&an::DeviceScene::cell_wheel).
+template <auto params>
+void read_common_device(const json& s, Scene& scene, std::vector<FieldError>& errors) {
+    read_common_parts(s, scene.analytic.*params, errors);
+}
+template <auto params> void write_common_device(json& s, const Scene& scene) {
+    write_common_parts(s, scene.analytic.*params);
 }
 
 // Check helpers (checks.cpp).

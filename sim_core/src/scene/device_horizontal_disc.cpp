@@ -9,14 +9,6 @@
 namespace sowsim::scene::detail {
 namespace {
 
-void read(const json& s, Scene& scene, std::vector<FieldError>& errors) {
-    read_common_parts(s, scene.analytic.horizontal_disc, errors);
-}
-
-void write(json& s, const Scene& scene) {
-    write_common_parts(s, scene.analytic.horizontal_disc);
-}
-
 void check_horizontal_disc(const CheckContext& c) {
     const auto& p = c.spec.scene.analytic.horizontal_disc;
     const auto& g = p.geometry;
@@ -55,6 +47,9 @@ void check_horizontal_disc(const CheckContext& c) {
 
 } // namespace
 
-const DeviceHooks horizontal_disc_hooks = {read, write, check_horizontal_disc};
+// Damage threshold: not published for the maize kernel; stated in every DEM result.
+const DeviceHooks horizontal_disc_hooks = {read_common_device<&an::DeviceScene::horizontal_disc>,
+                                           write_common_device<&an::DeviceScene::horizontal_disc>,
+                                           check_horizontal_disc, 50.0};
 
 } // namespace sowsim::scene::detail

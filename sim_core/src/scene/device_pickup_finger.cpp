@@ -88,6 +88,7 @@ void check_pickup_finger(const CheckContext& c) {
 
 } // namespace
 
-const DeviceHooks pickup_finger_hooks = {read, write, check_pickup_finger};
+// Damage threshold: not published for the potato tuber; stated in every DEM result.
+const DeviceHooks pickup_finger_hooks = {read, write, check_pickup_finger, 100.0};
 
 } // namespace sowsim::scene::detail

@@ -13,17 +13,6 @@ using detail::member;
 using detail::read_part;
 namespace an = sowsim::analytic;
 
-an::DeviceKind analytic_kind(Device device) {
-    switch (device) {
-#define SOWSIM_DEVICE_KIND(id, name, kind)                                                         \
-    case Device::id:                                                                               \
-        return an::DeviceKind::kind;
-        SOWSIM_DEVICES(SOWSIM_DEVICE_KIND)
-#undef SOWSIM_DEVICE_KIND
-    }
-    return an::DeviceKind::cell_wheel;
-}
-
 Error invalid(std::vector<FieldError> errors) {
     Error e{ErrorCode::invalid_value, "", std::move(errors)};
     e.message = e.fields.size() == 1
@@ -96,7 +85,7 @@ Result<JobSpec> parse_job_document(std::string_view text) {
 
     Scene& scene = spec.scene;
     scene.device = *device;
-    scene.analytic.device = analytic_kind(*device);
+    scene.analytic.device = *device;
     std::vector<FieldError> errors;
     detail::device_hooks(*device).read(s, scene, errors);
     read_part(s, "compensation", scene.analytic.compensation);

@@ -4,11 +4,7 @@
 
 namespace sowsim::scene {
 namespace {
-constexpr std::string_view k_devices[] = {
-#define SOWSIM_DEVICE_NAME(id, name, kind) name,
-    SOWSIM_DEVICES(SOWSIM_DEVICE_NAME)
-#undef SOWSIM_DEVICE_NAME
-};
+constexpr const auto& k_devices = k_device_names;
 constexpr std::string_view k_fidelities[] = {
 #define SOWSIM_FIDELITY_NAME(id, name, what) name,
     SOWSIM_FIDELITIES(SOWSIM_FIDELITY_NAME)

@@ -13,7 +13,7 @@
 using namespace sowsim::analytic;
 
 static void replicate_of_250_spacings(benchmark::State& state) {
-    const auto device = static_cast<DeviceKind>(state.range(0));
+    const auto device = static_cast<Device>(state.range(0));
     const DeviceScene scene = default_scene(device);
     ReplicateOutput out;
     int replicate = 0;
@@ -24,7 +24,7 @@ static void replicate_of_250_spacings(benchmark::State& state) {
         }
         benchmark::DoNotOptimize(out);
     }
-    state.SetLabel(std::string(to_string(device)));
+    state.SetLabel(std::string(device_name(device)));
 }
 BENCHMARK(replicate_of_250_spacings)
     ->DenseRange(0, 3)

@@ -32,7 +32,7 @@ Mean run(const DeviceScene& s, int replicates = 20, std::uint64_t seed = 2024) {
 
 TEST(Calibration, GinsengCellWheel) {
     // 29.75 r/min, xi 0.43, seed layer 53.92 mm: qualified 95.59, multiple 2.97, miss 1.40.
-    const Mean m = run(default_scene(DeviceKind::cell_wheel));
+    const Mean m = run(default_scene(Device::cell_wheel));
     EXPECT_NEAR(m.qualified, 95.59, 3.0);
     EXPECT_NEAR(m.multiple, 2.97, 3.0);
     EXPECT_NEAR(m.miss, 1.40, 3.0);
@@ -40,7 +40,7 @@ TEST(Calibration, GinsengCellWheel) {
 
 TEST(Calibration, FingerSpoonRoundLargeAndMixture) {
     // Round large at 30.5 r/min, 12 mm: 88.41 %, CV 12.32 %; ungraded mixture 87.11 %, 12.01 %.
-    DeviceScene s = default_scene(DeviceKind::finger_spoon);
+    DeviceScene s = default_scene(Device::finger_spoon);
     const Mean rl = run(s);
     EXPECT_NEAR(rl.qualified, 88.41, 3.0);
     EXPECT_NEAR(rl.cv_qualified, 12.32, 3.0);
@@ -53,14 +53,14 @@ TEST(Calibration, FingerSpoonRoundLargeAndMixture) {
 
 TEST(Calibration, PotatoPickupFinger) {
     // 6 km/h, clearing shift 9.5, splint 72: qualified 90.3, multiple 6.1, miss 3.6.
-    const Mean m = run(default_scene(DeviceKind::pickup_finger));
+    const Mean m = run(default_scene(Device::pickup_finger));
     EXPECT_NEAR(m.qualified, 90.3, 3.0);
     EXPECT_NEAR(m.multiple, 6.1, 3.0);
     EXPECT_NEAR(m.miss, 3.6, 3.0);
 }
 
 TEST(Trends, GinsengMissesRiseTowardTheLimitSpeedAndWithoutHulls) {
-    DeviceScene s = default_scene(DeviceKind::cell_wheel);
+    DeviceScene s = default_scene(Device::cell_wheel);
     const Mean base = run(s, 8);
     s.cell_wheel.operating.point.meter_speed_rpm = 45.0;
     const Mean fast = run(s, 8);
@@ -68,38 +68,38 @@ TEST(Trends, GinsengMissesRiseTowardTheLimitSpeedAndWithoutHulls) {
     s.cell_wheel.operating.point.meter_speed_rpm = 60.0; // above the 49.6 r/min limit
     const Mean over = run(s, 8);
     EXPECT_GT(over.missing_fill, fast.missing_fill);
-    s = default_scene(DeviceKind::cell_wheel);
+    s = default_scene(Device::cell_wheel);
     s.cell_wheel.geometry.hull_height_ratio = 0.0;
     EXPECT_GT(run(s, 8).missing_fill, base.missing_fill + 1.0);
-    s = default_scene(DeviceKind::cell_wheel);
+    s = default_scene(Device::cell_wheel);
     s.cell_wheel.operating.seed_layer_height_mm = 80.0; // more pressure: more doubles
     EXPECT_GT(run(s, 8).multiple, base.multiple);
 }
 
 TEST(Trends, FingerSpoonArcArmAndSpeed) {
-    DeviceScene s = default_scene(DeviceKind::finger_spoon);
+    DeviceScene s = default_scene(Device::finger_spoon);
     const Mean base = run(s, 8);
     s.finger_spoon.operating.arc_arm_adjustment_mm = 0.0; // narrower opening: misses
     EXPECT_GT(run(s, 8).miss, base.miss + 2.0);
     s.finger_spoon.operating.arc_arm_adjustment_mm = 24.0; // wider: doubles
     EXPECT_GT(run(s, 8).multiple, base.multiple + 2.0);
-    s = default_scene(DeviceKind::finger_spoon);
+    s = default_scene(Device::finger_spoon);
     s.finger_spoon.operating.point = {9.0, 45.0, std::nullopt}; // top of the studied range
     EXPECT_LT(run(s, 8).qualified, base.qualified);
 }
 
 TEST(Trends, PickupFingerSpeedShiftAndSplint) {
-    DeviceScene s = default_scene(DeviceKind::pickup_finger);
+    DeviceScene s = default_scene(Device::pickup_finger);
     const Mean base = run(s, 8);
     s.pickup_finger.operating.point.planter_speed_kmh = 7.4; // the fill limit
     EXPECT_GT(run(s, 8).miss, base.miss + 2.0);
-    s = default_scene(DeviceKind::pickup_finger);
+    s = default_scene(Device::pickup_finger);
     s.pickup_finger.geometry.clearing_shift_mm = 2.3; // weak clearing: doubles stay
     EXPECT_GT(run(s, 8).multiple, base.multiple + 2.0);
-    s = default_scene(DeviceKind::pickup_finger);
+    s = default_scene(Device::pickup_finger);
     s.pickup_finger.geometry.splint_length_mm = 90.0; // long splint holds two
     EXPECT_GT(run(s, 8).multiple, base.multiple);
-    s = default_scene(DeviceKind::pickup_finger);
+    s = default_scene(Device::pickup_finger);
     s.pickup_finger.geometry.clearing_release_angle_deg = 70.0; // extras hit the guard: stay
     EXPECT_GT(run(s, 8).multiple, base.multiple + 2.0);
 }

@@ -13,7 +13,7 @@ using namespace sowsim::analytic;
 namespace {
 
 DeviceScene scene(CompensationMode mode, double planter_kmh, double spacing_m) {
-    DeviceScene s = default_scene(DeviceKind::horizontal_disc);
+    DeviceScene s = default_scene(Device::horizontal_disc);
     s.horizontal_disc.operating.point = {planter_kmh, std::nullopt, spacing_m};
     s.compensation.mode = mode;
     s.compensation.induced_misses = 100;

@@ -25,7 +25,7 @@ std::vector<CalibrationFactor> disc_factors() {
 }
 
 DeviceScene disc_scene(const DiscPoint& p) {
-    DeviceScene s = default_scene(DeviceKind::horizontal_disc);
+    DeviceScene s = default_scene(Device::horizontal_disc);
     s.horizontal_disc.geometry.cell_length_mm = p.cell_length_mm;
     s.horizontal_disc.operating.point = {p.speed_kmh, std::nullopt, 0.12};
     return s;
@@ -33,7 +33,7 @@ DeviceScene disc_scene(const DiscPoint& p) {
 
 FillSurface true_surface() {
     FillSurface s;
-    s.device = DeviceKind::horizontal_disc;
+    s.device = Device::horizontal_disc;
     s.factors = disc_factors();
     // entry efficiency 0.12 at the centre, rising with cell length, falling with speed; the
     // extra share 0.08, rising steeply with cell length.
@@ -80,7 +80,7 @@ TEST(FillCalibration, ExpectedRatesMatchTheSimulatedCells) {
 TEST(FillCalibration, RecoversAKnownSurface) {
     const FillSurface truth = true_surface();
     const auto obs = synthetic(truth, 200000.0);
-    auto fit = fit_fill_surface(DeviceKind::horizontal_disc, disc_factors(), obs, FitOptions{});
+    auto fit = fit_fill_surface(Device::horizontal_disc, disc_factors(), obs, FitOptions{});
     ASSERT_TRUE(fit.ok()) << fit.error().message;
     ASSERT_EQ(fit->surface.parameters.size(), 2u);
     for (std::size_t j = 0; j < 2; ++j) {
@@ -116,7 +116,7 @@ TEST(FillCalibration, HeldBackIntervalCoversTheTruthAndNarrowsWithData) {
     double width[2] = {};
     int k = 0;
     for (double cells : {400.0, 40000.0}) {
-        auto fit = fit_fill_surface(DeviceKind::horizontal_disc, disc_factors(),
+        auto fit = fit_fill_surface(Device::horizontal_disc, disc_factors(),
                                     synthetic(truth, cells), FitOptions{});
         ASSERT_TRUE(fit.ok());
         auto p = predict_fill_rates(*fit, h, 300, 5);
@@ -135,42 +135,42 @@ TEST(FillCalibration, ConstantSurfaceIgnoresTheFactors) {
     const auto obs = synthetic(true_surface(), 5000.0);
     FitOptions o;
     o.linear = false;
-    auto fit = fit_fill_surface(DeviceKind::horizontal_disc, disc_factors(), obs, o);
+    auto fit = fit_fill_surface(Device::horizontal_disc, disc_factors(), obs, o);
     ASSERT_TRUE(fit.ok());
     for (const auto& p : fit->surface.parameters)
         EXPECT_TRUE(p.log_slopes.empty());
     EXPECT_EQ(fit->degrees_of_freedom, 2 * 5 - 2);
     // The truth has slopes: a constant surface must fit worse than the linear one.
-    auto linear = fit_fill_surface(DeviceKind::horizontal_disc, disc_factors(), obs, FitOptions{});
+    auto linear = fit_fill_surface(Device::horizontal_disc, disc_factors(), obs, FitOptions{});
     ASSERT_TRUE(linear.ok());
     EXPECT_GT(fit->deviance, linear->deviance + 10.0);
 }
 
 TEST(FillCalibration, RefusesWhatItCannotFit) {
     const auto obs = synthetic(true_surface(), 1000.0);
-    auto spoon = fit_fill_surface(DeviceKind::finger_spoon, {}, obs, FitOptions{});
+    auto spoon = fit_fill_surface(Device::finger_spoon, {}, obs, FitOptions{});
     ASSERT_FALSE(spoon.ok());
     EXPECT_EQ(spoon.error().fields.at(0).path, "/device");
 
     std::vector<FillObservation> two(obs.begin(), obs.begin() + 2);
-    auto few = fit_fill_surface(DeviceKind::horizontal_disc, disc_factors(), two, FitOptions{});
+    auto few = fit_fill_surface(Device::horizontal_disc, disc_factors(), two, FitOptions{});
     ASSERT_FALSE(few.ok());
     EXPECT_EQ(few.error().fields.at(0).path, "/design");
 
     auto empty_cells = obs;
     empty_cells[3].n_empty = empty_cells[3].n_single = empty_cells[3].n_multiple = 0;
     auto none =
-        fit_fill_surface(DeviceKind::horizontal_disc, disc_factors(), empty_cells, FitOptions{});
+        fit_fill_surface(Device::horizontal_disc, disc_factors(), empty_cells, FitOptions{});
     ASSERT_FALSE(none.ok());
     EXPECT_EQ(none.error().fields.at(0).path, "/points/3");
 
     auto flat = disc_factors();
     flat[1].half_range = 0.0;
-    auto bad = fit_fill_surface(DeviceKind::horizontal_disc, flat, obs, FitOptions{});
+    auto bad = fit_fill_surface(Device::horizontal_disc, flat, obs, FitOptions{});
     ASSERT_FALSE(bad.ok());
     EXPECT_EQ(bad.error().fields.at(0).path, "/design/factors/1");
 
-    DeviceScene s = default_scene(DeviceKind::cell_wheel);
+    DeviceScene s = default_scene(Device::cell_wheel);
     auto unknown = set_fill_parameter(s, "entry_efficiency", 0.2);
     ASSERT_FALSE(unknown.ok());
     EXPECT_EQ(unknown.error().fields.at(0).path, "/scene/fill/entry_efficiency");

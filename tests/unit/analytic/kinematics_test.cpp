@@ -42,7 +42,7 @@ TEST(CellWheel, SlotStorageDepthOpeningAndHulls) {
 }
 
 TEST(CellWheel, DerivedKinematicsOfTheDefaultScene) {
-    const auto k = derived_kinematics(default_scene(DeviceKind::cell_wheel));
+    const auto k = derived_kinematics(default_scene(Device::cell_wheel));
     ASSERT_TRUE(k.ok());
     auto value = [&](const char* name) {
         for (const auto& v : k->values)
@@ -144,7 +144,7 @@ TEST(HorizontalDisc, SpeedBoostAndInterval) {
     EXPECT_NEAR(3.0 * n, 55.56, 0.005);
     EXPECT_NEAR(cell_interval_s(n, 18), 0.18, 1e-12); // dt = L / v_m = 0.15 / (3 / 3.6)
     const auto k = derived_kinematics([] {
-        auto s = default_scene(DeviceKind::horizontal_disc);
+        auto s = default_scene(Device::horizontal_disc);
         s.horizontal_disc.operating.point = {3.0, std::nullopt, 0.15};
         return s;
     }());
@@ -199,15 +199,14 @@ TEST(OperatingPoint, TwoOfThree) {
 }
 
 TEST(SceneCheck, ReportsPathsOfBadValues) {
-    auto s = default_scene(DeviceKind::pickup_finger);
+    auto s = default_scene(Device::pickup_finger);
     s.pickup_finger.geometry.splint_length_mm = -1.0;
     s.pickup_finger.operating.point = {6.0, std::nullopt, std::nullopt};
     const auto errors = check_scene(s);
     ASSERT_EQ(errors.size(), 2u);
     EXPECT_EQ(errors[0].path, "/pickup_finger/geometry/splint_length_mm");
     EXPECT_EQ(errors[1].path, "/pickup_finger/operating/point");
-    for (DeviceKind d : {DeviceKind::cell_wheel, DeviceKind::finger_spoon,
-                         DeviceKind::horizontal_disc, DeviceKind::pickup_finger}) {
-        EXPECT_TRUE(check_scene(default_scene(d)).empty()) << to_string(d);
+    for (Device d : sowsim::k_all_devices) {
+        EXPECT_TRUE(check_scene(default_scene(d)).empty()) << device_name(d);
     }
 }

@@ -32,7 +32,7 @@ TEST(KnownCases, NoGuideSlotAtNinetyDegrees) {
     EXPECT_NEAR(storage_depth_mm(3.8, guide_slot_length_mm(3.8, 6.2, 35.0 * deg), 35.0 * deg),
                 2.170, 1e-3);
 
-    DeviceScene scene = default_scene(DeviceKind::cell_wheel);
+    DeviceScene scene = default_scene(Device::cell_wheel);
     scene.cell_wheel.geometry.guide_slot_angle_deg = 90.0;
     auto k = derived_kinematics(scene);
     ASSERT_TRUE(k.ok());

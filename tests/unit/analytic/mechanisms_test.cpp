@@ -31,7 +31,7 @@ Fill fill_of(const DeviceScene& s, int replicates = 8) {
 }
 
 DeviceScene disc(double planter_kmh, double spacing_m) {
-    DeviceScene s = default_scene(DeviceKind::horizontal_disc);
+    DeviceScene s = default_scene(Device::horizontal_disc);
     s.horizontal_disc.operating.point = {planter_kmh, std::nullopt, spacing_m};
     return s;
 }
@@ -73,11 +73,11 @@ TEST(Mechanisms, DiscMeterAloneMissesMoreWithSpeedAndSmallerSpacing) {
 
 // Cell and seed size set the multiple probability: a second seed must find room in the cell.
 TEST(Mechanisms, CellAndSeedSizeChangeTheMultipleProbability) {
-    DeviceScene s = default_scene(DeviceKind::cell_wheel);
+    DeviceScene s = default_scene(Device::cell_wheel);
     const Fill base = fill_of(s, 40); // about 2 % multiples: 40 x 250 cells for a 0.4 pp trend
     s.cell_wheel.geometry.cell_length_mm = 8.2; // 2.4 mm of room beside a 5.8 mm seed
     EXPECT_GT(fill_of(s, 40).multiple_given_filled(), base.multiple_given_filled() + 1.0);
-    s = default_scene(DeviceKind::cell_wheel);
+    s = default_scene(Device::cell_wheel);
     for (auto& c : s.cell_wheel.seeds.classes) { // a slightly larger ginseng seed
         c.length_mm.mean += 0.3;
         c.width_mm.mean += 0.3;
@@ -90,7 +90,7 @@ TEST(Mechanisms, CellAndSeedSizeChangeTheMultipleProbability) {
     d.horizontal_disc.geometry.cell_length_mm = 15.5;
     EXPECT_GT(fill_of(d).multiple_given_filled(), d_base.multiple_given_filled() + 1.0);
 
-    DeviceScene p = default_scene(DeviceKind::pickup_finger);
+    DeviceScene p = default_scene(Device::pickup_finger);
     const Fill p_base = fill_of(p);
     p.pickup_finger.seeds = potato_population(PotatoCut::cut_in_3); // 59.6 mm, not 49.5 mm
     EXPECT_LT(fill_of(p).multiple_given_filled(), p_base.multiple_given_filled() - 1.0);
@@ -99,7 +99,7 @@ TEST(Mechanisms, CellAndSeedSizeChangeTheMultipleProbability) {
 // A second tuber enters like the first: a fast disc takes fewer extras. Before, P(extra) did not
 // depend on the speed at all (the same share of the filled clamps held two).
 TEST(Mechanisms, PotatoMultiplesFallWithSpeed) {
-    DeviceScene s = default_scene(DeviceKind::pickup_finger);
+    DeviceScene s = default_scene(Device::pickup_finger);
     s.pickup_finger.operating.point.planter_speed_kmh = 4.6;
     const Fill slow = fill_of(s);
     s.pickup_finger.operating.point.planter_speed_kmh = 7.4;
@@ -112,7 +112,7 @@ TEST(Mechanisms, PotatoMultiplesFallWithSpeed) {
 // fills no worse (before: penalised symmetrically, 80 mm missed more than 54 mm); its cost is
 // the multiples.
 TEST(Mechanisms, SeedLayerAboveTheOptimumFillsNoWorseButDoublesMore) {
-    DeviceScene s = default_scene(DeviceKind::cell_wheel);
+    DeviceScene s = default_scene(Device::cell_wheel);
     s.cell_wheel.operating.seed_layer_height_mm = 30.0;
     const Fill low = fill_of(s);
     s.cell_wheel.operating.seed_layer_height_mm = 54.0;
@@ -129,14 +129,14 @@ TEST(Mechanisms, SeedLayerAboveTheOptimumFillsNoWorseButDoublesMore) {
 // zone's segment ends (the DEM builder's reading). Before, the gap was 4 + 0.25 a, whatever the
 // cam.
 TEST(Mechanisms, FingerSpoonOpeningFollowsTheCamGroove) {
-    DeviceScene s = default_scene(DeviceKind::finger_spoon);
+    DeviceScene s = default_scene(Device::finger_spoon);
     EXPECT_NEAR(kinematic(s, "spoon_gap_dwell_mm"), 6.0, 1e-12); // h2 - h1 = 14 - 8
     s.finger_spoon.operating.arc_arm_adjustment_mm = 0.0;
     EXPECT_NEAR(kinematic(s, "spoon_gap_dwell_mm"), 3.0, 1e-12);
     s.finger_spoon.operating.arc_arm_adjustment_mm = 24.0;
     EXPECT_NEAR(kinematic(s, "spoon_gap_dwell_mm"), 9.0, 1e-12);
     // A groove with a 9 mm filling dwell (h1 = 9): the opening closes to 5 mm and thick seeds miss.
-    s = default_scene(DeviceKind::finger_spoon);
+    s = default_scene(Device::finger_spoon);
     const Fill base = fill_of(s);
     auto& seg = s.finger_spoon.geometry.cam_segments;
     seg[0].from_mm = seg[0].to_mm = 9.0;
@@ -145,12 +145,12 @@ TEST(Mechanisms, FingerSpoonOpeningFollowsTheCamGroove) {
     EXPECT_NEAR(kinematic(s, "spoon_gap_dwell_mm"), 5.0, 1e-12);
     EXPECT_GT(fill_of(s).missing, base.missing + 5.0);
     // The ramp out of the filling zone narrows the opening at its end: the mean is below 6 mm.
-    EXPECT_LT(kinematic(default_scene(DeviceKind::finger_spoon), "spoon_gap_mm"), 6.0 - 0.05);
+    EXPECT_LT(kinematic(default_scene(Device::finger_spoon), "spoon_gap_mm"), 6.0 - 0.05);
 }
 
 // B1 > 2C/3 is reported for every cell; the study's own cell breaks it (2.17 mm against 2.53).
 TEST(Mechanisms, StorageDepthRuleIsReported) {
-    DeviceScene s = default_scene(DeviceKind::cell_wheel);
+    DeviceScene s = default_scene(Device::cell_wheel);
     EXPECT_EQ(kinematic(s, "storage_depth_ok"), 0.0);
     EXPECT_NEAR(kinematic(s, "storage_depth_min_mm"), 2.0 * 3.8 / 3.0, 1e-12);
     s.cell_wheel.geometry.guide_slot_angle_deg = 45.0; // A1 = 0.7, B1 = 3.1

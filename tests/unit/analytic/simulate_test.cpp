@@ -11,30 +11,29 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
     return a.size() == b.size() &&
            (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
-const DeviceKind all_devices[] = {DeviceKind::cell_wheel, DeviceKind::finger_spoon,
-                                  DeviceKind::horizontal_disc, DeviceKind::pickup_finger};
+const auto& all_devices = sowsim::k_all_devices;
 } // namespace
 
 TEST(Simulate, BitIdenticalForTheSameSeedDifferentForAnother) {
-    for (DeviceKind d : all_devices) {
+    for (Device d : all_devices) {
         const DeviceScene s = default_scene(d);
         const auto a = simulate_replicate(s, 42, 3);
         const auto b = simulate_replicate(s, 42, 3);
         const auto c = simulate_replicate(s, 43, 3);
         const auto e = simulate_replicate(s, 42, 4);
         ASSERT_TRUE(a.ok() && b.ok() && c.ok() && e.ok());
-        EXPECT_TRUE(same_bits(a->spacings_m, b->spacings_m)) << to_string(d);
+        EXPECT_TRUE(same_bits(a->spacings_m, b->spacings_m)) << device_name(d);
         EXPECT_EQ(a->fill_counts, b->fill_counts);
-        EXPECT_FALSE(same_bits(a->spacings_m, c->spacings_m)) << to_string(d);
-        EXPECT_FALSE(same_bits(a->spacings_m, e->spacings_m)) << to_string(d);
+        EXPECT_FALSE(same_bits(a->spacings_m, c->spacings_m)) << device_name(d);
+        EXPECT_FALSE(same_bits(a->spacings_m, e->spacings_m)) << device_name(d);
     }
 }
 
 TEST(Simulate, SampleSizeIndicesAndOutputsAreConsistent) {
-    for (DeviceKind d : all_devices) {
+    for (Device d : all_devices) {
         const auto r = simulate_replicate(default_scene(d), 1, 0);
         ASSERT_TRUE(r.ok());
-        EXPECT_EQ(r->spacings_m.size(), 250u) << to_string(d);
+        EXPECT_EQ(r->spacings_m.size(), 250u) << device_name(d);
         EXPECT_EQ(r->landings.size(), 251u);
         EXPECT_EQ(r->indices.n_spacings, 250);
         EXPECT_EQ(r->indices.multiple_pct + r->indices.qualified_pct + r->indices.miss_pct, 100.0);
@@ -56,7 +55,7 @@ TEST(Simulate, SampleSizeIndicesAndOutputsAreConsistent) {
 }
 
 TEST(Simulate, RejectsAnInvalidScene) {
-    auto s = default_scene(DeviceKind::finger_spoon);
+    auto s = default_scene(Device::finger_spoon);
     s.finger_spoon.operating.point = {std::nullopt, 30.5, std::nullopt};
     const auto r = simulate_replicate(s, 1, 0);
     ASSERT_FALSE(r.ok());
@@ -66,7 +65,7 @@ TEST(Simulate, RejectsAnInvalidScene) {
 }
 
 TEST(Simulate, FlatMetricsCarryTheContractNames) {
-    const auto r = simulate_replicate(default_scene(DeviceKind::cell_wheel), 1, 0);
+    const auto r = simulate_replicate(default_scene(Device::cell_wheel), 1, 0);
     ASSERT_TRUE(r.ok());
     std::vector<MetricValue> m;
     flat_metrics(*r, m);
@@ -81,7 +80,7 @@ TEST(Simulate, FlatMetricsCarryTheContractNames) {
 
 TEST(Simulate, SeedsPerMetreOfTheGinsengRowNear25) {
     // 4 cm spacing: 25 seeds expected per 1 m section (the ginseng bench's count).
-    const auto r = simulate_replicate(default_scene(DeviceKind::cell_wheel), 5, 0);
+    const auto r = simulate_replicate(default_scene(Device::cell_wheel), 5, 0);
     ASSERT_TRUE(r.ok());
     // 250 spacings of about 4 cm: a row of about 10 m, 9 or 10 complete metres.
     EXPECT_GE(r->density.n_sections, 9);

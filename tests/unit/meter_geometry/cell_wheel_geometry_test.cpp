@@ -35,7 +35,7 @@ using Edit = std::function<void(analytic::CellWheelParams&)>;
 scene::Scene make_scene(const Edit& edit = {}) {
     scene::Scene s;
     s.device = scene::Device::cell_wheel;
-    s.analytic = analytic::default_scene(analytic::DeviceKind::cell_wheel);
+    s.analytic = analytic::default_scene(analytic::Device::cell_wheel);
     s.seed_material = scene::find_material(ginseng);
     if (edit)
         edit(s.analytic.cell_wheel);

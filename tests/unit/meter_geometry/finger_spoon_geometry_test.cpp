@@ -1,6 +1,8 @@
 // Finger-spoon DEM geometry (sim_core/src/meters/finger_spoon_geometry.cpp): every geometry field
 // reaches the built walls, pockets sit where the spoons are, the fingers carry the groove and the
 // spring, the STL export reads back, and impossible geometries are refused with their path.
+#include "engine_probe.hpp"
+
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/stl.hpp"
@@ -414,13 +416,9 @@ Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double
         mats.add({"steel", steel->density_kg_m3, steel->shear_modulus_pa, steel->poisson});
     mats.set_pair(ms, mw, {0.5, 0.4, 0.01});
     mats.set_pair(ms, ms, {0.5, 0.4, 0.01});
-    dem::SimulationConfig cfg;
-    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(ms));
-    cfg.domain = g.domain;
-    cfg.threads = 1;
-    cfg.sample_every = 0;
-    cfg.guards.escape = dem::EscapePolicy::remove;
-    cfg.time_step_limits.max_impact_speed_m_s = 1.0; // the spoon runs at 0.6 m/s
+    // Impact speed bound 1 m/s: the spoon runs at 0.6 m/s.
+    const dem::SimulationConfig cfg =
+        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(ms)), 1.0);
     auto sim = dem::Simulation::create(cfg, mats);
     if (!sim.ok())
         return sim.take_error();
@@ -435,16 +433,7 @@ Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double
     fo.material = mw;
     fo.motion = finger.motion;
     const auto& sp = *finger.spring;
-    dem::WallSpring ws;
-    ws.direction = sp.direction;
-    ws.mass_kg = sp.mass_kg;
-    ws.preload_n = sp.preload_n;
-    ws.stiffness_n_m = sp.stiffness_n_m;
-    ws.damping_n_s_m = 2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg);
-    ws.cam = sp.cam;
-    ws.phase_offset_rad = sp.phase_offset_rad;
-    ws.max_opening_m = sp.max_opening_m;
-    fo.spring = ws;
+    fo.spring = meters::test::critically_damped_spring(sp);
     auto fw = sim->add_mesh(finger.mesh, fo);
     if (!fw.ok())
         return fw.take_error();

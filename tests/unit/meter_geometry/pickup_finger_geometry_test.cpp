@@ -2,6 +2,8 @@
 // reaches the built walls, clamps sit on the pitch circle, splints carry the slideway cam, the
 // leaf spring and the clearing strokes, the STL export reads back, and impossible geometries are
 // refused with their path.
+#include "engine_probe.hpp"
+
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/stl.hpp"
@@ -562,13 +564,8 @@ TEST(PickupFingerGeometry, DemSplintClampsATuberAndDropsIt) {
     for (auto m : {mt, mw, mh})
         mats.set_pair(mt, m, {0.4, 0.5, 0.05});
     const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
-    dem::SimulationConfig cfg;
-    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(mt));
-    cfg.domain = g.domain;
-    cfg.threads = 1;
-    cfg.sample_every = 0;
-    cfg.guards.escape = dem::EscapePolicy::remove;
-    cfg.time_step_limits.max_impact_speed_m_s = 2.0;
+    const dem::SimulationConfig cfg =
+        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(mt)), 2.0);
     auto sim = dem::Simulation::create(cfg, mats);
     ASSERT_TRUE(sim.ok()) << sim.error().message;
     dem::WallOptions disc;
@@ -580,16 +577,7 @@ TEST(PickupFingerGeometry, DemSplintClampsATuberAndDropsIt) {
     so.name = splint.name;
     so.material = mh;
     so.motion = splint.motion;
-    dem::WallSpring ws;
-    ws.direction = sp.direction;
-    ws.mass_kg = sp.mass_kg;
-    ws.preload_n = sp.preload_n;
-    ws.stiffness_n_m = sp.stiffness_n_m;
-    ws.damping_n_s_m = 2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg);
-    ws.cam = sp.cam;
-    ws.phase_offset_rad = sp.phase_offset_rad;
-    ws.max_opening_m = sp.max_opening_m;
-    so.spring = ws;
+    so.spring = meters::test::critically_damped_spring(sp);
     auto sw = sim->add_mesh(splint.mesh, so);
     ASSERT_TRUE(sw.ok()) << sw.error().message;
 
@@ -691,13 +679,8 @@ TwoTuberPass two_tubers_through_clearing(double clearing_shift_mm) {
     for (auto m : {mt, mw, mh})
         mats.set_pair(mt, m, {0.4, 0.5, 0.05});
     const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
-    dem::SimulationConfig cfg;
-    cfg.dt_s = 0.15 * dem::rayleigh_time_s(radius, mats.material(mt));
-    cfg.domain = g.domain;
-    cfg.threads = 1;
-    cfg.sample_every = 0;
-    cfg.guards.escape = dem::EscapePolicy::remove;
-    cfg.time_step_limits.max_impact_speed_m_s = 2.0;
+    const dem::SimulationConfig cfg =
+        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(mt)), 2.0);
     auto sim = dem::Simulation::create(cfg, mats);
     EXPECT_TRUE(sim.ok());
     dem::WallOptions disc;
@@ -709,16 +692,7 @@ TwoTuberPass two_tubers_through_clearing(double clearing_shift_mm) {
     so.name = splint.name;
     so.material = mh;
     so.motion = splint.motion;
-    dem::WallSpring ws;
-    ws.direction = sp.direction;
-    ws.mass_kg = sp.mass_kg;
-    ws.preload_n = sp.preload_n;
-    ws.stiffness_n_m = sp.stiffness_n_m;
-    ws.damping_n_s_m = 2.0 * std::sqrt(sp.stiffness_n_m * sp.mass_kg);
-    ws.cam = sp.cam;
-    ws.phase_offset_rad = sp.phase_offset_rad;
-    ws.max_opening_m = sp.max_opening_m;
-    so.spring = ws;
+    so.spring = meters::test::critically_damped_spring(sp);
     auto sw = sim->add_mesh(splint.mesh, so);
     EXPECT_TRUE(sw.ok());
 

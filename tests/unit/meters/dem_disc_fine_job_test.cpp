@@ -4,6 +4,8 @@
 // study's fastest 7 km/h, 15 cm with multi-sphere clumps (the count following each drawn shape),
 // cells sized for the clump on edge and the level's softened G; it fills and releases at least 20
 // seeds and conserves them (240 and 161 s CPU).
+#include "job_support.hpp"
+
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -34,12 +36,7 @@ double metric(const sowsim::runner::JobOutput& out, const std::string& name) {
     return std::nan("");
 }
 
-std::string setting(const sowsim::runner::JobOutput& out, const std::string& name) {
-    for (const auto& s : out.level_settings)
-        if (s.name == name)
-            return s.text;
-    return "";
-}
+using sowsim::test::setting;
 
 bool any_setting_contains(const sowsim::runner::JobOutput& out, const std::string& prefix,
                           const std::string& text) {

@@ -4,6 +4,8 @@
 // pickup-finger job with "scene_extent": "maximal" conserves its tubers with the fall stage on,
 // lands every release on the belt plane, states the extent and is refused for a belt that cuts
 // the meter.
+#include "job_support.hpp"
+
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/dem/simulation.hpp"
 #include "sowsim/meters/dem_fall.hpp"
@@ -194,13 +196,7 @@ TEST(DemFall, EveryPartDiscBuildsTheBottomFaceRimAndLid) {
     EXPECT_TRUE(lists(every.value(), "frame, drive shaft")) << "still left out: unpublished";
 }
 
-sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
-    auto spec = sowsim::scene::parse_job_document(doc);
-    if (!spec.ok())
-        return spec.take_error();
-    sowsim::runner::NullControl control;
-    return sowsim::runner::run_job(spec.value(), control);
-}
+using sowsim::test::run;
 
 std::string pickup_job(const std::string& dem, const std::string& release = "") {
     return R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1, "dem": {)" + dem +
@@ -208,12 +204,7 @@ std::string pickup_job(const std::string& dem, const std::string& release = "") 
            R"("sample": {"spacings_per_replicate": 12}}})";
 }
 
-std::string setting(const sowsim::runner::JobOutput& out, const std::string& name) {
-    for (const auto& s : out.level_settings)
-        if (s.name == name)
-            return s.text;
-    return "";
-}
+using sowsim::test::setting;
 
 TEST(DemFall, MaximalPickupJobConservesTubersAndLandsEveryReleaseOnTheBelt) {
     omp_set_num_threads(1);

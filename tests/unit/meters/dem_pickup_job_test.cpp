@@ -5,6 +5,8 @@
 // gives identical events. The tilt's shedding is tested on a two-tuber rig
 // (pickup_finger_geometry_test); in the whole meter it does not yet lower the multiples
 // measurably (seeds 1-3, 50 spacings), so no fill-quality bound is asserted here.
+#include "job_support.hpp"
+
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
@@ -29,13 +31,7 @@ std::string pickup_job(int spacings, const std::string& extra = "") {
            std::to_string(spacings) + "}}}";
 }
 
-sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
-    auto spec = sowsim::scene::parse_job_document(doc);
-    if (!spec.ok())
-        return spec.take_error();
-    sowsim::runner::NullControl control;
-    return sowsim::runner::run_job(spec.value(), control);
-}
+using sowsim::test::run;
 
 } // namespace
 

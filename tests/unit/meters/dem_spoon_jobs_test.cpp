@@ -22,6 +22,8 @@
 // Time: ~13 CPU s per run on this machine (340 particles, 4.1 s simulated), so the budget is
 // asserted on the run's CPU seconds: under the shared machine's load the wall clock says more
 // about the other jobs than about this one.
+#include "job_support.hpp"
+
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -52,13 +54,7 @@ std::string job(const std::string& fidelity, int spacings, double arc_arm_mm = 1
            std::to_string(spacings) + "}}}";
 }
 
-sowsim::Result<sowsim::runner::JobOutput> run(const std::string& doc) {
-    auto spec = sowsim::scene::parse_job_document(doc);
-    if (!spec.ok())
-        return spec.take_error();
-    sowsim::runner::NullControl control;
-    return sowsim::runner::run_job(spec.value(), control);
-}
+using sowsim::test::run;
 
 std::string setting(const sowsim::meters::MeterRunRecord& rec, const std::string& name) {
     for (const auto& [n, text] : rec.settings)

@@ -22,7 +22,7 @@ namespace {
 Scene struct_defaults(Device device, const MaterialRecord* material) {
     Scene s;
     s.device = device;
-    s.analytic.device = static_cast<sowsim::analytic::DeviceKind>(static_cast<int>(device));
+    s.analytic.device = static_cast<sowsim::analytic::Device>(static_cast<int>(device));
     s.seed_material = material;
     return s;
 }

@@ -1,11 +1,16 @@
-// The newcomer test: reads the one device list (SOWSIM_DEVICES, registry.hpp) and checks that
-// everything else that names devices agrees with it, so a device added as one row plus its files
-// is complete, and a list kept by hand somewhere else fails here: every device enum in schemas/,
-// the scene schema's oneOf and discriminator, one example per device that parses and writes back
-// through the device's hooks, and a dashboard that names no device itself.
+// The newcomer test: reads the one device list (SOWSIM_DEVICES, sowsim/common/devices.hpp) and
+// checks that everything else that names devices agrees with it, so a device added as one row
+// plus its files is complete, and a list kept by hand somewhere else fails here: every device enum
+// in schemas/, the scene schema's oneOf and discriminator, one example per device that parses and
+// writes back through the device's hooks, the per-device rows (scene hooks, damage threshold, the
+// analytic model's calibrated fill coefficients), the shipped calibrations named for devices, no
+// source file in sim_core/, server/ or worker/ that spells out every device by hand, and a
+// dashboard that names no device itself.
 #include "device_hooks.hpp"
 #include "test_files.hpp"
 
+#include "sowsim/analytic/calibration.hpp"
+#include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/scene/device_parts.hpp"
 #include "sowsim/scene/job.hpp"
 #include "sowsim/scene/registry.hpp"
@@ -14,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <set>
@@ -138,7 +144,98 @@ TEST(DeviceList, EveryDeviceHasItsHooks) {
         EXPECT_NE(hooks.read, nullptr) << name;
         EXPECT_NE(hooks.write, nullptr) << name;
         EXPECT_NE(hooks.check, nullptr) << name;
+        EXPECT_TRUE(std::isfinite(hooks.default_damage_threshold_n) &&
+                    hooks.default_damage_threshold_n > 0.0)
+            << name << ": damage threshold " << hooks.default_damage_threshold_n;
     }
+}
+
+// The analytic level's rows: each device's published default scene passes its checks and yields
+// derived kinematics, and each fill coefficient a calibration may fit is a field of the device's
+// fill block in the scene schema, read and written where the parser puts it.
+TEST(DeviceList, EveryDeviceHasItsAnalyticModel) {
+    namespace an = sowsim::analytic;
+    const json schema = json::parse(
+        scene_test::read_file(scene_test::source_dir() / "schemas" / "scene.schema.json"));
+    int calibrated = 0;
+    for (sowsim::Device device : sowsim::k_all_devices) {
+        const std::string name(sowsim::device_name(device));
+        EXPECT_EQ(device_from_string(name), device);
+        const an::DeviceScene scene = an::default_scene(device);
+        EXPECT_EQ(scene.device, device);
+        const auto errors = an::check_scene(scene);
+        EXPECT_TRUE(errors.empty()) << name << ": " << (errors.empty() ? "" : errors[0].path);
+        auto kin = an::derived_kinematics(scene);
+        ASSERT_TRUE(kin.ok()) << name << ": " << kin.error().message;
+        EXPECT_GT(kin->meter_speed_rpm, 0.0) << name;
+        const json& fill = schema.at("$defs").at(name).at("properties").at("fill");
+        for (const std::string& p : an::calibrated_fill_parameters(device)) {
+            ++calibrated;
+            EXPECT_TRUE(fill.at("properties").contains(p)) << name << " fill has no " << p;
+            auto value = an::fill_parameter(scene, p);
+            ASSERT_TRUE(value.ok()) << name << " " << p;
+            an::DeviceScene moved = scene;
+            ASSERT_TRUE(an::set_fill_parameter(moved, p, 2.0 * *value + 1.0).ok()) << name << p;
+            EXPECT_EQ(an::fill_parameter(moved, p).value(), 2.0 * *value + 1.0) << name << p;
+        }
+        EXPECT_FALSE(an::fill_parameter(scene, "no_such_coefficient").ok()) << name;
+    }
+    EXPECT_GE(calibrated, 7); // disc 2, cell wheel 2, pickup 3
+}
+
+// The shipped calibrations (schemas/calibrations/<device>.json, embedded by the runner's build)
+// are found by their file names: each must name a device of the list.
+TEST(DeviceList, ShippedCalibrationsAreNamedForDevices) {
+    int files = 0;
+    for (const auto& entry :
+         fs::directory_iterator(scene_test::source_dir() / "schemas" / "calibrations")) {
+        if (entry.path().extension() != ".json")
+            continue;
+        ++files;
+        const std::string stem = entry.path().stem().string();
+        EXPECT_TRUE(device_from_string(stem).has_value())
+            << entry.path().filename() << " names no device";
+        const json cal = json::parse(scene_test::read_file(entry.path()));
+        if (cal.contains("device")) {
+            EXPECT_EQ(cal.at("device").get<std::string>(), stem) << entry.path().filename();
+        }
+    }
+    EXPECT_GE(files, 1);
+}
+
+// A switch or list over every device written by hand is the second list this test exists to
+// prevent: outside the list itself, no library, server or worker source names them all (as enum
+// values or as quoted wire names); per-device code goes in the device's own file or row.
+TEST(DeviceList, NoSourceSpellsOutEveryDevice) {
+    int files = 0;
+    const fs::path root = scene_test::source_dir();
+    for (const char* dir : {"sim_core", "server", "worker"}) {
+        for (const auto& entry : fs::recursive_directory_iterator(root / dir)) {
+            const auto ext = entry.path().extension();
+            if (!entry.is_regular_file() ||
+                (ext != ".cpp" && ext != ".hpp" && ext != ".txt" && ext != ".cmake"))
+                continue;
+            if (entry.path().filename() == "devices.hpp")
+                continue; // the list
+            ++files;
+            const std::string text = scene_test::read_file(entry.path());
+            std::size_t as_enum = 0, as_name = 0;
+            for (auto name : device_names()) {
+                std::string e = "Device::";
+                e += name;
+                std::string q(1, '"');
+                q += name;
+                q += '"';
+                as_enum += text.find(e) != std::string::npos ? 1 : 0;
+                as_name += text.find(q) != std::string::npos ? 1 : 0;
+            }
+            EXPECT_LT(as_enum, device_names().size())
+                << fs::relative(entry.path(), root) << " names every device as an enum value";
+            EXPECT_LT(as_name, device_names().size())
+                << fs::relative(entry.path(), root) << " names every device's wire name";
+        }
+    }
+    EXPECT_GE(files, 100);
 }
 
 // The dashboard reads the device names from the scene schema (Api.devices in api.js); a literal

@@ -34,7 +34,7 @@ TEST(ParseJob, CellWheelExampleMapsOntoTheParams) {
     EXPECT_EQ(spec->replicates, 3);
     EXPECT_EQ(spec->tags, (std::vector<std::string>{"example", "ginseng", "calibration"}));
     const auto& p = spec->scene.analytic.cell_wheel;
-    EXPECT_EQ(spec->scene.analytic.device, an::DeviceKind::cell_wheel);
+    EXPECT_EQ(spec->scene.analytic.device, an::Device::cell_wheel);
     EXPECT_DOUBLE_EQ(*p.operating.point.meter_speed_rpm, 29.75);
     EXPECT_DOUBLE_EQ(*p.operating.point.spacing_m, 0.04);
     EXPECT_FALSE(p.operating.point.planter_speed_kmh.has_value());

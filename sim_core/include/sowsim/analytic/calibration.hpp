@@ -28,7 +28,7 @@ namespace sowsim::analytic {
 // (horizontal disc: entry_efficiency, extra_entry_share; cell wheel: entry_rate_1_s,
 // extra_rate_1_s; pickup finger: capture_rate_1_s, extra_entry_share, clear_coeff). Empty for the
 // finger spoon, whose DEM does not complete yet: its knobs stay the published-point fit.
-std::vector<std::string> calibrated_fill_parameters(DeviceKind device);
+std::vector<std::string> calibrated_fill_parameters(Device device);
 // Read or set one of them by name (the member name of the device's *FillModel); invalid_value
 // naming /scene/fill/<name> for a name the device's calibration does not fit.
 Result<double> fill_parameter(const DeviceScene& scene, std::string_view name);
@@ -56,7 +56,7 @@ struct CalibratedParameter {
 };
 
 struct FillSurface {
-    DeviceKind device = DeviceKind::horizontal_disc;
+    Device device = Device::horizontal_disc;
     std::vector<CalibrationFactor> factors;
     std::vector<CalibratedParameter> parameters;
 };
@@ -97,7 +97,7 @@ struct FillFit {
 // Errors (invalid_value): a device without calibrated parameters, no observations, an
 // observation with no counted cells or the wrong factor count, more coefficients than the data
 // have degrees of freedom.
-Result<FillFit> fit_fill_surface(DeviceKind device, std::vector<CalibrationFactor> factors,
+Result<FillFit> fit_fill_surface(Device device, std::vector<CalibrationFactor> factors,
                                  const std::vector<FillObservation>& points,
                                  const FitOptions& options);
 

@@ -5,9 +5,11 @@
 // in kinematics.hpp; the fill model is documented at CellWheelFillModel.
 #pragma once
 
+#include "sowsim/analytic/fill_coefficient.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/analytic/seeds.hpp"
 
+#include <array>
 #include <optional>
 
 namespace sowsim::analytic {
@@ -79,6 +81,17 @@ struct CellWheelParams {
     // Bench: drop height 120 mm; the ejector throws the seed at about the rim speed, tangentially
     // at the bottom of the wheel (horizontal, backward relative to the belt).
     ReleaseParams release{0.12, 0.0, std::nullopt, 1.0, 0.0015, 0.0015, 0.004};
+
+    // What the device-generic code reads (analytic/scene.hpp visit_params).
+    int cells() const { return geometry.cells_per_row; }
+    // Filled half a turn before the drop point.
+    double fill_centre_pitches() const { return 0.5 * cells(); }
+    // The class mean mass serves: nothing in the wheel's fill depends on a seed's own mass.
+    static constexpr bool draws_seed_mass = false;
+    static constexpr std::array<FillCoefficient<CellWheelFillModel>, 2> calibrated_fill{{
+        {"entry_rate_1_s", &CellWheelFillModel::entry_rate_1_s},
+        {"extra_rate_1_s", &CellWheelFillModel::extra_rate_1_s},
+    }};
 };
 
 } // namespace sowsim::analytic

@@ -12,9 +12,11 @@
 // level_settings.calibration_note.
 #pragma once
 
+#include "sowsim/analytic/fill_coefficient.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/analytic/seeds.hpp"
 
+#include <array>
 #include <vector>
 
 namespace sowsim::analytic {
@@ -115,6 +117,16 @@ struct FingerSpoonParams {
     // The seed drops from the spoon at the bottom of the plate into the furrow / onto the belt;
     // release speed about the spoon speed omega R2, horizontal backward.
     ReleaseParams release{0.10, 0.0, std::nullopt, 1.0, 0.0075, 0.010, 0.004};
+
+    // What the device-generic code reads (analytic/scene.hpp visit_params).
+    int cells() const { return geometry.spoons; }
+    // Filled half a turn before the drop point.
+    double fill_centre_pitches() const { return 0.5 * cells(); }
+    // The clamp's hold limit depends on the seed's own mass (clamping_limit_angle_rad).
+    static constexpr bool draws_seed_mass = true;
+    // None: the finger spoon's DEM does not complete yet; its analytic level keeps the
+    // published-point fit.
+    static constexpr std::array<FillCoefficient<FingerSpoonFillModel>, 0> calibrated_fill{};
 };
 
 } // namespace sowsim::analytic

@@ -2,8 +2,11 @@
 // (spec/devices.md §3, spec/compensation.md). Disc speed n = 1000 v_m / (1080 L) (18 cells).
 #pragma once
 
+#include "sowsim/analytic/fill_coefficient.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/analytic/seeds.hpp"
+
+#include <array>
 
 namespace sowsim::analytic {
 
@@ -53,6 +56,15 @@ struct HorizontalDiscParams {
     // Seed tube of the no-till unit: outlet 0.30 m above the furrow bottom; the seed leaves at
     // the cell speed (beta 30 deg below horizontal, backward).
     ReleaseParams release{0.30, 30.0, std::nullopt, 1.0, 0.003, 0.008, 0.004};
+
+    // What the device-generic code reads (analytic/scene.hpp visit_params).
+    int cells() const { return geometry.cells; }
+    double fill_centre_pitches() const { return geometry.fill_zone_centre_pitches; }
+    static constexpr bool draws_seed_mass = false;
+    static constexpr std::array<FillCoefficient<HorizontalDiscFillModel>, 2> calibrated_fill{{
+        {"entry_efficiency", &HorizontalDiscFillModel::entry_efficiency},
+        {"extra_entry_share", &HorizontalDiscFillModel::extra_entry_share},
+    }};
 };
 
 } // namespace sowsim::analytic

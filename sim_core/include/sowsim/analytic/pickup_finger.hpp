@@ -6,9 +6,11 @@
 // size 49.5 mm (v_g = 1.613 m/s, v_m = 7.39 km/h); see kinematics.cpp.
 #pragma once
 
+#include "sowsim/analytic/fill_coefficient.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/analytic/seeds.hpp"
 
+#include <array>
 #include <optional>
 
 namespace sowsim::analytic {
@@ -69,6 +71,20 @@ struct PickupFingerParams {
     PickupFingerFillModel fill;
     // Drop from the opened clamp near the bottom of the disc into the furrow (about 0.15 m).
     ReleaseParams release{0.15, 0.0, std::nullopt, 1.0, 0.006, 0.012, 0.004};
+
+    // What the device-generic code reads (analytic/scene.hpp visit_params).
+    int cells() const { return geometry.clamps; }
+    // Filled half a turn before the drop point.
+    double fill_centre_pitches() const { return 0.5 * cells(); }
+    static constexpr bool draws_seed_mass = false;
+    // The clearing rate too: the extras a clamp keeps are entry against clearing, and the DEM's
+    // multiples (up to ~80 % with long splints) lie beyond what entry alone can reach under the
+    // shipped clearing rate.
+    static constexpr std::array<FillCoefficient<PickupFingerFillModel>, 3> calibrated_fill{{
+        {"capture_rate_1_s", &PickupFingerFillModel::capture_rate_1_s},
+        {"extra_entry_share", &PickupFingerFillModel::extra_entry_share},
+        {"clear_coeff", &PickupFingerFillModel::clear_coeff},
+    }};
 };
 
 } // namespace sowsim::analytic

@@ -9,9 +9,11 @@
 #pragma once
 
 #include "sowsim/common/result.hpp"
+#include "sowsim/dem/types.hpp"
 
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -97,6 +99,16 @@ public:
         return true;
     }
     bool get_bytes(Bytes& b, const char* field) { return get_vec(b, field); }
+    // An element count whose elements take at least `min_bytes` each: one that cannot fit the
+    // bytes left is refused before anything is allocated for it.
+    bool get_count(std::uint64_t& n, std::size_t min_bytes, const char* field) {
+        if (!get(n, field))
+            return false;
+        if (n > remaining() / (min_bytes > 0 ? min_bytes : 1))
+            return fail(field, "count " + std::to_string(n) + " does not fit the " +
+                                   std::to_string(remaining()) + " bytes left");
+        return true;
+    }
 
     bool ok() const { return error_.empty(); }
     bool at_end() const { return pos_ == data_.size(); }
@@ -122,6 +134,51 @@ private:
     std::size_t pos_ = 0;
     std::string error_;
 };
+
+// The field codecs the engine's state and the meter run's state share.
+inline void put_vec3(ByteWriter& w, const Vec3& v) {
+    w.put(v.x());
+    w.put(v.y());
+    w.put(v.z());
+}
+inline bool get_vec3(ByteReader& r, Vec3& v, const char* field) {
+    double a = 0, b = 0, c = 0;
+    r.get(a, field);
+    r.get(b, field);
+    r.get(c, field);
+    v = Vec3(a, b, c);
+    return r.ok();
+}
+inline void put_bool(ByteWriter& w, bool b) {
+    w.put<std::uint8_t>(b ? 1 : 0);
+}
+inline bool get_bool(ByteReader& r, bool& b, const char* field) {
+    std::uint8_t v = 0;
+    r.get(v, field);
+    b = v != 0;
+    return r.ok();
+}
+// A map of trivially copyable keys and values: the count, then (key, value) pairs in key order.
+template <class K, class V> void put_map(ByteWriter& w, const std::map<K, V>& m) {
+    w.put<std::uint64_t>(m.size());
+    for (const auto& [k, v] : m) {
+        w.put(k);
+        w.put(v);
+    }
+}
+template <class K, class V> bool get_map(ByteReader& r, std::map<K, V>& m, const char* field) {
+    std::uint64_t n = 0;
+    if (!r.get_count(n, sizeof(K) + sizeof(V), field))
+        return false;
+    for (std::uint64_t i = 0; i < n && r.ok(); ++i) {
+        K k{};
+        V v{};
+        r.get(k, field);
+        r.get(v, field);
+        m[k] = v;
+    }
+    return r.ok();
+}
 
 inline constexpr std::size_t kFrameHeaderBytes = 8 + 4 + 8 + 8;
 

@@ -9,5 +9,8 @@ namespace sowsim::scene {
 
 const analytic::SeedPopulation& seed_population(const Scene& scene);
 const analytic::ReleaseParams& release_params(const Scene& scene);
+// The peak contact force above which the DEM counts a seed as damaged, when the job gives none:
+// not published for these seeds, so every DEM result states it (the device file's row).
+double default_damage_threshold_n(const Scene& scene);
 
 } // namespace sowsim::scene

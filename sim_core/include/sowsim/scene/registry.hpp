@@ -1,10 +1,13 @@
 // sowsim::scene — the device and fidelity registries.
 //
-// Each list below is written once; the enums, the wire names and the dispatch (runner) follow from
-// it, and tests/unit/scene/registry_test.cpp checks the lists against the enums of
+// The device list is SOWSIM_DEVICES (sowsim/common/devices.hpp, below every module); the fidelity
+// list is here. Each is written once; the enums, the wire names and the dispatch follow from it,
+// and tests/unit/scene/registry_test.cpp checks the lists against the enums of
 // schemas/scene.schema.json and schemas/job.schema.json, so nothing is kept in sync by hand.
 // Adding a DEM level is one row in SOWSIM_FIDELITIES plus its run function in the runner.
 #pragma once
+
+#include "sowsim/common/devices.hpp"
 
 #include <optional>
 #include <span>
@@ -12,12 +15,7 @@
 
 namespace sowsim::scene {
 
-// X(enumerator, "wire name", analytic::DeviceKind enumerator)
-#define SOWSIM_DEVICES(X)                                                                          \
-    X(cell_wheel, "cell_wheel", cell_wheel)                /* ginseng, devices.md §1 */           \
-    X(finger_spoon, "finger_spoon", finger_spoon)          /* maize, §2 */                        \
-    X(horizontal_disc, "horizontal_disc", horizontal_disc) /* no-till maize, §3 */                \
-    X(pickup_finger, "pickup_finger", pickup_finger)       /* potato, §4 */
+using sowsim::Device; // the one device list: sowsim/common/devices.hpp
 
 // X(enumerator, "wire name", "what it is")
 #define SOWSIM_FIDELITIES(X)                                                                       \
@@ -31,12 +29,6 @@ namespace sowsim::scene {
       "DEM: seed clumps fitted to each drawn shape (8 spheres, up to 24 for thin seeds), seed G "  \
       "x0.2 (converged against x0.4 on the disc), dt 0.2 T_R, full fill-to-drop path "             \
       "(fidelity.md)")
-
-enum class Device {
-#define SOWSIM_DEVICE_ENUM(id, name, kind) id,
-    SOWSIM_DEVICES(SOWSIM_DEVICE_ENUM)
-#undef SOWSIM_DEVICE_ENUM
-};
 
 enum class Fidelity {
 #define SOWSIM_FIDELITY_ENUM(id, name, what) id,

@@ -116,26 +116,18 @@ void Simulation::Impl::update_clump_components(std::uint32_t c) {
 void Simulation::Impl::update_clump_components(std::uint32_t c, const Eigen::Matrix3d& r) {
     const ClumpSphere* spheres = templates[cl.tmpl[c]].spheres().data();
     const Vec3 x(cl.x[c], cl.y[c], cl.z[c]);
-    const Vec3 v(cl.vx[c], cl.vy[c], cl.vz[c]);
-    const Vec3 w(cl.wx[c], cl.wy[c], cl.wz[c]);
     for (std::uint32_t k = cl.elem_start[c]; k < cl.elem_start[c + 1]; ++k) {
         const std::uint32_t e = cl.elems[k];
         const Vec3 off = r * spheres[el.component[e]].offset_m;
         const Vec3 p = x + off;
-        const Vec3 ve = v + w.cross(off);
         el.x[e] = p.x();
         el.y[e] = p.y();
         el.z[e] = p.z();
-        el.vx[e] = ve.x();
-        el.vy[e] = ve.y();
-        el.vz[e] = ve.z();
-        el.wx[e] = w.x();
-        el.wy[e] = w.y();
-        el.wz[e] = w.z();
         el.rx[e] = off.x();
         el.ry[e] = off.y();
         el.rz[e] = off.z();
     }
+    update_clump_velocities(c);
 }
 
 // After a kick the orientation is unchanged, so the world offsets the last drift stored in

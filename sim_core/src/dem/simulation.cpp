@@ -7,17 +7,13 @@
 #include <cmath>
 #include <numeric>
 #include <string>
+#include "sowsim/common/number_text.hpp"
 
 namespace sowsim::dem {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-}
 } // namespace
 
 Simulation::Simulation(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -221,8 +217,8 @@ Result<BodyId> Simulation::add_sphere(const SphereSpec& spec) {
         return Error::at(ErrorCode::invalid_value, "/sphere", "sphere state must be finite");
     if (!im.config.domain.contains(spec.position_m))
         return Error::at(ErrorCode::invalid_value, "/sphere/position_m",
-                         "sphere centre (" + num(spec.position_m.x()) + ", " +
-                             num(spec.position_m.y()) + ", " + num(spec.position_m.z()) +
+                         "sphere centre (" + num4(spec.position_m.x()) + ", " +
+                             num4(spec.position_m.y()) + ", " + num4(spec.position_m.z()) +
                              ") lies outside the domain box");
     const BodyId id = im.insert_sphere_body(spec);
     im.account_added_body(id);

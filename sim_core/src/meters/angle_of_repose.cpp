@@ -9,6 +9,7 @@
 // tenth and a half of the Hertz contact time at the fall speed out of the lattice, computed the
 // way Simulation::check_time_step does (smallest sphere, mass from its own volume), so the run
 // never starts with a step the engine would refuse.
+#include "sowsim/common/number_text.hpp"
 #include "sowsim/meters/angle_of_repose.hpp"
 
 #include "sowsim/dem/simulation.hpp"
@@ -123,12 +124,6 @@ std::pair<double, dem::Vec3> fastest(const dem::Simulation& sim) {
     return {v, at};
 }
 
-std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-}
-
 } // namespace
 
 Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
@@ -195,8 +190,8 @@ Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
     }
     if (layer_a.empty() || layer_b.empty())
         return Error::at(ErrorCode::invalid_value, "/repose/tube_diameter_m",
-                         "tube_diameter_m " + num(scene.tube_diameter_m) +
-                             " m holds no seed of bounding diameter " + num(2.0 * bound_r) +
+                         "tube_diameter_m " + num4(scene.tube_diameter_m) +
+                             " m holds no seed of bounding diameter " + num4(2.0 * bound_r) +
                              " m; it must be at least about two seeds across");
     std::vector<dem::Vec3> places;
     for (int layer = 0; static_cast<int>(places.size()) < scene.seed_count; ++layer) {
@@ -394,16 +389,16 @@ Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
                      "-sphere volume"});
     a.push_back({"shear_modulus_scale", scene.shear_modulus_scale, "", "the level's softening"});
     a.push_back({"time_step_fraction_of_rayleigh", out.rayleigh_fraction, "",
-                 "asked " + num(scene.time_step_fraction) + "; Hertz limit t_c/10.5 applied"});
+                 "asked " + num4(scene.time_step_fraction) + "; Hertz limit t_c/10.5 applied"});
     a.push_back({"repose_rest_speed", scene.rest_speed_m_s, "m/s",
                  "heap read when no seed moves faster (or after max_rest_s)"});
     for (const auto* w : {&scene.plate, &scene.tube})
         a.push_back({w == &scene.plate ? "plate_shear_modulus" : "tube_shear_modulus",
                      w->shear_modulus_pa, "Pa",
                      w->name + " (our choice of material: the study names none); with the seed e " +
-                         num(w->with_seed.restitution) + ", mu_s " +
-                         num(w->with_seed.static_friction) + ", mu_r " +
-                         num(w->with_seed.rolling_friction)});
+                         num4(w->with_seed.restitution) + ", mu_s " +
+                         num4(w->with_seed.static_friction) + ", mu_r " +
+                         num4(w->with_seed.rolling_friction)});
     return out;
 }
 

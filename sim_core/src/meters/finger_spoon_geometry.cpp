@@ -41,6 +41,7 @@
 //   seeds queued at it).
 #include "finger_spoon_cam.hpp"
 #include "finger_spoon_mesh.hpp"
+#include "sowsim/common/number_text.hpp"
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/one_sphere_seed.hpp"
@@ -103,12 +104,6 @@ constexpr const char* kPlateMaterial = "steel (carbon, Q235/45#/65Mn)";
 constexpr const char* kHousingMaterial = "stainless steel 304";
 constexpr const char* kCoverMaterial = "PMMA (acrylic, plexiglass)";
 constexpr const char* kBrushMaterial = "nylon (PA6/PA66)"; // no keratin row: nearest bristle
-
-std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-}
 
 // The fewest spheres per seed whose clump fits every weighted class's mean seed within the fit's
 // tolerances (seed_shapes.hpp): its thickness is the seed's T, so it enters the filling slot
@@ -213,7 +208,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     if (zones_deg > 360.0 + 1e-6)
         return invalid({"/scene/geometry/filling_zone_deg", "/scene/geometry/clearing_zone_deg",
                         "/scene/geometry/guiding_zone_deg", "/scene/geometry/dropping_zone_deg"},
-                       "the four zones add up to " + num(zones_deg) +
+                       "the four zones add up to " + num4(zones_deg) +
                            " deg: they overlap around the plate (at most 360)");
     if (g.spoons < 1)
         return Error::at(ErrorCode::invalid_value, "/scene/geometry/spoons",
@@ -257,9 +252,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                        std::to_string(g.spoons) +
                            " spoon pairs overlap around the plate: one "
                            "pair (spoon and its finger opened " +
-                           num(1e3 * max_opening) + " mm) spans " + num(footprint / kDeg) +
-                           " deg at R2 = " + num(g.rotation_radius_mm) + " mm, the pitch is " +
-                           num(pitch / kDeg) + " deg");
+                           num4(1e3 * max_opening) + " mm) spans " + num4(footprint / kDeg) +
+                           " deg at R2 = " + num4(g.rotation_radius_mm) + " mm, the pitch is " +
+                           num4(pitch / kDeg) + " deg");
 
     // Seed room beside the spoon track: two seed lengths inside it (stripped seeds fall back
     // there); none outside it, also in the chamber: a seed riding on the spoon's outer end would
@@ -275,14 +270,14 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     const double groove_outer_m = 1e-3 * (g.cam_base_radius_mm + groove.closed_travel_mm);
     if (r_hub <= 0.0)
         return invalid({"/scene/geometry/rotation_radius_mm"},
-                       "R2 = " + num(g.rotation_radius_mm) +
+                       "R2 = " + num4(g.rotation_radius_mm) +
                            " mm leaves no hub inside the spoons (the seed channel would reach "
                            "the axis)");
     if (groove_outer_m >= r_hub)
         return invalid({"/scene/geometry/cam_base_radius_mm", "/scene/geometry/cam_segments"},
-                       "the cam groove (base radius " + num(g.cam_base_radius_mm) +
-                           " mm + travel " + num(groove.closed_travel_mm) +
-                           " mm) reaches into the seed channel (hub wall at " + num(1e3 * r_hub) +
+                       "the cam groove (base radius " + num4(g.cam_base_radius_mm) +
+                           " mm + travel " + num4(groove.closed_travel_mm) +
+                           " mm) reaches into the seed channel (hub wall at " + num4(1e3 * r_hub) +
                            " mm)");
 
     // --- zones (angles increase with the rotation) -------------------------------------------
@@ -484,7 +479,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     }
     if (pile.empty())
         return invalid({"/scene/geometry/filling_zone_deg"},
-                       "a " + num(g.filling_zone_deg) +
+                       "a " + num4(g.filling_zone_deg) +
                            " deg filling zone leaves no room for the seed mass in the chamber");
     out.seeds_to_keep =
         std::max(1, static_cast<int>(std::lround(kPileFraction * pile_volume / seed_volume_m3)));
@@ -518,7 +513,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         }
         if (hx < 0.5 * seed_len_max_m)
             return invalid({"/scene/geometry/filling_zone_deg"},
-                           "the seed chamber over a " + num(g.filling_zone_deg) +
+                           "the seed chamber over a " + num4(g.filling_zone_deg) +
                                " deg filling zone has no room above the seed mass to add seeds");
         out.seed_source =
             dem::Box{Vec3(-hx, 0.1 * cover_gap, z_lo), Vec3(hx, 0.9 * cover_gap, z_hi)};
@@ -563,8 +558,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         "seed hopper above the chamber: the seed mass is kept by insertion (seed_source)",
         "single bristles: the pig-bristle brush is one comb with a spoon-sized window that gives "
         "way as a whole along the spoons' path (" +
-            num(kBrushPreloadN) + " N + " + num(kBrushStiffnessNm) + " N/m, up to " +
-            num(1e3 * brush_give_m) + " mm)",
+            num4(kBrushPreloadN) + " N + " + num4(kBrushStiffnessNm) + " N/m, up to " +
+            num4(1e3 * brush_give_m) + " mm)",
         "seed tube below the outlet: the fall to the belt is the free-flight stage",
         "gravity and centrifugal load on the finger follower (the engine's follower feels only "
         "the spring, the groove and the seeds)"};
@@ -610,32 +605,33 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         out.one_sphere_refusal =
             "one sphere per seed cannot represent the finger-spoon clamp: the filling slot "
             "between the spoon's ends and the opened finger is " +
-            num(slot_end_mm) + " mm wide (" + num(slot_centre_mm) +
-            " mm at the cup's deepest point, W / 2 = " + num(1e3 * cup_depth) +
+            num4(slot_end_mm) + " mm wide (" + num4(slot_centre_mm) +
+            " mm at the cup's deepest point, W / 2 = " + num4(1e3 * cup_depth) +
             " mm more), sized to the seed's thickness (class " + class_of_max + ": mean " +
-            num(t_of_max_mm) + " mm, a flat seed enters edge-on), while its one-sphere seed (" +
-            describe(kOneSphereRule) + ", " + num(d_eq_max_mm) +
-            " mm) does not fit it, nor the spoon's open top (" + num(top_entry_mm) +
+            num4(t_of_max_mm) + " mm, a flat seed enters edge-on), while its one-sphere seed (" +
+            describe(kOneSphereRule) + ", " + num4(d_eq_max_mm) +
+            " mm) does not fit it, nor the spoon's open top (" + num4(top_entry_mm) +
             " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " + remedy;
     }
 
     out.assumptions = {
         "finger-spoon brush: the comb gives way along the spoons' path against " +
-            num(kBrushPreloadN) + " N preload + " + num(kBrushStiffnessNm) + " N/m, mass " +
-            num(1e3 * kBrushMassKg) + " g, damping " + num(kBrushDampingNsM) + " N s/m, up to " +
-            num(1e3 * brush_give_m) +
+            num4(kBrushPreloadN) + " N preload + " + num4(kBrushStiffnessNm) + " N/m, mass " +
+            num4(1e3 * kBrushMassKg) + " g, damping " + num4(kBrushDampingNsM) + " N s/m, up to " +
+            num4(1e3 * brush_give_m) +
             " mm (not published: the preload strips a free seed, a seed pinched by a spoon "
             "pushes it aside)",
-        "finger-spoon spoon height: the spoons and fingers stand " + num(1e3 * spoon_height) +
+        "finger-spoon spoon height: the spoons and fingers stand " + num4(1e3 * spoon_height) +
             " mm out of the plate (not published: one seed width, the mean width of the four "
             "graded maize classes; the seed lies with its length along the cup and its "
             "thickness across it, so a taller spoon holds a second seed over the clamped one)",
-        "finger-spoon seed chamber: the floor beyond the spoon tops slopes " + num(kFloorSlopeDeg) +
+        "finger-spoon seed chamber: the floor beyond the spoon tops slopes " +
+            num4(kFloorSlopeDeg) +
             " deg down to the plate (not published: steeper than maize slides on steel, so the "
             "seed mass reaches the spoons' open tops)",
         "finger-spoon seed mass: " + std::to_string(out.seeds_to_keep) +
             " seeds kept in the lower half of the meter, what fills the chamber at rest up to " +
-            num(-1e3 * pile_top) +
+            num4(-1e3 * pile_top) +
             " mm below the axis, one seed length below the chamber end wall's window (not "
             "published: the study's seed level is not given)"};
     if (options.spheres_per_seed == 1)
@@ -643,7 +639,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             std::string("finger-spoon one-sphere seed (one_sphere_rule ") +
             to_string(kOneSphereRule) + "): " + describe(kOneSphereRule) +
             ", not the volume-equivalent sphere of fidelity.md (largest class mean " +
-            num(d_eq_max_mm) +
+            num4(d_eq_max_mm) +
             " mm): a flat kernel fills the pocket edge-on with its length and width, which "
             "the seed's mean extent represents better than its volume; the density is what "
             "keeps the 1000-seed mass");

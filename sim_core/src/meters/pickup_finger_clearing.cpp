@@ -5,17 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include "sowsim/common/number_text.hpp"
 
 namespace sowsim::meters::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-}
 
 Error bad(const std::string& message) {
     return Error{ErrorCode::invalid_value, "clearing strokes: " + message, {}};
@@ -30,10 +25,10 @@ Result<ClearingStrokes> pickup_clearing_strokes(const ClearingStrokeParams& p) {
         if (!(p.roller_angles_deg[i] > p.roller_angles_deg[i - 1]))
             return bad("roller angles must increase (roller " + std::to_string(i) + ")");
     if (!(p.push_m > 0.0) || !std::isfinite(p.push_m))
-        return bad("the roller's push " + num(p.push_m) + " m must be positive");
+        return bad("the roller's push " + num4(p.push_m) + " m must be positive");
     if (!(p.roller_radius_m > p.push_m))
-        return bad("a roller of radius " + num(1e3 * p.roller_radius_m) +
-                   " mm cannot push the switch by " + num(1e3 * p.push_m) + " mm");
+        return bad("a roller of radius " + num4(1e3 * p.roller_radius_m) +
+                   " mm cannot push the switch by " + num4(1e3 * p.push_m) + " mm");
     if (!(p.switch_radius_m > 0.0) || !(p.omega_rad_s > 0.0) || !(p.return_accel_m_s2 > 0.0) ||
         !std::isfinite(p.switch_radius_m + p.omega_rad_s + p.return_accel_m_s2))
         return bad("switch radius, disc speed and return acceleration must be positive");

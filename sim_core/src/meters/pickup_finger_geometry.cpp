@@ -54,6 +54,7 @@
 #include "finger_spoon_mesh.hpp"
 #include "pickup_finger_clearing.hpp"
 #include "pickup_finger_splint.hpp"
+#include "sowsim/common/number_text.hpp"
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
@@ -105,12 +106,6 @@ constexpr const char* kSplintMaterial = "HDPE"; // the polyolefin cover is the c
 constexpr const char* kHousingMaterial = "stainless steel 304";
 constexpr const char* kCoverMaterial = "PMMA (acrylic, plexiglass)";
 
-std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", v);
-    return buf;
-}
-
 Error invalid(std::vector<std::string> paths, const std::string& message) {
     Error e{ErrorCode::invalid_value, message, {}};
     for (std::string& p : paths)
@@ -158,51 +153,51 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double r_pitch = distance_m * g.clamps / (2.0 * kPi); // splint centres
     if (r_pitch > radius * (1.0 + 1e-9))
         return invalid({"/scene/geometry/splint_distance_mm"},
-                       "splint distance D = " + num(1e3 * distance_m) + " mm puts the " +
-                           std::to_string(g.clamps) + " splints on a " + num(2e3 * r_pitch) +
-                           " mm circle, beyond the " + num(g.disc_diameter_mm) +
-                           " mm disc (D is at most 2 pi R / Z = " + num(1e3 * arc_pitch_m) +
+                       "splint distance D = " + num4(1e3 * distance_m) + " mm puts the " +
+                           std::to_string(g.clamps) + " splints on a " + num4(2e3 * r_pitch) +
+                           " mm circle, beyond the " + num4(g.disc_diameter_mm) +
+                           " mm disc (D is at most 2 pi R / Z = " + num4(1e3 * arc_pitch_m) +
                            " mm)");
     const double width = 1e-3 * g.splint_width_mm;
     const double length = 1e-3 * g.splint_length_mm;
     if (kCornerLeftM + kCornerRightM > width + 1e-9)
         return invalid(
             {"/scene/geometry/splint_width_mm"},
-            "a " + num(g.splint_width_mm) +
+            "a " + num4(g.splint_width_mm) +
                 " mm splint cannot carry its 15 and 20 mm corner radii (at least 35 mm)");
     if (std::max(kCornerLeftM, kCornerRightM) > length + 1e-9)
         return invalid({"/scene/geometry/splint_length_mm"},
-                       "a " + num(g.splint_length_mm) +
+                       "a " + num4(g.splint_length_mm) +
                            " mm splint is shorter than its 20 mm corner radius");
     const double r_in = r_pitch - 0.5 * length;  // splints' inner ends
     const double r_out = r_pitch + 0.5 * length; // and outer ends
     if (r_in < 0.25 * r_pitch)
         return invalid({"/scene/geometry/splint_length_mm", "/scene/geometry/disc_diameter_mm"},
-                       "a " + num(g.splint_length_mm) + " mm splint reaches from the " +
-                           num(1e3 * r_pitch) + " mm pitch circle to within " + num(1e3 * r_in) +
+                       "a " + num4(g.splint_length_mm) + " mm splint reaches from the " +
+                           num4(1e3 * r_pitch) + " mm pitch circle to within " + num4(1e3 * r_in) +
                            " mm of the shaft");
     const double pitch = 2.0 * kPi / g.clamps;
     const double inner_pitch_m = pitch * r_in;
     if (width + 2e-3 >= inner_pitch_m)
         return invalid({"/scene/geometry/splint_width_mm", "/scene/geometry/clamps"},
-                       "splints " + num(g.splint_width_mm) + " mm wide do not fit " +
+                       "splints " + num4(g.splint_width_mm) + " mm wide do not fit " +
                            std::to_string(g.clamps) + " to the disc: their inner ends are " +
-                           num(1e3 * inner_pitch_m) + " mm apart");
+                           num4(1e3 * inner_pitch_m) + " mm apart");
     if (!(gaps.fill_mm > gaps.min_mm))
         return invalid({"/scene/geometry/splint_gap_fill_mm"},
-                       "the filling gap must exceed the limit-ring gap " + num(gaps.min_mm) +
+                       "the filling gap must exceed the limit-ring gap " + num4(gaps.min_mm) +
                            " mm");
     if (gaps.drop_mm < gaps.fill_mm)
         return invalid({"/scene/geometry/splint_gap_drop_mm"},
-                       "the dropping gap must be at least the filling gap " + num(gaps.fill_mm) +
+                       "the dropping gap must be at least the filling gap " + num4(gaps.fill_mm) +
                            " mm");
     const double guard_x = 1e-3 * g.guard_top_x_mm, guard_z = 1e-3 * g.guard_top_y_mm;
     const double wall_inner = r_in - kHousingClearanceM;
     if (std::hypot(guard_x, guard_z) >= r_in - 2e-3)
         return invalid({"/scene/geometry/guard_top_x_mm", "/scene/geometry/guard_top_y_mm"},
-                       "the guard plate's top A = (" + num(g.guard_top_x_mm) + ", " +
-                           num(g.guard_top_y_mm) + ") mm lies in the clamps' path (splints from " +
-                           num(1e3 * r_in) + " mm outwards)");
+                       "the guard plate's top A = (" + num4(g.guard_top_x_mm) + ", " +
+                           num4(g.guard_top_y_mm) + ") mm lies in the clamps' path (splints from " +
+                           num4(1e3 * r_in) + " mm outwards)");
 
     // --- cam, spring, swing ----------------------------------------------------------------
     geometry::PickupFingerCamParams cam_params;
@@ -217,8 +212,8 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         1e-3 * g.spring_width_mm, 1e-3 * g.spring_thickness_mm);
     if (!(per_newton.tip_displacement_m > 0.0) || !std::isfinite(per_newton.tip_displacement_m))
         return invalid({"/scene/geometry/spring_length_mm", "/scene/geometry/clamp_length_mm"},
-                       "the leaf spring (l2 = " + num(g.spring_length_mm) + " mm, b = " +
-                           num(g.clamp_length_mm) + " mm) has no positive tip compliance");
+                       "the leaf spring (l2 = " + num4(g.spring_length_mm) + " mm, b = " +
+                           num4(g.clamp_length_mm) + " mm) has no positive tip compliance");
     const double stiffness = 1.0 / per_newton.tip_displacement_m;
     const double follower_mass =
         kSteelDensity *
@@ -232,9 +227,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double swing_m = 0.5e-3 * g.clearing_shift_mm; // the roller's push on the switch
     if (!(swing_m < lever_arm_m))
         return invalid({"/scene/geometry/clearing_shift_mm", "/scene/geometry/splint_length_mm"},
-                       "a clearing shift of " + num(g.clearing_shift_mm) +
+                       "a clearing shift of " + num4(g.clearing_shift_mm) +
                            " mm cannot be the difference of the ends' distance to the disc of a " +
-                           num(g.splint_length_mm) +
+                           num4(g.splint_length_mm) +
                            " mm splint (it must be shorter than the splint)");
     // The switch returns under the leaf spring's preload on the splint's mass (the clamp's own
     // spring; the arm's inertia in the tilt is left out).
@@ -274,15 +269,16 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         r_pitch, strokes.last_top_deg * kDeg, omega, capture_radius_m, analytic::gravity_m_s2, 1.0);
     if (!(freed_clear_s > 0.0))
         return invalid({"/scene/geometry/clearing_release_angle_deg"},
-                       "a tuber let go at the last clearing roller (" + num(strokes.last_top_deg) +
+                       "a tuber let go at the last clearing roller (" + num4(strokes.last_top_deg) +
                            " deg) stays within the splint's reach for a second");
     const double readout_theta =
         std::max(clear_end, strokes.last_top_deg * kDeg + omega * freed_clear_s);
     if (readout_theta >= open_start)
         return invalid({"/scene/geometry/clearing_release_angle_deg"},
-                       "a tuber let go at the last clearing roller (" + num(strokes.last_top_deg) +
-                           " deg) is within the splint's reach until " + num(readout_theta / kDeg) +
-                           " deg, past the drop opening at " + num(open_start / kDeg) + " deg");
+                       "a tuber let go at the last clearing roller (" + num4(strokes.last_top_deg) +
+                           " deg) is within the splint's reach until " +
+                           num4(readout_theta / kDeg) + " deg, past the drop opening at " +
+                           num4(open_start / kDeg) + " deg");
 
     PlateFrame frame;
     frame.axis = -Vec3::UnitY();
@@ -457,7 +453,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         const double hx = std::sqrt(std::max(0.0, track * track - z_lo * z_lo)) - 0.5 * tuber_max_m;
         if (hx < 0.25 * tuber_max_m)
             return invalid({"/scene/geometry/splint_length_mm", "/scene/geometry/disc_diameter_mm"},
-                           "the seed box inside the splints' inner ends (" + num(1e3 * r_in) +
+                           "the seed box inside the splints' inner ends (" + num4(1e3 * r_in) +
                                " mm) has no room to add tubers above the seed mass");
         out.seed_source =
             dem::Box{Vec3(-hx, -0.9 * box_depth, z_lo), Vec3(hx, -0.1 * box_depth, z_hi)};
@@ -500,33 +496,33 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         "drop tube below the outlet: the fall to the bed is the free-flight stage"};
     const double to_deg = 1.0 / kDeg;
     out.assumptions = {
-        "clearing rollers " + num(2e3 * kRollerRadiusM) + " mm in diameter, " +
-            num(kRollerSpacingDeg) +
+        "clearing rollers " + num4(2e3 * kRollerRadiusM) + " mm in diameter, " +
+            num4(kRollerSpacingDeg) +
             " deg apart, striking a switch tip on the splints' pitch circle (unpublished): each "
             "stroke rises while the tip climbs the roller (" +
-            num(strokes.rise_deg) + " deg of disc turn) and returns as fast as the leaf spring's " +
-            num(kPreloadN) + " N preload brings the " + num(1e3 * follower_mass) +
-            " g splint back (" + num(1e3 * strokes.spring_return_s) + " ms, " +
-            num(strokes.return_deg) + " deg)" +
+            num4(strokes.rise_deg) +
+            " deg of disc turn) and returns as fast as the leaf spring's " + num4(kPreloadN) +
+            " N preload brings the " + num4(1e3 * follower_mass) + " g splint back (" +
+            num4(1e3 * strokes.spring_return_s) + " ms, " + num4(strokes.return_deg) + " deg)" +
             (strokes.held_between_rollers ? "; the next roller takes the switch before it is back, "
                                             "so the splint stays tilted from the first roller to "
                                             "the last"
                                           : ""),
         "clearing switch lever half the splint's length (unpublished): the tilt is asin(shift / "
         "length)",
-        "read-out at " + num(readout_theta * to_deg) +
+        "read-out at " + num4(readout_theta * to_deg) +
             " deg: when a tuber let go at the splint centre at the last roller (" +
-            num(strokes.last_top_deg) +
+            num4(strokes.last_top_deg) +
             " deg) has flown the study's clearing trajectory out of "
             "the pocket's " +
-            num(1e3 * capture_radius_m) + " mm capture sphere (" + num(1e3 * freed_clear_s) +
+            num4(1e3 * capture_radius_m) + " mm capture sphere (" + num4(1e3 * freed_clear_s) +
             " ms)",
-        "leaf-spring preload " + num(kPreloadN) +
+        "leaf-spring preload " + num4(kPreloadN) +
             " N at the limit ring (the study's smallest clamp force)",
-        "seed box kept " + num(100.0 * kPileFraction) +
+        "seed box kept " + num4(100.0 * kPileFraction) +
             " % full of tubers up to the splints' inner ends (the hopper head is unpublished)",
-        "seed-box wall " + num(kWallAfterOpenDeg) + " deg after the drop opening, front cover " +
-            num(1e3 * kFrontRoomM) + " mm behind the splint at its widest gap (unpublished)"};
+        "seed-box wall " + num4(kWallAfterOpenDeg) + " deg after the drop opening, front cover " +
+            num4(1e3 * kFrontRoomM) + " mm behind the splint at its widest gap (unpublished)"};
     out.dimensions = {
         {"splint_pitch_circle_radius_mm", 1e3 * r_pitch},
         {"disc_plate_radius_mm", 1e3 * r_disc},

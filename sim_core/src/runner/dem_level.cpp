@@ -11,6 +11,7 @@
 // G softened x 0.2 (k_fine_shear_modulus_scale), dt = 0.2 T_R or the Hertz limit, settle 0.5 s.
 #include "levels.hpp"
 
+#include "sowsim/common/number_text.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/common/random.hpp"
 #include "sowsim/meters/impact_speed.hpp"
@@ -41,12 +42,6 @@ constexpr std::uint64_t landing_purpose = 13;
 // 62.5], multiple 0 % [0, 11.7], empty 55.2 % [37.6, 71.6] (Wilson 95 %); 120 vs 183 s CPU.
 constexpr double k_fine_shear_modulus_scale = 0.2;
 
-std::string num(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return b;
-}
-
 // dem_coarse's softening of the seed G, one rule for every device: the smallest scale s at which
 // two seeds struck together at the highest impact speed v of the time-step check peak under 0.2 r,
 // 80 % of the engine's 0.25 r overlap guard (Hertz, two equal spheres of radius r and mass m:
@@ -70,7 +65,7 @@ struct Softening {
 Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
     constexpr double floor_scale = 0.05, struck_overlap = 0.2;
     Softening out;
-    out.basis = "x " + num(floor_scale) + ", the level's floor";
+    out.basis = "x " + num4(floor_scale) + ", the level's floor";
     if (spheres_per_seed != 1)
         return out;
     auto geo = meters::build_geometry(spec.scene, meters::GeometryOptions{spheres_per_seed});
@@ -116,14 +111,14 @@ Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
         std::pow(15.0 * 0.5 * mass * v * v / (16.0 * e_star * std::sqrt(r_star)), 0.4) / r;
     const double s_struck = std::pow(struck_full / struck_overlap, 2.5);
     out.scale = std::clamp(s_struck, floor_scale, 1.0);
-    out.basis = "x " + num(out.scale) + " = max(" + num(floor_scale) + ", " + num(s_struck) +
-                ") capped at 1: two " + num(2e3 * r) + " mm " + cls +
-                " seeds (volume-equivalent at the mean size, " + num(1e3 * mass) +
-                " g) struck together at " + num(v) +
-                " m/s (the time step's highest impact speed) peak at " + num(struck_overlap) +
-                " r at x " + num(s_struck) + " (Hertz); held by the " + num(force_n) +
+    out.basis = "x " + num4(out.scale) + " = max(" + num4(floor_scale) + ", " + num4(s_struck) +
+                ") capped at 1: two " + num4(2e3 * r) + " mm " + cls +
+                " seeds (volume-equivalent at the mean size, " + num4(1e3 * mass) +
+                " g) struck together at " + num4(v) +
+                " m/s (the time step's highest impact speed) peak at " + num4(struck_overlap) +
+                " r at x " + num4(s_struck) + " (Hertz); held by the " + num4(force_n) +
                 " N of part " + part + " (preload + stiffness x largest opening) they overlap " +
-                num(held_full * std::pow(out.scale, -2.0 / 3.0)) + " r at x " + num(out.scale);
+                num4(held_full * std::pow(out.scale, -2.0 / 3.0)) + " r at x " + num4(out.scale);
     return out;
 }
 

@@ -106,8 +106,9 @@ std::optional<GroupListQuery> read_group_list_query(const httplib::Request& req,
                                                     std::initializer_list<const char*> filters) {
     std::vector<const char*> known = {"state", "limit", "cursor"};
     known.insert(known.end(), filters.begin(), filters.end());
-    for (const auto& [name, value] : req.params) {
-        (void)value;
+    for (const auto& param : req.params) {
+        // A named reference, not a structured binding: clang before 16 cannot capture a binding.
+        const std::string& name = param.first;
         if (std::none_of(known.begin(), known.end(), [&](const char* k) { return name == k; })) {
             send_problem(res, Problem::at(ProblemCode::bad_request, "/query/" + name,
                                           "unknown query parameter '" + name + "'"));

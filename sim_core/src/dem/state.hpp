@@ -54,20 +54,15 @@ struct Elements {
     void permute(const std::vector<std::uint32_t>& new_to_old);
 };
 
-// Every per-element array, for resize/permute.
-#define SOWSIM_DEM_ELEMENT_ARRAYS(X)                                                               \
-    X(x)                                                                                           \
-    X(y)                                                                                           \
-    X(z)                                                                                           \
-    X(vx)                                                                                          \
-    X(vy)                                                                                          \
-    X(vz)                                                                                          \
-    X(wx)                                                                                          \
-    X(wy)                                                                                          \
-    X(wz)                                                                                          \
-    X(radius)                                                                                      \
-    X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) X(fx) X(fy) X(fz) X(tx) \
-        X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component) X(body_id) X(uid)
+// Every per-element array, for resize/permute. clang-format reflows an X-macro list differently
+// on every pass, so it is kept out of it.
+// clang-format off
+#define SOWSIM_DEM_ELEMENT_ARRAYS(X) \
+    X(x) X(y) X(z) X(vx) X(vy) X(vz) X(wx) X(wy) X(wz) \
+    X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) \
+    X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component) \
+    X(body_id) X(uid)
+// clang-format on
 
 struct Clumps {
     DVec x, y, z, vx, vy, vz;

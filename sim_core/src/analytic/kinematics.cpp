@@ -1,6 +1,6 @@
 #include "sowsim/analytic/kinematics.hpp"
 
-#include "seed_sampling.hpp"
+#include "device_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -21,11 +21,6 @@ double fill_time_s(double fill_angle_rad, double omega_rad_s) {
 double cells_needed(double wheel_diameter_m, double planter_speed_m_s, double spacing_m,
                     double rim_speed_m_s) {
     return pi * wheel_diameter_m * planter_speed_m_s / (spacing_m * rim_speed_m_s);
-}
-
-double edge_drop_limit_speed_m_s(double opening_m, double equivalent_diameter_m) {
-    return (opening_m - 0.5 * equivalent_diameter_m) *
-           std::sqrt(gravity_m_s2 / equivalent_diameter_m);
 }
 
 double edge_drop_limit_rpm(double wheel_radius_m, double opening_m, double equivalent_diameter_m) {
@@ -225,166 +220,33 @@ LeafSpringResponse leaf_spring(double force_n, double clamp_length_m, double spr
 
 // --- derived kinematics of a scene ---------------------------------------------------------------
 
-namespace {
+namespace device_model {
 
-struct Builder {
-    DerivedKinematics k;
-    double nominal_dx_m = 0.0;
-    double drop_height_m = 0.0;
-    void add(const char* name, double value) { k.values.push_back({name, value}); }
-};
-
-void add_flight(Builder& b, const ReleaseParams& rel, double planter_speed_m_s,
-                double surface_speed_m_s) {
+void KinematicsBuilder::flight(const ReleaseParams& rel, double planter_speed_m_s,
+                               double surface_speed_m_s) {
     const double v = rel.release_speed_m_s ? *rel.release_speed_m_s
                                            : rel.release_speed_factor * surface_speed_m_s;
     const Flight f =
         free_flight(planter_speed_m_s, v, rel.release_angle_deg * deg, rel.drop_height_m);
-    b.add("release_speed_m_s", v);
-    b.add("flight_time_s", f.tau_s);
-    b.add("landing_offset_m", f.dx_m);
-    b.nominal_dx_m = f.dx_m;
-    b.drop_height_m = rel.drop_height_m;
+    add("release_speed_m_s", v);
+    add("flight_time_s", f.tau_s);
+    add("landing_offset_m", f.dx_m);
+    nominal_dx_m = f.dx_m;
+    drop_height_m = rel.drop_height_m;
 }
 
-void set_operating(Builder& b, const OperatingValues& ov) {
-    b.k.theoretical_spacing_m = ov.spacing_m;
-    b.k.planter_speed_m_s = ov.planter_speed_m_s;
-    b.k.meter_speed_rpm = ov.meter_speed_rpm;
-    b.k.cell_interval_s = ov.cell_interval_s;
-    b.add("theoretical_spacing_m", ov.spacing_m);
-    b.add("planter_speed_kmh", ov.planter_speed_m_s * 3.6);
-    b.add("meter_speed_rpm", ov.meter_speed_rpm);
-    b.add("cell_interval_s", ov.cell_interval_s);
+void KinematicsBuilder::operating(const OperatingValues& ov) {
+    k.theoretical_spacing_m = ov.spacing_m;
+    k.planter_speed_m_s = ov.planter_speed_m_s;
+    k.meter_speed_rpm = ov.meter_speed_rpm;
+    k.cell_interval_s = ov.cell_interval_s;
+    add("theoretical_spacing_m", ov.spacing_m);
+    add("planter_speed_kmh", ov.planter_speed_m_s * 3.6);
+    add("meter_speed_rpm", ov.meter_speed_rpm);
+    add("cell_interval_s", ov.cell_interval_s);
 }
 
-// Each device's own derived values, one overload per device (dispatched by visit_params).
-void device_kinematics(Builder& b, const CellWheelParams& p) {
-    const CellWheelGeometry& g = p.geometry;
-    const OperatingValues ov = operating_values(p.operating.point, g.cells_per_row);
-    set_operating(b, ov);
-    const double radius_m = 0.5e-3 * g.wheel_diameter_mm;
-    const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
-    const double slot =
-        guide_slot_length_mm(g.cell_depth_mm, g.cell_width_mm, g.guide_slot_angle_deg * deg);
-    const double opening_derived = g.cell_width_mm + slot;
-    const double opening = g.opening_override_mm.value_or(opening_derived);
-    const MeanSizes s = mean_sizes(p.seeds);
-    const double d0_mm = 0.5 * (s.width_mm + s.thickness_mm);
-    const double v_r = edge_drop_limit_speed_m_s(1e-3 * opening, 1e-3 * d0_mm);
-    const double n_lim = edge_drop_limit_rpm(radius_m, 1e-3 * opening, 1e-3 * d0_mm);
-    const double h_mm = g.hull_height_ratio * g.hull_base_diameter_mm;
-    b.add("fill_time_s", fill_time_s(p.fill.fill_angle_deg * deg, omega));
-    b.add("rim_speed_m_s", omega * radius_m);
-    b.add("equivalent_diameter_mm", d0_mm);
-    b.add("guide_slot_length_mm", slot);
-    const double b1 = storage_depth_mm(g.cell_depth_mm, slot, g.guide_slot_angle_deg * deg);
-    b.add("storage_depth_mm", b1);
-    b.add("storage_depth_min_mm", 2.0 * g.cell_depth_mm / 3.0);
-    b.add("storage_depth_ok", storage_depth_ok(b1, g.cell_depth_mm) ? 1.0 : 0.0);
-    b.add("opening_derived_mm", opening_derived);
-    b.add("opening_used_mm", opening);
-    b.add("limit_rim_speed_m_s", v_r);
-    b.add("limit_speed_rpm", n_lim);
-    b.add("cells_needed_at_limit",
-          cells_needed(2.0 * radius_m, ov.planter_speed_m_s, ov.spacing_m, v_r));
-    if (h_mm > 0.0)
-        b.add("hull_sphere_radius_mm", hull_sphere_radius_mm(g.hull_base_diameter_mm, h_mm));
-    b.add("hull_friction_ok",
-          hull_friction_ok(g.hull_height_ratio, g.seed_wheel_friction_deg * deg) ? 1.0 : 0.0);
-    b.add("slot_angle_ok", g.guide_slot_angle_deg > g.seed_wheel_friction_deg ? 1.0 : 0.0);
-    if (ov.meter_speed_rpm > n_lim)
-        b.k.warnings.push_back("meter speed above the edge-drop limit speed");
-    if (g.guide_slot_angle_deg <= g.seed_wheel_friction_deg)
-        b.k.warnings.push_back("guide slot angle does not exceed the seed-wheel friction angle");
-    add_flight(b, p.release, ov.planter_speed_m_s, omega * radius_m);
-}
-
-void device_kinematics(Builder& b, const FingerSpoonParams& p) {
-    const FingerSpoonGeometry& g = p.geometry;
-    const OperatingValues ov = operating_values(p.operating.point, g.spoons);
-    set_operating(b, ov);
-    const double radius_m = 1e-3 * g.rotation_radius_mm;
-    const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
-    const MeanSizes s = mean_sizes(p.seeds);
-    const double mass_kg = 1e-3 * s.mass_g;
-    const double limit_range =
-        clamping_limit_angle_rad(p.clamping.omega_max_rad_s, radius_m, mass_kg, p.clamping);
-    const double limit_here = clamping_limit_angle_rad(omega, radius_m, mass_kg, p.clamping);
-    const SpoonDesignCheck dc =
-        spoon_design_check(g.clamping_depth_mm, g.clamping_width_mm, g.spoon_tilt_deg * deg,
-                           s.length_mm, s.width_mm, s.thickness_mm);
-    b.add("fill_time_s", fill_time_s(g.filling_zone_deg * deg, omega));
-    b.add("omega_rad_s", omega);
-    b.add("spoon_speed_m_s", omega * radius_m);
-    b.add("clamping_limit_angle_deg",
-          std::min(limit_range, clamping_limit_angle_rad(p.clamping.omega_min_rad_s, radius_m,
-                                                         mass_kg, p.clamping)) /
-              deg);
-    b.add("clamping_limit_angle_here_deg", limit_here / deg);
-    b.add("clamping_stable", g.spoon_tilt_deg * deg <= limit_here ? 1.0 : 0.0);
-    b.add("spoon_depth_ok", dc.depth_ok ? 1.0 : 0.0);
-    b.add("spoon_width_ok", dc.width_ok ? 1.0 : 0.0);
-    b.add("spoon_depth_min_mm", dc.depth_min_mm);
-    b.add("spoon_depth_max_mm", dc.depth_max_mm);
-    b.add("spoon_width_min_mm", dc.width_min_mm);
-    b.add("spoon_width_max_mm", dc.width_max_mm);
-    const double shift = p.fill.gap_per_adjust * (p.operating.arc_arm_adjustment_mm - 12.0);
-    b.add("spoon_gap_mm", mean_filling_opening_mm(g, shift));
-    b.add("spoon_gap_dwell_mm", spoon_opening_mm(g, shift, 0.0));
-    if (g.spoon_tilt_deg * deg > limit_here)
-        b.k.warnings.push_back("spoon tilt above the clamping limit angle");
-    add_flight(b, p.release, ov.planter_speed_m_s, omega * radius_m);
-}
-
-void device_kinematics(Builder& b, const HorizontalDiscParams& p) {
-    const HorizontalDiscGeometry& g = p.geometry;
-    const OperatingValues ov = operating_values(p.operating.point, g.cells);
-    set_operating(b, ov);
-    const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
-    const double radius_m = 1e-3 * g.cell_radius_mm;
-    const MeanSizes s = mean_sizes(p.seeds);
-    const double d0 = 0.5e-3 * (s.width_mm + s.thickness_mm);
-    b.add("boost_speed_2_rpm", 2.0 * ov.meter_speed_rpm);
-    b.add("boost_speed_3_rpm", 3.0 * ov.meter_speed_rpm);
-    b.add("fill_time_s", fill_time_s(g.fill_zone_deg * deg, omega));
-    b.add("rim_speed_m_s", omega * radius_m);
-    b.add("limit_rim_speed_m_s", edge_drop_limit_speed_m_s(1e-3 * g.cell_length_mm, d0));
-    add_flight(b, p.release, ov.planter_speed_m_s, omega * radius_m);
-}
-
-void device_kinematics(Builder& b, const PickupFingerParams& p) {
-    const PickupFingerGeometry& g = p.geometry;
-    const OperatingValues ov = operating_values(p.operating.point, g.clamps);
-    set_operating(b, ov);
-    const double radius_m = 0.5e-3 * g.disc_diameter_mm;
-    const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
-    const double splint_m =
-        g.splint_distance_mm ? 1e-3 * *g.splint_distance_mm : 2.0 * pi * radius_m / g.clamps;
-    const MeanSizes s = mean_sizes(p.seeds);
-    const double v_g = pickup_limit_speed_m_s(splint_m, 1e-3 * s.length_mm);
-    const double v0 = omega * radius_m;
-    const LeafSpringResponse spring =
-        leaf_spring(1.0, 1e-3 * g.clamp_length_mm, 1e-3 * g.spring_length_mm, g.spring_modulus_pa,
-                    1e-3 * g.spring_width_mm, 1e-3 * g.spring_thickness_mm);
-    const double clear_lim =
-        clearing_limit_angle_rad(v0, radius_m, 1e-3 * g.guard_top_x_mm, 1e-3 * g.guard_top_y_mm);
-    b.add("splint_distance_mm", 1e3 * splint_m);
-    b.add("disc_speed_m_s", v0);
-    b.add("limit_disc_speed_m_s", v_g);
-    b.add("limit_planter_speed_kmh",
-          3.6 * pickup_limit_planter_speed_m_s(ov.spacing_m, g.clamps, v_g, radius_m));
-    b.add("clearing_limit_angle_deg", clear_lim / deg);
-    b.add("clearing_passes", g.clearing_release_angle_deg * deg <= clear_lim ? 1.0 : 0.0);
-    b.add("spring_compliance_mm_per_n", 1e3 * spring.tip_displacement_m);
-    b.add("spring_rotation_rad_per_n", spring.tip_rotation_rad);
-    if (v0 > v_g)
-        b.k.warnings.push_back("disc speed above the fill limit speed");
-
-    add_flight(b, p.release, ov.planter_speed_m_s, v0);
-}
-
-} // namespace
+} // namespace device_model
 
 Result<DerivedKinematics> derived_kinematics(const DeviceScene& scene) {
     const auto errors = check_scene(scene);
@@ -392,8 +254,8 @@ Result<DerivedKinematics> derived_kinematics(const DeviceScene& scene) {
         Error e{ErrorCode::invalid_value, errors.front().message, errors};
         return e;
     }
-    Builder b;
-    visit_params(scene, [&b](const auto& p) { device_kinematics(b, p); });
+    device_model::KinematicsBuilder b;
+    visit_params(scene, [&b](const auto& p) { device_model::device_kinematics(b, p); });
     const CompensationParams& comp = scene.compensation;
     if (comp.mode == CompensationMode::self) {
         b.add("boost_speed_2_rpm", 2.0 * b.k.meter_speed_rpm);

@@ -3,14 +3,15 @@
 // plus its files is complete, and a list kept by hand somewhere else fails here: every device enum
 // in schemas/, the scene schema's oneOf and discriminator, one example per device that parses and
 // writes back through the device's hooks, the per-device rows (scene hooks, damage threshold, the
-// analytic model's calibrated fill coefficients), the shipped calibrations named for devices, no
-// source file in sim_core/, server/ or worker/ that spells out every device by hand, and a
-// dashboard that names no device itself.
+// analytic model's calibrated fill coefficients, the analytic model in one file per device), the
+// shipped calibrations named for devices, no source file in sim_core/, server/ or worker/ that
+// spells out every device by hand, and a dashboard that names no device itself.
 #include "device_hooks.hpp"
 #include "test_files.hpp"
 
 #include "sowsim/analytic/calibration.hpp"
 #include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/common/devices.hpp"
 #include "sowsim/scene/device_parts.hpp"
 #include "sowsim/scene/job.hpp"
 #include "sowsim/scene/registry.hpp"
@@ -181,6 +182,38 @@ TEST(DeviceList, EveryDeviceHasItsAnalyticModel) {
         EXPECT_FALSE(an::fill_parameter(scene, "no_such_coefficient").ok()) << name;
     }
     EXPECT_GE(calibrated, 7); // disc 2, cell wheel 2, pickup 3
+}
+
+// Each device's analytic model is one file, sim_core/src/analytic/device_<id>.cpp (fill,
+// derived kinematics, semantic checks, not-modelled list and assumptions; device_model.hpp
+// declares them per row): its parameter struct, the list's third column, is named there and in
+// no other source of the module, so nothing per device drifts back into the generic files.
+TEST(DeviceList, EachDevicesAnalyticModelIsOneFile) {
+    struct Row {
+        std::string name, params;
+    };
+    const std::vector<Row> rows = {
+#define SOWSIM_TEST_ROW(id, name, params) {name, #params},
+        SOWSIM_DEVICES(SOWSIM_TEST_ROW)
+#undef SOWSIM_TEST_ROW
+    };
+    const fs::path dir = scene_test::source_dir() / "sim_core" / "src" / "analytic";
+    for (const Row& row : rows) {
+        const fs::path own = dir / ("device_" + row.name + ".cpp");
+        ASSERT_TRUE(fs::exists(own)) << own.filename() << " missing";
+        const std::string text = scene_test::read_file(own);
+        for (const std::string part :
+             {"make_fill(const ", "device_kinematics(KinematicsBuilder& b, const ",
+              "check_device(Checker& c, const ", "device_assumptions(Assumptions& a, const "})
+            EXPECT_NE(text.find(part + row.params + "&"), std::string::npos)
+                << own.filename() << " has no " << part << row.params;
+        for (const auto& entry : fs::directory_iterator(dir)) {
+            if (entry.path() == own || !entry.is_regular_file())
+                continue;
+            EXPECT_EQ(scene_test::read_file(entry.path()).find(row.params), std::string::npos)
+                << entry.path().filename() << " has a part of " << row.name << "'s model";
+        }
+    }
 }
 
 // The shipped calibrations (schemas/calibrations/<device>.json, embedded by the runner's build)

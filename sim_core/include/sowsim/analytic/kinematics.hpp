@@ -4,6 +4,7 @@
 
 #include "sowsim/analytic/scene.hpp"
 
+#include <cmath>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,8 +16,12 @@ double fill_time_s(double fill_angle_rad, double omega_rad_s); // T = gamma / om
 // z = pi d1 v_m / (S v_w)
 double cells_needed(double wheel_diameter_m, double planter_speed_m_s, double spacing_m,
                     double rim_speed_m_s);
-// v_r = (D_n - d0 / 2) sqrt(g / d0)
-double edge_drop_limit_speed_m_s(double opening_m, double equivalent_diameter_m);
+// v_r = (D_n - d0 / 2) sqrt(g / d0). Inline: the cell wheel's and the disc's kinematics and fill
+// models (each in its own device file) all inline the same expression.
+inline double edge_drop_limit_speed_m_s(double opening_m, double equivalent_diameter_m) {
+    return (opening_m - 0.5 * equivalent_diameter_m) *
+           std::sqrt(gravity_m_s2 / equivalent_diameter_m);
+}
 // n <= 30 / (pi R) (D_n - d0/2) sqrt(g / d0)
 double edge_drop_limit_rpm(double wheel_radius_m, double opening_m, double equivalent_diameter_m);
 double guide_slot_length_mm(double depth_mm, double width_mm,

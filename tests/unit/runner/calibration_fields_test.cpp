@@ -126,6 +126,72 @@ TEST(ShippedCalibrations, PickupFingerSplintAndClearing) {
     check_device("pickup_finger", 2);
 }
 
+// At the calibration's own centre point (its base scene, every factor at its centre) the
+// calibrated analytic level's empty share lies inside the 95 % interval of the DEM cells counted
+// there: a shipped file fitted to DEM runs the present DEM no longer gives fails here (the disc's
+// first file: 21 % empty against 0 of 31 cells; the pickup's: 6.7 % against 7.7..28.8 %). The
+// multiple share is printed, not asserted: the disc's log-linear surface cannot follow its DEM's
+// step in cell length (0 % multiples at 12.5 mm, 37-44 % at 13.5 and 14.5 mm with the one-sphere
+// seed), so at the centre it gives 16 % against 26..50 %.
+TEST(ShippedCalibrations, CentrePointAgreesWithItsDem) {
+    for (const char* device : {"horizontal_disc", "pickup_finger"}) {
+        const json cal = shipped(device);
+        ASSERT_TRUE(cal.is_object());
+        const json* centre = nullptr;
+        for (const json& p : cal["fit"]["points"]) {
+            bool at_centre = true;
+            for (const json& f : cal["surface"]["factors"])
+                at_centre = at_centre &&
+                            std::abs(p["factors"][f["pointer"].get<std::string>()].get<double>() -
+                                     f["centre"].get<double>()) < 1e-9;
+            if (at_centre)
+                centre = &p;
+        }
+        ASSERT_NE(centre, nullptr) << device << ": no design point at the centre";
+        const json& first = cal["surface"]["factors"][0];
+        const an::FillRates a =
+            calibrated_rates(job_at(cal, first["pointer"], first["centre"].get<double>()));
+        for (const auto& [rate, value] :
+             {std::pair<const char*, double>{"empty_pct", 100.0 * a.empty},
+              std::pair<const char*, double>{"multiple_pct", 100.0 * a.multiple}}) {
+            const json& dem = (*centre)["dem"][rate];
+            if (std::string(rate) == "empty_pct") {
+                EXPECT_GE(value, dem["ci95_low"].get<double>()) << device << " " << rate;
+                EXPECT_LE(value, dem["ci95_high"].get<double>()) << device << " " << rate;
+            }
+            std::cout << device << " centre " << rate << ": calibrated analytic " << value
+                      << " %, DEM " << dem["value"].get<double>() << " % ["
+                      << dem["ci95_low"].get<double>() << ", " << dem["ci95_high"].get<double>()
+                      << "] of " << (*centre)["dem"]["cells"].get<double>() << " cells\n";
+        }
+    }
+}
+
+// The disc meter alone misses more as the planter speed rises and as the spacing shrinks
+// (compensation.md; the shipped DEM design: 0 % empty at 4 km/h, 5.7 % at 8 km/h with the 12.5 mm
+// cell): under the shipped calibration the mechanism (fill time against the seed's entry time,
+// rim speed against the edge-drop limit) still gives both trends, the surface's speed slope does
+// not cancel them.
+TEST(ShippedCalibrations, DiscMissesRiseWithSpeedAndSmallerSpacing) {
+    const json cal = shipped("horizontal_disc");
+    ASSERT_TRUE(cal.is_object());
+    auto empty_at = [&](double kmh, double spacing_m) {
+        json doc = cal["provenance"]["request"]["base"];
+        doc["fidelity"] = "analytic";
+        doc["replicates"] = 1;
+        doc["scene"]["operating"] = {{"planter_speed_kmh", kmh}, {"spacing_m", spacing_m}};
+        auto spec = sowsim::scene::parse_job_document(doc.dump());
+        EXPECT_TRUE(spec.ok()) << (spec.ok() ? "" : spec.error().message);
+        return spec.ok() ? calibrated_rates(*spec).empty : 0.0;
+    };
+    const double slow = empty_at(4.0, 0.20), fast = empty_at(8.0, 0.20);
+    const double wide = empty_at(6.0, 0.25), narrow = empty_at(6.0, 0.15);
+    EXPECT_GT(fast, 1.5 * slow);
+    EXPECT_GT(narrow, 1.5 * wide);
+    std::cout << "calibrated disc empty: 4 km/h " << 100 * slow << " %, 8 km/h " << 100 * fast
+              << " %; 25 cm " << 100 * wide << " %, 15 cm " << 100 * narrow << " %\n";
+}
+
 TEST(ShippedCalibrations, ResultsNameTheCalibration) {
     const json cal = shipped("pickup_finger");
     ASSERT_TRUE(cal.is_object());

@@ -13,11 +13,15 @@
 //   axis u is tilted from the radial direction by alpha towards the direction of motion; it stands
 //   one seed width out of the plate (not printed: kSpoonHeightM) and its open side faces forward
 //   (+v).
-// - finger_kk (sprung): the dynamic finger, a flat plate on the ellipse's major axis (closed,
-//   s = 0) that opens along +v; its SpringFollower carries the groove (finger_spoon_cam.hpp),
-//   the spring preload (clamping.spring_force_n) and the follower mass. A seed in the spoon holds
-//   the finger open by its thickness less the cup depth W/2, so the clamping force is the
-//   spring's, through DEM contacts.
+// - finger_kk (sprung): the moving (dynamic) spoon; it opens along +v (the groove's travel
+//   reaches it 1:1 there: the follower linkage is not published). With clump seeds its face is
+//   the fixed cup's arc, closed (s = 0) kClosedGapM in front of the cup, its back flat on the
+//   cup's chord: a seed in the cup holds it open by about its thickness wherever it lies, so the
+//   clamping force is the spring's for the thinnest seed too (a flat face on the major axis
+//   leaves W/2 = 3.6 mm at the cup's deepest point, and never touches a seed thinner than
+//   that). With one sphere per seed its face is that flat plate (see face_follows_cup). Its
+//   SpringFollower carries the groove (finger_spoon_cam.hpp), the spring preload
+//   (clamping.spring_force_n) and the follower mass.
 // - seed_chamber: over the filling zone the channel between plate and cover (its outer wall
 //   continues the housing) is open inwards (no hub), with an end wall on the dropping
 //   side (a window lets the spoon pass). Beyond the spoon tops its floor slopes down to the
@@ -68,6 +72,9 @@ constexpr double kHousingClearanceM = 2.0e-3; // spoon/finger tips to the housin
 constexpr double kWindowClearanceM = 3.0e-3;  // loaded spoon to the brush / end-wall window
 constexpr double kBrushStandOutM = 8.0e-3;    // brush window above the spoon top
 constexpr double kFingerPlateThicknessM = 1.5e-3;
+// The closed moving spoon's face stands this far off the fixed cup (not published): thinner than
+// any seed, and apart so that a seed on the empty spoon touches one wall, not two coincident ones.
+constexpr double kClosedGapM = 0.3e-3;
 // How far the spoon (and its finger) stands out of the plate, not printed: one seed width. The
 // design rules put the seed's length along the cup (1.2 l >= L >= l sin alpha) and its thickness
 // across it (1.5 w >= W >= 1.2 t), so the seed's width lies along the axis; the spoon is as tall
@@ -175,6 +182,31 @@ double wrap_2pi(double a) {
     return a < 0.0 ? a + 2.0 * kPi : a;
 }
 
+// The moving spoon (the study's dynamic spoon) at s = 0: its face is the fixed cup's own arc
+// kClosedGapM in front of it, so the groove's travel s along the cup's opening v leaves a
+// crescent s + kClosedGapM wide (along v) between the two spoons, and the spring closes it onto
+// a seed of any thickness wherever the seed lies along the cup. Its back is flat on the cup's
+// chord, meeting the face at the cup's ends, and its top is closed: the moving spoon is one
+// closed shell, so no seed rests in a hollow behind or inside it. (A face stopped short of the
+// cup's ends, with flat end faces, let a 3 mm sphere in through an end face as the spoon closed
+// on it there.)
+void add_moving_spoon(MeshAccumulator& m, const PlateFrame& frame, const SpoonFrame& s,
+                      double half_length_m, double cup_depth_m, double height_m) {
+    std::vector<Vec3> face = cup_polyline(s, half_length_m, cup_depth_m);
+    for (Vec3& q : face)
+        q += kClosedGapM * s.v;
+    m.add_extruded_polyline(frame, face, 0.0, height_m);
+    const Vec3 up = height_m * frame.axis;
+    m.add_quad(face.back(), face.front(), face.front() + up, face.back() + up);
+    const std::uint32_t mid = m.add_vertex(0.5 * (face.front() + face.back()) + up);
+    std::uint32_t prev = m.add_vertex(face.front() + up);
+    for (std::size_t i = 1; i < face.size(); ++i) {
+        const std::uint32_t next = m.add_vertex(face[i] + up);
+        m.add_triangle(mid, prev, next);
+        prev = next;
+    }
+}
+
 dem::Box box_of(const geometry::Aabb& b) {
     return dem::Box{b.lo, b.hi};
 }
@@ -226,6 +258,15 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     const double cup_depth = 0.5e-3 * g.clamping_width_mm; // b = W / 2
     const double spoon_height = kSpoonHeightM;
     const double max_opening = 1e-3 * groove.max_opening_mm + cup_depth;
+    // The moving spoon's face (see add_moving_spoon) where the seed is a clump, which is as thick
+    // as the seed and enters the crescent between the spoons edge-on as the real seed does. The
+    // one-sphere seed of dem_coarse (its mean extent, 5.7-9.0 mm by class) enters no 6.3 mm
+    // crescent, so there the moving spoon keeps a flat face on the cup's major axis, which leaves
+    // W / 2 = 3.6 mm at the cup's deepest point: thinner than any one-sphere seed, so it clamps
+    // every one, and it lets them in through the open top. A clump default for dem_coarse instead
+    // (5 spheres) took more than 89 CPU s for one 20-spacing job (one sphere: 13).
+    const bool face_follows_cup = options.spheres_per_seed > 1;
+    const double closed_gap = face_follows_cup ? kClosedGapM : 0.0;
     const double pitch = 2.0 * kPi / g.spoons;
 
     PlateFrame frame; // origin 0, axis +y, reference -z
@@ -237,7 +278,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         std::vector<Vec3> pts = cup_polyline(s, half_len, cup_depth);
         for (double open : {0.0, max_opening})
             for (double side : {-1.0, 1.0})
-                pts.push_back(s.centre + side * half_len * s.u + open * s.v);
+                pts.push_back(s.centre + side * half_len * s.u + (open + closed_gap) * s.v);
         for (const Vec3& q : pts) {
             r_in = std::min(r_in, frame.radius_of(q));
             r_out = std::max(r_out, frame.radius_of(q));
@@ -327,8 +368,16 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                          kPlateMaterial, std::nullopt});
 
     // --- dynamic fingers (sprung) --------------------------------------------------------------
+    // The moving spoon as a steel shell (its face arc and its flat back) on the follower rod.
+    double face_arc_m = 0.0;
+    if (face_follows_cup) {
+        const std::vector<Vec3> arc =
+            cup_polyline(spoon_frame(frame, 0.0, r2, tilt, cup_depth), half_len, cup_depth);
+        for (std::size_t i = 1; i < arc.size(); ++i)
+            face_arc_m += (arc[i] - arc[i - 1]).norm();
+    }
     const double follower_mass =
-        kSteelDensity * (2.0 * half_len * spoon_height * kFingerPlateThicknessM +
+        kSteelDensity * ((2.0 * half_len + face_arc_m) * spoon_height * kFingerPlateThicknessM +
                          kFollowerRodAreaM2 * (r2 - 1e-3 * g.cam_base_radius_mm)) +
         kRollerMassKg;
     // Not printed: a soft spring whose force doubles over the groove's full stroke.
@@ -338,9 +387,12 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         const double theta = spoon_angles[static_cast<std::size_t>(k)];
         const SpoonFrame s = spoon_frame(frame, theta, r2, tilt, cup_depth);
         MeshAccumulator finger;
-        finger.add_quad(s.centre - half_len * s.u, s.centre + half_len * s.u,
-                        s.centre + half_len * s.u + spoon_height * frame.axis,
-                        s.centre - half_len * s.u + spoon_height * frame.axis);
+        if (face_follows_cup)
+            add_moving_spoon(finger, frame, s, half_len, cup_depth, spoon_height);
+        else
+            finger.add_quad(s.centre - half_len * s.u, s.centre + half_len * s.u,
+                            s.centre + half_len * s.u + spoon_height * frame.axis,
+                            s.centre - half_len * s.u + spoon_height * frame.axis);
         char name[32];
         std::snprintf(name, sizeof name, "finger_%02d", k);
         auto mesh = finger.build(name);
@@ -563,17 +615,19 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         "seed tube below the outlet: the fall to the belt is the free-flight stage",
         "gravity and centrifugal load on the finger follower (the engine's follower feels only "
         "the spring, the groove and the seeds)"};
-    // The filling slot: the cup's ends lie on the finger's closed line, so between them and the
-    // opened finger the slot is the filling opening wide; at the cup's deepest point W / 2 more.
-    // The design rule 1.5 w >= W >= 1.2 t sizes it to the seed's thickness: a flat seed drops into
-    // it edge-on through the spoon's inner end (which faces up at the bottom of the plate). The
+    // The filling slot. With the flat face (one sphere per seed) the cup's ends lie on the face's
+    // closed line, so between them and the opened face the slot is the filling opening wide; at
+    // the cup's deepest point W / 2 more. With the face that follows the cup it is a crescent as
+    // wide (along the opening v) as the filling opening plus the closed gap, from end to end. The
+    // design rule 1.5 w >= W >= 1.2 t sizes it to the seed's thickness: a flat seed drops into it
+    // edge-on through the spoon's inner end (which faces up at the bottom of the plate). The
     // open top of the spoon faces along the horizontal axis; the sloping chamber floor feeds the
     // seed mass onto it, and a seed lying on it enters where it fits the opened pocket's
     // outline (the cup's length by the slot at its deepest point). The spoon's height (one seed
     // width) does not bound the entry: a seed standing out of the pocket is still clamped while
     // its centre lies below the finger's top edge (every class: half a seed below one seed width).
-    const double slot_end_mm = groove.filling_opening_mm;
-    const double slot_centre_mm = slot_end_mm + 1e3 * cup_depth;
+    const double slot_end_mm = groove.filling_opening_mm + 1e3 * closed_gap;
+    const double slot_centre_mm = slot_end_mm + (face_follows_cup ? 0.0 : 1e3 * cup_depth);
     const double top_entry_mm = std::min(slot_centre_mm, 1e3 * 2.0 * half_len);
     // Every class must fit: a mixture whose large classes cannot enter would fill with its
     // small seeds only and report their fill as the mixture's.
@@ -634,6 +688,21 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
             num4(-1e3 * pile_top) +
             " mm below the axis, one seed length below the chamber end wall's window (not "
             "published: the study's seed level is not given)"};
+    out.assumptions.push_back(
+        face_follows_cup
+            ? "finger-spoon moving spoon: its face follows the fixed cup's arc, closed " +
+                  num4(1e3 * kClosedGapM) +
+                  " mm in front of it, and the groove's travel moves it 1:1 along the cup's "
+                  "opening (not published: the study gives the travels, not the follower "
+                  "linkage), so the spring clamps a seed of any thickness"
+            : "finger-spoon moving spoon (one sphere per seed): its face is flat on the cup's "
+              "major axis, " +
+                  num4(1e3 * cup_depth) +
+                  " mm from the cup's deepest point when closed, thinner than every one-sphere "
+                  "seed (a face that follows the cup leaves a " +
+                  num4(slot_end_mm + 1e3 * kClosedGapM) +
+                  " mm crescent, which the larger classes' spheres cannot enter as the real seed "
+                  "does edge-on); with clump seeds the face follows the cup");
     if (options.spheres_per_seed == 1)
         out.assumptions.push_back(
             std::string("finger-spoon one-sphere seed (one_sphere_rule ") +
@@ -673,6 +742,8 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         {"groove_outer_radius_mm", 1e3 * groove_outer_m},
         {"finger_filling_opening_mm", groove.filling_opening_mm},
         {"finger_max_opening_mm", 1e3 * max_opening},
+        {"finger_closed_gap_mm", 1e3 * closed_gap},
+        {"finger_face_follows_cup", face_follows_cup ? 1.0 : 0.0},
         {"finger_follower_mass_g", 1e3 * follower_mass},
         {"spring_preload_n", p.clamping.spring_force_n},
         {"spring_stiffness_n_m", stiffness},

@@ -394,15 +394,17 @@ namespace {
 
 double dimension(const meters::MeterGeometry& g, const std::string& name);
 
-// One spoon of the plate in DEM: the plate (all its fixed spoons) and spoon k's finger on its
-// groove and spring, maize spheres (shear modulus x 0.01 as dem_coarse) of the radius given.
+// One spoon of the plate in DEM: the plate (all its fixed spoons), optionally the stationary
+// walls, and spoon k's finger on its groove and spring, maize spheres (shear modulus x 0.01 as
+// dem_coarse) of the radius given.
 struct OneSpoon {
     dem::Simulation sim;
     dem::WallIdx finger;
     dem::MaterialIdx seed_material;
 };
 
-Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double radius) {
+Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double radius,
+                           bool stationary_walls = false) {
     const auto& finger = g.parts[1 + k];
     const scene::MaterialRecord* maize =
         scene::find_material("maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)");
@@ -428,6 +430,17 @@ Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double
     plate.motion = g.parts[g.rotor_part].motion;
     if (auto w = sim->add_mesh(g.parts[g.rotor_part].mesh, plate); !w.ok())
         return w.take_error();
+    // The chamber's outer wall and the housing close the cup's outer end (a seed thinner than the
+    // opened slot would roll out of it); all walls steel, as the plate.
+    for (const auto& p : g.parts) {
+        if (!stationary_walls || p.role != meters::PartRole::stationary)
+            continue;
+        dem::WallOptions so;
+        so.name = p.name;
+        so.material = mw;
+        if (auto w = sim->add_mesh(p.mesh, so); !w.ok())
+            return w.take_error();
+    }
     dem::WallOptions fo;
     fo.name = finger.name;
     fo.material = mw;
@@ -438,6 +451,18 @@ Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double
     if (!fw.ok())
         return fw.take_error();
     return OneSpoon{std::move(sim.value()), fw.value(), ms};
+}
+
+// The seeds' contact force on a moving spoon along its opening direction at t: what its spring
+// balances at rest.
+double opening_force(const dem::Simulation& sim, dem::WallIdx wall, const meters::MeterPart& part,
+                     double t) {
+    const Eigen::Vector3d d = part.motion.pose(t).rotation * part.spring->direction;
+    double f = 0.0;
+    for (const auto& c : sim.contacts())
+        if (c.wall.valid() && c.wall.value == wall.value)
+            f -= c.force_on_a_n.dot(d);
+    return f;
 }
 
 // The clamping balance comes from DEM contacts: one seed (the volume-equivalent sphere of the
@@ -575,6 +600,90 @@ TEST(FingerSpoonGeometry, DemSeedStackedOverTheClampedOneIsNotClampedAndFallsBac
     EXPECT_LT(off_pocket(*lower), pocket.capture_radius_m);
     EXPECT_TRUE(!sim.alive(*upper) || off_pocket(*upper) > 2.0 * pocket.capture_radius_m)
         << "the stacked seed rode to the read-out " << off_pocket(*upper) / mm
+        << " mm off the pocket";
+}
+
+// The moving spoon closes onto a seed thinner than the cup's depth: a 3.0 mm sphere (the round-
+// small class's thickness, 3.52 mm, less 0.7 sd) at the bottom of the cup is clamped by the
+// spring through DEM contacts in the clearing zone (the moving spoon rests on it, not on the
+// groove: its opening is the seed's thickness less the closed gap, and the seed carries preload +
+// stiffness x opening) and is in the pocket at the read-out. A second such sphere stacked over it,
+// clear of the spoon's top edge, is not held and falls back.
+// The flat finger closed on the cup's major axis (the one-sphere geometry, and before this the
+// clumps' too) leaves 3.6 mm at the cup's deepest point: it rests on its groove and never touches
+// the thin seed.
+TEST(FingerSpoonGeometry, DemMovingSpoonClampsASeedThinnerThanTheCupDepth) {
+    // The geometry clump seeds get (5 spheres: the mixture's fewest); the crescent between the
+    // spoons is the 6 mm filling opening plus the closed gap, at the ends as in the middle.
+    auto built = meters::build_finger_spoon_geometry(
+        default_scene(), meters::GeometryOptions{.spheres_per_seed = 5});
+    ASSERT_TRUE(built.ok()) << built.error().message;
+    const meters::MeterGeometry& g = built.value();
+    const double mm = 1e-3;
+    EXPECT_DOUBLE_EQ(dimension(g, "finger_face_follows_cup"), 1.0);
+    const double closed_gap = dimension(g, "finger_closed_gap_mm") * mm;
+    EXPECT_NEAR(closed_gap, 0.3 * mm, 1e-15);
+    EXPECT_NEAR(dimension(g, "filling_slot_end_mm"), 6.3, 1e-9);
+    EXPECT_NEAR(dimension(g, "filling_slot_centre_mm"), 6.3, 1e-9);
+    EXPECT_GT(g.parts[1].mesh.triangle_count(), 2u); // not the flat finger's quad
+    EXPECT_DOUBLE_EQ(dimension(build(default_scene()), "finger_face_follows_cup"), 0.0);
+    const std::size_t k = 13; // 35 deg into the filling zone, moving spoon 6 mm open
+    const auto& pocket = g.pockets[k];
+    const double phase0 = pocket.phase0_rad - g.fill_start_rad;
+    const double radius = 1.5 * mm;
+    auto one = one_spoon(g, k, radius, true);
+    ASSERT_TRUE(one.ok()) << one.error().message;
+    dem::Simulation& sim = one->sim;
+    const auto& sp = *g.parts[1 + k].spring;
+    const double omega = g.rotor.omega_rad_s;
+    // The seeds go in as the groove lets the moving spoon close (84 deg: 3.3 mm open, the end of
+    // the filling zone's ramp): an empty spoon pair has no seed mass around it to keep a seed
+    // this thin in the crescent while it stands 6 mm open.
+    const double put_deg = 84.0;
+    ASSERT_GT(sp.cam.displacement_m(put_deg * kDeg), 2.0 * radius + 0.2 * mm);
+    ASSERT_LT(sp.cam.displacement_m(put_deg * kDeg), 4.0 * mm);
+    auto put = sim.run_for((put_deg * kDeg - phase0) / omega);
+    ASSERT_TRUE(put.ok()) << put.error().message;
+    const auto pose = g.parts[g.rotor_part].motion.pose(sim.time_s());
+    const Eigen::Vector3d v = pose.rotation * sp.direction;
+    const Eigen::Vector3d ellipse_centre =
+        pose.apply(pocket.centre_m) + 4.0 * 3.6 * mm / (3.0 * kPi) * v;
+    Eigen::Vector3d at = ellipse_centre + (radius - 3.6 * mm + 0.05 * mm) * v;
+    at.y() = radius + 0.05 * mm;
+    const Eigen::Vector3d carried = omega * Eigen::Vector3d::UnitY().cross(at);
+    auto thin = sim.add_sphere({radius, one->seed_material, at, carried, Eigen::Vector3d::Zero()});
+    // A second one over it, clear of the spoon's top edge.
+    Eigen::Vector3d over = at;
+    over.y() = dimension(g, "spoon_height_mm") * mm + radius + 0.1 * mm;
+    auto rider =
+        sim.add_sphere({radius, one->seed_material, over, carried, Eigen::Vector3d::Zero()});
+    ASSERT_TRUE(thin.ok() && rider.ok());
+
+    const auto off_pocket = [&](dem::BodyId id) {
+        const Eigen::Vector3d c =
+            g.parts[g.rotor_part].motion.pose(sim.time_s()).apply(pocket.centre_m);
+        Eigen::Vector3d d = sim.position(id) - c;
+        d.y() = 0.0;
+        return d.norm();
+    };
+    for (double deg : {120.0, 200.0}) { // clearing; 5 deg before the read-out
+        auto run = sim.run_for((deg * kDeg - phase0) / omega - sim.time_s());
+        ASSERT_TRUE(run.ok()) << run.error().message;
+        ASSERT_TRUE(sim.alive(*thin)) << "lost at " << deg << " deg";
+        const double opening = sim.wall_opening_m(one->finger);
+        const double force = opening_force(sim, one->finger, g.parts[1 + k], sim.time_s());
+        std::printf("phase %5.1f deg: thin seed %.2f mm off the pocket, moving spoon open %.3f mm, "
+                    "contact force %.4f N (spring %.4f N); rider %s\n",
+                    deg, off_pocket(*thin) / mm, opening / mm, force,
+                    sp.preload_n + sp.stiffness_n_m * opening,
+                    sim.alive(*rider) ? "alive" : "gone");
+        EXPECT_LT(off_pocket(*thin), pocket.capture_radius_m) << deg;
+        EXPECT_NEAR(sp.cam.displacement_m(deg * kDeg), 0.0, 1e-12);
+        EXPECT_NEAR(opening, 2.0 * radius - closed_gap, 0.3 * mm) << deg;
+        EXPECT_NEAR(force, sp.preload_n + sp.stiffness_n_m * opening, 0.05 * sp.preload_n) << deg;
+    }
+    EXPECT_TRUE(!sim.alive(*rider) || off_pocket(*rider) > 2.0 * pocket.capture_radius_m)
+        << "the seed on the moving spoon's back rode to the read-out " << off_pocket(*rider) / mm
         << " mm off the pocket";
 }
 

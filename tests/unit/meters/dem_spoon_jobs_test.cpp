@@ -165,6 +165,9 @@ TEST(DemSpoonJobs, NarrowArcArmOneSphereIsRefusedNamingTheOpeningAndTheRemedy) {
 // released + 3 removed and 9 counted read-outs (4 empty, 4 single, 1 multiple). A crushed seed is
 // a contact the level cannot resolve (probably a thin clump pinched between the closing flat
 // finger and the spoon), not a result; enable the test once the fine clamp resolves every contact.
+// Since that run the clumps' moving spoon has a face that follows the cup (0.3 mm closed gap, so a
+// thin clump is clamped across the crescent instead of rattling under a flat finger 3.6 mm off
+// the cup's bottom); the job has not been run again with it.
 TEST(DemSpoonJobs, DISABLED_FineClumpsConserveSeedsAndRelease) {
     omp_set_num_threads(2);
     auto out = run(job("dem_fine", 10));

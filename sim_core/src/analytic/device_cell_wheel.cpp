@@ -173,7 +173,7 @@ void device_not_modelled(NotModelledList& l, const CellWheelParams& p, const Dev
     seed_mass_not_modelled(l, p.seeds, d.seeds);
 }
 
-void device_assumptions(Assumptions& a, const CellWheelParams& p) {
+void device_assumptions(Assumptions& a, const CellWheelParams& p, const DeviceScene&) {
     const CellWheelFillModel& f = p.fill;
     a.add("/scene/fill/fill_angle_deg", f.fill_angle_deg,
           "not printed: our reading of the hopper opening");

@@ -172,7 +172,7 @@ void device_not_modelled(NotModelledList& l, const FingerSpoonParams& p, const D
           width_changed);
 }
 
-void device_assumptions(Assumptions& a, const FingerSpoonParams& p) {
+void device_assumptions(Assumptions& a, const FingerSpoonParams& p, const DeviceScene&) {
     const FingerSpoonFillModel& f = p.fill;
     const ClampingParams& c = p.clamping;
     a.add("/scene/fill/capture_rate_1_s", f.capture_rate_1_s,
@@ -183,6 +183,9 @@ void device_assumptions(Assumptions& a, const FingerSpoonParams& p) {
     a.add("/scene/fill/extra_base", f.extra_base, "calibrated with capture_rate_1_s");
     a.add("/scene/fill/room_gain", f.room_gain, "not printed");
     a.add("/scene/fill/gap_gain", f.gap_gain, "not printed");
+    a.add("/scene/fill/gap_ref_mm", f.gap_ref_mm,
+          "our reading: the default groove's filling-dwell opening at the optimum 12 mm, where "
+          "the extra-seed rate is extra_base");
     a.add("/scene/fill/unstable_loss", f.unstable_loss, "not printed");
     a.add("/scene/clamping/spring_force_n", c.spring_force_n, "not printed");
     a.add("/scene/clamping/friction_coefficient", c.friction_coefficient,

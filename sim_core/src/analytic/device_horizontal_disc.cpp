@@ -101,7 +101,7 @@ void device_not_modelled(NotModelledList& l, const HorizontalDiscParams& p,
     seed_mass_not_modelled(l, p.seeds, d.seeds);
 }
 
-void device_assumptions(Assumptions& a, const HorizontalDiscParams& p) {
+void device_assumptions(Assumptions& a, const HorizontalDiscParams& p, const DeviceScene& scene) {
     const HorizontalDiscGeometry& g = p.geometry;
     const HorizontalDiscFillModel& f = p.fill;
     a.add("/scene/geometry/cell_radius_mm", g.cell_radius_mm, "not printed: a common maize disc");
@@ -109,6 +109,11 @@ void device_assumptions(Assumptions& a, const HorizontalDiscParams& p) {
           "not printed: holds the largest seeds (mean + 2 sd) with a little play");
     a.add("/scene/geometry/fill_zone_deg", g.fill_zone_deg,
           "not printed: the arc under the seed mass");
+    // Where the zone lies sets which cells cross it under a boost (at a steady speed it is
+    // listed as not modelled instead).
+    if (scene.compensation.mode == CompensationMode::self)
+        a.add("/scene/geometry/fill_zone_centre_pitches", g.fill_zone_centre_pitches,
+              "not printed: the seed mass half a turn upstream of the outlet");
     a.add("/scene/fill/entry_efficiency", f.entry_efficiency,
           "not printed: seed layer packing 0.6 x one orientation in three that fits the cell");
     a.add("/scene/fill/speed_exponent", f.speed_exponent, "our reading");

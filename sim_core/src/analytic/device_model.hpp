@@ -144,7 +144,7 @@ bool fill_zone_clear_of_boost(double centre_pitches, double zone_deg, int cells)
     std::unique_ptr<const DeviceFill> make_fill(const params& p);                                  \
     void device_kinematics(KinematicsBuilder& b, const params& p);                                 \
     void device_not_modelled(NotModelledList& l, const params& p, const DeviceScene& scene);       \
-    void device_assumptions(Assumptions& a, const params& p);                                      \
+    void device_assumptions(Assumptions& a, const params& p, const DeviceScene& scene);            \
     void check_device(Checker& c, const params& p, const DeviceScene& scene);                      \
     /* self-compensation's boost cells have left the fill zone */                                  \
     bool boost_clear_of_fill(const params& p);

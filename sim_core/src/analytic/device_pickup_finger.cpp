@@ -155,7 +155,7 @@ void device_not_modelled(NotModelledList& l, const PickupFingerParams& p, const 
     seed_mass_not_modelled(l, p.seeds, d.seeds);
 }
 
-void device_assumptions(Assumptions& a, const PickupFingerParams& p) {
+void device_assumptions(Assumptions& a, const PickupFingerParams& p, const DeviceScene&) {
     const PickupFingerFillModel& f = p.fill;
     a.add("/scene/fill/fill_angle_deg", f.fill_angle_deg, "not printed: our reading");
     a.add("/scene/fill/capture_rate_1_s", f.capture_rate_1_s,

@@ -85,7 +85,7 @@ std::vector<NotModelled> analytic_not_modelled(const DeviceScene& scene) {
 
 std::vector<Assumption> analytic_assumptions(const DeviceScene& scene) {
     device_model::Assumptions a;
-    visit_params(scene, [&a](const auto& p) { device_model::device_assumptions(a, p); });
+    visit_params(scene, [&](const auto& p) { device_model::device_assumptions(a, p, scene); });
     a.compensation(scene.compensation);
     return a.take();
 }

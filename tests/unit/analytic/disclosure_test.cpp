@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -274,4 +275,51 @@ TEST(Assumptions, NameTheKnobsWithTheValuesUsed) {
             EXPECT_NO_THROW(json::parse(job(s)).at(json::json_pointer(name))) << name;
         }
     }
+}
+
+// Every knob of a device's fill block (scene.schema.json) is unpublished except the study's own
+// optima, so each must be named as an assumption with its value; the disc's fill-zone position
+// drives the answer only under self-compensation and is an assumption exactly then. Before, the
+// spoon's gap_ref_mm and the disc's fill_zone_centre_pitches drove results unnamed.
+TEST(Assumptions, EveryUnpublishedFillKnobIsNamed) {
+    std::ifstream in(std::string(SOWSIM_SOURCE_DIR) + "/schemas/scene.schema.json");
+    const json schema = json::parse(in);
+    // Published in spec/devices.md §1: the hull height optimum, the seed-layer optimum and the
+    // brush speed ratio the brush share refers to.
+    const std::set<std::string> published = {"xi_optimum", "layer_optimum_mm", "brush_ratio_ref"};
+    auto named = [](const json& scene) {
+        auto spec = scene::parse_job_document(job(scene));
+        EXPECT_TRUE(spec.ok()) << (spec.ok() ? "" : spec.error().message);
+        std::set<std::string> names;
+        if (!spec.ok())
+            return names;
+        runner::NullControl control;
+        auto out = runner::run_job(*spec, control);
+        EXPECT_TRUE(out.ok());
+        if (out.ok())
+            for (const auto& a : out->assumptions)
+                names.insert(a.name);
+        return names;
+    };
+    for (const std::string_view name : k_device_names) {
+        const std::string device(name);
+        json s = full_scene(device);
+        if (device == "horizontal_disc")
+            s["compensation"] = {{"mode", "self"}};
+        const std::set<std::string> names = named(s);
+        const json& fill = schema.at("$defs").at(device).at("properties").at("fill");
+        int knobs = 0;
+        for (const auto& [field, _] : fill.at("properties").items()) {
+            if (published.count(field))
+                continue;
+            ++knobs;
+            EXPECT_TRUE(names.count("/scene/fill/" + field)) << device << " fill/" << field;
+        }
+        EXPECT_GE(knobs, 3) << device;
+    }
+    const std::string position = "/scene/geometry/fill_zone_centre_pitches";
+    json self = full_scene("horizontal_disc");
+    self["compensation"] = {{"mode", "self"}};
+    EXPECT_TRUE(named(self).count(position));
+    EXPECT_FALSE(named(full_scene("horizontal_disc")).count(position));
 }

@@ -130,7 +130,8 @@ const TradePage = (() => {
           const per = l.per_index[index] || {};
           card.innerHTML = `<h4>${Fmt.esc(l.setting)} at ${Fmt.esc(l.level)}: ${Fmt.state(l.verdict)}</h4>
             <p class="muted">${Fmt.esc(index)}: ${Fmt.esc(per.verdict || "")}${per.converged_from !== null && per.converged_from !== undefined
-              ? ` from ${Fmt.esc(per.converged_from)}` : ""}${l.not_converged.length ? ` · still moving: ${Fmt.esc(l.not_converged.join(", "))}` : ""}</p>
+              ? ` from ${Fmt.esc(per.converged_from)}` : ""}${l.not_converged.length ? ` · still moving: ${Fmt.esc(l.not_converged.join(", "))}` : ""}${(l.inconclusive || []).length
+              ? ` · intervals wider than ±${Fmt.esc(Fmt.num((a.convergence || {}).margin))}: ${Fmt.esc(l.inconclusive.join(", "))}` : ""}</p>
             ${l.note ? `<p class="muted ladder-note">${Fmt.esc(l.note)}</p>` : ""}`;
           card.appendChild(convergencePlot(a, l, index));
           holder.appendChild(card);

@@ -2,18 +2,27 @@
 // against the reference rung, the cost; the Pareto front of error against cost per index; a
 // convergence verdict per ladder.
 //
-// Intervals. With two or more replicates the result's metric_stats interval is used (Student t
-// over the replicate means). A single replicate has no spread between replicates, so for the
-// spacing indices the interval comes from the spacings themselves: the Wilson score interval of
-// a proportion (Wilson 1927) for qualified/multiple/miss/skip shares of the spacings, and the
-// normal-theory standard error of a standard deviation, s / sqrt(2 (m - 1)), for precision and
-// CV (their relative error; the CV's mean term adds CV^2, McKay 1932). Fill shares have no count
-// in the result, so a single-replicate fill rate has no interval ("none") and its verdict is
-// undetermined. Each interval states its method.
+// Intervals. A share (qualified/multiple/miss/skip of the spacings, single/missing/multiple of
+// the cells) is a proportion: its interval is the Wilson score interval of the counts pooled over
+// the replicates (the result's per-replicate shares times their spacings or counted cells),
+// widened by the replicates' overdispersion (metrics::pooled_proportion), so it stays inside
+// [0, 100 %] and does not explode on two replicates as Student t does (t(0.975, 1) = 12.7 gave
+// +-60-90 points). A result without per-replicate counts falls back to the replicates'
+// Student-t interval clipped to [0, 100] (said in the method), or on one replicate to the Wilson
+// interval of the spacings. Precision and CV: Student t over the replicates, clipped at 0; on one
+// replicate the normal-theory standard error of a standard deviation, s / sqrt(2 (m - 1)) (the
+// CV's mean term adds CV^2, McKay 1932). Each interval states its method.
 //
-// Errors against the reference: e = x - x_ref with half width sqrt(h^2 + h_ref^2). The rungs
-// share the base seed (common random numbers), which correlates them positively, so this half
-// width is an upper bound of the independent-draw one.
+// Errors against the reference: e = x - x_ref with Newcombe's square-and-add bounds (Newcombe
+// 1998, method 10): low = e - hypot(x - x_low, x_ref_high - x_ref), high = e + hypot(x_high - x,
+// x_ref - x_ref_low); for symmetric intervals the half width is hypot(h, h_ref). The rungs share
+// the base seed (common random numbers), which correlates them positively, so these bounds are
+// wider than the independent-draw ones.
+//
+// Convergence: a ladder index has converged when the difference between its two finest rungs
+// lies, interval and all, inside +-convergence_margin (an equivalence test); it has not when the
+// interval excludes zero; otherwise it is inconclusive: the intervals are wider than the effect
+// the margin asks to resolve, and more replicates or spacings are needed.
 #include "api/trade_studies.hpp"
 
 #include <algorithm>
@@ -23,24 +32,32 @@
 #include <limits>
 #include <optional>
 
+#include "sowsim/metrics/proportion.hpp"
+
 namespace sowsim::api {
 namespace {
 
 constexpr double kZ95 = 1.959963984540054;
+// Percentage points. Resolving even this needs ~500 spacings per rung for a share near 80 %
+// (two Wilson half widths of ~3.5 points each); a finer default would leave every ladder this
+// machine can afford inconclusive. Stated in every analysis; a request's convergence_margin
+// replaces it.
+constexpr double kDefaultConvergenceMargin = 5.0;
 
 struct Interval {
     double mean = 0.0;
     std::optional<double> half; // none: no interval; else the wider side of [low, high]
     double low = 0.0, high = 0.0;
     std::string method;
-    std::int64_t n = 0; // replicates, or the count the interval was built on
+    std::int64_t n = 0;                   // replicates, or the count the interval was built on
+    std::optional<double> overdispersion; // pooled counts only
 };
 
-Interval symmetric(Interval iv) {
-    if (iv.half) {
-        iv.low = iv.mean - *iv.half;
-        iv.high = iv.mean + *iv.half;
-    }
+// Bounds [low, high] around mean given; half is the wider side (what a single number can say).
+Interval bounded(Interval iv, double low, double high) {
+    iv.low = low;
+    iv.high = high;
+    iv.half = std::max(iv.mean - low, high - iv.mean);
     return iv;
 }
 
@@ -59,13 +76,44 @@ bool is_spacing_share(const std::string& name) {
            name == "skip_single_pct" || name == "skip_double_pct" || name == "skip_triple_pct";
 }
 
-// Wilson score interval of a share p (in %) of n draws: returns (centre, half width) in %.
-std::pair<double, double> wilson_pct(double p_pct, double n) {
-    const double p = p_pct / 100.0, z2 = kZ95 * kZ95;
-    const double denom = 1.0 + z2 / n;
-    const double centre = (p + z2 / (2.0 * n)) / denom;
-    const double half = kZ95 / denom * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
-    return {100.0 * centre, 100.0 * half};
+bool is_fill_share(const std::string& name) {
+    return name == "single_fill_pct" || name == "missing_fill_pct" || name == "multiple_fill_pct";
+}
+
+// The per-replicate array of a metric_stats entry or of a result member; empty when absent.
+std::vector<std::optional<double>> per_replicate(const json& holder, const char* key) {
+    std::vector<std::optional<double>> out;
+    if (!holder.is_object() || !holder.contains(key) || !holder[key].is_array())
+        return out;
+    for (const auto& v : holder[key])
+        out.push_back(v.is_number() && std::isfinite(v.get<double>())
+                          ? std::optional<double>(v.get<double>())
+                          : std::nullopt);
+    return out;
+}
+
+// A share's events and trials per replicate, from its per-replicate shares and the trials each
+// replicate had (spacings for spacing shares, counted cells for fill shares).
+std::optional<metrics::ProportionInterval> pooled_share(const json& result, const json& stat,
+                                                        const std::string& name) {
+    const auto shares = per_replicate(stat, "per_replicate");
+    std::vector<std::optional<double>> trials;
+    if (is_spacing_share(name) && result.contains("sample"))
+        trials = per_replicate(result["sample"], "spacings_per_replicate");
+    else if (is_fill_share(name) && result["metric_stats"].contains("fill_cells_counted"))
+        trials = per_replicate(result["metric_stats"]["fill_cells_counted"], "per_replicate");
+    if (shares.empty() || shares.size() != trials.size())
+        return std::nullopt;
+    std::vector<double> k, n;
+    for (std::size_t r = 0; r < shares.size(); ++r)
+        if (shares[r] && trials[r] && *trials[r] > 0.0) {
+            // The share was computed from whole counts: recover them.
+            k.push_back(std::round(*shares[r] / 100.0 * *trials[r]));
+            n.push_back(*trials[r]);
+        }
+    if (n.empty())
+        return std::nullopt;
+    return metrics::pooled_proportion(k, n);
 }
 
 std::optional<Interval> index_interval(const json& result, const std::string& name) {
@@ -79,25 +127,36 @@ std::optional<Interval> index_interval(const json& result, const std::string& na
     Interval out;
     out.mean = *mean;
     out.n = stat.value("n", std::int64_t{0});
+    const bool is_share = is_spacing_share(name) || is_fill_share(name);
+    if (is_share) {
+        if (const auto p = pooled_share(result, stat, name)) {
+            // The pooled share is the count-weighted mean: the interval is around it.
+            out.mean = 100.0 * p->p;
+            out.method = "wilson_pooled_counts";
+            out.n = static_cast<std::int64_t>(std::llround(p->n));
+            out.overdispersion = p->overdispersion;
+            return bounded(out, 100.0 * p->low, 100.0 * p->high);
+        }
+    }
     const auto lo = number_at(stat, "ci95_low"), hi = number_at(stat, "ci95_high");
     if (out.n >= 2 && lo && hi) {
-        out.method = "student_t_replicates";
-        out.half = 0.5 * (*hi - *lo);
-        return symmetric(out);
+        // Shares lie in [0, 100], the spread indices are >= 0: a t-interval past either end
+        // claims values no run can give.
+        const double floor = 0.0,
+                     ceiling = is_share ? 100.0 : std::numeric_limits<double>::infinity();
+        const bool clipped = *lo < floor || *hi > ceiling;
+        out.method = clipped ? "student_t_replicates_clipped" : "student_t_replicates";
+        return bounded(out, std::clamp(*lo, floor, out.mean), std::clamp(*hi, out.mean, ceiling));
     }
     const double spacings = result.contains("sample")
                                 ? number_at(result["sample"], "spacings_total").value_or(0.0)
                                 : 0.0;
     if (is_spacing_share(name) && spacings >= 1.0) {
-        // The Wilson interval is not centred on p and stays inside [0, 100]; the errors
-        // combine its wider side.
-        const auto [centre, half] = wilson_pct(*mean, spacings);
+        const double k = std::round(*mean / 100.0 * spacings);
+        const metrics::ProportionInterval p = metrics::wilson_interval(k, spacings);
         out.method = "wilson_spacings";
-        out.low = centre - half;
-        out.high = centre + half;
-        out.half = std::max(*mean - out.low, out.high - *mean);
         out.n = static_cast<std::int64_t>(spacings);
-        return out;
+        return bounded(out, std::min(100.0 * p.low, *mean), std::max(100.0 * p.high, *mean));
     }
     if (name == "precision_iso_pct" || name == "cv_qualified_pct" || name == "cv_all_pct") {
         const double share =
@@ -110,9 +169,9 @@ std::optional<Interval> index_interval(const json& result, const std::string& na
         if (m >= 3.0) {
             const double rel = name == "precision_iso_pct" ? 0.0 : (*mean / 100.0);
             out.method = "normal_theory_sd";
-            out.half = kZ95 * *mean * std::sqrt((0.5 + rel * rel) / (m - 1.0));
+            const double half = kZ95 * *mean * std::sqrt((0.5 + rel * rel) / (m - 1.0));
             out.n = static_cast<std::int64_t>(m);
-            return symmetric(out);
+            return bounded(out, std::max(0.0, *mean - half), *mean + half);
         }
     }
     out.method = "none";
@@ -123,6 +182,8 @@ json interval_json(const std::optional<Interval>& iv) {
     if (!iv)
         return nullptr;
     json o = {{"mean", iv->mean}, {"method", iv->method}, {"n", iv->n}};
+    if (iv->overdispersion)
+        o["overdispersion"] = *iv->overdispersion;
     if (iv->half) {
         o["ci95_low"] = iv->low;
         o["ci95_high"] = iv->high;
@@ -215,9 +276,33 @@ struct RungView {
     Cost cost;
 };
 
+// x - ref with Newcombe's square-and-add bounds from each interval's own sides.
+struct Difference {
+    double value = 0.0, low = 0.0, high = 0.0;
+    double half() const { return std::max(value - low, high - value); }
+};
+
+Difference difference(const Interval& x, const Interval& ref) {
+    Difference d;
+    d.value = x.mean - ref.mean;
+    d.low = d.value - std::hypot(x.mean - x.low, ref.high - ref.mean);
+    d.high = d.value + std::hypot(x.high - x.mean, ref.mean - ref.low);
+    return d;
+}
+
 bool within(const std::optional<Interval>& a, const std::optional<Interval>& b) {
-    return a && b && a->half && b->half &&
-           std::abs(a->mean - b->mean) <= std::hypot(*a->half, *b->half);
+    if (!(a && b && a->half && b->half))
+        return false;
+    const Difference d = difference(*a, *b);
+    return d.low <= 0.0 && 0.0 <= d.high;
+}
+
+// The difference, interval and all, inside +-margin: the rungs agree to within what was asked.
+bool equivalent(const std::optional<Interval>& a, const std::optional<Interval>& b, double margin) {
+    if (!(a && b && a->half && b->half))
+        return false;
+    const Difference d = difference(*a, *b);
+    return d.low >= -margin && d.high <= margin;
 }
 
 bool determinable(const std::optional<Interval>& a) {
@@ -270,8 +355,16 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
         {"level", ref != kNone ? rungs[ref].spec.value("level", json(nullptr)) : json(nullptr)},
         {"note", ref_note.empty() ? json(nullptr) : json(ref_note)}};
     out["error_interval_method"] =
-        "half width sqrt(h^2 + h_ref^2) of the two rungs' 95 % half widths; the rungs share the "
-        "base seed, so this bounds the independent-draw interval from above";
+        "Newcombe's square-and-add bounds of the two rungs' 95 % intervals (sqrt(h^2 + h_ref^2) "
+        "for symmetric ones); the rungs share the base seed, so this bounds the independent-draw "
+        "interval from above";
+    const double margin = request.value("convergence_margin", kDefaultConvergenceMargin);
+    out["convergence"] = {
+        {"margin", margin},
+        {"margin_source", request.contains("convergence_margin") ? "request" : "default"},
+        {"rule", "converged: the two finest rungs' difference, with its 95 % interval, lies inside "
+                 "+-margin (index units); not_converged: the interval excludes zero; inconclusive: "
+                 "neither, the intervals are wider than the margin resolves"}};
 
     json table = json::array();
     for (std::size_t r = 0; r < rungs.size(); ++r) {
@@ -306,11 +399,11 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
                 ej["ci95_low"] = ej["ci95_high"] = ej["half_width"] = 0.0;
                 ej["significant"] = false;
             } else if (x->half && x_ref->half) {
-                const double h = std::hypot(*x->half, *x_ref->half);
-                ej["ci95_low"] = e - h;
-                ej["ci95_high"] = e + h;
-                ej["half_width"] = h;
-                ej["significant"] = std::abs(e) > h;
+                const Difference d = difference(*x, *x_ref);
+                ej["ci95_low"] = d.low;
+                ej["ci95_high"] = d.high;
+                ej["half_width"] = d.half();
+                ej["significant"] = d.low > 0.0 || d.high < 0.0;
             } else {
                 ej["ci95_low"] = ej["ci95_high"] = ej["half_width"] = ej["significant"] = nullptr;
             }
@@ -368,7 +461,7 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
                    {"rungs", members},
                    {"rungs_ok", ok}};
         json per = json::object();
-        std::vector<std::string> moved, unknown;
+        std::vector<std::string> moved, unknown, unresolved;
         for (std::size_t i = 0; i < names.size(); ++i) {
             json pj;
             json steps = json::array();
@@ -382,19 +475,22 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
                               {"value", rungs[ok[k]].spec.value("value", json(nullptr))}};
                     if (x && fin) {
                         s["difference_from_finest"] = x->mean - fin->mean;
-                        s["half_width"] = x->half && fin->half
-                                              ? json(std::hypot(*x->half, *fin->half))
-                                              : json(nullptr);
-                        s["within"] = x->half && fin->half ? json(within(x, fin)) : json(nullptr);
+                        const bool both = x->half && fin->half;
+                        s["half_width"] = both ? json(difference(*x, *fin).half()) : json(nullptr);
+                        s["within"] = both ? json(within(x, fin)) : json(nullptr);
+                        s["within_margin"] =
+                            both ? json(equivalent(x, fin, margin)) : json(nullptr);
                     }
                     steps.push_back(s);
                 }
                 const auto& second = views[ok[ok.size() - 2]].indices[i];
                 if (determinable(second) && determinable(fin)) {
-                    verdict = within(second, fin) ? "converged" : "not_converged";
+                    verdict = equivalent(second, fin, margin) ? "converged"
+                              : !within(second, fin)          ? "not_converged"
+                                                              : "inconclusive";
                     if (verdict == "converged") {
                         std::size_t from = ok.size() - 1;
-                        while (from > 0 && within(views[ok[from - 1]].indices[i], fin))
+                        while (from > 0 && equivalent(views[ok[from - 1]].indices[i], fin, margin))
                             --from;
                         converged_from = rungs[ok[from]].spec.value("value", json(nullptr));
                     }
@@ -407,11 +503,17 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
                 moved.push_back(names[i]);
             if (verdict == "undetermined")
                 unknown.push_back(names[i]);
+            if (verdict == "inconclusive")
+                unresolved.push_back(names[i]);
             per[names[i]] = pj;
         }
+        // One index still moving is enough to say the ladder has not converged; one that the
+        // intervals cannot resolve keeps it from reading converged.
         std::string verdict = "undetermined";
         if (!moved.empty())
             verdict = "not_converged";
+        else if (!unresolved.empty())
+            verdict = "inconclusive";
         else if (unknown.size() < names.size())
             verdict = "converged";
         lj["note"] = nullptr;
@@ -445,6 +547,7 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
         lj["verdict"] = verdict;
         lj["not_converged"] = moved;
         lj["undetermined"] = unknown;
+        lj["inconclusive"] = unresolved;
         lj["per_index"] = per;
         ladders.push_back(std::move(lj));
     }

@@ -49,7 +49,7 @@ test("trade-study page shows the Pareto plot, the trade table and the convergenc
     assert.equal(await page.locator("#ladders .ladder").count(), 1);
     assert.equal(await page.locator("#ladders .ladder circle.point").count(), 2);
     assert.match(await page.locator("#ladders .ladder h4").innerText(),
-      /time_step_fraction at dem_coarse: (converged|not_converged)/);
+      /time_step_fraction at dem_coarse: (converged|not_converged|inconclusive)/);
 
     // Another index redraws both plots.
     await page.selectOption("#trade-index", "miss_pct");

@@ -75,8 +75,9 @@ def small_disc_study_completes_with_its_trade_table():
             assert row["status"] == "ok", (row["spec"], row.get("problem"))
             q = row["indices"]["qualified_pct"]
             assert 0 <= q["mean"] <= 100, q
-            # One replicate: the qualified share's interval comes from its spacings (Wilson).
-            assert q["method"] == "wilson_spacings" and q["ci95_low"] < q["mean"] < q["ci95_high"], q
+            # A share's interval is the Wilson interval of its pooled spacing counts, inside 0..100.
+            assert q["method"] == "wilson_pooled_counts", q
+            assert 0 <= q["ci95_low"] < q["mean"] < q["ci95_high"] <= 100, q
             assert q["n"] >= SPACINGS - 1, q
             e = row["error"]["qualified_pct"]
             ref_q = rungs[1]["indices"]["qualified_pct"]["mean"]
@@ -109,7 +110,7 @@ def small_disc_study_completes_with_its_trade_table():
             assert all(a[0] <= b[0] and a[1] > b[1] for a, b in zip(on, on[1:])), (name, on)
         ladder = a["ladders"][0]
         assert ladder["setting"] == "time_step_fraction" and ladder["rungs"] == [2, 3], ladder
-        assert ladder["verdict"] in ("converged", "not_converged") and ladder["note"] is None, ladder
+        assert ladder["verdict"] in ("converged", "not_converged", "inconclusive") and ladder["note"] is None, ladder
         assert ladder["per_index"]["qualified_pct"]["verdict"] != "undetermined", ladder
         # Rung jobs are ordinary jobs, named by their level and setting.
         job = s.get("/v1/jobs/" + rungs[3]["job_id"]).json()

@@ -50,6 +50,20 @@ metrics::SummaryStats stats_of(const std::vector<double>& v) {
     return s;
 }
 
+// A share of spacings or cells lies in [0, 100] %: Student t on two or three replicates reaches
+// far past either end (t(0.975, 1) = 12.7), which claims values no run can give. The trade
+// study's analysis builds Wilson intervals on the pooled counts instead.
+void clip_share_interval(MetricSummary& m) {
+    static const char* shares[] = {"qualified_pct",   "multiple_pct",     "miss_pct",
+                                   "skip_single_pct", "skip_double_pct",  "skip_triple_pct",
+                                   "single_fill_pct", "missing_fill_pct", "multiple_fill_pct"};
+    if (std::none_of(std::begin(shares), std::end(shares),
+                     [&](const char* n) { return m.name == n; }))
+        return;
+    m.stats.ci95_low = std::clamp(m.stats.ci95_low, 0.0, 100.0);
+    m.stats.ci95_high = std::clamp(m.stats.ci95_high, 0.0, 100.0);
+}
+
 void summarise_metrics(JobOutput& out) {
     out.metrics.clear();
     std::vector<double> defined;
@@ -71,6 +85,7 @@ void summarise_metrics(JobOutput& out) {
                         defined.push_back(m.value);
                 }
         s.stats = stats_of(defined);
+        clip_share_interval(s);
     }
 }
 

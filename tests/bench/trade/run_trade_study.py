@@ -72,11 +72,13 @@ def print_table(study, indices_shown):
     print("Pareto fronts (rungs by rising cost, each closer to the reference than every cheaper one):")
     for n, front in a["pareto"].items():
         print("  %-20s %s" % (n, " -> ".join(label(a["rungs"][i]["spec"]) for i in front)))
-    print("ladders:")
+    conv = a.get("convergence") or {}
+    print("ladders (convergence margin +-%s, %s):" % (conv.get("margin"), conv.get("margin_source")))
     for l in a["ladders"]:
-        print("  %s at %s: %s%s%s" % (
+        print("  %s at %s: %s%s%s%s" % (
             l["setting"], l["level"], l["verdict"],
             "; still moving: " + ", ".join(l["not_converged"]) if l["not_converged"] else "",
+            "; inconclusive: " + ", ".join(l["inconclusive"]) if l.get("inconclusive") else "",
             "; undetermined: " + ", ".join(l["undetermined"]) if l["undetermined"] else ""))
         for n, p in l["per_index"].items():
             if p["verdict"] == "converged":

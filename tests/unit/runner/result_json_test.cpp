@@ -83,3 +83,30 @@ TEST(ResultJson, FingerSpoonCarriesTheCvReading) {
         }
     }
 }
+
+// Two replicates of six spacings: Student t with one degree of freedom (12.7 sd / sqrt 2) puts
+// the shares' intervals far past 0 and 100; the result clips them to the possible range.
+TEST(ResultJson, ShareIntervalsStayInsideZeroToHundred) {
+    json doc = json::parse(example("finger_spoon_maize"));
+    doc["replicates"] = 2;
+    doc["scene"]["sample"]["spacings_per_replicate"] = 6;
+    int past_an_end = 0;
+    for (int seed = 1; seed <= 12; ++seed) {
+        doc["seed"] = seed;
+        const auto out = run(parse(doc.dump()));
+        for (const char* name : {"qualified_pct", "multiple_pct", "miss_pct", "single_fill_pct"}) {
+            const auto* m = metric(out, name);
+            ASSERT_NE(m, nullptr) << name;
+            const double a = m->per_replicate[0], b = m->per_replicate[1];
+            const double half = 12.706205 * std::abs(a - b) / 2.0; // t sd / sqrt(2)
+            if (0.5 * (a + b) - half < 0.0 || 0.5 * (a + b) + half > 100.0)
+                ++past_an_end;
+            EXPECT_GE(m->stats.ci95_low, 0.0) << name << " seed " << seed;
+            EXPECT_LE(m->stats.ci95_high, 100.0) << name << " seed " << seed;
+            EXPECT_LE(m->stats.ci95_low, m->stats.mean) << name;
+            EXPECT_GE(m->stats.ci95_high, m->stats.mean) << name;
+        }
+    }
+    EXPECT_GT(past_an_end, 0) << "no draw put the unclipped interval past an end: the test shows "
+                                 "nothing";
+}

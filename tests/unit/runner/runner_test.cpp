@@ -1,6 +1,7 @@
 // run_job: replicates, random streams, progress, cancellation, statistics and histogram.
 #include "runner_support.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -124,13 +125,15 @@ TEST(RunJob, StatisticsOverReplicates) {
     const double sd = std::sqrt(ss / 2);
     EXPECT_NEAR(q->stats.mean, mean, 1e-12);
     EXPECT_NEAR(q->stats.sd, sd, 1e-12);
-    // 95 % interval by Student t with 2 degrees of freedom: t = 4.302653.
-    EXPECT_NEAR(q->stats.ci95_high - mean, 4.302653 * sd / std::sqrt(3.0), 1e-5);
-    EXPECT_NEAR(mean - q->stats.ci95_low, 4.302653 * sd / std::sqrt(3.0), 1e-5);
-    // The runner's cached quantile gives what metrics::summarize gives.
+    // 95 % interval by Student t with 2 degrees of freedom: t = 4.302653, clipped to the share's
+    // possible 0..100 % (here the upper end reaches past 100).
+    const double half = 4.302653 * sd / std::sqrt(3.0);
+    EXPECT_NEAR(q->stats.ci95_high, std::min(mean + half, 100.0), 1e-5);
+    EXPECT_NEAR(q->stats.ci95_low, std::max(mean - half, 0.0), 1e-5);
+    // The runner's cached quantile gives what metrics::summarize gives (before the clip).
     const auto ref = sowsim::metrics::summarize(q->per_replicate);
-    EXPECT_NEAR(q->stats.ci95_low, ref.ci95_low, 1e-9);
-    EXPECT_NEAR(q->stats.ci95_high, ref.ci95_high, 1e-9);
+    EXPECT_NEAR(q->stats.ci95_low, std::max(ref.ci95_low, 0.0), 1e-9);
+    EXPECT_NEAR(q->stats.ci95_high, std::min(ref.ci95_high, 100.0), 1e-9);
     EXPECT_NEAR(q->stats.sd, ref.sd, 1e-12);
     // A + D + M = 100 in every replicate, so also in the mean.
     EXPECT_NEAR(metric(out, "qualified_pct")->stats.mean + metric(out, "multiple_pct")->stats.mean +

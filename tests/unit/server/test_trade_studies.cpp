@@ -242,6 +242,94 @@ TEST(TradeStudyAnalysis, SingleReplicateIntervalsFromTheSpacings) {
     EXPECT_TRUE(idx["single_fill_pct"]["half_width"].is_null());
 }
 
+// Two replicates of 40 spacings as a DEM result states them: the Student-t interval over the two
+// replicate shares (t(0.975, 1) = 12.7) reaches past 0 and 100.
+json two_replicates(double q1, double q2, double fill1, double fill2, double cells) {
+    auto st = [](double a, double b) {
+        const double mean = 0.5 * (a + b), half = 12.706205 * std::abs(a - b) / 2.0;
+        return json{{"mean", mean},
+                    {"sd", std::abs(a - b) / std::sqrt(2.0)},
+                    {"ci95_low", mean - half - 60.0}, // as wide as session 6's +-60-90 points
+                    {"ci95_high", mean + half + 60.0},
+                    {"n", 2},
+                    {"per_replicate", {a, b}}};
+    };
+    return {
+        {"metric_stats",
+         {{"qualified_pct", st(q1, q2)},
+          {"single_fill_pct", st(fill1, fill2)},
+          {"fill_cells_counted", {{"mean", cells}, {"n", 2}, {"per_replicate", {cells, cells}}}}}},
+        {"sample", {{"spacings_per_replicate", {40, 40}}, {"spacings_total", 80}}},
+        {"level_settings", {{"cpu_s", 20.0}}},
+        {"timing", {{"wall_s", 30.0}}}};
+}
+
+TEST(TradeStudyAnalysis, ShareIntervalsFromPooledCountsStayInsideZeroToHundred) {
+    json req = analysis_request();
+    req["ladders"] = json::array();
+    // 30/40 and 32/40 spacings qualified; 20/36 and 21/36 cells single.
+    const json a = api::analyze_trade_study(
+        req, {rung(level("dem_fine"),
+                   two_replicates(75.0, 80.0, 100.0 * 20 / 36, 100.0 * 21 / 36, 36))});
+    const json& q = a["rungs"][0]["indices"]["qualified_pct"];
+    // Wilson of 62 of 80 (X^2 = 0.29 on 1 df: no overdispersion): [67.213, 85.267] %.
+    EXPECT_EQ(q["method"], "wilson_pooled_counts");
+    EXPECT_EQ(q["n"], 80);
+    EXPECT_DOUBLE_EQ(q["overdispersion"].get<double>(), 1.0);
+    EXPECT_NEAR(q["ci95_low"].get<double>(), 67.2132, 1e-3);
+    EXPECT_NEAR(q["ci95_high"].get<double>(), 85.2668, 1e-3);
+    // Fill shares now have their counts: 41 of 72 cells, [45.443, 67.742] %.
+    const json& f = a["rungs"][0]["indices"]["single_fill_pct"];
+    EXPECT_EQ(f["method"], "wilson_pooled_counts");
+    EXPECT_NEAR(f["mean"].get<double>(), 100.0 * 41 / 72, 1e-9);
+    EXPECT_NEAR(f["ci95_low"].get<double>(), 45.4433, 1e-3);
+    EXPECT_NEAR(f["ci95_high"].get<double>(), 67.7421, 1e-3);
+    for (const char* n : {"qualified_pct", "single_fill_pct"}) {
+        const json& iv = a["rungs"][0]["indices"][n];
+        EXPECT_GE(iv["ci95_low"].get<double>(), 0.0) << n;
+        EXPECT_LE(iv["ci95_high"].get<double>(), 100.0) << n;
+    }
+    // Without per-replicate counts the t-interval is clipped to [0, 100] and says so.
+    json bare = two_replicates(75.0, 80.0, 50.0, 60.0, 36);
+    bare["sample"].erase("spacings_per_replicate");
+    bare["metric_stats"].erase("fill_cells_counted");
+    const json b = api::analyze_trade_study(req, {rung(level("dem_fine"), bare)});
+    const json& qb = b["rungs"][0]["indices"]["qualified_pct"];
+    EXPECT_EQ(qb["method"], "student_t_replicates_clipped");
+    EXPECT_DOUBLE_EQ(qb["ci95_low"].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(qb["ci95_high"].get<double>(), 100.0);
+}
+
+TEST(TradeStudyAnalysis, LadderWithIntervalsWiderThanTheMarginIsInconclusive) {
+    json req = analysis_request();
+    req["ladders"] = {{{"setting", "shear_modulus_scale"}, {"values", {0.05, 0.1}}}};
+    req["indices"] = {"qualified_pct"};
+    auto at = [](double q1, double q2) { return two_replicates(q1, q2, 50, 50, 36); };
+    const std::vector<api::TradeRungOutcome> same = {
+        rung(level("dem_fine"), at(75, 80)),
+        rung(step(0, "shear_modulus_scale", 0.05, 0), at(75, 80)),
+        rung(step(0, "shear_modulus_scale", 0.1, 1), at(80, 75))};
+    // Equal shares, 62 of 80 each: the difference is 0 +- 12.89 points (Newcombe), wider than the
+    // default 5-point margin: nothing is shown either way.
+    json a = api::analyze_trade_study(req, same);
+    const json& per = a["ladders"][0]["per_index"]["qualified_pct"];
+    EXPECT_EQ(per["verdict"], "inconclusive");
+    EXPECT_NEAR(per["against_finest"][0]["half_width"].get<double>(), 12.8896, 1e-3);
+    EXPECT_EQ(a["ladders"][0]["verdict"], "inconclusive");
+    EXPECT_EQ(a["ladders"][0]["inconclusive"], json({"qualified_pct"}));
+    EXPECT_DOUBLE_EQ(a["convergence"]["margin"].get<double>(), 5.0);
+    // A margin the intervals can resolve (15 points > 12.89) makes the same rungs converged.
+    req["convergence_margin"] = 15.0;
+    a = api::analyze_trade_study(req, same);
+    EXPECT_EQ(a["ladders"][0]["verdict"], "converged");
+    EXPECT_EQ(a["convergence"]["margin_source"], "request");
+    // A move larger than the interval (62/80 against 32/80) has not converged at any margin.
+    std::vector<api::TradeRungOutcome> moved = same;
+    moved[1] = rung(step(0, "shear_modulus_scale", 0.05, 0), at(40, 40));
+    a = api::analyze_trade_study(req, moved);
+    EXPECT_EQ(a["ladders"][0]["verdict"], "not_converged");
+}
+
 TEST(TradeStudyAnalysis, TimeStepLadderThatNeverChangedDtIsUndetermined) {
     json req = analysis_request();
     req["ladders"] = {{{"setting", "time_step_fraction"}, {"values", {0.35, 0.25}}}};

@@ -21,6 +21,23 @@ inline D3 d3(const Eigen::Vector3d& v) {
     return {v.x(), v.y(), v.z()};
 }
 
+// Where a thread's contact forces go. With one thread they are summed straight into the element
+// arrays (zeroed by the first half kick), so the step needs no reduction pass: the sums are the
+// same additions in the same order, starting from +0 as the buffers do.
+struct ForceSink {
+    double *fx, *fy, *fz, *tx, *ty, *tz, *pk;
+};
+inline ForceSink force_sink(Simulation::Impl& im, int tid) {
+    if (im.nthreads == 1) {
+        Elements& e = im.el;
+        return {e.fx.data(), e.fy.data(), e.fz.data(),     e.tx.data(),
+                e.ty.data(), e.tz.data(), e.peak_f2.data()};
+    }
+    ThreadBuffers& b = im.bufs[static_cast<std::size_t>(tid)];
+    return {b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(),
+            b.ty.data(), b.tz.data(), b.pk.data()};
+}
+
 // Particle-particle forces over this thread's rows, in blocks: (1) test the neighbour entries for
 // contact and compact the touching ones, (2) evaluate them in a SIMD loop (one contact per lane,
 // gathers from the SoA arrays), (3) scatter the results to i and j in entry order.
@@ -43,13 +60,14 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     const std::uint32_t* __restrict NBR = im.nbr.data();
     const std::uint32_t* __restrict NI = im.nbr_i.data();
     double* __restrict HIST = im.hist.data();
-    double* __restrict FX = b.fx.data();
-    double* __restrict FY = b.fy.data();
-    double* __restrict FZ = b.fz.data();
-    double* __restrict TX = b.tx.data();
-    double* __restrict TY = b.ty.data();
-    double* __restrict TZ = b.tz.data();
-    double* __restrict PK = b.pk.data();
+    const ForceSink sink = force_sink(im, tid);
+    double* __restrict FX = sink.fx;
+    double* __restrict FY = sink.fy;
+    double* __restrict FZ = sink.fz;
+    double* __restrict TX = sink.tx;
+    double* __restrict TY = sink.ty;
+    double* __restrict TZ = sink.tz;
+    double* __restrict PK = sink.pk;
     const PairParams* __restrict PP = im.pair_params.data();
     const std::uint32_t nmat = static_cast<std::uint32_t>(im.materials.size());
     const RuntimeContactOptions opt = im.rt;
@@ -205,6 +223,7 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
     auto& sc = b.scratch;
     auto& sw = b.scratch_wall;
     auto& ss = b.scratch_slot;
+    const ForceSink sink = force_sink(im, tid);
 
     const std::uint32_t a0 = im.wall_range[static_cast<std::size_t>(tid)];
     const std::uint32_t a1 = im.wall_range[static_cast<std::size_t>(tid) + 1];
@@ -374,13 +393,13 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
             acc.contacts += 1;
             b.contacts += 1;
         }
-        b.fx[i] += fi.x();
-        b.fy[i] += fi.y();
-        b.fz[i] += fi.z();
-        b.tx[i] += ti.x();
-        b.ty[i] += ti.y();
-        b.tz[i] += ti.z();
-        b.pk[i] = std::max(b.pk[i], pk);
+        sink.fx[i] += fi.x();
+        sink.fy[i] += fi.y();
+        sink.fz[i] += fi.z();
+        sink.tx[i] += ti.x();
+        sink.ty[i] += ti.y();
+        sink.tz[i] += ti.z();
+        sink.pk[i] = std::max(sink.pk[i], pk);
     }
 }
 

@@ -142,6 +142,109 @@ static inline void clump_omega(Simulation::Impl& im, std::size_t c, const Eigen:
     cl.wz[c] = w.z();
 }
 
+// One axis of the first half kick and drift over [i0, i1) (Pass 0, 1, 2 = x, y, z): the squared
+// displacement is summed in d2 (an L1-resident block), and pass 2 returns its largest value over
+// the single spheres. One axis at a time keeps each loop's base pointers in registers (all three
+// at once spilled them and reloaded them from the stack every iteration). Clump components are
+// left to their clump (masked stores: another thread may be writing them). Direct: the forces are
+// read, then zeroed for the force loops to sum into (one thread, no reduction pass).
+template <bool Direct, int Pass>
+[[gnu::always_inline]] static inline double
+kick_drift_axis(double* __restrict X, double* __restrict V, double* __restrict W,
+                double* __restrict F, double* __restrict T, const double* __restrict X0,
+                const double* __restrict IM, const double* __restrict II,
+                const std::int32_t* __restrict OW, double* __restrict d2, std::size_t i0,
+                std::size_t i1, double dt, double h, double g) {
+    double d2max = 0.0;
+    // a size_t index: with a 32-bit one GCC cannot rule out wrap-around and gathers every load
+#pragma omp simd reduction(max : d2max)
+    for (std::size_t i = i0; i < i1; ++i) {
+        const double v = V[i] + h * (F[i] * IM[i] + g);
+        const double x = X[i] + dt * v;
+        const double w = W[i] + h * T[i] * II[i];
+        const double dx = x - X0[i];
+        double s = dx * dx;
+        if constexpr (Pass > 0)
+            s = d2[i - i0] + s;
+        if constexpr (Pass < 2)
+            d2[i - i0] = s;
+        if (OW[i] < 0) {
+            V[i] = v;
+            X[i] = x;
+            W[i] = w;
+            if constexpr (Pass == 2)
+                d2max = d2max < s ? s : d2max;
+        }
+        if constexpr (Direct) {
+            F[i] = 0.0;
+            T[i] = 0.0;
+        }
+    }
+    return d2max;
+}
+
+// First half kick and drift of the single spheres in [i0, i1); returns the largest squared
+// displacement since the last rebuild (summed x, y, z in that order, as before the split).
+template <bool Direct>
+static double kick_drift(detail::Elements& e, std::uint32_t i0, std::uint32_t i1, double dt,
+                         double h, double gx, double gy, double gz) {
+    constexpr std::size_t kB = 512;
+    double d2[kB];
+    double d2max = 0.0;
+    const double* IM = e.inv_mass.data();
+    const double* II = e.inv_inertia.data();
+    const std::int32_t* OW = e.owner.data();
+    for (std::size_t b = i0; b < i1; b += kB) {
+        const std::size_t be = std::min<std::size_t>(b + kB, i1);
+        kick_drift_axis<Direct, 0>(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(), e.tx.data(),
+                                   e.x0.data(), IM, II, OW, d2, b, be, dt, h, gx);
+        kick_drift_axis<Direct, 1>(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(), e.ty.data(),
+                                   e.y0.data(), IM, II, OW, d2, b, be, dt, h, gy);
+        const double m =
+            kick_drift_axis<Direct, 2>(e.z.data(), e.vz.data(), e.wz.data(), e.fz.data(),
+                                       e.tz.data(), e.z0.data(), IM, II, OW, d2, b, be, dt, h, gz);
+        d2max = d2max < m ? m : d2max;
+    }
+    return d2max;
+}
+
+// One axis of the second half kick over [i0, i1); returns the sum of the single spheres' v, w
+// and x on that axis (finite iff every value is: the non-finite screen, so the order of the sum
+// does not matter). One axis at a time for the same reason as kick_drift_axis.
+[[gnu::always_inline]] static inline double
+second_kick_axis(const double* __restrict X, double* __restrict V, double* __restrict W,
+                 const double* __restrict F, const double* __restrict T,
+                 const double* __restrict IM, const double* __restrict II,
+                 const std::int32_t* __restrict OW, std::size_t i0, std::size_t i1, double h,
+                 double g) {
+    double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
+    for (std::size_t i = i0; i < i1; ++i) {
+        const double v = V[i] + h * (F[i] * IM[i] + g);
+        const double w = W[i] + h * T[i] * II[i];
+        if (OW[i] < 0) {
+            V[i] = v;
+            W[i] = w;
+            sum += v + w + X[i];
+        }
+    }
+    return sum;
+}
+
+// Second half kick of the single spheres in [i0, i1); returns the sum of their state.
+static double second_kick(detail::Elements& e, std::uint32_t i0, std::uint32_t i1, double h,
+                          double gx, double gy, double gz) {
+    const double* IM = e.inv_mass.data();
+    const double* II = e.inv_inertia.data();
+    const std::int32_t* OW = e.owner.data();
+    return second_kick_axis(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(), e.tx.data(), IM, II,
+                            OW, i0, i1, h, gx) +
+           second_kick_axis(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(), e.ty.data(), IM, II,
+                            OW, i0, i1, h, gy) +
+           second_kick_axis(e.z.data(), e.vz.data(), e.wz.data(), e.fz.data(), e.tz.data(), IM, II,
+                            OW, i0, i1, h, gz);
+}
+
 template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     const double dt = config.dt_s, h = 0.5 * dt;
     const double gx = config.gravity_m_s2.x(), gy = config.gravity_m_s2.y(),
@@ -157,6 +260,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     for (const auto& r : removals)
         region_boxes.push_back(r.config.region);
     const bool any_region = !region_boxes.empty();
+    const bool direct = nthreads == 1; // forces summed into el.f* (detail::force_sink)
     Box region_union{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
     for (const Box& b : region_boxes) {
         region_union.min = region_union.min.cwiseMin(b.min);
@@ -180,26 +284,11 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             double d2max = 0.0;
             {
                 auto& e = el;
-                for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i) {
-                    if (e.owner[i] >= 0)
-                        continue;
-                    const double im_ = e.inv_mass[i], ii = e.inv_inertia[i];
-                    const double vx = e.vx[i] + h * (e.fx[i] * im_ + gx);
-                    const double vy = e.vy[i] + h * (e.fy[i] * im_ + gy);
-                    const double vz = e.vz[i] + h * (e.fz[i] * im_ + gz);
-                    e.vx[i] = vx;
-                    e.vy[i] = vy;
-                    e.vz[i] = vz;
-                    const double x = e.x[i] + dt * vx, y = e.y[i] + dt * vy, z = e.z[i] + dt * vz;
-                    e.x[i] = x;
-                    e.y[i] = y;
-                    e.z[i] = z;
-                    e.wx[i] += h * e.tx[i] * ii;
-                    e.wy[i] += h * e.ty[i] * ii;
-                    e.wz[i] += h * e.tz[i] * ii;
-                    const double dx = x - e.x0[i], dy = y - e.y0[i], dz = z - e.z0[i];
-                    d2max = std::max(d2max, dx * dx + dy * dy + dz * dz);
-                }
+                const std::uint32_t i0 = elem_range[ut], i1 = elem_range[ut + 1];
+                if (direct)
+                    d2max = kick_drift<true>(e, i0, i1, dt, h, gx, gy, gz);
+                else
+                    d2max = kick_drift<false>(e, i0, i1, dt, h, gx, gy, gz);
                 auto& c = cl;
                 for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
                     const double inv_m = 1.0 / c.mass[k];
@@ -377,21 +466,11 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 ta = Clock::now();
             {
                 auto& e = el;
-                double sum = 0.0;
-                for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i) {
-                    reduce_element(*this, i);
-                    if (e.owner[i] >= 0)
-                        continue;
-                    const double im_ = e.inv_mass[i], ii = e.inv_inertia[i];
-                    e.vx[i] += h * (e.fx[i] * im_ + gx);
-                    e.vy[i] += h * (e.fy[i] * im_ + gy);
-                    e.vz[i] += h * (e.fz[i] * im_ + gz);
-                    e.wx[i] += h * e.tx[i] * ii;
-                    e.wy[i] += h * e.ty[i] * ii;
-                    e.wz[i] += h * e.tz[i] * ii;
-                    sum += e.vx[i] + e.vy[i] + e.vz[i] + e.wx[i] + e.wy[i] + e.wz[i] + e.x[i] +
-                           e.y[i] + e.z[i];
-                }
+                const std::uint32_t i0 = elem_range[ut], i1 = elem_range[ut + 1];
+                if (!direct)
+                    for (std::uint32_t i = i0; i < i1; ++i)
+                        reduce_element(*this, i);
+                const double sum = second_kick(e, i0, i1, h, gx, gy, gz);
                 if (any_region) {
                     // a vectorised screen against the regions' bounding box, then the exact test
                     // over this thread's range only when a centre lies in it
@@ -553,6 +632,10 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
     const auto ws_key_saved = ws_key;
     const auto ws_stamp_saved = ws_stamp;
     const auto ws_patch_saved = ws_patch;
+    const bool direct = nthreads == 1;
+    if (direct)
+        for (auto* v : {&el.fx, &el.fy, &el.fz, &el.tx, &el.ty, &el.tz})
+            std::fill(v->begin(), v->end(), 0.0);
 #pragma omp parallel num_threads(nthreads)
     {
         const int tid = omp_get_thread_num();
@@ -560,8 +643,9 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
         detail::wall_forces<Rolling>(*this, tid, 0xfffffffeu);
 #pragma omp barrier
         const auto ut = static_cast<std::size_t>(tid);
-        for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
-            reduce_element(*this, i);
+        if (!direct)
+            for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
+                reduce_element(*this, i);
 #pragma omp barrier
         for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k)
             gather_clump(*this, k);

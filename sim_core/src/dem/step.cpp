@@ -245,6 +245,79 @@ static double second_kick(detail::Elements& e, std::uint32_t i0, std::uint32_t i
                             OW, i0, i1, h, gz);
 }
 
+// One axis of the second half kick of step n fused with the first half kick and drift of step
+// n + 1 (velocity Verlet kicks twice with the same force between two force evaluations): one
+// pass over the arrays instead of two, the same operations in the same order as second_kick_axis
+// then kick_drift_axis. Returns the largest squared displacement (pass 2) and adds the kicked
+// state of step n to sum (the non-finite screen).
+template <bool Direct, int Pass>
+[[gnu::always_inline]] static inline double
+kick_kick_drift_axis(double* __restrict X, double* __restrict V, double* __restrict W,
+                     double* __restrict F, double* __restrict T, const double* __restrict X0,
+                     const double* __restrict IM, const double* __restrict II,
+                     const std::int32_t* __restrict OW, double* __restrict d2, std::size_t i0,
+                     std::size_t i1, double dt, double h, double g, double& sum_out) {
+    double d2max = 0.0, sum = 0.0;
+#pragma omp simd reduction(max : d2max) reduction(+ : sum)
+    for (std::size_t i = i0; i < i1; ++i) {
+        const double a = F[i] * IM[i] + g;
+        const double v1 = V[i] + h * a;
+        const double w1 = W[i] + h * T[i] * II[i];
+        const double x1 = X[i];
+        const double v = v1 + h * a;
+        const double x = x1 + dt * v;
+        const double w = w1 + h * T[i] * II[i];
+        const double dx = x - X0[i];
+        double s = dx * dx;
+        if constexpr (Pass > 0)
+            s = d2[i - i0] + s;
+        if constexpr (Pass < 2)
+            d2[i - i0] = s;
+        if (OW[i] < 0) {
+            V[i] = v;
+            X[i] = x;
+            W[i] = w;
+            sum += v1 + w1 + x1;
+            if constexpr (Pass == 2)
+                d2max = d2max < s ? s : d2max;
+            // a clump component's force is still to be gathered: the clump's kick zeroes it
+            if constexpr (Direct) {
+                F[i] = 0.0;
+                T[i] = 0.0;
+            }
+        }
+    }
+    sum_out += sum;
+    return d2max;
+}
+
+// second_kick then kick_drift in one pass (kick_kick_drift_axis); returns the largest squared
+// displacement after the drift, and the state sum of the kicked step in sum.
+template <bool Direct>
+static double kick_kick_drift(detail::Elements& e, std::uint32_t i0, std::uint32_t i1, double dt,
+                              double h, double gx, double gy, double gz, double& sum) {
+    constexpr std::size_t kB = 512;
+    double d2[kB];
+    double d2max = 0.0;
+    const double* IM = e.inv_mass.data();
+    const double* II = e.inv_inertia.data();
+    const std::int32_t* OW = e.owner.data();
+    for (std::size_t b = i0; b < i1; b += kB) {
+        const std::size_t be = std::min<std::size_t>(b + kB, i1);
+        kick_kick_drift_axis<Direct, 0>(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(),
+                                        e.tx.data(), e.x0.data(), IM, II, OW, d2, b, be, dt, h, gx,
+                                        sum);
+        kick_kick_drift_axis<Direct, 1>(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(),
+                                        e.ty.data(), e.y0.data(), IM, II, OW, d2, b, be, dt, h, gy,
+                                        sum);
+        const double m = kick_kick_drift_axis<Direct, 2>(e.z.data(), e.vz.data(), e.wz.data(),
+                                                         e.fz.data(), e.tz.data(), e.z0.data(), IM,
+                                                         II, OW, d2, b, be, dt, h, gz, sum);
+        d2max = d2max < m ? m : d2max;
+    }
+    return d2max;
+}
+
 template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     const double dt = config.dt_s, h = 0.5 * dt;
     const double gx = config.gravity_m_s2.x(), gy = config.gravity_m_s2.y(),
@@ -275,6 +348,8 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
         const int tid = omp_get_thread_num();
         const auto ut = static_cast<std::size_t>(tid);
         detail::ThreadBuffers& tb = bufs[ut];
+        bool drifted = false;
+        double d2max_drifted = 0.0;
         for (std::int64_t s = 0; s < nsteps; ++s) {
             const std::int64_t step_now = step + s;
             Clock::time_point ta;
@@ -285,10 +360,13 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             {
                 auto& e = el;
                 const std::uint32_t i0 = elem_range[ut], i1 = elem_range[ut + 1];
-                if (direct)
+                if (drifted) // the single spheres' part ran with the last step's second kick
+                    d2max = d2max_drifted;
+                else if (direct)
                     d2max = kick_drift<true>(e, i0, i1, dt, h, gx, gy, gz);
                 else
                     d2max = kick_drift<false>(e, i0, i1, dt, h, gx, gy, gz);
+                drifted = false;
                 auto& c = cl;
                 for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
                     const double inv_m = 1.0 / c.mass[k];
@@ -470,7 +548,17 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 if (!direct)
                     for (std::uint32_t i = i0; i < i1; ++i)
                         reduce_element(*this, i);
-                const double sum = second_kick(e, i0, i1, h, gx, gy, gz);
+                // Fused with the next step's first kick and drift when nothing reads the
+                // positions in between (removal regions do) and the chunk goes on.
+                double sum = 0.0;
+                if (!any_region && s + 1 < nsteps) {
+                    d2max_drifted = direct
+                                        ? kick_kick_drift<true>(e, i0, i1, dt, h, gx, gy, gz, sum)
+                                        : kick_kick_drift<false>(e, i0, i1, dt, h, gx, gy, gz, sum);
+                    drifted = true;
+                } else {
+                    sum = second_kick(e, i0, i1, h, gx, gy, gz);
+                }
                 if (any_region) {
                     // a vectorised screen against the regions' bounding box, then the exact test
                     // over this thread's range only when a centre lies in it
@@ -512,6 +600,11 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 auto& c = cl;
                 for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
                     gather_clump(*this, k);
+                    if (direct && drifted)
+                        for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
+                            const std::uint32_t i = c.elems[m];
+                            el.fx[i] = el.fy[i] = el.fz[i] = el.tx[i] = el.ty[i] = el.tz[i] = 0.0;
+                        }
                     const double inv_m = 1.0 / c.mass[k];
                     c.vx[k] += h * (c.fx[k] * inv_m + gx);
                     c.vy[k] += h * (c.fy[k] * inv_m + gy);

@@ -403,6 +403,38 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         return Error::at(ErrorCode::invalid_value, "/scene/geometry/brush_diameter_mm",
                          "no room to insert seeds between the upstream wall and the brush");
 
+    // The time step's impact speed (impact_speed.hpp): the cells carry their seeds down to the
+    // drop point, where a seed leaves its cell at the rim speed a few mm above the outlet, so the
+    // lowest cell does not bound a fall (the default rule charged 2R + layer, ~2.06 m/s here).
+    // Two falls end on a part: an inserted seed's, from the box top onto the floor of an empty
+    // cell under the box's end farthest from the wheel top (the lowest surface below the box),
+    // and a seed's that leaves the rim beside the cell band past the brush (on a hull top at
+    // the brush contact), which can meet a hull down to the axle's height; below it the rim
+    // turns away under the seed and the discard boxes take it out.
+    {
+        const double x_edge =
+            std::max(std::fabs(out.seed_source.min.x()), std::fabs(out.seed_source.max.x()));
+        const double r_floor = R - L.floor_depth_m;
+        const double fall_insert =
+            out.seed_source.max.z() - std::sqrt(std::max(0.0, r_floor * r_floor - x_edge * x_edge));
+        const double fall_side =
+            (R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * L.seed_sphere_max_m) *
+            std::cos(L.phi_brush_rad);
+        out.highest_free_fall_m = std::max(fall_insert, fall_side);
+        out.highest_free_fall_basis =
+            fall_insert >= fall_side
+                ? "from the insertion box top onto the floor of an empty cell under the box's "
+                  "outer end (x " +
+                      num(x_edge / mm) + " mm; longer than the " + num(fall_side / mm) +
+                      " mm of a seed leaving the rim past the brush; the cells carry their seeds "
+                      "down to the drop point)"
+                : "of a seed leaving the rim past the brush from a hull top to the axle's height "
+                  "(longer than the " +
+                      num(fall_insert / mm) +
+                      " mm from the insertion box top onto an empty cell's floor; the cells carry "
+                      "their seeds down to the drop point)";
+    }
+
     // Release: the wheel bottom; the outlet box just below it.
     out.drop_point_m = Vec3(0.0, 0.0, -R);
     out.travel_dir = Vec3::UnitX(); // the cell moves along -x at the bottom: backward

@@ -31,6 +31,11 @@ std::string describe_pair(const std::string& a, const std::string& b,
     return s;
 }
 
+// The builder's own longest fall (MeterGeometry::highest_free_fall_m) where it gives one.
+std::string fall_basis(const MeterGeometry& geometry, const std::string& default_rule) {
+    return geometry.highest_free_fall_m ? geometry.highest_free_fall_basis : default_rule;
+}
+
 } // namespace
 
 } // namespace sowsim::meters::detail
@@ -57,6 +62,8 @@ ImpactSpeed highest_impact_speed(const MeterGeometry& geometry) {
         lowest_m = std::min(lowest_m, circle_centre.z() - r * horizontal);
     }
     out.free_fall_m = std::max(geometry.seed_source.max.z() - lowest_m, 0.0);
+    if (geometry.highest_free_fall_m)
+        out.free_fall_m = std::max(*geometry.highest_free_fall_m, 0.0);
     out.rotor_tip_m_s = std::fabs(geometry.rotor.omega_rad_s) * rim_m;
     out.speed_m_s = std::sqrt(2.0 * 9.81 * out.free_fall_m) + out.rotor_tip_m_s;
     return out;
@@ -188,10 +195,13 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     rec.push_back({"impact_speed_m_s",
                    num(impact) + " (free fall " + num(1e3 * speed.free_fall_m) +
                        (release_region ? " mm from the insertion box top to the lowest point of "
-                                         "a part over the fall column (or the lowest pocket or "
-                                         "outlet plane, if lower; the belt is met in closed form)"
-                                       : " mm from the insertion box top to the lowest "
-                                         "pocket or outlet plane") +
+                                         "a part over the fall column (or " +
+                                             fall_basis(geometry, "the lowest pocket or outlet "
+                                                                  "plane, if lower") +
+                                             "; the belt is met in closed form)"
+                                       : " mm " + fall_basis(geometry, "from the insertion box top "
+                                                                       "to the lowest pocket or "
+                                                                       "outlet plane")) +
                        ", plus the rotor tip speed " + num(speed.rotor_tip_m_s) + " m/s)"});
     cfg.time_step_limits.max_impact_speed_m_s = impact;
     const dem::Material& sm = mats.material(seed_m);

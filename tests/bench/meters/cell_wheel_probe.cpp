@@ -180,6 +180,32 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : where_extra)
         std::printf(" %s %d", k.c_str(), v);
     std::printf("\n");
+    // The fastest seed the frames show where it can still strike a part (outside the outlet and
+    // the discard boxes, which take a falling seed out), against the time step's impact speed.
+    {
+        auto inside = [](const sowsim::dem::Box& b, const sowsim::meters::Vec3& p) {
+            return (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
+        };
+        double v_max = 0.0, t_max = 0.0;
+        sowsim::meters::Vec3 at = sowsim::meters::Vec3::Zero();
+        for (const auto& f : rec.frames)
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                const sowsim::meters::Vec3 p(f.x[i], f.y[i], f.z[i]);
+                bool out = inside(geo->outlet, p);
+                for (const auto& b : geo->discard_regions)
+                    out = out || inside(b, p);
+                const double v =
+                    std::sqrt(f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i] + f.vz[i] * f.vz[i]);
+                if (!out && v > v_max) {
+                    v_max = v;
+                    t_max = f.time_s;
+                    at = p;
+                }
+            }
+        std::printf("fastest seed in reach of a part: %.3f m/s at t %.3f s, (x %.1f y %.1f z %.1f) "
+                    "mm (%zu frames)\n",
+                    v_max, t_max, at.x() / mm, at.y() / mm, at.z() / mm, rec.frames.size());
+    }
     int from_pocket = 0, from_none = 0;
     for (const auto& ev : rec.events)
         if (ev.kind == sowsim::meters::SeedEventKind::released && ev.counted)
@@ -189,7 +215,7 @@ int main(int argc, char** argv) {
                 from_pocket, from_none, 100.0 * from_pocket / std::max(1, from_pocket + from_none));
     for (const auto& [k, v] : rec.settings)
         if (k.rfind("max_opening_mm_", 0) == 0 || k == "engine_timings" || k == "dt_s" ||
-            k == "dt_limited_by" || k == "steps")
+            k == "dt_limited_by" || k == "steps" || k == "impact_speed_m_s")
             std::printf("%s = %s\n", k.c_str(), v.c_str());
     return 0;
 }

@@ -7,6 +7,7 @@
 #include "sowsim/analytic/scene.hpp"
 #include "sowsim/dem/simulation.hpp"
 #include "sowsim/geometry/stl.hpp"
+#include "sowsim/meters/impact_speed.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/scene/job.hpp"
 #include "sowsim/scene/materials.hpp"
@@ -229,6 +230,52 @@ TEST(CellWheelGeometry, DiscardRegionsAreClearOfEveryPart) {
             EXPECT_GT(r_min, r_guard);
         }
         EXPECT_LT(box.max.z(), dim(g, "hopper_top_mm") * mm);
+    }
+}
+
+// The time step's impact speed: the cells carry their seeds down, so the longest free fall onto
+// a part is not to the lowest cell (2R + layer: 2.06 m/s at the example's layer) but an inserted
+// seed's onto the floor of an empty cell under the insertion box (the example's 53.92 mm layer)
+// or, under a 30 mm layer, that of a seed leaving the rim past the brush from a hull top down to
+// the axle's height. Both are measured here on the meshes, not on the layout's figures.
+TEST(CellWheelGeometry, ImpactSpeedIsTheLongestFallOntoAPartNotToTheLowestCell) {
+    for (const double layer_mm : {53.92, 30.0}) {
+        const MeterGeometry g = build(
+            [&](analytic::CellWheelParams& p) { p.operating.seed_layer_height_mm = layer_mm; });
+        const MeterPart& wheel = part(g, "wheel");
+        const double R = dim(g, "wheel_radius_mm") * mm;
+        const double half_row = 0.5 * dim(g, "row_width_mm") * mm;
+        // the cell floors' circle: the rim's vertices nearest the axle (the side faces' centres
+        // aside); the hull tops' circle: the farthest
+        double r_floor = 1e30, r_top = 0.0;
+        for (const Vec3& v : wheel.mesh.vertices()) {
+            const double r = std::hypot(v.x(), v.z());
+            if (std::fabs(v.y()) < half_row && r > 0.8 * R)
+                r_floor = std::min(r_floor, r);
+            r_top = std::max(r_top, r);
+        }
+        ASSERT_LT(r_floor, R - 1.0 * mm);
+        ASSERT_GT(r_top, R + 1.0 * mm) << "hull tops";
+        const double x_edge =
+            std::max(std::fabs(g.seed_source.min.x()), std::fabs(g.seed_source.max.x()));
+        const double fall_insert =
+            g.seed_source.max.z() - std::sqrt(r_floor * r_floor - x_edge * x_edge);
+        const double fall_side = (r_top + 0.5 * dim(g, "largest_seed_sphere_mm") * mm) *
+                                 std::cos(0.5 * dim(g, "fill_angle_deg") * pi / 180.0);
+        const ImpactSpeed speed = highest_impact_speed(g);
+        EXPECT_NEAR(speed.free_fall_m, std::max(fall_insert, fall_side), 0.05 * mm) << layer_mm;
+        if (layer_mm > 50.0)
+            EXPECT_GT(fall_insert, fall_side + 5.0 * mm) << "the insertion fall binds";
+        else
+            EXPECT_GT(fall_side, fall_insert + 5.0 * mm) << "the fall past the brush binds";
+        EXPECT_NEAR(speed.speed_m_s,
+                    std::sqrt(2.0 * 9.81 * speed.free_fall_m) + speed.rotor_tip_m_s, 1e-12);
+        // the old rule, the box top to the lowest cell, charged more than a wheel radius on top
+        double lowest_pocket = 1e30;
+        for (const Pocket& pk : g.pockets)
+            lowest_pocket = std::min(lowest_pocket, -std::hypot(pk.centre_m.x(), pk.centre_m.z()));
+        EXPECT_LT(speed.free_fall_m, g.seed_source.max.z() - lowest_pocket - R);
+        EXPECT_FALSE(g.highest_free_fall_basis.empty());
     }
 }
 

@@ -136,9 +136,11 @@ TEST(DemFall, MaximalImpactSpeedFallsToTheLowestPartNotToTheBelt) {
         const double lowest_m =
             std::min(lowest_part_m, geo.seed_source.max.z() - minimal.free_fall_m);
         EXPECT_NEAR(a.free_fall_m, geo.seed_source.max.z() - lowest_m, 1e-12) << device;
-        // The old rule (the slab in the outlet's place) charged the fall to the belt.
+        // The old rule (the slab in the outlet's place, and no builder's own longest fall)
+        // charged the fall to the belt.
         auto slab_as_outlet = geo;
         slab_as_outlet.outlet = far.value().landing_region;
+        slab_as_outlet.highest_free_fall_m.reset();
         EXPECT_GT(sowsim::meters::highest_impact_speed(slab_as_outlet).free_fall_m,
                   a.free_fall_m + 0.4)
             << device;

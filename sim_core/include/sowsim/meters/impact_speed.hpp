@@ -10,7 +10,8 @@ namespace sowsim::meters {
 struct ImpactSpeed {
     // Free fall from the top of the insertion box to the lowest point a seed still meets a part:
     // the lowest pocket on its circle, or the outlet plane where a falling seed leaves the scene
-    // if that is lower. (The whole domain height counted margins no seed falls through.)
+    // if that is lower. (The whole domain height counted margins no seed falls through.) A
+    // builder that knows its longest fall better sets MeterGeometry::highest_free_fall_m.
     double free_fall_m = 0.0;
     double rotor_tip_m_s = 0.0; // |omega| times the rotor mesh's largest radius
     double speed_m_s = 0.0;     // sqrt(2 g free_fall_m) + rotor_tip_m_s

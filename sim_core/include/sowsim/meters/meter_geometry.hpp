@@ -124,6 +124,13 @@ struct MeterGeometry {
     // faller sets the neighbour-list rebuild rate of the whole scene).
     std::vector<dem::Box> discard_regions;
 
+    // The longest free fall of a seed onto a part, where the builder knows it better than the
+    // rule of highest_impact_speed (impact_speed.hpp: from the insertion box top to the lowest
+    // pocket or the outlet plane, which charges a seed the fall to a cell that carries it down),
+    // and the words the result states it with; unset: that rule.
+    std::optional<double> highest_free_fall_m;
+    std::string highest_free_fall_basis;
+
     // Parts of the real device not built, each with the reason ("frame: carries no seed").
     std::vector<std::string> left_out;
     // Unpublished figures the builder chose that drive the answer (a spring's preload and

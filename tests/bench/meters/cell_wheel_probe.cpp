@@ -206,6 +206,113 @@ int main(int argc, char** argv) {
                     "mm (%zu frames)\n",
                     v_max, t_max, at.x() / mm, at.y() / mm, at.z() / mm, rec.frames.size());
     }
+    // What sets the neighbour rebuilds: the engine rebuilds every pair list when any sphere has
+    // moved half the skin, so the fastest seed of the scene sets the rate. Per frame the fastest
+    // seed and where it is; the rate it implies at the skin build_run chooses (a quarter of the
+    // smallest sphere radius, 0.2..2 mm) against the rebuilds the engine counted.
+    {
+        const double fe = geo->fill_end_rad * 180.0 / kPi;
+        const double pref =
+            std::atan2(geo->rotor.angle_reference_dir.x(), geo->rotor.angle_reference_dir.z());
+        std::map<std::string, std::pair<int, double>> by_place; // frames, sum of v
+        double r_min = 1e30, path_m = 0.0, t_prev = -1.0;
+        for (const auto& f : rec.frames)
+            for (double r : f.radius_m)
+                r_min = std::min(r_min, r);
+        for (const auto& f : rec.frames) {
+            double v_max = 0.0;
+            std::size_t k = 0;
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                const double v =
+                    std::sqrt(f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i] + f.vz[i] * f.vz[i]);
+                if (v > v_max) {
+                    v_max = v;
+                    k = i;
+                }
+            }
+            if (f.x.empty())
+                continue;
+            double a = std::atan2(f.x[k], f.z[k]) - pref;
+            a = std::fmod(a, 2.0 * kPi);
+            const double deg = (a < 0.0 ? a + 2.0 * kPi : a) * 180.0 / kPi;
+            const bool band = std::fabs(f.y[k]) < half_a;
+            const double over = std::hypot(f.x[k], f.z[k]) - R;
+            std::string place = deg < fe ? "hopper"
+                                : f.z[k] < 0.0
+                                    ? "below the axle"
+                                    : std::string(band ? "cell band" : "beside the band") +
+                                          (over > 4.0 * mm ? ", off the rim" : ", on the rim");
+            by_place[place].first += 1;
+            by_place[place].second += v_max;
+            if (t_prev >= 0.0)
+                path_m += v_max * (f.time_s - t_prev);
+            t_prev = f.time_s;
+        }
+        const double skin = std::clamp(0.25 * r_min, 2e-4, 2e-3);
+        std::printf("fastest seed per frame (%zu frames), by place: ", rec.frames.size());
+        for (const auto& [k, v] : by_place)
+            std::printf(" %s %d (mean %.3f m/s);", k.c_str(), v.first, v.second / v.first);
+        std::printf("\nrebuilds the fastest seed implies at skin %.3f mm: %.0f\n", skin / mm,
+                    path_m / (0.5 * skin));
+    }
+    // Where seeds were crushed (the overlap guard on a jam): the zone angle (from the fill start,
+    // as the pockets' angles), the height of the centre over the rim, the axle position, so the
+    // part (brush tips at the brush angle over the cell band, hull bands, guard) can be told.
+    const double fill_end_deg = geo->fill_end_rad * 180.0 / kPi;
+    const double readout_deg = geo->readout_rad * 180.0 / kPi;
+    std::printf("zones (deg from the fill start): brush %.1f, read-out %.1f, release %.1f\n",
+                fill_end_deg, readout_deg, geo->release_rad * 180.0 / kPi);
+    const double phi_ref =
+        std::atan2(geo->rotor.angle_reference_dir.x(), geo->rotor.angle_reference_dir.z());
+    auto zone_deg = [&](const sowsim::meters::Vec3& p) {
+        double a = std::atan2(p.x(), p.z()) - phi_ref;
+        a = std::fmod(a, 2.0 * kPi);
+        return (a < 0.0 ? a + 2.0 * kPi : a) * 180.0 / kPi;
+    };
+    for (const auto& ev : rec.events) {
+        if (ev.kind != sowsim::meters::SeedEventKind::crushed)
+            continue;
+        const auto& p = ev.position_m;
+        std::printf("crushed t %.3f body %u at zone %.1f deg, %+.2f mm over the rim, y %+.2f mm, "
+                    "|v| %.3f m/s, pocket %d\n",
+                    ev.time_s, ev.body, zone_deg(p), (std::hypot(p.x(), p.z()) - R) / mm,
+                    p.y() / mm, ev.velocity_m_s.norm(), ev.pocket);
+    }
+    // Each counted empty read-out traced back through the fill zone: the seeds within the
+    // pocket's capture radius in the frames while it passed (zone angle: count), so a cell that
+    // never filled is told from one that filled and was emptied at the brush.
+    const double omega = std::fabs(geo->rotor.omega_rad_s);
+    for (const auto& rd : rec.readings) {
+        if (!rd.counted || rd.seeds != 0)
+            continue;
+        const auto& pk = geo->pockets[static_cast<std::size_t>(rd.pocket)];
+        std::printf("empty pocket %d read at t %.3f:", rd.pocket, rd.time_s);
+        double last_deg = -1e9;
+        for (const auto& f : rec.frames) {
+            if (f.time_s < rd.time_s - geo->readout_rad / omega || f.time_s > rd.time_s)
+                continue;
+            const auto& w = f.parts.at(static_cast<std::size_t>(geo->rotor_part));
+            const sowsim::meters::Vec3 c = w.rotation * pk.centre_m + w.translation_m;
+            const double deg = zone_deg(c);
+            if (deg - last_deg < 3.0)
+                continue;
+            last_deg = deg;
+            int n = 0;
+            double deepest = -1e9;
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                const sowsim::meters::Vec3 q(f.x[i], f.y[i], f.z[i]);
+                if ((q - c).norm() <= pk.capture_radius_m) {
+                    ++n;
+                    deepest = std::max(deepest, R - std::hypot(q.x(), q.z()));
+                }
+            }
+            if (n > 0)
+                std::printf(" %.0f:%d(%.1f)", deg, n, deepest / mm);
+            else
+                std::printf(" %.0f:0", deg);
+        }
+        std::printf("\n");
+    }
     int from_pocket = 0, from_none = 0;
     for (const auto& ev : rec.events)
         if (ev.kind == sowsim::meters::SeedEventKind::released && ev.counted)

@@ -38,7 +38,19 @@ namespace {
 // 6123ef2 (1 thread, load ~4, 223 CPU s, 2.88 s simulated, 456,830 steps): it runs to the end,
 // conserves seeds (649 = 617 + 14 + 18), 14 of 14 releases from a read cell, single fill 84.2 %,
 // but 3 of 19 cells empty (95 % interval 3.4..39.6 %, above the study's 1.40 % miss) and 6 clumps
-// crushed (overlap guard; not asserted here). Enable when it passes (issue 7).
+// crushed (overlap guard; not asserted here). Where (sowsim_probe_cell_wheel dem_fine 6 20260101
+// '{}' '{"operating":{"seed_layer_height_mm":30}}', 241 CPU s, 2.38 s simulated, dt 6.89 us from
+// the 1.23 m/s fall past the brush): 3 seeds crushed at zone 49.9, 58.2 and 58.3 deg (the brush
+// contact is at 60), over the cell band, their centres -0.1..+1.5 mm over the rim, in no read
+// pocket: in a cell mouth under the bristle tips, 9 of whose first 12 bars reached their hard stop
+// (4.95 mm along the slide: back to the envelope plus the bar radius), where a bar is a rigid
+// prescribed motion. 2 of 14 read-outs empty; both cells held a seed through the hopper (pocket
+// 7 at 1.9..2.1 mm deep, seated flat is 2.3) that rose to 0.4 mm between 52 and 59 deg and was
+// gone by 63: the tips, reaching cut - clearance = 2.0 mm below the rim (a flat seed's top is
+// 0.2..0.8 mm below it), lever the kidney clump out by its top edge; one sphere (dem_coarse)
+// does not tilt. Next: the tips' hard stop as far as the tufts over them give, and their reach
+// into the mouth down to a seated seed's top (or a tip force limit), then this job again.
+// Enable when it passes (issue 7).
 #define CELL_WHEEL_JOB_TEST DISABLED_FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";

@@ -380,6 +380,13 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         kSteelDensity * ((2.0 * half_len + face_arc_m) * spoon_height * kFingerPlateThicknessM +
                          kFollowerRodAreaM2 * (r2 - 1e-3 * g.cam_base_radius_mm)) +
         kRollerMassKg;
+    // What a spoon pair carries lies within its outline as it stands open over the filling zone:
+    // the read-out counts seed centres within the farthest corner of that outline (the moving
+    // spoon's end at the filling opening) of the cup's centroid. A sphere of L / 2 missed the
+    // seeds the pair carries at its outer end, pressed against the housing by the moving spoon's
+    // end (probe, seed 7: 6 of 21 counted releases, 8.1-8.7 mm from the centroid).
+    const double capture_radius = std::hypot(
+        half_len, 1e-3 * groove.filling_opening_mm + closed_gap + 4.0 * cup_depth / (3.0 * kPi));
     // Not printed: a soft spring whose force doubles over the groove's full stroke.
     const double stiffness =
         p.clamping.spring_force_n / (1e-3 * std::max(groove.max_opening_mm, 1.0));
@@ -412,7 +419,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         pocket.index = k;
         pocket.part = 0;
         pocket.centre_m = frame.point(r2, theta, 0.5 * spoon_height);
-        pocket.capture_radius_m = half_len;
+        pocket.capture_radius_m = capture_radius;
         pocket.phase0_rad = theta;
         out.pockets.push_back(pocket);
     }
@@ -747,7 +754,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         {"finger_follower_mass_g", 1e3 * follower_mass},
         {"spring_preload_n", p.clamping.spring_force_n},
         {"spring_stiffness_n_m", stiffness},
-        {"pocket_capture_radius_mm", 1e3 * half_len},
+        {"pocket_capture_radius_mm", 1e3 * capture_radius},
         {"seed_pile_top_z_mm", 1e3 * pile_top},
         {"meter_omega_rad_s", omega},
     };

@@ -251,6 +251,62 @@ int main(int argc, char** argv) {
         for (const auto& [k, n] : held_released)
             std::printf("read-outs holding %d that released %d: %d\n", k.first, k.second, n);
     }
+    // The path of every counted release that no read-out carried: plate angle, radius and axial
+    // offset of its centre in the frames before it reached the outlet (the read-out is at
+    // readout_rad, the drop at release_rad), to see whether it rode a spoon outside the capture
+    // sphere, lay on the hub or came another way.
+    std::printf("read-out at %.1f deg, drop at %.1f deg (plate angle), spoon track %.1f..%.1f mm\n",
+                geo->readout_rad * 180.0 / kPi, geo->release_rad * 180.0 / kPi, 1e3 * r_in,
+                1e3 * r_out);
+    for (const auto& e : rec->events) {
+        if (e.kind != sowsim::meters::SeedEventKind::released || !e.counted || e.pocket >= 0)
+            continue;
+        std::printf("unattributed release t=%.3f body %u:", e.time_s, e.body);
+        for (const auto& f : rec->frames) {
+            if (f.time_s > e.time_s - 0.45 || f.time_s < e.time_s - 0.6)
+                continue;
+            for (std::size_t k = 0; k < f.body.size(); ++k)
+                if (f.body[k] == e.body) {
+                    std::printf(" [t %.2f: %.0f deg r %.0f y %.0f", f.time_s,
+                                angle_of(f.x[k], f.z[k]) * 180.0 / kPi,
+                                1e3 * std::hypot(f.x[k], f.z[k]), 1e3 * f.y[k]);
+                    if (!f.parts.empty()) {
+                        // In the nearest spoon's frame (u along the cup from its ellipse
+                        // centre, v its opening) and from its pocket's capture centre.
+                        using Vec3 = sowsim::geometry::Vec3;
+                        const auto rot =
+                            f.parts[static_cast<std::size_t>(geo->rotor_part)].rotation;
+                        const Vec3 p0 = rot.conjugate() * Vec3(f.x[k], f.y[k], f.z[k]);
+                        const auto& fg = spec->scene.analytic.finger_spoon.geometry;
+                        const double tilt = fg.spoon_tilt_deg * kPi / 180.0;
+                        const double b = 0.5e-3 * fg.clamping_width_mm;
+                        std::size_t best = 0;
+                        double best_d = 1e9;
+                        for (std::size_t q = 0; q < geo->pockets.size(); ++q) {
+                            const double d = std::abs(std::remainder(
+                                angle_of(p0.x(), p0.z()) - geo->pockets[q].phase0_rad, 2.0 * kPi));
+                            if (d < best_d) {
+                                best_d = d;
+                                best = q;
+                            }
+                        }
+                        const double th0 = geo->pockets[best].phase0_rad;
+                        const Vec3 er(-std::sin(th0), 0.0, -std::cos(th0));
+                        const Vec3 et(-std::cos(th0), 0.0, std::sin(th0));
+                        const Vec3 u = std::cos(tilt) * er + std::sin(tilt) * et;
+                        const Vec3 v = -std::sin(tilt) * er + std::cos(tilt) * et;
+                        const Vec3 c =
+                            1e-3 * fg.rotation_radius_mm * er + 4.0 * b / (3.0 * kPi) * v;
+                        const Vec3 d = p0 - c;
+                        std::printf(" pocket %zu u %.1f v %.1f from capture centre %.1f mm", best,
+                                    1e3 * d.dot(u), 1e3 * d.dot(v),
+                                    1e3 * (p0 - geo->pockets[best].centre_m).norm());
+                    }
+                    std::printf("]");
+                }
+        }
+        std::printf("\n");
+    }
     where_in_spoons(*geo, spec->scene, rec->frames);
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:
     // inside the spoon track (i), on it (t), outside it (o).

@@ -106,7 +106,10 @@ TEST(FingerSpoonGeometry, DefaultPartsPocketsAndMaterials) {
         const Eigen::Vector3d c = k.centre_m;
         EXPECT_NEAR(std::hypot(c.x(), c.z()), 0.185, 1e-12);
         EXPECT_NEAR(std::atan2(-c.x(), -c.z()), std::remainder(k.phase0_rad, 2.0 * kPi), 1e-12);
-        EXPECT_NEAR(k.capture_radius_m, 0.5 * 13.5e-3, 1e-15);
+        // The moving spoon's end at the 6 mm filling opening, from the cup's centroid (4 b / 3 pi
+        // behind the major axis).
+        EXPECT_NEAR(k.capture_radius_m, std::hypot(6.75e-3, 6e-3 + 4.0 * 3.6e-3 / (3.0 * kPi)),
+                    1e-15);
         const double to_release = std::fmod(g.release_rad - k.phase0_rad + 4.0 * kPi, 2.0 * kPi);
         EXPECT_GT(to_release, previous_time);
         previous_time = to_release;

@@ -273,11 +273,13 @@ double bay_depth_m(const std::vector<dem::ClumpSphere>& spheres) {
     return left_y + w * (right_y - left_y) - middle;
 }
 
+bool extents_ok(const std::vector<dem::ClumpSphere>& spheres, const SeedSize& s);
+
 // The clump for one set of knobs. The kidney's spine bend is solved so that the clump's bay is as
 // deep as the analytic kidney's, (2e - b0)^2 / (4e): a coarse chain of spheres needs a stronger
 // bend than the shape to show the same bay.
 std::vector<dem::ClumpSphere> shaped(const Layout& layout, const Profile& p, const Knobs& knobs,
-                                     const SeedSize& s) {
+                                     const SeedSize& s, bool bend_within_extents = false) {
     if (!(p.bend > 0.0))
         return fitted_extents(layout, p, knobs, s, 0.0);
     const double b0 = kidney_b0(s.width_m, p.bend), e = p.bend * b0;
@@ -289,7 +291,23 @@ std::vector<dem::ClumpSphere> shaped(const Layout& layout, const Profile& p, con
         const double mid = 0.5 * (lo + hi);
         (bay_depth_m(fitted_extents(layout, p, knobs, s, mid)) < bay ? lo : hi) = mid;
     }
-    return fitted_extents(layout, p, knobs, s, 0.5 * (lo + hi));
+    const double bay_bend = 0.5 * (lo + hi);
+    auto spheres = fitted_extents(layout, p, knobs, s, bay_bend);
+    if (!bend_within_extents || extents_ok(spheres, s))
+        return spheres;
+    // A draw barely wider than thick (W/T near 1) cannot hold the shape's bay: a chain of spheres
+    // T thick bent that far is wider than W, and the extents cannot close. Asked for (the second
+    // pass of fit_seed_clump), such a seed gets the strongest bend that keeps L x W x T: a
+    // shallower bay than the analytic kidney's.
+    lo = 0.0;
+    hi = bay_bend;
+    if (!extents_ok(fitted_extents(layout, p, knobs, s, lo), s))
+        return spheres;
+    for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (extents_ok(fitted_extents(layout, p, knobs, s, mid), s) ? lo : hi) = mid;
+    }
+    return fitted_extents(layout, p, knobs, s, lo);
 }
 
 double union_volume(const std::vector<dem::ClumpSphere>& spheres, int resolution) {
@@ -427,43 +445,51 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
     };
 
     // The first layout that meets the tolerances wins; the columns of pairs come first.
+    // A bent shape (the kidney) whose fits all miss its extents gets a second pass with the
+    // bend limited to what the extents allow.
     double best_full = 0.0, overfill = 0.0;
-    for (const Layout& layout : candidate_layouts(spheres, size)) {
-        if (layout.columns < 2)
-            continue;
-        auto volume_at = [&](double knob) {
-            return union_volume(shaped(layout, p, knobs_at(knob, size), size), kSearchResolution);
-        };
-        const double v_full = volume_at(0.0);
-        best_full = std::max(best_full, v_full / target);
-        if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
-            continue;
-        // Bisection along the knob path (the union volume falls along it).
-        double knob = 0.0;
-        if (v_full > target) {
-            double lo = 0.0, hi = 2.0;
-            if (volume_at(hi) > target) {
-                knob = hi; // the thinnest, most gathered clump; the check below decides
-            } else {
-                for (int it = 0; it < 30; ++it) {
-                    knob = 0.5 * (lo + hi);
-                    const double v = volume_at(knob);
-                    if (std::abs(v / target - 1.0) < kSearchTolerance)
-                        break;
-                    (v > target ? lo : hi) = knob;
+    for (const bool bend_within_extents : {false, true}) {
+        if (bend_within_extents && !(p.bend > 0.0))
+            break;
+        for (const Layout& layout : candidate_layouts(spheres, size)) {
+            if (layout.columns < 2)
+                continue;
+            auto volume_at = [&](double knob) {
+                return union_volume(
+                    shaped(layout, p, knobs_at(knob, size), size, bend_within_extents),
+                    kSearchResolution);
+            };
+            const double v_full = volume_at(0.0);
+            best_full = std::max(best_full, v_full / target);
+            if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
+                continue;
+            // Bisection along the knob path (the union volume falls along it).
+            double knob = 0.0;
+            if (v_full > target) {
+                double lo = 0.0, hi = 2.0;
+                if (volume_at(hi) > target) {
+                    knob = hi; // the thinnest, most gathered clump; the check below decides
+                } else {
+                    for (int it = 0; it < 30; ++it) {
+                        knob = 0.5 * (lo + hi);
+                        const double v = volume_at(knob);
+                        if (std::abs(v / target - 1.0) < kSearchTolerance)
+                            break;
+                        (v > target ? lo : hi) = knob;
+                    }
                 }
             }
+            auto spheres_fit = shaped(layout, p, knobs_at(knob, size), size, bend_within_extents);
+            const double volume = union_volume(spheres_fit, kFinalResolution);
+            const double err = volume / target - 1.0;
+            if (std::abs(err) <= kVolumeTolerance && extents_ok(spheres_fit, size)) {
+                fit.spheres = std::move(spheres_fit);
+                fit.clump_volume_m3 = volume;
+                return fit;
+            }
+            if (overfill == 0.0 || std::abs(err) < std::abs(overfill))
+                overfill = err;
         }
-        auto spheres_fit = shaped(layout, p, knobs_at(knob, size), size);
-        const double volume = union_volume(spheres_fit, kFinalResolution);
-        const double err = volume / target - 1.0;
-        if (std::abs(err) <= kVolumeTolerance && extents_ok(spheres_fit, size)) {
-            fit.spheres = std::move(spheres_fit);
-            fit.clump_volume_m3 = volume;
-            return fit;
-        }
-        if (overfill == 0.0 || std::abs(err) < std::abs(overfill))
-            overfill = err;
     }
     if (overfill == 0.0)
         return too_few(best_full);

@@ -331,6 +331,27 @@ TEST(SeedShapes, KidneyHasAConcaveFlank) {
     EXPECT_LT(plain, 0.2e-3);
 }
 
+// A ginseng draw barely wider than thick (W/T = 1.05; the cell wheel's dem_fine job drew it at
+// seed 0) cannot hold the analytic kidney's bay within its extents: every count from 5 to 24 was
+// refused. It is fitted with the strongest bend its extents allow, still bent the kidney's way.
+TEST(SeedShapes, NearRoundKidneyDrawFitsWithTheBendItsExtentsAllow) {
+    const SeedSize s{5.43e-3, 3.48e-3, 3.30e-3};
+    auto fit = meters::fit_seed_clump(SeedShape::kidney, s, 8);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    EXPECT_NEAR(fit->clump_volume_m3 / fit->shape_volume_m3, 1.0, 0.03);
+    const Eigen::Vector3d e = extents(fit->spheres);
+    EXPECT_NEAR(e.x() / s.length_m, 1.0, 0.02);
+    EXPECT_NEAR(e.y() / s.width_m, 1.0, 0.02);
+    EXPECT_NEAR(e.z() / s.thickness_m, 1.0, 0.02);
+    const double bay = bay_depth_m(SeedShape::kidney, s);
+    std::printf("near-round kidney: bay depth %.3f mm (mean-size kidney > 0.45)\n", bay * 1e3);
+    EXPECT_GT(bay, 0.0);
+    EXPECT_LT(bay, 0.45e-3);
+    auto near = meters::fit_seed_clump_near(SeedShape::kidney, s, 8, 24);
+    ASSERT_TRUE(near.ok()) << near.error().message;
+    EXPECT_EQ(near->spheres.size(), 8u);
+}
+
 // The cut tuber's spheres share the tangent plane z = -T/2 (the cut face); the dent kernel is
 // thicker at the crown (+x) than at the tip.
 TEST(SeedShapes, CutFaceIsFlatAndDentKernelIsAWedge) {

@@ -6,6 +6,7 @@ add_library(sowsim_dem STATIC
   checkpoint.cpp
   neighbour.cpp
   walls.cpp
+  wall_rocking.cpp
   step.cpp
   run.cpp
   observe.cpp

@@ -84,7 +84,7 @@ std::string wall_signature(const detail::Wall& w) {
     std::string s = std::to_string(static_cast<int>(w.kind)) + ":" + w.name;
     if (w.kind == detail::WallKind::mesh)
         s += ":" + std::to_string(w.mesh.triangle_count());
-    return s + (w.sprung ? ":sprung" : "");
+    return s + (w.sprung ? ":sprung" : "") + (w.rocking ? ":rocking" : "");
 }
 
 } // namespace
@@ -139,6 +139,13 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
         w.put(wall.s_dot);
         w.put(wall.f_along);
         put_vec3(w, wall.d_world);
+        if (wall.rocking) {
+            w.put(wall.psi);
+            w.put(wall.psi_dot);
+            w.put(wall.m_about);
+            put_vec3(w, wall.rock_axis_world);
+            put_vec3(w, wall.pivot_world);
+        }
         w.put(wall.bins_margin);
     }
     for (const auto& ins : im.inserters) {
@@ -295,6 +302,13 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         r.get(wall.s_dot, "wall opening rate");
         r.get(wall.f_along, "wall spring force");
         get_vec3(r, wall.d_world, "wall spring direction");
+        if (wall.rocking) {
+            r.get(wall.psi, "wall rocking angle");
+            r.get(wall.psi_dot, "wall rocking rate");
+            r.get(wall.m_about, "wall rocking torque");
+            get_vec3(r, wall.rock_axis_world, "wall rocking axis");
+            get_vec3(r, wall.pivot_world, "wall rocking pivot");
+        }
         double margin = 0.0;
         r.get(margin, "wall bins margin");
         if (r.ok() && wall.kind == detail::WallKind::mesh && margin > 0.0 &&

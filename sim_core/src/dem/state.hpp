@@ -125,8 +125,21 @@ struct Wall {
     double f_along = 0.0; // force of the particles on the wall . d_world, last evaluation
     Vec3 d_world = Vec3::UnitX();
 
-    // Pose of the wall geometry at time t for the current opening s.
+    // rocking wall (WallOptions::rocking, wall_rocking.cpp): angle, rate, the particles' torque
+    // about the axis at the last evaluation, the axis and pivot in the world at this step
+    bool rocking = false;
+    WallRocking rock;
+    double psi = 0.0;
+    double psi_dot = 0.0;
+    double m_about = 0.0;
+    Vec3 rock_axis_world = Vec3::UnitX();
+    Vec3 pivot_world = Vec3::Zero();
+
+    // Pose of the wall geometry at time t for the current opening s (and rocking angle psi).
     geometry::Pose pose_at(double t) const {
+        if (rocking) // never with a world-fixed slide (refused when the wall is added)
+            return motion.pose(t) * geometry::Pose{Quat::Identity(), s * spring.direction} *
+                   rocking_offset(rock, psi);
         if (!sprung)
             return motion.pose(t);
         geometry::Pose off;
@@ -142,6 +155,12 @@ struct Wall {
     // A world-fixed slide shifts the moving body by s * direction, so the body point at p is the
     // motion's point at p - s * direction.
     Vec3 velocity_at(double t, const Vec3& p) const {
+        if (rocking) {
+            const Vec3 a = motion.pose(t).rotate(rock.axis);
+            const Vec3 pivot = pose_at(t).apply(rock.pivot_m);
+            return motion.velocity_at(t, p) + s_dot * spring_direction_at(t) +
+                   psi_dot * a.cross(p - pivot);
+        }
         if (!sprung)
             return motion.velocity_at(t, p);
         const Vec3 d = spring_direction_at(t);

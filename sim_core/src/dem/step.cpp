@@ -3,6 +3,7 @@
 #include "force_loops.hpp"
 #include "rolling_models.hpp"
 #include "simulation_impl.hpp"
+#include "wall_rocking_state.hpp"
 
 #include <omp.h>
 
@@ -327,8 +328,8 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     const double ov_frac = config.guards.max_overlap_fraction;
     const bool any_moving =
         std::any_of(walls.begin(), walls.end(), [](const detail::Wall& w) { return w.moving; });
-    const bool any_sprung =
-        std::any_of(walls.begin(), walls.end(), [](const detail::Wall& w) { return w.sprung; });
+    const bool any_sprung = std::any_of(
+        walls.begin(), walls.end(), [](const detail::Wall& w) { return w.sprung || w.rocking; });
     std::vector<Box> region_boxes;
     for (const auto& r : removals)
         region_boxes.push_back(r.config.region);
@@ -659,6 +660,9 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     walls[w].work_j += l.power_w * dt;
                     if (walls[w].sprung)
                         walls[w].f_along = l.force_n.dot(walls[w].d_world);
+                    if (walls[w].rocking)
+                        walls[w].m_about = detail::rocking_moment(walls[w], l.force_n, l.torque_nm,
+                                                                  l.rolling_torque_nm);
                     guard_work += l.power_w * dt;
                     wall_last[w] = l;
                 }
@@ -744,6 +748,8 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
             gather_clump(*this, k);
     }
     for (std::size_t w = 0; w < walls.size(); ++w) {
+        if (walls[w].rocking)
+            walls[w].m_about = detail::rocking_moment(walls[w], bufs, w);
         if (!walls[w].sprung)
             continue;
         Vec3 f = Vec3::Zero();

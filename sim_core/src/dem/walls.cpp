@@ -1,6 +1,7 @@
 // Walls: set-up, prescribed-motion kinematics per step, and the displacement bound that feeds
 // the skin test.
 #include "simulation_impl.hpp"
+#include "wall_rocking_state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -43,6 +44,8 @@ Result<void> check_wall_options(const Simulation::Impl& im, const WallOptions& o
             return Error::at(ErrorCode::invalid_value, "/wall/spring/phase_offset_rad",
                              who + "phase_offset_rad must be finite");
     }
+    if (o.rocking)
+        return detail::check_rocking(o);
     return {};
 }
 
@@ -132,6 +135,8 @@ double displacement_bound(const detail::Wall& w, const Box& domain) {
 
 // Pose, rotation, spin and the velocity field v(x) = v_origin + omega x x of a moving wall at t.
 void set_kinematics(detail::Wall& w, double t) {
+    if (w.rocking)
+        return detail::set_rocking_kinematics(w, t);
     w.pose = w.pose_at(t);
     w.rot = w.pose.rotation.toRotationMatrix();
     w.omega = w.motion.angular_velocity(t);
@@ -155,7 +160,7 @@ detail::Wall make_wall(const Simulation::Impl& im, const WallOptions& o, detail:
     w.name = o.name;
     w.material = o.material.value;
     w.motion = o.motion;
-    w.moving = !o.motion.is_stationary() || o.spring.has_value();
+    w.moving = !o.motion.is_stationary() || o.spring.has_value() || o.rocking.has_value();
     w.torque_reference = o.torque_reference_m;
     w.reference_world = o.torque_reference_m;
     if (o.spring) {
@@ -169,6 +174,8 @@ detail::Wall make_wall(const Simulation::Impl& im, const WallOptions& o, detail:
         w.s = std::min(std::max(cs.s_m, 0.0), w.spring.max_opening_m);
         w.s_dot = 0.0;
     }
+    if (o.rocking)
+        detail::init_rocking(w, *o.rocking);
     // kinematics at the current time (a wall added between runs)
     if (w.moving) {
         set_kinematics(w, im.time_s());
@@ -239,6 +246,8 @@ Result<WallIdx> Simulation::add_mesh(geometry::TriangleMesh mesh, const WallOpti
 void Simulation::Impl::advance_springs(double t_next) {
     const double dt = config.dt_s;
     for (auto& w : walls) {
+        if (w.rocking)
+            detail::advance_rocking(w, dt);
         if (!w.sprung)
             continue;
         const WallSpring& sp = w.spring;
@@ -333,7 +342,7 @@ Result<void> Simulation::set_wall_motion(WallIdx wall, geometry::RigidMotion mot
     }
     const bool was_moving = w.moving;
     w.motion = std::move(motion);
-    w.moving = !w.motion.is_stationary() || w.sprung;
+    w.moving = !w.motion.is_stationary() || w.sprung || w.rocking;
     if (w.moving) {
         set_kinematics(w, t);
         if (!was_moving) // a static wall's rebuild pose is the identity

@@ -30,9 +30,11 @@
 //
 // Walls may be sprung (WallOptions::spring: a 1-DOF slider on its prescribed motion held closed by
 // a preloaded spring and a cam groove; wall_opening_m() reads it), and set_wall_motion() swaps a
-// wall's motion between runs when the new one continues the old pose. Removal regions are tested
-// at every step, so Observer::on_removed gets the time, position and velocity of the step at which
-// the centre of mass entered the region (removed bodies leave the contact loops at the next step).
+// wall's motion between runs when the new one continues the old pose. A wall may also rock about
+// a pivot axis under the particles' torque (WallOptions::rocking, wall_rocking.hpp; on its slider,
+// if it has one). Removal regions are tested at every step, so Observer::on_removed gets the
+// time, position and velocity of the step at which the centre of mass entered the region (removed
+// bodies leave the contact loops at the next step).
 // peak_contact_force_n() (and BodyRemoved::peak_contact_force_n) is the largest single contact
 // force a body has felt.
 //
@@ -47,6 +49,7 @@
 #include "sowsim/dem/observer.hpp"
 #include "sowsim/dem/population.hpp"
 #include "sowsim/dem/types.hpp"
+#include "sowsim/dem/wall_rocking.hpp"
 #include "sowsim/geometry/motion.hpp"
 #include "sowsim/geometry/primitives.hpp"
 #include "sowsim/geometry/triangle_mesh.hpp"
@@ -118,6 +121,8 @@ struct WallOptions {
                                             // 0, moving with the wall)
     std::optional<WallSpring> spring;       // a sprung wall (see WallSpring); starts at
                                             // s = min(max(0, s_cam), max_opening_m), at rest
+    std::optional<WallRocking> rocking;     // a rocking wall (wall_rocking.hpp); starts at
+                                            // psi = 0, at rest
 };
 
 // Diagnosis of check_time_step() (also available when it passes).
@@ -232,6 +237,7 @@ public:
     double wall_work_j(WallIdx wall) const;       // integral of power_w since creation
     geometry::Pose wall_pose(WallIdx wall) const; // at time_s() (a sprung wall's opening included)
     double wall_opening_m(WallIdx wall) const;    // a sprung wall's current s (0 for others)
+    double wall_rocking_angle_rad(WallIdx wall) const; // a rocking wall's psi (0 for others)
     // Largest magnitude of a single contact force (pair or wall: normal + tangential) on the body
     // since it was inserted, a seed damage proxy (NaN for a body that is not alive; a removed
     // body's value comes with its BodyRemoved event).

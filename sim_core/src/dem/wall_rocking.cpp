@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -97,6 +98,16 @@ double rocking_moment(const Wall& w, const std::vector<ThreadBuffers>& bufs, std
 } // namespace sowsim::dem::detail
 
 namespace sowsim::dem {
+
+double rocking_effective_mass_kg(const WallRocking& rocking, const geometry::TriangleMesh& mesh) {
+    const Vec3 a = rocking.axis.normalized();
+    double l2 = 0.0;
+    for (const Vec3& v : mesh.vertices()) {
+        const Vec3 u = v - rocking.pivot_m;
+        l2 = std::max(l2, (u - u.dot(a) * a).squaredNorm());
+    }
+    return l2 > 0.0 ? rocking.inertia_kg_m2 / l2 : std::numeric_limits<double>::infinity();
+}
 
 double Simulation::wall_rocking_angle_rad(WallIdx wall) const {
     if (!wall.valid() || wall.value >= impl_->walls.size())

@@ -14,11 +14,13 @@ add_library(sowsim_meters STATIC
   pickup_finger_geometry.cpp
   pickup_finger_splint.cpp
   pickup_finger_clearing.cpp
+  pickup_finger_rocking.cpp
   seed_shapes.cpp
   meter_run.cpp
   dem_fall.cpp
   meter_checkpoint.cpp
   run_build.cpp
+  rocking_contact.cpp
   run_seeds.cpp
   angle_of_repose.cpp
   repose_fit.cpp)

@@ -25,6 +25,15 @@
 //   2.0 + k (gap_fill - gap_min) at the filling gap (3.3 N at the defaults against the printed
 //   3.6 N: the printed 2.0..3.6 N over z = 49..89 mm is a stiffer spring than the formula gives;
 //   see analytic/pickup_finger.hpp).
+// - Rocking: the splint hangs on the leaf spring at the end of its crank arm, so it turns about
+//   the radial line through that attachment (the back of the plate, on its centre line) under
+//   the tubers' torque (dem::WallRocking on the SpringFollower), against the spring's end-moment
+//   stiffness E I / l2 (0.86 N m/rad at the defaults, from the same beam as the tip rotation
+//   0.186 rad/N); inertia of the plate and its cover, damping 0.1 of critical (unpublished).
+//   A tuber under the centre line takes the clamp force without turning it; one at a side edge
+//   turns it by F x lever / k, about 0.06 rad at the clamp's 2.7 N, so the edge gives way by
+//   about 1 mm only and the tuber stays clamped (pickup_finger_geometry_test): at the clamp's
+//   force the leaf spring is too stiff in rotation to let an edge tuber go.
 // - Clearing swing: a clearing roller strikes the clearing switch and the crank arm turns in its
 //   sleeve, so the splint tilts about its own axis while the disc carries it (a
 //   geometry::BodyRotationSpec riding on the disc's rotation). The study's clearing shift is "the
@@ -53,6 +62,7 @@
 //   tuber, as in the study.
 #include "finger_spoon_mesh.hpp"
 #include "pickup_finger_clearing.hpp"
+#include "pickup_finger_rocking.hpp"
 #include "pickup_finger_splint.hpp"
 #include "sowsim/common/number_text.hpp"
 #include "sowsim/analytic/kinematics.hpp"
@@ -100,6 +110,10 @@ constexpr double kSteelDensity = 7850.0;
 constexpr double kCoverDensity = 950.0; // HDPE
 constexpr double kPileFraction = 0.6;
 constexpr double kPreloadN = 2.0; // the study's smallest clamp force
+// The splint's rocking on its leaf spring (unpublished): the leaf spring's own damping with the
+// crank arm's in its sleeve, as a ratio of critical; the sleeve's stop.
+constexpr double kRockDampingRatio = 0.1;
+constexpr double kRockStopRad = 0.5;
 
 constexpr const char* kDiscMaterial = "steel (carbon, Q235/45#/65Mn)";
 constexpr const char* kSplintMaterial = "HDPE"; // the polyolefin cover is the clamping face
@@ -222,6 +236,23 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         kCoverDensity * width * length * kCoverM;
 
     const double spring_max_opening_m = cam_params.open_m + kFrontRoomM - kCoverM;
+    detail::SplintRockingInputs rock_in;
+    rock_in.width_m = width;
+    rock_in.length_m = length;
+    rock_in.plate_m = kSplintPlateM;
+    rock_in.cover_m = kCoverM;
+    rock_in.steel_density = kSteelDensity;
+    rock_in.cover_density = kCoverDensity;
+    rock_in.tip_rotation_rad_per_n = per_newton.tip_rotation_rad;
+    rock_in.clamp_length_m = 1e-3 * g.clamp_length_mm;
+    rock_in.spring_length_m = 1e-3 * g.spring_length_mm;
+    rock_in.damping_ratio = kRockDampingRatio;
+    rock_in.max_angle_rad = kRockStopRad;
+    if (!(per_newton.tip_rotation_rad > 0.0) || !std::isfinite(per_newton.tip_rotation_rad))
+        return invalid({"/scene/geometry/spring_length_mm", "/scene/geometry/clamp_length_mm"},
+                       "the leaf spring (l2 = " + num4(g.spring_length_mm) + " mm, b = " +
+                           num4(g.clamp_length_mm) + " mm) has no positive tip rotation");
+    const detail::SplintRocking rock_ref = detail::pickup_splint_rocking(rock_in);
 
     const double lever_arm_m = 0.5 * length;             // the clearing switch's arm (unpublished)
     const double swing_m = 0.5e-3 * g.clearing_shift_mm; // the roller's push on the switch
@@ -365,6 +396,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         spring.cam = cam.value();
         spring.phase_offset_rad = theta - kDeltaToThetaDeg * kDeg;
         spring.max_opening_m = spring_max_opening_m;
+        rock_in.face_centre_m = centre;
+        rock_in.radial = er;
+        rock_in.away_from_disc = frame.axis;
+        spring.rocking = detail::pickup_splint_rocking(rock_in).wall;
         out.parts.push_back({name, PartRole::sprung, std::move(mesh.value()),
                              std::move(motion.value()), kSplintMaterial, spring});
 
@@ -489,7 +524,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         "about its own tangential axis at mid-length (asin(s / arm), arm half the splint), "
         "turning about the limit-ring gap rather than the opened splint",
         "crank arm's inertia in the tilt: the tilt is prescribed, not driven by a force",
-        "leaf-spring tip rotation theta1: the splint translates only",
+        "leaf-spring bending rotation theta1 with the opening (the arm's swing on the spring): "
+        "the splint opens parallel to the disc face; it rocks only about its length under the "
+        "tubers' torque",
         "limit ring: the follower's s >= 0",
         "frame, drive, shaft: carry no tuber",
         "seed hopper above the box: the seed mass is kept by insertion (seed_source)",
@@ -517,6 +554,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             "the pocket's " +
             num4(1e3 * capture_radius_m) + " mm capture sphere (" + num4(1e3 * freed_clear_s) +
             " ms)",
+        "splint rocking about the radial line through its crank-arm attachment (the back of the "
+        "plate on its centre line) against the leaf spring's end-moment stiffness E I / l2 = " +
+            num4(rock_ref.stiffness_nm_rad) + " N m/rad (from its tip rotation " +
+            num4(per_newton.tip_rotation_rad) + " rad/N), inertia of plate and cover " +
+            num4(1e7 * rock_ref.inertia_kg_m2) + " g cm^2 (free period " +
+            num4(1e3 * rock_ref.period_s) + " ms), damping " + num4(kRockDampingRatio) +
+            " of critical, stop at +-" + num4(kRockStopRad) + " rad (unpublished)",
         "leaf-spring preload " + num4(kPreloadN) +
             " N at the limit ring (the study's smallest clamp force)",
         "seed box kept " + num4(100.0 * kPileFraction) +
@@ -541,6 +585,11 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"leaf_spring_compliance_mm_n", 1e3 * per_newton.tip_displacement_m},
         {"leaf_spring_tip_rotation_rad_n", per_newton.tip_rotation_rad},
         {"spring_stiffness_n_m", stiffness},
+        {"splint_rocking_stiffness_nm_rad", rock_ref.stiffness_nm_rad},
+        {"splint_rocking_inertia_kg_m2", rock_ref.inertia_kg_m2},
+        {"splint_rocking_period_ms", 1e3 * rock_ref.period_s},
+        {"splint_rocking_damping_ratio", kRockDampingRatio},
+        {"splint_rocking_pivot_behind_face_mm", 1e3 * (kCoverM + kSplintPlateM)},
         {"spring_preload_n", kPreloadN},
         {"spring_preload_deflection_mm", 1e3 * kPreloadN * per_newton.tip_displacement_m},
         {"clamp_force_at_fill_gap_n", kPreloadN + stiffness * cam_params.fill_m},

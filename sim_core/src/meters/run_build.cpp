@@ -1,4 +1,5 @@
 #include "run_build.hpp"
+#include "rocking_contact.hpp"
 
 #include "sowsim/meters/impact_speed.hpp"
 
@@ -219,6 +220,7 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
                                        (1.0 - w.poisson * w.poisson) / w.youngs_modulus_pa());
             tc = std::min(tc, dem::hertz_contact_time_s(m, r, e_sw, impact));
         }
+        tc = std::min(tc, rocking_contact_time_s(geometry, mats, wall_mats, sm, m, r, impact));
     }
     const double dt_rayleigh = settings.rayleigh_fraction * tr;
     const double dt_hertz = tc / (1.05 * cfg.time_step_limits.min_steps_per_contact);
@@ -268,6 +270,7 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
             w.phase_offset_rad = f.phase_offset_rad;
             w.max_opening_m = f.max_opening_m;
             opt.spring = w;
+            opt.rocking = f.rocking;
         }
         auto w = out.sim.add_mesh(part.mesh, opt);
         if (!w)

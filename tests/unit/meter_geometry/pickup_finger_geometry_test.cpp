@@ -751,3 +751,138 @@ TEST(PickupFingerGeometry, DemClearingTiltShedsTheSecondOfTwoTubers) {
 }
 
 } // namespace
+
+namespace {
+
+// The splint rocks on its leaf spring about the radial line through its crank-arm attachment:
+// every splint carries a rocking whose stiffness is the leaf spring's end-moment stiffness E I / l2
+// (computed here from the beam, not from the builder), its pivot on the splint's centre line 3 mm
+// behind the clamping face (the 1 mm cover and the 2 mm plate), its axis along the splint.
+TEST(PickupFingerGeometry, SplintsRockOnTheLeafSpring) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    const auto& pg = s.analytic.pickup_finger.geometry;
+    const double ei = pg.spring_modulus_pa * 1e-3 * pg.spring_width_mm *
+                      std::pow(1e-3 * pg.spring_thickness_mm, 3) / 12.0;
+    const double k = ei / (1e-3 * pg.spring_length_mm);
+    EXPECT_NEAR(k, 0.859, 0.002); // 65Mn 0.5 x 32 x 80
+    const double gap_min = 1e-3 * s.splint_gaps.min_mm;
+    for (std::size_t c = 0; c < g.pockets.size(); ++c) {
+        const auto& p = g.parts[1 + c];
+        ASSERT_TRUE(p.spring && p.spring->rocking) << p.name;
+        const auto& r = *p.spring->rocking;
+        EXPECT_NEAR(r.stiffness_nm_rad, k, 1e-9 * k) << p.name;
+        const double th = g.pockets[c].phase0_rad;
+        const double rp = 1e-3 * dimension(g, "splint_pitch_circle_radius_mm");
+        const Eigen::Vector3d pivot(rp * std::cos(th), -(gap_min + 3e-3), rp * std::sin(th));
+        EXPECT_LT((r.pivot_m - pivot).norm(), 1e-9) << p.name;
+        EXPECT_LT((r.axis - Eigen::Vector3d(std::cos(th), 0.0, std::sin(th))).norm(), 1e-9);
+        // plate 35 x 72 x 2 mm steel and 1 mm HDPE cover about the pivot: ~4.3e-6 kg m^2
+        EXPECT_NEAR(r.inertia_kg_m2, 4.3e-6, 0.2e-6);
+        EXPECT_GT(r.damping_nm_s_rad, 0.0);
+    }
+}
+
+// One tuber clamped in the disc-and-one-splint rig of the tests above, at a tangential offset
+// from the splint's centre line, carried up the rising side to theta 300 deg (before the
+// clearing rollers).
+struct RockedClamp {
+    double psi_rad = 0.0;        // the splint's rocking angle
+    double moment_nm = 0.0;      // the tuber's torque on the splint about the pivot axis
+    double force_n = 0.0;        // the splint's normal force on the tuber
+    double spring_force_n = 0.0; // preload + stiffness x opening
+    double stiffness_nm_rad = 0.0;
+};
+
+RockedClamp clamp_one_tuber(double tangential_offset_m) {
+    const auto g = build(default_scene());
+    const double mm = 1e-3;
+    const std::size_t k = 9;
+    const auto& pocket = g.pockets[k];
+    const auto& splint = g.parts[1 + k];
+    const double omega = g.rotor.omega_rad_s;
+    const auto time_at_theta = [&](double theta_deg) {
+        return std::fmod(theta_deg * kDeg - pocket.phase0_rad + 4.0 * kPi, 2.0 * kPi) / omega;
+    };
+    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
+    dem::MaterialTable mats;
+    const auto mt =
+        mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
+    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
+    const auto mh = mats.add({"hdpe", 950.0, 3.5e8, 0.42});
+    for (auto m : {mt, mw, mh})
+        mats.set_pair(mt, m, {0.4, 0.5, 0.05});
+    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
+    const dem::SimulationConfig cfg =
+        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(mt)), 2.0);
+    auto sim = dem::Simulation::create(cfg, mats);
+    EXPECT_TRUE(sim.ok());
+    RockedClamp out;
+    if (!sim.ok())
+        return out;
+    dem::WallOptions disc;
+    disc.name = "disc";
+    disc.material = mw;
+    disc.motion = g.parts[0].motion;
+    EXPECT_TRUE(sim->add_mesh(g.parts[0].mesh, disc).ok());
+    dem::WallOptions so;
+    so.name = splint.name;
+    so.material = mh;
+    so.motion = splint.motion;
+    so.spring = meters::test::critically_damped_spring(*splint.spring);
+    so.rocking = splint.spring->rocking;
+    auto sw = sim->add_mesh(splint.mesh, so);
+    EXPECT_TRUE(sw.ok()) << (sw.ok() ? "" : sw.error().message);
+    if (!sw.ok())
+        return out;
+    EXPECT_TRUE(sim->run_for(time_at_theta(260.7)).ok());
+    const double t_in = sim->time_s();
+    const Eigen::Vector3d centre = g.parts[0].motion.pose(t_in).apply(pocket.centre_m);
+    const Eigen::Vector3d er = Eigen::Vector3d(centre.x(), 0.0, centre.z()).normalized();
+    const Eigen::Vector3d et = Eigen::Vector3d::UnitY().cross(er); // along the disc's turn
+    Eigen::Vector3d at = centre + tangential_offset_m * et;
+    at.y() = -(radius + 0.5 * mm);
+    EXPECT_TRUE(sim->add_sphere({radius, mt, at, g.parts[0].motion.velocity_at(t_in, at),
+                                 Eigen::Vector3d::Zero()})
+                    .ok());
+    const double t = t_in + std::fmod((300.0 - 260.7) * kDeg + 4.0 * kPi, 2.0 * kPi) / omega;
+    auto r = sim->run_for(t - sim->time_s());
+    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+    out.psi_rad = sim->wall_rocking_angle_rad(*sw);
+    out.stiffness_nm_rad = splint.spring->rocking->stiffness_nm_rad;
+    out.spring_force_n =
+        splint.spring->preload_n + splint.spring->stiffness_n_m * sim->wall_opening_m(*sw);
+    // the pivot and the axis where the splint is now (its pose includes the rocking, which
+    // leaves both in place)
+    const auto pose = sim->wall_pose(*sw);
+    const Eigen::Vector3d pivot = pose.apply(splint.spring->rocking->pivot_m);
+    const Eigen::Vector3d axis =
+        g.parts[0].motion.pose(sim->time_s()).rotate(splint.spring->rocking->axis);
+    for (const auto& c : sim->contacts())
+        if (c.wall.valid() && c.wall.value == sw->value) {
+            out.force_n += c.normal_force_n;
+            out.moment_nm += (c.point_m - pivot).cross(-c.force_on_a_n).dot(axis);
+        }
+    std::printf("tuber %.1f mm off the splint's centre line: psi %.4f rad, moment %.4f N m, "
+                "splint force %.3f N (spring %.3f N)\n",
+                tangential_offset_m / mm, out.psi_rad, out.moment_nm, out.force_n,
+                out.spring_force_n);
+    return out;
+}
+
+// A tuber under the splint's centre takes the clamp force without turning it; one caught at the
+// splint's side edge (its centre 6.5 mm beyond the 35 mm width, where the dem_coarse runs catch
+// the extras) turns it until the leaf spring balances the tuber's moment, psi = M / k, the edge
+// giving way by psi x 17.5 mm. (Before the splint rocked the angle was 0 whatever the load.)
+TEST(PickupFingerGeometry, DemEdgeTuberRocksTheSplintCentredOneDoesNot) {
+    const RockedClamp centred = clamp_one_tuber(0.0);
+    const RockedClamp edge = clamp_one_tuber(24.0e-3);
+    EXPECT_NEAR(centred.force_n, centred.spring_force_n, 0.05 * centred.spring_force_n);
+    EXPECT_NEAR(edge.force_n, edge.spring_force_n, 0.05 * edge.spring_force_n);
+    EXPECT_LT(std::abs(centred.psi_rad), 0.1 * std::abs(edge.psi_rad));
+    EXPECT_GT(std::abs(edge.psi_rad), 0.03);
+    EXPECT_NEAR(edge.psi_rad, edge.moment_nm / edge.stiffness_nm_rad,
+                0.03 * std::abs(edge.psi_rad));
+}
+
+} // namespace

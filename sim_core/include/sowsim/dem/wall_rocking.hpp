@@ -19,6 +19,7 @@
 #pragma once
 
 #include "sowsim/dem/types.hpp"
+#include "sowsim/geometry/triangle_mesh.hpp"
 #include "sowsim/geometry/vec.hpp"
 
 #include <Eigen/Geometry>
@@ -41,5 +42,11 @@ inline geometry::Pose rocking_offset(const WallRocking& r, double psi_rad) {
     p.translation = r.pivot_m - p.rotation * r.pivot_m;
     return p;
 }
+
+// The lightest the rocking wall is to a particle touching it: I / l^2 at the vertex of `mesh`
+// (t = 0 frame) farthest from the axis. A contact there has the reduced mass m m_e / (m + m_e),
+// whose Hertz contact duration the time step must resolve (a plate light in rotation rings the
+// contact faster than two seeds do).
+double rocking_effective_mass_kg(const WallRocking& rocking, const geometry::TriangleMesh& mesh);
 
 } // namespace sowsim::dem

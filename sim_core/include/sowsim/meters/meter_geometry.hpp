@@ -15,6 +15,7 @@
 
 #include "sowsim/common/result.hpp"
 #include "sowsim/dem/types.hpp"
+#include "sowsim/dem/wall_rocking.hpp"
 #include "sowsim/geometry/motion.hpp"
 #include "sowsim/geometry/triangle_mesh.hpp"
 #include "sowsim/meters/one_sphere_seed.hpp"
@@ -58,6 +59,9 @@ struct SpringFollower {
     geometry::CamLaw cam; // s_cam(phase); phase = carrier rotation angle + phase_offset_rad
     double phase_offset_rad = 0.0;
     double max_opening_m = 0.02;
+    // The follower also rocks about a pivot under the seeds' torque (dem::WallRocking, riding on
+    // the motion and the slide): the pickup finger's splint on its leaf spring.
+    std::optional<dem::WallRocking> rocking;
 };
 
 struct MeterPart {

@@ -22,6 +22,13 @@ void send_json(httplib::Response& res, int status, const json& body) {
     res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
+void send_json_text(httplib::Response& res, int status, std::string body) {
+    res.status = status;
+    // set_content would copy the text once more.
+    res.body = std::move(body);
+    res.set_header("Content-Type", "application/json");
+}
+
 void send_problem(httplib::Response& res, const Problem& problem) {
     res.status = problem.status();
     res.set_content(problem.to_json(), "application/problem+json");
@@ -412,6 +419,17 @@ json job_json(const db::JobRecord& j, bool with_document) {
         {"result", j.state == db::JobState::succeeded ? json(base + "/result") : json(nullptr)},
         {"trace", j.has_trace ? json(base + "/trace") : json(nullptr)}};
     return o;
+}
+
+std::string job_json_text(const db::JobRecord& j, bool with_document) {
+    std::string out = job_json(j, false).dump(-1, ' ', false, json::error_handler_t::replace);
+    if (with_document) {
+        out.back() = ','; // the object stays open for the document
+        out += "\"document\":";
+        out += j.document.empty() ? std::string_view("null") : std::string_view(j.document);
+        out += '}';
+    }
+    return out;
 }
 
 namespace {

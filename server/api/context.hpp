@@ -45,8 +45,10 @@ struct ApiSettings {
 struct Bridges {
     // Validates a job document and returns its canonical JSON (scene::parse_job_document).
     std::function<Result<std::string>(std::string_view)> validate_job;
-    // Validates a result document against schemas/result.schema.json; empty: only parsed.
-    std::function<Result<std::string>(std::string_view)> validate_result;
+    // Validates a result document against schemas/result.schema.json and returns its canonical
+    // text; the document as validated is moved into *parsed (so it is parsed once). Empty: only
+    // parsed.
+    std::function<Result<std::string>(std::string_view, json* parsed)> validate_result;
     // Trace reading on the file's bytes (sowsim::trace); empty when the module is absent.
     std::function<Result<std::string>(const std::string& bytes)> list_datasets;
     std::function<Result<std::string>(const std::string& bytes, const std::string& path,
@@ -100,6 +102,8 @@ public:
 
 // ---- replies ----
 void send_json(httplib::Response& res, int status, const json& body);
+// An answer whose JSON text is already rendered.
+void send_json_text(httplib::Response& res, int status, std::string body);
 void send_problem(httplib::Response& res, const Problem& problem);
 void send_error(httplib::Response& res, const Error& error);
 
@@ -178,6 +182,9 @@ std::string rfc3339(db::Millis ms);
 std::string csv_cell(const json& v, int significant_digits = 10);
 std::optional<db::Millis> parse_rfc3339(std::string_view text);
 json job_json(const db::JobRecord& job, bool with_document);
+// job_json's text, with the stored document spliced in as it is: it is the canonical compact
+// JSON the submit validated, so parsing and serialising it again per answer only reproduces it.
+std::string job_json_text(const db::JobRecord& job, bool with_document);
 // A job group's (sweep, trade study, calibration) progress: total, terminal, by_state, fraction.
 json progress_json(const std::vector<std::pair<db::JobState, std::int64_t>>& by_state,
                    std::int64_t total);

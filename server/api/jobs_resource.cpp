@@ -51,14 +51,14 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     if (out->created)
         ctx.metrics.jobs_submitted.fetch_add(1);
     res.set_header("Location", "/v1/jobs/" + out->job.id);
-    send_json(res, out->created ? 201 : 200, job_json(out->job, true));
+    send_json_text(res, out->created ? 201 : 200, job_json_text(out->job, true));
 }
 
 void get_job(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     auto job = ctx.store.get_job(req.matches[1].str());
     if (!job)
         return send_error(res, job.error());
-    send_json(res, 200, job_json(*job, true));
+    send_json_text(res, 200, job_json_text(*job, true));
 }
 
 // Only these parameters exist; anything else is a typo the caller should hear about.
@@ -135,7 +135,7 @@ void cancel_job(const httplib::Request& req, httplib::Response& res, ApiContext&
     if (!job)
         return send_error(res, job.error());
     job_ended(ctx, req.matches[1].str());
-    send_json(res, 200, job_json(*job, true));
+    send_json_text(res, 200, job_json_text(*job, true));
 }
 
 void job_events(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {

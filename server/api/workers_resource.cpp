@@ -240,25 +240,22 @@ void read_result(ApiContext& ctx, const std::string& result_text, const std::str
     if (result_text.empty())
         return;
     // The validator hands back the document as the store keeps it (compact, its own key
-    // order), so the result is parsed once more for its metrics and never re-serialised.
-    bool valid = true;
+    // order) and the tree it validated, which the metrics are read from: one parse in all.
     if (ctx.bridges.validate_result) {
-        auto v = ctx.bridges.validate_result(result_text);
+        auto v = ctx.bridges.validate_result(result_text, &result);
         if (!v) {
-            valid = false;
             for (const auto& f : v.error().fields)
                 errors.push_back({base + "/result" + f.path, f.message});
             if (v.error().fields.empty())
                 errors.push_back({base + "/result", v.error().message});
-        } else {
-            done.result_json = std::move(*v);
+            return;
         }
+        done.result_json = std::move(*v);
+    } else {
+        result = json::parse(result_text, nullptr, false);
     }
-    result = json::parse(valid && !done.result_json.empty() ? done.result_json : result_text,
-                         nullptr, false);
     if (result.is_discarded() || !result.is_object()) {
-        if (valid)
-            errors.push_back({base + "/result", "must be a JSON object"});
+        errors.push_back({base + "/result", "must be a JSON object"});
         return;
     }
     if (result.contains("metrics") && result["metrics"].is_object()) {
@@ -288,18 +285,16 @@ struct StagedCompletion {
     StagedCompletion& operator=(StagedCompletion&&) = delete;
 };
 
-Result<void> stage(ApiContext& ctx, const json& result, const std::string* trace,
-                   StagedCompletion& s) {
-    auto job = ctx.store.job_identity(s.done.job_id);
-    if (!job)
-        return job.take_error();
-    if (!*job) {
+// `job` is the identity of s.done.job_id as the store holds it (nullopt: no such job).
+Result<void> stage(ApiContext& ctx, const std::optional<db::JobIdentity>& job, const json& result,
+                   const std::string* trace, StagedCompletion& s) {
+    if (!job) {
         s.refused = Problem::at(ProblemCode::not_found, "/job_id",
                                 "no job with id '" + s.done.job_id + "'");
         return {};
     }
     // The result must be of the job it is filed under: same device, fidelity and replicates.
-    if (auto mismatch = result_mismatch(s.done.job_id, **job, result); !mismatch.empty()) {
+    if (auto mismatch = result_mismatch(s.done.job_id, *job, result); !mismatch.empty()) {
         s.refused = Problem::of(ProblemCode::schema_violation,
                                 mismatch.front().path + ": " + mismatch.front().message, mismatch);
         return {};
@@ -400,7 +395,10 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     }
     const auto part = req.files.find("trace");
     const std::string* trace = part == req.files.end() ? nullptr : &part->second.content;
-    if (auto staged = stage(ctx, result, trace, s); !staged)
+    auto job = ctx.store.job_identity(done.job_id);
+    if (!job)
+        return send_error(res, job.error());
+    if (auto staged = stage(ctx, *job, result, trace, s); !staged)
         return send_error(res, staged.error());
     if (s.refused)
         return send_problem(res, *s.refused);
@@ -479,10 +477,20 @@ void complete_batch(const httplib::Request& req, httplib::Response& res, ApiCont
         return;
     }
     // Each job's own refusals (unknown job, a result of another job) leave the rest to go on.
+    // The identities come from one read transaction for the whole batch, not one per job.
+    std::vector<std::string> ids;
+    ids.reserve(staged.size());
+    for (const auto& s : staged)
+        ids.push_back(s.done.job_id);
+    auto identities = ctx.store.job_identities(ids);
+    if (!identities)
+        return send_error(res, identities.error());
     std::vector<db::Completion> batch;
     std::vector<std::size_t> index; // batch position -> staged position
     for (std::size_t i = 0; i < staged.size(); ++i) {
-        if (auto s = stage(ctx, parsed[i], traces.empty() ? nullptr : traces[i], staged[i]); !s)
+        if (auto s = stage(ctx, (*identities)[i], parsed[i], traces.empty() ? nullptr : traces[i],
+                           staged[i]);
+            !s)
             return send_error(res, s.error());
         if (staged[i].refused)
             continue;
@@ -510,7 +518,7 @@ void complete_batch(const httplib::Request& req, httplib::Response& res, ApiCont
         else
             items.push_back({{"job_id", staged[i].done.job_id},
                              {"status", "recorded"},
-                             {"job", job_json(outcomes[i]->job, false)}});
+                             {"state", db::to_string(outcomes[i]->job.state)}});
     }
     send_json(res, 200, {{"jobs", std::move(items)}});
 }

@@ -22,8 +22,8 @@ api::Bridges sim_core_bridges() {
             return spec.take_error();
         return std::move(spec->canonical_json);
     };
-    b.validate_result = [](std::string_view body) -> Result<std::string> {
-        return schema::check_document(schema::SchemaId::result, body, false);
+    b.validate_result = [](std::string_view body, api::json* parsed) -> Result<std::string> {
+        return schema::check_document(schema::SchemaId::result, body, false, parsed);
     };
     b.validate_sweep = [](std::string_view body) -> Result<std::string> {
         return schema::check_document(schema::SchemaId::sweep, body, false);

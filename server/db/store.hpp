@@ -374,6 +374,9 @@ public:
     // What a worker's result must agree with (device, fidelity, replicates), read without
     // loading the document into the server; nullopt: no such job.
     Result<std::optional<JobIdentity>> job_identity(std::string_view id);
+    // job_identity of each id, in order, in one read transaction (a batch of completions).
+    Result<std::vector<std::optional<JobIdentity>>>
+    job_identities(const std::vector<std::string>& ids);
     Result<JobPage> list_jobs(const JobQuery& query);
     // queued: cancelled now; leased/running: flagged, the next heartbeat ends it; terminal:
     // conflict.

@@ -223,15 +223,36 @@ Result<JobRecord> Store::get_job(std::string_view id, bool with_document) {
     });
 }
 
+namespace {
+
+Result<std::optional<JobIdentity>> read_job_identity(sql::Connection& c, std::string_view id) {
+    return c.first(
+        "SELECT device, fidelity, COALESCE(json_extract(document, '$.replicates'), 3)"
+        " FROM jobs WHERE id = ?",
+        [](const sql::Statement& st) {
+            return JobIdentity{st.text(0), st.text(1), st.int64(2)};
+        },
+        id);
+}
+
+} // namespace
+
 Result<std::optional<JobIdentity>> Store::job_identity(std::string_view id) {
-    return impl_->read([&](sql::Connection& c) {
-        return c.first(
-            "SELECT device, fidelity, COALESCE(json_extract(document, '$.replicates'), 3)"
-            " FROM jobs WHERE id = ?",
-            [](const sql::Statement& st) {
-                return JobIdentity{st.text(0), st.text(1), st.int64(2)};
-            },
-            id);
+    return impl_->read([&](sql::Connection& c) { return read_job_identity(c, id); });
+}
+
+Result<std::vector<std::optional<JobIdentity>>>
+Store::job_identities(const std::vector<std::string>& ids) {
+    return impl_->read([&](sql::Connection& c) -> Result<std::vector<std::optional<JobIdentity>>> {
+        std::vector<std::optional<JobIdentity>> out;
+        out.reserve(ids.size());
+        for (const auto& id : ids) {
+            auto one = read_job_identity(c, id);
+            if (!one)
+                return one.take_error();
+            out.push_back(std::move(*one));
+        }
+        return out;
     });
 }
 

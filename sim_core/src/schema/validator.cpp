@@ -647,6 +647,11 @@ Validator::compile(std::string_view schema_text,
 }
 
 Validation Validator::validate(std::string_view document, const ValidateOptions& options) const {
+    return validate_into(document, options, nullptr);
+}
+
+Validation Validator::validate_into(std::string_view document, const ValidateOptions& options,
+                                    json* parsed) const {
     Validation out;
     if (json_nesting_depth(document) > kMaxJsonDepth) {
         out.json_ok = false;
@@ -666,15 +671,23 @@ Validation Validator::validate(std::string_view document, const ValidateOptions&
     Context ctx{*impl_, &out.errors, options.max_errors == 0 ? 1 : options.max_errors,
                 options.fill_defaults};
     validate_node(*impl_->root, inst, path, ctx);
-    if (out.errors.empty())
+    if (out.errors.empty()) {
         out.canonical_json = inst.dump();
+        if (parsed)
+            *parsed = std::move(inst);
+    }
     return out;
 }
 
 Result<std::string> check_document(SchemaId id, std::string_view document, bool fill_defaults) {
+    return check_document(id, document, fill_defaults, nullptr);
+}
+
+Result<std::string> check_document(SchemaId id, std::string_view document, bool fill_defaults,
+                                   json* parsed) {
     ValidateOptions options;
     options.fill_defaults = fill_defaults;
-    Validation v = embedded_validator(id).validate(document, options);
+    Validation v = embedded_validator(id).validate_into(document, options, parsed);
     if (!v.json_ok)
         return Error::at(ErrorCode::invalid_json, "",
                          "document is not valid JSON: " + v.json_error);

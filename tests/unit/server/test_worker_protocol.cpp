@@ -297,7 +297,7 @@ TEST(WorkerProtocol, BatchCompleteRecordsEachJobAndRefusesOnlyTheStaleOne) {
         const std::string id = jobs[i]["job_id"];
         EXPECT_EQ(answer["jobs"][i]["job_id"], id);
         EXPECT_EQ(answer["jobs"][i]["status"], "recorded");
-        EXPECT_EQ(answer["jobs"][i]["job"]["state"], "succeeded");
+        EXPECT_EQ(answer["jobs"][i]["state"], "succeeded");
         auto trace = c.Get(("/v1/jobs/" + id + "/trace").c_str());
         ASSERT_EQ(trace->status, 200);
         EXPECT_EQ(trace->body, traces[i]);

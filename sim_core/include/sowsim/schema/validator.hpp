@@ -18,6 +18,8 @@
 
 #include "sowsim/common/result.hpp"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <memory>
 #include <string>
 #include <string_view>
@@ -74,6 +76,9 @@ public:
             const std::vector<std::pair<std::string, std::string_view>>& others = {});
 
     Validation validate(std::string_view document, const ValidateOptions& options = {}) const;
+    // validate() that moves the valid document as parsed into *parsed (untouched when invalid).
+    Validation validate_into(std::string_view document, const ValidateOptions& options,
+                             nlohmann::json* parsed) const;
 
     struct Impl; // opaque: defined in validator.cpp
 
@@ -90,6 +95,12 @@ const Validator& embedded_validator(SchemaId id);
 // one FieldError per problem.
 Result<std::string> check_document(SchemaId id, std::string_view document,
                                    bool fill_defaults = true);
+
+// check_document that also hands back the validated document as parsed (with defaults filled
+// when asked) in *parsed, so that a caller who reads fields of it (the server reads a result's
+// metrics) does not parse the canonical text a second time. *parsed is left as it was on failure.
+Result<std::string> check_document(SchemaId id, std::string_view document, bool fill_defaults,
+                                   nlohmann::json* parsed);
 
 // JSON pointer token escaping (RFC 6901): "~" -> "~0", "/" -> "~1".
 std::string escape_pointer_token(std::string_view token);

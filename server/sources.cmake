@@ -16,6 +16,7 @@ add_library(sowsim_server_lib STATIC
   db/store_trade_studies.cpp
   db/store_calibrations.cpp
   db/store_checkpoints.cpp
+  db/wal_checkpointer.cpp
   api/problem.cpp
   api/context.cpp
   api/sha256.cpp

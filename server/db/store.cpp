@@ -120,6 +120,8 @@ Result<std::unique_ptr<Store>> Store::open(const std::string& path, StoreOptions
         readers.push_back(std::move(*reader));
     }
     auto impl = std::make_unique<Impl>(std::move(*writer), std::move(readers));
+    if (auto r = impl->start_wal_checkpointer(path, options.synchronous_full); !r)
+        return r.take_error();
     std::unique_ptr<Store> store(new Store(std::move(options), std::move(impl)));
     store->schema_version_ = *version;
     return store;
@@ -130,6 +132,7 @@ Store::Store(StoreOptions options, std::unique_ptr<Impl> impl)
 
 Store::~Store() {
     wake_all();
+    impl_->stop_wal_checkpointer();
     (void)checkpoint();
 }
 

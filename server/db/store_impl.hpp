@@ -4,6 +4,7 @@
 
 #include "db/sqlite.hpp"
 #include "db/store.hpp"
+#include "db/wal_checkpointer.hpp"
 
 #include <atomic>
 #include <condition_variable>
@@ -75,6 +76,22 @@ public:
         auto result = fn(*conn);
         (void)conn->exec("COMMIT");
         return result;
+    }
+
+    // The WAL's copy into the database file, off the commit path (see wal_checkpointer.hpp).
+    Result<void> start_wal_checkpointer(const std::string& path, bool synchronous_full) {
+        WalCheckpointOptions o;
+        o.synchronous_full = synchronous_full;
+        auto ck = WalCheckpointer::start(path, writer_.handle(), o);
+        if (!ck)
+            return ck.take_error();
+        wal_checkpointer_ = std::move(*ck);
+        return {};
+    }
+    // Stops the background copy (before a final checkpoint of the writer's own).
+    void stop_wal_checkpointer() {
+        std::lock_guard lock(write_mu_); // the writer's commit hook may be running
+        wal_checkpointer_.reset();
     }
 
     template <class Fn> auto with_writer(Fn&& fn) {
@@ -213,6 +230,8 @@ private:
     std::condition_variable reader_cv_;
     std::vector<sql::Connection> readers_;
     std::vector<sql::Connection*> free_readers_;
+    // Last: it hooks into writer_ and must go before it.
+    std::unique_ptr<WalCheckpointer> wal_checkpointer_;
 };
 
 // WHERE clauses of a list assembled from optional query parameters, with their values in order.

@@ -534,32 +534,12 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         out.seed_region.max = Vec3(hi.x(), hi.y(), h + hop_h);
     }
     {
-        // The seed mass lies over the whole fill zone, fed from above: insertion is drawn over
-        // the hopper's ring sector, not one box at its centre. A 23 x 31 mm box at the centre
-        // took ~45 dem_fine clumps/s (each had to fall clear of the last before the next fitted)
-        // and the heap built under it alone: 27 of 196 seeds at 0.5 s, 166 at 5 s, with the
-        // upstream half of the zone bare because the disc drags the heap downstream.
-        MeterGeometry::SourceArc arc;
-        arc.r_in_m = rhi + 1.5e-3;
-        arc.r_out_m = rho - 1.5e-3;
-        arc.start_rad = fill_start + 1e-3 / rhi; // clear of the upstream wall
-        arc.end_rad = fill_end - 1e-3 / rhi;     // and of the cutoff plate
-        Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
-        for (int k = 0; k <= 48; ++k) {
-            const double a = arc.start_rad + (arc.end_rad - arc.start_rad) * k / 48.0;
-            for (double r : {arc.r_in_m, arc.r_out_m}) {
-                lo = lo.cwiseMin(polar(r, a, 0.0));
-                hi = hi.cwiseMax(polar(r, a, 0.0));
-            }
-        }
-        // The chords' bulge: the sector's outer arc reaches past the sampled points by at most
-        // r (1 - cos(step / 2)); the box only bounds the draw, so a small margin is enough.
-        out.seed_source.min = Vec3(lo.x() - 1e-4, lo.y() - 1e-4, h + layer + 2e-3);
-        out.seed_source.max = Vec3(hi.x() + 1e-4, hi.y() + 1e-4, h + hop_h - 2e-3);
-        out.seed_source_arc = arc;
-        // dem_fine's clumps still take ~1 s to build the head (188 of 196 at 0.93 s): cells
-        // filled under a partial head are not the meter's fill.
-        out.count_once_hopper_full = true;
+        const double hx = 0.5 * (rho - rhi) - 1.5e-3;
+        const double hy =
+            std::min(std::sqrt(std::max(rho * rho - (rc + hx) * (rc + hx), 0.0)) - 1e-3,
+                     0.8 * rc * std::sin(0.5 * fill));
+        out.seed_source.min = Vec3(-rc - hx, -hy, h + layer + 2e-3);
+        out.seed_source.max = Vec3(-rc + hx, hy, h + hop_h - 2e-3);
     }
     const double sector_area = 0.5 * fill * (rho * rho - rhi * rhi);
     out.seeds_to_keep =

@@ -19,7 +19,6 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <limits>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -32,22 +31,6 @@ constexpr double pi = std::numbers::pi;
 enum class Purpose : std::uint64_t { templates = 11, insertion = 12 };
 std::uint64_t stream_id(int replicate, Purpose p) {
     return (static_cast<std::uint64_t>(replicate) << 36) ^ (static_cast<std::uint64_t>(p) << 32);
-}
-
-// The box draw u (uniform in seed_source shrunk by r) mapped onto the ring sector: area-uniform
-// in radius, uniform in angle, its height kept; the seed's bounding sphere stays inside the
-// sector's radii and end planes.
-Vec3 arc_source_point(const MeterGeometry::SourceArc& arc, const Vec3& axis_point, const Vec3& u,
-                      const dem::Box& box, double r) {
-    auto unit = [&](int k) {
-        const double lo = box.min[k] + r, hi = box.max[k] - r;
-        return hi > lo ? std::clamp((u[k] - lo) / (hi - lo), 0.0, 1.0) : 0.5;
-    };
-    const double r_lo = arc.r_in_m + r, r_hi = std::max(arc.r_out_m - r, r_lo);
-    const double rho = std::sqrt(r_lo * r_lo + unit(0) * (r_hi * r_hi - r_lo * r_lo));
-    const double da = std::min(r / std::max(r_lo, 1e-9), 0.5 * (arc.end_rad - arc.start_rad));
-    const double a = arc.start_rad + da + unit(1) * (arc.end_rad - arc.start_rad - 2.0 * da);
-    return Vec3(axis_point.x() + rho * std::cos(a), axis_point.y() + rho * std::sin(a), u.z());
 }
 
 double cpu_now_s() {
@@ -216,24 +199,10 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         crossings[static_cast<std::size_t>(i)] =
             static_cast<std::int64_t>(std::floor(past_readout(i, 0.0) / (2.0 * pi)));
     // A reading counts once the hopper has settled: its pocket entered the fill zone after
-    // settle_s, and, where the geometry asks (count_once_hopper_full), after the first top-up
-    // that left seeds_to_keep in the seed region. A source slower than settle_s (the disc's
-    // dem_fine clumps: 27 of ~196 seeds at 0.5 s through its old box) would otherwise count
-    // cells filled under a partial head.
+    // settle_s.
     double fill_to_readout = sense * (geo.readout_rad - geo.fill_start_rad);
     fill_to_readout = std::fmod(fill_to_readout + 4.0 * pi, 2.0 * pi);
-    const double fill_to_readout_s = omega0 > 0.0 ? fill_to_readout / omega0 : 0.0;
-    const bool wait_for_full = geo.count_once_hopper_full;
-    double hopper_full_at_s = -1.0; // not yet
-    double count_from_s = wait_for_full ? std::numeric_limits<double>::infinity()
-                                        : settings.settle_s + fill_to_readout_s;
-    auto hopper_full = [&](double t) {
-        if (hopper_full_at_s >= 0.0)
-            return;
-        hopper_full_at_s = t;
-        if (wait_for_full)
-            count_from_s = std::max(settings.settle_s, t) + fill_to_readout_s;
-    };
+    const double count_from_s = settings.settle_s + (omega0 > 0.0 ? fill_to_readout / omega0 : 0.0);
 
     const double damage_n = settings.damage_force_threshold_n > 0.0
                                 ? settings.damage_force_threshold_n
@@ -269,10 +238,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     auto top_up = [&]() -> Result<void> {
         const int have = seeds_in(geo.seed_region);
         int want = geo.seeds_to_keep - have;
-        if (want <= 0) {
-            hopper_full(sim.time_s());
+        if (want <= 0)
             return {};
-        }
         std::vector<std::pair<Vec3, double>> occupied;
         for (dem::BodyId id : sim.body_ids()) {
             const Vec3 p = sim.position(id);
@@ -290,9 +257,6 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             Vec3 p;
             for (int k = 0; k < 3; ++k)
                 p[k] = irng.uniform(geo.seed_source.min[k] + r, geo.seed_source.max[k] - r);
-            if (geo.seed_source_arc)
-                p = arc_source_point(*geo.seed_source_arc, geo.rotor.point_m, p, geo.seed_source,
-                                     r);
             bool free = true;
             for (const auto& [q, rq] : occupied)
                 if ((p - q).squaredNorm() < (r + rq) * (r + rq)) {
@@ -329,8 +293,6 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
             ++rec.seeds_inserted;
             --want;
         }
-        if (want == 0)
-            hopper_full(sim.time_s());
         return {};
     };
     auto handle_removed = [&]() {
@@ -503,15 +465,8 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         rec.frames.push_back(std::move(f));
     };
 
-    // The last seeds released still have to fall to the belt in the maximal scene; a hopper that
-    // filled after settle_s gets its delay back (the counted window stays as long).
-    const double t_max_base = settings.max_simulated_s + (fall_in_dem ? fall.fall_time_s : 0.0);
-    auto t_max_now = [&] {
-        return t_max_base +
-               (wait_for_full && hopper_full_at_s > settings.settle_s
-                    ? std::min(hopper_full_at_s, settings.max_simulated_s) - settings.settle_s
-                    : 0.0);
-    };
+    // The last seeds released still have to fall to the belt in the maximal scene.
+    const double t_max = settings.max_simulated_s + (fall_in_dem ? fall.fall_time_s : 0.0);
     std::string stage = "filling";
     dem::TimeStepReport ts;
     // Checkpoints: at the first chunk boundary at or after each multiple of every_s.
@@ -527,8 +482,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         num(settings.settle_s) + "/" + std::to_string(settings.snapshot_every_steps) + "/" +
         num(settings.series_every_s) + "/" + scene::to_string(settings.scene_extent);
     constexpr std::string_view kStateMagic = "SOWDEMMT";
-    // 2: touch radii of the maximal scene; 3: when the hopper first held seeds_to_keep
-    constexpr std::uint32_t kStateVersion = 3;
+    constexpr std::uint32_t kStateVersion = 2; // 2: touch radii of the maximal scene
     auto save_state = [&]() -> Result<std::vector<std::uint8_t>> {
         auto engine = sim.export_state();
         if (!engine)
@@ -564,7 +518,6 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         w.put(wall_before_s +
               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
         w.put(next_checkpoint_t);
-        w.put(hopper_full_at_s);
         const auto payload = w.take();
         return dem::frame(kStateMagic, kStateVersion, payload);
     };
@@ -615,8 +568,6 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         r.get(cpu_before_s, "cpu seconds");
         r.get(wall_before_s, "wall seconds");
         r.get(next_checkpoint_t, "next checkpoint");
-        double full_at = -1.0;
-        r.get(full_at, "hopper full time");
         if (!r.ok())
             return refuse(r.error());
         if (!r.at_end())
@@ -630,8 +581,6 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                 return refuse("an attribution names reading " + std::to_string(a.reading));
         if (auto ok = sim.import_state(engine); !ok)
             return ok;
-        if (full_at >= 0.0)
-            hopper_full(full_at);
         // The insertion stream is counter-based: its position is the number of draws made.
         while (irng.counter() < draws)
             (void)irng.next_u64();
@@ -656,7 +605,6 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     }
     for (;;) {
         const double t = sim.time_s();
-        const double t_max = t_max_now();
         if (counted_releases >= settings.releases_wanted || t >= t_max - 0.5 * dt)
             break;
         double t_stop = std::min({t + series_dt, next_readout_time(t), t_max});
@@ -783,7 +731,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
         if (progress) {
             const double f = std::max(static_cast<double>(counted_releases) /
                                           static_cast<double>(settings.releases_wanted),
-                                      tn / t_max_now());
+                                      tn / t_max);
             if (!progress(std::clamp(f, 0.0, 1.0), stage))
                 return Error{ErrorCode::cancelled,
                              "cancelled at t = " + num(tn) + " s of DEM replicate " +
@@ -899,21 +847,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
     s.push_back({"seeds_to_keep", std::to_string(geo.seeds_to_keep)});
     s.push_back({"outlet_region", box(outlet_box)});
     s.push_back({"settle_s", num(settings.settle_s)});
-    if (hopper_full_at_s >= 0.0)
-        s.push_back({"hopper_full_at_s",
-                     num(hopper_full_at_s) +
-                         (wait_for_full ? " (the first top-up that left seeds_to_keep in the seed "
-                                          "region; readings count from its pocket's next fill "
-                                          "zone after settle_s)"
-                                        : " (the first top-up that left seeds_to_keep in the seed "
-                                          "region; this meter counts from settle_s regardless)")});
-    else
-        s.push_back({"hopper_full_at_s",
-                     wait_for_full ? "never: the seed source did not keep seeds_to_keep in the "
-                                     "seed region, so no reading or release was counted"
-                                   : "never: the seed source did not keep seeds_to_keep in the "
-                                     "seed region (this meter counts from settle_s regardless)"});
-    s.push_back({"counted_from_s", std::isfinite(count_from_s) ? num(count_from_s) : "never"});
+    s.push_back({"counted_from_s", num(count_from_s)});
     s.push_back({"seeds_inserted", std::to_string(rec.seeds_inserted)});
     s.push_back({"seeds_released", std::to_string(rec.seeds_released)});
     s.push_back({"seeds_released_counted", std::to_string(counted_releases)});

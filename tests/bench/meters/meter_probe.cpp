@@ -14,9 +14,6 @@
 //       zones, per particle frame, with the tubers near its splint in the splint's frame.
 //   sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]
 //       the default pickup-finger job's read-outs and indices at a chosen softening and seed.
-//   sowsim_probe_meters hopper DEVICE LEVEL SIM_S
-//       the example scene's first SIM_S simulated seconds: when the hopper first held
-//       seeds_to_keep (from then on readings count) and the seed region's count per sample.
 // The example documents are read from the source tree; sim_core does no I/O.
 #include "bench_examples.hpp"
 
@@ -379,41 +376,13 @@ int pickup_indices(int argc, char** argv) {
     return 0;
 }
 
-int hopper(int argc, char** argv) {
-    if (argc < 5)
-        return 2;
-    auto spec = example_spec(argv[2], argv[3], 40, argc, argv, 5);
-    if (!spec)
-        return 1;
-    sowsim::meters::MeterRunSettings s = sowsim::runner::dem_run_settings(*spec).value();
-    s.max_simulated_s = std::atof(argv[4]);
-    s.releases_wanted = 100000;
-    s.series_every_s = 0.01;
-    auto rec = sowsim::meters::run_meter(spec->scene, s, spec->seed, 0);
-    if (!rec.ok()) {
-        std::fprintf(stderr, "run: %s\n", rec.error().message.c_str());
-        return 1;
-    }
-    for (const auto& [k, v] : rec->settings)
-        if (k == "hopper_full_at_s" || k == "seeds_to_keep" || k == "counted_from_s" ||
-            k == "settle_s" || k == "engine_timings" || k == "smallest_sphere_radius_m")
-            std::printf("%s %s = %s\n", argv[2], k.c_str(), v.c_str());
-    for (std::size_t i = 0; i < rec->series.size(); i += 10)
-        std::printf("%s t %.2f seeds_in_region %d\n", argv[2], rec->series[i].time_s,
-                    rec->series[i].seeds_in_box);
-    std::printf("%s inserted %lld, %.3f s simulated, %.2f s cpu\n", argv[2],
-                static_cast<long long>(rec->seeds_inserted), rec->simulated_s, rec->cpu_s);
-    return 0;
-}
-
 int usage() {
     std::fprintf(stderr,
                  "usage: sowsim_probe_meters readings DEVICE LEVEL SPACINGS [SEED [DEM [SCENE]]]\n"
                  "       sowsim_probe_meters disc-frames LEVEL SPACINGS SIM_S EVERY [SEED [DEM "
                  "[SCENE]]]\n"
                  "       sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]\n"
-                 "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n"
-                 "       sowsim_probe_meters hopper DEVICE LEVEL SIM_S\n");
+                 "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n");
     return 2;
 }
 
@@ -432,7 +401,5 @@ int main(int argc, char** argv) {
         rc = pickup_clamps(argc, argv);
     else if (what == "pickup-indices")
         rc = pickup_indices(argc, argv);
-    else if (what == "hopper")
-        rc = hopper(argc, argv);
     return rc == 2 ? usage() : rc;
 }

@@ -1,7 +1,6 @@
 // The horizontal disc at dem_coarse and dem_fine through runner::run_job: bounded jobs that fill
 // and release seeds, conserve them, repeat bit-identically at a fixed thread count and give
 // finite indices from the DEM releases. (Cost figures: tests/bench/meters.)
-#include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -11,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 #include <string>
 #include <vector>
 
@@ -87,56 +85,6 @@ TEST(DemDiscJob, CoarseFillsReleasesConservesAndRepeats) {
     EXPECT_LE(d.seeds_removed, 2);
     EXPECT_LE(metric(a, "multiple_fill_pct"), 30.0);
     EXPECT_GE(metric(a, "single_fill_pct"), 60.0);
-    // Readings count only once the hopper held seeds_to_keep: none before that time does.
-    std::string full;
-    for (const auto& [k, v] : d.settings)
-        if (k == "hopper_full_at_s")
-            full = v;
-    ASSERT_FALSE(full.empty() || full.rfind("never", 0) == 0) << full;
-    const double full_at_s = std::stod(full);
-    EXPECT_GE(d.counted_from_s, full_at_s);
-    for (const auto& r : d.readings) {
-        if (r.counted) {
-            EXPECT_GE(r.time_s, full_at_s) << "reading at " << r.time_s;
-        }
-    }
-}
-
-// The seed mass is fed over the whole fill zone, inside the hopper ring, at both levels (a box at
-// the zone's centre, 23 x 31 mm, fed ~45 dem_fine clumps/s and left the upstream half bare).
-TEST(DemDiscJob, SeedSourceCoversTheFillZoneInsideTheHopperRing) {
-    auto spec = sowsim::scene::parse_job_document(disc_job("dem_fine", 20, 1));
-    ASSERT_TRUE(spec.ok());
-    for (int spheres : {1, 8}) {
-        auto g = sowsim::meters::build_geometry(spec.value().scene,
-                                                sowsim::meters::GeometryOptions{spheres});
-        ASSERT_TRUE(g.ok()) << g.error().message;
-        ASSERT_TRUE(g->seed_source_arc.has_value()) << spheres;
-        const auto& arc = *g->seed_source_arc;
-        double r_in = 0.0, r_out = 0.0;
-        for (const auto& [k, v] : g->dimensions) {
-            if (k == "hopper_inner_radius_mm")
-                r_in = 1e-3 * v;
-            if (k == "hopper_outer_radius_mm")
-                r_out = 1e-3 * v;
-        }
-        EXPECT_GT(arc.r_in_m, r_in);
-        EXPECT_LT(arc.r_out_m, r_out);
-        // The fill zone's angles as the builder wraps them into [0, 2 pi).
-        const double fill = std::fmod(g->fill_end_rad - g->fill_start_rad + 4.0 * std::numbers::pi,
-                                      2.0 * std::numbers::pi);
-        EXPECT_GT(arc.end_rad - arc.start_rad, 0.97 * fill) << spheres;
-        EXPECT_LE(arc.end_rad - arc.start_rad, fill) << spheres;
-        // The bounding box holds the sector's corners and lies in the seed region.
-        for (double a : {arc.start_rad, arc.end_rad, 0.5 * (arc.start_rad + arc.end_rad)})
-            for (double r : {arc.r_in_m, arc.r_out_m}) {
-                const sowsim::meters::Vec3 p(r * std::cos(a), r * std::sin(a),
-                                             0.5 *
-                                                 (g->seed_source.min.z() + g->seed_source.max.z()));
-                EXPECT_TRUE(g->seed_source.contains(p)) << spheres << " a " << a << " r " << r;
-                EXPECT_TRUE(g->seed_region.contains(p)) << spheres << " a " << a << " r " << r;
-            }
-    }
 }
 
 // Two replicates of the same short run (the fill of the hopper and the first cells, 0.6 s) give

@@ -115,19 +115,6 @@ struct MeterGeometry {
     dem::Box seed_source;
     dem::Box seed_region;
     int seeds_to_keep = 0;
-    // A hopper fed over a long arc (the disc's fill zone): insertion points are drawn in this
-    // ring sector about the rotor axis (vertical) between seed_source's heights, seed_source
-    // being its bounding box. Without it they are drawn in seed_source.
-    struct SourceArc {
-        double r_in_m = 0.0, r_out_m = 0.0;
-        double start_rad = 0.0, end_rad = 0.0; // counter-clockwise from start to end
-    };
-    std::optional<SourceArc> seed_source_arc;
-    // Count readings and releases only from the first top-up that left seeds_to_keep in
-    // seed_region (then after settle_s and its pocket's next fill zone), and run that much
-    // longer. Off: counting starts after settle_s whatever the hopper holds (the cell wheel and
-    // the pickup never reach their seeds_to_keep: 1112 of 1122, 12 of 19 at 0.4 s).
-    bool count_once_hopper_full = false;
 
     // A seed entering `outlet` is released (the event is taken at the step it happens);
     // drop_point_m is the point the scene's release.drop_height_m is measured from.

@@ -645,6 +645,71 @@ TEST(PickupFingerGeometry, DemSplintClampsATuberAndDropsIt) {
 
 namespace {
 
+// The disc and splint 9 of a built meter in an engine of their own (whole tubers as
+// volume-equivalent 44 mm spheres, steel disc, HDPE-covered splint on its critically damped
+// spring, rocking if asked), run to theta 260.7 deg where the splint is about to close: the rig of
+// the clamp tests below. centre and er are the pocket's centre and radial direction then.
+struct ClampRig {
+    static constexpr std::size_t k = 9;
+    meters::MeterGeometry g;
+    dem::MaterialTable mats;
+    dem::MaterialIdx tuber_material{};
+    double tuber_radius_m = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * 1e-3;
+    double omega = 0.0;
+    Result<dem::Simulation> sim = Error{ErrorCode::invalid_value, "not built", {}};
+    Result<dem::WallIdx> splint_wall = Error{ErrorCode::invalid_value, "not built", {}};
+    double t_in = 0.0;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), er = Eigen::Vector3d::Zero();
+};
+
+ClampRig clamp_rig(const scene::Scene& s, bool rocking) {
+    ClampRig rig;
+    rig.g = build(s);
+    const auto& g = rig.g;
+    const auto& pocket = g.pockets[ClampRig::k];
+    const auto& splint = g.parts[1 + ClampRig::k];
+    rig.omega = g.rotor.omega_rad_s;
+    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
+    const auto mt =
+        rig.mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
+    const auto mw = rig.mats.add({"steel", 7850.0, 7.9e10, 0.3});
+    const auto mh = rig.mats.add({"hdpe", 950.0, 3.5e8, 0.42});
+    for (auto m : {mt, mw, mh})
+        rig.mats.set_pair(mt, m, {0.4, 0.5, 0.05});
+    rig.tuber_material = mt;
+    const dem::SimulationConfig cfg = meters::test::probe_config(
+        g, 0.15 * dem::rayleigh_time_s(rig.tuber_radius_m, rig.mats.material(mt)), 2.0);
+    rig.sim = dem::Simulation::create(cfg, rig.mats);
+    EXPECT_TRUE(rig.sim.ok());
+    if (!rig.sim.ok())
+        return rig;
+    auto& sim = rig.sim;
+    dem::WallOptions disc;
+    disc.name = "disc";
+    disc.material = mw;
+    disc.motion = g.parts[0].motion;
+    EXPECT_TRUE(sim->add_mesh(g.parts[0].mesh, disc).ok());
+    dem::WallOptions so;
+    so.name = splint.name;
+    so.material = mh;
+    so.motion = splint.motion;
+    so.spring = meters::test::critically_damped_spring(*splint.spring);
+    if (rocking)
+        so.rocking = splint.spring->rocking;
+    rig.splint_wall = sim->add_mesh(splint.mesh, so);
+    EXPECT_TRUE(rig.splint_wall.ok())
+        << (rig.splint_wall.ok() ? "" : rig.splint_wall.error().message);
+    if (!rig.splint_wall.ok())
+        return rig;
+    const double t_close =
+        std::fmod(260.7 * kDeg - pocket.phase0_rad + 4.0 * kPi, 2.0 * kPi) / rig.omega;
+    EXPECT_TRUE(sim->run_for(t_close).ok());
+    rig.t_in = sim->time_s();
+    rig.centre = g.parts[0].motion.pose(rig.t_in).apply(pocket.centre_m);
+    rig.er = Eigen::Vector3d(rig.centre.x(), 0.0, rig.centre.z()).normalized();
+    return rig;
+}
+
 // The clearing tilt sheds the second of two tubers clamped side by side along the splint (the
 // dem_coarse runs' commonest multiple): the same disc-and-one-splint scene as above, two whole
 // tubers (volume-equivalent spheres, 44 mm) against the disc face 22.5 mm either side of the
@@ -660,56 +725,23 @@ struct TwoTuberPass {
 TwoTuberPass two_tubers_through_clearing(double clearing_shift_mm) {
     scene::Scene s = default_scene();
     s.analytic.pickup_finger.geometry.clearing_shift_mm = clearing_shift_mm;
-    const auto g = build(s);
-    const double mm = 1e-3;
-    const std::size_t k = 9;
-    const auto& pocket = g.pockets[k];
-    const auto& splint = g.parts[1 + k];
-    const auto& sp = *splint.spring;
-    const double omega = g.rotor.omega_rad_s;
-    const auto time_at_theta = [&](double theta_deg) {
-        return std::fmod(theta_deg * kDeg - pocket.phase0_rad + 4.0 * kPi, 2.0 * kPi) / omega;
-    };
-    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
-    dem::MaterialTable mats;
-    const auto mt =
-        mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
-    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
-    const auto mh = mats.add({"hdpe", 950.0, 3.5e8, 0.42});
-    for (auto m : {mt, mw, mh})
-        mats.set_pair(mt, m, {0.4, 0.5, 0.05});
-    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
-    const dem::SimulationConfig cfg =
-        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(mt)), 2.0);
-    auto sim = dem::Simulation::create(cfg, mats);
-    EXPECT_TRUE(sim.ok());
-    dem::WallOptions disc;
-    disc.name = "disc";
-    disc.material = mw;
-    disc.motion = g.parts[0].motion;
-    EXPECT_TRUE(sim->add_mesh(g.parts[0].mesh, disc).ok());
-    dem::WallOptions so;
-    so.name = splint.name;
-    so.material = mh;
-    so.motion = splint.motion;
-    so.spring = meters::test::critically_damped_spring(sp);
-    auto sw = sim->add_mesh(splint.mesh, so);
-    EXPECT_TRUE(sw.ok());
-
+    ClampRig rig = clamp_rig(s, false);
     TwoTuberPass out;
-    if (!sim.ok() || !sw.ok())
+    if (!rig.sim.ok() || !rig.splint_wall.ok())
         return out;
-    EXPECT_TRUE(sim->run_for(time_at_theta(260.7)).ok());
-    const double t_in = sim->time_s();
-    const auto disc_pose = g.parts[0].motion.pose(t_in);
-    const Eigen::Vector3d centre = disc_pose.apply(pocket.centre_m);
-    const Eigen::Vector3d er = Eigen::Vector3d(centre.x(), 0.0, centre.z()).normalized();
+    const auto& g = rig.g;
+    const auto& pocket = g.pockets[ClampRig::k];
+    auto& sim = rig.sim;
+    const auto& sw = rig.splint_wall;
+    const double mm = 1e-3, radius = rig.tuber_radius_m, omega = rig.omega, t_in = rig.t_in;
+    const Eigen::Vector3d centre = rig.centre, er = rig.er;
     std::vector<dem::BodyId> tubers;
     for (double side : {-1.0, 1.0}) {
         Eigen::Vector3d at = centre + side * 22.5 * mm * er;
         at.y() = -(radius + 0.5 * mm);
-        auto b = sim->add_sphere(
-            {radius, mt, at, g.parts[0].motion.velocity_at(t_in, at), Eigen::Vector3d::Zero()});
+        auto b =
+            sim->add_sphere({radius, rig.tuber_material, at,
+                             g.parts[0].motion.velocity_at(t_in, at), Eigen::Vector3d::Zero()});
         EXPECT_TRUE(b.ok());
         if (b.ok())
             tubers.push_back(*b);
@@ -795,55 +827,21 @@ struct RockedClamp {
 };
 
 RockedClamp clamp_one_tuber(double tangential_offset_m) {
-    const auto g = build(default_scene());
-    const double mm = 1e-3;
-    const std::size_t k = 9;
-    const auto& pocket = g.pockets[k];
-    const auto& splint = g.parts[1 + k];
-    const double omega = g.rotor.omega_rad_s;
-    const auto time_at_theta = [&](double theta_deg) {
-        return std::fmod(theta_deg * kDeg - pocket.phase0_rad + 4.0 * kPi, 2.0 * kPi) / omega;
-    };
-    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
-    dem::MaterialTable mats;
-    const auto mt =
-        mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
-    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
-    const auto mh = mats.add({"hdpe", 950.0, 3.5e8, 0.42});
-    for (auto m : {mt, mw, mh})
-        mats.set_pair(mt, m, {0.4, 0.5, 0.05});
-    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * mm;
-    const dem::SimulationConfig cfg =
-        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(mt)), 2.0);
-    auto sim = dem::Simulation::create(cfg, mats);
-    EXPECT_TRUE(sim.ok());
+    ClampRig rig = clamp_rig(default_scene(), true);
     RockedClamp out;
-    if (!sim.ok())
+    if (!rig.sim.ok() || !rig.splint_wall.ok())
         return out;
-    dem::WallOptions disc;
-    disc.name = "disc";
-    disc.material = mw;
-    disc.motion = g.parts[0].motion;
-    EXPECT_TRUE(sim->add_mesh(g.parts[0].mesh, disc).ok());
-    dem::WallOptions so;
-    so.name = splint.name;
-    so.material = mh;
-    so.motion = splint.motion;
-    so.spring = meters::test::critically_damped_spring(*splint.spring);
-    so.rocking = splint.spring->rocking;
-    auto sw = sim->add_mesh(splint.mesh, so);
-    EXPECT_TRUE(sw.ok()) << (sw.ok() ? "" : sw.error().message);
-    if (!sw.ok())
-        return out;
-    EXPECT_TRUE(sim->run_for(time_at_theta(260.7)).ok());
-    const double t_in = sim->time_s();
-    const Eigen::Vector3d centre = g.parts[0].motion.pose(t_in).apply(pocket.centre_m);
-    const Eigen::Vector3d er = Eigen::Vector3d(centre.x(), 0.0, centre.z()).normalized();
+    const auto& g = rig.g;
+    const auto& splint = g.parts[1 + ClampRig::k];
+    auto& sim = rig.sim;
+    const auto& sw = rig.splint_wall;
+    const double mm = 1e-3, radius = rig.tuber_radius_m, omega = rig.omega, t_in = rig.t_in;
+    const Eigen::Vector3d centre = rig.centre, er = rig.er;
     const Eigen::Vector3d et = Eigen::Vector3d::UnitY().cross(er); // along the disc's turn
     Eigen::Vector3d at = centre + tangential_offset_m * et;
     at.y() = -(radius + 0.5 * mm);
-    EXPECT_TRUE(sim->add_sphere({radius, mt, at, g.parts[0].motion.velocity_at(t_in, at),
-                                 Eigen::Vector3d::Zero()})
+    EXPECT_TRUE(sim->add_sphere({radius, rig.tuber_material, at,
+                                 g.parts[0].motion.velocity_at(t_in, at), Eigen::Vector3d::Zero()})
                     .ok());
     const double t = t_in + std::fmod((300.0 - 260.7) * kDeg + 4.0 * kPi, 2.0 * kPi) / omega;
     auto r = sim->run_for(t - sim->time_s());

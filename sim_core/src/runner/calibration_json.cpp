@@ -3,6 +3,7 @@
 #include "sowsim/runner/calibration.hpp"
 
 #include "sowsim/analytic/calibration.hpp"
+#include "sowsim/metrics/proportion.hpp"
 #include "sowsim/scene/registry.hpp"
 
 #include <nlohmann/json.hpp>
@@ -123,17 +124,6 @@ json surface_json(const an::FillSurface& s, bool linear) {
             {"parameters", std::move(params)}};
 }
 
-// Wilson score interval of k in n at 95 % (Wilson 1927): honest near 0 and 1, where DEM fill
-// rates often sit.
-std::pair<double, double> wilson(double k, double n) {
-    if (!(n > 0.0))
-        return {0.0, 1.0};
-    const double z = 1.959963984540054, p = k / n, z2 = z * z;
-    const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
-    const double half = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / (1.0 + z2 / n);
-    return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
 struct PointData {
     std::string role;
     int point = 0;
@@ -187,7 +177,9 @@ json dem_json(const an::FillObservation& o) {
         {"single", static_cast<double>(o.n_single)},
         {"multiple", static_cast<double>(o.n_multiple)}};
     for (const auto& [name, k] : parts) {
-        const auto [lo, hi] = wilson(k, n);
+        // Wilson: honest near 0 and 1, where DEM fill rates often sit
+        const metrics::ProportionInterval ci = metrics::wilson_interval(k, n);
+        const double lo = n > 0.0 ? ci.low : 0.0, hi = n > 0.0 ? ci.high : 1.0;
         out[std::string(name) + "_pct"] = {
             {"value", 100.0 * k / n}, {"ci95_low", 100.0 * lo}, {"ci95_high", 100.0 * hi}};
     }

@@ -15,6 +15,10 @@
 namespace sowsim::app {
 
 api::Bridges sim_core_bridges() {
+    // Every embedded schema compiles here, at start, rather than inside the first request that
+    // needs one: ~0.1 s in a Release build and over 1 s under ASan, which a client would see as
+    // a slow first answer (and the hardening test's design-refusal deadline did).
+    (void)schema::embedded_validator(schema::SchemaId::job);
     api::Bridges b;
     b.validate_job = [](std::string_view body) -> Result<std::string> {
         auto spec = scene::parse_job_document(body);

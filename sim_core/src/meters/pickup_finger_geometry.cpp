@@ -91,8 +91,9 @@ constexpr double kCornerRightM = 20e-3;
 // Unpublished sizes (our readings, in `dimensions`).
 constexpr double kDeltaToThetaDeg = 225.0; // clamp closed (delta 45) at the bottom (theta 270)
 constexpr double kHousingClearanceM = 5e-3;
-constexpr double kSlotHalfM = 3e-3;   // box-wall slot around the passing splint
-constexpr double kFrontRoomM = 10e-3; // splint at its widest gap to the front cover
+constexpr double kSlotHalfM = 3e-3; // box-wall slot around the passing splint
+// Room past the splint's widest gap: its sleeve's stop, and the least room to the front cover.
+constexpr double kFrontRoomM = 10e-3;
 // Box wall after the drop opening: a released tuber keeps the clamp's speed (omega R = 1.3 m/s)
 // while it leaves outwards under the centrifugal and gravity load (about 12 m/s^2 there), so it
 // needs about 25 deg of turn to clear the housing; a wall 5 deg after the opening pinched the
@@ -329,7 +330,20 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double gap_min = 1e-3 * gaps.min_mm;
     const double gap_at_wall =
         gap_min + cam.value().displacement_m(wall_angle - kDeltaToThetaDeg * kDeg);
-    const double box_depth = 1e-3 * gaps.drop_mm + kFrontRoomM; // disc face to the front cover
+    // Disc face to the front cover. A stationary wall parallel to a moving face (the disc, or a
+    // splint's back) at between one and two tubers from it is a trap: a loose tuber riding on
+    // the wall rolls between it and a tuber the face carries (at half the face's speed, so it is
+    // lifted with the clamps), and when the carried tuber comes under it the two form a wedge
+    // whose contact normal is within about 20 deg of the axis; the face's and the wall's
+    // friction lock it and the face drives the lower tuber into the upper one until it is
+    // crushed. An 80 mm box (the splint's widest gap and 10 mm) jammed 62 mm splints at 4.6 km/h
+    // on 47 mm tubers (3 crushed, the run failed at 3.5 s); a 111 mm box (two tubers off the
+    // disc) moved the wedge behind the open splint. So the cover stands two of the largest tubers
+    // (mean + 2 sd of the largest size, in any orientation) behind the splint at its filling
+    // gap, where it opens in the seed mass: a tuber behind the splint or on a carried tuber is
+    // not held against the cover and falls back into the box.
+    const double stack_depth = 1e-3 * gaps.fill_mm + 2.0 * tuber_max_m;
+    const double box_depth = std::max(1e-3 * gaps.drop_mm + kFrontRoomM, stack_depth);
     const double r_housing = r_out + kHousingClearanceM;
     const double r_disc = std::max(radius, r_out);
     const double r_cover = r_housing + 5e-3;
@@ -565,8 +579,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             " N at the limit ring (the study's smallest clamp force)",
         "seed box kept " + num4(100.0 * kPileFraction) +
             " % full of tubers up to the splints' inner ends (the hopper head is unpublished)",
-        "seed-box wall " + num4(kWallAfterOpenDeg) + " deg after the drop opening, front cover " +
-            num4(1e3 * kFrontRoomM) + " mm behind the splint at its widest gap (unpublished)"};
+        "seed-box wall " + num4(kWallAfterOpenDeg) + " deg after the drop opening (unpublished)",
+        "front cover " + num4(1e3 * box_depth) +
+            " mm from the disc face (unpublished): the farther of " + num4(1e3 * kFrontRoomM) +
+            " mm behind the splint at its widest gap and two of the largest tubers behind it at "
+            "its filling gap (" +
+            num4(1e3 * stack_depth) +
+            " mm), so no tuber is held against the cover by one the disc or a splint carries"};
     out.dimensions = {
         {"splint_pitch_circle_radius_mm", 1e3 * r_pitch},
         {"disc_plate_radius_mm", 1e3 * r_disc},
@@ -575,6 +594,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"clamp_pitch_deg", pitch * to_deg},
         {"housing_radius_mm", 1e3 * r_housing},
         {"box_depth_mm", 1e3 * box_depth},
+        {"box_tuber_stack_mm", 1e3 * stack_depth},
         {"box_wall_angle_deg", wall_angle * to_deg},
         {"box_wall_slot_gap_mm", 1e3 * gap_at_wall},
         {"drop_opening_start_deg", open_start * to_deg},

@@ -14,6 +14,10 @@
 //       zones, per particle frame, with the tubers near its splint in the splint's frame.
 //   sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]
 //       the default pickup-finger job's read-outs and indices at a chosen softening and seed.
+//   sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]
+//       a pickup-finger job document run to SIM_S with particle frames every EVERY steps: its
+//       crushed seeds, and per frame each watched body's disc angle, radius, distance off the
+//       disc face and speed, with every splint and tuber it touches (in the splint's frame).
 // The example documents are read from the source tree; sim_core does no I/O.
 #include "bench_examples.hpp"
 
@@ -24,11 +28,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -376,13 +383,123 @@ int pickup_indices(int argc, char** argv) {
     return 0;
 }
 
+// Where a tuber is squeezed: a job document run to just before its guard trip, the crushed seeds
+// and the watched bodies frame by frame against the splints and their neighbours.
+int pickup_jam(int argc, char** argv) {
+    if (argc < 5)
+        return 2;
+    std::ifstream in(argv[2]);
+    if (!in) {
+        std::fprintf(stderr, "cannot read %s\n", argv[2]);
+        return 1;
+    }
+    std::ostringstream text;
+    text << in.rdbuf();
+    auto spec = sowsim::scene::parse_job_document(text.str());
+    if (!spec.ok()) {
+        std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+        return 1;
+    }
+    std::vector<std::uint32_t> watch;
+    for (int i = 5; i < argc; ++i)
+        watch.push_back(static_cast<std::uint32_t>(std::atoi(argv[i])));
+    sowsim::meters::MeterRunSettings s = sowsim::runner::dem_run_settings(*spec).value();
+    s.max_simulated_s = std::atof(argv[3]);
+    s.snapshot_every_steps = std::atoll(argv[4]);
+    auto geo_r = sowsim::meters::build_geometry(
+        spec->scene, sowsim::meters::GeometryOptions{s.spheres_per_seed});
+    if (!geo_r.ok()) {
+        std::fprintf(stderr, "geometry: %s\n", geo_r.error().message.c_str());
+        return 1;
+    }
+    const auto& geo = geo_r.value();
+    std::map<std::string, double> dim;
+    for (const auto& [k, v] : geo.dimensions) {
+        dim[k] = v;
+        std::printf("dim %s = %g\n", k.c_str(), v);
+    }
+    auto rec_r = sowsim::meters::run_meter(spec->scene, s, spec->seed, 0);
+    if (!rec_r.ok()) {
+        std::fprintf(stderr, "run: %s\n", rec_r.error().message.c_str());
+        return 1;
+    }
+    const auto& rec = rec_r.value();
+    auto polar = [](const sowsim::meters::Vec3& p, double& ang, double& r) {
+        ang = std::atan2(p.z(), p.x()) * 180.0 / kPi;
+        if (ang < 0)
+            ang += 360.0;
+        r = std::hypot(p.x(), p.z());
+    };
+    for (const auto& e : rec.events)
+        if (e.kind == sowsim::meters::SeedEventKind::crushed) {
+            double ang = 0, r = 0;
+            polar(e.position_m, ang, r);
+            std::printf("crushed t %.4f body %u ang %.1f r %.1f ax %.1f v %.2f\n", e.time_s, e.body,
+                        ang, 1e3 * r, -1e3 * e.position_m.y(), e.velocity_m_s.norm());
+        }
+    const double r_pitch = 1e-3 * dim["splint_pitch_circle_radius_mm"];
+    const double gap_min = 1e-3 * spec->scene.splint_gaps.min_mm;
+    const double half_w = 0.5e-3 * spec->scene.analytic.pickup_finger.geometry.splint_width_mm;
+    const double half_l = 0.5e-3 * spec->scene.analytic.pickup_finger.geometry.splint_length_mm;
+    for (const auto& f : rec.frames)
+        for (std::size_t i = 0; i < f.x.size(); ++i) {
+            if (std::find(watch.begin(), watch.end(), f.body[i]) == watch.end())
+                continue;
+            const sowsim::meters::Vec3 p(f.x[i], f.y[i], f.z[i]);
+            double ang = 0, r = 0;
+            polar(p, ang, r);
+            std::printf("t %.4f body %u ang %.1f r %.1f ax %.1f rad %.1f v %.2f", f.time_s,
+                        f.body[i], ang, 1e3 * r, -1e3 * p.y(), 1e3 * f.radius_m[i],
+                        std::hypot(f.vx[i], std::hypot(f.vy[i], f.vz[i])));
+            for (std::size_t k = 0, pocket = 0; k < geo.parts.size(); ++k) {
+                if (geo.parts[k].name.rfind("splint_", 0) != 0)
+                    continue;
+                const double ph = geo.pockets[pocket++].phase0_rad;
+                const sowsim::meters::Vec3 er(std::cos(ph), 0.0, std::sin(ph));
+                const sowsim::meters::Vec3 et(-std::sin(ph), 0.0, std::cos(ph));
+                sowsim::geometry::Pose P;
+                P.translation = f.parts[k].translation_m;
+                P.rotation = f.parts[k].rotation;
+                // the splint face's normal and centre now: its distance to the tuber's centre
+                const sowsim::meters::Vec3 c =
+                    P.apply(r_pitch * er - gap_min * sowsim::meters::Vec3::UnitY());
+                const sowsim::meters::Vec3 n = P.rotation * sowsim::meters::Vec3(0.0, -1.0, 0.0);
+                const sowsim::meters::Vec3 q = P.apply_inverse(p);
+                const double ur = q.dot(er) - r_pitch, ut = q.dot(et);
+                if (std::fabs(ur) > half_l + f.radius_m[i] ||
+                    std::fabs(ut) > half_w + f.radius_m[i])
+                    continue;
+                const double d = (c - p).dot(n); // > 0: the tuber is on the disc's side
+                double sang = 0, sr = 0;
+                polar(c, sang, sr);
+                std::printf(" | %s ang %.1f gap %.1f ur %+.0f ut %+.0f face %.1f tilt %.3f",
+                            geo.parts[k].name.c_str(), sang, -1e3 * c.y(), 1e3 * ur, 1e3 * ut,
+                            1e3 * d,
+                            std::asin(std::clamp(n.cross(sowsim::meters::Vec3(0, -1, 0)).norm(),
+                                                 0.0, 1.0)));
+            }
+            for (std::size_t j = 0; j < f.x.size(); ++j) {
+                if (j == i)
+                    continue;
+                const sowsim::meters::Vec3 o(f.x[j], f.y[j], f.z[j]);
+                const double gap = (o - p).norm() - f.radius_m[i] - f.radius_m[j];
+                if (gap < 2e-3)
+                    std::printf(" | tuber %u gap %.1f", f.body[j], 1e3 * gap);
+            }
+            std::printf("\n");
+        }
+    print_record(rec);
+    return 0;
+}
+
 int usage() {
     std::fprintf(stderr,
                  "usage: sowsim_probe_meters readings DEVICE LEVEL SPACINGS [SEED [DEM [SCENE]]]\n"
                  "       sowsim_probe_meters disc-frames LEVEL SPACINGS SIM_S EVERY [SEED [DEM "
                  "[SCENE]]]\n"
                  "       sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]\n"
-                 "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n");
+                 "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n"
+                 "       sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]\n");
     return 2;
 }
 
@@ -401,5 +518,7 @@ int main(int argc, char** argv) {
         rc = pickup_clamps(argc, argv);
     else if (what == "pickup-indices")
         rc = pickup_indices(argc, argv);
+    else if (what == "pickup-jam")
+        rc = pickup_jam(argc, argv);
     return rc == 2 ? usage() : rc;
 }

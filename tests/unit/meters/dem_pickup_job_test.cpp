@@ -211,3 +211,51 @@ TEST(DemPickupJob, ClearingStrokesAndReadOutFollowTheBeltSpeed) {
     EXPECT_NEAR(passes[1].return_deg / passes[0].return_deg, passes[1].omega / passes[0].omega,
                 1e-9);
 }
+
+// The pickup calibration's first design point (tests/bench/calibration/pickup_finger.request.json:
+// 62 mm splints, 5 mm clearing shift, 4.6 km/h, the calibration's seed): with the front cover 80
+// mm off the disc face (the splint's widest gap and 10 mm) loose tubers rode on the cover and the
+// housing, and a tuber the disc or a splint carried came under one of them: with less than two
+// tubers' room the pair wedges, both walls' friction lock it and the disc crushes the lower
+// tuber. The job failed at 3.49 s on the overlap guard with 3 tubers already crushed. The cover
+// now stands two of the largest tubers behind the splint at its filling gap; the design point
+// runs its 30 spacings with at most one tuber crushed.
+TEST(DemPickupJob, CalibrationCornerRunsWithoutJammingTubersAgainstTheCover) {
+    omp_set_num_threads(2);
+    const std::string doc =
+        R"({"fidelity": "dem_coarse", "seed": 4683913034585344, "replicates": 1, "scene": )"
+        R"({"device": "pickup_finger", "operating": {"planter_speed_kmh": 4.6, "spacing_m": 0.2},)"
+        R"( "geometry": {"splint_length_mm": 62, "clearing_shift_mm": 5}, "seeds": {"material":)"
+        R"( "potato cut seed tuber", "mixture": [{"class": "potato_whole"}]}, "sample":)"
+        R"( {"spacings_per_replicate": 30}}})";
+    auto spec = sowsim::scene::parse_job_document(doc);
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto geo = sowsim::meters::build_geometry(spec.value().scene);
+    ASSERT_TRUE(geo.ok()) << geo.error().message;
+    std::map<std::string, double> dim(geo->dimensions.begin(), geo->dimensions.end());
+    const auto& seeds = spec.value().scene.analytic.pickup_finger.seeds.classes;
+    ASSERT_EQ(seeds.size(), 1u);
+    const double largest_mm = seeds[0].length_mm.mean + 2.0 * seeds[0].length_mm.sd;
+    EXPECT_GE(dim.at("box_depth_mm"),
+              spec.value().scene.splint_gaps.fill_mm + 2.0 * largest_mm - 1e-9);
+    // The cover's face lies at that depth.
+    for (const auto& part : geo->parts)
+        if (part.name == "cover") {
+            const auto b = part.mesh.bounds();
+            EXPECT_NEAR(-1e3 * b.lo.y(), dim.at("box_depth_mm"), 1e-6);
+        }
+
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(spec.value(), control);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    const auto& rec = *out.value().replicate_results.at(0).dem;
+    std::printf("design point 0: inserted %lld released %lld crushed %lld, %.3f s simulated, "
+                "%.2f CPU s\n",
+                static_cast<long long>(rec.seeds_inserted),
+                static_cast<long long>(rec.seeds_released),
+                static_cast<long long>(rec.seeds_crushed), rec.simulated_s, rec.cpu_s);
+    EXPECT_GT(rec.simulated_s, 3.5); // past where it jammed
+    EXPECT_LE(rec.seeds_crushed, 1);
+    EXPECT_GE(rec.seeds_released, 30);
+    EXPECT_EQ(rec.seeds_inserted, rec.seeds_in_box_at_end + rec.seeds_released + rec.seeds_removed);
+}

@@ -213,19 +213,29 @@ bool ObjectReader::finish(httplib::Response& res) {
     return send_field_errors(res, errors_);
 }
 
-FormReader::FormReader(const httplib::Request& req, std::initializer_list<const char*> fields)
+FormReader::FormReader(const httplib::Request& req, std::initializer_list<const char*> fields,
+                       std::initializer_list<const char*> repeated)
     : req_(req) {
+    auto listed = [](const std::string& name, std::initializer_list<const char*> names) {
+        return std::any_of(names.begin(), names.end(), [&](const char* f) { return name == f; });
+    };
     for (auto it = req.files.begin(); it != req.files.end();
          it = req.files.upper_bound(it->first)) {
         const std::string& name = it->first;
-        bool known = false;
-        for (const char* f : fields)
-            known = known || name == f;
-        if (!known)
+        if (listed(name, repeated))
+            continue;
+        if (!listed(name, fields))
             errors_.push_back({"/" + name, "unknown form field"});
         else if (const auto n = req.files.count(name); n > 1)
             errors_.push_back({"/" + name, "sent " + std::to_string(n) + " times; send it once"});
     }
+}
+
+std::vector<const std::string*> FormReader::all(const char* name) const {
+    std::vector<const std::string*> parts;
+    for (auto [it, end] = req_.files.equal_range(name); it != end; ++it)
+        parts.push_back(&it->second.content);
+    return parts;
 }
 
 const std::string* FormReader::optional(const char* name) const {

@@ -145,17 +145,21 @@ private:
 };
 
 // Reads a multipart form (the worker protocol's uploads) field by field, collecting errors with
-// "/<field>" paths: a part not in `fields` is unknown, a part sent twice is refused (which copy
-// would count is not the sender's to guess), a required one must be non-empty.
+// "/<field>" paths: a part not in `fields` or `repeated` is unknown, a part of `fields` sent twice
+// is refused (which copy would count is not the sender's to guess), a required one must be
+// non-empty; the parts of `repeated` (one per item of a batch) come in the order sent.
 // Use: FormReader f(req, {"job_id", ...}); auto id = f.required("job_id"); if (!f.finish(res))
 // return;
 class FormReader {
 public:
-    FormReader(const httplib::Request& req, std::initializer_list<const char*> fields);
+    FormReader(const httplib::Request& req, std::initializer_list<const char*> fields,
+               std::initializer_list<const char*> repeated = {});
     // The part's bytes; empty with an "is required" error when it is absent or empty.
     std::string required(const char* name);
     // The part's bytes when it was sent (it may be empty).
     const std::string* optional(const char* name) const;
+    // Every copy of a repeated part, in the order sent.
+    std::vector<const std::string*> all(const char* name) const;
     // A required decimal integer in [min, max] (no sign, space or other text around it); `what`
     // completes "must be ..." in its error.
     std::optional<std::int64_t> integer(const char* name, std::int64_t min, std::int64_t max,
@@ -166,6 +170,8 @@ public:
         errors_.push_back({std::move(path), std::move(message)});
     }
     bool ok() const { return errors_.empty(); }
+    // For checks shared with the JSON readers, which collect into a vector of their own.
+    std::vector<FieldError>& errors() { return errors_; }
     // Sends a 422 schema_violation naming every error and returns false if anything was wrong.
     bool finish(httplib::Response& res);
 

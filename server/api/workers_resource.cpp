@@ -214,12 +214,6 @@ std::vector<FieldError> result_mismatch(const std::string& job_id, const db::Job
     return errors;
 }
 
-std::optional<std::string> form_field(const httplib::Request& req, const char* name) {
-    if (!req.has_file(name))
-        return std::nullopt;
-    return req.get_file_value(name).content;
-}
-
 // The checks of one completion's identity fields (shared by complete and complete-batch);
 // `base` prefixes the paths ("" or "/jobs/3").
 void check_completion_fields(const db::Completion& done, const std::string& base,
@@ -358,43 +352,20 @@ std::optional<Problem> settle(ApiContext& ctx, const db::Completion& done,
 }
 
 void complete(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::vector<FieldError> errors;
-    for (const auto& [name, part] : req.files) {
-        if (name != "job_id" && name != "attempt" && name != "worker_id" && name != "result" &&
-            name != "trace" && name != "lease_token")
-            errors.push_back({"/" + name, "unknown form field"});
-    }
+    FormReader form(req, {"job_id", "attempt", "worker_id", "result", "trace", "lease_token"});
     StagedCompletion s;
     db::Completion& done = s.done;
-    auto need = [&](const char* name) -> std::string {
-        auto v = form_field(req, name);
-        if (!v || v->empty()) {
-            errors.push_back({std::string("/") + name, "is required"});
-            return {};
-        }
-        return *v;
-    };
-    done.job_id = need("job_id");
-    done.worker_id = need("worker_id");
-    done.lease_token = need("lease_token");
-    check_completion_fields(done, "", errors);
-    const std::string attempt = need("attempt");
-    if (!attempt.empty()) {
-        char* end = nullptr;
-        const long a = std::strtol(attempt.c_str(), &end, 10);
-        if (*end != '\0' || a < 1 || a > 1000000)
-            errors.push_back({"/attempt", "must be a positive integer"});
-        done.attempt = static_cast<int>(a);
-    }
+    done.job_id = form.required("job_id");
+    done.worker_id = form.required("worker_id");
+    done.lease_token = form.required("lease_token");
+    check_completion_fields(done, "", form.errors());
+    if (auto a = form.integer("attempt", 1, 1000000, "a positive integer"))
+        done.attempt = static_cast<int>(*a);
     json result;
-    read_result(ctx, need("result"), "", done, result, errors);
-    if (!errors.empty()) {
-        send_problem(res, Problem::of(ProblemCode::schema_violation,
-                                      errors.front().path + ": " + errors.front().message, errors));
+    read_result(ctx, form.required("result"), "", done, result, form.errors());
+    if (!form.finish(res))
         return;
-    }
-    const auto part = req.files.find("trace");
-    const std::string* trace = part == req.files.end() ? nullptr : &part->second.content;
+    const std::string* trace = form.optional("trace");
     auto job = ctx.store.job_identity(done.job_id);
     if (!job)
         return send_error(res, job.error());
@@ -420,33 +391,20 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
 constexpr std::size_t kMaxBatchCompletions = 64;
 
 void complete_batch(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
-    std::vector<FieldError> errors;
-    for (auto it = req.files.begin(); it != req.files.end();
-         it = req.files.upper_bound(it->first)) {
-        const std::string& name = it->first;
-        if (name != "worker_id" && name != "jobs" && name != "result" && name != "trace")
-            errors.push_back({"/" + name, "unknown form field"});
-        else if ((name == "worker_id" || name == "jobs") && req.files.count(name) > 1)
-            errors.push_back({"/" + name, "sent " + std::to_string(req.files.count(name)) +
-                                              " times; send it once"});
-    }
-    const std::string worker_id = form_field(req, "worker_id").value_or("");
-    if (worker_id.empty())
-        errors.push_back({"/worker_id", "is required"});
-    const json jobs = json::parse(form_field(req, "jobs").value_or(""), nullptr, false);
+    FormReader form(req, {"worker_id", "jobs"}, {"result", "trace"});
+    std::vector<FieldError>& errors = form.errors();
+    const std::string worker_id = form.required("worker_id");
+    const std::string* jobs_text = form.optional("jobs");
+    const json jobs = json::parse(jobs_text ? *jobs_text : std::string(), nullptr, false);
     if (!jobs.is_array() || jobs.empty() || jobs.size() > kMaxBatchCompletions) {
-        errors.push_back({"/jobs", "must be a JSON array of 1 to " +
-                                       std::to_string(kMaxBatchCompletions) +
-                                       " {job_id, attempt, lease_token} objects"});
-        send_problem(res, Problem::of(ProblemCode::schema_violation,
-                                      errors.back().path + ": " + errors.back().message, errors));
+        form.add_error("/jobs", "must be a JSON array of 1 to " +
+                                    std::to_string(kMaxBatchCompletions) +
+                                    " {job_id, attempt, lease_token} objects");
+        form.finish(res);
         return;
     }
-    std::vector<const std::string*> results, traces;
-    for (auto [it, end] = req.files.equal_range("result"); it != end; ++it)
-        results.push_back(&it->second.content);
-    for (auto [it, end] = req.files.equal_range("trace"); it != end; ++it)
-        traces.push_back(&it->second.content);
+    const std::vector<const std::string*> results = form.all("result");
+    const std::vector<const std::string*> traces = form.all("trace");
     if (results.size() != jobs.size())
         errors.push_back({"/result", "sent " + std::to_string(results.size()) + " times for " +
                                          std::to_string(jobs.size()) + " jobs; send one per job"});
@@ -471,11 +429,8 @@ void complete_batch(const httplib::Request& req, httplib::Response& res, ApiCont
         read_result(ctx, *results[i], base, done, parsed[i], collected.errors());
     }
     errors.insert(errors.end(), collected.errors().begin(), collected.errors().end());
-    if (!errors.empty()) {
-        send_problem(res, Problem::of(ProblemCode::schema_violation,
-                                      errors.front().path + ": " + errors.front().message, errors));
+    if (!form.finish(res))
         return;
-    }
     // Each job's own refusals (unknown job, a result of another job) leave the rest to go on.
     // The identities come from one read transaction for the whole batch, not one per job.
     std::vector<std::string> ids;

@@ -55,8 +55,12 @@
 //   The strokes fall in the slideway cam's dwell (theta 0..104 deg is delta 135..239 deg), so
 //   the groove, which takes its phase from the disc's angle alone, never drives the spring while
 //   the splint is tilted.
+// - Front cover and floor: the cover stands two of the largest tubers behind the splint at its
+//   filling gap (a wall one to two tubers from a moving face traps a loose tuber under a carried
+//   one: see box_depth below); behind the splints' reach the housing narrows at 45 deg towards
+//   the cover, the seed box's sloped floor, so the mass runs down to the disc face.
 // - Seed box: the bottom of the housing between the disc and the front cover, closed towards the
-//   drop by a radial wall 5 deg after the drop opening (a slot lets the open splint through) and
+//   drop by a radial wall 30 deg after the drop opening (a slot lets the open splint through) and
 //   towards the carrying channel by the guard plate from A down to that wall. Extras that pass
 //   above A fall into the carrying channel and leave through the drop opening with the clamped
 //   tuber, as in the study.
@@ -110,6 +114,10 @@ constexpr double kCrankAreaM2 = 20e-6; // crank arm 5 x 4 mm over the clamp leng
 constexpr double kSteelDensity = 7850.0;
 constexpr double kCoverDensity = 950.0; // HDPE
 constexpr double kPileFraction = 0.6;
+// The seed box's floor behind the splints' reach slopes up towards the front cover at this angle
+// (unpublished; steeper than a tuber's angle of repose, about 35 deg), so the mass runs down to
+// the disc face and into the opened clamps instead of lying behind them.
+constexpr double kFloorSlopeRad = 45.0 * kPi / 180.0;
 constexpr double kPreloadN = 2.0; // the study's smallest clamp force
 // The splint's rocking on its leaf spring (unpublished): the leaf spring's own damping with the
 // crank arm's in its sleeve, as a ratio of critical; the sleeve's stop.
@@ -345,6 +353,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double stack_depth = 1e-3 * gaps.fill_mm + 2.0 * tuber_max_m;
     const double box_depth = std::max(1e-3 * gaps.drop_mm + kFrontRoomM, stack_depth);
     const double r_housing = r_out + kHousingClearanceM;
+    // The housing is a cylinder as far as the splint reaches (its widest gap and the sleeve's
+    // room), then the sloped floor: a cone narrowing towards the cover. Without it the splints
+    // swept the tubers in front of them away and the mass settled behind their reach against the
+    // deep cover (tubers 80-150 mm off the disc face at the clamp's close, 30 of 63 read-outs
+    // empty on the default job).
+    const double feed_depth = std::min(box_depth, 1e-3 * gaps.drop_mm + kFrontRoomM);
+    const double r_back = r_housing - (box_depth - feed_depth) * std::tan(kFloorSlopeRad);
     const double r_disc = std::max(radius, r_out);
     const double r_cover = r_housing + 5e-3;
     const double r_centre = r_pitch;
@@ -434,8 +449,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // --- housing: outer wall with the drop opening, seed-box wall with the splint slot ---------
     {
         MeshAccumulator housing;
-        housing.add_arc_band(frame, r_housing, wall_angle, open_start + 2.0 * kPi, 0.0, box_depth,
+        housing.add_arc_band(frame, r_housing, wall_angle, open_start + 2.0 * kPi, 0.0, feed_depth,
                              kMaxStepRad);
+        housing.add_cone_band(frame, r_housing, r_back, wall_angle, open_start + 2.0 * kPi,
+                              feed_depth, box_depth, kMaxStepRad);
         const double slot_lo = gap_at_wall - kSlotHalfM, slot_hi = gap_at_wall + kSlotHalfM;
         const double slot_r0 = r_in - 2e-3, slot_r1 = r_out + 2e-3;
         housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, 0.0, slot_lo);
@@ -477,7 +494,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // --- seed box: tubers at the bottom, level with the splints' inner ends --------------------
     const double pile_top = std::max(-r_in, -r_housing + tuber_max_m);
     geometry::Aabb pile;
-    double pile_area = 0.0;
+    double pile_volume = 0.0;
     {
         const double step = 1e-3;
         for (double x = -r_housing; x <= r_housing; x += step)
@@ -485,14 +502,18 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                 const double theta = wrap_2pi(std::atan2(z, x));
                 const bool in_box = wrap_2pi(theta - wall_angle) <=
                                     wrap_2pi(open_start - wall_angle); // not in the drop opening
-                if (std::hypot(x, z) <= r_housing && in_box) {
-                    pile_area += step * step;
+                const double rho = std::hypot(x, z);
+                if (rho <= r_housing && in_box) {
+                    // the depth the sloped floor leaves at this radius
+                    pile_volume += step * step *
+                                   std::min(box_depth, feed_depth + (r_housing - rho) /
+                                                                        std::tan(kFloorSlopeRad));
                     pile.add(Vec3(x, 0.0, z));
                 }
             }
     }
-    out.seeds_to_keep = std::max(
-        1, static_cast<int>(std::lround(kPileFraction * pile_area * box_depth / tuber_volume_m3)));
+    out.seeds_to_keep =
+        std::max(1, static_cast<int>(std::lround(kPileFraction * pile_volume / tuber_volume_m3)));
     pile.add(Vec3(pile.lo.x(), -box_depth, pile_top + tuber_max_m));
     out.seed_region = dem::Box{pile.lo, pile.hi};
     {
@@ -506,6 +527,16 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                                " mm) has no room to add tubers above the seed mass");
         out.seed_source =
             dem::Box{Vec3(-hx, -0.9 * box_depth, z_lo), Vec3(hx, -0.1 * box_depth, z_hi)};
+        // Tubers are added inside the sloped floor at the source's deepest point.
+        const double floor_there =
+            r_housing - std::max(0.0, 0.9 * box_depth - feed_depth) * std::tan(kFloorSlopeRad);
+        if (std::hypot(hx, z_lo) > floor_there)
+            return invalid(
+                {"/scene/geometry/splint_length_mm", "/scene/geometry/splint_gap_fill_mm"},
+                "the seed box's sloped floor (" + num4(kFloorSlopeRad / kDeg) + " deg, " +
+                    num4(1e3 * floor_there) +
+                    " mm from the shaft at the back) leaves no room to add tubers "
+                    "above the seed mass");
     }
 
     // --- outlet below the drop opening -----------------------------------------------------------
@@ -585,7 +616,12 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             " mm behind the splint at its widest gap and two of the largest tubers behind it at "
             "its filling gap (" +
             num4(1e3 * stack_depth) +
-            " mm), so no tuber is held against the cover by one the disc or a splint carries"};
+            " mm), so no tuber is held against the cover by one the disc or a splint carries; "
+            "beyond " +
+            num4(1e3 * feed_depth) + " mm off the disc the housing narrows at " +
+            num4(kFloorSlopeRad / kDeg) +
+            " deg towards the cover (the seed box's sloped floor, steeper than a tuber's angle "
+            "of repose), so the mass runs down to the clamps"};
     out.dimensions = {
         {"splint_pitch_circle_radius_mm", 1e3 * r_pitch},
         {"disc_plate_radius_mm", 1e3 * r_disc},
@@ -595,6 +631,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"housing_radius_mm", 1e3 * r_housing},
         {"box_depth_mm", 1e3 * box_depth},
         {"box_tuber_stack_mm", 1e3 * stack_depth},
+        {"box_floor_slope_from_mm", 1e3 * feed_depth},
+        {"box_floor_slope_deg", kFloorSlopeRad / kDeg},
+        {"housing_radius_at_cover_mm", 1e3 * r_back},
         {"box_wall_angle_deg", wall_angle * to_deg},
         {"box_wall_slot_gap_mm", 1e3 * gap_at_wall},
         {"drop_opening_start_deg", open_start * to_deg},

@@ -884,3 +884,90 @@ TEST(PickupFingerGeometry, DemEdgeTuberRocksTheSplintCentredOneDoesNot) {
 }
 
 } // namespace
+
+namespace {
+
+// Where a tuber dropped into the seed box behind the splints' reach comes to rest: the housing,
+// its sloped floor and the front cover of the built meter, the disc face standing still, one
+// whole tuber (volume-equivalent sphere) let go at the bottom against the cover. Its final
+// distance off the disc face (m).
+double tuber_rest_off_disc_m(const meters::MeterGeometry& g) {
+    const scene::MaterialRecord* potato = scene::find_material("potato cut seed tuber");
+    dem::MaterialTable mats;
+    const auto mt =
+        mats.add({"potato", potato->density_kg_m3, potato->shear_modulus_pa, potato->poisson});
+    const auto mw = mats.add({"steel", 7850.0, 7.9e10, 0.3});
+    mats.set_pair(mt, mt, {0.4, 0.5, 0.05});
+    mats.set_pair(mt, mw, {0.4, 0.5, 0.05});
+    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * 1e-3;
+    auto sim = dem::Simulation::create(
+        meters::test::probe_config(g, 0.15 * dem::rayleigh_time_s(radius, mats.material(mt)), 2.0),
+        mats);
+    EXPECT_TRUE(sim.ok());
+    if (!sim.ok())
+        return -1.0;
+    for (const char* name : {"disc", "housing", "cover"}) {
+        const meters::MeterPart* p = part(g, name);
+        EXPECT_NE(p, nullptr) << name;
+        if (!p)
+            return -1.0;
+        dem::WallOptions w;
+        w.name = name;
+        w.material = mw;
+        EXPECT_TRUE(sim->add_mesh(p->mesh, w).ok()) << name;
+    }
+    const double depth = 1e-3 * dimension(g, "box_depth_mm");
+    const double r_housing = 1e-3 * dimension(g, "housing_radius_mm");
+    const double feed = 1e-3 * dimension(g, "box_floor_slope_from_mm");
+    // Against the cover, just over the floor there (the level floor: the housing's radius).
+    const double off = depth - radius - 1e-3;
+    const double floor_r =
+        off > feed
+            ? r_housing - (off - feed) *
+                              (r_housing - 1e-3 * dimension(g, "housing_radius_at_cover_mm")) /
+                              (depth - feed)
+            : r_housing;
+    const Eigen::Vector3d start(0.0, -off, -(floor_r - radius - 2e-3));
+    auto tuber =
+        sim->add_sphere({radius, mt, start, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+    EXPECT_TRUE(tuber.ok());
+    if (!tuber.ok())
+        return -1.0;
+    auto ran = sim->run_for(1.5);
+    EXPECT_TRUE(ran.ok()) << (ran.ok() ? "" : ran.error().message);
+    return sim->alive(*tuber) ? -sim->position(*tuber).y() : -1.0;
+}
+
+} // namespace
+
+// The seed box's floor rises towards the front cover at 45 deg behind the splints' reach, so a
+// tuber lying at the back of the box runs down to the disc face, where the clamps open in the
+// mass. (With the cover two tubers behind the open splint and a level floor the splints swept
+// the tubers in front of them away, the mass settled behind their reach and half the clamps came
+// up empty.) The same tuber on the old level floor stays against the cover: the test fails
+// without the slope.
+TEST(PickupFingerGeometry, DemSlopedFloorRunsTubersDownToTheDiscFace) {
+    const auto g = build(default_scene());
+    const double feed = 1e-3 * dimension(g, "box_floor_slope_from_mm");
+    const double depth = 1e-3 * dimension(g, "box_depth_mm");
+    EXPECT_NEAR(dimension(g, "housing_radius_at_cover_mm"),
+                dimension(g, "housing_radius_mm") - 1e3 * (depth - feed), 1e-6);
+    EXPECT_NEAR(1e3 * feed, default_scene().splint_gaps.drop_mm + 10.0, 1e-9);
+    // The housing's vertices reach the cover only on the cone's back rim.
+    const meters::MeterPart* housing = part(g, "housing");
+    ASSERT_NE(housing, nullptr);
+    double r_at_cover = 0.0;
+    for (const auto& v : housing->mesh.vertices()) {
+        const double theta = theta_of(v) / kDeg;
+        if (std::fabs(-v.y() - depth) < 1e-9 && theta > -100.0 && theta < -80.0)
+            r_at_cover = std::max(r_at_cover, std::hypot(v.x(), v.z()));
+    }
+    EXPECT_NEAR(1e3 * r_at_cover, dimension(g, "housing_radius_at_cover_mm"), 1.0);
+
+    const double rest = tuber_rest_off_disc_m(g);
+    const double radius = 0.5 * std::cbrt(49.5 * 44.2 * 38.9) * 1e-3;
+    std::printf("tuber let go %.1f mm off the disc face rests %.1f mm off it (slope from %.1f)\n",
+                1e3 * (depth - radius - 1e-3), 1e3 * rest, 1e3 * feed);
+    EXPECT_GT(rest, 0.0) << "tuber lost";
+    EXPECT_LT(rest, feed) << "the tuber stayed behind the splints' reach";
+}

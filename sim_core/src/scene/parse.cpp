@@ -24,17 +24,12 @@ Error invalid(std::vector<FieldError> errors) {
 } // namespace
 
 Result<JobSpec> parse_job_document(std::string_view text) {
-    auto canonical = schema::check_document(schema::SchemaId::job, text, true);
+    // The validator hands back the default-filled tree it checked, the same tree its canonical
+    // text would parse to, so the document is parsed once here.
+    json doc;
+    auto canonical = schema::check_document(schema::SchemaId::job, text, true, &doc);
     if (!canonical)
         return canonical.take_error();
-
-    json doc;
-    try {
-        doc = json::parse(canonical.value());
-    } catch (const json::exception& e) {
-        return Error{
-            ErrorCode::internal, std::string("canonical document unreadable: ") + e.what(), {}};
-    }
 
     JobSpec spec;
     spec.name = doc.value("name", "");

@@ -80,20 +80,11 @@ Result<CalibrationRecord> Store::create_calibration(const NewCalibration& cal,
         return Error{ErrorCode::internal, "calibration: one run description per job", {}};
     auto out = impl_->write([&](sql::Connection& c) -> Result<CalibrationRecord> {
         if (cal.idempotency_key) {
-            auto prior = c.first(
-                "SELECT id, body_hash FROM calibrations WHERE idempotency_key = ?",
-                [](const sql::Statement& st) {
-                    return std::make_pair(st.text(0), st.opt_text(1).value_or(""));
-                },
-                *cal.idempotency_key);
-            if (!prior)
-                return prior.take_error();
-            if (*prior) {
-                if ((*prior)->second != cal.body_hash)
-                    return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
-                                     "this Idempotency-Key was used before with a different body");
-                return reload(c, (*prior)->first);
-            }
+            auto earlier = earlier_group_id(c, "calibrations", *cal.idempotency_key, cal.body_hash);
+            if (!earlier)
+                return earlier.take_error();
+            if (*earlier)
+                return reload(c, **earlier);
         }
         // The version is the device's next one, taken inside the write transaction.
         auto version = c.first(

@@ -302,6 +302,12 @@ Result<void> add_event(sql::Connection& c, std::int64_t job_seq, Millis at, cons
 Result<SubmitOutcome> insert_job(sql::Connection& c, const NewJob& job, Millis now);
 // "<prefix>" + 13 Crockford base32 digits of (ms << 16 | counter): short, URL-safe, sortable.
 std::string next_id(const char* prefix, Millis now);
+// The id of the group (sweep, trade study, calibration) created earlier under this
+// Idempotency-Key, nothing when the key is new, a conflict when that one came with another body.
+// `table` is the group's table name, a constant of the caller's.
+Result<std::optional<std::string>> earlier_group_id(sql::Connection& c, const char* table,
+                                                    const std::string& idempotency_key,
+                                                    const std::string& body_hash);
 std::string json_quote(std::string_view s);
 
 // The statement Store::query_results runs and its arguments in order (tests ask SQLite for its

@@ -60,6 +60,25 @@ Error job_not_found(std::string_view id) {
 
 } // namespace
 
+Result<std::optional<std::string>> earlier_group_id(sql::Connection& c, const char* table,
+                                                    const std::string& idempotency_key,
+                                                    const std::string& body_hash) {
+    auto earlier = c.first(
+        std::string("SELECT id, body_hash FROM ") + table + " WHERE idempotency_key = ?",
+        [](const sql::Statement& st) {
+            return std::make_pair(st.text(0), st.opt_text(1).value_or(""));
+        },
+        idempotency_key);
+    if (!earlier)
+        return earlier.take_error();
+    if (!*earlier)
+        return std::optional<std::string>();
+    if ((*earlier)->second != body_hash)
+        return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
+                         "this Idempotency-Key was used before with a different body");
+    return std::optional<std::string>((*earlier)->first);
+}
+
 std::string next_id(const char* prefix, Millis now) {
     static std::mutex mu;
     static std::uint64_t last = 0;

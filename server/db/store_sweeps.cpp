@@ -62,21 +62,15 @@ Result<SweepRecord> Store::create_sweep(const NewSweep& sweep, std::vector<NewJo
     created = false;
     auto out = impl_->write([&](sql::Connection& c) -> Result<SweepRecord> {
         if (sweep.idempotency_key) {
-            auto earlier = c.first(
-                "SELECT id, body_hash FROM sweeps WHERE idempotency_key = ?",
-                [](const sql::Statement& st) { return std::make_pair(st.text(0), st.text(1)); },
-                *sweep.idempotency_key);
+            auto earlier = earlier_group_id(c, "sweeps", *sweep.idempotency_key, sweep.body_hash);
             if (!earlier)
                 return earlier.take_error();
             if (*earlier) {
-                if ((*earlier)->second != sweep.body_hash)
-                    return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
-                                     "this Idempotency-Key was used before with a different body");
-                auto existing = load_sweep(c, (*earlier)->first);
+                auto existing = load_sweep(c, **earlier);
                 if (!existing)
                     return existing.take_error();
                 if (!*existing)
-                    return sweep_not_found((*earlier)->first);
+                    return sweep_not_found(**earlier);
                 return std::move(**existing);
             }
         }

@@ -82,18 +82,12 @@ Result<TradeStudyRecord> Store::create_trade_study(const NewTradeStudy& study,
         return Error{ErrorCode::internal, "trade study: one rung description per job", {}};
     auto out = impl_->write([&](sql::Connection& c) -> Result<TradeStudyRecord> {
         if (study.idempotency_key) {
-            auto earlier = c.first(
-                "SELECT id, body_hash FROM trade_studies WHERE idempotency_key = ?",
-                [](const sql::Statement& st) { return std::make_pair(st.text(0), st.text(1)); },
-                *study.idempotency_key);
+            auto earlier =
+                earlier_group_id(c, "trade_studies", *study.idempotency_key, study.body_hash);
             if (!earlier)
                 return earlier.take_error();
-            if (*earlier) {
-                if ((*earlier)->second != study.body_hash)
-                    return Error::at(ErrorCode::conflict, "/header/Idempotency-Key",
-                                     "this Idempotency-Key was used before with a different body");
-                return reload(c, (*earlier)->first);
-            }
+            if (*earlier)
+                return reload(c, **earlier);
         }
         const std::string id = next_id("t_", now);
         if (auto r = c.run("INSERT INTO trade_studies (id, name, state, spec, n_rungs,"

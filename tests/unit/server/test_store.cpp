@@ -376,4 +376,57 @@ TEST_F(StoreTest, CountsByState) {
     EXPECT_EQ((*counts)[static_cast<size_t>(db::JobState::failed)].second, 0);
 }
 
+// Every job group replays its first creation under a reused Idempotency-Key (same id, no new
+// jobs) and refuses the key with another body, whatever its kind.
+TEST_F(StoreTest, GroupsReplayOrRefuseAReusedIdempotencyKey) {
+    bool created = false;
+    auto jobs = [] { return std::vector<db::NewJob>{new_job("finger_spoon", 5.0, 0)}; };
+    const std::vector<std::string> one_spec = {"{}"};
+
+    db::NewSweep sweep{std::nullopt, "{}", "{}", "{\"runs\": []}", "sweep-key", "hash-a", {}};
+    auto s1 = store->create_sweep(sweep, jobs(), created);
+    ASSERT_TRUE(s1.ok() && created) << (s1.ok() ? "" : s1.error().message);
+    auto s2 = store->create_sweep(sweep, jobs(), created);
+    ASSERT_TRUE(s2.ok());
+    EXPECT_FALSE(created);
+    EXPECT_EQ(s2->id, s1->id);
+    sweep.body_hash = "hash-b";
+    auto s3 = store->create_sweep(sweep, jobs(), created);
+    ASSERT_FALSE(s3.ok());
+    EXPECT_EQ(s3.error().code, ErrorCode::conflict);
+
+    db::NewTradeStudy study{std::nullopt, "{}", "study-key", "hash-a"};
+    auto t1 = store->create_trade_study(study, jobs(), one_spec, created);
+    ASSERT_TRUE(t1.ok() && created) << (t1.ok() ? "" : t1.error().message);
+    auto t2 = store->create_trade_study(study, jobs(), one_spec, created);
+    ASSERT_TRUE(t2.ok());
+    EXPECT_FALSE(created);
+    EXPECT_EQ(t2->id, t1->id);
+    study.body_hash = "hash-b";
+    auto t3 = store->create_trade_study(study, jobs(), one_spec, created);
+    ASSERT_FALSE(t3.ok());
+    EXPECT_EQ(t3.error().code, ErrorCode::conflict);
+
+    db::NewCalibration cal{std::nullopt, "finger_spoon", "{}", "cal-key", "hash-a"};
+    auto c1 = store->create_calibration(cal, jobs(), one_spec, created);
+    ASSERT_TRUE(c1.ok() && created) << (c1.ok() ? "" : c1.error().message);
+    auto c2 = store->create_calibration(cal, jobs(), one_spec, created);
+    ASSERT_TRUE(c2.ok());
+    EXPECT_FALSE(created);
+    EXPECT_EQ(c2->id, c1->id);
+    EXPECT_EQ(c2->version, 1);
+    cal.body_hash = "hash-b";
+    auto c3 = store->create_calibration(cal, jobs(), one_spec, created);
+    ASSERT_FALSE(c3.ok());
+    EXPECT_EQ(c3.error().code, ErrorCode::conflict);
+
+    // One job per group, never one per retry.
+    auto counts = store->count_by_state();
+    ASSERT_TRUE(counts.ok());
+    std::int64_t total = 0;
+    for (const auto& [state, n] : *counts)
+        total += n;
+    EXPECT_EQ(total, 3);
+}
+
 } // namespace

@@ -304,7 +304,12 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // while the splint is back within its reach; the read-out waits until it has flown the
     // study's clearing trajectory out of the pocket's capture sphere, so it counts only what the
     // clamp still holds.
-    const double capture_radius_m = 0.5 * length;
+    // What the clamp holds touches its clamping face from the disc side, so its centre lies
+    // within a tuber's radius of the splint's outline: within the half-diagonal and a radius of
+    // the splint's centre. Half the splint's length, as before, missed the tubers held at the
+    // ends and corners (default job: 14 of 52 releases rode no counted clamp, 9 of them read as
+    // empty clamps).
+    const double capture_radius_m = std::hypot(0.5 * length, 0.5 * width) + tuber_radius_m;
     const double freed_clear_s = detail::freed_tuber_clear_s(
         r_pitch, strokes.last_top_deg * kDeg, omega, capture_radius_m, analytic::gravity_m_s2, 1.0);
     if (!(freed_clear_s > 0.0))
@@ -436,10 +441,11 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         pocket.index = k;
         pocket.part = 0;
         // A clamped tuber lies on the disc face: the capture sphere is centred one tuber radius
-        // off it, so a tuber behind the splint (centre beyond gap + r, > 60 mm off the face)
-        // is never counted; centred at mid filling gap (30 mm) it counted tubers rolling up
-        // between the splint's back and the cover (seed 7, 28 counted read-outs of 0/1/2/3+
-        // tubers: 3/3/17/5 with it there, 3/6/19/0 here).
+        // off it, so a tuber behind the closed splint (centre at least its gap and a radius off
+        // the face) is counted only close behind its centre, where nothing holds a tuber on the
+        // upright splint's back at the read-out; centred at mid filling gap (30 mm) it counted
+        // tubers rolling up between the splint's back and the old 80 mm cover (seed 7, 28
+        // counted read-outs of 0/1/2/3+ tubers: 3/3/17/5 with it there, 3/6/19/0 here).
         pocket.centre_m = frame.point(r_centre, theta, tuber_radius_m);
         pocket.capture_radius_m = capture_radius_m;
         pocket.phase0_rad = theta;
@@ -670,7 +676,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"freed_tuber_clear_ms", 1e3 * freed_clear_s},
         {"readout_deg", readout_theta * to_deg},
         {"guard_top_radius_mm", 1e3 * std::hypot(guard_x, guard_z)},
-        {"pocket_capture_radius_mm", 0.5e3 * length},
+        {"pocket_capture_radius_mm", 1e3 * capture_radius_m},
         {"pocket_centre_off_disc_mm", 1e3 * tuber_radius_m},
         {"clamp_force_max_n", kPreloadN + stiffness * spring_max_opening_m},
         {"seed_pile_top_z_mm", 1e3 * pile_top},

@@ -148,7 +148,11 @@ TEST(PickupFingerGeometry, DefaultPartsClampsAndMaterials) {
         EXPECT_NEAR(-pk.centre_m.y(), 1e-3 * dimension(g, "pocket_centre_off_disc_mm"), 1e-15);
         EXPECT_NEAR(-pk.centre_m.y(), 0.022, 0.0005);
         EXPECT_NEAR(std::remainder(theta_of(pk.centre_m) - pk.phase0_rad, 2.0 * kPi), 0.0, 1e-12);
-        EXPECT_NEAR(pk.capture_radius_m, 0.036, 1e-15);
+        // The splint's half-diagonal (72 x 35 mm) and a tuber radius: what touches its face.
+        EXPECT_NEAR(pk.capture_radius_m,
+                    0.5e-3 * std::hypot(72.0, 35.0) +
+                        1e-3 * dimension(g, "pocket_centre_off_disc_mm"),
+                    1e-15);
         const double to_release = std::fmod(g.release_rad - pk.phase0_rad + 4.0 * kPi, 2.0 * kPi);
         EXPECT_GT(to_release, previous);
         previous = to_release;
@@ -635,10 +639,11 @@ TEST(PickupFingerGeometry, DemSplintClampsATuberAndDropsIt) {
     EXPECT_GT(sim->wall_opening_m(*sw), 45.0 * mm);
     run = sim->run_for(after_t0(245.0) - sim->time_s());
     ASSERT_TRUE(run.ok()) << run.error().message;
-    const bool gone =
-        !sim->alive(*tuber) ||
-        (sim->position(*tuber) - pocket_at(sim->time_s())).norm() > 2.0 * pocket.capture_radius_m;
-    EXPECT_TRUE(gone) << "the tuber is still in the clamp after the drop";
+    // Out of the capture sphere (the splint's half-diagonal and a tuber radius): no read-out
+    // would count it.
+    const double left_by =
+        sim->alive(*tuber) ? (sim->position(*tuber) - pocket_at(sim->time_s())).norm() : 1.0;
+    EXPECT_GT(left_by, pocket.capture_radius_m) << "the tuber is still in the clamp after the drop";
 }
 
 } // namespace

@@ -259,3 +259,35 @@ TEST(DemPickupJob, CalibrationCornerRunsWithoutJammingTubersAgainstTheCover) {
     EXPECT_GE(rec.seeds_released, 30);
     EXPECT_EQ(rec.seeds_inserted, rec.seeds_in_box_at_end + rec.seeds_released + rec.seeds_removed);
 }
+
+// The read-out counts what the clamps carry to the drop: a clamped tuber touches the splint's
+// clamping face, so its centre lies within a tuber's radius of the outline, and the capture
+// sphere reaches the half-diagonal and a radius from the splint's centre. Over 30 spacings of
+// the default job at least 85 % of the releases rode a counted clamp (the rest are extras that
+// fell into the carrying channel). With half the splint's length as the reach, tubers held at
+// the ends and corners were read as empty clamps and dropped unattributed: 38 of 52 releases
+// attributed on the bench's 50 spacings, 21 of 33 here.
+TEST(DemPickupJob, ReadOutCountsTheTubersTheClampsCarryToTheDrop) {
+    omp_set_num_threads(2);
+    auto spec = sowsim::scene::parse_job_document(pickup_job(30));
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto geo = sowsim::meters::build_geometry(spec.value().scene);
+    ASSERT_TRUE(geo.ok()) << geo.error().message;
+    const auto& g = spec.value().scene.analytic.pickup_finger.geometry;
+    const double half_diagonal_m = 0.5e-3 * std::hypot(g.splint_length_mm, g.splint_width_mm);
+    EXPECT_GT(geo->pockets.at(0).capture_radius_m, half_diagonal_m + 0.02);
+
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(spec.value(), control);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    const auto& rec = *out.value().replicate_results.at(0).dem;
+    int released = 0, attributed = 0;
+    for (const auto& e : rec.events)
+        if (e.kind == sowsim::meters::SeedEventKind::released) {
+            ++released;
+            attributed += e.pocket >= 0 ? 1 : 0;
+        }
+    std::printf("releases %d, attributed to a counted clamp %d\n", released, attributed);
+    ASSERT_GE(released, 30);
+    EXPECT_GE(attributed, 0.85 * released);
+}

@@ -17,7 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
 
 cases = harness.Cases()
-SPACINGS = int(os.environ.get("SOWSIM_CALIBRATION_TEST_SPACINGS", "30"))
+SPACINGS = int(os.environ.get("SOWSIM_CALIBRATION_TEST_SPACINGS", "60"))
 SPLINT = "/scene/geometry/splint_length_mm"
 SPEED = "/scene/operating/planter_speed_kmh"
 

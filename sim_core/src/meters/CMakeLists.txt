@@ -6,15 +6,19 @@ add_library(sowsim_meters STATIC
   cell_wheel_geometry.cpp
   cell_wheel_layout.cpp
   cell_wheel_rim.cpp
+  cell_wheel_every_part.cpp
   mesh_building.cpp
   finger_spoon_geometry.cpp
   finger_spoon_cam.cpp
   finger_spoon_mesh.cpp
+  finger_spoon_every_part.cpp
   horizontal_disc_geometry.cpp
   pickup_finger_geometry.cpp
   pickup_finger_splint.cpp
   pickup_finger_clearing.cpp
   pickup_finger_rocking.cpp
+  pickup_finger_every_part.cpp
+  every_part_shapes.cpp
   seed_shapes.cpp
   meter_run.cpp
   dem_fall.cpp

@@ -7,6 +7,7 @@
 
 #include "cell_wheel_layout.hpp"
 #include "cell_wheel_rim.hpp"
+#include "every_part.hpp"
 #include "mesh_building.hpp"
 
 #include "sowsim/analytic/kinematics.hpp"
@@ -607,6 +608,9 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"triangles_brush_tips", double(tri_tips)});
     d.push_back(
         {"triangles_total", double(tri_wheel + tri_brush + tri_tips + tri_hopper + tri_guard)});
+    if (options.every_part)
+        if (auto ok = detail::add_cell_wheel_every_part(L, out); !ok)
+            return ok.error();
     return out;
 }
 

@@ -43,6 +43,7 @@
 //   and fall back into the chamber. The bristles give way: the comb is a sprung part that a
 //   seed pressed against it by a spoon pushes along the spoons' path (a rigid comb crushed the
 //   seeds queued at it).
+#include "every_part.hpp"
 #include "finger_spoon_cam.hpp"
 #include "finger_spoon_mesh.hpp"
 #include "sowsim/common/number_text.hpp"
@@ -758,6 +759,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         {"seed_pile_top_z_mm", 1e3 * pile_top},
         {"meter_omega_rad_s", omega},
     };
+    if (options.every_part)
+        if (auto ok = detail::add_finger_spoon_every_part(scene, out); !ok)
+            return ok.error();
     return out;
 }
 

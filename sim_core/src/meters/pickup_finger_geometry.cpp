@@ -64,6 +64,7 @@
 //   towards the carrying channel by the guard plate from A down to that wall. Extras that pass
 //   above A fall into the carrying channel and leave through the drop opening with the clamped
 //   tuber, as in the study.
+#include "every_part.hpp"
 #include "finger_spoon_mesh.hpp"
 #include "pickup_finger_clearing.hpp"
 #include "pickup_finger_rocking.hpp"
@@ -144,7 +145,7 @@ double wrap_2pi(double a) {
 } // namespace
 
 Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
-                                                   const GeometryOptions& /*options*/) {
+                                                   const GeometryOptions& options) {
     const analytic::PickupFingerParams& p = scene.analytic.pickup_finger;
     const analytic::PickupFingerGeometry& g = p.geometry;
     const scene::SplintGaps& gaps = scene.splint_gaps;
@@ -682,6 +683,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"seed_pile_top_z_mm", 1e3 * pile_top},
         {"meter_omega_rad_s", omega},
     };
+    if (options.every_part)
+        if (auto ok = detail::add_pickup_finger_every_part(out); !ok)
+            return ok.error();
     return out;
 }
 

@@ -70,3 +70,9 @@ sowsim_add_gtest(NAME test_meters_dem_cell_wheel_fine_job
   LABELS bench TIMEOUT 1800)
 target_compile_definitions(test_meters_dem_cell_wheel_fine_job PRIVATE
   SOWSIM_CELL_WHEEL_FINE=1)
+
+# GeometryOptions::every_part of the cell wheel, finger spoon and pickup builders (geometry only).
+sowsim_add_gtest(NAME meters_every_part_tests
+  SOURCES every_part_test.cpp
+  LIBS sowsim::meters sowsim::scene
+  LABELS unit TIMEOUT 120)

@@ -34,3 +34,12 @@ target_compile_definitions(sowsim_probe_finger_spoon PRIVATE
 add_executable(sowsim_probe_cell_wheel cell_wheel_probe.cpp)
 target_link_libraries(sowsim_probe_cell_wheel PRIVATE sowsim::runner sowsim::meters sowsim::scene
                       sowsim_bench_examples sowsim::options)
+
+# Minimal against maximal scene (GeometryOptions::every_part) per device, bounded: the three
+# devices whose every_part parts are built in <device>_every_part.cpp, 6 spacings, one replicate;
+# fails when a run fails (a maximal scene that does not build or does not conserve its seeds).
+add_test(NAME bench.meters_every_part_bounded
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/run_every_part.py
+          --devices pickup_finger,finger_spoon,cell_wheel --spacings 6 --replicates 1 --nice 0)
+set_tests_properties(bench.meters_every_part_bounded PROPERTIES
+  LABELS bench TIMEOUT 1800 ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")

@@ -6,13 +6,15 @@ server, each printed as run_trade_study.py prints it (rungs with indices, interv
 against the reference, cost) followed by one verdict line per ladder.
 
   run_convergence_ladders.py [--devices D,D] [--spacings N] [--replicates R] [--workers W]
-                             [--timeout S] [--json-dir DIR]
+                             [--level L] [--timeout S] [--json-dir DIR]
 
 --spacings / --replicates replace the example's sample size (the bounded form: a few spacings
 per rung; the verdicts then rest on wide intervals, which the analysis reports as
 'undetermined' where an index cannot be told apart). Without --server the integration harness
-starts sowsim-server from BUILD_DIR (default build/) with W local workers. Exit status 1 when a
-study does not finish with an analysis. Standard library only."""
+starts sowsim-server from BUILD_DIR (default build/) with W local workers. --level runs every
+ladder at that level instead of the example's (dem_fine: the same ladders on clump seeds).
+Exit status 1 when a study does not finish with an analysis, when a rung does not succeed, or
+when a ladder has no verdict. Standard library only."""
 
 import argparse
 import json
@@ -36,6 +38,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--indices", default="qualified_pct,multiple_pct,single_fill_pct")
     ap.add_argument("--json-dir")
+    ap.add_argument("--level", choices=["dem_coarse", "dem_fine"])
     args = ap.parse_args()
 
     import harness  # the integration harness starts and stops the server
@@ -54,6 +57,10 @@ def main():
                 body["base"]["scene"].setdefault("sample", {})["spacings_per_replicate"] = args.spacings
             if args.replicates:
                 body["base"]["replicates"] = args.replicates
+            if args.level:
+                body["levels"] = [args.level]
+                for ladder in body["ladders"]:
+                    ladder["level"] = args.level
             print("\n### %s (%s)" % (device, os.path.relpath(path, SOURCE_DIR)), flush=True)
             study, wall = run_trade_study.run_study(body, own.url, own.client_token, args.timeout)
             if study is None or not study.get("analysis"):
@@ -66,6 +73,14 @@ def main():
                     json.dump(study, f, indent=1)
             run_trade_study.print_table(study, [n for n in args.indices.split(",") if n])
             print("study wall time: %.1f s" % wall)
+            # A ladder whose rung failed still gets an analysis (the rung is reported with its
+            # problem), so the bounded test would pass on a broken device without this.
+            bad = [r for r in study["analysis"]["rungs"] if r["status"] != "ok"]
+            for r in bad:
+                print("%s: rung %d %s is %s: %s" % (device, r["rung"], run_trade_study.label(r["spec"]),
+                                                   r["status"], (r.get("problem") or {}).get("message")))
+            if bad or any(not l.get("verdict") for l in study["analysis"]["ladders"]):
+                ok = False
             for l in study["analysis"]["ladders"]:
                 verdicts.append("%-16s %-20s at %s: %s%s%s" % (
                     device, l["setting"], l["level"], l["verdict"],

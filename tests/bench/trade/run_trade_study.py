@@ -2,7 +2,7 @@
 """Submits a trade study and prints its trade table when the last rung is done.
 
   run_trade_study.py [STUDY.json] [--server URL --token-file F] [--workers N]
-                     [--worker-max-jobs K] [--timeout S]
+                     [--worker-max-jobs K] [--timeout S] [--spacings N] [--replicates R]
 
 STUDY.json defaults to schemas/examples/trade_studies/horizontal_disc_levels_dt_g.json (the disc
 at analytic, dem_coarse and dem_fine, three time-step fractions and three shear-modulus scales at
@@ -151,9 +151,20 @@ def main():
     ap.add_argument("--timeout", type=float, default=3600)
     ap.add_argument("--indices", default="qualified_pct,multiple_pct,miss_pct")
     ap.add_argument("--json-out", help="also write the finished study document here")
+    # The study's size is its cost: dem_fine's rung is ~10 CPU s per released seed on the disc,
+    # so these two set the wall time; the intervals (and so the verdicts) follow from them.
+    ap.add_argument("--spacings", type=int, help="replace the base's spacings_per_replicate")
+    ap.add_argument("--replicates", type=int, help="replace the base's replicates")
     args = ap.parse_args()
     with open(args.study) as f:
         body = json.load(f)
+    if args.spacings:
+        body["base"]["scene"].setdefault("sample", {})["spacings_per_replicate"] = args.spacings
+    if args.replicates:
+        body["base"]["replicates"] = args.replicates
+    print("study %s: replicates %s, spacings_per_replicate %s" % (
+        os.path.relpath(args.study, SOURCE_DIR), body["base"].get("replicates"),
+        body["base"]["scene"].get("sample", {}).get("spacings_per_replicate")), flush=True)
 
     own = None
     if args.server:

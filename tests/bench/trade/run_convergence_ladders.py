@@ -75,7 +75,8 @@ def main():
             print("study wall time: %.1f s" % wall)
             # A ladder whose rung failed still gets an analysis (the rung is reported with its
             # problem), so the bounded test would pass on a broken device without this.
-            bad = [r for r in study["analysis"]["rungs"] if r["status"] != "ok"]
+            # (A level that refuses the scene is reported "unsupported" with its reason: an answer.)
+            bad = [r for r in study["analysis"]["rungs"] if r["status"] not in ("ok", "unsupported")]
             for r in bad:
                 print("%s: rung %d %s is %s: %s" % (device, r["rung"], run_trade_study.label(r["spec"]),
                                                    r["status"], (r.get("problem") or {}).get("message")))

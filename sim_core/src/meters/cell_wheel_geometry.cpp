@@ -63,10 +63,10 @@ Vec3 tip_row_dir(const detail::CellWheelLayout& L, int k) {
 }
 
 // Bristle-tip bar of row k over the cell band of wheel row `row`: a round bar across the axle
-// whose outer side lies on the nominal tip circle.
+// whose outer side lies on the tip circle (down to a seated seed's top at the contact).
 Result<geometry::TriangleMesh> tip_bar_mesh(const detail::CellWheelLayout& L, int row, int k) {
     geometry::CylinderMeshSpec spec;
-    const double rc = L.brush_radius_m - L.brush_tip_bar_radius_m;
+    const double rc = L.brush_tip_radius_m - L.brush_tip_bar_radius_m;
     spec.base_center = L.brush_axis_point + rc * tip_row_dir(L, k) +
                        Vec3(0.0, L.row_centre_y_m(row) - L.cell_band_half_m, 0.0);
     spec.axis_dir = Vec3::UnitY();
@@ -472,14 +472,19 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(L.brush_mass_kg * 1e3) + " g, " + num(L.brush_damping_n_s_m) +
             " N s/m; our figures, up to " + num(L.brush_max_opening_m / mm) +
             " mm): single bristles bending round a seed within a tuft are not modelled",
-        std::string("brush bristle tips: over the cell band the free tips reach ") +
-            num(L.brush_cut_m / mm) + " mm past the envelope (" + num(L.brush_tip_depth_m / mm) +
-            " mm into the cell mouth and slot at the contact) as " +
+        std::string("brush bristle tips: over the cell band the tips reach ") +
+            num((L.brush_tip_radius_m - L.brush_contact_radius_m) / mm) +
+            " mm past the envelope (" + num(L.brush_tip_depth_m / mm) +
+            " mm below the rim at the contact: the top of the largest seed seated on the floor; "
+            "bristles springing deeper into an empty mouth, and bending round a seated seed, are "
+            "not modelled) as " +
             std::to_string(L.brush_tip_rows) + " round bars (" +
             num(2.0 * L.brush_tip_bar_radius_m / mm) +
             " mm thick) round the brush, each giving way along a bent bristle's tip path, " +
             num(L.brush_tip_bend_rad * 180.0 / pi) +
-            " deg off the radius in towards the brush axle and back against its turn; the bent "
+            " deg off the radius in towards the brush axle and back against its turn, up to " +
+            num(L.brush_tip_max_opening_m / mm) +
+            " mm (inside the fully lifted envelope: no stop a seed can meet); the bent "
             "bristles over the solid rim are the envelope",
         "seed tube, belt and the fall to the bed: the flight is the free-flight stage",
         "wheel hub and shaft: inside the wheel, no seed reaches them",
@@ -507,9 +512,11 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(L.brush_tip_preload_n) + " N + " + num(L.brush_tip_stiffness_n_m) + " N/m, " +
             num(L.brush_tip_mass_kg * 1e3) + " g, " + num(L.brush_tip_damping_n_s_m) +
             " N s/m, sliding " + num(L.brush_tip_bend_rad * 180.0 / pi) +
-            " deg off the brush radius, in and back against the turn (not published: the tips "
-            "sweep a second seed out of the slot and ride over the seated one; a head-on push "
-            "bends them back)",
+            " deg off the brush radius, in and back against the turn, reaching " +
+            num(L.brush_tip_depth_m / mm) +
+            " mm below the rim at the contact (not published: the tips sweep a second seed out "
+            "of the slot and ride over the seated one, whose top bounds their reach; a head-on "
+            "push bends them back)",
         std::string("cell wheel brush and guard clearance ") + clearance +
             " mm above the rim when closed (not published: the largest seed seated in the cell, " +
             (options.spheres_per_seed > 1 ? std::string("lying flat, its thickness ")
@@ -567,6 +574,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"brush_max_opening_mm", L.brush_max_opening_m / mm});
     d.push_back({"brush_tip_rows", double(L.brush_tip_rows)});
     d.push_back({"brush_tip_depth_mm", L.brush_tip_depth_m / mm});
+    d.push_back({"brush_tip_radius_mm", L.brush_tip_radius_m / mm});
     d.push_back({"brush_tip_bar_radius_mm", L.brush_tip_bar_radius_m / mm});
     d.push_back({"brush_tip_preload_n", L.brush_tip_preload_n});
     d.push_back({"brush_tip_bend_deg", L.brush_tip_bend_rad * 180.0 / pi});

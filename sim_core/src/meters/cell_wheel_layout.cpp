@@ -78,8 +78,15 @@ constexpr double brush_tip_damping_n_s_m = 0.03;
 // into the cell's trailing wall was crushed between two prescribed motions (dem_fine job: 33
 // seeds past the overlap guard on one tip bar at t = 4.06 s). The slide is 45 deg between the
 // two (our figure): a head-on push opens it at preload / sin 45 deg = 0.042 N, a radial one at
-// the same, and the radial retreat at full opening is still the cut plus the bar radius.
+// the same.
 constexpr double brush_tip_bend_deg = 45.0;
+// A bristle has no stop: it bends as far as a seed pushes it, at a force that barely grows. A
+// bar stopped at the cut plus its radius (3.5 mm radially) was a prescribed motion from there on:
+// the dem_fine probe found 9 of the first 12 bars at that stop and 3 clumps crushed under them
+// in the cell mouth, their centres up to 1.5 mm over the rim. The bar now draws back radially
+// as far as the tufts over it give (its reach past the envelope and the tuft's full opening), so
+// at its stop it lies inside the fully lifted envelope, where only a seed that has lifted a tuft
+// to the tuft's own stop reaches it.
 
 const std::string geo = "/scene/geometry/";
 
@@ -350,20 +357,50 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     L.brush_mass_kg = brush_mass_kg;
     L.brush_damping_n_s_m = brush_damping_n_s_m;
     L.brush_max_opening_m = L.carried_height_m + 1.0 * mm - L.rim_clearance_m;
-    // Bristle tips over the cell band: free, they reach the nominal brush radius, brush_cut
-    // beyond the envelope, so cut - rim_clearance below the rim at the contact; they give way
-    // back to the envelope (and a bar radius more, so a tip over a seed riding on the rim is
-    // not the last thing holding it down).
+    // Bristle tips over the cell band: free, they would reach the nominal brush radius,
+    // brush_cut beyond the envelope, cut - rim_clearance (2 mm) below the rim at the contact.
+    // Over a cell that holds a seed the bristles rest on the seed and bend round it; a rigid bar
+    // cannot, and reaching under a flat seed's top (0.2..0.8 mm below the rim) it caught a kidney
+    // clump by its top edge and levered it out (dem_fine probe: 2 of 14 read-outs empty, both
+    // cells had held a seed through the hopper). So for a shaped (multi-sphere) seed the bars
+    // reach down to the top of the largest seed seated flat on the floor and no further: a
+    // seated seed is never touched, what stands above it is swept. A one-sphere seed has no edge
+    // to be levered by (a bar on a seated sphere's top presses it down and back into its cell),
+    // and a second sphere in the mouth beside the seated one rests with its centre at the rim,
+    // so only a tip below the rim sweeps it out over the trailing edge: there the bars keep the
+    // free tips' reach (dem_coarse bounded job with the shallow reach: 9 of 21 read-outs
+    // multiple, against 0 of 21 with the free reach).
     L.brush_tip_rows = static_cast<int>(std::ceil(2.0 * pi * L.brush_radius_m / B - 1e-9));
     L.brush_tip_bar_radius_m = brush_tip_bar_radius_mm * mm;
     L.brush_tip_depth_m = L.brush_cut_m - L.rim_clearance_m;
+    if (spheres_per_seed > 1)
+        L.brush_tip_depth_m = std::min(L.brush_tip_depth_m, L.floor_depth_m - L.seated_height_m);
+    // the bars' outer side, from the brush axle; never inside the closed envelope
+    L.brush_tip_radius_m =
+        std::max(L.brush_contact_radius_m, L.brush_axis_distance_m - R + L.brush_tip_depth_m);
+    L.brush_tip_depth_m = L.brush_tip_radius_m - (L.brush_axis_distance_m - R);
     L.brush_tip_preload_n = brush_tip_preload_n;
     L.brush_tip_stiffness_n_m = brush_tip_stiffness_n_m;
     L.brush_tip_mass_kg = brush_tip_mass_kg;
     L.brush_tip_damping_n_s_m = brush_tip_damping_n_s_m;
     L.brush_tip_bend_rad = brush_tip_bend_deg * deg;
-    L.brush_tip_max_opening_m =
-        (L.brush_cut_m + L.brush_tip_bar_radius_m) / std::cos(L.brush_tip_bend_rad);
+    // The slide carries the bar's centre (r from the axle) in by s cos(bend) and back by
+    // s sin(bend); it stops where the whole bar has entered the disc r_contact - s_tuft about the
+    // axle, which the envelope covers however far its tufts lift: |(r - s c, s sn)| = rho.
+    {
+        const double r = L.brush_tip_radius_m - L.brush_tip_bar_radius_m;
+        const double rho =
+            L.brush_contact_radius_m - L.brush_max_opening_m - L.brush_tip_bar_radius_m;
+        const double c = std::cos(L.brush_tip_bend_rad), sn = std::sin(L.brush_tip_bend_rad);
+        const double disc = rho * rho - r * r * sn * sn;
+        if (!(rho > 0.0) || !(disc >= 0.0))
+            return field_error(geo + "brush_diameter_mm",
+                               "a brush wheel " + fmt(g.brush_diameter_mm) +
+                                   " mm across cannot draw its bristle tips back inside its "
+                                   "envelope lifted by " +
+                                   fmt(L.brush_max_opening_m / mm) + " mm");
+        L.brush_tip_max_opening_m = r * c - std::sqrt(disc);
+    }
 
     // Readout: the first angle past the brush where the bristle tips are a seed length off the
     // rim (nothing the brush still touches can be inside a pocket's capture radius there).

@@ -32,10 +32,12 @@
 //   riding on a seated one or on a hull is swept back by the turning surface under a bounded
 //   force instead of being pinched against a rigid nip, and lifts only the bristles over it;
 // - bristle tips: over an opening the bristles are not held bent by the rim, so their free tips
-//   reach the nominal radius r_b, cut - c below the rim at the contact, into the cell mouth and
-//   the guide slot; over each row's cell band (where the openings are) they are rows of round
-//   bars on the tip circle, turning with the brush, each giving way towards the brush axle
-//   against its own spring, one cell width apart along the tip circle;
+//   spring into the cell mouth and the guide slot, but over a seated seed they rest on it; over
+//   each row's cell band (where the openings are) they are rows of round bars on a tip circle
+//   that reaches cut - c below the rim at the contact, for a multi-sphere seed only down to the
+//   top of the largest seed seated flat on the floor (a rigid bar levers a flat seed's edge),
+//   turning with the brush, each giving way towards the brush axle and back against its own
+//   spring, as far as the tufts over it give, one cell width apart along the tip circle;
 // - guard plate c above the rim from the brush contact to half a cell opening before the drop
 //   point, over the row's cell band only (a seed a hull carries past the brush falls off the
 //   side), in sprung segments of <= 15 deg, each lifting along its mid radius, with a 45 deg
@@ -125,15 +127,16 @@ struct CellWheelLayout {
     double brush_preload_n = 0.0, brush_stiffness_n_m = 0.0, brush_mass_kg = 0.0;
     double brush_damping_n_s_m = 0.0, brush_max_opening_m = 0.0;
     // Bristle tips (cell_wheel_layout.cpp, "Bristle tips"): over each row's cell band the tips
-    // reach the nominal brush radius, brush_cut below the envelope, as round bars across the
-    // band (radius brush_tip_bar_radius_m), brush_tip_rows of them round the brush, each sliding
-    // against its own spring (the figures below are one bar's) along the path of a bent bristle's
-    // tip: towards the brush axle and back against the brush's turn, brush_tip_bend_rad off the
-    // radius.
+    // reach brush_tip_radius_m (a clump seed: down to a seated seed's top), as round bars across
+    // the band (radius brush_tip_bar_radius_m), brush_tip_rows of them round the brush, each
+    // sliding against its own spring (the figures below are one bar's) along the path of a bent
+    // bristle's tip: towards the brush axle and back against the brush's turn, brush_tip_bend_rad
+    // off the radius.
     int brush_tip_rows = 0;
     double brush_tip_bend_rad = 0.0;
     double brush_tip_bar_radius_m = 0.0;
-    double brush_tip_depth_m = 0.0; // how far below the rim the free tips reach at the contact
+    double brush_tip_depth_m = 0.0;  // how far below the rim the tip bars reach at the contact
+    double brush_tip_radius_m = 0.0; // the bars' outer side from the brush axle
     double brush_tip_preload_n = 0.0, brush_tip_stiffness_n_m = 0.0, brush_tip_mass_kg = 0.0;
     double brush_tip_damping_n_s_m = 0.0, brush_tip_max_opening_m = 0.0;
     // guard plate: sprung segments, each radial at its middle

@@ -176,7 +176,7 @@ void expect_error(const Edit& edit, const std::string& path) {
 
 // The bristle tips slide along a bent bristle's tip path: unit, in the brush's plane, 45 deg off
 // the radius, in towards the axle and back against the brush's turn; at full opening they have
-// drawn back radially by the cut plus the bar radius.
+// drawn back radially by more than their reach past the envelope plus the tuft's full opening.
 TEST(CellWheelGeometry, BristleTipsBendBackAndIn) {
     const MeterGeometry g = build();
     int n = 0;
@@ -198,8 +198,11 @@ TEST(CellWheelGeometry, BristleTipsBendBackAndIn) {
         const Vec3 radial_out = turn.cross(Vec3::UnitY()).normalized();
         EXPECT_NEAR(d.dot(-radial_out), std::cos(pi / 4), 1e-9) << p.name;
         EXPECT_NEAR(d.dot(-turn), std::sin(pi / 4), 1e-9) << p.name;
-        EXPECT_NEAR(p.spring->max_opening_m * std::cos(pi / 4),
-                    (dim(g, "brush_cut_mm") + dim(g, "brush_tip_bar_radius_mm")) * mm, 1e-12);
+        // in by more than the tip's reach past the envelope plus the tuft's full opening
+        EXPECT_GT(p.spring->max_opening_m * std::cos(pi / 4),
+                  (dim(g, "brush_tip_radius_mm") - dim(g, "brush_contact_radius_mm") +
+                   dim(g, "brush_max_opening_mm")) *
+                      mm);
     }
     EXPECT_EQ(n, 41);
     EXPECT_NEAR(dim(g, "brush_tip_bend_deg"), 45.0, 1e-12);
@@ -1074,46 +1077,101 @@ TEST(CellWheelGeometry, SeatedSpheresLieBelowTheRimUnderTheClosedBrush) {
     EXPECT_NEAR(clearance - proud[1], 0.7 * mm, 0.05 * mm);
 }
 
-// The bristle tips reach past the envelope by the study's cut over the cell band only, each row a
-// round bar on the tip circle that turns with the brush and gives way towards its axle; at the
-// contact a free tip is cut - clearance (2 mm) below the rim, inside the cell mouth and slot.
-TEST(CellWheelGeometry, BristleTipsReachIntoTheCellMouthOverTheCellBand) {
-    const MeterGeometry g = build();
-    std::vector<const MeterPart*> tips;
-    for (const MeterPart& p : g.parts)
-        if (p.name.rfind("bristle_tips_", 0) == 0)
-            tips.push_back(&p);
-    ASSERT_EQ(tips.size(), 41u);
-    EXPECT_NEAR(dim(g, "brush_tip_rows"), 41.0, 0.0);
-    EXPECT_NEAR(dim(g, "brush_tip_depth_mm"), 2.5 - 0.5, 1e-12);
-    const double axis = dim(g, "brush_axis_distance_mm") * mm;
-    const Vec3 radial(std::sin(pi / 6), 0, std::cos(pi / 6)); // fill end, 60 deg opening
-    const Vec3 centre = axis * radial;
-    double nearest = 1.0;
-    for (const MeterPart* t : tips) {
-        ASSERT_TRUE(t->spring.has_value()) << t->name;
-        EXPECT_EQ(t->role, PartRole::sprung);
-        EXPECT_FALSE(t->spring->direction_in_world);
-        EXPECT_NEAR(t->spring->preload_n, 0.03, 1e-12);
-        // 3.5 mm radially (the cut and the bar radius) along a slide 45 deg off the radius
-        EXPECT_NEAR(t->spring->max_opening_m * std::cos(pi / 4), 3.5 * mm, 1e-12);
-        EXPECT_NEAR(t->motion.angular_velocity(0).y(),
-                    part(g, "brush_01").motion.angular_velocity(0).y(), 0.0);
-        // the bar's outer side on the 40 mm tip circle; it slides in towards the brush axle
-        const auto b = t->mesh.bounds();
-        const Vec3 mid = 0.5 * (b.lo + b.hi);
-        const Vec3 out = Vec3(mid.x() - centre.x(), 0, mid.z() - centre.z());
-        EXPECT_NEAR(out.norm(), 39.0 * mm, 0.02 * mm) << t->name;
-        EXPECT_NEAR(t->spring->direction.dot(out.normalized()), -std::cos(pi / 4), 1e-9) << t->name;
-        // across the cell band only
-        EXPECT_NEAR(b.lo.y(), -(3.6 + 1.0) * mm, 1e-9);
-        EXPECT_NEAR(b.hi.y(), (3.6 + 1.0) * mm, 1e-9);
-        for (const Vec3& v : t->mesh.vertices())
-            nearest = std::min(nearest, radius_xz(v));
+// Over the cell band the bristle tips are round bars on a tip circle that turns with the brush
+// and gives way towards its axle. Free bristles spring cut - clearance (2.5 - 0.5 mm) below the
+// rim into an empty mouth, and so do the bars for the one-sphere seed, whose second seed rests in
+// the mouth with its centre at the rim. A rigid bar cannot bend round a seated flat seed: for the
+// multi-sphere seed the circle reaches down to the top of the largest seed seated flat on the
+// floor (the study's C - H_max = 3.8 - 3.6 = 0.2 mm below the rim at the contact): the dem_fine
+// probe found the bars at 2 mm catching a flat kidney clump's top edge (0.2..0.8 mm below the
+// rim) and levering it out of its cell.
+TEST(CellWheelGeometry, BristleTipsReachDownToASeatedSeedsTopOverTheCellBand) {
+    for (const int spheres : {1, 8}) {
+        auto built = build_cell_wheel_geometry(make_scene(), GeometryOptions{spheres});
+        ASSERT_TRUE(built.ok()) << built.error().message;
+        const MeterGeometry& g = *built;
+        std::vector<const MeterPart*> tips;
+        for (const MeterPart& p : g.parts)
+            if (p.name.rfind("bristle_tips_", 0) == 0)
+                tips.push_back(&p);
+        ASSERT_EQ(tips.size(), 41u);
+        EXPECT_NEAR(dim(g, "brush_tip_rows"), 41.0, 0.0);
+        const double seated_top_mm =
+            dim(g, "cell_floor_depth_mm") - dim(g, "seated_seed_height_mm");
+        EXPECT_NEAR(seated_top_mm, 3.8 - 3.6, 1e-9) << spheres << " spheres per seed";
+        const double clearance = dim(g, "rim_clearance_mm") * mm;
+        EXPECT_NEAR(clearance, 0.5 * mm, 1e-12);
+        const double depth_mm = spheres > 1 ? seated_top_mm : 2.5 - 0.5;
+        EXPECT_NEAR(dim(g, "brush_tip_depth_mm"), depth_mm, 1e-9);
+        const double axis = dim(g, "brush_axis_distance_mm") * mm;
+        const double tip_radius = axis - 0.06 + depth_mm * mm; // outer side, from the axle
+        EXPECT_NEAR(dim(g, "brush_tip_radius_mm") * mm, tip_radius, 1e-12);
+        EXPECT_GT(tip_radius, dim(g, "brush_contact_radius_mm") * mm) << "outside the envelope";
+        EXPECT_LE(tip_radius, 0.04 + 1e-12) << "not past the nominal brush radius";
+        const Vec3 radial(std::sin(pi / 6), 0, std::cos(pi / 6)); // fill end, 60 deg opening
+        const Vec3 centre = axis * radial;
+        double nearest = 1.0;
+        for (const MeterPart* t : tips) {
+            ASSERT_TRUE(t->spring.has_value()) << t->name;
+            EXPECT_EQ(t->role, PartRole::sprung);
+            EXPECT_FALSE(t->spring->direction_in_world);
+            EXPECT_NEAR(t->spring->preload_n, 0.03, 1e-12);
+            EXPECT_NEAR(t->motion.angular_velocity(0).y(),
+                        part(g, "brush_01").motion.angular_velocity(0).y(), 0.0);
+            // the bar's outer side on the tip circle; it slides in towards the brush axle
+            const auto b = t->mesh.bounds();
+            const Vec3 mid = 0.5 * (b.lo + b.hi);
+            const Vec3 out = Vec3(mid.x() - centre.x(), 0, mid.z() - centre.z());
+            EXPECT_NEAR(out.norm(), tip_radius - 1.0 * mm, 0.02 * mm) << t->name;
+            EXPECT_NEAR(t->spring->direction.dot(out.normalized()), -std::cos(pi / 4), 1e-9)
+                << t->name;
+            // across the cell band only
+            EXPECT_NEAR(b.lo.y(), -(3.6 + 1.0) * mm, 1e-9);
+            EXPECT_NEAR(b.hi.y(), (3.6 + 1.0) * mm, 1e-9);
+            for (const Vec3& v : t->mesh.vertices())
+                nearest = std::min(nearest, radius_xz(v));
+        }
+        // the lowest tip (the bar nearest the contact line) dips below the rim by its reach,
+        // not deeper
+        EXPECT_LT(nearest, 0.06 - (depth_mm - 0.02) * mm) << spheres << " spheres per seed";
+        EXPECT_GT(nearest, 0.06 - depth_mm * mm - 1e-9) << spheres << " spheres per seed";
     }
-    // the lowest tip (the bar nearest the contact line) dips below the rim, not past the cut
-    EXPECT_LT(nearest, 0.06 - 1.9 * mm);
-    EXPECT_GT(nearest, 0.06 - 2.0 * mm - 1e-9);
+}
+
+// A bristle has no stop a seed can meet: each tip bar at its full opening lies inside the brush
+// envelope lifted to the tufts' full opening (every vertex within r_contact - s_max of the
+// brush axle, so inside the lifted cylinder whichever way it moved), so nothing but a seed that
+// lifted a tuft to the tuft's own stop touches a bar at its stop. The bars that stopped at the
+// cut plus their radius (3.5 mm radially) were a prescribed motion there: the dem_fine probe found
+// 9 of the first 12 bars at that stop and 3 clumps crushed under them in the cell mouth.
+TEST(CellWheelGeometry, BristleTipsAtTheirStopLieInsideTheFullyLiftedEnvelope) {
+    for (const int spheres : {1, 8}) {
+        auto built = build_cell_wheel_geometry(make_scene(), GeometryOptions{spheres});
+        ASSERT_TRUE(built.ok()) << built.error().message;
+        const MeterGeometry& g = *built;
+        const double axis_d = dim(g, "brush_axis_distance_mm") * mm;
+        const Vec3 axis = axis_d * Vec3(std::sin(pi / 6), 0, std::cos(pi / 6));
+        const double lifted_inner =
+            (dim(g, "brush_contact_radius_mm") - dim(g, "brush_max_opening_mm")) * mm;
+        ASSERT_GT(lifted_inner, 0.0);
+        int n = 0;
+        for (const MeterPart& p : g.parts) {
+            if (p.name.rfind("bristle_tips_", 0) != 0)
+                continue;
+            ++n;
+            ASSERT_TRUE(p.spring.has_value());
+            const Vec3 slide = p.spring->max_opening_m * p.spring->direction; // t = 0 frame
+            double farthest = 0.0;
+            for (const Vec3& v : p.mesh.vertices()) {
+                const Vec3 w = v + slide - axis;
+                farthest = std::max(farthest, std::hypot(w.x(), w.z()));
+            }
+            EXPECT_LE(farthest, lifted_inner + 1e-9) << p.name << ", " << spheres << " spheres";
+            // and it does not overshoot to the brush's far side: the slide is what the tufts give
+            EXPECT_GT(farthest, lifted_inner - 0.05 * mm) << p.name;
+        }
+        EXPECT_EQ(n, 41);
+    }
 }
 
 } // namespace

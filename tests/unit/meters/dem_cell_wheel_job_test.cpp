@@ -10,7 +10,7 @@
 // - test_meters_dem_cell_wheel_bench (bench, SOWSIM_CELL_WHEEL_EXAMPLE_LAYER): the example's
 //   layer, 20 spacings;
 // - test_meters_dem_cell_wheel_fine_job (bench, SOWSIM_CELL_WHEEL_FINE): dem_fine (multi-sphere
-//   clumps), the 30 mm layer, 10 spacings, one run (minutes of CPU).
+//   clumps), the 30 mm layer, 10 spacings, one run (~260 CPU s).
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -30,28 +30,18 @@
 namespace {
 
 #if defined(SOWSIM_CELL_WHEEL_FINE)
-// Disabled: on the clean clone (e9c9067) the dem_fine job failed at t = 4.06 s with 33 clump
-// seeds crushed by the sprung bristle tips (bristle_tips_19 overlap guard, 396 CPU s): the tips,
-// sliding only along their radius, were rigid to a head-on push and jammed multi-sphere seeds
-// against the cell's trailing wall. The tips now slide 45 deg back against the brush's turn as
-// well as in (cell_wheel_layout.cpp, "bend"), so a head-on push opens them. Rerun with that at
-// 6123ef2 (1 thread, load ~4, 223 CPU s, 2.88 s simulated, 456,830 steps): it runs to the end,
-// conserves seeds (649 = 617 + 14 + 18), 14 of 14 releases from a read cell, single fill 84.2 %,
-// but 3 of 19 cells empty (95 % interval 3.4..39.6 %, above the study's 1.40 % miss) and 6 clumps
-// crushed (overlap guard; not asserted here). Where (sowsim_probe_cell_wheel dem_fine 6 20260101
-// '{}' '{"operating":{"seed_layer_height_mm":30}}', 241 CPU s, 2.38 s simulated, dt 6.89 us from
-// the 1.23 m/s fall past the brush): 3 seeds crushed at zone 49.9, 58.2 and 58.3 deg (the brush
-// contact is at 60), over the cell band, their centres -0.1..+1.5 mm over the rim, in no read
-// pocket: in a cell mouth under the bristle tips, 9 of whose first 12 bars reached their hard stop
-// (4.95 mm along the slide: back to the envelope plus the bar radius), where a bar is a rigid
-// prescribed motion. 2 of 14 read-outs empty; both cells held a seed through the hopper (pocket
-// 7 at 1.9..2.1 mm deep, seated flat is 2.3) that rose to 0.4 mm between 52 and 59 deg and was
-// gone by 63: the tips, reaching cut - clearance = 2.0 mm below the rim (a flat seed's top is
-// 0.2..0.8 mm below it), lever the kidney clump out by its top edge; one sphere (dem_coarse)
-// does not tilt. Next: the tips' hard stop as far as the tufts over them give, and their reach
-// into the mouth down to a seated seed's top (or a tip force limit), then this job again.
-// Enable when it passes (issue 7).
-#define CELL_WHEEL_JOB_TEST DISABLED_FineJobFillsReleasesAndConserves
+// History: on the clean clone (e9c9067) the dem_fine job failed at t = 4.06 s with 33 clump seeds
+// crushed by the sprung bristle tips, which slid only along their radius and were rigid to a
+// head-on push; with a 45 deg slide (6123ef2, 223 CPU s) it ran to the end but left 3 of 19
+// cells empty (95 % interval 3.4..39.6 %, above the study's 1.40 % miss): the probe found the
+// tip bars, reaching 2.0 mm below the rim, levering flat kidney clumps out by their top edge
+// (0.2..0.8 mm below the rim), and 9 of 12 bars at their hard stop (3.5 mm radially). Now the
+// bars reach a clump seed only down to the top of the largest seed seated flat, and draw back
+// inside the fully lifted envelope (cell_wheel_layout.cpp, "Bristle tips"): at 219768c + that
+// (2 threads, load 11..16, 255.7 CPU s, 2.88 s simulated, 418,770 steps) 669 = 633 + 16 + 20,
+// 16 of 16 releases from a read cell, 19 cells 16 single / 1 multiple / 2 empty (95 % interval
+// 1.30..33.1 %), 6 clumps still crushed (overlap guard; not asserted: the site is open).
+#define CELL_WHEEL_JOB_TEST FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";
 constexpr int spacings = 10;
@@ -179,7 +169,7 @@ TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
                 "over the cell band, %d within 10 ms of a pocket's release): %.0f %% attributed\n",
                 from_pocket, from_none, none_in_cell_band, none_with_a_cell,
                 100.0 * from_pocket / std::max(1, from_pocket + from_none));
-    for (const char* part : {"brush", "guard"}) {
+    for (const char* part : {"brush", "guard", "bristle_tips"}) {
         std::printf("  largest openings (mm), %s:", part);
         for (const auto& [k, v] : d.settings)
             if (k.rfind(std::string("max_opening_mm_") + part, 0) == 0)

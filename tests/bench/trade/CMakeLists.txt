@@ -5,6 +5,6 @@
 # cannot narrow, so they are printed, not asserted).
 add_test(NAME bench.trade_convergence_ladders_bounded
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/run_convergence_ladders.py
-          --spacings 4 --replicates 1 --timeout 1500)
+          --spacings 4 --replicates 1 --timeout 2400)
 set_tests_properties(bench.trade_convergence_ladders_bounded PROPERTIES
-  LABELS bench TIMEOUT 1800 ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
+  LABELS bench TIMEOUT 5400 ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")

@@ -265,7 +265,10 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // crescent, so there the moving spoon keeps a flat face on the cup's major axis, which leaves
     // W / 2 = 3.6 mm at the cup's deepest point: thinner than any one-sphere seed, so it clamps
     // every one, and it lets them in through the open top. A clump default for dem_coarse instead
-    // (5 spheres) took more than 89 CPU s for one 20-spacing job (one sphere: 13).
+    // (5 spheres) took more than 89 CPU s for one 20-spacing job (one sphere: 13). A job asking
+    // for 2 or 3 spheres gets the thickness clump (spheres of T, one_sphere_seed.hpp), which
+    // enters the crescent edge-on, at ~10x the one sphere's CPU per simulated second (probe, 1 s:
+    // 28.9 against 2.6 CPU s; dt 7.3 against 16.9 us from its 1.03 mm smallest sphere).
     const bool face_follows_cup = options.spheres_per_seed > 1;
     const double closed_gap = face_follows_cup ? kClosedGapM : 0.0;
     const double pitch = 2.0 * kPi / g.spoons;
@@ -639,7 +642,9 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     const double top_entry_mm = std::min(slot_centre_mm, 1e3 * 2.0 * half_len);
     // Every class must fit: a mixture whose large classes cannot enter would fill with its
     // small seeds only and report their fill as the mixture's.
-    out.one_sphere_rule = kOneSphereRule;
+    out.one_sphere_rule = thickness_clump_spheres(options.spheres_per_seed)
+                              ? OneSphereRule::thickness_clump
+                              : kOneSphereRule;
     double d_eq_max_mm = 0.0, t_of_max_mm = 0.0;
     std::string class_of_max;
     for (const analytic::SeedClass& c : p.seeds.classes) {
@@ -711,6 +716,14 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                   num4(slot_end_mm + 1e3 * kClosedGapM) +
                   " mm crescent, which the larger classes' spheres cannot enter as the real seed "
                   "does edge-on); with clump seeds the face follows the cup");
+    if (out.one_sphere_rule == OneSphereRule::thickness_clump)
+        out.assumptions.push_back(
+            "finger-spoon " + std::to_string(options.spheres_per_seed) +
+            "-sphere seed (one_sphere_rule thickness_clump): " +
+            describe(OneSphereRule::thickness_clump) +
+            "; not a clump fitted to the seed's volume, which with so few spheres no larger than "
+            "T / 2 must be thicker than the seed and so could not enter the " +
+            num4(slot_end_mm) + " mm gap between the spoons edge-on as the real seed does");
     if (options.spheres_per_seed == 1)
         out.assumptions.push_back(
             std::string("finger-spoon one-sphere seed (one_sphere_rule ") +

@@ -14,6 +14,8 @@ const char* to_string(OneSphereRule rule) {
         return "volume_equivalent";
     case OneSphereRule::arithmetic_mean_diameter:
         return "arithmetic_mean_diameter";
+    case OneSphereRule::thickness_clump:
+        return "thickness_clump";
     }
     return "volume_equivalent";
 }
@@ -25,6 +27,11 @@ std::string describe(OneSphereRule rule) {
     case OneSphereRule::arithmetic_mean_diameter:
         return "sphere of the seed's arithmetic mean diameter (L + W + T) / 3 (Mohsenin 1986), "
                "mass kept";
+    case OneSphereRule::thickness_clump:
+        return "clump of spheres of the seed's thickness T spanning its length (2) or its "
+               "length and width (3: a pair across the width at the crown, one at the tip), so "
+               "it is T thick wherever it is touched; its volume is the spheres' union, below "
+               "the seed's; mass kept";
     }
     return "volume-equivalent sphere";
 }
@@ -40,6 +47,10 @@ double one_sphere_diameter_m(OneSphereRule rule, SeedShape shape, const SeedSize
             !(size.length_m >= size.width_m))
             return 0.0;
         return (size.length_m + size.width_m + size.thickness_m) / 3.0;
+    case OneSphereRule::thickness_clump:
+        if (auto fit = fit_thickness_clump(shape, size, 3))
+            return 2.0 * fit.value().spheres.front().radius_m;
+        return 0.0;
     }
     return 0.0;
 }
@@ -117,6 +128,8 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
         return Error{ErrorCode::invalid_value, "seed variants and spheres must be >= 1", {}};
     SeedTemplates t;
     t.per_class = variants;
+    const bool thickness_clump =
+        one_sphere_rule == OneSphereRule::thickness_clump && thickness_clump_spheres(spheres);
     t.plain_spheres = spheres == 1;
     double wsum = 0.0;
     for (const auto& c : population.classes)
@@ -147,15 +160,17 @@ Result<SeedTemplates> make_seed_templates(const analytic::SeedPopulation& popula
             const double mass = truncated_normal(rng, c.mass_g) * 1e-3;
             const double drawn_thickness_m = size.thickness_m;
             const int cap = std::max(spheres, max_spheres);
-            auto fit = spheres > 1 && cap > spheres ? fit_seed_clump_near(shape, size, spheres, cap)
-                                                    : fit_seed_clump(shape, size, spheres);
+            auto fit = thickness_clump ? fit_thickness_clump(shape, size, spheres)
+                       : spheres > 1 && cap > spheres
+                           ? fit_seed_clump_near(shape, size, spheres, cap)
+                           : fit_seed_clump(shape, size, spheres);
             if (!fit && thicken_thin_seeds && spheres > 1 && is_count_error(fit.error()))
                 if (auto thick = fit_thickened(shape, size, cap))
                     fit = std::move(thick);
             if (!fit)
                 return Error{fit.error().code, "seed class " + c.name + ": " + fit.error().message,
                              fit.error().fields};
-            if (spheres == 1 && one_sphere_rule != OneSphereRule::volume_equivalent) {
+            if (t.plain_spheres && one_sphere_rule != OneSphereRule::volume_equivalent) {
                 const double r = 0.5 * one_sphere_diameter_m(one_sphere_rule, shape, size);
                 fit.value().spheres = {{dem::Vec3::Zero(), r}};
                 fit.value().clump_volume_m3 = 4.0 / 3.0 * std::numbers::pi * r * r * r;

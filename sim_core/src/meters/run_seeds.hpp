@@ -64,8 +64,10 @@ struct SeedTemplates {
 // thicken_thin_seeds (dem_coarse clumps): a variant drawn too thin for `spheres` spheres (the fit
 // refuses the count) is fitted at the thinnest thickness the count fills, its L, W and mass kept;
 // otherwise such a draw fails the run with the fit's message.
-// one_sphere_rule (spheres == 1 only): how big each drawn seed's sphere is (one_sphere_seed.hpp);
-// the class's mass is kept through its density whatever the size.
+// one_sphere_rule: with spheres == 1, how big each drawn seed's sphere is (one_sphere_seed.hpp);
+// the class's mass is kept through its density whatever the size. thickness_clump with 2 or 3
+// spheres: each draw is fitted by fit_thickness_clump (spheres of its T; neither thickened nor
+// fitted to the volume; mass kept through the density).
 Result<SeedTemplates>
 make_seed_templates(const analytic::SeedPopulation& population, int spheres, int variants,
                     RandomStream& rng, bool thicken_thin_seeds = false, int max_spheres = 0,

@@ -352,6 +352,17 @@ std::string normalised(std::string_view name) {
     return out;
 }
 
+Result<void> check_size(const SeedSize& size) {
+    const double l = size.length_m, w = size.width_m, t = size.thickness_m;
+    if (!(std::isfinite(l) && std::isfinite(w) && std::isfinite(t)) || !(t > 0.0) || !(w >= t) ||
+        !(l >= w))
+        return Error::at(ErrorCode::invalid_value, "/size",
+                         "seed sizes must be positive and ordered L >= W >= T, got " +
+                             std::to_string(l) + " x " + std::to_string(w) + " x " +
+                             std::to_string(t) + " m");
+    return {};
+}
+
 } // namespace
 
 const char* to_string(SeedShape shape) {
@@ -407,13 +418,8 @@ SeedShape shape_of_class(std::string_view class_name) {
 }
 
 Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int spheres) {
-    const double l = size.length_m, w = size.width_m, t = size.thickness_m;
-    if (!(std::isfinite(l) && std::isfinite(w) && std::isfinite(t)) || !(t > 0.0) || !(w >= t) ||
-        !(l >= w))
-        return Error::at(ErrorCode::invalid_value, "/size",
-                         "seed sizes must be positive and ordered L >= W >= T, got " +
-                             std::to_string(l) + " x " + std::to_string(w) + " x " +
-                             std::to_string(t) + " m");
+    if (auto ok = check_size(size); !ok)
+        return ok.take_error();
     if (spheres < 1 || spheres > kMaxSpheres)
         return Error::at(ErrorCode::invalid_value, "/spheres",
                          "spheres per seed must be 1.." + std::to_string(kMaxSpheres) + ", got " +
@@ -501,6 +507,41 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
                          " % or its extents even with the thinnest, most gathered tips (spheres "
                          "no larger than T/2 overfill short thick seeds at high counts): use "
                          "fewer spheres (6..12 fit every preset class at its mean size)");
+}
+
+Result<SeedClumpFit> fit_thickness_clump(SeedShape shape, const SeedSize& size, int spheres) {
+    if (auto ok = check_size(size); !ok)
+        return ok.take_error();
+    if (spheres < 2 || spheres > 3)
+        return Error::at(ErrorCode::invalid_value, "/spheres",
+                         "a clump of spheres of the seed's thickness has 2 or 3 spheres, got " +
+                             std::to_string(spheres));
+    const double r = 0.5 * size.thickness_m;
+    const double x = 0.5 * size.length_m - r, y = 0.5 * size.width_m - r;
+    SeedClumpFit fit;
+    fit.shape_volume_m3 = shape_volume(shape, size);
+    fit.spheres = {{dem::Vec3(-x, 0.0, 0.0), r}};
+    if (spheres == 2)
+        fit.spheres.push_back({dem::Vec3(x, 0.0, 0.0), r});
+    else if (y > kExtentTolerance * r)
+        fit.spheres.insert(fit.spheres.end(),
+                           {{dem::Vec3(x, y, 0.0), r}, {dem::Vec3(x, -y, 0.0), r}});
+    else // W is T: across the width there is room for one sphere only
+        fit.spheres.insert(fit.spheres.end(),
+                           {{dem::Vec3::Zero(), r}, {dem::Vec3(x, 0.0, 0.0), r}});
+    // A seed as long as it is thick is one sphere: coincident spheres would double its contacts.
+    std::vector<dem::ClumpSphere> distinct;
+    for (const auto& sp : fit.spheres) {
+        bool seen = false;
+        for (const auto& d : distinct)
+            seen = seen || (d.offset_m - sp.offset_m).norm() < 1e-3 * r;
+        if (!seen)
+            distinct.push_back(sp);
+    }
+    fit.spheres = std::move(distinct);
+    fit.clump_volume_m3 = fit.spheres.size() == 1 ? 4.0 / 3.0 * kPi * r * r * r
+                                                  : union_volume(fit.spheres, kFinalResolution);
+    return fit;
 }
 
 Result<SeedClumpFit> fit_seed_clump_near(SeedShape shape, const SeedSize& size, int spheres,

@@ -4,7 +4,8 @@
 // events. Used to see where seeds jam, which zones the spoons paddle them through and whether
 // the spoons fill.
 //   sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [ONE_SPHERE_RULE [JOB_JSON]]]]
-// ONE_SPHERE_RULE (volume_equivalent | arithmetic_mean_diameter) overrides the builder's rule.
+// ONE_SPHERE_RULE (volume_equivalent | arithmetic_mean_diameter | thickness_clump) overrides the
+// builder's rule.
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
@@ -191,6 +192,8 @@ int main(int argc, char** argv) {
             settings->one_sphere_rule = sowsim::meters::OneSphereRule::volume_equivalent;
         else if (rule == "arithmetic_mean_diameter")
             settings->one_sphere_rule = sowsim::meters::OneSphereRule::arithmetic_mean_diameter;
+        else if (rule == "thickness_clump")
+            settings->one_sphere_rule = sowsim::meters::OneSphereRule::thickness_clump;
         else {
             std::fprintf(stderr, "unknown one-sphere rule %s\n", rule.c_str());
             return 2;
@@ -220,6 +223,10 @@ int main(int argc, char** argv) {
         static_cast<long long>(rec->seeds_in_box_at_end), rec->simulated_s,
         static_cast<long long>(rec->steps), static_cast<long long>(rec->max_particles), rec->cpu_s,
         rec->dt_s);
+    for (const auto& [name, value] : rec->settings)
+        if (name == "spheres_per_seed" || name == "smallest_sphere_radius_m" ||
+            name == "dt_limited_by" || name == "shear_modulus_scale" || name == "impact_speed_m_s")
+            std::printf("setting %s=%s\n", name.c_str(), value.c_str());
     for (const auto& r : rec->readings)
         std::printf("reading t=%.3f pocket=%d pass=%lld seeds=%d counted=%d\n", r.time_s, r.pocket,
                     static_cast<long long>(r.pass), r.seeds, r.counted ? 1 : 0);
@@ -306,6 +313,50 @@ int main(int argc, char** argv) {
                 }
         }
         std::printf("\n");
+    }
+    // Where each crushed seed was squeezed, in the plate's frame at the crush: plate angle past
+    // the filling zone's start, radius (the housing and the spoon track's ends are dims), axial
+    // offset, and its place at the nearest spoon pair (u along the cup from the ellipse centre,
+    // v along the opening, and the groove's opening of that pair's moving spoon then).
+    for (const auto& e : rec->events) {
+        if (e.kind != sowsim::meters::SeedEventKind::crushed)
+            continue;
+        using Vec3 = sowsim::geometry::Vec3;
+        const auto pose =
+            geo->parts[static_cast<std::size_t>(geo->rotor_part)].motion.pose(e.time_s);
+        const Vec3 p0 = pose.rotation.conjugate() * (e.position_m - pose.translation);
+        const auto& fg = spec->scene.analytic.finger_spoon.geometry;
+        const double tilt = fg.spoon_tilt_deg * kPi / 180.0;
+        const double b = 0.5e-3 * fg.clamping_width_mm;
+        std::size_t best = 0;
+        double best_d = 1e9;
+        for (std::size_t q = 0; q < geo->pockets.size(); ++q) {
+            const double d = std::abs(
+                std::remainder(angle_of(p0.x(), p0.z()) - geo->pockets[q].phase0_rad, 2.0 * kPi));
+            if (d < best_d) {
+                best_d = d;
+                best = q;
+            }
+        }
+        const double th0 = geo->pockets[best].phase0_rad;
+        const Vec3 er(-std::sin(th0), 0.0, -std::cos(th0));
+        const Vec3 et(-std::cos(th0), 0.0, std::sin(th0));
+        const Vec3 u = std::cos(tilt) * er + std::sin(tilt) * et;
+        const Vec3 v = -std::sin(tilt) * er + std::cos(tilt) * et;
+        const Vec3 c = 1e-3 * fg.rotation_radius_mm * er + 4.0 * b / (3.0 * kPi) * v;
+        const Vec3 d = p0 - c;
+        const auto& finger = geo->parts[1 + best];
+        const double world_angle = angle_of(e.position_m.x(), e.position_m.z());
+        const double phase = std::fmod(
+            th0 + geo->rotor.omega_rad_s * e.time_s - geo->fill_start_rad + 20.0 * kPi, 2.0 * kPi);
+        std::printf("crushed t=%.3f body %u: world angle %.1f deg (phase %.1f past the filling "
+                    "start), r %.2f mm, y %.2f mm; pocket %zu u %.2f v %.2f mm, groove opening "
+                    "%.2f mm, speed %.3f m/s\n",
+                    e.time_s, e.body, world_angle * 180.0 / kPi, phase * 180.0 / kPi,
+                    1e3 * std::hypot(e.position_m.x(), e.position_m.z()), 1e3 * e.position_m.y(),
+                    best, 1e3 * d.dot(u), 1e3 * d.dot(v),
+                    finger.spring ? 1e3 * finger.spring->cam.displacement_m(phase) : -1.0,
+                    e.velocity_m_s.norm());
     }
     where_in_spoons(*geo, spec->scene, rec->frames);
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:

@@ -407,7 +407,7 @@ struct OneSpoon {
 };
 
 Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double radius,
-                           bool stationary_walls = false) {
+                           bool stationary_walls = false, double shear_scale = 0.01) {
     const auto& finger = g.parts[1 + k];
     const scene::MaterialRecord* maize =
         scene::find_material("maize (dent, generic Chinese hybrid, e.g. Zhengdan 958 class)");
@@ -415,8 +415,8 @@ Result<OneSpoon> one_spoon(const meters::MeterGeometry& g, std::size_t k, double
     if (maize == nullptr || steel == nullptr || !finger.spring)
         return Error{ErrorCode::invalid_value, "no maize/steel material or no finger spring", {}};
     dem::MaterialTable mats;
-    const auto ms =
-        mats.add({"maize", maize->density_kg_m3, 0.01 * maize->shear_modulus_pa, maize->poisson});
+    const auto ms = mats.add(
+        {"maize", maize->density_kg_m3, shear_scale * maize->shear_modulus_pa, maize->poisson});
     const auto mw =
         mats.add({"steel", steel->density_kg_m3, steel->shear_modulus_pa, steel->poisson});
     mats.set_pair(ms, mw, {0.5, 0.4, 0.01});
@@ -688,6 +688,142 @@ TEST(FingerSpoonGeometry, DemMovingSpoonClampsASeedThinnerThanTheCupDepth) {
     EXPECT_TRUE(!sim.alive(*rider) || off_pocket(*rider) > 2.0 * pocket.capture_radius_m)
         << "the seed on the moving spoon's back rode to the read-out " << off_pocket(*rider) / mm
         << " mm off the pocket";
+}
+
+// The few-sphere seed of dem_coarse on this meter (the job's dem.spheres_per_seed 3: the
+// builder selects one_sphere_seed.hpp's thickness_clump, spheres of the seed's thickness T
+// spanning L x W): a round-small kernel (7.29 x 6.31 x 3.52 mm) held edge-on just outside the
+// inner end of an opened spoon pair (its length along the cup, its thickness across the gap
+// between the spoons, its width along the axis) where gravity points along the cup's length
+// drops into the gap tip first, and the spring clamps it there through the clearing zone: at 120
+// and 200 deg it is in the pocket, the moving spoon rests on it (open by about T less the closed
+// gap, less than the groove's filling opening), and the contact force is the spring's. The
+// one-sphere seed of the same kernel (its arithmetic mean diameter, 5.71 mm, what the default
+// coarse level uses) let go over the same mouth does not enter and is not in the pocket.
+// Why not the flat-large kernel (T 4.70 mm): the moving spoon's face is the cup's arc moved
+// 6.3 mm along the opening, so near the cup's ends, where the arc runs along the opening, the
+// gap across the arc is narrower than 6.3 mm: the inner end's throat (from the cup's end to the
+// moving face) is about 4.2 mm, and that kernel, let go the same way, slides off behind the cup.
+TEST(FingerSpoonGeometry, DemThicknessClumpEntersTheGapEdgeOnAndIsClamped) {
+    auto built = meters::build_finger_spoon_geometry(
+        default_scene(), meters::GeometryOptions{.spheres_per_seed = 3});
+    ASSERT_TRUE(built.ok()) << built.error().message;
+    const meters::MeterGeometry& g = built.value();
+    EXPECT_EQ(g.one_sphere_rule, meters::OneSphereRule::thickness_clump);
+    EXPECT_DOUBLE_EQ(dimension(g, "finger_face_follows_cup"), 1.0);
+    const double mm = 1e-3, gap = dimension(g, "filling_slot_end_mm") * mm;
+    EXPECT_NEAR(gap, 6.3 * mm, 1e-12);
+    const meters::SeedSize size{7.29 * mm, 6.31 * mm, 3.52 * mm};
+    auto fit = meters::fit_thickness_clump(meters::SeedShape::round_kernel, size, 3);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    const double mass = 0.27523e-3; // the class's 1000-seed mass / 1000
+    auto clump =
+        dem::ClumpTemplate::create(fit.value().spheres, mass / fit.value().clump_volume_m3);
+    ASSERT_TRUE(clump.ok()) << clump.error().message;
+    const double sphere_d = meters::one_sphere_diameter_m(
+        meters::OneSphereRule::arithmetic_mean_diameter, meters::SeedShape::round_kernel, size);
+    ASSERT_GT(sphere_d, 1.5 * size.thickness_m);
+    ASSERT_LT(size.thickness_m, gap);
+
+    const std::size_t k = 15; // 5 deg before the filling zone
+    const auto& pocket = g.pockets[k];
+    const double phase0 = std::remainder(pocket.phase0_rad - g.fill_start_rad, 2.0 * kPi);
+    ASSERT_NEAR(phase0, -5.0 * kDeg, 1e-9);
+    const auto& sp = *g.parts[1 + k].spring;
+    const double omega = g.rotor.omega_rad_s;
+    // Where the cup's length u = cos(30 deg) e_r + sin(30 deg) e_t points straight down.
+    const double drop_deg = (-30.0 * kDeg - g.fill_start_rad) / kDeg;
+    ASSERT_NEAR(sp.cam.displacement_m(drop_deg * kDeg), 6.0 * mm, 1e-12);
+
+    // Runs one seed (the clump, or the sphere) from the drop to 200 deg; returns whether it was
+    // clamped in the pocket at 120 and 200 deg, printing what it saw.
+    const auto run_seed = [&](bool as_clump) -> bool {
+        // Shear modulus x 0.05 as dem_coarse's clumps (at x 0.01 the entering clump rang past
+        // the engine's overlap guard).
+        auto one = one_spoon(g, k, 0.5 * size.thickness_m, true, 0.05);
+        EXPECT_TRUE(one.ok()) << one.error().message;
+        if (!one.ok())
+            return false;
+        dem::Simulation& sim = one->sim;
+        auto put = sim.run_for((drop_deg * kDeg - phase0) / omega);
+        EXPECT_TRUE(put.ok()) << put.error().message;
+        const auto pose = g.parts[g.rotor_part].motion.pose(sim.time_s());
+        const Eigen::Vector3d v = pose.rotation * sp.direction;
+        const Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
+        const Eigen::Vector3d u = v.cross(axis); // along the cup, towards its outer end
+        const Eigen::Vector3d ellipse_centre =
+            pose.apply(pocket.centre_m) + 4.0 * 3.6 * mm / (3.0 * kPi) * v;
+        // Edge-on at the inner end: the tip sphere (the clump's -x end) just outside the gap,
+        // midway across it, its length along the cup; the pair stands where gravity is along the
+        // cup's length (30 deg before the bottom of the plate), so gravity draws the seed in if
+        // it fits.
+        Eigen::Matrix3d shape_to_world;
+        shape_to_world.col(0) = -u;
+        shape_to_world.col(1) = axis;
+        shape_to_world.col(2) = v;
+        const double half_len = 0.5 * 13.5 * mm;
+        const double r_tip = 0.5 * size.thickness_m, u_tip = -half_len - r_tip - 0.1 * mm;
+        Eigen::Vector3d at =
+            ellipse_centre + (u_tip - (0.5 * size.length_m - r_tip)) * u + 0.5 * gap * v;
+        at.y() = 0.5 * size.width_m + 0.1 * mm;
+        Result<dem::BodyId> seed = Error{ErrorCode::internal, "no seed", {}};
+        if (as_clump) {
+            auto tmpl = sim.add_template(clump.value());
+            EXPECT_TRUE(tmpl.ok());
+            if (!tmpl.ok())
+                return false;
+            dem::ClumpSpec cs;
+            cs.clump = tmpl.value();
+            cs.material = one->seed_material;
+            cs.position_m = at + shape_to_world * clump.value().centre_of_mass_m();
+            cs.orientation = dem::Quat(shape_to_world); // from the frame the spheres were given in
+            cs.velocity_m_s = omega * axis.cross(cs.position_m);
+            cs.angular_velocity_rad_s = omega * axis;
+            seed = sim.add_clump(cs);
+        } else {
+            // Over the same mouth, clear of both spoons' ends (it is wider than the gap).
+            at = ellipse_centre + (-half_len - 0.5 * sphere_d - 0.1 * mm) * u + 0.5 * gap * v;
+            at.y() = 0.5 * sphere_d + 0.1 * mm;
+            seed = sim.add_sphere({.radius_m = 0.5 * sphere_d,
+                                   .material = one->seed_material,
+                                   .position_m = at,
+                                   .velocity_m_s = omega * axis.cross(at),
+                                   .angular_velocity_rad_s = omega * axis});
+        }
+        EXPECT_TRUE(seed.ok());
+        if (!seed.ok())
+            return false;
+        const auto off_pocket = [&] {
+            const Eigen::Vector3d c =
+                g.parts[g.rotor_part].motion.pose(sim.time_s()).apply(pocket.centre_m);
+            Eigen::Vector3d d = sim.position(*seed) - c;
+            d.y() = 0.0;
+            return d.norm();
+        };
+        bool clamped = true;
+        for (double deg : {120.0, 200.0}) {
+            auto run = sim.run_for((deg * kDeg - phase0) / omega - sim.time_s());
+            EXPECT_TRUE(run.ok()) << run.error().message;
+            if (!run.ok() || !sim.alive(*seed)) {
+                std::printf("%s: gone by %.0f deg\n", as_clump ? "clump" : "sphere", deg);
+                return false;
+            }
+            const double opening = sim.wall_opening_m(one->finger);
+            const double force = opening_force(sim, one->finger, g.parts[1 + k], sim.time_s());
+            std::printf("%s at %5.1f deg: %.2f mm off the pocket, moving spoon open %.3f mm, "
+                        "contact force %.4f N (spring %.4f N)\n",
+                        as_clump ? "clump" : "sphere", deg, off_pocket() / mm, opening / mm, force,
+                        sp.preload_n + sp.stiffness_n_m * opening);
+            clamped =
+                clamped && off_pocket() < pocket.capture_radius_m &&
+                opening > size.thickness_m - dimension(g, "finger_closed_gap_mm") * mm - 0.3 * mm &&
+                opening < sp.cam.displacement_m(drop_deg * kDeg) &&
+                std::abs(force - (sp.preload_n + sp.stiffness_n_m * opening)) < 0.05 * sp.preload_n;
+        }
+        return clamped;
+    };
+    EXPECT_TRUE(run_seed(true)) << "the thickness clump was not clamped in the gap";
+    EXPECT_FALSE(run_seed(false)) << "the one-sphere seed was clamped in a gap narrower than it";
 }
 
 } // namespace

@@ -181,6 +181,74 @@ TEST(SeedShapes, RefusesBadSizesAndCounts) {
     EXPECT_NE(four.error().message.find("at least 5"), std::string::npos) << four.error().message;
 }
 
+// The coarse clump that keeps the seed's thickness (fit_thickness_clump): three equal spheres of
+// diameter T in the seed's L-W plane bound L x W x T exactly, two at the crown (+x) across the
+// width and one at the tip; its volume is the spheres' union (the crown pair overlaps in a lens
+// pi (4r + d)(2r - d)^2 / 12, d their distance; the tip sphere is clear of both), below the
+// shape's, for a seed where fit_seed_clump refuses three spheres (it needs five to hold the
+// volume, so three would have to be thicker than T). Two spheres span the length only; a seed
+// no wider than thick gets a row; counts other than 2 and 3 and unordered sizes are refused.
+TEST(SeedShapes, ThicknessClumpIsTheSeedsThicknessSpanningItsOutline) {
+    const SeedSize s{12.35e-3, 9.24e-3, 4.70e-3}; // maize flat large at its mean size
+    const double r = 0.5 * s.thickness_m;
+    auto fit = meters::fit_thickness_clump(SeedShape::flat_kernel, s, 3);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    const auto extents = [](const std::vector<dem::ClumpSphere>& spheres) {
+        dem::Vec3 lo = dem::Vec3::Constant(1e9), hi = dem::Vec3::Constant(-1e9);
+        for (const auto& x : spheres) {
+            lo = lo.cwiseMin(x.offset_m - dem::Vec3::Constant(x.radius_m));
+            hi = hi.cwiseMax(x.offset_m + dem::Vec3::Constant(x.radius_m));
+        }
+        return dem::Vec3(hi - lo);
+    };
+    const auto& sp = fit.value().spheres;
+    ASSERT_EQ(sp.size(), 3u);
+    int crown = 0;
+    for (const auto& x : sp) {
+        EXPECT_DOUBLE_EQ(x.radius_m, r);
+        EXPECT_DOUBLE_EQ(x.offset_m.z(), 0.0);
+        crown += x.offset_m.x() > 0.0 ? 1 : 0;
+    }
+    EXPECT_EQ(crown, 2);
+    const dem::Vec3 e = extents(sp);
+    EXPECT_NEAR(e.x(), s.length_m, 1e-12);
+    EXPECT_NEAR(e.y(), s.width_m, 1e-12);
+    EXPECT_NEAR(e.z(), s.thickness_m, 1e-12);
+    const double d = s.width_m - s.thickness_m; // the crown pair's centres, 2 (W/2 - r) apart
+    ASSERT_LT(d, 2.0 * r);
+    const double lens = kPi * (4.0 * r + d) * (2.0 * r - d) * (2.0 * r - d) / 12.0;
+    const double union_volume = 3.0 * 4.0 / 3.0 * kPi * r * r * r - lens;
+    EXPECT_NEAR(fit.value().clump_volume_m3 / union_volume, 1.0, 0.01);
+    const double ratio = fit.value().clump_volume_m3 / fit.value().shape_volume_m3;
+    std::printf("flat large thickness clump: %.1f mm3 of the shape's %.1f mm3 (%.1f %%)\n",
+                1e9 * fit.value().clump_volume_m3, 1e9 * fit.value().shape_volume_m3,
+                100.0 * ratio);
+    EXPECT_GT(ratio, 0.6);
+    EXPECT_LT(ratio, 0.7);
+    EXPECT_FALSE(meters::fit_seed_clump(SeedShape::flat_kernel, s, 3).ok());
+
+    auto two = meters::fit_thickness_clump(SeedShape::flat_kernel, s, 2);
+    ASSERT_TRUE(two.ok());
+    ASSERT_EQ(two.value().spheres.size(), 2u);
+    EXPECT_NEAR(extents(two.value().spheres).x(), s.length_m, 1e-12);
+    EXPECT_NEAR(extents(two.value().spheres).y(), s.thickness_m, 1e-12);
+
+    auto row = meters::fit_thickness_clump(SeedShape::ellipsoid, {9e-3, 4e-3, 4e-3}, 3);
+    ASSERT_TRUE(row.ok());
+    ASSERT_EQ(row.value().spheres.size(), 3u);
+    EXPECT_NEAR(extents(row.value().spheres).x(), 9e-3, 1e-12);
+    EXPECT_NEAR(extents(row.value().spheres).y(), 4e-3, 1e-12);
+
+    for (int bad : {1, 4}) {
+        auto f = meters::fit_thickness_clump(SeedShape::flat_kernel, s, bad);
+        ASSERT_FALSE(f.ok());
+        EXPECT_EQ(f.error().fields.front().path, "/spheres") << f.error().message;
+    }
+    auto unordered = meters::fit_thickness_clump(SeedShape::flat_kernel, {4e-3, 9e-3, 12e-3}, 3);
+    ASSERT_FALSE(unordered.ok());
+    EXPECT_EQ(unordered.error().fields.front().path, "/size");
+}
+
 // A seed drawn thin from its class (flat large, W and T 2.5 sd from the mean) cannot hold its
 // volume in 8 spheres no larger than T/2; the near fit takes the nearest count that can.
 TEST(SeedShapes, ThinDrawnSeedTakesTheNearestCountThatFits) {

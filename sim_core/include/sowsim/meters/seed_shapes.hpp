@@ -55,6 +55,17 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
 Result<SeedClumpFit> fit_seed_clump_near(SeedShape shape, const SeedSize& size, int spheres,
                                          int max_spheres = 128);
 
+// The coarse seed that keeps the seed's thickness (dem_coarse where a pocket takes the seed
+// edge-on, one_sphere_seed.hpp's thickness_clump): `spheres` equal spheres of diameter T with
+// their centres in the seed's L-W plane, 2 along the length (L x T x T) or 3 spanning L x W (a
+// pair across the width at the crown, +x, where maize kernels are widest, and one at the tip;
+// three in a row where W is T), so its thickness is exactly T wherever it is touched. Its volume
+// is the spheres' union, below the shape's (the fullest clump of so few spheres no larger than
+// T/2: 64-82 % for the four maize classes at their mean sizes); the mass is kept through the
+// density.
+// invalid_value for sizes that are not positive or not ordered, or spheres outside 2..3.
+Result<SeedClumpFit> fit_thickness_clump(SeedShape shape, const SeedSize& size, int spheres);
+
 // The density that gives the fitted clump the mass `mass_kg` (mass / clump union volume); 0 when
 // the fit has no volume.
 double seed_density_kg_m3(const SeedClumpFit& fit, double mass_kg);

@@ -40,7 +40,14 @@ namespace {
 // inside the fully lifted envelope (cell_wheel_layout.cpp, "Bristle tips"): at 219768c + that
 // (2 threads, load 11..16, 255.7 CPU s, 2.88 s simulated, 418,770 steps) 669 = 633 + 16 + 20,
 // 16 of 16 releases from a read cell, 19 cells 16 single / 1 multiple / 2 empty (95 % interval
-// 1.30..33.1 %), 6 clumps still crushed (overlap guard; not asserted: the site is open).
+// 1.30..33.1 %), 6 clumps still crushed (overlap guard; not asserted). Not the tips: the probe
+// (sowsim_probe_cell_wheel dem_fine 6 20260101 '{}' '{"operating":{"seed_layer_height_mm":30}}',
+// 194 CPU s) shows the bars open 3.6 mm at most (their stop is 13.7 mm); 4 clumps crushed at
+// zone 45.6..48.5 deg (12..15 deg before the brush contact, where no tip or tuft reaches below the
+// rim), centres -1.7..+2.3 mm over the rim, within 2.4 mm of the cell line; its 2 empty
+// read-outs of 14 are seeds crushed in their cells there (pocket 1: a seed 1.7 mm deep gone
+// between 45 and 49 deg; crushed at t 1.253 s, 1.71 mm below the rim). Next: the guard trip's
+// partner (part or seed) in the crushed event.
 #define CELL_WHEEL_JOB_TEST FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";

@@ -23,8 +23,9 @@ namespace sowsim::dem {
 namespace {
 
 constexpr std::string_view kMagic = "SOWDEMST";
-// 1: first layout.
-constexpr std::uint32_t kVersion = 1;
+// 1: first layout. 2: per-sphere half skins and skin weights (FastSkin) and its settings in the
+// fingerprint.
+constexpr std::uint32_t kVersion = 2;
 
 void put_pose(ByteWriter& w, const geometry::Pose& p) {
     w.put(p.rotation.w());
@@ -64,6 +65,8 @@ struct Fingerprint {
     std::uint64_t materials = 0, templates = 0, walls = 0, inserters = 0, removals = 0;
     std::int32_t history_stride = 0;
     std::uint32_t rolling = 0;
+    std::uint64_t fast_skin = 0; // 64 bits: the struct is written raw, so no padding
+    double fast_skin_quantile = 0.0, fast_skin_ratio = 0.0;
 };
 
 Fingerprint fingerprint_of(const Simulation::Impl& im) {
@@ -77,6 +80,9 @@ Fingerprint fingerprint_of(const Simulation::Impl& im) {
     f.removals = im.removals.size();
     f.history_stride = im.history_stride;
     f.rolling = static_cast<std::uint32_t>(im.config.contact.rolling);
+    f.fast_skin = im.config.fast_skin.enabled ? 1u : 0u;
+    f.fast_skin_quantile = im.config.fast_skin.speed_quantile;
+    f.fast_skin_ratio = im.config.fast_skin.max_ratio;
     return f;
 }
 
@@ -236,6 +242,14 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
                       std::to_string(mine.templates) + ", " + std::to_string(mine.walls) + ", " +
                       std::to_string(mine.inserters) + ", " + std::to_string(mine.removals) +
                       " (or another rolling model): not its set-up");
+    if (fp.fast_skin != mine.fast_skin || fp.fast_skin_quantile != mine.fast_skin_quantile ||
+        fp.fast_skin_ratio != mine.fast_skin_ratio)
+        return refuse("written with fast_skin " + std::string(fp.fast_skin ? "on" : "off") +
+                      " (quantile " + std::to_string(fp.fast_skin_quantile) + ", max ratio " +
+                      std::to_string(fp.fast_skin_ratio) + "), this simulation has " +
+                      (mine.fast_skin ? "on" : "off") + " (" +
+                      std::to_string(mine.fast_skin_quantile) + ", " +
+                      std::to_string(mine.fast_skin_ratio) + ")");
     for (std::size_t k = 0; k < cur.walls.size(); ++k) {
         std::string sig;
         r.get_string(sig, "wall signature");
@@ -417,6 +431,13 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     if (!sizes || !lists || !slots)
         return refuse("inconsistent array sizes (elements " + std::to_string(n) + ", clumps " +
                       std::to_string(nc) + ")");
+    for (std::size_t i = 0; i < n; ++i)
+        if (!(im.el.half_skin[i] >= 0.5 * im.config.skin_m) || !(im.el.skin_w2[i] > 0.0) ||
+            !(im.el.skin_w2[i] <= 1.0))
+            return refuse("element " + std::to_string(i) + " has half skin " +
+                          std::to_string(im.el.half_skin[i]) + " m and skin weight " +
+                          std::to_string(im.el.skin_w2[i]) + " (need >= skin / 2 and in (0, 1])");
+    im.note_fast_skins();
     for (std::size_t i = 0; i < n; ++i)
         if (im.el.body_id[i] >= im.bodies.size() || im.el.material[i] >= im.materials.size() ||
             (im.el.owner[i] >= 0 && static_cast<std::size_t>(im.el.owner[i]) >= nc))

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -401,6 +402,8 @@ Result<void> Simulation::Impl::rebuild_begin() {
         for (std::size_t i = 0; i < n; ++i)
             cell_order[fill[elem_cell[i]]++] = static_cast<std::uint32_t>(i);
     }
+    if (config.fast_skin.enabled)
+        assign_skins();
     // the searches of rebuild_search write their rows' local offsets here, part by part
     row_start.assign(n + 1, 0);
     rs.parts.resize(static_cast<std::size_t>(std::max(nthreads, 1)));
@@ -409,9 +412,99 @@ Result<void> Simulation::Impl::rebuild_begin() {
     return {};
 }
 
+// FastSkin: a sphere faster than the reference speed gets a half skin in proportion to its speed
+// (config.hpp). Its expected time to use it up is then the reference sphere's, so the scene's
+// slower bulk, not its fastest sphere, sets the rebuild rate.
+void Simulation::Impl::assign_skins() {
+    const std::size_t n = el.size();
+    const double hs = 0.5 * config.skin_m;
+    const FastSkin& fs = config.fast_skin;
+    auto& speed = rebuild_scratch.speed;
+    auto& sorted = rebuild_scratch.speed_sorted;
+    speed.resize(n);
+    double vmax = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double v2 = el.vx[i] * el.vx[i] + el.vy[i] * el.vy[i] + el.vz[i] * el.vz[i];
+        // a non-finite state trips its own guard; it must not disorder the quantile
+        speed[i] = std::isfinite(v2) ? std::sqrt(v2) : 0.0;
+        vmax = std::max(vmax, speed[i]);
+    }
+    double vref = 0.0;
+    if (n > 0) {
+        sorted = speed;
+        const auto k =
+            static_cast<std::size_t>(std::ceil(fs.speed_quantile * static_cast<double>(n)) - 1.0);
+        const auto kth = sorted.begin() + static_cast<std::ptrdiff_t>(std::min(k, n - 1));
+        std::nth_element(sorted.begin(), kth, sorted.end());
+        vref = std::max(*kth, vmax / fs.max_ratio);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const double ratio = vref > 0.0 ? std::min(speed[i] / vref, fs.max_ratio) : 1.0;
+        if (ratio > 1.0) {
+            el.half_skin[i] = hs * ratio;
+            // a few ulps heavier, so the rounding of the skin test never lets the sphere pass
+            // its half skin
+            el.skin_w2[i] = (1.0 + 8.0 * std::numeric_limits<double>::epsilon()) / (ratio * ratio);
+        } else {
+            el.half_skin[i] = hs;
+            el.skin_w2[i] = 1.0;
+        }
+    }
+    note_fast_skins();
+}
+
+void Simulation::Impl::note_fast_skins() {
+    const double hs = 0.5 * config.skin_m;
+    any_fast = false;
+    half_skin_max = hs;
+    for (std::size_t i = 0; i < el.half_skin.size(); ++i) {
+        any_fast |= el.half_skin[i] > hs;
+        half_skin_max = std::max(half_skin_max, el.half_skin[i]);
+    }
+}
+
+// The pairs of a sphere with a FastSkin: every sphere within the sum of the radii and the half
+// skins, from every cell that the largest such distance reaches (the 27-cell stencil assumes one
+// skin). A fast partner earlier in the order has the pair in its own row.
+void Simulation::Impl::search_fast_row(std::uint32_t i, std::vector<std::uint32_t>& out) const {
+    const double* __restrict X = el.x.data();
+    const double* __restrict Y = el.y.data();
+    const double* __restrict Z = el.z.data();
+    const double* __restrict R = el.radius.data();
+    const double* __restrict H = el.half_skin.data();
+    const double* __restrict W2 = el.skin_w2.data();
+    const std::int32_t* __restrict O = el.owner.data();
+    const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + H[i];
+    const std::int32_t oi = O[i];
+    const double reach = ri + r_max + half_skin_max;
+    auto range = [&](double p, double o, double inv, int cells, int& lo, int& hi) {
+        lo = std::clamp(static_cast<int>(std::floor((p - reach - o) * inv)), 0, cells - 1);
+        hi = std::clamp(static_cast<int>(std::floor((p + reach - o) * inv)), 0, cells - 1);
+    };
+    int x0, x1, y0, y1, z0, z1;
+    range(xi, grid_origin.x(), inv_cell.x(), nx, x0, x1);
+    range(yi, grid_origin.y(), inv_cell.y(), ny, y0, y1);
+    range(zi, grid_origin.z(), inv_cell.z(), nz, z0, z1);
+    for (int cz = z0; cz <= z1; ++cz)
+        for (int cy = y0; cy <= y1; ++cy)
+            for (int cx = x0; cx <= x1; ++cx) {
+                const std::size_t c = (static_cast<std::size_t>(cz) * ny + cy) * nx + cx;
+                for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
+                    const std::uint32_t j = cell_order[k];
+                    if (j == i || (W2[j] < 1.0 && j < i) || (oi >= 0 && oi == O[j]))
+                        continue;
+                    const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
+                    const double cut = ri + R[j] + H[j];
+                    if (dx * dx + dy * dy + dz * dz < cut * cut)
+                        out.push_back(j);
+                }
+            }
+}
+
 // The pairs of rows [i0, i1): same cell with j > i, plus the 13 forward cells. Each part of the
 // rows is searched on its own (in parallel in the step loop) and the parts are joined in row
-// order, so the list is the same at any thread count.
+// order, so the list is the same at any thread count. With FastSkin a fast sphere's pairs are in
+// its own row (search_fast_row) and the other rows skip it.
 void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
     static constexpr int kStencil[13][3] = {
         {1, 0, 0},  {-1, 1, 0}, {0, 1, 0}, {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
@@ -428,10 +521,16 @@ void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
     const double* __restrict Z = el.z.data();
     const double* __restrict R = el.radius.data();
     const std::int32_t* __restrict O = el.owner.data();
+    const double* __restrict W2 = el.skin_w2.data();
     const std::uint32_t* __restrict order = cell_order.data();
     const auto unx = static_cast<std::uint32_t>(nx), uny = static_cast<std::uint32_t>(ny);
+    const bool fast = any_fast;
     for (std::uint32_t i = i0; i < i1; ++i) {
         row_start[i] = static_cast<std::uint32_t>(out.size()); // local until rebuild_place
+        if (fast && W2[i] < 1.0) {
+            search_fast_row(i, out);
+            continue;
+        }
         const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + skin;
         const std::int32_t oi = O[i];
         const std::uint32_t c = elem_cell[i];
@@ -441,7 +540,8 @@ void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
         auto test = [&](std::uint32_t j) {
             const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
             const double cut = ri + R[j];
-            if (dx * dx + dy * dy + dz * dz < cut * cut && (oi < 0 || oi != O[j]))
+            if (dx * dx + dy * dy + dz * dz < cut * cut && (oi < 0 || oi != O[j]) &&
+                !(fast && W2[j] < 1.0))
                 out.push_back(j);
         };
         for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
@@ -524,14 +624,27 @@ Result<void> Simulation::Impl::rebuild_end() {
 
     // 7. Wall candidates, contact slots and their history.
     const double max_r = r_max;
-    for (auto& w : walls)
-        if (w.kind == detail::WallKind::mesh && w.bins_margin < max_r + skin) {
+    // A fast sphere's wall reach (its radius plus twice its half skin) can pass the bins' margin:
+    // it looks its triangles up in bins built once for the largest FastSkin allowed.
+    const double fast_margin = max_r + config.fast_skin.max_ratio * skin;
+    for (auto& w : walls) {
+        if (w.kind != detail::WallKind::mesh)
+            continue;
+        if (w.bins_margin < max_r + skin) {
             auto b = geometry::MeshBins::build(w.mesh, max_r + skin);
             if (!b)
                 return b.take_error();
             w.bins = std::move(*b);
             w.bins_margin = max_r + skin;
         }
+        if (any_fast && w.bins_fast_margin < fast_margin) {
+            auto b = geometry::MeshBins::build(w.mesh, fast_margin);
+            if (!b)
+                return b.take_error();
+            w.bins_fast = std::move(*b);
+            w.bins_fast_margin = fast_margin;
+        }
+    }
     wc_start.assign(n + 1, 0);
     wc_wall.clear();
     wc_tri_start.clear();
@@ -544,7 +657,8 @@ Result<void> Simulation::Impl::rebuild_end() {
         wc_start[i] = static_cast<std::uint32_t>(wc_wall.size());
         ws_start[i] = slots;
         const Vec3 xw(el.x[i], el.y[i], el.z[i]);
-        const double rr = el.radius[i] + skin;
+        // 2 (skin / 2) is skin exactly, so without FastSkin this is radius + skin as before
+        const double rr = el.radius[i] + 2.0 * el.half_skin[i];
         for (std::uint32_t w = 0; w < walls.size(); ++w) {
             const auto& wall = walls[w];
             const Vec3 xb = wall.moving ? wall.pose.apply_inverse(xw) : xw;
@@ -561,7 +675,8 @@ Result<void> Simulation::Impl::rebuild_end() {
                     cap = 3;
                 break;
             case detail::WallKind::mesh: {
-                for (std::uint32_t t : wall.bins.candidates(xb)) {
+                const auto& bins = rr > wall.bins_margin ? wall.bins_fast : wall.bins;
+                for (std::uint32_t t : bins.candidates(xb)) {
                     const auto cp = geometry::closest_point_on_triangle(
                         xb, wall.mesh.corner(t, 0), wall.mesh.corner(t, 1), wall.mesh.corner(t, 2));
                     if ((cp.point - xb).squaredNorm() < rr * rr)

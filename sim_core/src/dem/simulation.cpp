@@ -30,6 +30,12 @@ Result<Simulation> Simulation::create(const SimulationConfig& config,
                          "domain box needs max > min on every axis");
     if (!(config.skin_m > 0.0) || !std::isfinite(config.skin_m))
         return Error::at(ErrorCode::invalid_value, "/skin_m", "neighbour skin must be positive");
+    if (!(config.fast_skin.speed_quantile > 0.0 && config.fast_skin.speed_quantile <= 1.0))
+        return Error::at(ErrorCode::invalid_value, "/fast_skin/speed_quantile",
+                         "fast_skin.speed_quantile must lie in (0, 1]");
+    if (!(config.fast_skin.max_ratio >= 1.0 && config.fast_skin.max_ratio <= 8.0))
+        return Error::at(ErrorCode::invalid_value, "/fast_skin/max_ratio",
+                         "fast_skin.max_ratio must lie in [1, 8]");
     if (!config.gravity_m_s2.allFinite())
         return Error::at(ErrorCode::invalid_value, "/gravity_m_s2", "gravity must be finite");
     if (config.threads < 0)
@@ -81,6 +87,8 @@ std::uint32_t Simulation::Impl::add_element(double radius, double mass, double i
     el.x0[i] = x.x();
     el.y0[i] = x.y();
     el.z0[i] = x.z();
+    el.half_skin[i] = 0.5 * config.skin_m;
+    el.skin_w2[i] = 1.0;
     el.fx[i] = el.fy[i] = el.fz[i] = el.tx[i] = el.ty[i] = el.tz[i] = 0.0;
     el.peak_f2[i] = 0.0;
     el.material[i] = material;

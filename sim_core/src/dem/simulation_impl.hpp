@@ -58,6 +58,10 @@ struct Simulation::Impl {
     std::vector<std::uint32_t> cell_start, cell_order, elem_cell;
     double r_max = 0.0;
     double bins_radius = 0.0; // radius the mesh bins were built for
+    // FastSkin (neighbour.cpp assign_skins): some sphere has a half skin above skin_m / 2, and
+    // the largest one; derived from el.half_skin, so a checkpoint needs only the arrays
+    bool any_fast = false;
+    double half_skin_max = 0.0;
 
     // threads
     int nthreads = 1;
@@ -117,6 +121,9 @@ struct Simulation::Impl {
     void rebuild_place(std::uint32_t part, std::uint32_t parts);
     Result<void> rebuild_end();
     void compute_ranges();
+    void assign_skins();    // FastSkin: half skins from the speeds (after the re-sort)
+    void note_fast_skins(); // any_fast and half_skin_max from el.half_skin
+    void search_fast_row(std::uint32_t i, std::vector<std::uint32_t>& out) const;
     template <class Rolling> void run_steps(std::int64_t n); // step.cpp
     template <class Rolling> void prime_forces();
     Result<void> run_chunk(std::int64_t n); // dispatch over the rolling registry

@@ -39,6 +39,8 @@ struct Elements {
     DVec inv_inertia; // single: 1/(0.4 m R^2); component: 0
     DVec rx, ry, rz;  // component: offset from the clump centre of mass (world); single: 0
     DVec x0, y0, z0;  // centre at the last neighbour rebuild
+    DVec half_skin;   // this sphere's share of a pair's skin (skin_m / 2 unless FastSkin)
+    DVec skin_w2;     // (skin_m / 2 / half_skin)^2: scales its displacement in the skin test
     DVec fx, fy, fz;  // total contact force of the last step (gravity not included)
     DVec tx, ty, tz;  // total torque about the sphere centre of the last step
     DVec peak_f2;     // largest |single contact force|^2 since insertion
@@ -60,6 +62,7 @@ struct Elements {
 #define SOWSIM_DEM_ELEMENT_ARRAYS(X) \
     X(x) X(y) X(z) X(vx) X(vy) X(vz) X(wx) X(wy) X(wz) \
     X(radius) X(mass) X(inv_mass) X(inv_inertia) X(rx) X(ry) X(rz) X(x0) X(y0) X(z0) \
+    X(half_skin) X(skin_w2) \
     X(fx) X(fy) X(fz) X(tx) X(ty) X(tz) X(peak_f2) X(material) X(owner) X(component) \
     X(body_id) X(uid)
 // clang-format on
@@ -99,6 +102,8 @@ struct Wall {
     geometry::TriangleMesh mesh;
     geometry::MeshBins bins;
     double bins_margin = 0.0;
+    geometry::MeshBins bins_fast; // for spheres with a FastSkin larger than bins_margin allows
+    double bins_fast_margin = 0.0;
     geometry::Aabb body_bounds; // of the geometry in its body frame (mesh/cylinder)
     // Balls (body frame) holding every vertex of the geometry, for the motion bound of the skin
     // test: a rigid motion moves no surface point farther than it moves some vertex, and no point
@@ -220,6 +225,7 @@ struct RebuildScratch {
     DVec old_wall_h;
     std::vector<std::vector<std::uint32_t>> parts; // neighbours found per part of the rows
     std::vector<std::uint32_t> part_base;          // offset of each part in the joined list
+    DVec speed, speed_sorted;                      // FastSkin: the spheres' speeds
     std::chrono::steady_clock::time_point t_neighbour;
 };
 

@@ -149,13 +149,12 @@ static inline void clump_omega(Simulation::Impl& im, std::size_t c, const Eigen:
 // at once spilled them and reloaded them from the stack every iteration). Clump components are
 // left to their clump (masked stores: another thread may be writing them). Direct: the forces are
 // read, then zeroed for the force loops to sum into (one thread, no reduction pass).
-template <bool Direct, int Pass>
-[[gnu::always_inline]] static inline double
-kick_drift_axis(double* __restrict X, double* __restrict V, double* __restrict W,
-                double* __restrict F, double* __restrict T, const double* __restrict X0,
-                const double* __restrict IM, const double* __restrict II,
-                const std::int32_t* __restrict OW, double* __restrict d2, std::size_t i0,
-                std::size_t i1, double dt, double h, double g) {
+template <bool Direct, bool Weighted, int Pass>
+[[gnu::always_inline]] static inline double kick_drift_axis(
+    double* __restrict X, double* __restrict V, double* __restrict W, double* __restrict F,
+    double* __restrict T, const double* __restrict X0, const double* __restrict IM,
+    const double* __restrict II, const std::int32_t* __restrict OW, const double* __restrict SW,
+    double* __restrict d2, std::size_t i0, std::size_t i1, double dt, double h, double g) {
     double d2max = 0.0;
     // a size_t index: with a 32-bit one GCC cannot rule out wrap-around and gathers every load
 #pragma omp simd reduction(max : d2max)
@@ -169,6 +168,8 @@ kick_drift_axis(double* __restrict X, double* __restrict V, double* __restrict W
             s = d2[i - i0] + s;
         if constexpr (Pass < 2)
             d2[i - i0] = s;
+        if constexpr (Pass == 2 && Weighted)
+            s *= SW[i];
         if (OW[i] < 0) {
             V[i] = v;
             X[i] = x;
@@ -186,7 +187,9 @@ kick_drift_axis(double* __restrict X, double* __restrict V, double* __restrict W
 
 // First half kick and drift of the single spheres in [i0, i1); returns the largest squared
 // displacement since the last rebuild (summed x, y, z in that order, as before the split).
-template <bool Direct>
+// Weighted (FastSkin): each displacement scaled by its sphere's skin weight, so the largest is
+// measured in units of the common half skin.
+template <bool Direct, bool Weighted>
 static double kick_drift(detail::Elements& e, std::uint32_t i0, std::uint32_t i1, double dt,
                          double h, double gx, double gy, double gz) {
     constexpr std::size_t kB = 512;
@@ -195,15 +198,18 @@ static double kick_drift(detail::Elements& e, std::uint32_t i0, std::uint32_t i1
     const double* IM = e.inv_mass.data();
     const double* II = e.inv_inertia.data();
     const std::int32_t* OW = e.owner.data();
+    const double* SW = e.skin_w2.data();
     for (std::size_t b = i0; b < i1; b += kB) {
         const std::size_t be = std::min<std::size_t>(b + kB, i1);
-        kick_drift_axis<Direct, 0>(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(), e.tx.data(),
-                                   e.x0.data(), IM, II, OW, d2, b, be, dt, h, gx);
-        kick_drift_axis<Direct, 1>(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(), e.ty.data(),
-                                   e.y0.data(), IM, II, OW, d2, b, be, dt, h, gy);
-        const double m =
-            kick_drift_axis<Direct, 2>(e.z.data(), e.vz.data(), e.wz.data(), e.fz.data(),
-                                       e.tz.data(), e.z0.data(), IM, II, OW, d2, b, be, dt, h, gz);
+        kick_drift_axis<Direct, Weighted, 0>(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(),
+                                             e.tx.data(), e.x0.data(), IM, II, OW, SW, d2, b, be,
+                                             dt, h, gx);
+        kick_drift_axis<Direct, Weighted, 1>(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(),
+                                             e.ty.data(), e.y0.data(), IM, II, OW, SW, d2, b, be,
+                                             dt, h, gy);
+        const double m = kick_drift_axis<Direct, Weighted, 2>(e.z.data(), e.vz.data(), e.wz.data(),
+                                                              e.fz.data(), e.tz.data(), e.z0.data(),
+                                                              IM, II, OW, SW, d2, b, be, dt, h, gz);
         d2max = d2max < m ? m : d2max;
     }
     return d2max;
@@ -251,13 +257,14 @@ static double second_kick(detail::Elements& e, std::uint32_t i0, std::uint32_t i
 // pass over the arrays instead of two, the same operations in the same order as second_kick_axis
 // then kick_drift_axis. Returns the largest squared displacement (pass 2) and adds the kicked
 // state of step n to sum (the non-finite screen).
-template <bool Direct, int Pass>
+template <bool Direct, bool Weighted, int Pass>
 [[gnu::always_inline]] static inline double
 kick_kick_drift_axis(double* __restrict X, double* __restrict V, double* __restrict W,
                      double* __restrict F, double* __restrict T, const double* __restrict X0,
                      const double* __restrict IM, const double* __restrict II,
-                     const std::int32_t* __restrict OW, double* __restrict d2, std::size_t i0,
-                     std::size_t i1, double dt, double h, double g, double& sum_out) {
+                     const std::int32_t* __restrict OW, const double* __restrict SW,
+                     double* __restrict d2, std::size_t i0, std::size_t i1, double dt, double h,
+                     double g, double& sum_out) {
     double d2max = 0.0, sum = 0.0;
 #pragma omp simd reduction(max : d2max) reduction(+ : sum)
     for (std::size_t i = i0; i < i1; ++i) {
@@ -274,6 +281,8 @@ kick_kick_drift_axis(double* __restrict X, double* __restrict V, double* __restr
             s = d2[i - i0] + s;
         if constexpr (Pass < 2)
             d2[i - i0] = s;
+        if constexpr (Pass == 2 && Weighted)
+            s *= SW[i];
         if (OW[i] < 0) {
             V[i] = v;
             X[i] = x;
@@ -294,7 +303,7 @@ kick_kick_drift_axis(double* __restrict X, double* __restrict V, double* __restr
 
 // second_kick then kick_drift in one pass (kick_kick_drift_axis); returns the largest squared
 // displacement after the drift, and the state sum of the kicked step in sum.
-template <bool Direct>
+template <bool Direct, bool Weighted>
 static double kick_kick_drift(detail::Elements& e, std::uint32_t i0, std::uint32_t i1, double dt,
                               double h, double gx, double gy, double gz, double& sum) {
     constexpr std::size_t kB = 512;
@@ -303,20 +312,35 @@ static double kick_kick_drift(detail::Elements& e, std::uint32_t i0, std::uint32
     const double* IM = e.inv_mass.data();
     const double* II = e.inv_inertia.data();
     const std::int32_t* OW = e.owner.data();
+    const double* SW = e.skin_w2.data();
     for (std::size_t b = i0; b < i1; b += kB) {
         const std::size_t be = std::min<std::size_t>(b + kB, i1);
-        kick_kick_drift_axis<Direct, 0>(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(),
-                                        e.tx.data(), e.x0.data(), IM, II, OW, d2, b, be, dt, h, gx,
-                                        sum);
-        kick_kick_drift_axis<Direct, 1>(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(),
-                                        e.ty.data(), e.y0.data(), IM, II, OW, d2, b, be, dt, h, gy,
-                                        sum);
-        const double m = kick_kick_drift_axis<Direct, 2>(e.z.data(), e.vz.data(), e.wz.data(),
-                                                         e.fz.data(), e.tz.data(), e.z0.data(), IM,
-                                                         II, OW, d2, b, be, dt, h, gz, sum);
+        kick_kick_drift_axis<Direct, Weighted, 0>(e.x.data(), e.vx.data(), e.wx.data(), e.fx.data(),
+                                                  e.tx.data(), e.x0.data(), IM, II, OW, SW, d2, b,
+                                                  be, dt, h, gx, sum);
+        kick_kick_drift_axis<Direct, Weighted, 1>(e.y.data(), e.vy.data(), e.wy.data(), e.fy.data(),
+                                                  e.ty.data(), e.y0.data(), IM, II, OW, SW, d2, b,
+                                                  be, dt, h, gy, sum);
+        const double m = kick_kick_drift_axis<Direct, Weighted, 2>(
+            e.z.data(), e.vz.data(), e.wz.data(), e.fz.data(), e.tz.data(), e.z0.data(), IM, II, OW,
+            SW, d2, b, be, dt, h, gz, sum);
         d2max = d2max < m ? m : d2max;
     }
     return d2max;
+}
+
+// The four instances of a kick pass, chosen once per step.
+template <bool Weighted>
+static double first_pass(bool direct, detail::Elements& e, std::uint32_t i0, std::uint32_t i1,
+                         double dt, double h, double gx, double gy, double gz) {
+    return direct ? kick_drift<true, Weighted>(e, i0, i1, dt, h, gx, gy, gz)
+                  : kick_drift<false, Weighted>(e, i0, i1, dt, h, gx, gy, gz);
+}
+template <bool Weighted>
+static double fused_pass(bool direct, detail::Elements& e, std::uint32_t i0, std::uint32_t i1,
+                         double dt, double h, double gx, double gy, double gz, double& sum) {
+    return direct ? kick_kick_drift<true, Weighted>(e, i0, i1, dt, h, gx, gy, gz, sum)
+                  : kick_kick_drift<false, Weighted>(e, i0, i1, dt, h, gx, gy, gz, sum);
 }
 
 template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
@@ -363,10 +387,10 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 const std::uint32_t i0 = elem_range[ut], i1 = elem_range[ut + 1];
                 if (drifted) // the single spheres' part ran with the last step's second kick
                     d2max = d2max_drifted;
-                else if (direct)
-                    d2max = kick_drift<true>(e, i0, i1, dt, h, gx, gy, gz);
+                else if (any_fast) // read at every step: a rebuild may change it
+                    d2max = first_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz);
                 else
-                    d2max = kick_drift<false>(e, i0, i1, dt, h, gx, gy, gz);
+                    d2max = first_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz);
                 drifted = false;
                 auto& c = cl;
                 for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
@@ -401,7 +425,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                         const std::uint32_t i = c.elems[m];
                         const double dx = e.x[i] - e.x0[i], dy = e.y[i] - e.y0[i],
                                      dz = e.z[i] - e.z0[i];
-                        d2max = std::max(d2max, dx * dx + dy * dy + dz * dz);
+                        d2max = std::max(d2max, (dx * dx + dy * dy + dz * dz) * e.skin_w2[i]);
                     }
                 }
             }
@@ -553,9 +577,9 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 // positions in between (removal regions do) and the chunk goes on.
                 double sum = 0.0;
                 if (!any_region && s + 1 < nsteps) {
-                    d2max_drifted = direct
-                                        ? kick_kick_drift<true>(e, i0, i1, dt, h, gx, gy, gz, sum)
-                                        : kick_kick_drift<false>(e, i0, i1, dt, h, gx, gy, gz, sum);
+                    d2max_drifted =
+                        any_fast ? fused_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz, sum)
+                                 : fused_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz, sum);
                     drifted = true;
                 } else {
                     sum = second_kick(e, i0, i1, h, gx, gy, gz);

@@ -1,5 +1,5 @@
 sowsim_add_gtest(NAME dem_unit_tests
-  SOURCES test_clump_template.cpp test_simulation.cpp test_determinism.cpp test_wall_api.cpp test_engine_fixes.cpp test_guard_trip.cpp test_rocking_wall.cpp
+  SOURCES test_clump_template.cpp test_simulation.cpp test_determinism.cpp test_wall_api.cpp test_engine_fixes.cpp test_guard_trip.cpp test_rocking_wall.cpp test_fast_skin.cpp
   LIBS sowsim::dem
   LABELS unit
   TIMEOUT 120)

@@ -31,12 +31,28 @@ struct GuardOptions {
     EscapePolicy escape = EscapePolicy::error; // a body leaving the domain box
 };
 
+// A Verlet skin per sphere (neighbour.cpp). With one skin for all, the fastest sphere sets the
+// rebuild rate of the whole scene (a seed sliding off a meter's rim at 0.9 m/s while the seeds in
+// the cells move at 0.26 m/s). Enabled, each rebuild gives a sphere faster than the reference
+// speed a skin larger in proportion to its speed, at most max_ratio times skin_m; its pairs are
+// listed with the sum of both spheres' half skins and the rebuild comes when any sphere has moved
+// more than its own half skin, so the list still holds every pair that can touch. The reference
+// speed is the larger of the speed_quantile quantile of the spheres' speeds (so at most that
+// share of spheres pays for longer pair rows) and the fastest speed / max_ratio. Changes only when
+// rebuilds happen, hence the summation order, never which pairs interact.
+struct FastSkin {
+    bool enabled = false;
+    double speed_quantile = 0.9; // in (0, 1]
+    double max_ratio = 3.0;      // in [1, 8]
+};
+
 struct SimulationConfig {
     double dt_s = 1e-5;
     Vec3 gravity_m_s2 = Vec3(0.0, 0.0, -9.81);
     Box domain;            // bodies must stay inside (see GuardOptions::escape)
     double skin_m = 0.001; // Verlet skin; rebuild when any sphere moved more than skin/2
     int resort_every = 1;  // re-sort spheres by cell every n-th neighbour rebuild (0 = never)
+    FastSkin fast_skin;
     ContactOptions contact;
     bool force_time_step = false; // run even when check_time_step() refuses dt
     TimeStepLimits time_step_limits;

@@ -28,11 +28,11 @@ target_compile_definitions(test_meters_dem_spoon_fine_job PRIVATE SOWSIM_SPOON_F
 # machine) and, as a bench, the example's 53.92 mm layer.
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_job
   SOURCES dem_cell_wheel_job_test.cpp
-  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
+  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 300)
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_bench
   SOURCES dem_cell_wheel_job_test.cpp
-  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
+  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   LABELS bench TIMEOUT 600)
 target_compile_definitions(test_meters_dem_cell_wheel_bench PRIVATE
   SOWSIM_CELL_WHEEL_EXAMPLE_LAYER=1)
@@ -66,7 +66,7 @@ sowsim_add_gtest(NAME test_meters_dem_fall
 # the cell wheel's dem_fine job (multi-sphere clumps; minutes of CPU): bench label.
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_fine_job
   SOURCES dem_cell_wheel_job_test.cpp
-  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json
+  LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
   LABELS bench TIMEOUT 1800)
 target_compile_definitions(test_meters_dem_cell_wheel_fine_job PRIVATE
   SOWSIM_CELL_WHEEL_FINE=1)

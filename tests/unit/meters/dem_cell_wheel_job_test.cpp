@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
@@ -130,6 +131,9 @@ std::string setting(const sowsim::runner::JobOutput& out, const std::string& key
 }
 
 TEST(DemCellWheelJob, CELL_WHEEL_JOB_TEST) {
+    // The figures above are at 2 threads; the summation order, and with it which cells fill, is
+    // the thread count's, so a machine with more cores would run another (equally valid) case.
+    omp_set_num_threads(2);
     const std::string doc = cell_wheel_job();
     const auto t0 = std::chrono::steady_clock::now();
     const auto a = run(doc);

@@ -28,12 +28,12 @@
 // hopper again. A knockout over the outlet pushes what the cell holds down through the hole (two
 // softened seeds squeezed end to end into a cell otherwise ride round for ever, held by friction on
 // the end walls).
-// A multi-sphere level (GeometryOptions::spheres_per_seed > 1, dem_fine) gets the same proportions
-// from the clump's real dimensions: the seed stands on edge in the cell (L along the scene's cell
-// length, T across), so the width is 1.05 x the largest T (mean + 3 sd) and the depth 0.75 x the
-// mean W, the cutoff clears 0.03 W and lifts far enough for the widest W, on a softer spring
-// (0.3 N + 300 N/m: the clump's ~1 mm tip spheres reach the overlap guard at a tenth of the
-// sphere's force).
+// A multi-sphere level (GeometryOptions::spheres_per_seed > 1, dem_fine) sizes the cell for the
+// clump's real dimensions: the seed stands on edge in the cell (L along the scene's cell length, T
+// across), so the width is 1.05 x the largest T (mean + 3 sd) and the depth the mean W (an
+// edge-drop plate: the mean kernel on edge lies flush with the disc top); the cutoff clears 0.03 W
+// and lifts far enough for the widest W, on a softer spring (0.3 N + 300 N/m: the clump's ~1 mm
+// tip spheres reach the overlap guard at a tenth of the sphere's force).
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 
@@ -170,7 +170,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // d_eq that occurs (mean + 3 sd; d_eq ~ cbrt(L W T), relative sd sqrt(sum (sd_i/mean_i)^2)/3),
     // largest length.
     double wsum = 0.0, d_eq = 0.0, v_seed = 0.0, max_len = 0.0, d_eq_max = 0.0;
-    double w_mean = 0.0, w_max = 0.0, t_max = 0.0; // the clump seed's own W and T
+    double w_mean = 0.0, w_max = 0.0, t_max = 0.0, l_max = 0.0; // the clump seed's own sizes
     for (const auto& c : p.seeds.classes) {
         const double l = c.length_mm.mean * 1e-3, w = c.width_mm.mean * 1e-3,
                      t = c.thickness_mm.mean * 1e-3;
@@ -186,6 +186,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                                                      {c.thickness_mm.mean, c.thickness_mm.sd}}};
         std::sort(ms.begin(), ms.end(), [](auto a, auto b) { return a.first > b.first; });
         w_max = std::max(w_max, (ms[1].first + 3.0 * ms[1].second) * 1e-3);
+        l_max = std::max(l_max, (ms[0].first + 3.0 * ms[0].second) * 1e-3);
         t_max = std::max(t_max, (ms[2].first + 3.0 * ms[2].second) * 1e-3);
         w_mean += c.weight * ms[1].first * 1e-3;
         auto fit = fit_seed_clump(shape_of_class(c.name), SeedSize{sz[0], sz[1], sz[2]}, 1);
@@ -212,11 +213,16 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // The cross-section for the seed as the level simulates it. One sphere: width from the
     // largest d, depth from the mean d. A clump has the seed's real dimensions: it stands on edge
     // in the cell (L along the cell length, which the scene gives; T across; W up), so the width
-    // is 1.05 x the largest T (mean + 3 sd) and the depth 0.75 x the mean W: the same
-    // proportions as for the sphere, so a seed alone stands a quarter of its width proud and a
-    // second one meets the cutoff edge below its centre. (A cell for the seed lying flat, 1.05
-    // W_max wide and 0.75 T deep, takes a kernel only within ~13 deg of the cell's axis in plan:
-    // Dan Yu 508 at G x 0.2, seed 42, 10 spacings, left 22 of 34 cells empty.)
+    // is 1.05 x the largest T (mean + 3 sd). Its depth is the mean W, not the sphere's 0.75: the
+    // 0.75 rule is for a second sphere wedged beside the first (the cutoff must meet it below its
+    // centre), and the on-edge slot holds no second kernel beside or behind the first (2 T_mean >
+    // width, L + T > the cell length). In a cell 0.75 W deep a kernel on edge stood 2.1 mm proud
+    // and one on end (W along the cell, L up) 5.1 mm: the seed mass dragged over them and the
+    // cutoff levered them back out (disc-cells probe, 5 km/h, 20 cm, full head: 13 of 13 cells
+    // took a kernel in the fill zone, 6 lost it before the read-out, 5 of those on end). (A cell
+    // for the seed lying flat, 1.05 W_max wide and 0.75 T deep, takes a kernel only within ~13
+    // deg of the cell's axis in plan: Dan Yu 508 at G x 0.2, seed 42, 10 spacings, left 22 of 34
+    // cells empty.)
     const bool clump = options.spheres_per_seed > 1;
     const double width = clump ? 1.05 * t_max : 1.05 * d_eq_max;
     const double depth_basis = clump ? w_mean : d_eq; // what the disc thickness scales with
@@ -228,7 +234,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         return Error::at(ErrorCode::invalid_value, at + "cell_length_mm",
                          "cells x (cell length + 1 mm) must fit on the inner cell circle");
 
-    const double h = 0.75 * depth_basis; // disc thickness = cell depth
+    const double h = clump ? depth_basis : 0.75 * depth_basis; // disc thickness = cell depth
     // The on-edge cell's entry is chamfered at 45 deg along its long sides, the mouth as wide as
     // the widest kernel lying flat (W_max): a kernel lying flat over the slot then rests in the
     // chamfer's V below its centre and tips onto its edge into the cell, as on a real edge-drop
@@ -238,9 +244,13 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // and needs no tipping: no chamfer there.
     const double chamfer = clump ? std::clamp(0.5 * (w_max - width), 0.0, 0.5 * h) : 0.0;
     const double cutoff_gap = 0.03 * depth_basis; // clearance of the cutoff edge above the disc
-    // Lift of the sprung cutoff: a single seed passes under it. The widest clump on edge (W at
-    // mean + 3 sd) stands W_max - h proud; the sphere keeps the lift its tests were tuned with.
-    const double cutoff_lift = clump ? std::max(0.3 * w_mean, w_max - h) : 0.3 * d_eq;
+    // A clump seated in the cell stands at most its largest size tall: on end (W along the cell,
+    // L up; the 13.5 mm cell takes W 8.5 mm lengthwise), which the probe shows as often as on edge.
+    const double tallest = clump ? std::max(w_max, l_max) : d_eq_max;
+    // Lift of the sprung cutoff: a single seed passes under it, however it sits in the cell (the
+    // tallest stands tallest - h proud and meets the edge above its centre); the sphere keeps the
+    // lift its tests were tuned with.
+    const double cutoff_lift = clump ? std::max(0.3 * w_mean, tallest - h) : 0.3 * d_eq;
     // Its spring. A clump's tip spheres (~1 mm against the one sphere's ~3.8 mm) reach the 0.25 r
     // overlap guard at about a tenth of the force (1.3 N seed on seed at G x 0.05): 1 N + 2000
     // N/m over the clump's larger lift (up to 8 N) crushed seeds between the cutoff and a filled
@@ -279,7 +289,6 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // lies the cell's travel during the tallest seed's free fall through its own height beyond
     // the cell's end, at the fastest disc speed of the study (7 km/h at 15 cm, devices.md §3) or
     // the scene's if faster: one hole for every operating point, as on the real plate.
-    const double tallest = clump ? w_max : d_eq_max;
     const double design_rpm = std::max(ov.meter_speed_rpm, 1000.0 * k_fastest_planter_kmh /
                                                                (60.0 * n * k_shortest_spacing_m));
     const double fall_travel = 2.0 * pi * design_rpm / 60.0 * rc * std::sqrt(2.0 * tallest / 9.81);
@@ -471,14 +480,14 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         // walls; the knockout pushes them down through the hole. Only the middle 0.6 of the cell
         // width, so it never meets the hole's edges.
         Soup s;
-        // A clump on edge stands up to W_max tall and rests on the base plate until the whole
+        // A clump stands up to `tallest` (on end) and rests on the base plate until the whole
         // cell is over the hole: the ceiling starts above it and only once the cell's upstream
         // end has passed the hole's edge (descending from the hole's start pressed such a seed
         // onto the plate edge past the overlap guard: Dan Yu 508, G x 0.2, seed 42, 2.35 s).
         const double a0 = clump ? release - hole_half + cell_half : release - hole_half;
         // It reaches the plate where the cell's leading end meets the hole's far edge.
         const double a1 = release + hole_ahead - cell_half;
-        const double z_hi = clump ? std::max(h + 0.6 * d_eq, w_max + 1e-3) : h + 0.6 * d_eq;
+        const double z_hi = clump ? std::max(h + 0.6 * d_eq, tallest + 1e-3) : h + 0.6 * d_eq;
         const double z_lo = 1e-3;
         const double ri = rc - 0.3 * width, ro = rc + 0.3 * width;
         std::vector<double> a;
@@ -556,7 +565,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                            : "disc rim, hub and bottom face: no seed reaches them (the hopper "
                              "and guard rings confine the seeds to the cell band)",
         clump ? "cell cross-section for a seed lying flat (W wide, T deep): the cell is sized "
-                "for the clump standing on edge (1.05 T_max wide, 0.75 W deep)"
+                "for the clump standing on edge (1.05 T_max wide, W_mean deep)"
               : "cell cross-section for the clump's own W and T: the cell is sized for the "
                 "volume-equivalent sphere the level simulates (1.05 d_max wide, 0.75 d deep)",
         "frame, drive shaft and gearbox: carry no seed (the shaft drive is the disc's motion)",
@@ -581,6 +590,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         {"cell_sized_for_clump", clump ? 1.0 : 0.0},
         {"seed_width_mean_mm", w_mean * 1e3},
         {"seed_width_max_mm", w_max * 1e3},
+        {"seed_tallest_seated_mm", tallest * 1e3},
         {"seed_thickness_max_mm", t_max * 1e3},
         {"hopper_inner_radius_mm", rhi * 1e3},
         {"hopper_outer_radius_mm", rho * 1e3},

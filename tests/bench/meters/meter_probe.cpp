@@ -9,6 +9,12 @@
 //       lift, the seeds sitting in cells (centre below the disc top) in the fill zone, between
 //       the fill zone's end and the read-out, and after it, the seeds within one seed size of
 //       the cutoff plate and the seeds in the hopper, then the read-outs and events.
+//   sowsim_probe_meters disc-cells LEVEL SPACINGS SIM_S EVERY [SEED [DEM [SCENE]]]
+//       the disc example scene, each cell's pass from the fill zone's start to the read-out as
+//       one letter per frame ('.' nothing, f / e / n a seed on the mouth lying flat, on edge or
+//       on end, F / E / N one in the cell, 2 two), with the read-out it ended in; per frame the
+//       hopper's bottom layer (how its seeds lie, their slip against the disc). CELL_DETAIL=1
+//       adds each seed's place and lie per frame.
 //   sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]
 //       the default pickup-finger scene: every clamp in the window round the fill and clearing
 //       zones, per particle frame, with the tubers near its splint in the splint's frame.
@@ -222,6 +228,181 @@ int disc_frames(int argc, char** argv) {
         }
         std::printf("frame %.3f %.2f %d %d %d %d %d\n", f.time_s,
                     1e3 * f.parts[cutoff].translation_m.z(), fill, to_read, after, at_cut, hopper);
+    }
+    print_record(rec);
+    return 0;
+}
+
+// One cell of the disc through the fill zone, frame by frame: what sits in it or on its mouth.
+// Cell frame: radial offset dr, tangential offset ds (along the travel), height above the disc
+// top dz; a clump's principal axes (ascending inertia: length, width, thickness normal) tell how
+// it lies: flat (thickness normal vertical), on edge (width vertical) or on end.
+struct CellLook {
+    char code = '.';
+    int in_cell = 0;
+};
+
+char lie_of(const Eigen::Matrix3d& rot) {
+    const double t = std::fabs(rot(2, 2)), w = std::fabs(rot(2, 1)), l = std::fabs(rot(2, 0));
+    if (t >= w && t >= l)
+        return 'f'; // flat: thickness vertical
+    if (w >= l)
+        return 'e'; // on edge: width vertical
+    return 'n';     // on end: length vertical
+}
+
+int disc_cells(int argc, char** argv) {
+    if (argc < 6)
+        return 2;
+    auto spec = example_spec("horizontal_disc", argv[2], std::atoi(argv[3]), argc, argv, 6);
+    if (!spec)
+        return 1;
+    sowsim::meters::MeterRunSettings s = sowsim::runner::dem_run_settings(*spec).value();
+    s.max_simulated_s = std::atof(argv[4]);
+    s.releases_wanted = 100000;
+    s.snapshot_every_steps = std::atoll(argv[5]);
+    auto geo_r = sowsim::meters::build_geometry(
+        spec->scene, sowsim::meters::GeometryOptions{s.spheres_per_seed});
+    if (!geo_r.ok()) {
+        std::fprintf(stderr, "geometry: %s\n", geo_r.error().message.c_str());
+        return 1;
+    }
+    const auto& geo = geo_r.value();
+    std::map<std::string, double> dim;
+    for (const auto& [k, v] : geo.dimensions) {
+        dim[k] = v;
+        std::printf("dim %s = %g\n", k.c_str(), v);
+    }
+    const double h = 1e-3 * dim["disc_thickness_mm"];
+    const double width = 1e-3 * dim["cell_width_mm"];
+    const double chamfer = 1e-3 * dim["cell_entry_chamfer_mm"];
+    const double cap = geo.pockets.at(0).capture_radius_m;
+    const double len = std::sqrt(std::max(4.0 * cap * cap - width * width, 0.0));
+    const double omega = geo.rotor.omega_rad_s;
+    std::printf("cell length %.2f mm width %.2f mm depth %.2f mm chamfer %.2f mm; omega %.3f "
+                "rad/s\n",
+                1e3 * len, 1e3 * width, 1e3 * h, 1e3 * chamfer, omega);
+    auto rec_r = sowsim::meters::run_meter(spec->scene, s, spec->seed, 0);
+    if (!rec_r.ok()) {
+        std::fprintf(stderr, "run: %s\n", rec_r.error().message.c_str());
+        return 1;
+    }
+    const auto& rec = rec_r.value();
+    const int npk = static_cast<int>(geo.pockets.size());
+    // Per pocket, the frames of its current pass through the fill zone up to the read-out.
+    std::vector<std::string> story(static_cast<std::size_t>(npk));
+    std::vector<std::string> detail(static_cast<std::size_t>(npk));
+    std::vector<bool> inside(static_cast<std::size_t>(npk), false);
+    // Bottom layer of the hopper: seeds whose centre is within one thickness of the disc top.
+    std::printf("# layer: t n_bottom flat edge end mean_v_tangential_rel_disc_m_s\n");
+    auto print_story = [&](int p, double t) {
+        // The reading this pass ended with: the last reading of p before the frame that found
+        // the pocket past the read-out.
+        int seeds = -1, counted = 0;
+        for (const auto& r : rec.readings)
+            if (r.pocket == p && r.time_s <= t) {
+                seeds = r.seeds;
+                counted = r.counted ? 1 : 0;
+            }
+        std::printf("pass pocket %2d readout_seeds %2d counted %d | %s\n%s", p, seeds, counted,
+                    story[static_cast<std::size_t>(p)].c_str(),
+                    detail[static_cast<std::size_t>(p)].c_str());
+        story[static_cast<std::size_t>(p)].clear();
+        detail[static_cast<std::size_t>(p)].clear();
+    };
+    for (const auto& f : rec.frames) {
+        const double t = f.time_s;
+        int nb = 0, nf = 0, ne = 0, nn = 0;
+        double vrel = 0.0;
+        std::vector<Eigen::Matrix3d> rot(f.x.size());
+        for (std::size_t i = 0; i < f.x.size(); ++i) {
+            rot[i] = Eigen::Quaterniond(f.qw[i], f.qx[i], f.qy[i], f.qz[i]).toRotationMatrix();
+            const double ang = std::atan2(f.y[i], f.x[i]);
+            const double r = std::hypot(f.x[i], f.y[i]);
+            if (f.z[i] > h && f.z[i] < h + 0.006 &&
+                angle_in(ang, geo.fill_start_rad, geo.fill_end_rad)) {
+                ++nb;
+                const char c = lie_of(rot[i]);
+                nf += c == 'f';
+                ne += c == 'e';
+                nn += c == 'n';
+                const double vt = -std::sin(ang) * f.vx[i] + std::cos(ang) * f.vy[i];
+                vrel += vt - omega * r;
+            }
+        }
+        std::printf("layer %.3f %d %d %d %d %.3f\n", t, nb, nf, ne, nn, nb > 0 ? vrel / nb : 0.0);
+        for (int p = 0; p < npk; ++p) {
+            const double a = geo.pockets[static_cast<std::size_t>(p)].phase0_rad + omega * t;
+            const bool in_zone = angle_in(a, geo.fill_start_rad, geo.readout_rad);
+            auto& st = story[static_cast<std::size_t>(p)];
+            if (!in_zone) {
+                if (inside[static_cast<std::size_t>(p)])
+                    print_story(p, t);
+                inside[static_cast<std::size_t>(p)] = false;
+                continue;
+            }
+            inside[static_cast<std::size_t>(p)] = true;
+            const Eigen::Vector2d er(std::cos(a), std::sin(a)), et(-std::sin(a), std::cos(a));
+            const double rc = geo.pockets[static_cast<std::size_t>(p)].centre_m.head<2>().norm();
+            int in_cell = 0, on_mouth = 0;
+            char lie_in = ' ', lie_mouth = ' ';
+            std::string d;
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                const Eigen::Vector2d q(f.x[i], f.y[i]);
+                const double dr = q.dot(er) - rc, ds = q.dot(et);
+                const double dz = f.z[i] - h;
+                if (std::fabs(dr) > 0.5 * width + chamfer + 2e-3 ||
+                    std::fabs(ds) > 0.5 * len + 3e-3 || dz > 6e-3)
+                    continue;
+                const char c = lie_of(rot[i]);
+                // The length axis' angle to the travel in plan.
+                const Eigen::Vector3d ax = rot[i].col(0);
+                const double plan_deg = std::atan2(std::fabs(ax.x() * er.x() + ax.y() * er.y()),
+                                                   std::fabs(ax.x() * et.x() + ax.y() * et.y())) *
+                                        180.0 / kPi;
+                if (dz < 0.0) {
+                    ++in_cell;
+                    lie_in = c;
+                } else {
+                    ++on_mouth;
+                    lie_mouth = c;
+                }
+                char buf[200];
+                std::snprintf(buf, sizeof buf,
+                              "    t %.3f body %u %s %c dr %.2f ds %.2f dz %.2f mm plan %.0f deg "
+                              "v (%.3f %.3f %.3f)\n",
+                              t, f.body[i], dz < 0.0 ? "in" : "mouth", c, 1e3 * dr, 1e3 * ds,
+                              1e3 * dz, plan_deg, f.vx[i], f.vy[i], f.vz[i]);
+                d += buf;
+            }
+            char code = '.';
+            if (in_cell >= 2)
+                code = '2';
+            else if (in_cell == 1)
+                code = lie_in == 'e' ? 'E' : (lie_in == 'f' ? 'F' : 'N');
+            else if (on_mouth > 0)
+                code = lie_mouth;
+            st += code;
+            if (std::getenv("CELL_DETAIL"))
+                detail[static_cast<std::size_t>(p)] += d;
+        }
+    }
+    // Where each seed that left the region of interest (not crushed) came from: its place per
+    // frame over the 0.5 s before, as angle about the axis, radius and height.
+    for (const auto& e : rec.events) {
+        if (e.kind != sowsim::meters::SeedEventKind::removed)
+            continue;
+        std::printf("escape body %u at t %.4f:\n", e.body, e.time_s);
+        for (const auto& f : rec.frames) {
+            if (f.time_s < e.time_s - 0.5 || f.time_s > e.time_s)
+                continue;
+            for (std::size_t i = 0; i < f.body.size(); ++i)
+                if (f.body[i] == e.body)
+                    std::printf(
+                        "    t %.3f angle %.1f deg r %.1f mm z %.1f mm v (%.3f %.3f %.3f)\n",
+                        f.time_s, std::atan2(f.y[i], f.x[i]) * 180.0 / kPi,
+                        1e3 * std::hypot(f.x[i], f.y[i]), 1e3 * f.z[i], f.vx[i], f.vy[i], f.vz[i]);
+        }
     }
     print_record(rec);
     return 0;
@@ -497,6 +678,8 @@ int usage() {
                  "usage: sowsim_probe_meters readings DEVICE LEVEL SPACINGS [SEED [DEM [SCENE]]]\n"
                  "       sowsim_probe_meters disc-frames LEVEL SPACINGS SIM_S EVERY [SEED [DEM "
                  "[SCENE]]]\n"
+                 "       sowsim_probe_meters disc-cells LEVEL SPACINGS SIM_S EVERY [SEED [DEM "
+                 "[SCENE]]]\n"
                  "       sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]\n"
                  "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n"
                  "       sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]\n");
@@ -514,6 +697,8 @@ int main(int argc, char** argv) {
         rc = readings(argc, argv);
     else if (what == "disc-frames")
         rc = disc_frames(argc, argv);
+    else if (what == "disc-cells")
+        rc = disc_cells(argc, argv);
     else if (what == "pickup-clamps")
         rc = pickup_clamps(argc, argv);
     else if (what == "pickup-indices")

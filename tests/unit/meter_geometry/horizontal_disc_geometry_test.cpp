@@ -159,9 +159,10 @@ TEST(HorizontalDiscGeometry, CellCrossSectionFollowsTheSeed) {
 }
 
 // A multi-sphere level (GeometryOptions::spheres_per_seed > 1) sizes the cell for the clump's own
-// dimensions standing on edge: 1.05 x the largest T (mean + 3 sd) wide, 0.75 x the mean W deep;
-// the cutoff's lift lets the widest seed (W at mean + 3 sd) pass; the read-out's height limit is
-// the disc top (half the depth above the pocket centre) at both levels.
+// dimensions standing on edge: 1.05 x the largest T (mean + 3 sd) wide, as deep as the mean W (the
+// mean kernel on edge flush with the disc top); the cutoff's lift clears the tallest seated seed
+// (on end: L at mean + 3 sd); the read-out's height limit is the disc top (half the depth above
+// the pocket centre) at both levels.
 TEST(HorizontalDiscGeometry, ClumpLevelSizesTheCellFromTheSeedsOwnDimensions) {
     const auto sphere = build(scene_with(""));
     auto clump_r = meters::build_horizontal_disc_geometry(scene_with(""), {8});
@@ -169,11 +170,18 @@ TEST(HorizontalDiscGeometry, ClumpLevelSizesTheCellFromTheSeedsOwnDimensions) {
     const auto& clump = clump_r.value();
     EXPECT_EQ(dimension(sphere, "cell_sized_for_clump"), 0.0);
     EXPECT_EQ(dimension(clump, "cell_sized_for_clump"), 1.0);
-    // Dan Yu 508: W 8.5 +/- 0.8 mm, T 5.0 +/- 0.8 mm.
+    // Dan Yu 508: L 11.5 +/- 0.8 mm, W 8.5 +/- 0.8 mm, T 5.0 +/- 0.8 mm.
     EXPECT_NEAR(dimension(clump, "cell_width_mm"), 1.05 * (5.0 + 3 * 0.8), 1e-9);
-    EXPECT_NEAR(dimension(clump, "disc_thickness_mm"), 0.75 * 8.5, 1e-9);
+    EXPECT_NEAR(dimension(clump, "disc_thickness_mm"), 8.5, 1e-9);
     EXPECT_NEAR(dimension(clump, "cutoff_clearance_mm"), 0.03 * 8.5, 1e-9);
-    EXPECT_NEAR(dimension(clump, "cutoff_max_lift_mm"), (8.5 + 3 * 0.8) - 0.75 * 8.5, 1e-9);
+    EXPECT_NEAR(dimension(clump, "seed_tallest_seated_mm"), 11.5 + 3 * 0.8, 1e-9);
+    EXPECT_NEAR(dimension(clump, "cutoff_max_lift_mm"), (11.5 + 3 * 0.8) - 8.5, 1e-9);
+    // The one-sphere cell keeps 0.75 d (a second sphere wedged beside the first must meet the
+    // cutoff below its centre); its tallest seated seed is the largest sphere.
+    EXPECT_NEAR(dimension(sphere, "disc_thickness_mm"),
+                0.75 * dimension(sphere, "seed_d_eq_mean_mm"), 1e-9);
+    EXPECT_NEAR(dimension(sphere, "seed_tallest_seated_mm"), dimension(sphere, "seed_d_eq_max_mm"),
+                1e-9);
     EXPECT_NE(dimension(clump, "cell_width_mm"), dimension(sphere, "cell_width_mm"));
     for (const auto* g : {&sphere, &clump}) {
         const double h = dimension(*g, "disc_thickness_mm") * 1e-3;
@@ -309,8 +317,8 @@ TEST(HorizontalDiscGeometry, KnockoutDescendsIntoTheCellOverTheOutlet) {
 // seed falls through its own height, at the study's fastest disc speed (7 km/h at 15 cm, 18 cells:
 // n = 1000 v_m / (1080 L) = 43.2 r/min): a seed still half in its cell at the far edge is caught
 // between the cell wall and the edge. The sphere level's tallest seed is its largest sphere, a
-// clump on edge stands its largest width W tall. The hole is the same at every operating point,
-// and no base-plate triangle lies over it in the cell band.
+// clump on end in its cell stands its largest length L tall. The hole is the same at every
+// operating point, and no base-plate triangle lies over it in the cell band.
 TEST(HorizontalDiscGeometry, OutletHoleLetsTheTallestSeedFallOutBeforeItsFarEdge) {
     auto scene_at = [](double kmh, double spacing_m) {
         auto job = scene::parse_job_document(
@@ -329,7 +337,7 @@ TEST(HorizontalDiscGeometry, OutletHoleLetsTheTallestSeedFallOutBeforeItsFarEdge
         auto gf = meters::build_horizontal_disc_geometry(fast, {spheres});
         ASSERT_TRUE(gs.ok() && gf.ok());
         const double tall = spheres == 1 ? dimension(gf.value(), "seed_d_eq_max_mm") * 1e-3
-                                         : dimension(gf.value(), "seed_width_max_mm") * 1e-3;
+                                         : (11.5 + 3 * 0.8) * 1e-3; // Dan Yu 508's L_max
         const double ahead = 0.5 * len + 2e-3 + omega * rc * std::sqrt(2.0 * tall / 9.81);
         EXPECT_NEAR(dimension(gf.value(), "outlet_hole_beyond_release_mm") * 1e-3, ahead, 1e-9)
             << spheres << " spheres";

@@ -69,6 +69,9 @@ void fills_releases_and_conserves(double kmh, double spacing_m) {
                 static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
                 static_cast<long long>(d.seeds_in_box_at_end), d.simulated_s,
                 static_cast<long long>(d.steps), d.cpu_s, d.dt_s, d.dt_s / d.rayleigh_time_s);
+    std::printf("  fill single %g multiple %g empty %g %% over %zu read-outs\n",
+                metric(a, "single_fill_pct"), metric(a, "multiple_fill_pct"),
+                metric(a, "missing_fill_pct"), rep.output.fill_counts.size());
     for (const auto& s : a.level_settings)
         if (s.name.rfind("pair_", 0) != 0)
             std::printf("  %s = %s %g\n", s.name.c_str(), s.text.c_str(), s.value);

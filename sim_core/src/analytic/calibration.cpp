@@ -53,8 +53,13 @@ Error unknown_parameter(const DeviceScene& s, std::string_view name) {
     return Error::at(ErrorCode::invalid_value, std::move(path), std::move(message));
 }
 
-std::vector<SeedSample> draw_seeds(const DeviceScene& scene, int n) {
-    SeedSampler sampler(population_of(scene),
+// The seeds in the meter: the DEM run's drawn sizes where the observation has them.
+const SeedPopulation& present_of(const DeviceScene& scene, const SeedPopulation& drawn) {
+    return drawn.classes.empty() ? population_of(scene) : drawn;
+}
+
+std::vector<SeedSample> draw_seeds(const DeviceScene& scene, const SeedPopulation& present, int n) {
+    SeedSampler sampler(present,
                         visit_params(scene, [](const auto& p) { return p.draws_seed_mass; }));
     RandomStream rng(kRateSeed, 1);
     NormalSource normal(rng);
@@ -65,8 +70,9 @@ std::vector<SeedSample> draw_seeds(const DeviceScene& scene, int n) {
 }
 
 // The cell count law of cell_count(): P(0) = p_empty, P(>= 2 | filled) = p_extra.
-FillRates rates_over(const DeviceScene& scene, const std::vector<SeedSample>& seeds) {
-    const FillModel model(scene);
+FillRates rates_over(const DeviceScene& scene, const SeedPopulation& present,
+                     const std::vector<SeedSample>& seeds) {
+    const FillModel model(scene, present);
     const OperatingValues ov = operating_values(point_of(scene), model.cells());
     const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
     const double t_fill = model.fill_angle_rad() / std::max(omega, 1e-9);
@@ -118,6 +124,7 @@ void set_values(const FillSurface& s, const std::vector<double>& z, DeviceScene&
 
 struct Point {
     DeviceScene scene; // a working copy the objective writes the parameters into
+    SeedPopulation present;
     std::vector<double> z;
     std::vector<SeedSample> seeds;
     double n[3] = {};
@@ -142,7 +149,7 @@ public:
         double nll = 0.0;
         for (Point& p : points_) {
             set_values(surface_, p.z, p.scene);
-            nll -= log_likelihood(rates_over(p.scene, p.seeds), p.n);
+            nll -= log_likelihood(rates_over(p.scene, p.present, p.seeds), p.n);
         }
         for (std::size_t k = 0; k < theta.size(); ++k) {
             const bool intercept = k % L_.stride == 0;
@@ -348,7 +355,12 @@ Result<void> set_fill_parameter(DeviceScene& scene, std::string_view name, doubl
 }
 
 FillRates expected_fill_rates(const DeviceScene& scene, int seeds) {
-    return rates_over(scene, draw_seeds(scene, seeds));
+    return expected_fill_rates(scene, population_of(scene), seeds);
+}
+
+FillRates expected_fill_rates(const DeviceScene& scene, const SeedPopulation& present, int seeds) {
+    const SeedPopulation& pop = present_of(scene, present);
+    return rates_over(scene, pop, draw_seeds(scene, pop, seeds));
 }
 
 Result<void> apply_fill_surface(const FillSurface& surface, const std::vector<double>& x,
@@ -425,7 +437,8 @@ Result<FillFit> fit_fill_surface(Device device, std::vector<CalibrationFactor> f
         Point p;
         p.scene = o.scene;
         p.z = coded(surface.factors, o.factor_values);
-        p.seeds = draw_seeds(o.scene, options.seeds_per_point);
+        p.present = present_of(o.scene, o.drawn_seeds);
+        p.seeds = draw_seeds(o.scene, p.present, options.seeds_per_point);
         p.n[0] = static_cast<double>(o.n_empty);
         p.n[1] = static_cast<double>(o.n_single);
         p.n[2] = static_cast<double>(o.n_multiple);
@@ -450,7 +463,7 @@ Result<FillFit> fit_fill_surface(Device device, std::vector<CalibrationFactor> f
     double ll = 0.0;
     for (Point& p : f.points()) {
         set_values(fit.surface, p.z, p.scene);
-        const FillRates r = rates_over(p.scene, p.seeds);
+        const FillRates r = rates_over(p.scene, p.present, p.seeds);
         fit.predicted.push_back(r);
         ll += log_likelihood(r, p.n);
     }
@@ -496,13 +509,14 @@ Result<RatesWithInterval> predict_fill_rates(const FillFit& fit, const FillObser
     if (point.factor_values.size() != s.factors.size())
         return Error::at(ErrorCode::invalid_value, "/held_back",
                          "one factor value per calibration factor");
-    const std::vector<SeedSample> seeds = draw_seeds(point.scene, 256);
+    const SeedPopulation& present = present_of(point.scene, point.drawn_seeds);
+    const std::vector<SeedSample> seeds = draw_seeds(point.scene, present, 256);
     const std::vector<double> z = coded(s.factors, point.factor_values);
     DeviceScene scene = point.scene;
     if (auto ok = apply_fill_surface(s, point.factor_values, scene); !ok)
         return ok.take_error();
     RatesWithInterval out;
-    out.mean = out.low = out.high = rates_over(scene, seeds);
+    out.mean = out.low = out.high = rates_over(scene, present, seeds);
     const auto l = cholesky(fit.covariance);
     if (l.empty() || draws < 2)
         return out;
@@ -527,7 +541,7 @@ Result<RatesWithInterval> predict_fill_rates(const FillFit& fit, const FillObser
                 t[i] += l[i][k] * u[k];
         write_surface(Layout{s.parameters.size(), stride}, t, drawn);
         set_values(drawn, z, scene);
-        const FillRates r = rates_over(scene, seeds);
+        const FillRates r = rates_over(scene, present, seeds);
         e.push_back(r.empty);
         one.push_back(r.single);
         many.push_back(r.multiple);

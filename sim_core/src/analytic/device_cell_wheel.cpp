@@ -72,7 +72,7 @@ FillProbabilities CellWheelFill::at(const SeedSample& seed, double t_fill, doubl
 
 } // namespace
 
-std::unique_ptr<const DeviceFill> make_fill(const CellWheelParams& p) {
+std::unique_ptr<const DeviceFill> make_fill(const CellWheelParams& p, const SeedPopulation&) {
     return std::make_unique<CellWheelFill>(p);
 }
 

@@ -61,7 +61,7 @@ FillProbabilities FingerSpoonFill::at(const SeedSample& seed, double t_fill, dou
 
 } // namespace
 
-std::unique_ptr<const DeviceFill> make_fill(const FingerSpoonParams& p) {
+std::unique_ptr<const DeviceFill> make_fill(const FingerSpoonParams& p, const SeedPopulation&) {
     return std::make_unique<FingerSpoonFill>(p);
 }
 

@@ -6,27 +6,140 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace sowsim::analytic::device_model {
 namespace {
 
+// Room for a second seed. The dem_coarse disc (the level its shipped calibration fits) holds two
+// seeds in a cell only where both lie below the disc top, since the read-out and the cutoff take
+// a seed centred above it as lying on the disc: both flat on the base plate when the cell's
+// diagonal room holds them side by side, or the second wedged on the first with its centre
+// still under the top. So whether a second seed stays depends on the pair's sizes against the
+// cell, a step in cell length that a log-linear rate surface cannot follow (DEM 0 % multiples at
+// a 12.5 mm cell, 37-44 % at 13.5-14.5 mm). Seeds are the volume-equivalent spheres of their
+// class's shape, in the cell section the DEM builder gives them: width 1.05 x the largest
+// diameter (class mean + 3 sd), depth (disc thickness) 0.75 x the mean diameter.
+class PairRoom {
+public:
+    PairRoom(double cell_length_mm, const SeedPopulation& nominal, const SeedPopulation& present);
+    // Share of the seeds present that stay beside a seated seed of this diameter.
+    double share_that_fits(double d1_mm) const;
+    double width_mm() const { return width_mm_; }
+    double depth_mm() const { return depth_mm_; }
+
+private:
+    bool fits(double d1_mm, double d2_mm) const;
+    double length_mm_ = 0.0, width_mm_ = 0.0, depth_mm_ = 0.0;
+    std::vector<double> d2_mm_;      // candidate second seeds' diameters, ascending
+    std::vector<double> cumulative_; // their cumulative weight (last = 1)
+};
+
+// Candidates per class: a fixed stream, so the share is the same function of d1 at every call.
+constexpr int kCandidatesPerClass = 64;
+constexpr std::uint64_t kCandidateSeed = 0xd15cba1dULL;
+
+PairRoom::PairRoom(double cell_length_mm, const SeedPopulation& nominal,
+                   const SeedPopulation& present)
+    : length_mm_(cell_length_mm) {
+    double wsum = 0.0, d_mean = 0.0, d_max = 0.0;
+    for (const SeedClass& c : nominal.classes) {
+        if (!(c.weight > 0.0) ||
+            !(c.length_mm.mean > 0.0 && c.width_mm.mean > 0.0 && c.thickness_mm.mean > 0.0))
+            continue;
+        const double d = equivalent_sphere_diameter_mm(c.length_mm.mean, c.width_mm.mean,
+                                                       c.thickness_mm.mean, c.shape_volume_ratio);
+        // relative sd of cbrt(L W T) for independent sizes, as the builder takes it
+        const double rel = std::sqrt(std::pow(c.length_mm.sd / c.length_mm.mean, 2) +
+                                     std::pow(c.width_mm.sd / c.width_mm.mean, 2) +
+                                     std::pow(c.thickness_mm.sd / c.thickness_mm.mean, 2)) /
+                           3.0;
+        wsum += c.weight;
+        d_mean += c.weight * d;
+        d_max = std::max(d_max, d * (1.0 + 3.0 * rel));
+    }
+    if (wsum > 0.0)
+        d_mean /= wsum;
+    width_mm_ = 1.05 * d_max;
+    depth_mm_ = 0.75 * d_mean;
+
+    std::vector<std::pair<double, double>> cand; // (diameter, weight)
+    double total = 0.0;
+    for (const SeedClass& c : present.classes)
+        total += std::max(c.weight, 0.0);
+    for (std::size_t k = 0; k < present.classes.size() && total > 0.0; ++k) {
+        const SeedClass& c = present.classes[k];
+        if (!(c.weight > 0.0))
+            continue;
+        SeedPopulation one{{c}};
+        const SeedSampler sampler(one, false);
+        RandomStream rng(kCandidateSeed, k);
+        NormalSource normal(rng);
+        for (int i = 0; i < kCandidatesPerClass; ++i) {
+            const SeedSample s = sampler.draw(rng, normal);
+            cand.emplace_back(equivalent_sphere_diameter_mm(s.length_mm, s.width_mm, s.thickness_mm,
+                                                            c.shape_volume_ratio),
+                              c.weight / total / kCandidatesPerClass);
+        }
+    }
+    std::sort(cand.begin(), cand.end());
+    double acc = 0.0;
+    for (const auto& [d, w] : cand) {
+        acc += w;
+        d2_mm_.push_back(d);
+        cumulative_.push_back(acc);
+    }
+}
+
+bool PairRoom::fits(double d1_mm, double d2_mm) const {
+    const double r1 = 0.5 * d1_mm, r2 = 0.5 * d2_mm, contact = r1 + r2;
+    // The two centres' farthest horizontal separation: diagonally across the cell.
+    const double along = std::max(length_mm_ - contact, 0.0);
+    const double across = std::max(width_mm_ - contact, 0.0);
+    const double s2 = along * along + across * across;
+    if (s2 >= contact * contact)
+        return r2 < depth_mm_ && r1 < depth_mm_; // side by side on the plate
+    // Wedged: the smaller seed on the plate, the other on it.
+    const double top_centre = std::min(r1, r2) + std::sqrt(contact * contact - s2);
+    return top_centre < depth_mm_;
+}
+
+double PairRoom::share_that_fits(double d1_mm) const {
+    // A larger second seed sits higher (less room, longer contact), so the candidates that fit
+    // are a prefix of the ascending list.
+    std::size_t lo = 0, hi = d2_mm_.size();
+    while (lo < hi) {
+        const std::size_t mid = (lo + hi) / 2;
+        if (fits(d1_mm, d2_mm_[mid]))
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo == 0 ? 0.0 : cumulative_[lo - 1];
+}
+
 class HorizontalDiscFill final : public DeviceFill {
 public:
-    explicit HorizontalDiscFill(const HorizontalDiscParams& p);
+    HorizontalDiscFill(const HorizontalDiscParams& p, const SeedPopulation& present);
     FillProbabilities at(const SeedSample& seed, double t_fill, double omega) const override;
 
 private:
     const HorizontalDiscParams& p_;
-    double opening_m_ = 0.0;      // cell length: D_n of the edge-drop limit
-    double cell_length_mm_ = 0.0; // room for a second seed
+    double opening_m_ = 0.0; // cell length: D_n of the edge-drop limit
+    PairRoom room_;
+    std::vector<double> shape_ratio_; // per class of the present seeds
 };
 
-HorizontalDiscFill::HorizontalDiscFill(const HorizontalDiscParams& p) : p_(p) {
+HorizontalDiscFill::HorizontalDiscFill(const HorizontalDiscParams& p, const SeedPopulation& present)
+    : p_(p), room_(p.geometry.cell_length_mm, p.seeds, present) {
     cells = p.geometry.cells;
     fill_angle_rad = p.geometry.fill_zone_deg * deg;
     drop_radius_m = 1e-3 * p.geometry.cell_radius_mm;
     opening_m_ = 1e-3 * p.geometry.cell_length_mm;
-    cell_length_mm_ = p.geometry.cell_length_mm;
+    for (const SeedClass& c : present.classes)
+        shape_ratio_.push_back(c.shape_volume_ratio);
 }
 
 FillProbabilities HorizontalDiscFill::at(const SeedSample& seed, double t_fill,
@@ -40,16 +153,20 @@ FillProbabilities HorizontalDiscFill::at(const SeedSample& seed, double t_fill,
     const double lambda = f.entry_efficiency * (t_fill / t_entry) *
                           speed_factor(omega * drop_radius_m, v_r, f.speed_exponent);
     r.p_empty = std::exp(-lambda);
-    const double lodge =
-        clamp01((cell_length_mm_ - seed.length_mm) / std::max(seed.thickness_mm, 1e-6));
-    r.p_extra = 1.0 - std::exp(-f.extra_entry_share * lambda * lodge);
+    const auto k = static_cast<std::size_t>(std::max(seed.class_index, 0));
+    const double ratio = k < shape_ratio_.size() ? shape_ratio_[k] : 1.0;
+    const double d1 =
+        equivalent_sphere_diameter_mm(seed.length_mm, seed.width_mm, seed.thickness_mm, ratio);
+    // Candidates arrive at extra_entry_share of the first seed's rate; only those that fit stay.
+    r.p_extra = 1.0 - std::exp(-f.extra_entry_share * lambda * room_.share_that_fits(d1));
     return r;
 }
 
 } // namespace
 
-std::unique_ptr<const DeviceFill> make_fill(const HorizontalDiscParams& p) {
-    return std::make_unique<HorizontalDiscFill>(p);
+std::unique_ptr<const DeviceFill> make_fill(const HorizontalDiscParams& p,
+                                            const SeedPopulation& present) {
+    return std::make_unique<HorizontalDiscFill>(p, present);
 }
 
 void device_kinematics(KinematicsBuilder& b, const HorizontalDiscParams& p) {
@@ -119,6 +236,12 @@ void device_assumptions(Assumptions& a, const HorizontalDiscParams& p, const Dev
     a.add("/scene/fill/speed_exponent", f.speed_exponent, "our reading");
     a.add("/scene/fill/extra_entry_share", f.extra_entry_share,
           "not printed: the first seed covers most of the opening");
+    a.text("room for a second seed",
+           "seeds as volume-equivalent spheres of their class shape in a cell 1.05 x the largest "
+           "diameter wide and 0.75 x the mean diameter deep; a second seed stays when it lies "
+           "below the disc top",
+           "the cell section is not printed: the dem_coarse builder's, which the shipped "
+           "calibration is fitted to");
     a.text("Dan Yu 508 sizes", "11.5 x 8.5 x 5.0 mm, sd 0.8 mm",
            "only the 1000-seed mass is printed; sizes of the generic dent maize row");
     a.add("/scene/release/drop_height_m", p.release.drop_height_m,

@@ -141,7 +141,8 @@ bool fill_zone_clear_of_boost(double centre_pitches, double zone_deg, int cells)
 // --------------------------------------------------------------
 
 #define SOWSIM_ANALYTIC_DEVICE_MODEL(id, name, params)                                             \
-    std::unique_ptr<const DeviceFill> make_fill(const params& p);                                  \
+    /* present: the seeds in the meter (the scene's population, or the sizes a DEM run drew) */    \
+    std::unique_ptr<const DeviceFill> make_fill(const params& p, const SeedPopulation& present);   \
     void device_kinematics(KinematicsBuilder& b, const params& p);                                 \
     void device_not_modelled(NotModelledList& l, const params& p, const DeviceScene& scene);       \
     void device_assumptions(Assumptions& a, const params& p, const DeviceScene& scene);            \

@@ -61,7 +61,7 @@ FillProbabilities PickupFingerFill::at(const SeedSample& seed, double t_fill, do
 
 } // namespace
 
-std::unique_ptr<const DeviceFill> make_fill(const PickupFingerParams& p) {
+std::unique_ptr<const DeviceFill> make_fill(const PickupFingerParams& p, const SeedPopulation&) {
     return std::make_unique<PickupFingerFill>(p);
 }
 

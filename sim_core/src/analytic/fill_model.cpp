@@ -7,7 +7,12 @@
 namespace sowsim::analytic {
 
 FillModel::FillModel(const DeviceScene& scene)
-    : device_(visit_params(scene, [](const auto& p) { return device_model::make_fill(p); })) {}
+    : device_(
+          visit_params(scene, [](const auto& p) { return device_model::make_fill(p, p.seeds); })) {}
+
+FillModel::FillModel(const DeviceScene& scene, const SeedPopulation& present)
+    : device_(visit_params(
+          scene, [&present](const auto& p) { return device_model::make_fill(p, present); })) {}
 
 FillModel::~FillModel() = default;
 

@@ -23,6 +23,10 @@ class DeviceFill;
 class FillModel {
 public:
     explicit FillModel(const DeviceScene& scene);
+    // present: the seeds in the meter where they are not the scene's population (a DEM run's
+    // drawn size variants, which a calibration compares against); the cell geometry still
+    // follows the scene's population, as the DEM builder's does.
+    FillModel(const DeviceScene& scene, const SeedPopulation& present);
     ~FillModel();
     FillModel(const FillModel&) = delete;
     FillModel& operator=(const FillModel&) = delete;

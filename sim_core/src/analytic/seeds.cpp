@@ -1,32 +1,57 @@
 #include "sowsim/analytic/seeds.hpp"
 
+#include <cmath>
+
 namespace sowsim::analytic {
 namespace {
 
+// Shape volume ratios of meters/seed_shapes.cpp's shapes (our reading of the studies' words).
+// Dent and rounder kernels: an ellipsoid whose thickness goes as (1 + beta u) from tip to crown,
+// scaled so its thickest section is T: the volume falls by the profile's peak
+// max_u (1 + beta u) sqrt(1 - u^2).
+double wedge_ratio(double beta) {
+    const double u = (-1.0 + std::sqrt(1.0 + 8.0 * beta * beta)) / (4.0 * beta);
+    return 1.0 / ((1.0 + beta * u) * std::sqrt(1.0 - u * u));
+}
+const double kDentKernel = wedge_ratio(0.5);
+const double kRoundKernel = wedge_ratio(0.25);
+// Kidney (ginseng): the bent ellipsoid's half width b0 = W / (1 + e + 1 / (4 e)) at bend e = 1.
+constexpr double kKidney = 2.0 / (1.0 + 1.0 + 0.25);
+
 SeedClass make_class(const char* name, SizeDistribution l, SizeDistribution w, SizeDistribution t,
-                     double thousand_seed_mass_g) {
+                     double thousand_seed_mass_g, double shape_volume_ratio) {
     const double m = thousand_seed_mass_g / 1000.0;
-    return {name, 1.0, l, w, t, {m, 0.1 * m}};
+    return {name, 1.0, l, w, t, {m, 0.1 * m}, shape_volume_ratio};
 }
 
 } // namespace
 
+double equivalent_sphere_diameter_mm(double length_mm, double width_mm, double thickness_mm,
+                                     double shape_volume_ratio) {
+    return std::cbrt(shape_volume_ratio * length_mm * width_mm * thickness_mm);
+}
+
 SeedPopulation ginseng_population() {
     // devices.md §1: mean 5.8 x 4.7 x 3.0, max 6.5 x 5.8 x 3.6 read as mean + 2 sd.
-    return {{make_class("ginseng stratified", {5.8, 0.35}, {4.7, 0.55}, {3.0, 0.30}, 43.24)}};
+    return {
+        {make_class("ginseng stratified", {5.8, 0.35}, {4.7, 0.55}, {3.0, 0.30}, 43.24, kKidney)}};
 }
 
 SeedPopulation maize_population(MaizeClass graded_class) {
     // devices.md §2 table (mean +/- sd, mm; 1000-seed mass g).
     switch (graded_class) {
     case MaizeClass::flat_large:
-        return {{make_class("flat large", {12.35, 0.83}, {9.24, 0.92}, {4.70, 0.87}, 331.08)}};
+        return {{make_class("flat large", {12.35, 0.83}, {9.24, 0.92}, {4.70, 0.87}, 331.08,
+                            kDentKernel)}};
     case MaizeClass::flat_small:
-        return {{make_class("flat small", {10.67, 0.75}, {6.40, 0.81}, {4.01, 0.91}, 281.12)}};
+        return {{make_class("flat small", {10.67, 0.75}, {6.40, 0.81}, {4.01, 0.91}, 281.12,
+                            kDentKernel)}};
     case MaizeClass::round_large:
-        return {{make_class("round large", {11.03, 0.73}, {10.45, 0.61}, {5.43, 0.80}, 302.87)}};
+        return {{make_class("round large", {11.03, 0.73}, {10.45, 0.61}, {5.43, 0.80}, 302.87,
+                            kRoundKernel)}};
     case MaizeClass::round_small:
-        return {{make_class("round small", {7.29, 0.81}, {6.31, 0.69}, {3.52, 0.78}, 275.23)}};
+        return {{make_class("round small", {7.29, 0.81}, {6.31, 0.69}, {3.52, 0.78}, 275.23,
+                            kRoundKernel)}};
     }
     return {};
 }
@@ -41,7 +66,7 @@ SeedPopulation maize_ungraded_mixture() {
 }
 
 SeedPopulation maize_danyu508_population() {
-    return {{make_class("Dan Yu 508", {11.5, 0.8}, {8.5, 0.8}, {5.0, 0.8}, 365.0)}};
+    return {{make_class("Dan Yu 508", {11.5, 0.8}, {8.5, 0.8}, {5.0, 0.8}, 365.0, kDentKernel)}};
 }
 
 SeedPopulation potato_population(PotatoCut cut) {

@@ -46,6 +46,17 @@ std::string num(double v) {
     return s.str();
 }
 
+// The sizes the run drew (class index: L x W x T in mm, per variant), for a calibration that
+// compares an analytic model with this run at the seeds it had rather than at the population.
+std::string drawn_sizes_text(const detail::SeedTemplates& seeds) {
+    std::ostringstream o;
+    o.precision(6);
+    for (const detail::SeedVariant& v : seeds.variants)
+        o << (o.tellp() > 0 ? "; " : "") << v.class_index << ": " << 1e3 * v.size.length_m
+          << " x " << 1e3 * v.size.width_m << " x " << 1e3 * v.size.thickness_m;
+    return o.str();
+}
+
 class Collector final : public dem::Observer {
 public:
     dem::RegionIdx outlet;
@@ -803,6 +814,7 @@ Result<MeterRunRecord> run_meter(const scene::Scene& scene, const MeterRunSettin
                                std::max(settings.spheres_per_seed, settings.max_spheres_per_seed)) +
                            " where the drawn shape needs more)"});
     s.push_back({"seed_size_variants_per_class", std::to_string(settings.seed_size_variants)});
+    s.push_back({"seed_size_variants_mm", drawn_sizes_text(seeds)});
     s.push_back({"smallest_sphere_radius_m", num(seeds.smallest_sphere_m)});
     std::string parts;
     for (const auto& p : geo.parts)

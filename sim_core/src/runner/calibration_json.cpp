@@ -133,6 +133,10 @@ struct PointData {
     an::FillObservation obs;
     double cpu_s = 0.0;
     bool have_scene = false;
+    // The size variants the point's DEM runs drew, weighted by each run's counted cells; usable
+    // only while every run read them and had one replicate (level_settings are replicate 0's).
+    an::SeedPopulation drawn;
+    bool drawn_usable = true;
 };
 
 const json* per_replicate(const json& result, const char* metric) {
@@ -161,6 +165,57 @@ bool add_counts(const json& result, an::FillObservation& obs) {
         obs.n_single += std::llround(cells) - empty - multiple;
     }
     return true;
+}
+
+// Reads the run's "seed_size_variants_mm" ("<class>: L x W x T; ...", meters/meter_run.cpp)
+// into p.drawn, each variant a class of the scene's with those sizes and no spread, weighted as
+// the run picks them (class by weight, variant uniformly) times the run's counted cells.
+void add_drawn_sizes(const json& result, const an::SeedPopulation& scene_seeds, PointData& p) {
+    const json* n = per_replicate(result, "fill_cells_counted");
+    const json& ls = result.value("level_settings", json::object());
+    const auto it = ls.find("seed_size_variants_mm");
+    if (!n || n->size() != 1 || !(*n)[0].is_number() || it == ls.end() || !it->is_string()) {
+        p.drawn_usable = false;
+        return;
+    }
+    const double cells = (*n)[0].get<double>();
+    std::vector<std::pair<std::size_t, an::SeedClass>> read;
+    std::map<std::size_t, int> per_class;
+    const std::string text = it->get<std::string>();
+    for (std::size_t at = 0; at < text.size();) {
+        std::size_t end = text.find(';', at);
+        if (end == std::string::npos)
+            end = text.size();
+        unsigned k = 0;
+        double l = 0.0, w = 0.0, t = 0.0;
+        if (std::sscanf(text.substr(at, end - at).c_str(), " %u: %lf x %lf x %lf", &k, &l, &w,
+                        &t) != 4 ||
+            k >= scene_seeds.classes.size()) {
+            p.drawn_usable = false;
+            return;
+        }
+        an::SeedClass c = scene_seeds.classes[k];
+        c.length_mm = {l, 0.0};
+        c.width_mm = {w, 0.0};
+        c.thickness_mm = {t, 0.0};
+        read.emplace_back(k, c);
+        ++per_class[k];
+        at = end + 1;
+    }
+    double wsum = 0.0;
+    for (const auto& c : scene_seeds.classes)
+        wsum += std::max(c.weight, 0.0);
+    for (auto& [k, c] : read) {
+        c.weight = std::max(scene_seeds.classes[k].weight, 0.0) / wsum / per_class[k] * cells;
+        p.drawn.classes.push_back(std::move(c));
+    }
+}
+
+std::string seeds_note(const an::FillObservation& o) {
+    return o.drawn_seeds.classes.empty()
+               ? "the scene's population (the DEM run's drawn sizes not usable)"
+               : "the DEM run's " + std::to_string(o.drawn_seeds.classes.size()) +
+                     " drawn size variants";
 }
 
 json rates_json(const an::FillRates& r) {
@@ -269,6 +324,11 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
             return Error::at(ErrorCode::invalid_value, at + "/result",
                              "the result has no per-replicate fill_cells_counted / fill rates "
                              "(a result from before calibrations existed?)");
+        add_drawn_sizes(
+            run["result"],
+            an::visit_params(p.obs.scene,
+                             [](const auto& d) -> const an::SeedPopulation& { return d.seeds; }),
+            p);
         const json& ls = run["result"].value("level_settings", json::object());
         if (ls.contains("cpu_s") && ls["cpu_s"].is_number())
             p.cpu_s += ls["cpu_s"].get<double>();
@@ -279,6 +339,9 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
     double cpu_total = 0.0;
     for (auto& [key, p] : points) {
         cpu_total += p.cpu_s;
+        // The analytic seed sampler folds more than 8 classes into the last one.
+        if (p.drawn_usable && !p.drawn.classes.empty() && p.drawn.classes.size() <= 8)
+            p.obs.drawn_seeds = p.drawn;
         if (p.obs.n_empty + p.obs.n_single + p.obs.n_multiple == 0) {
             for (const auto& id : p.job_ids)
                 skipped.push_back({{"job_id", id}, {"state", "succeeded, no cell counted"}});
@@ -301,11 +364,12 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
     for (std::size_t i = 0; i < fit_points.size(); ++i)
         fit_rows.push_back({{"job_ids", fit_points[i]->job_ids},
                             {"factors", fit_points[i]->set},
+                            {"seeds", seeds_note(fit_points[i]->obs)},
                             {"dem", dem_json(fit_points[i]->obs)},
                             {"analytic", rates_json(fit->predicted[i])}});
 
     json held_rows = json::array();
-    double sq[3] = {}, covered = 0.0;
+    double sq[3] = {}, sq_population[3] = {}, covered = 0.0;
     const char* names[3] = {"empty", "single", "multiple"};
     for (const PointData* p : held) {
         auto pred = an::predict_fill_rates(*fit, p->obs);
@@ -334,10 +398,23 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
             all_cover = all_cover && lo <= 0.0 && hi >= 0.0;
         }
         covered += all_cover ? 1.0 : 0.0;
+        // What a job at this point gets: the calibrated model over the scene's population.
+        an::DeviceScene at_population = p->obs.scene;
+        if (auto ok = an::apply_fill_surface(fit->surface, p->obs.factor_values, at_population);
+            !ok)
+            return ok.take_error();
+        const an::FillRates pop = an::expected_fill_rates(at_population);
+        for (int k = 0; k < 3; ++k) {
+            const double a = 100.0 * (k == 0 ? pop.empty : k == 1 ? pop.single : pop.multiple);
+            const double e = a - dem[std::string(names[k]) + "_pct"]["value"].get<double>();
+            sq_population[k] += e * e;
+        }
         held_rows.push_back({{"job_ids", p->job_ids},
                              {"factors", p->set},
+                             {"seeds", seeds_note(p->obs)},
                              {"dem", dem},
                              {"analytic", std::move(analytic)},
+                             {"analytic_at_population", rates_json(pop)},
                              {"error", std::move(error)}});
     }
     json summary = {{"points", held.size()}};
@@ -347,6 +424,9 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
                                     {"single", std::sqrt(sq[1] / n)},
                                     {"multiple", std::sqrt(sq[2] / n)}};
         summary["points_within_interval"] = covered;
+        summary["rms_error_pct_at_population"] = {{"empty", std::sqrt(sq_population[0] / n)},
+                                                  {"single", std::sqrt(sq_population[1] / n)},
+                                                  {"multiple", std::sqrt(sq_population[2] / n)}};
     }
 
     json out = {{"device", device_name},
@@ -360,7 +440,10 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
                   {"converged", fit->converged},
                   {"method", "multinomial maximum likelihood of the DEM cell counts; log-linear "
                              "surface, normal prior sd 3 on slopes and 10 on intercepts (log "
-                             "scale); Nelder-Mead; standard errors from the curvature"}}},
+                             "scale); Nelder-Mead; standard errors from the curvature; the model "
+                             "is evaluated at the seed sizes each DEM run drew (its size "
+                             "variants), held-back points too ('analytic'); "
+                             "'analytic_at_population' is what a job gets"}}},
                 {"held_back", std::move(held_rows)},
                 {"held_back_summary", std::move(summary)},
                 {"jobs", std::move(job_ids)},

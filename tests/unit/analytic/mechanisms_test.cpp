@@ -1,12 +1,14 @@
 // Mechanisms of the analytic fill models that review found missing or invented (issue 8 item 3),
 // each checked as a trend or a limit that the former model could not show. Common random
 // numbers (same seed and replicates) make small differences meaningful.
+#include "sowsim/analytic/calibration.hpp"
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/analytic/simulate.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 using namespace sowsim::analytic;
 
@@ -157,4 +159,62 @@ TEST(Mechanisms, StorageDepthRuleIsReported) {
     EXPECT_EQ(kinematic(s, "storage_depth_ok"), 1.0);
     EXPECT_FALSE(storage_depth_ok(2.53, 3.8));
     EXPECT_TRUE(storage_depth_ok(2.54, 3.8));
+}
+
+// The disc keeps a second seed only where the cell holds the pair under the disc top, as the
+// dem_coarse disc does (0 % multiples at a 12.5 mm cell, 37-44 % at 13.5-14.5 mm; calibration
+// v2's design). For Dan Yu 508's volume-equivalent seeds (7.6 mm, in a cell 9.6 mm wide and
+// 5.7 mm deep) about 2 % of random pairs fit at 12.5 mm and 44 % at 14.5 mm: at a candidate rate
+// that keeps 40 % of the long cells doubled, the short ones keep a few percent. Before, the room
+// was (cell - L) / T of the kernel, 0.2 at 12.5 mm against 0.6 at 14.5 mm, a third as many. With
+// candidates far faster than cells fill, a cell doubles wherever the smallest seeds fit beside
+// its first one; the smaller sizes a DEM run happened to draw double more (the 13.5 mm centre
+// point drew 8 variants of mean 7.14 mm, d 6.34-7.81 mm, and read 37 % multiples).
+TEST(Mechanisms, DiscKeepsASecondSeedOnlyWhereThePairFits) {
+    DeviceScene s = disc(6.0, 0.20);
+    s.horizontal_disc.fill.entry_efficiency = 0.5; // every cell takes a first seed
+    auto multiple_at = [&](double cell_mm, double share, const SeedPopulation* present = nullptr) {
+        s.horizontal_disc.geometry.cell_length_mm = cell_mm;
+        s.horizontal_disc.fill.extra_entry_share = share;
+        const FillRates r =
+            present ? expected_fill_rates(s, *present, 512) : expected_fill_rates(s, 512);
+        EXPECT_LT(r.empty, 1e-3);
+        return 100.0 * r.multiple;
+    };
+    // the share at which 40 % of the 14.5 mm cells hold two
+    double lo = 1e-4, hi = 100.0;
+    for (int i = 0; i < 60; ++i) {
+        const double mid = std::sqrt(lo * hi);
+        (multiple_at(14.5, mid) < 40.0 ? lo : hi) = mid;
+    }
+    const double share = std::sqrt(lo * hi);
+    const double short_cell = multiple_at(12.5, share);
+    EXPECT_LT(short_cell, 0.1 * 40.0) << "share " << share;
+
+    const double sat_short = multiple_at(12.5, 1e3), sat_mid = multiple_at(13.5, 1e3),
+                 sat_long = multiple_at(14.5, 1e3);
+    EXPECT_LT(sat_short, 15.0);
+    EXPECT_GT(sat_mid, sat_short + 25.0);
+    EXPECT_GT(sat_long, 85.0);
+
+    // The DEM point's drawn variants (one class each, no spread), sized as the Dan Yu 508 mean
+    // kernel scaled to each sphere diameter.
+    SeedPopulation drawn;
+    const SeedClass mean = s.horizontal_disc.seeds.classes.front();
+    const double d_mean = equivalent_sphere_diameter_mm(
+        mean.length_mm.mean, mean.width_mm.mean, mean.thickness_mm.mean, mean.shape_volume_ratio);
+    for (double d : {6.342, 6.778, 6.974, 6.981, 7.141, 7.549, 7.572, 7.810}) {
+        SeedClass c = mean;
+        const double k = d / d_mean;
+        c.length_mm = {k * mean.length_mm.mean, 0.0};
+        c.width_mm = {k * mean.width_mm.mean, 0.0};
+        c.thickness_mm = {k * mean.thickness_mm.mean, 0.0};
+        drawn.classes.push_back(c);
+    }
+    const double mid = multiple_at(13.5, share), mid_drawn = multiple_at(13.5, share, &drawn);
+    EXPECT_GT(mid_drawn, 2.0 * mid);
+    std::printf("disc multiples at the share %.4g that doubles 40 %% of 14.5 mm cells: 12.5 mm "
+                "%.1f %%, 13.5 mm %.1f %% (the DEM point's drawn sizes %.1f %%); saturating: "
+                "%.1f / %.1f / %.1f %%\n",
+                share, short_cell, mid, mid_drawn, sat_short, sat_mid, sat_long);
 }

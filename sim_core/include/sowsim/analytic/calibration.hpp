@@ -41,6 +41,9 @@ struct FillRates {
     double empty = 0.0, single = 0.0, multiple = 0.0;
 };
 FillRates expected_fill_rates(const DeviceScene& scene, int seeds = 256);
+// The same over seeds drawn from `present` (a DEM run's drawn sizes) in the scene's meter.
+FillRates expected_fill_rates(const DeviceScene& scene, const SeedPopulation& present,
+                              int seeds = 256);
 
 struct CalibrationFactor {
     std::string pointer; // JSON pointer into the job document ("/scene/geometry/cell_length_mm")
@@ -72,6 +75,12 @@ struct FillObservation {
     DeviceScene scene;
     std::vector<double> factor_values;
     std::int64_t n_empty = 0, n_single = 0, n_multiple = 0;
+    // The seed sizes the DEM run drew (its size variants, one class each with sd 0); empty: the
+    // scene's population. A DEM run fills from a handful of drawn sizes, and at a cell length
+    // where only small pairs fit its multiples follow that draw (the disc's 13.5 mm centre point
+    // drew 8 variants of mean 7.14 mm against the population's 7.60 mm), so the model is
+    // compared with the DEM at the seeds the DEM had.
+    SeedPopulation drawn_seeds;
 };
 
 struct FitOptions {

@@ -38,9 +38,13 @@ struct HorizontalDiscOperating {
 // that fits the cell = 0.2). T falls as 1 / n, so misses rise with planter speed and with a
 // smaller spacing (n = v_m / (L z)), even well below v_r; cells that cross the fill zone during a
 // boost (n_b) fill worse.
-// Second seed: it enters the room the first one leaves the same way, P(extra | filled) = 1 -
-// exp(-extra_entry_share * Lambda * lodge), lodge = clamp((cell length - L) / T_seed, 0, 1): a
-// cell much longer than the seed keeps a second one, a seed as long as the cell leaves no room.
+// Second seed: candidates come at extra_entry_share of the first seed's rate and one stays only
+// where the cell holds the pair below the disc top, P(extra | filled) = 1 - exp(-extra_entry_share
+// * Lambda * room), room = the share of the seeds present that fit beside the seated one (both
+// flat on the plate when the cell's diagonal room holds them, or the second wedged on the first
+// with its centre under the top; seeds as volume-equivalent spheres in the dem_coarse builder's
+// cell section, 1.05 x the largest diameter wide, 0.75 x the mean deep). A cell a little longer
+// than two small seeds keeps a second one; a cell too short for any pair keeps none.
 // extra_entry_share is not printed (our reading: the first seed covers most of the opening).
 struct HorizontalDiscFillModel {
     double entry_efficiency = 0.2;

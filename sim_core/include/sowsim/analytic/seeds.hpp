@@ -22,7 +22,15 @@ struct SeedClass {
     SizeDistribution width_mm;     // W
     SizeDistribution thickness_mm; // smallest size (T / H)
     SizeDistribution mass_g;       // per seed (1000-seed mass / 1000 when only that is known)
+    // The class's shape volume over the ellipsoid of its three sizes (pi/6 L W T): the shape
+    // the DEM level gives the class (meters/seed_shapes.cpp; a test checks the two agree), so
+    // the analytic level's volume-equivalent sphere is the one the dem_coarse seed is.
+    double shape_volume_ratio = 1.0;
 };
+
+// Volume-equivalent sphere diameter of a seed of these sizes in the class's shape.
+double equivalent_sphere_diameter_mm(double length_mm, double width_mm, double thickness_mm,
+                                     double shape_volume_ratio);
 
 struct SeedPopulation {
     std::vector<SeedClass> classes;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <optional>
 
@@ -136,6 +137,7 @@ struct PointData {
     // The size variants the point's DEM runs drew, weighted by each run's counted cells; usable
     // only while every run read them and had one replicate (level_settings are replicate 0's).
     an::SeedPopulation drawn;
+    std::vector<std::string> drawn_text; // per run, as its level_settings state them
     bool drawn_usable = true;
 };
 
@@ -167,9 +169,7 @@ bool add_counts(const json& result, an::FillObservation& obs) {
     return true;
 }
 
-// Reads the run's "seed_size_variants_mm" ("<class>: L x W x T; ...", meters/meter_run.cpp)
-// into p.drawn, each variant a class of the scene's with those sizes and no spread, weighted as
-// the run picks them (class by weight, variant uniformly) times the run's counted cells.
+// Adds the sizes the run drew (its level_settings) to p.drawn, weighted by its counted cells.
 void add_drawn_sizes(const json& result, const an::SeedPopulation& scene_seeds, PointData& p) {
     const json* n = per_replicate(result, "fill_cells_counted");
     const json& ls = result.value("level_settings", json::object());
@@ -178,37 +178,14 @@ void add_drawn_sizes(const json& result, const an::SeedPopulation& scene_seeds, 
         p.drawn_usable = false;
         return;
     }
-    const double cells = (*n)[0].get<double>();
-    std::vector<std::pair<std::size_t, an::SeedClass>> read;
-    std::map<std::size_t, int> per_class;
-    const std::string text = it->get<std::string>();
-    for (std::size_t at = 0; at < text.size();) {
-        std::size_t end = text.find(';', at);
-        if (end == std::string::npos)
-            end = text.size();
-        unsigned k = 0;
-        double l = 0.0, w = 0.0, t = 0.0;
-        if (std::sscanf(text.substr(at, end - at).c_str(), " %u: %lf x %lf x %lf", &k, &l, &w,
-                        &t) != 4 ||
-            k >= scene_seeds.classes.size()) {
-            p.drawn_usable = false;
-            return;
-        }
-        an::SeedClass c = scene_seeds.classes[k];
-        c.length_mm = {l, 0.0};
-        c.width_mm = {w, 0.0};
-        c.thickness_mm = {t, 0.0};
-        read.emplace_back(k, c);
-        ++per_class[k];
-        at = end + 1;
+    auto drawn = drawn_seed_population(it->get<std::string>(), scene_seeds, (*n)[0].get<double>());
+    if (!drawn) {
+        p.drawn_usable = false;
+        return;
     }
-    double wsum = 0.0;
-    for (const auto& c : scene_seeds.classes)
-        wsum += std::max(c.weight, 0.0);
-    for (auto& [k, c] : read) {
-        c.weight = std::max(scene_seeds.classes[k].weight, 0.0) / wsum / per_class[k] * cells;
+    p.drawn_text.push_back(it->get<std::string>());
+    for (auto& c : drawn->classes)
         p.drawn.classes.push_back(std::move(c));
-    }
 }
 
 std::string seeds_note(const an::FillObservation& o) {
@@ -242,6 +219,45 @@ json dem_json(const an::FillObservation& o) {
 }
 
 } // namespace
+
+Result<an::SeedPopulation>
+drawn_seed_population(std::string_view text, const an::SeedPopulation& scene_seeds, double weight) {
+    const std::string field = "/level_settings/seed_size_variants_mm";
+    std::vector<std::pair<std::size_t, an::SeedClass>> read;
+    std::map<std::size_t, int> per_class;
+    const std::string all(text);
+    for (std::size_t at = 0; at < all.size();) {
+        std::size_t end = all.find(';', at);
+        if (end == std::string::npos)
+            end = all.size();
+        const std::string item = all.substr(at, end - at);
+        unsigned k = 0;
+        double l = 0.0, w = 0.0, t = 0.0;
+        if (std::sscanf(item.c_str(), " %u: %lf x %lf x %lf", &k, &l, &w, &t) != 4 ||
+            k >= scene_seeds.classes.size() || !(l > 0.0 && w > 0.0 && t > 0.0))
+            return Error::at(ErrorCode::invalid_value, field,
+                             "cannot read drawn seed size '" + item +
+                                 "' (class index into the scene's seeds: L x W x T mm)");
+        an::SeedClass c = scene_seeds.classes[k];
+        c.length_mm = {l, 0.0};
+        c.width_mm = {w, 0.0};
+        c.thickness_mm = {t, 0.0};
+        read.emplace_back(k, std::move(c));
+        ++per_class[k];
+        at = end + 1;
+    }
+    if (read.empty())
+        return Error::at(ErrorCode::invalid_value, field, "no drawn seed sizes");
+    double wsum = 0.0;
+    for (const auto& c : scene_seeds.classes)
+        wsum += std::max(c.weight, 0.0);
+    an::SeedPopulation out;
+    for (auto& [k, c] : read) {
+        c.weight = std::max(scene_seeds.classes[k].weight, 0.0) / wsum / per_class[k] * weight;
+        out.classes.push_back(std::move(c));
+    }
+    return out;
+}
 
 std::string_view shipped_calibration(std::string_view device) {
     return generated::calibration_text(device);
@@ -365,6 +381,7 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
         fit_rows.push_back({{"job_ids", fit_points[i]->job_ids},
                             {"factors", fit_points[i]->set},
                             {"seeds", seeds_note(fit_points[i]->obs)},
+                            {"seed_size_variants_mm", fit_points[i]->drawn_text},
                             {"dem", dem_json(fit_points[i]->obs)},
                             {"analytic", rates_json(fit->predicted[i])}});
 
@@ -412,6 +429,7 @@ Result<std::string> fit_calibration_json(std::string_view spec_text, std::string
         held_rows.push_back({{"job_ids", p->job_ids},
                              {"factors", p->set},
                              {"seeds", seeds_note(p->obs)},
+                             {"seed_size_variants_mm", p->drawn_text},
                              {"dem", dem},
                              {"analytic", std::move(analytic)},
                              {"analytic_at_population", rates_json(pop)},

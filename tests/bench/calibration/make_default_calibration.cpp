@@ -3,7 +3,13 @@
 // with the server's own code (runner::fit_calibration_json) and writes the calibration with its
 // provenance (commit, level, design, seeds, CPU time).
 //
-//   make_default_calibration REQUEST.json OUT.json --commit SHA [--version N]
+//   make_default_calibration REQUEST.json OUT.json --commit SHA [--version N] [--save-runs
+//   RUNS.json]
+//                            [--from-runs RUNS.json]
+//
+// --save-runs keeps the DEM runs (documents and results) so that a change to the fit alone can be
+// refitted with --from-runs without rerunning the DEM; the provenance then names the commit the
+// runs came from and the one that fitted them.
 //
 // REQUEST is a POST /v1/calibrations body (tests/bench/calibration/<device>.request.json). Threads
 // follow OMP_NUM_THREADS; run_default_calibrations.sh runs it under nice with one thread.
@@ -55,8 +61,20 @@ int main(int argc, char** argv) {
     }
     const std::string request_path = argv[1], out_path = argv[2], commit = argv[4];
     int version = 1;
-    if (argc >= 7 && std::string(argv[5]) == "--version")
-        version = std::stoi(argv[6]);
+    std::string save_runs, from_runs;
+    for (int i = 5; i + 1 < argc; i += 2) {
+        const std::string key = argv[i];
+        if (key == "--version")
+            version = std::stoi(argv[i + 1]);
+        else if (key == "--save-runs")
+            save_runs = argv[i + 1];
+        else if (key == "--from-runs")
+            from_runs = argv[i + 1];
+        else {
+            std::cerr << "unknown option " << key << "\n";
+            return 2;
+        }
+    }
     std::ifstream in(request_path);
     if (!in) {
         std::cerr << "cannot read " << request_path << "\n";
@@ -75,7 +93,18 @@ int main(int argc, char** argv) {
     const double cpu0 = process_cpu_s();
     const auto wall0 = std::chrono::steady_clock::now();
     sowsim::runner::NullControl control;
-    for (std::size_t i = 0; i < plan["runs"].size(); ++i) {
+    json saved;
+    if (!from_runs.empty()) {
+        std::ifstream f(from_runs);
+        saved = json::parse(f, nullptr, false);
+        if (saved.is_discarded() || !saved.contains("runs")) {
+            std::cerr << "cannot read saved runs " << from_runs << "\n";
+            return 1;
+        }
+        runs = saved["runs"];
+        seeds = saved["seeds"];
+    }
+    for (std::size_t i = 0; from_runs.empty() && i < plan["runs"].size(); ++i) {
         const json& r = plan["runs"][i];
         auto job = sowsim::scene::parse_job_document(r["document"].dump());
         if (!job)
@@ -109,26 +138,46 @@ int main(int argc, char** argv) {
         seeds.push_back(job->seed);
         runs.push_back(std::move(run));
     }
-    const double cpu_s = process_cpu_s() - cpu0;
-    const double wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    double cpu_s = process_cpu_s() - cpu0;
+    double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::string runs_commit = commit;
+    if (!from_runs.empty()) {
+        cpu_s = saved.value("cpu_s", 0.0);
+        wall_s = saved.value("wall_s", 0.0);
+        runs_commit = saved.value("commit", std::string("unknown"));
+    } else if (!save_runs.empty()) {
+        std::ofstream f(save_runs);
+        f << json{{"runs", runs},
+                  {"seeds", seeds},
+                  {"cpu_s", cpu_s},
+                  {"wall_s", wall_s},
+                  {"commit", commit}}
+                 .dump()
+          << "\n";
+        if (!f)
+            return 1;
+    }
 
     auto fitted = sowsim::runner::fit_calibration_json(spec.dump(), runs.dump());
     if (!fitted)
         return fail("fit", fitted.error());
     json cal = json::parse(*fitted);
-    json doc = {{"id", "default-" + device},
-                {"version", version},
-                {"device", device},
-                {"level", cal["level"]},
-                {"source", "shipped default: tests/bench/calibration/make_default_calibration.cpp "
-                           "on " +
-                               request_path.substr(request_path.rfind('/') + 1) + " at commit " +
-                               commit}};
+    json doc = {
+        {"id", "default-" + device},
+        {"version", version},
+        {"device", device},
+        {"level", cal["level"]},
+        {"source",
+         "shipped default: tests/bench/calibration/make_default_calibration.cpp "
+         "on " +
+             request_path.substr(request_path.rfind('/') + 1) + " at commit " + commit +
+             (runs_commit == commit ? ""
+                                    : " (DEM runs from commit " + runs_commit + ", refitted)")}};
     for (const auto& [k, v] : cal.items())
         if (!doc.contains(k))
             doc[k] = v;
     doc["provenance"] = {{"commit", commit},
+                         {"dem_runs_commit", runs_commit},
                          {"request", spec},
                          {"design", plan["design"]},
                          {"seeds", seeds},

@@ -3,6 +3,7 @@
 //   mu_ss mu_sw mu_rss mu_rsw e_ss  seed-seed and seed-wall (plate and tube) friction / restitution
 //   seeds spheres variants spread tube_mm lift_m_s g_scale dt_frac seed threads max_rest_s
 //   bin_d (radial bin width in diameters), profile=1 (surface points and sector fits on stderr)
+//   rolling (index into dem::rolling_model_names: 0 none, 1 cdt, 2 cdt_liggghts, 3 rvd, 4 epsd)
 // Unset keys keep run_angle_of_repose's defaults (the dem_coarse one-sphere seed, published
 // ginseng Table 1 interactions, steel plate and tube).
 #include "sowsim/meters/angle_of_repose.hpp"
@@ -62,6 +63,15 @@ int main(int argc, char** argv) {
     take("bin_d", bin_d);
     s.fit.bin_width_d = bin_d;
     take("profile", profile);
+    double rolling = static_cast<double>(s.rolling);
+    take("rolling", rolling);
+    if (!(rolling >= 0.0 &&
+          rolling < static_cast<double>(sowsim::dem::rolling_model_names.size()))) {
+        std::fprintf(stderr, "rolling must index the engine's rolling models (0..%zu)\n",
+                     sowsim::dem::rolling_model_names.size() - 1);
+        return 2;
+    }
+    s.rolling = static_cast<sowsim::dem::RollingModel>(static_cast<int>(rolling));
     if (!kv.empty()) {
         std::fprintf(stderr, "unknown key '%s'\n", kv.begin()->first.c_str());
         return 2;
@@ -73,13 +83,14 @@ int main(int argc, char** argv) {
     }
     const ReposeFit& f = r->fit;
     std::printf(
-        "repose mu_ss=%g mu_sw=%g mu_rss=%g mu_rsw=%g seeds=%d spheres=%d seed=%llu "
+        "repose rolling=%s mu_ss=%g mu_sw=%g mu_rss=%g mu_rsw=%g seeds=%d spheres=%d seed=%llu "
         "angle_deg=%s sector_mean_deg=%.3f sd_deg=%.3f points=%d sectors=%zu unfitted=%d "
         "height_angle_deg=%.3f "
         "heap_height_mm=%.2f foot_mm=%.2f in_heap=%d at_rest=%d vmax=%.4f dt_s=%.3e "
         "dt_frac=%.3f column_mm=%.2f sim_s=%.3f steps=%lld cpu_s=%.2f\n",
-        s.seed_seed.static_friction, mu_sw, s.seed_seed.rolling_friction, mu_rsw, s.seed_count,
-        s.seed.spheres_per_seed, static_cast<unsigned long long>(s.random_seed),
+        std::string(sowsim::dem::to_string(s.rolling)).c_str(), s.seed_seed.static_friction, mu_sw,
+        s.seed_seed.rolling_friction, mu_rsw, s.seed_count, s.seed.spheres_per_seed,
+        static_cast<unsigned long long>(s.random_seed),
         f.angle_deg ? std::to_string(*f.angle_deg).c_str() : "none", f.sector_mean_angle_deg,
         f.angle_sd_deg, f.pooled_points, f.sectors.size(), f.sectors_not_fitted,
         f.height_angle_deg.value_or(0.0), f.heap_height_m * 1e3, f.foot_radius_m * 1e3,

@@ -6,5 +6,5 @@ sowsim_add_gtest(NAME test_runner
 # calibrated analytic level too.
 sowsim_add_gtest(NAME runner_calibration_fields_test
   SOURCES calibration_fields_test.cpp
-  LIBS sowsim::runner sowsim::scene nlohmann_json::nlohmann_json
+  LIBS sowsim::runner sowsim::scene sowsim::meters nlohmann_json::nlohmann_json
   LABELS unit TIMEOUT 120)

@@ -8,6 +8,7 @@
 // multiples cannot exceed the brush's keep share (30 %) while the DEM's reach 56-81 %, and left
 // the analytic level blind to the cell and seed sizes; both say so in their results.
 #include "sowsim/analytic/calibration.hpp"
+#include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/runner/calibration.hpp"
 #include "sowsim/runner/runner.hpp"
 
@@ -15,8 +16,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 
 using json = nlohmann::json;
 namespace an = sowsim::analytic;
@@ -238,3 +241,80 @@ TEST_P(Uncalibrated, StaysOnThePublishedPointFitAndSaysSo) {
 
 INSTANTIATE_TEST_SUITE_P(ShippedCalibrations, Uncalibrated,
                          ::testing::Values("finger_spoon", "cell_wheel"));
+
+// Each disc design point's DEM fill, against the shipped surface evaluated at the sizes that DEM
+// run drew (recomputed here from the surface and the stored sizes, not read from the file's own
+// predictions): empty and multiple shares inside the DEM's 95 % interval at every fit and
+// held-back point. Calibration v2 (the kernel's (cell - L) / T room, the population's sizes)
+// gave 16.5 % multiples at the 13.5 mm centre point against DEM 37 % [26, 50].
+TEST(ShippedCalibrations, DiscDesignPointsAgreeWithTheirDemAtTheirDrawnSizes) {
+    const json cal = shipped("horizontal_disc");
+    ASSERT_TRUE(cal.is_object());
+    std::vector<const json*> rows;
+    for (const json& p : cal["fit"]["points"])
+        rows.push_back(&p);
+    for (const json& p : cal["held_back"])
+        rows.push_back(&p);
+    ASSERT_EQ(rows.size(), 6u);
+    an::FillSurface surface;
+    surface.device = an::Device::horizontal_disc;
+    for (const json& f : cal["surface"]["factors"])
+        surface.factors.push_back({f["pointer"], f["centre"], f["half_range"]});
+    for (const json& p : cal["surface"]["parameters"])
+        surface.parameters.push_back(
+            {p["name"], p["log_intercept"], p["log_slopes"].get<std::vector<double>>(), {}});
+    for (const json* row : rows) {
+        const json& r = *row;
+        ASSERT_TRUE(r.contains("seed_size_variants_mm")) << r.dump();
+        ASSERT_EQ(r["seed_size_variants_mm"].size(), 1u);
+        json doc = cal["provenance"]["request"]["base"];
+        std::vector<double> x;
+        for (const auto& f : surface.factors) {
+            doc[json::json_pointer(f.pointer)] = r["factors"][f.pointer];
+            x.push_back(r["factors"][f.pointer]);
+        }
+        auto spec = sowsim::scene::parse_job_document(doc.dump());
+        ASSERT_TRUE(spec.ok()) << spec.error().message;
+        an::DeviceScene scene = spec->scene.analytic;
+        ASSERT_TRUE(an::apply_fill_surface(surface, x, scene).ok());
+        auto drawn = sowsim::runner::drawn_seed_population(
+            r["seed_size_variants_mm"][0].get<std::string>(), scene.horizontal_disc.seeds);
+        ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+        EXPECT_EQ(drawn->classes.size(), 8u);
+        const an::FillRates a = an::expected_fill_rates(scene, *drawn, 1024);
+        for (const auto& [rate, value] :
+             {std::pair<const char*, double>{"empty_pct", 100.0 * a.empty},
+              std::pair<const char*, double>{"multiple_pct", 100.0 * a.multiple}}) {
+            const json& dem = r["dem"][rate];
+            EXPECT_GE(value, dem["ci95_low"].get<double>()) << r["factors"].dump() << " " << rate;
+            EXPECT_LE(value, dem["ci95_high"].get<double>()) << r["factors"].dump() << " " << rate;
+            std::cout << "disc " << r["factors"].dump() << " " << rate << ": analytic at the "
+                      << "drawn sizes " << value << " %, DEM " << dem["value"].get<double>()
+                      << " % [" << dem["ci95_low"].get<double>() << ", "
+                      << dem["ci95_high"].get<double>() << "]\n";
+        }
+    }
+}
+
+// The analytic level's volume-equivalent sphere is the dem_coarse seed: each shipped class's
+// shape volume ratio is the one meters/seed_shapes.cpp's shape has.
+TEST(SeedShapeVolumes, AnalyticClassesMatchTheDemShapes) {
+    std::vector<an::SeedClass> classes;
+    for (const auto& pop :
+         {an::ginseng_population(), an::maize_ungraded_mixture(), an::maize_danyu508_population(),
+          an::potato_population(an::PotatoCut::whole),
+          an::potato_population(an::PotatoCut::cut_in_2)})
+        classes.insert(classes.end(), pop.classes.begin(), pop.classes.end());
+    for (const an::SeedClass& c : classes) {
+        double s[3] = {c.length_mm.mean, c.width_mm.mean, c.thickness_mm.mean};
+        std::sort(s, s + 3, [](double a, double b) { return a > b; });
+        auto fit = sowsim::meters::fit_seed_clump(sowsim::meters::shape_of_class(c.name),
+                                                  {s[0] * 1e-3, s[1] * 1e-3, s[2] * 1e-3}, 1);
+        ASSERT_TRUE(fit.ok()) << c.name;
+        const double ellipsoid = std::numbers::pi / 6.0 * s[0] * s[1] * s[2] * 1e-9;
+        EXPECT_NEAR(c.shape_volume_ratio, fit->shape_volume_m3 / ellipsoid, 1e-9) << c.name;
+        EXPECT_NEAR(an::equivalent_sphere_diameter_mm(s[0], s[1], s[2], c.shape_volume_ratio),
+                    1e3 * std::cbrt(6.0 * fit->shape_volume_m3 / std::numbers::pi), 1e-9)
+            << c.name;
+    }
+}

@@ -39,6 +39,14 @@ Result<std::string> plan_calibration_json(std::string_view request);
 // run ("/runs/3/result").
 Result<std::string> fit_calibration_json(std::string_view spec, std::string_view runs);
 
+// The sizes a DEM run drew, from its level_settings "seed_size_variants_mm" ("<class>: L x W x T;
+// ..."): one class per variant, a copy of the scene's class with those sizes and no spread,
+// weighted as the run picks them (class by weight, then a variant uniformly) times `weight`.
+// invalid_value naming /level_settings/seed_size_variants_mm for text it cannot read.
+Result<analytic::SeedPopulation> drawn_seed_population(std::string_view text,
+                                                       const analytic::SeedPopulation& scene_seeds,
+                                                       double weight = 1.0);
+
 // The calibration shipped for a device (schemas/calibrations/<device>.json, embedded at build);
 // empty when the repository ships none (the finger spoon).
 std::string_view shipped_calibration(std::string_view device);

@@ -5,6 +5,7 @@
 #include "device_model.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -24,7 +25,8 @@ namespace {
 // diameter (class mean + 3 sd), depth (disc thickness) 0.75 x the mean diameter.
 class PairRoom {
 public:
-    PairRoom(double cell_length_mm, const SeedPopulation& nominal, const SeedPopulation& present);
+    PairRoom(double cell_length_mm, double cell_radius_mm, const SeedPopulation& nominal,
+             const SeedPopulation& present);
     // Share of the seeds present that stay beside a seated seed of this diameter.
     double share_that_fits(double d1_mm) const;
     double width_mm() const { return width_mm_; }
@@ -32,7 +34,9 @@ public:
 
 private:
     bool fits(double d1_mm, double d2_mm) const;
-    double length_mm_ = 0.0, width_mm_ = 0.0, depth_mm_ = 0.0;
+    double half_angle_rad_ = 0.0; // of the cell's sector: its end walls are radial
+    double inner_mm_ = 0.0, outer_mm_ = 0.0;
+    double width_mm_ = 0.0, depth_mm_ = 0.0;
     std::vector<double> d2_mm_;      // candidate second seeds' diameters, ascending
     std::vector<double> cumulative_; // their cumulative weight (last = 1)
 };
@@ -41,9 +45,9 @@ private:
 constexpr int kCandidatesPerClass = 64;
 constexpr std::uint64_t kCandidateSeed = 0xd15cba1dULL;
 
-PairRoom::PairRoom(double cell_length_mm, const SeedPopulation& nominal,
+PairRoom::PairRoom(double cell_length_mm, double cell_radius_mm, const SeedPopulation& nominal,
                    const SeedPopulation& present)
-    : length_mm_(cell_length_mm) {
+    : half_angle_rad_(0.5 * cell_length_mm / std::max(cell_radius_mm, 1e-9)) {
     double wsum = 0.0, d_mean = 0.0, d_max = 0.0;
     for (const SeedClass& c : nominal.classes) {
         if (!(c.weight > 0.0) ||
@@ -64,6 +68,8 @@ PairRoom::PairRoom(double cell_length_mm, const SeedPopulation& nominal,
         d_mean /= wsum;
     width_mm_ = 1.05 * d_max;
     depth_mm_ = 0.75 * d_mean;
+    inner_mm_ = cell_radius_mm - 0.5 * width_mm_;
+    outer_mm_ = cell_radius_mm + 0.5 * width_mm_;
 
     std::vector<std::pair<double, double>> cand; // (diameter, weight)
     double total = 0.0;
@@ -95,10 +101,24 @@ PairRoom::PairRoom(double cell_length_mm, const SeedPopulation& nominal,
 
 bool PairRoom::fits(double d1_mm, double d2_mm) const {
     const double r1 = 0.5 * d1_mm, r2 = 0.5 * d2_mm, contact = r1 + r2;
-    // The two centres' farthest horizontal separation: diagonally across the cell.
-    const double along = std::max(length_mm_ - contact, 0.0);
-    const double across = std::max(width_mm_ - contact, 0.0);
-    const double s2 = along * along + across * across;
+    // The two centres' farthest horizontal separation in the annular sector: each against the
+    // inner or the outer wall and against its own radial end wall (a centre at radius rho stays
+    // asin(r / rho) inside the end wall's angle); the larger seeds' centrifugal side or the
+    // diagonal, whichever is farther.
+    double s2 = 0.0;
+    auto radii = [&](double r) {
+        const double in = inner_mm_ + r, out = outer_mm_ - r;
+        return in <= out ? std::array<double, 2>{in, out}
+                         : std::array<double, 2>{0.5 * (in + out), 0.5 * (in + out)};
+    };
+    for (double rho1 : radii(r1))
+        for (double rho2 : radii(r2)) {
+            const double dphi =
+                std::max(2.0 * half_angle_rad_ - std::asin(std::min(r1 / rho1, 1.0)) -
+                             std::asin(std::min(r2 / rho2, 1.0)),
+                         0.0);
+            s2 = std::max(s2, rho1 * rho1 + rho2 * rho2 - 2.0 * rho1 * rho2 * std::cos(dphi));
+        }
     if (s2 >= contact * contact)
         return r2 < depth_mm_ && r1 < depth_mm_; // side by side on the plate
     // Wedged: the smaller seed on the plate, the other on it.
@@ -133,7 +153,7 @@ private:
 };
 
 HorizontalDiscFill::HorizontalDiscFill(const HorizontalDiscParams& p, const SeedPopulation& present)
-    : p_(p), room_(p.geometry.cell_length_mm, p.seeds, present) {
+    : p_(p), room_(p.geometry.cell_length_mm, p.geometry.cell_radius_mm, p.seeds, present) {
     cells = p.geometry.cells;
     fill_angle_rad = p.geometry.fill_zone_deg * deg;
     drop_radius_m = 1e-3 * p.geometry.cell_radius_mm;

@@ -234,6 +234,8 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
                              " of the Rayleigh time"});
     cfg.domain = geometry.domain;
     cfg.skin_m = std::clamp(0.25 * seeds.smallest_sphere_m, 2e-4, 2e-3);
+    // one seed sliding off a part or falling in the hopper would otherwise set every rebuild
+    cfg.fast_skin.enabled = true;
     cfg.contact = dem::ContactOptions{}; // EDEM standard rolling friction (cdt), spec defaults
     cfg.force_time_step = settings.force_time_step;
     cfg.guards.escape = dem::EscapePolicy::remove;

@@ -52,8 +52,8 @@ std::string drawn_sizes_text(const detail::SeedTemplates& seeds) {
     std::ostringstream o;
     o.precision(6);
     for (const detail::SeedVariant& v : seeds.variants)
-        o << (o.tellp() > 0 ? "; " : "") << v.class_index << ": " << 1e3 * v.size.length_m
-          << " x " << 1e3 * v.size.width_m << " x " << 1e3 * v.size.thickness_m;
+        o << (o.tellp() > 0 ? "; " : "") << v.class_index << ": " << 1e3 * v.size.length_m << " x "
+          << 1e3 * v.size.width_m << " x " << 1e3 * v.size.thickness_m;
     return o.str();
 }
 

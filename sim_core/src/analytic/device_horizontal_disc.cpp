@@ -55,11 +55,7 @@ PairRoom::PairRoom(double cell_length_mm, double cell_radius_mm, const SeedPopul
             continue;
         const double d = equivalent_sphere_diameter_mm(c.length_mm.mean, c.width_mm.mean,
                                                        c.thickness_mm.mean, c.shape_volume_ratio);
-        // relative sd of cbrt(L W T) for independent sizes, as the builder takes it
-        const double rel = std::sqrt(std::pow(c.length_mm.sd / c.length_mm.mean, 2) +
-                                     std::pow(c.width_mm.sd / c.width_mm.mean, 2) +
-                                     std::pow(c.thickness_mm.sd / c.thickness_mm.mean, 2)) /
-                           3.0;
+        const double rel = equivalent_diameter_relative_sd(c);
         wsum += c.weight;
         d_mean += c.weight * d;
         d_max = std::max(d_max, d * (1.0 + 3.0 * rel));

@@ -31,6 +31,13 @@ double equivalent_sphere_diameter_mm(double length_mm, double width_mm, double t
     return std::cbrt(shape_volume_ratio * length_mm * width_mm * thickness_mm);
 }
 
+double equivalent_diameter_relative_sd(const SeedClass& c) {
+    return std::sqrt(std::pow(c.length_mm.sd / c.length_mm.mean, 2) +
+                     std::pow(c.width_mm.sd / c.width_mm.mean, 2) +
+                     std::pow(c.thickness_mm.sd / c.thickness_mm.mean, 2)) /
+           3.0;
+}
+
 SeedPopulation ginseng_population() {
     // devices.md §1: mean 5.8 x 4.7 x 3.0, max 6.5 x 5.8 x 3.6 read as mean + 2 sd.
     return {

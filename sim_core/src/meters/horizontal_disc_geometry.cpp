@@ -38,6 +38,7 @@
 #include "sowsim/meters/seed_shapes.hpp"
 
 #include "sowsim/analytic/operating.hpp"
+#include "sowsim/analytic/seeds.hpp"
 #include "sowsim/geometry/mesh_generators.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -195,10 +196,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                          fit.error().fields};
         const double vol = fit.value().shape_volume_m3;
         const double d = std::cbrt(6.0 * vol / pi);
-        const double rel = std::sqrt(std::pow(c.length_mm.sd / c.length_mm.mean, 2) +
-                                     std::pow(c.width_mm.sd / c.width_mm.mean, 2) +
-                                     std::pow(c.thickness_mm.sd / c.thickness_mm.mean, 2)) /
-                           3.0;
+        const double rel = analytic::equivalent_diameter_relative_sd(c);
         wsum += c.weight;
         d_eq += c.weight * d;
         v_seed += c.weight * vol;

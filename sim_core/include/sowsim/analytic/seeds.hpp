@@ -31,6 +31,10 @@ struct SeedClass {
 // Volume-equivalent sphere diameter of a seed of these sizes in the class's shape.
 double equivalent_sphere_diameter_mm(double length_mm, double width_mm, double thickness_mm,
                                      double shape_volume_ratio);
+// Relative sd of that diameter, ~cbrt(L W T), over the class's independent size spreads:
+// sqrt(sum (sd_i / mean_i)^2) / 3. The disc's one-sphere cell is sized on mean + 3 sd of it, by
+// the DEM builder and the analytic fill model alike.
+double equivalent_diameter_relative_sd(const SeedClass& c);
 
 struct SeedPopulation {
     std::vector<SeedClass> classes;

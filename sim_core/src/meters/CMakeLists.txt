@@ -21,6 +21,13 @@ add_library(sowsim_meters STATIC
   every_part_shapes.cpp
   seed_shapes.cpp
   meter_run.cpp
+  meter_run_setup.cpp
+  meter_run_feed.cpp
+  meter_run_events.cpp
+  meter_run_pockets.cpp
+  meter_run_observe.cpp
+  meter_run_checkpoint.cpp
+  meter_run_summary.cpp
   dem_fall.cpp
   meter_checkpoint.cpp
   run_build.cpp

@@ -1,0 +1,96 @@
+// Top-up insertion: seeds dropped into the seed source until the seed region holds the declared
+// layer again, each at a free place and a uniform orientation, from the run's insertion stream.
+#include "meter_run_state.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+namespace sowsim::meters::detail {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// Seeds near enough to the source that a new one could overlap them.
+std::vector<std::pair<Vec3, double>> occupied_near_source(const MeterRun& r) {
+    std::vector<std::pair<Vec3, double>> occupied;
+    const double grow = r.seeds.largest_bounding_radius_m;
+    for (dem::BodyId id : r.sim.body_ids()) {
+        const Vec3 p = r.sim.position(id);
+        const double rad = r.sim.radius(id);
+        dem::Box grown{r.geo.seed_source.min - Vec3::Constant(rad + grow),
+                       r.geo.seed_source.max + Vec3::Constant(rad + grow)};
+        if (grown.contains(p))
+            occupied.push_back({p, rad});
+    }
+    return occupied;
+}
+
+Result<dem::BodyId> add_seed(MeterRun& r, int v, const Vec3& p, const dem::Quat& q) {
+    const auto& var = r.seeds.variants[static_cast<std::size_t>(v)];
+    if (var.plain_sphere && !r.b.class_materials.empty()) {
+        dem::SphereSpec spec;
+        spec.radius_m = var.sphere_radius_m;
+        spec.material = r.b.class_materials[static_cast<std::size_t>(var.class_index)];
+        spec.position_m = p;
+        return r.sim.add_sphere(spec);
+    }
+    dem::ClumpSpec spec;
+    spec.clump = r.b.templates[static_cast<std::size_t>(v)];
+    spec.material = r.b.seed_material;
+    spec.position_m = p;
+    spec.orientation = q.normalized();
+    return r.sim.add_clump(spec);
+}
+
+} // namespace
+
+int seeds_in(const dem::Simulation& sim, const dem::Box& box) {
+    int n = 0;
+    for (dem::BodyId id : sim.body_ids())
+        if (box.contains(sim.position(id)))
+            ++n;
+    return n;
+}
+
+Result<void> top_up(MeterRun& r) {
+    const dem::Box& source = r.geo.seed_source;
+    int want = r.geo.seeds_to_keep - seeds_in(r.sim, r.geo.seed_region);
+    if (want <= 0)
+        return {};
+    std::vector<std::pair<Vec3, double>> occupied = occupied_near_source(r);
+    RandomStream& irng = r.feed.irng;
+    for (int attempts = 0; want > 0 && attempts < 20 * want; ++attempts) {
+        const int v = r.seeds.pick(irng);
+        const auto& var = r.seeds.variants[static_cast<std::size_t>(v)];
+        const double rad = var.clump.bounding_radius_m();
+        Vec3 p;
+        for (int k = 0; k < 3; ++k)
+            p[k] = irng.uniform(source.min[k] + rad, source.max[k] - rad);
+        bool free = true;
+        for (const auto& [q, rq] : occupied)
+            if ((p - q).squaredNorm() < (rad + rq) * (rad + rq)) {
+                free = false;
+                break;
+            }
+        // Orientation uniform on SO(3) (Shoemake 1992); drawn for every try so the stream's
+        // position does not depend on which tries were free.
+        const double u1 = irng.uniform(), u2 = irng.uniform(), u3 = irng.uniform();
+        if (!free)
+            continue;
+        const dem::Quat q(
+            std::sqrt(u1) * std::cos(2 * pi * u3), std::sqrt(1 - u1) * std::sin(2 * pi * u2),
+            std::sqrt(1 - u1) * std::cos(2 * pi * u2), std::sqrt(u1) * std::sin(2 * pi * u3));
+        Result<dem::BodyId> id = add_seed(r, v, p, q);
+        if (!id)
+            return id.take_error();
+        if (r.setup.fall_in_dem)
+            r.feed.touch_radius[id.value().value] = var.plain_sphere ? var.sphere_radius_m : rad;
+        occupied.push_back({p, rad});
+        ++r.rec.seeds_inserted;
+        --want;
+    }
+    return {};
+}
+
+} // namespace sowsim::meters::detail

@@ -3,6 +3,7 @@
 // what the level does not model or assumes (one set per device, declared in device_model.hpp).
 // The formulas are documented at HorizontalDiscFillModel.
 #include "device_model.hpp"
+#include "sowsim/analytic/disc_cell_section.hpp"
 
 #include <algorithm>
 #include <array>
@@ -62,8 +63,8 @@ PairRoom::PairRoom(double cell_length_mm, double cell_radius_mm, const SeedPopul
     }
     if (wsum > 0.0)
         d_mean /= wsum;
-    width_mm_ = 1.05 * d_max;
-    depth_mm_ = 0.75 * d_mean;
+    width_mm_ = k_disc_cell_width_per_largest_size * d_max;
+    depth_mm_ = k_disc_sphere_cell_depth_per_mean_diameter * d_mean;
     inner_mm_ = cell_radius_mm - 0.5 * width_mm_;
     outer_mm_ = cell_radius_mm + 0.5 * width_mm_;
 

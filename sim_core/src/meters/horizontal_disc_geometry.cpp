@@ -37,6 +37,7 @@
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 
+#include "sowsim/analytic/disc_cell_section.hpp"
 #include "sowsim/analytic/operating.hpp"
 #include "sowsim/analytic/seeds.hpp"
 #include "sowsim/geometry/mesh_generators.hpp"
@@ -222,7 +223,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // deg of the cell's axis in plan: Dan Yu 508 at G x 0.2, seed 42, 10 spacings, left 22 of 34
     // cells empty.)
     const bool clump = options.spheres_per_seed > 1;
-    const double width = clump ? 1.05 * t_max : 1.05 * d_eq_max;
+    const double width = analytic::k_disc_cell_width_per_largest_size * (clump ? t_max : d_eq_max);
     const double depth_basis = clump ? w_mean : d_eq; // what the disc thickness scales with
     const double pitch = 2.0 * pi / n;
     if (!(rc > width) || !(len > 0.0))
@@ -232,7 +233,8 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         return Error::at(ErrorCode::invalid_value, at + "cell_length_mm",
                          "cells x (cell length + 1 mm) must fit on the inner cell circle");
 
-    const double h = clump ? depth_basis : 0.75 * depth_basis; // disc thickness = cell depth
+    const double h = clump ? depth_basis // disc thickness = cell depth
+                           : analytic::k_disc_sphere_cell_depth_per_mean_diameter * depth_basis;
     // The on-edge cell's entry is chamfered at 45 deg along its long sides, the mouth as wide as
     // the widest kernel lying flat (W_max): a kernel lying flat over the slot then rests in the
     // chamfer's V below its centre and tips onto its edge into the cell, as on a real edge-drop

@@ -3,14 +3,20 @@
 // the cell cross-section follows the seed (one mean seed flush with the disc top); the cutoff is a
 // vertical plate (its face pushes a protruding seed horizontally); guard rings close the disc all
 // the way round; impossible geometries are refused with their path.
+#include "engine_probe.hpp"
+#include "sowsim/dem/clump_template.hpp"
+#include "sowsim/dem/simulation.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
+#include "sowsim/scene/interactions.hpp"
 #include "sowsim/scene/job.hpp"
+#include "sowsim/scene/materials.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -357,4 +363,295 @@ TEST(HorizontalDiscGeometry, OutletHoleLetsTheTallestSeedFallOutBeforeItsFarEdge
                 << spheres << " spheres: plate over the hole at " << a * rc * 1e3 << " mm";
         }
     }
+}
+
+// --- the clump level's cutoff in the engine ------------------------------------------------
+// One or two Dan Yu 508 kernels (mean size 11.5 x 8.5 x 5.0 mm, 0.365 g, 8-sphere clumps at the
+// dem_fine G x 0.2, dt 0.2 T_R) carried by the built disc through the built cutoff at the study's
+// fastest point (7 km/h, 15 cm), with the disc, base plate, hopper (rings and lid) and the cutoff
+// on its own spring: the engine alone, no seed mass, so what happens is the cutoff's doing.
+namespace {
+
+struct DiscRig {
+    dem::Simulation sim;
+    dem::WallIdx cutoff;
+    dem::TemplateIdx kernel;
+    dem::MaterialIdx maize;
+    std::vector<dem::ClumpSphere> spheres; // the kernel's, in its shape frame
+    dem::Vec3 centre_of_mass_m;            // in its shape frame
+};
+
+constexpr double kMm = 1e-3;
+const meters::SeedSize kKernel{11.5 * kMm, 8.5 * kMm, 5.0 * kMm};
+
+meters::MeterGeometry fine_geometry_7kmh_15cm(scene::Scene& sc) {
+    const std::string doc =
+        R"({"name": "hd", "fidelity": "analytic", "scene": {"device": "horizontal_disc",)"
+        R"( "operating": {"planter_speed_kmh": 7, "spacing_m": 0.15},)"
+        R"( "seeds": {"mixture": [{"class": "maize_dan_yu_508"}]}}})";
+    auto job = scene::parse_job_document(doc);
+    EXPECT_TRUE(job.ok()) << (job.ok() ? "" : job.error().message);
+    if (!job.ok())
+        return {};
+    sc = job.value().scene;
+    auto g = meters::build_horizontal_disc_geometry(sc, meters::GeometryOptions{8});
+    EXPECT_TRUE(g.ok()) << (g.ok() ? "" : g.error().message);
+    return g.ok() ? std::move(g.value()) : meters::MeterGeometry{};
+}
+
+// The kernel: `size`, its mass the class mean's scaled with its length.
+Result<DiscRig> disc_rig(const scene::Scene& sc, const meters::MeterGeometry& g,
+                         const meters::SeedSize& size = kKernel) {
+    auto fit = meters::fit_seed_clump(meters::shape_of_class("maize_dan_yu_508"), size, 8);
+    if (!fit.ok())
+        return fit.take_error();
+    const double mass = 0.365e-3 * size.length_m / kKernel.length_m;
+    const double density = mass / fit.value().clump_volume_m3;
+    auto clump = dem::ClumpTemplate::create(fit.value().spheres, density);
+    if (!clump.ok())
+        return clump.take_error();
+    double r_min = 1.0;
+    for (const auto& s : fit.value().spheres)
+        r_min = std::min(r_min, s.radius_m);
+    const scene::MaterialRecord* seed = sc.seed_material;
+    dem::MaterialTable mats;
+    const auto ms =
+        mats.add({std::string(seed->name), density, 0.2 * seed->shear_modulus_pa, seed->poisson});
+    const auto ss = scene::interaction(seed->name, seed->name);
+    mats.set_pair(ms, ms, {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3});
+    std::vector<std::pair<std::string, dem::MaterialIdx>> walls;
+    for (const auto& p : g.parts) {
+        bool have = false;
+        for (const auto& w : walls)
+            have |= w.first == p.material;
+        if (have)
+            continue;
+        const scene::MaterialRecord* m = scene::find_material(p.material);
+        if (m == nullptr)
+            return Error{ErrorCode::invalid_value, "no material " + p.material, {}};
+        const auto mw = mats.add({p.material, m->density_kg_m3, m->shear_modulus_pa, m->poisson});
+        const auto sw = scene::interaction(seed->name, p.material);
+        mats.set_pair(ms, mw, {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
+        walls.emplace_back(p.material, mw);
+    }
+    const double dt = 0.2 * dem::rayleigh_time_s(r_min, mats.material(ms));
+    auto sim = dem::Simulation::create(meters::test::probe_config(g, dt, 1.0), mats);
+    if (!sim.ok())
+        return sim.take_error();
+    dem::WallIdx cutoff{};
+    for (const auto& p : g.parts) {
+        if (p.name != "disc" && p.name != "base_plate" && p.name != "hopper" && p.name != "cutoff")
+            continue;
+        dem::WallOptions o;
+        o.name = p.name;
+        for (const auto& w : walls)
+            if (w.first == p.material)
+                o.material = w.second;
+        o.motion = p.motion;
+        if (p.spring) {
+            // The builder's own spring, as the meter run hands it to the engine.
+            dem::WallSpring ws;
+            ws.direction = p.spring->direction;
+            ws.mass_kg = p.spring->mass_kg;
+            ws.preload_n = p.spring->preload_n;
+            ws.stiffness_n_m = p.spring->stiffness_n_m;
+            ws.damping_n_s_m = p.spring->damping_n_s_m;
+            ws.max_opening_m = p.spring->max_opening_m;
+            o.spring = ws;
+        }
+        auto w = sim->add_mesh(p.mesh, o);
+        if (!w.ok())
+            return w.take_error();
+        if (p.name == "cutoff")
+            cutoff = w.value();
+    }
+    auto tmpl = sim->add_template(clump.value());
+    if (!tmpl.ok())
+        return tmpl.take_error();
+    return DiscRig{std::move(sim.value()),          cutoff, tmpl.value(), ms, fit.value().spheres,
+                   clump.value().centre_of_mass_m()};
+}
+
+// A plane a kernel is put against: its spheres stay 0.05 mm on the side `normal` points to.
+struct Clear {
+    Eigen::Vector3d normal;
+    double offset_m; // the plane is normal . x = offset_m
+};
+
+// Puts a kernel with its L, W, T along the columns of `axes`, its shape's centre at `at` moved
+// along each plane's normal in turn until it just clears that plane, moving with the disc.
+Result<dem::BodyId> put_kernel(DiscRig& rig, double omega, const Eigen::Matrix3d& axes,
+                               Eigen::Vector3d at, const std::vector<Clear>& against) {
+    for (const Clear& c : against) {
+        double m = 1e9;
+        for (const auto& sp : rig.spheres)
+            m = std::min(m, c.normal.dot(at + axes * sp.offset_m) - sp.radius_m);
+        at += (c.offset_m + 0.05 * kMm - m) * c.normal;
+    }
+    dem::ClumpSpec cs;
+    cs.clump = rig.kernel;
+    cs.material = rig.maize;
+    cs.position_m = at + axes * rig.centre_of_mass_m;
+    cs.orientation = dem::Quat(axes);
+    cs.velocity_m_s = omega * Eigen::Vector3d::UnitZ().cross(cs.position_m);
+    cs.angular_velocity_rad_s = omega * Eigen::Vector3d::UnitZ();
+    return rig.sim.add_clump(cs);
+}
+
+struct CutoffPass {
+    double cell_radius_m = 0.0;
+    double cell_start_rad = 0.0; // the chosen cell's centre at t = 0
+    double run_s = 0.0;          // until it is 2 deg past the cutoff's far end
+    double cutoff_end_rad = 0.0; // the cutoff's largest angle about the axis
+};
+
+// The cell whose centre is the last before the fill zone's end at t = 0, and the time it takes to
+// pass the whole cutoff.
+CutoffPass cutoff_pass(const meters::MeterGeometry& g, const scene::Scene& sc) {
+    CutoffPass c;
+    c.cell_radius_m = std::hypot(g.pockets[0].centre_m.x(), g.pockets[0].centre_m.y());
+    double best = -1.0;
+    for (const auto& k : g.pockets) {
+        const double before = angle_mod(g.fill_end_rad - k.phase0_rad);
+        if (best < 0.0 || before < best) {
+            best = before;
+            c.cell_start_rad = g.fill_end_rad - before;
+        }
+    }
+    const auto* cutoff = part(g, "cutoff");
+    double a_max = -1e9;
+    for (const auto& v : cutoff->mesh.vertices())
+        a_max = std::max(a_max, angle_mod(std::atan2(v.y(), v.x())));
+    c.cutoff_end_rad = a_max;
+    const double half_cell =
+        0.5 * sc.analytic.horizontal_disc.geometry.cell_length_mm * kMm / c.cell_radius_m;
+    c.run_s = (a_max + half_cell + 2.0 * kPi / 180.0 - c.cell_start_rad) / g.rotor.omega_rad_s;
+    return c;
+}
+
+// Where a body sits in the frame turning with the disc: radius, angle about the axis back at
+// t = 0, height.
+Eigen::Vector3d disc_frame(const dem::Simulation& sim, dem::BodyId id, double omega) {
+    const Eigen::Vector3d p = sim.position(id);
+    return {std::hypot(p.x(), p.y()), angle_mod(std::atan2(p.y(), p.x()) - omega * sim.time_s()),
+            p.z()};
+}
+
+} // namespace
+
+// A long kernel (L 13.1 mm, the class's mean + 2 sd) seated on end in its cell (L up, W along the
+// travel, leaning back on the cell's trailing wall: it stands ~4.4 mm proud of the 8.5 mm disc)
+// should be carried under the cutoff in its cell. DISABLED: the vertical plate of this build
+// levers it out (it ends 16.7 mm up, on the disc top, 7 deg behind its cell: an empty cell). The
+// plate is lifted only through its lower edge, whose contact on the kernel's flank is steep (its
+// normal ~13 deg off the horizontal), so the push that lifts it against 0.3 N + 300 N/m is ~4 x
+// the lift, and the rising face's friction draws the kernel up. Tried this session (branch
+// s9/disc-wip, not landed): a bevel under the upstream face (45 deg, 5.4 mm high) passes this test
+// on a 0.081 N preload (the head's drag on the disc) but gave 7 crushed and 4 of 20 read-outs
+// multiple in DemDiscFineJob at 7 km/h, 15 cm; at 0.3 N it throws this kernel out of its cell; a
+// slide tilted 45 deg (the pawl giving way along its face's normal) levers it out as the plate.
+TEST(HorizontalDiscGeometry, DISABLED_DemKernelOnEndInItsCellPassesUnderTheCutoffUncrushed) {
+    scene::Scene sc;
+    const meters::MeterGeometry g = fine_geometry_7kmh_15cm(sc);
+    ASSERT_FALSE(g.parts.empty());
+    // A long kernel: L at the class's mean + 2 sd (one draw in ~40).
+    const meters::SeedSize tall{(11.5 + 2.0 * 0.8) * kMm, kKernel.width_m, kKernel.thickness_m};
+    auto rig = disc_rig(sc, g, tall);
+    ASSERT_TRUE(rig.ok()) << rig.error().message;
+    const double omega = g.rotor.omega_rad_s;
+    const double h = dimension(g, "disc_thickness_mm") * kMm;
+    ASSERT_NEAR(h, 8.5 * kMm, 1e-12);
+    const CutoffPass pass = cutoff_pass(g, sc);
+    const double phi = pass.cell_start_rad, rc = pass.cell_radius_m;
+    const Eigen::Vector3d er(std::cos(phi), std::sin(phi), 0.0),
+        et(-std::sin(phi), std::cos(phi), 0.0);
+    // Leaning back 10 deg against the cell's trailing wall (gravity holds it there; upright alone
+    // it topples into the 5 mm the cell leaves it along the travel, which the seed mass around it
+    // does not let it do in the meter).
+    const double lean = 10.0 * kPi / 180.0;
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    Eigen::Matrix3d axes;
+    axes.col(0) = std::cos(lean) * up - std::sin(lean) * et; // L up, leaning back
+    axes.col(1) = std::cos(lean) * et + std::sin(lean) * up; // W along the travel
+    axes.col(2) = axes.col(0).cross(axes.col(1));
+    const double len = sc.analytic.horizontal_disc.geometry.cell_length_mm * kMm;
+    // On the base plate, against the trailing wall (the radial plane at the cell's upstream end).
+    const Eigen::Vector3d trailing = rc * er - 0.5 * len * et;
+    auto id = put_kernel(rig.value(), omega, axes, rc * er, {{up, 0.0}, {et, et.dot(trailing)}});
+    ASSERT_TRUE(id.ok()) << id.error().message;
+    double lift = 0.0;
+    const auto& dir = part(g, "cutoff")->spring->direction;
+    const int chunks = 200;
+    for (int k = 0; k < chunks; ++k) {
+        auto ok = rig->sim.run_for(pass.run_s / chunks);
+        ASSERT_TRUE(ok.ok()) << "t = " << rig->sim.time_s() << " s: " << ok.error().message;
+        lift = std::max(lift, rig->sim.wall_opening_m(rig->cutoff) * dir.z());
+    }
+    const Eigen::Vector3d at = disc_frame(rig->sim, id.value(), omega);
+    std::printf("on end: lift %.3f mm, kernel r %.2f mm (cell %.2f), angle off its cell %.3f deg, "
+                "z %.2f mm\n",
+                lift / kMm, at.x() / kMm, rc / kMm, (at.y() - phi) * 180.0 / kPi, at.z() / kMm);
+    // It passed under the lifted edge: the edge rose at least to its top.
+    EXPECT_GT(lift, tall.length_m - h - dimension(g, "cutoff_clearance_mm") * kMm - 1.0 * kMm);
+    // ... in its cell.
+    EXPECT_NEAR(at.x(), rc, 0.5 * dimension(g, "cell_width_mm") * kMm);
+    EXPECT_LT(std::fabs(at.y() - phi) * rc, 0.5 * 13.5 * kMm);
+    EXPECT_LT(at.z(), h);
+}
+
+// A second kernel lying flat on top of one seated on edge (flush with the disc top) is struck off:
+// the disc and the seated kernel drag it by friction only, far less than the cutoff's preload, so
+// the vertical face holds it back (it slides inward along the face) while the seated kernel goes
+// on in its cell under the plate. A cutoff that gives way to that drag (a preload below the
+// friction, or a face that lets a kernel climb) lets it ride on past.
+TEST(HorizontalDiscGeometry, DemLooseKernelOnAFilledCellIsStruckOffTheSeatedOnePasses) {
+    scene::Scene sc;
+    const meters::MeterGeometry g = fine_geometry_7kmh_15cm(sc);
+    ASSERT_FALSE(g.parts.empty());
+    auto rig = disc_rig(sc, g);
+    ASSERT_TRUE(rig.ok()) << rig.error().message;
+    const double omega = g.rotor.omega_rad_s;
+    const double h = dimension(g, "disc_thickness_mm") * kMm;
+    const CutoffPass pass = cutoff_pass(g, sc);
+    const double phi = pass.cell_start_rad, rc = pass.cell_radius_m;
+    const Eigen::Vector3d er(std::cos(phi), std::sin(phi), 0.0),
+        et(-std::sin(phi), std::cos(phi), 0.0);
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    Eigen::Matrix3d on_edge; // L along the travel, W up, T across
+    on_edge.col(0) = et;
+    on_edge.col(1) = up;
+    on_edge.col(2) = et.cross(up);
+    auto seated = put_kernel(rig.value(), omega, on_edge, rc * er, {{up, 0.0}});
+    ASSERT_TRUE(seated.ok()) << seated.error().message;
+    Eigen::Matrix3d flat; // L along the travel, W across, T up
+    flat.col(0) = et;
+    flat.col(1) = -er;
+    flat.col(2) = up;
+    // On top of the seated one (whose top is within 0.1 mm of the disc top).
+    auto loose = put_kernel(rig.value(), omega, flat, rc * er, {{up, h + 0.1 * kMm}});
+    ASSERT_TRUE(loose.ok()) << loose.error().message;
+    double lift = 0.0;
+    const auto& dir = part(g, "cutoff")->spring->direction;
+    const int chunks = 200;
+    for (int k = 0; k < chunks; ++k) {
+        auto ok = rig->sim.run_for(pass.run_s / chunks);
+        ASSERT_TRUE(ok.ok()) << "t = " << rig->sim.time_s() << " s: " << ok.error().message;
+        lift = std::max(lift, rig->sim.wall_opening_m(rig->cutoff) * dir.z());
+    }
+    const Eigen::Vector3d s = disc_frame(rig->sim, seated.value(), omega);
+    const Eigen::Vector3d p = rig->sim.position(loose.value());
+    const double loose_angle = angle_mod(std::atan2(p.y(), p.x()));
+    std::printf("strike-off: lift %.3f mm; seated r %.2f z %.2f mm off its cell %.3f deg; loose at "
+                "%.2f deg (cutoff ends at %.2f deg), r %.2f z %.2f mm\n",
+                lift / kMm, s.x() / kMm, s.z() / kMm, (s.y() - phi) * 180.0 / kPi,
+                loose_angle * 180.0 / kPi, pass.cutoff_end_rad * 180.0 / kPi,
+                std::hypot(p.x(), p.y()) / kMm, p.z() / kMm);
+    EXPECT_NEAR(s.x(), rc, 0.5 * dimension(g, "cell_width_mm") * kMm);
+    EXPECT_LT(std::fabs(s.y() - phi) * rc, 0.5 * 13.5 * kMm);
+    EXPECT_LT(s.z(), h);
+    // Held back: still short of the cutoff's far end, on the disc top, in the hopper.
+    EXPECT_LT(loose_angle, pass.cutoff_end_rad);
+    EXPECT_GT(p.z(), h);
+    // The plate never rose far enough to let it over the seated one.
+    EXPECT_LT(lift, kKernel.thickness_m - dimension(g, "cutoff_clearance_mm") * kMm - 1.0 * kMm);
 }

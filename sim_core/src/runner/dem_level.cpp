@@ -55,19 +55,88 @@ constexpr double k_fine_shear_modulus_scale = 0.2;
 // the overlap under the largest sprung-part force (preload + stiffness x largest opening) at 0.1 r
 // gave the pickup x 0.075, where every one of seeds 1-4 and 7 failed on the guard at 50 spacings:
 // the clamp's 3.9 N is not what presses tubers together; it is stated beside the rule (the held
-// overlap at the chosen scale), not applied. Clump seeds touch through spheres smaller than r,
-// which the rule does not bound: a clump at dem_coarse keeps x 0.05.
+// overlap at the chosen scale), not applied. Clump seeds (a job's dem.spheres_per_seed > 1) touch
+// through their spheres, smaller than r, with the whole seed's mass behind each: the same bound on
+// the clump's smallest sphere (radius r_s of the class's clump at its mean size, the class's mean
+// mass), the class that needs the stiffest taken (coarse_clump_softening). At x 0.05 the potato
+// meter's 5-sphere tubers (r_s 17.3 mm) passed the guard against the splints (3 crushed by 1.85 s
+// on the convergence ladder's rung, 4 spacings, seed 7); the rule gives x 0.98 (3 spheres: x 0.69).
+// The maize clumps of the disc and the spoon keep x 0.05 at 2-8 spheres (the disc x 0.084 at 8);
+// the ginseng clumps of the cell wheel take x 0.095 at 6 and x 0.29 at 8 spheres (their ~1 mm
+// spheres).
 struct Softening {
     double scale = 0.05;
     std::string basis;
 };
 
+constexpr double k_coarse_floor_scale = 0.05, k_struck_overlap = 0.2;
+
+// The scale s at which two seeds of mass m struck together at v through spheres of radius r peak
+// at k_struck_overlap r (Hertz, m* = m / 2, R* = r / 2, delta ~ s^(-2/5)); delta_full / r at x 1
+// is returned through struck_full.
+double struck_scale(const scene::MaterialRecord& m, double r, double mass, double v,
+                    double& struck_full) {
+    const double e = 2.0 * m.shear_modulus_pa * (1.0 + m.poisson);
+    const double e_star = e / (2.0 * (1.0 - m.poisson * m.poisson));
+    struck_full =
+        std::pow(15.0 * 0.5 * mass * v * v / (16.0 * e_star * std::sqrt(0.5 * r)), 0.4) / r;
+    return std::pow(struck_full / k_struck_overlap, 2.5);
+}
+
+Softening coarse_clump_softening(const scene::JobSpec& spec, int spheres_per_seed) {
+    Softening out;
+    out.basis = "x " + num4(k_coarse_floor_scale) + ", the level's floor";
+    auto geo = meters::build_geometry(spec.scene, meters::GeometryOptions{spheres_per_seed});
+    const scene::MaterialRecord* m = spec.scene.seed_material;
+    if (!geo || !m || !(m->shear_modulus_pa > 0.0) || geo.value().parts.empty())
+        return out; // run_meter reports the geometry or material error itself
+    const double v = meters::highest_impact_speed(geo.value()).speed_m_s;
+    double need = 0.0, r_need = 0.0, mass_need = 0.0, full_need = 0.0;
+    std::string cls;
+    for (const analytic::SeedClass& c : scene::seed_population(spec.scene).classes) {
+        double sz[3] = {c.length_mm.mean * 1e-3, c.width_mm.mean * 1e-3,
+                        c.thickness_mm.mean * 1e-3};
+        std::sort(sz, sz + 3, [](double a, double b) { return a > b; });
+        // A class too thin for the count is thickened by the run; its spheres are then at least
+        // half the thickness, the fit's smallest sphere otherwise.
+        double r = 0.5 * sz[2];
+        if (auto fit = meters::fit_seed_clump(meters::shape_of_class(c.name), {sz[0], sz[1], sz[2]},
+                                              spheres_per_seed))
+            for (const auto& sp : fit.value().spheres)
+                r = std::min(r, sp.radius_m);
+        const double mass = c.mass_g.mean * 1e-3;
+        if (!(r > 0.0) || !(mass > 0.0))
+            continue;
+        double full = 0.0;
+        const double s = struck_scale(*m, r, mass, v, full);
+        if (cls.empty() || s > need) {
+            need = s;
+            r_need = r;
+            mass_need = mass;
+            full_need = full;
+            cls = c.name;
+        }
+    }
+    if (cls.empty())
+        return out;
+    out.scale = std::clamp(need, k_coarse_floor_scale, 1.0);
+    out.basis =
+        "x " + num4(out.scale) + " = max(" + num4(k_coarse_floor_scale) + ", " + num4(need) +
+        ") capped at 1: two " + cls + " seeds (" + num4(1e3 * mass_need) + " g) as " +
+        std::to_string(spheres_per_seed) + "-sphere clumps struck together at " + num4(v) +
+        " m/s (the time step's highest impact speed) through their smallest " + num4(2e3 * r_need) +
+        " mm spheres peak at " + num4(k_struck_overlap) + " r at x " + num4(need) +
+        " (Hertz, the whole seed's mass behind the sphere); at x " + num4(out.scale) +
+        " they peak at " + num4(full_need * std::pow(out.scale, -0.4)) + " r";
+    return out;
+}
+
 Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
-    constexpr double floor_scale = 0.05, struck_overlap = 0.2;
+    constexpr double floor_scale = k_coarse_floor_scale, struck_overlap = k_struck_overlap;
     Softening out;
     out.basis = "x " + num4(floor_scale) + ", the level's floor";
     if (spheres_per_seed != 1)
-        return out;
+        return coarse_clump_softening(spec, spheres_per_seed);
     auto geo = meters::build_geometry(spec.scene, meters::GeometryOptions{spheres_per_seed});
     const scene::MaterialRecord* m = spec.scene.seed_material;
     if (!geo || !m || !(m->shear_modulus_pa > 0.0) || geo.value().parts.empty())

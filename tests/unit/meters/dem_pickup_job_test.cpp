@@ -291,3 +291,39 @@ TEST(DemPickupJob, ReadOutCountsTheTubersTheClampsCarryToTheDrop) {
     ASSERT_GE(released, 30);
     EXPECT_GE(attributed, 0.85 * released);
 }
+
+// The convergence ladder's spheres_per_seed = 5 rung (schemas/examples/trade_studies/
+// pickup_finger_convergence.json at 4 spacings, seed 7): 5-sphere tubers touch through spheres
+// of 17.3 mm radius with the whole 52 g tuber behind them, so the softening rule bounds the
+// struck overlap of the clump's smallest sphere (x 0.98 here). At the level's floor x 0.05, which
+// clumps kept before, the rung failed on the overlap guard against splint_03 at 1.85 s with 3
+// tubers already crushed. The rule is stated in level_settings with the clump's sphere.
+TEST(DemPickupJob, FiveSphereTubersKeepOffTheOverlapGuard) {
+    omp_set_num_threads(2);
+    const std::string doc =
+        R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1, "dem": {"spheres_per_seed": 5},
+            "scene": {"device": "pickup_finger", "operating": {"planter_speed_kmh": 6.0,
+            "spacing_m": 0.2}, "sample": {"spacings_per_replicate": 4}}})";
+    auto out = run(doc);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    double scale = 0.0;
+    std::string rule;
+    for (const auto& s : out.value().level_settings) {
+        if (s.name == "shear_modulus_scale")
+            scale = std::atof(s.text.c_str());
+        if (s.name == "shear_modulus_scale_rule")
+            rule = s.text;
+    }
+    const auto& d = *out.value().replicate_results.at(0).dem;
+    std::printf("rule: %s\nx %g: %lld released (%lld counted), %lld crushed, %.3f s simulated, "
+                "%lld steps, %.2f s cpu\n",
+                rule.c_str(), scale, static_cast<long long>(d.seeds_released),
+                static_cast<long long>(d.seeds_released_counted),
+                static_cast<long long>(d.seeds_crushed), d.simulated_s,
+                static_cast<long long>(d.steps), d.cpu_s);
+    EXPECT_GT(scale, 0.3);
+    EXPECT_NE(rule.find("5-sphere"), std::string::npos) << rule;
+    EXPECT_EQ(d.seeds_crushed, 0);
+    EXPECT_GE(d.seeds_released_counted, 4);
+    EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
+}

@@ -23,7 +23,17 @@
 //   sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]
 //       a pickup-finger job document run to SIM_S with particle frames every EVERY steps: its
 //       crushed seeds, and per frame each watched body's disc angle, radius, distance off the
-//       disc face and speed, with every splint and tuber it touches (in the splint's frame).
+//       disc face and speed, with every splint and tuber it touches (in the splint's frame),
+//       then the run's settings. SOWSIM_PROBE_SERIES_S=S chunks the run (and takes the frames)
+//       every S simulated seconds instead of 0.01 (another summation order: another trajectory).
+//   sowsim_probe_meters softening JOB.json SPHERES
+//       the dem_coarse seed G scale the job document (or a trade study's base) gets at SPHERES.
+//   sowsim_probe_meters tuber-pair [SPHERES [DT [G_SCALE [V [TRIALS [E]]]]]]
+//       two whole-tuber clumps (potato G 2 MPa x G_SCALE) struck together in free space at V,
+//       random sizes, orientations, offsets and spins, at the fixed step DT: the trials in which
+//       a tuber ends faster than 1.5 V or a guard trips.
+//   sowsim_probe_meters tuber-pile [SPHERES [DT [G_SCALE [N [SIM_S [SEED]]]]]]
+//       N tuber clumps dropped into a 180 mm steel box at DT: whether the pile stays bounded.
 // The example documents are read from the source tree; sim_core does no I/O.
 #include "bench_examples.hpp"
 
@@ -44,6 +54,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <random>
+#include "sowsim/meters/seed_shapes.hpp"
+#include "sowsim/dem/simulation.hpp"
 
 namespace {
 
@@ -587,6 +600,10 @@ int pickup_jam(int argc, char** argv) {
     sowsim::meters::MeterRunSettings s = sowsim::runner::dem_run_settings(*spec).value();
     s.max_simulated_s = std::atof(argv[3]);
     s.snapshot_every_steps = std::atoll(argv[4]);
+    // The run is chunked at the series interval and frames are taken between chunks, so a
+    // finer interval gives finer frames (and another summation order: another trajectory).
+    if (const char* e = std::getenv("SOWSIM_PROBE_SERIES_S"))
+        s.series_every_s = std::atof(e);
     auto geo_r = sowsim::meters::build_geometry(
         spec->scene, sowsim::meters::GeometryOptions{s.spheres_per_seed});
     if (!geo_r.ok()) {
@@ -669,7 +686,204 @@ int pickup_jam(int argc, char** argv) {
             }
             std::printf("\n");
         }
+    for (const auto& [k, v] : rec.settings)
+        std::printf("setting %s = %s\n", k.c_str(), v.c_str());
     print_record(rec);
+    return 0;
+}
+
+// Two tuber clumps struck together in free space at a chosen step: the largest overlap and speed.
+int tuber_pair(int argc, char** argv) {
+    const int spheres = argc > 2 ? std::atoi(argv[2]) : 8;
+    const double dt = argc > 3 ? std::atof(argv[3]) : 1.04e-4;
+    const double g_scale = argc > 4 ? std::atof(argv[4]) : 1.0;
+    const double v0 = argc > 5 ? std::atof(argv[5]) : 1.0;
+    const int trials = argc > 6 ? std::atoi(argv[6]) : 50;
+    const double restitution = argc > 7 ? std::atof(argv[7]) : 0.3;
+    using namespace sowsim;
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    std::uniform_real_distribution<double> ud(-1.0, 1.0);
+    double worst = 0.0;
+    int failed = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+        meters::SeedSize size{1e-3 * (49.5 + 2.9 * nd(rng)), 0, 1e-3 * (38.9 + 2.7 * nd(rng))};
+        size.width_m = 0.5 * (size.length_m + size.thickness_m);
+        if (size.thickness_m > size.length_m)
+            std::swap(size.thickness_m, size.length_m);
+        size.width_m = 0.5 * (size.length_m + size.thickness_m);
+        auto fit = meters::fit_seed_clump_near(meters::SeedShape::tuber_whole, size, spheres, 24);
+        if (!fit) {
+            std::printf("fit: %s\n", fit.error().message.c_str());
+            return 1;
+        }
+        const double rho = meters::seed_density_kg_m3(*fit, 0.0521);
+        auto t = dem::ClumpTemplate::create(fit->spheres, rho, 200);
+        dem::MaterialTable mats;
+        auto seed = mats.add({"seed", rho, g_scale * 2e6, 0.45});
+        mats.set_pair(seed, seed, {restitution, 0.453, 0.024});
+        dem::SimulationConfig cfg;
+        cfg.dt_s = dt;
+        cfg.gravity_m_s2 = dem::Vec3::Zero();
+        cfg.domain = {dem::Vec3::Constant(-0.5), dem::Vec3::Constant(0.5)};
+        cfg.skin_m = 2e-3;
+        cfg.threads = 1;
+        cfg.sample_every = 0;
+        cfg.force_time_step = true;
+        auto sim = dem::Simulation::create(cfg, mats);
+        if (!t.ok() || !sim.ok())
+            return 1;
+        auto ti = sim->add_template(*t);
+        auto rq = [&]() { return dem::Quat(nd(rng), nd(rng), nd(rng), nd(rng)).normalized(); };
+        dem::ClumpSpec a, b;
+        a.clump = b.clump = *ti;
+        a.material = b.material = seed;
+        a.orientation = rq();
+        b.orientation = rq();
+        const double rb = t->bounding_radius_m();
+        a.position_m = dem::Vec3(0, 0, 0);
+        b.position_m = dem::Vec3(2.05 * rb, 0.6 * rb * ud(rng), 0.6 * rb * ud(rng));
+        b.velocity_m_s = dem::Vec3(-v0, 0, 0);
+        b.angular_velocity_rad_s = dem::Vec3(20 * ud(rng), 20 * ud(rng), 20 * ud(rng));
+        auto ia = sim->add_clump(a);
+        auto ib = sim->add_clump(b);
+        double vmax = 0.0;
+        std::string err;
+        for (int k = 0; k < 400; ++k) {
+            auto ok = sim->run(1);
+            if (!ok) {
+                err = ok.error().message;
+                break;
+            }
+            vmax = std::max({vmax, sim->velocity(*ia).norm(), sim->velocity(*ib).norm()});
+        }
+        worst = std::max(worst, vmax);
+        if (!err.empty() || vmax > 1.5 * v0) {
+            ++failed;
+            std::printf(
+                "trial %d spheres %zu rmin %.2f mm m %.1f g I %.3g %.3g %.3g vmax %.2f %s\n", trial,
+                t->spheres().size(), 1e3 * t->min_radius_m(), 1e3 * t->mass_kg(),
+                t->principal_inertia_kg_m2()[0], t->principal_inertia_kg_m2()[1],
+                t->principal_inertia_kg_m2()[2], vmax, err.substr(0, 160).c_str());
+        }
+    }
+    std::printf("spheres %d dt %.3g G x%.2f v %.2f: %d of %d trials failed, fastest %.2f m/s\n",
+                spheres, dt, g_scale, v0, failed, trials, worst);
+    return 0;
+}
+
+// Tuber clumps dropped into a box (gravity, five planes): does the pile stay bounded at this step?
+int tuber_pile(int argc, char** argv) {
+    const int spheres = argc > 2 ? std::atoi(argv[2]) : 8;
+    const double dt = argc > 3 ? std::atof(argv[3]) : 1.04e-4;
+    const double g_scale = argc > 4 ? std::atof(argv[4]) : 1.0;
+    const int n = argc > 5 ? std::atoi(argv[5]) : 40;
+    const double sim_s = argc > 6 ? std::atof(argv[6]) : 1.5;
+    const unsigned seed = argc > 7 ? static_cast<unsigned>(std::atoi(argv[7])) : 7u;
+    using namespace sowsim;
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    std::uniform_real_distribution<double> ud(-1.0, 1.0);
+    dem::MaterialTable mats;
+    std::vector<dem::ClumpTemplate> temps;
+    double rho = 0;
+    for (int k = 0; k < 8; ++k) {
+        meters::SeedSize size{1e-3 * (49.5 + 2.9 * nd(rng)), 0, 1e-3 * (38.9 + 2.7 * nd(rng))};
+        if (size.thickness_m > size.length_m)
+            std::swap(size.thickness_m, size.length_m);
+        size.width_m = 0.5 * (size.length_m + size.thickness_m);
+        auto fit = meters::fit_seed_clump_near(meters::SeedShape::tuber_whole, size, spheres, 24);
+        if (!fit) {
+            std::printf("fit: %s\n", fit.error().message.c_str());
+            return 1;
+        }
+        rho = meters::seed_density_kg_m3(*fit, 0.0521);
+        temps.push_back(*dem::ClumpTemplate::create(fit->spheres, rho, 200));
+    }
+    auto seedm = mats.add({"seed", rho, g_scale * 2e6, 0.45});
+    auto steel = mats.add({"steel", 7850, 7.9e10, 0.3});
+    mats.set_pair(seedm, seedm, {0.3, 0.453, 0.024});
+    mats.set_pair(seedm, steel, {0.4, 0.45, 0.05});
+    mats.set_pair(steel, steel, {0.4, 0.45, 0.05});
+    dem::SimulationConfig cfg;
+    cfg.dt_s = dt;
+    const double half = 0.09;
+    cfg.domain = {dem::Vec3(-0.2, -0.2, -0.05), dem::Vec3(0.2, 0.2, 1.0)};
+    cfg.skin_m = 2e-3;
+    cfg.threads = 1;
+    cfg.sample_every = 0;
+    cfg.force_time_step = true;
+    auto sim = dem::Simulation::create(cfg, mats);
+    dem::WallOptions wo;
+    wo.material = steel;
+    if (!sim.ok() ||
+        !sim->add_plane(*geometry::Plane::create(dem::Vec3::Zero(), dem::Vec3::UnitZ()), wo))
+        return 1;
+    for (int ax = 0; ax < 2; ++ax)
+        for (int sg : {-1, 1}) {
+            dem::Vec3 nrm = dem::Vec3::Zero();
+            nrm[ax] = -sg;
+            dem::Vec3 pt = dem::Vec3::Zero();
+            pt[ax] = sg * half;
+            if (!sim->add_plane(*geometry::Plane::create(pt, nrm), wo))
+                return 1;
+        }
+    std::vector<dem::TemplateIdx> ti;
+    for (auto& t : temps)
+        ti.push_back(*sim->add_template(t));
+    std::vector<dem::BodyId> ids;
+    for (int i = 0; i < n; ++i) {
+        dem::ClumpSpec c;
+        c.clump = ti[i % ti.size()];
+        c.material = seedm;
+        c.orientation = dem::Quat(nd(rng), nd(rng), nd(rng), nd(rng)).normalized();
+        c.position_m =
+            dem::Vec3(-0.06 + 0.06 * (i % 3), -0.06 + 0.06 * ((i / 3) % 3), 0.04 + 0.065 * (i / 9));
+        c.velocity_m_s = dem::Vec3(0.3 * ud(rng), 0.3 * ud(rng), -0.5);
+        ids.push_back(*sim->add_clump(c));
+    }
+    const std::int64_t steps = static_cast<std::int64_t>(sim_s / dt);
+    double vmax_late = 0;
+    for (std::int64_t k = 0; k < steps; k += 50) {
+        auto ok = sim->run(50);
+        if (!ok) {
+            std::printf("spheres %d dt %.3g G x%.2f: FAILED at t %.3f s: %s\n", spheres, dt,
+                        g_scale, sim->time_s(), ok.error().message.substr(0, 220).c_str());
+            return 0;
+        }
+        if (sim->time_s() > 0.5 * sim_s)
+            for (auto id : ids)
+                vmax_late = std::max(vmax_late, sim->velocity(id).norm());
+    }
+    std::printf("spheres %d dt %.3g G x%.2f: ran %.2f s, fastest in the second half %.3f m/s\n",
+                spheres, dt, g_scale, sim->time_s(), vmax_late);
+    return 0;
+}
+
+// The dem_coarse seed G scale a job document gets (softening rule) at a given spheres per seed.
+int softening(int argc, char** argv) {
+    if (argc < 4)
+        return 2;
+    std::ifstream in(argv[2]);
+    std::ostringstream text;
+    text << in.rdbuf();
+    auto doc = nlohmann::json::parse(text.str());
+    if (doc.contains("base"))
+        doc = doc["base"];
+    doc["fidelity"] = "dem_coarse";
+    doc["dem"]["spheres_per_seed"] = std::atoi(argv[3]);
+    auto spec = sowsim::scene::parse_job_document(doc.dump());
+    if (!spec.ok()) {
+        std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+        return 1;
+    }
+    auto s = sowsim::runner::dem_run_settings(*spec);
+    if (!s.ok()) {
+        std::fprintf(stderr, "settings: %s\n", s.error().message.c_str());
+        return 1;
+    }
+    std::printf("%s spheres %s: shear_modulus_scale %.4g\n", argv[2], argv[3],
+                s.value().shear_modulus_scale);
     return 0;
 }
 
@@ -682,7 +896,12 @@ int usage() {
                  "[SCENE]]]\n"
                  "       sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]\n"
                  "       sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]\n"
-                 "       sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]\n");
+                 "       sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]\n"
+                 "         (SOWSIM_PROBE_SERIES_S=S: chunks and frames every S simulated seconds)\n"
+                 "       sowsim_probe_meters softening JOB.json SPHERES\n"
+                 "       sowsim_probe_meters tuber-pair [SPHERES [DT [G_SCALE [V [TRIALS [E]]]]]]\n"
+                 "       sowsim_probe_meters tuber-pile [SPHERES [DT [G_SCALE [N [SIM_S "
+                 "[SEED]]]]]]\n");
     return 2;
 }
 
@@ -705,5 +924,11 @@ int main(int argc, char** argv) {
         rc = pickup_indices(argc, argv);
     else if (what == "pickup-jam")
         rc = pickup_jam(argc, argv);
+    else if (what == "tuber-pile")
+        rc = tuber_pile(argc, argv);
+    else if (what == "softening")
+        rc = softening(argc, argv);
+    else if (what == "tuber-pair")
+        rc = tuber_pair(argc, argv);
     return rc == 2 ? usage() : rc;
 }

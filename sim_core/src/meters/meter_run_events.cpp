@@ -32,6 +32,15 @@ SeedEvent event_of(const MeterRun& r, const dem::BodyRemoved& e) {
     return ev;
 }
 
+// The part ("part housing") or body ("body 212") an overlap trip's body overlapped.
+std::string trip_partner(const MeterRun& r, const dem::GuardTrip& trip) {
+    std::string against = "body " + std::to_string(trip.other.value);
+    for (std::size_t w = 0; trip.wall.valid() && w < r.b.walls.size(); ++w)
+        if (r.b.walls[w] == trip.wall)
+            against = "part " + r.geo.parts[w].name;
+    return against;
+}
+
 // Where the guard tripped, for the run's error: the body, and the part or body it overlapped.
 std::string describe_trip(const MeterRun& r, const dem::GuardTrip& trip) {
     if (!trip.body.valid() || !r.sim.alive(trip.body))
@@ -41,13 +50,8 @@ std::string describe_trip(const MeterRun& r, const dem::GuardTrip& trip) {
     const Vec3 p = r.sim.position(trip.body);
     o << "; guard " << dem::to_string(trip.kind) << " on body " << trip.body.value << " at ("
       << p.x() << ", " << p.y() << ", " << p.z() << ") m";
-    if (trip.kind == dem::GuardKind::overlap) {
-        std::string against = "body " + std::to_string(trip.other.value);
-        for (std::size_t w = 0; trip.wall.valid() && w < r.b.walls.size(); ++w)
-            if (r.b.walls[w] == trip.wall)
-                against = "part " + r.geo.parts[w].name;
-        o << " against " << against << ", overlap " << trip.value << " of its radius";
-    }
+    if (trip.kind == dem::GuardKind::overlap)
+        o << " against " << trip_partner(r, trip) << ", overlap " << trip.value << " of its radius";
     return o.str();
 }
 
@@ -116,6 +120,7 @@ Result<void> take_out_crushed(MeterRun& r, const Error& tripped) {
     ev.body = jammed.value;
     ev.position_m = sim.position(jammed);
     ev.velocity_m_s = sim.velocity(jammed);
+    ev.crushed_against = trip_partner(r, trip);
     if (auto it = r.pockets.attributed.find(jammed.value); it != r.pockets.attributed.end()) {
         ev.pocket = it->second.pocket;
         ev.pocket_pass = it->second.pass;

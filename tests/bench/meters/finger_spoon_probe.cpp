@@ -351,12 +351,12 @@ int main(int argc, char** argv) {
             th0 + geo->rotor.omega_rad_s * e.time_s - geo->fill_start_rad + 20.0 * kPi, 2.0 * kPi);
         std::printf("crushed t=%.3f body %u: world angle %.1f deg (phase %.1f past the filling "
                     "start), r %.2f mm, y %.2f mm; pocket %zu u %.2f v %.2f mm, groove opening "
-                    "%.2f mm, speed %.3f m/s\n",
+                    "%.2f mm, speed %.3f m/s, against %s\n",
                     e.time_s, e.body, world_angle * 180.0 / kPi, phase * 180.0 / kPi,
                     1e3 * std::hypot(e.position_m.x(), e.position_m.z()), 1e3 * e.position_m.y(),
                     best, 1e3 * d.dot(u), 1e3 * d.dot(v),
                     finger.spring ? 1e3 * finger.spring->cam.displacement_m(phase) : -1.0,
-                    e.velocity_m_s.norm());
+                    e.velocity_m_s.norm(), e.crushed_against.c_str());
     }
     where_in_spoons(*geo, spec->scene, rec->frames);
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:

@@ -64,6 +64,9 @@ struct SeedEvent {
     std::int64_t pocket_pass = -1; // which pass of that pocket (0, 1, ...) it was read in
     Vec3 position_m = Vec3::Zero();
     Vec3 velocity_m_s = Vec3::Zero();
+    // crushed: what the overlap guard found it squeezed against ("part housing", "body 212"),
+    // so a jam can be traced to the two surfaces that close on the seed.
+    std::string crushed_against;
     // Released after the hopper settled (its pocket entered the fill zone after settle_s, or,
     // unattributed, late enough): the releases that make the sample.
     bool counted = false;

@@ -70,8 +70,11 @@ constexpr int kCupSegments = 8;
 
 // Unpublished sizes (our readings, reported in `dimensions`).
 constexpr double kHousingClearanceM = 2.0e-3; // spoon/finger tips to the housing wall
-constexpr double kWindowClearanceM = 3.0e-3;  // loaded spoon to the brush / end-wall window
-constexpr double kBrushStandOutM = 8.0e-3;    // brush window above the spoon top
+// With clump seeds: the pair's end plate stands this far outside the cup's outermost point (so
+// that it does not cut the cup's wall).
+constexpr double kEndPlateOffsetM = 0.2e-3;
+constexpr double kWindowClearanceM = 3.0e-3; // loaded spoon to the brush / end-wall window
+constexpr double kBrushStandOutM = 8.0e-3;   // brush window above the spoon top
 constexpr double kFingerPlateThicknessM = 1.5e-3;
 // The closed moving spoon's face stands this far off the fixed cup (not published): thinner than
 // any seed, and apart so that a seed on the empty spoon touches one wall, not two coincident ones.
@@ -305,8 +308,26 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
     // there); none outside it, also in the chamber: a seed riding on the spoon's outer end would
     // be pinched where a wider chamber steps (or ramps) back to the housing, as a first DEM run
     // of the whole meter showed.
+    // With clump seeds each pair's outer end is closed by an end plate on the rotor (see
+    // end_plate below) and the housing stands half the smallest clump sphere's radius outside it.
+    // Clump spheres are the seed's thickness (1.2-5.4 mm for the maize classes' means -3 sd, the
+    // draw's lower bound) and a 2 mm band let them into it: a sphere whose centre lies outside
+    // the radius of the rotor edge that pushes it is driven into the housing (the normal points
+    // outwards) and was crushed there by the cup's tip or the groove-held finger's outer corner
+    // (probe, 3-sphere clump, 1 s: 8 crushed at the pair's outer end, u 6.5-10.3 mm along the
+    // cup, against the plate, the finger or a seed caught the same way). No sphere's centre gets
+    // outside the end plate's radius, so the end plate's edges push every seed inwards. A band
+    // wider than the thickest seed instead (9.8 mm) let the seeds ride in it up to the brush,
+    // where 15 were crushed in 2 s. The one-sphere seeds (5.7 mm and more) never enter 2 mm.
+    double thinnest_m = 1e9;
+    for (const analytic::SeedClass& c : p.seeds.classes)
+        thinnest_m =
+            std::min(thinnest_m, 1e-3 * std::max(c.thickness_mm.mean - 3.0 * c.thickness_mm.sd,
+                                                 0.3 * c.thickness_mm.mean));
+    const double r_end_plate = r_out + kEndPlateOffsetM;
+    const double r_housing =
+        face_follows_cup ? r_end_plate + 0.25 * thinnest_m : r_out + kHousingClearanceM;
     const double r_hub = r_in - 2.0 * seed_len_max_m;
-    const double r_housing = r_out + kHousingClearanceM;
     const double r_chamber = r_housing;
     const double r_plate = r_chamber + 5e-3;
     const double cover_gap = spoon_height + seed_len_max_m;
@@ -363,6 +384,23 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         spoon_angles.push_back(theta);
         const SpoonFrame s = spoon_frame(frame, theta, r2, tilt, cup_depth);
         plate.add_extruded_polyline(frame, cup_polyline(s, half_len, cup_depth), 0.0, spoon_height);
+        if (face_follows_cup) {
+            // End plate: an arc at the pair's outer end from the cup's outermost point to the
+            // moving spoon's outer corner at the filling opening, so the crescent between the
+            // spoons has no mouth towards the housing (a seed in it sliding outwards along the
+            // cup stops at the end plate and turns with the pair).
+            const std::vector<Vec3> cup = cup_polyline(s, half_len, cup_depth);
+            std::size_t outermost = 0;
+            for (std::size_t i = 0; i < cup.size(); ++i)
+                if (frame.radius_of(cup[i]) > frame.radius_of(cup[outermost]))
+                    outermost = i;
+            const Vec3 corner =
+                s.centre + half_len * s.u + (1e-3 * groove.filling_opening_mm + closed_gap) * s.v;
+            double a0 = frame.angle_of(cup[outermost]), a1 = frame.angle_of(corner);
+            a1 = a0 + wrap_pi(a1 - a0);
+            plate.add_arc_band(frame, r_end_plate, std::min(a0, a1), std::max(a0, a1), 0.0,
+                               spoon_height, kMaxStepRad);
+        }
     }
     auto plate_mesh = plate.build("finger-spoon plate");
     if (!plate_mesh.ok())
@@ -707,7 +745,12 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
                   num4(1e3 * kClosedGapM) +
                   " mm in front of it, and the groove's travel moves it 1:1 along the cup's "
                   "opening (not published: the study gives the travels, not the follower "
-                  "linkage), so the spring clamps a seed of any thickness"
+                  "linkage), so the spring clamps a seed of any thickness; an end plate on the "
+                  "plate closes the pair's outer end out to the moving spoon's corner at the "
+                  "filling opening, and the housing stands " +
+                  num4(1e3 * (r_housing - r_end_plate)) +
+                  " mm outside it (not published: half the thinnest clump sphere's radius, so "
+                  "no seed is wedged between a moving edge and the housing)"
             : "finger-spoon moving spoon (one sphere per seed): its face is flat on the cup's "
               "major axis, " +
                   num4(1e3 * cup_depth) +
@@ -749,6 +792,7 @@ Result<MeterGeometry> build_finger_spoon_geometry(const scene::Scene& scene,
         {"spoon_outer_radius_mm", 1e3 * r_out},
         {"hub_radius_mm", 1e3 * r_hub},
         {"housing_radius_mm", 1e3 * r_housing},
+        {"pair_end_plate_radius_mm", face_follows_cup ? 1e3 * r_end_plate : 0.0},
         {"chamber_outer_radius_mm", 1e3 * r_chamber},
         {"plate_radius_mm", 1e3 * r_plate},
         {"cover_gap_mm", 1e3 * cover_gap},

@@ -38,6 +38,7 @@ int usage() {
     std::fprintf(stderr, "usage: sowsim_bench_meters DEVICE LEVEL SPACINGS [SEED [DEM]]\n"
                          "  DEVICE cell_wheel|finger_spoon|horizontal_disc|pickup_finger\n"
                          "  LEVEL  a fidelity level (dem_coarse, dem_fine, analytic)\n"
+                         "  SEED   the job's seed, or - for the example's\n"
                          "  DEM    the job's \"dem\" override block as JSON, e.g. "
                          "'{\"shear_modulus_scale\": 0.05}'\n");
     return 2;
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
     json doc = std::move(*example);
     doc["fidelity"] = level;
     doc["replicates"] = 1;
-    if (argc > 4)
+    if (argc > 4 && std::string(argv[4]) != "-") // "-": the example's seed (a DEM block alone)
         doc["seed"] = std::stoull(argv[4]);
     if (argc > 5)
         doc["dem"] = json::parse(argv[5]);

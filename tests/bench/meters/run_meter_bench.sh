@@ -6,6 +6,8 @@
 #   LEVELS     levels to run (default: dem_coarse dem_fine)
 #   SPACINGS   spacings per replicate (default 100; 101 releases are wanted)
 #   THREADS    OMP_NUM_THREADS (default: all cores)
+#   SEED       with DEM: the jobs' seed (default -: the example's; a build before the "-" needs it)
+#   DEM        the jobs' "dem" override block as JSON, e.g. '{"spheres_per_seed": 3}' (default none)
 # Targets (issue 7, 2-core machine): dem_coarse <= 60 s wall per 100 released seeds for the disc
 # and the finger spoon, <= 120 s for the cell wheel and the potato meter.
 set -euo pipefail
@@ -24,7 +26,9 @@ printf '| %-15s | %-10s | %8s | %9s | %9s | %9s | %8s | %9s | %9s | %8s | %6s | 
     device level released wall_s/100 cpu_s/100 target_s particles ptps qualified multiple miss single spheres
 for device in $devices; do
     for level in $levels; do
-        if ! line=$("$bench" "$device" "$level" "$spacings" 2>&1); then
+        extra=()
+        [[ -n ${DEM:-} ]] && extra=("${SEED:--}" "$DEM")
+        if ! line=$("$bench" "$device" "$level" "$spacings" "${extra[@]}" 2>&1); then
             echo "| $device | $level | failed: $line"
             continue
         fi

@@ -152,6 +152,44 @@ TEST(DemSpoonJobs, NarrowArcArmOneSphereIsRefusedNamingTheOpeningAndTheRemedy) {
     EXPECT_NE(m.find("set dem.spheres_per_seed >= 5"), std::string::npos) << m;
     EXPECT_LT(wall, 5.0);
 }
+// The thickness clump (dem.spheres_per_seed 3, spheres of the seed's thickness T) for one
+// simulated second of the same job: the spoons pass through the seed mass, the groove closes the
+// fingers and the pairs carry their seeds past the brush, and no seed is crushed. Before the
+// pair's outer end was closed (end plate on the plate, housing 0.3 mm outside it) the housing
+// stood 2 mm outside the cup: a clump sphere (1.2-5.4 mm) slid into that band through the
+// crescent's outer mouth or from the seed mass, its centre outside the pushing edge's radius,
+// and the cup's tip or the groove-held finger's corner drove it into the housing: 8 crushed in
+// this second (seed 7, at u 6.5-10.3 mm along the cup from its centre, the cup ending at 6.75).
+// ~20 CPU s.
+TEST(DemSpoonJobs, ThicknessClumpRunsASecondWithoutCrushingSeedsAtThePairsOuterEnd) {
+    omp_set_num_threads(2);
+    std::string doc = job("dem_coarse", 1000);
+    doc.insert(doc.rfind('}'), R"(, "dem": {"spheres_per_seed": 3})");
+    auto spec = sowsim::scene::parse_job_document(doc);
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto settings = sowsim::runner::dem_run_settings(spec.value());
+    ASSERT_TRUE(settings.ok()) << settings.error().message;
+    settings.value().max_simulated_s = 1.0;
+    auto rec_r =
+        sowsim::meters::run_meter(spec.value().scene, settings.value(), spec.value().seed, 0);
+    ASSERT_TRUE(rec_r.ok()) << rec_r.error().message;
+    const auto& d = rec_r.value();
+    EXPECT_EQ(setting(d, "spheres_per_seed").rfind("3", 0), 0u) << setting(d, "spheres_per_seed");
+    std::printf(
+        "finger spoon, 3-sphere thickness clump, 1 s: inserted %lld, in box %lld, crushed "
+        "%lld, %lld steps, dt %.3g s, %.1f s cpu\n",
+        static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_in_box_at_end),
+        static_cast<long long>(d.seeds_crushed), static_cast<long long>(d.steps), d.dt_s, d.cpu_s);
+    for (const auto& e : d.events)
+        if (e.kind == sowsim::meters::SeedEventKind::crushed)
+            std::printf("crushed at t = %.3f s, (%.1f, %.1f, %.1f) mm, against %s\n", e.time_s,
+                        1e3 * e.position_m.x(), 1e3 * e.position_m.y(), 1e3 * e.position_m.z(),
+                        e.crushed_against.c_str());
+    EXPECT_NEAR(d.simulated_s, 1.0, 1e-3);
+    EXPECT_GT(d.seeds_inserted, 200); // the seed mass is there for the spoons to pass through
+    EXPECT_EQ(d.seeds_crushed, 0);
+    EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
+}
 #else
 
 // dem_fine (bench label): clumps fitted to each drawn seed (8 spheres, up to 24 for thin draws)

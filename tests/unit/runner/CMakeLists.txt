@@ -8,3 +8,8 @@ sowsim_add_gtest(NAME runner_calibration_fields_test
   SOURCES calibration_fields_test.cpp
   LIBS sowsim::runner sowsim::scene sowsim::meters nlohmann_json::nlohmann_json
   LABELS unit TIMEOUT 120)
+# Every key a calibration document carries has a description in schemas/calibration.schema.json.
+sowsim_add_gtest(NAME runner_calibration_schema_test
+  SOURCES calibration_schema_keys_test.cpp
+  LIBS sowsim::runner sowsim::schema nlohmann_json::nlohmann_json
+  LABELS unit TIMEOUT 60)

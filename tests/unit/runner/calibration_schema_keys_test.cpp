@@ -20,8 +20,8 @@ using json = nlohmann::json;
 namespace {
 
 const json& calibration_schema() {
-    static const json s = json::parse(
-        sowsim::schema::embedded_schema_text(sowsim::schema::SchemaId::calibration));
+    static const json s =
+        json::parse(sowsim::schema::embedded_schema_text(sowsim::schema::SchemaId::calibration));
     return s;
 }
 

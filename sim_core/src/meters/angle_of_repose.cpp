@@ -374,6 +374,17 @@ Result<ReposeResult> run_angle_of_repose(const ReposeScene& scene) {
     if (!fit)
         return fit.take_error();
     out.fit = std::move(*fit);
+    // A heap still slumping stands steeper than it will at rest (2000 seeds in a 50.4 mm tube:
+    // 28.8 deg read 1.5 s after the lift while sliding at 3-6 cm/s, 25.3 deg once at rest), so an
+    // angle read before rest is kept but said to be one.
+    if (!out.at_rest) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "heap still moving at the read-out: fastest seed %.3g m/s (rest %.3g m/s) "
+                      "after max_rest_s %.3g s; a slumping heap reads steeper than at rest",
+                      out.max_speed_at_readout_m_s, scene.rest_speed_m_s, scene.max_rest_s);
+        out.fit.note = buf + (out.fit.note.empty() ? "" : "; " + out.fit.note);
+    }
     out.cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
     auto& a = out.assumptions;

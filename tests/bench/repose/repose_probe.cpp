@@ -2,6 +2,7 @@
 // tabulates them). Arguments are key=value pairs over the scene's fields:
 //   mu_ss mu_sw mu_rss mu_rsw e_ss  seed-seed and seed-wall (plate and tube) friction / restitution
 //   seeds spheres variants spread tube_mm lift_m_s g_scale dt_frac seed threads max_rest_s
+//   rest_m_s (the heap is read once no seed moves faster, or after max_rest_s)
 //   bin_d (radial bin width in diameters), profile=1 (surface points and sector fits on stderr)
 //   rolling (index into dem::rolling_model_names: 0 none, 1 cdt, 2 cdt_liggghts, 3 rvd, 4 epsd)
 // Unset keys keep run_angle_of_repose's defaults (the dem_coarse one-sphere seed, published
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
     take("seed", s.random_seed);
     take("threads", s.threads);
     take("max_rest_s", s.max_rest_s);
+    take("rest_m_s", s.rest_speed_m_s);
     double bin_d = s.fit.bin_width_d, profile = 0.0;
     take("bin_d", bin_d);
     s.fit.bin_width_d = bin_d;

@@ -9,11 +9,13 @@ devices.md sec. 1) with the lifted-cylinder scene (sowsim_repose_probe), and pri
 3. The k giving the target from a least-squares line through the individual heaps around the
    bracketing pair of k values, and REPLICATES fresh heaps there (new random seeds) to show it
    lands within the run-to-run spread.
-4. The angle against the heap size at that k (one heap each).
+4. The angle against the heap size at that k, the tube scaled to keep the column's aspect (REPLICATES
+   heaps each).
 
 Environment: BUILD_DIR (default <repo>/build), SEEDS (heap size, default 1000), SPHERES (per
 seed, default 1 = the dem_coarse sphere), REPLICATES (default 3), JOBS (parallel runs, default 2),
-KS (rolling factors, default "1 1.5 2 2.5"), STAGES (default "1 2 3 4"), EXTRA (more key=value
+KS (rolling factors, default "1 1.5 2 2.5"), STAGES (default "1 2 3 4"), SIZES (stage 4's heap
+sizes, default "1000 2000 4000"), EXTRA (more key=value
 arguments for every run, e.g. "g_scale=0.2 dt_frac=0.2"), TARGET (default 30.05).
 Runs are niced (10): the machine is shared.
 """
@@ -147,9 +149,13 @@ def main():
                       f"{verdict} the run-to-run spread (or the spec's 1.5 deg)")
     if "4" in STAGES:
         k = k_star if k_star is not None else float(os.environ.get("K4", "1"))
-        print(f"\n## 4. heap size at k = {k:.4f} (one heap each)\n" + HEADER)
-        for r in run_all([dict(base, seeds=n, mu_rss=MU_RSS * k, mu_rsw=MU_RSW * k, seed=1)
-                          for n in (500, 1000, 2000)]):
+        # The tube grows with the cube root of the count, so every heap starts as the same column
+        # (the calibration's 1000 seeds in 40 mm); REPLICATES heaps per size.
+        print(f"\n## 4. heap size at k = {k:.4f}, tube 40 mm x (seeds / 1000)^(1/3)\n" + HEADER)
+        sizes = [int(n) for n in os.environ.get("SIZES", "1000 2000 4000").split()]
+        for r in run_all([dict(base, seeds=n, tube_mm=round(40.0 * (n / 1000.0) ** (1 / 3), 2),
+                               mu_rss=MU_RSS * k, mu_rsw=MU_RSW * k, seed=s)
+                          for n in sizes for s in range(1, REPLICATES + 1)]):
             print(row(r))
     print(f"\n# wall {time.time() - t0:.0f} s")
 

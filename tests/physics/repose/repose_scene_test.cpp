@@ -112,3 +112,21 @@ TEST(ReposeScene, RepeatsBitIdenticallyAndRefusesBadFields) {
     ASSERT_FALSE(e);
     EXPECT_EQ(e.error().fields.at(0).path, "/repose/seed_seed");
 }
+
+// A heap read before it comes to rest says so: the read-out is the slope of a heap still
+// slumping, steeper than it will stand (2000 seeds in 50.4 mm: 28.8 deg at 1.5 s, 25.3 at rest).
+TEST(ReposeScene, AHeapReadWhileMovingSaysSo) {
+    ReposeScene s = base_scene();
+    s.seed_count = 300;
+    s.max_rest_s = 0.01;
+    auto moving = run_angle_of_repose(s);
+    ASSERT_TRUE(moving) << moving.error().message;
+    EXPECT_FALSE(moving->at_rest);
+    EXPECT_NE(moving->fit.note.find("heap still moving at the read-out"), std::string::npos)
+        << moving->fit.note;
+    s.max_rest_s = 8.0;
+    auto rested = run_angle_of_repose(s);
+    ASSERT_TRUE(rested) << rested.error().message;
+    EXPECT_TRUE(rested->at_rest) << rested->max_speed_at_readout_m_s;
+    EXPECT_EQ(rested->fit.note.find("still moving"), std::string::npos) << rested->fit.note;
+}

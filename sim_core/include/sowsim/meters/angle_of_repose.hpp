@@ -109,11 +109,13 @@ struct ReposeScene {
     ReposeWall tube;
     dem::RollingModel rolling = dem::RollingModel::cdt; // EDEM's standard model, as the study
     int seed_count = 600;
-    double tube_diameter_m = 0.040;    // inner diameter (our figure: the study prints none)
-    double lift_speed_m_s = 0.05;      // (our figure)
-    double settle_s = 0.4;             // in the tube before the lift
-    double rest_speed_m_s = 0.005;     // the heap is at rest when no seed moves faster
-    double max_rest_s = 1.5;           // after the lift, at most (then read as it is)
+    double tube_diameter_m = 0.040; // inner diameter (our figure: the study prints none)
+    double lift_speed_m_s = 0.05;   // (our figure)
+    double settle_s = 0.4;          // in the tube before the lift
+    double rest_speed_m_s = 0.005;  // the heap is at rest when no seed moves faster
+    // After the lift, at most (then read as it is, with a note). 1000 seeds in the 40 mm tube
+    // stop within 1.5 s; 2000 in 50.4 mm need 3-6 s (at 1.5 s they still slid at 3-6 cm/s).
+    double max_rest_s = 8.0;
     double shear_modulus_scale = 0.05; // dem_coarse's softening of the seed
     double time_step_fraction = 0.35;  // of the Rayleigh time (the Hertz limit may be lower)
     std::uint64_t random_seed = 1;     // placement jitter, sizes and orientations

@@ -696,8 +696,11 @@ TEST(FingerSpoonGeometry, DemMovingSpoonClampsASeedThinnerThanTheCupDepth) {
 // inner end of an opened spoon pair (its length along the cup, its thickness across the gap
 // between the spoons, its width along the axis) where gravity points along the cup's length
 // drops into the gap tip first, and the spring clamps it there through the clearing zone: at 120
-// and 200 deg it is in the pocket, the moving spoon rests on it (open by about T less the closed
-// gap, less than the groove's filling opening), and the contact force is the spring's. The
+// and 200 deg it is in the pocket, the moving spoon rests on it (open by more than T less the
+// closed gap, less than the groove's filling opening), and the contact force is the spring's.
+// Since the pair's outer end has its end plate the kernel slides along the crescent to it and is
+// clamped there tilted across the gap: 5.75 mm open, 0.353 N = the spring's (3.67 mm open at
+// 0.311 N lying along the cup before, when the outer end was open to the housing). The
 // one-sphere seed of the same kernel (its arithmetic mean diameter, 5.71 mm, what the default
 // coarse level uses) let go over the same mouth does not enter and is not in the pocket.
 // Why not the flat-large kernel (T 4.70 mm): the moving spoon's face is the cup's arc moved

@@ -76,8 +76,8 @@ Fingerprint fingerprint_of(const Simulation::Impl& im) {
     f.materials = im.materials.size();
     f.templates = im.templates.size();
     f.walls = im.walls.size();
-    f.inserters = im.inserters.size();
-    f.removals = im.removals.size();
+    f.inserters = im.flow.inserters.size();
+    f.removals = im.flow.removals.size();
     f.history_stride = im.history_stride;
     f.rolling = static_cast<std::uint32_t>(im.config.contact.rolling);
     f.fast_skin = im.config.fast_skin.enabled ? 1u : 0u;
@@ -97,7 +97,7 @@ std::string wall_signature(const detail::Wall& w) {
 
 Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     const auto& im = *impl_;
-    if (!im.pending_inserted.empty() || !im.pending_removed.empty() || im.trip)
+    if (!im.flow.pending_inserted.empty() || !im.flow.pending_removed.empty() || im.guards.trip)
         return Error{ErrorCode::internal,
                      "export_state: the simulation is inside a run (events pending)",
                      {}};
@@ -154,59 +154,60 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
         }
         w.put(wall.bins_margin);
     }
-    for (const auto& ins : im.inserters) {
+    for (const auto& ins : im.flow.inserters) {
         w.put(ins.status);
         w.put(ins.next_time_s);
         w.put(ins.rng);
     }
-    for (const auto& rm : im.removals)
+    for (const auto& rm : im.flow.removals)
         w.put(rm.status);
 
-    for (const detail::U32Vec* v : {&im.row_start, &im.nbr, &im.nbr_i})
+    for (const detail::U32Vec* v : {&im.nbrs.row_start, &im.nbrs.nbr, &im.nbrs.nbr_i})
         w.put_vec(*v);
-    w.put_vec(im.hist);
-    for (const detail::U32Vec* v : {&im.wc_start, &im.wc_wall, &im.wc_tri_start, &im.wc_tris,
-                                    &im.ws_start, &im.ws_stamp, &im.ws_patch})
+    w.put_vec(im.nbrs.hist);
+    for (const detail::U32Vec* v :
+         {&im.wcon.wc_start, &im.wcon.wc_wall, &im.wcon.wc_tri_start, &im.wcon.wc_tris,
+          &im.wcon.ws_start, &im.wcon.ws_stamp, &im.wcon.ws_patch})
         w.put_vec(*v);
-    w.put_vec(im.ws_key);
-    w.put_vec(im.ws_hist);
-    w.put_vec(im.ws_delta);
-    w.put_vec(im.wall_elems);
+    w.put_vec(im.wcon.ws_key);
+    w.put_vec(im.wcon.ws_hist);
+    w.put_vec(im.wcon.ws_delta);
+    w.put_vec(im.wcon.wall_elems);
 
-    put_vec3(w, im.grid_origin);
-    put_vec3(w, im.inv_cell);
-    w.put(im.cell_size);
-    w.put(im.nx);
-    w.put(im.ny);
-    w.put(im.nz);
-    w.put_vec(im.cell_start);
-    w.put_vec(im.cell_order);
-    w.put_vec(im.elem_cell);
-    w.put(im.r_max);
-    w.put(im.bins_radius);
+    put_vec3(w, im.grid.origin);
+    put_vec3(w, im.grid.inv_cell);
+    w.put(im.grid.cell_size);
+    w.put(im.grid.nx);
+    w.put(im.grid.ny);
+    w.put(im.grid.nz);
+    w.put_vec(im.grid.cell_start);
+    w.put_vec(im.grid.cell_order);
+    w.put_vec(im.grid.elem_cell);
+    w.put(im.grid.r_max);
+    w.put(im.grid.bins_radius);
 
     w.put(im.step);
     w.put<std::uint8_t>(im.need_rebuild ? 1 : 0);
     w.put<std::uint8_t>(im.forces_valid ? 1 : 0);
     w.put<std::uint8_t>(im.time_step_checked ? 1 : 0);
-    w.put(im.rebuilds_since_resort);
-    w.put(im.last_touching);
+    w.put(im.nbrs.rebuilds_since_resort);
+    w.put(im.loads.touching);
 
-    w.put<std::uint64_t>(im.wall_last.size());
-    for (const auto& l : im.wall_last)
+    w.put<std::uint64_t>(im.loads.last.size());
+    for (const auto& l : im.loads.last)
         put_load(w, l);
-    w.put<std::uint64_t>(im.wall_mean.size());
-    for (const auto& l : im.wall_mean)
+    w.put<std::uint64_t>(im.loads.mean.size());
+    for (const auto& l : im.loads.mean)
         put_load(w, l);
-    w.put_vec(im.wall_mean_acc);
-    w.put(im.wall_mean_steps);
+    w.put_vec(im.loads.mean_acc);
+    w.put(im.loads.mean_steps);
 
     w.put(im.timings);
-    w.put(im.guard_energy);
-    w.put(im.guard_work);
-    w.put(im.guard_inserted);
-    w.put<std::uint8_t>(im.guard_primed ? 1 : 0);
-    w.put(im.guard_scale_prev);
+    w.put(im.guards.energy);
+    w.put(im.guards.work);
+    w.put(im.guards.inserted);
+    w.put<std::uint8_t>(im.guards.primed ? 1 : 0);
+    w.put(im.guards.scale_prev);
 
     const Bytes payload = w.take();
     return frame(kMagic, kVersion, payload);
@@ -335,36 +336,37 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         }
         wall.bins_margin = margin;
     }
-    for (auto& ins : im.inserters) {
+    for (auto& ins : im.flow.inserters) {
         r.get(ins.status, "inserter status");
         r.get(ins.next_time_s, "inserter next time");
         r.get(ins.rng, "inserter random stream");
     }
-    for (auto& rm : im.removals)
+    for (auto& rm : im.flow.removals)
         r.get(rm.status, "removal status");
 
-    for (detail::U32Vec* v : {&im.row_start, &im.nbr, &im.nbr_i})
+    for (detail::U32Vec* v : {&im.nbrs.row_start, &im.nbrs.nbr, &im.nbrs.nbr_i})
         r.get_vec(*v, "neighbour list");
-    r.get_vec(im.hist, "contact history");
-    for (detail::U32Vec* v : {&im.wc_start, &im.wc_wall, &im.wc_tri_start, &im.wc_tris,
-                              &im.ws_start, &im.ws_stamp, &im.ws_patch})
+    r.get_vec(im.nbrs.hist, "contact history");
+    for (detail::U32Vec* v :
+         {&im.wcon.wc_start, &im.wcon.wc_wall, &im.wcon.wc_tri_start, &im.wcon.wc_tris,
+          &im.wcon.ws_start, &im.wcon.ws_stamp, &im.wcon.ws_patch})
         r.get_vec(*v, "wall contacts");
-    r.get_vec(im.ws_key, "wall contact keys");
-    r.get_vec(im.ws_hist, "wall contact history");
-    r.get_vec(im.ws_delta, "wall contact overlaps");
-    r.get_vec(im.wall_elems, "wall elements");
+    r.get_vec(im.wcon.ws_key, "wall contact keys");
+    r.get_vec(im.wcon.ws_hist, "wall contact history");
+    r.get_vec(im.wcon.ws_delta, "wall contact overlaps");
+    r.get_vec(im.wcon.wall_elems, "wall elements");
 
-    get_vec3(r, im.grid_origin, "grid origin");
-    get_vec3(r, im.inv_cell, "grid cell inverse");
-    r.get(im.cell_size, "cell size");
-    r.get(im.nx, "grid nx");
-    r.get(im.ny, "grid ny");
-    r.get(im.nz, "grid nz");
-    r.get_vec(im.cell_start, "cell start");
-    r.get_vec(im.cell_order, "cell order");
-    r.get_vec(im.elem_cell, "element cells");
-    r.get(im.r_max, "largest radius");
-    r.get(im.bins_radius, "bins radius");
+    get_vec3(r, im.grid.origin, "grid origin");
+    get_vec3(r, im.grid.inv_cell, "grid cell inverse");
+    r.get(im.grid.cell_size, "cell size");
+    r.get(im.grid.nx, "grid nx");
+    r.get(im.grid.ny, "grid ny");
+    r.get(im.grid.nz, "grid nz");
+    r.get_vec(im.grid.cell_start, "cell start");
+    r.get_vec(im.grid.cell_order, "cell order");
+    r.get_vec(im.grid.elem_cell, "element cells");
+    r.get(im.grid.r_max, "largest radius");
+    r.get(im.grid.bins_radius, "bins radius");
 
     std::uint8_t flag = 0;
     r.get(im.step, "step");
@@ -374,32 +376,32 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     im.forces_valid = flag != 0;
     r.get(flag, "time step checked");
     im.time_step_checked = flag != 0;
-    r.get(im.rebuilds_since_resort, "rebuilds since re-sort");
-    r.get(im.last_touching, "touching contacts");
+    r.get(im.nbrs.rebuilds_since_resort, "rebuilds since re-sort");
+    r.get(im.loads.touching, "touching contacts");
 
     std::uint64_t nl = 0;
     r.get(nl, "wall loads");
     if (r.ok() && nl != im.walls.size())
         return refuse("wall loads for " + std::to_string(nl) + " walls");
-    im.wall_last.assign(im.walls.size(), WallLoad{});
-    for (auto& l : im.wall_last)
+    im.loads.last.assign(im.walls.size(), WallLoad{});
+    for (auto& l : im.loads.last)
         get_load(r, l, "wall loads");
     r.get(nl, "mean wall loads");
     if (r.ok() && nl != im.walls.size())
         return refuse("mean wall loads for " + std::to_string(nl) + " walls");
-    im.wall_mean.assign(im.walls.size(), WallLoad{});
-    for (auto& l : im.wall_mean)
+    im.loads.mean.assign(im.walls.size(), WallLoad{});
+    for (auto& l : im.loads.mean)
         get_load(r, l, "mean wall loads");
-    r.get_vec(im.wall_mean_acc, "wall load sums");
-    r.get(im.wall_mean_steps, "wall load steps");
+    r.get_vec(im.loads.mean_acc, "wall load sums");
+    r.get(im.loads.mean_steps, "wall load steps");
 
     r.get(im.timings, "timings");
-    r.get(im.guard_energy, "energy guard");
-    r.get(im.guard_work, "energy guard work");
-    r.get(im.guard_inserted, "energy guard insertions");
+    r.get(im.guards.energy, "energy guard");
+    r.get(im.guards.work, "energy guard work");
+    r.get(im.guards.inserted, "energy guard insertions");
     r.get(flag, "energy guard primed");
-    im.guard_primed = flag != 0;
-    r.get(im.guard_scale_prev, "energy guard scale");
+    im.guards.primed = flag != 0;
+    r.get(im.guards.scale_prev, "energy guard scale");
     if (!r.ok())
         return refuse(r.error());
     if (!r.at_end())
@@ -421,13 +423,16 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     sizes &= c.tmpl.size() == nc && c.material.size() == nc && c.body_id.size() == nc &&
              (nc == 0 ? c.elem_start.size() <= 1 : c.elem_start.size() == nc + 1);
     const auto hs = static_cast<std::size_t>(im.history_stride);
-    const bool lists = im.row_start.empty() ||
-                       (im.row_start.size() <= n + 1 && im.row_start.back() == im.nbr.size() &&
-                        im.nbr_i.size() == im.nbr.size() && im.hist.size() == im.nbr.size() * hs);
+    const bool lists =
+        im.nbrs.row_start.empty() ||
+        (im.nbrs.row_start.size() <= n + 1 && im.nbrs.row_start.back() == im.nbrs.nbr.size() &&
+         im.nbrs.nbr_i.size() == im.nbrs.nbr.size() &&
+         im.nbrs.hist.size() == im.nbrs.nbr.size() * hs);
     const bool slots =
-        im.ws_start.empty() ||
-        (im.ws_start.back() == im.ws_key.size() && im.ws_hist.size() == im.ws_key.size() * hs &&
-         im.ws_stamp.size() == im.ws_key.size() && im.ws_patch.size() == im.ws_key.size());
+        im.wcon.ws_start.empty() || (im.wcon.ws_start.back() == im.wcon.ws_key.size() &&
+                                     im.wcon.ws_hist.size() == im.wcon.ws_key.size() * hs &&
+                                     im.wcon.ws_stamp.size() == im.wcon.ws_key.size() &&
+                                     im.wcon.ws_patch.size() == im.wcon.ws_key.size());
     if (!sizes || !lists || !slots)
         return refuse("inconsistent array sizes (elements " + std::to_string(n) + ", clumps " +
                       std::to_string(nc) + ")");
@@ -452,7 +457,7 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         if (c.tmpl[k] >= im.templates.size() || c.elem_start[k + 1] > c.elems.size() ||
             c.elem_start[k] > c.elem_start[k + 1])
             return refuse("clump " + std::to_string(k) + " is malformed");
-    for (std::uint32_t j : im.nbr)
+    for (std::uint32_t j : im.nbrs.nbr)
         if (j >= n)
             return refuse("neighbour entry " + std::to_string(j) + " out of range");
     for (const BodySlot& b : im.bodies)
@@ -461,33 +466,33 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
             return refuse("a body's slot is out of range");
     // Seeds inserted since the last rebuild are appended without wall candidates (as they are
     // without neighbour rows); the pending rebuild gives them theirs before the next forces.
-    const bool walls_ok = im.wc_start.empty() || im.wc_start.size() == n + 1 ||
-                          (im.need_rebuild && im.wc_start.size() < n + 1);
+    const bool walls_ok = im.wcon.wc_start.empty() || im.wcon.wc_start.size() == n + 1 ||
+                          (im.need_rebuild && im.wcon.wc_start.size() < n + 1);
     if (!walls_ok)
         return refuse("wall candidate lists do not match the elements");
-    for (std::uint32_t e : im.wall_elems)
+    for (std::uint32_t e : im.wcon.wall_elems)
         if (e >= n)
             return refuse("wall element " + std::to_string(e) + " out of range");
-    for (std::uint32_t wi : im.wc_wall)
+    for (std::uint32_t wi : im.wcon.wc_wall)
         if (wi >= im.walls.size())
             return refuse("wall candidate of wall " + std::to_string(wi) + " out of range");
-    const std::size_t ncell = static_cast<std::size_t>(std::max(im.nx, 0)) *
-                              static_cast<std::size_t>(std::max(im.ny, 0)) *
-                              static_cast<std::size_t>(std::max(im.nz, 0));
-    if (!im.cell_start.empty() && im.cell_start.size() != ncell + 1)
-        return refuse("cell grid of " + std::to_string(im.cell_start.size()) + " starts for " +
+    const std::size_t ncell = static_cast<std::size_t>(std::max(im.grid.nx, 0)) *
+                              static_cast<std::size_t>(std::max(im.grid.ny, 0)) *
+                              static_cast<std::size_t>(std::max(im.grid.nz, 0));
+    if (!im.grid.cell_start.empty() && im.grid.cell_start.size() != ncell + 1)
+        return refuse("cell grid of " + std::to_string(im.grid.cell_start.size()) + " starts for " +
                       std::to_string(ncell) + " cells");
 
     // Thread ranges follow this process's thread count (bit-identity needs the writer's count).
-    im.nthreads = im.config.threads > 0 ? im.config.threads : omp_get_max_threads();
-    if (im.nthreads < 1)
-        im.nthreads = 1;
-    im.bufs.clear();
-    im.trip.reset();
-    im.last_trip = GuardTrip{};
-    im.pending_inserted.clear();
-    im.pending_removed.clear();
-    if (!im.row_start.empty() && im.row_start.size() == n + 1)
+    im.work.nthreads = im.config.threads > 0 ? im.config.threads : omp_get_max_threads();
+    if (im.work.nthreads < 1)
+        im.work.nthreads = 1;
+    im.work.bufs.clear();
+    im.guards.trip.reset();
+    im.guards.last_trip = GuardTrip{};
+    im.flow.pending_inserted.clear();
+    im.flow.pending_removed.clear();
+    if (!im.nbrs.row_start.empty() && im.nbrs.row_start.size() == n + 1)
         im.compute_ranges();
     // What run() would derive first (pair coefficients, buffers), so the accessors that read
     // them (contacts(), energies()) answer as the exporter's did.

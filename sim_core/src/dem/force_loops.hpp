@@ -28,12 +28,12 @@ struct ForceSink {
     double *fx, *fy, *fz, *tx, *ty, *tz, *pk;
 };
 inline ForceSink force_sink(Simulation::Impl& im, int tid) {
-    if (im.nthreads == 1) {
+    if (im.work.nthreads == 1) {
         Elements& e = im.el;
         return {e.fx.data(), e.fy.data(), e.fz.data(),     e.tx.data(),
                 e.ty.data(), e.tz.data(), e.peak_f2.data()};
     }
-    ThreadBuffers& b = im.bufs[static_cast<std::size_t>(tid)];
+    ThreadBuffers& b = im.work.bufs[static_cast<std::size_t>(tid)];
     return {b.fx.data(), b.fy.data(), b.fz.data(), b.tx.data(),
             b.ty.data(), b.tz.data(), b.pk.data()};
 }
@@ -43,7 +43,7 @@ inline ForceSink force_sink(Simulation::Impl& im, int tid) {
 // gathers from the SoA arrays), (3) scatter the results to i and j in entry order.
 template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) {
     constexpr std::size_t H = 3 + Rolling::state_size;
-    ThreadBuffers& b = im.bufs[static_cast<std::size_t>(tid)];
+    ThreadBuffers& b = im.work.bufs[static_cast<std::size_t>(tid)];
     const Elements& el = im.el;
     const double* __restrict X = el.x.data();
     const double* __restrict Y = el.y.data();
@@ -57,9 +57,9 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     const double* __restrict R = el.radius.data();
     const double* __restrict M = el.mass.data();
     const std::uint32_t* __restrict MAT = el.material.data();
-    const std::uint32_t* __restrict NBR = im.nbr.data();
-    const std::uint32_t* __restrict NI = im.nbr_i.data();
-    double* __restrict HIST = im.hist.data();
+    const std::uint32_t* __restrict NBR = im.nbrs.nbr.data();
+    const std::uint32_t* __restrict NI = im.nbrs.nbr_i.data();
+    double* __restrict HIST = im.nbrs.hist.data();
     const ForceSink sink = force_sink(im, tid);
     double* __restrict FX = sink.fx;
     double* __restrict FY = sink.fy;
@@ -84,8 +84,10 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     double* __restrict ov = b.blk_ratio.data();
     double* __restrict th = b.blk_hist.data(); // H x kBlock, component-major
 
-    const std::uint32_t k_begin = im.row_start[im.pair_range[static_cast<std::size_t>(tid)]];
-    const std::uint32_t k_end = im.row_start[im.pair_range[static_cast<std::size_t>(tid) + 1]];
+    const std::uint32_t k_begin =
+        im.nbrs.row_start[im.work.pair_range[static_cast<std::size_t>(tid)]];
+    const std::uint32_t k_end =
+        im.nbrs.row_start[im.work.pair_range[static_cast<std::size_t>(tid) + 1]];
     std::int64_t touching = 0;
     for (std::uint32_t kb = k_begin; kb < k_end; kb += static_cast<std::uint32_t>(kBlock)) {
         const std::uint32_t ke =
@@ -212,7 +214,7 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
 template <class Rolling>
 inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
     constexpr std::size_t H = 3 + Rolling::state_size;
-    ThreadBuffers& b = im.bufs[static_cast<std::size_t>(tid)];
+    ThreadBuffers& b = im.work.bufs[static_cast<std::size_t>(tid)];
     const Elements& el = im.el;
     const PairParams* __restrict PP = im.pair_params.data();
     const std::size_t nmat = im.materials.size();
@@ -225,16 +227,16 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
     auto& ss = b.scratch_slot;
     const ForceSink sink = force_sink(im, tid);
 
-    const std::uint32_t a0 = im.wall_range[static_cast<std::size_t>(tid)];
-    const std::uint32_t a1 = im.wall_range[static_cast<std::size_t>(tid) + 1];
+    const std::uint32_t a0 = im.work.wall_range[static_cast<std::size_t>(tid)];
+    const std::uint32_t a1 = im.work.wall_range[static_cast<std::size_t>(tid) + 1];
     for (std::uint32_t a = a0; a < a1; ++a) {
-        const std::uint32_t i = im.wall_elems[a];
+        const std::uint32_t i = im.wcon.wall_elems[a];
         const V3 xw(el.x[i], el.y[i], el.z[i]);
         const double r = el.radius[i];
         sc.clear();
         sw.clear();
-        for (std::uint32_t k = im.wc_start[i]; k < im.wc_start[i + 1]; ++k) {
-            const std::uint32_t w = im.wc_wall[k];
+        for (std::uint32_t k = im.wcon.wc_start[i]; k < im.wcon.wc_start[i + 1]; ++k) {
+            const std::uint32_t w = im.wcon.wc_wall[k];
             const Wall& wall = im.walls[w];
             const V3 xb = wall.moving ? wall.pose.apply_inverse(xw) : xw;
             const std::size_t before = sc.size();
@@ -246,10 +248,10 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
                 wall.cylinder.contacts(xb, r, sc);
                 break;
             case WallKind::mesh: {
-                const std::uint32_t t0 = im.wc_tri_start[k], t1 = im.wc_tri_start[k + 1];
+                const std::uint32_t t0 = im.wcon.wc_tri_start[k], t1 = im.wcon.wc_tri_start[k + 1];
                 geometry::sphere_mesh_contacts(
-                    wall.mesh, std::span<const std::uint32_t>(im.wc_tris.data() + t0, t1 - t0), xb,
-                    r, sc);
+                    wall.mesh, std::span<const std::uint32_t>(im.wcon.wc_tris.data() + t0, t1 - t0),
+                    xb, r, sc);
                 break;
             }
             }
@@ -261,16 +263,16 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
                 }
             }
         }
-        const std::uint32_t s0 = im.ws_start[i], s1 = im.ws_start[i + 1];
+        const std::uint32_t s0 = im.wcon.ws_start[i], s1 = im.wcon.ws_start[i + 1];
         // Match contacts to history slots: exact key, then (mesh) a vanished key of the same flat
         // patch hands its history over, then a free slot; slots left untouched are cleared.
         ss.assign(sc.size(), kNone);
         for (std::size_t q = 0; q < sc.size(); ++q) {
             const std::uint64_t key = (static_cast<std::uint64_t>(sw[q]) << 40) | sc[q].feature;
             for (std::uint32_t s = s0; s < s1; ++s)
-                if (im.ws_key[s] == key) {
+                if (im.wcon.ws_key[s] == key) {
                     ss[q] = s;
-                    im.ws_stamp[s] = stamp;
+                    im.wcon.ws_stamp[s] = stamp;
                     break;
                 }
         }
@@ -281,26 +283,26 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
             std::uint32_t pick = kNone;
             if (im.walls[sw[q]].kind == WallKind::mesh)
                 for (std::uint32_t s = s0; s < s1; ++s)
-                    if (im.ws_stamp[s] != stamp && im.ws_key[s] != kEmptyWallKey &&
-                        (im.ws_key[s] >> 40) == sw[q] && im.ws_patch[s] == sc[q].patch) {
+                    if (im.wcon.ws_stamp[s] != stamp && im.wcon.ws_key[s] != kEmptyWallKey &&
+                        (im.wcon.ws_key[s] >> 40) == sw[q] && im.wcon.ws_patch[s] == sc[q].patch) {
                         pick = s;
                         break;
                     }
             if (pick == kNone) {
                 for (std::uint32_t s = s0; s < s1; ++s)
-                    if (im.ws_key[s] == kEmptyWallKey) {
+                    if (im.wcon.ws_key[s] == kEmptyWallKey) {
                         pick = s;
                         break;
                     }
                 if (pick == kNone)
                     for (std::uint32_t s = s0; s < s1; ++s)
-                        if (im.ws_stamp[s] != stamp) {
+                        if (im.wcon.ws_stamp[s] != stamp) {
                             pick = s;
                             break;
                         }
                 if (pick != kNone)
                     for (std::size_t h = 0; h < H; ++h)
-                        im.ws_hist[pick * H + h] = 0.0;
+                        im.wcon.ws_hist[pick * H + h] = 0.0;
             }
             if (pick == kNone) {
                 // more simultaneous contacts than slots (the rebuild sizes the slots by the
@@ -311,17 +313,17 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
                 }
                 continue;
             }
-            im.ws_key[pick] = key;
-            im.ws_patch[pick] = sc[q].patch;
-            im.ws_stamp[pick] = stamp;
+            im.wcon.ws_key[pick] = key;
+            im.wcon.ws_patch[pick] = sc[q].patch;
+            im.wcon.ws_stamp[pick] = stamp;
             ss[q] = pick;
         }
         for (std::uint32_t s = s0; s < s1; ++s)
-            if (im.ws_stamp[s] != stamp && im.ws_key[s] != kEmptyWallKey) {
-                im.ws_key[s] = kEmptyWallKey;
-                im.ws_delta[s] = 0.0;
+            if (im.wcon.ws_stamp[s] != stamp && im.wcon.ws_key[s] != kEmptyWallKey) {
+                im.wcon.ws_key[s] = kEmptyWallKey;
+                im.wcon.ws_delta[s] = 0.0;
                 for (std::size_t h = 0; h < H; ++h)
-                    im.ws_hist[s * H + h] = 0.0;
+                    im.wcon.ws_hist[s * H + h] = 0.0;
             }
 
         const V3 vi(el.vx[i], el.vy[i], el.vz[i]);
@@ -366,10 +368,10 @@ inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
                 }
             }
             const std::uint32_t s = ss[q];
-            im.ws_delta[s] = in.delta;
+            im.wcon.ws_delta[s] = in.delta;
             ContactOut out;
             hertz_mindlin<Rolling, true>(PP[el.material[i] * nmat + wall.material], opt, dt, in,
-                                         &im.ws_hist[s * H], out);
+                                         &im.wcon.ws_hist[s * H], out);
             const V3 force(out.force_i.x, out.force_i.y, out.force_i.z);
             fi += force;
             pk = std::max(pk, force.squaredNorm());

@@ -44,9 +44,9 @@ Result<InserterIdx> Simulation::add_inserter(const InserterConfig& config) {
     detail::InserterState s;
     s.config = config;
     s.next_time_s = std::max(config.start_s, im.time_s());
-    s.rng = RandomStream(config.seed, 0x1a5e77e5ULL + im.inserters.size());
-    im.inserters.push_back(std::move(s));
-    return InserterIdx{static_cast<std::uint32_t>(im.inserters.size() - 1)};
+    s.rng = RandomStream(config.seed, 0x1a5e77e5ULL + im.flow.inserters.size());
+    im.flow.inserters.push_back(std::move(s));
+    return InserterIdx{static_cast<std::uint32_t>(im.flow.inserters.size() - 1)};
 }
 
 Result<RegionIdx> Simulation::add_removal_region(const RemovalRegionConfig& config) {
@@ -54,9 +54,9 @@ Result<RegionIdx> Simulation::add_removal_region(const RemovalRegionConfig& conf
     if (!config.region.valid())
         return Error::at(ErrorCode::invalid_value, "/removal/region",
                          "removal region needs max > min on every axis");
-    im.removals.push_back({config, {}});
+    im.flow.removals.push_back({config, {}});
     im.need_rebuild = true;
-    return RegionIdx{static_cast<std::uint32_t>(im.removals.size() - 1)};
+    return RegionIdx{static_cast<std::uint32_t>(im.flow.removals.size() - 1)};
 }
 
 bool Simulation::Impl::overlaps_existing(const Vec3& c, double r, const std::vector<Vec3>& batch_c,
@@ -71,26 +71,29 @@ bool Simulation::Impl::overlaps_existing(const Vec3& c, double r, const std::vec
         const double rr = r + el.radius[j];
         return dx * dx + dy * dy + dz * dz < rr * rr;
     };
-    const std::size_t binned = cell_start.empty() ? 0 : std::min(elem_cell.size(), el.size());
-    if (binned > 0 && cell_order.size() == binned) {
+    const std::size_t binned =
+        grid.cell_start.empty() ? 0 : std::min(grid.elem_cell.size(), el.size());
+    if (binned > 0 && grid.cell_order.size() == binned) {
         // elements moved less than skin/2 since binning, so search that much further
-        const double reach = r + r_max + config.skin_m;
+        const double reach = r + grid.r_max + config.skin_m;
         int lo[3], hi[3];
-        const int nn[3] = {nx, ny, nz};
+        const int nn[3] = {grid.nx, grid.ny, grid.nz};
         for (int a = 0; a < 3; ++a) {
             lo[a] = std::clamp(
-                static_cast<int>(std::floor((c[a] - reach - grid_origin[a]) * inv_cell[a])), 0,
+                static_cast<int>(std::floor((c[a] - reach - grid.origin[a]) * grid.inv_cell[a])), 0,
                 nn[a] - 1);
             hi[a] = std::clamp(
-                static_cast<int>(std::floor((c[a] + reach - grid_origin[a]) * inv_cell[a])), 0,
+                static_cast<int>(std::floor((c[a] + reach - grid.origin[a]) * grid.inv_cell[a])), 0,
                 nn[a] - 1);
         }
         for (int z = lo[2]; z <= hi[2]; ++z)
             for (int y = lo[1]; y <= hi[1]; ++y)
                 for (int x = lo[0]; x <= hi[0]; ++x) {
-                    const std::size_t cell = (static_cast<std::size_t>(z) * ny + y) * nx + x;
-                    for (std::uint32_t k = cell_start[cell]; k < cell_start[cell + 1]; ++k)
-                        if (hit(cell_order[k]))
+                    const std::size_t cell =
+                        (static_cast<std::size_t>(z) * grid.ny + y) * grid.nx + x;
+                    for (std::uint32_t k = grid.cell_start[cell]; k < grid.cell_start[cell + 1];
+                         ++k)
+                        if (hit(grid.cell_order[k]))
                             return true;
                 }
         for (std::size_t j = binned; j < el.size(); ++j)
@@ -108,8 +111,8 @@ void Simulation::Impl::do_insertions(double t) {
     const bool forces_were_valid = forces_valid;
     bool inserted_any = false;
     std::vector<geometry::SurfaceContact> sc;
-    for (std::uint32_t idx = 0; idx < inserters.size(); ++idx) {
-        auto& ins = inserters[idx];
+    for (std::uint32_t idx = 0; idx < flow.inserters.size(); ++idx) {
+        auto& ins = flow.inserters[idx];
         const auto& c = ins.config;
         if (ins.next_time_s > c.stop_s || ins.next_time_s > t + 0.5 * config.dt_s)
             continue;
@@ -216,8 +219,8 @@ void Simulation::Impl::do_insertions(double t) {
             }
             ins.status.inserted++;
             ins.status.inserted_mass_kg += mass;
-            guard_inserted += 0.5 * mass * v.squaredNorm() - mass * config.gravity_m_s2.dot(pos);
-            pending_inserted.push_back({t, id, InserterIdx{idx}});
+            guards.inserted += 0.5 * mass * v.squaredNorm() - mass * config.gravity_m_s2.dot(pos);
+            flow.pending_inserted.push_back({t, id, InserterIdx{idx}});
             inserted_any = true;
         }
         // owed bodies beyond what fitted

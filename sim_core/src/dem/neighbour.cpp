@@ -105,47 +105,48 @@ std::string fmt3(double a, double b, double c) {
 } // namespace
 
 void Simulation::Impl::compute_ranges() {
-    const auto t = static_cast<std::size_t>(nthreads);
+    const auto t = static_cast<std::size_t>(work.nthreads);
     const std::size_t n = el.size();
-    elem_range.assign(t + 1, 0);
-    clump_range.assign(t + 1, 0);
-    pair_range.assign(t + 1, 0);
-    wall_range.assign(t + 1, 0);
+    work.elem_range.assign(t + 1, 0);
+    work.clump_range.assign(t + 1, 0);
+    work.pair_range.assign(t + 1, 0);
+    work.wall_range.assign(t + 1, 0);
     for (std::size_t k = 0; k <= t; ++k) {
-        elem_range[k] = static_cast<std::uint32_t>(n * k / t);
-        clump_range[k] = static_cast<std::uint32_t>(cl.size() * k / t);
+        work.elem_range[k] = static_cast<std::uint32_t>(n * k / t);
+        work.clump_range[k] = static_cast<std::uint32_t>(cl.size() * k / t);
     }
     // Pair work: balance neighbour entries (plus a per-row constant for the row overhead).
-    const double total = static_cast<double>(nbr.size()) + 2.0 * static_cast<double>(n);
+    const double total = static_cast<double>(nbrs.nbr.size()) + 2.0 * static_cast<double>(n);
     std::size_t i = 0;
     for (std::size_t k = 1; k < t; ++k) {
         const double target = total * static_cast<double>(k) / static_cast<double>(t);
-        while (i < n && static_cast<double>(row_start[i]) + 2.0 * static_cast<double>(i) < target)
+        while (i < n &&
+               static_cast<double>(nbrs.row_start[i]) + 2.0 * static_cast<double>(i) < target)
             ++i;
-        pair_range[k] = static_cast<std::uint32_t>(i);
+        work.pair_range[k] = static_cast<std::uint32_t>(i);
     }
-    pair_range[t] = static_cast<std::uint32_t>(n);
+    work.pair_range[t] = static_cast<std::uint32_t>(n);
     // Wall work: balance candidate counts over the elements that have any.
-    const std::size_t nw = wall_elems.size();
+    const std::size_t nw = wcon.wall_elems.size();
     std::size_t cand_total = 0;
-    for (std::uint32_t e : wall_elems)
-        cand_total += wc_start[e + 1] - wc_start[e];
+    for (std::uint32_t e : wcon.wall_elems)
+        cand_total += wcon.wc_start[e + 1] - wcon.wc_start[e];
     std::size_t acc = 0, pos = 0;
     for (std::size_t k = 1; k < t; ++k) {
         const std::size_t target = cand_total * k / t;
         while (pos < nw && acc < target) {
-            acc += wc_start[wall_elems[pos] + 1] - wc_start[wall_elems[pos]];
+            acc += wcon.wc_start[wcon.wall_elems[pos] + 1] - wcon.wc_start[wcon.wall_elems[pos]];
             ++pos;
         }
-        wall_range[k] = static_cast<std::uint32_t>(pos);
+        work.wall_range[k] = static_cast<std::uint32_t>(pos);
     }
-    wall_range[t] = static_cast<std::uint32_t>(nw);
+    work.wall_range[t] = static_cast<std::uint32_t>(nw);
 }
 
 Result<void> Simulation::Impl::rebuild() {
     if (auto r = rebuild_begin(); !r)
         return r;
-    const auto parts = static_cast<std::uint32_t>(std::max(nthreads, 1));
+    const auto parts = static_cast<std::uint32_t>(std::max(work.nthreads, 1));
     for (std::uint32_t t = 0; t < parts; ++t)
         rebuild_search(t, parts);
     rebuild_merge(parts);
@@ -156,7 +157,7 @@ Result<void> Simulation::Impl::rebuild() {
 
 Result<void> Simulation::Impl::rebuild_begin() {
     auto t_start = Clock::now();
-    auto& rs = rebuild_scratch;
+    auto& rs = nbrs.scratch;
     const int hs = history_stride;
     const auto hsz = static_cast<std::size_t>(hs);
     const std::size_t n_old = el.size();
@@ -167,17 +168,17 @@ Result<void> Simulation::Impl::rebuild_begin() {
     std::vector<std::uint64_t> old_keys;
     std::vector<double>& old_h = rs.old_h;
     old_h.clear();
-    const std::size_t rows_old = row_start.empty() ? 0 : row_start.size() - 1;
-    if (rows_old > 0 && rows_old <= n_old && hist.size() == nbr.size() * hsz) {
+    const std::size_t rows_old = nbrs.row_start.empty() ? 0 : nbrs.row_start.size() - 1;
+    if (rows_old > 0 && rows_old <= n_old && nbrs.hist.size() == nbrs.nbr.size() * hsz) {
         for (std::size_t i = 0; i < rows_old; ++i)
-            for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
-                const double* h = &hist[k * hsz];
+            for (std::uint32_t k = nbrs.row_start[i]; k < nbrs.row_start[i + 1]; ++k) {
+                const double* h = &nbrs.hist[k * hsz];
                 bool any = false;
                 for (int q = 0; q < hs; ++q)
                     any |= h[q] != 0.0;
                 if (!any)
                     continue;
-                const std::uint32_t ui = el.uid[i], uj = el.uid[nbr[k]];
+                const std::uint32_t ui = el.uid[i], uj = el.uid[nbrs.nbr[k]];
                 const double sign = ui < uj ? 1.0 : -1.0;
                 old_keys.push_back((static_cast<std::uint64_t>(std::min(ui, uj)) << 32) |
                                    std::max(ui, uj));
@@ -198,12 +199,12 @@ Result<void> Simulation::Impl::rebuild_begin() {
     using OldWall = detail::RebuildScratch::OldWall;
     std::vector<OldWall>& old_walls = rs.old_walls;
     old_walls.clear();
-    const std::size_t wall_rows_old = ws_start.empty() ? 0 : ws_start.size() - 1;
+    const std::size_t wall_rows_old = wcon.ws_start.empty() ? 0 : wcon.ws_start.size() - 1;
     if (wall_rows_old > 0 && wall_rows_old <= n_old) {
         for (std::size_t i = 0; i < wall_rows_old; ++i)
-            for (std::uint32_t s = ws_start[i]; s < ws_start[i + 1]; ++s)
-                if (ws_key[s] != kEmptyKey)
-                    old_walls.push_back({el.uid[i], ws_key[s], ws_patch[s], s});
+            for (std::uint32_t s = wcon.ws_start[i]; s < wcon.ws_start[i + 1]; ++s)
+                if (wcon.ws_key[s] != kEmptyKey)
+                    old_walls.push_back({el.uid[i], wcon.ws_key[s], wcon.ws_patch[s], s});
     }
     std::sort(old_walls.begin(), old_walls.end(), [](const OldWall& a, const OldWall& b) {
         return a.uid != b.uid ? a.uid < b.uid : a.key < b.key;
@@ -212,7 +213,7 @@ Result<void> Simulation::Impl::rebuild_begin() {
     old_wall_h.resize(old_walls.size() * hsz);
     for (std::size_t k = 0; k < old_walls.size(); ++k)
         for (std::size_t q = 0; q < hsz; ++q)
-            old_wall_h[k * hsz + q] = ws_hist[old_walls[k].src * hsz + q];
+            old_wall_h[k * hsz + q] = wcon.ws_hist[old_walls[k].src * hsz + q];
 
     // 2. Removal regions, escapes and bodies removed by the caller.
     const double t_now = time_s();
@@ -233,17 +234,18 @@ Result<void> Simulation::Impl::rebuild_begin() {
         }
         RegionIdx region{};
         bool remove = false;
-        for (std::uint32_t r = 0; r < removals.size(); ++r)
-            if (removals[r].config.region.contains(p)) {
+        for (std::uint32_t r = 0; r < flow.removals.size(); ++r)
+            if (flow.removals[r].config.region.contains(p)) {
                 region = RegionIdx{r};
                 remove = true;
-                removals[r].status.removed++;
-                removals[r].status.removed_mass_kg += m;
+                flow.removals[r].status.removed++;
+                flow.removals[r].status.removed_mass_kg += m;
                 break;
             }
         if (!remove && !(config.domain.contains(p))) {
             if (config.guards.escape == EscapePolicy::error || !p.allFinite()) {
-                last_trip = {GuardKind::escape, step, BodyId{b}, BodyId{}, WallIdx{}, 0.0, 0.0};
+                guards.last_trip = {GuardKind::escape, step, BodyId{b}, BodyId{},
+                                    WallIdx{},         0.0,  0.0};
                 return Error{ErrorCode::simulation_diverged,
                              "step " + std::to_string(step) + ": body " + std::to_string(b) +
                                  " left the domain box: position " + fmt3(p.x(), p.y(), p.z()) +
@@ -259,47 +261,49 @@ Result<void> Simulation::Impl::rebuild_begin() {
             else
                 for (std::uint32_t k = cl.elem_start[bs.slot]; k < cl.elem_start[bs.slot + 1]; ++k)
                     pk = std::max(pk, el.peak_f2[cl.elems[k]]);
-            pending_removed.push_back({t_now, BodyId{b}, region, p, v, m, std::sqrt(pk)});
+            flow.pending_removed.push_back({t_now, BodyId{b}, region, p, v, m, std::sqrt(pk)});
             const double speed2 = v.squaredNorm();
-            guard_inserted -= 0.5 * m * speed2 - m * config.gravity_m_s2.dot(p);
+            guards.inserted -= 0.5 * m * speed2 - m * config.gravity_m_s2.dot(p);
             bs.kind = BodyKind::none;
             --live_bodies;
         }
     }
 
     // 3. Grid sizing (cells at least 2 r_max + skin, total capped near 8 n).
-    r_max = 0.0;
+    grid.r_max = 0.0;
     for (std::size_t i = 0; i < n_old; ++i)
-        r_max = std::max(r_max, el.radius[i]);
+        grid.r_max = std::max(grid.r_max, el.radius[i]);
     const Vec3 ext = config.domain.max - config.domain.min;
-    double cs = std::max(2.0 * r_max + config.skin_m, 1e-12);
+    double cs = std::max(2.0 * grid.r_max + config.skin_m, 1e-12);
     const double cell_cap = std::max(8.0 * static_cast<double>(n_old), 4096.0);
     while ((std::floor(ext.x() / cs) + 1) * (std::floor(ext.y() / cs) + 1) *
                (std::floor(ext.z() / cs) + 1) >
            cell_cap)
         cs *= 1.25;
-    nx = std::max(1, static_cast<int>(std::floor(ext.x() / cs)));
-    ny = std::max(1, static_cast<int>(std::floor(ext.y() / cs)));
-    nz = std::max(1, static_cast<int>(std::floor(ext.z() / cs)));
-    cell_size = cs;
-    grid_origin = config.domain.min;
-    inv_cell = Vec3(nx / ext.x(), ny / ext.y(), nz / ext.z());
-    const std::size_t ncell =
-        static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz);
+    grid.nx = std::max(1, static_cast<int>(std::floor(ext.x() / cs)));
+    grid.ny = std::max(1, static_cast<int>(std::floor(ext.y() / cs)));
+    grid.nz = std::max(1, static_cast<int>(std::floor(ext.z() / cs)));
+    grid.cell_size = cs;
+    grid.origin = config.domain.min;
+    grid.inv_cell = Vec3(grid.nx / ext.x(), grid.ny / ext.y(), grid.nz / ext.z());
+    const std::size_t ncell = static_cast<std::size_t>(grid.nx) *
+                              static_cast<std::size_t>(grid.ny) * static_cast<std::size_t>(grid.nz);
     auto cell_of = [&](double px, double py, double pz) {
-        const int ix =
-            std::clamp(static_cast<int>((px - grid_origin.x()) * inv_cell.x()), 0, nx - 1);
-        const int iy =
-            std::clamp(static_cast<int>((py - grid_origin.y()) * inv_cell.y()), 0, ny - 1);
-        const int iz =
-            std::clamp(static_cast<int>((pz - grid_origin.z()) * inv_cell.z()), 0, nz - 1);
-        return static_cast<std::uint32_t>((static_cast<std::size_t>(iz) * ny + iy) * nx + ix);
+        const int ix = std::clamp(static_cast<int>((px - grid.origin.x()) * grid.inv_cell.x()), 0,
+                                  grid.nx - 1);
+        const int iy = std::clamp(static_cast<int>((py - grid.origin.y()) * grid.inv_cell.y()), 0,
+                                  grid.ny - 1);
+        const int iz = std::clamp(static_cast<int>((pz - grid.origin.z()) * grid.inv_cell.z()), 0,
+                                  grid.nz - 1);
+        return static_cast<std::uint32_t>((static_cast<std::size_t>(iz) * grid.ny + iy) * grid.nx +
+                                          ix);
     };
 
     // 4. New element order: kept elements, by cell when re-sorting is due (counting sort, stable).
-    const bool resort = config.resort_every > 0 && ++rebuilds_since_resort >= config.resort_every;
+    const bool resort =
+        config.resort_every > 0 && ++nbrs.rebuilds_since_resort >= config.resort_every;
     if (resort)
-        rebuilds_since_resort = 0;
+        nbrs.rebuilds_since_resort = 0;
     std::vector<std::uint32_t> new_to_old;
     new_to_old.reserve(n_old);
     std::vector<std::uint32_t> cells_old(n_old);
@@ -388,25 +392,25 @@ Result<void> Simulation::Impl::rebuild_begin() {
         }
     }
     const std::size_t n = el.size();
-    elem_cell.resize(n);
+    grid.elem_cell.resize(n);
     for (std::size_t i = 0; i < n; ++i)
-        elem_cell[i] = cell_of(el.x[i], el.y[i], el.z[i]);
-    cell_start.assign(ncell + 1, 0);
+        grid.elem_cell[i] = cell_of(el.x[i], el.y[i], el.z[i]);
+    grid.cell_start.assign(ncell + 1, 0);
     for (std::size_t i = 0; i < n; ++i)
-        ++cell_start[elem_cell[i] + 1];
+        ++grid.cell_start[grid.elem_cell[i] + 1];
     for (std::size_t c = 0; c < ncell; ++c)
-        cell_start[c + 1] += cell_start[c];
-    cell_order.resize(n);
+        grid.cell_start[c + 1] += grid.cell_start[c];
+    grid.cell_order.resize(n);
     {
-        std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+        std::vector<std::uint32_t> fill(grid.cell_start.begin(), grid.cell_start.end() - 1);
         for (std::size_t i = 0; i < n; ++i)
-            cell_order[fill[elem_cell[i]]++] = static_cast<std::uint32_t>(i);
+            grid.cell_order[fill[grid.elem_cell[i]]++] = static_cast<std::uint32_t>(i);
     }
     if (config.fast_skin.enabled)
         assign_skins();
     // the searches of rebuild_search write their rows' local offsets here, part by part
-    row_start.assign(n + 1, 0);
-    rs.parts.resize(static_cast<std::size_t>(std::max(nthreads, 1)));
+    nbrs.row_start.assign(n + 1, 0);
+    rs.parts.resize(static_cast<std::size_t>(std::max(work.nthreads, 1)));
     timings.binning_s += seconds_since(t_start);
     rs.t_neighbour = Clock::now();
     return {};
@@ -419,8 +423,8 @@ void Simulation::Impl::assign_skins() {
     const std::size_t n = el.size();
     const double hs = 0.5 * config.skin_m;
     const FastSkin& fs = config.fast_skin;
-    auto& speed = rebuild_scratch.speed;
-    auto& sorted = rebuild_scratch.speed_sorted;
+    auto& speed = nbrs.scratch.speed;
+    auto& sorted = nbrs.scratch.speed_sorted;
     speed.resize(n);
     double vmax = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -455,11 +459,11 @@ void Simulation::Impl::assign_skins() {
 
 void Simulation::Impl::note_fast_skins() {
     const double hs = 0.5 * config.skin_m;
-    any_fast = false;
-    half_skin_max = hs;
+    nbrs.any_fast = false;
+    nbrs.half_skin_max = hs;
     for (std::size_t i = 0; i < el.half_skin.size(); ++i) {
-        any_fast |= el.half_skin[i] > hs;
-        half_skin_max = std::max(half_skin_max, el.half_skin[i]);
+        nbrs.any_fast |= el.half_skin[i] > hs;
+        nbrs.half_skin_max = std::max(nbrs.half_skin_max, el.half_skin[i]);
     }
 }
 
@@ -476,21 +480,21 @@ void Simulation::Impl::search_fast_row(std::uint32_t i, std::vector<std::uint32_
     const std::int32_t* __restrict O = el.owner.data();
     const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + H[i];
     const std::int32_t oi = O[i];
-    const double reach = ri + r_max + half_skin_max;
+    const double reach = ri + grid.r_max + nbrs.half_skin_max;
     auto range = [&](double p, double o, double inv, int cells, int& lo, int& hi) {
         lo = std::clamp(static_cast<int>(std::floor((p - reach - o) * inv)), 0, cells - 1);
         hi = std::clamp(static_cast<int>(std::floor((p + reach - o) * inv)), 0, cells - 1);
     };
     int x0, x1, y0, y1, z0, z1;
-    range(xi, grid_origin.x(), inv_cell.x(), nx, x0, x1);
-    range(yi, grid_origin.y(), inv_cell.y(), ny, y0, y1);
-    range(zi, grid_origin.z(), inv_cell.z(), nz, z0, z1);
+    range(xi, grid.origin.x(), grid.inv_cell.x(), grid.nx, x0, x1);
+    range(yi, grid.origin.y(), grid.inv_cell.y(), grid.ny, y0, y1);
+    range(zi, grid.origin.z(), grid.inv_cell.z(), grid.nz, z0, z1);
     for (int cz = z0; cz <= z1; ++cz)
         for (int cy = y0; cy <= y1; ++cy)
             for (int cx = x0; cx <= x1; ++cx) {
-                const std::size_t c = (static_cast<std::size_t>(cz) * ny + cy) * nx + cx;
-                for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
-                    const std::uint32_t j = cell_order[k];
+                const std::size_t c = (static_cast<std::size_t>(cz) * grid.ny + cy) * grid.nx + cx;
+                for (std::uint32_t k = grid.cell_start[c]; k < grid.cell_start[c + 1]; ++k) {
+                    const std::uint32_t j = grid.cell_order[k];
                     if (j == i || (W2[j] < 1.0 && j < i) || (oi >= 0 && oi == O[j]))
                         continue;
                     const double dx = xi - X[j], dy = yi - Y[j], dz = zi - Z[j];
@@ -509,7 +513,7 @@ void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
     static constexpr int kStencil[13][3] = {
         {1, 0, 0},  {-1, 1, 0}, {0, 1, 0}, {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
         {-1, 0, 1}, {0, 0, 1},  {1, 0, 1}, {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
-    auto& rs = rebuild_scratch;
+    auto& rs = nbrs.scratch;
     const std::size_t n = el.size();
     const auto i0 = static_cast<std::uint32_t>(n * part / parts);
     const auto i1 = static_cast<std::uint32_t>(n * (part + 1) / parts);
@@ -522,18 +526,18 @@ void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
     const double* __restrict R = el.radius.data();
     const std::int32_t* __restrict O = el.owner.data();
     const double* __restrict W2 = el.skin_w2.data();
-    const std::uint32_t* __restrict order = cell_order.data();
-    const auto unx = static_cast<std::uint32_t>(nx), uny = static_cast<std::uint32_t>(ny);
-    const bool fast = any_fast;
+    const std::uint32_t* __restrict order = grid.cell_order.data();
+    const auto unx = static_cast<std::uint32_t>(grid.nx), uny = static_cast<std::uint32_t>(grid.ny);
+    const bool fast = nbrs.any_fast;
     for (std::uint32_t i = i0; i < i1; ++i) {
-        row_start[i] = static_cast<std::uint32_t>(out.size()); // local until rebuild_place
+        nbrs.row_start[i] = static_cast<std::uint32_t>(out.size()); // local until rebuild_place
         if (fast && W2[i] < 1.0) {
             search_fast_row(i, out);
             continue;
         }
         const double xi = X[i], yi = Y[i], zi = Z[i], ri = R[i] + skin;
         const std::int32_t oi = O[i];
-        const std::uint32_t c = elem_cell[i];
+        const std::uint32_t c = grid.elem_cell[i];
         const int cx = static_cast<int>(c % unx);
         const int cy = static_cast<int>((c / unx) % uny);
         const int cz = static_cast<int>(c / (unx * uny));
@@ -544,17 +548,17 @@ void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
                 !(fast && W2[j] < 1.0))
                 out.push_back(j);
         };
-        for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
+        for (std::uint32_t k = grid.cell_start[c]; k < grid.cell_start[c + 1]; ++k) {
             const std::uint32_t j = order[k];
             if (j > i)
                 test(j);
         }
         for (const auto& st : kStencil) {
             const int x2 = cx + st[0], y2 = cy + st[1], z2 = cz + st[2];
-            if (x2 < 0 || x2 >= nx || y2 < 0 || y2 >= ny || z2 >= nz)
+            if (x2 < 0 || x2 >= grid.nx || y2 < 0 || y2 >= grid.ny || z2 >= grid.nz)
                 continue;
-            const std::size_t c2 = (static_cast<std::size_t>(z2) * ny + y2) * nx + x2;
-            for (std::uint32_t k = cell_start[c2]; k < cell_start[c2 + 1]; ++k)
+            const std::size_t c2 = (static_cast<std::size_t>(z2) * grid.ny + y2) * grid.nx + x2;
+            for (std::uint32_t k = grid.cell_start[c2]; k < grid.cell_start[c2 + 1]; ++k)
                 test(order[k]);
         }
     }
@@ -562,43 +566,43 @@ void Simulation::Impl::rebuild_search(std::uint32_t part, std::uint32_t parts) {
 
 // Offsets of the parts in the joined list (one thread; the parts are searched).
 void Simulation::Impl::rebuild_merge(std::uint32_t parts) {
-    auto& rs = rebuild_scratch;
+    auto& rs = nbrs.scratch;
     rs.part_base.assign(parts + 1, 0);
     for (std::uint32_t t = 0; t < parts; ++t)
         rs.part_base[t + 1] = rs.part_base[t] + static_cast<std::uint32_t>(rs.parts[t].size());
     const std::size_t total = rs.part_base[parts];
-    row_start[el.size()] = static_cast<std::uint32_t>(total);
-    nbr.resize(total);
-    nbr_i.resize(total);
-    hist.resize(total * static_cast<std::size_t>(history_stride));
+    nbrs.row_start[el.size()] = static_cast<std::uint32_t>(total);
+    nbrs.nbr.resize(total);
+    nbrs.nbr_i.resize(total);
+    nbrs.hist.resize(total * static_cast<std::size_t>(history_stride));
 }
 
 // Part `part` of the joined list: its entries, their rows, and the history each pair carries over
 // from the last list (looked up by the pair's uids).
 void Simulation::Impl::rebuild_place(std::uint32_t part, std::uint32_t parts) {
-    auto& rs = rebuild_scratch;
+    auto& rs = nbrs.scratch;
     const std::size_t n = el.size();
     const auto hsz = static_cast<std::size_t>(history_stride);
     const auto i0 = static_cast<std::uint32_t>(n * part / parts);
     const auto i1 = static_cast<std::uint32_t>(n * (part + 1) / parts);
     const std::uint32_t base = rs.part_base[part];
     const std::vector<std::uint32_t>& src = rs.parts[part];
-    std::copy(src.begin(), src.end(), nbr.begin() + base);
+    std::copy(src.begin(), src.end(), nbrs.nbr.begin() + base);
     for (std::uint32_t i = i0; i < i1; ++i)
-        row_start[i] += base;
+        nbrs.row_start[i] += base;
     for (std::uint32_t i = i0; i < i1; ++i) {
-        const std::uint32_t k1 = i + 1 < i1 ? row_start[i + 1] : rs.part_base[part + 1];
-        for (std::uint32_t k = row_start[i]; k < k1; ++k)
-            nbr_i[k] = i;
+        const std::uint32_t k1 = i + 1 < i1 ? nbrs.row_start[i + 1] : rs.part_base[part + 1];
+        for (std::uint32_t k = nbrs.row_start[i]; k < k1; ++k)
+            nbrs.nbr_i[k] = i;
     }
     const std::uint32_t kb = base, ke = rs.part_base[part + 1];
-    std::fill(hist.begin() + static_cast<std::ptrdiff_t>(kb * hsz),
-              hist.begin() + static_cast<std::ptrdiff_t>(ke * hsz), 0.0);
+    std::fill(nbrs.hist.begin() + static_cast<std::ptrdiff_t>(kb * hsz),
+              nbrs.hist.begin() + static_cast<std::ptrdiff_t>(ke * hsz), 0.0);
     const auto& sorted_keys = rs.sorted_keys;
     if (sorted_keys.empty())
         return;
     for (std::uint32_t k = kb; k < ke; ++k) {
-        const std::uint32_t ui = el.uid[nbr_i[k]], uj = el.uid[nbr[k]];
+        const std::uint32_t ui = el.uid[nbrs.nbr_i[k]], uj = el.uid[nbrs.nbr[k]];
         const std::uint64_t key =
             (static_cast<std::uint64_t>(std::min(ui, uj)) << 32) | std::max(ui, uj);
         const auto it = std::lower_bound(sorted_keys.begin(), sorted_keys.end(), key);
@@ -607,14 +611,14 @@ void Simulation::Impl::rebuild_place(std::uint32_t part, std::uint32_t parts) {
         const std::size_t from = rs.old_order[static_cast<std::size_t>(it - sorted_keys.begin())];
         const double sign = ui < uj ? 1.0 : -1.0;
         for (std::size_t q = 0; q < hsz; ++q)
-            hist[k * hsz + q] = sign * rs.old_h[from * hsz + q];
+            nbrs.hist[k * hsz + q] = sign * rs.old_h[from * hsz + q];
     }
 }
 
 // Wall candidates, contact slots and their history, the skin test's reference state and the
 // threads' work ranges (one thread).
 Result<void> Simulation::Impl::rebuild_end() {
-    auto& rs = rebuild_scratch;
+    auto& rs = nbrs.scratch;
     const std::size_t n = el.size();
     const auto hsz = static_cast<std::size_t>(history_stride);
     const double skin = config.skin_m;
@@ -623,7 +627,7 @@ Result<void> Simulation::Impl::rebuild_end() {
     const std::vector<double>& old_wall_h = rs.old_wall_h;
 
     // 7. Wall candidates, contact slots and their history.
-    const double max_r = r_max;
+    const double max_r = grid.r_max;
     // A fast sphere's wall reach (its radius plus twice its half skin) can pass the bins' margin:
     // it looks its triangles up in bins built once for the largest FastSkin allowed.
     const double fast_margin = max_r + config.fast_skin.max_ratio * skin;
@@ -637,7 +641,7 @@ Result<void> Simulation::Impl::rebuild_end() {
             w.bins = std::move(*b);
             w.bins_margin = max_r + skin;
         }
-        if (any_fast && w.bins_fast_margin < fast_margin) {
+        if (nbrs.any_fast && w.bins_fast_margin < fast_margin) {
             auto b = geometry::MeshBins::build(w.mesh, fast_margin);
             if (!b)
                 return b.take_error();
@@ -645,17 +649,17 @@ Result<void> Simulation::Impl::rebuild_end() {
             w.bins_fast_margin = fast_margin;
         }
     }
-    wc_start.assign(n + 1, 0);
-    wc_wall.clear();
-    wc_tri_start.clear();
-    wc_tris.clear();
-    ws_start.assign(n + 1, 0);
-    wall_elems.clear();
+    wcon.wc_start.assign(n + 1, 0);
+    wcon.wc_wall.clear();
+    wcon.wc_tri_start.clear();
+    wcon.wc_tris.clear();
+    wcon.ws_start.assign(n + 1, 0);
+    wcon.wall_elems.clear();
     std::vector<geometry::SurfaceContact> scratch;
     std::uint32_t slots = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        wc_start[i] = static_cast<std::uint32_t>(wc_wall.size());
-        ws_start[i] = slots;
+        wcon.wc_start[i] = static_cast<std::uint32_t>(wcon.wc_wall.size());
+        wcon.ws_start[i] = slots;
         const Vec3 xw(el.x[i], el.y[i], el.z[i]);
         // 2 (skin / 2) is skin exactly, so without FastSkin this is radius + skin as before
         const double rr = el.radius[i] + 2.0 * el.half_skin[i];
@@ -663,7 +667,7 @@ Result<void> Simulation::Impl::rebuild_end() {
             const auto& wall = walls[w];
             const Vec3 xb = wall.moving ? wall.pose.apply_inverse(xw) : xw;
             std::uint32_t cap = 0;
-            const auto tri_begin = static_cast<std::uint32_t>(wc_tris.size());
+            const auto tri_begin = static_cast<std::uint32_t>(wcon.wc_tris.size());
             switch (wall.kind) {
             case detail::WallKind::plane:
                 if (wall.plane.signed_distance(xb) < rr)
@@ -680,49 +684,49 @@ Result<void> Simulation::Impl::rebuild_end() {
                     const auto cp = geometry::closest_point_on_triangle(
                         xb, wall.mesh.corner(t, 0), wall.mesh.corner(t, 1), wall.mesh.corner(t, 2));
                     if ((cp.point - xb).squaredNorm() < rr * rr)
-                        wc_tris.push_back(t);
+                        wcon.wc_tris.push_back(t);
                 }
                 // at most one contact per candidate triangle (each contact has one owner), so
                 // one slot each: a sphere in a many-faceted pocket keeps all its contacts
-                cap = static_cast<std::uint32_t>(wc_tris.size()) - tri_begin;
+                cap = static_cast<std::uint32_t>(wcon.wc_tris.size()) - tri_begin;
                 break;
             }
             }
             if (cap == 0)
                 continue;
-            wc_wall.push_back(w);
-            wc_tri_start.push_back(tri_begin);
+            wcon.wc_wall.push_back(w);
+            wcon.wc_tri_start.push_back(tri_begin);
             slots += cap;
         }
-        if (wc_wall.size() > wc_start[i])
-            wall_elems.push_back(static_cast<std::uint32_t>(i));
+        if (wcon.wc_wall.size() > wcon.wc_start[i])
+            wcon.wall_elems.push_back(static_cast<std::uint32_t>(i));
     }
-    wc_start[n] = static_cast<std::uint32_t>(wc_wall.size());
-    wc_tri_start.push_back(static_cast<std::uint32_t>(wc_tris.size()));
-    ws_start[n] = slots;
-    ws_key.assign(slots, kEmptyKey);
-    ws_stamp.assign(slots, 0);
-    ws_patch.assign(slots, 0);
-    ws_hist.assign(static_cast<std::size_t>(slots) * hsz, 0.0);
-    ws_delta.assign(slots, 0.0);
+    wcon.wc_start[n] = static_cast<std::uint32_t>(wcon.wc_wall.size());
+    wcon.wc_tri_start.push_back(static_cast<std::uint32_t>(wcon.wc_tris.size()));
+    wcon.ws_start[n] = slots;
+    wcon.ws_key.assign(slots, kEmptyKey);
+    wcon.ws_stamp.assign(slots, 0);
+    wcon.ws_patch.assign(slots, 0);
+    wcon.ws_hist.assign(static_cast<std::size_t>(slots) * hsz, 0.0);
+    wcon.ws_delta.assign(slots, 0.0);
     if (!old_walls.empty()) {
         for (std::size_t i = 0; i < n; ++i) {
             const std::uint32_t u = el.uid[i];
             auto it = std::lower_bound(old_walls.begin(), old_walls.end(), u,
                                        [](const OldWall& a, std::uint32_t v) { return a.uid < v; });
-            std::uint32_t s = ws_start[i];
-            for (; it != old_walls.end() && it->uid == u && s < ws_start[i + 1]; ++it) {
+            std::uint32_t s = wcon.ws_start[i];
+            for (; it != old_walls.end() && it->uid == u && s < wcon.ws_start[i + 1]; ++it) {
                 const auto wall = static_cast<std::uint32_t>(it->key >> 40);
                 bool candidate = false;
-                for (std::uint32_t k = wc_start[i]; k < wc_start[i + 1]; ++k)
-                    candidate |= wc_wall[k] == wall;
+                for (std::uint32_t k = wcon.wc_start[i]; k < wcon.wc_start[i + 1]; ++k)
+                    candidate |= wcon.wc_wall[k] == wall;
                 if (!candidate)
                     continue;
-                ws_key[s] = it->key;
-                ws_patch[s] = it->patch;
+                wcon.ws_key[s] = it->key;
+                wcon.ws_patch[s] = it->patch;
                 const std::size_t src = static_cast<std::size_t>(it - old_walls.begin());
                 for (std::size_t q = 0; q < hsz; ++q)
-                    ws_hist[s * hsz + q] = old_wall_h[src * hsz + q];
+                    wcon.ws_hist[s * hsz + q] = old_wall_h[src * hsz + q];
                 ++s;
             }
         }
@@ -738,7 +742,7 @@ Result<void> Simulation::Impl::rebuild_end() {
         w.pose_at_rebuild = w.pose;
         w.displacement_since_rebuild = 0.0;
     }
-    for (auto& b : bufs)
+    for (auto& b : work.bufs)
         if (b.fx.size() != n)
             for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz, &b.pk})
                 v->assign(n, 0.0);

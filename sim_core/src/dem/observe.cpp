@@ -46,12 +46,12 @@ Energies Simulation::Impl::energies() const {
         e.rotational_j += 0.5 * (cl.wx[c] * cl.lx[c] + cl.wy[c] * cl.ly[c] + cl.wz[c] * cl.lz[c]);
         e.gravitational_j -= m * (g.x() * cl.x[c] + g.y() * cl.y[c] + g.z() * cl.z[c]);
     }
-    if (row_start.size() == el.size() + 1 && !pair_params.empty()) {
+    if (nbrs.row_start.size() == el.size() + 1 && !pair_params.empty()) {
         const std::size_t hs = static_cast<std::size_t>(history_stride);
         const std::size_t nm = materials.size();
         for (std::size_t i = 0; i < el.size(); ++i)
-            for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
-                const std::uint32_t j = nbr[k];
+            for (std::uint32_t k = nbrs.row_start[i]; k < nbrs.row_start[i + 1]; ++k) {
+                const std::uint32_t j = nbrs.nbr[k];
                 const double dx = el.x[i] - el.x[j], dy = el.y[i] - el.y[j], dz = el.z[i] - el.z[j];
                 const double rs = el.radius[i] + el.radius[j];
                 const double delta = rs - std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -59,15 +59,16 @@ Energies Simulation::Impl::energies() const {
                     continue;
                 e.elastic_j +=
                     contact_energy(pair_params[el.material[i] * nm + el.material[j]],
-                                   el.radius[i] * el.radius[j] / rs, delta, &hist[k * hs]);
+                                   el.radius[i] * el.radius[j] / rs, delta, &nbrs.hist[k * hs]);
             }
-        for (std::size_t i = 0; i + 1 < ws_start.size() && i < el.size(); ++i)
-            for (std::uint32_t s = ws_start[i]; s < ws_start[i + 1]; ++s) {
-                if (ws_key[s] == detail::kEmptyWallKey || !(ws_delta[s] > 0.0))
+        for (std::size_t i = 0; i + 1 < wcon.ws_start.size() && i < el.size(); ++i)
+            for (std::uint32_t s = wcon.ws_start[i]; s < wcon.ws_start[i + 1]; ++s) {
+                if (wcon.ws_key[s] == detail::kEmptyWallKey || !(wcon.ws_delta[s] > 0.0))
                     continue;
-                const auto w = static_cast<std::size_t>(ws_key[s] >> 40);
-                e.elastic_j += contact_energy(pair_params[el.material[i] * nm + walls[w].material],
-                                              el.radius[i], ws_delta[s], &ws_hist[s * hs]);
+                const auto w = static_cast<std::size_t>(wcon.ws_key[s] >> 40);
+                e.elastic_j +=
+                    contact_energy(pair_params[el.material[i] * nm + walls[w].material],
+                                   el.radius[i], wcon.ws_delta[s], &wcon.ws_hist[s * hs]);
             }
     }
     return e;
@@ -130,13 +131,13 @@ ParticleSnapshot Simulation::snapshot() const {
 }
 
 std::size_t Simulation::contact_count() const {
-    return static_cast<std::size_t>(impl_->last_touching);
+    return static_cast<std::size_t>(impl_->loads.touching);
 }
 
 std::vector<ContactInfo> Simulation::contacts() const {
     const auto& im = *impl_;
     std::vector<ContactInfo> out;
-    if (im.row_start.size() != im.el.size() + 1 || im.pair_params.empty())
+    if (im.nbrs.row_start.size() != im.el.size() + 1 || im.pair_params.empty())
         return out;
     const std::size_t hs = static_cast<std::size_t>(im.history_stride);
     const std::size_t nm = im.materials.size();
@@ -146,8 +147,8 @@ std::vector<ContactInfo> Simulation::contacts() const {
     for (std::size_t i = 0; i < el.size(); ++i) {
         if (!alive_el(i))
             continue;
-        for (std::uint32_t k = im.row_start[i]; k < im.row_start[i + 1]; ++k) {
-            const std::uint32_t j = im.nbr[k];
+        for (std::uint32_t k = im.nbrs.row_start[i]; k < im.nbrs.row_start[i + 1]; ++k) {
+            const std::uint32_t j = im.nbrs.nbr[k];
             if (!alive_el(j))
                 continue;
             const Vec3 d(el.x[i] - el.x[j], el.y[i] - el.y[j], el.z[i] - el.z[j]);
@@ -168,7 +169,7 @@ std::vector<ContactInfo> Simulation::contacts() const {
             in.wj = {el.wx[j], el.wy[j], el.wz[j]};
             in.li = in.lj = in.ir = 0.0;
             for (std::size_t q = 0; q < hs; ++q)
-                hcopy[q] = im.hist[k * hs + q];
+                hcopy[q] = im.nbrs.hist[k * hs + q];
             const Vec3 s_before(hcopy[0], hcopy[1], hcopy[2]);
             detail::ContactOut o;
             detail::hertz_mindlin<detail::Rolling_none, false>(
@@ -186,12 +187,12 @@ std::vector<ContactInfo> Simulation::contacts() const {
         }
     }
     std::vector<geometry::SurfaceContact> sc;
-    for (std::size_t i = 0; i < el.size() && i + 1 < im.wc_start.size(); ++i) {
+    for (std::size_t i = 0; i < el.size() && i + 1 < im.wcon.wc_start.size(); ++i) {
         if (!alive_el(i))
             continue;
         const Vec3 xw(el.x[i], el.y[i], el.z[i]);
-        for (std::uint32_t k = im.wc_start[i]; k < im.wc_start[i + 1]; ++k) {
-            const std::uint32_t w = im.wc_wall[k];
+        for (std::uint32_t k = im.wcon.wc_start[i]; k < im.wcon.wc_start[i + 1]; ++k) {
+            const std::uint32_t w = im.wcon.wc_wall[k];
             const auto& wall = im.walls[w];
             const geometry::Pose pose = wall.moving ? wall.pose_at(im.time_s()) : geometry::Pose{};
             const Vec3 xb = pose.apply_inverse(xw);
@@ -206,8 +207,9 @@ std::vector<ContactInfo> Simulation::contacts() const {
             case detail::WallKind::mesh:
                 geometry::sphere_mesh_contacts(
                     wall.mesh,
-                    std::span<const std::uint32_t>(im.wc_tris.data() + im.wc_tri_start[k],
-                                                   im.wc_tri_start[k + 1] - im.wc_tri_start[k]),
+                    std::span<const std::uint32_t>(im.wcon.wc_tris.data() + im.wcon.wc_tri_start[k],
+                                                   im.wcon.wc_tri_start[k + 1] -
+                                                       im.wcon.wc_tri_start[k]),
                     xb, el.radius[i], sc);
                 break;
             }
@@ -217,10 +219,10 @@ std::vector<ContactInfo> Simulation::contacts() const {
                 const std::uint64_t key = (static_cast<std::uint64_t>(w) << 40) | s.feature;
                 for (std::size_t q = 0; q < hs; ++q)
                     hcopy[q] = 0.0;
-                for (std::uint32_t sl = im.ws_start[i]; sl < im.ws_start[i + 1]; ++sl)
-                    if (im.ws_key[sl] == key)
+                for (std::uint32_t sl = im.wcon.ws_start[i]; sl < im.wcon.ws_start[i + 1]; ++sl)
+                    if (im.wcon.ws_key[sl] == key)
                         for (std::size_t q = 0; q < hs; ++q)
-                            hcopy[q] = im.ws_hist[sl * hs + q];
+                            hcopy[q] = im.wcon.ws_hist[sl * hs + q];
                 detail::ContactIn in;
                 in.n = detail::d3(n);
                 in.delta = s.overlap_m;
@@ -256,14 +258,14 @@ std::vector<ContactInfo> Simulation::contacts() const {
 Result<void> Simulation::Impl::energy_guard() {
     const Energies e = energies();
     const double total = e.total_j();
-    if (!guard_primed) {
-        guard_energy = total;
-        guard_work = 0.0;
-        guard_inserted = 0.0;
-        guard_primed = true;
+    if (!guards.primed) {
+        guards.energy = total;
+        guards.work = 0.0;
+        guards.inserted = 0.0;
+        guards.primed = true;
         return {};
     }
-    const double rise = total - guard_energy - guard_work - guard_inserted;
+    const double rise = total - guards.energy - guards.work - guards.inserted;
     double mass = 0.0;
     for (std::size_t i = 0; i < el.size(); ++i)
         if (el.owner[i] < 0)
@@ -271,14 +273,14 @@ Result<void> Simulation::Impl::energy_guard() {
     for (std::size_t c = 0; c < cl.size(); ++c)
         mass += cl.mass[c];
     const double floor =
-        1e-6 * mass * std::max(config.gravity_m_s2.norm(), 1.0) * cell_size + 1e-15;
-    const double scale = e.kinetic_j() + e.elastic_j + std::abs(guard_work) +
-                         std::abs(guard_inserted) + guard_scale_prev;
-    guard_scale_prev = e.kinetic_j() + e.elastic_j;
+        1e-6 * mass * std::max(config.gravity_m_s2.norm(), 1.0) * grid.cell_size + 1e-15;
+    const double scale = e.kinetic_j() + e.elastic_j + std::abs(guards.work) +
+                         std::abs(guards.inserted) + guards.scale_prev;
+    guards.scale_prev = e.kinetic_j() + e.elastic_j;
     const bool tripped = rise > config.guards.energy_rise_fraction * scale + floor;
-    guard_energy = total;
-    guard_work = 0.0;
-    guard_inserted = 0.0;
+    guards.energy = total;
+    guards.work = 0.0;
+    guards.inserted = 0.0;
     if (!tripped)
         return {};
     // name the most energetic body
@@ -302,7 +304,7 @@ Result<void> Simulation::Impl::energy_guard() {
             who = cl.body_id[c];
         }
     }
-    last_trip = {GuardKind::energy, step, BodyId{who}, BodyId{}, WallIdx{}, rise, 0.0};
+    guards.last_trip = {GuardKind::energy, step, BodyId{who}, BodyId{}, WallIdx{}, rise, 0.0};
     return Error{ErrorCode::simulation_diverged,
                  "step " + std::to_string(step) + " (t = " + fmt(time_s()) +
                      " s): total energy rose by " + fmt(rise) + " J over the last " +

@@ -26,12 +26,12 @@ std::size_t rolling_state_size(RollingModel m) {
 } // namespace
 
 void Simulation::Impl::setup_run() {
-    nthreads = config.threads > 0 ? config.threads : omp_get_max_threads();
-    if (nthreads < 1)
-        nthreads = 1;
+    work.nthreads = config.threads > 0 ? config.threads : omp_get_max_threads();
+    if (work.nthreads < 1)
+        work.nthreads = 1;
     const std::size_t n = el.size();
-    bufs.resize(static_cast<std::size_t>(nthreads));
-    for (auto& b : bufs) {
+    work.bufs.resize(static_cast<std::size_t>(work.nthreads));
+    for (auto& b : work.bufs) {
         if (b.fx.size() != n)
             for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz, &b.pk})
                 v->assign(n, 0.0);
@@ -58,15 +58,15 @@ void Simulation::Impl::setup_run() {
     if (stride != history_stride) {
         history_stride = stride;
         need_rebuild = true;
-        row_start.clear(); // no history to carry in another layout
-        ws_start.clear();
+        nbrs.row_start.clear(); // no history to carry in another layout
+        wcon.ws_start.clear();
     }
-    wall_last.resize(walls.size());
-    wall_mean.resize(walls.size());
-    wall_mean_acc.resize(walls.size());
-    if (row_start.size() != n + 1)
+    loads.last.resize(walls.size());
+    loads.mean.resize(walls.size());
+    loads.mean_acc.resize(walls.size());
+    if (nbrs.row_start.size() != n + 1)
         need_rebuild = true;
-    if (elem_range.size() != static_cast<std::size_t>(nthreads) + 1)
+    if (work.elem_range.size() != static_cast<std::size_t>(work.nthreads) + 1)
         need_rebuild = true;
 }
 
@@ -75,7 +75,7 @@ Result<void> check_pairs(const Simulation::Impl& im) {
     std::set<std::uint32_t> particle, wall;
     for (std::size_t i = 0; i < im.el.size(); ++i)
         particle.insert(im.el.material[i]);
-    for (const auto& ins : im.inserters)
+    for (const auto& ins : im.flow.inserters)
         particle.insert(ins.config.material.value);
     for (const auto& w : im.walls)
         wall.insert(w.material);
@@ -100,24 +100,24 @@ Result<void> check_pairs(const Simulation::Impl& im) {
 
 void Simulation::Impl::fill_wall_loads() {
     for (std::size_t w = 0; w < walls.size(); ++w) {
-        WallLoad& m = wall_mean[w];
-        const double inv = wall_mean_steps > 0 ? 1.0 / static_cast<double>(wall_mean_steps) : 0.0;
-        const auto& a = wall_mean_acc[w];
+        WallLoad& m = loads.mean[w];
+        const double inv = loads.mean_steps > 0 ? 1.0 / static_cast<double>(loads.mean_steps) : 0.0;
+        const auto& a = loads.mean_acc[w];
         m.force_n = Vec3(a.f[0], a.f[1], a.f[2]) * inv;
         m.torque_nm = Vec3(a.t[0], a.t[1], a.t[2]) * inv;
         m.rolling_torque_nm = Vec3(a.tr[0], a.tr[1], a.tr[2]) * inv;
         m.power_w = a.power * inv;
         m.contacts = static_cast<std::int32_t>(std::lround(a.contacts * inv));
-        wall_mean_acc[w] = detail::WallAccum{};
+        loads.mean_acc[w] = detail::WallAccum{};
     }
-    wall_mean_steps = 0;
+    loads.mean_steps = 0;
 }
 
 Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
     auto& im = *impl_;
     if (steps < 0)
         return Error::at(ErrorCode::invalid_value, "/steps", "step count must be >= 0");
-    im.last_trip = GuardTrip{};
+    im.guards.last_trip = GuardTrip{};
     im.setup_run();
     if (auto r = check_pairs(im); !r)
         return r;
@@ -128,13 +128,13 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
     double t_run = 0.0;
     auto emit_events = [&] {
         if (observer) {
-            for (const auto& e : im.pending_inserted)
+            for (const auto& e : im.flow.pending_inserted)
                 observer->on_inserted(e);
-            for (const auto& e : im.pending_removed)
+            for (const auto& e : im.flow.pending_removed)
                 observer->on_removed(e);
         }
-        im.pending_inserted.clear();
-        im.pending_removed.clear();
+        im.flow.pending_inserted.clear();
+        im.flow.pending_removed.clear();
     };
     auto sample = [&] {
         if (!observer)
@@ -144,10 +144,10 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
         s.step = im.step;
         s.time_s = im.time_s();
         s.bodies = static_cast<std::int64_t>(im.live_bodies);
-        s.contacts = im.last_touching;
+        s.contacts = im.loads.touching;
         s.energies = im.energies();
-        s.walls = im.wall_last;
-        s.walls_mean = im.wall_mean;
+        s.walls = im.loads.last;
+        s.walls_mean = im.loads.mean;
         ParticleSnapshot snap;
         const std::int64_t se = im.config.sample_every;
         if (im.config.snapshot_every > 0 && se > 0 &&
@@ -158,7 +158,7 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
         observer->on_sample(s);
     };
     // inserters due now
-    for (auto& ins : im.inserters)
+    for (auto& ins : im.flow.inserters)
         if (ins.next_time_s <= im.time_s() + 0.5 * im.config.dt_s) {
             im.do_insertions(im.time_s());
             break;
@@ -169,7 +169,7 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
             return r;
     }
     const bool energy_guard = im.config.guards.enabled && im.config.guards.energy_check_every > 0;
-    if (energy_guard && !im.guard_primed)
+    if (energy_guard && !im.guards.primed)
         (void)im.energy_guard();
     const std::int64_t end = im.step + steps;
     while (im.step < end) {
@@ -180,7 +180,7 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
         const std::int64_t ec = im.config.guards.energy_check_every;
         if (energy_guard)
             next = std::min(next, (im.step / ec + 1) * ec);
-        for (const auto& ins : im.inserters) {
+        for (const auto& ins : im.flow.inserters) {
             if (ins.next_time_s > ins.config.stop_s)
                 continue;
             const auto at =
@@ -199,7 +199,7 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
             if (auto r = im.energy_guard(); !r)
                 return r;
         bool due = false;
-        for (const auto& ins : im.inserters)
+        for (const auto& ins : im.flow.inserters)
             due |= ins.next_time_s <= ins.config.stop_s &&
                    ins.next_time_s <= im.time_s() + 0.5 * im.config.dt_s;
         if (due) {

@@ -282,7 +282,7 @@ void Simulation::Impl::account_added_body(BodyId id, double sign) {
     } else {
         return;
     }
-    guard_inserted += sign * (0.5 * m * v.squaredNorm() + rot - m * config.gravity_m_s2.dot(p));
+    guards.inserted += sign * (0.5 * m * v.squaredNorm() + rot - m * config.gravity_m_s2.dot(p));
 }
 
 bool Simulation::remove_body(BodyId id) {
@@ -473,7 +473,7 @@ void Simulation::reset_timings() {
     impl_->timings = Timings{};
 }
 GuardTrip Simulation::last_guard_trip() const {
-    return impl_->last_trip;
+    return impl_->guards.last_trip;
 }
 
 const char* to_string(GuardKind kind) {
@@ -495,14 +495,14 @@ const char* to_string(GuardKind kind) {
 }
 
 InserterStatus Simulation::inserter_status(InserterIdx i) const {
-    if (!i.valid() || i.value >= impl_->inserters.size())
+    if (!i.valid() || i.value >= impl_->flow.inserters.size())
         return {};
-    return impl_->inserters[i.value].status;
+    return impl_->flow.inserters[i.value].status;
 }
 RemovalStatus Simulation::removal_status(RegionIdx r) const {
-    if (!r.valid() || r.value >= impl_->removals.size())
+    if (!r.valid() || r.value >= impl_->flow.removals.size())
         return {};
-    return impl_->removals[r.value].status;
+    return impl_->flow.removals[r.value].status;
 }
 
 } // namespace sowsim::dem

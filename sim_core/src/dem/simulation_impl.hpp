@@ -1,6 +1,7 @@
 // Simulation::Impl: the engine's private state and the stage functions. See simulation.hpp.
 #pragma once
 
+#include "stage_state.hpp"
 #include "state.hpp"
 #include "sowsim/dem/simulation.hpp"
 
@@ -31,64 +32,21 @@ struct Simulation::Impl {
     std::uint32_t next_uid = 0;
 
     std::vector<detail::Wall> walls;
-    std::vector<detail::InserterState> inserters;
-    std::vector<detail::RemovalState> removals;
-    std::vector<BodyRemoved> pending_removed;
-    std::vector<BodyInserted> pending_inserted;
+    detail::BodyFlow flow;
 
-    // neighbour list (half, CSR by element) and its per-entry history
-    std::vector<std::uint32_t> row_start;
-    std::vector<std::uint32_t> nbr;
-    std::vector<std::uint32_t> nbr_i; // row (element i) of each entry
-    detail::DVec hist;
-    detail::RebuildScratch rebuild_scratch;
-
-    // wall candidates (CSR by element) and wall contact slots (CSR by element)
-    std::vector<std::uint32_t> wc_start, wc_wall, wc_tri_start, wc_tris;
-    std::vector<std::uint32_t> ws_start, ws_stamp, ws_patch;
-    std::vector<std::uint64_t> ws_key;
-    detail::DVec ws_hist, ws_delta;
-    std::vector<std::uint32_t> wall_elems; // elements with wall candidates
-
-    // cell grid
-    Vec3 grid_origin = Vec3::Zero();
-    Vec3 inv_cell = Vec3::Ones();
-    double cell_size = 1.0;
-    int nx = 1, ny = 1, nz = 1;
-    std::vector<std::uint32_t> cell_start, cell_order, elem_cell;
-    double r_max = 0.0;
-    double bins_radius = 0.0; // radius the mesh bins were built for
-    // FastSkin (neighbour.cpp assign_skins): some sphere has a half skin above skin_m / 2, and
-    // the largest one; derived from el.half_skin, so a checkpoint needs only the arrays
-    bool any_fast = false;
-    double half_skin_max = 0.0;
-
-    // threads
-    int nthreads = 1;
-    std::vector<detail::ThreadBuffers> bufs;
-    std::vector<std::uint32_t> elem_range, pair_range, wall_range, clump_range;
+    detail::NeighbourList nbrs;
+    detail::WallContacts wcon;
+    detail::CellGrid grid;
+    detail::ThreadWork work;
 
     std::int64_t step = 0;
     bool need_rebuild = true;
     bool forces_valid = false;
     bool time_step_checked = false;
-    std::int64_t rebuilds_since_resort = 0;
-    std::int64_t last_touching = 0;
 
-    std::vector<WallLoad> wall_last, wall_mean;
-    std::vector<detail::WallAccum> wall_mean_acc;
-    std::int64_t wall_mean_steps = 0;
-
+    detail::WallLoads loads;
     Timings timings;
-    std::optional<Error> trip; // guard error raised inside the step loop
-    GuardTrip last_trip;       // the same, as values (Simulation::last_guard_trip)
-
-    // energy guard bookkeeping
-    double guard_energy = 0.0;
-    double guard_work = 0.0;     // wall work since the last check
-    double guard_inserted = 0.0; // energy brought by inserted bodies minus removed
-    bool guard_primed = false;
-    double guard_scale_prev = 0.0;
+    detail::Guards guards;
 
     // ---- set-up helpers (simulation.cpp) ----
     Result<void> validate_material(MaterialIdx m, const char* what) const;

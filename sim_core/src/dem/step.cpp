@@ -46,7 +46,7 @@ inline void rotor_substep(int a, double tau, const Vec3& inertia, Vec3& pi, Quat
 // Sums the thread buffers of element i into el.f/el.t (and zeroes them); keeps the peak force.
 static inline void reduce_element(Simulation::Impl& im, std::size_t i) {
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0, pk = im.el.peak_f2[i];
-    for (auto& b : im.bufs) {
+    for (auto& b : im.work.bufs) {
         pk = std::max(pk, b.pk[i]);
         b.pk[i] = 0;
         fx += b.fx[i];
@@ -90,26 +90,26 @@ static inline double e_peak(const detail::Elements& el, std::uint32_t e) {
 // Turns the bodies flagged in a removal region at the last reduction into removals, in thread
 // order sorted by body id (the same events at any thread count).
 void Simulation::Impl::apply_step_removals() {
-    const std::size_t first = pending_removed.size();
-    for (auto& b : bufs) {
+    const std::size_t first = flow.pending_removed.size();
+    for (auto& b : work.bufs) {
         for (const BodyRemoved& ev : b.removed) {
             BodySlot& bs = bodies[ev.id.value];
             if (bs.kind == BodyKind::none)
                 continue;
-            auto& st = removals[ev.region.value].status;
+            auto& st = flow.removals[ev.region.value].status;
             st.removed++;
             st.removed_mass_kg += ev.mass_kg;
-            guard_inserted -= 0.5 * ev.mass_kg * ev.velocity_m_s.squaredNorm() -
-                              ev.mass_kg * config.gravity_m_s2.dot(ev.position_m);
+            guards.inserted -= 0.5 * ev.mass_kg * ev.velocity_m_s.squaredNorm() -
+                               ev.mass_kg * config.gravity_m_s2.dot(ev.position_m);
             bs.kind = BodyKind::none;
             --live_bodies;
-            pending_removed.push_back(ev);
+            flow.pending_removed.push_back(ev);
             need_rebuild = true;
         }
         b.removed.clear();
     }
-    std::sort(pending_removed.begin() + static_cast<std::ptrdiff_t>(first), pending_removed.end(),
-              [](const BodyRemoved& a, const BodyRemoved& b) {
+    std::sort(flow.pending_removed.begin() + static_cast<std::ptrdiff_t>(first),
+              flow.pending_removed.end(), [](const BodyRemoved& a, const BodyRemoved& b) {
                   return a.time_s != b.time_s ? a.time_s < b.time_s : a.id < b.id;
               });
 }
@@ -355,10 +355,10 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     const bool any_sprung = std::any_of(
         walls.begin(), walls.end(), [](const detail::Wall& w) { return w.sprung || w.rocking; });
     std::vector<Box> region_boxes;
-    for (const auto& r : removals)
+    for (const auto& r : flow.removals)
         region_boxes.push_back(r.config.region);
     const bool any_region = !region_boxes.empty();
-    const bool direct = nthreads == 1; // forces summed into el.f* (detail::force_sink)
+    const bool direct = work.nthreads == 1; // forces summed into el.f* (detail::force_sink)
     Box region_union{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
     for (const Box& b : region_boxes) {
         region_union.min = region_union.min.cwiseMin(b.min);
@@ -368,11 +368,11 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
     double t_int = 0, t_pair = 0, t_wall = 0;
     const auto t_begin = Clock::now();
 
-#pragma omp parallel num_threads(nthreads)
+#pragma omp parallel num_threads(work.nthreads)
     {
         const int tid = omp_get_thread_num();
         const auto ut = static_cast<std::size_t>(tid);
-        detail::ThreadBuffers& tb = bufs[ut];
+        detail::ThreadBuffers& tb = work.bufs[ut];
         bool drifted = false;
         double d2max_drifted = 0.0;
         for (std::int64_t s = 0; s < nsteps; ++s) {
@@ -384,16 +384,16 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             double d2max = 0.0;
             {
                 auto& e = el;
-                const std::uint32_t i0 = elem_range[ut], i1 = elem_range[ut + 1];
+                const std::uint32_t i0 = work.elem_range[ut], i1 = work.elem_range[ut + 1];
                 if (drifted) // the single spheres' part ran with the last step's second kick
                     d2max = d2max_drifted;
-                else if (any_fast) // read at every step: a rebuild may change it
+                else if (nbrs.any_fast) // read at every step: a rebuild may change it
                     d2max = first_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz);
                 else
                     d2max = first_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz);
                 drifted = false;
                 auto& c = cl;
-                for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
+                for (std::uint32_t k = work.clump_range[ut]; k < work.clump_range[ut + 1]; ++k) {
                     const double inv_m = 1.0 / c.mass[k];
                     c.vx[k] += h * (c.fx[k] * inv_m + gx);
                     c.vy[k] += h * (c.fy[k] * inv_m + gy);
@@ -441,7 +441,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             // ---- rebuild decision (same data, same answer on every thread) ---------------------
             bool bad = false, removed = false;
             double dmax2 = 0.0;
-            for (const auto& b : bufs) {
+            for (const auto& b : work.bufs) {
                 dmax2 = std::max(dmax2, b.max_disp2);
                 bad |= b.bad_elem != detail::kNone;
                 removed |= !b.removed.empty();
@@ -454,16 +454,16 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             if (rebuild_now) {
                 // the pair search and the history carry-over run on every thread (a part of the
                 // rows each, joined in row order); sorting, cells and walls on one
-                const auto parts = static_cast<std::uint32_t>(nthreads);
+                const auto parts = static_cast<std::uint32_t>(work.nthreads);
 #pragma omp barrier
                 if (tid == 0) {
                     apply_step_removals();
                     auto r = rebuild_begin();
                     if (!r)
-                        trip = r.take_error();
+                        guards.trip = r.take_error();
                 }
 #pragma omp barrier
-                if (trip)
+                if (guards.trip)
                     break;
                 rebuild_search(static_cast<std::uint32_t>(tid), parts);
 #pragma omp barrier
@@ -475,10 +475,10 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 if (tid == 0) {
                     auto r = rebuild_end();
                     if (!r)
-                        trip = r.take_error();
+                        guards.trip = r.take_error();
                 }
 #pragma omp barrier
-                if (trip)
+                if (guards.trip)
                     break;
             }
             // ---- C: forces -------------------------------------------------------------------
@@ -501,28 +501,28 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
 #pragma omp barrier
             {
                 std::uint32_t over = detail::kNone, count = 0, slots = 0;
-                for (const auto& b : bufs)
+                for (const auto& b : work.bufs)
                     if (b.slot_overflow_elem != detail::kNone && over == detail::kNone) {
                         over = b.slot_overflow_elem;
                         count = b.slot_overflow_count;
                     }
                 if (over != detail::kNone) {
                     if (tid == 0) {
-                        slots = ws_start[over + 1] - ws_start[over];
-                        last_trip = {GuardKind::wall_slots,
-                                     step_now + 1,
-                                     BodyId{el.body_id[over]},
-                                     BodyId{},
-                                     WallIdx{},
-                                     static_cast<double>(count),
-                                     static_cast<double>(slots)};
-                        trip = Error{ErrorCode::simulation_diverged,
-                                     "step " + std::to_string(step_now + 1) + ": body " +
-                                         std::to_string(el.body_id[over]) + " has " +
-                                         std::to_string(count) +
-                                         " simultaneous wall contacts but only " +
-                                         std::to_string(slots) + " contact slots",
-                                     {}};
+                        slots = wcon.ws_start[over + 1] - wcon.ws_start[over];
+                        guards.last_trip = {GuardKind::wall_slots,
+                                            step_now + 1,
+                                            BodyId{el.body_id[over]},
+                                            BodyId{},
+                                            WallIdx{},
+                                            static_cast<double>(count),
+                                            static_cast<double>(slots)};
+                        guards.trip = Error{ErrorCode::simulation_diverged,
+                                            "step " + std::to_string(step_now + 1) + ": body " +
+                                                std::to_string(el.body_id[over]) + " has " +
+                                                std::to_string(count) +
+                                                " simultaneous wall contacts but only " +
+                                                std::to_string(slots) + " contact slots",
+                                            {}};
                         done = s;
                     }
                     break;
@@ -532,7 +532,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 double worst = 0.0;
                 std::uint32_t worst_e = detail::kNone, worst_o = detail::kNone,
                               worst_w = detail::kNone;
-                for (const auto& b : bufs)
+                for (const auto& b : work.bufs)
                     if (b.max_overlap_ratio > worst) {
                         worst = b.max_overlap_ratio;
                         worst_e = b.max_overlap_elem;
@@ -541,15 +541,15 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     }
                 if (worst > ov_frac) {
                     if (tid == 0) {
-                        last_trip = {GuardKind::overlap,
-                                     step_now + 1,
-                                     BodyId{el.body_id[worst_e]},
-                                     worst_o != detail::kNone ? BodyId{el.body_id[worst_o]}
-                                                              : BodyId{},
-                                     worst_w != detail::kNone ? WallIdx{worst_w} : WallIdx{},
-                                     worst,
-                                     ov_frac};
-                        trip =
+                        guards.last_trip = {GuardKind::overlap,
+                                            step_now + 1,
+                                            BodyId{el.body_id[worst_e]},
+                                            worst_o != detail::kNone ? BodyId{el.body_id[worst_o]}
+                                                                     : BodyId{},
+                                            worst_w != detail::kNone ? WallIdx{worst_w} : WallIdx{},
+                                            worst,
+                                            ov_frac};
+                        guards.trip =
                             Error{ErrorCode::simulation_diverged,
                                   "step " + std::to_string(step_now + 1) +
                                       " (t = " + fmt(static_cast<double>(step_now + 1) * dt) +
@@ -569,7 +569,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 ta = Clock::now();
             {
                 auto& e = el;
-                const std::uint32_t i0 = elem_range[ut], i1 = elem_range[ut + 1];
+                const std::uint32_t i0 = work.elem_range[ut], i1 = work.elem_range[ut + 1];
                 if (!direct)
                     for (std::uint32_t i = i0; i < i1; ++i)
                         reduce_element(*this, i);
@@ -578,8 +578,9 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 double sum = 0.0;
                 if (!any_region && s + 1 < nsteps) {
                     d2max_drifted =
-                        any_fast ? fused_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz, sum)
-                                 : fused_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz, sum);
+                        nbrs.any_fast
+                            ? fused_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz, sum)
+                            : fused_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz, sum);
                     drifted = true;
                 } else {
                     sum = second_kick(e, i0, i1, h, gx, gy, gz);
@@ -595,11 +596,12 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     const double z0 = region_union.min.z(), z1 = region_union.max.z();
                     int near = 0;
 #pragma omp simd reduction(| : near)
-                    for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
+                    for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i)
                         near |= (px[i] >= x0) & (px[i] <= x1) & (py[i] >= y0) & (py[i] <= y1) &
                                 (pz[i] >= z0) & (pz[i] <= z1);
                     if (near)
-                        for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i) {
+                        for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1];
+                             ++i) {
                             if (e.owner[i] >= 0)
                                 continue;
                             const int r = region_of(region_boxes, e.x[i], e.y[i], e.z[i]);
@@ -612,7 +614,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                         }
                 }
                 if (!std::isfinite(sum)) {
-                    for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
+                    for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i)
                         if (!std::isfinite(e.vx[i] + e.vy[i] + e.vz[i] + e.wx[i] + e.wy[i] +
                                            e.wz[i] + e.x[i] + e.y[i] + e.z[i])) {
                             tb.bad_elem = i;
@@ -623,7 +625,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
             if (!cl.x.empty()) {
 #pragma omp barrier
                 auto& c = cl;
-                for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k) {
+                for (std::uint32_t k = work.clump_range[ut]; k < work.clump_range[ut + 1]; ++k) {
                     gather_clump(*this, k);
                     if (direct && drifted)
                         for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
@@ -662,8 +664,8 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                 // wall loads of this step, in thread order
                 for (std::size_t w = 0; w < walls.size(); ++w) {
                     WallLoad l;
-                    detail::WallAccum& m = wall_mean_acc[w];
-                    for (auto& b : bufs) {
+                    detail::WallAccum& m = loads.mean_acc[w];
+                    for (auto& b : work.bufs) {
                         detail::WallAccum& a = b.walls[w];
                         for (int q = 0; q < 3; ++q) {
                             l.force_n[q] += a.f[q];
@@ -687,34 +689,34 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                     if (walls[w].rocking)
                         walls[w].m_about = detail::rocking_moment(walls[w], l.force_n, l.torque_nm,
                                                                   l.rolling_torque_nm);
-                    guard_work += l.power_w * dt;
-                    wall_last[w] = l;
+                    guards.work += l.power_w * dt;
+                    loads.last[w] = l;
                 }
-                ++wall_mean_steps;
+                ++loads.mean_steps;
                 std::int64_t touching = 0;
-                for (auto& b : bufs) {
+                for (auto& b : work.bufs) {
                     touching += b.contacts;
                     b.contacts = 0;
                 }
-                last_touching = touching;
+                loads.touching = touching;
                 done = s + 1;
                 t_int += secs(ta, Clock::now());
             }
         }
     }
     // A non-finite state found in the last reduction.
-    if (!trip)
-        for (auto& b : bufs)
+    if (!guards.trip)
+        for (auto& b : work.bufs)
             if (b.bad_elem != detail::kNone) {
                 const std::uint32_t e = b.bad_elem;
-                last_trip = {GuardKind::non_finite,
-                             step + done,
-                             BodyId{el.body_id[e]},
-                             BodyId{},
-                             WallIdx{},
-                             0.0,
-                             0.0};
-                trip =
+                guards.last_trip = {GuardKind::non_finite,
+                                    step + done,
+                                    BodyId{el.body_id[e]},
+                                    BodyId{},
+                                    WallIdx{},
+                                    0.0,
+                                    0.0};
+                guards.trip =
                     Error{ErrorCode::simulation_diverged,
                           "step " + std::to_string(step + done) + ": body " +
                               std::to_string(el.body_id[e]) +
@@ -724,7 +726,7 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
                           {}};
                 break;
             }
-    for (auto& b : bufs) {
+    for (auto& b : work.bufs) {
         b.bad_elem = detail::kNone;
         b.slot_overflow_elem = detail::kNone;
     }
@@ -745,19 +747,20 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
     if (need_rebuild) {
         auto r = rebuild();
         if (!r) {
-            trip = r.take_error();
+            guards.trip = r.take_error();
             return;
         }
     }
-    const detail::DVec hist_saved = hist, ws_hist_saved = ws_hist, ws_delta_saved = ws_delta;
-    const auto ws_key_saved = ws_key;
-    const auto ws_stamp_saved = ws_stamp;
-    const auto ws_patch_saved = ws_patch;
-    const bool direct = nthreads == 1;
+    const detail::DVec hist_saved = nbrs.hist, ws_hist_saved = wcon.ws_hist,
+                       ws_delta_saved = wcon.ws_delta;
+    const auto ws_key_saved = wcon.ws_key;
+    const auto ws_stamp_saved = wcon.ws_stamp;
+    const auto ws_patch_saved = wcon.ws_patch;
+    const bool direct = work.nthreads == 1;
     if (direct)
         for (auto* v : {&el.fx, &el.fy, &el.fz, &el.tx, &el.ty, &el.tz})
             std::fill(v->begin(), v->end(), 0.0);
-#pragma omp parallel num_threads(nthreads)
+#pragma omp parallel num_threads(work.nthreads)
     {
         const int tid = omp_get_thread_num();
         detail::pair_forces<Rolling>(*this, tid);
@@ -765,35 +768,35 @@ template <class Rolling> void Simulation::Impl::prime_forces() {
 #pragma omp barrier
         const auto ut = static_cast<std::size_t>(tid);
         if (!direct)
-            for (std::uint32_t i = elem_range[ut]; i < elem_range[ut + 1]; ++i)
+            for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i)
                 reduce_element(*this, i);
 #pragma omp barrier
-        for (std::uint32_t k = clump_range[ut]; k < clump_range[ut + 1]; ++k)
+        for (std::uint32_t k = work.clump_range[ut]; k < work.clump_range[ut + 1]; ++k)
             gather_clump(*this, k);
     }
     for (std::size_t w = 0; w < walls.size(); ++w) {
         if (walls[w].rocking)
-            walls[w].m_about = detail::rocking_moment(walls[w], bufs, w);
+            walls[w].m_about = detail::rocking_moment(walls[w], work.bufs, w);
         if (!walls[w].sprung)
             continue;
         Vec3 f = Vec3::Zero();
-        for (const auto& b : bufs)
+        for (const auto& b : work.bufs)
             f += Vec3(b.walls[w].f[0], b.walls[w].f[1], b.walls[w].f[2]);
         walls[w].f_along = f.dot(walls[w].d_world);
     }
-    for (auto& b : bufs) {
+    for (auto& b : work.bufs) {
         b.max_overlap_ratio = 0.0;
         b.contacts = 0;
         b.slot_overflow_elem = detail::kNone;
         for (auto& a : b.walls)
             a = detail::WallAccum{};
     }
-    hist = hist_saved;
-    ws_hist = ws_hist_saved;
-    ws_delta = ws_delta_saved;
-    ws_key = ws_key_saved;
-    ws_stamp = ws_stamp_saved;
-    ws_patch = ws_patch_saved;
+    nbrs.hist = hist_saved;
+    wcon.ws_hist = ws_hist_saved;
+    wcon.ws_delta = ws_delta_saved;
+    wcon.ws_key = ws_key_saved;
+    wcon.ws_stamp = ws_stamp_saved;
+    wcon.ws_patch = ws_patch_saved;
     forces_valid = true;
 }
 
@@ -806,9 +809,9 @@ Result<void> Simulation::Impl::run_chunk(std::int64_t n) {
         SOWSIM_DEM_ROLLING_MODELS(SOWSIM_DEM_DISPATCH)
 #undef SOWSIM_DEM_DISPATCH
     }
-    if (trip) {
-        Error e = std::move(*trip);
-        trip.reset();
+    if (guards.trip) {
+        Error e = std::move(*guards.trip);
+        guards.trip.reset();
         return e;
     }
     return {};
@@ -823,9 +826,9 @@ Result<void> Simulation::Impl::prime() {
         SOWSIM_DEM_ROLLING_MODELS(SOWSIM_DEM_DISPATCH)
 #undef SOWSIM_DEM_DISPATCH
     }
-    if (trip) {
-        Error e = std::move(*trip);
-        trip.reset();
+    if (guards.trip) {
+        Error e = std::move(*guards.trip);
+        guards.trip.reset();
         return e;
     }
     return {};

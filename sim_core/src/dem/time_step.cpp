@@ -50,7 +50,7 @@ TimeStepReport Simulation::time_step_report() const {
         vmax = std::max(vmax, std::sqrt(im.el.vx[i] * im.el.vx[i] + im.el.vy[i] * im.el.vy[i] +
                                         im.el.vz[i] * im.el.vz[i]));
     }
-    for (const auto& ins : im.inserters) {
+    for (const auto& ins : im.flow.inserters) {
         const auto& c = ins.config;
         const double r = c.clump ? im.templates[c.clump->value].min_radius_m()
                                  : 0.5 * c.diameters.min_diameter_m();

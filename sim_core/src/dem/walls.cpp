@@ -290,13 +290,13 @@ std::size_t Simulation::wall_count() const {
 }
 
 WallLoad Simulation::wall_load(WallIdx wall) const {
-    if (!wall.valid() || wall.value >= impl_->wall_last.size())
+    if (!wall.valid() || wall.value >= impl_->loads.last.size())
         return {};
-    return impl_->wall_last[wall.value];
+    return impl_->loads.last[wall.value];
 }
 
 std::vector<WallLoad> Simulation::wall_loads() const {
-    std::vector<WallLoad> out = impl_->wall_last;
+    std::vector<WallLoad> out = impl_->loads.last;
     out.resize(impl_->walls.size());
     return out;
 }

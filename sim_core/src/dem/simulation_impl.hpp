@@ -82,7 +82,27 @@ struct Simulation::Impl {
     void assign_skins();    // FastSkin: half skins from the speeds (after the re-sort)
     void note_fast_skins(); // any_fast and half_skin_max from el.half_skin
     void search_fast_row(std::uint32_t i, std::vector<std::uint32_t>& out) const;
-    template <class Rolling> void run_steps(std::int64_t n); // step.cpp
+    // The step loop (step.cpp): run_steps runs a chunk in one parallel region, through these
+    // stages, each called on every thread unless it says thread 0.
+    template <class Rolling> void run_steps(std::int64_t n);
+    detail::StepPlan plan_chunk(std::int64_t nsteps) const;
+    double first_half(const detail::StepPlan& p, detail::ThreadStep& ts);
+    double first_half_clumps(const detail::StepPlan& p, std::size_t ut, double d2max);
+    bool rebuild_due(const detail::StepPlan& p, bool& bad) const;
+    bool rebuild_in_step(int tid);
+    template <class Rolling>
+    void forces_in_step(detail::ThreadStep& ts, std::int64_t step_now, double& t_pair,
+                        double& t_wall);
+    bool slot_overflow_tripped(int tid, std::int64_t step_now);
+    bool overlap_tripped(const detail::StepPlan& p, int tid, std::int64_t step_now);
+    void second_half(const detail::StepPlan& p, detail::ThreadStep& ts, bool last,
+                     std::int64_t step_now);
+    void screen_regions(const detail::StepPlan& p, std::size_t ut, double t_s,
+                        detail::ThreadBuffers& tb) const;
+    void second_half_clumps(const detail::StepPlan& p, detail::ThreadStep& ts,
+                            std::int64_t step_now);
+    void sum_wall_loads(double dt);          // thread 0
+    void note_non_finite(std::int64_t done); // after the parallel region
     template <class Rolling> void prime_forces();
     Result<void> run_chunk(std::int64_t n); // dispatch over the rolling registry
     Result<void> prime();

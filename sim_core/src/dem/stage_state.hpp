@@ -82,4 +82,28 @@ struct BodyFlow {
     std::vector<BodyInserted> pending_inserted;
 };
 
+// Constants of one chunk of steps (step.cpp plan_chunk), read by every thread.
+struct StepPlan {
+    std::int64_t nsteps = 0;
+    double dt = 0.0, h = 0.0; // time step and half of it
+    double gx = 0.0, gy = 0.0, gz = 0.0;
+    double skin = 0.0;
+    bool guard = false; // the overlap guard is on
+    double ov_frac = 0.0;
+    bool any_moving = false, any_sprung = false; // some wall moves / has a slider or rocks
+    bool direct = false; // one thread: forces summed straight into Elements::f*
+    bool any_region = false;
+    std::vector<Box> region_boxes;
+    Box region_union; // bounding box of the removal regions
+};
+
+// One thread's place in the step loop: whether its single spheres already ran the next step's
+// first half kick and drift fused with the last second one, and their displacement bound then.
+struct ThreadStep {
+    int tid = 0;
+    std::size_t ut = 0;
+    bool drifted = false;
+    double d2max_drifted = 0.0;
+};
+
 } // namespace sowsim::dem::detail

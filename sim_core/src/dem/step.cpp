@@ -343,368 +343,374 @@ static double fused_pass(bool direct, detail::Elements& e, std::uint32_t i0, std
                   : kick_kick_drift<false, Weighted>(e, i0, i1, dt, h, gx, gy, gz, sum);
 }
 
-template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
-    const double dt = config.dt_s, h = 0.5 * dt;
-    const double gx = config.gravity_m_s2.x(), gy = config.gravity_m_s2.y(),
-                 gz = config.gravity_m_s2.z();
-    const double skin = config.skin_m;
-    const bool guard = config.guards.enabled;
-    const double ov_frac = config.guards.max_overlap_fraction;
-    const bool any_moving =
+detail::StepPlan Simulation::Impl::plan_chunk(std::int64_t nsteps) const {
+    detail::StepPlan p;
+    p.nsteps = nsteps;
+    p.dt = config.dt_s;
+    p.h = 0.5 * p.dt;
+    p.gx = config.gravity_m_s2.x();
+    p.gy = config.gravity_m_s2.y();
+    p.gz = config.gravity_m_s2.z();
+    p.skin = config.skin_m;
+    p.guard = config.guards.enabled;
+    p.ov_frac = config.guards.max_overlap_fraction;
+    p.any_moving =
         std::any_of(walls.begin(), walls.end(), [](const detail::Wall& w) { return w.moving; });
-    const bool any_sprung = std::any_of(
-        walls.begin(), walls.end(), [](const detail::Wall& w) { return w.sprung || w.rocking; });
-    std::vector<Box> region_boxes;
+    p.any_sprung = std::any_of(walls.begin(), walls.end(),
+                               [](const detail::Wall& w) { return w.sprung || w.rocking; });
     for (const auto& r : flow.removals)
-        region_boxes.push_back(r.config.region);
-    const bool any_region = !region_boxes.empty();
-    const bool direct = work.nthreads == 1; // forces summed into el.f* (detail::force_sink)
-    Box region_union{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
-    for (const Box& b : region_boxes) {
-        region_union.min = region_union.min.cwiseMin(b.min);
-        region_union.max = region_union.max.cwiseMax(b.max);
+        p.region_boxes.push_back(r.config.region);
+    p.any_region = !p.region_boxes.empty();
+    p.direct = work.nthreads == 1; // forces summed into el.f* (detail::force_sink)
+    p.region_union = Box{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+    for (const Box& b : p.region_boxes) {
+        p.region_union.min = p.region_union.min.cwiseMin(b.min);
+        p.region_union.max = p.region_union.max.cwiseMax(b.max);
     }
-    std::int64_t done = 0;
-    double t_int = 0, t_pair = 0, t_wall = 0;
-    const auto t_begin = Clock::now();
+    return p;
+}
 
-#pragma omp parallel num_threads(work.nthreads)
-    {
-        const int tid = omp_get_thread_num();
-        const auto ut = static_cast<std::size_t>(tid);
-        detail::ThreadBuffers& tb = work.bufs[ut];
-        bool drifted = false;
-        double d2max_drifted = 0.0;
-        for (std::int64_t s = 0; s < nsteps; ++s) {
-            const std::int64_t step_now = step + s;
-            Clock::time_point ta;
-            if (tid == 0)
-                ta = Clock::now();
-            // ---- A: first half kick and drift -------------------------------------------------
-            double d2max = 0.0;
-            {
-                auto& e = el;
-                const std::uint32_t i0 = work.elem_range[ut], i1 = work.elem_range[ut + 1];
-                if (drifted) // the single spheres' part ran with the last step's second kick
-                    d2max = d2max_drifted;
-                else if (nbrs.any_fast) // read at every step: a rebuild may change it
-                    d2max = first_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz);
-                else
-                    d2max = first_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz);
-                drifted = false;
-                auto& c = cl;
-                for (std::uint32_t k = work.clump_range[ut]; k < work.clump_range[ut + 1]; ++k) {
-                    const double inv_m = 1.0 / c.mass[k];
-                    c.vx[k] += h * (c.fx[k] * inv_m + gx);
-                    c.vy[k] += h * (c.fy[k] * inv_m + gy);
-                    c.vz[k] += h * (c.fz[k] * inv_m + gz);
-                    c.lx[k] += h * c.tx[k];
-                    c.ly[k] += h * c.ty[k];
-                    c.lz[k] += h * c.tz[k];
-                    c.x[k] += dt * c.vx[k];
-                    c.y[k] += dt * c.vy[k];
-                    c.z[k] += dt * c.vz[k];
-                    Quat q(c.qw[k], c.qx[k], c.qy[k], c.qz[k]);
-                    const Vec3 inertia(c.inertia_x[k], c.inertia_y[k], c.inertia_z[k]);
-                    Vec3 pi = q.toRotationMatrix().transpose() * Vec3(c.lx[k], c.ly[k], c.lz[k]);
-                    rotor_substep(0, h, inertia, pi, q);
-                    rotor_substep(1, h, inertia, pi, q);
-                    rotor_substep(2, dt, inertia, pi, q);
-                    rotor_substep(1, h, inertia, pi, q);
-                    rotor_substep(0, h, inertia, pi, q);
-                    q.normalize();
-                    c.qw[k] = q.w();
-                    c.qx[k] = q.x();
-                    c.qy[k] = q.y();
-                    c.qz[k] = q.z();
-                    // one rotation matrix of the new orientation for w and the component offsets
-                    const Eigen::Matrix3d r = q.toRotationMatrix();
-                    clump_omega(*this, k, r);
-                    update_clump_components(k, r);
-                    for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
-                        const std::uint32_t i = c.elems[m];
-                        const double dx = e.x[i] - e.x0[i], dy = e.y[i] - e.y0[i],
-                                     dz = e.z[i] - e.z0[i];
-                        d2max = std::max(d2max, (dx * dx + dy * dy + dz * dz) * e.skin_w2[i]);
-                    }
-                }
-            }
-            tb.max_disp2 = d2max;
-            if (tid == 0) {
-                if (any_sprung)
-                    advance_springs(static_cast<double>(step_now + 1) * dt);
-                if (any_moving)
-                    update_wall_kinematics(static_cast<double>(step_now + 1) * dt);
-                t_int += secs(ta, Clock::now());
-            }
-#pragma omp barrier
-            // ---- rebuild decision (same data, same answer on every thread) ---------------------
-            bool bad = false, removed = false;
-            double dmax2 = 0.0;
-            for (const auto& b : work.bufs) {
-                dmax2 = std::max(dmax2, b.max_disp2);
-                bad |= b.bad_elem != detail::kNone;
-                removed |= !b.removed.empty();
-            }
-            if (bad)
-                break;
-            const double dmax = std::sqrt(dmax2);
-            const bool rebuild_now = need_rebuild || removed || 2.0 * dmax > skin ||
-                                     (any_moving && dmax + max_wall_displacement() > skin);
-            if (rebuild_now) {
-                // the pair search and the history carry-over run on every thread (a part of the
-                // rows each, joined in row order); sorting, cells and walls on one
-                const auto parts = static_cast<std::uint32_t>(work.nthreads);
-#pragma omp barrier
-                if (tid == 0) {
-                    apply_step_removals();
-                    auto r = rebuild_begin();
-                    if (!r)
-                        guards.trip = r.take_error();
-                }
-#pragma omp barrier
-                if (guards.trip)
-                    break;
-                rebuild_search(static_cast<std::uint32_t>(tid), parts);
-#pragma omp barrier
-                if (tid == 0)
-                    rebuild_merge(parts);
-#pragma omp barrier
-                rebuild_place(static_cast<std::uint32_t>(tid), parts);
-#pragma omp barrier
-                if (tid == 0) {
-                    auto r = rebuild_end();
-                    if (!r)
-                        guards.trip = r.take_error();
-                }
-#pragma omp barrier
-                if (guards.trip)
-                    break;
-            }
-            // ---- C: forces -------------------------------------------------------------------
-            Clock::time_point tc;
-            if (tid == 0)
-                tc = Clock::now();
-            tb.max_overlap_ratio = 0.0;
-            tb.max_overlap_elem = detail::kNone;
-            tb.max_overlap_other = detail::kNone;
-            tb.max_overlap_wall = detail::kNone;
-            detail::pair_forces<Rolling>(*this, tid);
-            Clock::time_point tw;
-            if (tid == 0) {
-                tw = Clock::now();
-                t_pair += secs(tc, tw);
-            }
-            detail::wall_forces<Rolling>(*this, tid, static_cast<std::uint32_t>(step_now + 1));
-            if (tid == 0)
-                t_wall += secs(tw, Clock::now());
-#pragma omp barrier
-            {
-                std::uint32_t over = detail::kNone, count = 0, slots = 0;
-                for (const auto& b : work.bufs)
-                    if (b.slot_overflow_elem != detail::kNone && over == detail::kNone) {
-                        over = b.slot_overflow_elem;
-                        count = b.slot_overflow_count;
-                    }
-                if (over != detail::kNone) {
-                    if (tid == 0) {
-                        slots = wcon.ws_start[over + 1] - wcon.ws_start[over];
-                        guards.last_trip = {GuardKind::wall_slots,
-                                            step_now + 1,
-                                            BodyId{el.body_id[over]},
-                                            BodyId{},
-                                            WallIdx{},
-                                            static_cast<double>(count),
-                                            static_cast<double>(slots)};
-                        guards.trip = Error{ErrorCode::simulation_diverged,
-                                            "step " + std::to_string(step_now + 1) + ": body " +
-                                                std::to_string(el.body_id[over]) + " has " +
-                                                std::to_string(count) +
-                                                " simultaneous wall contacts but only " +
-                                                std::to_string(slots) + " contact slots",
-                                            {}};
-                        done = s;
-                    }
-                    break;
-                }
-            }
-            if (guard) {
-                double worst = 0.0;
-                std::uint32_t worst_e = detail::kNone, worst_o = detail::kNone,
-                              worst_w = detail::kNone;
-                for (const auto& b : work.bufs)
-                    if (b.max_overlap_ratio > worst) {
-                        worst = b.max_overlap_ratio;
-                        worst_e = b.max_overlap_elem;
-                        worst_o = b.max_overlap_other;
-                        worst_w = b.max_overlap_wall;
-                    }
-                if (worst > ov_frac) {
-                    if (tid == 0) {
-                        guards.last_trip = {GuardKind::overlap,
-                                            step_now + 1,
-                                            BodyId{el.body_id[worst_e]},
-                                            worst_o != detail::kNone ? BodyId{el.body_id[worst_o]}
-                                                                     : BodyId{},
-                                            worst_w != detail::kNone ? WallIdx{worst_w} : WallIdx{},
-                                            worst,
-                                            ov_frac};
-                        guards.trip =
-                            Error{ErrorCode::simulation_diverged,
-                                  "step " + std::to_string(step_now + 1) +
-                                      " (t = " + fmt(static_cast<double>(step_now + 1) * dt) +
-                                      " s): overlap of body " +
-                                      std::to_string(el.body_id[worst_e]) + " reached " +
-                                      fmt(worst) + " of its radius (guard limit " + fmt(ov_frac) +
-                                      "); the time step is too large or the contact too soft for "
-                                      "the speeds",
-                                  {}};
-                        done = s; // the trip step is not counted as completed
-                    }
-                    break;
-                }
-            }
-            // ---- D: reduction and second half kick ------------------------------------------
-            if (tid == 0)
-                ta = Clock::now();
-            {
-                auto& e = el;
-                const std::uint32_t i0 = work.elem_range[ut], i1 = work.elem_range[ut + 1];
-                if (!direct)
-                    for (std::uint32_t i = i0; i < i1; ++i)
-                        reduce_element(*this, i);
-                // Fused with the next step's first kick and drift when nothing reads the
-                // positions in between (removal regions do) and the chunk goes on.
-                double sum = 0.0;
-                if (!any_region && s + 1 < nsteps) {
-                    d2max_drifted =
-                        nbrs.any_fast
-                            ? fused_pass<true>(direct, e, i0, i1, dt, h, gx, gy, gz, sum)
-                            : fused_pass<false>(direct, e, i0, i1, dt, h, gx, gy, gz, sum);
-                    drifted = true;
-                } else {
-                    sum = second_kick(e, i0, i1, h, gx, gy, gz);
-                }
-                if (any_region) {
-                    // a vectorised screen against the regions' bounding box, then the exact test
-                    // over this thread's range only when a centre lies in it
-                    const double* __restrict px = e.x.data();
-                    const double* __restrict py = e.y.data();
-                    const double* __restrict pz = e.z.data();
-                    const double x0 = region_union.min.x(), x1 = region_union.max.x();
-                    const double y0 = region_union.min.y(), y1 = region_union.max.y();
-                    const double z0 = region_union.min.z(), z1 = region_union.max.z();
-                    int near = 0;
-#pragma omp simd reduction(| : near)
-                    for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i)
-                        near |= (px[i] >= x0) & (px[i] <= x1) & (py[i] >= y0) & (py[i] <= y1) &
-                                (pz[i] >= z0) & (pz[i] <= z1);
-                    if (near)
-                        for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1];
-                             ++i) {
-                            if (e.owner[i] >= 0)
-                                continue;
-                            const int r = region_of(region_boxes, e.x[i], e.y[i], e.z[i]);
-                            if (r >= 0)
-                                tb.removed.push_back(
-                                    {static_cast<double>(step_now + 1) * dt, BodyId{e.body_id[i]},
-                                     RegionIdx{static_cast<std::uint32_t>(r)},
-                                     Vec3(e.x[i], e.y[i], e.z[i]), Vec3(e.vx[i], e.vy[i], e.vz[i]),
-                                     e.mass[i], std::sqrt(e.peak_f2[i])});
-                        }
-                }
-                if (!std::isfinite(sum)) {
-                    for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i)
-                        if (!std::isfinite(e.vx[i] + e.vy[i] + e.vz[i] + e.wx[i] + e.wy[i] +
-                                           e.wz[i] + e.x[i] + e.y[i] + e.z[i])) {
-                            tb.bad_elem = i;
-                            break;
-                        }
-                }
-            }
-            if (!cl.x.empty()) {
-#pragma omp barrier
-                auto& c = cl;
-                for (std::uint32_t k = work.clump_range[ut]; k < work.clump_range[ut + 1]; ++k) {
-                    gather_clump(*this, k);
-                    if (direct && drifted)
-                        for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
-                            const std::uint32_t i = c.elems[m];
-                            el.fx[i] = el.fy[i] = el.fz[i] = el.tx[i] = el.ty[i] = el.tz[i] = 0.0;
-                        }
-                    const double inv_m = 1.0 / c.mass[k];
-                    c.vx[k] += h * (c.fx[k] * inv_m + gx);
-                    c.vy[k] += h * (c.fy[k] * inv_m + gy);
-                    c.vz[k] += h * (c.fz[k] * inv_m + gz);
-                    c.lx[k] += h * c.tx[k];
-                    c.ly[k] += h * c.ty[k];
-                    c.lz[k] += h * c.tz[k];
-                    const Quat q(c.qw[k], c.qx[k], c.qy[k], c.qz[k]);
-                    clump_omega(*this, k, q.toRotationMatrix());
-                    update_clump_velocities(k);
-                    if (!std::isfinite(c.x[k] + c.vx[k] + c.lx[k] + c.ly[k] + c.lz[k] + c.vy[k] +
-                                       c.vz[k]))
-                        tb.bad_elem = c.elems[c.elem_start[k]];
-                    if (any_region) {
-                        const int r = region_of(region_boxes, c.x[k], c.y[k], c.z[k]);
-                        if (r >= 0) {
-                            double pk = 0.0;
-                            for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m)
-                                pk = std::max(pk, e_peak(el, c.elems[m]));
-                            tb.removed.push_back(
-                                {static_cast<double>(step_now + 1) * dt, BodyId{c.body_id[k]},
-                                 RegionIdx{static_cast<std::uint32_t>(r)},
-                                 Vec3(c.x[k], c.y[k], c.z[k]), Vec3(c.vx[k], c.vy[k], c.vz[k]),
-                                 c.mass[k], std::sqrt(pk)});
-                        }
-                    }
-                }
-            }
-            if (tid == 0) {
-                // wall loads of this step, in thread order
-                for (std::size_t w = 0; w < walls.size(); ++w) {
-                    WallLoad l;
-                    detail::WallAccum& m = loads.mean_acc[w];
-                    for (auto& b : work.bufs) {
-                        detail::WallAccum& a = b.walls[w];
-                        for (int q = 0; q < 3; ++q) {
-                            l.force_n[q] += a.f[q];
-                            l.torque_nm[q] += a.t[q];
-                            l.rolling_torque_nm[q] += a.tr[q];
-                        }
-                        l.power_w += a.power;
-                        l.contacts += a.contacts;
-                        a = detail::WallAccum{};
-                    }
-                    for (int q = 0; q < 3; ++q) {
-                        m.f[q] += l.force_n[q];
-                        m.t[q] += l.torque_nm[q];
-                        m.tr[q] += l.rolling_torque_nm[q];
-                    }
-                    m.power += l.power_w;
-                    m.contacts += l.contacts;
-                    walls[w].work_j += l.power_w * dt;
-                    if (walls[w].sprung)
-                        walls[w].f_along = l.force_n.dot(walls[w].d_world);
-                    if (walls[w].rocking)
-                        walls[w].m_about = detail::rocking_moment(walls[w], l.force_n, l.torque_nm,
-                                                                  l.rolling_torque_nm);
-                    guards.work += l.power_w * dt;
-                    loads.last[w] = l;
-                }
-                ++loads.mean_steps;
-                std::int64_t touching = 0;
-                for (auto& b : work.bufs) {
-                    touching += b.contacts;
-                    b.contacts = 0;
-                }
-                loads.touching = touching;
-                done = s + 1;
-                t_int += secs(ta, Clock::now());
-            }
+// Phase A for this thread's single spheres: the first half kick and drift, or the part the last
+// step's fused pass already did. Returns the largest weighted squared displacement.
+double Simulation::Impl::first_half(const detail::StepPlan& p, detail::ThreadStep& ts) {
+    const std::uint32_t i0 = work.elem_range[ts.ut], i1 = work.elem_range[ts.ut + 1];
+    double d2max;
+    if (ts.drifted) // the single spheres' part ran with the last step's second kick
+        d2max = ts.d2max_drifted;
+    else if (nbrs.any_fast) // read at every step: a rebuild may change it
+        d2max = first_pass<true>(p.direct, el, i0, i1, p.dt, p.h, p.gx, p.gy, p.gz);
+    else
+        d2max = first_pass<false>(p.direct, el, i0, i1, p.dt, p.h, p.gx, p.gy, p.gz);
+    ts.drifted = false;
+    return first_half_clumps(p, ts.ut, d2max);
+}
+
+// Phase A for this thread's clumps: half kick of v and L, drift, the splitting rotor for the
+// orientation, then the components placed; d2max grows by their displacements.
+double Simulation::Impl::first_half_clumps(const detail::StepPlan& p, std::size_t ut,
+                                           double d2max) {
+    const double h = p.h, dt = p.dt;
+    auto& e = el;
+    auto& c = cl;
+    for (std::uint32_t k = work.clump_range[ut]; k < work.clump_range[ut + 1]; ++k) {
+        const double inv_m = 1.0 / c.mass[k];
+        c.vx[k] += h * (c.fx[k] * inv_m + p.gx);
+        c.vy[k] += h * (c.fy[k] * inv_m + p.gy);
+        c.vz[k] += h * (c.fz[k] * inv_m + p.gz);
+        c.lx[k] += h * c.tx[k];
+        c.ly[k] += h * c.ty[k];
+        c.lz[k] += h * c.tz[k];
+        c.x[k] += dt * c.vx[k];
+        c.y[k] += dt * c.vy[k];
+        c.z[k] += dt * c.vz[k];
+        Quat q(c.qw[k], c.qx[k], c.qy[k], c.qz[k]);
+        const Vec3 inertia(c.inertia_x[k], c.inertia_y[k], c.inertia_z[k]);
+        Vec3 pi = q.toRotationMatrix().transpose() * Vec3(c.lx[k], c.ly[k], c.lz[k]);
+        rotor_substep(0, h, inertia, pi, q);
+        rotor_substep(1, h, inertia, pi, q);
+        rotor_substep(2, dt, inertia, pi, q);
+        rotor_substep(1, h, inertia, pi, q);
+        rotor_substep(0, h, inertia, pi, q);
+        q.normalize();
+        c.qw[k] = q.w();
+        c.qx[k] = q.x();
+        c.qy[k] = q.y();
+        c.qz[k] = q.z();
+        // one rotation matrix of the new orientation for w and the component offsets
+        const Eigen::Matrix3d r = q.toRotationMatrix();
+        clump_omega(*this, k, r);
+        update_clump_components(k, r);
+        for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
+            const std::uint32_t i = c.elems[m];
+            const double dx = e.x[i] - e.x0[i], dy = e.y[i] - e.y0[i], dz = e.z[i] - e.z0[i];
+            d2max = std::max(d2max, (dx * dx + dy * dy + dz * dz) * e.skin_w2[i]);
         }
     }
-    // A non-finite state found in the last reduction.
+    return d2max;
+}
+
+// Whether this step rebuilds the neighbour list (same data, same answer on every thread); bad:
+// some thread found a non-finite state at the last reduction.
+bool Simulation::Impl::rebuild_due(const detail::StepPlan& p, bool& bad) const {
+    bool removed = false;
+    double dmax2 = 0.0;
+    bad = false;
+    for (const auto& b : work.bufs) {
+        dmax2 = std::max(dmax2, b.max_disp2);
+        bad |= b.bad_elem != detail::kNone;
+        removed |= !b.removed.empty();
+    }
+    if (bad)
+        return false;
+    const double dmax = std::sqrt(dmax2);
+    return need_rebuild || removed || 2.0 * dmax > p.skin ||
+           (p.any_moving && dmax + max_wall_displacement() > p.skin);
+}
+
+// The rebuild inside the parallel region: the pair search and the history carry-over run on
+// every thread (a part of the rows each, joined in row order); sorting, cells and walls on one.
+// False when a stage tripped.
+bool Simulation::Impl::rebuild_in_step(int tid) {
+    const auto parts = static_cast<std::uint32_t>(work.nthreads);
+#pragma omp barrier
+    if (tid == 0) {
+        apply_step_removals();
+        auto r = rebuild_begin();
+        if (!r)
+            guards.trip = r.take_error();
+    }
+#pragma omp barrier
+    if (guards.trip)
+        return false;
+    rebuild_search(static_cast<std::uint32_t>(tid), parts);
+#pragma omp barrier
+    if (tid == 0)
+        rebuild_merge(parts);
+#pragma omp barrier
+    rebuild_place(static_cast<std::uint32_t>(tid), parts);
+#pragma omp barrier
+    if (tid == 0) {
+        auto r = rebuild_end();
+        if (!r)
+            guards.trip = r.take_error();
+    }
+#pragma omp barrier
+    return !guards.trip;
+}
+
+// Phase C on this thread: pair forces, then wall forces, timed on thread 0.
+template <class Rolling>
+void Simulation::Impl::forces_in_step(detail::ThreadStep& ts, std::int64_t step_now, double& t_pair,
+                                      double& t_wall) {
+    Clock::time_point tc;
+    if (ts.tid == 0)
+        tc = Clock::now();
+    detail::ThreadBuffers& tb = work.bufs[ts.ut];
+    tb.max_overlap_ratio = 0.0;
+    tb.max_overlap_elem = detail::kNone;
+    tb.max_overlap_other = detail::kNone;
+    tb.max_overlap_wall = detail::kNone;
+    detail::pair_forces<Rolling>(*this, ts.tid);
+    Clock::time_point tw;
+    if (ts.tid == 0) {
+        tw = Clock::now();
+        t_pair += secs(tc, tw);
+    }
+    detail::wall_forces<Rolling>(*this, ts.tid, static_cast<std::uint32_t>(step_now + 1));
+    if (ts.tid == 0)
+        t_wall += secs(tw, Clock::now());
+}
+
+// A wall contact slot overflow seen by any thread; thread 0 records the trip. True: stop.
+bool Simulation::Impl::slot_overflow_tripped(int tid, std::int64_t step_now) {
+    std::uint32_t over = detail::kNone, count = 0;
+    for (const auto& b : work.bufs)
+        if (b.slot_overflow_elem != detail::kNone && over == detail::kNone) {
+            over = b.slot_overflow_elem;
+            count = b.slot_overflow_count;
+        }
+    if (over == detail::kNone)
+        return false;
+    if (tid == 0) {
+        const std::uint32_t slots = wcon.ws_start[over + 1] - wcon.ws_start[over];
+        guards.last_trip = {GuardKind::wall_slots,
+                            step_now + 1,
+                            BodyId{el.body_id[over]},
+                            BodyId{},
+                            WallIdx{},
+                            static_cast<double>(count),
+                            static_cast<double>(slots)};
+        guards.trip = Error{ErrorCode::simulation_diverged,
+                            "step " + std::to_string(step_now + 1) + ": body " +
+                                std::to_string(el.body_id[over]) + " has " + std::to_string(count) +
+                                " simultaneous wall contacts but only " + std::to_string(slots) +
+                                " contact slots",
+                            {}};
+    }
+    return true;
+}
+
+// The overlap guard over every thread's largest overlap; thread 0 records the trip. True: stop.
+bool Simulation::Impl::overlap_tripped(const detail::StepPlan& p, int tid, std::int64_t step_now) {
+    double worst = 0.0;
+    std::uint32_t worst_e = detail::kNone, worst_o = detail::kNone, worst_w = detail::kNone;
+    for (const auto& b : work.bufs)
+        if (b.max_overlap_ratio > worst) {
+            worst = b.max_overlap_ratio;
+            worst_e = b.max_overlap_elem;
+            worst_o = b.max_overlap_other;
+            worst_w = b.max_overlap_wall;
+        }
+    if (worst <= p.ov_frac)
+        return false;
+    if (tid == 0) {
+        guards.last_trip = {GuardKind::overlap,
+                            step_now + 1,
+                            BodyId{el.body_id[worst_e]},
+                            worst_o != detail::kNone ? BodyId{el.body_id[worst_o]} : BodyId{},
+                            worst_w != detail::kNone ? WallIdx{worst_w} : WallIdx{},
+                            worst,
+                            p.ov_frac};
+        guards.trip =
+            Error{ErrorCode::simulation_diverged,
+                  "step " + std::to_string(step_now + 1) +
+                      " (t = " + fmt(static_cast<double>(step_now + 1) * p.dt) +
+                      " s): overlap of body " + std::to_string(el.body_id[worst_e]) + " reached " +
+                      fmt(worst) + " of its radius (guard limit " + fmt(p.ov_frac) +
+                      "); the time step is too large or the contact too soft for the speeds",
+                  {}};
+    }
+    return true;
+}
+
+// Phase D for this thread's single spheres: the force reduction, then the second half kick,
+// fused with the next step's first kick and drift when nothing reads the positions in between
+// (removal regions do) and the chunk goes on (last: this is the chunk's last step).
+void Simulation::Impl::second_half(const detail::StepPlan& p, detail::ThreadStep& ts, bool last,
+                                   std::int64_t step_now) {
+    const std::uint32_t i0 = work.elem_range[ts.ut], i1 = work.elem_range[ts.ut + 1];
+    if (!p.direct)
+        for (std::uint32_t i = i0; i < i1; ++i)
+            reduce_element(*this, i);
+    double sum = 0.0;
+    if (!p.any_region && !last) {
+        ts.d2max_drifted =
+            nbrs.any_fast
+                ? fused_pass<true>(p.direct, el, i0, i1, p.dt, p.h, p.gx, p.gy, p.gz, sum)
+                : fused_pass<false>(p.direct, el, i0, i1, p.dt, p.h, p.gx, p.gy, p.gz, sum);
+        ts.drifted = true;
+    } else {
+        sum = second_kick(el, i0, i1, p.h, p.gx, p.gy, p.gz);
+    }
+    detail::ThreadBuffers& tb = work.bufs[ts.ut];
+    if (p.any_region)
+        screen_regions(p, ts.ut, static_cast<double>(step_now + 1) * p.dt, tb);
+    if (!std::isfinite(sum))
+        for (std::uint32_t i = i0; i < i1; ++i)
+            if (!std::isfinite(el.vx[i] + el.vy[i] + el.vz[i] + el.wx[i] + el.wy[i] + el.wz[i] +
+                               el.x[i] + el.y[i] + el.z[i])) {
+                tb.bad_elem = i;
+                break;
+            }
+}
+
+// Single spheres of this thread's range whose centre lies in a removal region: a vectorised
+// screen against the regions' bounding box, then the exact test only when a centre lies in it.
+void Simulation::Impl::screen_regions(const detail::StepPlan& p, std::size_t ut, double t_s,
+                                      detail::ThreadBuffers& tb) const {
+    const auto& e = el;
+    const double* __restrict px = e.x.data();
+    const double* __restrict py = e.y.data();
+    const double* __restrict pz = e.z.data();
+    const double x0 = p.region_union.min.x(), x1 = p.region_union.max.x();
+    const double y0 = p.region_union.min.y(), y1 = p.region_union.max.y();
+    const double z0 = p.region_union.min.z(), z1 = p.region_union.max.z();
+    int near = 0;
+#pragma omp simd reduction(| : near)
+    for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i)
+        near |= (px[i] >= x0) & (px[i] <= x1) & (py[i] >= y0) & (py[i] <= y1) & (pz[i] >= z0) &
+                (pz[i] <= z1);
+    if (!near)
+        return;
+    for (std::uint32_t i = work.elem_range[ut]; i < work.elem_range[ut + 1]; ++i) {
+        if (e.owner[i] >= 0)
+            continue;
+        const int r = region_of(p.region_boxes, e.x[i], e.y[i], e.z[i]);
+        if (r >= 0)
+            tb.removed.push_back({t_s, BodyId{e.body_id[i]},
+                                  RegionIdx{static_cast<std::uint32_t>(r)},
+                                  Vec3(e.x[i], e.y[i], e.z[i]), Vec3(e.vx[i], e.vy[i], e.vz[i]),
+                                  e.mass[i], std::sqrt(e.peak_f2[i])});
+    }
+}
+
+// Phase D for this thread's clumps: gather the components' forces, second half kick of v and L,
+// the components' velocities; a clump whose centre lies in a removal region is flagged.
+void Simulation::Impl::second_half_clumps(const detail::StepPlan& p, detail::ThreadStep& ts,
+                                          std::int64_t step_now) {
+    const double h = p.h;
+    auto& c = cl;
+    detail::ThreadBuffers& tb = work.bufs[ts.ut];
+    for (std::uint32_t k = work.clump_range[ts.ut]; k < work.clump_range[ts.ut + 1]; ++k) {
+        gather_clump(*this, k);
+        if (p.direct && ts.drifted)
+            for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m) {
+                const std::uint32_t i = c.elems[m];
+                el.fx[i] = el.fy[i] = el.fz[i] = el.tx[i] = el.ty[i] = el.tz[i] = 0.0;
+            }
+        const double inv_m = 1.0 / c.mass[k];
+        c.vx[k] += h * (c.fx[k] * inv_m + p.gx);
+        c.vy[k] += h * (c.fy[k] * inv_m + p.gy);
+        c.vz[k] += h * (c.fz[k] * inv_m + p.gz);
+        c.lx[k] += h * c.tx[k];
+        c.ly[k] += h * c.ty[k];
+        c.lz[k] += h * c.tz[k];
+        const Quat q(c.qw[k], c.qx[k], c.qy[k], c.qz[k]);
+        clump_omega(*this, k, q.toRotationMatrix());
+        update_clump_velocities(k);
+        if (!std::isfinite(c.x[k] + c.vx[k] + c.lx[k] + c.ly[k] + c.lz[k] + c.vy[k] + c.vz[k]))
+            tb.bad_elem = c.elems[c.elem_start[k]];
+        if (!p.any_region)
+            continue;
+        const int r = region_of(p.region_boxes, c.x[k], c.y[k], c.z[k]);
+        if (r < 0)
+            continue;
+        double pk = 0.0;
+        for (std::uint32_t m = c.elem_start[k]; m < c.elem_start[k + 1]; ++m)
+            pk = std::max(pk, e_peak(el, c.elems[m]));
+        tb.removed.push_back({static_cast<double>(step_now + 1) * p.dt, BodyId{c.body_id[k]},
+                              RegionIdx{static_cast<std::uint32_t>(r)},
+                              Vec3(c.x[k], c.y[k], c.z[k]), Vec3(c.vx[k], c.vy[k], c.vz[k]),
+                              c.mass[k], std::sqrt(pk)});
+    }
+}
+
+// This step's wall loads summed over the threads in thread order (thread 0 only): the last load,
+// the running mean, wall work, the sprung and rocking walls' particle force and moment, and the
+// number of touching contacts.
+void Simulation::Impl::sum_wall_loads(double dt) {
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+        WallLoad l;
+        detail::WallAccum& m = loads.mean_acc[w];
+        for (auto& b : work.bufs) {
+            detail::WallAccum& a = b.walls[w];
+            for (int q = 0; q < 3; ++q) {
+                l.force_n[q] += a.f[q];
+                l.torque_nm[q] += a.t[q];
+                l.rolling_torque_nm[q] += a.tr[q];
+            }
+            l.power_w += a.power;
+            l.contacts += a.contacts;
+            a = detail::WallAccum{};
+        }
+        for (int q = 0; q < 3; ++q) {
+            m.f[q] += l.force_n[q];
+            m.t[q] += l.torque_nm[q];
+            m.tr[q] += l.rolling_torque_nm[q];
+        }
+        m.power += l.power_w;
+        m.contacts += l.contacts;
+        walls[w].work_j += l.power_w * dt;
+        if (walls[w].sprung)
+            walls[w].f_along = l.force_n.dot(walls[w].d_world);
+        if (walls[w].rocking)
+            walls[w].m_about =
+                detail::rocking_moment(walls[w], l.force_n, l.torque_nm, l.rolling_torque_nm);
+        guards.work += l.power_w * dt;
+        loads.last[w] = l;
+    }
+    ++loads.mean_steps;
+    std::int64_t touching = 0;
+    for (auto& b : work.bufs) {
+        touching += b.contacts;
+        b.contacts = 0;
+    }
+    loads.touching = touching;
+}
+
+// A non-finite state found in the last reduction becomes the trip (unless another one came
+// first); the threads' flags are cleared for the next chunk.
+void Simulation::Impl::note_non_finite(std::int64_t done) {
     if (!guards.trip)
         for (auto& b : work.bufs)
             if (b.bad_elem != detail::kNone) {
@@ -730,6 +736,64 @@ template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
         b.bad_elem = detail::kNone;
         b.slot_overflow_elem = detail::kNone;
     }
+}
+
+// The chunk's steps in one OpenMP parallel region: A (first half kick and drift), the rebuild
+// when due, C (forces) and the guards, D (reduction and second half kick) and the wall loads.
+// done counts the completed steps (written by thread 0 only; a trip step is not counted).
+template <class Rolling> void Simulation::Impl::run_steps(std::int64_t nsteps) {
+    const detail::StepPlan p = plan_chunk(nsteps);
+    std::int64_t done = 0;
+    double t_int = 0, t_pair = 0, t_wall = 0;
+    const auto t_begin = Clock::now();
+
+#pragma omp parallel num_threads(work.nthreads)
+    {
+        detail::ThreadStep ts;
+        ts.tid = omp_get_thread_num();
+        ts.ut = static_cast<std::size_t>(ts.tid);
+        for (std::int64_t s = 0; s < nsteps; ++s) {
+            const std::int64_t step_now = step + s;
+            Clock::time_point ta;
+            if (ts.tid == 0)
+                ta = Clock::now();
+            work.bufs[ts.ut].max_disp2 = first_half(p, ts);
+            if (ts.tid == 0) {
+                if (p.any_sprung)
+                    advance_springs(static_cast<double>(step_now + 1) * p.dt);
+                if (p.any_moving)
+                    update_wall_kinematics(static_cast<double>(step_now + 1) * p.dt);
+                t_int += secs(ta, Clock::now());
+            }
+#pragma omp barrier
+            bool bad = false;
+            if (rebuild_due(p, bad) && !rebuild_in_step(ts.tid))
+                break;
+            if (bad)
+                break;
+            forces_in_step<Rolling>(ts, step_now, t_pair, t_wall);
+#pragma omp barrier
+            if (slot_overflow_tripped(ts.tid, step_now) ||
+                (p.guard && overlap_tripped(p, ts.tid, step_now))) {
+                if (ts.tid == 0)
+                    done = s; // the trip step is not counted as completed
+                break;
+            }
+            if (ts.tid == 0)
+                ta = Clock::now();
+            second_half(p, ts, s + 1 >= nsteps, step_now);
+            if (!cl.x.empty()) {
+#pragma omp barrier
+                second_half_clumps(p, ts, step_now);
+            }
+            if (ts.tid == 0) {
+                sum_wall_loads(p.dt);
+                done = s + 1;
+                t_int += secs(ta, Clock::now());
+            }
+        }
+    }
+    note_non_finite(done);
     apply_step_removals();
     step += done;
     timings.steps += done;

@@ -10,6 +10,15 @@ const TradePage = (() => {
       `${(b.queued ?? 0) + (b.leased ?? 0) + (b.running ?? 0)} pending · ${(p && p.total) ?? "?"} rungs`;
   }
 
+  // The page's words (study states, rung statuses, verdicts) in the job-state colours style.css
+  // defines: a word without one is white on white.
+  const TONE = { running: "running", completed: "succeeded", cancelled: "cancelled", ok: "succeeded",
+    failed: "failed", refused: "leased", unfinished: "queued", converged: "succeeded",
+    not_converged: "failed", inconclusive: "queued", undetermined: "queued", not_refined: "leased" };
+  function badge(word) {
+    return `<span class="state ${TONE[word] || "queued"}">${Fmt.esc(word)}</span>`;
+  }
+
   function rungLabel(spec) {
     if (!spec) return "";
     if (spec.kind === "level") return spec.level;
@@ -23,7 +32,7 @@ const TradePage = (() => {
       const page = await Api.get("/v1/trade-studies" + Api.query({ limit: 100 }));
       view.querySelector("tbody").innerHTML = page.items.map(s => `<tr>
         <td><a href="#/trade-studies/${encodeURIComponent(s.id)}">${Fmt.esc(s.id)}</a></td>
-        <td>${Fmt.esc(s.name || "")}</td><td>${Fmt.state(s.state)}</td>
+        <td>${Fmt.esc(s.name || "")}</td><td>${badge(s.state)}</td>
         <td>${Fmt.bar(s.progress.fraction)} <span class="muted">${s.progress.terminal}/${s.progress.total}</span></td>
         <td>${Fmt.time(s.created_at)}</td></tr>`).join("") ||
         `<tr><td colspan="5" class="muted">no trade studies</td></tr>`;
@@ -47,7 +56,7 @@ const TradePage = (() => {
       const problem = r.problem && r.status !== "ok" ? ` title="${Fmt.esc(r.problem.message || "")}"` : "";
       return `<tr class="${r.is_reference ? "reference" : ""}">
         <td class="num">${r.rung}</td><td>${Fmt.esc(rungLabel(r.spec))}${r.is_reference ? " <b>(reference)</b>" : ""}</td>
-        <td${problem}>${Fmt.state(r.status)}</td>
+        <td${problem}>${badge(r.status)}</td>
         <td><a href="#/jobs/${encodeURIComponent(r.job_id)}">${Fmt.esc(r.job_id)}</a></td>
         <td class="num">${Fmt.num(c.cpu_s, 2)}</td><td class="num">${Fmt.num(c.wall_s, 2)}</td>
         <td class="num">${Fmt.num(c.particle_steps_per_s, 2)}</td>
@@ -105,7 +114,7 @@ const TradePage = (() => {
       const a = s.analysis;
       const csv = `/v1/trade-studies/${encodeURIComponent(id)}?format=csv`;
       let html = `<h2>Trade study ${Fmt.esc(s.name || s.id)}</h2>
-        <p>${Fmt.state(s.state)} ${Fmt.bar(s.progress.fraction)} <span class="muted">${progressText(s.progress)}</span>
+        <p>${badge(s.state)} ${Fmt.bar(s.progress.fraction)} <span class="muted">${progressText(s.progress)}</span>
         ${a ? ` · <a id="trade-csv" href="${csv}" download="${Fmt.esc(s.id)}.csv">CSV trade table</a>` : ""}
         ${s.state === "running" ? ` · <button id="trade-cancel">cancel</button>` : ""}</p>`;
       if (s.analysis_error) html += `<div class="error-box">${Fmt.esc(s.analysis_error.detail || "analysis failed")}</div>`;
@@ -116,6 +125,7 @@ const TradePage = (() => {
         const ref = a.reference || {};
         html += `<p>reference: ${ref.rung !== null ? `rung ${ref.rung} (${Fmt.esc(ref.level)})` : "none"}
           ${ref.note ? `<span class="muted">— ${Fmt.esc(ref.note)}</span>` : ""}</p>
+          ${a.partial ? `<p id="trade-partial" class="error-box">partial analysis: ${Fmt.esc(a.partial.note)}</p>` : ""}
           <div class="filters"><label>index <select id="trade-index">${a.indices.map(n =>
             `<option${n === index ? " selected" : ""}>${Fmt.esc(n)}</option>`).join("")}</select></label></div>
           <div class="card"><h3>Error against cost: ${Fmt.esc(index)}</h3><div id="pareto-plot"></div></div>
@@ -128,7 +138,7 @@ const TradePage = (() => {
           const card = document.createElement("div");
           card.className = "card ladder";
           const per = l.per_index[index] || {};
-          card.innerHTML = `<h4>${Fmt.esc(l.setting)} at ${Fmt.esc(l.level)}: ${Fmt.state(l.verdict)}</h4>
+          card.innerHTML = `<h4>${Fmt.esc(l.setting)} at ${Fmt.esc(l.level)}: ${badge(l.verdict)}</h4>
             <p class="muted">${Fmt.esc(index)}: ${Fmt.esc(per.verdict || "")}${per.converged_from !== null && per.converged_from !== undefined
               ? ` from ${Fmt.esc(per.converged_from)}` : ""}${l.not_converged.length ? ` · still moving: ${Fmt.esc(l.not_converged.join(", "))}` : ""}${(l.inconclusive || []).length
               ? ` · intervals wider than ±${Fmt.esc(Fmt.num((a.convergence || {}).margin))}: ${Fmt.esc(l.inconclusive.join(", "))}` : ""}</p>
@@ -144,12 +154,12 @@ const TradePage = (() => {
         try { await Api.post(`/v1/trade-studies/${encodeURIComponent(id)}/cancel`, {}); await render(); }
         catch (e) { ctx.status(e.message); }
       });
-      return s.state;
+      // A cancelled study gets its partial analysis once its running rungs have ended.
+      return s.state === "running" || (s.state === "cancelled" && !a && !s.analysis_error);
     }
-    const state = await render();
-    if (state === "running") {
+    if (await render()) {
       ctx.every(2000, async () => {
-        if ((await render()) !== "running") ctx.stopTimers();
+        if (!(await render())) ctx.stopTimers();
       });
     }
   }

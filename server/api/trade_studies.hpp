@@ -40,17 +40,23 @@ struct TradeRungOutcome {
 
 // Per rung: the indices with 95 % intervals, the error against the reference with its interval,
 // the cost; per index the Pareto front of |error| against cost; per ladder a convergence verdict.
-json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome>& rungs);
+// A study with cancelled rungs (study_cancelled: the user cancelled the whole study) gets an
+// analysis of the rungs that finished, its "partial" member naming the cancelled ones.
+json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome>& rungs,
+                         bool study_cancelled = false);
 
 // The trade table of an analysis as CSV (one row per rung).
 std::string trade_table_csv(const json& analysis);
 
 // Called when a job reached a terminal state: when it is the last unfinished rung of a running
-// study, the study's analysis is computed and stored (once; a concurrent caller finds it done).
+// or cancelled study, the study's analysis is computed and stored (once; a concurrent caller
+// finds it done).
 void trade_study_job_finished(ApiContext& ctx, const std::string& job_id);
 
-// The same for every running study: for the paths that end rungs without a worker's report (a
-// lease lapsed past its attempts, a rung cancelled on its own through /v1/jobs/{id}/cancel).
+// The same for every running study and every cancelled one without its analysis: for the paths
+// that end rungs without a worker's report (a lease lapsed past its attempts, a rung cancelled on
+// its own through /v1/jobs/{id}/cancel, a server stopped before a cancelled rung's worker
+// reported).
 void settle_running_trade_studies(ApiContext& ctx);
 
 } // namespace sowsim::api

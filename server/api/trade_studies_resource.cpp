@@ -174,16 +174,23 @@ void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     send_json(res, 200, group_page_json(std::move(items), page->next_before_seq, "trade-studies"));
 }
 
+void settle_trade_study(ApiContext& ctx, const std::string& study_id);
+
 void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     auto s = ctx.store.cancel_trade_study(req.matches[1].str());
     if (!s)
         return send_error(res, s.error());
+    // Queued rungs are cancelled now; when no rung is still running no worker report will come
+    // to settle the study, so its partial analysis is stored here.
+    settle_trade_study(ctx, s->id);
+    if (auto settled = ctx.store.get_trade_study(s->id))
+        s = std::move(settled);
     send_json(res, 200, study_json(*s, true));
 }
 
 void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
     auto study = ctx.store.get_trade_study(study_id);
-    if (!study)
+    if (!study || study->analysis_json || study->analysis_error_json)
         return;
     for (const auto& [state, n] : study->rungs_by_state)
         if (!db::is_terminal(state) && n > 0)
@@ -196,7 +203,8 @@ void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
     // into a failure, so a broken analysis is stored as the study's analysis_error.
     try {
         const json request = json::parse(study->spec_json);
-        analysis = analyze_trade_study(request, outcomes(*rows)).dump();
+        analysis =
+            analyze_trade_study(request, outcomes(*rows), study->state == "cancelled").dump();
     } catch (const std::exception& ex) {
         error = Problem::of(ProblemCode::internal,
                             std::string("trade-study analysis failed: ") + ex.what())
@@ -208,21 +216,17 @@ void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
 } // namespace
 
 void trade_study_job_finished(ApiContext& ctx, const std::string& job_id) {
-    auto id = ctx.store.running_trade_study_of_job(job_id);
+    auto id = ctx.store.unsettled_trade_study_of_job(job_id);
     if (id && *id)
         settle_trade_study(ctx, **id);
 }
 
 void settle_running_trade_studies(ApiContext& ctx) {
-    std::optional<std::int64_t> before;
-    do {
-        auto page = ctx.store.list_trade_studies(std::string("running"), 100, before);
-        if (!page)
-            return;
-        for (const auto& study : page->items)
-            settle_trade_study(ctx, study.id);
-        before = page->next_before_seq;
-    } while (before);
+    auto ids = ctx.store.unsettled_trade_studies();
+    if (!ids)
+        return;
+    for (const auto& id : *ids)
+        settle_trade_study(ctx, id);
 }
 
 void add_trade_study_routes(std::vector<Route>& t) {

@@ -22,7 +22,12 @@
 // Convergence: a ladder index has converged when the difference between its two finest rungs
 // lies, interval and all, inside +-convergence_margin (an equivalence test); it has not when the
 // interval excludes zero; otherwise it is inconclusive: the intervals are wider than the effect
-// the margin asks to resolve, and more replicates or spacings are needed.
+// the margin asks to resolve, and more replicates or spacings are needed. A ladder whose rungs
+// all ran the same value of what its setting drives (every dt fraction capped by the same Hertz
+// contact-time limit) is not_refined, whatever its indices do: identical runs agree trivially.
+//
+// A cancelled study (or one with rungs cancelled on their own) is analysed over the rungs that
+// finished; "partial" names the cancelled ones.
 #include "api/trade_studies.hpp"
 
 #include <algorithm>
@@ -309,9 +314,108 @@ bool determinable(const std::optional<Interval>& a) {
     return a && a->half.has_value();
 }
 
+// "dem_fine", or "dem_coarse time_step_fraction=0.08": how a rung is named in notes.
+std::string rung_label(const json& spec) {
+    std::string out = spec.value("level", std::string("?"));
+    if (spec.value("kind", std::string()) == "ladder") {
+        char value[32] = "?";
+        if (spec.contains("value") && spec["value"].is_number())
+            std::snprintf(value, sizeof value, "%g", spec["value"].get<double>());
+        out += " " + spec.value("setting", std::string("?")) + "=" + value;
+    }
+    return out;
+}
+
+std::string joined(const std::vector<std::string>& parts) {
+    std::string out;
+    for (const auto& p : parts)
+        out += (out.empty() ? "" : ", ") + p;
+    return out;
+}
+
+std::string number_text(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+// What a ladder's setting changed in the run: the time-step fraction is only a request (the
+// Hertz contact-time limit caps dt below it), so its ladder is judged by the dt each rung ran.
+const char* effective_key(const std::string& setting) {
+    if (setting == "time_step_fraction")
+        return "dt_s";
+    if (setting == "shear_modulus_scale")
+        return "shear_modulus_scale";
+    if (setting == "spheres_per_seed")
+        return "spheres_per_seed";
+    return nullptr;
+}
+
+std::optional<double> effective_number(const json& effective, const char* key) {
+    if (!effective.is_object() || !effective.contains(key))
+        return std::nullopt;
+    return setting_number(effective, key);
+}
+
+// The limit named by the first rung's dt_limited_by, when every rung names the same one; the
+// part after " (" restates the rung's own Rayleigh step, which differs by construction.
+std::optional<std::string> common_dt_limit(const json& table, const std::vector<std::size_t>& ok) {
+    std::optional<std::string> common;
+    for (std::size_t r : ok) {
+        const json& e = table[r]["effective"];
+        const json why = e.is_object() ? e.value("dt_limited_by", json(nullptr)) : json(nullptr);
+        if (!why.is_string())
+            return std::nullopt;
+        std::string text = why.get<std::string>();
+        text = text.substr(0, text.find(" ("));
+        if (common && *common != text)
+            return std::nullopt;
+        common = text;
+    }
+    return common;
+}
+
+// When every rung that ran had the same value of what the ladder's setting drives, the ladder
+// did not refine it: identical runs "agree", and that agreement says nothing about convergence.
+// Returns the note that names why, or nullopt when the setting did move.
+std::optional<std::string> unrefined_note(const json& ladder, const json& table,
+                                          const std::vector<std::size_t>& ok) {
+    const std::string setting = ladder.value("setting", std::string());
+    const char* key = effective_key(setting);
+    if (!key || ok.size() < 2)
+        return std::nullopt;
+    std::optional<double> first;
+    std::vector<std::string> asked;
+    for (std::size_t r : ok) {
+        const auto v = effective_number(table[r]["effective"], key);
+        if (!v)
+            return std::nullopt;
+        if (!first)
+            first = v;
+        if (std::abs(*v - *first) > 1e-9 * std::abs(*first))
+            return std::nullopt;
+        const json& value = table[r]["spec"].value("value", json(nullptr));
+        asked.push_back(value.is_number() ? number_text(value.get<double>()) : "?");
+    }
+    const std::string every = " at every rung (" + setting + " " + joined(asked) + ")";
+    if (setting == "time_step_fraction") {
+        const auto limit = common_dt_limit(table, ok);
+        return "dt limited by " +
+               (limit ? *limit
+                      : std::string("another limit than the Rayleigh fraction (see each "
+                                    "rung's effective.dt_limited_by)")) +
+               every + ": each ran dt = " + number_text(*first) +
+               " s, so this ladder does not refine the time step and shows nothing about its "
+               "convergence";
+    }
+    return std::string("every rung ran ") + key + " = " + number_text(*first) + every +
+           ", so this ladder does not refine it and shows nothing about its convergence";
+}
+
 } // namespace
 
-json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome>& rungs) {
+json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome>& rungs,
+                         bool study_cancelled) {
     std::vector<std::string> names;
     for (const auto& n : request.value("indices", json::array()))
         if (n.is_string())
@@ -354,6 +458,29 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
         {"rung", ref != kNone ? json(ref) : json(nullptr)},
         {"level", ref != kNone ? rungs[ref].spec.value("level", json(nullptr)) : json(nullptr)},
         {"note", ref_note.empty() ? json(nullptr) : json(ref_note)}};
+    // A cancelled rung has no result: the analysis covers the others, and says which it lacks
+    // (the reference falls back above when it is one of them).
+    std::vector<std::size_t> cancelled;
+    std::vector<std::string> cancelled_labels;
+    for (std::size_t r = 0; r < rungs.size(); ++r)
+        if (views[r].status == "cancelled") {
+            cancelled.push_back(r);
+            cancelled_labels.push_back(rung_label(rungs[r].spec));
+        }
+    if (cancelled.empty() && !study_cancelled) {
+        out["partial"] = nullptr;
+    } else {
+        const std::size_t finished = rungs.size() - cancelled.size();
+        out["partial"] = {
+            {"study_cancelled", study_cancelled},
+            {"cancelled_rungs", cancelled},
+            {"cancelled", cancelled_labels},
+            {"note",
+             std::string(study_cancelled ? "the study was cancelled" : "rungs were cancelled") +
+                 ": this analysis covers the " + std::to_string(finished) + " of " +
+                 std::to_string(rungs.size()) + " rungs that finished" +
+                 (cancelled.empty() ? std::string() : "; cancelled: " + joined(cancelled_labels))}};
+    }
     out["error_interval_method"] =
         "Newcombe's square-and-add bounds of the two rungs' 95 % intervals (sqrt(h^2 + h_ref^2) "
         "for symmetric ones); the rungs share the base seed, so this bounds the independent-draw "
@@ -362,9 +489,11 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
     out["convergence"] = {
         {"margin", margin},
         {"margin_source", request.contains("convergence_margin") ? "request" : "default"},
-        {"rule", "converged: the two finest rungs' difference, with its 95 % interval, lies inside "
-                 "+-margin (index units); not_converged: the interval excludes zero; inconclusive: "
-                 "neither, the intervals are wider than the margin resolves"}};
+        {"rule",
+         "converged: the two finest rungs' difference, with its 95 % interval, lies inside "
+         "+-margin (index units); not_converged: the interval excludes zero; inconclusive: "
+         "neither, the intervals are wider than the margin resolves; not_refined: every rung ran "
+         "the same value of what the setting drives (the note says which limit)"}};
 
     json table = json::array();
     for (std::size_t r = 0; r < rungs.size(); ++r) {
@@ -447,19 +576,23 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
     json ladders = json::array();
     const json requested = request.value("ladders", json::array());
     for (std::size_t l = 0; l < requested.size(); ++l) {
-        std::vector<std::size_t> members, ok;
+        std::vector<std::size_t> members, ok, lost;
         for (std::size_t r = 0; r < rungs.size(); ++r)
             if (rungs[r].spec.value("kind", "") == "ladder" &&
                 rungs[r].spec.value("ladder", std::size_t{9999}) == l) {
                 members.push_back(r);
                 if (views[r].status == "ok")
                     ok.push_back(r);
+                if (views[r].status == "cancelled")
+                    lost.push_back(r);
             }
         json lj = {{"ladder", l},
                    {"setting", requested[l].value("setting", "")},
                    {"level", requested[l].value("level", "dem_coarse")},
                    {"rungs", members},
-                   {"rungs_ok", ok}};
+                   {"rungs_ok", ok},
+                   {"rungs_cancelled", lost}};
+        const std::optional<std::string> unrefined = unrefined_note(lj, table, ok);
         json per = json::object();
         std::vector<std::string> moved, unknown, unresolved;
         for (std::size_t i = 0; i < names.size(); ++i) {
@@ -496,6 +629,10 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
                     }
                 }
             }
+            if (unrefined) {
+                verdict = "not_refined";
+                converged_from = nullptr;
+            }
             pj["verdict"] = verdict;
             pj["converged_from"] = converged_from;
             pj["against_finest"] = steps;
@@ -516,34 +653,9 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
             verdict = "inconclusive";
         else if (unknown.size() < names.size())
             verdict = "converged";
-        lj["note"] = nullptr;
-        // A time-step ladder whose rungs all ran the same dt measured nothing about dt.
-        if (lj["setting"] == "time_step_fraction" && ok.size() >= 2) {
-            std::optional<double> first;
-            bool same = true;
-            for (std::size_t r : ok) {
-                const json& e = table[r]["effective"];
-                const auto dt = e.is_object() && e["dt_s"].is_number()
-                                    ? std::optional<double>(e["dt_s"].get<double>())
-                                    : std::nullopt;
-                if (!dt) {
-                    same = false;
-                    break;
-                }
-                if (!first)
-                    first = dt;
-                same = same && std::abs(*dt - *first) <= 1e-9 * std::abs(*first);
-            }
-            if (same) {
-                char buf[64];
-                std::snprintf(buf, sizeof buf, "%.4g", *first);
-                lj["note"] = std::string("every rung ran dt = ") + buf +
-                             " s: another limit (see each rung's effective.dt_limited_by) "
-                             "binds below these Rayleigh fractions, so this ladder does not "
-                             "refine the time step";
-                verdict = "undetermined";
-            }
-        }
+        if (unrefined)
+            verdict = "not_refined";
+        lj["note"] = unrefined ? json(*unrefined) : json(nullptr);
         lj["verdict"] = verdict;
         lj["not_converged"] = moved;
         lj["undetermined"] = unknown;

@@ -445,9 +445,13 @@ public:
     Result<TradeStudyPage> list_trade_studies(std::optional<std::string> state, int limit,
                                               std::optional<std::int64_t> before_seq);
     Result<std::vector<TradeRungRow>> trade_study_rungs(std::string_view id);
-    // The running study a job is a rung of, if any.
-    Result<std::optional<std::string>> running_trade_study_of_job(std::string_view job_id);
-    // Stores the analysis (or its error) once; a study no longer running is returned unchanged.
+    // The study a job is a rung of, if it is unsettled: running, or cancelled without its
+    // analysis yet.
+    Result<std::optional<std::string>> unsettled_trade_study_of_job(std::string_view job_id);
+    // Every unsettled study, oldest first.
+    Result<std::vector<std::string>> unsettled_trade_studies();
+    // Stores the analysis (or its error) once: a running study becomes completed, a cancelled
+    // one stays cancelled; a study that has one already is returned unchanged.
     Result<TradeStudyRecord> complete_trade_study(std::string_view id,
                                                   std::optional<std::string> analysis_json,
                                                   std::optional<std::string> analysis_error_json);

@@ -7,6 +7,11 @@ namespace {
 
 const char* const kStudyColumns = "seq, id, name, state, spec, n_rungs, analysis, analysis_error,"
                                   " created_at, updated_at, finished_at";
+// A study is unsettled while it runs, and once cancelled until the rungs that were still
+// running have ended and its partial analysis is stored.
+const char* const kUnsettled =
+    "(t.state = 'running' OR (t.state = 'cancelled' AND t.analysis IS NULL"
+    " AND t.analysis_error IS NULL))";
 
 TradeStudyRecord read_study(const sql::Statement& st) {
     TradeStudyRecord s;
@@ -175,13 +180,26 @@ Result<std::vector<TradeRungRow>> Store::trade_study_rungs(std::string_view id) 
     });
 }
 
-Result<std::optional<std::string>> Store::running_trade_study_of_job(std::string_view job_id) {
+Result<std::optional<std::string>> Store::unsettled_trade_study_of_job(std::string_view job_id) {
+    static const std::string q =
+        std::string("SELECT t.id FROM jobs j JOIN trade_study_rungs r ON r.job_seq = j.seq"
+                    " JOIN trade_studies t ON t.seq = r.study_seq WHERE j.id = ? AND ") +
+        kUnsettled + " LIMIT 1";
     return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
         return c.first(
-            "SELECT t.id FROM jobs j JOIN trade_study_rungs r ON r.job_seq = j.seq"
-            " JOIN trade_studies t ON t.seq = r.study_seq"
-            " WHERE j.id = ? AND t.state = 'running' LIMIT 1",
-            [](const sql::Statement& st) { return st.text(0); }, job_id);
+            q, [](const sql::Statement& st) { return st.text(0); }, job_id);
+    });
+}
+
+Result<std::vector<std::string>> Store::unsettled_trade_studies() {
+    static const std::string q =
+        std::string("SELECT t.id FROM trade_studies t WHERE ") + kUnsettled + " ORDER BY t.seq";
+    return impl_->read([&](sql::Connection& c) -> Result<std::vector<std::string>> {
+        std::vector<std::string> ids;
+        auto r = c.each(q, [&](const sql::Statement& st) { ids.push_back(st.text(0)); });
+        if (!r)
+            return r.take_error();
+        return ids;
     });
 }
 
@@ -191,12 +209,19 @@ Store::complete_trade_study(std::string_view id, std::optional<std::string> anal
     const Millis now = options_.clock();
     return impl_->write([&](sql::Connection& c) {
         return with_study(c, id, [&](TradeStudyRecord& s) -> Result<TradeStudyRecord> {
-            if (s.state != "running")
+            if (s.analysis_json || s.analysis_error_json || s.state == "completed")
                 return std::move(s); // computed once
-            if (auto r = c.run("UPDATE trade_studies SET state = 'completed', analysis = ?,"
-                               " analysis_error = ?, finished_at = ?, updated_at = ? WHERE seq = ?",
-                               analysis_json, analysis_error_json, now, now, s.seq);
-                !r)
+            // A cancelled study keeps its state and the time it was cancelled; its analysis
+            // covers the rungs that finished (the analysis marks itself partial).
+            auto r = s.state == "running"
+                         ? c.run("UPDATE trade_studies SET state = 'completed', analysis = ?,"
+                                 " analysis_error = ?, finished_at = ?, updated_at = ?"
+                                 " WHERE seq = ?",
+                                 analysis_json, analysis_error_json, now, now, s.seq)
+                         : c.run("UPDATE trade_studies SET analysis = ?, analysis_error = ?,"
+                                 " updated_at = ? WHERE seq = ?",
+                                 analysis_json, analysis_error_json, now, s.seq);
+            if (!r)
                 return r.take_error();
             return reload(c, id);
         });

@@ -71,3 +71,34 @@ test("trade-study page shows the Pareto plot, the trade table and the convergenc
     await server.stop();
   }
 });
+
+test("a cancelled trade study's page says its analysis is partial and names the cancelled rungs", async () => {
+  // No workers: every rung is still queued when the study is cancelled, so the cancel itself
+  // stores the analysis (no rung finished) and the page must say so rather than draw a front.
+  const server = await startServer({ workers: 0 });
+  const browser = await launchBrowser();
+  try {
+    const base = JSON.parse(readFileSync(join(sourceDir, "schemas", "examples", "horizontal_disc_maize_auxiliary.json"), "utf8"));
+    delete base.scene.compensation;
+    const study = await api(server, "POST", "/v1/trade-studies", {
+      name: "cancelled disc study", base, levels: ["analytic", "dem_coarse"], ladders: [], indices: ["qualified_pct"],
+    });
+    const cancelled = await api(server, "POST", `/v1/trade-studies/${study.id}/cancel`, {});
+    assert.equal(cancelled.state, "cancelled");
+    assert.deepEqual(cancelled.analysis.partial.cancelled, ["analytic", "dem_coarse"]);
+
+    const page = await browser.context.newPage();
+    const problems = watchConsole(page);
+    await page.goto(`${server.url}/#/trade-studies/${study.id}`);
+    await page.waitForSelector("#trade-partial");
+    assert.match(await page.locator("#trade-partial").innerText(),
+      /partial analysis: the study was cancelled: this analysis covers the 0 of 2 rungs that finished; cancelled: analytic, dem_coarse/);
+    assert.equal(await page.locator("#trade-table tbody tr").count(), 2);
+    assert.equal(await page.locator("#pareto-plot circle.point").count(), 0, "no rung ran, so no point");
+    assert.deepEqual(problems, [], "no console errors or failed requests");
+    await page.close();
+  } finally {
+    await browser.close();
+    await server.stop();
+  }
+});

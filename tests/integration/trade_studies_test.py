@@ -168,6 +168,59 @@ def bad_study_is_refused_and_cancel_stops_a_running_one():
 
 
 @cases.case
+def a_cancelled_study_keeps_the_analysis_of_its_finished_rungs():
+    """One worker runs the rungs one at a time; the user cancels the study while a DEM rung
+    runs. Once that rung has ended (the worker hears of the cancel within a round trip) the study
+    stays cancelled and holds the analysis of the rungs that finished, marked partial and naming
+    the cancelled ones; its CSV trade table is served."""
+    s = harness.Server(workers=1, lease_seconds=30, extra_args=("--worker-max-jobs", "1")).start()
+    try:
+        r = s.post("/v1/trade-studies", study_body())
+        assert r.status == 201, (r.status, r.body)
+        sid = r.json()["id"]
+        deadline = time.time() + 60
+        while True:
+            st = s.get("/v1/trade-studies/" + sid).json()
+            now = [x["state"] for x in st["rungs"]]
+            if now[0] == "succeeded" and now[1] == "running":  # the dem_coarse rung runs
+                break
+            assert st["state"] == "running" and time.time() < deadline, st
+            time.sleep(0.1)
+        r = s.post("/v1/trade-studies/%s/cancel" % sid, {})
+        assert r.status == 200 and r.json()["state"] == "cancelled", (r.status, r.body)
+        deadline = time.time() + 30
+        while True:
+            st = s.get("/v1/trade-studies/" + sid).json()
+            if st["progress"]["terminal"] == st["n_rungs"] and st["analysis"] is not None:
+                break
+            assert time.time() < deadline, "no analysis %.0f s after the cancel: %s" % (30, st)
+            time.sleep(0.2)
+        assert st["state"] == "cancelled" and st["analysis_error"] is None, st
+        a = st["analysis"]
+        states = {x["rung"]: x["state"] for x in st["rungs"]}
+        cancelled = sorted(k for k, v in states.items() if v == "cancelled")
+        finished = sorted(k for k, v in states.items() if v == "succeeded")
+        assert cancelled and finished and 0 in finished, states
+        assert 2 in cancelled and 3 in cancelled, "the queued ladder rungs were cancelled: %s" % states
+        p = a["partial"]
+        assert p["study_cancelled"] is True and p["cancelled_rungs"] == cancelled, (p, states)
+        assert len(p["cancelled"]) == len(cancelled) and ("%d of 4 rungs that finished" % len(finished)) in p["note"], p
+        for row in a["rungs"]:
+            if row["rung"] in finished:
+                assert row["status"] == "ok" and row["indices"]["qualified_pct"]["ci95_low"] is not None, row
+            else:
+                assert row["status"] == "cancelled" and row["error"]["qualified_pct"] is None, row
+        want = "dem_coarse" if 1 in finished else "analytic"
+        assert a["reference"]["level"] == want, (a["reference"], states)
+        assert a["ladders"][0]["rungs_cancelled"] == [2, 3], a["ladders"][0]
+        r = s.get("/v1/trade-studies/%s?format=csv" % sid, validate=False)
+        assert r.status == 200 and len(list(csv.DictReader(io.StringIO(r.body.decode())))) == 4, (r.status, r.body)
+        print("  cancelled with rungs %s finished, %s cancelled: %s" % (finished, cancelled, p["note"]))
+    finally:
+        s.cleanup()
+
+
+@cases.case
 def a_rung_cancelled_on_its_own_settles_the_study():
     """The study's analysis is stored by whatever ends its last rung, here the user's cancel of
     that rung's job (no worker ever reports it)."""

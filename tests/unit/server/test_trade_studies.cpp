@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 using namespace sowsim;
@@ -330,30 +331,110 @@ TEST(TradeStudyAnalysis, LadderWithIntervalsWiderThanTheMarginIsInconclusive) {
     EXPECT_EQ(a["ladders"][0]["verdict"], "not_converged");
 }
 
-TEST(TradeStudyAnalysis, TimeStepLadderThatNeverChangedDtIsUndetermined) {
+TEST(TradeStudyAnalysis, LadderThatNeverChangedItsSettingIsNotRefined) {
     json req = analysis_request();
     req["ladders"] = {{{"setting", "time_step_fraction"}, {"values", {0.35, 0.25}}}};
-    auto dem = [](double q, const char* dt) {
+    const char* hertz = "Hertz contact duration at 0.9 m/s: t_c 3.255e-05 s / 10.5";
+    auto dem = [&](double q, const char* dt, double fraction) {
         json r = result({{"qualified_pct", stat(q, 2, 3)}, {"single_fill_pct", stat(q, 2, 3)}}, 60,
                         2, true);
         r["level_settings"]["dt_s"] = dt;
-        r["level_settings"]["dt_limited_by"] = "Hertz contact duration";
+        char why[160];
+        std::snprintf(why, sizeof why, "%s (the level's %g T_R would give 4e-06 s)", hertz,
+                      fraction);
+        r["level_settings"]["dt_limited_by"] = why;
         return r;
     };
     std::vector<api::TradeRungOutcome> rungs = {
         rung(level("dem_fine"), result({{"qualified_pct", stat(75, 2, 3)}}, 60, 50, true)),
-        rung(step(0, "time_step_fraction", 0.35, 0), dem(75, "3.1e-06")),
-        rung(step(0, "time_step_fraction", 0.25, 1), dem(75, "3.1e-06"))};
+        rung(step(0, "time_step_fraction", 0.35, 0), dem(75, "3.1e-06", 0.35)),
+        rung(step(0, "time_step_fraction", 0.25, 1), dem(75, "3.1e-06", 0.25))};
     json a = api::analyze_trade_study(req, rungs);
     EXPECT_DOUBLE_EQ(a["rungs"][1]["effective"]["dt_s"].get<double>(), 3.1e-6);
-    EXPECT_EQ(a["ladders"][0]["verdict"], "undetermined");
-    EXPECT_NE(a["ladders"][0]["note"].get<std::string>().find("does not refine the time step"),
-              std::string::npos);
-    // With the time step refined the same indices give a verdict.
-    rungs[2] = rung(step(0, "time_step_fraction", 0.25, 1), dem(75, "2.2e-06"));
+    // Identical runs agree to 0 +- 2.83 points, inside the 5-point margin: without the check
+    // this ladder would read converged.
+    const json& ladder = a["ladders"][0];
+    EXPECT_EQ(ladder["verdict"], "not_refined");
+    EXPECT_EQ(ladder["per_index"]["qualified_pct"]["verdict"], "not_refined");
+    EXPECT_TRUE(ladder["per_index"]["qualified_pct"]["converged_from"].is_null());
+    EXPECT_EQ(ladder["not_converged"], json::array());
+    EXPECT_EQ(ladder["inconclusive"], json::array());
+    const std::string note = ladder["note"].get<std::string>();
+    // The limit is named once, without the rung's own Rayleigh step that follows it.
+    EXPECT_EQ(note.rfind(std::string("dt limited by ") + hertz +
+                             " at every rung (time_step_fraction 0.35, 0.25): each ran dt = "
+                             "3.1e-06 s",
+                         0),
+              0u)
+        << note;
+    EXPECT_EQ(note.find("the level's"), std::string::npos) << note;
+
+    // With the time step refined the same indices give a convergence verdict.
+    rungs[2] = rung(step(0, "time_step_fraction", 0.25, 1), dem(75, "2.2e-06", 0.25));
     a = api::analyze_trade_study(req, rungs);
     EXPECT_EQ(a["ladders"][0]["verdict"], "converged");
     EXPECT_TRUE(a["ladders"][0]["note"].is_null());
+
+    // A shear-modulus ladder the level ran at one scale is not refined either.
+    req["ladders"] = {{{"setting", "shear_modulus_scale"}, {"values", {0.02, 0.05}}}};
+    for (std::size_t r = 1; r < 3; ++r) {
+        rungs[r].spec =
+            step(0, "shear_modulus_scale", r == 1 ? 0.02 : 0.05, static_cast<int>(r) - 1);
+        rungs[r].result["level_settings"]["shear_modulus_scale"] = "0.05";
+    }
+    a = api::analyze_trade_study(req, rungs);
+    EXPECT_EQ(a["ladders"][0]["verdict"], "not_refined");
+    EXPECT_NE(a["ladders"][0]["note"].get<std::string>().find(
+                  "every rung ran shear_modulus_scale = 0.05 at every rung "
+                  "(shear_modulus_scale 0.02, 0.05)"),
+              std::string::npos)
+        << a["ladders"][0]["note"];
+    rungs[1].result["level_settings"]["shear_modulus_scale"] = "0.02";
+    a = api::analyze_trade_study(req, rungs);
+    EXPECT_EQ(a["ladders"][0]["verdict"], "converged");
+}
+
+TEST(TradeStudyAnalysis, CancelledRungsLeaveAPartialAnalysisNamingThem) {
+    json req = analysis_request();
+    req["ladders"] = {{{"setting", "time_step_fraction"}, {"values", {0.35, 0.25, 0.15}}}};
+    json q = {{"qualified_pct", stat(85, 2, 3)}, {"single_fill_pct", stat(80, 2, 3)}};
+    auto dem = [&](const char* dt) {
+        json r = result(q, 60, 10, true);
+        r["level_settings"]["dt_s"] = dt;
+        return r;
+    };
+    std::vector<api::TradeRungOutcome> rungs = {
+        rung(level("analytic"), result(q, 60, 0.01, false)),
+        rung(level("dem_coarse"), dem("3e-06")),
+        rung(level("dem_fine"), nullptr, "cancelled"),
+        rung(step(0, "time_step_fraction", 0.35, 0), dem("4e-06")),
+        rung(step(0, "time_step_fraction", 0.25, 1), dem("3e-06")),
+        rung(step(0, "time_step_fraction", 0.15, 2), nullptr, "cancelled")};
+    json a = api::analyze_trade_study(req, rungs, true);
+    const json& p = a["partial"];
+    ASSERT_TRUE(p.is_object()) << a.dump();
+    EXPECT_EQ(p["study_cancelled"], true);
+    EXPECT_EQ(p["cancelled_rungs"], json({2, 5}));
+    EXPECT_EQ(p["cancelled"], json({"dem_fine", "dem_coarse time_step_fraction=0.15"}));
+    EXPECT_EQ(p["note"], "the study was cancelled: this analysis covers the 4 of 6 rungs that "
+                         "finished; cancelled: dem_fine, dem_coarse time_step_fraction=0.15");
+    // The cancelled reference hands over to the finest level rung that finished.
+    EXPECT_EQ(a["reference"]["level"], "dem_coarse");
+    EXPECT_NE(a["reference"]["note"].get<std::string>().find("dem_fine rung is cancelled"),
+              std::string::npos);
+    EXPECT_EQ(a["rungs"][2]["status"], "cancelled");
+    EXPECT_TRUE(a["rungs"][2]["error"]["qualified_pct"].is_null());
+    // The ladder is judged on the two finest rungs that ran and names the one it lacks.
+    EXPECT_EQ(a["ladders"][0]["rungs_ok"], json({3, 4}));
+    EXPECT_EQ(a["ladders"][0]["rungs_cancelled"], json({5}));
+    EXPECT_EQ(a["ladders"][0]["verdict"], "converged");
+
+    // Every rung finished: no partial mark, whether or not the request asked to cancel.
+    rungs[2] = rung(level("dem_fine"), dem("2e-06"));
+    rungs[5] = rung(step(0, "time_step_fraction", 0.15, 2), dem("2e-06"));
+    EXPECT_TRUE(api::analyze_trade_study(req, rungs)["partial"].is_null());
+    EXPECT_EQ(api::analyze_trade_study(req, rungs, true)["partial"]["cancelled_rungs"],
+              json::array());
 }
 
 TEST(TradeStudyAnalysis, RefusedReferenceFallsBackToTheFinestThatRan) {
@@ -401,6 +482,34 @@ httplib::Result post(httplib::Client& c, const std::string& path, const json& bo
 
 // Completes every leased rung with a result whose qualified index is a known function of the
 // rung: 90 at analytic, 80 at the DEM levels, and along the dt ladder 80 - 100 * (dt - 0.1).
+// The fake worker's result for one leased rung; returns the completion's HTTP status.
+int complete_rung(httplib::Client& c, const json& j) {
+    const json& doc = j["document"];
+    const std::string fidelity = doc["fidelity"];
+    double q = fidelity == "analytic" ? 90.0 : 80.0;
+    if (doc.contains("dem") && doc["dem"].contains("time_step_fraction"))
+        q = 80.0 - 100.0 * (doc["dem"]["time_step_fraction"].get<double>() - 0.1);
+    const json res = {{"device", doc["scene"]["device"]},
+                      {"fidelity", fidelity},
+                      {"replicates", doc["replicates"]},
+                      {"metrics", {{"qualified_pct", q}}},
+                      {"metric_stats", {{"qualified_pct", stat(q, 1.5, 3)}}},
+                      {"sample", {{"spacings_total", 60}}},
+                      {"level_settings", fidelity == "analytic"
+                                             ? json::object()
+                                             : json{{"cpu_s", 3.0}, {"wall_s", 4.0}}},
+                      {"timing", {{"wall_s", 0.002}}}};
+    httplib::MultipartFormDataItems items = {
+        {"job_id", j["id"], "", ""},
+        {"attempt", std::to_string(j["attempt"].get<int>()), "", ""},
+        {"worker_id", "fake", "", ""},
+        {"lease_token", j["lease_token"], "", ""},
+        {"result", res.dump(), "r.json", "application/json"}};
+    auto up = c.Post("/v1/workers/complete", LiveServer::bearer(kWorkerToken), items);
+    EXPECT_TRUE(up) << "no answer";
+    return up ? up->status : 0;
+}
+
 int run_rungs(httplib::Client& c) {
     int done = 0;
     for (;;) {
@@ -410,34 +519,12 @@ int run_rungs(httplib::Client& c) {
         if (jobs.empty())
             return done;
         for (const auto& j : jobs) {
-            const json& doc = j["document"];
-            const std::string fidelity = doc["fidelity"];
-            double q = fidelity == "analytic" ? 90.0 : 80.0;
-            if (doc.contains("dem") && doc["dem"].contains("time_step_fraction"))
-                q = 80.0 - 100.0 * (doc["dem"]["time_step_fraction"].get<double>() - 0.1);
-            const json res = {{"device", doc["scene"]["device"]},
-                              {"fidelity", fidelity},
-                              {"replicates", doc["replicates"]},
-                              {"metrics", {{"qualified_pct", q}}},
-                              {"metric_stats", {{"qualified_pct", stat(q, 1.5, 3)}}},
-                              {"sample", {{"spacings_total", 60}}},
-                              {"level_settings", fidelity == "analytic"
-                                                     ? json::object()
-                                                     : json{{"cpu_s", 3.0}, {"wall_s", 4.0}}},
-                              {"timing", {{"wall_s", 0.002}}}};
             if (done == 0) {
                 // The one rung whose result cannot be checked yet: the study must wait for it.
                 auto s = body_json(c.Get("/v1/trade-studies"))["items"][0];
                 EXPECT_EQ(s["state"], "running");
             }
-            httplib::MultipartFormDataItems items = {
-                {"job_id", j["id"], "", ""},
-                {"attempt", std::to_string(j["attempt"].get<int>()), "", ""},
-                {"worker_id", "fake", "", ""},
-                {"lease_token", j["lease_token"], "", ""},
-                {"result", res.dump(), "r.json", "application/json"}};
-            auto up = c.Post("/v1/workers/complete", LiveServer::bearer(kWorkerToken), items);
-            EXPECT_EQ(up->status, 200) << up->body;
+            EXPECT_EQ(complete_rung(c, j), 200);
             ++done;
         }
     }
@@ -538,6 +625,73 @@ TEST(TradeStudies, CancelStopsEveryRung) {
     EXPECT_EQ(body_json(r)["state"], "cancelled");
     EXPECT_EQ(body_json(r)["progress"]["by_state"]["cancelled"], 4);
     EXPECT_EQ(body_json(c.Get(("/v1/trade-studies?state=cancelled")))["items"].size(), 1u);
+}
+
+TEST(TradeStudies, CancelledStudyStoresAPartialAnalysisOnceItsLastRungEnds) {
+    LiveServer s(test_bridges());
+    if (!s.service->context().bridges.validate_trade_study)
+        GTEST_SKIP() << "schema module not in this build";
+    auto c = s.client();
+    const std::string id = body_json(post(c, "/v1/trade-studies", http_request()))["id"];
+    // Two rungs finish (analytic, dem_coarse), one is still leased when the user cancels.
+    const json first = body_json(
+        post(c, "/v1/workers/lease", {{"worker_id", "w"}, {"max_jobs", 3}}, kWorkerToken))["jobs"];
+    ASSERT_EQ(first.size(), 3u);
+    EXPECT_EQ(complete_rung(c, first[0]), 200);
+    EXPECT_EQ(complete_rung(c, first[1]), 200);
+    auto r = post(c, "/v1/trade-studies/" + id + "/cancel", json::object());
+    ASSERT_EQ(r->status, 200) << r->body;
+    // The running rung has not ended: no analysis yet, and none is made up.
+    EXPECT_TRUE(body_json(r)["analysis"].is_null()) << r->body;
+    EXPECT_EQ(body_json(r)["progress"]["by_state"]["cancelled"], 2);
+    // Its worker's result comes after the cancel, which wins: that ends the last rung.
+    EXPECT_EQ(complete_rung(c, first[2]), 409);
+    auto stored = s.store().get_trade_study(id);
+    ASSERT_TRUE(stored);
+    EXPECT_EQ(stored->state, "cancelled");
+    ASSERT_TRUE(stored->analysis_json) << "the finished rungs' analysis was not kept";
+    const json a = json::parse(*stored->analysis_json);
+    const json& p = a["partial"];
+    EXPECT_EQ(p["study_cancelled"], true);
+    // Rungs: analytic, dem_coarse, then dt 0.35 (running), 0.2 and 0.1 (queued).
+    EXPECT_EQ(p["cancelled_rungs"], json({2, 3, 4})) << p;
+    EXPECT_EQ(p["cancelled"],
+              json({"dem_coarse time_step_fraction=0.35", "dem_coarse time_step_fraction=0.2",
+                    "dem_coarse time_step_fraction=0.1"}));
+    EXPECT_EQ(a["reference"]["level"], "dem_coarse");
+    EXPECT_DOUBLE_EQ(a["rungs"][0]["error"]["qualified_pct"]["value"].get<double>(), 10.0);
+    EXPECT_EQ(a["ladders"][0]["verdict"], "undetermined"); // none of its rungs ran
+    EXPECT_EQ(a["ladders"][0]["rungs_cancelled"], json({2, 3, 4}));
+    const std::string stored_analysis = *stored->analysis_json;
+    // The CSV trade table of the finished rungs is served; the study stays cancelled.
+    auto csv = c.Get(("/v1/trade-studies/" + id + "?format=csv").c_str());
+    ASSERT_EQ(csv->status, 200) << csv->body;
+    EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 6);
+    // Computed once: a later settle (server start) leaves it as it is.
+    api::settle_running_trade_studies(s.service->context());
+    EXPECT_EQ(*s.store().get_trade_study(id)->analysis_json, stored_analysis);
+    EXPECT_TRUE(s.store().unsettled_trade_studies()->empty());
+}
+
+TEST(TradeStudies, CancelWithNoRungRunningSettlesAtOnce) {
+    LiveServer s(test_bridges());
+    if (!s.service->context().bridges.validate_trade_study)
+        GTEST_SKIP() << "schema module not in this build";
+    auto c = s.client();
+    const std::string id = body_json(post(c, "/v1/trade-studies", http_request()))["id"];
+    const json first = body_json(
+        post(c, "/v1/workers/lease", {{"worker_id", "w"}, {"max_jobs", 1}}, kWorkerToken))["jobs"];
+    ASSERT_EQ(first.size(), 1u);
+    EXPECT_EQ(complete_rung(c, first[0]), 200);
+    auto r = post(c, "/v1/trade-studies/" + id + "/cancel", json::object());
+    ASSERT_EQ(r->status, 200) << r->body;
+    // No worker will report again: the cancel itself stores the analysis of the one rung.
+    const json a = body_json(r)["analysis"];
+    ASSERT_TRUE(a.is_object()) << r->body;
+    EXPECT_EQ(a["partial"]["cancelled_rungs"], json({1, 2, 3, 4}));
+    EXPECT_EQ(a["rungs"][0]["status"], "ok");
+    EXPECT_EQ(a["reference"]["level"], "analytic");
+    EXPECT_EQ(body_json(r)["state"], "cancelled");
 }
 
 } // namespace

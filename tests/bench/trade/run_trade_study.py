@@ -10,8 +10,9 @@ dem_coarse). Without --server it starts its own sowsim-server from BUILD_DIR (de
 N local workers (default 2), each leasing K jobs at a time (default 1), and a temporary data
 directory. Prints per rung the level or setting, status, CPU and wall seconds, particle-steps/s,
 each index with its 95 % interval and its error against the reference with its interval; then
-the Pareto front per index, each ladder's verdict, and the study's own wall time. Standard
-library only."""
+the Pareto front per index, each ladder's verdict, and the study's own wall time. With
+SOWSIM_KEEP_DATA=1 the own server's data directory is kept (its path is printed): a server
+started on it later serves the study's page, #/trade-studies/<id>. Standard library only."""
 
 import argparse
 import json
@@ -179,6 +180,8 @@ def main():
         own = harness.Server(workers=args.workers, lease_seconds=30,
                              extra_args=("--worker-max-jobs", str(args.worker_max_jobs))).start()
         url, token = own.url, own.client_token
+        if os.environ.get("SOWSIM_KEEP_DATA"):
+            print("data directory (kept): %s" % own.data_dir, flush=True)
 
     try:
         study, wall = run_study(body, url, token, args.timeout)

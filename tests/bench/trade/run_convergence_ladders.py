@@ -87,6 +87,8 @@ def main():
                     device, l["setting"], l["level"], l["verdict"],
                     "; still moving: " + ", ".join(l["not_converged"]) if l["not_converged"] else "",
                     "; undetermined: " + ", ".join(l["undetermined"]) if l["undetermined"] else ""))
+                if l.get("note"):  # why a ladder shows nothing (not_refined: the limit that bound)
+                    verdicts.append("%-16s   %s" % ("", l["note"]))
     finally:
         own.cleanup()
     print("\n### ladder verdicts")

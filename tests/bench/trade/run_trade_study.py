@@ -81,6 +81,8 @@ def print_table(study, indices_shown):
             "; still moving: " + ", ".join(l["not_converged"]) if l["not_converged"] else "",
             "; inconclusive: " + ", ".join(l["inconclusive"]) if l.get("inconclusive") else "",
             "; undetermined: " + ", ".join(l["undetermined"]) if l["undetermined"] else ""))
+        if l.get("note"):
+            print("    note: %s" % l["note"])
         for n, p in l["per_index"].items():
             if p["verdict"] == "converged":
                 print("    %-20s converged from %s" % (n, p["converged_from"]))

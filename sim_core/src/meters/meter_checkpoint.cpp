@@ -16,7 +16,7 @@ using dem::ByteWriter;
 namespace {
 
 constexpr std::string_view kJobMagic = "SOWDEMJB";
-constexpr std::uint32_t kJobVersion = 2; // 2: the record's fall stage
+constexpr std::uint32_t kJobVersion = 3; // 2: the record's fall stage; 3: events' partners
 
 } // namespace
 
@@ -31,6 +31,11 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
         dem::put_vec3(w, e.position_m);
         dem::put_vec3(w, e.velocity_m_s);
         dem::put_bool(w, e.counted);
+        w.put(e.zone_angle_rad);
+        w.put(e.partner_part);
+        w.put(e.partner_body);
+        w.put(e.partner_overlap);
+        w.put_string(e.crushed_against);
     }
     w.put<std::uint64_t>(rec.readings.size());
     for (const PocketReading& p : rec.readings) {
@@ -98,7 +103,7 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
 
 bool decode_record(ByteReader& r, MeterRunRecord& rec) {
     std::uint64_t n = 0;
-    r.get_count(n, 61, "record events");
+    r.get_count(n, 61 + 8 + 4 + 8 + 8 + 8, "record events"); // + zone angle, partner
     rec.events.assign(static_cast<std::size_t>(n), SeedEvent{});
     for (SeedEvent& e : rec.events) {
         std::int32_t kind = 0;
@@ -113,6 +118,11 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
         dem::get_vec3(r, e.position_m, "event position");
         dem::get_vec3(r, e.velocity_m_s, "event velocity");
         dem::get_bool(r, e.counted, "event counted");
+        r.get(e.zone_angle_rad, "event zone angle");
+        r.get(e.partner_part, "event partner part");
+        r.get(e.partner_body, "event partner body");
+        r.get(e.partner_overlap, "event partner overlap");
+        r.get_string(e.crushed_against, "event crushed against");
     }
     r.get_count(n, 25, "record readings");
     rec.readings.assign(static_cast<std::size_t>(n), PocketReading{});

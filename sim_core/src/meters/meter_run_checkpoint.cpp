@@ -9,7 +9,7 @@ namespace sowsim::meters::detail {
 namespace {
 
 constexpr std::string_view kStateMagic = "SOWDEMMT";
-constexpr std::uint32_t kStateVersion = 2; // 2: touch radii of the maximal scene
+constexpr std::uint32_t kStateVersion = 3; // 2: touch radii of the maximal scene; 3: partners
 
 Error refuse(const std::string& why) {
     return Error::at(ErrorCode::invalid_value, "/checkpoint",

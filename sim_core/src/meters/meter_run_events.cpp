@@ -12,6 +12,15 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
+// The angle of a point about the rotor axis, right-handed from the axis's reference direction,
+// in [0, 2 pi): the convention of the geometry's zone angles.
+double zone_angle_rad(const RotorAxis& rotor, const Vec3& p) {
+    const Vec3 v = p - rotor.point_m;
+    const Vec3& ref = rotor.angle_reference_dir;
+    const double a = std::atan2(v.dot(rotor.dir.cross(ref)), v.dot(ref));
+    return a < 0.0 ? a + 2.0 * pi : a;
+}
+
 SeedEvent event_of(const MeterRun& r, const dem::BodyRemoved& e) {
     SeedEvent ev;
     ev.kind = e.region == r.b.outlet ? SeedEventKind::released : SeedEventKind::removed;
@@ -29,16 +38,16 @@ SeedEvent event_of(const MeterRun& r, const dem::BodyRemoved& e) {
         ev.position_m = t.position_m;
         ev.velocity_m_s = t.velocity_m_s;
     }
+    ev.zone_angle_rad = zone_angle_rad(r.geo.rotor, ev.position_m);
     return ev;
 }
 
-// The part ("part housing") or body ("body 212") an overlap trip's body overlapped.
-std::string trip_partner(const MeterRun& r, const dem::GuardTrip& trip) {
-    std::string against = "body " + std::to_string(trip.other.value);
-    for (std::size_t w = 0; trip.wall.valid() && w < r.b.walls.size(); ++w)
-        if (r.b.walls[w] == trip.wall)
-            against = "part " + r.geo.parts[w].name;
-    return against;
+// The part a wall of the trip belongs to; -1 when the trip names no wall.
+std::int32_t part_of(const MeterRun& r, dem::WallIdx wall) {
+    for (std::size_t w = 0; wall.valid() && w < r.b.walls.size(); ++w)
+        if (r.b.walls[w] == wall)
+            return static_cast<std::int32_t>(w);
+    return -1;
 }
 
 // Where the guard tripped, for the run's error: the body, and the part or body it overlapped.
@@ -50,12 +59,33 @@ std::string describe_trip(const MeterRun& r, const dem::GuardTrip& trip) {
     const Vec3 p = r.sim.position(trip.body);
     o << "; guard " << dem::to_string(trip.kind) << " on body " << trip.body.value << " at ("
       << p.x() << ", " << p.y() << ", " << p.z() << ") m";
-    if (trip.kind == dem::GuardKind::overlap)
-        o << " against " << trip_partner(r, trip) << ", overlap " << trip.value << " of its radius";
+    if (trip.kind == dem::GuardKind::overlap) {
+        const std::int32_t part = part_of(r, trip.wall);
+        const std::string against =
+            part < 0 ? "body " + std::to_string(trip.other.value)
+                     : "part " + r.geo.parts[static_cast<std::size_t>(part)].name;
+        o << " against " << against << ", overlap " << trip.value << " of its radius";
+    }
     return o.str();
 }
 
 } // namespace
+
+} // namespace sowsim::meters::detail
+
+namespace sowsim::meters {
+
+std::string crushed_against(const SeedEvent& e, const MeterGeometry& geometry) {
+    if (e.kind != SeedEventKind::crushed)
+        return {};
+    if (e.partner_part >= 0 && static_cast<std::size_t>(e.partner_part) < geometry.parts.size())
+        return "part " + geometry.parts[static_cast<std::size_t>(e.partner_part)].name;
+    return e.partner_body >= 0 ? "body " + std::to_string(e.partner_body) : std::string();
+}
+
+} // namespace sowsim::meters
+
+namespace sowsim::meters::detail {
 
 void handle_removed(MeterRun& r) {
     const double per_pocket_s = 2.0 * pi / std::max(r.pockets.omega0, 1e-9) / r.pockets.npk;
@@ -120,7 +150,12 @@ Result<void> take_out_crushed(MeterRun& r, const Error& tripped) {
     ev.body = jammed.value;
     ev.position_m = sim.position(jammed);
     ev.velocity_m_s = sim.velocity(jammed);
-    ev.crushed_against = trip_partner(r, trip);
+    ev.zone_angle_rad = zone_angle_rad(r.geo.rotor, ev.position_m);
+    ev.partner_part = part_of(r, trip.wall);
+    if (ev.partner_part < 0 && trip.other.valid())
+        ev.partner_body = trip.other.value;
+    ev.partner_overlap = trip.value;
+    ev.crushed_against = crushed_against(ev, r.geo);
     if (auto it = r.pockets.attributed.find(jammed.value); it != r.pockets.attributed.end()) {
         ev.pocket = it->second.pocket;
         ev.pocket_pass = it->second.pass;

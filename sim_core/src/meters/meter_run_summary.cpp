@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -97,6 +98,21 @@ void scene_settings(const MeterRun& r, Settings& s) {
     s.push_back({"outlet_region", box_text(r.setup.outlet_box)});
 }
 
+// What the overlap guard found the crushed seeds pressed into, by part (or another seed).
+std::string crushed_against_text(const MeterRunRecord& rec, const MeterGeometry& geo) {
+    std::map<std::string, int> against;
+    for (const SeedEvent& e : rec.events)
+        if (e.kind == SeedEventKind::crushed)
+            ++against[e.partner_part < 0
+                          ? "another seed"
+                          : "part " + geo.parts[static_cast<std::size_t>(e.partner_part)].name];
+    std::string text;
+    for (const auto& [what, n] : against)
+        text += (text.empty() ? "" : ", ") + what + " " + std::to_string(n);
+    return text + " (in this replicate; each crushed event carries its partner, the overlap at "
+                  "the trip and the zone angle)";
+}
+
 void count_settings(const MeterRun& r, Settings& s) {
     const MeterRunRecord& rec = r.rec;
     s.push_back({"settle_s", num(r.settings.settle_s)});
@@ -110,6 +126,8 @@ void count_settings(const MeterRun& r, Settings& s) {
                      " (squeezed past the overlap guard between a driven part and the housing or "
                      "other seeds at no more than the time step's impact speed; taken out as "
                      "crushed, counted in seeds_removed and as damage)"});
+    if (rec.seeds_crushed > 0)
+        s.push_back({"seeds_crushed_against", crushed_against_text(rec, r.geo)});
     s.push_back({"seeds_in_box_at_end", std::to_string(rec.seeds_in_box_at_end)});
     s.push_back({"damage_force_threshold_n", num(r.damage_n)});
     for (std::size_t w = 0; w < r.geo.parts.size(); ++w)

@@ -216,6 +216,17 @@ void add_events(DemColumns& c, TraceContent& t, const std::vector<Rep>& reps) {
               [](const E& e) { return e.position_m; })
         .vec3("velocity_m_s", "m/s", "velocity at the event (world x, y, z)",
               [](const E& e) { return e.velocity_m_s; })
+        .f64("zone_angle_rad", "rad",
+             "angle of the position about the rotor axis, as the geometry's zone angles",
+             [](const E& e) { return e.zone_angle_rad; })
+        .i32("partner_part", "",
+             "crushed: the part the overlap guard found it pressed into, as an index into the "
+             "meter's parts (the geometry's and the frames' order), -1 none",
+             [](const E& e) { return e.partner_part; })
+        .i64("partner_body", "", "crushed: the seed body it was pressed into, -1 none",
+             [](const E& e) { return e.partner_body; })
+        .f64("partner_overlap", "1", "crushed: overlap over the seed sphere's radius at the trip",
+             [](const E& e) { return e.partner_overlap; })
         .finish("seed releases and removals, time order per replicate");
 }
 

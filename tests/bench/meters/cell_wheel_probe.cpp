@@ -273,10 +273,32 @@ int main(int argc, char** argv) {
         if (ev.kind != sowsim::meters::SeedEventKind::crushed)
             continue;
         const auto& p = ev.position_m;
-        std::printf("crushed t %.3f body %u at zone %.1f deg, %+.2f mm over the rim, y %+.2f mm, "
-                    "|v| %.3f m/s, pocket %d\n",
-                    ev.time_s, ev.body, zone_deg(p), (std::hypot(p.x(), p.z()) - R) / mm,
-                    p.y() / mm, ev.velocity_m_s.norm(), ev.pocket);
+        std::printf(
+            "crushed t %.3f body %u at zone %.1f deg, %+.2f mm over the rim, y %+.2f mm, "
+            "|v| %.3f m/s, pocket %d; against %s, overlap %.3f r\n",
+            ev.time_s, ev.body, zone_deg(p), (std::hypot(p.x(), p.z()) - R) / mm, p.y() / mm,
+            ev.velocity_m_s.norm(), ev.pocket,
+            ev.partner_part < 0
+                ? ("body " + std::to_string(ev.partner_body)).c_str()
+                : ("part " + geo->parts[static_cast<std::size_t>(ev.partner_part)].name).c_str(),
+            ev.partner_overlap);
+        // The partner seed in the last frame before the crush: where it sat.
+        if (ev.partner_body < 0)
+            continue;
+        const sowsim::meters::ParticleFrame* before = nullptr;
+        for (const auto& f : rec.frames)
+            if (f.time_s <= ev.time_s)
+                before = &f;
+        if (before == nullptr)
+            continue;
+        for (std::size_t i = 0; i < before->body.size(); ++i)
+            if (static_cast<std::int64_t>(before->body[i]) == ev.partner_body) {
+                const sowsim::meters::Vec3 q(before->x[i], before->y[i], before->z[i]);
+                std::printf("  partner at t %.3f: zone %.1f deg, %+.2f mm over the rim, y %+.2f "
+                            "mm, %.2f mm from the crushed seed's centre at the crush\n",
+                            before->time_s, zone_deg(q), (std::hypot(q.x(), q.z()) - R) / mm,
+                            q.y() / mm, (q - p).norm() / mm);
+            }
     }
     // Each counted empty read-out traced back through the fill zone: the seeds within the
     // pocket's capture radius in the frames while it passed (zone angle: count), so a cell that

@@ -76,3 +76,9 @@ sowsim_add_gtest(NAME meters_every_part_tests
   SOURCES every_part_test.cpp
   LIBS sowsim::meters sowsim::scene
   LABELS unit TIMEOUT 120)
+
+# a crushed seed's event names the part or seed the overlap guard found it pressed into.
+sowsim_add_gtest(NAME test_meters_dem_crush_event
+  SOURCES dem_crush_event_test.cpp
+  LIBS sowsim::runner sowsim::meters sowsim::scene sowsim::dem OpenMP::OpenMP_CXX
+  LABELS unit TIMEOUT 120)

@@ -67,6 +67,16 @@ meters::MeterRunRecord make_record(int rep, int frames = 3, int particles = 4) {
         e.pocket_pass = k / 3;
         e.position_m = v3(1e-3 * k, 2e-3 * k, -1e-3 * k - rep);
         e.velocity_m_s = v3(0.1 * k, 0.0, -1.0 - rep);
+        e.zone_angle_rad = 0.25 * k + rep;
+        if (k == 1) { // crushed against a part; k == 2: against another seed
+            e.kind = meters::SeedEventKind::crushed;
+            e.partner_part = 1;
+            e.partner_overlap = 0.26;
+        } else if (k == 2) {
+            e.kind = meters::SeedEventKind::crushed;
+            e.partner_body = 7 + rep;
+            e.partner_overlap = 0.251;
+        }
         m.events.push_back(e);
     }
     for (int k = 0; k < 6; ++k)
@@ -233,7 +243,12 @@ TEST(TraceDem, ValuesReadBackAsRecorded) {
     const auto pos = slice(*image, "/dem/events/position_m");
     const auto vel = slice(*image, "/dem/events/velocity_m_s");
     const auto rep = slice(*image, "/dem/events/replicate");
+    const auto zone = slice(*image, "/dem/events/zone_angle_rad");
+    const auto partner_part = slice(*image, "/dem/events/partner_part");
+    const auto partner_body = slice(*image, "/dem/events/partner_body");
+    const auto partner_overlap = slice(*image, "/dem/events/partner_overlap");
     ASSERT_EQ(kind.count, n_ev);
+    ASSERT_EQ(partner_part.count, n_ev);
     ASSERT_EQ(pos.row_width, 3u);
     std::size_t row = 0;
     for (const auto* rec : {&r0, &r1})
@@ -247,6 +262,10 @@ TEST(TraceDem, ValuesReadBackAsRecorded) {
                 EXPECT_EQ(vel.f64[3 * row + c], e.velocity_m_s[c]);
             }
             EXPECT_EQ(rep.i64[row], rec == &r0 ? 0 : 1);
+            EXPECT_EQ(zone.f64[row], e.zone_angle_rad);
+            EXPECT_EQ(partner_part.i64[row], e.partner_part);
+            EXPECT_EQ(partner_body.i64[row], e.partner_body);
+            EXPECT_EQ(partner_overlap.f64[row], e.partner_overlap);
             ++row;
         }
 

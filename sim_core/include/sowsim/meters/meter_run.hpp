@@ -64,13 +64,28 @@ struct SeedEvent {
     std::int64_t pocket_pass = -1; // which pass of that pocket (0, 1, ...) it was read in
     Vec3 position_m = Vec3::Zero();
     Vec3 velocity_m_s = Vec3::Zero();
-    // crushed: what the overlap guard found it squeezed against ("part housing", "body 212"),
-    // so a jam can be traced to the two surfaces that close on the seed.
-    std::string crushed_against;
     // Released after the hopper settled (its pocket entered the fill zone after settle_s, or,
     // unattributed, late enough): the releases that make the sample.
     bool counted = false;
+    // Where it happened about the rotor axis, in the geometry's zone angles (fill start, fill
+    // end, read-out, release: MeterGeometry, right-handed about the axis from its reference).
+    double zone_angle_rad = 0.0;
+    // Crushed: what the overlap guard found it pressed into, a part (its index in the meter's
+    // parts, MeterGeometry::parts, as the geometry export and the frames list them) or another
+    // seed (its body id), and the overlap over the seed sphere's radius at the trip.
+    std::int32_t partner_part = -1;
+    std::int64_t partner_body = -1;
+    double partner_overlap = 0.0;
+    // The same partner as text, "part housing" or "body 212" (crushed_against() below).
+    std::string crushed_against;
 };
+
+struct MeterGeometry;
+
+// A crushed event's partner as text, "part housing" or "body 212" (the geometry the run was
+// built from names the part), so a jam can be traced to the two surfaces that close on the seed;
+// empty for the other kinds.
+std::string crushed_against(const SeedEvent& e, const MeterGeometry& geometry);
 
 // Occupancy of one pocket when it passed the readout angle.
 struct PocketReading {

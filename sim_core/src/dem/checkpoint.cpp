@@ -93,22 +93,13 @@ std::string wall_signature(const detail::Wall& w) {
     return s + (w.sprung ? ":sprung" : "") + (w.rocking ? ":rocking" : "");
 }
 
-} // namespace
+Error refuse(const std::string& why) {
+    return Error::at(ErrorCode::invalid_value, "/checkpoint",
+                     "DEM engine checkpoint refused: " + why);
+}
 
-Result<std::vector<std::uint8_t>> Simulation::export_state() const {
-    const auto& im = *impl_;
-    if (!im.flow.pending_inserted.empty() || !im.flow.pending_removed.empty() || im.guards.trip)
-        return Error{ErrorCode::internal,
-                     "export_state: the simulation is inside a run (events pending)",
-                     {}};
-    ByteWriter w;
-    const Fingerprint fp = fingerprint_of(im);
-    w.put(fp);
-    for (const auto& wall : im.walls)
-        w.put_string(wall_signature(wall));
-    for (const auto& t : im.templates)
-        w.put<std::uint64_t>(t.spheres().size());
-
+// Elements, clumps and the body table.
+void put_bodies(ByteWriter& w, const Simulation::Impl& im) {
 #define SOWSIM_PUT(a) w.put_vec(im.el.a);
     SOWSIM_DEM_ELEMENT_ARRAYS(SOWSIM_PUT)
 #undef SOWSIM_PUT
@@ -128,7 +119,10 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     }
     w.put<std::uint64_t>(im.live_bodies);
     w.put(im.next_uid);
+}
 
+// Each wall's kinematic, spring and rocking state (its set-up is in the signature).
+void put_walls(ByteWriter& w, const Simulation::Impl& im) {
     for (const auto& wall : im.walls) {
         w.put<std::uint8_t>(wall.moving ? 1 : 0);
         put_pose(w, wall.pose);
@@ -154,6 +148,10 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
         }
         w.put(wall.bins_margin);
     }
+}
+
+// Inserters and removal regions.
+void put_flow(ByteWriter& w, const Simulation::Impl& im) {
     for (const auto& ins : im.flow.inserters) {
         w.put(ins.status);
         w.put(ins.next_time_s);
@@ -161,7 +159,10 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     }
     for (const auto& rm : im.flow.removals)
         w.put(rm.status);
+}
 
+// Neighbour list, wall candidates and wall contact slots with their histories.
+void put_contacts(ByteWriter& w, const Simulation::Impl& im) {
     for (const detail::U32Vec* v : {&im.nbrs.row_start, &im.nbrs.nbr, &im.nbrs.nbr_i})
         w.put_vec(*v);
     w.put_vec(im.nbrs.hist);
@@ -173,7 +174,10 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     w.put_vec(im.wcon.ws_hist);
     w.put_vec(im.wcon.ws_delta);
     w.put_vec(im.wcon.wall_elems);
+}
 
+// The cell grid of the last rebuild.
+void put_grid(ByteWriter& w, const Simulation::Impl& im) {
     put_vec3(w, im.grid.origin);
     put_vec3(w, im.grid.inv_cell);
     w.put(im.grid.cell_size);
@@ -185,7 +189,10 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     w.put_vec(im.grid.elem_cell);
     w.put(im.grid.r_max);
     w.put(im.grid.bins_radius);
+}
 
+// Step count and flags, wall loads, timings and the energy guard.
+void put_progress(ByteWriter& w, const Simulation::Impl& im) {
     w.put(im.step);
     w.put<std::uint8_t>(im.need_rebuild ? 1 : 0);
     w.put<std::uint8_t>(im.forces_valid ? 1 : 0);
@@ -208,26 +215,11 @@ Result<std::vector<std::uint8_t>> Simulation::export_state() const {
     w.put(im.guards.inserted);
     w.put<std::uint8_t>(im.guards.primed ? 1 : 0);
     w.put(im.guards.scale_prev);
-
-    const Bytes payload = w.take();
-    return frame(kMagic, kVersion, payload);
 }
 
-Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
-    auto payload = unframe(bytes, kMagic, kVersion, "DEM engine checkpoint");
-    if (!payload)
-        return payload.take_error();
-    auto refuse = [](const std::string& why) {
-        return Error::at(ErrorCode::invalid_value, "/checkpoint",
-                         "DEM engine checkpoint refused: " + why);
-    };
-    auto& cur = *impl_;
-    ByteReader r(*payload);
-    Fingerprint fp;
-    r.get(fp, "set-up fingerprint");
+// The checkpoint was written by a simulation of this set-up: fingerprint, walls, templates.
+Result<void> check_setup(ByteReader& r, const Fingerprint& fp, const Simulation::Impl& cur) {
     const Fingerprint mine = fingerprint_of(cur);
-    if (!r.ok())
-        return refuse(r.error());
     if (fp.dt_s != mine.dt_s || fp.skin_m != mine.skin_m)
         return refuse("written with dt " + std::to_string(fp.dt_s) + " s and skin " +
                       std::to_string(fp.skin_m) + " m, this simulation has " +
@@ -264,11 +256,10 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         if (r.ok() && n != cur.templates[k].spheres().size())
             return refuse("clump template " + std::to_string(k) + " differs");
     }
+    return {};
+}
 
-    // Read into a copy of the engine state, so a refused checkpoint leaves this one untouched.
-    auto next = std::make_unique<Impl>(cur);
-    Impl& im = *next;
-    im.history_stride = fp.history_stride;
+Result<void> get_bodies(ByteReader& r, Simulation::Impl& im) {
 #define SOWSIM_GET(a) r.get_vec(im.el.a, "elements." #a);
     SOWSIM_DEM_ELEMENT_ARRAYS(SOWSIM_GET)
 #undef SOWSIM_GET
@@ -298,7 +289,11 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     r.get(live, "live bodies");
     im.live_bodies = static_cast<std::size_t>(live);
     r.get(im.next_uid, "next uid");
+    return {};
+}
 
+// The walls in put_walls order; a mesh wall whose bins margin differs gets its bins again.
+Result<void> get_walls(ByteReader& r, Simulation::Impl& im) {
     for (auto& wall : im.walls) {
         std::uint8_t moving = 0;
         r.get(moving, "wall moving");
@@ -336,6 +331,10 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
         }
         wall.bins_margin = margin;
     }
+    return {};
+}
+
+Result<void> get_flow(ByteReader& r, Simulation::Impl& im) {
     for (auto& ins : im.flow.inserters) {
         r.get(ins.status, "inserter status");
         r.get(ins.next_time_s, "inserter next time");
@@ -343,7 +342,10 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     }
     for (auto& rm : im.flow.removals)
         r.get(rm.status, "removal status");
+    return {};
+}
 
+Result<void> get_contacts(ByteReader& r, Simulation::Impl& im) {
     for (detail::U32Vec* v : {&im.nbrs.row_start, &im.nbrs.nbr, &im.nbrs.nbr_i})
         r.get_vec(*v, "neighbour list");
     r.get_vec(im.nbrs.hist, "contact history");
@@ -355,7 +357,10 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     r.get_vec(im.wcon.ws_hist, "wall contact history");
     r.get_vec(im.wcon.ws_delta, "wall contact overlaps");
     r.get_vec(im.wcon.wall_elems, "wall elements");
+    return {};
+}
 
+Result<void> get_grid(ByteReader& r, Simulation::Impl& im) {
     get_vec3(r, im.grid.origin, "grid origin");
     get_vec3(r, im.grid.inv_cell, "grid cell inverse");
     r.get(im.grid.cell_size, "cell size");
@@ -367,7 +372,10 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     r.get_vec(im.grid.elem_cell, "element cells");
     r.get(im.grid.r_max, "largest radius");
     r.get(im.grid.bins_radius, "bins radius");
+    return {};
+}
 
+Result<void> get_progress(ByteReader& r, Simulation::Impl& im) {
     std::uint8_t flag = 0;
     r.get(im.step, "step");
     r.get(flag, "need rebuild");
@@ -402,13 +410,13 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     r.get(flag, "energy guard primed");
     im.guards.primed = flag != 0;
     r.get(im.guards.scale_prev, "energy guard scale");
-    if (!r.ok())
-        return refuse(r.error());
-    if (!r.at_end())
-        return refuse(std::to_string(r.remaining()) + " bytes left over after the state");
+    return {};
+}
 
-    // Cross-checks: indices a corrupt-but-digest-valid (foreign build) state could put out of
-    // range would be read unchecked by the step loop.
+// Cross-checks: indices a corrupt-but-digest-valid (foreign build) state could put out of
+// range would be read unchecked by the step loop. First the array sizes, then the indices.
+Result<void> check_sizes(const Simulation::Impl& im) {
+    const auto& c = im.cl;
     const std::size_t n = im.el.size();
     bool sizes = true;
 #define SOWSIM_SIZE(a) sizes &= im.el.a.size() == n;
@@ -436,13 +444,18 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     if (!sizes || !lists || !slots)
         return refuse("inconsistent array sizes (elements " + std::to_string(n) + ", clumps " +
                       std::to_string(nc) + ")");
+    return {};
+}
+
+Result<void> check_indices(const Simulation::Impl& im) {
+    const auto& c = im.cl;
+    const std::size_t n = im.el.size(), nc = c.x.size();
     for (std::size_t i = 0; i < n; ++i)
         if (!(im.el.half_skin[i] >= 0.5 * im.config.skin_m) || !(im.el.skin_w2[i] > 0.0) ||
             !(im.el.skin_w2[i] <= 1.0))
             return refuse("element " + std::to_string(i) + " has half skin " +
                           std::to_string(im.el.half_skin[i]) + " m and skin weight " +
                           std::to_string(im.el.skin_w2[i]) + " (need >= skin / 2 and in (0, 1])");
-    im.note_fast_skins();
     for (std::size_t i = 0; i < n; ++i)
         if (im.el.body_id[i] >= im.bodies.size() || im.el.material[i] >= im.materials.size() ||
             (im.el.owner[i] >= 0 && static_cast<std::size_t>(im.el.owner[i]) >= nc))
@@ -482,7 +495,65 @@ Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
     if (!im.grid.cell_start.empty() && im.grid.cell_start.size() != ncell + 1)
         return refuse("cell grid of " + std::to_string(im.grid.cell_start.size()) + " starts for " +
                       std::to_string(ncell) + " cells");
+    return {};
+}
 
+} // namespace
+
+Result<std::vector<std::uint8_t>> Simulation::export_state() const {
+    const auto& im = *impl_;
+    if (!im.flow.pending_inserted.empty() || !im.flow.pending_removed.empty() || im.guards.trip)
+        return Error{ErrorCode::internal,
+                     "export_state: the simulation is inside a run (events pending)",
+                     {}};
+    ByteWriter w;
+    const Fingerprint fp = fingerprint_of(im);
+    w.put(fp);
+    for (const auto& wall : im.walls)
+        w.put_string(wall_signature(wall));
+    for (const auto& t : im.templates)
+        w.put<std::uint64_t>(t.spheres().size());
+    // the order of the stages is the format (kVersion)
+    put_bodies(w, im);
+    put_walls(w, im);
+    put_flow(w, im);
+    put_contacts(w, im);
+    put_grid(w, im);
+    put_progress(w, im);
+    const Bytes payload = w.take();
+    return frame(kMagic, kVersion, payload);
+}
+
+Result<void> Simulation::import_state(std::span<const std::uint8_t> bytes) {
+    auto payload = unframe(bytes, kMagic, kVersion, "DEM engine checkpoint");
+    if (!payload)
+        return payload.take_error();
+    auto& cur = *impl_;
+    ByteReader r(*payload);
+    Fingerprint fp;
+    r.get(fp, "set-up fingerprint");
+    if (!r.ok())
+        return refuse(r.error());
+    if (auto ok = check_setup(r, fp, cur); !ok)
+        return ok;
+    // Read into a copy of the engine state, so a refused checkpoint leaves this one untouched.
+    auto next = std::make_unique<Impl>(cur);
+    Impl& im = *next;
+    im.history_stride = fp.history_stride;
+    for (auto* stage :
+         {&get_bodies, &get_walls, &get_flow, &get_contacts, &get_grid, &get_progress})
+        if (auto ok = (*stage)(r, im); !ok)
+            return ok;
+    if (!r.ok())
+        return refuse(r.error());
+    if (!r.at_end())
+        return refuse(std::to_string(r.remaining()) + " bytes left over after the state");
+    if (auto ok = check_sizes(im); !ok)
+        return ok;
+    if (auto ok = check_indices(im); !ok)
+        return ok;
+    im.note_fast_skins();
+    const std::size_t n = im.el.size();
     // Thread ranges follow this process's thread count (bit-identity needs the writer's count).
     im.work.nthreads = im.config.threads > 0 ? im.config.threads : omp_get_max_threads();
     if (im.work.nthreads < 1)

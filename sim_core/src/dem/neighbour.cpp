@@ -157,14 +157,36 @@ Result<void> Simulation::Impl::rebuild() {
 
 Result<void> Simulation::Impl::rebuild_begin() {
     auto t_start = Clock::now();
+    const std::size_t n_old = el.size();
+    // Histories keyed by uid first: the element order changes below.
+    keep_old_pair_histories(n_old);
+    keep_old_wall_histories(n_old);
+    if (auto r = remove_leaving_bodies(); !r)
+        return r;
+    size_grid(n_old);
+    const bool resort =
+        config.resort_every > 0 && ++nbrs.rebuilds_since_resort >= config.resort_every;
+    if (resort)
+        nbrs.rebuilds_since_resort = 0;
+    reorder_elements(new_element_order(n_old, resort), resort);
+    bin_elements();
+    if (config.fast_skin.enabled)
+        assign_skins();
+    // the searches of rebuild_search write their rows' local offsets here, part by part
+    nbrs.row_start.assign(el.size() + 1, 0);
+    nbrs.scratch.parts.resize(static_cast<std::size_t>(std::max(work.nthreads, 1)));
+    timings.binning_s += seconds_since(t_start);
+    nbrs.scratch.t_neighbour = Clock::now();
+    return {};
+}
+
+// Old touching histories keyed by (smaller uid, larger uid), oriented from the smaller, sorted
+// by key. Rows exist for the elements present at the last rebuild; elements inserted since are
+// appended after them and have no history yet.
+void Simulation::Impl::keep_old_pair_histories(std::size_t n_old) {
     auto& rs = nbrs.scratch;
     const int hs = history_stride;
     const auto hsz = static_cast<std::size_t>(hs);
-    const std::size_t n_old = el.size();
-
-    // 1. Old touching histories keyed by (smaller uid, larger uid), oriented from the smaller.
-    // Rows exist for the elements present at the last rebuild; elements inserted since are
-    // appended after them and have no history yet.
     std::vector<std::uint64_t> old_keys;
     std::vector<double>& old_h = rs.old_h;
     old_h.clear();
@@ -195,7 +217,12 @@ Result<void> Simulation::Impl::rebuild_begin() {
     sorted_keys.resize(old_keys.size());
     for (std::size_t k = 0; k < old_order.size(); ++k)
         sorted_keys[k] = old_keys[old_order[k]];
+}
 
+// Old wall contact slots keyed by (uid, wall key), sorted, with their histories.
+void Simulation::Impl::keep_old_wall_histories(std::size_t n_old) {
+    auto& rs = nbrs.scratch;
+    const auto hsz = static_cast<std::size_t>(history_stride);
     using OldWall = detail::RebuildScratch::OldWall;
     std::vector<OldWall>& old_walls = rs.old_walls;
     old_walls.clear();
@@ -214,8 +241,11 @@ Result<void> Simulation::Impl::rebuild_begin() {
     for (std::size_t k = 0; k < old_walls.size(); ++k)
         for (std::size_t q = 0; q < hsz; ++q)
             old_wall_h[k * hsz + q] = wcon.ws_hist[old_walls[k].src * hsz + q];
+}
 
-    // 2. Removal regions, escapes and bodies removed by the caller.
+// Bodies in a removal region, escapes and bodies removed by the caller leave the body table
+// (events and energy bookkeeping); an escape is an error under EscapePolicy::error.
+Result<void> Simulation::Impl::remove_leaving_bodies() {
     const double t_now = time_s();
     for (std::uint32_t b = 0; b < bodies.size(); ++b) {
         BodySlot& bs = bodies[b];
@@ -269,7 +299,11 @@ Result<void> Simulation::Impl::rebuild_begin() {
         }
     }
 
-    // 3. Grid sizing (cells at least 2 r_max + skin, total capped near 8 n).
+    return {};
+}
+
+// Cells at least 2 r_max + skin, total capped near 8 n.
+void Simulation::Impl::size_grid(std::size_t n_old) {
     grid.r_max = 0.0;
     for (std::size_t i = 0; i < n_old; ++i)
         grid.r_max = std::max(grid.r_max, el.radius[i]);
@@ -286,24 +320,13 @@ Result<void> Simulation::Impl::rebuild_begin() {
     grid.cell_size = cs;
     grid.origin = config.domain.min;
     grid.inv_cell = Vec3(grid.nx / ext.x(), grid.ny / ext.y(), grid.nz / ext.z());
-    const std::size_t ncell = static_cast<std::size_t>(grid.nx) *
-                              static_cast<std::size_t>(grid.ny) * static_cast<std::size_t>(grid.nz);
-    auto cell_of = [&](double px, double py, double pz) {
-        const int ix = std::clamp(static_cast<int>((px - grid.origin.x()) * grid.inv_cell.x()), 0,
-                                  grid.nx - 1);
-        const int iy = std::clamp(static_cast<int>((py - grid.origin.y()) * grid.inv_cell.y()), 0,
-                                  grid.ny - 1);
-        const int iz = std::clamp(static_cast<int>((pz - grid.origin.z()) * grid.inv_cell.z()), 0,
-                                  grid.nz - 1);
-        return static_cast<std::uint32_t>((static_cast<std::size_t>(iz) * grid.ny + iy) * grid.nx +
-                                          ix);
-    };
+}
 
-    // 4. New element order: kept elements, by cell when re-sorting is due (counting sort, stable).
-    const bool resort =
-        config.resort_every > 0 && ++nbrs.rebuilds_since_resort >= config.resort_every;
-    if (resort)
-        nbrs.rebuilds_since_resort = 0;
+// New element order: kept elements, by cell when re-sorting is due (counting sort, stable).
+std::vector<std::uint32_t> Simulation::Impl::new_element_order(std::size_t n_old,
+                                                               bool resort) const {
+    const std::size_t ncell = grid.cell_count();
+    auto cell_of = [&](double px, double py, double pz) { return grid.cell_of(px, py, pz); };
     std::vector<std::uint32_t> new_to_old;
     new_to_old.reserve(n_old);
     std::vector<std::uint32_t> cells_old(n_old);
@@ -353,6 +376,12 @@ Result<void> Simulation::Impl::rebuild_begin() {
             if (kept(i))
                 new_to_old.push_back(static_cast<std::uint32_t>(i));
     }
+    return new_to_old;
+}
+
+// Elements, clumps and the body table follow new_to_old (slot k takes old slot new_to_old[k]).
+void Simulation::Impl::reorder_elements(const std::vector<std::uint32_t>& new_to_old, bool resort) {
+    const std::size_t n_old = el.size();
     bool identity = new_to_old.size() == n_old;
     for (std::size_t k = 0; identity && k < new_to_old.size(); ++k)
         identity = new_to_old[k] == k;
@@ -391,6 +420,12 @@ Result<void> Simulation::Impl::rebuild_begin() {
                 bs.slot = clump_old_to_new[bs.slot];
         }
     }
+}
+
+// Each element's cell and the elements by cell (CSR).
+void Simulation::Impl::bin_elements() {
+    const std::size_t ncell = grid.cell_count();
+    auto cell_of = [&](double px, double py, double pz) { return grid.cell_of(px, py, pz); };
     const std::size_t n = el.size();
     grid.elem_cell.resize(n);
     for (std::size_t i = 0; i < n; ++i)
@@ -406,14 +441,6 @@ Result<void> Simulation::Impl::rebuild_begin() {
         for (std::size_t i = 0; i < n; ++i)
             grid.cell_order[fill[grid.elem_cell[i]]++] = static_cast<std::uint32_t>(i);
     }
-    if (config.fast_skin.enabled)
-        assign_skins();
-    // the searches of rebuild_search write their rows' local offsets here, part by part
-    nbrs.row_start.assign(n + 1, 0);
-    rs.parts.resize(static_cast<std::size_t>(std::max(work.nthreads, 1)));
-    timings.binning_s += seconds_since(t_start);
-    rs.t_neighbour = Clock::now();
-    return {};
 }
 
 // FastSkin: a sphere faster than the reference speed gets a half skin in proportion to its speed

@@ -74,6 +74,13 @@ struct Simulation::Impl {
     // per part of the rows (every thread in the step loop; rebuild() runs them all in turn).
     Result<void> rebuild();
     Result<void> rebuild_begin();
+    void keep_old_pair_histories(std::size_t n_old); // rebuild_begin's steps, in order
+    void keep_old_wall_histories(std::size_t n_old);
+    Result<void> remove_leaving_bodies();
+    void size_grid(std::size_t n_old);
+    std::vector<std::uint32_t> new_element_order(std::size_t n_old, bool resort) const;
+    void reorder_elements(const std::vector<std::uint32_t>& new_to_old, bool resort);
+    void bin_elements();
     void rebuild_search(std::uint32_t part, std::uint32_t parts);
     void rebuild_merge(std::uint32_t parts);
     void rebuild_place(std::uint32_t part, std::uint32_t parts);

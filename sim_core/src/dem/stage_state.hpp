@@ -5,6 +5,7 @@
 
 #include "state.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -44,6 +45,18 @@ struct CellGrid {
     std::vector<std::uint32_t> cell_start, cell_order, elem_cell;
     double r_max = 0.0;
     double bins_radius = 0.0; // radius the mesh bins were built for
+
+    std::size_t cell_count() const {
+        return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) *
+               static_cast<std::size_t>(nz);
+    }
+    // The cell holding point p; points outside the domain go to the nearest cell.
+    std::uint32_t cell_of(double px, double py, double pz) const {
+        const int ix = std::clamp(static_cast<int>((px - origin.x()) * inv_cell.x()), 0, nx - 1);
+        const int iy = std::clamp(static_cast<int>((py - origin.y()) * inv_cell.y()), 0, ny - 1);
+        const int iz = std::clamp(static_cast<int>((pz - origin.z()) * inv_cell.z()), 0, nz - 1);
+        return static_cast<std::uint32_t>((static_cast<std::size_t>(iz) * ny + iy) * nx + ix);
+    }
 };
 
 // Threads, their force buffers and the work ranges of each (run.cpp sizes, neighbour.cpp

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,42 @@ TEST(DemDiscJob, CoarseRepeatsBitIdentically) {
         EXPECT_EQ(a.value().readings[i].seeds, b.value().readings[i].seeds);
     EXPECT_EQ(a.value().seeds_inserted, b.value().seeds_inserted);
     EXPECT_NE(c.value().frames.back().x, fa.x); // replicate 1 draws other seeds
+}
+
+// The hopper holds the seed sizes in the shares they are drawn with. Its fill places seeds a few
+// dozen at a time in a crowded insertion box: when a size was drawn afresh after every overlapping
+// try, the smallest of the eight equally likely sizes (they fit more gaps) made up 20-37 % of the
+// seeds.
+TEST(DemDiscJob, InsertedSeedSizesKeepTheirDrawnShares) {
+    auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
+    ASSERT_TRUE(spec.ok());
+    sowsim::meters::MeterRunSettings s;
+    s.shear_modulus_scale = 0.05;
+    s.rayleigh_fraction = 0.35;
+    s.max_simulated_s = 0.8;
+    s.settle_s = 0.1;
+    s.releases_wanted = 1000;
+    s.snapshot_every_steps = 500;
+    s.threads = 1;
+    auto rec = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
+    ASSERT_TRUE(rec.ok()) << rec.error().message;
+    std::map<std::uint32_t, long> size_um_of_body;
+    for (const auto& f : rec.value().frames)
+        for (std::size_t i = 0; i < f.body.size(); ++i)
+            size_um_of_body[f.body[i]] = std::lround(2e6 * f.radius_m[i]);
+    std::map<long, int> seeds_of_size;
+    for (const auto& [body, size_um] : size_um_of_body)
+        ++seeds_of_size[size_um];
+    const double n = static_cast<double>(size_um_of_body.size());
+    ASSERT_GE(n, 150.0);
+    ASSERT_EQ(seeds_of_size.size(), 8u); // dem_coarse draws eight sizes per class
+    for (const auto& [size_um, count] : seeds_of_size) {
+        const double size_mm = static_cast<double>(size_um) * 1e-3;
+        std::printf("size %.3f mm: %d of %.0f seeds (%.1f %%)\n", size_mm, count, n,
+                    100.0 * count / n);
+        // 1/8 each; with ~190 seeds one share's binomial sd is ~2.4 points
+        EXPECT_NEAR(count / n, 0.125, 0.075) << "size " << size_mm << " mm";
+    }
 }
 
 // Self-compensation coupled to the DEM run: plugged cells never fill, the sensor at the read-out

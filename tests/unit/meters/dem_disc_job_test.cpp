@@ -45,6 +45,19 @@ double metric(const sowsim::runner::JobOutput& out, const std::string& name) {
     return std::nan("");
 }
 
+// The disc's dem_coarse run settings for its first 0.6 s (the hopper's fill and the first cells),
+// a particle frame every `frame_every_steps`.
+sowsim::meters::MeterRunSettings short_coarse_run(std::int64_t frame_every_steps) {
+    sowsim::meters::MeterRunSettings s;
+    s.shear_modulus_scale = 0.05;
+    s.rayleigh_fraction = 0.35;
+    s.max_simulated_s = 0.6;
+    s.settle_s = 0.1;
+    s.releases_wanted = 1000;
+    s.snapshot_every_steps = frame_every_steps;
+    return s;
+}
+
 } // namespace
 
 TEST(DemDiscJob, CoarseFillsReleasesConservesAndRepeats) {
@@ -93,13 +106,7 @@ TEST(DemDiscJob, CoarseFillsReleasesConservesAndRepeats) {
 TEST(DemDiscJob, CoarseRepeatsBitIdentically) {
     auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
     ASSERT_TRUE(spec.ok());
-    sowsim::meters::MeterRunSettings s;
-    s.shear_modulus_scale = 0.05;
-    s.rayleigh_fraction = 0.35;
-    s.max_simulated_s = 0.6;
-    s.settle_s = 0.1;
-    s.releases_wanted = 1000;
-    s.snapshot_every_steps = 4000;
+    const auto s = short_coarse_run(4000);
     auto a = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
     auto b = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
     auto c = sowsim::meters::run_meter(spec.value().scene, s, 7, 1);
@@ -128,13 +135,8 @@ TEST(DemDiscJob, CoarseRepeatsBitIdentically) {
 TEST(DemDiscJob, InsertedSeedSizesKeepTheirDrawnShares) {
     auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
     ASSERT_TRUE(spec.ok());
-    sowsim::meters::MeterRunSettings s;
-    s.shear_modulus_scale = 0.05;
-    s.rayleigh_fraction = 0.35;
+    auto s = short_coarse_run(500);
     s.max_simulated_s = 0.8;
-    s.settle_s = 0.1;
-    s.releases_wanted = 1000;
-    s.snapshot_every_steps = 500;
     s.threads = 1;
     auto rec = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
     ASSERT_TRUE(rec.ok()) << rec.error().message;

@@ -77,7 +77,9 @@ def small_disc_study_completes_with_its_trade_table():
             assert 0 <= q["mean"] <= 100, q
             # A share's interval is the Wilson interval of its pooled spacing counts, inside 0..100.
             assert q["method"] == "wilson_pooled_counts", q
-            assert 0 <= q["ci95_low"] < q["mean"] < q["ci95_high"] <= 100, q
+            # (a share of 0 or 100 % is its interval's own end)
+            assert 0 <= q["ci95_low"] <= q["mean"] <= q["ci95_high"] <= 100, q
+            assert q["ci95_low"] < q["ci95_high"], q
             assert q["n"] >= SPACINGS - 1, q
             e = row["error"]["qualified_pct"]
             ref_q = rungs[1]["indices"]["qualified_pct"]["mean"]

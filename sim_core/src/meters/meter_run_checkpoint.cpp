@@ -41,7 +41,6 @@ void read_run_state(MeterRun& r, dem::ByteReader& in, std::uint64_t& draws) {
     in.get_string(r.cadence.stage, "stage");
     in.get_vec(r.motor.commands, "motor commands");
     in.get(draws, "insertion stream position");
-    in.get(r.feed.pending_variant, "pending seed size");
     in.get(r.obs.last_step, "last sample step");
     in.get(r.ts.hertz_contact_time_s, "contact time");
     in.get(r.ts.steps_per_contact, "steps per contact");
@@ -75,10 +74,6 @@ Result<std::vector<std::uint8_t>> save_state(MeterRun& r) {
     w.put_vec(r.pockets.crossings);
     w.put_vec(r.pockets.passes);
     w.put<std::uint64_t>(r.pockets.attributed.size());
-    if (r.feed.pending_variant < -1 ||
-        r.feed.pending_variant >= static_cast<std::int32_t>(r.seeds.variants.size()))
-        return refuse("the pending seed size names template " +
-                      std::to_string(r.feed.pending_variant));
     for (const auto& [id, a] : r.pockets.attributed) {
         w.put(id);
         w.put(a.pocket);
@@ -95,7 +90,6 @@ Result<std::vector<std::uint8_t>> save_state(MeterRun& r) {
     w.put_string(r.cadence.stage);
     w.put_vec(r.motor.commands);
     w.put(r.feed.irng.counter());
-    w.put(r.feed.pending_variant);
     w.put(r.obs.last_step);
     w.put(r.ts.hertz_contact_time_s);
     w.put(r.ts.steps_per_contact);

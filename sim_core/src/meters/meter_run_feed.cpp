@@ -60,13 +60,8 @@ Result<void> top_up(MeterRun& r) {
         return {};
     std::vector<std::pair<Vec3, double>> occupied = occupied_near_source(r);
     RandomStream& irng = r.feed.irng;
-    // A seed keeps the size it was drawn with until a free place is found for it, across top-ups
-    // (Feed::pending_variant): with a new size after every overlapping try the hopper held 20-37 %
-    // of the smallest of eight equally likely sizes.
-    std::int32_t& v = r.feed.pending_variant;
     for (int attempts = 0; want > 0 && attempts < 20 * want; ++attempts) {
-        if (v < 0)
-            v = r.seeds.pick(irng);
+        const int v = r.seeds.pick(irng);
         const auto& var = r.seeds.variants[static_cast<std::size_t>(v)];
         const double rad = var.clump.bounding_radius_m();
         Vec3 p;
@@ -94,7 +89,6 @@ Result<void> top_up(MeterRun& r) {
         occupied.push_back({p, rad});
         ++r.rec.seeds_inserted;
         --want;
-        v = -1;
     }
     return {};
 }

@@ -130,9 +130,7 @@ MeterRun::MeterRun(const scene::Scene& scene_in, const MeterRunSettings& setting
     : scene(scene_in), settings(settings_in), seed(seed_in), replicate(replicate_in),
       setup(setup_in), geo(setup_in.geo), seeds(setup_in.seeds), b(*setup_in.built),
       sim(setup_in.built->sim), wall0(wall0_in),
-      cpu0(cpu0_in), feed{RandomStream(seed_in, stream_id(replicate_in, Purpose::insertion)),
-                          {},
-                          -1} {
+      cpu0(cpu0_in), feed{RandomStream(seed_in, stream_id(replicate_in, Purpose::insertion)), {}} {
     rec.dt_s = sim.config().dt_s;
     dt = rec.dt_s;
     damage_n = settings.damage_force_threshold_n > 0.0 ? settings.damage_force_threshold_n

@@ -94,9 +94,6 @@ struct Feed {
     // Maximal scene: the radius at which each seed touches the belt (a sphere's own; a clump's
     // bounding radius, whatever its orientation at the touch).
     std::map<std::uint32_t, double> touch_radius;
-    // The size (template index) drawn for the next seed, kept until a free place is found for it:
-    // drawing afresh after every overlapping try favours the small sizes, which fit more gaps.
-    std::int32_t pending_variant = -1;
 };
 
 struct Tally {

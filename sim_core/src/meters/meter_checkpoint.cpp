@@ -35,7 +35,6 @@ void encode_record(ByteWriter& w, const MeterRunRecord& rec) {
         w.put(e.partner_part);
         w.put(e.partner_body);
         w.put(e.partner_overlap);
-        w.put_string(e.crushed_against);
     }
     w.put<std::uint64_t>(rec.readings.size());
     for (const PocketReading& p : rec.readings) {
@@ -122,7 +121,6 @@ bool decode_record(ByteReader& r, MeterRunRecord& rec) {
         r.get(e.partner_part, "event partner part");
         r.get(e.partner_body, "event partner body");
         r.get(e.partner_overlap, "event partner overlap");
-        r.get_string(e.crushed_against, "event crushed against");
     }
     r.get_count(n, 25, "record readings");
     rec.readings.assign(static_cast<std::size_t>(n), PocketReading{});

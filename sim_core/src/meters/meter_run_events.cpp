@@ -155,7 +155,6 @@ Result<void> take_out_crushed(MeterRun& r, const Error& tripped) {
     if (ev.partner_part < 0 && trip.other.valid())
         ev.partner_body = trip.other.value;
     ev.partner_overlap = trip.value;
-    ev.crushed_against = crushed_against(ev, r.geo);
     if (auto it = r.pockets.attributed.find(jammed.value); it != r.pockets.attributed.end()) {
         ev.pocket = it->second.pocket;
         ev.pocket_pass = it->second.pass;

@@ -74,10 +74,15 @@ constexpr double k_coarse_floor_scale = 0.05, k_struck_overlap = 0.2;
 // The scale s at which two seeds of mass m struck together at v through spheres of radius r peak
 // at k_struck_overlap r (Hertz, m* = m / 2, R* = r / 2, delta ~ s^(-2/5)); delta_full / r at x 1
 // is returned through struck_full.
+// E* of two spheres of the seed material against each other.
+double pair_modulus_pa(const scene::MaterialRecord& m) {
+    const double e = 2.0 * m.shear_modulus_pa * (1.0 + m.poisson);
+    return e / (2.0 * (1.0 - m.poisson * m.poisson));
+}
+
 double struck_scale(const scene::MaterialRecord& m, double r, double mass, double v,
                     double& struck_full) {
-    const double e = 2.0 * m.shear_modulus_pa * (1.0 + m.poisson);
-    const double e_star = e / (2.0 * (1.0 - m.poisson * m.poisson));
+    const double e_star = pair_modulus_pa(m);
     struck_full =
         std::pow(15.0 * 0.5 * mass * v * v / (16.0 * e_star * std::sqrt(0.5 * r)), 0.4) / r;
     return std::pow(struck_full / k_struck_overlap, 2.5);
@@ -132,7 +137,7 @@ Softening coarse_clump_softening(const scene::JobSpec& spec, int spheres_per_see
 }
 
 Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
-    constexpr double floor_scale = k_coarse_floor_scale, struck_overlap = k_struck_overlap;
+    constexpr double floor_scale = k_coarse_floor_scale;
     Softening out;
     out.basis = "x " + num4(floor_scale) + ", the level's floor";
     if (spheres_per_seed != 1)
@@ -170,21 +175,17 @@ Softening coarse_softening(const scene::JobSpec& spec, int spheres_per_seed) {
     }
     if (cls.empty() || !(mass > 0.0))
         return out;
-    const double e = 2.0 * m->shear_modulus_pa * (1.0 + m->poisson);
-    const double e_star = e / (2.0 * (1.0 - m->poisson * m->poisson));
-    const double r_star = 0.5 * r;
     const double held_full =
-        std::pow(3.0 * force_n / (4.0 * e_star * std::sqrt(r_star)), 2.0 / 3.0) / r;
+        std::pow(3.0 * force_n / (4.0 * pair_modulus_pa(*m) * std::sqrt(0.5 * r)), 2.0 / 3.0) / r;
     const double v = meters::highest_impact_speed(geo.value()).speed_m_s;
-    const double struck_full =
-        std::pow(15.0 * 0.5 * mass * v * v / (16.0 * e_star * std::sqrt(r_star)), 0.4) / r;
-    const double s_struck = std::pow(struck_full / struck_overlap, 2.5);
+    double struck_full = 0.0;
+    const double s_struck = struck_scale(*m, r, mass, v, struck_full);
     out.scale = std::clamp(s_struck, floor_scale, 1.0);
     out.basis = "x " + num4(out.scale) + " = max(" + num4(floor_scale) + ", " + num4(s_struck) +
                 ") capped at 1: two " + num4(2e3 * r) + " mm " + cls +
                 " seeds (volume-equivalent at the mean size, " + num4(1e3 * mass) +
                 " g) struck together at " + num4(v) +
-                " m/s (the time step's highest impact speed) peak at " + num4(struck_overlap) +
+                " m/s (the time step's highest impact speed) peak at " + num4(k_struck_overlap) +
                 " r at x " + num4(s_struck) + " (Hertz); held by the " + num4(force_n) +
                 " N of part " + part + " (preload + stiffness x largest opening) they overlap " +
                 num4(held_full * std::pow(out.scale, -2.0 / 3.0)) + " r at x " + num4(out.scale);

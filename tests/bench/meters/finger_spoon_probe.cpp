@@ -356,7 +356,7 @@ int main(int argc, char** argv) {
                     1e3 * std::hypot(e.position_m.x(), e.position_m.z()), 1e3 * e.position_m.y(),
                     best, 1e3 * d.dot(u), 1e3 * d.dot(v),
                     finger.spring ? 1e3 * finger.spring->cam.displacement_m(phase) : -1.0,
-                    e.velocity_m_s.norm(), e.crushed_against.c_str());
+                    e.velocity_m_s.norm(), sowsim::meters::crushed_against(e, *geo).c_str());
     }
     where_in_spoons(*geo, spec->scene, rec->frames);
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:

@@ -182,9 +182,10 @@ TEST(DemSpoonJobs, ThicknessClumpRunsASecondWithoutCrushingSeedsAtThePairsOuterE
         static_cast<long long>(d.seeds_crushed), static_cast<long long>(d.steps), d.dt_s, d.cpu_s);
     for (const auto& e : d.events)
         if (e.kind == sowsim::meters::SeedEventKind::crushed)
-            std::printf("crushed at t = %.3f s, (%.1f, %.1f, %.1f) mm, against %s\n", e.time_s,
-                        1e3 * e.position_m.x(), 1e3 * e.position_m.y(), 1e3 * e.position_m.z(),
-                        e.crushed_against.c_str());
+            std::printf(
+                "crushed at t = %.3f s, (%.1f, %.1f, %.1f) mm, against part %d / body %lld\n",
+                e.time_s, 1e3 * e.position_m.x(), 1e3 * e.position_m.y(), 1e3 * e.position_m.z(),
+                e.partner_part, static_cast<long long>(e.partner_body));
     EXPECT_NEAR(d.simulated_s, 1.0, 1e-3);
     EXPECT_GT(d.seeds_inserted, 200); // the seed mass is there for the spoons to pass through
     EXPECT_EQ(d.seeds_crushed, 0);

@@ -76,8 +76,6 @@ struct SeedEvent {
     std::int32_t partner_part = -1;
     std::int64_t partner_body = -1;
     double partner_overlap = 0.0;
-    // The same partner as text, "part housing" or "body 212" (crushed_against() below).
-    std::string crushed_against;
 };
 
 struct MeterGeometry;

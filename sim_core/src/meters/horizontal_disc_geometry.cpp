@@ -155,25 +155,21 @@ double angle_mod(double a) {
     return a < 0.0 ? a + 2.0 * pi : a;
 }
 
-} // namespace
-
-Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
-                                                     const GeometryOptions& options) {
-    const analytic::HorizontalDiscParams& p = scene.analytic.horizontal_disc;
-    const analytic::HorizontalDiscGeometry& g = p.geometry;
-    const std::string at = "/scene/geometry/";
-    const int n = g.cells;
-    if (n < 2)
-        return Error::at(ErrorCode::invalid_value, at + "cells", "a disc needs at least 2 cells");
-    const double rc = g.cell_radius_mm * 1e-3;
-    const double len = g.cell_length_mm * 1e-3;
-
-    // Seed size figures of the population: weighted mean volume-equivalent diameter, the largest
-    // d_eq that occurs (mean + 3 sd; d_eq ~ cbrt(L W T), relative sd sqrt(sum (sd_i/mean_i)^2)/3),
-    // largest length.
-    double wsum = 0.0, d_eq = 0.0, v_seed = 0.0, max_len = 0.0, d_eq_max = 0.0;
+// The population's size figures the cross-section is drawn from.
+struct SeedFigures {
+    double d_eq = 0.0;     // weighted mean volume-equivalent diameter (class shape's volume)
+    double v_seed = 0.0;   // weighted mean shape volume
+    double max_len = 0.0;  // largest length (mean + 3 sd)
+    double d_eq_max = 0.0; // largest d_eq that occurs (mean + 3 sd)
     double w_mean = 0.0, w_max = 0.0, t_max = 0.0, l_max = 0.0; // the clump seed's own sizes
-    for (const auto& c : p.seeds.classes) {
+};
+
+// Weighted mean volume-equivalent diameter, the largest d_eq that occurs (mean + 3 sd; d_eq ~
+// cbrt(L W T), relative sd sqrt(sum (sd_i/mean_i)^2)/3), largest length, and the clump's W, T, L.
+Result<SeedFigures> seed_figures(const analytic::SeedPopulation& seeds) {
+    SeedFigures f;
+    double wsum = 0.0;
+    for (const auto& c : seeds.classes) {
         const double l = c.length_mm.mean * 1e-3, w = c.width_mm.mean * 1e-3,
                      t = c.thickness_mm.mean * 1e-3;
         if (!(l > 0.0 && w > 0.0 && t > 0.0))
@@ -187,10 +183,10 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
                                                      {c.width_mm.mean, c.width_mm.sd},
                                                      {c.thickness_mm.mean, c.thickness_mm.sd}}};
         std::sort(ms.begin(), ms.end(), [](auto a, auto b) { return a.first > b.first; });
-        w_max = std::max(w_max, (ms[1].first + 3.0 * ms[1].second) * 1e-3);
-        l_max = std::max(l_max, (ms[0].first + 3.0 * ms[0].second) * 1e-3);
-        t_max = std::max(t_max, (ms[2].first + 3.0 * ms[2].second) * 1e-3);
-        w_mean += c.weight * ms[1].first * 1e-3;
+        f.w_max = std::max(f.w_max, (ms[1].first + 3.0 * ms[1].second) * 1e-3);
+        f.l_max = std::max(f.l_max, (ms[0].first + 3.0 * ms[0].second) * 1e-3);
+        f.t_max = std::max(f.t_max, (ms[2].first + 3.0 * ms[2].second) * 1e-3);
+        f.w_mean += c.weight * ms[1].first * 1e-3;
         auto fit = fit_seed_clump(shape_of_class(c.name), SeedSize{sz[0], sz[1], sz[2]}, 1);
         if (!fit)
             return Error{fit.error().code, "seed class " + c.name + ": " + fit.error().message,
@@ -199,16 +195,44 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         const double d = std::cbrt(6.0 * vol / pi);
         const double rel = analytic::equivalent_diameter_relative_sd(c);
         wsum += c.weight;
-        d_eq += c.weight * d;
-        v_seed += c.weight * vol;
-        max_len = std::max(max_len, (c.length_mm.mean + 3.0 * c.length_mm.sd) * 1e-3);
-        d_eq_max = std::max(d_eq_max, d * (1.0 + 3.0 * rel));
+        f.d_eq += c.weight * d;
+        f.v_seed += c.weight * vol;
+        f.max_len = std::max(f.max_len, (c.length_mm.mean + 3.0 * c.length_mm.sd) * 1e-3);
+        f.d_eq_max = std::max(f.d_eq_max, d * (1.0 + 3.0 * rel));
     }
-    if (!(wsum > 0.0) || !(d_eq > 0.0))
+    if (!(wsum > 0.0) || !(f.d_eq > 0.0))
         return Error::at(ErrorCode::invalid_value, "/scene/seeds", "no seed class with a size");
-    d_eq /= wsum;
-    v_seed /= wsum;
-    w_mean /= wsum;
+    f.d_eq /= wsum;
+    f.v_seed /= wsum;
+    f.w_mean /= wsum;
+    return f;
+}
+
+// Every dimension and angle the part builders share.
+struct DiscLayout {
+    SeedFigures seed;
+    bool clump = false; // a multi-sphere level: the cell is sized for the clump on edge
+    int n = 0;          // cells
+    double rc = 0.0, len = 0.0, pitch = 0.0, cell_half = 0.0;
+    double width = 0.0, depth_basis = 0.0, h = 0.0, chamfer = 0.0;
+    double cutoff_gap = 0.0, tallest = 0.0, cutoff_lift = 0.0;
+    double cutoff_preload_n = 0.0, cutoff_stiffness_n_m = 0.0;
+    double layer = 0.0, hop_h = 0.0;
+    double rci = 0.0, rco = 0.0, r0 = 0.0, r1 = 0.0, rhi = 0.0, rho = 0.0;
+    double fill = 0.0, release = 0.0, fill_start = 0.0, fill_end = 0.0, sweep = 0.0;
+    double hole_half = 0.0, hole_ahead = 0.0, readout_ahead = 0.0;
+    double omega = 0.0, meter_speed_rpm = 0.0, design_rpm = 0.0, fall_travel = 0.0;
+    double hri = 0.0, hro = 0.0, tube_top = 0.0, tube_len = 0.0;
+    std::vector<double> cell_angles;
+};
+
+// The cutoff plate spans the ring band within [fill_end, fill_end + sweep], this far off
+// radial with its outer end upstream, so the seeds it holds back slide inward along it.
+constexpr double cutoff_plan_deg = 45.0;
+
+// The cell's cross-section and the disc thickness (see the file comment).
+Result<void> cell_section(DiscLayout& L, const std::string& at) {
+    const SeedFigures& f = L.seed;
     // The cross-section for the seed as the level simulates it. One sphere: width from the
     // largest d, depth from the mean d. A clump has the seed's real dimensions: it stands on edge
     // in the cell (L along the cell length, which the scene gives; T across; W up), so the width
@@ -222,19 +246,18 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // for the seed lying flat, 1.05 W_max wide and 0.75 T deep, takes a kernel only within ~13
     // deg of the cell's axis in plan: Dan Yu 508 at G x 0.2, seed 42, 10 spacings, left 22 of 34
     // cells empty.)
-    const bool clump = options.spheres_per_seed > 1;
-    const double width = analytic::k_disc_cell_width_per_largest_size * (clump ? t_max : d_eq_max);
-    const double depth_basis = clump ? w_mean : d_eq; // what the disc thickness scales with
-    const double pitch = 2.0 * pi / n;
-    if (!(rc > width) || !(len > 0.0))
+    L.width = analytic::k_disc_cell_width_per_largest_size * (L.clump ? f.t_max : f.d_eq_max);
+    L.depth_basis = L.clump ? f.w_mean : f.d_eq; // what the disc thickness scales with
+    L.pitch = 2.0 * pi / L.n;
+    if (!(L.rc > L.width) || !(L.len > 0.0))
         return Error::at(ErrorCode::invalid_value, at + "cell_radius_mm",
                          "the cell radius must exceed the cell width");
-    if (n * (len + 1e-3) > 2.0 * pi * (rc - 0.5 * width))
+    if (L.n * (L.len + 1e-3) > 2.0 * pi * (L.rc - 0.5 * L.width))
         return Error::at(ErrorCode::invalid_value, at + "cell_length_mm",
                          "cells x (cell length + 1 mm) must fit on the inner cell circle");
 
-    const double h = clump ? depth_basis // disc thickness = cell depth
-                           : analytic::k_disc_sphere_cell_depth_per_mean_diameter * depth_basis;
+    L.h = L.clump ? L.depth_basis // disc thickness = cell depth
+                  : analytic::k_disc_sphere_cell_depth_per_mean_diameter * L.depth_basis;
     // The on-edge cell's entry is chamfered at 45 deg along its long sides, the mouth as wide as
     // the widest kernel lying flat (W_max): a kernel lying flat over the slot then rests in the
     // chamfer's V below its centre and tips onto its edge into the cell, as on a real edge-drop
@@ -242,45 +265,60 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // wider than the 7.8 mm slot, so without the chamfer only a kernel already standing on edge
     // and aligned with the slot drops in). The one-sphere cell is wider than its seed every way
     // and needs no tipping: no chamfer there.
-    const double chamfer = clump ? std::clamp(0.5 * (w_max - width), 0.0, 0.5 * h) : 0.0;
-    const double cutoff_gap = 0.03 * depth_basis; // clearance of the cutoff edge above the disc
+    L.chamfer = L.clump ? std::clamp(0.5 * (f.w_max - L.width), 0.0, 0.5 * L.h) : 0.0;
+    L.rci = L.rc - 0.5 * L.width;
+    L.rco = L.rc + 0.5 * L.width;
+    L.r0 = std::max(L.rci - 12e-3, 0.25 * L.rci);
+    L.r1 = L.rco + 12e-3;
+    return {};
+}
+
+// The sprung cutoff's clearance, lift and spring; the seed layer and hopper height; the rings.
+void cutoff_and_hopper(DiscLayout& L) {
+    const SeedFigures& f = L.seed;
+    L.cutoff_gap = 0.03 * L.depth_basis; // clearance of the cutoff edge above the disc
     // A clump seated in the cell stands at most its largest size tall: on end (W along the cell,
     // L up; the 13.5 mm cell takes W 8.5 mm lengthwise), which the probe shows as often as on edge.
-    const double tallest = clump ? std::max(w_max, l_max) : d_eq_max;
+    L.tallest = L.clump ? std::max(f.w_max, f.l_max) : f.d_eq_max;
     // Lift of the sprung cutoff: a single seed passes under it, however it sits in the cell (the
     // tallest stands tallest - h proud and meets the edge above its centre); the sphere keeps the
     // lift its tests were tuned with.
-    const double cutoff_lift = clump ? std::max(0.3 * w_mean, tallest - h) : 0.3 * d_eq;
+    L.cutoff_lift = L.clump ? std::max(0.3 * f.w_mean, L.tallest - L.h) : 0.3 * f.d_eq;
     // Its spring. A clump's tip spheres (~1 mm against the one sphere's ~3.8 mm) reach the 0.25 r
     // overlap guard at about a tenth of the force (1.3 N seed on seed at G x 0.05): 1 N + 2000
     // N/m over the clump's larger lift (up to 8 N) crushed seeds between the cutoff and a filled
     // cell; 0.3 N + 300 N/m (<= 1.4 N at full lift, still ~80 seed weights) strikes a riding seed
     // off without that.
-    const double cutoff_preload_n = clump ? 0.3 : 1.0;
-    const double cutoff_stiffness_n_m = clump ? 300.0 : 2000.0;
-    const double layer = 2.5 * d_eq; // seed layer kept in the hopper
-    const double hop_h = layer + 3.5 * d_eq;
-    const double rci = rc - 0.5 * width, rco = rc + 0.5 * width;
-    const double r0 = std::max(rci - 12e-3, 0.25 * rci), r1 = rco + 12e-3;
+    L.cutoff_preload_n = L.clump ? 0.3 : 1.0;
+    L.cutoff_stiffness_n_m = L.clump ? 300.0 : 2000.0;
+    L.layer = 2.5 * f.d_eq; // seed layer kept in the hopper
+    L.hop_h = L.layer + 3.5 * f.d_eq;
     // Hopper ring and guard rings. A clump's insertion sphere is half its length across: a 6 mm
     // margin round the narrow on-edge cell left an insertion box 2.8 mm wide for Dan Yu 508, so
     // the top-up placed a few seeds per chunk and the layer never built; 0.65 L_max gives it room.
-    const double margin = clump ? std::max(6e-3, 0.65 * max_len) : 6e-3;
-    const double rhi = rci - margin, rho = rco + margin;
-    const double fill = g.fill_zone_deg * pi / 180.0;
+    const double margin = L.clump ? std::max(6e-3, 0.65 * f.max_len) : 6e-3;
+    L.rhi = L.rci - margin;
+    L.rho = L.rco + margin;
+}
+
+// The fill zone, the cutoff's sweep, the outlet hole and the disc speed; refuses a fill zone that
+// reaches the outlet.
+Result<void> angles_and_outlet(DiscLayout& L, const analytic::HorizontalDiscParams& p,
+                               const std::string& at) {
+    const analytic::HorizontalDiscGeometry& g = p.geometry;
+    L.fill = g.fill_zone_deg * pi / 180.0;
     const double centre = pi;
-    const double release = centre + g.fill_zone_centre_pitches * pitch;
-    const double fill_start = centre - 0.5 * fill, fill_end = centre + 0.5 * fill;
-    // The cutoff plate spans the ring band within [fill_end, fill_end + sweep], 30 deg off
-    // radial with its outer end upstream, so the seeds it holds back slide inward along it.
-    constexpr double cutoff_plan_deg = 45.0;
-    const double sweep = ((rho - rhi) * std::tan(cutoff_plan_deg * pi / 180.0) + 2e-3) / rhi;
-    const double hole_half = (0.5 * len + 2e-3) / rc; // upstream edge, from the release angle
+    L.release = centre + g.fill_zone_centre_pitches * L.pitch;
+    L.fill_start = centre - 0.5 * L.fill;
+    L.fill_end = centre + 0.5 * L.fill;
+    L.sweep = ((L.rho - L.rhi) * std::tan(cutoff_plan_deg * pi / 180.0) + 2e-3) / L.rhi;
+    L.hole_half = (0.5 * L.len + 2e-3) / L.rc; // upstream edge, from the release angle
     // Omega from the operating point (n = 1000 v_m / (60 z L) in general).
-    const analytic::OperatingValues ov = analytic::operating_values(p.operating.point, n);
+    const analytic::OperatingValues ov = analytic::operating_values(p.operating.point, L.n);
     if (!ov.ok)
         return Error::at(ErrorCode::invalid_value, "/scene/operating", ov.message);
-    const double omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
+    L.meter_speed_rpm = ov.meter_speed_rpm;
+    L.omega = 2.0 * pi * ov.meter_speed_rpm / 60.0;
     // The hole's downstream edge. A seed leaves its through cell only by falling out of it (or
     // being pushed by the knockout); until its top is below the base plate the cell's trailing
     // wall carries it on, so a seed that reaches the far edge half fallen is caught between the
@@ -289,273 +327,278 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
     // lies the cell's travel during the tallest seed's free fall through its own height beyond
     // the cell's end, at the fastest disc speed of the study (7 km/h at 15 cm, devices.md §3) or
     // the scene's if faster: one hole for every operating point, as on the real plate.
-    const double design_rpm = std::max(ov.meter_speed_rpm, 1000.0 * k_fastest_planter_kmh /
-                                                               (60.0 * n * k_shortest_spacing_m));
-    const double fall_travel = 2.0 * pi * design_rpm / 60.0 * rc * std::sqrt(2.0 * tallest / 9.81);
-    const double hole_ahead = (0.5 * len + 2e-3 + fall_travel) / rc; // downstream edge
-    const double readout_ahead = std::min(2.0 * pitch, 0.5 * (release - fill_end));
-    if (!(release - fill_end - sweep > pitch))
+    L.design_rpm = std::max(ov.meter_speed_rpm,
+                            1000.0 * k_fastest_planter_kmh / (60.0 * L.n * k_shortest_spacing_m));
+    L.fall_travel = 2.0 * pi * L.design_rpm / 60.0 * L.rc * std::sqrt(2.0 * L.tallest / 9.81);
+    L.hole_ahead = (0.5 * L.len + 2e-3 + L.fall_travel) / L.rc; // downstream edge
+    L.readout_ahead = std::min(2.0 * L.pitch, 0.5 * (L.release - L.fill_end));
+    if (!(L.release - L.fill_end - L.sweep > L.pitch))
         return Error::at(ErrorCode::invalid_value, at + "fill_zone_centre_pitches",
                          "the fill zone and its cutoff must end at least one pitch before "
                          "the outlet");
-    if (!(fill_start + 2.0 * pi - release > hole_ahead + 0.5 * pitch))
+    if (!(L.fill_start + 2.0 * pi - L.release > L.hole_ahead + 0.5 * L.pitch))
         return Error::at(ErrorCode::invalid_value, at + "fill_zone_deg",
                          "the fill zone reaches the outlet (fill zone and the pitches upstream "
                          "overlap the outlet hole)");
+    for (int i = 0; i < L.n; ++i)
+        L.cell_angles.push_back(L.release - (i + 0.5) * L.pitch);
+    L.cell_half = 0.5 * L.len / L.rc;
+    L.hri = L.rci - 1.5e-3;
+    L.hro = L.rco + 1.5e-3;
+    L.tube_top = 0.5 * L.seed.max_len + 2e-3; // outlet plane depth below the base plate
+    L.tube_len = L.tube_top + 20e-3;
+    return {};
+}
 
-    MeterGeometry out;
-    out.rotor.point_m = Vec3::Zero();
-    out.rotor.dir = Vec3::UnitZ();
-    out.rotor.angle_reference_dir = Vec3::UnitX();
-    out.rotor.omega_rad_s = omega;
+Result<DiscLayout> disc_layout(const analytic::HorizontalDiscParams& p,
+                               const GeometryOptions& options) {
+    const std::string at = "/scene/geometry/";
+    DiscLayout L;
+    L.n = p.geometry.cells;
+    if (L.n < 2)
+        return Error::at(ErrorCode::invalid_value, at + "cells", "a disc needs at least 2 cells");
+    L.rc = p.geometry.cell_radius_mm * 1e-3;
+    L.len = p.geometry.cell_length_mm * 1e-3;
+    auto seed = seed_figures(p.seeds);
+    if (!seed)
+        return seed.take_error();
+    L.seed = seed.value();
+    L.clump = options.spheres_per_seed > 1;
+    if (auto ok = cell_section(L, at); !ok)
+        return ok.take_error();
+    cutoff_and_hopper(L);
+    if (auto ok = angles_and_outlet(L, p, at); !ok)
+        return ok.take_error();
+    return L;
+}
 
-    // --- disc: plate with through cells -------------------------------------------------------
-    std::vector<double> cell_angles;
-    for (int i = 0; i < n; ++i)
-        cell_angles.push_back(release - (i + 0.5) * pitch);
-    const double cell_half = 0.5 * len / rc;
-    {
-        // Only what a seed can touch: the top face (seeds stay inside the hopper ring, so no rim,
-        // hub or bottom face) and the cell walls. The flat gaps between cells need no angular
-        // subdivision; a moving mesh costs a transform per triangle and step.
-        Soup s;
-        const auto spans = polar_spans(cell_angles, cell_half, true);
-        const std::array<double, 4> r{r0, rci - chamfer, rco + chamfer, r1};
-        plate(s, spans, r, h);
-        const double z_edge = h - chamfer; // where the chamfer meets the cell's straight walls
-        for (const Span& sp : spans) {
-            if (sp.open) {
-                arc_wall(s, rci, sp.a0, sp.a1, 0.0, z_edge);
-                arc_wall(s, rco, sp.a0, sp.a1, 0.0, z_edge);
-                if (chamfer > 0.0) {
-                    slanted_band(s, rci - chamfer, rci, sp.a0, sp.a1, h, z_edge);
-                    slanted_band(s, rco + chamfer, rco, sp.a0, sp.a1, h, z_edge);
-                }
+constexpr const char* k_steel = "steel (carbon, Q235/45#/65Mn)";
+
+// Meshes `s` and appends it as a part.
+Result<void> add_part(MeterGeometry& out, const char* what, MeterPart part, const Soup& s) {
+    auto mesh = mesh_of(s, what);
+    if (!mesh)
+        return mesh.take_error();
+    part.mesh = std::move(mesh.value());
+    out.parts.push_back(std::move(part));
+    return {};
+}
+
+MeterPart stationary_steel(const char* name) {
+    MeterPart p;
+    p.name = name;
+    p.role = PartRole::stationary;
+    p.material = k_steel;
+    return p;
+}
+
+// The disc: plate with through cells.
+Result<void> add_disc(MeterGeometry& out, const DiscLayout& L, const GeometryOptions& options) {
+    // Only what a seed can touch: the top face (seeds stay inside the hopper ring, so no rim,
+    // hub or bottom face) and the cell walls. The flat gaps between cells need no angular
+    // subdivision; a moving mesh costs a transform per triangle and step.
+    Soup s;
+    const auto spans = polar_spans(L.cell_angles, L.cell_half, true);
+    const std::array<double, 4> r{L.r0, L.rci - L.chamfer, L.rco + L.chamfer, L.r1};
+    plate(s, spans, r, L.h);
+    const double z_edge = L.h - L.chamfer; // where the chamfer meets the cell's straight walls
+    for (const Span& sp : spans) {
+        if (sp.open) {
+            arc_wall(s, L.rci, sp.a0, sp.a1, 0.0, z_edge);
+            arc_wall(s, L.rco, sp.a0, sp.a1, 0.0, z_edge);
+            if (L.chamfer > 0.0) {
+                slanted_band(s, L.rci - L.chamfer, L.rci, sp.a0, sp.a1, L.h, z_edge);
+                slanted_band(s, L.rco + L.chamfer, L.rco, sp.a0, sp.a1, L.h, z_edge);
             }
         }
-        for (double c : cell_angles)
-            for (double phi : {c - cell_half, c + cell_half}) {
-                radial_wall(s, phi, rci, rco, 0.0, z_edge);
-                if (chamfer > 0.0) // the end wall across the chamfered mouth
-                    quad(s, polar(rci, phi, z_edge), polar(rco, phi, z_edge),
-                         polar(rco + chamfer, phi, h), polar(rci - chamfer, phi, h));
-            }
-        if (options.every_part) {
-            // The closed plate: the bottom face (cells open through it) on the base plate, and
-            // the hub and rim edges. Each triangle of a moving mesh is transformed every step,
-            // which is the cost the minimal scene saves.
-            plate(s, spans, {r0, rci, rco, r1}, 0.0);
-            arc_wall(s, r0, 0.0, 2.0 * pi, 0.0, h);
-            arc_wall(s, r1, 0.0, 2.0 * pi, 0.0, h);
+    }
+    for (double c : L.cell_angles)
+        for (double phi : {c - L.cell_half, c + L.cell_half}) {
+            radial_wall(s, phi, L.rci, L.rco, 0.0, z_edge);
+            if (L.chamfer > 0.0) // the end wall across the chamfered mouth
+                quad(s, polar(L.rci, phi, z_edge), polar(L.rco, phi, z_edge),
+                     polar(L.rco + L.chamfer, phi, L.h), polar(L.rci - L.chamfer, phi, L.h));
         }
-        auto mesh = mesh_of(s, "disc");
-        if (!mesh)
-            return mesh.take_error();
-        auto motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitZ(), omega);
-        if (!motion)
-            return motion.take_error();
-        out.parts.push_back({"disc",
-                             PartRole::rotor,
-                             std::move(mesh.value()),
-                             std::move(motion.value()),
-                             "PMMA (acrylic, plexiglass)",
-                             {}});
-        out.rotor_part = 0;
+    if (options.every_part) {
+        // The closed plate: the bottom face (cells open through it) on the base plate, and
+        // the hub and rim edges. Each triangle of a moving mesh is transformed every step,
+        // which is the cost the minimal scene saves.
+        plate(s, spans, {L.r0, L.rci, L.rco, L.r1}, 0.0);
+        arc_wall(s, L.r0, 0.0, 2.0 * pi, 0.0, L.h);
+        arc_wall(s, L.r1, 0.0, 2.0 * pi, 0.0, L.h);
     }
-    // --- base plate with the outlet hole, and the seed tube start ------------------------------
-    const double hri = rci - 1.5e-3, hro = rco + 1.5e-3;
-    const double tube_top = 0.5 * max_len + 2e-3; // outlet plane depth below the base plate
-    const double tube_len = tube_top + 20e-3;
-    {
-        Soup s;
-        const double hole_mid = release + 0.5 * (hole_ahead - hole_half);
-        plate(s, polar_spans({angle_mod(hole_mid)}, 0.5 * (hole_ahead + hole_half)),
-              {r0 - 5e-3, hri, hro, r1 + 5e-3}, 0.0);
-        auto mesh = mesh_of(s, "base plate");
-        if (!mesh)
-            return mesh.take_error();
-        out.parts.push_back({"base_plate",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             "steel (carbon, Q235/45#/65Mn)",
-                             {}});
-    }
-    {
-        Soup s;
-        const double a0 = release - hole_half, a1 = release + hole_ahead;
-        // Walls along the hole's arcs (chords across a hole several degrees long would cut into
-        // the cell band), its ends radial.
-        arc_wall(s, hri, a0, a1, -tube_len, 0.0);
-        arc_wall(s, hro, a0, a1, -tube_len, 0.0);
-        radial_wall(s, a0, hri, hro, -tube_len, 0.0);
-        radial_wall(s, a1, hri, hro, -tube_len, 0.0);
-        auto mesh = mesh_of(s, "seed tube");
-        if (!mesh)
-            return mesh.take_error();
-        out.parts.push_back({"seed_tube",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             "steel (carbon, Q235/45#/65Mn)",
-                             {}});
-        Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
-        for (int k = 0; k <= 32; ++k)
-            for (double r : {hri, hro}) {
-                const Vec3 q = polar(r, a0 + (a1 - a0) * k / 32.0, 0.0);
-                lo = lo.cwiseMin(q);
-                hi = hi.cwiseMax(q);
-            }
-        out.outlet.min = Vec3(lo.x() - 1e-3, lo.y() - 1e-3, -tube_len - 5e-3);
-        out.outlet.max = Vec3(hi.x() + 1e-3, hi.y() + 1e-3, -tube_top);
-        out.drop_point_m = polar(rc, release, 0.0);
-    }
-    // --- hopper over the fill zone, guard rings round the rest, cutoff ---------------------------
-    {
-        Soup s;
-        // The rings run the whole turn: outside the hopper they keep whatever rides on the disc
-        // top (a struck-off seed, a second seed on a filled cell) on the disc.
-        arc_wall(s, rhi, fill_start, fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
-        arc_wall(s, rho, fill_start, fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
-        // Upstream wall 1.2 seed diameters above the disc: a seed lying on the disc top that came
-        // round passes under it back into the hopper; the disc drags the hopper's seeds away
-        // from this wall.
-        radial_wall(s, fill_start, rhi, rho, h + 1.2 * d_eq, h + hop_h);
-        if (options.every_part) {
-            // The lid over the fill zone and its cutoff, on the rings' tops (the insertion box
-            // stays 2 mm under it).
-            std::vector<double> a;
-            subdivide(a, fill_start, fill_end + sweep);
-            a.push_back(fill_end + sweep);
-            for (std::size_t k = 0; k + 1 < a.size(); ++k)
-                quad(s, polar(rhi, a[k], h + hop_h), polar(rho, a[k], h + hop_h),
-                     polar(rho, a[k + 1], h + hop_h), polar(rhi, a[k + 1], h + hop_h));
-        }
-        auto mesh = mesh_of(s, "hopper");
-        if (!mesh)
-            return mesh.take_error();
-        out.parts.push_back({"hopper",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             "steel (carbon, Q235/45#/65Mn)",
-                             {}});
-    }
-    {
-        Soup s;
-        // Straight plate through the ring band's middle at fill_end + sweep / 2, 30 deg off that
-        // radial, 1 mm past each ring so no seed slips round its ends.
-        const double a_mid = fill_end + 0.5 * sweep;
-        const Vec3 mid = polar(0.5 * (rhi + rho), a_mid, h + cutoff_gap);
-        const Vec3 u(std::cos(a_mid), std::sin(a_mid), 0.0),
-            t(-std::sin(a_mid), std::cos(a_mid), 0.0);
-        const double plan = cutoff_plan_deg * pi / 180.0;
-        const Vec3 e = std::cos(plan) * u - std::sin(plan) * t; // outward and upstream
-        const double half_len = 0.5 * (rho - rhi) / std::cos(plan) + 1e-3;
-        const Vec3 a0 = mid + half_len * e, a1 = mid - half_len * e;
-        const Vec3 up(0.0, 0.0, hop_h - cutoff_gap);
-        quad(s, a0, a1, a1 + up, a0 + up);
-        auto mesh = mesh_of(s, "cutoff");
-        if (!mesh)
-            return mesh.take_error();
-        SpringFollower spring;
-        spring.direction = Vec3::UnitZ();
-        spring.mass_kg = 0.005;
-        spring.preload_n = cutoff_preload_n;
-        spring.stiffness_n_m = cutoff_stiffness_n_m;
-        spring.max_opening_m = cutoff_lift;
-        out.parts.push_back({"cutoff",
-                             PartRole::sprung,
-                             std::move(mesh.value()),
-                             {},
-                             "steel (carbon, Q235/45#/65Mn)",
-                             spring});
-    }
+    auto motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitZ(), L.omega);
+    if (!motion)
+        return motion.take_error();
+    MeterPart disc;
+    disc.name = "disc";
+    disc.role = PartRole::rotor;
+    disc.motion = std::move(motion.value());
+    disc.material = "PMMA (acrylic, plexiglass)";
+    out.rotor_part = static_cast<int>(out.parts.size());
+    return add_part(out, "disc", std::move(disc), s);
+}
 
+// The base plate with the outlet hole, and the seed tube start (the outlet zone below it).
+Result<void> add_base_plate_and_tube(MeterGeometry& out, const DiscLayout& L) {
     {
-        // Knockout over the outlet (real plate meters have one): a ceiling over the cell path that
-        // descends along the travel, from above the seeds' tops to 1 mm above the base plate,
-        // while the cell is over the hole. Two softened seeds can squeeze end to end into the
-        // cell (d1 + d2 a little over the cell length) and then hold by friction against its end
-        // walls; the knockout pushes them down through the hole. Only the middle 0.6 of the cell
-        // width, so it never meets the hole's edges.
         Soup s;
-        // A clump stands up to `tallest` (on end) and rests on the base plate until the whole
-        // cell is over the hole: the ceiling starts above it and only once the cell's upstream
-        // end has passed the hole's edge (descending from the hole's start pressed such a seed
-        // onto the plate edge past the overlap guard: Dan Yu 508, G x 0.2, seed 42, 2.35 s).
-        const double a0 = clump ? release - hole_half + cell_half : release - hole_half;
-        // It reaches the plate where the cell's leading end meets the hole's far edge.
-        const double a1 = release + hole_ahead - cell_half;
-        const double z_hi = clump ? std::max(h + 0.6 * d_eq, tallest + 1e-3) : h + 0.6 * d_eq;
-        const double z_lo = 1e-3;
-        const double ri = rc - 0.3 * width, ro = rc + 0.3 * width;
+        const double hole_mid = L.release + 0.5 * (L.hole_ahead - L.hole_half);
+        plate(s, polar_spans({angle_mod(hole_mid)}, 0.5 * (L.hole_ahead + L.hole_half)),
+              {L.r0 - 5e-3, L.hri, L.hro, L.r1 + 5e-3}, 0.0);
+        if (auto ok = add_part(out, "base plate", stationary_steel("base_plate"), s); !ok)
+            return ok;
+    }
+    Soup s;
+    const double a0 = L.release - L.hole_half, a1 = L.release + L.hole_ahead;
+    // Walls along the hole's arcs (chords across a hole several degrees long would cut into
+    // the cell band), its ends radial.
+    arc_wall(s, L.hri, a0, a1, -L.tube_len, 0.0);
+    arc_wall(s, L.hro, a0, a1, -L.tube_len, 0.0);
+    radial_wall(s, a0, L.hri, L.hro, -L.tube_len, 0.0);
+    radial_wall(s, a1, L.hri, L.hro, -L.tube_len, 0.0);
+    if (auto ok = add_part(out, "seed tube", stationary_steel("seed_tube"), s); !ok)
+        return ok;
+    Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+    for (int k = 0; k <= 32; ++k)
+        for (double r : {L.hri, L.hro}) {
+            const Vec3 q = polar(r, a0 + (a1 - a0) * k / 32.0, 0.0);
+            lo = lo.cwiseMin(q);
+            hi = hi.cwiseMax(q);
+        }
+    out.outlet.min = Vec3(lo.x() - 1e-3, lo.y() - 1e-3, -L.tube_len - 5e-3);
+    out.outlet.max = Vec3(hi.x() + 1e-3, hi.y() + 1e-3, -L.tube_top);
+    out.drop_point_m = polar(L.rc, L.release, 0.0);
+    return {};
+}
+
+// The hopper over the fill zone and the guard rings round the rest (and the lid with every_part).
+Result<void> add_hopper(MeterGeometry& out, const DiscLayout& L, const GeometryOptions& options) {
+    Soup s;
+    const double h = L.h, hop_h = L.hop_h;
+    // The rings run the whole turn: outside the hopper they keep whatever rides on the disc
+    // top (a struck-off seed, a second seed on a filled cell) on the disc.
+    arc_wall(s, L.rhi, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+    arc_wall(s, L.rho, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+    // Upstream wall 1.2 seed diameters above the disc: a seed lying on the disc top that came
+    // round passes under it back into the hopper; the disc drags the hopper's seeds away
+    // from this wall.
+    radial_wall(s, L.fill_start, L.rhi, L.rho, h + 1.2 * L.seed.d_eq, h + hop_h);
+    if (options.every_part) {
+        // The lid over the fill zone and its cutoff, on the rings' tops (the insertion box
+        // stays 2 mm under it).
         std::vector<double> a;
-        subdivide(a, a0, a1, 4);
-        a.push_back(a1);
-        for (std::size_t k = 0; k + 1 < a.size(); ++k) {
-            const double z0 = z_hi + (z_lo - z_hi) * (a[k] - a0) / (a1 - a0);
-            const double z1 = z_hi + (z_lo - z_hi) * (a[k + 1] - a0) / (a1 - a0);
-            quad(s, polar(ri, a[k], z0), polar(ro, a[k], z0), polar(ro, a[k + 1], z1),
-                 polar(ri, a[k + 1], z1));
-        }
-        auto mesh = mesh_of(s, "knockout");
-        if (!mesh)
-            return mesh.take_error();
-        out.parts.push_back({"knockout",
-                             PartRole::stationary,
-                             std::move(mesh.value()),
-                             {},
-                             "steel (carbon, Q235/45#/65Mn)",
-                             {}});
+        subdivide(a, L.fill_start, L.fill_end + L.sweep);
+        a.push_back(L.fill_end + L.sweep);
+        for (std::size_t k = 0; k + 1 < a.size(); ++k)
+            quad(s, polar(L.rhi, a[k], h + hop_h), polar(L.rho, a[k], h + hop_h),
+                 polar(L.rho, a[k + 1], h + hop_h), polar(L.rhi, a[k + 1], h + hop_h));
     }
+    return add_part(out, "hopper", stationary_steel("hopper"), s);
+}
 
-    // --- pockets, zones, regions ---------------------------------------------------------------
-    for (int i = 0; i < n; ++i) {
+// The cutoff: a straight plate through the ring band's middle at fill_end + sweep / 2, sprung
+// upward.
+Result<void> add_cutoff(MeterGeometry& out, const DiscLayout& L) {
+    Soup s;
+    // cutoff_plan_deg off that radial, 1 mm past each ring so no seed slips round its ends.
+    const double a_mid = L.fill_end + 0.5 * L.sweep;
+    const Vec3 mid = polar(0.5 * (L.rhi + L.rho), a_mid, L.h + L.cutoff_gap);
+    const Vec3 u(std::cos(a_mid), std::sin(a_mid), 0.0), t(-std::sin(a_mid), std::cos(a_mid), 0.0);
+    const double plan = cutoff_plan_deg * pi / 180.0;
+    const Vec3 e = std::cos(plan) * u - std::sin(plan) * t; // outward and upstream
+    const double half_len = 0.5 * (L.rho - L.rhi) / std::cos(plan) + 1e-3;
+    const Vec3 a0 = mid + half_len * e, a1 = mid - half_len * e;
+    const Vec3 up(0.0, 0.0, L.hop_h - L.cutoff_gap);
+    quad(s, a0, a1, a1 + up, a0 + up);
+    SpringFollower spring;
+    spring.direction = Vec3::UnitZ();
+    spring.mass_kg = 0.005;
+    spring.preload_n = L.cutoff_preload_n;
+    spring.stiffness_n_m = L.cutoff_stiffness_n_m;
+    spring.max_opening_m = L.cutoff_lift;
+    MeterPart cutoff = stationary_steel("cutoff");
+    cutoff.role = PartRole::sprung;
+    cutoff.spring = spring;
+    return add_part(out, "cutoff", std::move(cutoff), s);
+}
+
+// Knockout over the outlet (real plate meters have one): a ceiling over the cell path that
+// descends along the travel, from above the seeds' tops to 1 mm above the base plate, while the
+// cell is over the hole. Two softened seeds can squeeze end to end into the cell (d1 + d2 a little
+// over the cell length) and then hold by friction against its end walls; the knockout pushes them
+// down through the hole. Only the middle 0.6 of the cell width, so it never meets the hole's
+// edges.
+Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
+    Soup s;
+    // A clump stands up to `tallest` (on end) and rests on the base plate until the whole
+    // cell is over the hole: the ceiling starts above it and only once the cell's upstream
+    // end has passed the hole's edge (descending from the hole's start pressed such a seed
+    // onto the plate edge past the overlap guard: Dan Yu 508, G x 0.2, seed 42, 2.35 s).
+    const double a0 = L.clump ? L.release - L.hole_half + L.cell_half : L.release - L.hole_half;
+    // It reaches the plate where the cell's leading end meets the hole's far edge.
+    const double a1 = L.release + L.hole_ahead - L.cell_half;
+    const double z_hi =
+        L.clump ? std::max(L.h + 0.6 * L.seed.d_eq, L.tallest + 1e-3) : L.h + 0.6 * L.seed.d_eq;
+    const double z_lo = 1e-3;
+    const double ri = L.rc - 0.3 * L.width, ro = L.rc + 0.3 * L.width;
+    std::vector<double> a;
+    subdivide(a, a0, a1, 4);
+    a.push_back(a1);
+    for (std::size_t k = 0; k + 1 < a.size(); ++k) {
+        const double z0 = z_hi + (z_lo - z_hi) * (a[k] - a0) / (a1 - a0);
+        const double z1 = z_hi + (z_lo - z_hi) * (a[k + 1] - a0) / (a1 - a0);
+        quad(s, polar(ri, a[k], z0), polar(ro, a[k], z0), polar(ro, a[k + 1], z1),
+             polar(ri, a[k + 1], z1));
+    }
+    return add_part(out, "knockout", stationary_steel("knockout"), s);
+}
+
+// The cells as pockets, the zones and angles, the seed region, the insertion box, the layer's
+// seed count and the domain.
+void add_pockets_and_zones(MeterGeometry& out, const DiscLayout& L) {
+    for (int i = 0; i < L.n; ++i) {
         Pocket k;
         k.index = i;
         k.part = out.rotor_part;
-        k.phase0_rad = angle_mod(cell_angles[static_cast<std::size_t>(i)]);
+        k.phase0_rad = angle_mod(L.cell_angles[static_cast<std::size_t>(i)]);
         // Mid-depth of the cell; the read-out also asks for the seed centre below the disc top
         // (a seed lying on the disc over the cell is not in it).
-        k.centre_m = polar(rc, k.phase0_rad, 0.5 * h);
-        k.capture_radius_m = 0.5 * std::sqrt(len * len + width * width);
-        k.max_height_m = 0.5 * h; // the disc top: a seed centred above it lies on the disc
+        k.centre_m = polar(L.rc, k.phase0_rad, 0.5 * L.h);
+        k.capture_radius_m = 0.5 * std::sqrt(L.len * L.len + L.width * L.width);
+        k.max_height_m = 0.5 * L.h; // the disc top: a seed centred above it lies on the disc
         out.pockets.push_back(k);
     }
-    out.fill_start_rad = angle_mod(fill_start);
-    out.fill_end_rad = angle_mod(fill_end);
-    out.release_rad = angle_mod(release);
-    out.readout_rad = angle_mod(release - readout_ahead);
+    out.fill_start_rad = angle_mod(L.fill_start);
+    out.fill_end_rad = angle_mod(L.fill_end);
+    out.release_rad = angle_mod(L.release);
+    out.readout_rad = angle_mod(L.release - L.readout_ahead);
     // Tangent of the cell path at the outlet is +omega x r; the seed leaves backward.
-    out.travel_dir = -Vec3(-std::sin(release), std::cos(release), 0.0);
-
-    {
-        Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
-        for (int k = 0; k <= 48; ++k) {
-            const double a = fill_start + fill * k / 48.0;
-            for (double r : {rhi, rho}) {
-                lo = lo.cwiseMin(polar(r, a, 0.0));
-                hi = hi.cwiseMax(polar(r, a, 0.0));
-            }
+    out.travel_dir = -Vec3(-std::sin(L.release), std::cos(L.release), 0.0);
+    Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+    for (int k = 0; k <= 48; ++k) {
+        const double a = L.fill_start + L.fill * k / 48.0;
+        for (double r : {L.rhi, L.rho}) {
+            lo = lo.cwiseMin(polar(r, a, 0.0));
+            hi = hi.cwiseMax(polar(r, a, 0.0));
         }
-        out.seed_region.min = Vec3(lo.x(), lo.y(), h + 1e-4);
-        out.seed_region.max = Vec3(hi.x(), hi.y(), h + hop_h);
     }
-    {
-        const double hx = 0.5 * (rho - rhi) - 1.5e-3;
-        const double hy =
-            std::min(std::sqrt(std::max(rho * rho - (rc + hx) * (rc + hx), 0.0)) - 1e-3,
-                     0.8 * rc * std::sin(0.5 * fill));
-        out.seed_source.min = Vec3(-rc - hx, -hy, h + layer + 2e-3);
-        out.seed_source.max = Vec3(-rc + hx, hy, h + hop_h - 2e-3);
-    }
-    const double sector_area = 0.5 * fill * (rho * rho - rhi * rhi);
+    out.seed_region.min = Vec3(lo.x(), lo.y(), L.h + 1e-4);
+    out.seed_region.max = Vec3(hi.x(), hi.y(), L.h + L.hop_h);
+    const double hx = 0.5 * (L.rho - L.rhi) - 1.5e-3;
+    const double hy =
+        std::min(std::sqrt(std::max(L.rho * L.rho - (L.rc + hx) * (L.rc + hx), 0.0)) - 1e-3,
+                 0.8 * L.rc * std::sin(0.5 * L.fill));
+    out.seed_source.min = Vec3(-L.rc - hx, -hy, L.h + L.layer + 2e-3);
+    out.seed_source.max = Vec3(-L.rc + hx, hy, L.h + L.hop_h - 2e-3);
+    const double sector_area = 0.5 * L.fill * (L.rho * L.rho - L.rhi * L.rhi);
     out.seeds_to_keep =
-        std::max(1, static_cast<int>(std::lround(0.55 * sector_area * layer / v_seed)));
-    out.domain.min = Vec3(-r1 - 20e-3, -r1 - 20e-3, -tube_len - 20e-3);
-    out.domain.max = Vec3(r1 + 20e-3, r1 + 20e-3, h + hop_h + 30e-3);
+        std::max(1, static_cast<int>(std::lround(0.55 * sector_area * L.layer / L.seed.v_seed)));
+    out.domain.min = Vec3(-L.r1 - 20e-3, -L.r1 - 20e-3, -L.tube_len - 20e-3);
+    out.domain.max = Vec3(L.r1 + 20e-3, L.r1 + 20e-3, L.h + L.hop_h + 30e-3);
+}
 
+void state_left_out(MeterGeometry& out, const DiscLayout& L, const GeometryOptions& options) {
     out.left_out = {
         options.every_part ? "hopper above the seed layer: seeds are inserted to keep the layer "
                              "(its lid is built over the fill zone)"
@@ -564,44 +607,75 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         options.every_part ? "" // the rim, hub and bottom face are built
                            : "disc rim, hub and bottom face: no seed reaches them (the hopper "
                              "and guard rings confine the seeds to the cell band)",
-        clump ? "cell cross-section for a seed lying flat (W wide, T deep): the cell is sized "
-                "for the clump standing on edge (1.05 T_max wide, W_mean deep)"
-              : "cell cross-section for the clump's own W and T: the cell is sized for the "
-                "volume-equivalent sphere the level simulates (1.05 d_max wide, 0.75 d deep)",
+        L.clump ? "cell cross-section for a seed lying flat (W wide, T deep): the cell is sized "
+                  "for the clump standing on edge (1.05 T_max wide, W_mean deep)"
+                : "cell cross-section for the clump's own W and T: the cell is sized for the "
+                  "volume-equivalent sphere the level simulates (1.05 d_max wide, 0.75 d deep)",
         "frame, drive shaft and gearbox: carry no seed (the shaft drive is the disc's motion)",
         "seed tube below its start and the furrow opener: the flight to the belt is the "
         "free-flight stage",
     };
     std::erase(out.left_out, std::string());
+}
+
+void state_dimensions(MeterGeometry& out, const DiscLayout& L) {
     out.dimensions = {
-        {"cell_width_mm", width * 1e3},
-        {"cell_entry_chamfer_mm", chamfer * 1e3},
-        {"disc_thickness_mm", h * 1e3},
-        {"disc_inner_radius_mm", r0 * 1e3},
-        {"disc_outer_radius_mm", r1 * 1e3},
-        {"cutoff_clearance_mm", cutoff_gap * 1e3},
+        {"cell_width_mm", L.width * 1e3},
+        {"cell_entry_chamfer_mm", L.chamfer * 1e3},
+        {"disc_thickness_mm", L.h * 1e3},
+        {"disc_inner_radius_mm", L.r0 * 1e3},
+        {"disc_outer_radius_mm", L.r1 * 1e3},
+        {"cutoff_clearance_mm", L.cutoff_gap * 1e3},
         {"cutoff_plan_angle_deg", cutoff_plan_deg},
-        {"cutoff_spring_preload_n", cutoff_preload_n},
-        {"cutoff_spring_stiffness_n_m", cutoff_stiffness_n_m},
-        {"cutoff_max_lift_mm", cutoff_lift * 1e3},
-        {"knockout_width_mm", 0.6 * width * 1e3},
-        {"seed_d_eq_mean_mm", d_eq * 1e3},
-        {"seed_d_eq_max_mm", d_eq_max * 1e3},
-        {"cell_sized_for_clump", clump ? 1.0 : 0.0},
-        {"seed_width_mean_mm", w_mean * 1e3},
-        {"seed_width_max_mm", w_max * 1e3},
-        {"seed_tallest_seated_mm", tallest * 1e3},
-        {"seed_thickness_max_mm", t_max * 1e3},
-        {"hopper_inner_radius_mm", rhi * 1e3},
-        {"hopper_outer_radius_mm", rho * 1e3},
-        {"seed_layer_mm", layer * 1e3},
-        {"outlet_hole_length_mm", (hole_half + hole_ahead) * rc * 1e3},
-        {"outlet_hole_beyond_release_mm", hole_ahead * rc * 1e3},
-        {"outlet_fall_travel_mm", fall_travel * 1e3},
-        {"outlet_design_rpm", design_rpm},
-        {"outlet_plane_depth_mm", tube_top * 1e3},
-        {"meter_speed_rpm", ov.meter_speed_rpm},
+        {"cutoff_spring_preload_n", L.cutoff_preload_n},
+        {"cutoff_spring_stiffness_n_m", L.cutoff_stiffness_n_m},
+        {"cutoff_max_lift_mm", L.cutoff_lift * 1e3},
+        {"knockout_width_mm", 0.6 * L.width * 1e3},
+        {"seed_d_eq_mean_mm", L.seed.d_eq * 1e3},
+        {"seed_d_eq_max_mm", L.seed.d_eq_max * 1e3},
+        {"cell_sized_for_clump", L.clump ? 1.0 : 0.0},
+        {"seed_width_mean_mm", L.seed.w_mean * 1e3},
+        {"seed_width_max_mm", L.seed.w_max * 1e3},
+        {"seed_tallest_seated_mm", L.tallest * 1e3},
+        {"seed_thickness_max_mm", L.seed.t_max * 1e3},
+        {"hopper_inner_radius_mm", L.rhi * 1e3},
+        {"hopper_outer_radius_mm", L.rho * 1e3},
+        {"seed_layer_mm", L.layer * 1e3},
+        {"outlet_hole_length_mm", (L.hole_half + L.hole_ahead) * L.rc * 1e3},
+        {"outlet_hole_beyond_release_mm", L.hole_ahead * L.rc * 1e3},
+        {"outlet_fall_travel_mm", L.fall_travel * 1e3},
+        {"outlet_design_rpm", L.design_rpm},
+        {"outlet_plane_depth_mm", L.tube_top * 1e3},
+        {"meter_speed_rpm", L.meter_speed_rpm},
     };
+}
+
+} // namespace
+
+Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
+                                                     const GeometryOptions& options) {
+    auto layout = disc_layout(scene.analytic.horizontal_disc, options);
+    if (!layout)
+        return layout.take_error();
+    const DiscLayout& L = layout.value();
+    MeterGeometry out;
+    out.rotor.point_m = Vec3::Zero();
+    out.rotor.dir = Vec3::UnitZ();
+    out.rotor.angle_reference_dir = Vec3::UnitX();
+    out.rotor.omega_rad_s = L.omega;
+    if (auto ok = add_disc(out, L, options); !ok)
+        return ok.take_error();
+    if (auto ok = add_base_plate_and_tube(out, L); !ok)
+        return ok.take_error();
+    if (auto ok = add_hopper(out, L, options); !ok)
+        return ok.take_error();
+    if (auto ok = add_cutoff(out, L); !ok)
+        return ok.take_error();
+    if (auto ok = add_knockout(out, L); !ok)
+        return ok.take_error();
+    add_pockets_and_zones(out, L);
+    state_left_out(out, L, options);
+    state_dimensions(out, L);
     return out;
 }
 

@@ -8,3 +8,8 @@ sowsim_add_gtest(NAME dem_checkpoint_tests
   LIBS sowsim::dem
   LABELS unit
   TIMEOUT 120)
+sowsim_add_gtest(NAME dem_clump_contact_tests
+  SOURCES test_clump_contact.cpp
+  LIBS sowsim::dem
+  LABELS unit
+  TIMEOUT 60)

@@ -103,21 +103,6 @@ double contact_mass_fraction(const ClumpTemplate& clump) {
     return fraction;
 }
 
-double contact_point_mass_fraction(const ClumpTemplate& clump) {
-    const Vec3& inertia = clump.principal_inertia_kg_m2();
-    const double m = clump.mass_kg();
-    if (!(m > 0.0) || !(inertia.minCoeff() > 0.0))
-        return 1.0;
-    const Eigen::Matrix3d inv_i = inertia.cwiseInverse().asDiagonal();
-    double fraction = 1.0;
-    for (const auto& s : clump.spheres())
-        for (const Vec3& n : approach_directions()) {
-            const Vec3 p = s.offset_m + s.radius_m * n;
-            fraction = std::min(fraction, 1.0 / (1.0 + m * top_lever_eigenvalue(p, inv_i)));
-        }
-    return fraction;
-}
-
 int plane_contacts(const ClumpTemplate& clump, double overlap_m) {
     int most = clump.spheres().empty() ? 0 : 1;
     for (const Vec3& n : approach_directions()) {
@@ -178,24 +163,23 @@ PairInteraction with_restitution(double e) {
     return p;
 }
 
-// One body pair's normal and tangential limits, the tighter kept. The tangential spring
-// S_t = (S_t / S_n) S_n at the contact point meets the inertia m_t, its damping is the normal one
-// times sqrt(S_t / S_n) (hertz_mindlin.hpp): the same leapfrog edge with w_t = w_n
-// sqrt((S_t / S_n) m_c / m_t), i.e. an equivalent contact time t_c / sqrt(...).
-DampedLimit both_directions(double m_body, double m_c, double m_t, double r_eff,
-                            const detail::PairParams& pp, double restitution, int contacts,
-                            double speed_m_s) {
-    DampedLimit n;
-    n.contacts = contacts;
-    n.mass_ratio = m_body / m_c;
-    n.contact_time_s = hertz_contact_time_s(m_c, r_eff, pp.e_eff, speed_m_s);
-    n.dt_s = damped_contacts_dt_s(n.contact_time_s, restitution, contacts, n.mass_ratio);
-    DampedLimit t = n;
-    const double st_over_sn = pp.sqrt_st_over_sn * pp.sqrt_st_over_sn;
-    t.mass_ratio = m_body / m_t;
-    t.dt_s = damped_contacts_dt_s(n.contact_time_s / std::sqrt(st_over_sn * m_c / m_t), restitution,
-                                  contacts, t.mass_ratio);
-    return tighter(n, t);
+// N sphere pairs of one body pair share the load: the N-fold Hertz contact peaks at
+// delta_1 N^(-2/5), where each pair's stiffness and damping are N^(-1/5) and N^(-1/10) of one
+// pair's at delta_1; as contacts of duration t_c N^(1/10) the leapfrog edge then reads
+// N^(4/5) (w_1 dt)^2 + 2 N^(9/10) c_1 dt / m_c < 4. (The count itself is taken at delta_1, the
+// deeper overlap: it may count a pair that the shared load keeps apart.) The tangential springs
+// are left out: their total force is capped at mu_s |F_n| (Coulomb), so they cannot run away on
+// their own.
+DampedLimit normal_limit(double m_body, double m_c, double r_eff, const detail::PairParams& pp,
+                         double restitution, int contacts, double speed_m_s) {
+    DampedLimit out;
+    out.contacts = contacts;
+    out.mass_ratio = m_body / m_c;
+    out.contact_time_s = hertz_contact_time_s(m_c, r_eff, pp.e_eff, speed_m_s);
+    const double shared = std::pow(std::max(1, contacts), 0.1);
+    out.dt_s =
+        damped_contacts_dt_s(out.contact_time_s * shared, restitution, contacts, out.mass_ratio);
+    return out;
 }
 } // namespace
 
@@ -207,15 +191,13 @@ DampedLimit damped_pair_limit(const ClumpTemplate& a, double mass_a, const Mater
     const detail::PairParams pp = detail::mix_pair(ma, mb, with_restitution(restitution));
     const double mca = contact_mass_fraction(a) * mass_a;
     const double mcb = contact_mass_fraction(b) * mass_b;
-    const double mta = contact_point_mass_fraction(a) * mass_a;
-    const double mtb = contact_point_mass_fraction(b) * mass_b;
     const double m_c = mca * mcb / (mca + mcb);
     const double ra = a.min_radius_m();
     const double rb = b.min_radius_m();
     const double r_eff = ra * rb / (ra + rb);
     const int contacts = pair_contacts(a, b, hertz_peak_overlap_m(m_c, r_eff, pp.e_eff, speed_m_s));
-    return both_directions(mass_a * mass_b / (mass_a + mass_b), m_c, mta * mtb / (mta + mtb), r_eff,
-                           pp, restitution, contacts, speed_m_s);
+    return normal_limit(mass_a * mass_b / (mass_a + mass_b), m_c, r_eff, pp, restitution, contacts,
+                        speed_m_s);
 }
 
 DampedLimit damped_wall_limit(const ClumpTemplate& a, double mass_a, const Material& ma,
@@ -226,8 +208,7 @@ DampedLimit damped_wall_limit(const ClumpTemplate& a, double mass_a, const Mater
     const double m_c = contact_mass_fraction(a) * mass_a;
     const double r = a.min_radius_m();
     const int contacts = plane_contacts(a, hertz_peak_overlap_m(m_c, r, pp.e_eff, speed_m_s));
-    return both_directions(mass_a, m_c, contact_point_mass_fraction(a) * mass_a, r, pp, restitution,
-                           contacts, speed_m_s);
+    return normal_limit(mass_a, m_c, r, pp, restitution, contacts, speed_m_s);
 }
 
 } // namespace sowsim::dem

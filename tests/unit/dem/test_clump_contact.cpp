@@ -107,9 +107,6 @@ TEST(ClumpContactMass, DumbbellEndMeetsTheLeverRuleInertia) {
     auto one = ClumpTemplate::create({{Vec3::Zero(), r}}, 1000.0);
     ASSERT_TRUE(one.ok());
     EXPECT_DOUBLE_EQ(contact_mass_fraction(*one), 1.0);
-    // a tangential force at a solid sphere's surface meets 2/7 of its mass (the rolling 2/7)
-    EXPECT_NEAR(contact_point_mass_fraction(*one), 2.0 / 7.0, 1e-12);
-    EXPECT_LT(contact_point_mass_fraction(*t), contact_mass_fraction(*t));
 }
 
 TEST(ClumpContactCount, CornerClumpMeetsAWallWithAFaceOfFourAndAClumpWithFourPairs) {
@@ -160,10 +157,10 @@ TEST(DampedContactLimit, TubersStruckAtTheLimitStayBoundedAndCreateNoEnergy) {
     const double m = 1080.0 * t.volume_m3();
     const Material& pm = mats.material(seed);
     const DampedLimit lim = damped_pair_limit(t, m, pm, t, m, pm, 0.3, 1.0);
-    std::printf("tuber %.4g kg, m_c/m %.3f, m_t/m %.3f: %d sphere pairs, m*/m %.3f, t_c %.4g s, "
+    std::printf("tuber %.4g kg, m_c/m %.3f: %d sphere pairs, m*/m_c %.3f, t_c %.4g s, "
                 "limit %.4g s\n",
-                m, contact_mass_fraction(t), contact_point_mass_fraction(t), lim.contacts,
-                lim.mass_ratio, lim.contact_time_s, lim.dt_s);
+                m, contact_mass_fraction(t), lim.contacts, lim.mass_ratio, lim.contact_time_s,
+                lim.dt_s);
     ASSERT_GT(lim.contacts, 1);
     ASSERT_LT(lim.dt_s, lim.contact_time_s / 10.0);
     for (unsigned rng_seed = 1; rng_seed <= 12; ++rng_seed) {

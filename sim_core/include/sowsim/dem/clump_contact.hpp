@@ -21,12 +21,6 @@ namespace sowsim::dem {
 // A sphere fixed in a clump moves with the body's inertia, never with its own volume's mass.
 double contact_mass_fraction(const ClumpTemplate& clump);
 
-// The same for a force in any direction at any contact point c + r n of a sphere (centre c,
-// radius r): 1/m_t = 1/m + max over u of (p x u).I^-1 (p x u), p = c + r n from the centre of
-// mass, least over the spheres and sampled normals. A tangential force meets this inertia (a
-// single sphere: 2/7 m).
-double contact_point_mass_fraction(const ClumpTemplate& clump);
-
 // The most component spheres that touch one flat wall when the clump is pressed `overlap_m` into
 // it, over every orientation (sampled on 6 axes and 122 spiral directions).
 int plane_contacts(const ClumpTemplate& clump, double overlap_m);
@@ -56,10 +50,10 @@ struct DampedLimit {
     double contact_time_s = 0.0; // t_c with that m_c
 };
 // Clumps a and b of body masses mass_a, mass_b (their own density) and materials ma, mb with
-// restitution e, meeting at speed v: the tighter of the normal limit (inertia m_c,
-// contact_mass_fraction) and the tangential one (inertia m_t, contact_point_mass_fraction;
-// spring S_t = 4 G* / E* S_n, damping scaled alike), for the sphere pairs pair_contacts counts at
-// the peak overlap of one contact.
+// restitution e, meeting at speed v: the normal leapfrog limit for the sphere pairs
+// pair_contacts counts at the peak overlap delta_1 of one contact, each at the inertia m_c
+// (contact_mass_fraction) and sharing the load (the N-fold contact peaks at delta_1 N^(-2/5):
+// damped_contacts_dt_s at t_c N^(1/10)).
 DampedLimit damped_pair_limit(const ClumpTemplate& a, double mass_a, const Material& ma,
                               const ClumpTemplate& b, double mass_b, const Material& mb,
                               double restitution, double speed_m_s);

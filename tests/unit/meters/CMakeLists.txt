@@ -43,12 +43,13 @@ sowsim_add_gtest(NAME test_meters_dem_pickup_job
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 120)
 
-# the horizontal disc's dem_fine job through runner::run_job (minutes of wall time on the shared
-# machine; the bounded unit variant is in dem_disc_job_test.cpp).
+# the horizontal disc's dem_fine job through runner::run_job, and its self-compensation (minutes of
+# wall time on the shared machine: the compensation run took 245 CPU s, 1459 s wall at load 22; the
+# bounded unit variant is in dem_disc_job_test.cpp).
 sowsim_add_gtest(NAME test_meters_dem_disc_fine_job
   SOURCES dem_disc_fine_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
-  LABELS bench TIMEOUT 900)
+  LABELS bench TIMEOUT 1800)
 
 # checkpoints of DEM jobs: resume mid-replicate equals the uninterrupted run (issue 9 item 3)
 sowsim_add_gtest(NAME test_meters_dem_checkpoint

@@ -3,7 +3,8 @@
 // FineRepeatsBitIdentically in dem_disc_job_test.cpp): 20 spacings at 5 km/h, 20 cm and at the
 // study's fastest 7 km/h, 15 cm with multi-sphere clumps (the count following each drawn shape),
 // cells sized for the clump on edge and the level's softened G; it fills and releases at least 20
-// seeds and conserves them (240 and 161 s CPU).
+// seeds and conserves them (240 and 161 s CPU). Self-compensation coupled to the dem_fine run at
+// 7 km/h, 15 cm reads its misses from the DEM cells.
 #include "job_support.hpp"
 
 #include "sowsim/runner/runner.hpp"
@@ -12,9 +13,11 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -110,4 +113,79 @@ TEST(DemDiscFineJob, FillsReleasesAndConservesAt5KmhAnd20Cm) {
 // alone, seeds jammed at the edge and the job failed on the crushed-seed limit).
 TEST(DemDiscFineJob, FillsReleasesAndConservesAt7KmhAnd15Cm) {
     fills_releases_and_conserves(7.0, 0.15);
+}
+
+// Self-compensation at dem_fine (issue 7 item 6), coupled to the DEM run at 7 km/h, 15 cm: every
+// miss the sensor detects is a counted DEM read-out of an empty cell after a filled one, and
+// every such read-out is detected; the plugged cells (4 and 13) never fill; the motor's command
+// n_b = 2 n for one cell interval dt, rate-limited at a = 200 rad/s^2 (the default), peaks at
+// min(2 n, n + a dt) = 2 n (a dt = 15 rad/s against n = 4.5 rad/s) and never above it.
+TEST(DemDiscFineJob, SelfCompensationReadsTheDemCellsAt7KmhAnd15Cm) {
+    omp_set_num_threads(2);
+    auto spec = sowsim::scene::parse_job_document(
+        R"({"fidelity": "dem_fine", "seed": 7, "replicates": 1,
+            "scene": {"device": "horizontal_disc",
+              "operating": {"planter_speed_kmh": 7.0, "spacing_m": 0.15},
+              "seeds": {"mixture": [{"class": "maize_dan_yu_508"}]},
+              "compensation": {"mode": "self", "induced_misses": 2, "block_every_cells": 9,
+                               "block_first_cell": 4},
+              "sample": {"spacings_per_replicate": 20}}})");
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    sowsim::runner::NullControl control;
+    auto out = sowsim::runner::run_job(spec.value(), control);
+    ASSERT_TRUE(out.ok()) << out.error().message;
+    const auto& rep = out.value().replicate_results[0];
+    ASSERT_TRUE(rep.dem.has_value());
+    const auto& d = *rep.dem;
+    ASSERT_EQ(d.blocked_pockets, (std::vector<std::int32_t>{4, 13}));
+    const auto& cs = rep.output.compensation;
+    ASSERT_TRUE(cs.enabled);
+    // The read-outs the sensor must report: counted, empty, the cell before filled.
+    std::vector<std::int32_t> misses;
+    int plugged_readouts = 0;
+    for (std::size_t i = 0; i < d.readings.size(); ++i) {
+        const auto& r = d.readings[i];
+        if (r.pocket == 4 || r.pocket == 13) {
+            ++plugged_readouts;
+            EXPECT_EQ(r.seeds, 0) << "plugged pocket " << r.pocket << " filled at " << r.time_s;
+        }
+        if (r.counted && r.seeds == 0 && i >= 1 && d.readings[i - 1].seeds > 0)
+            misses.push_back(static_cast<std::int32_t>(i));
+    }
+    std::vector<std::int32_t> detected;
+    int blocked_events = 0, reseeded = 0;
+    for (const auto& e : cs.events) {
+        ASSERT_GE(e.cell_index, 0);
+        ASSERT_LT(static_cast<std::size_t>(e.cell_index), d.readings.size());
+        const auto& r = d.readings[static_cast<std::size_t>(e.cell_index)];
+        EXPECT_EQ(r.seeds, 0) << "detection at read-out " << e.cell_index << " of a filled cell";
+        EXPECT_EQ(e.blocked, r.pocket == 4 || r.pocket == 13) << "read-out " << e.cell_index;
+        EXPECT_DOUBLE_EQ(e.detected_time_s, r.time_s);
+        detected.push_back(e.cell_index);
+        blocked_events += e.blocked ? 1 : 0;
+        reseeded += e.reseed_release_time_s > e.detected_time_s ? 1 : 0;
+    }
+    EXPECT_EQ(detected, misses);
+    double top_rpm = 0.0;
+    for (const auto& m : cs.motor_profile)
+        top_rpm = std::max(top_rpm, m.speed_rpm);
+    const double n = out.value().kinematics.meter_speed_rpm;
+    const double dt_cell = 60.0 / (n * 18.0);
+    const double bound = std::min(2.0 * n, n + 200.0 * dt_cell * 60.0 / (2.0 * 3.14159265358979));
+    std::printf("dem_fine self-compensation: %zu read-outs (%d of plugged cells), misses detected "
+                "%d (blocked %d), reseeds attempted %d, released %d, qualified %d; motor peak "
+                "%.3f r/min (n %.3f, bound %.3f); inserted %lld released %lld removed %lld "
+                "(crushed %lld), %g s cpu\n",
+                d.readings.size(), plugged_readouts, cs.misses_detected, blocked_events,
+                cs.reseeds_attempted, reseeded, cs.reseeds_qualified, top_rpm, n, bound,
+                static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),
+                static_cast<long long>(d.seeds_removed), static_cast<long long>(d.seeds_crushed),
+                d.cpu_s);
+    EXPECT_GE(plugged_readouts, 2);
+    EXPECT_GE(blocked_events, 1);
+    EXPECT_GE(reseeded, 1);
+    EXPECT_EQ(cs.misses_detected, static_cast<std::int32_t>(detected.size()));
+    EXPECT_LE(top_rpm, bound * (1.0 + 1e-9));
+    EXPECT_NEAR(top_rpm, bound, 1e-6 * bound); // at least one boost reached its command
+    EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
 }

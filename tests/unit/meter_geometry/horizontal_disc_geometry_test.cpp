@@ -550,6 +550,13 @@ Eigen::Vector3d disc_frame(const dem::Simulation& sim, dem::BodyId id, double om
 // on a 0.081 N preload (the head's drag on the disc) but gave 7 crushed and 4 of 20 read-outs
 // multiple in DemDiscFineJob at 7 km/h, 15 cm; at 0.3 N it throws this kernel out of its cell; a
 // slide tilted 45 deg (the pawl giving way along its face's normal) levers it out as the plate.
+// Session 10 (branch s10/disc-cutoff-wip, not landed): the 45 deg bevel 5.4 mm high on a soft
+// spring (0.08 N + 6.25 N/m) with its stop raised to 12.8 mm (a proud kernel plus the thickest
+// rider) passes this test (lift 5.65 mm, in its cell) and the strike-off test (lift 1.54 mm), but
+// DemDiscFineJob at 7 km/h, 15 cm gave 7 of 13 read-outs multiple and 4 crushed (disc 3,
+// knockout 1; the plate rose 11.4 mm): the seed mass pushes riders through a cutoff that a seated
+// kernel can lift. A plate sprung as a whole cannot tell a kernel driven by its cell wall from one
+// driven by the heap.
 TEST(HorizontalDiscGeometry, DISABLED_DemKernelOnEndInItsCellPassesUnderTheCutoffUncrushed) {
     scene::Scene sc;
     const meters::MeterGeometry g = fine_geometry_7kmh_15cm(sc);

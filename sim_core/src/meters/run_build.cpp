@@ -98,10 +98,27 @@ ImpactSpeed highest_impact_speed(const MeterGeometry& geometry, const dem::Box& 
 } // namespace sowsim::meters
 
 namespace sowsim::meters::detail {
+namespace {
 
-Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
-                           const SeedTemplates& seeds, const MeterRunSettings& settings,
-                           const dem::Box* release_region) {
+// The simulation's materials as they are built, and what the later stages need of them.
+struct RunMaterials {
+    dem::MaterialTable mats;
+    dem::MaterialIdx seed_m;
+    std::vector<dem::MaterialIdx> seed_mats; // one per class for plain-sphere seeds
+    std::map<std::string, dem::MaterialIdx> wall_mats;
+    double g_seed = 0.0;  // after scaling
+    double density = 0.0; // the least dense seed variant's
+    bool spheres = false; // plain-sphere seeds, one seed material per class
+};
+
+// What the run records of itself as it is built: the settings and the assumptions.
+struct RunRecord {
+    std::vector<std::pair<std::string, std::string>> settings;
+    std::vector<std::string> assumptions;
+};
+
+Result<const scene::MaterialRecord*> seed_record(const scene::Scene& scene,
+                                                 const MeterRunSettings& settings) {
     const scene::MaterialRecord* seed_rec = scene.seed_material;
     if (!seed_rec)
         return Error::at(ErrorCode::invalid_value, "/scene/seeds/material", "no seed material");
@@ -114,53 +131,57 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
         return Error{ErrorCode::invalid_value,
                      "shear-modulus scale and Rayleigh fraction must be positive",
                      {}};
+    return seed_rec;
+}
 
-    std::vector<std::pair<std::string, std::string>> rec;
-    std::vector<std::string> assumptions;
-    dem::MaterialTable mats;
+// The seed's material(s), its G scaled by the level.
+void add_seed_materials(RunMaterials& m, RunRecord& rec, const scene::MaterialRecord& seed_rec,
+                        const SeedTemplates& seeds, const MeterRunSettings& settings) {
     // The Rayleigh time uses the material density: the least dense seed variant is the binding one.
-    double density = 1e30;
+    m.density = 1e30;
     for (const auto& v : seeds.variants)
-        density = std::min(density, v.density_kg_m3);
-    const double g_seed = seed_rec->shear_modulus_pa * settings.shear_modulus_scale;
+        m.density = std::min(m.density, v.density_kg_m3);
+    m.g_seed = seed_rec.shear_modulus_pa * settings.shear_modulus_scale;
     // Plain-sphere seeds take their mass from the material: one seed material per class.
-    const bool spheres = seeds.plain_spheres &&
-                         seeds.class_density_kg_m3.size() == seeds.class_cumulative_weight.size();
-    const dem::MaterialIdx seed_m =
-        mats.add({std::string(seed_rec->name), spheres ? seeds.class_density_kg_m3[0] : density,
-                  g_seed, seed_rec->poisson});
-    std::vector<dem::MaterialIdx> seed_mats{seed_m};
-    for (std::size_t c = 1; spheres && c < seeds.class_density_kg_m3.size(); ++c)
-        seed_mats.push_back(
-            mats.add({std::string(seed_rec->name) + " (class " + std::to_string(c) + ")",
-                      seeds.class_density_kg_m3[c], g_seed, seed_rec->poisson}));
-    if (spheres) {
+    m.spheres = seeds.plain_spheres &&
+                seeds.class_density_kg_m3.size() == seeds.class_cumulative_weight.size();
+    m.seed_m = m.mats.add({std::string(seed_rec.name),
+                           m.spheres ? seeds.class_density_kg_m3[0] : m.density, m.g_seed,
+                           seed_rec.poisson});
+    m.seed_mats = {m.seed_m};
+    for (std::size_t c = 1; m.spheres && c < seeds.class_density_kg_m3.size(); ++c)
+        m.seed_mats.push_back(
+            m.mats.add({std::string(seed_rec.name) + " (class " + std::to_string(c) + ")",
+                        seeds.class_density_kg_m3[c], m.g_seed, seed_rec.poisson}));
+    if (m.spheres) {
         std::string d;
         for (double r : seeds.class_density_kg_m3)
             d += (d.empty() ? "" : ", ") + num(r);
-        rec.push_back({"seed_bodies", "plain spheres; density by class (class mass over class "
-                                      "sphere volume) " +
-                                          d + " kg/m3"});
+        rec.settings.push_back({"seed_bodies", "plain spheres; density by class (class mass over "
+                                               "class sphere volume) " +
+                                                   d + " kg/m3"});
     }
-    rec.push_back({"seed_material", std::string(seed_rec->name) + " (G " +
-                                        num(seed_rec->shear_modulus_pa) + " Pa, nu " +
-                                        num(seed_rec->poisson) + "; " +
-                                        std::string(seed_rec->reliability) + ")"});
-    rec.push_back({"seed_shear_modulus_pa", num(g_seed)});
+    rec.settings.push_back({"seed_material", std::string(seed_rec.name) + " (G " +
+                                                 num(seed_rec.shear_modulus_pa) + " Pa, nu " +
+                                                 num(seed_rec.poisson) + "; " +
+                                                 std::string(seed_rec.reliability) + ")"});
+    rec.settings.push_back({"seed_shear_modulus_pa", num(m.g_seed)});
+}
 
-    std::map<std::string, dem::MaterialIdx> wall_mats;
-    const std::string seed_name(seed_rec->name);
+// The parts' materials and the seed's pair coefficients with itself and with each of them.
+Result<void> add_pair_materials(RunMaterials& m, RunRecord& rec, const std::string& seed_name,
+                                const MeterGeometry& geometry) {
     const auto ss = scene::interaction(seed_name, seed_name);
-    for (std::size_t i = 0; i < seed_mats.size(); ++i)
-        for (std::size_t j = i; j < seed_mats.size(); ++j)
-            mats.set_pair(seed_mats[i], seed_mats[j],
-                          {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3});
-    rec.push_back({"pair_seed_seed", describe_pair(seed_name, seed_name, ss)});
+    for (std::size_t i = 0; i < m.seed_mats.size(); ++i)
+        for (std::size_t j = i; j < m.seed_mats.size(); ++j)
+            m.mats.set_pair(m.seed_mats[i], m.seed_mats[j],
+                            {ss.restitution, ss.static_friction, ss.rolling_friction, 0.3});
+    rec.settings.push_back({"pair_seed_seed", describe_pair(seed_name, seed_name, ss)});
     if (ss.any_assumed())
-        assumptions.push_back("seed-seed interaction values marked * are not published: "
-                              "materials.json assumed defaults");
+        rec.assumptions.push_back("seed-seed interaction values marked * are not published: "
+                                  "materials.json assumed defaults");
     for (const MeterPart& part : geometry.parts) {
-        if (wall_mats.count(part.material))
+        if (m.wall_mats.count(part.material))
             continue;
         const scene::MaterialRecord* w = scene::find_material(part.material);
         if (!w || !std::isfinite(w->shear_modulus_pa))
@@ -168,70 +189,98 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
                          "part " + part.name + " names an unknown wall material " + part.material,
                          {}};
         const dem::MaterialIdx wm =
-            mats.add({part.material, w->density_kg_m3, w->shear_modulus_pa, w->poisson});
-        wall_mats[part.material] = wm;
+            m.mats.add({part.material, w->density_kg_m3, w->shear_modulus_pa, w->poisson});
+        m.wall_mats[part.material] = wm;
         const auto sw = scene::interaction(seed_name, part.material);
-        for (dem::MaterialIdx sm : seed_mats)
-            mats.set_pair(sm, wm, {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
-        rec.push_back({"pair_seed_" + part.name, describe_pair(seed_name, part.material, sw)});
+        for (dem::MaterialIdx sm : m.seed_mats)
+            m.mats.set_pair(sm, wm,
+                            {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
+        rec.settings.push_back(
+            {"pair_seed_" + part.name, describe_pair(seed_name, part.material, sw)});
         if (sw.any_assumed())
-            assumptions.push_back("seed-" + part.material +
-                                  " interaction values marked * are not published: "
-                                  "materials.json assumed defaults (e 0.4, mu_s 0.45, mu_r 0.05)");
+            rec.assumptions.push_back(
+                "seed-" + part.material +
+                " interaction values marked * are not published: "
+                "materials.json assumed defaults (e 0.4, mu_s 0.45, mu_r 0.05)");
     }
-    assumptions.insert(assumptions.end(), geometry.assumptions.begin(), geometry.assumptions.end());
-    if (auto ok = mats.validate(); !ok)
-        return ok.take_error();
+    rec.assumptions.insert(rec.assumptions.end(), geometry.assumptions.begin(),
+                           geometry.assumptions.end());
+    return m.mats.validate();
+}
 
-    dem::SimulationConfig cfg;
-    double tr = 1e30;
-    for (dem::MaterialIdx sm : seed_mats)
-        tr = std::min(tr, dem::rayleigh_time_s(seeds.smallest_sphere_m, mats.material(sm)));
-    // With a softened seed the Hertz contact duration at the highest impact speed, not T_R, is
-    // often the binding limit: dt is the smaller of the level's fraction of T_R and t_c / (10.5)
-    // (the engine asks for >= 10 steps per contact), at the meter's highest impact speed.
+// The meter's highest impact speed, recorded with the fall it comes from.
+double impact_speed(RunRecord& rec, const MeterGeometry& geometry,
+                    const dem::Box* release_region) {
     const ImpactSpeed speed = release_region ? highest_impact_speed(geometry, *release_region)
                                              : highest_impact_speed(geometry);
     const double impact = speed.speed_m_s;
-    rec.push_back({"impact_speed_m_s",
-                   num(impact) + " (free fall " + num(1e3 * speed.free_fall_m) +
-                       (release_region ? " mm from the insertion box top to the lowest point of "
-                                         "a part over the fall column (or " +
-                                             fall_basis(geometry, "the lowest pocket or outlet "
-                                                                  "plane, if lower") +
-                                             "; the belt is met in closed form)"
-                                       : " mm " + fall_basis(geometry, "from the insertion box top "
-                                                                       "to the lowest pocket or "
-                                                                       "outlet plane")) +
-                       ", plus the rotor tip speed " + num(speed.rotor_tip_m_s) + " m/s)"});
-    cfg.time_step_limits.max_impact_speed_m_s = impact;
-    const dem::Material& sm = mats.material(seed_m);
+    rec.settings.push_back(
+        {"impact_speed_m_s",
+         num(impact) + " (free fall " + num(1e3 * speed.free_fall_m) +
+             (release_region ? " mm from the insertion box top to the lowest point of "
+                               "a part over the fall column (or " +
+                                   fall_basis(geometry, "the lowest pocket or outlet "
+                                                        "plane, if lower") +
+                                   "; the belt is met in closed form)"
+                             : " mm " + fall_basis(geometry, "from the insertion box top "
+                                                             "to the lowest pocket or "
+                                                             "outlet plane")) +
+             ", plus the rotor tip speed " + num(speed.rotor_tip_m_s) + " m/s)"});
+    return impact;
+}
+
+// The shortest Hertz contact of a seed (its smallest sphere) with a seed or a part at `impact`.
+double shortest_contact_s(const RunMaterials& m, const MeterGeometry& geometry,
+                          const SeedTemplates& seeds, double impact) {
+    const dem::Material& sm = m.mats.material(m.seed_m);
     double tc = 1e30;
     for (const auto& v : seeds.variants) {
         // The engine's view of the mass may be the material density times the sphere volume.
         const double r = v.clump.min_radius_m();
-        const double m =
-            std::min(v.clump.mass_kg(), density * 4.0 / 3.0 * 3.141592653589793 * r * r * r);
+        const double mass =
+            std::min(v.clump.mass_kg(), m.density * 4.0 / 3.0 * 3.141592653589793 * r * r * r);
         const double e_ss = sm.youngs_modulus_pa() / (2.0 * (1.0 - sm.poisson * sm.poisson));
-        tc = std::min(tc, dem::hertz_contact_time_s(0.5 * m, 0.5 * r, e_ss, impact));
-        for (const auto& [name, wm] : wall_mats) {
-            const dem::Material& w = mats.material(wm);
+        tc = std::min(tc, dem::hertz_contact_time_s(0.5 * mass, 0.5 * r, e_ss, impact));
+        for (const auto& [name, wm] : m.wall_mats) {
+            const dem::Material& w = m.mats.material(wm);
             const double e_sw = 1.0 / ((1.0 - sm.poisson * sm.poisson) / sm.youngs_modulus_pa() +
                                        (1.0 - w.poisson * w.poisson) / w.youngs_modulus_pa());
-            tc = std::min(tc, dem::hertz_contact_time_s(m, r, e_sw, impact));
+            tc = std::min(tc, dem::hertz_contact_time_s(mass, r, e_sw, impact));
         }
-        tc = std::min(tc, rocking_contact_time_s(geometry, mats, wall_mats, sm, m, r, impact));
+        tc = std::min(tc, rocking_contact_time_s(geometry, m.mats, m.wall_mats, sm, mass, r,
+                                                 impact));
     }
+    return tc;
+}
+
+// With a softened seed the Hertz contact duration at the highest impact speed, not T_R, is often
+// the binding limit: dt is the smaller of the level's fraction of T_R and t_c / (10.5) (the
+// engine asks for >= 10 steps per contact), at the meter's highest impact speed.
+void set_time_step(dem::SimulationConfig& cfg, RunRecord& rec, const RunMaterials& m,
+                   const MeterGeometry& geometry, const SeedTemplates& seeds,
+                   const MeterRunSettings& settings, const dem::Box* release_region) {
+    double tr = 1e30;
+    for (dem::MaterialIdx sm : m.seed_mats)
+        tr = std::min(tr, dem::rayleigh_time_s(seeds.smallest_sphere_m, m.mats.material(sm)));
+    const double impact = impact_speed(rec, geometry, release_region);
+    cfg.time_step_limits.max_impact_speed_m_s = impact;
+    const double tc = shortest_contact_s(m, geometry, seeds, impact);
     const double dt_rayleigh = settings.rayleigh_fraction * tr;
     const double dt_hertz = tc / (1.05 * cfg.time_step_limits.min_steps_per_contact);
     cfg.dt_s = std::min(dt_rayleigh, dt_hertz);
-    rec.push_back({"dt_limited_by",
-                   dt_hertz < dt_rayleigh
-                       ? "Hertz contact duration at " + num(impact) + " m/s: t_c " + num(tc) +
-                             " s / 10.5 (the level's " + num(settings.rayleigh_fraction) +
-                             " T_R would give " + num(dt_rayleigh) + " s)"
-                       : "the level's fraction " + num(settings.rayleigh_fraction) +
-                             " of the Rayleigh time"});
+    rec.settings.push_back({"dt_limited_by",
+                            dt_hertz < dt_rayleigh
+                                ? "Hertz contact duration at " + num(impact) + " m/s: t_c " +
+                                      num(tc) + " s / 10.5 (the level's " +
+                                      num(settings.rayleigh_fraction) + " T_R would give " +
+                                      num(dt_rayleigh) + " s)"
+                                : "the level's fraction " + num(settings.rayleigh_fraction) +
+                                      " of the Rayleigh time"});
+}
+
+// Domain, neighbour skin, contact model, guards and threads.
+void set_run_options(dem::SimulationConfig& cfg, RunRecord& rec, const MeterGeometry& geometry,
+                     const SeedTemplates& seeds, const MeterRunSettings& settings) {
     cfg.domain = geometry.domain;
     cfg.skin_m = std::clamp(0.25 * seeds.smallest_sphere_m, 2e-4, 2e-3);
     // one seed sliding off a part or falling in the hopper would otherwise set every rebuild
@@ -245,13 +294,14 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     // than the split saves (on the shared 2-core build machine 2 threads ran 30x slower than 1).
     // Unless the caller fixes the count, one thread below 1500 seeds.
     cfg.threads = settings.threads > 0 ? settings.threads : (geometry.seeds_to_keep < 1500 ? 1 : 0);
-    rec.push_back({"threads", cfg.threads > 0 ? std::to_string(cfg.threads) : "all (OpenMP)"});
+    rec.settings.push_back(
+        {"threads", cfg.threads > 0 ? std::to_string(cfg.threads) : "all (OpenMP)"});
     cfg.sample_every = 0; // one sample at the end of every run() chunk
-    auto sim = dem::Simulation::create(cfg, mats);
-    if (!sim)
-        return sim.take_error();
+}
 
-    BuiltRun out{std::move(sim.value()), seed_m, {}, {}, {}, g_seed, {}, {}, {}};
+// The parts as mesh walls with their motions and springs.
+Result<void> add_walls(BuiltRun& out, const MeterGeometry& geometry,
+                       const std::map<std::string, dem::MaterialIdx>& wall_mats) {
     for (const MeterPart& part : geometry.parts) {
         dem::WallOptions opt;
         opt.name = part.name;
@@ -279,6 +329,13 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
             return Error{w.error().code, "part " + part.name + ": " + w.error().message, {}};
         out.walls.push_back(w.value());
     }
+    return {};
+}
+
+// The seed templates, the release region (the outlet or the landing slab) and the discard boxes.
+Result<void> add_templates_and_regions(BuiltRun& out, const MeterGeometry& geometry,
+                                       const SeedTemplates& seeds,
+                                       const dem::Box* release_region) {
     for (const auto& v : seeds.variants) {
         auto t = out.sim.add_template(v.clump);
         if (!t)
@@ -292,10 +349,39 @@ Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geome
     for (const dem::Box& box : geometry.discard_regions)
         if (auto r = out.sim.add_removal_region({box}); !r)
             return r.take_error();
-    if (spheres)
-        out.class_materials = seed_mats;
-    out.settings = std::move(rec);
-    out.assumptions = std::move(assumptions);
+    return {};
+}
+
+} // namespace
+
+Result<BuiltRun> build_run(const scene::Scene& scene, const MeterGeometry& geometry,
+                           const SeedTemplates& seeds, const MeterRunSettings& settings,
+                           const dem::Box* release_region) {
+    auto seed_rec = seed_record(scene, settings);
+    if (!seed_rec)
+        return seed_rec.take_error();
+    RunMaterials m;
+    RunRecord rec;
+    add_seed_materials(m, rec, *seed_rec.value(), seeds, settings);
+    if (auto ok = add_pair_materials(m, rec, std::string(seed_rec.value()->name), geometry); !ok)
+        return ok.take_error();
+
+    dem::SimulationConfig cfg;
+    set_time_step(cfg, rec, m, geometry, seeds, settings, release_region);
+    set_run_options(cfg, rec, geometry, seeds, settings);
+    auto sim = dem::Simulation::create(cfg, m.mats);
+    if (!sim)
+        return sim.take_error();
+
+    BuiltRun out{std::move(sim.value()), m.seed_m, {}, {}, {}, m.g_seed, {}, {}, {}};
+    if (auto ok = add_walls(out, geometry, m.wall_mats); !ok)
+        return ok.take_error();
+    if (auto ok = add_templates_and_regions(out, geometry, seeds, release_region); !ok)
+        return ok.take_error();
+    if (m.spheres)
+        out.class_materials = m.seed_mats;
+    out.settings = std::move(rec.settings);
+    out.assumptions = std::move(rec.assumptions);
     return out;
 }
 

@@ -215,79 +215,83 @@ void add_bounds(geometry::Aabb& box, const geometry::TriangleMesh& mesh) {
     box.add(b.hi);
 }
 
-} // namespace
-
-Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
-                                                const GeometryOptions& options) {
-    auto layout = detail::cell_wheel_layout(scene, options.spheres_per_seed);
-    if (!layout)
-        return layout.error();
-    const detail::CellWheelLayout& L = *layout;
-    const analytic::CellWheelGeometry& g = scene.analytic.cell_wheel.geometry;
-    const double R = L.wheel_radius_m;
-    const double mm = 1e-3;
-
+// The meshes of every part, as the layout gives them (tips and guard segments row-major: wheel
+// row, then tip row or segment), with their triangle counts.
+struct PartMeshes {
+    geometry::TriangleMesh wheel, hopper;
+    std::vector<geometry::TriangleMesh> brush, tips, guard;
     detail::WheelMeshStats stats;
-    auto wheel = detail::build_wheel_mesh(L, &stats);
+};
+
+struct TriangleCounts {
+    std::size_t wheel = 0, brush = 0, tips = 0, hopper = 0, guard = 0;
+    std::size_t total() const { return wheel + brush + tips + hopper + guard; }
+};
+
+std::size_t triangles_of(const std::vector<geometry::TriangleMesh>& meshes) {
+    std::size_t n = 0;
+    for (const auto& m : meshes)
+        n += m.triangle_count();
+    return n;
+}
+
+Result<PartMeshes> build_part_meshes(const detail::CellWheelLayout& L) {
+    PartMeshes p;
+    auto wheel = detail::build_wheel_mesh(L, &p.stats);
     if (!wheel)
         return wheel.error();
-    std::vector<geometry::TriangleMesh> brush;
+    p.wheel = std::move(*wheel);
     for (int k = 0; k < L.brush_tufts; ++k) {
         auto tuft = brush_mesh(L, k);
         if (!tuft)
             return tuft.error();
-        brush.push_back(std::move(*tuft));
+        p.brush.push_back(std::move(*tuft));
     }
-    std::vector<geometry::TriangleMesh> tips; // row-major: wheel row, then tip row
     for (int r = 0; r < L.rows; ++r)
         for (int k = 0; k < L.brush_tip_rows; ++k) {
             auto bar = tip_bar_mesh(L, r, k);
             if (!bar)
                 return bar.error();
-            tips.push_back(std::move(*bar));
+            p.tips.push_back(std::move(*bar));
         }
     auto hopper = hopper_mesh(L);
     if (!hopper)
         return hopper.error();
-    std::vector<geometry::TriangleMesh> guard;
+    p.hopper = std::move(*hopper);
     for (int r = 0; r < L.rows; ++r)
         for (int k = 0; k < L.guard_segments; ++k) {
             auto seg = guard_segment_mesh(L, r, k);
             if (!seg)
                 return seg.error();
-            guard.push_back(std::move(*seg));
+            p.guard.push_back(std::move(*seg));
         }
+    return p;
+}
 
-    MeterGeometry out;
-    auto wheel_motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitY(), L.omega_rad_s);
-    auto brush_motion =
-        geometry::RigidMotion::rotating(L.brush_axis_point, Vec3::UnitY(), L.brush_omega_rad_s);
-    if (!wheel_motion || !brush_motion)
-        return Error{ErrorCode::internal, "cell wheel: rotation could not be set up", {}};
-
+// Every part's bounds, the triangle counts (before the meshes move into the parts).
+geometry::Aabb bounds_of(const PartMeshes& p) {
     geometry::Aabb box;
-    add_bounds(box, *wheel);
-    std::size_t tri_brush = 0;
-    for (const auto& tuft : brush) {
+    add_bounds(box, p.wheel);
+    for (const auto& tuft : p.brush)
         add_bounds(box, tuft);
-        tri_brush += tuft.triangle_count();
-    }
-    std::size_t tri_tips = 0;
-    for (const auto& bar : tips) {
+    for (const auto& bar : p.tips)
         add_bounds(box, bar);
-        tri_tips += bar.triangle_count();
-    }
-    add_bounds(box, *hopper);
-    std::size_t tri_guard = 0;
-    for (const auto& seg : guard) {
+    add_bounds(box, p.hopper);
+    for (const auto& seg : p.guard)
         add_bounds(box, seg);
-        tri_guard += seg.triangle_count();
-    }
-    const std::size_t tri_wheel = wheel->triangle_count(), tri_hopper = hopper->triangle_count();
-    out.parts.push_back(
-        {"wheel", PartRole::rotor, std::move(*wheel), *wheel_motion, wheel_material, std::nullopt});
+    return box;
+}
+
+TriangleCounts count_triangles(const PartMeshes& p) {
+    return {p.wheel.triangle_count(), triangles_of(p.brush), triangles_of(p.tips),
+            p.hopper.triangle_count(), triangles_of(p.guard)};
+}
+
+// The brush tufts: each turns at the brush speed and gives way along the wheel radius (fixed in
+// the world).
+void add_brush_tufts(const detail::CellWheelLayout& L, std::vector<geometry::TriangleMesh>& brush,
+                     const geometry::RigidMotion& motion, MeterGeometry& out) {
     for (int k = 0; k < L.brush_tufts; ++k) {
-        // turns at the brush speed and gives way along the wheel radius (fixed in the world)
         SpringFollower b;
         b.direction = L.brush_direction;
         b.direction_in_world = true;
@@ -299,11 +303,15 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         char name[32];
         std::snprintf(name, sizeof name, "brush_%02d", k + 1);
         out.parts.push_back({name, PartRole::sprung, std::move(brush[static_cast<std::size_t>(k)]),
-                             *brush_motion, wheel_material, b});
+                             motion, wheel_material, b});
     }
+}
+
+// The bristle-tip bars: each turns with the brush and gives way as a bent bristle's tip does: in
+// towards the axle and back against the turn (the slide is in the brush's own frame).
+void add_tip_bars(const detail::CellWheelLayout& L, std::vector<geometry::TriangleMesh>& tips,
+                  const geometry::RigidMotion& motion, MeterGeometry& out) {
     for (int j = 0; j < L.rows * L.brush_tip_rows; ++j) {
-        // turns with the brush and gives way as a bent bristle's tip does: in towards the axle
-        // and back against the turn (the slide is in the brush's own frame)
         SpringFollower tip;
         const Vec3 out_dir = tip_row_dir(L, j % L.brush_tip_rows);
         const Vec3 turn_dir =
@@ -323,10 +331,13 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             std::snprintf(name, sizeof name, "bristle_tips_r%d_%02d", j / L.brush_tip_rows + 1,
                           j % L.brush_tip_rows + 1);
         out.parts.push_back({name, PartRole::sprung, std::move(tips[static_cast<std::size_t>(j)]),
-                             *brush_motion, wheel_material, tip});
+                             motion, wheel_material, tip});
     }
-    out.parts.push_back({"hopper", PartRole::stationary, std::move(*hopper),
-                         geometry::RigidMotion::stationary(), housing_material, std::nullopt});
+}
+
+// The guard segments, each sprung along its mid radius.
+void add_guard_segments(const detail::CellWheelLayout& L,
+                        std::vector<geometry::TriangleMesh>& guard, MeterGeometry& out) {
     const double span = (L.phi_guard_end_rad - L.phi_brush_rad) / L.guard_segments;
     for (int j = 0; j < L.rows * L.guard_segments; ++j) {
         const int k = j % L.guard_segments;
@@ -345,10 +356,30 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
         out.parts.push_back({name, PartRole::sprung, std::move(guard[static_cast<std::size_t>(j)]),
                              geometry::RigidMotion::stationary(), housing_material, plate});
     }
-    out.rotor_part = 0;
+}
 
-    // Angles are measured from the upstream hopper wall, so the zones increase in the order a
-    // pocket meets them: fill start 0 < fill end < readout < release < 2 pi.
+// The parts in the order the frames and the export list them: wheel, brush tufts, bristle tips,
+// hopper, guard segments.
+Result<void> add_parts(const detail::CellWheelLayout& L, PartMeshes& p, MeterGeometry& out) {
+    auto wheel_motion = geometry::RigidMotion::rotating(Vec3::Zero(), Vec3::UnitY(), L.omega_rad_s);
+    auto brush_motion =
+        geometry::RigidMotion::rotating(L.brush_axis_point, Vec3::UnitY(), L.brush_omega_rad_s);
+    if (!wheel_motion || !brush_motion)
+        return Error{ErrorCode::internal, "cell wheel: rotation could not be set up", {}};
+    out.parts.push_back({"wheel", PartRole::rotor, std::move(p.wheel), *wheel_motion,
+                         wheel_material, std::nullopt});
+    add_brush_tufts(L, p.brush, *brush_motion, out);
+    add_tip_bars(L, p.tips, *brush_motion, out);
+    out.parts.push_back({"hopper", PartRole::stationary, std::move(p.hopper),
+                         geometry::RigidMotion::stationary(), housing_material, std::nullopt});
+    add_guard_segments(L, p.guard, out);
+    out.rotor_part = 0;
+    return {};
+}
+
+// Angles are measured from the upstream hopper wall, so the zones increase in the order a
+// pocket meets them: fill start 0 < fill end < readout < release < 2 pi.
+void set_zones(const detail::CellWheelLayout& L, MeterGeometry& out) {
     out.rotor.point_m = Vec3::Zero();
     out.rotor.dir = Vec3::UnitY();
     out.rotor.angle_reference_dir = Vec3(std::sin(L.phi_ref_rad), 0.0, std::cos(L.phi_ref_rad));
@@ -357,8 +388,12 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     out.fill_end_rad = L.phi_brush_rad - L.phi_ref_rad;
     out.readout_rad = L.phi_readout_rad - L.phi_ref_rad;
     out.release_rad = L.phi_release_rad - L.phi_ref_rad;
+}
 
-    // Pockets: a seed of the mean thickness lying on the floor of the cell.
+// Pockets: a seed of the mean thickness lying on the floor of the cell. Returns the pocket
+// centre's depth below the rim.
+double add_pockets(const detail::CellWheelLayout& L, MeterGeometry& out) {
+    const double R = L.wheel_radius_m;
     const double centre_depth =
         L.floor_depth_m - 0.5 * std::min(L.seed_mean_thickness_m, L.cell_depth_m);
     for (int r = 0; r < L.rows; ++r) {
@@ -375,13 +410,17 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             out.pockets.push_back(p);
         }
     }
+    return centre_depth;
+}
 
-    // Seed layer: inserted anywhere in the hopper from just above the hull tops to 2 mm over the
-    // layer top, so the empty hopper fills where the seeds belong (a seed dropped from above
-    // the layer falls ~55 mm and meets a hull at ~1.1 m/s) and a top-up lands in the free space
-    // at the top of the bed; counted over the layer. The box keeps clear of the upstream wall,
-    // the side plates and the brush (its largest x free of the bristle tips' circle over the
-    // box's heights).
+// Seed layer: inserted anywhere in the hopper from just above the hull tops to 2 mm over the
+// layer top, so the empty hopper fills where the seeds belong (a seed dropped from above
+// the layer falls ~55 mm and meets a hull at ~1.1 m/s) and a top-up lands in the free space
+// at the top of the bed; counted over the layer. The box keeps clear of the upstream wall,
+// the side plates and the brush (its largest x free of the bristle tips' circle over the
+// box's heights).
+Result<void> set_seed_source(const detail::CellWheelLayout& L, MeterGeometry& out) {
+    const double R = L.wheel_radius_m, mm = 1e-3;
     const double src_lo = R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * mm;
     const double src_hi = L.layer_top_z_m + 2.0 * mm;
     double x_right = L.upstream_x_m;
@@ -403,40 +442,47 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     if (!out.seed_source.valid())
         return Error::at(ErrorCode::invalid_value, "/scene/geometry/brush_diameter_mm",
                          "no room to insert seeds between the upstream wall and the brush");
+    return {};
+}
 
-    // The time step's impact speed (impact_speed.hpp): the cells carry their seeds down to the
-    // drop point, where a seed leaves its cell at the rim speed a few mm above the outlet, so the
-    // lowest cell does not bound a fall (the default rule charged 2R + layer, ~2.06 m/s here).
-    // Two falls end on a part: an inserted seed's, from the box top onto the floor of an empty
-    // cell under the box's end farthest from the wheel top (the lowest surface below the box),
-    // and a seed's that leaves the rim beside the cell band past the brush (on a hull top at
-    // the brush contact), which can meet a hull down to the axle's height; below it the rim
-    // turns away under the seed and the discard boxes take it out.
-    {
-        const double x_edge =
-            std::max(std::fabs(out.seed_source.min.x()), std::fabs(out.seed_source.max.x()));
-        const double r_floor = R - L.floor_depth_m;
-        const double fall_insert =
-            out.seed_source.max.z() - std::sqrt(std::max(0.0, r_floor * r_floor - x_edge * x_edge));
-        const double fall_side =
-            (R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * L.seed_sphere_max_m) *
-            std::cos(L.phi_brush_rad);
-        out.highest_free_fall_m = std::max(fall_insert, fall_side);
-        out.highest_free_fall_basis =
-            fall_insert >= fall_side
-                ? "from the insertion box top onto the floor of an empty cell under the box's "
-                  "outer end (x " +
-                      num(x_edge / mm) + " mm; longer than the " + num(fall_side / mm) +
-                      " mm of a seed leaving the rim past the brush; the cells carry their seeds "
-                      "down to the drop point)"
-                : "of a seed leaving the rim past the brush from a hull top to the axle's height "
-                  "(longer than the " +
-                      num(fall_insert / mm) +
-                      " mm from the insertion box top onto an empty cell's floor; the cells carry "
-                      "their seeds down to the drop point)";
-    }
+// The time step's impact speed (impact_speed.hpp): the cells carry their seeds down to the
+// drop point, where a seed leaves its cell at the rim speed a few mm above the outlet, so the
+// lowest cell does not bound a fall (the default rule charged 2R + layer, ~2.06 m/s here).
+// Two falls end on a part: an inserted seed's, from the box top onto the floor of an empty
+// cell under the box's end farthest from the wheel top (the lowest surface below the box),
+// and a seed's that leaves the rim beside the cell band past the brush (on a hull top at
+// the brush contact), which can meet a hull down to the axle's height; below it the rim
+// turns away under the seed and the discard boxes take it out.
+void set_free_fall(const detail::CellWheelLayout& L, MeterGeometry& out) {
+    const double R = L.wheel_radius_m, mm = 1e-3;
+    const double x_edge =
+        std::max(std::fabs(out.seed_source.min.x()), std::fabs(out.seed_source.max.x()));
+    const double r_floor = R - L.floor_depth_m;
+    const double fall_insert =
+        out.seed_source.max.z() - std::sqrt(std::max(0.0, r_floor * r_floor - x_edge * x_edge));
+    const double fall_side =
+        (R + (L.has_hulls ? L.hull_height_m : 0.0) + 0.5 * L.seed_sphere_max_m) *
+        std::cos(L.phi_brush_rad);
+    out.highest_free_fall_m = std::max(fall_insert, fall_side);
+    out.highest_free_fall_basis =
+        fall_insert >= fall_side
+            ? "from the insertion box top onto the floor of an empty cell under the box's "
+              "outer end (x " +
+                  num(x_edge / mm) + " mm; longer than the " + num(fall_side / mm) +
+                  " mm of a seed leaving the rim past the brush; the cells carry their seeds "
+                  "down to the drop point)"
+            : "of a seed leaving the rim past the brush from a hull top to the axle's height "
+              "(longer than the " +
+                  num(fall_insert / mm) +
+                  " mm from the insertion box top onto an empty cell's floor; the cells carry "
+                  "their seeds down to the drop point)";
+}
 
-    // Release: the wheel bottom; the outlet box just below it.
+// Release: the wheel bottom; the outlet box just below it; the domain round every part, the
+// outlet and the insertion box; the discard boxes.
+void set_outlet_and_domain(const detail::CellWheelLayout& L, geometry::Aabb box,
+                           MeterGeometry& out) {
+    const double R = L.wheel_radius_m, mm = 1e-3;
     out.drop_point_m = Vec3(0.0, 0.0, -R);
     out.travel_dir = Vec3::UnitX(); // the cell moves along -x at the bottom: backward
     const double ox = std::max(0.5 * R, 20.0 * mm);
@@ -448,10 +494,19 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     box.inflate(20.0 * mm);
     out.domain = {box.lo, box.hi};
     out.discard_regions = discard_regions(L, out.domain, out.outlet);
+}
 
+std::string clearance_mm(const detail::CellWheelLayout& L) {
     char clearance[32];
-    std::snprintf(clearance, sizeof clearance, "%.2f", L.rim_clearance_m / mm);
-    out.left_out = {
+    std::snprintf(clearance, sizeof clearance, "%.2f", L.rim_clearance_m / 1e-3);
+    return clearance;
+}
+
+std::vector<std::string> left_out_parts(const detail::CellWheelLayout& L,
+                                        const MeterGeometry& out) {
+    const double mm = 1e-3;
+    const std::string clearance = clearance_mm(L);
+    std::vector<std::string> left = {
         "frame and drive chain: carry no seed; the wheel and the brush turn at prescribed speeds",
         "torsion-spring ejector: the seed falls from the open cell at the drop point and the "
         "release is taken where it enters the outlet region below it",
@@ -494,9 +549,15 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             " boxes outside the guard or hull circle, below the brush), not at the domain's edge",
     };
     if (L.rows == 1)
-        out.left_out.push_back("the machine's other two rows: one row answers the fill and "
-                               "spacing question (rows = 1)");
-    out.assumptions = {
+        left.push_back("the machine's other two rows: one row answers the fill and "
+                       "spacing question (rows = 1)");
+    return left;
+}
+
+std::vector<std::string> stated_assumptions(const detail::CellWheelLayout& L,
+                                            const GeometryOptions& options) {
+    const double mm = 1e-3;
+    std::vector<std::string> a = {
         "cell wheel brush bristles: each of the " + std::to_string(L.brush_tufts) + " tufts (" +
             num(L.brush_tuft_width_m / mm) +
             " mm, no wider than the narrowest seed class) gives way along the wheel radius "
@@ -517,7 +578,7 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             " mm below the rim at the contact (not published: the tips sweep a second seed out "
             "of the slot and ride over the seated one, whose top bounds their reach; a head-on "
             "push bends them back)",
-        std::string("cell wheel brush and guard clearance ") + clearance +
+        std::string("cell wheel brush and guard clearance ") + clearance_mm(L) +
             " mm above the rim when closed (not published: the largest seed seated in the cell, " +
             (options.spheres_per_seed > 1 ? std::string("lying flat, its thickness ")
                                           : std::string("its volume-equivalent sphere ")) +
@@ -528,9 +589,8 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(L.guard_stiffness_n_m) + " N/m, " + num(L.guard_mass_kg * 1e3) +
             " g (not published: devices.md says only 'flexible guard plate (sprung)')",
     };
-
     if (L.floor_depth_m > L.cell_depth_m)
-        out.assumptions.push_back(
+        a.push_back(
             "cell wheel storage floor " + num(L.floor_depth_m / mm) + " mm deep instead of " +
             num(L.cell_depth_m / mm) +
             " mm (the opening, the guide slot and its plane as the scene gives them): the level's "
@@ -538,9 +598,15 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
             num(L.seed_sphere_max_m / mm) + " mm for the largest) is thicker than the seed (" +
             num(L.seed_thickness_max_m / mm) +
             " mm) by that much, so seated it keeps the study's H_max < C margin under the rim");
+    return a;
+}
 
-    auto& d = out.dimensions;
-    d.push_back({"wheel_radius_mm", R / mm});
+using Dimensions = std::vector<std::pair<std::string, double>>;
+
+void add_cell_dimensions(const detail::CellWheelLayout& L, const analytic::CellWheelGeometry& g,
+                         double centre_depth, Dimensions& d) {
+    const double mm = 1e-3;
+    d.push_back({"wheel_radius_mm", L.wheel_radius_m / mm});
     d.push_back({"row_width_mm", L.row_width_m / mm});
     d.push_back({"wheel_width_mm", L.wheel_width_m / mm});
     d.push_back({"cells", double(L.cells * L.rows)});
@@ -562,6 +628,10 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"meter_speed_rpm", L.meter_speed_rpm});
     d.push_back({"wheel_omega_rad_s", L.omega_rad_s});
     d.push_back({"rim_speed_m_s", L.rim_speed_m_s});
+}
+
+void add_brush_dimensions(const detail::CellWheelLayout& L, Dimensions& d) {
+    const double mm = 1e-3;
     d.push_back({"brush_cut_mm", L.brush_cut_m / mm});
     d.push_back({"brush_contact_radius_mm", L.brush_contact_radius_m / mm});
     d.push_back({"guard_max_opening_mm", L.guard_max_opening_m / mm});
@@ -587,6 +657,11 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"brush_omega_rad_s", L.brush_omega_rad_s});
     d.push_back({"brush_envelope_speed_ratio",
                  L.brush_omega_rad_s * L.brush_contact_radius_m / L.rim_speed_m_s});
+}
+
+void add_housing_dimensions(const detail::CellWheelLayout& L, const MeterGeometry& out,
+                            Dimensions& d) {
+    const double mm = 1e-3;
     d.push_back({"fill_angle_deg", L.fill_angle_rad * 180.0 / pi});
     d.push_back({"readout_angle_deg", out.readout_rad * 180.0 / pi});
     d.push_back({"release_angle_deg", out.release_rad * 180.0 / pi});
@@ -605,17 +680,53 @@ Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
     d.push_back({"seed_volume_mm3", L.seed_volume_m3 / (mm * mm * mm)});
     d.push_back({"packing_fraction", L.packing_fraction});
     d.push_back({"seeds_to_keep", double(L.seeds_to_keep)});
+}
+
+void add_mesh_dimensions(const detail::WheelMeshStats& stats, const TriangleCounts& n,
+                         Dimensions& d) {
     d.push_back({"rim_segments", double(stats.rim_segments)});
     d.push_back({"pocket_triangles", double(stats.pocket_triangles)});
     d.push_back({"hull_triangles", double(stats.hull_triangles)});
     d.push_back({"rim_triangles", double(stats.rim_triangles)});
-    d.push_back({"triangles_wheel", double(tri_wheel)});
-    d.push_back({"triangles_brush", double(tri_brush)});
-    d.push_back({"triangles_hopper", double(tri_hopper)});
-    d.push_back({"triangles_guard", double(tri_guard)});
-    d.push_back({"triangles_brush_tips", double(tri_tips)});
-    d.push_back(
-        {"triangles_total", double(tri_wheel + tri_brush + tri_tips + tri_hopper + tri_guard)});
+    d.push_back({"triangles_wheel", double(n.wheel)});
+    d.push_back({"triangles_brush", double(n.brush)});
+    d.push_back({"triangles_hopper", double(n.hopper)});
+    d.push_back({"triangles_guard", double(n.guard)});
+    d.push_back({"triangles_brush_tips", double(n.tips)});
+    d.push_back({"triangles_total", double(n.total())});
+}
+
+} // namespace
+
+Result<MeterGeometry> build_cell_wheel_geometry(const scene::Scene& scene,
+                                                const GeometryOptions& options) {
+    auto layout = detail::cell_wheel_layout(scene, options.spheres_per_seed);
+    if (!layout)
+        return layout.error();
+    const detail::CellWheelLayout& L = *layout;
+    auto meshes = build_part_meshes(L);
+    if (!meshes)
+        return meshes.error();
+    const geometry::Aabb box = bounds_of(*meshes);
+    const TriangleCounts triangles = count_triangles(*meshes);
+    const detail::WheelMeshStats stats = meshes->stats;
+
+    MeterGeometry out;
+    if (auto ok = add_parts(L, *meshes, out); !ok)
+        return ok.error();
+    set_zones(L, out);
+    const double centre_depth = add_pockets(L, out);
+    if (auto ok = set_seed_source(L, out); !ok)
+        return ok.error();
+    set_free_fall(L, out);
+    set_outlet_and_domain(L, box, out);
+    out.left_out = left_out_parts(L, out);
+    out.assumptions = stated_assumptions(L, options);
+
+    add_cell_dimensions(L, scene.analytic.cell_wheel.geometry, centre_depth, out.dimensions);
+    add_brush_dimensions(L, out.dimensions);
+    add_housing_dimensions(L, out, out.dimensions);
+    add_mesh_dimensions(stats, triangles, out.dimensions);
     if (options.every_part)
         if (auto ok = detail::add_cell_wheel_every_part(L, out); !ok)
             return ok.error();

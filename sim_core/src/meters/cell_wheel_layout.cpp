@@ -104,37 +104,10 @@ std::string fmt(double v) {
     return b;
 }
 
-} // namespace
-
-double CellWheelLayout::cell_phi_rad(int k) const {
-    // Pocket k passes the drop point k-th: half a pitch before it at t = 0, then one pitch apart.
-    return phi_release_rad - (k + 0.5) * 2.0 * pi / cells;
-}
-
-double CellWheelLayout::row_centre_y_m(int r) const {
-    return -0.5 * wheel_width_m + (r + 0.5) * row_width_m;
-}
-
-bool CellWheelLayout::inside_tip_circle(double x, double z) const {
-    const double bx = x - brush_axis_point.x(), bz = z - brush_axis_point.z();
-    return bx * bx + bz * bz < brush_radius_m * brush_radius_m;
-}
-
-bool CellWheelLayout::inside_brush(double x, double z) const {
-    const double bx = x - brush_axis_point.x(), bz = z - brush_axis_point.z();
-    return bx * bx + bz * bz < brush_contact_radius_m * brush_contact_radius_m;
-}
-
-Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres_per_seed) {
-    const analytic::CellWheelParams& p = scene.analytic.cell_wheel;
-    const analytic::CellWheelGeometry& g = p.geometry;
-    CellWheelLayout L;
-
-    const analytic::OperatingValues op =
-        analytic::operating_values(p.operating.point, g.cells_per_row);
-    if (!op.ok)
-        return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
-
+using Params = analytic::CellWheelParams;
+using Geometry = analytic::CellWheelGeometry;
+// The wheel, its rows and the cell (A, B, C) as the scene gives them.
+Result<void> set_wheel_and_cell(const Geometry& g, CellWheelLayout& L) {
     L.wheel_radius_m = 0.5 * g.wheel_diameter_mm * mm;
     const double R = L.wheel_radius_m;
     L.cells = g.cells_per_row;
@@ -162,7 +135,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
         return field_error(geo + "cell_length_mm", "a cell " + fmt(g.cell_length_mm) +
                                                        " mm long does not fit the " +
                                                        fmt(row_width_mm) + " mm wide row");
+    return {};
+}
 
+Result<void> set_guide_slot(const Geometry& g, CellWheelLayout& L) {
+    const double B = L.cell_width_m, C = L.cell_depth_m;
     // Guide slot: the plane through the floor at the cell centre rising at theta towards the
     // leading side meets the rim at u = C / tan(theta), A1 = that - B/2 beyond the cell edge.
     L.slot_angle_rad = g.guide_slot_angle_deg * deg;
@@ -192,7 +169,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
         L.storage_depth_m = C;
         L.opening_m = B;
     }
+    return {};
+}
 
+Result<void> set_hulls(const Geometry& g, CellWheelLayout& L) {
+    const double A = L.cell_length_m;
     // Convex hulls.
     L.has_hulls = g.hull_height_ratio > 0.0 && g.hull_base_diameter_mm > 0.0;
     L.hull_base_diameter_m = g.hull_base_diameter_mm * mm;
@@ -225,7 +206,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     } else {
         L.cell_band_half_m = 0.5 * A + std::min(1.0 * mm, 0.5 * (0.5 * L.row_width_m - 0.5 * A));
     }
+    return {};
+}
 
+Result<void> set_rim_columns(const Geometry& g, CellWheelLayout& L) {
+    const double B = L.cell_width_m;
     // Around the rim: the column holding the opening (and the hull base, at the cell's angle).
     const double d2 = L.has_hulls ? 0.5 * L.hull_base_diameter_m : 0.0;
     const double u0 = std::min(-0.5 * B, -d2);
@@ -245,7 +230,12 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     const double uc = 0.5 * (u0 + u1);
     L.tile_u_lo_m = uc - 0.5 * L.pitch_m;
     L.tile_u_hi_m = uc + 0.5 * L.pitch_m;
+    return {};
+}
 
+Result<void> set_motion_and_zones(const Params& p, const analytic::OperatingValues& op,
+                                  CellWheelLayout& L) {
+    const double R = L.wheel_radius_m;
     // Motion.
     L.meter_speed_rpm = op.meter_speed_rpm;
     L.omega_rad_s = 2.0 * pi * op.meter_speed_rpm / 60.0;
@@ -262,7 +252,10 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     L.phi_brush_rad = 0.5 * L.fill_angle_rad;
     L.phi_release_rad = pi;
     L.phi_guard_end_rad = pi - 0.5 * L.opening_m / R;
+    return {};
+}
 
+Result<void> set_seed_sizes(const scene::Scene& scene, const Params& p, CellWheelLayout& L) {
     // Seeds: the class means (weights as number shares).
     double wsum = 0.0, vol = 0.0, thick = 0.0;
     const double density = scene.seed_material ? scene.seed_material->density_kg_m3
@@ -293,7 +286,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
                          "the seed mixture has no class with a positive weight and size");
     L.seed_volume_m3 = vol / wsum;
     L.seed_mean_thickness_m = thick / wsum;
+    return {};
+}
 
+Result<void> set_floor_and_clearance(int spheres_per_seed, CellWheelLayout& L) {
+    const double R = L.wheel_radius_m, C = L.cell_depth_m;
     // A rigid surface cannot bend over a seated seed as the bristles and the sprung plate do: the
     // brush envelope and the guard keep a clearance that lets the largest seed, as the level
     // models it, pass seated in a cell, while a seed riding on a seated one stands far prouder
@@ -319,7 +316,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
                                fmt(0.5 * R / mm) + " mm)");
     L.rim_clearance_m = std::max(min_clearance_mm * mm,
                                  L.seated_height_m - L.floor_depth_m + clearance_margin_mm * mm);
+    return {};
+}
 
+Result<void> set_brush(const Geometry& g, CellWheelLayout& L) {
+    const double R = L.wheel_radius_m;
     // Brush.
     L.brush_radius_m = 0.5 * g.brush_diameter_mm * mm;
     L.brush_cut_m = brush_cut_mm * mm;
@@ -357,6 +358,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     L.brush_mass_kg = brush_mass_kg;
     L.brush_damping_n_s_m = brush_damping_n_s_m;
     L.brush_max_opening_m = L.carried_height_m + 1.0 * mm - L.rim_clearance_m;
+    return {};
+}
+
+Result<void> set_bristle_tips(const Geometry& g, int spheres_per_seed, CellWheelLayout& L) {
+    const double R = L.wheel_radius_m, B = L.cell_width_m;
     // Bristle tips over the cell band: free, they would reach the nominal brush radius,
     // brush_cut beyond the envelope, cut - rim_clearance (2 mm) below the rim at the contact.
     // Over a cell that holds a seed the bristles rest on the seed and bend round it; a rigid bar
@@ -401,7 +407,11 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
                                    fmt(L.brush_max_opening_m / mm) + " mm");
         L.brush_tip_max_opening_m = r * c - std::sqrt(disc);
     }
+    return {};
+}
 
+Result<void> set_readout(const Geometry& g, CellWheelLayout& L) {
+    const double R = L.wheel_radius_m;
     // Readout: the first angle past the brush where the bristle tips are a seed length off the
     // rim (nothing the brush still touches can be inside a pocket's capture radius there).
     const geometry::Vec3 axis = L.brush_axis_point;
@@ -424,7 +434,12 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
                            "the brush wheel (" + fmt(g.brush_diameter_mm) +
                                " mm) stays close to the rim down to the drop point: no room to "
                                "read the cells out before the release");
+    return {};
+}
 
+Result<void> set_housing(const Geometry& g, const Params& p, CellWheelLayout& L) {
+    const double R = L.wheel_radius_m;
+    const geometry::Vec3 axis = L.brush_axis_point;
     // Housing.
     L.guard_gap_m = L.rim_clearance_m;
     // The sprung guard plate (devices.md: "flexible guard plate (sprung)"): segments of at most
@@ -469,7 +484,12 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
                 " mm) closes the hopper opening: " + fmt((L.downstream_x_m - L.upstream_x_m) / mm) +
                 " mm left between the upstream wall and the brush",
             {"/scene/fill/fill_angle_deg"});
+    return {};
+}
 
+Result<void> set_layer(CellWheelLayout& L) {
+    const double R = L.wheel_radius_m;
+    const geometry::Vec3 axis = L.brush_axis_point;
     // Layer: the hopper cross-section from the rim up to the layer top, outside the brush,
     // integrated on a 400 x 400 midpoint grid.
     {
@@ -500,6 +520,64 @@ Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres
     if (L.seeds_to_keep < 1)
         return Error::at(ErrorCode::invalid_value, "/scene/operating/seed_layer_height_mm",
                          "the seed layer holds no seed");
+    return {};
+}
+
+} // namespace
+
+double CellWheelLayout::cell_phi_rad(int k) const {
+    // Pocket k passes the drop point k-th: half a pitch before it at t = 0, then one pitch apart.
+    return phi_release_rad - (k + 0.5) * 2.0 * pi / cells;
+}
+
+double CellWheelLayout::row_centre_y_m(int r) const {
+    return -0.5 * wheel_width_m + (r + 0.5) * row_width_m;
+}
+
+bool CellWheelLayout::inside_tip_circle(double x, double z) const {
+    const double bx = x - brush_axis_point.x(), bz = z - brush_axis_point.z();
+    return bx * bx + bz * bz < brush_radius_m * brush_radius_m;
+}
+
+bool CellWheelLayout::inside_brush(double x, double z) const {
+    const double bx = x - brush_axis_point.x(), bz = z - brush_axis_point.z();
+    return bx * bx + bz * bz < brush_contact_radius_m * brush_contact_radius_m;
+}
+
+Result<CellWheelLayout> cell_wheel_layout(const scene::Scene& scene, int spheres_per_seed) {
+    const analytic::CellWheelParams& p = scene.analytic.cell_wheel;
+    const analytic::CellWheelGeometry& g = p.geometry;
+    CellWheelLayout L;
+
+    const analytic::OperatingValues op =
+        analytic::operating_values(p.operating.point, g.cells_per_row);
+    if (!op.ok)
+        return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
+    // In order: each step reads what the ones before it set.
+    if (auto s = set_wheel_and_cell(g, L); !s)
+        return s.error();
+    if (auto s = set_guide_slot(g, L); !s)
+        return s.error();
+    if (auto s = set_hulls(g, L); !s)
+        return s.error();
+    if (auto s = set_rim_columns(g, L); !s)
+        return s.error();
+    if (auto s = set_motion_and_zones(p, op, L); !s)
+        return s.error();
+    if (auto s = set_seed_sizes(scene, p, L); !s)
+        return s.error();
+    if (auto s = set_floor_and_clearance(spheres_per_seed, L); !s)
+        return s.error();
+    if (auto s = set_brush(g, L); !s)
+        return s.error();
+    if (auto s = set_bristle_tips(g, spheres_per_seed, L); !s)
+        return s.error();
+    if (auto s = set_readout(g, L); !s)
+        return s.error();
+    if (auto s = set_housing(g, p, L); !s)
+        return s.error();
+    if (auto s = set_layer(L); !s)
+        return s.error();
     return L;
 }
 

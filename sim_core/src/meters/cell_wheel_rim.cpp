@@ -168,34 +168,47 @@ Hole build_hull(MeshBuilder& m, const CellWheelLayout& L, const CellFrame& f, do
     return hole;
 }
 
-} // namespace
+// Around the rim: tiles in increasing angle are cells z-1, z-2, ..., 0; each tile's three
+// columns (rim before the cell, the cell's block, rim after) in ncol samples each.
+struct RimColumns {
+    int ncol[3] = {0, 0, 0};
+    int per_tile = 0;
+    std::vector<double> angle; // world angle of each rim sample, increasing
+    int first(int t, int c) const {
+        return t * per_tile + (c == 0 ? 0 : c == 1 ? ncol[0] : ncol[0] + ncol[1]);
+    }
+};
 
-Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelMeshStats* stats) {
+RimColumns rim_columns(const CellWheelLayout& L) {
     const double R = L.wheel_radius_m;
     const int z = L.cells;
-    MeshBuilder m;
-    WheelMeshStats st;
-    st.ellipse_segments = ellipse_segments;
-    st.hull_segments = hull_segments;
-
-    // Around the rim: tiles in increasing angle are cells z-1, z-2, ..., 0.
     const double step = R * max_facet_rad;
     const double cols[4] = {L.tile_u_lo_m, L.block_u_lo_m, L.block_u_hi_m, L.tile_u_hi_m};
-    int ncol[3];
+    RimColumns rc;
     for (int c = 0; c < 3; ++c)
-        ncol[c] = parts_for(cols[c + 1] - cols[c], step);
-    const int per_tile = ncol[0] + ncol[1] + ncol[2];
-    std::vector<double> angle; // world angle of each rim sample, increasing
+        rc.ncol[c] = parts_for(cols[c + 1] - cols[c], step);
+    rc.per_tile = rc.ncol[0] + rc.ncol[1] + rc.ncol[2];
     for (int t = 0; t < z; ++t) {
         const double phi = L.cell_phi_rad(z - 1 - t);
         for (int c = 0; c < 3; ++c)
-            for (int s = 0; s < ncol[c]; ++s)
-                angle.push_back(phi + (cols[c] + (cols[c + 1] - cols[c]) * s / ncol[c]) / R);
+            for (int s = 0; s < rc.ncol[c]; ++s)
+                rc.angle.push_back(phi + (cols[c] + (cols[c + 1] - cols[c]) * s / rc.ncol[c]) / R);
     }
-    const int M = static_cast<int>(angle.size());
-    st.rim_segments = M;
+    return rc;
+}
 
-    // Across the axle: band breaks of every row.
+// Across the axle: the bands of every row (rim, hull, rim, cell, rim, hull, rim) and their y
+// samples.
+struct AxleBands {
+    std::vector<double> ys; // y samples
+    std::vector<int> lo;    // first y sample of each band
+    std::vector<int> n;     // segments of each band
+    std::vector<Band> kind;
+    std::vector<int> row;
+};
+
+// The band breaks of every row, sorted, duplicates dropped.
+std::vector<double> band_breaks(const CellWheelLayout& L) {
     std::vector<double> breaks;
     for (int r = 0; r < L.rows; ++r) {
         const double yc = L.row_centre_y_m(r);
@@ -213,11 +226,12 @@ Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelM
     for (double b : breaks)
         if (uniq.empty() || b - uniq.back() > 1e-9)
             uniq.push_back(b);
-    std::vector<double> ys;   // y samples
-    std::vector<int> band_lo; // first y sample of each band
-    std::vector<int> band_n;  // segments of each band
-    std::vector<Band> band_kind;
-    std::vector<int> band_row;
+    return uniq;
+}
+
+AxleBands axle_bands(const CellWheelLayout& L) {
+    const std::vector<double> uniq = band_breaks(L);
+    AxleBands ab;
     for (std::size_t b = 0; b + 1 < uniq.size(); ++b) {
         const double y0 = uniq[b], y1 = uniq[b + 1], ym = 0.5 * (y0 + y1);
         const int r =
@@ -231,88 +245,129 @@ Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelM
                  std::abs(yl) < L.hull_band_outer_m)
             kind = yl > 0 ? Band::hull_plus : Band::hull_minus;
         const int nb = kind == Band::plain ? 1 : parts_for(y1 - y0, y_band_step_m);
-        band_lo.push_back(static_cast<int>(ys.size()));
-        band_n.push_back(nb);
-        band_kind.push_back(kind);
-        band_row.push_back(r);
+        ab.lo.push_back(static_cast<int>(ab.ys.size()));
+        ab.n.push_back(nb);
+        ab.kind.push_back(kind);
+        ab.row.push_back(r);
         for (int s = 0; s < nb; ++s)
-            ys.push_back(y0 + (y1 - y0) * s / nb);
+            ab.ys.push_back(y0 + (y1 - y0) * s / nb);
     }
-    ys.push_back(uniq.back());
-    const int NY = static_cast<int>(ys.size()) - 1;
+    ab.ys.push_back(uniq.back());
+    return ab;
+}
 
-    std::vector<std::uint32_t> grid(static_cast<std::size_t>(M) * (NY + 1));
-    for (int a = 0; a < M; ++a)
-        for (int k = 0; k <= NY; ++k)
-            grid[static_cast<std::size_t>(a) * (NY + 1) + k] =
-                m.vertex(Vec3(R * std::sin(angle[a]), ys[k], R * std::cos(angle[a])));
-    auto gid = [&](int a, int k) {
-        return grid[static_cast<std::size_t>(((a % M) + M) % M) * (NY + 1) + k];
+// The rim grid's vertices, (angle sample, y sample), angle wrapping round.
+struct RimGrid {
+    std::vector<std::uint32_t> ids;
+    int M = 0, NY = 0;
+    std::uint32_t operator()(int a, int k) const {
+        return ids[static_cast<std::size_t>(((a % M) + M) % M) * (NY + 1) + k];
+    }
+};
+
+RimGrid rim_grid(MeshBuilder& m, double R, const RimColumns& rc, const AxleBands& ab) {
+    RimGrid g;
+    g.M = static_cast<int>(rc.angle.size());
+    g.NY = static_cast<int>(ab.ys.size()) - 1;
+    g.ids.resize(static_cast<std::size_t>(g.M) * (g.NY + 1));
+    for (int a = 0; a < g.M; ++a)
+        for (int k = 0; k <= g.NY; ++k)
+            g.ids[static_cast<std::size_t>(a) * (g.NY + 1) + k] =
+                m.vertex(Vec3(R * std::sin(rc.angle[a]), ab.ys[k], R * std::cos(rc.angle[a])));
+    return g;
+}
+
+// The pocket or cap in the block of tile t, band b (cell `cell`, row r), stitched to the block's
+// boundary (counter-clockwise in (u, y - row centre)).
+Result<void> close_block(MeshBuilder& m, const CellWheelLayout& L, const RimColumns& rc,
+                         const AxleBands& ab, const RimGrid& gid, int t, std::size_t b,
+                         WheelMeshStats& st) {
+    const double R = L.wheel_radius_m;
+    const int cell = L.cells - 1 - t;
+    const int k0 = ab.lo[b], nk = ab.n[b], r = ab.row[b];
+    const int a_col = rc.first(t, 1);
+    const CellFrame f{R, L.cell_phi_rad(cell), L.row_centre_y_m(r)};
+    std::vector<std::uint32_t> oid;
+    std::vector<Vec2> ouv;
+    auto push = [&](int a, int k) {
+        oid.push_back(gid(a, k));
+        ouv.push_back({R * (rc.angle[static_cast<std::size_t>(a)] - f.phi), ab.ys[k] - f.y_row});
     };
-
-    for (int t = 0; t < z; ++t) {
-        const int cell = z - 1 - t;
-        const int a_col = t * per_tile + ncol[0]; // first sample of the cell's column
+    const int a1 = a_col + rc.ncol[1];
+    for (int a = a_col; a < a1; ++a)
+        push(a, k0);
+    for (int k = k0; k < k0 + nk; ++k)
+        push(a1, k);
+    for (int a = a1; a > a_col; --a)
+        push(a, k0 + nk);
+    for (int k = k0 + nk; k > k0; --k)
+        push(a_col, k);
+    const std::size_t before = m.triangle_count();
+    Hole hole;
+    std::string what;
+    if (ab.kind[b] == Band::cell) {
+        hole = build_pocket(m, L, f);
+        if (t == 0 && r == 0)
+            st.pocket_triangles = m.triangle_count() - before;
+        what = "cell " + std::to_string(cell) + " of row " + std::to_string(r);
+    } else {
         const double hull_sign = cell % 2 == 0 ? 1.0 : -1.0;
-        for (std::size_t b = 0; b < band_kind.size(); ++b) {
-            const int k0 = band_lo[b], nk = band_n[b];
-            const Band kind = band_kind[b];
-            const bool hole_here = kind == Band::cell ||
-                                   (kind == Band::hull_plus && hull_sign > 0) ||
-                                   (kind == Band::hull_minus && hull_sign < 0);
-            for (int c = 0; c < 3; ++c) {
-                const int a0 = t * per_tile + (c == 0 ? 0 : c == 1 ? ncol[0] : ncol[0] + ncol[1]);
-                if (c == 1 && hole_here)
-                    continue;
-                for (int a = a0; a < a0 + ncol[c]; ++a)
-                    for (int k = k0; k < k0 + nk; ++k)
-                        m.quad(gid(a, k), gid(a + 1, k), gid(a + 1, k + 1), gid(a, k + 1));
-            }
-            if (!hole_here)
-                continue;
-            const int r = band_row[b];
-            const CellFrame f{R, L.cell_phi_rad(cell), L.row_centre_y_m(r)};
-            // Block boundary, counter-clockwise in (u, y - row centre).
-            std::vector<std::uint32_t> oid;
-            std::vector<Vec2> ouv;
-            auto push = [&](int a, int k) {
-                oid.push_back(gid(a, k));
-                ouv.push_back({R * (angle[static_cast<std::size_t>(a)] - f.phi), ys[k] - f.y_row});
-            };
-            const int a1 = a_col + ncol[1];
-            for (int a = a_col; a < a1; ++a)
-                push(a, k0);
-            for (int k = k0; k < k0 + nk; ++k)
-                push(a1, k);
-            for (int a = a1; a > a_col; --a)
-                push(a, k0 + nk);
-            for (int k = k0 + nk; k > k0; --k)
-                push(a_col, k);
-            const std::size_t before = m.triangle_count();
-            Hole hole;
-            std::string what;
-            if (kind == Band::cell) {
-                hole = build_pocket(m, L, f);
-                if (t == 0 && r == 0)
-                    st.pocket_triangles = m.triangle_count() - before;
-                what = "cell " + std::to_string(cell) + " of row " + std::to_string(r);
-            } else {
-                hole = build_hull(m, L, f, hull_sign * L.hull_distance_m);
-                if (st.hull_triangles == 0)
-                    st.hull_triangles = m.triangle_count() - before;
-                what = "hull of cell " + std::to_string(cell) + " of row " + std::to_string(r);
-            }
-            if (auto s = stitch_loops(m, oid, ouv, hole.ids, hole.uv, "rim around the " + what); !s)
-                return s.error();
-        }
+        hole = build_hull(m, L, f, hull_sign * L.hull_distance_m);
+        if (st.hull_triangles == 0)
+            st.hull_triangles = m.triangle_count() - before;
+        what = "hull of cell " + std::to_string(cell) + " of row " + std::to_string(r);
     }
+    return stitch_loops(m, oid, ouv, hole.ids, hole.uv, "rim around the " + what);
+}
+
+// One tile (cell `L.cells - 1 - t`): the rim quads of every band, the block of a band that holds
+// the cell or its hull left open and closed by close_block.
+Result<void> build_tile(MeshBuilder& m, const CellWheelLayout& L, const RimColumns& rc,
+                        const AxleBands& ab, const RimGrid& gid, int t, WheelMeshStats& st) {
+    const int cell = L.cells - 1 - t;
+    const double hull_sign = cell % 2 == 0 ? 1.0 : -1.0;
+    for (std::size_t b = 0; b < ab.kind.size(); ++b) {
+        const int k0 = ab.lo[b], nk = ab.n[b];
+        const Band kind = ab.kind[b];
+        const bool hole_here = kind == Band::cell || (kind == Band::hull_plus && hull_sign > 0) ||
+                               (kind == Band::hull_minus && hull_sign < 0);
+        for (int c = 0; c < 3; ++c) {
+            const int a0 = rc.first(t, c);
+            if (c == 1 && hole_here)
+                continue;
+            for (int a = a0; a < a0 + rc.ncol[c]; ++a)
+                for (int k = k0; k < k0 + nk; ++k)
+                    m.quad(gid(a, k), gid(a + 1, k), gid(a + 1, k + 1), gid(a, k + 1));
+        }
+        if (hole_here)
+            if (auto s = close_block(m, L, rc, ab, gid, t, b, st); !s)
+                return s.error();
+    }
+    return {};
+}
+
+} // namespace
+
+Result<geometry::TriangleMesh> build_wheel_mesh(const CellWheelLayout& L, WheelMeshStats* stats) {
+    const int z = L.cells;
+    MeshBuilder m;
+    WheelMeshStats st;
+    st.ellipse_segments = ellipse_segments;
+    st.hull_segments = hull_segments;
+    const RimColumns rc = rim_columns(L);
+    st.rim_segments = static_cast<int>(rc.angle.size());
+    const AxleBands ab = axle_bands(L);
+    const RimGrid gid = rim_grid(m, L.wheel_radius_m, rc, ab);
+    for (int t = 0; t < z; ++t)
+        if (auto s = build_tile(m, L, rc, ab, gid, t, st); !s)
+            return s.error();
     const std::size_t cells_and_rim = m.triangle_count();
 
     // Side faces: fans from the axle to the rim edge.
-    for (const int k : {0, NY}) {
-        const std::uint32_t c = m.vertex(Vec3(0.0, ys[k], 0.0));
+    for (const int k : {0, gid.NY}) {
+        const std::uint32_t c = m.vertex(Vec3(0.0, ab.ys[k], 0.0));
         const Vec3 facing(0.0, k == 0 ? -1.0 : 1.0, 0.0);
-        for (int a = 0; a < M; ++a)
+        for (int a = 0; a < gid.M; ++a)
             m.triangle_facing(c, gid(a, k), gid(a + 1, k), facing);
     }
     st.side_triangles = m.triangle_count() - cells_and_rim;

@@ -36,6 +36,71 @@ double dimension(const sowsim::meters::MeterGeometry& g, const std::string& name
     return std::nan("");
 }
 
+double peak_force(const std::vector<sowsim::meters::SeedPeak>& peaks, std::int64_t body) {
+    for (const auto& pk : peaks)
+        if (static_cast<std::int64_t>(pk.body) == body)
+            return pk.max_contact_force_n;
+    return std::nan("");
+}
+
+// How many seeds ever met a single contact force above each threshold: a jam against a driven
+// or stopped part shows as a tail far above the bed's weight (mN).
+void print_peak_forces(const std::vector<sowsim::meters::SeedPeak>& peaks) {
+    const double limits[] = {0.003, 0.01, 0.03, 0.1, 0.3, 1.0};
+    std::printf("seeds by largest contact force (%zu seeds):", peaks.size());
+    for (const double f : limits) {
+        int n = 0;
+        for (const auto& pk : peaks)
+            n += pk.max_contact_force_n > f;
+        std::printf(" > %g N: %d;", f, n);
+    }
+    std::printf("\n");
+}
+
+// The seeds round a crushed pair in the last frame before the crush, in the crushed seed's rim
+// frame (u along the motion, y, height over the rim), with their speed along the rim relative to
+// the rim's own: a seed the cell carries moves at ~1, a stalled bed at ~0.
+void print_crush_neighbourhood(const sowsim::meters::ParticleFrame& f,
+                               const sowsim::meters::SeedEvent& ev, double R,
+                               const std::vector<sowsim::meters::SeedPeak>& peaks, double omega,
+                               const sowsim::meters::Vec3& brush_axis) {
+    const sowsim::meters::Vec3& c = ev.position_m;
+    const double phi_c = std::atan2(c.x(), c.z());
+    std::printf("  crushed seed's peak force %.3f N, partner's %.3f N; seeds within 9 mm at t "
+                "%.3f:\n",
+                peak_force(peaks, ev.body), peak_force(peaks, ev.partner_body), f.time_s);
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+        const sowsim::meters::Vec3 q(f.x[i], f.y[i], f.z[i]);
+        if ((q - c).norm() > 9e-3)
+            continue;
+        const double phi = std::atan2(q.x(), q.z());
+        const double rho = std::hypot(q.x(), q.z());
+        const sowsim::meters::Vec3 t_dir(std::cos(phi), 0.0, -std::sin(phi));
+        const sowsim::meters::Vec3 v(f.vx[i], f.vy[i], f.vz[i]);
+        const sowsim::meters::Vec3 n_dir(std::sin(phi), 0.0, std::cos(phi));
+        std::printf("    body %u%s u %+.2f y %+.2f over rim %+.2f mm, v_rim/(omega r) %+.2f, "
+                    "v_out %+.3f m/s, peak %.3f N\n",
+                    f.body[i],
+                    f.body[i] == ev.body                                      ? " (crushed)"
+                    : static_cast<std::int64_t>(f.body[i]) == ev.partner_body ? " (partner)"
+                                                                              : "",
+                    R * std::remainder(phi - phi_c, 2.0 * kPi) * 1e3, (q.y() - c.y()) * 1e3,
+                    (rho - R) * 1e3, v.dot(t_dir) / (omega * rho), v.dot(n_dir),
+                    peak_force(peaks, f.body[i]));
+    }
+    // Openings: a guard segment slides without turning; a brush tuft turns about its axle and
+    // slides it (brush_axis at t = 0), so its opening is how far the axle has moved.
+    for (const auto& part : f.parts) {
+        double open = -1.0;
+        if (part.name.rfind("guard", 0) == 0)
+            open = part.translation_m.norm();
+        else if (part.name.rfind("brush_", 0) == 0)
+            open = (part.rotation * brush_axis + part.translation_m - brush_axis).norm();
+        if (open > 1e-5)
+            std::printf("    part %s open %.2f mm\n", part.name.c_str(), open * 1e3);
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -269,6 +334,10 @@ int main(int argc, char** argv) {
         a = std::fmod(a, 2.0 * kPi);
         return (a < 0.0 ? a + 2.0 * kPi : a) * 180.0 / kPi;
     };
+    const double half_fill = 0.5 * dimension(*geo, "fill_angle_deg") * kPi / 180.0;
+    const sowsim::meters::Vec3 brush_axis =
+        dimension(*geo, "brush_axis_distance_mm") * mm *
+        sowsim::meters::Vec3(std::sin(half_fill), 0.0, std::cos(half_fill));
     for (const auto& ev : rec.events) {
         if (ev.kind != sowsim::meters::SeedEventKind::crushed)
             continue;
@@ -299,7 +368,9 @@ int main(int argc, char** argv) {
                             before->time_s, zone_deg(q), (std::hypot(q.x(), q.z()) - R) / mm,
                             q.y() / mm, (q - p).norm() / mm);
             }
+        print_crush_neighbourhood(*before, ev, R, rec.peaks, geo->rotor.omega_rad_s, brush_axis);
     }
+    print_peak_forces(rec.peaks);
     // Each counted empty read-out traced back through the fill zone: the seeds within the
     // pocket's capture radius in the frames while it passed (zone angle: count), so a cell that
     // never filled is told from one that filled and was emptied at the brush.

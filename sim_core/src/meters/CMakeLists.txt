@@ -12,6 +12,8 @@ add_library(sowsim_meters STATIC
   finger_spoon_cam.cpp
   finger_spoon_mesh.cpp
   finger_spoon_every_part.cpp
+  finger_spoon_layout.cpp
+  finger_spoon_report.cpp
   horizontal_disc_geometry.cpp
   pickup_finger_geometry.cpp
   pickup_finger_splint.cpp

@@ -6,6 +6,10 @@
 //   sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [ONE_SPHERE_RULE [JOB_JSON]]]]
 // ONE_SPHERE_RULE (volume_equivalent | arithmetic_mean_diameter | thickness_clump) overrides the
 // builder's rule.
+//   sowsim_probe_finger_spoon fingerprint
+// prints one hash per builder configuration (1, 3 and 8 spheres per seed, every part, arc arm 0)
+// over every part's STL, spring, pocket, zone, box and text: a refactor of the builder must leave
+// them unchanged (bit-identical geometry).
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
@@ -17,6 +21,7 @@
 #include <cstdio>
 #include <fstream>
 #include <array>
+#include <cstdint>
 #include <map>
 #include <sstream>
 #include <string>
@@ -50,7 +55,7 @@ void where_in_spoons(const sowsim::meters::MeterGeometry& geo, const sowsim::sce
     const auto& g = scene.analytic.finger_spoon.geometry;
     const double r2 = 1e-3 * g.rotation_radius_mm, tilt = g.spoon_tilt_deg * kPi / 180.0;
     const double a = 0.5e-3 * g.clamping_depth_mm, b = 0.5e-3 * g.clamping_width_mm;
-    const double h = 1e-3 * g.clamping_depth_mm;
+    const double h = 1e-3 * dim(geo, "spoon_height_mm"); // the spoon top
     const double omega = geo.rotor.omega_rad_s;
     const auto radial = [](double t) { return Vec3(-std::sin(t), 0.0, -std::cos(t)); };
     const auto tangential = [](double t) { return Vec3(-std::cos(t), 0.0, std::sin(t)); };
@@ -150,9 +155,157 @@ void where_in_spoons(const sowsim::meters::MeterGeometry& geo, const sowsim::sce
     }
 }
 
+// The path of every counted release whose read-out held two seeds or more, in its pocket's spoon
+// frame (u along the cup from the ellipse centre, v along the opening from the cup's centroid
+// line, y axial) with the pocket's finger opening, over the frames from 0.75 s before the release
+// (the fill's end) to the release: to see where the extra seeds of a multiple ride.
+void trace_multiple_releases(const sowsim::meters::MeterGeometry& geo,
+                             const sowsim::scene::Scene& scene,
+                             const sowsim::meters::MeterRunRecord& rec) {
+    using Vec3 = sowsim::geometry::Vec3;
+    const auto& fg = scene.analytic.finger_spoon.geometry;
+    const double tilt = fg.spoon_tilt_deg * kPi / 180.0, b = 0.5e-3 * fg.clamping_width_mm;
+    std::map<std::pair<int, long long>, int> held;
+    for (const auto& r : rec.readings)
+        held[{r.pocket, static_cast<long long>(r.pass)}] = r.seeds;
+    for (const auto& e : rec.events) {
+        if (e.kind != sowsim::meters::SeedEventKind::released || !e.counted || e.pocket < 0)
+            continue;
+        if (held[{e.pocket, static_cast<long long>(e.pocket_pass)}] < 2)
+            continue;
+        const std::size_t k = static_cast<std::size_t>(e.pocket);
+        const double th0 = geo.pockets[k].phase0_rad;
+        const Vec3 er(-std::sin(th0), 0.0, -std::cos(th0)), et(-std::cos(th0), 0.0, std::sin(th0));
+        const Vec3 u = std::cos(tilt) * er + std::sin(tilt) * et;
+        const Vec3 v = -std::sin(tilt) * er + std::cos(tilt) * et;
+        const Vec3 c = 1e-3 * fg.rotation_radius_mm * er + 4.0 * b / (3.0 * kPi) * v;
+        char name[32];
+        std::snprintf(name, sizeof name, "finger_%02zu", k);
+        std::printf("multiple release t=%.3f pocket %d pass %lld body %u:", e.time_s, e.pocket,
+                    static_cast<long long>(e.pocket_pass), e.body);
+        for (const auto& f : rec.frames) {
+            if (f.time_s > e.time_s || f.time_s < e.time_s - 0.75 || f.parts.empty())
+                continue;
+            const auto rot = f.parts[static_cast<std::size_t>(geo.rotor_part)].rotation;
+            double opening = 0.0;
+            for (const auto& pp : f.parts)
+                if (pp.name == name)
+                    opening = pp.translation_m.dot(rot * v);
+            const double past =
+                std::fmod(th0 + geo.rotor.omega_rad_s * f.time_s - geo.fill_end_rad + 40.0 * kPi,
+                          2.0 * kPi) * 180.0 / kPi;
+            for (std::size_t q = 0; q < f.body.size(); ++q)
+                if (f.body[q] == e.body) {
+                    const Vec3 d = rot.conjugate() * Vec3(f.x[q], f.y[q], f.z[q]) - c;
+                    std::printf(" [%.0f deg: u %.1f v %.1f y %.1f open %.1f d %.1f]", past,
+                                1e3 * d.dot(u), 1e3 * d.dot(v), 1e3 * d.y(), 1e3 * opening,
+                                2e3 * f.radius_m[q]);
+                }
+        }
+        std::printf("\n");
+    }
+}
+
+// FNV-1a over bytes.
+struct Fnv {
+    std::uint64_t h = 1469598103934665603ull;
+    void bytes(const void* p, std::size_t n) {
+        const auto* c = static_cast<const unsigned char*>(p);
+        for (std::size_t i = 0; i < n; ++i)
+            h = (h ^ c[i]) * 1099511628211ull;
+    }
+    void num(double v) { bytes(&v, sizeof v); }
+    void vec(const sowsim::geometry::Vec3& v) {
+        num(v.x());
+        num(v.y());
+        num(v.z());
+    }
+    void text(const std::string& s) { bytes(s.data(), s.size() + 1); }
+};
+
+std::uint64_t fingerprint(const sowsim::meters::MeterGeometry& g) {
+    Fnv f;
+    for (const auto& stl : sowsim::meters::export_stl(g, 0.0)) {
+        f.text(stl.name);
+        f.text(stl.stl);
+    }
+    for (const auto& part : sowsim::meters::export_stl(g, 0.37))
+        f.text(part.stl);
+    for (const auto& part : g.parts) {
+        f.text(part.material);
+        f.num(static_cast<double>(part.role));
+        if (part.spring) {
+            const auto& s = *part.spring;
+            f.vec(s.direction);
+            f.num(s.mass_kg);
+            f.num(s.preload_n);
+            f.num(s.stiffness_n_m);
+            f.num(s.damping_n_s_m);
+            f.num(s.phase_offset_rad);
+            f.num(s.max_opening_m);
+            f.num(s.direction_in_world ? 1.0 : 0.0);
+            for (int i = 0; i < 72; ++i)
+                f.num(s.cam.displacement_m(i * kPi / 36.0));
+        }
+    }
+    for (const auto& p : g.pockets) {
+        f.num(p.index);
+        f.num(p.part);
+        f.vec(p.centre_m);
+        f.num(p.capture_radius_m);
+        f.num(p.phase0_rad);
+    }
+    for (double v : {g.fill_start_rad, g.fill_end_rad, g.readout_rad, g.release_rad,
+                     g.rotor.omega_rad_s, static_cast<double>(g.seeds_to_keep),
+                     static_cast<double>(g.one_sphere_rule)})
+        f.num(v);
+    for (const auto* b : {&g.seed_source, &g.seed_region, &g.outlet, &g.domain}) {
+        f.vec(b->min);
+        f.vec(b->max);
+    }
+    f.vec(g.drop_point_m);
+    f.vec(g.travel_dir);
+    for (const auto& s : g.left_out)
+        f.text(s);
+    for (const auto& s : g.assumptions)
+        f.text(s);
+    for (const auto& [n, v] : g.dimensions) {
+        f.text(n);
+        f.num(v);
+    }
+    f.text(g.one_sphere_refusal);
+    return f.h;
+}
+
+int print_fingerprints() {
+    std::ifstream in(std::string(SOWSIM_SOURCE_DIR) + "/schemas/examples/finger_spoon_maize.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    for (const double arm : {12.0, 0.0, 20.0})
+        for (const int spheres : {1, 3, 8})
+            for (const bool every : {false, true}) {
+                nlohmann::json doc = nlohmann::json::parse(text.str());
+                doc["scene"]["operating"]["arc_arm_adjustment_mm"] = arm;
+                auto spec = sowsim::scene::parse_job_document(doc.dump());
+                if (!spec.ok()) {
+                    std::fprintf(stderr, "job: %s\n", spec.error().message.c_str());
+                    return 1;
+                }
+                auto geo = sowsim::meters::build_geometry(
+                    spec->scene, sowsim::meters::GeometryOptions{spheres, every});
+                std::printf("fingerprint arm %g spheres %d every_part %d: %s\n", arm, spheres,
+                            every ? 1 : 0,
+                            geo.ok() ? std::to_string(fingerprint(*geo)).c_str()
+                                     : ("error " + geo.error().message).c_str());
+            }
+    return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 2 && std::string(argv[1]) == "fingerprint")
+        return print_fingerprints();
     if (argc < 2) {
         std::fprintf(stderr,
                      "usage: sowsim_probe_finger_spoon SIM_S [DEM_JSON [SEED [RULE [JOB]]]]\n");
@@ -358,6 +511,7 @@ int main(int argc, char** argv) {
                     finger.spring ? 1e3 * finger.spring->cam.displacement_m(phase) : -1.0,
                     e.velocity_m_s.norm(), sowsim::meters::crushed_against(e, *geo).c_str());
     }
+    trace_multiple_releases(*geo, spec->scene, *rec);
     where_in_spoons(*geo, spec->scene, rec->frames);
     // Seed centres by angle (frame: axis +y, angle 0 at -z turning to -x; 20 deg bins) and band:
     // inside the spoon track (i), on it (t), outside it (o).

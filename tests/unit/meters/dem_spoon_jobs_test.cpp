@@ -18,6 +18,20 @@
 // 5 multiple). So the test bounds the empties at three in four and the multiples at one in three
 // (the one-layer pocket; two small seeds still fit side by side along the cup), not a good fill;
 // dem_fine is the level whose clumps enter the slot edge-on (SOWSIM_SPOON_FINE).
+// Where the one-sphere multiples and misses come from (sowsim_probe_finger_spoon 4.5
+// '{"spheres_per_seed":1}' 7, which traces every multiple's seeds in its spoon frame): 28 counted
+// read-outs, 16 empty, 8 single, 4 holding 2-4 (3 released); the pockets leave the filling zone
+// with 2.8 seeds each (one layer and those over it) and keep 0.6 by the read-out, of 5.5-5.9 mm
+// mean diameter (the round- and flat-small classes: the 8.8 / 9.0 mm spheres seldom stay). In each
+// of the 3 released multiples (2 of 3 with a 10x spring preload) one sphere sat at the pair's outer
+// mouth, u 7.0-7.6 mm along the cup from its centre (the cup ends at 6.75), gripped between the
+// cup's tip and the flat finger's outer edge, the finger resting 4.5-8.0 mm open; the others lay
+// side by side along the 13.5 mm cup (5.2 + 5.3 mm) or stacked across it where the seed mass had
+// pushed the finger to 8 mm, past the groove's 6 mm. Closing that mouth with the clumps' end plate
+// (tried, not kept) left 25 of 28 read-outs empty: the fingers were closed to 0.5 mm 10 deg past
+// the filling zone, so the spheres, which stand out of the 3.6 mm cup, leave the closing pair
+// unless that grip holds them: most one-sphere fills are the grip. A 10x spring preload (2.5 N)
+// changed little (16 of 28 empty, 3 multiples).
 //
 // Time: ~13 CPU s per run on this machine (340 particles, 4.1 s simulated), so the budget is
 // asserted on the run's CPU seconds: under the shared machine's load the wall clock says more

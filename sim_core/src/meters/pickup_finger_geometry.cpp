@@ -142,6 +142,38 @@ double wrap_2pi(double a) {
     return a < 0.0 ? a + 2.0 * kPi : a;
 }
 
+// The housing's profile (the cylinder off the disc face to feed_m, then the sloped floor narrowing
+// towards the cover at box_m) over [a0, a1], its radius going linearly from r0 to r1; with
+// plate_r > 0 also the frame plate behind the disc from plate_r out to the cylinder.
+void add_housing_profile(MeshAccumulator& m, const PlateFrame& f, double r0, double r1, double a0,
+                         double a1, double feed_m, double box_m, double plate_r = 0.0) {
+    const double narrow = (box_m - feed_m) * std::tan(kFloorSlopeRad);
+    const int n = std::max(1, static_cast<int>(std::ceil((a1 - a0) / kMaxStepRad)));
+    for (int i = 0; i < n; ++i) {
+        const double t0 = a0 + (a1 - a0) * i / n, t1 = a0 + (a1 - a0) * (i + 1) / n;
+        const double q0 = r0 + (r1 - r0) * i / n, q1 = r0 + (r1 - r0) * (i + 1) / n;
+        m.add_quad(f.point(q0, t0, 0.0), f.point(q1, t1, 0.0), f.point(q1, t1, feed_m),
+                   f.point(q0, t0, feed_m));
+        if (box_m - feed_m > 0.5e-3)
+            m.add_quad(f.point(q0, t0, feed_m), f.point(q1, t1, feed_m),
+                       f.point(q1 - narrow, t1, box_m), f.point(q0 - narrow, t0, box_m));
+        if (plate_r > 0.0)
+            m.add_quad(f.point(plate_r, t0, 0.0), f.point(q0, t0, 0.0), f.point(q1, t1, 0.0),
+                       f.point(plate_r, t1, 0.0));
+    }
+}
+
+// The radial step at angle a between the housing's profiles at r0 and r1 (r0 < r1).
+void add_housing_step(MeshAccumulator& m, const PlateFrame& f, double r0, double r1, double a,
+                      double feed_m, double box_m) {
+    const double narrow = (box_m - feed_m) * std::tan(kFloorSlopeRad);
+    m.add_quad(f.point(r0, a, 0.0), f.point(r1, a, 0.0), f.point(r1, a, feed_m),
+               f.point(r0, a, feed_m));
+    if (box_m - feed_m > 0.5e-3)
+        m.add_quad(f.point(r0, a, feed_m), f.point(r1, a, feed_m), f.point(r1 - narrow, a, box_m),
+                   f.point(r0 - narrow, a, box_m));
+}
+
 } // namespace
 
 Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
@@ -368,6 +400,19 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double r_back = r_housing - (box_depth - feed_depth) * std::tan(kFloorSlopeRad);
     const double r_disc = std::max(radius, r_out);
     const double r_cover = r_housing + 5e-3;
+    // Above the seed mass on the rising side the housing stands off the splints' outer ends by
+    // the largest tuber and the clearance (unpublished; the study's clearing needs the extras to
+    // fall free). A tuber lying on a shell 5 mm outside the splints' ends sits in the corner of
+    // the shell, the disc face and the next splint's leading edge, which lifts it like an
+    // elevator's bucket through the clearing strokes and over the top into the carrying channel
+    // (dem_coarse, seed 7: three tubers in a row on the shell at 269 mm from the shaft, one of
+    // them at the end of the splint ahead, carried from 340 to 48 deg; seeds 1-2: the extras
+    // reached the outlet 0.05-0.17 s before their clamp). The shell widens along a spiral from
+    // the seed mass's level to the horizontal (a floor sloping back into the box), stays wide to
+    // the top and steps back to the carrying channel's radius there, where no tuber can lie on it.
+    const double r_standoff = r_out + tuber_max_m + kHousingClearanceM;
+    const double pile_level = std::max(-r_in, -r_housing + tuber_max_m); // the seed mass's top
+    const double standoff_from = 2.0 * kPi + std::asin(pile_level / r_housing);
     const double r_centre = r_pitch;
 
     auto rotating = geometry::RigidMotion::rotating(frame.origin, frame.axis, omega);
@@ -456,10 +501,17 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // --- housing: outer wall with the drop opening, seed-box wall with the splint slot ---------
     {
         MeshAccumulator housing;
-        housing.add_arc_band(frame, r_housing, wall_angle, open_start + 2.0 * kPi, 0.0, feed_depth,
-                             kMaxStepRad);
-        housing.add_cone_band(frame, r_housing, r_back, wall_angle, open_start + 2.0 * kPi,
-                              feed_depth, box_depth, kMaxStepRad);
+        const double top = 2.5 * kPi; // theta 90 deg, one turn on from the box wall
+        add_housing_profile(housing, frame, r_housing, r_housing, wall_angle, standoff_from,
+                            feed_depth, box_depth);
+        // where it stands off beyond the disc's edge, the frame plate behind the disc closes it
+        add_housing_profile(housing, frame, r_housing, r_standoff, standoff_from, 2.0 * kPi,
+                            feed_depth, box_depth, r_disc);
+        add_housing_profile(housing, frame, r_standoff, r_standoff, 2.0 * kPi, top, feed_depth,
+                            box_depth, r_disc);
+        add_housing_step(housing, frame, r_housing, r_standoff, top, feed_depth, box_depth);
+        add_housing_profile(housing, frame, r_housing, r_housing, top, open_start + 2.0 * kPi,
+                            feed_depth, box_depth);
         const double slot_lo = gap_at_wall - kSlotHalfM, slot_hi = gap_at_wall + kSlotHalfM;
         const double slot_r0 = r_in - 2e-3, slot_r1 = r_out + 2e-3;
         housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, 0.0, slot_lo);
@@ -499,7 +551,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     }
 
     // --- seed box: tubers at the bottom, level with the splints' inner ends --------------------
-    const double pile_top = std::max(-r_in, -r_housing + tuber_max_m);
+    const double pile_top = pile_level;
     geometry::Aabb pile;
     double pile_volume = 0.0;
     {
@@ -618,6 +670,14 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         "seed box kept " + num4(100.0 * kPileFraction) +
             " % full of tubers up to the splints' inner ends (the hopper head is unpublished)",
         "seed-box wall " + num4(kWallAfterOpenDeg) + " deg after the drop opening (unpublished)",
+        "housing on the rising side above the seed mass " + num4(1e3 * r_standoff) +
+            " mm from the shaft (unpublished): the splints' outer ends, the largest tuber and " +
+            num4(1e3 * kHousingClearanceM) +
+            " mm, so a tuber lying on it is out of the splints' reach and an extra falls free; "
+            "it widens along a spiral from the mass's level (" +
+            num4(standoff_from * to_deg - 360.0) +
+            " deg) to the horizontal and steps back to the carrying channel's " +
+            num4(1e3 * r_housing) + " mm at the top",
         "front cover " + num4(1e3 * box_depth) +
             " mm from the disc face (unpublished): the farther of " + num4(1e3 * kFrontRoomM) +
             " mm behind the splint at its widest gap and two of the largest tubers behind it at "
@@ -641,6 +701,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"box_floor_slope_from_mm", 1e3 * feed_depth},
         {"box_floor_slope_deg", kFloorSlopeRad / kDeg},
         {"housing_radius_at_cover_mm", 1e3 * r_back},
+        {"housing_standoff_radius_mm", 1e3 * r_standoff},
+        {"housing_standoff_from_deg", standoff_from * to_deg - 360.0},
+        {"housing_standoff_full_deg", 0.0},
+        {"housing_standoff_to_deg", 90.0},
         {"box_wall_angle_deg", wall_angle * to_deg},
         {"box_wall_slot_gap_mm", 1e3 * gap_at_wall},
         {"drop_opening_start_deg", open_start * to_deg},

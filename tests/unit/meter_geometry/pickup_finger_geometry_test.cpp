@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -122,7 +123,8 @@ TEST(PickupFingerGeometry, DefaultPartsClampsAndMaterials) {
         const auto* m = scene::find_material(p.material);
         ASSERT_NE(m, nullptr) << p.name << ": " << p.material;
         EXPECT_EQ(m->kind, scene::MaterialKind::wall);
-        EXPECT_LE(p.mesh.triangle_count(), 400u) << p.name;
+        // the housing is the largest: 406 with its rising-side stand-off and frame plate
+        EXPECT_LE(p.mesh.triangle_count(), 450u) << p.name;
         total += p.mesh.triangle_count();
         std::printf("part %-10s %4zu triangles\n", p.name.c_str(), p.mesh.triangle_count());
     }
@@ -975,4 +977,56 @@ TEST(PickupFingerGeometry, DemSlopedFloorRunsTubersDownToTheDiscFace) {
                 1e3 * (depth - radius - 1e-3), 1e3 * rest, 1e3 * feed);
     EXPECT_GT(rest, 0.0) << "tuber lost";
     EXPECT_LT(rest, feed) << "the tuber stayed behind the splints' reach";
+}
+
+// Above the seed mass on the rising side no tuber lying on the housing is within a splint's
+// reach: from the horizontal to the top (theta 0..90 deg) the housing stands at least the
+// splints' outer ends and the largest tuber (mean + 2 sd of the longest class) from the shaft,
+// and below the horizontal it widens monotonically from the seed mass's level. With the shell
+// 5 mm outside the splints' ends everywhere (before) a tuber lying on it sat in the corner of the
+// shell, the disc face and a splint's leading edge and was carried through the clearing strokes
+// over the top: whole-meter dem_coarse at 50 spacings, seeds 1-2, 37.5 / 35.6 % of the read-outs
+// held two or more tubers (8.6-17.9 % over seeds 1-4 with the stand-off). Fails before: the
+// housing's vertices there are 291 mm from the shaft.
+TEST(PickupFingerGeometry, RisingSideHousingStandsOffBeyondTheSplintsReach) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    double tuber_max_m = 0.0;
+    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
+        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+    const double r_out = 1e-3 * (dimension(g, "splint_pitch_circle_radius_mm") +
+                                 0.5 * s.analytic.pickup_finger.geometry.splint_length_mm);
+    const meters::MeterPart* housing = part(g, "housing");
+    ASSERT_NE(housing, nullptr);
+    const double from_deg = dimension(g, "housing_standoff_from_deg");
+    EXPECT_LT(from_deg, 0.0);
+    EXPECT_GT(from_deg, -90.0);
+    double nearest_above = 1.0, r_prev = 0.0, theta_prev = -1e9;
+    int on_spiral = 0;
+    std::vector<std::pair<double, double>> spiral; // (theta, radius) on the disc face's rim
+    for (const auto& v : housing->mesh.vertices()) {
+        const double theta = theta_of(v) / kDeg, rho = std::hypot(v.x(), v.z());
+        if (std::fabs(v.y()) > 1e-9 || rho < r_out + 0.5e-3)
+            continue; // the cylinder's rim on the disc face only (not the frame plate's inner edge)
+        if (theta >= 0.0 && theta < 89.0)
+            nearest_above = std::min(nearest_above, rho);
+        if (theta > from_deg + 1e-6 && theta < 0.0)
+            spiral.push_back({theta, rho});
+    }
+    std::sort(spiral.begin(), spiral.end());
+    for (const auto& [theta, rho] : spiral) {
+        if (rho > 1e-3 * dimension(g, "housing_radius_mm") + 0.5e-3 && rho < r_out + tuber_max_m)
+            ++on_spiral;
+        if (theta > theta_prev + 1e-9) {
+            EXPECT_GE(rho, r_prev - 1e-9) << "the floor narrows again at " << theta << " deg";
+        }
+        r_prev = std::max(r_prev, rho);
+        theta_prev = theta;
+    }
+    std::printf("housing above the mass: from %.1f deg, nearest %.1f mm at 0..89 deg (splints' "
+                "ends %.1f mm, largest tuber %.1f mm), %d rim vertices on the spiral\n",
+                from_deg, 1e3 * nearest_above, 1e3 * r_out, 1e3 * tuber_max_m, on_spiral);
+    EXPECT_GE(nearest_above, r_out + tuber_max_m);
+    EXPECT_NEAR(1e3 * nearest_above, dimension(g, "housing_standoff_radius_mm"), 1e-6);
+    EXPECT_GT(on_spiral, 3) << "the shell widens gradually (a floor back into the box)";
 }

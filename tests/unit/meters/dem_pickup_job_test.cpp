@@ -2,9 +2,8 @@
 // 1 replicate, 2 threads): the tubers fill the open clamps in the seed box, the splints close on
 // them, the clearing strokes tilt the splints, the clamps carry them over the top and drop them
 // into the outlet: >= 20 counted releases, tubers conserved, finite indices, the same run twice
-// gives identical events. The tilt's shedding is tested on a two-tuber rig
-// (pickup_finger_geometry_test); in the whole meter it does not yet lower the multiples
-// measurably (seeds 1-3, 50 spacings), so no fill-quality bound is asserted here.
+// gives identical events, and at most a quarter of the read-outs hold more than one tuber. The
+// tilt's shedding is tested on a two-tuber rig (pickup_finger_geometry_test).
 #include "job_support.hpp"
 
 #include "sowsim/meters/meter_geometry.hpp"
@@ -68,6 +67,11 @@ TEST(DemPickupJob, CoarseFillsClampsCarriesAndDropsTubers) {
                 static_cast<long long>(d.steps), wall, d.cpu_s, counted, empty, singles, doubles,
                 more);
     EXPECT_GE(d.seeds_released_counted, 20);
+    // Extras do not ride the housing over the top: at most a quarter of the counted read-outs
+    // hold two or more tubers (8 of 20 with the shell 5 mm outside the splints' ends on the
+    // rising side, where a tuber lying on it rode a splint's leading edge; 50 spacings, seeds 1-4:
+    // 8.6-17.9 % with the stand-off, 35.6-37.5 % over seeds 1-2 before).
+    EXPECT_LE(4 * (doubles + more), counted) << doubles << " double, " << more << " more";
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
     EXPECT_GT(singles, 0);
     EXPECT_EQ(rep.output.spacings_m.size(), 20u);

@@ -9,9 +9,9 @@
 
 namespace sowsim::api {
 
-// Called when a job reached a terminal state: when it is the last unfinished run of a running
-// calibration, the fit is computed and stored (once; a concurrent caller finds it done).
-void calibration_job_finished(ApiContext& ctx, const std::string& job_id);
+// A running calibration one of whose runs just ended (job_ended found it): when no run is left
+// unfinished, the fit is computed and stored (once; a concurrent caller finds it done).
+void settle_calibration(ApiContext& ctx, const std::string& calibration_id);
 
 // The same for every running calibration: the paths that end runs without a worker's report (a
 // lease lapsed past its attempts).

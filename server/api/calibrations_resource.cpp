@@ -1,7 +1,7 @@
 // /v1/calibrations: create (every DEM run queued in one transaction, versioned per device), list,
 // get (progress, runs, and once the last run ended the fit with its held-back errors), cancel.
-// The fit is computed by calibration_job_finished, which the paths that end a job call, never by
-// a read.
+// The fit is computed by settle_calibration, which job_ended calls on the paths that end a job,
+// never by a read.
 #include "api/calibrations.hpp"
 #include "api/job_group.hpp"
 #include "api/routes.hpp"
@@ -154,6 +154,8 @@ void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx
     send_json(res, 200, calibration_json(*s, true));
 }
 
+} // namespace
+
 void settle_calibration(ApiContext& ctx, const std::string& id) {
     auto cal = ctx.store.get_calibration(id);
     if (!cal || cal->state != "running")
@@ -203,14 +205,6 @@ void settle_calibration(ApiContext& ctx, const std::string& id) {
                 .to_json();
     }
     (void)ctx.store.finish_calibration(cal->id, fit, error);
-}
-
-} // namespace
-
-void calibration_job_finished(ApiContext& ctx, const std::string& job_id) {
-    auto id = ctx.store.running_calibration_of_job(job_id);
-    if (id && *id)
-        settle_calibration(ctx, **id);
 }
 
 void settle_running_calibrations(ApiContext& ctx) {

@@ -18,10 +18,9 @@ Result<CreatedSweep> create_sweep_from_body(ApiContext& ctx, const std::string& 
                                             std::optional<std::string> schedule_id);
 // Validates a sweep document without storing anything (schedule templates).
 Result<void> check_sweep_body(ApiContext& ctx, const std::string& body);
-// Called when a job reached a terminal state: when it was the last unfinished design run of a
-// running sweep, the analysis is computed and stored once (and the verification job queued if
-// the spec asks).
-void sweep_job_finished(ApiContext& ctx, const std::string& job_id);
+// A running sweep whose design runs all ended (job_ended found it): the analysis is computed and
+// stored once (and the verification job queued if the spec asks); anything else is left as it is.
+void settle_sweep(ApiContext& ctx, const std::string& sweep_id);
 // The same for every running sweep: at start-up (runs that ended while the server was down, or
 // whose settle failed) and for the paths that end runs without naming them (reaped leases).
 void settle_running_sweeps(ApiContext& ctx);

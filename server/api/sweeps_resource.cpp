@@ -1,7 +1,7 @@
 // /v1/sweeps: create (design expanded into jobs in one transaction), get (progress; the analysis
 // once every run is terminal), list, cancel, runs and analysis as JSON or CSV. The analysis is
-// computed by sweep_job_finished, which the paths that end a job call, never by a GET: reads do
-// not write.
+// computed by settle_sweep, which job_ended calls on the paths that end a job, never by a GET:
+// reads do not write.
 #include "api/job_group.hpp"
 #include "api/routes.hpp"
 #include "api/sweeps.hpp"
@@ -262,6 +262,8 @@ void plan_verification(ApiContext& ctx, const db::SweepRecord& sweep, const json
         error_out = Problem::from(under(job.take_error(), "/verification")).to_json();
 }
 
+} // namespace
+
 // Computes and stores the analysis of a running sweep whose design runs are all terminal (and
 // queues its verification job). complete_sweep stores once, so two callers racing on the last
 // runs leave one analysis and at most one verification job.
@@ -298,14 +300,6 @@ void settle_sweep(ApiContext& ctx, const std::string& sweep_id) {
                 .to_json();
     }
     (void)ctx.store.complete_sweep(sweep_id, analysis_json, error_json, std::move(verification));
-}
-
-} // namespace
-
-void sweep_job_finished(ApiContext& ctx, const std::string& job_id) {
-    auto id = ctx.store.finished_running_sweep_of_job(job_id);
-    if (id && *id)
-        settle_sweep(ctx, **id);
 }
 
 void settle_running_sweeps(ApiContext& ctx) {

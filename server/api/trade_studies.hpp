@@ -48,10 +48,10 @@ json analyze_trade_study(const json& request, const std::vector<TradeRungOutcome
 // The trade table of an analysis as CSV (one row per rung).
 std::string trade_table_csv(const json& analysis);
 
-// Called when a job reached a terminal state: when it is the last unfinished rung of a running
-// or cancelled study, the study's analysis is computed and stored (once; a concurrent caller
-// finds it done).
-void trade_study_job_finished(ApiContext& ctx, const std::string& job_id);
+// An unsettled study whose last unfinished rung just ended (job_ended found it), or one cancelled
+// with no rung left running: the study's analysis is computed and stored (once; a concurrent
+// caller finds it done); a study with rungs still unfinished is left as it is.
+void settle_trade_study(ApiContext& ctx, const std::string& study_id);
 
 // The same for every running study and every cancelled one without its analysis: for the paths
 // that end rungs without a worker's report (a lease lapsed past its attempts, a rung cancelled on

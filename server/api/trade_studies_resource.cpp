@@ -1,7 +1,7 @@
 // /v1/trade-studies: create (every rung job queued in one transaction), list, get (progress, the
 // rungs, and the analysis once the last rung finished; ?format=csv: the trade table), cancel.
-// The analysis is computed by trade_study_job_finished, which the worker completion and failure
-// paths call when a job becomes terminal, never by a read.
+// The analysis is computed by settle_trade_study, which job_ended calls on the paths that end a
+// job, never by a read.
 #include "api/job_group.hpp"
 #include "api/routes.hpp"
 #include "api/trade_studies.hpp"
@@ -174,8 +174,6 @@ void list(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) 
     send_json(res, 200, group_page_json(std::move(items), page->next_before_seq, "trade-studies"));
 }
 
-void settle_trade_study(ApiContext& ctx, const std::string& study_id);
-
 void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx) {
     auto s = ctx.store.cancel_trade_study(req.matches[1].str());
     if (!s)
@@ -187,6 +185,8 @@ void cancel(const httplib::Request& req, httplib::Response& res, ApiContext& ctx
         s = std::move(settled);
     send_json(res, 200, study_json(*s, true));
 }
+
+} // namespace
 
 void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
     auto study = ctx.store.get_trade_study(study_id);
@@ -211,14 +211,6 @@ void settle_trade_study(ApiContext& ctx, const std::string& study_id) {
                     .to_json();
     }
     (void)ctx.store.complete_trade_study(study->id, analysis, error);
-}
-
-} // namespace
-
-void trade_study_job_finished(ApiContext& ctx, const std::string& job_id) {
-    auto id = ctx.store.unsettled_trade_study_of_job(job_id);
-    if (id && *id)
-        settle_trade_study(ctx, **id);
 }
 
 void settle_running_trade_studies(ApiContext& ctx) {

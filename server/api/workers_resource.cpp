@@ -317,10 +317,11 @@ Result<std::string> publish(const ApiContext& ctx, StagedCompletion& s) {
     return final_name;
 }
 
-// What the store's outcome means for the caller: the job when recorded (or replayed), else the
-// problem; counts the metrics and runs the job-end hooks once per recorded result.
+// What the store's outcome means for the caller: nothing when recorded (or replayed), else the
+// problem; counts the metrics and adds the job to `ended` when its end may settle a job group
+// (the caller runs the job-end hooks for all of them at once: jobs_ended).
 std::optional<Problem> settle(ApiContext& ctx, const db::Completion& done,
-                              const db::CompleteResult& out) {
+                              const db::CompleteResult& out, std::vector<std::string>& ended) {
     switch (out.outcome) {
     case db::CompleteOutcome::replayed:
         return std::nullopt;
@@ -331,7 +332,7 @@ std::optional<Problem> settle(ApiContext& ctx, const db::Completion& done,
                                "requeued, or it was never leased with this token)");
     case db::CompleteOutcome::recorded:
         ctx.metrics.jobs_completed.fetch_add(1);
-        job_ended(ctx, done.job_id);
+        ended.push_back(done.job_id);
         if (out.job.started_at && out.job.finished_at)
             ctx.metrics.job_duration_s.observe(
                 static_cast<double>(*out.job.finished_at - *out.job.started_at) * 1e-3);
@@ -341,7 +342,7 @@ std::optional<Problem> settle(ApiContext& ctx, const db::Completion& done,
         return Problem::at(ProblemCode::already_completed, "/job_id",
                            "job " + done.job_id + " already has a recorded result");
     case db::CompleteOutcome::not_active:
-        job_ended(ctx, done.job_id); // the user's cancel may have just won over this result
+        ended.push_back(done.job_id); // the user's cancel may have just won over this result
         return Problem::at(ProblemCode::conflict, "/job_id",
                            std::string("job ") + done.job_id + " is " +
                                db::to_string(out.job.state));
@@ -376,7 +377,10 @@ void complete(const httplib::Request& req, httplib::Response& res, ApiContext& c
     auto out = ctx.store.complete_job(done, [&] { return publish(ctx, s); });
     if (!out)
         return send_error(res, out.error());
-    if (auto problem = settle(ctx, done, *out))
+    std::vector<std::string> ended;
+    const auto problem = settle(ctx, done, *out, ended);
+    jobs_ended(ctx, ended);
+    if (problem)
         return send_problem(res, *problem);
     send_json(res, 200, {{"status", "recorded"}, {"job", job_json(out->job, false)}});
 }
@@ -462,10 +466,11 @@ void complete_batch(const httplib::Request& req, httplib::Response& res, ApiCont
             outcomes[index[k]] = std::move((*out)[k]);
     }
     json items = json::array();
+    std::vector<std::string> ended;
     for (std::size_t i = 0; i < staged.size(); ++i) {
         std::optional<Problem> problem = staged[i].refused;
         if (!problem)
-            problem = settle(ctx, staged[i].done, *outcomes[i]);
+            problem = settle(ctx, staged[i].done, *outcomes[i], ended);
         if (problem)
             items.push_back({{"job_id", staged[i].done.job_id},
                              {"status", "refused"},
@@ -475,6 +480,7 @@ void complete_batch(const httplib::Request& req, httplib::Response& res, ApiCont
                              {"status", "recorded"},
                              {"state", db::to_string(outcomes[i]->job.state)}});
     }
+    jobs_ended(ctx, ended);
     send_json(res, 200, {{"jobs", std::move(items)}});
 }
 

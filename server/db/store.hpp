@@ -145,6 +145,14 @@ struct HeartbeatAnswer {
     HeartbeatAction action = HeartbeatAction::lost;
 };
 
+// The job groups whose last unfinished job a job just was: the ones its end must settle (each
+// empty when none).
+struct GroupsToSettle {
+    std::optional<std::string> sweep_id;       // a running sweep whose design runs all ended
+    std::optional<std::string> trade_study_id; // an unsettled study it is a rung of
+    std::optional<std::string> calibration_id; // a running calibration it is a run of
+};
+
 struct JobIdentity {
     std::string device;
     std::string fidelity;
@@ -374,6 +382,9 @@ public:
     // What a worker's result must agree with (device, fidelity, replicates), read without
     // loading the document into the server; nullopt: no such job.
     Result<std::optional<JobIdentity>> job_identity(std::string_view id);
+    // For each id, in order, the groups its end must settle: the job-end hooks' test, the three
+    // indexed lookups (sweep, trade study, calibration) of every id in one read transaction.
+    Result<std::vector<GroupsToSettle>> groups_to_settle(const std::vector<std::string>& job_ids);
     // job_identity of each id, in order, in one read transaction (a batch of completions).
     Result<std::vector<std::optional<JobIdentity>>>
     job_identities(const std::vector<std::string>& ids);
@@ -393,7 +404,9 @@ public:
     Result<CompleteResult> complete_job(const Completion& completion,
                                         const std::function<Result<std::string>()>& publish_trace);
     // Several completions in one write transaction (POST /v1/workers/complete-batch), answered
-    // in order, each as complete_job would; publish_trace(i) publishes batch[i]'s trace. A
+    // in order, each as complete_job would but for the record: each answer's job holds its id,
+    // seq, state, started_at and finished_at only (the batch answer names the state; reading
+    // every job back cost a query per job). publish_trace(i) publishes batch[i]'s trace. A
     // storage error fails the whole batch and changes nothing in the database.
     Result<std::vector<CompleteResult>>
     complete_jobs(const std::vector<Completion>& batch,
@@ -429,10 +442,6 @@ public:
     Result<SweepRecord> cancel_sweep(std::string_view id);
     // The newest sweep a schedule created (overlap check).
     Result<std::optional<SweepRecord>> latest_sweep_of_schedule(std::string_view schedule_id);
-    // The running sweep job_id is a design run of, when none of that sweep's design runs is
-    // still unfinished (the job-end hook's test: one indexed read per ended job, nothing more
-    // unless it was the sweep's last run).
-    Result<std::optional<std::string>> finished_running_sweep_of_job(std::string_view job_id);
 
     // ---- trade studies (store_trade_studies.cpp) ----
     // The study and its rung jobs in one transaction; same idempotency key and body: the existing
@@ -445,9 +454,6 @@ public:
     Result<TradeStudyPage> list_trade_studies(std::optional<std::string> state, int limit,
                                               std::optional<std::int64_t> before_seq);
     Result<std::vector<TradeRungRow>> trade_study_rungs(std::string_view id);
-    // The study a job is a rung of, if it is unsettled: running, or cancelled without its
-    // analysis yet.
-    Result<std::optional<std::string>> unsettled_trade_study_of_job(std::string_view job_id);
     // Every unsettled study, oldest first.
     Result<std::vector<std::string>> unsettled_trade_studies();
     // Stores the analysis (or its error) once: a running study becomes completed, a cancelled
@@ -481,8 +487,6 @@ public:
                                               std::optional<std::string> device, int limit,
                                               std::optional<std::int64_t> before_seq);
     Result<std::vector<CalibrationRunRow>> calibration_runs(std::string_view id);
-    // The running calibration a job is a run of, if any.
-    Result<std::optional<std::string>> running_calibration_of_job(std::string_view job_id);
     // Stores the fit (completed) or its error (failed) once; one no longer running is returned
     // unchanged.
     Result<CalibrationRecord> finish_calibration(std::string_view id,

@@ -175,14 +175,13 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
     });
 }
 
-Result<std::optional<std::string>> Store::running_calibration_of_job(std::string_view job_id) {
-    return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
-        return c.first(
-            "SELECT k.id FROM jobs j JOIN calibration_runs r ON r.job_seq = j.seq"
-            " JOIN calibrations k ON k.seq = r.calibration_seq"
-            " WHERE j.id = ? AND k.state = 'running' LIMIT 1",
-            [](const sql::Statement& st) { return st.text(0); }, job_id);
-    });
+Result<std::optional<std::string>> running_calibration_of_job(sql::Connection& c,
+                                                               std::string_view job_id) {
+    return c.first(
+        "SELECT k.id FROM jobs j JOIN calibration_runs r ON r.job_seq = j.seq"
+        " JOIN calibrations k ON k.seq = r.calibration_seq"
+        " WHERE j.id = ? AND k.state = 'running' LIMIT 1",
+        [](const sql::Statement& st) { return st.text(0); }, job_id);
 }
 
 Result<CalibrationRecord> Store::finish_calibration(std::string_view id,

@@ -310,6 +310,18 @@ Result<std::optional<std::string>> earlier_group_id(sql::Connection& c, const ch
                                                     const std::string& body_hash);
 std::string json_quote(std::string_view s);
 
+// The job-end tests of each group kind, inside the caller's transaction (Store::groups_to_settle):
+// the running sweep job_id is a design run of when none of its design runs is unfinished
+// (store_sweeps.cpp); the unsettled study (running, or cancelled without its analysis) it is a
+// rung of (store_trade_studies.cpp); the running calibration it is a run of
+// (store_calibrations.cpp).
+Result<std::optional<std::string>> finished_running_sweep_of_job(sql::Connection& c,
+                                                                  std::string_view job_id);
+Result<std::optional<std::string>> unsettled_trade_study_of_job(sql::Connection& c,
+                                                                 std::string_view job_id);
+Result<std::optional<std::string>> running_calibration_of_job(sql::Connection& c,
+                                                               std::string_view job_id);
+
 // The statement Store::query_results runs and its arguments in order (tests ask SQLite for its
 // plan).
 std::string results_sql(const ResultsQuery& query, std::vector<SqlValue>& args);

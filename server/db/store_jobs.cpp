@@ -275,6 +275,27 @@ Store::job_identities(const std::vector<std::string>& ids) {
     });
 }
 
+Result<std::vector<GroupsToSettle>>
+Store::groups_to_settle(const std::vector<std::string>& job_ids) {
+    return impl_->read([&](sql::Connection& c) -> Result<std::vector<GroupsToSettle>> {
+        std::vector<GroupsToSettle> out;
+        out.reserve(job_ids.size());
+        for (const auto& id : job_ids) {
+            auto sweep = finished_running_sweep_of_job(c, id);
+            if (!sweep)
+                return sweep.take_error();
+            auto study = unsettled_trade_study_of_job(c, id);
+            if (!study)
+                return study.take_error();
+            auto calibration = running_calibration_of_job(c, id);
+            if (!calibration)
+                return calibration.take_error();
+            out.push_back({std::move(*sweep), std::move(*study), std::move(*calibration)});
+        }
+        return out;
+    });
+}
+
 Result<JobPage> Store::list_jobs(const JobQuery& q) {
     Filters f;
     f.add(q.state.has_value(), " AND state = ?",

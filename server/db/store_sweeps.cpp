@@ -240,15 +240,14 @@ Result<std::optional<SweepRecord>> Store::latest_sweep_of_schedule(std::string_v
     });
 }
 
-Result<std::optional<std::string>> Store::finished_running_sweep_of_job(std::string_view job_id) {
-    return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
-        return c.first(
-            "SELECT s.id FROM jobs j JOIN sweeps s ON s.id = j.sweep_id"
-            " WHERE j.id = ? AND j.sweep_run >= 1 AND s.state = 'running' AND NOT EXISTS"
-            " (SELECT 1 FROM jobs k WHERE k.sweep_id = s.id AND k.sweep_run >= 1"
-            " AND k.state IN ('queued','leased','running'))",
-            [](const sql::Statement& st) { return st.text(0); }, job_id);
-    });
+Result<std::optional<std::string>> finished_running_sweep_of_job(sql::Connection& c,
+                                                                  std::string_view job_id) {
+    return c.first(
+        "SELECT s.id FROM jobs j JOIN sweeps s ON s.id = j.sweep_id"
+        " WHERE j.id = ? AND j.sweep_run >= 1 AND s.state = 'running' AND NOT EXISTS"
+        " (SELECT 1 FROM jobs k WHERE k.sweep_id = s.id AND k.sweep_run >= 1"
+        " AND k.state IN ('queued','leased','running'))",
+        [](const sql::Statement& st) { return st.text(0); }, job_id);
 }
 
 } // namespace sowsim::db

@@ -180,15 +180,14 @@ Result<std::vector<TradeRungRow>> Store::trade_study_rungs(std::string_view id) 
     });
 }
 
-Result<std::optional<std::string>> Store::unsettled_trade_study_of_job(std::string_view job_id) {
+Result<std::optional<std::string>> unsettled_trade_study_of_job(sql::Connection& c,
+                                                                 std::string_view job_id) {
     static const std::string q =
         std::string("SELECT t.id FROM jobs j JOIN trade_study_rungs r ON r.job_seq = j.seq"
                     " JOIN trade_studies t ON t.seq = r.study_seq WHERE j.id = ? AND ") +
         kUnsettled + " LIMIT 1";
-    return impl_->read([&](sql::Connection& c) -> Result<std::optional<std::string>> {
-        return c.first(
-            q, [](const sql::Statement& st) { return st.text(0); }, job_id);
-    });
+    return c.first(
+        q, [](const sql::Statement& st) { return st.text(0); }, job_id);
 }
 
 Result<std::vector<std::string>> Store::unsettled_trade_studies() {

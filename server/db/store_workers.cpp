@@ -270,10 +270,12 @@ Result<std::vector<HeartbeatAnswer>> Store::heartbeat(const std::string& worker_
 
 namespace {
 
-// One completion inside the caller's write transaction (complete_job, complete_jobs).
+// One completion inside the caller's write transaction (complete_job, complete_jobs). With
+// whole_record false the answer's job holds only what this call knows (id, seq, state, timings)
+// instead of the record read back.
 Result<CompleteResult> complete_in_txn(sql::Connection& c, const Completion& done,
                                        const std::function<Result<std::string>()>& publish_trace,
-                                       Millis now) {
+                                       Millis now, bool whole_record) {
     auto a = load_active(c, done.job_id);
     if (!a)
         return a.take_error();
@@ -281,6 +283,10 @@ Result<CompleteResult> complete_in_txn(sql::Connection& c, const Completion& don
     if (!*a)
         return out; // not_found
     const ActiveJob job = **a;
+    out.job.id = done.job_id;
+    out.job.seq = job.seq;
+    out.job.state = job.state;
+    out.job.started_at = job.started_at;
     if (job.state == JobState::succeeded) {
         // The lease that recorded the result retrying (its answer was lost) gets its 200.
         const bool same = job.completed_token && !done.lease_token.empty() &&
@@ -297,6 +303,8 @@ Result<CompleteResult> complete_in_txn(sql::Connection& c, const Completion& don
         if (auto e = mark_cancelled(c, job.seq, now); !e)
             return e.take_error();
         out.outcome = CompleteOutcome::not_active;
+        out.job.state = JobState::cancelled;
+        out.job.finished_at = now;
     } else {
         std::optional<std::string> trace_path;
         if (done.trace_size) {
@@ -336,7 +344,12 @@ Result<CompleteResult> complete_in_txn(sql::Connection& c, const Completion& don
         if (auto e = add_event(c, job.seq, now, "succeeded", detail); !e)
             return e.take_error();
         out.outcome = CompleteOutcome::recorded;
+        out.job.state = JobState::succeeded;
+        out.job.started_at = job.started_at.value_or(now);
+        out.job.finished_at = now;
     }
+    if (!whole_record)
+        return out;
     auto rec = reload(c, job.seq);
     if (!rec)
         return rec.take_error();
@@ -351,7 +364,7 @@ Store::complete_job(const Completion& done,
                     const std::function<Result<std::string>()>& publish_trace) {
     const Millis now = options_.clock();
     return impl_->write([&](sql::Connection& c) -> Result<CompleteResult> {
-        return complete_in_txn(c, done, publish_trace, now);
+        return complete_in_txn(c, done, publish_trace, now, true);
     });
 }
 
@@ -367,7 +380,7 @@ Store::complete_jobs(const std::vector<Completion>& batch,
         out.reserve(batch.size());
         for (std::size_t i = 0; i < batch.size(); ++i) {
             auto r = complete_in_txn(
-                c, batch[i], [&] { return publish_trace(i); }, now);
+                c, batch[i], [&] { return publish_trace(i); }, now, false);
             if (!r)
                 return r.take_error();
             out.push_back(std::move(*r));

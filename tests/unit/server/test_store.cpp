@@ -430,3 +430,76 @@ TEST_F(StoreTest, GroupsReplayOrRefuseAReusedIdempotencyKey) {
 }
 
 } // namespace
+
+// The job-end hooks' test in one call: a job names the group it was the last unfinished job of
+// (a sweep only once all its design runs ended), its study and its calibration while those are
+// unsettled, and nothing for a job of no group.
+TEST_F(StoreTest, GroupsToSettleNameWhatEachEndedJobFinishes) {
+    bool created = false;
+    auto one = [] { return std::vector<db::NewJob>{new_job("finger_spoon", 5.0, 0)}; };
+    const std::vector<std::string> one_spec = {"{}"};
+    db::NewSweep sweep{std::nullopt, "{}", "{}", "{\"runs\": []}", std::nullopt, "h", {}};
+    auto s = store->create_sweep(
+        sweep, {new_job("finger_spoon", 5.0, 0), new_job("finger_spoon", 6.0, 0)}, created);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    auto t = store->create_trade_study({std::nullopt, "{}", std::nullopt, "h"}, one(), one_spec,
+                                       created);
+    ASSERT_TRUE(t.ok()) << t.error().message;
+    auto c = store->create_calibration({std::nullopt, "finger_spoon", "{}", std::nullopt, "h"},
+                                       one(), one_spec, created);
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    const db::JobRecord lone = submit();
+
+    auto leased = lease(5);
+    ASSERT_EQ(leased.size(), 5u);
+    std::vector<std::string> ids;
+    for (const auto& j : leased)
+        ids.push_back(j.id);
+    // Before any ended: the study and calibration are unsettled, the sweep has runs left.
+    auto before = store->groups_to_settle(ids);
+    ASSERT_TRUE(before.ok()) << before.error().message;
+    ASSERT_EQ(before->size(), 5u);
+    int studies_before = 0, calibrations_before = 0;
+    for (const auto& g : *before) {
+        EXPECT_FALSE(g.sweep_id);
+        studies_before += g.trade_study_id == t->id;
+        calibrations_before += g.calibration_id == c->id;
+    }
+    EXPECT_EQ(studies_before, 1);
+    EXPECT_EQ(calibrations_before, 1);
+
+    std::map<std::string, db::GroupsToSettle> first_end;
+    for (const auto& j : leased) {
+        EXPECT_EQ(complete(j.id, 1, "w1", 50.0).outcome, db::CompleteOutcome::recorded);
+        auto g = store->groups_to_settle({j.id});
+        ASSERT_TRUE(g.ok()) << g.error().message;
+        first_end[j.id] = g->at(0);
+    }
+    int sweep_ends = 0, study_ends = 0, calibration_ends = 0, none = 0;
+    for (const auto& [id, g] : first_end) {
+        sweep_ends += g.sweep_id == s->id;
+        study_ends += g.trade_study_id == t->id;
+        calibration_ends += g.calibration_id == c->id;
+        none += !g.sweep_id && !g.trade_study_id && !g.calibration_id;
+        EXPECT_FALSE(g.sweep_id && *g.sweep_id != s->id);
+    }
+    // Only the sweep's second run to end finishes it; the first left a run unfinished.
+    EXPECT_EQ(sweep_ends, 1);
+    EXPECT_EQ(study_ends, 1);
+    EXPECT_EQ(calibration_ends, 1);
+    EXPECT_EQ(none, 2); // the lone job and the sweep's first run to end
+    EXPECT_FALSE(first_end.at(lone.id).sweep_id || first_end.at(lone.id).trade_study_id ||
+                 first_end.at(lone.id).calibration_id);
+
+    // Asked together once all ended, both sweep runs name it, in the order asked.
+    auto all = store->groups_to_settle(ids);
+    ASSERT_TRUE(all.ok());
+    int naming_sweep = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i)
+        naming_sweep += (*all)[i].sweep_id == s->id;
+    EXPECT_EQ(naming_sweep, 2);
+    auto unknown = store->groups_to_settle({"j_0000000000000"});
+    ASSERT_TRUE(unknown.ok());
+    EXPECT_FALSE(unknown->at(0).sweep_id || unknown->at(0).trade_study_id ||
+                 unknown->at(0).calibration_id);
+}

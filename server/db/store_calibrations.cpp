@@ -176,7 +176,7 @@ Result<std::vector<CalibrationRunRow>> Store::calibration_runs(std::string_view 
 }
 
 Result<std::optional<std::string>> running_calibration_of_job(sql::Connection& c,
-                                                               std::string_view job_id) {
+                                                              std::string_view job_id) {
     return c.first(
         "SELECT k.id FROM jobs j JOIN calibration_runs r ON r.job_seq = j.seq"
         " JOIN calibrations k ON k.seq = r.calibration_seq"

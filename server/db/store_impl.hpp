@@ -316,11 +316,11 @@ std::string json_quote(std::string_view s);
 // rung of (store_trade_studies.cpp); the running calibration it is a run of
 // (store_calibrations.cpp).
 Result<std::optional<std::string>> finished_running_sweep_of_job(sql::Connection& c,
-                                                                  std::string_view job_id);
-Result<std::optional<std::string>> unsettled_trade_study_of_job(sql::Connection& c,
                                                                  std::string_view job_id);
+Result<std::optional<std::string>> unsettled_trade_study_of_job(sql::Connection& c,
+                                                                std::string_view job_id);
 Result<std::optional<std::string>> running_calibration_of_job(sql::Connection& c,
-                                                               std::string_view job_id);
+                                                              std::string_view job_id);
 
 // The statement Store::query_results runs and its arguments in order (tests ask SQLite for its
 // plan).

@@ -241,7 +241,7 @@ Result<std::optional<SweepRecord>> Store::latest_sweep_of_schedule(std::string_v
 }
 
 Result<std::optional<std::string>> finished_running_sweep_of_job(sql::Connection& c,
-                                                                  std::string_view job_id) {
+                                                                 std::string_view job_id) {
     return c.first(
         "SELECT s.id FROM jobs j JOIN sweeps s ON s.id = j.sweep_id"
         " WHERE j.id = ? AND j.sweep_run >= 1 AND s.state = 'running' AND NOT EXISTS"

@@ -181,7 +181,7 @@ Result<std::vector<TradeRungRow>> Store::trade_study_rungs(std::string_view id) 
 }
 
 Result<std::optional<std::string>> unsettled_trade_study_of_job(sql::Connection& c,
-                                                                 std::string_view job_id) {
+                                                                std::string_view job_id) {
     static const std::string q =
         std::string("SELECT t.id FROM jobs j JOIN trade_study_rungs r ON r.job_seq = j.seq"
                     " JOIN trade_studies t ON t.seq = r.study_seq WHERE j.id = ? AND ") +

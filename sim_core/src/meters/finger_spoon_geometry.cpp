@@ -170,8 +170,8 @@ Result<void> add_fingers(const SpoonLayout& l, const std::vector<double>& spoon_
         spring.cam = l.groove.opening;
         spring.phase_offset_rad = theta - l.fill_start;
         spring.max_opening_m = l.max_opening;
-        out.parts.push_back({name, PartRole::sprung, std::move(mesh.value()), rotating,
-                             kPlateMaterial, spring});
+        out.parts.push_back(
+            {name, PartRole::sprung, std::move(mesh.value()), rotating, kPlateMaterial, spring});
         Pocket pocket;
         pocket.index = static_cast<int>(k);
         pocket.part = 0;
@@ -203,8 +203,8 @@ Result<void> add_seed_chamber(const SpoonLayout& l, MeterGeometry& out) {
 // The housing: hub outside the filling zone, outer wall over clearing and guiding.
 Result<void> add_housing(const SpoonLayout& l, MeterGeometry& out) {
     MeshAccumulator housing;
-    housing.add_arc_band(l.frame, l.r_hub, l.clear_end, l.fill_start + 2.0 * kPi, 0.0,
-                         l.cover_gap, kMaxStepRad);
+    housing.add_arc_band(l.frame, l.r_hub, l.clear_end, l.fill_start + 2.0 * kPi, 0.0, l.cover_gap,
+                         kMaxStepRad);
     // Beyond the spoon tops the outer wall keeps the chamber floor's slope: where a cylinder met
     // the sloping floor at the end of the filling zone, seeds sliding down it fell through the
     // step out of the meter (24 of 522 removed in the 20-spacing job).
@@ -216,8 +216,7 @@ Result<void> add_housing(const SpoonLayout& l, MeterGeometry& out) {
     outer_wall(l.fill_end, l.guide_end);
     if (l.fill_start + 2.0 * kPi - l.drop_end > 1e-6) // zones short of 360 deg: closed there
         outer_wall(l.drop_end, l.fill_start + 2.0 * kPi);
-    return detail::add_stationary_part(out, "housing", housing.build("housing"),
-                                       kHousingMaterial);
+    return detail::add_stationary_part(out, "housing", housing.build("housing"), kHousingMaterial);
 }
 
 Result<void> add_cover(const SpoonLayout& l, MeterGeometry& out) {
@@ -235,8 +234,8 @@ Result<void> add_brush(const SpoonLayout& l, MeterGeometry& out) {
     // the spoon pushes into it slides inwards off the spoon (into the channel beside the hub)
     // instead of being pinched.
     const auto comb_angle = [&](double r) {
-        return l.brush_angle + std::tan(kCombLeanDeg * kDeg) * (l.r_housing - r) /
-                                   (0.5 * (l.r_housing + l.r_hub));
+        return l.brush_angle +
+               std::tan(kCombLeanDeg * kDeg) * (l.r_housing - r) / (0.5 * (l.r_housing + l.r_hub));
     };
     const auto comb = [&](double r0, double r1, double a0, double a1) {
         brush.add_quad(frame.point(r0, comb_angle(r0), a0), frame.point(r1, comb_angle(r1), a0),
@@ -303,10 +302,10 @@ Result<double> place_seed_mass(const SpoonLayout& l, MeterGeometry& out) {
     // count over the pile's own box topped the meter up to 2000 seeds in 2.5 s (one sphere per
     // seed) while the bed climbed to 100 deg. So the seed mass is fixed and the bed takes the
     // shape the plate gives it.
-    out.seed_region = dem::Box{
-        Vec3(-l.r_housing, 0.0, -l.r_chamber),
-        Vec3(std::max(pile.hi.x(), l.r_chamber * std::sin(std::min(half_fill, 0.5 * kPi))),
-             l.cover_gap, 0.0)};
+    out.seed_region =
+        dem::Box{Vec3(-l.r_housing, 0.0, -l.r_chamber),
+                 Vec3(std::max(pile.hi.x(), l.r_chamber * std::sin(std::min(half_fill, 0.5 * kPi))),
+                      l.cover_gap, 0.0)};
     return pile_top;
 }
 
@@ -358,8 +357,7 @@ void place_outlet_and_domain(const SpoonLayout& l, MeterGeometry& out) {
         }
     }
     z_top -= 5e-3;
-    out.outlet =
-        dem::Box{Vec3(x_lo, -5e-3, z_top - 50e-3), Vec3(x_hi, l.cover_gap + 5e-3, z_top)};
+    out.outlet = dem::Box{Vec3(x_lo, -5e-3, z_top - 50e-3), Vec3(x_hi, l.cover_gap + 5e-3, z_top)};
     out.drop_point_m = Vec3(release_point.x(), release_point.y(), z_top);
 
     geometry::Aabb domain;

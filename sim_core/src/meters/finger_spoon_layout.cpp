@@ -104,9 +104,8 @@ Result<void> size_pair(SpoonLayout& l) {
                        std::to_string(g.spoons) +
                            " spoon pairs overlap around the plate: one "
                            "pair (spoon and its finger opened " +
-                           num4(1e3 * l.max_opening) + " mm) spans " +
-                           num4(l.footprint / kDeg) + " deg at R2 = " +
-                           num4(g.rotation_radius_mm) + " mm, the pitch is " +
+                           num4(1e3 * l.max_opening) + " mm) spans " + num4(l.footprint / kDeg) +
+                           " deg at R2 = " + num4(g.rotation_radius_mm) + " mm, the pitch is " +
                            num4(l.pitch / kDeg) + " deg");
     return {};
 }
@@ -191,18 +190,16 @@ void size_follower(SpoonLayout& l) {
             face_arc_m += (arc[i] - arc[i - 1]).norm();
     }
     l.follower_mass =
-        kSteelDensity *
-            ((2.0 * l.half_len + face_arc_m) * l.spoon_height * kFingerPlateThicknessM +
-             kFollowerRodAreaM2 * (l.r2 - 1e-3 * p.geometry.cam_base_radius_mm)) +
+        kSteelDensity * ((2.0 * l.half_len + face_arc_m) * l.spoon_height * kFingerPlateThicknessM +
+                         kFollowerRodAreaM2 * (l.r2 - 1e-3 * p.geometry.cam_base_radius_mm)) +
         kRollerMassKg;
     // What a spoon pair carries lies within its outline as it stands open over the filling zone:
     // the read-out counts seed centres within the farthest corner of that outline (the moving
     // spoon's end at the filling opening) of the cup's centroid. A sphere of L / 2 missed the
     // seeds the pair carries at its outer end, pressed against the housing by the moving spoon's
     // end (probe, seed 7: 6 of 21 counted releases, 8.1-8.7 mm from the centroid).
-    l.capture_radius =
-        std::hypot(l.half_len, 1e-3 * l.groove.filling_opening_mm + l.closed_gap +
-                                   4.0 * l.cup_depth / (3.0 * kPi));
+    l.capture_radius = std::hypot(l.half_len, 1e-3 * l.groove.filling_opening_mm + l.closed_gap +
+                                                  4.0 * l.cup_depth / (3.0 * kPi));
     // Not printed: a soft spring whose force doubles over the groove's full stroke.
     l.stiffness = p.clamping.spring_force_n / (1e-3 * std::max(l.groove.max_opening_mm, 1.0));
 }

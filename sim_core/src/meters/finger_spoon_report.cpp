@@ -103,16 +103,15 @@ std::string one_sphere_refusal(const SlotFigures& f, const SpoonLayout& l) {
                   "seed with its length, width and thickness: a clump T thick enters the "
                   "slot edge-on), or use dem_fine"
             : "use dem_fine (multi-sphere seeds fitted to length, width and thickness)";
-    return
-        "one sphere per seed cannot represent the finger-spoon clamp: the filling slot "
-        "between the spoon's ends and the opened finger is " +
-        num4(f.slot_end_mm) + " mm wide (" + num4(f.slot_centre_mm) +
-        " mm at the cup's deepest point, W / 2 = " + num4(1e3 * l.cup_depth) +
-        " mm more), sized to the seed's thickness (class " + f.class_of_max + ": mean " +
-        num4(f.t_of_max_mm) + " mm, a flat seed enters edge-on), while its one-sphere seed (" +
-        describe(kOneSphereRule) + ", " + num4(f.d_eq_max_mm) +
-        " mm) does not fit it, nor the spoon's open top (" + num4(f.top_entry_mm) +
-        " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " + remedy;
+    return "one sphere per seed cannot represent the finger-spoon clamp: the filling slot "
+           "between the spoon's ends and the opened finger is " +
+           num4(f.slot_end_mm) + " mm wide (" + num4(f.slot_centre_mm) +
+           " mm at the cup's deepest point, W / 2 = " + num4(1e3 * l.cup_depth) +
+           " mm more), sized to the seed's thickness (class " + f.class_of_max + ": mean " +
+           num4(f.t_of_max_mm) + " mm, a flat seed enters edge-on), while its one-sphere seed (" +
+           describe(kOneSphereRule) + ", " + num4(f.d_eq_max_mm) +
+           " mm) does not fit it, nor the spoon's open top (" + num4(f.top_entry_mm) +
+           " mm: the opened pocket's narrowest side), so its seeds would fill no spoon; " + remedy;
 }
 
 std::vector<std::string> assumptions(const SpoonLayout& l, const SlotFigures& f,
@@ -178,8 +177,8 @@ std::vector<std::string> assumptions(const SpoonLayout& l, const SlotFigures& f,
     return list;
 }
 
-std::vector<std::pair<std::string, double>> dimensions(const SpoonLayout& l,
-                                                       const SlotFigures& f, double pile_top) {
+std::vector<std::pair<std::string, double>> dimensions(const SpoonLayout& l, const SlotFigures& f,
+                                                       double pile_top) {
     const double to_deg = 1.0 / kDeg;
     return {
         {"filling_slot_end_mm", f.slot_end_mm},
@@ -224,8 +223,8 @@ std::vector<std::pair<std::string, double>> dimensions(const SpoonLayout& l,
 
 } // namespace
 
-void describe_finger_spoon(const SpoonLayout& l, const GeometryOptions& options,
-                           double pile_top_m, MeterGeometry& out) {
+void describe_finger_spoon(const SpoonLayout& l, const GeometryOptions& options, double pile_top_m,
+                           MeterGeometry& out) {
     out.left_out = left_out(l);
     out.one_sphere_rule = thickness_clump_spheres(options.spheres_per_seed)
                               ? OneSphereRule::thickness_clump

@@ -9,7 +9,7 @@ namespace sowsim::meters::detail::spoon {
 
 // Fills out.left_out, one_sphere_rule, one_sphere_refusal, assumptions and dimensions from the
 // layout; pile_top_m is the seed mass's top (z) as the builder placed it.
-void describe_finger_spoon(const SpoonLayout& l, const GeometryOptions& options,
-                           double pile_top_m, MeterGeometry& out);
+void describe_finger_spoon(const SpoonLayout& l, const GeometryOptions& options, double pile_top_m,
+                           MeterGeometry& out);
 
 } // namespace sowsim::meters::detail::spoon

@@ -193,8 +193,7 @@ Result<void> add_pair_materials(RunMaterials& m, RunRecord& rec, const std::stri
         m.wall_mats[part.material] = wm;
         const auto sw = scene::interaction(seed_name, part.material);
         for (dem::MaterialIdx sm : m.seed_mats)
-            m.mats.set_pair(sm, wm,
-                            {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
+            m.mats.set_pair(sm, wm, {sw.restitution, sw.static_friction, sw.rolling_friction, 0.3});
         rec.settings.push_back(
             {"pair_seed_" + part.name, describe_pair(seed_name, part.material, sw)});
         if (sw.any_assumed())
@@ -209,8 +208,7 @@ Result<void> add_pair_materials(RunMaterials& m, RunRecord& rec, const std::stri
 }
 
 // The meter's highest impact speed, recorded with the fall it comes from.
-double impact_speed(RunRecord& rec, const MeterGeometry& geometry,
-                    const dem::Box* release_region) {
+double impact_speed(RunRecord& rec, const MeterGeometry& geometry, const dem::Box* release_region) {
     const ImpactSpeed speed = release_region ? highest_impact_speed(geometry, *release_region)
                                              : highest_impact_speed(geometry);
     const double impact = speed.speed_m_s;
@@ -247,8 +245,8 @@ double shortest_contact_s(const RunMaterials& m, const MeterGeometry& geometry,
                                        (1.0 - w.poisson * w.poisson) / w.youngs_modulus_pa());
             tc = std::min(tc, dem::hertz_contact_time_s(mass, r, e_sw, impact));
         }
-        tc = std::min(tc, rocking_contact_time_s(geometry, m.mats, m.wall_mats, sm, mass, r,
-                                                 impact));
+        tc = std::min(tc,
+                      rocking_contact_time_s(geometry, m.mats, m.wall_mats, sm, mass, r, impact));
     }
     return tc;
 }
@@ -268,14 +266,14 @@ void set_time_step(dem::SimulationConfig& cfg, RunRecord& rec, const RunMaterial
     const double dt_rayleigh = settings.rayleigh_fraction * tr;
     const double dt_hertz = tc / (1.05 * cfg.time_step_limits.min_steps_per_contact);
     cfg.dt_s = std::min(dt_rayleigh, dt_hertz);
-    rec.settings.push_back({"dt_limited_by",
-                            dt_hertz < dt_rayleigh
-                                ? "Hertz contact duration at " + num(impact) + " m/s: t_c " +
-                                      num(tc) + " s / 10.5 (the level's " +
-                                      num(settings.rayleigh_fraction) + " T_R would give " +
-                                      num(dt_rayleigh) + " s)"
-                                : "the level's fraction " + num(settings.rayleigh_fraction) +
-                                      " of the Rayleigh time"});
+    rec.settings.push_back(
+        {"dt_limited_by", dt_hertz < dt_rayleigh
+                              ? "Hertz contact duration at " + num(impact) + " m/s: t_c " +
+                                    num(tc) + " s / 10.5 (the level's " +
+                                    num(settings.rayleigh_fraction) + " T_R would give " +
+                                    num(dt_rayleigh) + " s)"
+                              : "the level's fraction " + num(settings.rayleigh_fraction) +
+                                    " of the Rayleigh time"});
 }
 
 // Domain, neighbour skin, contact model, guards and threads.
@@ -334,8 +332,7 @@ Result<void> add_walls(BuiltRun& out, const MeterGeometry& geometry,
 
 // The seed templates, the release region (the outlet or the landing slab) and the discard boxes.
 Result<void> add_templates_and_regions(BuiltRun& out, const MeterGeometry& geometry,
-                                       const SeedTemplates& seeds,
-                                       const dem::Box* release_region) {
+                                       const SeedTemplates& seeds, const dem::Box* release_region) {
     for (const auto& v : seeds.variants) {
         auto t = out.sim.add_template(v.clump);
         if (!t)

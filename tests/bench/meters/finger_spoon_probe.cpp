@@ -193,7 +193,8 @@ void trace_multiple_releases(const sowsim::meters::MeterGeometry& geo,
                     opening = pp.translation_m.dot(rot * v);
             const double past =
                 std::fmod(th0 + geo.rotor.omega_rad_s * f.time_s - geo.fill_end_rad + 40.0 * kPi,
-                          2.0 * kPi) * 180.0 / kPi;
+                          2.0 * kPi) *
+                180.0 / kPi;
             for (std::size_t q = 0; q < f.body.size(); ++q)
                 if (f.body[q] == e.body) {
                     const Vec3 d = rot.conjugate() * Vec3(f.x[q], f.y[q], f.z[q]) - c;
@@ -255,9 +256,9 @@ std::uint64_t fingerprint(const sowsim::meters::MeterGeometry& g) {
         f.num(p.capture_radius_m);
         f.num(p.phase0_rad);
     }
-    for (double v : {g.fill_start_rad, g.fill_end_rad, g.readout_rad, g.release_rad,
-                     g.rotor.omega_rad_s, static_cast<double>(g.seeds_to_keep),
-                     static_cast<double>(g.one_sphere_rule)})
+    for (double v :
+         {g.fill_start_rad, g.fill_end_rad, g.readout_rad, g.release_rad, g.rotor.omega_rad_s,
+          static_cast<double>(g.seeds_to_keep), static_cast<double>(g.one_sphere_rule)})
         f.num(v);
     for (const auto* b : {&g.seed_source, &g.seed_region, &g.outlet, &g.domain}) {
         f.vec(b->min);

@@ -1,6 +1,8 @@
-# sowsim_add_gtest(NAME name SOURCES a.cpp b.cpp LIBS lib... LABELS unit|physics|integration|bench
+# sowsim_add_gtest(NAME name SOURCES a.cpp b.cpp LIBS lib... LABELS unit|physics|integration|bench|slow
 #                  [TIMEOUT seconds] [ENVIRONMENT VAR=value ...])
-# One helper so that every test gets the same options, labels and discovery.
+# One helper so that every test gets the same options, labels and discovery. One label per test:
+# gtest_discover_tests (CMake 3.25) writes a list's items as separate words, so a second label
+# would be read as a property name. `slow` marks what deploy/test.sh leaves out by default.
 include(GoogleTest)
 
 # The data the tests read, all inside this repository (tests/data/README.md names each file's
@@ -18,6 +20,10 @@ function(sowsim_add_gtest)
     SOWSIM_DATA_DIR="${SOWSIM_DATA_DIR}"
     SOWSIM_LIGGGHTS_DATA_DIR="${SOWSIM_LIGGGHTS_DATA_DIR}"
     SOWSIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  list(LENGTH T_LABELS n_labels)
+  if(NOT n_labels EQUAL 1)
+    message(FATAL_ERROR "sowsim_add_gtest(${T_NAME}): LABELS takes one label, got '${T_LABELS}'")
+  endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()

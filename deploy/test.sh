@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The test command of the README: installs what is missing, builds everything in build/ (or
-# BUILD_DIR), and runs every CTest label (unit, physics, integration, browser, bench; the physics
-# and bench labels run in their bounded CI form). Extra arguments go to ctest (e.g. -L unit).
+# BUILD_DIR), and runs every CTest label but `slow` (unit, physics, integration, chaos, browser,
+# bench; ~10 min on 2 cores). Extra arguments go to ctest (e.g. -L unit); when they choose tests
+# themselves (-L/-LE/-R or their long forms) nothing is left out: `-L slow` runs the long DEM
+# meter jobs and the 150 s chaos that .ci/run runs after the default run.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
@@ -17,4 +19,10 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}"
 cmake --build "$build" -j "$(nproc)"
-ctest --test-dir "$build" --output-on-failure --timeout 900 -j 2 "$@"
+select=(-LE '^slow$')
+for a in "$@"; do
+  case "$a" in
+    -L | -LE | -R | --label-regex* | --label-exclude* | --tests-regex* | -L?* | -LE?* | -R?*) select=() ;;
+  esac
+done
+ctest --test-dir "$build" --output-on-failure --timeout 900 -j 2 "${select[@]}" "$@"

@@ -16,16 +16,18 @@ sowsim_add_gtest(NAME test_meters_dem_spoon_jobs
   SOURCES dem_spoon_jobs_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 300)
-# the finger spoon's dem_fine job (multi-sphere clumps; minutes of CPU): bench label.
+# the finger spoon's dem_fine job (multi-sphere clumps; minutes of CPU): label slow (left out of
+# the default run, run by CI after it; the test itself is disabled for now).
 sowsim_add_gtest(NAME test_meters_dem_spoon_fine_job
   SOURCES dem_spoon_jobs_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
-  LABELS bench TIMEOUT 1800)
+  LABELS slow TIMEOUT 1800)
 target_compile_definitions(test_meters_dem_spoon_fine_job PRIVATE SOWSIM_SPOON_FINE=1)
 
 # the ginseng cell wheel's dem_coarse job through runner::run_job: the bounded job of the
 # default run (30 mm seed layer, 20 spacings; ~35 s CPU, the timeout leaves room for a loaded
-# machine) and, as a bench, the example's 53.92 mm layer.
+# machine) and, label slow (125 s at the last CI: the default run's bounded job checks the same
+# properties), the example's 53.92 mm layer.
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_job
   SOURCES dem_cell_wheel_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
@@ -33,7 +35,7 @@ sowsim_add_gtest(NAME test_meters_dem_cell_wheel_job
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_bench
   SOURCES dem_cell_wheel_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-  LABELS bench TIMEOUT 600)
+  LABELS slow TIMEOUT 600)
 target_compile_definitions(test_meters_dem_cell_wheel_bench PRIVATE
   SOWSIM_CELL_WHEEL_EXAMPLE_LAYER=1)
 
@@ -43,13 +45,13 @@ sowsim_add_gtest(NAME test_meters_dem_pickup_job
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 120)
 
-# the horizontal disc's dem_fine job through runner::run_job, and its self-compensation (minutes of
-# wall time on the shared machine: the compensation run took 245 CPU s, 1459 s wall at load 22; the
+# the horizontal disc's dem_fine job through runner::run_job, and its self-compensation, label slow
+# (206-365 s each at the last CI; the compensation run took 245 CPU s, 1459 s wall at load 22; the
 # bounded unit variant is in dem_disc_job_test.cpp).
 sowsim_add_gtest(NAME test_meters_dem_disc_fine_job
   SOURCES dem_disc_fine_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
-  LABELS bench TIMEOUT 1800)
+  LABELS slow TIMEOUT 1800)
 
 # checkpoints of DEM jobs: resume mid-replicate equals the uninterrupted run (issue 9 item 3)
 sowsim_add_gtest(NAME test_meters_dem_checkpoint
@@ -64,11 +66,11 @@ sowsim_add_gtest(NAME test_meters_dem_fall
   LIBS sowsim::runner sowsim::meters sowsim::scene sowsim::analytic sowsim::dem OpenMP::OpenMP_CXX
   LABELS unit TIMEOUT 240)
 
-# the cell wheel's dem_fine job (multi-sphere clumps; minutes of CPU): bench label.
+# the cell wheel's dem_fine job (multi-sphere clumps; 465 s at the last CI): label slow.
 sowsim_add_gtest(NAME test_meters_dem_cell_wheel_fine_job
   SOURCES dem_cell_wheel_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
-  LABELS bench TIMEOUT 1800)
+  LABELS slow TIMEOUT 1800)
 target_compile_definitions(test_meters_dem_cell_wheel_fine_job PRIVATE
   SOWSIM_CELL_WHEEL_FINE=1)
 

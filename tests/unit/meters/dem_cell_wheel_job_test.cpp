@@ -7,9 +7,9 @@
 // - test_meters_dem_cell_wheel_job (unit): the bounded job of the default test run, the seed
 //   layer at the study's lowest height (30 mm; 53.92 in the example), which halves the seeds
 //   the hopper keeps, and 20 spacings;
-// - test_meters_dem_cell_wheel_bench (bench, SOWSIM_CELL_WHEEL_EXAMPLE_LAYER): the example's
+// - test_meters_dem_cell_wheel_bench (slow, SOWSIM_CELL_WHEEL_EXAMPLE_LAYER): the example's
 //   layer, 20 spacings;
-// - test_meters_dem_cell_wheel_fine_job (bench, SOWSIM_CELL_WHEEL_FINE): dem_fine (multi-sphere
+// - test_meters_dem_cell_wheel_fine_job (slow, SOWSIM_CELL_WHEEL_FINE): dem_fine (multi-sphere
 //   clumps), the 30 mm layer, 10 spacings, one run (~260 CPU s).
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"

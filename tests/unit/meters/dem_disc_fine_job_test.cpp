@@ -1,10 +1,10 @@
-// The horizontal disc at dem_fine through runner::run_job (label bench: ~40-60 s CPU, minutes of
-// wall time on the shared 2-core machine; the bounded unit variant is DemDiscJob.
-// FineRepeatsBitIdentically in dem_disc_job_test.cpp): 20 spacings at 5 km/h, 20 cm and at the
-// study's fastest 7 km/h, 15 cm with multi-sphere clumps (the count following each drawn shape),
-// cells sized for the clump on edge and the level's softened G; it fills and releases at least 20
-// seeds and conserves them (240 and 161 s CPU). Self-compensation coupled to the dem_fine run at
-// 7 km/h, 15 cm reads its misses from the DEM cells.
+// The horizontal disc at dem_fine through runner::run_job (label slow, left out of the default
+// run: 206-365 s each at the last CI on the shared 2-core machine; the bounded unit variant is
+// DemDiscJob.FineRepeatsBitIdentically in dem_disc_job_test.cpp): 20 spacings at 5 km/h, 20 cm
+// and at the study's fastest 7 km/h, 15 cm with multi-sphere clumps (the count following each
+// drawn shape), cells sized for the clump on edge and the level's softened G; it fills and
+// releases at least 20 seeds and conserves them (240 and 161 s CPU). Self-compensation coupled to
+// the dem_fine run at 7 km/h, 15 cm reads its misses from the DEM cells.
 #include "job_support.hpp"
 
 #include "sowsim/runner/runner.hpp"
@@ -16,10 +16,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 #include <vector>
 
 namespace {
+
+constexpr double kPi = std::numbers::pi;
 
 std::string disc_job(const std::string& fidelity, int spacings, double kmh, double spacing_m) {
     return R"({"fidelity": ")" + fidelity + R"(", "seed": 7, "replicates": 1,
@@ -171,7 +174,7 @@ TEST(DemDiscFineJob, SelfCompensationReadsTheDemCellsAt7KmhAnd15Cm) {
         top_rpm = std::max(top_rpm, m.speed_rpm);
     const double n = out.value().kinematics.meter_speed_rpm;
     const double dt_cell = 60.0 / (n * 18.0);
-    const double bound = std::min(2.0 * n, n + 200.0 * dt_cell * 60.0 / (2.0 * 3.14159265358979));
+    const double bound = std::min(2.0 * n, n + 200.0 * dt_cell * 60.0 / (2.0 * kPi));
     std::printf("dem_fine self-compensation: %zu read-outs (%d of plugged cells), misses detected "
                 "%d (blocked %d), reseeds attempted %d, released %d, qualified %d; motor peak "
                 "%.3f r/min (n %.3f, bound %.3f); inserted %lld released %lld removed %lld "

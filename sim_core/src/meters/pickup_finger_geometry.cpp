@@ -411,8 +411,21 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // the seed mass's level to the horizontal (a floor sloping back into the box), stays wide to
     // the top and steps back to the carrying channel's radius there, where no tuber can lie on it.
     const double r_standoff = r_out + tuber_max_m + kHousingClearanceM;
-    const double pile_level = std::max(-r_in, -r_housing + tuber_max_m); // the seed mass's top
-    const double standoff_from = 2.0 * kPi + std::asin(pile_level / r_housing);
+    // The stand-off starts where the splints' inner ends pass the bottom (the lowest the seed
+    // mass's top can be while every clamp still dips into it).
+    const double standoff_level = std::max(-r_in, -r_housing + tuber_max_m);
+    const double standoff_from = 2.0 * kPi + std::asin(standoff_level / r_housing);
+    // The seed mass's top (the hopper's head is unpublished). The study fills a clamp by a tuber
+    // falling into it from the mass above (2/3 of its size at the splint's edge), so the mass must
+    // stand above the open splint while it closes. Kept only up to the splints' inner ends at the
+    // bottom, the box held one layer of tubers on the housing: the disc face dragged the ones
+    // between the splints and the disc up the rising side, the rest lay behind the splints' plane
+    // (60-120 mm off the disc at the bottom, dem_coarse seed 7), and 3 of 5 empty clamps closed on
+    // nothing. So the mass stands one largest tuber above the open splint's inner end where the
+    // cam starts closing it.
+    const double close_start = (cam_params.close_start_deg + kDeltaToThetaDeg) * kDeg;
+    const double open_inner_z = r_in * std::sin(close_start);
+    const double pile_level = std::max(standoff_level, open_inner_z + tuber_max_m);
     const double r_centre = r_pitch;
 
     auto rotating = geometry::RigidMotion::rotating(frame.origin, frame.axis, omega);
@@ -580,12 +593,23 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         const double z_hi = pile_top + 1.5 * tuber_max_m;
         const double track = r_in - 2e-3;
         const double hx = std::sqrt(std::max(0.0, track * track - z_lo * z_lo)) - 0.5 * tuber_max_m;
-        if (hx < 0.25 * tuber_max_m)
+        // The guard plate leans over the box on the descending side: tubers are added on the
+        // box's side of it (at the source's height it stands inside the splints' inner ends).
+        const double foot_x = wall_inner * std::cos(wall_angle);
+        const double foot_z = wall_inner * std::sin(wall_angle);
+        const auto guard_x_at = [&](double z) {
+            if (std::fabs(guard_z - foot_z) < 1e-9)
+                return std::max(foot_x, guard_x);
+            return foot_x + (guard_x - foot_x) * (z - foot_z) / (guard_z - foot_z);
+        };
+        const double x_lo =
+            std::max(-hx, std::max(guard_x_at(z_lo), guard_x_at(z_hi)) + 0.5 * tuber_max_m);
+        if (hx - x_lo < 0.5 * tuber_max_m)
             return invalid({"/scene/geometry/splint_length_mm", "/scene/geometry/disc_diameter_mm"},
                            "the seed box inside the splints' inner ends (" + num4(1e3 * r_in) +
                                " mm) has no room to add tubers above the seed mass");
         out.seed_source =
-            dem::Box{Vec3(-hx, -0.9 * box_depth, z_lo), Vec3(hx, -0.1 * box_depth, z_hi)};
+            dem::Box{Vec3(x_lo, -0.9 * box_depth, z_lo), Vec3(hx, -0.1 * box_depth, z_hi)};
         // Tubers are added inside the sloped floor at the source's deepest point.
         const double floor_there =
             r_housing - std::max(0.0, 0.9 * box_depth - feed_depth) * std::tan(kFloorSlopeRad);
@@ -667,8 +691,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             " of critical, stop at +-" + num4(kRockStopRad) + " rad (unpublished)",
         "leaf-spring preload " + num4(kPreloadN) +
             " N at the limit ring (the study's smallest clamp force)",
-        "seed box kept " + num4(100.0 * kPileFraction) +
-            " % full of tubers up to the splints' inner ends (the hopper head is unpublished)",
+        "seed box kept " + num4(100.0 * kPileFraction) + " % full of tubers up to " +
+            num4(1e3 * pile_level) +
+            " mm below the shaft, one largest tuber above the open splint's inner end where the "
+            "cam starts closing it (" +
+            num4(close_start * to_deg) +
+            " deg), so tubers fall into the open clamp from the mass above (the hopper head is "
+            "unpublished)",
         "seed-box wall " + num4(kWallAfterOpenDeg) + " deg after the drop opening (unpublished)",
         "housing on the rising side above the seed mass " + num4(1e3 * r_standoff) +
             " mm from the shaft (unpublished): the splints' outer ends, the largest tuber and " +

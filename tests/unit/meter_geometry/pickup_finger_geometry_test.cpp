@@ -1030,3 +1030,27 @@ TEST(PickupFingerGeometry, RisingSideHousingStandsOffBeyondTheSplintsReach) {
     EXPECT_NEAR(1e3 * nearest_above, dimension(g, "housing_standoff_radius_mm"), 1e-6);
     EXPECT_GT(on_spiral, 3) << "the shell widens gradually (a floor back into the box)";
 }
+
+// The clamp fills from the seed mass above it (devices.md: a tuber falls 2/3 of its size into the
+// open splint), so the mass the feed keeps stands a largest tuber above the open splint's inner end
+// where the slideway cam starts closing it (delta 30 deg), and the feed counts tubers up to there.
+// Before, the mass was kept only up to the splints' inner ends at the bottom (z -214 mm against the
+// open inner end's -206.7 mm at 255 deg): one layer of tubers on the housing.
+TEST(PickupFingerGeometry, SeedMassStandsAboveTheOpenSplintWhereItStartsClosing) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    double tuber_max_m = 0.0;
+    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
+        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+    const double close_start_deg = dimension(g, "clamp_closed_deg") - 15.0; // S2 spans 15 deg
+    const double open_inner_z =
+        1e-3 * dimension(g, "splint_inner_radius_mm") * std::sin(close_start_deg * kDeg);
+    const double top = 1e-3 * dimension(g, "seed_pile_top_z_mm");
+    std::printf("seed mass top %.1f mm, open splint's inner end at %.0f deg %.1f mm, largest tuber "
+                "%.1f mm, feed counts to %.1f mm, keeps %d\n",
+                1e3 * top, close_start_deg, 1e3 * open_inner_z, 1e3 * tuber_max_m,
+                1e3 * g.seed_region.max.z(), g.seeds_to_keep);
+    EXPECT_GE(top, open_inner_z + tuber_max_m - 1e-9);
+    EXPECT_GE(g.seed_region.max.z(), top);
+    EXPECT_GT(g.seed_source.min.z(), top) << "tubers are added above the mass";
+}

@@ -13,3 +13,8 @@ sowsim_add_gtest(NAME dem_clump_contact_tests
   LIBS sowsim::dem
   LABELS unit
   TIMEOUT 60)
+sowsim_add_gtest(NAME dem_stage_digest_tests
+  SOURCES test_stage_digest.cpp
+  LIBS sowsim::dem sowsim::geometry
+  LABELS unit
+  TIMEOUT 120)

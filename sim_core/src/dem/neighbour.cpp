@@ -642,21 +642,12 @@ void Simulation::Impl::rebuild_place(std::uint32_t part, std::uint32_t parts) {
     }
 }
 
-// Wall candidates, contact slots and their history, the skin test's reference state and the
-// threads' work ranges (one thread).
-Result<void> Simulation::Impl::rebuild_end() {
-    auto& rs = nbrs.scratch;
-    const std::size_t n = el.size();
-    const auto hsz = static_cast<std::size_t>(history_stride);
+// Mesh walls' triangle bins, rebuilt when the largest reach (radius plus skin) outgrew them. A
+// fast sphere's wall reach (its radius plus twice its half skin) can pass the bins' margin: it
+// looks its triangles up in bins built once for the largest FastSkin allowed.
+Result<void> Simulation::Impl::ensure_wall_bins() {
     const double skin = config.skin_m;
-    using OldWall = detail::RebuildScratch::OldWall;
-    const std::vector<OldWall>& old_walls = rs.old_walls;
-    const std::vector<double>& old_wall_h = rs.old_wall_h;
-
-    // 7. Wall candidates, contact slots and their history.
     const double max_r = grid.r_max;
-    // A fast sphere's wall reach (its radius plus twice its half skin) can pass the bins' margin:
-    // it looks its triangles up in bins built once for the largest FastSkin allowed.
     const double fast_margin = max_r + config.fast_skin.max_ratio * skin;
     for (auto& w : walls) {
         if (w.kind != detail::WallKind::mesh)
@@ -676,6 +667,41 @@ Result<void> Simulation::Impl::rebuild_end() {
             w.bins_fast_margin = fast_margin;
         }
     }
+    return {};
+}
+
+// The contact slots wall `wall` needs for a sphere of reach rr at xb (the wall's t = 0 frame):
+// one for a plane, three for a cylinder, one per mesh triangle within reach (appended to
+// wc_tris; each contact has one owner triangle, so a sphere in a many-faceted pocket keeps all
+// its contacts).
+std::uint32_t Simulation::Impl::wall_slot_count(const detail::Wall& wall, const Vec3& xb,
+                                                double rr,
+                                                std::vector<geometry::SurfaceContact>& scratch) {
+    switch (wall.kind) {
+    case detail::WallKind::plane:
+        return wall.plane.signed_distance(xb) < rr ? 1 : 0;
+    case detail::WallKind::cylinder:
+        scratch.clear();
+        return wall.cylinder.contacts(xb, rr, scratch) > 0 ? 3 : 0;
+    case detail::WallKind::mesh: {
+        const auto tri_begin = wcon.wc_tris.size();
+        const auto& bins = rr > wall.bins_margin ? wall.bins_fast : wall.bins;
+        for (std::uint32_t t : bins.candidates(xb)) {
+            const auto cp = geometry::closest_point_on_triangle(
+                xb, wall.mesh.corner(t, 0), wall.mesh.corner(t, 1), wall.mesh.corner(t, 2));
+            if ((cp.point - xb).squaredNorm() < rr * rr)
+                wcon.wc_tris.push_back(t);
+        }
+        return static_cast<std::uint32_t>(wcon.wc_tris.size() - tri_begin);
+    }
+    }
+    return 0;
+}
+
+// Every element's candidate walls (and triangles) and its contact slots, emptied.
+void Simulation::Impl::list_wall_candidates() {
+    const std::size_t n = el.size();
+    const auto hsz = static_cast<std::size_t>(history_stride);
     wcon.wc_start.assign(n + 1, 0);
     wcon.wc_wall.clear();
     wcon.wc_tri_start.clear();
@@ -693,32 +719,8 @@ Result<void> Simulation::Impl::rebuild_end() {
         for (std::uint32_t w = 0; w < walls.size(); ++w) {
             const auto& wall = walls[w];
             const Vec3 xb = wall.moving ? wall.pose.apply_inverse(xw) : xw;
-            std::uint32_t cap = 0;
             const auto tri_begin = static_cast<std::uint32_t>(wcon.wc_tris.size());
-            switch (wall.kind) {
-            case detail::WallKind::plane:
-                if (wall.plane.signed_distance(xb) < rr)
-                    cap = 1;
-                break;
-            case detail::WallKind::cylinder:
-                scratch.clear();
-                if (wall.cylinder.contacts(xb, rr, scratch) > 0)
-                    cap = 3;
-                break;
-            case detail::WallKind::mesh: {
-                const auto& bins = rr > wall.bins_margin ? wall.bins_fast : wall.bins;
-                for (std::uint32_t t : bins.candidates(xb)) {
-                    const auto cp = geometry::closest_point_on_triangle(
-                        xb, wall.mesh.corner(t, 0), wall.mesh.corner(t, 1), wall.mesh.corner(t, 2));
-                    if ((cp.point - xb).squaredNorm() < rr * rr)
-                        wcon.wc_tris.push_back(t);
-                }
-                // at most one contact per candidate triangle (each contact has one owner), so
-                // one slot each: a sphere in a many-faceted pocket keeps all its contacts
-                cap = static_cast<std::uint32_t>(wcon.wc_tris.size()) - tri_begin;
-                break;
-            }
-            }
+            const std::uint32_t cap = wall_slot_count(wall, xb, rr, scratch);
             if (cap == 0)
                 continue;
             wcon.wc_wall.push_back(w);
@@ -736,30 +738,43 @@ Result<void> Simulation::Impl::rebuild_end() {
     wcon.ws_patch.assign(slots, 0);
     wcon.ws_hist.assign(static_cast<std::size_t>(slots) * hsz, 0.0);
     wcon.ws_delta.assign(slots, 0.0);
-    if (!old_walls.empty()) {
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t u = el.uid[i];
-            auto it = std::lower_bound(old_walls.begin(), old_walls.end(), u,
-                                       [](const OldWall& a, std::uint32_t v) { return a.uid < v; });
-            std::uint32_t s = wcon.ws_start[i];
-            for (; it != old_walls.end() && it->uid == u && s < wcon.ws_start[i + 1]; ++it) {
-                const auto wall = static_cast<std::uint32_t>(it->key >> 40);
-                bool candidate = false;
-                for (std::uint32_t k = wcon.wc_start[i]; k < wcon.wc_start[i + 1]; ++k)
-                    candidate |= wcon.wc_wall[k] == wall;
-                if (!candidate)
-                    continue;
-                wcon.ws_key[s] = it->key;
-                wcon.ws_patch[s] = it->patch;
-                const std::size_t src = static_cast<std::size_t>(it - old_walls.begin());
-                for (std::size_t q = 0; q < hsz; ++q)
-                    wcon.ws_hist[s * hsz + q] = old_wall_h[src * hsz + q];
-                ++s;
-            }
+}
+
+// The wall contacts kept by rebuild_begin go back into the slots of their element, where the
+// wall is still a candidate (in the old order, as many as the element has slots).
+void Simulation::Impl::restore_wall_histories() {
+    using OldWall = detail::RebuildScratch::OldWall;
+    const std::vector<OldWall>& old_walls = nbrs.scratch.old_walls;
+    const std::vector<double>& old_wall_h = nbrs.scratch.old_wall_h;
+    if (old_walls.empty())
+        return;
+    const std::size_t n = el.size();
+    const auto hsz = static_cast<std::size_t>(history_stride);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t u = el.uid[i];
+        auto it = std::lower_bound(old_walls.begin(), old_walls.end(), u,
+                                   [](const OldWall& a, std::uint32_t v) { return a.uid < v; });
+        std::uint32_t s = wcon.ws_start[i];
+        for (; it != old_walls.end() && it->uid == u && s < wcon.ws_start[i + 1]; ++it) {
+            const auto wall = static_cast<std::uint32_t>(it->key >> 40);
+            bool candidate = false;
+            for (std::uint32_t k = wcon.wc_start[i]; k < wcon.wc_start[i + 1]; ++k)
+                candidate |= wcon.wc_wall[k] == wall;
+            if (!candidate)
+                continue;
+            wcon.ws_key[s] = it->key;
+            wcon.ws_patch[s] = it->patch;
+            const std::size_t src = static_cast<std::size_t>(it - old_walls.begin());
+            for (std::size_t q = 0; q < hsz; ++q)
+                wcon.ws_hist[s * hsz + q] = old_wall_h[src * hsz + q];
+            ++s;
         }
     }
+}
 
-    // 8. Reference state for the skin test.
+// The skin test's reference state: positions and wall poses at this rebuild.
+void Simulation::Impl::set_skin_reference() {
+    const std::size_t n = el.size();
     for (std::size_t i = 0; i < n; ++i) {
         el.x0[i] = el.x[i];
         el.y0[i] = el.y[i];
@@ -769,6 +784,17 @@ Result<void> Simulation::Impl::rebuild_end() {
         w.pose_at_rebuild = w.pose;
         w.displacement_since_rebuild = 0.0;
     }
+}
+
+// Wall candidates, contact slots and their history, the skin test's reference state and the
+// threads' work ranges (one thread).
+Result<void> Simulation::Impl::rebuild_end() {
+    if (auto r = ensure_wall_bins(); !r)
+        return r;
+    list_wall_candidates();
+    restore_wall_histories();
+    set_skin_reference();
+    const std::size_t n = el.size();
     for (auto& b : work.bufs)
         if (b.fx.size() != n)
             for (auto* v : {&b.fx, &b.fy, &b.fz, &b.tx, &b.ty, &b.tz, &b.pk})
@@ -776,7 +802,7 @@ Result<void> Simulation::Impl::rebuild_end() {
     compute_ranges();
     need_rebuild = false;
     ++timings.rebuilds;
-    timings.neighbour_s += seconds_since(rs.t_neighbour);
+    timings.neighbour_s += seconds_since(nbrs.scratch.t_neighbour);
     return {};
 }
 

@@ -134,124 +134,158 @@ std::size_t Simulation::contact_count() const {
     return static_cast<std::size_t>(impl_->loads.touching);
 }
 
-std::vector<ContactInfo> Simulation::contacts() const {
-    const auto& im = *impl_;
-    std::vector<ContactInfo> out;
-    if (im.nbrs.row_start.size() != im.el.size() + 1 || im.pair_params.empty())
-        return out;
+namespace {
+
+bool element_alive(const Simulation::Impl& im, std::size_t i) {
+    return im.bodies[im.el.body_id[i]].kind != BodyKind::none;
+}
+
+// The touching pair (i, neighbour entry k): forces from the stored history, which stays as it is.
+void add_pair_contact(const Simulation::Impl& im, std::size_t i, std::uint32_t k,
+                      std::vector<ContactInfo>& out) {
+    const auto& el = im.el;
     const std::size_t hs = static_cast<std::size_t>(im.history_stride);
     const std::size_t nm = im.materials.size();
-    const auto& el = im.el;
-    auto alive_el = [&](std::size_t i) { return im.bodies[el.body_id[i]].kind != BodyKind::none; };
+    const std::uint32_t j = im.nbrs.nbr[k];
+    const Vec3 d(el.x[i] - el.x[j], el.y[i] - el.y[j], el.z[i] - el.z[j]);
+    const double rs = el.radius[i] + el.radius[j];
+    const double r = d.norm();
+    if (r >= rs)
+        return;
+    detail::ContactIn in;
+    const Vec3 nn = d / r;
+    in.n = detail::d3(nn);
+    in.delta = rs - r;
+    in.reff = el.radius[i] * el.radius[j] / rs;
+    in.meff = el.mass[i] * el.mass[j] / (el.mass[i] + el.mass[j]);
+    in.ci = el.radius[i] - im.rt.lever_overlap_share * in.delta;
+    in.cj = el.radius[j] - im.rt.lever_overlap_share * in.delta;
+    in.vrel = {el.vx[i] - el.vx[j], el.vy[i] - el.vy[j], el.vz[i] - el.vz[j]};
+    in.wi = {el.wx[i], el.wy[i], el.wz[i]};
+    in.wj = {el.wx[j], el.wy[j], el.wz[j]};
+    in.li = in.lj = in.ir = 0.0;
     double hcopy[8];
-    for (std::size_t i = 0; i < el.size(); ++i) {
-        if (!alive_el(i))
-            continue;
-        for (std::uint32_t k = im.nbrs.row_start[i]; k < im.nbrs.row_start[i + 1]; ++k) {
-            const std::uint32_t j = im.nbrs.nbr[k];
-            if (!alive_el(j))
-                continue;
-            const Vec3 d(el.x[i] - el.x[j], el.y[i] - el.y[j], el.z[i] - el.z[j]);
-            const double rs = el.radius[i] + el.radius[j];
-            const double r = d.norm();
-            if (r >= rs)
-                continue;
-            detail::ContactIn in;
-            const Vec3 nn = d / r;
-            in.n = detail::d3(nn);
-            in.delta = rs - r;
-            in.reff = el.radius[i] * el.radius[j] / rs;
-            in.meff = el.mass[i] * el.mass[j] / (el.mass[i] + el.mass[j]);
-            in.ci = el.radius[i] - im.rt.lever_overlap_share * in.delta;
-            in.cj = el.radius[j] - im.rt.lever_overlap_share * in.delta;
-            in.vrel = {el.vx[i] - el.vx[j], el.vy[i] - el.vy[j], el.vz[i] - el.vz[j]};
-            in.wi = {el.wx[i], el.wy[i], el.wz[i]};
-            in.wj = {el.wx[j], el.wy[j], el.wz[j]};
-            in.li = in.lj = in.ir = 0.0;
-            for (std::size_t q = 0; q < hs; ++q)
-                hcopy[q] = im.nbrs.hist[k * hs + q];
-            const Vec3 s_before(hcopy[0], hcopy[1], hcopy[2]);
-            detail::ContactOut o;
-            detail::hertz_mindlin<detail::Rolling_none, false>(
-                im.pair_params[el.material[i] * nm + el.material[j]], im.rt, 0.0, in, hcopy, o);
-            ContactInfo c;
-            c.a = BodyId{el.body_id[i]};
-            c.b = BodyId{el.body_id[j]};
-            c.point_m = Vec3(el.x[i], el.y[i], el.z[i]) - in.ci * nn;
-            c.normal = nn;
-            c.overlap_m = in.delta;
-            c.normal_force_n = o.fn;
-            c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
-            c.tangential_displacement_m = s_before;
-            out.push_back(c);
-        }
+    for (std::size_t q = 0; q < hs; ++q)
+        hcopy[q] = im.nbrs.hist[k * hs + q];
+    const Vec3 s_before(hcopy[0], hcopy[1], hcopy[2]);
+    detail::ContactOut o;
+    detail::hertz_mindlin<detail::Rolling_none, false>(
+        im.pair_params[el.material[i] * nm + el.material[j]], im.rt, 0.0, in, hcopy, o);
+    ContactInfo c;
+    c.a = BodyId{el.body_id[i]};
+    c.b = BodyId{el.body_id[j]};
+    c.point_m = Vec3(el.x[i], el.y[i], el.z[i]) - in.ci * nn;
+    c.normal = nn;
+    c.overlap_m = in.delta;
+    c.normal_force_n = o.fn;
+    c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
+    c.tangential_displacement_m = s_before;
+    out.push_back(c);
+}
+
+// Element i's contacts with wall candidate k (the wall's frame), into sc.
+void surface_contacts(const Simulation::Impl& im, std::size_t i, std::uint32_t k, const Vec3& xb,
+                      std::vector<geometry::SurfaceContact>& sc) {
+    const auto& wall = im.walls[im.wcon.wc_wall[k]];
+    const double r = im.el.radius[i];
+    sc.clear();
+    switch (wall.kind) {
+    case detail::WallKind::plane:
+        wall.plane.contacts(xb, r, sc);
+        break;
+    case detail::WallKind::cylinder:
+        wall.cylinder.contacts(xb, r, sc);
+        break;
+    case detail::WallKind::mesh:
+        geometry::sphere_mesh_contacts(
+            wall.mesh,
+            std::span<const std::uint32_t>(im.wcon.wc_tris.data() + im.wcon.wc_tri_start[k],
+                                           im.wcon.wc_tri_start[k + 1] - im.wcon.wc_tri_start[k]),
+            xb, r, sc);
+        break;
     }
+}
+
+// One contact s of element i with wall w (posed by pose): forces from the slot holding its key's
+// history (none: zero history).
+void add_wall_contact(const Simulation::Impl& im, std::size_t i, std::uint32_t w,
+                      const geometry::Pose& pose, const geometry::SurfaceContact& s,
+                      std::vector<ContactInfo>& out) {
+    const auto& el = im.el;
+    const auto& wall = im.walls[w];
+    const std::size_t hs = static_cast<std::size_t>(im.history_stride);
+    const std::size_t nm = im.materials.size();
+    const Vec3 p = pose.apply(s.point);
+    const Vec3 n = pose.rotate(s.normal);
+    const std::uint64_t key = (static_cast<std::uint64_t>(w) << 40) | s.feature;
+    double hcopy[8];
+    for (std::size_t q = 0; q < hs; ++q)
+        hcopy[q] = 0.0;
+    for (std::uint32_t sl = im.wcon.ws_start[i]; sl < im.wcon.ws_start[i + 1]; ++sl)
+        if (im.wcon.ws_key[sl] == key)
+            for (std::size_t q = 0; q < hs; ++q)
+                hcopy[q] = im.wcon.ws_hist[sl * hs + q];
+    detail::ContactIn in;
+    in.n = detail::d3(n);
+    in.delta = s.overlap_m;
+    in.reff = el.radius[i];
+    in.meff = el.mass[i];
+    in.ci = el.radius[i] - im.rt.lever_overlap_share * in.delta;
+    in.cj = 0.0;
+    const Vec3 vw = wall.moving ? wall.velocity_at(im.time_s(), p) : Vec3::Zero();
+    in.vrel = detail::d3(Vec3(el.vx[i], el.vy[i], el.vz[i]) - vw);
+    in.wi = {el.wx[i], el.wy[i], el.wz[i]};
+    in.wj = {0.0, 0.0, 0.0};
+    in.li = in.lj = in.ir = 0.0;
+    const Vec3 s_before(hcopy[0], hcopy[1], hcopy[2]);
+    detail::ContactOut o;
+    detail::hertz_mindlin<detail::Rolling_none, true>(
+        im.pair_params[el.material[i] * nm + wall.material], im.rt, 0.0, in, hcopy, o);
+    ContactInfo c;
+    c.a = BodyId{el.body_id[i]};
+    c.wall = WallIdx{w};
+    c.point_m = p;
+    c.normal = n;
+    c.overlap_m = in.delta;
+    c.normal_force_n = o.fn;
+    c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
+    c.tangential_displacement_m = s_before;
+    out.push_back(c);
+}
+
+void add_wall_contacts(const Simulation::Impl& im, std::vector<ContactInfo>& out) {
+    const auto& el = im.el;
     std::vector<geometry::SurfaceContact> sc;
     for (std::size_t i = 0; i < el.size() && i + 1 < im.wcon.wc_start.size(); ++i) {
-        if (!alive_el(i))
+        if (!element_alive(im, i))
             continue;
         const Vec3 xw(el.x[i], el.y[i], el.z[i]);
         for (std::uint32_t k = im.wcon.wc_start[i]; k < im.wcon.wc_start[i + 1]; ++k) {
             const std::uint32_t w = im.wcon.wc_wall[k];
             const auto& wall = im.walls[w];
             const geometry::Pose pose = wall.moving ? wall.pose_at(im.time_s()) : geometry::Pose{};
-            const Vec3 xb = pose.apply_inverse(xw);
-            sc.clear();
-            switch (wall.kind) {
-            case detail::WallKind::plane:
-                wall.plane.contacts(xb, el.radius[i], sc);
-                break;
-            case detail::WallKind::cylinder:
-                wall.cylinder.contacts(xb, el.radius[i], sc);
-                break;
-            case detail::WallKind::mesh:
-                geometry::sphere_mesh_contacts(
-                    wall.mesh,
-                    std::span<const std::uint32_t>(im.wcon.wc_tris.data() + im.wcon.wc_tri_start[k],
-                                                   im.wcon.wc_tri_start[k + 1] -
-                                                       im.wcon.wc_tri_start[k]),
-                    xb, el.radius[i], sc);
-                break;
-            }
-            for (auto& s : sc) {
-                const Vec3 p = pose.apply(s.point);
-                const Vec3 n = pose.rotate(s.normal);
-                const std::uint64_t key = (static_cast<std::uint64_t>(w) << 40) | s.feature;
-                for (std::size_t q = 0; q < hs; ++q)
-                    hcopy[q] = 0.0;
-                for (std::uint32_t sl = im.wcon.ws_start[i]; sl < im.wcon.ws_start[i + 1]; ++sl)
-                    if (im.wcon.ws_key[sl] == key)
-                        for (std::size_t q = 0; q < hs; ++q)
-                            hcopy[q] = im.wcon.ws_hist[sl * hs + q];
-                detail::ContactIn in;
-                in.n = detail::d3(n);
-                in.delta = s.overlap_m;
-                in.reff = el.radius[i];
-                in.meff = el.mass[i];
-                in.ci = el.radius[i] - im.rt.lever_overlap_share * in.delta;
-                in.cj = 0.0;
-                const Vec3 vw = wall.moving ? wall.velocity_at(im.time_s(), p) : Vec3::Zero();
-                in.vrel = detail::d3(Vec3(el.vx[i], el.vy[i], el.vz[i]) - vw);
-                in.wi = {el.wx[i], el.wy[i], el.wz[i]};
-                in.wj = {0.0, 0.0, 0.0};
-                in.li = in.lj = in.ir = 0.0;
-                const Vec3 s_before(hcopy[0], hcopy[1], hcopy[2]);
-                detail::ContactOut o;
-                detail::hertz_mindlin<detail::Rolling_none, true>(
-                    im.pair_params[el.material[i] * nm + wall.material], im.rt, 0.0, in, hcopy, o);
-                ContactInfo c;
-                c.a = BodyId{el.body_id[i]};
-                c.wall = WallIdx{w};
-                c.point_m = p;
-                c.normal = n;
-                c.overlap_m = in.delta;
-                c.normal_force_n = o.fn;
-                c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
-                c.tangential_displacement_m = s_before;
-                out.push_back(c);
-            }
+            surface_contacts(im, i, k, pose.apply_inverse(xw), sc);
+            for (const auto& s : sc)
+                add_wall_contact(im, i, w, pose, s, out);
         }
     }
+}
+
+} // namespace
+
+std::vector<ContactInfo> Simulation::contacts() const {
+    const auto& im = *impl_;
+    std::vector<ContactInfo> out;
+    if (im.nbrs.row_start.size() != im.el.size() + 1 || im.pair_params.empty())
+        return out;
+    for (std::size_t i = 0; i < im.el.size(); ++i) {
+        if (!element_alive(im, i))
+            continue;
+        for (std::uint32_t k = im.nbrs.row_start[i]; k < im.nbrs.row_start[i + 1]; ++k)
+            if (element_alive(im, im.nbrs.nbr[k]))
+                add_pair_contact(im, i, k, out);
+    }
+    add_wall_contacts(im, out);
     return out;
 }
 

@@ -5,7 +5,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <set>
 #include <string>
@@ -113,6 +112,102 @@ void Simulation::Impl::fill_wall_loads() {
     loads.mean_steps = 0;
 }
 
+namespace {
+
+// The insertion and removal events of the last chunk, to the observer (if any), then cleared.
+void emit_events(Simulation::Impl& im, Observer* observer) {
+    if (observer) {
+        for (const auto& e : im.flow.pending_inserted)
+            observer->on_inserted(e);
+        for (const auto& e : im.flow.pending_removed)
+            observer->on_removed(e);
+    }
+    im.flow.pending_inserted.clear();
+    im.flow.pending_removed.clear();
+}
+
+// A sample of the current state (every snapshot_every-th sample with the particles).
+void emit_sample(Simulation::Impl& im, Observer* observer) {
+    if (!observer)
+        return;
+    im.fill_wall_loads();
+    Sample s;
+    s.step = im.step;
+    s.time_s = im.time_s();
+    s.bodies = static_cast<std::int64_t>(im.live_bodies);
+    s.contacts = im.loads.touching;
+    s.energies = im.energies();
+    s.walls = im.loads.last;
+    s.walls_mean = im.loads.mean;
+    ParticleSnapshot snap;
+    const std::int64_t se = im.config.sample_every;
+    if (im.config.snapshot_every > 0 && se > 0 && (im.step / se) % im.config.snapshot_every == 0) {
+        snap = im.snapshot();
+        s.particles = &snap;
+    }
+    observer->on_sample(s);
+}
+
+// The step the next chunk runs to: the run's end, or the first sample, energy check or
+// inserter batch before it.
+std::int64_t chunk_end(const Simulation::Impl& im, std::int64_t end, bool energy_guard) {
+    std::int64_t next = end;
+    const std::int64_t se = im.config.sample_every;
+    if (se > 0)
+        next = std::min(next, (im.step / se + 1) * se);
+    const std::int64_t ec = im.config.guards.energy_check_every;
+    if (energy_guard)
+        next = std::min(next, (im.step / ec + 1) * ec);
+    for (const auto& ins : im.flow.inserters) {
+        if (ins.next_time_s > ins.config.stop_s)
+            continue;
+        const auto at =
+            static_cast<std::int64_t>(std::ceil(ins.next_time_s / im.config.dt_s - 1e-9));
+        if (at > im.step)
+            next = std::min(next, at);
+    }
+    return next;
+}
+
+// The batches due at the current step; new bodies start with zero force (they were placed free
+// of contacts), so a rebuild, not a new force evaluation, follows.
+Result<void> insert_due(Simulation::Impl& im, Observer* observer) {
+    bool due = false;
+    for (const auto& ins : im.flow.inserters)
+        due |= ins.next_time_s <= ins.config.stop_s &&
+               ins.next_time_s <= im.time_s() + 0.5 * im.config.dt_s;
+    if (!due)
+        return {};
+    im.do_insertions(im.time_s());
+    emit_events(im, observer);
+    if (im.need_rebuild) {
+        im.setup_run();
+        if (auto r = im.rebuild(); !r)
+            return r;
+    }
+    return {};
+}
+
+// Before the first chunk: the batches due now, forces of the current state, the energy guard's
+// reference.
+Result<void> start_run(Simulation::Impl& im, bool energy_guard) {
+    for (auto& ins : im.flow.inserters)
+        if (ins.next_time_s <= im.time_s() + 0.5 * im.config.dt_s) {
+            im.do_insertions(im.time_s());
+            break;
+        }
+    if (!im.forces_valid || im.need_rebuild) {
+        im.setup_run();
+        if (auto r = im.prime(); !r)
+            return r;
+    }
+    if (energy_guard && !im.guards.primed)
+        (void)im.energy_guard();
+    return {};
+}
+
+} // namespace
+
 Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
     auto& im = *impl_;
     if (steps < 0)
@@ -124,98 +219,28 @@ Result<void> Simulation::run(std::int64_t steps, Observer* observer) {
     if (!im.config.force_time_step)
         if (auto r = check_time_step(); !r)
             return r;
-    const auto t0 = std::chrono::steady_clock::now();
-    double t_run = 0.0;
-    auto emit_events = [&] {
-        if (observer) {
-            for (const auto& e : im.flow.pending_inserted)
-                observer->on_inserted(e);
-            for (const auto& e : im.flow.pending_removed)
-                observer->on_removed(e);
-        }
-        im.flow.pending_inserted.clear();
-        im.flow.pending_removed.clear();
-    };
-    auto sample = [&] {
-        if (!observer)
-            return;
-        im.fill_wall_loads();
-        Sample s;
-        s.step = im.step;
-        s.time_s = im.time_s();
-        s.bodies = static_cast<std::int64_t>(im.live_bodies);
-        s.contacts = im.loads.touching;
-        s.energies = im.energies();
-        s.walls = im.loads.last;
-        s.walls_mean = im.loads.mean;
-        ParticleSnapshot snap;
-        const std::int64_t se = im.config.sample_every;
-        if (im.config.snapshot_every > 0 && se > 0 &&
-            (im.step / se) % im.config.snapshot_every == 0) {
-            snap = im.snapshot();
-            s.particles = &snap;
-        }
-        observer->on_sample(s);
-    };
-    // inserters due now
-    for (auto& ins : im.flow.inserters)
-        if (ins.next_time_s <= im.time_s() + 0.5 * im.config.dt_s) {
-            im.do_insertions(im.time_s());
-            break;
-        }
-    if (!im.forces_valid || im.need_rebuild) {
-        im.setup_run();
-        if (auto r = im.prime(); !r)
-            return r;
-    }
     const bool energy_guard = im.config.guards.enabled && im.config.guards.energy_check_every > 0;
-    if (energy_guard && !im.guards.primed)
-        (void)im.energy_guard();
+    if (auto r = start_run(im, energy_guard); !r)
+        return r;
     const std::int64_t end = im.step + steps;
+    const std::int64_t se = im.config.sample_every;
+    const std::int64_t ec = im.config.guards.energy_check_every;
     while (im.step < end) {
-        std::int64_t next = end;
-        const std::int64_t se = im.config.sample_every;
-        if (se > 0)
-            next = std::min(next, (im.step / se + 1) * se);
-        const std::int64_t ec = im.config.guards.energy_check_every;
-        if (energy_guard)
-            next = std::min(next, (im.step / ec + 1) * ec);
-        for (const auto& ins : im.flow.inserters) {
-            if (ins.next_time_s > ins.config.stop_s)
-                continue;
-            const auto at =
-                static_cast<std::int64_t>(std::ceil(ins.next_time_s / im.config.dt_s - 1e-9));
-            if (at > im.step)
-                next = std::min(next, at);
-        }
+        const std::int64_t next = chunk_end(im, end, energy_guard);
         if (auto r = im.run_chunk(next - im.step); !r) {
-            emit_events();
+            emit_events(im, observer);
             return r;
         }
-        emit_events();
+        emit_events(im, observer);
         if (se > 0 && im.step % se == 0 && im.step != end)
-            sample();
+            emit_sample(im, observer);
         if (energy_guard && im.step % ec == 0)
             if (auto r = im.energy_guard(); !r)
                 return r;
-        bool due = false;
-        for (const auto& ins : im.flow.inserters)
-            due |= ins.next_time_s <= ins.config.stop_s &&
-                   ins.next_time_s <= im.time_s() + 0.5 * im.config.dt_s;
-        if (due) {
-            im.do_insertions(im.time_s());
-            emit_events();
-            if (im.need_rebuild) {
-                // new bodies start with zero force (they were placed free of contacts)
-                im.setup_run();
-                if (auto r = im.rebuild(); !r)
-                    return r;
-            }
-        }
+        if (auto r = insert_due(im, observer); !r)
+            return r;
     }
-    sample();
-    t_run = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    (void)t_run;
+    emit_sample(im, observer);
     return {};
 }
 

@@ -85,6 +85,12 @@ struct Simulation::Impl {
     void rebuild_merge(std::uint32_t parts);
     void rebuild_place(std::uint32_t part, std::uint32_t parts);
     Result<void> rebuild_end();
+    Result<void> ensure_wall_bins(); // rebuild_end's steps, in order
+    void list_wall_candidates();
+    std::uint32_t wall_slot_count(const detail::Wall& wall, const Vec3& xb, double rr,
+                                  std::vector<geometry::SurfaceContact>& scratch);
+    void restore_wall_histories();
+    void set_skin_reference();
     void compute_ranges();
     void assign_skins();    // FastSkin: half skins from the speeds (after the re-sort)
     void note_fast_skins(); // any_fast and half_skin_max from el.half_skin

@@ -38,29 +38,170 @@ inline ForceSink force_sink(Simulation::Impl& im, int tid) {
             b.ty.data(), b.tz.data(), b.pk.data()};
 }
 
-// Particle-particle forces over this thread's rows, in blocks: (1) test the neighbour entries for
-// contact and compact the touching ones, (2) evaluate them in a SIMD loop (one contact per lane,
-// gathers from the SoA arrays), (3) scatter the results to i and j in entry order.
-template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) {
-    constexpr std::size_t H = 3 + Rolling::state_size;
-    ThreadBuffers& b = im.work.bufs[static_cast<std::size_t>(tid)];
+// The element arrays the pair loop reads (and the history it updates), for its stages.
+struct PairArrays {
+    const double* __restrict x;
+    const double* __restrict y;
+    const double* __restrict z;
+    const double* __restrict vx;
+    const double* __restrict vy;
+    const double* __restrict vz;
+    const double* __restrict wx;
+    const double* __restrict wy;
+    const double* __restrict wz;
+    const double* __restrict r;
+    const double* __restrict m;
+    const std::uint32_t* __restrict mat;
+    const std::uint32_t* __restrict nbr;
+    const std::uint32_t* __restrict ni;
+    double* __restrict hist;
+};
+inline PairArrays pair_arrays(Simulation::Impl& im) {
     const Elements& el = im.el;
-    const double* __restrict X = el.x.data();
-    const double* __restrict Y = el.y.data();
-    const double* __restrict Z = el.z.data();
-    const double* __restrict VX = el.vx.data();
-    const double* __restrict VY = el.vy.data();
-    const double* __restrict VZ = el.vz.data();
-    const double* __restrict WX = el.wx.data();
-    const double* __restrict WY = el.wy.data();
-    const double* __restrict WZ = el.wz.data();
-    const double* __restrict R = el.radius.data();
-    const double* __restrict M = el.mass.data();
-    const std::uint32_t* __restrict MAT = el.material.data();
-    const std::uint32_t* __restrict NBR = im.nbrs.nbr.data();
-    const std::uint32_t* __restrict NI = im.nbrs.nbr_i.data();
-    double* __restrict HIST = im.nbrs.hist.data();
-    const ForceSink sink = force_sink(im, tid);
+    return {el.x.data(),        el.y.data(),      el.z.data(),       el.vx.data(),
+            el.vy.data(),       el.vz.data(),     el.wx.data(),      el.wy.data(),
+            el.wz.data(),       el.radius.data(), el.mass.data(),    el.material.data(),
+            im.nbrs.nbr.data(), im.nbrs.nbr_i.data(), im.nbrs.hist.data()};
+}
+
+// Stage 1: the block's neighbour entries [kb, ke) tested for contact; the touching ones are
+// compacted into blk_k with their history (component-major), the others' history is cleared.
+// Returns how many touch.
+template <std::size_t H>
+inline std::size_t compact_touching(const PairArrays& a, ThreadBuffers& b, std::uint32_t kb,
+                                    std::uint32_t ke) {
+    constexpr std::size_t kBlock = ThreadBuffers::kBlock;
+    std::uint32_t* __restrict ck = b.blk_k.data();
+    double* __restrict th = b.blk_hist.data();
+    std::size_t nc = 0;
+    for (std::uint32_t k = kb; k < ke; ++k) {
+        const std::uint32_t i = a.ni[k], j = a.nbr[k];
+        const double dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j], dz = a.z[i] - a.z[j];
+        const double rs = a.r[i] + a.r[j];
+        double* __restrict h = a.hist + static_cast<std::size_t>(k) * H;
+        if (dx * dx + dy * dy + dz * dz < rs * rs) {
+            for (std::size_t q = 0; q < H; ++q)
+                th[q * kBlock + nc] = h[q];
+            ck[nc++] = k;
+        } else {
+            for (std::size_t q = 0; q < H; ++q)
+                h[q] = 0.0;
+        }
+    }
+    return nc;
+}
+
+// The contact geometry and kinematics of the touching pair (i, j); returns the overlap ratio
+// delta / min(r_i, r_j).
+template <class Rolling>
+__attribute__((always_inline)) inline double
+pair_contact_in(const PairArrays& a, const Elements& el, const RuntimeContactOptions& opt,
+                std::uint32_t i, std::uint32_t j, ContactIn& in) {
+    const double dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j], dz = a.z[i] - a.z[j];
+    const double ri = a.r[i], rj = a.r[j], mi = a.m[i], mj = a.m[j];
+    const double rs = ri + rj;
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv_r = 1.0 / r;
+    in.n = {dx * inv_r, dy * inv_r, dz * inv_r};
+    in.delta = rs - r;
+    in.reff = ri * rj / rs;
+    in.meff = mi * mj / (mi + mj);
+    in.ci = ri - opt.lever_overlap_share * in.delta;
+    in.cj = rj - opt.lever_overlap_share * in.delta;
+    in.vrel = {a.vx[i] - a.vx[j], a.vy[i] - a.vy[j], a.vz[i] - a.vz[j]};
+    in.wi = {a.wx[i], a.wy[i], a.wz[i]};
+    in.wj = {a.wx[j], a.wy[j], a.wz[j]};
+    if constexpr (Rolling::needs_com_lever) {
+        const D3 pi{el.rx[i] - in.ci * in.n.x, el.ry[i] - in.ci * in.n.y,
+                    el.rz[i] - in.ci * in.n.z};
+        const D3 pj{el.rx[j] + in.cj * in.n.x, el.ry[j] + in.cj * in.n.y,
+                    el.rz[j] + in.cj * in.n.z};
+        in.li = std::sqrt(dot(pi, pi));
+        in.lj = std::sqrt(dot(pj, pj));
+    } else {
+        in.li = in.lj = 0.0;
+    }
+    if constexpr (Rolling::needs_inertia) {
+        // I + m r^2 about the contact point (solid sphere: 1.4 m r^2), combined in series.
+        const double ia = 1.4 * mi * ri * ri, ib = 1.4 * mj * rj * rj;
+        in.ir = ia * ib / (ia + ib);
+    } else {
+        in.ir = 0.0;
+    }
+    return in.delta / (ri < rj ? ri : rj);
+}
+
+// Stage 2: the nc touching contacts evaluated in a SIMD loop (one contact per lane, gathers from
+// the SoA arrays) into blk_out (force, torque on i, torque on j) and blk_ratio; returns the
+// largest overlap ratio.
+template <class Rolling>
+inline double evaluate_touching(Simulation::Impl& im, const PairArrays& arrays, ThreadBuffers& b,
+                                std::size_t nc) {
+    constexpr std::size_t kBlock = ThreadBuffers::kBlock;
+    const PairArrays a = arrays; // a local copy: the lanes' gathers see loop-invariant bases
+    const Elements& el = im.el;
+    const PairParams* __restrict PP = im.pair_params.data();
+    const std::uint32_t nmat = static_cast<std::uint32_t>(im.materials.size());
+    const RuntimeContactOptions opt = im.rt;
+    const double dt = im.config.dt_s;
+    const std::uint32_t* __restrict ck = b.blk_k.data();
+    double* __restrict o = b.blk_out.data(); // 9 x kBlock: f, t_i, t_j
+    double* __restrict ofx = o, * __restrict ofy = o + kBlock, * __restrict ofz = o + 2 * kBlock;
+    double* __restrict oix = o + 3 * kBlock, * __restrict oiy = o + 4 * kBlock, * __restrict oiz = o + 5 * kBlock;
+    double* __restrict ojx = o + 6 * kBlock, * __restrict ojy = o + 7 * kBlock, * __restrict ojz = o + 8 * kBlock;
+    double* __restrict ov = b.blk_ratio.data();
+    double* __restrict th = b.blk_hist.data(); // H x kBlock, component-major
+    // The contact body is a lambda so that its locals (ContactIn/ContactOut, passed by
+    // reference to the model) are not locals of the simd loop: OpenMP lowering, before
+    // inlining, turns each addressable local of a simd loop body into a per-lane array of
+    // structs, whose strided member stores GCC 12 cannot vectorise ("not suitable for scatter
+    // store"), and the loop stayed scalar.
+    auto contact = [&](std::size_t c) __attribute__((always_inline))->double {
+        const std::uint32_t k = ck[c];
+        const std::uint32_t i = a.ni[k], j = a.nbr[k];
+        ContactIn in;
+        const double ratio = pair_contact_in<Rolling>(a, el, opt, i, j, in);
+        ov[c] = ratio;
+        ContactOut out;
+        hertz_mindlin<Rolling, false, kBlock>(PP[a.mat[i] * nmat + a.mat[j]], opt, dt, in, th + c,
+                                              out);
+        D3 ti = copy3(out.torque_i), tj = copy3(out.torque_j);
+        if constexpr (Rolling::active) {
+            ti = ti + out.roll_i;
+            tj = tj + out.roll_j;
+        }
+        ofx[c] = out.force_i.x;
+        ofy[c] = out.force_i.y;
+        ofz[c] = out.force_i.z;
+        oix[c] = ti.x;
+        oiy[c] = ti.y;
+        oiz[c] = ti.z;
+        ojx[c] = tj.x;
+        ojy[c] = tj.y;
+        ojz[c] = tj.z;
+        return ratio;
+    };
+    double worst = 0.0;
+#pragma omp simd reduction(max : worst)
+    for (std::size_t c = 0; c < nc; ++c) {
+        const double ratio = contact(c);
+        worst = worst > ratio ? worst : ratio;
+    }
+    return worst;
+}
+
+// Stage 3: the block's results scattered to i and j in entry order (history back, forces and
+// torques summed, peak force kept).
+template <std::size_t H>
+inline void scatter_touching(const PairArrays& a, ThreadBuffers& b, const ForceSink& sink,
+                             std::size_t nc) {
+    constexpr std::size_t kBlock = ThreadBuffers::kBlock;
+    const std::uint32_t* __restrict ck = b.blk_k.data();
+    const double* __restrict o = b.blk_out.data();
+    const double* __restrict ofx = o, * __restrict ofy = o + kBlock, * __restrict ofz = o + 2 * kBlock;
+    const double* __restrict oix = o + 3 * kBlock, * __restrict oiy = o + 4 * kBlock, * __restrict oiz = o + 5 * kBlock;
+    const double* __restrict ojx = o + 6 * kBlock, * __restrict ojy = o + 7 * kBlock, * __restrict ojz = o + 8 * kBlock;
+    const double* __restrict th = b.blk_hist.data();
     double* __restrict FX = sink.fx;
     double* __restrict FY = sink.fy;
     double* __restrict FZ = sink.fz;
@@ -68,145 +209,68 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     double* __restrict TY = sink.ty;
     double* __restrict TZ = sink.tz;
     double* __restrict PK = sink.pk;
-    const PairParams* __restrict PP = im.pair_params.data();
-    const std::uint32_t nmat = static_cast<std::uint32_t>(im.materials.size());
-    const RuntimeContactOptions opt = im.rt;
-    const double dt = im.config.dt_s;
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::uint32_t k = ck[c];
+        const std::uint32_t i = a.ni[k], j = a.nbr[k];
+        double* __restrict h = a.hist + static_cast<std::size_t>(k) * H;
+        for (std::size_t q = 0; q < H; ++q)
+            h[q] = th[q * kBlock + c];
+        FX[i] += ofx[c];
+        FY[i] += ofy[c];
+        FZ[i] += ofz[c];
+        TX[i] += oix[c];
+        TY[i] += oiy[c];
+        TZ[i] += oiz[c];
+        FX[j] -= ofx[c];
+        FY[j] -= ofy[c];
+        FZ[j] -= ofz[c];
+        TX[j] += ojx[c];
+        TY[j] += ojy[c];
+        TZ[j] += ojz[c];
+        const double f2 = ofx[c] * ofx[c] + ofy[c] * ofy[c] + ofz[c] * ofz[c];
+        PK[i] = PK[i] > f2 ? PK[i] : f2;
+        PK[j] = PK[j] > f2 ? PK[j] : f2;
+    }
+}
+
+// The overlap guard: the block's worst pair, when it passes the limit and the thread's worst.
+inline void note_worst_pair(const PairArrays& a, ThreadBuffers& b, std::size_t nc, double worst,
+                            double ov_frac) {
+    if (!(worst > ov_frac && worst > b.max_overlap_ratio))
+        return;
+    for (std::size_t c = 0; c < nc; ++c)
+        if (b.blk_ratio[c] == worst) {
+            b.max_overlap_ratio = worst;
+            b.max_overlap_elem = a.ni[b.blk_k[c]];
+            b.max_overlap_other = a.nbr[b.blk_k[c]];
+            b.max_overlap_wall = kNone;
+            break;
+        }
+}
+
+// Particle-particle forces over this thread's rows, in blocks of ThreadBuffers::kBlock entries,
+// through the three stages above: compact the touching entries, evaluate them, scatter.
+template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) {
+    constexpr std::size_t H = 3 + Rolling::state_size;
+    constexpr auto kBlock = static_cast<std::uint32_t>(ThreadBuffers::kBlock);
+    ThreadBuffers& b = im.work.bufs[static_cast<std::size_t>(tid)];
+    const PairArrays a = pair_arrays(im);
+    const ForceSink sink = force_sink(im, tid);
     const bool guard = im.config.guards.enabled;
     const double ov_frac = im.config.guards.max_overlap_fraction;
-
-    constexpr std::size_t kBlock = ThreadBuffers::kBlock;
-    std::uint32_t* __restrict ck = b.blk_k.data();
-    double* __restrict o = b.blk_out.data(); // 9 x kBlock: f, t_i, t_j
-    double* __restrict ofx = o, * __restrict ofy = o + kBlock, * __restrict ofz = o + 2 * kBlock;
-    double* __restrict oix = o + 3 * kBlock, * __restrict oiy = o + 4 * kBlock, * __restrict oiz = o + 5 * kBlock;
-    double* __restrict ojx = o + 6 * kBlock, * __restrict ojy = o + 7 * kBlock, * __restrict ojz = o + 8 * kBlock;
-    double* __restrict ov = b.blk_ratio.data();
-    double* __restrict th = b.blk_hist.data(); // H x kBlock, component-major
-
     const std::uint32_t k_begin =
         im.nbrs.row_start[im.work.pair_range[static_cast<std::size_t>(tid)]];
     const std::uint32_t k_end =
         im.nbrs.row_start[im.work.pair_range[static_cast<std::size_t>(tid) + 1]];
     std::int64_t touching = 0;
-    for (std::uint32_t kb = k_begin; kb < k_end; kb += static_cast<std::uint32_t>(kBlock)) {
-        const std::uint32_t ke =
-            std::min<std::uint32_t>(kb + static_cast<std::uint32_t>(kBlock), k_end);
-        std::size_t nc = 0;
-        for (std::uint32_t k = kb; k < ke; ++k) {
-            const std::uint32_t i = NI[k], j = NBR[k];
-            const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
-            const double rs = R[i] + R[j];
-            double* __restrict h = HIST + static_cast<std::size_t>(k) * H;
-            if (dx * dx + dy * dy + dz * dz < rs * rs) {
-                for (std::size_t q = 0; q < H; ++q)
-                    th[q * kBlock + nc] = h[q];
-                ck[nc++] = k;
-            } else {
-                for (std::size_t q = 0; q < H; ++q)
-                    h[q] = 0.0;
-            }
-        }
+    for (std::uint32_t kb = k_begin; kb < k_end; kb += kBlock) {
+        const std::uint32_t ke = std::min<std::uint32_t>(kb + kBlock, k_end);
+        const std::size_t nc = compact_touching<H>(a, b, kb, ke);
         touching += static_cast<std::int64_t>(nc);
-        // The contact body is a lambda so that its locals (ContactIn/ContactOut, passed by
-        // reference to the model) are not locals of the simd loop: OpenMP lowering, before
-        // inlining, turns each addressable local of a simd loop body into a per-lane array of
-        // structs, whose strided member stores GCC 12 cannot vectorise ("not suitable for scatter
-        // store"), and the loop stayed scalar.
-        auto contact = [&](std::size_t c) __attribute__((always_inline))->double {
-            const std::uint32_t k = ck[c];
-            const std::uint32_t i = NI[k], j = NBR[k];
-            const double dx = X[i] - X[j], dy = Y[i] - Y[j], dz = Z[i] - Z[j];
-            const double ri = R[i], rj = R[j], mi = M[i], mj = M[j];
-            const double rs = ri + rj;
-            const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-            const double inv_r = 1.0 / r;
-            ContactIn in;
-            in.n = {dx * inv_r, dy * inv_r, dz * inv_r};
-            in.delta = rs - r;
-            in.reff = ri * rj / rs;
-            in.meff = mi * mj / (mi + mj);
-            in.ci = ri - opt.lever_overlap_share * in.delta;
-            in.cj = rj - opt.lever_overlap_share * in.delta;
-            in.vrel = {VX[i] - VX[j], VY[i] - VY[j], VZ[i] - VZ[j]};
-            in.wi = {WX[i], WY[i], WZ[i]};
-            in.wj = {WX[j], WY[j], WZ[j]};
-            if constexpr (Rolling::needs_com_lever) {
-                const D3 pi{el.rx[i] - in.ci * in.n.x, el.ry[i] - in.ci * in.n.y,
-                            el.rz[i] - in.ci * in.n.z};
-                const D3 pj{el.rx[j] + in.cj * in.n.x, el.ry[j] + in.cj * in.n.y,
-                            el.rz[j] + in.cj * in.n.z};
-                in.li = std::sqrt(dot(pi, pi));
-                in.lj = std::sqrt(dot(pj, pj));
-            } else {
-                in.li = in.lj = 0.0;
-            }
-            if constexpr (Rolling::needs_inertia) {
-                // I + m r^2 about the contact point (solid sphere: 1.4 m r^2), combined in series.
-                const double ia = 1.4 * mi * ri * ri, ib = 1.4 * mj * rj * rj;
-                in.ir = ia * ib / (ia + ib);
-            } else {
-                in.ir = 0.0;
-            }
-            const double ratio = in.delta / (ri < rj ? ri : rj);
-            ov[c] = ratio;
-            ContactOut out;
-            hertz_mindlin<Rolling, false, kBlock>(PP[MAT[i] * nmat + MAT[j]], opt, dt, in, th + c,
-                                                  out);
-            D3 ti = copy3(out.torque_i), tj = copy3(out.torque_j);
-            if constexpr (Rolling::active) {
-                ti = ti + out.roll_i;
-                tj = tj + out.roll_j;
-            }
-            ofx[c] = out.force_i.x;
-            ofy[c] = out.force_i.y;
-            ofz[c] = out.force_i.z;
-            oix[c] = ti.x;
-            oiy[c] = ti.y;
-            oiz[c] = ti.z;
-            ojx[c] = tj.x;
-            ojy[c] = tj.y;
-            ojz[c] = tj.z;
-            return ratio;
-        };
-        double worst = 0.0;
-#pragma omp simd reduction(max : worst)
-        for (std::size_t c = 0; c < nc; ++c) {
-            const double ratio = contact(c);
-            worst = worst > ratio ? worst : ratio;
-        }
-        for (std::size_t c = 0; c < nc; ++c) {
-            const std::uint32_t k = ck[c];
-            const std::uint32_t i = NI[k], j = NBR[k];
-            double* __restrict h = HIST + static_cast<std::size_t>(k) * H;
-            for (std::size_t q = 0; q < H; ++q)
-                h[q] = th[q * kBlock + c];
-            FX[i] += ofx[c];
-            FY[i] += ofy[c];
-            FZ[i] += ofz[c];
-            TX[i] += oix[c];
-            TY[i] += oiy[c];
-            TZ[i] += oiz[c];
-            FX[j] -= ofx[c];
-            FY[j] -= ofy[c];
-            FZ[j] -= ofz[c];
-            TX[j] += ojx[c];
-            TY[j] += ojy[c];
-            TZ[j] += ojz[c];
-            const double f2 = ofx[c] * ofx[c] + ofy[c] * ofy[c] + ofz[c] * ofz[c];
-            PK[i] = PK[i] > f2 ? PK[i] : f2;
-            PK[j] = PK[j] > f2 ? PK[j] : f2;
-        }
-        if (guard && worst > ov_frac && worst > b.max_overlap_ratio) {
-            for (std::size_t c = 0; c < nc; ++c)
-                if (ov[c] == worst) {
-                    b.max_overlap_ratio = worst;
-                    b.max_overlap_elem = NI[ck[c]];
-                    b.max_overlap_other = NBR[ck[c]];
-                    b.max_overlap_wall = kNone;
-                    break;
-                }
-        }
+        const double worst = evaluate_touching<Rolling>(im, a, b, nc);
+        scatter_touching<H>(a, b, sink, nc);
+        if (guard)
+            note_worst_pair(a, b, nc, worst, ov_frac);
     }
     b.contacts += touching;
 }

@@ -275,197 +275,230 @@ template <class Rolling> inline void pair_forces(Simulation::Impl& im, int tid) 
     b.contacts += touching;
 }
 
+// Element i's contacts with its candidate walls, in world coordinates, into sc (their walls in
+// sw).
+inline void gather_wall_contacts(const Simulation::Impl& im, std::uint32_t i, const V3& xw,
+                                 double r, std::vector<geometry::SurfaceContact>& sc,
+                                 std::vector<std::uint32_t>& sw) {
+    sc.clear();
+    sw.clear();
+    for (std::uint32_t k = im.wcon.wc_start[i]; k < im.wcon.wc_start[i + 1]; ++k) {
+        const std::uint32_t w = im.wcon.wc_wall[k];
+        const Wall& wall = im.walls[w];
+        const V3 xb = wall.moving ? wall.pose.apply_inverse(xw) : xw;
+        const std::size_t before = sc.size();
+        switch (wall.kind) {
+        case WallKind::plane:
+            wall.plane.contacts(xb, r, sc);
+            break;
+        case WallKind::cylinder:
+            wall.cylinder.contacts(xb, r, sc);
+            break;
+        case WallKind::mesh: {
+            const std::uint32_t t0 = im.wcon.wc_tri_start[k], t1 = im.wcon.wc_tri_start[k + 1];
+            geometry::sphere_mesh_contacts(
+                wall.mesh, std::span<const std::uint32_t>(im.wcon.wc_tris.data() + t0, t1 - t0),
+                xb, r, sc);
+            break;
+        }
+        }
+        for (std::size_t q = before; q < sc.size(); ++q) {
+            sw.push_back(w);
+            if (wall.moving) {
+                sc[q].point = wall.pose.apply(sc[q].point);
+                sc[q].normal = wall.rot * sc[q].normal;
+            }
+        }
+    }
+}
+
+// A slot in [s0, s1) for a contact whose key has none: (mesh) a vanished key of the same flat
+// patch hands its history over, else a free slot, else one not used this step (history
+// cleared); kNone when every slot is taken.
+template <std::size_t H>
+inline std::uint32_t pick_wall_slot(Simulation::Impl& im, std::uint32_t s0, std::uint32_t s1,
+                                    std::uint32_t stamp, std::uint32_t w,
+                                    const geometry::SurfaceContact& c) {
+    std::uint32_t pick = kNone;
+    if (im.walls[w].kind == WallKind::mesh)
+        for (std::uint32_t s = s0; s < s1; ++s)
+            if (im.wcon.ws_stamp[s] != stamp && im.wcon.ws_key[s] != kEmptyWallKey &&
+                (im.wcon.ws_key[s] >> 40) == w && im.wcon.ws_patch[s] == c.patch) {
+                pick = s;
+                break;
+            }
+    if (pick != kNone)
+        return pick;
+    for (std::uint32_t s = s0; s < s1; ++s)
+        if (im.wcon.ws_key[s] == kEmptyWallKey) {
+            pick = s;
+            break;
+        }
+    if (pick == kNone)
+        for (std::uint32_t s = s0; s < s1; ++s)
+            if (im.wcon.ws_stamp[s] != stamp) {
+                pick = s;
+                break;
+            }
+    if (pick != kNone)
+        for (std::size_t h = 0; h < H; ++h)
+            im.wcon.ws_hist[pick * H + h] = 0.0;
+    return pick;
+}
+
+// Match element i's contacts to its history slots (ss): exact key, then pick_wall_slot; slots
+// left untouched are cleared. More contacts than slots (the rebuild sizes the slots by the
+// candidate features, so this should not happen) is noted for the guard, which stops the run
+// naming the body.
+template <std::size_t H>
+inline void match_wall_slots(Simulation::Impl& im, ThreadBuffers& b, std::uint32_t i,
+                             std::uint32_t stamp) {
+    const auto& sc = b.scratch;
+    const auto& sw = b.scratch_wall;
+    auto& ss = b.scratch_slot;
+    const std::uint32_t s0 = im.wcon.ws_start[i], s1 = im.wcon.ws_start[i + 1];
+    ss.assign(sc.size(), kNone);
+    for (std::size_t q = 0; q < sc.size(); ++q) {
+        const std::uint64_t key = (static_cast<std::uint64_t>(sw[q]) << 40) | sc[q].feature;
+        for (std::uint32_t s = s0; s < s1; ++s)
+            if (im.wcon.ws_key[s] == key) {
+                ss[q] = s;
+                im.wcon.ws_stamp[s] = stamp;
+                break;
+            }
+    }
+    for (std::size_t q = 0; q < sc.size(); ++q) {
+        if (ss[q] != kNone)
+            continue;
+        const std::uint64_t key = (static_cast<std::uint64_t>(sw[q]) << 40) | sc[q].feature;
+        const std::uint32_t pick = pick_wall_slot<H>(im, s0, s1, stamp, sw[q], sc[q]);
+        if (pick == kNone) {
+            if (b.slot_overflow_elem == kNone) {
+                b.slot_overflow_elem = i;
+                b.slot_overflow_count = static_cast<std::uint32_t>(sc.size());
+            }
+            continue;
+        }
+        im.wcon.ws_key[pick] = key;
+        im.wcon.ws_patch[pick] = sc[q].patch;
+        im.wcon.ws_stamp[pick] = stamp;
+        ss[q] = pick;
+    }
+    for (std::uint32_t s = s0; s < s1; ++s)
+        if (im.wcon.ws_stamp[s] != stamp && im.wcon.ws_key[s] != kEmptyWallKey) {
+            im.wcon.ws_key[s] = kEmptyWallKey;
+            im.wcon.ws_delta[s] = 0.0;
+            for (std::size_t h = 0; h < H; ++h)
+                im.wcon.ws_hist[s * H + h] = 0.0;
+        }
+}
+
+// The sums of one element's wall contacts.
+struct WallSums {
+    V3 f = V3::Zero();
+    V3 t = V3::Zero();
+    double pk = 0.0;
+};
+
+// Contact q of element i (slot ss[q]): the model's force and torque into the element's sums, the
+// reaction into the wall's load, the overlap guard.
+template <class Rolling>
+inline void wall_contact(Simulation::Impl& im, ThreadBuffers& b, std::uint32_t i, std::size_t q,
+                         WallSums& sums) {
+    constexpr std::size_t H = 3 + Rolling::state_size;
+    const Elements& el = im.el;
+    const RuntimeContactOptions& opt = im.rt;
+    const double r = el.radius[i];
+    const double mi = el.mass[i];
+    const std::uint32_t w = b.scratch_wall[q];
+    const Wall& wall = im.walls[w];
+    const geometry::SurfaceContact& c = b.scratch[q];
+    ContactIn in;
+    in.n = d3(c.normal);
+    in.delta = c.overlap_m;
+    in.reff = r;
+    in.meff = mi;
+    in.ci = r - opt.lever_overlap_share * in.delta;
+    in.cj = 0.0;
+    V3 vwall = V3::Zero();
+    if (wall.moving)
+        vwall = wall.v_origin + wall.omega.cross(c.point);
+    in.vrel = d3(V3(el.vx[i], el.vy[i], el.vz[i]) - vwall);
+    in.wi = d3(V3(el.wx[i], el.wy[i], el.wz[i]));
+    in.wj = d3(wall.omega);
+    if constexpr (Rolling::needs_com_lever) {
+        in.li = el.owner[i] >= 0 ? (V3(el.rx[i], el.ry[i], el.rz[i]) - in.ci * c.normal).norm()
+                                 : in.ci;
+    } else {
+        in.li = 0.0;
+    }
+    in.lj = 0.0;
+    in.ir = Rolling::needs_inertia ? 1.4 * mi * r * r : 0.0;
+    if (im.config.guards.enabled && in.delta > im.config.guards.max_overlap_fraction * r) {
+        const double ratio = in.delta / r;
+        if (ratio > b.max_overlap_ratio) {
+            b.max_overlap_ratio = ratio;
+            b.max_overlap_elem = i;
+            b.max_overlap_other = kNone;
+            b.max_overlap_wall = w;
+        }
+    }
+    const std::uint32_t s = b.scratch_slot[q];
+    im.wcon.ws_delta[s] = in.delta;
+    ContactOut out;
+    hertz_mindlin<Rolling, true>(im.pair_params[el.material[i] * im.materials.size() +
+                                                wall.material],
+                                 opt, im.config.dt_s, in, &im.wcon.ws_hist[s * H], out);
+    const V3 force(out.force_i.x, out.force_i.y, out.force_i.z);
+    sums.f += force;
+    sums.pk = std::max(sums.pk, force.squaredNorm());
+    sums.t += V3(out.torque_i.x, out.torque_i.y, out.torque_i.z);
+    WallAccum& acc = b.walls[w];
+    const V3 lever = c.point - wall.reference_world;
+    const V3 tw = lever.cross(-force);
+    acc.f[0] -= force.x();
+    acc.f[1] -= force.y();
+    acc.f[2] -= force.z();
+    acc.t[0] += tw.x();
+    acc.t[1] += tw.y();
+    acc.t[2] += tw.z();
+    if constexpr (Rolling::active) {
+        sums.t += V3(out.roll_i.x, out.roll_i.y, out.roll_i.z);
+        acc.tr[0] -= out.roll_i.x;
+        acc.tr[1] -= out.roll_i.y;
+        acc.tr[2] -= out.roll_i.z;
+    }
+    acc.power += force.dot(vwall);
+    acc.contacts += 1;
+    b.contacts += 1;
+}
+
+// Particle-wall forces over this thread's elements with wall candidates: their contacts, matched
+// to history slots, evaluated one by one and summed per element.
 template <class Rolling>
 inline void wall_forces(Simulation::Impl& im, int tid, std::uint32_t stamp) {
     constexpr std::size_t H = 3 + Rolling::state_size;
     ThreadBuffers& b = im.work.bufs[static_cast<std::size_t>(tid)];
     const Elements& el = im.el;
-    const PairParams* __restrict PP = im.pair_params.data();
-    const std::size_t nmat = im.materials.size();
-    const RuntimeContactOptions opt = im.rt;
-    const double dt = im.config.dt_s;
-    const bool guard = im.config.guards.enabled;
-    const double ov_frac = im.config.guards.max_overlap_fraction;
-    auto& sc = b.scratch;
-    auto& sw = b.scratch_wall;
-    auto& ss = b.scratch_slot;
     const ForceSink sink = force_sink(im, tid);
-
     const std::uint32_t a0 = im.work.wall_range[static_cast<std::size_t>(tid)];
     const std::uint32_t a1 = im.work.wall_range[static_cast<std::size_t>(tid) + 1];
     for (std::uint32_t a = a0; a < a1; ++a) {
         const std::uint32_t i = im.wcon.wall_elems[a];
-        const V3 xw(el.x[i], el.y[i], el.z[i]);
-        const double r = el.radius[i];
-        sc.clear();
-        sw.clear();
-        for (std::uint32_t k = im.wcon.wc_start[i]; k < im.wcon.wc_start[i + 1]; ++k) {
-            const std::uint32_t w = im.wcon.wc_wall[k];
-            const Wall& wall = im.walls[w];
-            const V3 xb = wall.moving ? wall.pose.apply_inverse(xw) : xw;
-            const std::size_t before = sc.size();
-            switch (wall.kind) {
-            case WallKind::plane:
-                wall.plane.contacts(xb, r, sc);
-                break;
-            case WallKind::cylinder:
-                wall.cylinder.contacts(xb, r, sc);
-                break;
-            case WallKind::mesh: {
-                const std::uint32_t t0 = im.wcon.wc_tri_start[k], t1 = im.wcon.wc_tri_start[k + 1];
-                geometry::sphere_mesh_contacts(
-                    wall.mesh, std::span<const std::uint32_t>(im.wcon.wc_tris.data() + t0, t1 - t0),
-                    xb, r, sc);
-                break;
-            }
-            }
-            for (std::size_t q = before; q < sc.size(); ++q) {
-                sw.push_back(w);
-                if (wall.moving) {
-                    sc[q].point = wall.pose.apply(sc[q].point);
-                    sc[q].normal = wall.rot * sc[q].normal;
-                }
-            }
-        }
-        const std::uint32_t s0 = im.wcon.ws_start[i], s1 = im.wcon.ws_start[i + 1];
-        // Match contacts to history slots: exact key, then (mesh) a vanished key of the same flat
-        // patch hands its history over, then a free slot; slots left untouched are cleared.
-        ss.assign(sc.size(), kNone);
-        for (std::size_t q = 0; q < sc.size(); ++q) {
-            const std::uint64_t key = (static_cast<std::uint64_t>(sw[q]) << 40) | sc[q].feature;
-            for (std::uint32_t s = s0; s < s1; ++s)
-                if (im.wcon.ws_key[s] == key) {
-                    ss[q] = s;
-                    im.wcon.ws_stamp[s] = stamp;
-                    break;
-                }
-        }
-        for (std::size_t q = 0; q < sc.size(); ++q) {
-            if (ss[q] != kNone)
-                continue;
-            const std::uint64_t key = (static_cast<std::uint64_t>(sw[q]) << 40) | sc[q].feature;
-            std::uint32_t pick = kNone;
-            if (im.walls[sw[q]].kind == WallKind::mesh)
-                for (std::uint32_t s = s0; s < s1; ++s)
-                    if (im.wcon.ws_stamp[s] != stamp && im.wcon.ws_key[s] != kEmptyWallKey &&
-                        (im.wcon.ws_key[s] >> 40) == sw[q] && im.wcon.ws_patch[s] == sc[q].patch) {
-                        pick = s;
-                        break;
-                    }
-            if (pick == kNone) {
-                for (std::uint32_t s = s0; s < s1; ++s)
-                    if (im.wcon.ws_key[s] == kEmptyWallKey) {
-                        pick = s;
-                        break;
-                    }
-                if (pick == kNone)
-                    for (std::uint32_t s = s0; s < s1; ++s)
-                        if (im.wcon.ws_stamp[s] != stamp) {
-                            pick = s;
-                            break;
-                        }
-                if (pick != kNone)
-                    for (std::size_t h = 0; h < H; ++h)
-                        im.wcon.ws_hist[pick * H + h] = 0.0;
-            }
-            if (pick == kNone) {
-                // more simultaneous contacts than slots (the rebuild sizes the slots by the
-                // candidate features, so this should not happen): the run stops naming the body
-                if (b.slot_overflow_elem == kNone) {
-                    b.slot_overflow_elem = i;
-                    b.slot_overflow_count = static_cast<std::uint32_t>(sc.size());
-                }
-                continue;
-            }
-            im.wcon.ws_key[pick] = key;
-            im.wcon.ws_patch[pick] = sc[q].patch;
-            im.wcon.ws_stamp[pick] = stamp;
-            ss[q] = pick;
-        }
-        for (std::uint32_t s = s0; s < s1; ++s)
-            if (im.wcon.ws_stamp[s] != stamp && im.wcon.ws_key[s] != kEmptyWallKey) {
-                im.wcon.ws_key[s] = kEmptyWallKey;
-                im.wcon.ws_delta[s] = 0.0;
-                for (std::size_t h = 0; h < H; ++h)
-                    im.wcon.ws_hist[s * H + h] = 0.0;
-            }
-
-        const V3 vi(el.vx[i], el.vy[i], el.vz[i]);
-        const V3 wi(el.wx[i], el.wy[i], el.wz[i]);
-        const double mi = el.mass[i];
-        V3 fi = V3::Zero(), ti = V3::Zero();
-        double pk = 0.0;
-        for (std::size_t q = 0; q < sc.size(); ++q) {
-            if (ss[q] == kNone)
-                continue;
-            const Wall& wall = im.walls[sw[q]];
-            const geometry::SurfaceContact& c = sc[q];
-            ContactIn in;
-            in.n = d3(c.normal);
-            in.delta = c.overlap_m;
-            in.reff = r;
-            in.meff = mi;
-            in.ci = r - opt.lever_overlap_share * in.delta;
-            in.cj = 0.0;
-            V3 vwall = V3::Zero();
-            if (wall.moving)
-                vwall = wall.v_origin + wall.omega.cross(c.point);
-            in.vrel = d3(vi - vwall);
-            in.wi = d3(wi);
-            in.wj = d3(wall.omega);
-            if constexpr (Rolling::needs_com_lever) {
-                in.li = el.owner[i] >= 0
-                            ? (V3(el.rx[i], el.ry[i], el.rz[i]) - in.ci * c.normal).norm()
-                            : in.ci;
-            } else {
-                in.li = 0.0;
-            }
-            in.lj = 0.0;
-            in.ir = Rolling::needs_inertia ? 1.4 * mi * r * r : 0.0;
-            if (guard && in.delta > ov_frac * r) {
-                const double ratio = in.delta / r;
-                if (ratio > b.max_overlap_ratio) {
-                    b.max_overlap_ratio = ratio;
-                    b.max_overlap_elem = i;
-                    b.max_overlap_other = kNone;
-                    b.max_overlap_wall = sw[q];
-                }
-            }
-            const std::uint32_t s = ss[q];
-            im.wcon.ws_delta[s] = in.delta;
-            ContactOut out;
-            hertz_mindlin<Rolling, true>(PP[el.material[i] * nmat + wall.material], opt, dt, in,
-                                         &im.wcon.ws_hist[s * H], out);
-            const V3 force(out.force_i.x, out.force_i.y, out.force_i.z);
-            fi += force;
-            pk = std::max(pk, force.squaredNorm());
-            ti += V3(out.torque_i.x, out.torque_i.y, out.torque_i.z);
-            WallAccum& acc = b.walls[sw[q]];
-            const V3 lever = c.point - wall.reference_world;
-            const V3 tw = lever.cross(-force);
-            acc.f[0] -= force.x();
-            acc.f[1] -= force.y();
-            acc.f[2] -= force.z();
-            acc.t[0] += tw.x();
-            acc.t[1] += tw.y();
-            acc.t[2] += tw.z();
-            if constexpr (Rolling::active) {
-                ti += V3(out.roll_i.x, out.roll_i.y, out.roll_i.z);
-                acc.tr[0] -= out.roll_i.x;
-                acc.tr[1] -= out.roll_i.y;
-                acc.tr[2] -= out.roll_i.z;
-            }
-            acc.power += force.dot(vwall);
-            acc.contacts += 1;
-            b.contacts += 1;
-        }
-        sink.fx[i] += fi.x();
-        sink.fy[i] += fi.y();
-        sink.fz[i] += fi.z();
-        sink.tx[i] += ti.x();
-        sink.ty[i] += ti.y();
-        sink.tz[i] += ti.z();
-        sink.pk[i] = std::max(sink.pk[i], pk);
+        gather_wall_contacts(im, i, V3(el.x[i], el.y[i], el.z[i]), el.radius[i], b.scratch,
+                             b.scratch_wall);
+        match_wall_slots<H>(im, b, i, stamp);
+        WallSums sums;
+        for (std::size_t q = 0; q < b.scratch.size(); ++q)
+            if (b.scratch_slot[q] != kNone)
+                wall_contact<Rolling>(im, b, i, q, sums);
+        sink.fx[i] += sums.f.x();
+        sink.fy[i] += sums.f.y();
+        sink.fz[i] += sums.f.z();
+        sink.tx[i] += sums.t.x();
+        sink.ty[i] += sums.t.y();
+        sink.tz[i] += sums.t.z();
+        sink.pk[i] = std::max(sink.pk[i], sums.pk);
     }
 }
 

@@ -31,86 +31,113 @@ double hertz_contact_time_s(double m_eff_kg, double r_eff_m, double e_eff_pa, do
     return 2.868 * std::pow(m_eff_kg * m_eff_kg / (r_eff_m * e_eff_pa * e_eff_pa * speed_m_s), 0.2);
 }
 
-TimeStepReport Simulation::time_step_report() const {
-    const auto& im = *impl_;
-    TimeStepReport rep;
-    rep.dt_s = im.config.dt_s;
-    // smallest radius per particle material in use (present bodies and inserters)
+namespace {
+
+// The smallest radius per particle material in use (present bodies and inserters) and the
+// fastest body or inserted speed.
+struct InUse {
     std::map<std::uint32_t, double> rmin;
-    auto note = [&](std::uint32_t m, double r) {
-        auto it = rmin.find(m);
-        if (it == rmin.end() || r < it->second)
-            rmin[m] = r;
-    };
     double vmax = 0.0;
+};
+
+InUse materials_in_use(const Simulation::Impl& im) {
+    InUse u;
+    auto note = [&](std::uint32_t m, double r) {
+        auto it = u.rmin.find(m);
+        if (it == u.rmin.end() || r < it->second)
+            u.rmin[m] = r;
+    };
     for (std::size_t i = 0; i < im.el.size(); ++i) {
         if (im.bodies[im.el.body_id[i]].kind == BodyKind::none)
             continue;
         note(im.el.material[i], im.el.radius[i]);
-        vmax = std::max(vmax, std::sqrt(im.el.vx[i] * im.el.vx[i] + im.el.vy[i] * im.el.vy[i] +
-                                        im.el.vz[i] * im.el.vz[i]));
+        u.vmax = std::max(u.vmax, std::sqrt(im.el.vx[i] * im.el.vx[i] + im.el.vy[i] * im.el.vy[i] +
+                                            im.el.vz[i] * im.el.vz[i]));
     }
     for (const auto& ins : im.flow.inserters) {
         const auto& c = ins.config;
         const double r = c.clump ? im.templates[c.clump->value].min_radius_m()
                                  : 0.5 * c.diameters.min_diameter_m();
         note(c.material.value, r);
-        vmax = std::max(vmax, c.velocity_m_s.norm() + std::sqrt(3.0) * c.velocity_jitter_m_s);
+        u.vmax = std::max(u.vmax, c.velocity_m_s.norm() + std::sqrt(3.0) * c.velocity_jitter_m_s);
     }
-    if (rmin.empty())
+    return u;
+}
+
+// The impact speed the contact time is taken at: the configured one, or the fastest body plus
+// a fall across the domain along gravity plus the fastest moving wall point at the domain's
+// corners.
+double impact_speed(const Simulation::Impl& im, double vmax) {
+    const double v = im.config.time_step_limits.max_impact_speed_m_s;
+    if (v > 0.0)
+        return v;
+    const Vec3& g = im.config.gravity_m_s2;
+    double fall = 0.0;
+    if (g.norm() > 0.0) {
+        const Vec3 ext = im.config.domain.max - im.config.domain.min;
+        const double height = ext.cwiseProduct(g.cwiseAbs()).sum() / g.norm();
+        fall = std::sqrt(2.0 * g.norm() * height);
+    }
+    double wall_speed = 0.0;
+    for (const auto& w : im.walls) {
+        if (!w.moving)
+            continue;
+        const double t = im.time_s();
+        for (int k = 0; k < 8; ++k) {
+            const Vec3 c((k & 1) ? im.config.domain.max.x() : im.config.domain.min.x(),
+                         (k & 2) ? im.config.domain.max.y() : im.config.domain.min.y(),
+                         (k & 4) ? im.config.domain.max.z() : im.config.domain.min.z());
+            wall_speed = std::max(wall_speed, w.motion.velocity_at(t, c).norm());
+        }
+    }
+    return vmax + fall + wall_speed;
+}
+
+// The shortest Hertz contact time at speed v over the smallest spheres of every material pair in
+// use and of every material against every wall.
+double shortest_contact_time_s(const Simulation::Impl& im,
+                               const std::map<std::uint32_t, double>& rmin, double v) {
+    double tmin = std::numeric_limits<double>::infinity();
+    for (const auto& [ma, ra] : rmin) {
+        const Material& a = im.materials.material(MaterialIdx{ma});
+        const double mass_a = a.density_kg_m3 * 4.0 / 3.0 * kPi * ra * ra * ra;
+        for (const auto& [mb, rb] : rmin) {
+            const Material& b = im.materials.material(MaterialIdx{mb});
+            const double mass_b = b.density_kg_m3 * 4.0 / 3.0 * kPi * rb * rb * rb;
+            const double tc = hertz_contact_time_s(mass_a * mass_b / (mass_a + mass_b),
+                                                   ra * rb / (ra + rb), e_eff(a, b), v);
+            tmin = std::min(tmin, tc);
+        }
+        for (const auto& w : im.walls) {
+            const Material& b = im.materials.material(MaterialIdx{w.material});
+            tmin = std::min(tmin, hertz_contact_time_s(mass_a, ra, e_eff(a, b), v));
+        }
+    }
+    return tmin;
+}
+
+} // namespace
+
+TimeStepReport Simulation::time_step_report() const {
+    const auto& im = *impl_;
+    TimeStepReport rep;
+    rep.dt_s = im.config.dt_s;
+    const InUse u = materials_in_use(im);
+    if (u.rmin.empty())
         return rep;
     rep.rayleigh_time_s = std::numeric_limits<double>::infinity();
     rep.smallest_radius_m = std::numeric_limits<double>::infinity();
-    for (const auto& [m, r] : rmin) {
+    for (const auto& [m, r] : u.rmin) {
         rep.rayleigh_time_s = std::min(rep.rayleigh_time_s,
                                        rayleigh_time_s(r, im.materials.material(MaterialIdx{m})));
         rep.smallest_radius_m = std::min(rep.smallest_radius_m, r);
     }
     rep.rayleigh_fraction = rep.dt_s / rep.rayleigh_time_s;
-
-    double v = im.config.time_step_limits.max_impact_speed_m_s;
-    if (!(v > 0.0)) {
-        const Vec3& g = im.config.gravity_m_s2;
-        double fall = 0.0;
-        if (g.norm() > 0.0) {
-            const Vec3 ext = im.config.domain.max - im.config.domain.min;
-            const double height = ext.cwiseProduct(g.cwiseAbs()).sum() / g.norm();
-            fall = std::sqrt(2.0 * g.norm() * height);
-        }
-        double wall_speed = 0.0;
-        for (const auto& w : im.walls) {
-            if (!w.moving)
-                continue;
-            const double t = im.time_s();
-            for (int k = 0; k < 8; ++k) {
-                const Vec3 c((k & 1) ? im.config.domain.max.x() : im.config.domain.min.x(),
-                             (k & 2) ? im.config.domain.max.y() : im.config.domain.min.y(),
-                             (k & 4) ? im.config.domain.max.z() : im.config.domain.min.z());
-                wall_speed = std::max(wall_speed, w.motion.velocity_at(t, c).norm());
-            }
-        }
-        v = vmax + fall + wall_speed;
-    }
+    const double v = impact_speed(im, u.vmax);
     rep.impact_speed_m_s = v;
     rep.hertz_contact_time_s = std::numeric_limits<double>::infinity();
-    if (v > 0.0) {
-        for (const auto& [ma, ra] : rmin) {
-            const Material& a = im.materials.material(MaterialIdx{ma});
-            const double mass_a = a.density_kg_m3 * 4.0 / 3.0 * kPi * ra * ra * ra;
-            for (const auto& [mb, rb] : rmin) {
-                const Material& b = im.materials.material(MaterialIdx{mb});
-                const double mass_b = b.density_kg_m3 * 4.0 / 3.0 * kPi * rb * rb * rb;
-                const double tc = hertz_contact_time_s(mass_a * mass_b / (mass_a + mass_b),
-                                                       ra * rb / (ra + rb), e_eff(a, b), v);
-                rep.hertz_contact_time_s = std::min(rep.hertz_contact_time_s, tc);
-            }
-            for (const auto& w : im.walls) {
-                const Material& b = im.materials.material(MaterialIdx{w.material});
-                rep.hertz_contact_time_s = std::min(
-                    rep.hertz_contact_time_s, hertz_contact_time_s(mass_a, ra, e_eff(a, b), v));
-            }
-        }
-    }
+    if (v > 0.0)
+        rep.hertz_contact_time_s = shortest_contact_time_s(im, u.rmin, v);
     rep.steps_per_contact = rep.hertz_contact_time_s / rep.dt_s;
     return rep;
 }

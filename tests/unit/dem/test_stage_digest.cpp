@@ -1,7 +1,8 @@
 // Digests of whole runs through every stage of the engine (neighbour rebuild, pair and wall
 // contacts on planes, an analytic cylinder and meshes, a sprung rocking plate, clumps, insertion
 // and removal, samples): a hash of the exported state (positions, velocities, angular momenta,
-// contact history, neighbour lists, walls, counters) and of everything a caller can read back.
+// contact history, neighbour lists, walls, counters) and of everything a caller can read back
+// (the time-step report included).
 // The test asserts run-to-run identity at one and two threads and that the two thread counts
 // agree to rounding; it prints the digests so that a refactor of the engine can be checked
 // bit-identical by comparing them before and after (a fixed hash here would break on any change
@@ -125,6 +126,11 @@ RunResult finish(Simulation& sim, DigestObserver& obs, std::size_t inserters, st
     for (const BodyId id : sim.body_ids())
         d.value(sim.peak_contact_force_n(id));
     d.value(sim.contact_count());
+    const TimeStepReport ts = sim.time_step_report();
+    for (const double v : {ts.dt_s, ts.rayleigh_time_s, ts.rayleigh_fraction,
+                           ts.hertz_contact_time_s, ts.impact_speed_m_s, ts.steps_per_contact,
+                           ts.smallest_radius_m})
+        d.value(v);
     r.readback = d.h;
     r.particles = sim.snapshot();
     r.removed = obs.removed;

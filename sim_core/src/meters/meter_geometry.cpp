@@ -4,6 +4,8 @@
 #include "sowsim/geometry/stl.hpp"
 #include "sowsim/scene/job.hpp"
 
+#include <cmath>
+
 namespace sowsim::meters {
 
 const char* to_string(PartRole role) {
@@ -40,6 +42,22 @@ std::vector<PartStl> export_stl(const MeterGeometry& geometry, double t_s) {
         out.push_back({part.name, geometry::write_stl_binary(placed, "sowsim part " + part.name)});
     }
     return out;
+}
+
+bool pocket_contains(const Pocket& pocket, const geometry::Pose& pose, double holder_opening_m,
+                     const Vec3& seed_m) {
+    const Vec3 centre = pose.apply(pocket.centre_m);
+    const Vec3 d = seed_m - centre;
+    if (d.squaredNorm() > pocket.capture_radius_m * pocket.capture_radius_m ||
+        !(d.z() < pocket.max_height_m))
+        return false;
+    if (!pocket.hold)
+        return true;
+    const PocketHold& h = *pocket.hold;
+    const double n = d.dot(pose.rotate(h.normal));
+    return std::fabs(d.dot(pose.rotate(h.across))) <= h.half_across_m &&
+           std::fabs(d.dot(pose.rotate(h.along))) <= h.half_along_m && n > h.normal_from_m &&
+           n < h.normal_to_m + holder_opening_m;
 }
 
 } // namespace sowsim::meters

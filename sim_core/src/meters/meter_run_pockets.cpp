@@ -1,10 +1,12 @@
 // Pocket read-outs (a chunk ends at each pocket's read-out crossing; the seeds within the pocket's
-// capture sphere then are its occupancy and are attributed to it) and the self-compensation's
-// motor, which drives the rotor inside the simulation.
+// capture sphere, and its hold where it has one, then are its occupancy and are attributed to it)
+// and the self-compensation's motor, which drives the rotor inside the simulation.
 #include "meter_run_state.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <set>
 #include <numbers>
 
 namespace sowsim::meters::detail {
@@ -38,21 +40,58 @@ void detect_miss(MeterRun& r, const PocketReading& rd, bool is_blocked) {
     r.motor.pending_boosts.push_back(rd.time_s);
 }
 
+// A seed counted by another pocket that has not reached the drop since still belongs to that
+// pocket: one seed never counts for two pockets. Applied to the pockets with a hold (the pickup's
+// clamps, whose read-out sees tubers outside any cavity); the cells and spoons are cavities that
+// carry their seeds away, and their DEM counts were not re-measured with the rule.
+bool claimed_by_other(const MeterRun& r, int i, std::uint32_t body, double t) {
+    const auto it = r.pockets.attributed.find(body);
+    if (it == r.pockets.attributed.end() || it->second.pocket == i)
+        return false;
+    const auto reading = it->second.reading;
+    if (reading < 0 || reading >= static_cast<std::int64_t>(r.rec.readings.size()))
+        return false;
+    const PocketClock& pc = r.pockets;
+    double carry =
+        std::fmod(pc.sense * (r.geo.release_rad - r.geo.readout_rad) + 4.0 * pi, 2.0 * pi);
+    carry /= std::max(pc.omega0, 1e-9);
+    const auto& counted_at = r.rec.readings[static_cast<std::size_t>(reading)];
+    return counted_at.time_s + carry > t;
+}
+
 PocketReading read_pocket(MeterRun& r, int i, double t) {
     PocketClock& pc = r.pockets;
     const Pocket& pk = r.geo.pockets[static_cast<std::size_t>(i)];
     const geometry::Pose pose = pk.part == r.geo.rotor_part
                                     ? pc.rotor_motion.pose(t)
                                     : r.geo.parts[static_cast<std::size_t>(pk.part)].motion.pose(t);
-    const Vec3 centre = pose.apply(pk.centre_m);
     PocketReading rd;
     rd.time_s = t;
     rd.pocket = i;
     rd.pass = pc.passes[static_cast<std::size_t>(i)]++;
-    const double r2 = pk.capture_radius_m * pk.capture_radius_m;
+    const bool holds = pk.hold && pk.hold->holder_part >= 0;
+    const double opening =
+        holds ? r.sim.wall_opening_m(r.b.walls[static_cast<std::size_t>(pk.hold->holder_part)])
+              : 0.0;
+    // A tuber the holder presses by its edge (the splint rocked on its leaf spring, or the tuber
+    // caught at a side edge) is held with its centre beside the outline: between the faces and
+    // touching the holder counts too. Over the outline alone read 43 % of the default job's
+    // clamps empty (seeds 1-4) where the belt missed 20 %.
+    Pocket by_contact = pk;
+    std::set<std::uint32_t> touching;
+    if (holds) {
+        by_contact.hold->half_across_m = by_contact.hold->half_along_m =
+            std::numeric_limits<double>::infinity();
+        const dem::WallIdx holder = r.b.walls[static_cast<std::size_t>(pk.hold->holder_part)];
+        for (const dem::ContactInfo& c : r.sim.contacts())
+            if (c.wall == holder)
+                touching.insert(c.a.value);
+    }
     for (dem::BodyId id : r.sim.body_ids())
-        if ((r.sim.position(id) - centre).squaredNorm() <= r2 &&
-            r.sim.position(id).z() - centre.z() < pk.max_height_m) {
+        if ((pocket_contains(pk, pose, opening, r.sim.position(id)) ||
+             (touching.count(id.value) &&
+              pocket_contains(by_contact, pose, opening, r.sim.position(id)))) &&
+            !(pk.hold && claimed_by_other(r, i, id.value, t))) {
             ++rd.seeds;
             pc.attributed[id.value] = {i, rd.pass,
                                        static_cast<std::int64_t>(r.rec.readings.size())};

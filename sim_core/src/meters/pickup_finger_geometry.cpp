@@ -508,6 +508,20 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         pocket.centre_m = frame.point(r_centre, theta, tuber_radius_m);
         pocket.capture_radius_m = capture_radius_m;
         pocket.phase0_rad = theta;
+        // The clamp holds what lies between the disc face and its splint, over the splint: a
+        // tuber counted anywhere in the capture sphere also counted one shed against the next
+        // splint's leading edge and lodged by the housing's step beyond the splints' ends
+        // (seed 7: one tuber counted by five clamps in turn).
+        PocketHold hold;
+        hold.across = et;
+        hold.along = er;
+        hold.normal = frame.axis;
+        hold.half_across_m = 0.5 * width;
+        hold.half_along_m = 0.5 * length;
+        hold.normal_from_m = -tuber_radius_m;        // the disc face
+        hold.normal_to_m = gap_min - tuber_radius_m; // the shut splint's clamping face
+        hold.holder_part = static_cast<int>(out.parts.size()) - 1;
+        pocket.hold = hold;
         out.pockets.push_back(pocket);
     }
 

@@ -447,6 +447,72 @@ TEST(PickupFingerGeometry, ReadOutWaitsUntilALetGoTuberIsOutOfReach) {
     EXPECT_TRUE(stated);
 }
 
+// The read-out counts what a clamp holds: a tuber between its splint and the disc face, over the
+// splint. Before, the occupancy was the whole capture sphere (centred a tuber radius off the disc
+// face, the splint's half-diagonal plus a tuber radius), so a tuber lodged by the housing's step
+// beyond the splints' outer ends, or one lifted on the splint's leading edge, counted too (seed 7:
+// one shed tuber counted by the five clamps that passed it): the "old" column below is that rule.
+TEST(PickupFingerGeometry, ReadOutCountsOnlyWhatTheClampHolds) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    const meters::Pocket& pk = g.pockets.at(0);
+    ASSERT_TRUE(pk.hold.has_value());
+    const meters::PocketHold& h = *pk.hold;
+    const double width = 1e-3 * s.analytic.pickup_finger.geometry.splint_width_mm;
+    const double length = 1e-3 * s.analytic.pickup_finger.geometry.splint_length_mm;
+    const double gap_min = 1e-3 * s.splint_gaps.min_mm;
+    const double rho = 1e-3 * dimension(g, "pocket_centre_off_disc_mm");
+    EXPECT_NEAR(h.half_across_m, 0.5 * width, 1e-12);
+    EXPECT_NEAR(h.half_along_m, 0.5 * length, 1e-12);
+    EXPECT_NEAR(h.normal_to_m - h.normal_from_m, gap_min, 1e-12);
+    EXPECT_NEAR(h.normal.dot(g.rotor.dir), 1.0, 1e-12);
+    EXPECT_EQ(g.parts.at(static_cast<std::size_t>(h.holder_part)).name, "splint_00");
+    const Eigen::Vector3d radial =
+        Eigen::Vector3d(pk.centre_m.x(), 0.0, pk.centre_m.z()).normalized();
+    EXPECT_NEAR(h.along.dot(radial), 1.0, 1e-12);
+    // Clamp 0 at the read-out; points placed in the disc's t = 0 frame around its pocket centre.
+    const double t = std::fmod(g.readout_rad - pk.phase0_rad + 4.0 * kPi, 2.0 * kPi) /
+                     std::fabs(g.rotor.omega_rad_s);
+    const geometry::Pose pose = g.parts[0].motion.pose(t);
+    const auto at = [&](double across, double along, double off_face) {
+        return pose.apply(pk.centre_m + across * h.across + along * h.along +
+                          (off_face - rho) * h.normal);
+    };
+    const auto old_rule = [&](const Eigen::Vector3d& p) {
+        return (p - pose.apply(pk.centre_m)).norm() <= pk.capture_radius_m;
+    };
+    const double r_pitch = 1e-3 * dimension(g, "splint_pitch_circle_radius_mm");
+    const double r_out = r_pitch + 0.5 * length;
+    const double shut = 0.0, holding = 0.04; // the splint's opening: shut, 40 mm on a tuber
+    // Held: on the disc face under the splint, at its centre and near its outer corner.
+    const Eigen::Vector3d held = at(0.0, 0.0, rho), corner = at(0.45 * width, 0.45 * length, rho);
+    EXPECT_TRUE(meters::pocket_contains(pk, pose, holding, held));
+    EXPECT_TRUE(meters::pocket_contains(pk, pose, holding, corner));
+    // Lodged by the housing's step 300 mm from the shaft (the seed-7 tuber), 14 mm beyond the
+    // splints' outer ends (286 mm): in the capture sphere, not in the clamp.
+    const Eigen::Vector3d lodged = at(0.0, 0.300 - r_pitch, rho);
+    EXPECT_NEAR(0.300 - r_out, 0.014, 1e-9);
+    EXPECT_TRUE(old_rule(lodged));
+    EXPECT_FALSE(meters::pocket_contains(pk, pose, holding, lodged));
+    // Lifted on the splint's leading edge: touching it from ahead, beside the splint.
+    const Eigen::Vector3d on_edge = at(0.5 * width + 0.5 * rho, 0.0, rho);
+    EXPECT_TRUE(old_rule(on_edge));
+    EXPECT_FALSE(meters::pocket_contains(pk, pose, holding, on_edge));
+    // On the splint's back: beyond its clamping face, whatever it is open.
+    EXPECT_FALSE(meters::pocket_contains(pk, pose, shut, at(0.0, 0.0, gap_min + 0.5 * rho)));
+    EXPECT_TRUE(old_rule(at(0.0, 0.0, gap_min + 0.5 * rho)));
+    EXPECT_TRUE(meters::pocket_contains(pk, pose, holding, at(0.0, 0.0, gap_min + 0.5 * rho)));
+    EXPECT_FALSE(
+        meters::pocket_contains(pk, pose, holding, at(0.0, 0.0, gap_min + holding + 1e-4)));
+    // Behind the disc face: never.
+    EXPECT_FALSE(meters::pocket_contains(pk, pose, holding, at(0.0, 0.0, -1e-4)));
+    // Clamp 1's hold at the same read-out holds none of clamp 0's tubers (the clamps' holds are
+    // disjoint: one tuber never counts for two clamps at one time).
+    const meters::Pocket& next = g.pockets.at(1);
+    for (const Eigen::Vector3d& p : {held, corner})
+        EXPECT_FALSE(meters::pocket_contains(next, pose, holding, p));
+}
+
 TEST(PickupFingerGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
     // Every field of $defs/pickup_finger/properties/geometry (schemas/scene.schema.json); none is
     // legitimately without effect.

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -264,13 +265,17 @@ TEST(DemPickupJob, CalibrationCornerRunsWithoutJammingTubersAgainstTheCover) {
     EXPECT_EQ(rec.seeds_inserted, rec.seeds_in_box_at_end + rec.seeds_released + rec.seeds_removed);
 }
 
-// The read-out counts what the clamps carry to the drop: a clamped tuber touches the splint's
-// clamping face, so its centre lies within a tuber's radius of the outline, and the capture
-// sphere reaches the half-diagonal and a radius from the splint's centre. Over 30 spacings of
-// the default job at least 85 % of the releases rode a counted clamp (the rest are extras that
-// fell into the carrying channel). With half the splint's length as the reach, tubers held at
-// the ends and corners were read as empty clamps and dropped unattributed: 38 of 52 releases
-// attributed on the bench's 50 spacings, 21 of 33 here.
+// The read-out counts what the clamps carry to the drop, and only that. A clamped tuber lies
+// between the disc face and its splint, over the splint's outline or touching the splint (pressed
+// by its edge); a tuber counted by a clamp is not counted again by the clamps behind it before
+// that clamp reaches the drop. So (a) the tubers the counted read-outs hold reach the drop
+// attributed to their clamp: when the whole capture sphere counted, a shed tuber lodged by the
+// housing's step was counted by each clamp passing it (seed 7: five clamps) and released once
+// (50 spacings, seed 1: at least 60 tubers counted, 48 attributed releases); (b) the read-out does
+// not miss what a clamp holds: its empty share stays within 10 points of the belt's misses (the
+// outline alone, without the touching tubers, read 38-49 % of the clamps empty against the belt's
+// 18-24 % over seeds 1-4). The releases no clamp held at the read-out are extras carried outside
+// the clamps (seeds 1-4: 9-13 of 52-53 releases), most of the belt's multiples.
 TEST(DemPickupJob, ReadOutCountsTheTubersTheClampsCarryToTheDrop) {
     omp_set_num_threads(2);
     auto spec = sowsim::scene::parse_job_document(pickup_job(30));
@@ -280,20 +285,37 @@ TEST(DemPickupJob, ReadOutCountsTheTubersTheClampsCarryToTheDrop) {
     const auto& g = spec.value().scene.analytic.pickup_finger.geometry;
     const double half_diagonal_m = 0.5e-3 * std::hypot(g.splint_length_mm, g.splint_width_mm);
     EXPECT_GT(geo->pockets.at(0).capture_radius_m, half_diagonal_m + 0.02);
+    ASSERT_TRUE(geo->pockets.at(0).hold.has_value());
 
     sowsim::runner::NullControl control;
     auto out = sowsim::runner::run_job(spec.value(), control);
     ASSERT_TRUE(out.ok()) << out.error().message;
-    const auto& rec = *out.value().replicate_results.at(0).dem;
-    int released = 0, attributed = 0;
+    const auto& rep = out.value().replicate_results.at(0);
+    const auto& rec = *rep.dem;
+    int released = 0, attributed = 0, counted_readouts = 0, counted_tubers = 0, empty = 0;
     for (const auto& e : rec.events)
         if (e.kind == sowsim::meters::SeedEventKind::released) {
             ++released;
-            attributed += e.pocket >= 0 ? 1 : 0;
+            attributed += e.pocket >= 0 && e.counted ? 1 : 0;
         }
-    std::printf("releases %d, attributed to a counted clamp %d\n", released, attributed);
+    // A clamp read less than its carry to the drop before the run's end still holds its tubers.
+    const double carry_s = std::fmod(geo->release_rad - geo->readout_rad + 4.0 * M_PI, 2.0 * M_PI) /
+                           std::fabs(geo->rotor.omega_rad_s);
+    for (const auto& r : rec.readings)
+        if (r.counted && r.time_s + carry_s < rec.simulated_s) {
+            ++counted_readouts;
+            counted_tubers += r.seeds;
+            empty += r.seeds == 0 ? 1 : 0;
+        }
+    const double empty_pct = 100.0 * empty / std::max(counted_readouts, 1);
+    std::printf("releases %d, attributed to a counted clamp %d; counted read-outs %d holding %d "
+                "tubers, %d empty (%.1f %%); belt miss %.1f %%\n",
+                released, attributed, counted_readouts, counted_tubers, empty, empty_pct,
+                rep.output.indices.miss_pct);
     ASSERT_GE(released, 30);
-    EXPECT_GE(attributed, 0.85 * released);
+    ASSERT_GE(counted_readouts, 20);
+    EXPECT_GE(attributed, 0.9 * counted_tubers);
+    EXPECT_LE(empty_pct, rep.output.indices.miss_pct + 10.0);
 }
 
 // The convergence ladder's spheres_per_seed = 5 rung (schemas/examples/trade_studies/

@@ -73,8 +73,25 @@ struct MeterPart {
     std::optional<SpringFollower> spring; // role == sprung only
 };
 
+// Where a clamp's pocket holds a seed (the pickup finger): a box in the frame of the pocket's
+// carrier, centred on the pocket centre. A clamped seed is pressed between the carrier's face and
+// the holder's clamping face, so its centre lies over the clamping face (across and along within
+// the holder's outline) and between the two faces; a seed in the capture sphere but beside or
+// beyond the holder (lodged on the housing, or lifted on the holder's leading edge) is not held.
+struct PocketHold {
+    Vec3 across = Vec3::UnitX(); // unit vectors, world at t = 0, turning with the pocket's part
+    Vec3 along = Vec3::UnitY();
+    Vec3 normal = Vec3::UnitZ(); // from the carrier's face towards the holder
+    double half_across_m = 0.0;
+    double half_along_m = 0.0;
+    double normal_from_m = 0.0; // the carrier's face, offset from the pocket centre along normal
+    double normal_to_m = 0.0;   // the holder's face when shut; its sprung opening adds to it
+    int holder_part = -1;       // index into MeterGeometry::parts of the sprung holder
+};
+
 // One cell / spoon / clamp. A seed whose centre of mass lies within capture_radius_m of the
-// pocket centre (moving with `part`) is in the pocket.
+// pocket centre (moving with `part`), and inside `hold` where the pocket has one, is in the
+// pocket.
 struct Pocket {
     int index = 0; // 0 .. pockets-1 in the order they pass the outlet (row-major for rows > 1)
     int row = 0;
@@ -86,6 +103,7 @@ struct Pocket {
     // the read-out; infinity: no limit). The horizontal disc's cells are holes through a level
     // disc: a seed lying on the disc top over a cell is not in it.
     double max_height_m = std::numeric_limits<double>::infinity();
+    std::optional<PocketHold> hold;
 };
 
 // Angles about the rotor axis are measured from angle_reference_dir, right-handed about
@@ -183,5 +201,11 @@ struct PartStl {
     std::string stl; // binary STL bytes
 };
 std::vector<PartStl> export_stl(const MeterGeometry& geometry, double t_s = 0.0);
+
+// Whether a seed centred at `seed_m` (world) is in `pocket` when the pocket's part has `pose` and
+// its hold's holder is `holder_opening_m` open: within the capture sphere, below max_height_m
+// and inside the hold where the pocket has one (the read-out's occupancy test).
+bool pocket_contains(const Pocket& pocket, const geometry::Pose& pose, double holder_opening_m,
+                     const Vec3& seed_m);
 
 } // namespace sowsim::meters

@@ -54,12 +54,18 @@ endif()
 if(SOWSIM_SANITIZE)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     set(_sowsim_line_tables -gline-tables-only)
+    set(_sowsim_false_warnings_off)
   else()
+    # GCC's manual: the sanitizers raise the rate of false -Wmaybe-uninitialized warnings; at this
+    # tree's -O1 g++ 12 reports them inside std::regex's std::function (route_table.cpp and the
+    # route tests), code the Release build compiles clean.
     set(_sowsim_line_tables -g1)
+    set(_sowsim_false_warnings_off -Wno-maybe-uninitialized)
   endif()
   # Later options win: these come after SowsimCompileOptions' -O3/-O2.
   set(_sowsim_sanitize_flags
-    -fsanitize=${SOWSIM_SANITIZE} -fno-omit-frame-pointer -O1 ${_sowsim_line_tables})
+    -fsanitize=${SOWSIM_SANITIZE} -fno-omit-frame-pointer -O1 ${_sowsim_line_tables}
+    ${_sowsim_false_warnings_off})
   target_compile_options(sowsim_options INTERFACE
     "$<${_sowsim_instrumented}:${_sowsim_sanitize_flags}>")
   # Linking only matters for executables, which all live outside sim_core; a skipped folder's

@@ -119,8 +119,8 @@ double cam_travel_mm(const std::vector<CamSegment>& segments, double angle_deg) 
 std::vector<CamSegment> arc_arm_groove(const std::vector<CamSegment>& segments,
                                        double filling_zone_deg, double shift_mm) {
     // Segment ends inside [0, filling] (360 is 0) move with the arm, as the DEM builder reads it.
-    const auto in_filling = [&](double deg) {
-        double a = std::fmod(deg, 360.0);
+    const auto in_filling = [&](double angle_deg) {
+        double a = std::fmod(angle_deg, 360.0);
         if (a < 0.0)
             a += 360.0;
         return a <= filling_zone_deg + 1e-9 || a >= 360.0 - 1e-9;

@@ -76,8 +76,9 @@ static inline int region_of(const std::vector<Box>& boxes, double x, double y, d
     int hit = -1;
     for (std::size_t r = boxes.size(); r-- > 0;) {
         const Box& b = boxes[r];
-        const bool in = (x >= b.min.x()) & (x <= b.max.x()) & (y >= b.min.y()) & (y <= b.max.y()) &
-                        (z >= b.min.z()) & (z <= b.max.z());
+        // int, not bool, operands: a branch-free test clang does not take for a mistyped &&.
+        const int in = int(x >= b.min.x()) & int(x <= b.max.x()) & int(y >= b.min.y()) &
+                       int(y <= b.max.y()) & int(z >= b.min.z()) & int(z <= b.max.z());
         hit = in ? static_cast<int>(r) : hit;
     }
     return hit;

@@ -15,4 +15,5 @@ target_link_libraries(sowsim_doe
   PRIVATE sowsim::metrics Eigen3::Eigen nlohmann_json::nlohmann_json)
 # g++ 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels inlined into the QR
 # code (the warning points into avx512fintrin.h), so it is silenced for that one file only.
-set_source_files_properties(analysis.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(analysis.cpp PROPERTIES COMPILE_OPTIONS
+                          $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -5,4 +5,5 @@ sowsim_add_gtest(NAME doe_unit_tests
   LABELS unit
   TIMEOUT 120)
 # Same g++ 12 false positive inside Eigen's AVX-512 kernels as in sim_core/src/doe/analysis.cpp.
-set_source_files_properties(test_maize_ccd.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(test_maize_ccd.cpp PROPERTIES COMPILE_OPTIONS
+                          $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

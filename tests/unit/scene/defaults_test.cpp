@@ -42,12 +42,18 @@ void diff(const json& a, const json& b, const std::string& path, std::string& ou
 // Members of an aggregate: the largest N for which T{x1, ..., xN} compiles, with x converting to
 // any member type. A member added to a struct without a field in fields.hpp (and so without a
 // schema property, which EveryStructFieldIsASchemaField and the defaults diff check) changes N.
+} // namespace
+// Outside the anonymous namespace: the conversion is declared only (used in unevaluated operands),
+// which clang's -Wundefined-internal refuses for a type of internal linkage.
+namespace aggregate_arity {
 struct AnyMember {
-    template <class U> operator U() const; // unevaluated only
+    template <class U> operator U() const;
 };
+} // namespace aggregate_arity
+namespace {
 template <class T, std::size_t... I> constexpr bool brace_init_with(std::index_sequence<I...>) {
     return requires {
-        T{(static_cast<void>(I), AnyMember{})...};
+        T{(static_cast<void>(I), aggregate_arity::AnyMember{})...};
     };
 }
 template <class T, std::size_t N = 0> constexpr std::size_t member_count() {

@@ -58,9 +58,9 @@ struct PairArrays {
 };
 inline PairArrays pair_arrays(Simulation::Impl& im) {
     const Elements& el = im.el;
-    return {el.x.data(),        el.y.data(),      el.z.data(),       el.vx.data(),
-            el.vy.data(),       el.vz.data(),     el.wx.data(),      el.wy.data(),
-            el.wz.data(),       el.radius.data(), el.mass.data(),    el.material.data(),
+    return {el.x.data(),        el.y.data(),          el.z.data(),        el.vx.data(),
+            el.vy.data(),       el.vz.data(),         el.wx.data(),       el.wy.data(),
+            el.wz.data(),       el.radius.data(),     el.mass.data(),     el.material.data(),
             im.nbrs.nbr.data(), im.nbrs.nbr_i.data(), im.nbrs.hist.data()};
 }
 
@@ -297,8 +297,8 @@ inline void gather_wall_contacts(const Simulation::Impl& im, std::uint32_t i, co
         case WallKind::mesh: {
             const std::uint32_t t0 = im.wcon.wc_tri_start[k], t1 = im.wcon.wc_tri_start[k + 1];
             geometry::sphere_mesh_contacts(
-                wall.mesh, std::span<const std::uint32_t>(im.wcon.wc_tris.data() + t0, t1 - t0),
-                xb, r, sc);
+                wall.mesh, std::span<const std::uint32_t>(im.wcon.wc_tris.data() + t0, t1 - t0), xb,
+                r, sc);
             break;
         }
         }
@@ -427,8 +427,8 @@ inline void wall_contact(Simulation::Impl& im, ThreadBuffers& b, std::uint32_t i
     in.wi = d3(V3(el.wx[i], el.wy[i], el.wz[i]));
     in.wj = d3(wall.omega);
     if constexpr (Rolling::needs_com_lever) {
-        in.li = el.owner[i] >= 0 ? (V3(el.rx[i], el.ry[i], el.rz[i]) - in.ci * c.normal).norm()
-                                 : in.ci;
+        in.li =
+            el.owner[i] >= 0 ? (V3(el.rx[i], el.ry[i], el.rz[i]) - in.ci * c.normal).norm() : in.ci;
     } else {
         in.li = 0.0;
     }
@@ -446,9 +446,9 @@ inline void wall_contact(Simulation::Impl& im, ThreadBuffers& b, std::uint32_t i
     const std::uint32_t s = b.scratch_slot[q];
     im.wcon.ws_delta[s] = in.delta;
     ContactOut out;
-    hertz_mindlin<Rolling, true>(im.pair_params[el.material[i] * im.materials.size() +
-                                                wall.material],
-                                 opt, im.config.dt_s, in, &im.wcon.ws_hist[s * H], out);
+    hertz_mindlin<Rolling, true>(
+        im.pair_params[el.material[i] * im.materials.size() + wall.material], opt, im.config.dt_s,
+        in, &im.wcon.ws_hist[s * H], out);
     const V3 force(out.force_i.x, out.force_i.y, out.force_i.z);
     sums.f += force;
     sums.pk = std::max(sums.pk, force.squaredNorm());

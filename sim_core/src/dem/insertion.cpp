@@ -198,8 +198,7 @@ std::optional<Vec3> find_free_position(const Simulation::Impl& im, detail::Inser
     for (int a = 0; a < c.max_attempts; ++a) {
         for (int k = 0; k < 3; ++k) {
             const double lo = c.region.min[k] + b.r_body, hi = c.region.max[k] - b.r_body;
-            pos[k] =
-                hi > lo ? ins.rng.uniform(lo, hi) : 0.5 * (c.region.min[k] + c.region.max[k]);
+            pos[k] = hi > lo ? ins.rng.uniform(lo, hi) : 0.5 * (c.region.min[k] + c.region.max[k]);
         }
         if (!im.config.domain.contains(pos))
             continue;

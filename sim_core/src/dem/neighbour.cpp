@@ -674,8 +674,7 @@ Result<void> Simulation::Impl::ensure_wall_bins() {
 // one for a plane, three for a cylinder, one per mesh triangle within reach (appended to
 // wc_tris; each contact has one owner triangle, so a sphere in a many-faceted pocket keeps all
 // its contacts).
-std::uint32_t Simulation::Impl::wall_slot_count(const detail::Wall& wall, const Vec3& xb,
-                                                double rr,
+std::uint32_t Simulation::Impl::wall_slot_count(const detail::Wall& wall, const Vec3& xb, double rr,
                                                 std::vector<geometry::SurfaceContact>& scratch) {
     switch (wall.kind) {
     case detail::WallKind::plane:

@@ -127,9 +127,9 @@ RunResult finish(Simulation& sim, DigestObserver& obs, std::size_t inserters, st
         d.value(sim.peak_contact_force_n(id));
     d.value(sim.contact_count());
     const TimeStepReport ts = sim.time_step_report();
-    for (const double v : {ts.dt_s, ts.rayleigh_time_s, ts.rayleigh_fraction,
-                           ts.hertz_contact_time_s, ts.impact_speed_m_s, ts.steps_per_contact,
-                           ts.smallest_radius_m})
+    for (const double v :
+         {ts.dt_s, ts.rayleigh_time_s, ts.rayleigh_fraction, ts.hertz_contact_time_s,
+          ts.impact_speed_m_s, ts.steps_per_contact, ts.smallest_radius_m})
         d.value(v);
     r.readback = d.h;
     r.particles = sim.snapshot();
@@ -269,8 +269,7 @@ RunResult clump_plate(int threads) {
     ic.velocity_jitter_m_s = 0.3;
     ic.seed = 11;
     EXPECT_TRUE(sim.add_inserter(ic).ok());
-    EXPECT_TRUE(
-        sim.add_removal_region({{Vec3(0.01, 0.01, -0.01), Vec3(0.02, 0.02, 0.01)}}).ok());
+    EXPECT_TRUE(sim.add_removal_region({{Vec3(0.01, 0.01, -0.01), Vec3(0.02, 0.02, 0.01)}}).ok());
     DigestObserver obs;
     EXPECT_TRUE(sim.run(4000, &obs).ok());
     return finish(sim, obs, 1, 1);

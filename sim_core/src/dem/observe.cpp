@@ -140,6 +140,22 @@ bool element_alive(const Simulation::Impl& im, std::size_t i) {
     return im.bodies[im.el.body_id[i]].kind != BodyKind::none;
 }
 
+// What a pair and a wall contact report alike: body a, where and along which normal, the overlap,
+// the forces out of the contact law and the history it started from.
+ContactInfo contact_info(std::uint32_t body_a, const Vec3& point_m, const Vec3& normal,
+                         const detail::ContactIn& in, const detail::ContactOut& o,
+                         const Vec3& s_before) {
+    ContactInfo c;
+    c.a = BodyId{body_a};
+    c.point_m = point_m;
+    c.normal = normal;
+    c.overlap_m = in.delta;
+    c.normal_force_n = o.fn;
+    c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
+    c.tangential_displacement_m = s_before;
+    return c;
+}
+
 // The touching pair (i, neighbour entry k): forces from the stored history, which stays as it is.
 void add_pair_contact(const Simulation::Impl& im, std::size_t i, std::uint32_t k,
                       std::vector<ContactInfo>& out) {
@@ -171,15 +187,9 @@ void add_pair_contact(const Simulation::Impl& im, std::size_t i, std::uint32_t k
     detail::ContactOut o;
     detail::hertz_mindlin<detail::Rolling_none, false>(
         im.pair_params[el.material[i] * nm + el.material[j]], im.rt, 0.0, in, hcopy, o);
-    ContactInfo c;
-    c.a = BodyId{el.body_id[i]};
+    ContactInfo c = contact_info(el.body_id[i], Vec3(el.x[i], el.y[i], el.z[i]) - in.ci * nn, nn,
+                                 in, o, s_before);
     c.b = BodyId{el.body_id[j]};
-    c.point_m = Vec3(el.x[i], el.y[i], el.z[i]) - in.ci * nn;
-    c.normal = nn;
-    c.overlap_m = in.delta;
-    c.normal_force_n = o.fn;
-    c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
-    c.tangential_displacement_m = s_before;
     out.push_back(c);
 }
 
@@ -241,15 +251,8 @@ void add_wall_contact(const Simulation::Impl& im, std::size_t i, std::uint32_t w
     detail::ContactOut o;
     detail::hertz_mindlin<detail::Rolling_none, true>(
         im.pair_params[el.material[i] * nm + wall.material], im.rt, 0.0, in, hcopy, o);
-    ContactInfo c;
-    c.a = BodyId{el.body_id[i]};
+    ContactInfo c = contact_info(el.body_id[i], p, n, in, o, s_before);
     c.wall = WallIdx{w};
-    c.point_m = p;
-    c.normal = n;
-    c.overlap_m = in.delta;
-    c.normal_force_n = o.fn;
-    c.force_on_a_n = Vec3(o.force_i.x, o.force_i.y, o.force_i.z);
-    c.tangential_displacement_m = s_before;
     out.push_back(c);
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command of the README: installs what is missing, builds everything in build/ (or
 # BUILD_DIR), and runs every CTest label but `slow` (unit, physics, integration, chaos, browser,
-# bench; 1,084 CPU s on 2 cores). Extra arguments go to ctest (e.g. -L unit); when they choose tests
+# bench; ctest 659 s on 2 cores at the last CI). Extra arguments go to ctest (e.g. -L unit); when they choose tests
 # themselves (-L/-LE/-R or their long forms) nothing is left out: `-L slow` runs the long DEM
 # meter jobs and the 150 s chaos that .ci/run runs after the default run.
 set -euo pipefail

@@ -81,12 +81,9 @@ Simulation sphere_scene(int threads) {
     c.contact.rolling = RollingModel::epsd; // the model with the most history
     c.guards.energy_check_every = 500;
     auto sim = make(c, s);
+    add_box_planes(sim, Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2), s.wall, 0, 4); // sides
     WallOptions wo;
     wo.material = s.wall;
-    auto box = geometry::make_inward_box_planes(Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2));
-    EXPECT_TRUE(box.ok());
-    for (int k = 0; k < 4; ++k)
-        EXPECT_TRUE(sim.add_plane((*box)[static_cast<std::size_t>(k)], wo).ok());
     auto paddle = geometry::make_rect_mesh(Vec3(-0.012, 0.0, 0.001), Vec3(0.024, 0.0, 0.0),
                                            Vec3(0.0, 0.0, 0.012), 4, 2);
     EXPECT_TRUE(paddle.ok());
@@ -132,12 +129,9 @@ Simulation clump_scene(int threads) {
     auto c = config(1e-5, Vec3(0, 0, -9.81), 0.1);
     c.threads = threads;
     auto sim = make(c, s);
+    add_box_planes(sim, Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2), s.wall);
     WallOptions wo;
     wo.material = s.wall;
-    auto box = geometry::make_inward_box_planes(Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2));
-    EXPECT_TRUE(box.ok());
-    for (int k = 0; k < 5; ++k)
-        EXPECT_TRUE(sim.add_plane((*box)[static_cast<std::size_t>(k)], wo).ok());
     auto tmpl = ClumpTemplate::create({{Vec3(-0.0015, 0, 0), 0.002}, {Vec3(0.0015, 0, 0), 0.0018}},
                                       2600.0, 120);
     EXPECT_TRUE(tmpl.ok());

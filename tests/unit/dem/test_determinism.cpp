@@ -18,12 +18,7 @@ ParticleSnapshot run_bed(int threads, std::int64_t steps) {
     c.threads = threads;
     c.contact.rolling = RollingModel::epsd; // the model with the most history
     auto sim = make(c, s);
-    WallOptions wo;
-    wo.material = s.wall;
-    auto box = geometry::make_inward_box_planes(Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2));
-    EXPECT_TRUE(box.ok());
-    for (int k = 0; k < 5; ++k)
-        EXPECT_TRUE(sim.add_plane((*box)[static_cast<std::size_t>(k)], wo).ok());
+    add_box_planes(sim, Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2), s.wall);
     InserterConfig ic;
     ic.region = {Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.05)};
     ic.rate = 1e7;

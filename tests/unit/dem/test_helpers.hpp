@@ -39,4 +39,17 @@ inline Simulation make(const SimulationConfig& c, const Setup& s) {
     EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
     return std::move(r.value());
 }
+
+// Planes first..last-1 of geometry::make_inward_box_planes(lo, hi), facing inwards, of one wall
+// material: 0/1 the x sides at lo/hi, 2/3 the y sides, 4 the floor, 5 the lid (the default
+// 0..4: an open-topped box).
+inline void add_box_planes(Simulation& sim, const Vec3& lo, const Vec3& hi, MaterialIdx material,
+                           std::size_t first = 0, std::size_t last = 5) {
+    auto box = geometry::make_inward_box_planes(lo, hi);
+    ASSERT_TRUE(box.ok()) << box.error().message;
+    WallOptions wo;
+    wo.material = material;
+    for (std::size_t k = first; k < last; ++k)
+        EXPECT_TRUE(sim.add_plane((*box)[k], wo).ok()) << "box plane " << k;
+}
 } // namespace dem_test

@@ -148,12 +148,7 @@ RunResult plane_box(int threads) {
     c.sample_every = 500;
     c.contact.rolling = RollingModel::epsd;
     auto sim = make(c, s);
-    WallOptions wo;
-    wo.material = s.wall;
-    auto box = geometry::make_inward_box_planes(Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2));
-    EXPECT_TRUE(box.ok());
-    for (int k = 0; k < 5; ++k)
-        EXPECT_TRUE(sim.add_plane((*box)[static_cast<std::size_t>(k)], wo).ok());
+    add_box_planes(sim, Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.2), s.wall);
     InserterConfig ic;
     ic.region = {Vec3(-0.02, -0.02, 0.0), Vec3(0.02, 0.02, 0.05)};
     ic.rate = 1e5;
@@ -220,12 +215,11 @@ RunResult clump_plate(int threads) {
     c.threads = threads;
     c.sample_every = 1000;
     auto sim = make(c, s);
+    // Planes 1-4: the x = +0.02 side, both y sides and a floor 10 mm below the plate; the
+    // x = -0.02 side stays open (the scene as its digest was taken).
+    add_box_planes(sim, Vec3(-0.02, -0.02, -0.01), Vec3(0.02, 0.02, 0.2), s.wall, 1, 5);
     WallOptions wo;
     wo.material = s.wall;
-    auto box = geometry::make_inward_box_planes(Vec3(-0.02, -0.02, -0.01), Vec3(0.02, 0.02, 0.2));
-    EXPECT_TRUE(box.ok());
-    for (std::size_t k = 1; k < 5; ++k) // the side planes only: the plate is the floor
-        EXPECT_TRUE(sim.add_plane((*box)[k], wo).ok());
     auto plate = geometry::make_rect_mesh(Vec3(-0.02, -0.02, 0.0), Vec3(0.04, 0.0, 0.0),
                                           Vec3(0.0, 0.04, 0.0), 4, 4);
     EXPECT_TRUE(plate.ok());

@@ -12,7 +12,8 @@ add_library(sowsim_dem STATIC
   observe.cpp
   insertion.cpp
   time_step.cpp
-  clump_contact.cpp)
+  clump_contact.cpp
+  clump_step_limit.cpp)
 add_library(sowsim::dem ALIAS sowsim_dem)
 target_include_directories(sowsim_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sowsim_dem

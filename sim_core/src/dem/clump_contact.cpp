@@ -157,10 +157,32 @@ double damped_contacts_dt_s(double contact_time_s, double restitution, int conta
 }
 
 namespace {
-PairInteraction with_restitution(double e) {
+double e_eff_of(const Material& a, const Material& b, double restitution) {
     PairInteraction p;
-    p.restitution = e;
-    return p;
+    p.restitution = restitution;
+    return detail::mix_pair(a, b, p).e_eff;
+}
+} // namespace
+
+ClumpContactPair clump_contact_pair(const ClumpTemplate& a, double mass_a, const Material& ma,
+                                    const ClumpTemplate& b, double mass_b, const Material& mb,
+                                    double restitution) {
+    const double mca = contact_mass_fraction(a) * mass_a;
+    const double mcb = contact_mass_fraction(b) * mass_b;
+    const double ra = a.min_radius_m();
+    const double rb = b.min_radius_m();
+    return {mass_a * mass_b / (mass_a + mass_b), mca * mcb / (mca + mcb), ra * rb / (ra + rb),
+            e_eff_of(ma, mb, restitution), restitution};
+}
+
+ClumpContactPair clump_wall_pair(const ClumpTemplate& a, double mass_a, const Material& ma,
+                                 const Material& wall, double restitution) {
+    return {mass_a, contact_mass_fraction(a) * mass_a, a.min_radius_m(),
+            e_eff_of(ma, wall, restitution), restitution};
+}
+
+double peak_overlap_m(const ClumpContactPair& p, double speed_m_s) {
+    return hertz_peak_overlap_m(p.contact_mass_kg, p.r_eff_m, p.e_eff_pa, speed_m_s);
 }
 
 // N sphere pairs of one body pair share the load: the N-fold Hertz contact peaks at
@@ -170,45 +192,34 @@ PairInteraction with_restitution(double e) {
 // deeper overlap: it may count a pair that the shared load keeps apart.) The tangential springs
 // are left out: their total force is capped at mu_s |F_n| (Coulomb), so they cannot run away on
 // their own.
-DampedLimit normal_limit(double m_body, double m_c, double r_eff, const detail::PairParams& pp,
-                         double restitution, int contacts, double speed_m_s) {
+DampedLimit damped_limit(const ClumpContactPair& p, int contacts, double speed_m_s) {
+    if (!(speed_m_s > 0.0))
+        return {};
     DampedLimit out;
     out.contacts = contacts;
-    out.mass_ratio = m_body / m_c;
-    out.contact_time_s = hertz_contact_time_s(m_c, r_eff, pp.e_eff, speed_m_s);
+    out.mass_ratio = p.body_mass_kg / p.contact_mass_kg;
+    out.contact_time_s = hertz_contact_time_s(p.contact_mass_kg, p.r_eff_m, p.e_eff_pa, speed_m_s);
     const double shared = std::pow(std::max(1, contacts), 0.1);
     out.dt_s =
-        damped_contacts_dt_s(out.contact_time_s * shared, restitution, contacts, out.mass_ratio);
+        damped_contacts_dt_s(out.contact_time_s * shared, p.restitution, contacts, out.mass_ratio);
     return out;
 }
-} // namespace
 
 DampedLimit damped_pair_limit(const ClumpTemplate& a, double mass_a, const Material& ma,
                               const ClumpTemplate& b, double mass_b, const Material& mb,
                               double restitution, double speed_m_s) {
     if (!(speed_m_s > 0.0))
         return {};
-    const detail::PairParams pp = detail::mix_pair(ma, mb, with_restitution(restitution));
-    const double mca = contact_mass_fraction(a) * mass_a;
-    const double mcb = contact_mass_fraction(b) * mass_b;
-    const double m_c = mca * mcb / (mca + mcb);
-    const double ra = a.min_radius_m();
-    const double rb = b.min_radius_m();
-    const double r_eff = ra * rb / (ra + rb);
-    const int contacts = pair_contacts(a, b, hertz_peak_overlap_m(m_c, r_eff, pp.e_eff, speed_m_s));
-    return normal_limit(mass_a * mass_b / (mass_a + mass_b), m_c, r_eff, pp, restitution, contacts,
-                        speed_m_s);
+    const ClumpContactPair p = clump_contact_pair(a, mass_a, ma, b, mass_b, mb, restitution);
+    return damped_limit(p, pair_contacts(a, b, peak_overlap_m(p, speed_m_s)), speed_m_s);
 }
 
 DampedLimit damped_wall_limit(const ClumpTemplate& a, double mass_a, const Material& ma,
                               const Material& wall, double restitution, double speed_m_s) {
     if (!(speed_m_s > 0.0))
         return {};
-    const detail::PairParams pp = detail::mix_pair(ma, wall, with_restitution(restitution));
-    const double m_c = contact_mass_fraction(a) * mass_a;
-    const double r = a.min_radius_m();
-    const int contacts = plane_contacts(a, hertz_peak_overlap_m(m_c, r, pp.e_eff, speed_m_s));
-    return normal_limit(mass_a, m_c, r, pp, restitution, contacts, speed_m_s);
+    const ClumpContactPair p = clump_wall_pair(a, mass_a, ma, wall, restitution);
+    return damped_limit(p, plane_contacts(a, peak_overlap_m(p, speed_m_s)), speed_m_s);
 }
 
 } // namespace sowsim::dem

@@ -1,6 +1,7 @@
 // Simulation::Impl: the engine's private state and the stage functions. See simulation.hpp.
 #pragma once
 
+#include "clump_step_limit.hpp"
 #include "stage_state.hpp"
 #include "state.hpp"
 #include "sowsim/dem/simulation.hpp"
@@ -43,6 +44,10 @@ struct Simulation::Impl {
     bool need_rebuild = true;
     bool forces_valid = false;
     bool time_step_checked = false;
+    // Filled by the first time-step report that meets a (template, material) pair (the first
+    // run()'s check at the latest), read by every later one (clump_step_limit.cpp).
+    mutable detail::ClumpPairCache clump_pairs;
+    ClumpStepLimit clump_step_limit(double impact_m_s) const;
 
     detail::WallLoads loads;
     Timings timings;

@@ -139,7 +139,22 @@ TimeStepReport Simulation::time_step_report() const {
     if (v > 0.0)
         rep.hertz_contact_time_s = shortest_contact_time_s(im, u.rmin, v);
     rep.steps_per_contact = rep.hertz_contact_time_s / rep.dt_s;
+    rep.clump = im.clump_step_limit(v);
     return rep;
+}
+
+std::string describe(const ClumpStepLimit& c) {
+    if (c.contacts == 0)
+        return "no clump limit (no clumps)";
+    return "the damped stability limit " + fmt(c.dt_s) + " s of " + std::to_string(c.contacts) +
+           " sphere pairs touching at once between " +
+           (c.against_wall ? "a clump and a wall" : "two clumps") +
+           ", each damped with the bodies' m* (" + fmt(c.mass_ratio) +
+           " x the least inertia a contact meets; pairs counted at an overlap of " +
+           fmt(c.counted_at_m) + " m, assumed: " +
+           (c.counted_at_impact_speed ? "the peak overlap of one contact at the impact speed"
+                                      : "the overlap guard's limit of the smaller sphere") +
+           ")";
 }
 
 Result<void> Simulation::check_time_step() const {
@@ -163,8 +178,12 @@ Result<void> Simulation::check_time_step() const {
     }
     if (problems.empty())
         return {};
-    const double dt_ok = std::min(lim.max_rayleigh_fraction * r.rayleigh_time_s,
-                                  r.hertz_contact_time_s / lim.min_steps_per_contact);
+    // Only beside a sphere limit's refusal: on its own the clump limit is reported, not refused.
+    if (r.dt_s > r.clump.dt_s)
+        problems += "; dt is " + fmt(r.clump.dt_fraction) + " x " + describe(r.clump);
+    const double dt_ok =
+        std::min({lim.max_rayleigh_fraction * r.rayleigh_time_s,
+                  r.hertz_contact_time_s / lim.min_steps_per_contact, r.clump.dt_s});
     return Error::at(ErrorCode::unstable_time_step, "/dt_s",
                      "time step " + fmt(r.dt_s) + " s is unstable: " + problems +
                          ". Use dt <= " + fmt(dt_ok) + " s, or set force_time_step to run anyway");

@@ -136,6 +136,7 @@ Result<void> restore_state(MeterRun& r, std::span<const std::uint8_t> bytes) {
         if (auto ok = drive_motor(r); !ok)
             return ok;
     r.ts.rayleigh_time_s = r.rec.rayleigh_time_s;
+    r.ts.clump = r.sim.time_step_report().clump; // set-up and the seeds present: as at the start
     return {};
 }
 

@@ -43,6 +43,9 @@ void time_step_and_seed_settings(const MeterRun& r, Settings& s) {
     s.push_back({"dt_fraction_of_rayleigh", num(r.rec.dt_s / r.rec.rayleigh_time_s)});
     s.push_back({"hertz_contact_time_s", num(r.ts.hertz_contact_time_s)});
     s.push_back({"steps_per_contact", num(r.ts.steps_per_contact)});
+    if (r.ts.clump.contacts > 0)
+        s.push_back({"dt_over_clump_limit",
+                     num(r.ts.clump.dt_fraction) + " (dt over " + dem::describe(r.ts.clump) + ")"});
     s.push_back({"time_step_forced", st.force_time_step ? "true" : "false"});
     s.push_back({"spheres_per_seed",
                  st.spheres_per_seed == 1

@@ -49,6 +49,29 @@ struct DampedLimit {
     double mass_ratio = 1.0; // m* of the bodies over the least m_c a contact meets
     double contact_time_s = 0.0; // t_c with that m_c
 };
+
+// One body pair (or a body and a flat wall) as the limit sees one of its sphere pairs: the bodies'
+// m* (the dashpot's mass; against a wall the clump's mass), the least inertia m_c a contact meets
+// (contact_mass_fraction of each body, in series), R* of the two smallest spheres (a wall: the
+// smallest sphere's radius), E* and the pair's restitution. Speed-free: a caller that keeps it
+// (and the sphere-pair count) evaluates the limit at any impact speed without the geometry.
+struct ClumpContactPair {
+    double body_mass_kg = 0.0;
+    double contact_mass_kg = 0.0;
+    double r_eff_m = 0.0;
+    double e_eff_pa = 0.0;
+    double restitution = 1.0;
+};
+ClumpContactPair clump_contact_pair(const ClumpTemplate& a, double mass_a, const Material& ma,
+                                    const ClumpTemplate& b, double mass_b, const Material& mb,
+                                    double restitution);
+ClumpContactPair clump_wall_pair(const ClumpTemplate& a, double mass_a, const Material& ma,
+                                 const Material& wall, double restitution);
+// Peak overlap of one of the pair's sphere contacts at `speed_m_s` (hertz_peak_overlap_m at m_c).
+double peak_overlap_m(const ClumpContactPair& p, double speed_m_s);
+// The limit of the pair touching through `contacts` sphere pairs at once (see damped_pair_limit);
+// infinite for a speed <= 0.
+DampedLimit damped_limit(const ClumpContactPair& p, int contacts, double speed_m_s);
 // Clumps a and b of body masses mass_a, mass_b (their own density) and materials ma, mb with
 // restitution e, meeting at speed v: the normal leapfrog limit for the sphere pairs
 // pair_contacts counts at the peak overlap delta_1 of one contact, each at the inertia m_c

@@ -55,6 +55,7 @@
 #include "sowsim/geometry/triangle_mesh.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -125,6 +126,27 @@ struct WallOptions {
                                             // psi = 0, at rest
 };
 
+// The clump part of the time-step diagnosis: clump_contact.hpp's damped multi-contact limit (a
+// rigid clump touching another, or a wall, through several sphere pairs at once, each damped with
+// the bodies' m*), the least over every template added, taken with each material of the clump
+// bodies present and of the clump inserters, against each other and against every wall material
+// as a flat plane, at the report's impact speed. The sphere pairs are counted once per (template,
+// material) pair (the geometry sampling is dear, ~20-40 ms a pair) at a fixed overlap: the peak
+// overlap of one sphere contact at the configured TimeStepLimits::max_impact_speed_m_s, or, where
+// the speed is estimated, GuardOptions::max_overlap_fraction of the smaller sphere (the deepest
+// overlap a guarded run accepts).
+struct ClumpStepLimit {
+    double dt_s = std::numeric_limits<double>::infinity(); // infinite without clumps
+    double dt_fraction = 0.0;     // dt / dt_s
+    int contacts = 0;             // sphere pairs touching at once in the binding pair; 0: none
+    double mass_ratio = 1.0;      // its bodies' m* over the least inertia a contact meets
+    bool against_wall = false;    // the binding pair is a clump and a wall
+    double counted_at_m = 0.0;    // the overlap the binding pair's sphere pairs were counted at
+    bool counted_at_impact_speed = false; // true: at the configured speed; false: guard overlap
+};
+// The limit, the pair that binds it and the basis of its count, as a phrase for results.
+std::string describe(const ClumpStepLimit& limit);
+
 // Diagnosis of check_time_step() (also available when it passes).
 struct TimeStepReport {
     double dt_s = 0.0;
@@ -134,6 +156,7 @@ struct TimeStepReport {
     double impact_speed_m_s = 0.0;
     double steps_per_contact = 0.0; // t_c / dt
     double smallest_radius_m = 0.0;
+    ClumpStepLimit clump;
 };
 
 // A touching contact at the current state (for tests and diagnostics; evaluated on demand).
@@ -199,7 +222,9 @@ public:
 
     // ---- running ---------------------------------------------------------------------------
     // Error{unstable_time_step} naming T_R, t_c and the limits when dt is too large. The result
-    // carries the numbers either way through time_step_report().
+    // carries the numbers either way through time_step_report(). A dt above the clump limit
+    // (ClumpStepLimit) is named in the error, and bounds the dt it suggests, only where the
+    // sphere limits refuse dt too: on its own it is reported, not refused.
     Result<void> check_time_step() const;
     TimeStepReport time_step_report() const;
     // Advances `steps` steps. Calls observer->on_sample every config.sample_every steps and once

@@ -1,5 +1,6 @@
 // Top-up insertion: seeds dropped into the seed source until the seed region holds the declared
-// layer again, each at a free place and a uniform orientation, from the run's insertion stream.
+// layer again, each at a place of the source with room for the largest seed and at a uniform
+// orientation, from the run's insertion stream.
 #include "meter_run_state.hpp"
 
 #include <cmath>
@@ -24,6 +25,14 @@ std::vector<std::pair<Vec3, double>> occupied_near_source(const MeterRun& r) {
             occupied.push_back({p, rad});
     }
     return occupied;
+}
+
+// Whether a seed of bounding radius `room` at p clears every occupied sphere.
+bool is_free(const std::vector<std::pair<Vec3, double>>& occupied, const Vec3& p, double room) {
+    for (const auto& [q, rq] : occupied)
+        if ((p - q).squaredNorm() < (room + rq) * (room + rq))
+            return false;
+    return true;
 }
 
 Result<dem::BodyId> add_seed(MeterRun& r, int v, const Vec3& p, const dem::Quat& q) {
@@ -53,6 +62,11 @@ int seeds_in(const dem::Simulation& sim, const dem::Box& box) {
     return n;
 }
 
+// Each try draws a size and a place in the source; the place is taken when the largest seed would
+// fit there, so whether a try succeeds does not depend on the size drawn and the inserted seeds
+// keep the sizes' drawn shares. (Testing each try with its own size inserted the small sizes,
+// which fit more gaps, at up to 1.7 times their share; keeping a drawn size until a place was
+// found for it stalled the feed behind a large seed in a crowded box.)
 Result<void> top_up(MeterRun& r) {
     const dem::Box& source = r.geo.seed_source;
     int want = r.geo.seeds_to_keep - seeds_in(r.sim, r.geo.seed_region);
@@ -60,23 +74,18 @@ Result<void> top_up(MeterRun& r) {
         return {};
     std::vector<std::pair<Vec3, double>> occupied = occupied_near_source(r);
     RandomStream& irng = r.feed.irng;
+    const double room = r.seeds.largest_bounding_radius_m;
     for (int attempts = 0; want > 0 && attempts < 20 * want; ++attempts) {
         const int v = r.seeds.pick(irng);
         const auto& var = r.seeds.variants[static_cast<std::size_t>(v)];
         const double rad = var.clump.bounding_radius_m();
         Vec3 p;
         for (int k = 0; k < 3; ++k)
-            p[k] = irng.uniform(source.min[k] + rad, source.max[k] - rad);
-        bool free = true;
-        for (const auto& [q, rq] : occupied)
-            if ((p - q).squaredNorm() < (rad + rq) * (rad + rq)) {
-                free = false;
-                break;
-            }
+            p[k] = irng.uniform(source.min[k] + room, source.max[k] - room);
         // Orientation uniform on SO(3) (Shoemake 1992); drawn for every try so the stream's
         // position does not depend on which tries were free.
         const double u1 = irng.uniform(), u2 = irng.uniform(), u3 = irng.uniform();
-        if (!free)
+        if (!is_free(occupied, p, room))
             continue;
         const dem::Quat q(
             std::sqrt(u1) * std::cos(2 * pi * u3), std::sqrt(1 - u1) * std::sin(2 * pi * u2),

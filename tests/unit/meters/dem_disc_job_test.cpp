@@ -128,15 +128,14 @@ TEST(DemDiscJob, CoarseRepeatsBitIdentically) {
     EXPECT_NE(c.value().frames.back().x, fa.x); // replicate 1 draws other seeds
 }
 
-// The hopper should hold the seed sizes in the shares they are drawn with. DISABLED: it does not.
-// The top-up (meter_run_feed.cpp) draws a new size after every overlapping placement try, so the
-// small sizes, which fit more gaps, are over-inserted: 21.1 and 21.7 % for the two smallest of the
-// eight equally likely sizes, 2.2 % for 7.692 mm, of 180 seeds. Keeping a drawn size until it is
-// placed (across top-ups) passes this test (8.0-18.5 %) but starved the dem_fine disc's hopper in
-// its crowded insertion box (DemDiscFineJob at 7 km/h 15 cm: 82.5 % empty cells, 14 counted
-// releases in 7.4 s) and moved the cell wheel's and the spoon clump's bounded jobs past their
-// limits: the insertion box itself has to make room for the largest seed first.
-TEST(DemDiscJob, DISABLED_InsertedSeedSizesKeepTheirDrawnShares) {
+// The hopper holds the seed sizes in the shares they are drawn with (eight equally likely sizes at
+// dem_coarse). Every seed seen in the frames of the first 0.8 s is counted once. Under a fair
+// feed the counts are multinomial(n, 1/8): Pearson's chi-square over the eight sizes (7 degrees of
+// freedom) stays under 24.32 with probability 0.999, and each share within 4 binomial sds of 1/8
+// (sqrt(p (1 - p) / n), 2.4 points at n = 185) with probability 0.9995 over the eight. Fails
+// before the fix (a size drawn afresh after every overlapping try): 21.1 and 21.7 % for the two
+// smallest sizes, 2.2 % for 7.692 mm, of 180 seeds.
+TEST(DemDiscJob, InsertedSeedSizesKeepTheirDrawnShares) {
     auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
     ASSERT_TRUE(spec.ok());
     auto s = short_coarse_run(500);
@@ -154,13 +153,17 @@ TEST(DemDiscJob, DISABLED_InsertedSeedSizesKeepTheirDrawnShares) {
     const double n = static_cast<double>(size_um_of_body.size());
     ASSERT_GE(n, 150.0);
     ASSERT_EQ(seeds_of_size.size(), 8u); // dem_coarse draws eight sizes per class
+    const double p = 0.125, expected = p * n, sd = std::sqrt(p * (1.0 - p) / n);
+    double chi2 = 0.0;
     for (const auto& [size_um, count] : seeds_of_size) {
         const double size_mm = static_cast<double>(size_um) * 1e-3;
         std::printf("size %.3f mm: %d of %.0f seeds (%.1f %%)\n", size_mm, count, n,
                     100.0 * count / n);
-        // 1/8 each; with ~190 seeds one share's binomial sd is ~2.4 points
-        EXPECT_NEAR(count / n, 0.125, 0.075) << "size " << size_mm << " mm";
+        chi2 += (count - expected) * (count - expected) / expected;
+        EXPECT_NEAR(count / n, p, 4.0 * sd) << "size " << size_mm << " mm";
     }
+    std::printf("chi-square %.2f (7 dof; 24.32 at p = 0.001)\n", chi2);
+    EXPECT_LT(chi2, 24.32);
 }
 
 // Self-compensation coupled to the DEM run: plugged cells never fill, the sensor at the read-out

@@ -14,8 +14,16 @@
 // over the first (a 13.5 mm spoon held two layers: 70 % multiples); but of the one-sphere seeds
 // (arithmetic mean diameter 5.7 / 7.0 / 8.8 / 9.0 mm by class) only the round-small class enters
 // the 6 mm filling slot, the others fit only through the open top in the middle of the cup, and
-// the spoons fill about one read-out in three (seed 7: 24 counted read-outs, 14 empty, 5 single,
-// 5 multiple). So the test bounds the empties at three in four and the multiples at one in three
+// the spoons fill about one read-out in four (seed 7: 62 counted read-outs, 47 empty, 9 single,
+// 6 multiple). That is the ungraded mixture as drawn, a quarter of each class: until the top-up
+// kept the drawn sizes' shares (meter_run_feed.cpp) it inserted the small seeds, which fit more
+// gaps in the source, at twice their share (180 of 360 seeds round-small), and the spoons filled
+// one read-out in 2.4 (34 counted, 20 empty). The fill follows that share, not the feed's rate:
+// with the fair top-up every top-up after the first 0.2 s places all the seeds wanted (1.1 tries a
+// seed), and the mixture weighted as the old feed inserted it (sowsim_probe_finger_spoon, 5.2 s)
+// leaves 16 of 35 read-outs empty, against 26 of 35 at equal weights. So the test bounds the
+// empties at four in five (the one-sphere spoon's fill is issue 7's seed-representation item, not
+// a feed figure) and the multiples at one in three
 // (the one-layer pocket; two small seeds still fit side by side along the cup), not a good fill;
 // dem_fine is the level whose clumps enter the slot edge-on (SOWSIM_SPOON_FINE).
 // Where the one-sphere multiples and misses come from (sowsim_probe_finger_spoon 4.5
@@ -120,9 +128,9 @@ TEST(DemSpoonJobs, CoarseFillsClampsCarriesAndReleasesSeeds) {
         << setting(d, "spheres_per_seed");
     EXPECT_GE(d.seeds_released_counted, 20);
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
-    // The spoons fill one read-out in four at least, and the pocket holds one layer of seeds.
+    // The spoons fill one read-out in five at least, and the pocket holds one layer of seeds.
     EXPECT_GT(counted, 0);
-    EXPECT_LE(4 * empty, 3 * counted);
+    EXPECT_LE(5 * empty, 4 * counted);
     // One layer: multiples at most one read-out in three (13.5 mm spoon: 6 of 14, probe, seed 7).
     EXPECT_LE(3 * multiples, counted)
         << multiples << " multiple read-outs, the fullest held " << most;

@@ -1,10 +1,12 @@
 // A crushed seed's event names what crushed it. The pickup finger's dem_coarse job at the level's
 // softening floor (G x 0.05) runs tubers into each other and the splints past the 0.25 r overlap
-// guard within its first simulated second (with the seed mass kept above the open splints, 3
-// crushed by t = 0.593 s, at 0.432, 0.464 and 0.593 s; the job fails on the fourth at 0.692 s; with
-// the mass kept to the splints' inner ends 3 were crushed by 0.75 s): run here to just before that,
-// each crushed event must name either a part of the built meter or another seed, with the overlap
-// at the trip at least the guard's limit, and the zone angle of its position about the rotor axis.
+// guard within its first simulated second and the job fails on the fourth crush (the crush limit
+// is 3). With the seed mass kept above the open splints and the top-up keeping the drawn sizes'
+// shares: crushed at 0.384 and 0.431 s, a third after 0.50 s, the fourth at 0.536 s (seed mass
+// above the splints, old top-up: 0.432, 0.464, 0.593, fourth at 0.692 s; mass to the splints'
+// inner ends: 3 by 0.75 s). Run here to 0.50 s, each crushed event must name either a part of the
+// built meter or another seed, with the overlap at the trip at least the guard's limit, and the
+// zone angle of its position about the rotor axis.
 #include "sowsim/dem/config.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
@@ -30,7 +32,7 @@ TEST(DemCrushEvent, CrushedSeedNamesThePartOrSeedItWasPressedInto) {
     auto settings = sowsim::runner::dem_run_settings(spec.value());
     ASSERT_TRUE(settings.ok()) << settings.error().message;
     sowsim::meters::MeterRunSettings s = settings.value();
-    s.max_simulated_s = 0.65;
+    s.max_simulated_s = 0.50;
     s.releases_wanted = 1000;
     s.threads = 2;
     auto run = sowsim::meters::run_meter(spec.value().scene, s, spec.value().seed, 0);

@@ -554,6 +554,25 @@ Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
     return add_part(out, "knockout", stationary_steel("knockout"), s);
 }
 
+// The seed source is an insertion region over the hopper's free annulus at the fill zone's middle,
+// not a part of the meter. The top-up draws seed centres in it shrunk by the largest seed's radius,
+// so the box is that rectangle of centres grown by the radius: the centres' rectangle keeps the
+// largest seed `clear` off both hopper rings, and of those rectangles it takes the largest,
+// (x - a) sqrt(b^2 - x^2) at its outer edge x = (a + sqrt(a^2 + 8 b^2)) / 4. (Keeping the box's own
+// corners inside the outer ring, as before, left the default seed 9.5 x 21.7 mm of centres for its
+// 9.1 mm largest seed, now 7.7 x 50.2 mm, and the hopper starved once a try had to fit the
+// largest.)
+void place_seed_source(MeterGeometry& out, const DiscLayout& L) {
+    const double room = 0.5 * (L.clump ? L.seed.max_len : L.seed.d_eq_max);
+    const double clear = 0.5e-3;
+    const double a = L.rhi + room + clear, b = L.rho - room - clear;
+    const double x_out = 0.25 * (a + std::sqrt(a * a + 8.0 * b * b));
+    const double hy =
+        std::min(std::sqrt(b * b - x_out * x_out) + room, 0.8 * L.rc * std::sin(0.5 * L.fill));
+    out.seed_source.min = Vec3(-x_out - room, -hy, L.h + L.layer + 2e-3);
+    out.seed_source.max = Vec3(-a + room, hy, L.h + L.hop_h - 2e-3);
+}
+
 // The cells as pockets, the zones and angles, the seed region, the insertion box, the layer's
 // seed count and the domain.
 void add_pockets_and_zones(MeterGeometry& out, const DiscLayout& L) {
@@ -585,12 +604,7 @@ void add_pockets_and_zones(MeterGeometry& out, const DiscLayout& L) {
     }
     out.seed_region.min = Vec3(lo.x(), lo.y(), L.h + 1e-4);
     out.seed_region.max = Vec3(hi.x(), hi.y(), L.h + L.hop_h);
-    const double hx = 0.5 * (L.rho - L.rhi) - 1.5e-3;
-    const double hy =
-        std::min(std::sqrt(std::max(L.rho * L.rho - (L.rc + hx) * (L.rc + hx), 0.0)) - 1e-3,
-                 0.8 * L.rc * std::sin(0.5 * L.fill));
-    out.seed_source.min = Vec3(-L.rc - hx, -hy, L.h + L.layer + 2e-3);
-    out.seed_source.max = Vec3(-L.rc + hx, hy, L.h + L.hop_h - 2e-3);
+    place_seed_source(out, L);
     const double sector_area = 0.5 * L.fill * (L.rho * L.rho - L.rhi * L.rhi);
     out.seeds_to_keep =
         std::max(1, static_cast<int>(std::lround(0.55 * sector_area * L.layer / L.seed.v_seed)));

@@ -18,6 +18,8 @@
 //   sowsim_probe_meters pickup-clamps [G_SCALE [SIM_S [EVERY [WATCH]]]]
 //       the default pickup-finger scene: every clamp in the window round the fill and clearing
 //       zones, per particle frame, with the tubers near its splint in the splint's frame.
+//       G_SCALE "rule" runs the level's own softening rule (the DEM job tests' job; the frames'
+//       chunking lets the run drift from the test's after about 1.6 s, seed 7).
 //   sowsim_probe_meters pickup-indices [G_SCALE [SPACINGS [SEED]]]
 //       the default pickup-finger job's read-outs and indices at a chosen softening and seed.
 //   sowsim_probe_meters pickup-jam JOB.json SIM_S EVERY [BODY...]
@@ -422,9 +424,12 @@ int disc_cells(int argc, char** argv) {
 }
 
 std::string pickup_job(int spacings, int seed, const std::string& g_scale) {
+    // G_SCALE "rule": the level's own softening rule, as the DEM job tests run it.
+    const std::string dem =
+        g_scale == "rule" ? "" : R"(, "dem": {"shear_modulus_scale": )" + g_scale + "}";
     return R"({"fidelity": "dem_coarse", "seed": )" + std::to_string(seed) +
-           R"(, "replicates": 1, "dem": {"shear_modulus_scale": )" + g_scale +
-           R"(}, "scene": {"device": "pickup_finger", "sample": {"spacings_per_replicate": )" +
+           R"(, "replicates": 1)" + dem +
+           R"(, "scene": {"device": "pickup_finger", "sample": {"spacings_per_replicate": )" +
            std::to_string(spacings) + "}}}";
 }
 

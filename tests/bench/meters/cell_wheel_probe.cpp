@@ -79,14 +79,14 @@ void print_crush_neighbourhood(const sowsim::meters::ParticleFrame& f,
         const sowsim::meters::Vec3 v(f.vx[i], f.vy[i], f.vz[i]);
         const sowsim::meters::Vec3 n_dir(std::sin(phi), 0.0, std::cos(phi));
         std::printf("    body %u%s u %+.2f y %+.2f over rim %+.2f mm, v_rim/(omega r) %+.2f, "
-                    "v_out %+.3f m/s, peak %.3f N\n",
+                    "v_out %+.3f m/s, peak %.3f N, v%d\n",
                     f.body[i],
                     f.body[i] == ev.body                                      ? " (crushed)"
                     : static_cast<std::int64_t>(f.body[i]) == ev.partner_body ? " (partner)"
                                                                               : "",
                     R * std::remainder(phi - phi_c, 2.0 * kPi) * 1e3, (q.y() - c.y()) * 1e3,
                     (rho - R) * 1e3, v.dot(t_dir) / (omega * rho), v.dot(n_dir),
-                    peak_force(peaks, f.body[i]));
+                    peak_force(peaks, f.body[i]), f.clump_template.empty() ? -1 : f.clump_template[i]);
     }
     // Openings: a guard segment slides without turning; a brush tuft turns about its axle and
     // slides it (brush_axis at t = 0), so its opening is how far the axle has moved.
@@ -164,6 +164,12 @@ int main(int argc, char** argv) {
         s.snapshot_every_steps = std::max<std::int64_t>(1, std::llround(frame_every_s / r->dt_s));
         std::printf("dt %.4g s, frames every %lld steps\n", r->dt_s,
                     static_cast<long long>(s.snapshot_every_steps));
+        // The sizes drawn (L x W x T per variant) against the cell (A x B x C), so a crushed or
+        // unseated seed can be told by its size.
+        for (const auto& [k, v] : r->settings)
+            if (k == "seed_size_variants_mm" || k == "seed_spheres")
+                std::printf("%s = %s\n", k.c_str(), v.c_str());
+        std::fflush(stdout);
     }
     auto run = sowsim::meters::run_meter(spec->scene, s, spec->seed, 0);
     if (!run.ok()) {
@@ -180,6 +186,7 @@ int main(int argc, char** argv) {
                 static_cast<long long>(rec.seeds_in_box_at_end), rec.simulated_s, rec.cpu_s);
 
     std::map<std::string, int> where_extra, where_single;
+    std::map<int, int> stored_variant; // size variant (clump template) of the seeds read
     int counted = 0, multiples = 0, empties = 0;
     for (const auto& rd : rec.readings) {
         if (!rd.counted)
@@ -200,6 +207,7 @@ int main(int argc, char** argv) {
         const double phi_c = std::atan2(c.x(), c.z());
         struct Near {
             double u, y, depth, r, dist;
+            int variant;
         };
         std::vector<Near> near;
         for (std::size_t i = 0; i < best->x.size(); ++i) {
@@ -209,7 +217,8 @@ int main(int argc, char** argv) {
             double dphi = std::atan2(p.x(), p.z()) - phi_c;
             dphi = std::remainder(dphi, 2.0 * kPi);
             const double rho = std::hypot(p.x(), p.z());
-            near.push_back({R * dphi, p.y() - c.y(), R - rho, best->radius_m[i], (p - c).norm()});
+            near.push_back({R * dphi, p.y() - c.y(), R - rho, best->radius_m[i], (p - c).norm(),
+                            best->clump_template.empty() ? -1 : best->clump_template[i]});
         }
         std::sort(near.begin(), near.end(),
                   [](const Near& a, const Near& b) { return a.depth > b.depth; });
@@ -226,8 +235,10 @@ int main(int argc, char** argv) {
                 where = "slot";
             else
                 where = "rim";
-            std::printf(" [%s%s u %+.2f y %+.2f depth %+.2f r %.2f]", in ? "IN " : "",
-                        where.c_str(), n.u / mm, n.y / mm, n.depth / mm, n.r / mm);
+            std::printf(" [%s%s u %+.2f y %+.2f depth %+.2f r %.2f v%d]", in ? "IN " : "",
+                        where.c_str(), n.u / mm, n.y / mm, n.depth / mm, n.r / mm, n.variant);
+            if (in)
+                ++stored_variant[n.variant];
             if (in) {
                 if (rd.seeds == 1)
                     ++where_single[where];
@@ -244,6 +255,9 @@ int main(int argc, char** argv) {
     std::printf("\nextra seeds (beyond the deepest) of multiples lie:");
     for (const auto& [k, v] : where_extra)
         std::printf(" %s %d", k.c_str(), v);
+    std::printf("\nseeds in the counted read-outs by size variant:");
+    for (const auto& [k, v] : stored_variant)
+        std::printf(" v%d %d", k, v);
     std::printf("\n");
     // The fastest seed the frames show where it can still strike a part (outside the outlet and
     // the discard boxes, which take a falling seed out), against the time step's impact speed.
@@ -351,22 +365,25 @@ int main(int argc, char** argv) {
                 ? ("body " + std::to_string(ev.partner_body)).c_str()
                 : ("part " + geo->parts[static_cast<std::size_t>(ev.partner_part)].name).c_str(),
             ev.partner_overlap);
-        // The partner seed in the last frame before the crush: where it sat.
-        if (ev.partner_body < 0)
-            continue;
+        // the last frame before the crush (a frame at the crush's step no longer holds the seed)
         const sowsim::meters::ParticleFrame* before = nullptr;
         for (const auto& f : rec.frames)
-            if (f.time_s <= ev.time_s)
+            if (f.time_s < ev.time_s)
                 before = &f;
         if (before == nullptr)
             continue;
+        for (std::size_t i = 0; i < before->body.size() && !before->clump_template.empty(); ++i)
+            if (before->body[i] == ev.body)
+                std::printf("  crushed seed's size variant v%d\n", before->clump_template[i]);
+        // The partner seed in the last frame before the crush: where it sat.
         for (std::size_t i = 0; i < before->body.size(); ++i)
             if (static_cast<std::int64_t>(before->body[i]) == ev.partner_body) {
                 const sowsim::meters::Vec3 q(before->x[i], before->y[i], before->z[i]);
                 std::printf("  partner at t %.3f: zone %.1f deg, %+.2f mm over the rim, y %+.2f "
-                            "mm, %.2f mm from the crushed seed's centre at the crush\n",
+                            "mm, %.2f mm from the crushed seed's centre at the crush, v%d\n",
                             before->time_s, zone_deg(q), (std::hypot(q.x(), q.z()) - R) / mm,
-                            q.y() / mm, (q - p).norm() / mm);
+                            q.y() / mm, (q - p).norm() / mm,
+                            before->clump_template.empty() ? -1 : before->clump_template[i]);
             }
         print_crush_neighbourhood(*before, ev, R, rec.peaks, geo->rotor.omega_rad_s, brush_axis);
     }

@@ -9,6 +9,7 @@
 #include "sowsim/geometry/stl.hpp"
 #include "sowsim/meters/impact_speed.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/scene/job.hpp"
 #include "sowsim/scene/materials.hpp"
 
@@ -1075,6 +1076,86 @@ TEST(CellWheelGeometry, SeatedSpheresLieBelowTheRimUnderTheClosedBrush) {
     EXPECT_NEAR(proud[1], 2 * largest - floor_depth(g), 0.05 * mm);
     EXPECT_NEAR(proud[1], (3.6 - 3.8) * mm, 0.05 * mm); // the study's margin under the rim
     EXPECT_NEAR(clearance - proud[1], 0.7 * mm, 0.05 * mm);
+}
+
+// The multi-sphere (dem_fine) seed in the study's cell: the study sizes the cell for its largest
+// seed (devices.md, W_max < B, L_max < A, H_max < C), so that seed, laid in flat with its length
+// along the axle, should come to rest on the floor with its top C - H_max = 0.2 mm under the rim,
+// where the layout keeps the brush, the guard and the bristle tips clear of it. Dropped from 5 mm
+// over the top cell of the stationary wheel, with its bay towards either side (dem_fine's seed:
+// 8..24 spheres, G x 0.2), the mean seed 5.8 x 4.7 x 3.0 mm does (top 0.61 / 0.30 mm under the
+// rim); the largest, 6.5 x 5.8 x 3.6 mm, does not: its spheres fill out its bounding box (the
+// kidney's tips reach the box's edge), so at its ends it is wider than the 7.2 x 6.2 mm ellipse
+// and it rests on the lip of the guide slot's step, its top 0.59 / 1.19 mm OVER the rim. The same
+// holds for drawn sizes well inside the class (the dem_fine job's variants 5.40 x 5.35 and
+// 6.01 x 5.33 mm: +0.57 and +0.81 mm), and for an ellipsoid clump of the largest size fitted the
+// same way (+1.61 mm; measured with a scratch build of this drop, not kept): not the kidney's bay
+// alone. Disabled: it fails until the level's seed seats as the study's seed does (the fine
+// job's empty cells are such seeds dragged or crushed out of their cells before and at the
+// brush; dem_cell_wheel_job_test's history).
+TEST(CellWheelGeometry, DISABLED_TheLargestSeedAsAClumpLiesBelowTheRimInItsCell) {
+    const MeterGeometry g = build_cell_wheel_geometry(make_scene(), GeometryOptions{8}).value();
+    const Pocket* top = &g.pockets[0];
+    for (const Pocket& p : g.pockets)
+        if (p.centre_m.z() > top->centre_m.z())
+            top = &p;
+    const double R = dim(g, "wheel_radius_mm") * mm;
+    for (const SeedSize size : {SeedSize{5.8 * mm, 4.7 * mm, 3.0 * mm},
+                                SeedSize{6.5 * mm, 5.8 * mm, 3.6 * mm}}) {
+        auto fit = fit_seed_clump_near(SeedShape::kidney, size, 8, 24);
+        ASSERT_TRUE(fit.ok()) << fit.error().message;
+        auto tpl = dem::ClumpTemplate::create(fit->spheres, 972.0);
+        ASSERT_TRUE(tpl.ok()) << tpl.error().message;
+        double r_min = 1.0;
+        for (const auto& c : tpl->spheres())
+            r_min = std::min(r_min, c.radius_m);
+        for (const double bay : {1.0, -1.0}) {
+            dem::MaterialTable mats;
+            const auto ms = mats.add({"ginseng", 972.0, 0.2 * 12.8e6, 0.37});
+            const auto mw = mats.add({"abs", 1250.0, 3.0e9, 0.34});
+            // materials.json, ginseng study Table 1
+            mats.set_pair(ms, mw, {0.321, 0.457, 0.06});
+            mats.set_pair(ms, ms, {0.431, 0.613, 0.087});
+            dem::SimulationConfig cfg;
+            cfg.dt_s = 0.15 * dem::rayleigh_time_s(r_min, mats.material(ms));
+            cfg.domain = g.domain;
+            cfg.threads = 1;
+            cfg.sample_every = 0;
+            cfg.time_step_limits.max_impact_speed_m_s = 0.5; // a 5 mm drop: 0.31 m/s
+            auto sim = dem::Simulation::create(cfg, mats);
+            ASSERT_TRUE(sim.ok()) << sim.error().message;
+            dem::WallOptions wo;
+            wo.name = "wheel";
+            wo.material = mw;
+            ASSERT_TRUE(sim->add_mesh(part(g, "wheel").mesh, wo).ok());
+            auto ti = sim->add_template(*tpl);
+            ASSERT_TRUE(ti.ok());
+            // seed frame (length x, width y towards the bay's side, thickness z) -> world: length
+            // along the axle, width along the rim (+x at the top: the direction of motion)
+            Eigen::Matrix3d m;
+            m << 0, bay, 0, 1, 0, 0, 0, 0, -bay;
+            dem::ClumpSpec cs;
+            cs.clump = *ti;
+            cs.material = ms;
+            cs.position_m = top->centre_m + Vec3(0, 0, 5 * mm);
+            cs.orientation = (dem::Quat(m) * tpl->principal_rotation()).normalized();
+            auto id = sim->add_clump(cs);
+            ASSERT_TRUE(id.ok()) << id.error().message;
+            auto run = sim->run_for(0.4);
+            ASSERT_TRUE(run.ok()) << run.error().message;
+            const Vec3 p = sim->position(*id);
+            double top_over_rim = -1.0;
+            for (const auto& c : tpl->spheres())
+                top_over_rim = std::max(top_over_rim, radius_xz(p + sim->orientation(*id) *
+                                                                        c.offset_m) +
+                                                          c.radius_m - R);
+            std::printf("kidney %.1f x %.1f x %.1f mm, bay %+g: top %+.2f mm over the rim\n",
+                        size.length_m / mm, size.width_m / mm, size.thickness_m / mm, bay,
+                        top_over_rim / mm);
+            EXPECT_LT(sim->velocity(*id).norm(), 1e-3) << "at rest";
+            EXPECT_LT(top_over_rim, 0.0) << "the seed lies below the rim in its cell";
+        }
+    }
 }
 
 // Over the cell band the bristle tips are round bars on a tip circle that turns with the brush

@@ -74,7 +74,8 @@ void print_settings(const sowsim::runner::JobOutput& out) {
         std::printf("setting %s = %s %g\n", s.name.c_str(), s.text.c_str(), s.value);
 }
 
-void print_record(const sowsim::meters::MeterRunRecord& d) {
+void print_record(const sowsim::meters::MeterRunRecord& d,
+                  const sowsim::meters::MeterGeometry* geo = nullptr) {
     for (const auto& r : d.readings)
         std::printf("reading t %.4f pocket %d pass %lld seeds %d counted %d\n", r.time_s, r.pocket,
                     static_cast<long long>(r.pass), r.seeds, r.counted ? 1 : 0);
@@ -86,6 +87,22 @@ void print_record(const sowsim::meters::MeterRunRecord& d) {
                     static_cast<long long>(e.pocket_pass), e.counted ? 1 : 0,
                     1e3 * e.position_m.x(), 1e3 * e.position_m.y(), 1e3 * e.position_m.z(),
                     e.velocity_m_s.x(), e.velocity_m_s.y(), e.velocity_m_s.z());
+    double next_series_s = 0.0;
+    for (const auto& q : d.series)
+        if (q.time_s >= next_series_s - 1e-9) {
+            std::printf("series t %.3f region %d total %d torque %.4f N m\n", q.time_s,
+                        q.seeds_in_box, q.seeds_total, q.shaft_torque_nm);
+            next_series_s += 0.1;
+        }
+    for (const auto& e : d.events)
+        if (e.kind == sowsim::meters::SeedEventKind::crushed)
+            std::printf("crush t %.4f body %u against %s overlap %.3f zone %.1f deg r %.1f mm z "
+                        "%.1f mm\n",
+                        e.time_s, e.body,
+                        geo ? sowsim::meters::crushed_against(e, *geo).c_str() : "?",
+                        e.partner_overlap, e.zone_angle_rad * 180.0 / kPi,
+                        1e3 * std::hypot(e.position_m.x(), e.position_m.y()),
+                        1e3 * e.position_m.z());
     std::printf("inserted %lld released %lld (counted %lld) removed %lld (crushed %lld) in box "
                 "%lld, %.3f s simulated, %lld steps, dt %.4g s, %.2f s cpu\n",
                 static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),
@@ -138,9 +155,9 @@ int readings(int argc, char** argv) {
     std::printf("run shear_modulus_scale %g spheres_per_seed %d rayleigh_fraction %g\n",
                 run_settings->shear_modulus_scale, run_settings->spheres_per_seed,
                 run_settings->rayleigh_fraction);
-    if (auto g = sowsim::meters::build_geometry(
-            spec->scene, sowsim::meters::GeometryOptions{run_settings->spheres_per_seed});
-        g.ok())
+    auto g = sowsim::meters::build_geometry(
+        spec->scene, sowsim::meters::GeometryOptions{run_settings->spheres_per_seed});
+    if (g.ok())
         for (const auto& [k, v] : g->dimensions)
             std::printf("dim %s = %g\n", k.c_str(), v);
     if (std::getenv("SETTINGS_ONLY"))
@@ -154,7 +171,7 @@ int readings(int argc, char** argv) {
     print_settings(*out);
     const auto& rep = out->replicate_results.at(0);
     if (rep.dem)
-        print_record(*rep.dem);
+        print_record(*rep.dem, g.ok() ? &g.value() : nullptr);
     const auto& s = rep.output.indices;
     std::printf("indices: qualified %.2f multiple %.2f miss %.2f; fill single %.2f multiple %.2f "
                 "empty %.2f over %zu read-outs\n",

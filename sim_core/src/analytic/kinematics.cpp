@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace sowsim::analytic {
@@ -205,6 +206,46 @@ double clearing_limit_angle_rad(double v0_m_s, double radius_m, double guard_x_m
         (clearing_passes_below_guard(mid, v0_m_s, radius_m, guard_x_m, guard_y_m) ? lo : hi) = mid;
     }
     return lo;
+}
+
+double thrown_extra_gap_to_clamp_behind_m(double theta_rad, double v0_m_s, double radius_m,
+                                          double pitch_rad, const ClampOutline& behind) {
+    const double omega = v0_m_s / radius_m;
+    const double span_s = 2.0 * pitch_rad / omega;
+    constexpr int steps = 4000; // 0.06 ms at the optimum: the tuber moves < 0.1 mm a step
+    double least = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= steps; ++i) {
+        const double t = span_s * i / steps;
+        const double x = radius_m * std::cos(theta_rad) - v0_m_s * t * std::sin(theta_rad);
+        const double y = radius_m * std::sin(theta_rad) + v0_m_s * t * std::cos(theta_rad) -
+                         0.5 * gravity_m_s2 * t * t;
+        const double phi = theta_rad - pitch_rad + omega * t; // the clamp behind's centre line
+        const double along = x * std::cos(phi) + y * std::sin(phi);
+        const double across = -x * std::sin(phi) + y * std::cos(phi);
+        const double d_along =
+            std::max({behind.inner_radius_m - along, 0.0, along - behind.outer_radius_m});
+        const double d_across = std::max(std::abs(across) - behind.half_width_m, 0.0);
+        least = std::min(least, std::hypot(d_along, d_across));
+    }
+    return least;
+}
+
+double clamp_behind_clear_angle_rad(double v0_m_s, double radius_m, double pitch_rad,
+                                    const ClampOutline& behind, double tuber_radius_m) {
+    const auto clears = [&](double theta) {
+        return thrown_extra_gap_to_clamp_behind_m(theta, v0_m_s, radius_m, pitch_rad, behind) >
+               tuber_radius_m;
+    };
+    double lo = 1e-6, hi = 0.5 * pi - 1e-9;
+    if (clears(lo))
+        return 0.0;
+    if (!clears(hi))
+        return 0.5 * pi;
+    for (int i = 0; i < 50; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (clears(mid) ? hi : lo) = mid;
+    }
+    return hi;
 }
 
 LeafSpringResponse leaf_spring(double force_n, double clamp_length_m, double spring_length_m,

@@ -43,7 +43,8 @@
 //   shift / 2 closer, and the ends differ by L sin(phi) = shift. Of two tubers clamped side by
 //   side along the splint the outer one is let go while the inner one takes the clamp force; a
 //   single tuber stays clamped, the leaf spring pressing the splint after it. Three strokes, one
-//   per clearing roller at clearing_release_angle_deg and 10 deg either side, each a harmonic
+//   per clearing roller at clearing_release_angle_deg and 10 deg either side (all three after
+//   theta_behind, so an extra they throw off clears the clamp behind), each a harmonic
 //   rise over 4 deg of disc turn and back. The switch is a lever of half the splint's length
 //   (unpublished; with it the cam's rise is shift / 2 and phi = asin(shift / L)). Before, the
 //   swing was read as a translation of the splint along its path (a rigid motion had one
@@ -105,7 +106,7 @@ constexpr double kFrontRoomM = 10e-3;
 // tuber between the splint and the wall's edge (whole-meter DEM run: overlap guard at 1.5 s).
 constexpr double kWallAfterOpenDeg = 30.0;
 constexpr double kOutletAheadM = 80e-3; // the outlet reaches this far along the tuber's carry
-constexpr double kRollerSpacingDeg = 10.0;
+constexpr double kRollerSpacingDeg = analytic::pickup_clearing_roller_spacing_deg;
 // The clearing rollers and the switch tip (unpublished): a 25 mm roller, the tip on the splints'
 // pitch circle. The strokes' timing follows from them, the disc speed and the leaf spring.
 constexpr double kRollerRadiusM = 12.5e-3;
@@ -676,8 +677,11 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double to_deg = 1.0 / kDeg;
     out.assumptions = {
         "clearing rollers " + num4(2e3 * kRollerRadiusM) + " mm in diameter, " +
-            num4(kRollerSpacingDeg) +
-            " deg apart, striking a switch tip on the splints' pitch circle (unpublished): each "
+            num4(kRollerSpacingDeg) + " deg apart about clearing_release_angle_deg " +
+            num4(g.clearing_release_angle_deg) +
+            " deg, so that at the optimum 6 km/h all three lie between the angle after which an "
+            "extra let go at the splint's outer end clears the clamp behind and the guard top A's "
+            "limit, striking a switch tip on the splints' pitch circle (unpublished): each "
             "stroke rises while the tip climbs the roller (" +
             num4(strokes.rise_deg) +
             " deg of disc turn) and returns as fast as the leaf spring's " + num4(kPreloadN) +

@@ -25,6 +25,30 @@ void write(json& s, const Scene& scene) {
     s["geometry"]["splint_gap_drop_mm"] = scene.splint_gaps.drop_mm;
 }
 
+// An extra let go at the splint's outer end before theta_behind falls onto the clamp behind's
+// leading edge and rides it as a double (DEM, issue 7): warn when the first roller lies before it.
+void warn_clamp_behind(const CheckContext& c, const an::PickupFingerGeometry& g,
+                       double meter_speed_rpm, double distance_m, double size_max_mm) {
+    const double pitch = 2.0 * k_pi / g.clamps;
+    const double r_pitch = distance_m / pitch; // the splints' centres
+    const double half_length = 0.5e-3 * g.splint_length_mm;
+    const an::ClampOutline behind{r_pitch - half_length, r_pitch + half_length,
+                                  0.5e-3 * g.splint_width_mm};
+    const double r_out = behind.outer_radius_m;
+    const double v_out = 2.0 * k_pi * meter_speed_rpm / 60.0 * r_out;
+    const double behind_deg =
+        an::clamp_behind_clear_angle_rad(v_out, r_out, pitch, behind, 0.5e-3 * size_max_mm) *
+        180.0 / k_pi;
+    const double first_deg = g.clearing_release_angle_deg - an::pickup_clearing_roller_spacing_deg;
+    if (first_deg < behind_deg)
+        c.warn("/scene/geometry/clearing_release_angle_deg: the first clearing roller at " +
+               fmt(first_deg) + " deg lies before " + fmt(behind_deg) + " deg, after which a " +
+               fmt(size_max_mm) + " mm extra let go at the splint's outer end (" +
+               fmt(1e3 * r_out) + " mm, " + fmt(v_out) +
+               " m/s) clears the clamp behind: extras it throws off fall onto that clamp and "
+               "ride it as multiples");
+}
+
 void check_pickup_finger(const CheckContext& c) {
     const auto& p = c.spec.scene.analytic.pickup_finger;
     const auto& g = p.geometry;
@@ -80,6 +104,7 @@ void check_pickup_finger(const CheckContext& c) {
                 " m/s (the thrown extra passes above the guard top A = (" + fmt(g.guard_top_x_mm) +
                 ", " + fmt(g.guard_top_y_mm) +
                 ") mm and falls back into the carrying channel): extras stay multiples");
+        warn_clamp_behind(c, g, v.meter_speed_rpm, distance_m, size_max_mm);
     }
     const double vg = an::pickup_limit_speed_m_s(distance_m, 1e-3 * size_max_mm);
     check_limit(c, p.operating.point, v.meter_speed_rpm, vg * 60.0 / (2.0 * k_pi * radius_m),

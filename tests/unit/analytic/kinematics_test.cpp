@@ -1,5 +1,6 @@
 // Closed forms of spec/devices.md against the studies' printed figures and hand computations.
 #include "sowsim/analytic/kinematics.hpp"
+#include "sowsim/analytic/pickup_finger.hpp"
 
 #include <gtest/gtest.h>
 
@@ -173,6 +174,42 @@ TEST(PickupFinger, ClearingTrajectoryPassesBelowTheGuardUpTo50Deg) {
     const double limit = clearing_limit_angle_rad(v0, R, xa, ya) / deg;
     EXPECT_GE(limit, 50.0);
     EXPECT_LT(limit, 62.0); // our trajectory's boundary lies at about 59 deg (the study: 50)
+}
+
+TEST(PickupFinger, ThrownExtraClearsTheClampBehindAfterThetaBehind) {
+    // Default geometry at the optimum 6 km/h, 200 mm spacing, 10 clamps: omega = 6 / 3.6 / (0.2 *
+    // 10) * 2 pi = 5.23599 rad/s. The clamp behind: splint 214..286 mm from the shaft, 17.5 mm
+    // either side of its centre line, one pitch (36 deg) behind. Independent hand computation (a
+    // separate script, same flight x = r cos(theta) - v0 t sin(theta), y = r sin(theta) + v0 t
+    // cos(theta) - g t^2 / 2, least distance to that rectangle while it turns two pitches): let go
+    // at 272 mm the gap is 0.0 / 17.6 / 52.9 mm at 20 / 30 / 40 deg, at 250 mm 2.9 / 31.1 / 59.1.
+    const double omega = 6.0 / 3.6 / 2.0 * 2.0 * std::numbers::pi;
+    const double pitch = 36.0 * deg;
+    const ClampOutline behind{0.214, 0.286, 0.0175};
+    const auto gap_mm = [&](double r, double theta_deg) {
+        return 1e3 *
+               thrown_extra_gap_to_clamp_behind_m(theta_deg * deg, omega * r, r, pitch, behind);
+    };
+    EXPECT_NEAR(gap_mm(0.272, 20.0), 0.0, 0.1);
+    EXPECT_NEAR(gap_mm(0.272, 30.0), 17.6, 0.1);
+    EXPECT_NEAR(gap_mm(0.272, 40.0), 52.9, 0.1);
+    EXPECT_NEAR(gap_mm(0.250, 20.0), 2.9, 0.1);
+    EXPECT_NEAR(gap_mm(0.250, 30.0), 31.1, 0.1);
+    EXPECT_NEAR(gap_mm(0.250, 40.0), 59.1, 0.1);
+    // theta_behind for the largest default tuber (49.5 mm) let go at the outer end, 286 mm: 33.80
+    // deg (the script's bisection); the gap there is the tuber's radius.
+    const double behind_deg =
+        clamp_behind_clear_angle_rad(omega * 0.286, 0.286, pitch, behind, 0.02475) / deg;
+    EXPECT_NEAR(behind_deg, 33.80, 0.05);
+    EXPECT_NEAR(gap_mm(0.286, behind_deg), 24.75, 0.05);
+    // The window [theta_behind, theta_A] at 6 km/h: theta_A from the disc radius at omega R.
+    const double limit_deg = clearing_limit_angle_rad(omega * 0.25, 0.25, -0.130, 0.110) / deg;
+    EXPECT_NEAR(limit_deg, 59.16, 0.05);
+    // The default rollers (the schema's middle 46 deg and the spacing either side) lie inside it.
+    const PickupFingerGeometry g;
+    EXPECT_GE(g.clearing_release_angle_deg - pickup_clearing_roller_spacing_deg, behind_deg);
+    EXPECT_LE(g.clearing_release_angle_deg + pickup_clearing_roller_spacing_deg, limit_deg);
+    EXPECT_NEAR(g.clearing_release_angle_deg, std::round(0.5 * (behind_deg + limit_deg)), 1e-12);
 }
 
 TEST(PickupFinger, LeafSpring) {

@@ -304,7 +304,7 @@ TEST(PickupFingerGeometry, SplintsCarryTheLeafSpringAndTheSlidewayCam) {
                     0.5 * length * std::cos(phi), 1e-9);
     }
     ASSERT_EQ(dimension(g, "clearing_switch_held_between_rollers"), 1.0);
-    for (double at : {25.0, 35.0}) {
+    for (double at : {pg.clearing_release_angle_deg - 5.0, pg.clearing_release_angle_deg + 5.0}) {
         const auto [outer, inner] = end_lifts(g, at, gap_min, length);
         EXPECT_NEAR(outer - inner, shift, 1e-9) << at;
     }

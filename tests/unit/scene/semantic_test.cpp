@@ -155,6 +155,24 @@ TEST(Semantics, PickupFingerGapsAndLimit) {
         "/scene/operating/planter_speed_kmh");
 }
 
+TEST(Semantics, PickupFingerWarnsWhenTheFirstRollerThrowsOntoTheClampBehind) {
+    // At 6 km/h an extra (49.5 mm) let go at the splint's outer end clears the clamp behind after
+    // 33.8 deg: the default rollers (36/46/56 deg) are past it, the old 20/30/40 deg are not.
+    const auto clamp_behind = [](const JobSpec& spec) {
+        return std::count_if(spec.warnings.begin(), spec.warnings.end(), [](const std::string& w) {
+            return w.find("clears the clamp behind") != std::string::npos;
+        });
+    };
+    EXPECT_EQ(clamp_behind(expect_ok(R"({"device": "pickup_finger"})")), 0);
+    const auto old =
+        expect_ok(R"({"device": "pickup_finger", "geometry": {"clearing_release_angle_deg": 30}})");
+    ASSERT_EQ(clamp_behind(old), 1);
+    for (const auto& w : old.warnings)
+        if (w.find("clears the clamp behind") != std::string::npos)
+            EXPECT_NE(w.find("first clearing roller at 20 deg lies before 33.8"), std::string::npos)
+                << w;
+}
+
 TEST(Semantics, CustomClassNeedsAllSizes) {
     auto m = expect_invalid(R"({"device": "cell_wheel", "seeds": {"mixture": [
                               {"class": "custom", "length_mm": {"mean": 5}}]}})",

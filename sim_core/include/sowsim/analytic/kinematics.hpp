@@ -72,6 +72,24 @@ bool clearing_passes_below_guard(double theta_rad, double v0_m_s, double radius_
                                  double guard_y_m);
 // Largest theta in (0, 90 deg) up to which every release angle passes (bisection on the boundary).
 double clearing_limit_angle_rad(double v0_m_s, double radius_m, double guard_x_m, double guard_y_m);
+// The clamp behind a clearing one, in the disc's plane: its splint's outline, a rectangle from the
+// inner to the outer end along its radial centre line and half its width either side of it.
+struct ClampOutline {
+    double inner_radius_m = 0.0;
+    double outer_radius_m = 0.0;
+    double half_width_m = 0.0;
+};
+// Least distance from the centre of an extra let go at theta, radius r with the clamp's speed v0
+// (flying the study's clearing trajectory) to the outline of the clamp one pitch behind, which
+// turns on at v0 / r, over the time that clamp takes to turn two pitches (past the point of
+// release and one pitch beyond, where the flight has fallen far below it).
+double thrown_extra_gap_to_clamp_behind_m(double theta_rad, double v0_m_s, double radius_m,
+                                          double pitch_rad, const ClampOutline& behind);
+// theta_behind: the smallest release angle in (0, 90 deg) after which the extra clears the clamp
+// behind, i.e. its gap exceeds the tuber's radius, so the tuber never touches that splint
+// (bisection on the boundary; the gap grows with theta there).
+double clamp_behind_clear_angle_rad(double v0_m_s, double radius_m, double pitch_rad,
+                                    const ClampOutline& behind, double tuber_radius_m);
 struct LeafSpringResponse {
     double tip_displacement_m = 0.0; // z = F b^3 k / (E I) (k^2/3 - k + 1)
     double tip_rotation_rad = 0.0;   // theta1 = F b^2 k / (E I) (1 - k/2)

@@ -24,7 +24,10 @@ struct PickupFingerGeometry {
     double clearing_shift_mm = 9.5; // 2.3..15.7, optimum 9.5
     double guard_top_x_mm = -130.0; // A, origin at the disc centre
     double guard_top_y_mm = 110.0;
-    double clearing_release_angle_deg = 30.0; // theta where the clearing roller throws an extra off
+    // theta of the middle clearing roller (unpublished): the middle, rounded, of the window at the
+    // optimum 6 km/h in which a thrown extra clears the clamp behind (theta_behind 33.8 deg for a
+    // 49.5 mm tuber let go at the splint's outer end) and passes below the guard top A (59.2 deg).
+    double clearing_release_angle_deg = 46.0;
     // Leaf spring 65Mn 0.5 x 32 x 80 (l2), clamp length b = 200; k = l2 / b (our reading). With
     // E = 206 GPa the formula gives z / F = 30.4 mm/N, so the printed 2.0..3.6 N maps to 61..110 mm
     // rather than the printed 49..89 mm: the study's k or E must differ; kept as parameters.
@@ -34,6 +37,10 @@ struct PickupFingerGeometry {
     double clamp_length_mm = 200.0;
     double spring_modulus_pa = 206e9; // 65Mn, handbook value
 };
+
+// The three clearing rollers stand at clearing_release_angle_deg and this far either side
+// (unpublished): 36/46/56 deg at the default, all inside the window [33.8, 59.2] deg above.
+inline constexpr double pickup_clearing_roller_spacing_deg = 10.0;
 
 struct PickupFingerOperating {
     OperatingPoint point{6.0, std::nullopt, 0.20};

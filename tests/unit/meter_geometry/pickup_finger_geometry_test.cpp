@@ -401,10 +401,12 @@ TEST(PickupFingerGeometry, ClearingStrokeTimingFollowsTheRollerTheSpringAndTheSp
         const auto [outer, inner] = end_lifts(g, at, gap_min, length);
         return outer - inner;
     };
-    const double gap_lo = 20.0 + dimension(slow, "clearing_stroke_return_deg");
-    const double gap_hi = 30.0 - dimension(slow, "clearing_stroke_rise_deg");
+    const double first = dimension(slow, "clearing_roller_angles_deg_first");
+    const double middle = pg.clearing_release_angle_deg;
+    const double gap_lo = first + dimension(slow, "clearing_stroke_return_deg");
+    const double gap_hi = middle - dimension(slow, "clearing_stroke_rise_deg");
     ASSERT_LT(gap_lo, gap_hi);
-    for (double at : {20.0, 30.0, 40.0}) {
+    for (double at : {first, middle, dimension(slow, "clearing_roller_angles_deg_last")}) {
         EXPECT_NEAR(difference(slow, at), shift, 1e-9) << at;
         EXPECT_NEAR(difference(fast, at), shift, 1e-9) << at;
     }

@@ -6,7 +6,10 @@
 // above the splints, old top-up: 0.432, 0.464, 0.593, fourth at 0.692 s; mass to the splints'
 // inner ends: 3 by 0.75 s). Run here to 0.50 s, each crushed event must name either a part of the
 // built meter or another seed, with the overlap at the trip at least the guard's limit, and the
-// zone angle of its position about the rotor axis.
+// zone angle of its position about the rotor axis. The crush times above were measured with the
+// clearing rollers at 20/30/40 deg, so the scene keeps them there: at the default 36/46/56 deg the
+// run, chaotic at this softness, reaches the fourth crush at 0.467 s (the job then fails), and what
+// is tested here is the crush event's naming, not where the rollers stand.
 #include "sowsim/dem/config.hpp"
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
@@ -27,7 +30,8 @@ constexpr double pi = std::numbers::pi;
 TEST(DemCrushEvent, CrushedSeedNamesThePartOrSeedItWasPressedInto) {
     auto spec = sowsim::scene::parse_job_document(
         R"({"fidelity": "dem_coarse", "seed": 7, "replicates": 1, "dem": {"shear_modulus_scale": 0.05},
-            "scene": {"device": "pickup_finger", "sample": {"spacings_per_replicate": 20}}})");
+            "scene": {"device": "pickup_finger", "geometry": {"clearing_release_angle_deg": 30},
+                      "sample": {"spacings_per_replicate": 20}}})");
     ASSERT_TRUE(spec.ok()) << spec.error().message;
     auto settings = sowsim::runner::dem_run_settings(spec.value());
     ASSERT_TRUE(settings.ok()) << settings.error().message;

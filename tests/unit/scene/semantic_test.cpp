@@ -168,9 +168,10 @@ TEST(Semantics, PickupFingerWarnsWhenTheFirstRollerThrowsOntoTheClampBehind) {
         expect_ok(R"({"device": "pickup_finger", "geometry": {"clearing_release_angle_deg": 30}})");
     ASSERT_EQ(clamp_behind(old), 1);
     for (const auto& w : old.warnings)
-        if (w.find("clears the clamp behind") != std::string::npos)
+        if (w.find("clears the clamp behind") != std::string::npos) {
             EXPECT_NE(w.find("first clearing roller at 20 deg lies before 33.8"), std::string::npos)
                 << w;
+        }
 }
 
 TEST(Semantics, CustomClassNeedsAllSizes) {

@@ -211,11 +211,7 @@ double clearing_limit_angle_rad(double v0_m_s, double radius_m, double guard_x_m
 double thrown_extra_gap_to_clamp_behind_m(double theta_rad, double v0_m_s, double radius_m,
                                           double pitch_rad, const ClampOutline& behind) {
     const double omega = v0_m_s / radius_m;
-    const double span_s = 2.0 * pitch_rad / omega;
-    constexpr int steps = 4000; // 0.06 ms at the optimum: the tuber moves < 0.1 mm a step
-    double least = std::numeric_limits<double>::infinity();
-    for (int i = 0; i <= steps; ++i) {
-        const double t = span_s * i / steps;
+    const auto gap_at = [&](double t) {
         const double x = radius_m * std::cos(theta_rad) - v0_m_s * t * std::sin(theta_rad);
         const double y = radius_m * std::sin(theta_rad) + v0_m_s * t * std::cos(theta_rad) -
                          0.5 * gravity_m_s2 * t * t;
@@ -225,9 +221,28 @@ double thrown_extra_gap_to_clamp_behind_m(double theta_rad, double v0_m_s, doubl
         const double d_along =
             std::max({behind.inner_radius_m - along, 0.0, along - behind.outer_radius_m});
         const double d_across = std::max(std::abs(across) - behind.half_width_m, 0.0);
-        least = std::min(least, std::hypot(d_along, d_across));
+        return std::hypot(d_along, d_across);
+    };
+    // Coarse samples (the gap changes by < 4 mm between two at the optimum), then a golden-section
+    // search about the least one: the scene check runs this in every parse.
+    const double span_s = 2.0 * pitch_rad / omega;
+    constexpr int steps = 300;
+    const double dt = span_s / steps;
+    int best = 0;
+    double least = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= steps; ++i)
+        if (const double d = gap_at(dt * i); d < least)
+            least = d, best = i;
+    double lo = std::max(0.0, dt * (best - 1)), hi = std::min(span_s, dt * (best + 1));
+    constexpr double golden = 0.6180339887498949;
+    for (int i = 0; i < 30; ++i) {
+        const double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
+        if (gap_at(a) < gap_at(b))
+            hi = b;
+        else
+            lo = a;
     }
-    return least;
+    return std::min(least, gap_at(0.5 * (lo + hi)));
 }
 
 double clamp_behind_clear_angle_rad(double v0_m_s, double radius_m, double pitch_rad,
@@ -241,7 +256,7 @@ double clamp_behind_clear_angle_rad(double v0_m_s, double radius_m, double pitch
         return 0.0;
     if (!clears(hi))
         return 0.5 * pi;
-    for (int i = 0; i < 50; ++i) {
+    for (int i = 0; i < 20; ++i) { // 1.5e-6 rad
         const double mid = 0.5 * (lo + hi);
         (clears(mid) ? hi : lo) = mid;
     }

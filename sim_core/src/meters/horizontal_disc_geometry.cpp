@@ -529,6 +529,16 @@ Result<void> add_cutoff(MeterGeometry& out, const DiscLayout& L) {
 // over the cell length) and then hold by friction against its end walls; the knockout pushes them
 // down through the hole. Only the middle 0.6 of the cell width, so it never meets the hole's
 // edges.
+// The knockout ceiling's top above the base plate: above the tallest seated seed.
+double knockout_top(const DiscLayout& L) {
+    return L.clump ? std::max(L.h + 0.6 * L.seed.d_eq, L.tallest + 1e-3)
+                   : L.h + 0.6 * L.seed.d_eq;
+}
+
+// How far the sprung knockout can rise: its lowest point (1 mm over the base plate) up to its
+// top, so that raised it clears whatever the cell carries.
+double knockout_lift(const DiscLayout& L) { return knockout_top(L) - 1e-3; }
+
 Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
     Soup s;
     // A clump stands up to `tallest` (on end) and rests on the base plate until the whole
@@ -538,8 +548,7 @@ Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
     const double a0 = L.clump ? L.release - L.hole_half + L.cell_half : L.release - L.hole_half;
     // It reaches the plate where the cell's leading end meets the hole's far edge.
     const double a1 = L.release + L.hole_ahead - L.cell_half;
-    const double z_hi =
-        L.clump ? std::max(L.h + 0.6 * L.seed.d_eq, L.tallest + 1e-3) : L.h + 0.6 * L.seed.d_eq;
+    const double z_hi = knockout_top(L);
     const double z_lo = 1e-3;
     const double ri = L.rc - 0.3 * L.width, ro = L.rc + 0.3 * L.width;
     std::vector<double> a;
@@ -551,7 +560,21 @@ Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
         quad(s, polar(ri, a[k], z0), polar(ro, a[k], z0), polar(ro, a[k + 1], z1),
              polar(ri, a[k + 1], z1));
     }
-    return add_part(out, "knockout", stationary_steel("knockout"), s);
+    // Sprung upward on the cutoff's spring, as a plate meter's knockout pawl is: it pushes a
+    // seed that its cell holds by friction down through the hole, and rides up over one that
+    // cannot pass (a kernel lying across the cell's mouth, wider than the cell), which a rigid
+    // ceiling pressed into the disc past the overlap guard (dem_fine, 7 km/h, 15 cm, seed 7: 2 of
+    // 7 crushed seeds, at 1.4 and 4.1 deg past the release). It can rise clear of the cell path.
+    SpringFollower spring;
+    spring.direction = Vec3::UnitZ();
+    spring.mass_kg = 0.005;
+    spring.preload_n = L.cutoff_preload_n;
+    spring.stiffness_n_m = L.cutoff_stiffness_n_m;
+    spring.max_opening_m = knockout_lift(L);
+    MeterPart knockout = stationary_steel("knockout");
+    knockout.role = PartRole::sprung;
+    knockout.spring = spring;
+    return add_part(out, "knockout", std::move(knockout), s);
 }
 
 // The seed source is an insertion region over the hopper's free annulus at the fill zone's middle,
@@ -645,6 +668,9 @@ void state_dimensions(MeterGeometry& out, const DiscLayout& L) {
         {"cutoff_spring_stiffness_n_m", L.cutoff_stiffness_n_m},
         {"cutoff_max_lift_mm", L.cutoff_lift * 1e3},
         {"knockout_width_mm", 0.6 * L.width * 1e3},
+        {"knockout_spring_preload_n", L.cutoff_preload_n},
+        {"knockout_spring_stiffness_n_m", L.cutoff_stiffness_n_m},
+        {"knockout_max_lift_mm", knockout_lift(L) * 1e3},
         {"seed_d_eq_mean_mm", L.seed.d_eq * 1e3},
         {"seed_d_eq_max_mm", L.seed.d_eq_max * 1e3},
         {"cell_sized_for_clump", L.clump ? 1.0 : 0.0},

@@ -375,6 +375,7 @@ namespace {
 struct DiscRig {
     dem::Simulation sim;
     dem::WallIdx cutoff;
+    dem::WallIdx knockout;
     dem::TemplateIdx kernel;
     dem::MaterialIdx maize;
     std::vector<dem::ClumpSphere> spheres; // the kernel's, in its shape frame
@@ -438,9 +439,10 @@ Result<DiscRig> disc_rig(const scene::Scene& sc, const meters::MeterGeometry& g,
     auto sim = dem::Simulation::create(meters::test::probe_config(g, dt, 1.0), mats);
     if (!sim.ok())
         return sim.take_error();
-    dem::WallIdx cutoff{};
+    dem::WallIdx cutoff{}, knockout{};
     for (const auto& p : g.parts) {
-        if (p.name != "disc" && p.name != "base_plate" && p.name != "hopper" && p.name != "cutoff")
+        if (p.name != "disc" && p.name != "base_plate" && p.name != "hopper" &&
+            p.name != "cutoff" && p.name != "knockout")
             continue;
         dem::WallOptions o;
         o.name = p.name;
@@ -464,12 +466,14 @@ Result<DiscRig> disc_rig(const scene::Scene& sc, const meters::MeterGeometry& g,
             return w.take_error();
         if (p.name == "cutoff")
             cutoff = w.value();
+        if (p.name == "knockout")
+            knockout = w.value();
     }
     auto tmpl = sim->add_template(clump.value());
     if (!tmpl.ok())
         return tmpl.take_error();
-    return DiscRig{std::move(sim.value()),          cutoff, tmpl.value(), ms, fit.value().spheres,
-                   clump.value().centre_of_mass_m()};
+    return DiscRig{std::move(sim.value()), cutoff, knockout, tmpl.value(), ms,
+                   fit.value().spheres, clump.value().centre_of_mass_m()};
 }
 
 // A plane a kernel is put against: its spheres stay 0.05 mm on the side `normal` points to.
@@ -661,4 +665,76 @@ TEST(HorizontalDiscGeometry, DemLooseKernelOnAFilledCellIsStruckOffTheSeatedOneP
     EXPECT_GT(p.z(), h);
     // The plate never rose far enough to let it over the seated one.
     EXPECT_LT(lift, kKernel.thickness_m - dimension(g, "cutoff_clearance_mm") * kMm - 1.0 * kMm);
+}
+
+// A kernel lying flat across a cell's chamfered mouth (W 8.5 mm across the 7.77 mm cell: it
+// cannot drop through) is carried over the outlet under the knockout: the knockout, sprung upward
+// like a plate meter's knockout pawl, rides up over it, and the kernel goes on on the disc
+// uncrushed. Fails before the knockout was sprung: the rigid ceiling descending to 1 mm over the
+// base plate pressed the kernel into the disc past the overlap guard (the dem_fine job at 7 km/h,
+// 15 cm crushed 2 of its 7 seeds so, at 1.4 and 4.1 deg past the release).
+TEST(HorizontalDiscGeometry, DemKnockoutRidesOverAKernelLyingAcrossTheCellMouth) {
+    scene::Scene sc;
+    const meters::MeterGeometry g = fine_geometry_7kmh_15cm(sc);
+    ASSERT_FALSE(g.parts.empty());
+    const auto* k = part(g, "knockout");
+    ASSERT_NE(k, nullptr);
+    EXPECT_TRUE(k->spring.has_value());
+    double zmin = 1e9, zmax = -1e9, a_first = 1e9, a_last = -1e9;
+    for (const auto& v : k->mesh.vertices()) {
+        zmin = std::min(zmin, v.z());
+        zmax = std::max(zmax, v.z());
+        // Its angles about the release (it spans the release, where angle_mod wraps).
+        const double a = std::remainder(std::atan2(v.y(), v.x()) - g.release_rad, 2.0 * kPi);
+        a_first = std::min(a_first, g.release_rad + a);
+        a_last = std::max(a_last, g.release_rad + a);
+    }
+    // Sprung upward; raised to its stop, its lowest point is as high as its top was: it clears
+    // the cell path.
+    if (k->spring) {
+        EXPECT_NEAR(k->spring->direction.z(), 1.0, 1e-12);
+        EXPECT_NEAR(k->spring->max_opening_m, zmax - zmin, 1e-12);
+    }
+    auto rig = disc_rig(sc, g);
+    ASSERT_TRUE(rig.ok()) << rig.error().message;
+    const double omega = g.rotor.omega_rad_s;
+    const double h = dimension(g, "disc_thickness_mm") * kMm;
+    const double rc = std::hypot(g.pockets[0].centre_m.x(), g.pockets[0].centre_m.y());
+    const double half_cell = 0.5 * sc.analytic.horizontal_disc.geometry.cell_length_mm * kMm / rc;
+    // The cell whose leading end is nearest short of the knockout's start at t = 0.
+    double phi = 0.0, best = -1.0;
+    for (const auto& c : g.pockets) {
+        const double before = angle_mod(a_first - c.phase0_rad - half_cell);
+        if (best < 0.0 || before < best) {
+            best = before;
+            phi = a_first - half_cell - before;
+        }
+    }
+    const Eigen::Vector3d er(std::cos(phi), std::sin(phi), 0.0),
+        et(-std::sin(phi), std::cos(phi), 0.0);
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    Eigen::Matrix3d flat; // L along the travel, W across, T up
+    flat.col(0) = et;
+    flat.col(1) = -er;
+    flat.col(2) = up;
+    auto id = put_kernel(rig.value(), omega, flat, rc * er, {{up, h}});
+    ASSERT_TRUE(id.ok()) << id.error().message;
+    const double run_s = (a_last + half_cell + 2.0 * kPi / 180.0 - phi) / omega;
+    double lift = 0.0;
+    const int chunks = 200;
+    for (int c = 0; c < chunks; ++c) {
+        auto ok = rig->sim.run_for(run_s / chunks);
+        ASSERT_TRUE(ok.ok()) << "t = " << rig->sim.time_s() << " s: " << ok.error().message;
+        lift = std::max(lift, rig->sim.wall_opening_m(rig->knockout));
+    }
+    ASSERT_TRUE(rig->sim.alive(id.value()));
+    const Eigen::Vector3d at = disc_frame(rig->sim, id.value(), omega);
+    std::printf("knockout over a flat kernel: lift %.3f mm; kernel r %.2f mm, %.3f deg off its "
+                "cell, z %.2f mm\n",
+                lift / kMm, at.x() / kMm, std::remainder(at.y() - phi, 2.0 * kPi) * 180.0 / kPi,
+                at.z() / kMm);
+    // It rode over the kernel, which went on on the disc top over the cell band.
+    EXPECT_GT(lift, 1.0 * kMm);
+    EXPECT_NEAR(at.x(), rc, 0.5 * dimension(g, "cell_width_mm") * kMm);
+    EXPECT_GT(at.z(), h - 0.5 * kKernel.thickness_m);
 }

@@ -33,7 +33,8 @@
 // across), so the width is 1.05 x the largest T (mean + 3 sd) and the depth the mean W (an
 // edge-drop plate: the mean kernel on edge lies flush with the disc top); the cutoff clears 0.03 W
 // and lifts far enough for the widest W, on a softer spring (0.3 N + 300 N/m: the clump's ~1 mm
-// tip spheres reach the overlap guard at a tenth of the sphere's force).
+// tip spheres reach the overlap guard at a tenth of the sphere's force), giving way 45 deg off
+// vertical downstream (a kernel its cell drives into the face opens it).
 #include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 
@@ -497,6 +498,11 @@ Result<void> add_hopper(MeterGeometry& out, const DiscLayout& L, const GeometryO
     return add_part(out, "hopper", stationary_steel("hopper"), s);
 }
 
+// The angle off vertical at which the sprung cutoff gives way (downstream). The one-sphere seed
+// stands 0.25 d proud and meets the plate's lower edge below its centre, lifting a plate sprung
+// straight up; the clump seated on end does not.
+double cutoff_give_rad(const DiscLayout& L) { return L.clump ? 45.0 * pi / 180.0 : 0.0; }
+
 // The cutoff: a straight plate through the ring band's middle at fill_end + sweep / 2, sprung
 // upward.
 Result<void> add_cutoff(MeterGeometry& out, const DiscLayout& L) {
@@ -511,12 +517,17 @@ Result<void> add_cutoff(MeterGeometry& out, const DiscLayout& L) {
     const Vec3 a0 = mid + half_len * e, a1 = mid - half_len * e;
     const Vec3 up(0.0, 0.0, L.hop_h - L.cutoff_gap);
     quad(s, a0, a1, a1 + up, a0 + up);
+    // It gives way up and downstream (along its face's normal in plan), as a trailing pawl
+    // pivoted upstream above its edge does: a clump seated on end meets the face above its
+    // centre, where the face's push is horizontal and a plate sliding only upward does not rise.
+    const double give = cutoff_give_rad(L);
+    const Vec3 n_down = std::sin(plan) * u + std::cos(plan) * t;
     SpringFollower spring;
-    spring.direction = Vec3::UnitZ();
+    spring.direction = std::cos(give) * Vec3::UnitZ() + std::sin(give) * n_down;
     spring.mass_kg = 0.005;
     spring.preload_n = L.cutoff_preload_n;
     spring.stiffness_n_m = L.cutoff_stiffness_n_m;
-    spring.max_opening_m = L.cutoff_lift;
+    spring.max_opening_m = L.cutoff_lift / std::cos(give);
     MeterPart cutoff = stationary_steel("cutoff");
     cutoff.role = PartRole::sprung;
     cutoff.spring = spring;
@@ -667,6 +678,7 @@ void state_dimensions(MeterGeometry& out, const DiscLayout& L) {
         {"cutoff_spring_preload_n", L.cutoff_preload_n},
         {"cutoff_spring_stiffness_n_m", L.cutoff_stiffness_n_m},
         {"cutoff_max_lift_mm", L.cutoff_lift * 1e3},
+        {"cutoff_give_angle_deg", cutoff_give_rad(L) * 180.0 / pi},
         {"knockout_width_mm", 0.6 * L.width * 1e3},
         {"knockout_spring_preload_n", L.cutoff_preload_n},
         {"knockout_spring_stiffness_n_m", L.cutoff_stiffness_n_m},

@@ -560,7 +560,10 @@ Eigen::Vector3d disc_frame(const dem::Simulation& sim, dem::BodyId id, double om
 // DemDiscFineJob at 7 km/h, 15 cm gave 7 of 13 read-outs multiple and 4 crushed (disc 3,
 // knockout 1; the plate rose 11.4 mm): the seed mass pushes riders through a cutoff that a seated
 // kernel can lift. A plate sprung as a whole cannot tell a kernel driven by its cell wall from one
-// driven by the heap.
+// driven by the heap. Session 12: the plate giving way 45 deg downstream (its face's normal) on
+// 0.3 N + 300 N/m, no bevel, takes the seed mass's crushes off it in the 7 km/h job (5 -> 3, all
+// seed on seed), but levers this kernel out as before (lift 4.89 mm; it ends 10.1 deg behind its
+// cell, r 77.8 mm, z 11.0 mm: an empty cell, not a crush).
 TEST(HorizontalDiscGeometry, DISABLED_DemKernelOnEndInItsCellPassesUnderTheCutoffUncrushed) {
     scene::Scene sc;
     const meters::MeterGeometry g = fine_geometry_7kmh_15cm(sc);
@@ -665,6 +668,39 @@ TEST(HorizontalDiscGeometry, DemLooseKernelOnAFilledCellIsStruckOffTheSeatedOneP
     EXPECT_GT(p.z(), h);
     // The plate never rose far enough to let it over the seated one.
     EXPECT_LT(lift, kKernel.thickness_m - dimension(g, "cutoff_clearance_mm") * kMm - 1.0 * kMm);
+}
+
+// The dem_fine cutoff gives way up and downstream along its face's normal (cutoff_give_angle_deg
+// off vertical), as a trailing pawl pivoted upstream does, so a kernel its cell drives into the
+// face opens it; the stop lets it rise the cutoff's lift. The one-sphere level's plate slides
+// straight up (its seed meets the lower edge below its centre).
+TEST(HorizontalDiscGeometry, ClumpCutoffGivesWayDownstreamTheSphereCutoffUpward) {
+    scene::Scene sc;
+    const meters::MeterGeometry g = fine_geometry_7kmh_15cm(sc);
+    const auto* cutoff = part(g, "cutoff");
+    ASSERT_NE(cutoff, nullptr);
+    ASSERT_TRUE(cutoff->spring.has_value());
+    const double give = dimension(g, "cutoff_give_angle_deg") * kPi / 180.0;
+    EXPECT_NEAR(give, 45.0 * kPi / 180.0, 1e-12);
+    const Eigen::Vector3d d = cutoff->spring->direction;
+    EXPECT_NEAR(d.z(), std::cos(give), 1e-12);
+    // Its horizontal part is the face's normal, pointing downstream (+omega) at the plate's middle.
+    Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+    for (const auto& v : cutoff->mesh.vertices())
+        mid += v;
+    mid /= static_cast<double>(cutoff->mesh.vertices().size());
+    const Eigen::Vector3d downstream = Eigen::Vector3d(-mid.y(), mid.x(), 0.0).normalized();
+    const Eigen::Vector3d n = cutoff->mesh.normals().front();
+    EXPECT_NEAR(std::fabs(Eigen::Vector3d(d.x(), d.y(), 0.0).normalized().dot(n)), 1.0, 1e-12);
+    const double plan = dimension(g, "cutoff_plan_angle_deg") * kPi / 180.0;
+    EXPECT_NEAR(d.dot(downstream), std::sin(give) * std::cos(plan), 1e-9);
+    EXPECT_NEAR(cutoff->spring->max_opening_m * d.z() * 1e3, dimension(g, "cutoff_max_lift_mm"),
+                1e-9);
+    const auto sphere = build(scene_with(""));
+    const auto* plate = part(sphere, "cutoff");
+    ASSERT_NE(plate, nullptr);
+    EXPECT_NEAR(plate->spring->direction.z(), 1.0, 1e-12);
+    EXPECT_NEAR(dimension(sphere, "cutoff_give_angle_deg"), 0.0, 1e-12);
 }
 
 // A kernel lying flat across a cell's chamfered mouth (W 8.5 mm across the 7.77 mm cell: it

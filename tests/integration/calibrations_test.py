@@ -26,7 +26,7 @@ SPEED = "/scene/operating/planter_speed_kmh"
 def pickup_base():
     doc = harness.example_document("pickup_finger")
     doc["scene"].setdefault("sample", {})["spacings_per_replicate"] = SPACINGS
-    doc["scene"].setdefault("geometry", {})["clearing_shift_mm"] = 14.0
+    doc["scene"].setdefault("geometry", {})["clearing_shift_mm"] = 5.0
     doc["seed"] = 5
     doc["name"] = "pickup calibration it"
     doc.pop("fidelity", None)

@@ -501,7 +501,9 @@ Result<void> add_hopper(MeterGeometry& out, const DiscLayout& L, const GeometryO
 // The angle off vertical at which the sprung cutoff gives way (downstream). The one-sphere seed
 // stands 0.25 d proud and meets the plate's lower edge below its centre, lifting a plate sprung
 // straight up; the clump seated on end does not.
-double cutoff_give_rad(const DiscLayout& L) { return L.clump ? 45.0 * pi / 180.0 : 0.0; }
+double cutoff_give_rad(const DiscLayout& L) {
+    return L.clump ? 45.0 * pi / 180.0 : 0.0;
+}
 
 // The cutoff: a straight plate through the ring band's middle at fill_end + sweep / 2, sprung
 // upward.
@@ -542,13 +544,14 @@ Result<void> add_cutoff(MeterGeometry& out, const DiscLayout& L) {
 // edges.
 // The knockout ceiling's top above the base plate: above the tallest seated seed.
 double knockout_top(const DiscLayout& L) {
-    return L.clump ? std::max(L.h + 0.6 * L.seed.d_eq, L.tallest + 1e-3)
-                   : L.h + 0.6 * L.seed.d_eq;
+    return L.clump ? std::max(L.h + 0.6 * L.seed.d_eq, L.tallest + 1e-3) : L.h + 0.6 * L.seed.d_eq;
 }
 
 // How far the sprung knockout can rise: its lowest point (1 mm over the base plate) up to its
 // top, so that raised it clears whatever the cell carries.
-double knockout_lift(const DiscLayout& L) { return knockout_top(L) - 1e-3; }
+double knockout_lift(const DiscLayout& L) {
+    return knockout_top(L) - 1e-3;
+}
 
 Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
     Soup s;

@@ -86,7 +86,8 @@ void print_crush_neighbourhood(const sowsim::meters::ParticleFrame& f,
                                                                               : "",
                     R * std::remainder(phi - phi_c, 2.0 * kPi) * 1e3, (q.y() - c.y()) * 1e3,
                     (rho - R) * 1e3, v.dot(t_dir) / (omega * rho), v.dot(n_dir),
-                    peak_force(peaks, f.body[i]), f.clump_template.empty() ? -1 : f.clump_template[i]);
+                    peak_force(peaks, f.body[i]),
+                    f.clump_template.empty() ? -1 : f.clump_template[i]);
     }
     // Openings: a guard segment slides without turning; a brush tuft turns about its axle and
     // slides it (brush_axis at t = 0), so its opening is how far the axle has moved.

@@ -96,13 +96,12 @@ void print_record(const sowsim::meters::MeterRunRecord& d,
         }
     for (const auto& e : d.events)
         if (e.kind == sowsim::meters::SeedEventKind::crushed)
-            std::printf("crush t %.4f body %u against %s overlap %.3f zone %.1f deg r %.1f mm z "
-                        "%.1f mm\n",
-                        e.time_s, e.body,
-                        geo ? sowsim::meters::crushed_against(e, *geo).c_str() : "?",
-                        e.partner_overlap, e.zone_angle_rad * 180.0 / kPi,
-                        1e3 * std::hypot(e.position_m.x(), e.position_m.y()),
-                        1e3 * e.position_m.z());
+            std::printf(
+                "crush t %.4f body %u against %s overlap %.3f zone %.1f deg r %.1f mm z "
+                "%.1f mm\n",
+                e.time_s, e.body, geo ? sowsim::meters::crushed_against(e, *geo).c_str() : "?",
+                e.partner_overlap, e.zone_angle_rad * 180.0 / kPi,
+                1e3 * std::hypot(e.position_m.x(), e.position_m.y()), 1e3 * e.position_m.z());
     std::printf("inserted %lld released %lld (counted %lld) removed %lld (crushed %lld) in box "
                 "%lld, %.3f s simulated, %lld steps, dt %.4g s, %.2f s cpu\n",
                 static_cast<long long>(d.seeds_inserted), static_cast<long long>(d.seeds_released),

@@ -1100,8 +1100,8 @@ TEST(CellWheelGeometry, DISABLED_TheLargestSeedAsAClumpLiesBelowTheRimInItsCell)
         if (p.centre_m.z() > top->centre_m.z())
             top = &p;
     const double R = dim(g, "wheel_radius_mm") * mm;
-    for (const SeedSize size : {SeedSize{5.8 * mm, 4.7 * mm, 3.0 * mm},
-                                SeedSize{6.5 * mm, 5.8 * mm, 3.6 * mm}}) {
+    for (const SeedSize size :
+         {SeedSize{5.8 * mm, 4.7 * mm, 3.0 * mm}, SeedSize{6.5 * mm, 5.8 * mm, 3.6 * mm}}) {
         auto fit = fit_seed_clump_near(SeedShape::kidney, size, 8, 24);
         ASSERT_TRUE(fit.ok()) << fit.error().message;
         auto tpl = dem::ClumpTemplate::create(fit->spheres, 972.0);
@@ -1146,9 +1146,9 @@ TEST(CellWheelGeometry, DISABLED_TheLargestSeedAsAClumpLiesBelowTheRimInItsCell)
             const Vec3 p = sim->position(*id);
             double top_over_rim = -1.0;
             for (const auto& c : tpl->spheres())
-                top_over_rim = std::max(top_over_rim, radius_xz(p + sim->orientation(*id) *
-                                                                        c.offset_m) +
-                                                          c.radius_m - R);
+                top_over_rim =
+                    std::max(top_over_rim,
+                             radius_xz(p + sim->orientation(*id) * c.offset_m) + c.radius_m - R);
             std::printf("kidney %.1f x %.1f x %.1f mm, bay %+g: top %+.2f mm over the rim\n",
                         size.length_m / mm, size.width_m / mm, size.thickness_m / mm, bay,
                         top_over_rim / mm);

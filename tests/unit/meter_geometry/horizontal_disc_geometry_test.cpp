@@ -472,8 +472,9 @@ Result<DiscRig> disc_rig(const scene::Scene& sc, const meters::MeterGeometry& g,
     auto tmpl = sim->add_template(clump.value());
     if (!tmpl.ok())
         return tmpl.take_error();
-    return DiscRig{std::move(sim.value()), cutoff, knockout, tmpl.value(), ms,
-                   fit.value().spheres, clump.value().centre_of_mass_m()};
+    return DiscRig{
+        std::move(sim.value()),          cutoff, knockout, tmpl.value(), ms, fit.value().spheres,
+        clump.value().centre_of_mass_m()};
 }
 
 // A plane a kernel is put against: its spheres stay 0.05 mm on the side `normal` points to.

@@ -50,27 +50,27 @@ namespace {
 // between 45 and 49 deg; crushed at t 1.253 s, 1.71 mm below the rim). Next: the guard trip's
 // partner (part or seed) in the crushed event.
 // Under the fair top-up (s12/feedbase 5efb802, the eight size variants inserted in their drawn
-// shares; 2 threads, load 9..12, 496.0 CPU s, 3.20 s simulated, 464,332 steps) it FAILS:
+// shares; 2 threads, load 9..12, 496.0 CPU s, 3.20 s simulated, 464,332 steps) it misses more:
 // 619 = 578 + 16 + 25 (10 crushed), 22 cells 17 single / 2 multiple / 3 empty (95 % interval
 // 2.91..34.91 %, above the study's 1.40 %). Why the fair feed empties more cells: a kidney clump
 // that is wide for its length does not lie flat in the 7.2 x 6.2 mm ellipse (its spheres fill
 // out its bounding box more than an elliptical outline would) and rests on the lip of the guide
-// slot's step with its top over the rim, where the study's seed (H_max < C) lies 0.2 mm under it. Dropped flat over the
-// stationary wheel (cell_wheel_geometry_test, DISABLED_TheLargestSeedAsAClumpLiesBelowTheRim...)
-// this job's variants 5.40 x 5.35 x 2.71 and 6.01 x 5.33 x 3.00 mm stand +0.57 and +0.81 mm
-// over the rim with the bay towards either side, their centres 1.6..1.7 mm below it (the
-// crushed seeds' depth above); four more seat with the bay one way and stand +0.3..+0.7 mm the
-// other; 6.5 x 5.8 x 3.6 (the study's largest) +0.59 / +1.19 mm. The biased feed over-inserted
-// the narrow, small variants, which seat. sowsim_probe_cell_wheel prints each crushed seed's
-// and each read seed's size variant (v0..v7, in the order of seed_size_variants_mm); on this
-// build (the probe command above, 445.3 CPU s, 613 = 579 + 12 + 22): 19 counted read-outs, 2
-// multiple, 3 empty; 7 of the 18 seeds read are v0 / v4, the two variants that seat both ways
-// (their share is 2 of 8); the three empty cells held a seed through the hopper at 0.3..1.5
-// mm centre depth (seated flat: 2.1..2.4 mm) and lost it between 34 and 59 deg; of 8 crushed, 2 are
-// seeds in cells at -1.5 mm over the rim (v2 at 57.3 deg, v3 at 48.1 deg) pressed by a seed
-// over them (v1 at +0.85 mm, v5 at +1.96 mm), 1 a seed in a cell under brush_06 at 65.0 deg,
-// 2 over the rim under a tuft (48.2, 49.9 deg), 3 against the wheel (that v1, 6 ms later; two
-// seeds carried in cells past the drop, 270.7 and 322.9 deg). Next: seat the level's
+// slot's step with its top over the rim, where the study's seed (H_max < C) lies 0.2 mm under it.
+// Dropped flat over the stationary wheel (cell_wheel_geometry_test,
+// DISABLED_TheLargestSeedAsAClumpLiesBelowTheRim...) this job's variants 5.40 x 5.35 x 2.71
+// and 6.01 x 5.33 x 3.00 mm stand +0.57 and +0.81 mm over the rim with the bay towards either side,
+// their centres 1.6..1.7 mm below it (the crushed seeds' depth above); four more seat with the bay
+// one way and stand +0.3..+0.7 mm the other; 6.5 x 5.8 x 3.6 (the study's largest) +0.59 / +1.19
+// mm. The biased feed over-inserted the narrow, small variants, which seat. sowsim_probe_cell_wheel
+// prints each crushed seed's and each read seed's size variant (v0..v7, in the order of
+// seed_size_variants_mm); on this build (the probe command above, 445.3 CPU s, 613 = 579 + 12 +
+// 22): 19 counted read-outs, 2 multiple, 3 empty; 7 of the 18 seeds read are v0 / v4, the two
+// variants that seat both ways (their share is 2 of 8); the three empty cells held a seed through
+// the hopper at 0.3..1.5 mm centre depth (seated flat: 2.1..2.4 mm) and lost it between 34 and 59
+// deg; of 8 crushed, 2 are seeds in cells at -1.5 mm over the rim (v2 at 57.3 deg, v3 at 48.1 deg)
+// pressed by a seed over them (v1 at +0.85 mm, v5 at +1.96 mm), 1 a seed in a cell under brush_06
+// at 65.0 deg, 2 over the rim under a tuft (48.2, 49.9 deg), 3 against the wheel (that v1, 6 ms
+// later; two seeds carried in cells past the drop, 270.7 and 322.9 deg). Next: seat the level's
 // kidney as the study seats its seed (the clump's outline, or the storage outline for the level's
 // seed as the floor already is for the one-sphere seed), then rerun this job.
 #define CELL_WHEEL_JOB_TEST FineJobFillsReleasesAndConserves

@@ -137,11 +137,11 @@ struct WallOptions {
 // overlap a guarded run accepts).
 struct ClumpStepLimit {
     double dt_s = std::numeric_limits<double>::infinity(); // infinite without clumps
-    double dt_fraction = 0.0;     // dt / dt_s
-    int contacts = 0;             // sphere pairs touching at once in the binding pair; 0: none
-    double mass_ratio = 1.0;      // its bodies' m* over the least inertia a contact meets
-    bool against_wall = false;    // the binding pair is a clump and a wall
-    double counted_at_m = 0.0;    // the overlap the binding pair's sphere pairs were counted at
+    double dt_fraction = 0.0;                              // dt / dt_s
+    int contacts = 0;          // sphere pairs touching at once in the binding pair; 0: none
+    double mass_ratio = 1.0;   // its bodies' m* over the least inertia a contact meets
+    bool against_wall = false; // the binding pair is a clump and a wall
+    double counted_at_m = 0.0; // the overlap the binding pair's sphere pairs were counted at
     bool counted_at_impact_speed = false; // true: at the configured speed; false: guard overlap
 };
 // The limit, the pair that binds it and the basis of its count, as a phrase for results.

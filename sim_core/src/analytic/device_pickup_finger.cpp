@@ -30,8 +30,10 @@ PickupFingerFill::PickupFingerFill(const PickupFingerParams& p) : p_(p) {
         g.splint_distance_mm ? 1e-3 * *g.splint_distance_mm : 2.0 * pi * drop_radius_m / g.clamps;
     const OperatingValues ov = operating_values(p.operating.point, g.clamps);
     const double v0 = 2.0 * pi * ov.meter_speed_rpm / 60.0 * drop_radius_m;
+    // The first roller's strike throws the extra off (the DEM sheds most extras there): the
+    // later two strike a clamp already cleared.
     extra_returns_ =
-        clearing_passes_below_guard(g.clearing_release_angle_deg * deg, v0, drop_radius_m,
+        clearing_passes_below_guard(first_clearing_roller_deg(g) * deg, v0, drop_radius_m,
                                     1e-3 * g.guard_top_x_mm, 1e-3 * g.guard_top_y_mm)
             ? 0.0
             : 1.0;
@@ -87,7 +89,7 @@ void device_kinematics(KinematicsBuilder& b, const PickupFingerParams& p) {
     b.add("limit_planter_speed_kmh",
           3.6 * pickup_limit_planter_speed_m_s(ov.spacing_m, g.clamps, v_g, radius_m));
     b.add("clearing_limit_angle_deg", clear_lim / deg);
-    b.add("clearing_passes", g.clearing_release_angle_deg * deg <= clear_lim ? 1.0 : 0.0);
+    b.add("clearing_passes", first_clearing_roller_deg(g) * deg <= clear_lim ? 1.0 : 0.0);
     b.add("spring_compliance_mm_per_n", 1e3 * spring.tip_displacement_m);
     b.add("spring_rotation_rad_per_n", spring.tip_rotation_rad);
     if (v0 > v_g)

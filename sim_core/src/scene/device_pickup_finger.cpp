@@ -39,7 +39,7 @@ void warn_clamp_behind(const CheckContext& c, const an::PickupFingerGeometry& g,
     const double behind_deg =
         an::clamp_behind_clear_angle_rad(v_out, r_out, pitch, behind, 0.5e-3 * size_max_mm) *
         180.0 / k_pi;
-    const double first_deg = g.clearing_release_angle_deg - an::pickup_clearing_roller_spacing_deg;
+    const double first_deg = an::first_clearing_roller_deg(g);
     if (first_deg < behind_deg)
         c.warn("/scene/geometry/clearing_release_angle_deg: the first clearing roller at " +
                fmt(first_deg) + " deg lies before " + fmt(behind_deg) + " deg, after which a " +
@@ -97,10 +97,10 @@ void check_pickup_finger(const CheckContext& c) {
         const double limit_deg = an::clearing_limit_angle_rad(v0, radius_m, 1e-3 * g.guard_top_x_mm,
                                                               1e-3 * g.guard_top_y_mm) *
                                  180.0 / k_pi;
-        if (g.clearing_release_angle_deg > limit_deg)
+        if (an::first_clearing_roller_deg(g) > limit_deg)
             c.warn(
-                "/scene/geometry/clearing_release_angle_deg: " + fmt(g.clearing_release_angle_deg) +
-                " deg exceeds the clearing limit angle " + fmt(limit_deg) + " deg at " + fmt(v0) +
+                "/scene/geometry/clearing_release_angle_deg: the first clearing roller at " +
+                fmt(an::first_clearing_roller_deg(g)) + " deg exceeds the clearing limit angle " + fmt(limit_deg) + " deg at " + fmt(v0) +
                 " m/s (the thrown extra passes above the guard top A = (" + fmt(g.guard_top_x_mm) +
                 ", " + fmt(g.guard_top_y_mm) +
                 ") mm and falls back into the carrying channel): extras stay multiples");

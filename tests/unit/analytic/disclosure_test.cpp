@@ -121,14 +121,15 @@ std::vector<json> bases(const std::string& device) {
         b["operating"]["arc_arm_adjustment_mm"] = 6.0;
         out.push_back(b);
     } else if (device == "pickup_finger") {
-        // Just inside the clearing limit angle, where the guard top decides.
+        // The first roller just inside the clearing limit angle, where the guard top decides.
         auto spec = scene::parse_job_document(job(b));
         EXPECT_TRUE(spec.ok());
         auto k = analytic::derived_kinematics(spec->scene.analytic);
         EXPECT_TRUE(k.ok());
         for (const auto& v : k->values)
             if (v.name == "clearing_limit_angle_deg")
-                b["geometry"]["clearing_release_angle_deg"] = v.value - 0.3;
+                b["geometry"]["clearing_release_angle_deg"] =
+                    v.value - 0.3 + analytic::pickup_clearing_roller_spacing_deg;
         out.push_back(b);
     }
     return out;

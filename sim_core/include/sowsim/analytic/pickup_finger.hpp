@@ -41,6 +41,9 @@ struct PickupFingerGeometry {
 // The three clearing rollers stand at clearing_release_angle_deg and this far either side
 // (unpublished): 36/46/56 deg at the default, all inside the window [33.8, 59.2] deg above.
 inline constexpr double pickup_clearing_roller_spacing_deg = 10.0;
+inline double first_clearing_roller_deg(const PickupFingerGeometry& g) {
+    return g.clearing_release_angle_deg - pickup_clearing_roller_spacing_deg;
+}
 
 struct PickupFingerOperating {
     OperatingPoint point{6.0, std::nullopt, 0.20};

@@ -98,12 +98,12 @@ void check_pickup_finger(const CheckContext& c) {
                                                               1e-3 * g.guard_top_y_mm) *
                                  180.0 / k_pi;
         if (an::first_clearing_roller_deg(g) > limit_deg)
-            c.warn(
-                "/scene/geometry/clearing_release_angle_deg: the first clearing roller at " +
-                fmt(an::first_clearing_roller_deg(g)) + " deg exceeds the clearing limit angle " + fmt(limit_deg) + " deg at " + fmt(v0) +
-                " m/s (the thrown extra passes above the guard top A = (" + fmt(g.guard_top_x_mm) +
-                ", " + fmt(g.guard_top_y_mm) +
-                ") mm and falls back into the carrying channel): extras stay multiples");
+            c.warn("/scene/geometry/clearing_release_angle_deg: the first clearing roller at " +
+                   fmt(an::first_clearing_roller_deg(g)) +
+                   " deg exceeds the clearing limit angle " + fmt(limit_deg) + " deg at " +
+                   fmt(v0) + " m/s (the thrown extra passes above the guard top A = (" +
+                   fmt(g.guard_top_x_mm) + ", " + fmt(g.guard_top_y_mm) +
+                   ") mm and falls back into the carrying channel): extras stay multiples");
         warn_clamp_behind(c, g, v.meter_speed_rpm, distance_m, size_max_mm);
     }
     const double vg = an::pickup_limit_speed_m_s(distance_m, 1e-3 * size_max_mm);

@@ -591,23 +591,36 @@ Result<void> add_knockout(MeterGeometry& out, const DiscLayout& L) {
     return add_part(out, "knockout", std::move(knockout), s);
 }
 
-// The seed source is an insertion region over the hopper's free annulus at the fill zone's middle,
-// not a part of the meter. The top-up draws seed centres in it shrunk by the largest seed's radius,
-// so the box is that rectangle of centres grown by the radius: the centres' rectangle keeps the
-// largest seed `clear` off both hopper rings, and of those rectangles it takes the largest,
-// (x - a) sqrt(b^2 - x^2) at its outer edge x = (a + sqrt(a^2 + 8 b^2)) / 4. (Keeping the box's own
-// corners inside the outer ring, as before, left the default seed 9.5 x 21.7 mm of centres for its
-// 9.1 mm largest seed, now 7.7 x 50.2 mm, and the hopper starved once a try had to fit the
-// largest.)
+// The seed source is the hopper's annulus over the whole fill arc, above the layer: the seed
+// column stands over the fill zone, so the layer is fed wherever the disc draws it down. Seed
+// centres are drawn in the ring sector that keeps the largest seed `clear` off both hopper rings,
+// the upstream wall and the cutoff's radial (meters::MeterGeometry::SourceSector); seed_source is
+// its bounding box. (One rectangle at the arc's middle, 7.7 x 50.2 mm of centres for the default
+// dem_fine seed, fed a third of the 120 deg arc: the seeds it dropped had to spread along the
+// annulus from there, and the layer of 195 seeds took ~3.5 s of a 4.3 s run to build.)
 void place_seed_source(MeterGeometry& out, const DiscLayout& L) {
     const double room = 0.5 * (L.clump ? L.seed.max_len : L.seed.d_eq_max);
     const double clear = 0.5e-3;
-    const double a = L.rhi + room + clear, b = L.rho - room - clear;
-    const double x_out = 0.25 * (a + std::sqrt(a * a + 8.0 * b * b));
-    const double hy =
-        std::min(std::sqrt(b * b - x_out * x_out) + room, 0.8 * L.rc * std::sin(0.5 * L.fill));
-    out.seed_source.min = Vec3(-x_out - room, -hy, L.h + L.layer + 2e-3);
-    out.seed_source.max = Vec3(-a + room, hy, L.h + L.hop_h - 2e-3);
+    MeterGeometry::SourceSector s;
+    s.r_min_m = L.rhi + room + clear;
+    s.r_max_m = L.rho - room - clear;
+    const double end_gap = std::asin(std::min(1.0, (room + clear) / s.r_min_m));
+    s.a_min_rad = L.fill_start + end_gap;
+    s.a_max_rad = L.fill_end - end_gap;
+    out.seed_source_sector = s;
+    Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+    for (int k = 0; k <= 48; ++k) {
+        const double a = s.a_min_rad + (s.a_max_rad - s.a_min_rad) * k / 48.0;
+        for (double r : {s.r_min_m, s.r_max_m}) {
+            lo = lo.cwiseMin(polar(r, a, 0.0));
+            hi = hi.cwiseMax(polar(r, a, 0.0));
+        }
+    }
+    // The ring's extreme at the angle pi (the arc's middle) lies between the samples' x.
+    if (s.a_min_rad < pi && pi < s.a_max_rad)
+        lo.x() = -s.r_max_m;
+    out.seed_source.min = Vec3(lo.x() - room, lo.y() - room, L.h + L.layer + 2e-3);
+    out.seed_source.max = Vec3(hi.x() + room, hi.y() + room, L.h + L.hop_h - 2e-3);
 }
 
 // The cells as pockets, the zones and angles, the seed region, the insertion box, the layer's
@@ -651,10 +664,11 @@ void add_pockets_and_zones(MeterGeometry& out, const DiscLayout& L) {
 
 void state_left_out(MeterGeometry& out, const DiscLayout& L, const GeometryOptions& options) {
     out.left_out = {
-        options.every_part ? "hopper above the seed layer: seeds are inserted to keep the layer "
-                             "(its lid is built over the fill zone)"
-                           : "hopper above the seed layer and its lid: seeds are inserted to keep "
-                             "the layer",
+        options.every_part ? "hopper above the seed layer: seeds are inserted at rest over the "
+                             "whole fill arc to keep the layer (its lid is built over the fill "
+                             "zone)"
+                           : "hopper above the seed layer and its lid: seeds are inserted at rest "
+                             "over the whole fill arc to keep the layer",
         options.every_part ? "" // the rim, hub and bottom face are built
                            : "disc rim, hub and bottom face: no seed reaches them (the hopper "
                              "and guard rings confine the seeds to the cell band)",

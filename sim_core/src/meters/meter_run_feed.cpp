@@ -35,6 +35,27 @@ bool is_free(const std::vector<std::pair<Vec3, double>>& occupied, const Vec3& p
     return true;
 }
 
+// A try's seed centre from three uniforms: in the box shrunk by the largest seed, or, where the
+// geometry gives a ring sector, area-uniform in it at the shrunk box's heights. Either way three
+// draws, so a one-box source's stream and points are what they were.
+Vec3 source_point(const MeterGeometry& geo, double room, RandomStream& irng) {
+    const dem::Box& source = geo.seed_source;
+    double u[3];
+    Vec3 p;
+    for (int k = 0; k < 3; ++k) {
+        u[k] = irng.uniform();
+        const double lo = source.min[k] + room, hi = source.max[k] - room;
+        p[k] = lo + (hi - lo) * u[k];
+    }
+    if (!geo.seed_source_sector)
+        return p;
+    const MeterGeometry::SourceSector& s = *geo.seed_source_sector;
+    const double r_lo2 = s.r_min_m * s.r_min_m, r_hi2 = s.r_max_m * s.r_max_m;
+    const double r = std::sqrt(r_lo2 + u[0] * (r_hi2 - r_lo2));
+    const double a = s.a_min_rad + u[1] * (s.a_max_rad - s.a_min_rad);
+    return Vec3(r * std::cos(a), r * std::sin(a), p.z());
+}
+
 Result<dem::BodyId> add_seed(MeterRun& r, int v, const Vec3& p, const dem::Quat& q) {
     const auto& var = r.seeds.variants[static_cast<std::size_t>(v)];
     if (var.plain_sphere && !r.b.class_materials.empty()) {
@@ -68,7 +89,6 @@ int seeds_in(const dem::Simulation& sim, const dem::Box& box) {
 // which fit more gaps, at up to 1.7 times their share; keeping a drawn size until a place was
 // found for it stalled the feed behind a large seed in a crowded box.)
 Result<void> top_up(MeterRun& r) {
-    const dem::Box& source = r.geo.seed_source;
     int want = r.geo.seeds_to_keep - seeds_in(r.sim, r.geo.seed_region);
     if (want <= 0)
         return {};
@@ -79,9 +99,7 @@ Result<void> top_up(MeterRun& r) {
         const int v = r.seeds.pick(irng);
         const auto& var = r.seeds.variants[static_cast<std::size_t>(v)];
         const double rad = var.clump.bounding_radius_m();
-        Vec3 p;
-        for (int k = 0; k < 3; ++k)
-            p[k] = irng.uniform(source.min[k] + room, source.max[k] - room);
+        const Vec3 p = source_point(r.geo, room, irng);
         // Orientation uniform on SO(3) (Shoemake 1992); drawn for every try so the stream's
         // position does not depend on which tries were free.
         const double u1 = irng.uniform(), u2 = irng.uniform(), u3 = irng.uniform();

@@ -282,6 +282,53 @@ TEST(HorizontalDiscGeometry, CutoffIsAVerticalPlateAndRingsCloseTheDisc) {
     }
 }
 
+// The seed source is the hopper annulus over the fill arc: seed centres drawn in its ring sector
+// keep the largest seed (half d_max at dem_coarse) plus 0.5 mm off both hopper rings, the upstream
+// wall (the radial at fill_start) and the cutoff plate, span the fill arc but for those end gaps,
+// and lie in the seed_source box shrunk by the seed (so the top-up's occupied-seed search sees
+// them) and in the seed region. Before, the source was one rectangle at the arc's middle, 7.7 x
+// 50.2 mm of centres at dem_coarse: about 37 of the 120 deg (the test does not compile there).
+TEST(HorizontalDiscGeometry, SeedSourceSpansTheFillArcClearOfEveryWall) {
+    const auto g = build(scene_with(""));
+    ASSERT_TRUE(g.seed_source_sector.has_value());
+    const auto& s = *g.seed_source_sector;
+    const double room = 0.5e-3 * dimension(g, "seed_d_eq_max_mm") + 0.5e-3;
+    EXPECT_NEAR(s.r_min_m, 1e-3 * dimension(g, "hopper_inner_radius_mm") + room, 1e-12);
+    EXPECT_NEAR(s.r_max_m, 1e-3 * dimension(g, "hopper_outer_radius_mm") - room, 1e-12);
+    const double fill = angle_mod(g.fill_end_rad - g.fill_start_rad);
+    const double gap = std::asin(room / s.r_min_m);
+    EXPECT_NEAR(angle_mod(s.a_min_rad - g.fill_start_rad), gap, 1e-9);
+    EXPECT_NEAR(angle_mod(g.fill_end_rad - s.a_max_rad), gap, 1e-9);
+    EXPECT_GT(s.a_max_rad - s.a_min_rad, 0.9 * fill);
+    // The cutoff plate in plan: the segment between its two lower vertices' extremes.
+    const auto* cutoff = part(g, "cutoff");
+    ASSERT_NE(cutoff, nullptr);
+    const auto& cv = cutoff->mesh.vertices();
+    Eigen::Vector2d c0 = cv.front().head<2>(), c1 = c0;
+    for (const auto& v : cv)
+        if ((v.head<2>() - c0).norm() > (c1 - c0).norm())
+            c1 = v.head<2>();
+    const double r_seed = room - 0.5e-3;
+    const auto& box = g.seed_source;
+    for (int i = 0; i <= 20; ++i)
+        for (int j = 0; j <= 60; ++j) {
+            const double r = s.r_min_m + (s.r_max_m - s.r_min_m) * i / 20.0;
+            const double a = s.a_min_rad + (s.a_max_rad - s.a_min_rad) * j / 60.0;
+            const Eigen::Vector2d p(r * std::cos(a), r * std::sin(a));
+            EXPECT_GE(r * std::sin(angle_mod(a - g.fill_start_rad)), room - 1e-9);
+            const double t = std::clamp((p - c0).dot(c1 - c0) / (c1 - c0).squaredNorm(), 0.0, 1.0);
+            EXPECT_GE((p - (c0 + t * (c1 - c0))).norm(), room) << "r " << r << " a " << a;
+            for (int k = 0; k < 2; ++k) {
+                EXPECT_GE(p[k], box.min[k] + r_seed - 1e-12);
+                EXPECT_LE(p[k], box.max[k] - r_seed + 1e-12);
+                EXPECT_GE(p[k], g.seed_region.min[k]);
+                EXPECT_LE(p[k], g.seed_region.max[k]);
+            }
+        }
+    EXPECT_GT(box.min.z(), g.seed_region.min.z());
+    EXPECT_LE(box.max.z(), g.seed_region.max.z());
+}
+
 // Cells that do not fit on the cell circle, and a fill zone reaching the outlet, are refused
 // naming the field.
 TEST(HorizontalDiscGeometry, RefusesGeometriesThatCannotWork) {

@@ -1,6 +1,8 @@
 // The horizontal disc at dem_coarse and dem_fine through runner::run_job: bounded jobs that fill
 // and release seeds, conserve them, repeat bit-identically at a fixed thread count and give
 // finite indices from the DEM releases. (Cost figures: tests/bench/meters.)
+#include "sowsim/meters/meter_geometry.hpp"
+#include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
 
@@ -164,6 +166,37 @@ TEST(DemDiscJob, InsertedSeedSizesKeepTheirDrawnShares) {
     }
     std::printf("chi-square %.2f (7 dof; 24.32 at p = 0.001)\n", chi2);
     EXPECT_LT(chi2, 24.32);
+}
+
+// The hopper holds its layer by the time the level starts counting cells (dem_coarse's settle_s,
+// 0.3 s, dem_level.cpp): at least 90 % of the layer's seeds_to_keep lie in the seed region below
+// the insertion box (landed, not falling). The seed column stands over the whole fill arc, so the
+// top-up feeds it there. Fails before (one insertion rectangle at the arc's middle): 99 of 163 at
+// 0.3 s (130 seeds in the scene); after, 152 (180 in the scene).
+TEST(DemDiscJob, CoarseHopperHoldsItsLayerByTheSettleTime) {
+    auto spec = sowsim::scene::parse_job_document(disc_job("dem_coarse", 20, 1));
+    ASSERT_TRUE(spec.ok());
+    auto geo = sowsim::meters::build_geometry(spec.value().scene);
+    ASSERT_TRUE(geo.ok()) << geo.error().message;
+    const auto& g = geo.value();
+    auto s = short_coarse_run(1); // a frame at every chunk's end (0.01 s)
+    s.max_simulated_s = 0.3;
+    s.threads = 1;
+    auto rec = sowsim::meters::run_meter(spec.value().scene, s, 7, 0);
+    ASSERT_TRUE(rec.ok()) << rec.error().message;
+    ASSERT_FALSE(rec.value().frames.empty());
+    const auto& f = rec.value().frames.back();
+    ASSERT_GT(f.time_s, 0.28);
+    int landed = 0;
+    for (std::size_t i = 0; i < f.body.size(); ++i) {
+        const sowsim::meters::Vec3 p(f.x[i], f.y[i], f.z[i]);
+        if (g.seed_region.contains(p) && p.z() < g.seed_source.min.z())
+            ++landed;
+    }
+    std::printf("at %.3f s: %d of the layer's %d seeds landed in the seed region, %zu in the "
+                "scene\n",
+                f.time_s, landed, g.seeds_to_keep, f.body.size());
+    EXPECT_GE(landed, 0.9 * g.seeds_to_keep);
 }
 
 // Self-compensation coupled to the DEM run: plugged cells never fill, the sensor at the read-out

@@ -133,6 +133,16 @@ struct MeterGeometry {
     dem::Box seed_source;
     dem::Box seed_region;
     int seeds_to_keep = 0;
+    // Where set, the seed centres are drawn in this sector of a ring about the world z axis
+    // (area-uniform, at the box's heights shrunk by the largest seed) instead of in the box
+    // shrunk by the largest seed; seed_source is then the sector's bounding box. The ring sector
+    // keeps the largest seed off the walls it lies between. The horizontal disc's seed column
+    // stands over the whole fill arc, so its layer is fed there, not from one rectangle.
+    struct SourceSector {
+        double r_min_m = 0.0, r_max_m = 0.0;     // seed centres' radii
+        double a_min_rad = 0.0, a_max_rad = 0.0; // and angles (a_min < a_max)
+    };
+    std::optional<SourceSector> seed_source_sector;
 
     // A seed entering `outlet` is released (the event is taken at the step it happens);
     // drop_point_m is the point the scene's release.drop_height_m is measured from.

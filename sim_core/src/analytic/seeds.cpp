@@ -15,8 +15,10 @@ double wedge_ratio(double beta) {
 }
 const double kDentKernel = wedge_ratio(0.5);
 const double kRoundKernel = wedge_ratio(0.25);
-// Kidney (ginseng): the bent ellipsoid's half width b0 = W / (1 + e + 1 / (4 e)) at bend e = 1.
-constexpr double kKidney = 2.0 / (1.0 + 1.0 + 0.25);
+// Kidney (ginseng): the ellipsoid L x W' x T with a dent at its hilum (meters/kidney_clump.hpp:
+// W' = 2 W / (1 + 0.9406), the dent W / 9 deep and 0.35 L / 2 half-wide), V / (pi/6 L W T) as
+// meters::fit_seed_clump computes it (calibration_fields_test checks the two agree).
+constexpr double kKidney = 0.991276779398482;
 
 SeedClass make_class(const char* name, SizeDistribution l, SizeDistribution w, SizeDistribution t,
                      double thousand_seed_mass_g, double shape_volume_ratio) {

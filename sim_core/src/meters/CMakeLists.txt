@@ -22,6 +22,7 @@ add_library(sowsim_meters STATIC
   pickup_finger_every_part.cpp
   every_part_shapes.cpp
   seed_shapes.cpp
+  kidney_clump.cpp
   meter_run.cpp
   meter_run_setup.cpp
   meter_run_feed.cpp

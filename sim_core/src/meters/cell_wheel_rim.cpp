@@ -13,7 +13,10 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 constexpr double max_facet_rad = 4.0 * pi / 180.0;
-constexpr int ellipse_segments = 16; // multiple of 4: the quadrant points are exact samples
+// A multiple of 4: the quadrant points are exact samples. The polygon is inscribed in the ellipse,
+// cos(pi / n) of it at its chords' middles: at 16 the 1.9 % kept the study's largest seed (its
+// kidney's shoulders fill 0.99 of the 7.2 x 6.2 mm ellipse) out of its cell; at 32, 0.5 %.
+constexpr int ellipse_segments = 32;
 constexpr int hull_segments = 12;
 constexpr double y_band_step_m = 5e-3; // subdivision across the axle of the cell and hull bands
 

@@ -2,11 +2,8 @@
 //
 // The analytic shapes (semi-axes a = L/2, b = W/2, c = T/2; frame L along x, W along y, T along z):
 //   ellipsoid, tuber_whole  the ellipsoid a x b x c, V = 4/3 pi a b c.
-//   kidney                  an ellipsoid a x b0 x c whose spine is bent by the shear
-//                           y -> y + e (x/a)^2 with e = kKidneyBend b0. A shear keeps the volume,
-//                           V = 4/3 pi a b0 c; for e >= b0/2 the +y flank has a bay at x = 0 of
-//                           depth (2e - b0)^2 / (4e) and the width is W = b0 (1 + k + 1/(4k)),
-//                           k = e / b0, so b0 = W / 2.25 at k = 1.
+//   kidney                  an ellipsoid with a dent pressed into its +y flank (kidney_clump.hpp,
+//                           which also places its clump: a spine and a ring inside the outline).
 //   flat_kernel, round_     an ellipsoid whose thickness grows linearly towards the crown (+x):
 //   kernel                  |z| <= c_w (1 + beta u) sqrt(1 - u^2 - v^2), u = x/a, v = y/b. The
 //                           beta term integrates to zero, so V = 4/3 pi a b c_w, with c_w chosen
@@ -22,15 +19,19 @@
 // the nominal semi-axes are iterated until the spheres' bounding box is L x W x T exactly; rho is
 // then bisected until the union volume (dem::ClumpTemplate's integral) equals the shape's volume.
 // The cut tuber's spheres all touch the plane z = -T/2 from above, so the cut face is their common
-// tangent plane; the kidney's sphere centres follow a bent spine y = e_c (x/a)^2, e_c solved so
-// that the clump's bay is as deep as the shape's.
+// tangent plane. The kidney (6 or more spheres, W > T) is fitted by kidney_clump's own knob the
+// same way; fewer spheres, or a draw barely wider than thick, get the columns of the undented
+// ellipsoid.
 #include "sowsim/meters/seed_shapes.hpp"
+
+#include "kidney_clump.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 namespace sowsim::meters {
@@ -40,7 +41,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Shape constants (our reading of "kidney-shaped", "wedge-like dent", "rounder" kernels: the
 // studies print only the three sizes).
-constexpr double kKidneyBend = 1.0;  // e / b0: a bay 0.52 mm deep on the mean ginseng seed
 constexpr double kFlatWedge = 0.5;   // crown / tip thickness 1.67 at u = +/- 0.5 (dent kernel)
 constexpr double kRoundWedge = 0.25; // rounder kernel: crown / tip 1.29 at u = +/- 0.5
 
@@ -55,20 +55,18 @@ constexpr double kPairedWidthRatio = 1.02; // W / T above which spheres go in pa
 
 struct Profile {
     double wedge = 0.0;    // beta of the thickness (1 + beta u)
-    double bend = 0.0;     // kidney shear e as a fraction of b0
     bool cut_face = false; // spheres tangent to the face z = -T/2
 };
 
 Profile profile_of(SeedShape shape) {
     switch (shape) {
-    case SeedShape::kidney:
-        return {0.0, kKidneyBend, false};
     case SeedShape::flat_kernel:
-        return {kFlatWedge, 0.0, false};
+        return {kFlatWedge, false};
     case SeedShape::round_kernel:
-        return {kRoundWedge, 0.0, false};
+        return {kRoundWedge, false};
     case SeedShape::tuber_cut:
-        return {0.0, 0.0, true};
+        return {0.0, true};
+    case SeedShape::kidney:
     case SeedShape::ellipsoid:
     case SeedShape::tuber_whole:
         break;
@@ -84,16 +82,12 @@ double wedge_peak(double beta) {
     return (1.0 + beta * u) * std::sqrt(1.0 - u * u);
 }
 
-double kidney_b0(double width_m, double bend) {
-    return width_m / (1.0 + bend + 1.0 / (4.0 * bend));
-}
-
 double shape_volume(SeedShape shape, const SeedSize& s) {
     const double a = s.length_m / 2.0, b = s.width_m / 2.0, c = s.thickness_m / 2.0;
     const Profile p = profile_of(shape);
     switch (shape) {
     case SeedShape::kidney:
-        return 4.0 / 3.0 * kPi * a * kidney_b0(s.width_m, p.bend) * c;
+        return detail::kidney_volume_m3(s);
     case SeedShape::flat_kernel:
     case SeedShape::round_kernel:
         return 4.0 / 3.0 * kPi * a * b * c / wedge_peak(p.wedge);
@@ -166,9 +160,9 @@ Knobs knobs_at(double s, const SeedSize& size) {
     return {rho_tip, 1.0 + (std::min(s, 2.0) - 1.0) * (kSpacingMax - 1.0)};
 }
 
-// Spheres for one set of knobs and nominal semi-axes; the shear (kidney) is the shape's.
+// Spheres for one set of knobs and nominal semi-axes.
 std::vector<dem::ClumpSphere> place(const Layout& layout, const Profile& p, const Knobs& knobs,
-                                    const dem::Vec3& nominal, double shear_m, double a_m) {
+                                    const dem::Vec3& nominal) {
     const int n = layout.columns;
     std::vector<double> t(n), h(n), w(n);
     double h_max = 0.0, w_max = 0.0;
@@ -199,41 +193,38 @@ std::vector<dem::ClumpSphere> place(const Layout& layout, const Profile& p, cons
         const double rho_y = std::min(kRhoMax, std::sqrt(std::max(0.0, 1.0 - cb * cb)));
         for (int k = 0; k < n; ++k) {
             const double x = reach * t[k];
-            const double yc = shear_m * (x / a_m) * (x / a_m);
             const double half_width = nominal.y() * w[k] / w_max;
             for (int j = 0; j < m; ++j) {
                 const double v = -1.0 + 2.0 * j / (m - 1);
                 const double g = std::sqrt(std::max(0.0, 1.0 - rho_y * rho_y * v * v));
                 const double rk = std::min(nominal.z() * h[k] / h_max * g, half_width);
                 const double z = p.cut_face ? rk - nominal.z() : 0.0;
-                out.push_back({dem::Vec3(x, yc + v * (half_width - rk), z), rk});
+                out.push_back({dem::Vec3(x, v * (half_width - rk), z), rk});
             }
         }
         return out;
     }
     for (int k = 0; k < n; ++k) {
         const double x = reach * t[k];
-        const double yc = shear_m * (x / a_m) * (x / a_m);
         const double z = p.cut_face ? r[k] - nominal.z() : 0.0;
         if (layout.paired && !(layout.single_tip && k == 0)) {
-            out.push_back({dem::Vec3(x, yc + y[k], z), r[k]});
-            out.push_back({dem::Vec3(x, yc - y[k], z), r[k]});
+            out.push_back({dem::Vec3(x, y[k], z), r[k]});
+            out.push_back({dem::Vec3(x, -y[k], z), r[k]});
         } else {
-            out.push_back({dem::Vec3(x, yc, z), r[k]});
+            out.push_back({dem::Vec3(x, 0.0, z), r[k]});
         }
     }
     return out;
 }
 
 // The spheres for one set of knobs, the bounding box iterated to L x W x T, centred on the origin.
-std::vector<dem::ClumpSphere> fitted_extents(const Layout& layout, const Profile& p,
-                                             const Knobs& knobs, const SeedSize& s,
-                                             double shear_m) {
+std::vector<dem::ClumpSphere> shaped(const Layout& layout, const Profile& p, const Knobs& knobs,
+                                     const SeedSize& s) {
     const dem::Vec3 target(s.length_m / 2.0, s.width_m / 2.0, s.thickness_m / 2.0);
     dem::Vec3 nominal = target;
     std::vector<dem::ClumpSphere> spheres;
     for (int it = 0; it < 200; ++it) {
-        spheres = place(layout, p, knobs, nominal, shear_m, target.x());
+        spheres = place(layout, p, knobs, nominal);
         const Box3 b = bounds(spheres);
         const dem::Vec3 half = 0.5 * (b.hi - b.lo);
         const dem::Vec3 ratio = target.cwiseQuotient(half);
@@ -241,7 +232,7 @@ std::vector<dem::ClumpSphere> fitted_extents(const Layout& layout, const Profile
         if ((ratio.array() - 1.0).abs().maxCoeff() < 1e-13)
             break;
     }
-    spheres = place(layout, p, knobs, nominal, shear_m, target.x());
+    spheres = place(layout, p, knobs, nominal);
     const Box3 b = bounds(spheres);
     const dem::Vec3 centre = 0.5 * (b.lo + b.hi);
     for (auto& sp : spheres)
@@ -249,66 +240,7 @@ std::vector<dem::ClumpSphere> fitted_extents(const Layout& layout, const Profile
     return spheres;
 }
 
-// The bay of the +y flank at x = 0: how far the chord between the highest points of the two
-// halves lies above the union's highest point on the line x = 0, z = 0.
-double bay_depth_m(const std::vector<dem::ClumpSphere>& spheres) {
-    double left_y = -1e300, left_x = 0.0, right_y = -1e300, right_x = 0.0, middle = -1e300;
-    for (const auto& sp : spheres) {
-        const double top = sp.offset_m.y() + sp.radius_m;
-        if (sp.offset_m.x() < 0.0 && top > left_y) {
-            left_y = top;
-            left_x = sp.offset_m.x();
-        } else if (sp.offset_m.x() >= 0.0 && top > right_y) {
-            right_y = top;
-            right_x = sp.offset_m.x();
-        }
-        const double h2 = sp.radius_m * sp.radius_m - sp.offset_m.x() * sp.offset_m.x() -
-                          sp.offset_m.z() * sp.offset_m.z();
-        if (h2 > 0.0)
-            middle = std::max(middle, sp.offset_m.y() + std::sqrt(h2));
-    }
-    if (!(right_x > left_x))
-        return 0.0;
-    const double w = -left_x / (right_x - left_x);
-    return left_y + w * (right_y - left_y) - middle;
-}
-
 bool extents_ok(const std::vector<dem::ClumpSphere>& spheres, const SeedSize& s);
-
-// The clump for one set of knobs. The kidney's spine bend is solved so that the clump's bay is as
-// deep as the analytic kidney's, (2e - b0)^2 / (4e): a coarse chain of spheres needs a stronger
-// bend than the shape to show the same bay.
-std::vector<dem::ClumpSphere> shaped(const Layout& layout, const Profile& p, const Knobs& knobs,
-                                     const SeedSize& s, bool bend_within_extents = false) {
-    if (!(p.bend > 0.0))
-        return fitted_extents(layout, p, knobs, s, 0.0);
-    const double b0 = kidney_b0(s.width_m, p.bend), e = p.bend * b0;
-    const double bay = (2.0 * e - b0) * (2.0 * e - b0) / (4.0 * e);
-    double lo = 0.0, hi = 3.0 * s.width_m;
-    if (bay_depth_m(fitted_extents(layout, p, knobs, s, lo)) >= bay)
-        return fitted_extents(layout, p, knobs, s, lo);
-    for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (bay_depth_m(fitted_extents(layout, p, knobs, s, mid)) < bay ? lo : hi) = mid;
-    }
-    const double bay_bend = 0.5 * (lo + hi);
-    auto spheres = fitted_extents(layout, p, knobs, s, bay_bend);
-    if (!bend_within_extents || extents_ok(spheres, s))
-        return spheres;
-    // A draw barely wider than thick (W/T near 1) cannot hold the shape's bay: a chain of spheres
-    // T thick bent that far is wider than W, and the extents cannot close. Asked for (the second
-    // pass of fit_seed_clump), such a seed gets the strongest bend that keeps L x W x T: a
-    // shallower bay than the analytic kidney's.
-    lo = 0.0;
-    hi = bay_bend;
-    if (!extents_ok(fitted_extents(layout, p, knobs, s, lo), s))
-        return spheres;
-    for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (extents_ok(fitted_extents(layout, p, knobs, s, mid), s) ? lo : hi) = mid;
-    }
-    return fitted_extents(layout, p, knobs, s, lo);
-}
 
 double union_volume(const std::vector<dem::ClumpSphere>& spheres, int resolution) {
     auto t = dem::ClumpTemplate::create(spheres, 1.0, resolution);
@@ -322,15 +254,37 @@ std::string describe(SeedShape shape, const SeedSize& s) {
     return buf;
 }
 
-// Volume of the fullest clump (knob 0) relative to the shape's, the best over the layouts: below
-// 1 the count is too small.
-double fullest_ratio(SeedShape shape, const SeedSize& s, int spheres, double volume) {
+// One way to place a seed's spheres: the clump at a knob in [0, knob_max], its union volume
+// falling along the knob (knob 0 the fullest).
+struct Candidate {
+    std::function<std::vector<dem::ClumpSphere>(double)> at;
+    double knob_max = 1.0;
+};
+
+// The kidney of 6 or more spheres wider than thick is a spine and a ring inside its outline
+// (kidney_clump.hpp) and nothing else, so that its footprint is never its bounding box; other
+// shapes, and the kidney with fewer spheres or barely wider than thick, take the columns of
+// pairs first, then grids of rows.
+std::vector<Candidate> candidates(SeedShape shape, const SeedSize& s, int spheres) {
+    if (shape == SeedShape::kidney && spheres >= 6 && s.width_m > kPairedWidthRatio * s.thickness_m)
+        return {{[s, spheres](double knob) { return detail::kidney_clump(s, spheres, 1.0 - knob); },
+                 1.0}};
+    std::vector<Candidate> out;
     const Profile p = profile_of(shape);
-    double best = 0.0;
     for (const Layout& layout : candidate_layouts(spheres, s))
         if (layout.columns >= 2)
-            best = std::max(best, union_volume(shaped(layout, p, Knobs{}, s), kSearchResolution) /
-                                      volume);
+            out.push_back(
+                {[layout, p, s](double knob) { return shaped(layout, p, knobs_at(knob, s), s); },
+                 2.0});
+    return out;
+}
+
+// Volume of the fullest clump (knob 0) relative to the shape's, the best over the candidates:
+// below 1 the count is too small.
+double fullest_ratio(SeedShape shape, const SeedSize& s, int spheres, double volume) {
+    double best = 0.0;
+    for (const Candidate& c : candidates(shape, s, spheres))
+        best = std::max(best, union_volume(c.at(0.0), kSearchResolution) / volume);
     return best;
 }
 
@@ -434,7 +388,6 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
         return fit;
     }
 
-    const Profile p = profile_of(shape);
     const double target = fit.shape_volume_m3;
     auto too_few = [&](double ratio) {
         int need = spheres + 1;
@@ -450,52 +403,40 @@ Result<SeedClumpFit> fit_seed_clump(SeedShape shape, const SeedSize& size, int s
                              std::to_string(need) + " spheres");
     };
 
-    // The first layout that meets the tolerances wins; the columns of pairs come first.
-    // A bent shape (the kidney) whose fits all miss its extents gets a second pass with the
-    // bend limited to what the extents allow.
+    // The first candidate that meets the tolerances wins.
     double best_full = 0.0, overfill = 0.0;
-    for (const bool bend_within_extents : {false, true}) {
-        if (bend_within_extents && !(p.bend > 0.0))
-            break;
-        for (const Layout& layout : candidate_layouts(spheres, size)) {
-            if (layout.columns < 2)
-                continue;
-            auto volume_at = [&](double knob) {
-                return union_volume(
-                    shaped(layout, p, knobs_at(knob, size), size, bend_within_extents),
-                    kSearchResolution);
-            };
-            const double v_full = volume_at(0.0);
-            best_full = std::max(best_full, v_full / target);
-            if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
-                continue;
-            // Bisection along the knob path (the union volume falls along it).
-            double knob = 0.0;
-            if (v_full > target) {
-                double lo = 0.0, hi = 2.0;
-                if (volume_at(hi) > target) {
-                    knob = hi; // the thinnest, most gathered clump; the check below decides
-                } else {
-                    for (int it = 0; it < 30; ++it) {
-                        knob = 0.5 * (lo + hi);
-                        const double v = volume_at(knob);
-                        if (std::abs(v / target - 1.0) < kSearchTolerance)
-                            break;
-                        (v > target ? lo : hi) = knob;
-                    }
+    for (const Candidate& c : candidates(shape, size, spheres)) {
+        auto volume_at = [&](double knob) { return union_volume(c.at(knob), kSearchResolution); };
+        const double v_full = volume_at(0.0);
+        best_full = std::max(best_full, v_full / target);
+        if (v_full < target * (1.0 - 0.5 * kVolumeTolerance))
+            continue;
+        // Bisection along the knob path (the union volume falls along it).
+        double knob = 0.0;
+        if (v_full > target) {
+            double lo = 0.0, hi = c.knob_max;
+            if (volume_at(hi) > target) {
+                knob = hi; // the thinnest, most gathered clump; the check below decides
+            } else {
+                for (int it = 0; it < 30; ++it) {
+                    knob = 0.5 * (lo + hi);
+                    const double v = volume_at(knob);
+                    if (std::abs(v / target - 1.0) < kSearchTolerance)
+                        break;
+                    (v > target ? lo : hi) = knob;
                 }
             }
-            auto spheres_fit = shaped(layout, p, knobs_at(knob, size), size, bend_within_extents);
-            const double volume = union_volume(spheres_fit, kFinalResolution);
-            const double err = volume / target - 1.0;
-            if (std::abs(err) <= kVolumeTolerance && extents_ok(spheres_fit, size)) {
-                fit.spheres = std::move(spheres_fit);
-                fit.clump_volume_m3 = volume;
-                return fit;
-            }
-            if (overfill == 0.0 || std::abs(err) < std::abs(overfill))
-                overfill = err;
         }
+        auto spheres_fit = c.at(knob);
+        const double volume = union_volume(spheres_fit, kFinalResolution);
+        const double err = volume / target - 1.0;
+        if (std::abs(err) <= kVolumeTolerance && extents_ok(spheres_fit, size)) {
+            fit.spheres = std::move(spheres_fit);
+            fit.clump_volume_m3 = volume;
+            return fit;
+        }
+        if (overfill == 0.0 || std::abs(err) < std::abs(overfill))
+            overfill = err;
     }
     if (overfill == 0.0)
         return too_few(best_full);

@@ -495,9 +495,9 @@ TEST(CellWheelGeometry, PocketsSitInTheCellsInPassingOrder) {
         double at = std::atan2(Vec3(ct.x(), 0, ct.z()).dot(side), Vec3(ct.x(), 0, ct.z()).dot(ref));
         double want = std::fmod(pk.phase0_rad + g.rotor.omega_rad_s * t, 2 * pi);
         EXPECT_NEAR(std::fmod(at + 2 * pi, 2 * pi), want, 1e-9);
-        // A floor outline surrounds it: 16 outline points + the fan centre at the floor depth;
+        // A floor outline surrounds it: 32 outline points + the fan centre at the floor depth;
         // the slot's ramp ends at depth C at the cell's two ends across the axle.
-        EXPECT_EQ(floor_of(g, pk, Cf).size(), 17u);
+        EXPECT_EQ(floor_of(g, pk, Cf).size(), 33u);
         EXPECT_EQ(floor_of(g, pk, C).size(), 2u);
     }
     // Zones in the order a pocket meets them; the drop point is the wheel bottom.
@@ -575,7 +575,7 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
         const MeterGeometry gd = build([](auto& p) { p.geometry.cell_depth_mm = 4.2; });
         EXPECT_TRUE(floor_of(gd, gd.pockets[0], Cf).empty());
         EXPECT_EQ(floor_of(gd, gd.pockets[0], (4.2 + sphere_excess_mm) * mm).size(),
-                  17u); // floor further from the rim
+                  33u); // floor further from the rim
         EXPECT_LT(radius_xz(gd.pockets[0].centre_m), radius_xz(p0.centre_m));
         EXPECT_LT(signed_volume(part(gd, "wheel").mesh), signed_volume(part(base, "wheel").mesh));
     }
@@ -591,8 +591,16 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
                 std::clamp(mesh.normals()[t].dot(Vec3(c.x(), 0.0, c.z()).normalized()), -1.0, 1.0));
             if (ang < 10.0 * pi / 180 || ang > 80.0 * pi / 180)
                 continue;
-            for (int k = 0; k < 3; ++k)
-                u = std::max(u, rim_coords(g, g.pockets[0], mesh.corner(t, k)).u);
+            // a ramp triangle reaches below the rim (a rim sliver between the pocket's outline
+            // and the band's lines can lean 10 deg off radial across its 7 mm: not the ramp)
+            double deepest = 0.0, far = -1.0;
+            for (int k = 0; k < 3; ++k) {
+                const Rim rc = rim_coords(g, g.pockets[0], mesh.corner(t, k));
+                deepest = std::max(deepest, rc.depth);
+                far = std::max(far, rc.u);
+            }
+            if (deepest > 0.1 * mm)
+                u = std::max(u, far);
         }
         return u;
     };
@@ -605,7 +613,7 @@ TEST(CellWheelGeometry, EveryGeometryFieldChangesTheBuiltGeometry) {
         EXPECT_NEAR(dim(g45, "cell_opening_mm"), 3.1 + 3.8, 1e-9);
         const MeterGeometry g90 = build([](auto& p) { p.geometry.guide_slot_angle_deg = 90; });
         EXPECT_EQ(ramp_triangles(g90, 3.6 * mm), 0);
-        EXPECT_EQ(ramp_triangles(base, 3.6 * mm), 20 * 16); // 8 ramp quads per cell
+        EXPECT_EQ(ramp_triangles(base, 3.6 * mm), 20 * 32); // 16 ramp quads per cell
         EXPECT_EQ(slot_end(g90), -1);
         EXPECT_NEAR(dim(g90, "cell_opening_mm"), 6.2, 1e-12); // the opening is the ellipse
         EXPECT_LT(dim(g90, "pocket_triangles"), dim(base, "pocket_triangles"));
@@ -1080,20 +1088,21 @@ TEST(CellWheelGeometry, SeatedSpheresLieBelowTheRimUnderTheClosedBrush) {
 
 // The multi-sphere (dem_fine) seed in the study's cell: the study sizes the cell for its largest
 // seed (devices.md, W_max < B, L_max < A, H_max < C), so that seed, laid in flat with its length
-// along the axle, should come to rest on the floor with its top C - H_max = 0.2 mm under the rim,
-// where the layout keeps the brush, the guard and the bristle tips clear of it. Dropped from 5 mm
-// over the top cell of the stationary wheel, with its bay towards either side (dem_fine's seed:
-// 8..24 spheres, G x 0.2), the mean seed 5.8 x 4.7 x 3.0 mm does (top 0.61 / 0.30 mm under the
-// rim); the largest, 6.5 x 5.8 x 3.6 mm, does not: its spheres fill out its bounding box (the
-// kidney's tips reach the box's edge), so at its ends it is wider than the 7.2 x 6.2 mm ellipse
-// and it rests on the lip of the guide slot's step, its top 0.59 / 1.19 mm OVER the rim. The same
-// holds for drawn sizes well inside the class (the dem_fine job's variants 5.40 x 5.35 and
-// 6.01 x 5.33 mm: +0.57 and +0.81 mm), and for an ellipsoid clump of the largest size fitted the
-// same way (+1.61 mm; measured with a scratch build of this drop, not kept): not the kidney's bay
-// alone. Disabled: it fails until the level's seed seats as the study's seed does (the fine
-// job's empty cells are such seeds dragged or crushed out of their cells before and at the
-// brush; dem_cell_wheel_job_test's history).
-TEST(CellWheelGeometry, DISABLED_TheLargestSeedAsAClumpLiesBelowTheRimInItsCell) {
+// along the axle, should come to rest on the floor below the rim (C - H_max = 0.2 mm under it lying
+// flat), where the layout keeps the brush, the guard and the bristle tips clear of it. Dropped from
+// 5 mm over the top cell of the stationary wheel, its centre of mass over the cell's centre, with
+// its bay towards either side (dem_fine's seed: 8..24 spheres, G x 0.2): the mean and the largest
+// seed, and two draws of the fine job that stood over the rim. With the old kidney (a bent
+// ellipsoid whose tips reached the corners of its L x W box) and its clump of columns filling that
+// box, the largest, 6.5 x 5.8 x 3.6 mm, rested on the lip of the guide slot's step 0.59 / 1.19 mm
+// OVER the rim, the draws 5.40 x 5.35 x 2.71 and 6.01 x 5.33 x 3.00 mm +0.57 and +0.81 mm both ways
+// (the mean 5.8 x 4.7 x 3.0: 0.61 / 0.30 mm under it). Now the kidney is an ellipse in plan with a
+// dent at its hilum and its clump a spine and a ring inside that outline (kidney_clump.hpp), and
+// the pocket a 32-gon (0.5 % inside the ellipse at its chords' middles, 1.9 % at 16): the mean lies
+// flat, 0.80 / 0.74 mm under the rim, the largest 0.14 / 0.07 mm under it (its clump's footprint
+// reaches 1.01 of the cell's ellipse at its shoulders, so it lies a little tilted rather than
+// flat).
+TEST(CellWheelGeometry, TheLargestSeedAsAClumpLiesBelowTheRimInItsCell) {
     const MeterGeometry g = build_cell_wheel_geometry(make_scene(), GeometryOptions{8}).value();
     const Pocket* top = &g.pockets[0];
     for (const Pocket& p : g.pockets)
@@ -1101,7 +1110,8 @@ TEST(CellWheelGeometry, DISABLED_TheLargestSeedAsAClumpLiesBelowTheRimInItsCell)
             top = &p;
     const double R = dim(g, "wheel_radius_mm") * mm;
     for (const SeedSize size :
-         {SeedSize{5.8 * mm, 4.7 * mm, 3.0 * mm}, SeedSize{6.5 * mm, 5.8 * mm, 3.6 * mm}}) {
+         {SeedSize{5.8 * mm, 4.7 * mm, 3.0 * mm}, SeedSize{6.5 * mm, 5.8 * mm, 3.6 * mm},
+          SeedSize{5.40 * mm, 5.35 * mm, 2.71 * mm}, SeedSize{6.01 * mm, 5.33 * mm, 3.00 * mm}}) {
         auto fit = fit_seed_clump_near(SeedShape::kidney, size, 8, 24);
         ASSERT_TRUE(fit.ok()) << fit.error().message;
         auto tpl = dem::ClumpTemplate::create(fit->spheres, 972.0);

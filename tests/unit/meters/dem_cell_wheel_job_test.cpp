@@ -70,9 +70,10 @@ namespace {
 // deg; of 8 crushed, 2 are seeds in cells at -1.5 mm over the rim (v2 at 57.3 deg, v3 at 48.1 deg)
 // pressed by a seed over them (v1 at +0.85 mm, v5 at +1.96 mm), 1 a seed in a cell under brush_06
 // at 65.0 deg, 2 over the rim under a tuft (48.2, 49.9 deg), 3 against the wheel (that v1, 6 ms
-// later; two seeds carried in cells past the drop, 270.7 and 322.9 deg). Next: seat the level's
-// kidney as the study seats its seed (the clump's outline, or the storage outline for the level's
-// seed as the floor already is for the one-sphere seed), then rerun this job.
+// later; two seeds carried in cells past the drop, 270.7 and 322.9 deg). Now (s13/wheelseat) the
+// kidney is an ellipse in plan with a dent at its hilum, its clump a spine and a ring inside that
+// outline, and the pocket a 32-gon: dropped over the stationary wheel the study's largest seed
+// lies 0.14 / 0.07 mm under the rim, the mean 0.80 / 0.74 (cell_wheel_geometry_test).
 #define CELL_WHEEL_JOB_TEST FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";

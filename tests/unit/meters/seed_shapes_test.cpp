@@ -61,6 +61,40 @@ double wedge_peak_by_search(double beta) {
     return cached_peak;
 }
 
+// The kidney as kidney_clump.hpp defines it: the ellipsoid a x b x c with its +y flank pressed in
+// by delta (1 - xi^2)^2, xi = u / 0.35, the box L x W and the shoulders' chord W / 9 over the
+// dent's bottom; b and delta found here by search.
+double dent(double xi) {
+    return std::abs(xi) < 1 ? (1 - xi * xi) * (1 - xi * xi) : 0.0;
+}
+struct KidneyReading {
+    double b = 0, dent = 0;
+};
+KidneyReading kidney_reading(const SeedSize& s) {
+    static double cached_w = -1;
+    static double ratio_m = 0, ratio_k = 0; // shoulder height / b, delta / b
+    if (cached_w != s.width_m) {
+        auto shoulder = [](double k) {
+            double m = 0;
+            for (int i = 0; i <= 20000; ++i) {
+                const double u = i / 20000.0;
+                m = std::max(m, std::sqrt(1 - u * u) - k * dent(u / 0.35));
+            }
+            return m;
+        };
+        double lo = 0, hi = 0.9;
+        for (int it = 0; it < 40; ++it) {
+            const double k = 0.5 * (lo + hi), m = shoulder(k);
+            ((m - 1 + k) / (1 + m) < 1.0 / 9.0 ? lo : hi) = k;
+        }
+        ratio_k = 0.5 * (lo + hi);
+        ratio_m = shoulder(ratio_k);
+        cached_w = s.width_m;
+    }
+    const double b = s.width_m / (1 + ratio_m);
+    return {b, ratio_k * b};
+}
+
 // The shapes as the header of seed_shapes.cpp defines them, written out again here so that the
 // volumes and moments are checked against an independent reading.
 bool inside(SeedShape shape, const SeedSize& s, double x, double y, double z) {
@@ -68,9 +102,16 @@ bool inside(SeedShape shape, const SeedSize& s, double x, double y, double z) {
     const double u = x / a;
     switch (shape) {
     case SeedShape::kidney: {
-        const double b0 = s.width_m / 2.25, e = b0; // bend e / b0 = 1
-        const double v = (y - e * u * u) / b0, w = z / c;
-        return u * u + v * v + w * w <= 1.0;
+        const KidneyReading k = kidney_reading(s);
+        const double q = 1 - u * u;
+        if (q <= 0)
+            return false;
+        const double half =
+            y >= 0 ? k.b * std::sqrt(q) - k.dent * dent(u / 0.35) : k.b * std::sqrt(q);
+        if (half <= 0 || std::abs(y) > half)
+            return false;
+        const double v = y / half;
+        return z * z <= c * c * q * (1 - v * v);
     }
     case SeedShape::flat_kernel:
     case SeedShape::round_kernel: {
@@ -365,12 +406,15 @@ TEST(SeedShapes, WholeTuberInertiaMatchesTheEllipsoid) {
 
 // A point of the convex hull outside the clump: the chord between the highest points (+y) of the
 // two halves passes over the bay at x = 0, deeper than the scallops between spheres. The analytic
-// kidney's bay is (2e - b0)^2 / (4e) = 0.52 mm deep; the plain ellipsoid's clump has none.
-double bay_depth_m(SeedShape shape, const SeedSize& s) {
+// kidney's bay is W / 9 = 0.52 mm deep on the mean seed; the plain ellipsoid's clump has none.
+// flank -1 reads the other (convex) flank, the clump mirrored across y = 0.
+double bay_depth_m(SeedShape shape, const SeedSize& s, double flank = 1.0) {
     auto fit = meters::fit_seed_clump(shape, s, 8);
     EXPECT_TRUE(fit.ok());
     if (!fit.ok())
         return 0.0;
+    for (auto& sp : fit->spheres)
+        sp.offset_m.y() *= flank;
     Eigen::Vector3d left(0, -1e9, 0), right(0, -1e9, 0);
     double top_at_middle = -1e9; // the union's highest point on the line x = 0, z = 0
     for (const auto& sp : fit->spheres) {
@@ -385,24 +429,27 @@ double bay_depth_m(SeedShape shape, const SeedSize& s) {
     }
     const double w = -left.x() / (right.x() - left.x()); // the chord's point at x = 0
     const Eigen::Vector3d chord = left + w * (right - left);
-    EXPECT_FALSE(in_union(fit->spheres, chord) && shape == SeedShape::kidney);
+    EXPECT_FALSE(in_union(fit->spheres, chord) && shape == SeedShape::kidney && flank > 0);
     return chord.y() - top_at_middle;
 }
 
 TEST(SeedShapes, KidneyHasAConcaveFlank) {
     const SeedSize s = mean_size(presets()[0].cls);
     const double kidney = bay_depth_m(SeedShape::kidney, s);
+    const double convex = bay_depth_m(SeedShape::kidney, s, -1.0);
     const double plain = bay_depth_m(SeedShape::ellipsoid, s);
-    std::printf("bay depth at x = 0: kidney %.3f mm, ellipsoid %.3f mm\n", kidney * 1e3,
-                plain * 1e3);
+    std::printf("bay depth at x = 0: kidney %.3f mm (its other flank %.3f), ellipsoid %.3f mm\n",
+                kidney * 1e3, convex * 1e3, plain * 1e3);
     EXPECT_GT(kidney, 0.45e-3);
+    EXPECT_LT(convex, 0.2e-3); // one concave flank: the other is convex, as the ellipsoid's
     EXPECT_LT(plain, 0.2e-3);
 }
 
 // A ginseng draw barely wider than thick (W/T = 1.05; the cell wheel's dem_fine job drew it at
-// seed 0) cannot hold the analytic kidney's bay within its extents: every count from 5 to 24 was
-// refused. It is fitted with the strongest bend its extents allow, still bent the kidney's way.
-TEST(SeedShapes, NearRoundKidneyDrawFitsWithTheBendItsExtentsAllow) {
+// seed 0): spheres of radius T/2 leave little room for the dent (with the old bent kidney every
+// count from 5 to 24 was refused). Its clump keeps the volume and extents and a shallower bay,
+// its spine as near the mid-line as the convex flank allows.
+TEST(SeedShapes, NearRoundKidneyDrawFitsWithAShallowerBay) {
     const SeedSize s{5.43e-3, 3.48e-3, 3.30e-3};
     auto fit = meters::fit_seed_clump(SeedShape::kidney, s, 8);
     ASSERT_TRUE(fit.ok()) << fit.error().message;

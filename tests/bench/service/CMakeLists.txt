@@ -9,3 +9,11 @@ if(TARGET sowsim-server AND TARGET sowsim-worker)
     TIMEOUT 240
     ENVIRONMENT "BUILD_DIR=${CMAKE_BINARY_DIR}")
 endif()
+
+# The submit path's CPU work before the store (validation bridge + job row) per example document.
+add_executable(sowsim_bench_submit submit_bench.cpp)
+target_link_libraries(sowsim_bench_submit PRIVATE sowsim_server_lib benchmark::benchmark
+                      sowsim::options)
+target_compile_definitions(sowsim_bench_submit PRIVATE SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME bench.submit_validate COMMAND sowsim_bench_submit --benchmark_min_time=0.05)
+set_tests_properties(bench.submit_validate PROPERTIES LABELS bench TIMEOUT 120)

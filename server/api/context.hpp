@@ -13,6 +13,7 @@
 #include <initializer_list>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -40,11 +41,23 @@ struct ApiSettings {
     bool durable_traces = true; // fsync trace files before rename
 };
 
+// A job document as the validator accepted it: the canonical text (defaults filled, compact) and
+// the fields a job row indexes, so the route does not parse the canonical text again.
+struct ValidatedJob {
+    std::string canonical;
+    std::string device;
+    std::string fidelity;
+    std::optional<std::string> name; // nullopt: the document has no "name" ("" is a name)
+    std::vector<std::string> tags;
+    int priority = 0;
+};
+
 // Bridges into sim_core, injected by the process shell so that this layer compiles and is tested
 // without them. Each returns a Result whose errors carry JSON-pointer paths.
 struct Bridges {
-    // Validates a job document and returns its canonical JSON (scene::parse_job_document).
-    std::function<Result<std::string>(std::string_view)> validate_job;
+    // Validates a job document (scene::parse_job_document): its canonical JSON and the fields
+    // the store indexes, read in the validator's one parse.
+    std::function<Result<ValidatedJob>(std::string_view)> validate_job;
     // Validates a result document against schemas/result.schema.json and returns its canonical
     // text; the document as validated is moved into *parsed (so it is parsed once). Empty: only
     // parsed.

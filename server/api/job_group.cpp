@@ -47,41 +47,31 @@ Result<std::string> group_base(ApiContext& ctx, const json& base, BaseLevel leve
                                                : CalibrationLevel::any);
     if (!resolved)
         return under(resolved.take_error(), "/base", "base");
-    auto canonical = ctx.bridges.validate_job(resolved->dump());
-    if (!canonical)
-        return under(canonical.take_error(), "/base", "base");
-    return canonical;
+    auto validated = ctx.bridges.validate_job(resolved->dump());
+    if (!validated)
+        return under(validated.take_error(), "/base", "base");
+    return std::move(validated->canonical);
 }
 
 Result<db::NewJob> group_job(ApiContext& ctx, const std::string& document) {
-    auto canonical = ctx.bridges.validate_job(document);
-    if (!canonical)
-        return canonical.take_error();
-    return job_row(*canonical, ctx.settings.max_attempts);
+    auto validated = ctx.bridges.validate_job(document);
+    if (!validated)
+        return validated.take_error();
+    return job_row(std::move(*validated), ctx.settings.max_attempts);
 }
 
-Result<db::NewJob> job_row(const std::string& canonical, int max_attempts) {
-    const json doc = json::parse(canonical, nullptr, false);
-    if (doc.is_discarded() || !doc.is_object() || !doc.contains("scene") ||
-        !doc["scene"].is_object() || !doc["scene"].contains("device") ||
-        !doc["scene"]["device"].is_string())
-        return Error{ErrorCode::internal, "the validated document lacks /scene/device", {}};
+db::NewJob job_row(ValidatedJob validated, int max_attempts) {
     db::NewJob job;
-    job.document = canonical;
-    job.device = doc["scene"]["device"].get<std::string>();
-    job.fidelity = doc.value("fidelity", std::string("analytic"));
-    if (doc.contains("name") && doc["name"].is_string())
-        job.name = doc["name"].get<std::string>();
-    if (doc.contains("tags") && doc["tags"].is_array())
-        for (const auto& t : doc["tags"])
-            if (t.is_string())
-                job.tags.push_back(t.get<std::string>());
-    if (doc.contains("priority") && doc["priority"].is_number_integer())
-        job.priority = doc["priority"].get<int>();
+    job.device = std::move(validated.device);
+    job.fidelity = std::move(validated.fidelity);
+    job.name = std::move(validated.name);
+    job.tags = std::move(validated.tags);
+    job.priority = validated.priority;
     job.max_attempts = max_attempts;
     // The canonical document, not the bytes: key order, spacing and spelled-out defaults do not
     // make a retried submit a different one.
-    job.body_hash = sha256_hex(canonical);
+    job.body_hash = sha256_hex(validated.canonical);
+    job.document = std::move(validated.canonical);
     return job;
 }
 

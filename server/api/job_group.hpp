@@ -37,14 +37,13 @@ enum class BaseLevel {
 // bridge. Returns the canonical document; errors are placed under /base.
 Result<std::string> group_base(ApiContext& ctx, const json& base, BaseLevel level);
 
-// One job row of a generated document: validated and canonicalised, indexed fields read back.
+// One job row of a generated document: validated and canonicalised, indexed fields kept.
 // Errors are the validator's, unprefixed (the caller knows which run it was).
 Result<db::NewJob> group_job(ApiContext& ctx, const std::string& document);
 
-// The job row of a canonical (validated, default-filled) document: the indexed fields read back
-// and the body hash; POST /v1/jobs and the groups alike. Internal error when /scene/device is
-// missing (the validator guarantees it).
-Result<db::NewJob> job_row(const std::string& canonical, int max_attempts);
+// The job row of a validated document: its canonical text, the indexed fields the validator
+// read, and the body hash; POST /v1/jobs and the groups alike.
+db::NewJob job_row(ValidatedJob validated, int max_attempts);
 
 // The create's answer: 201 (new) or 200 (an earlier request with the same key) with Location and
 // the rendered record. A store conflict on a keyed request is 409 idempotency_conflict.

@@ -29,16 +29,14 @@ void submit_job(const httplib::Request& req, httplib::Response& res, ApiContext&
                                          : Result<std::string>(req.body);
     if (!resolved)
         return send_error(res, resolved.error());
-    auto canonical = ctx.bridges.validate_job(*resolved);
-    if (!canonical) {
-        send_error(res, canonical.error());
+    auto validated = ctx.bridges.validate_job(*resolved);
+    if (!validated) {
+        send_error(res, validated.error());
         return;
     }
-    auto job = job_row(*canonical, ctx.settings.max_attempts);
-    if (!job)
-        return send_error(res, job.error());
-    job->idempotency_key = key;
-    auto out = ctx.store.submit_job(*job);
+    db::NewJob job = job_row(std::move(*validated), ctx.settings.max_attempts);
+    job.idempotency_key = key;
+    auto out = ctx.store.submit_job(job);
     if (!out) {
         if (out.error().code == ErrorCode::conflict && key) {
             send_problem(res, Problem::at(ProblemCode::idempotency_conflict,

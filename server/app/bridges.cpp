@@ -20,11 +20,13 @@ api::Bridges sim_core_bridges() {
     // a slow first answer (and the hardening test's design-refusal deadline did).
     (void)schema::embedded_validator(schema::SchemaId::job);
     api::Bridges b;
-    b.validate_job = [](std::string_view body) -> Result<std::string> {
+    b.validate_job = [](std::string_view body) -> Result<api::ValidatedJob> {
         auto spec = scene::parse_job_document(body);
         if (!spec)
             return spec.take_error();
-        return std::move(spec->canonical_json);
+        return api::ValidatedJob{std::move(spec->canonical_json), std::move(spec->device_name),
+                                 std::move(spec->fidelity_name), std::move(spec->name),
+                                 std::move(spec->tags), spec->priority};
     };
     b.validate_result = [](std::string_view body, api::json* parsed) -> Result<std::string> {
         return schema::check_document(schema::SchemaId::result, body, false, parsed);

@@ -32,7 +32,8 @@ Result<JobSpec> parse_job_document(std::string_view text) {
         return canonical.take_error();
 
     JobSpec spec;
-    spec.name = doc.value("name", "");
+    if (const json& name = member(doc, "name"); name.is_string())
+        spec.name = name.get<std::string>();
     spec.fidelity_name = doc.value("fidelity", "analytic");
     const auto fidelity = fidelity_from_string(spec.fidelity_name);
     if (!fidelity)

@@ -33,11 +33,7 @@ void validate_and_job_row(benchmark::State& state) {
             state.SkipWithError(validated.error().message.c_str());
             break;
         }
-        auto row = sowsim::api::job_row(std::move(*validated), 3);
-        if (!row) {
-            state.SkipWithError(row.error().message.c_str());
-            break;
-        }
+        sowsim::db::NewJob row = sowsim::api::job_row(std::move(*validated), 3);
         benchmark::DoNotOptimize(row);
     }
     state.SetLabel(name);

@@ -151,6 +151,18 @@ TEST(ParseJob, JobFieldsAreRead) {
     EXPECT_EQ(spec->device, Device::pickup_finger);
 }
 
+TEST(ParseJob, AnEmptyNameIsANameAndNoNameIsNone) {
+    // The server stores the name the validator read (null when absent), so "" and no name must
+    // stay apart here.
+    auto named = parse_job_document(R"({"name": "", "scene": {"device": "cell_wheel"}})");
+    ASSERT_TRUE(named.ok()) << named.error().message;
+    ASSERT_TRUE(named->name.has_value());
+    EXPECT_EQ(*named->name, "");
+    auto unnamed = parse_job_document(R"({"scene": {"device": "cell_wheel"}})");
+    ASSERT_TRUE(unnamed.ok()) << unnamed.error().message;
+    EXPECT_FALSE(unnamed->name.has_value());
+}
+
 TEST(ParseJob, CanonicalDocumentIsAFixedPoint) {
     // The server stores canonical_json and the worker parses it again: it must mean the same job
     // and canonicalise to itself (idempotency keys compare canonical bodies).

@@ -128,6 +128,31 @@ TEST(Http, SubmitValidatesAndIsIdempotent) {
     EXPECT_EQ(s.store().list_jobs({})->items.size(), 1u);
 }
 
+TEST(Http, SubmitKeepsTheIndexedFieldsTheValidatorRead) {
+    LiveServer s;
+    if (!s.service->context().bridges.validate_job)
+        GTEST_SKIP() << "scene module not in this build";
+    auto c = s.client();
+    const auto h = LiveServer::bearer(kClientToken);
+    json doc = json::parse(example_job("cell_wheel_ginseng.json"));
+    doc.erase("name");
+    doc["tags"] = {"a", "b"};
+    doc["priority"] = -4;
+    doc["fidelity"] = "dem_coarse";
+    auto unnamed = c.Post("/v1/jobs", h, doc.dump(), "application/json");
+    ASSERT_EQ(unnamed->status, 201) << unnamed->body;
+    const json first = body_json(unnamed);
+    EXPECT_TRUE(first["name"].is_null()); // no name, not an empty one
+    EXPECT_EQ(first["tags"], json({"a", "b"}));
+    EXPECT_EQ(first["priority"], -4);
+    EXPECT_EQ(first["fidelity"], "dem_coarse");
+    EXPECT_EQ(first["device"], "cell_wheel");
+    doc["name"] = "";
+    auto named = c.Post("/v1/jobs", h, doc.dump(), "application/json");
+    ASSERT_EQ(named->status, 201) << named->body;
+    EXPECT_EQ(body_json(named)["name"], "");
+}
+
 TEST(Http, BadSubmissionsAreProblemsAndChangeNothing) {
     LiveServer s;
     if (!s.service->context().bridges.validate_job)

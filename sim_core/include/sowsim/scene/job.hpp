@@ -64,7 +64,7 @@ struct DemOverrides {
 };
 
 struct JobSpec {
-    std::string name;
+    std::optional<std::string> name; // nullopt: the document has none ("" is a name)
     Fidelity fidelity = Fidelity::analytic;
     std::string fidelity_name;
     Device device = Device::cell_wheel;

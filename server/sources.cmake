@@ -23,6 +23,7 @@ add_library(sowsim_server_lib STATIC
   api/access.cpp
   api/metrics.cpp
   api/route_table.cpp
+  api/route_match.cpp
   api/openapi.cpp
   api/jobs_resource.cpp
   api/workers_resource.cpp

@@ -4,6 +4,7 @@
 // once the headers are in and before the body is read, so an unauthenticated or oversized request
 // costs no memory.
 #include "api/context.hpp"
+#include "api/route_match.hpp"
 #include "api/routes.hpp"
 
 #include <httplib.h>
@@ -12,7 +13,6 @@
 #include <cctype>
 #include <chrono>
 #include <memory>
-#include <regex>
 
 namespace sowsim::api {
 
@@ -212,12 +212,6 @@ void count_status(ApiContext& ctx, int status) {
         ctx.metrics.http_status_class[static_cast<size_t>(cls)].fetch_add(1);
 }
 
-struct CompiledRoute {
-    std::regex pattern;
-    const Route* route;
-    size_t index;
-};
-
 // Runs when the headers are in, before httplib reads the body: the route (404, or 405 with Allow
 // when the path exists under other methods), the token, the body's declared size against its
 // route's limit, and the content type. Anything refused here is answered without reading the
@@ -225,19 +219,10 @@ struct CompiledRoute {
 httplib::Server::HandlerResponse gate(const std::vector<CompiledRoute>& routes,
                                       const httplib::Request& req, httplib::Response& res,
                                       ApiContext& ctx) {
-    const std::string method = req.method == "HEAD" ? "GET" : req.method;
-    const CompiledRoute* found = nullptr;
-    std::vector<std::string> allowed;
-    for (const CompiledRoute& r : routes) {
-        if (!std::regex_match(req.path, r.pattern))
-            continue;
-        if (method == r.route->method) {
-            found = &r;
-            break;
-        }
-        if (std::find(allowed.begin(), allowed.end(), r.route->method) == allowed.end())
-            allowed.emplace_back(r.route->method);
-    }
+    const RouteMatch match =
+        match_route(routes, req.method == "HEAD" ? std::string_view("GET") : req.method, req.path);
+    const CompiledRoute* found = match.found;
+    const std::vector<std::string>& allowed = match.allowed;
     std::string encoding = req.get_header_value("Transfer-Encoding");
     for (char& ch : encoding)
         ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
@@ -326,9 +311,7 @@ ProblemCode code_for_status(int status) {
 
 void register_routes(httplib::Server& server, ApiContext& ctx) {
     const auto& table = route_table();
-    auto compiled = std::make_shared<std::vector<CompiledRoute>>();
-    for (size_t index = 0; index < table.size(); ++index)
-        compiled->push_back({std::regex(path_regex(table[index].path)), &table[index], index});
+    auto compiled = std::make_shared<const std::vector<CompiledRoute>>(compile_routes(table));
     server.set_pre_routing_handler(httplib::Server::HandlerWithResponse(
         [compiled, &ctx](const httplib::Request& req, httplib::Response& res) {
             return gate(*compiled, req, res, ctx);

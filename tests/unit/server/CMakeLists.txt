@@ -4,7 +4,7 @@ sowsim_add_gtest(NAME server_unit_tests
   SOURCES test_store.cpp test_routes.cpp test_http.cpp test_worker_protocol.cpp test_sweeps.cpp
     test_hardening.cpp test_trade_studies.cpp test_sweep_names.cpp test_access.cpp
     test_write_path.cpp test_problems.cpp test_storage_full.cpp
-    test_wal_checkpointer.cpp
+    test_wal_checkpointer.cpp test_route_match.cpp
   LIBS sowsim::server_lib
   LABELS unit
   TIMEOUT 120)

@@ -1,4 +1,5 @@
 #include "finger_spoon_layout.hpp"
+#include "seed_population_sizes.hpp"
 
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/common/number_text.hpp"
@@ -28,18 +29,12 @@ Result<void> read_inputs(const scene::Scene& scene, const GeometryOptions& optio
     if (!op.ok)
         return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
     l.omega = 2.0 * kPi * op.meter_speed_rpm / 60.0;
-    double seed_len_max_m = 0.0, seed_volume_m3 = 0.0, weights = 0.0;
-    for (const analytic::SeedClass& c : p.seeds.classes) {
-        seed_len_max_m = std::max(seed_len_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
-        seed_volume_m3 +=
-            c.weight * kPi / 6.0 * 1e-9 * c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean;
-        weights += c.weight;
-    }
-    if (!(seed_len_max_m > 0.0) || !(weights > 0.0))
+    const PopulationSizes sizes = population_sizes(p.seeds);
+    if (!(sizes.len_max_m > 0.0) || !(sizes.weights > 0.0))
         return Error::at(ErrorCode::invalid_value, "/scene/seeds",
                          "the seed population has no sized class");
-    l.seed_len_max_m = seed_len_max_m;
-    l.seed_volume_m3 = seed_volume_m3 / weights;
+    l.seed_len_max_m = sizes.len_max_m;
+    l.seed_volume_m3 = sizes.mean_volume_m3;
 
     const double zones_deg =
         g.filling_zone_deg + g.clearing_zone_deg + g.guiding_zone_deg + g.dropping_zone_deg;

@@ -70,6 +70,7 @@
 #include "pickup_finger_clearing.hpp"
 #include "pickup_finger_rocking.hpp"
 #include "pickup_finger_splint.hpp"
+#include "seed_population_sizes.hpp"
 #include "sowsim/common/number_text.hpp"
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/analytic/operating.hpp"
@@ -188,17 +189,11 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     if (!op.ok)
         return Error::at(ErrorCode::invalid_value, "/scene/operating", op.message);
     const double omega = 2.0 * kPi * op.meter_speed_rpm / 60.0;
-    double tuber_max_m = 0.0, tuber_volume_m3 = 0.0, weights = 0.0;
-    for (const analytic::SeedClass& c : p.seeds.classes) {
-        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
-        tuber_volume_m3 +=
-            c.weight * kPi / 6.0 * 1e-9 * c.length_mm.mean * c.width_mm.mean * c.thickness_mm.mean;
-        weights += c.weight;
-    }
-    if (!(tuber_max_m > 0.0) || !(weights > 0.0))
+    const detail::PopulationSizes tubers = detail::population_sizes(p.seeds);
+    if (!(tubers.len_max_m > 0.0) || !(tubers.weights > 0.0))
         return Error::at(ErrorCode::invalid_value, "/scene/seeds",
                          "the tuber population has no sized class");
-    tuber_volume_m3 /= weights;
+    const double tuber_max_m = tubers.len_max_m, tuber_volume_m3 = tubers.mean_volume_m3;
     const double tuber_radius_m = std::cbrt(3.0 * tuber_volume_m3 / (4.0 * kPi));
     if (g.clamps < 1)
         return Error::at(ErrorCode::invalid_value, "/scene/geometry/clamps",

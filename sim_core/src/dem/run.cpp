@@ -79,19 +79,22 @@ Result<void> check_pairs(const Simulation::Impl& im) {
     for (const auto& w : im.walls)
         wall.insert(w.material);
     const std::size_t nm = im.materials.size();
+    // The first pair of `a` with a member of `others` that has no coefficients, as an error.
+    auto undefined_pair = [&](std::uint32_t a, const std::set<std::uint32_t>& others,
+                              const char* pair_kind) -> Result<void> {
+        for (std::uint32_t b : others)
+            if (!im.pair_defined[a * nm + b])
+                return Error::at(ErrorCode::invalid_value, "/pairs",
+                                 std::string("no interaction coefficients for the ") + pair_kind +
+                                     " " + im.materials.material(MaterialIdx{a}).name + " - " +
+                                     im.materials.material(MaterialIdx{b}).name);
+        return {};
+    };
     for (std::uint32_t a : particle) {
-        for (std::uint32_t b : particle)
-            if (!im.pair_defined[a * nm + b])
-                return Error::at(ErrorCode::invalid_value, "/pairs",
-                                 "no interaction coefficients for the material pair " +
-                                     im.materials.material(MaterialIdx{a}).name + " - " +
-                                     im.materials.material(MaterialIdx{b}).name);
-        for (std::uint32_t b : wall)
-            if (!im.pair_defined[a * nm + b])
-                return Error::at(ErrorCode::invalid_value, "/pairs",
-                                 "no interaction coefficients for the particle-wall pair " +
-                                     im.materials.material(MaterialIdx{a}).name + " - " +
-                                     im.materials.material(MaterialIdx{b}).name);
+        if (auto ok = undefined_pair(a, particle, "material pair"); !ok)
+            return ok;
+        if (auto ok = undefined_pair(a, wall, "particle-wall pair"); !ok)
+            return ok;
     }
     return {};
 }

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -331,32 +332,37 @@ std::vector<BodyId> Simulation::body_ids() const {
     return out;
 }
 
-Vec3 Simulation::position(BodyId id) const {
-    const auto& im = *impl_;
-    if (!alive(id))
-        return Vec3::Constant(std::nan(""));
+namespace {
+
+// One per-axis vector of a live body's state (centre, velocity, angular velocity): the single
+// sphere's arrays or the clump's, at the body's slot.
+using ElementAxes = std::array<detail::DVec detail::Elements::*, 3>;
+using ClumpAxes = std::array<detail::DVec detail::Clumps::*, 3>;
+Vec3 body_axes(const Simulation::Impl& im, BodyId id, const ElementAxes& e, const ClumpAxes& c) {
     const BodySlot b = im.bodies[id.value];
     if (b.kind == BodyKind::single)
-        return {im.el.x[b.slot], im.el.y[b.slot], im.el.z[b.slot]};
-    return {im.cl.x[b.slot], im.cl.y[b.slot], im.cl.z[b.slot]};
+        return {(im.el.*e[0])[b.slot], (im.el.*e[1])[b.slot], (im.el.*e[2])[b.slot]};
+    return {(im.cl.*c[0])[b.slot], (im.cl.*c[1])[b.slot], (im.cl.*c[2])[b.slot]};
+}
+using E = detail::Elements;
+using C = detail::Clumps;
+
+} // namespace
+
+Vec3 Simulation::position(BodyId id) const {
+    if (!alive(id))
+        return Vec3::Constant(std::nan(""));
+    return body_axes(*impl_, id, {&E::x, &E::y, &E::z}, {&C::x, &C::y, &C::z});
 }
 Vec3 Simulation::velocity(BodyId id) const {
-    const auto& im = *impl_;
     if (!alive(id))
         return Vec3::Constant(std::nan(""));
-    const BodySlot b = im.bodies[id.value];
-    if (b.kind == BodyKind::single)
-        return {im.el.vx[b.slot], im.el.vy[b.slot], im.el.vz[b.slot]};
-    return {im.cl.vx[b.slot], im.cl.vy[b.slot], im.cl.vz[b.slot]};
+    return body_axes(*impl_, id, {&E::vx, &E::vy, &E::vz}, {&C::vx, &C::vy, &C::vz});
 }
 Vec3 Simulation::angular_velocity(BodyId id) const {
-    const auto& im = *impl_;
     if (!alive(id))
         return Vec3::Constant(std::nan(""));
-    const BodySlot b = im.bodies[id.value];
-    if (b.kind == BodyKind::single)
-        return {im.el.wx[b.slot], im.el.wy[b.slot], im.el.wz[b.slot]};
-    return {im.cl.wx[b.slot], im.cl.wy[b.slot], im.cl.wz[b.slot]};
+    return body_axes(*impl_, id, {&E::wx, &E::wy, &E::wz}, {&C::wx, &C::wy, &C::wz});
 }
 Quat Simulation::orientation(BodyId id) const {
     const auto& im = *impl_;

@@ -1,6 +1,7 @@
 // Rocking walls: checks, kinematics, the torque about the pivot and the integration of the angle.
 #include "wall_rocking_state.hpp"
 #include "simulation_impl.hpp"
+#include "wall_option_checks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,15 +20,12 @@ Result<void> check_rocking(const WallOptions& o) {
     if (!r.axis.allFinite() || !(r.axis.norm() > 1e-12))
         return Error::at(ErrorCode::invalid_value, "/wall/rocking/axis",
                          who + "axis must be a finite non-zero vector");
-    if (!(r.inertia_kg_m2 > 0.0) || !std::isfinite(r.inertia_kg_m2))
-        return Error::at(ErrorCode::invalid_value, "/wall/rocking/inertia_kg_m2",
-                         who + "inertia_kg_m2 must be positive");
-    if (!(r.stiffness_nm_rad >= 0.0) || !std::isfinite(r.stiffness_nm_rad))
-        return Error::at(ErrorCode::invalid_value, "/wall/rocking/stiffness_nm_rad",
-                         who + "stiffness_nm_rad must be >= 0");
-    if (!(r.damping_nm_s_rad >= 0.0) || !std::isfinite(r.damping_nm_s_rad))
-        return Error::at(ErrorCode::invalid_value, "/wall/rocking/damping_nm_s_rad",
-                         who + "damping_nm_s_rad must be >= 0");
+    if (auto ok = check_wall_numbers(
+            who, {{r.inertia_kg_m2, Bound::positive, "/wall/rocking/inertia_kg_m2"},
+                  {r.stiffness_nm_rad, Bound::non_negative, "/wall/rocking/stiffness_nm_rad"},
+                  {r.damping_nm_s_rad, Bound::non_negative, "/wall/rocking/damping_nm_s_rad"}});
+        !ok)
+        return ok;
     if (!(r.max_angle_rad > 0.0) || !(r.max_angle_rad < 0.5 * std::numbers::pi))
         return Error::at(ErrorCode::invalid_value, "/wall/rocking/max_angle_rad",
                          who + "max_angle_rad must lie in (0, pi/2)");

@@ -1,6 +1,7 @@
 // Walls: set-up, prescribed-motion kinematics per step, and the displacement bound that feeds
 // the skin test.
 #include "simulation_impl.hpp"
+#include "wall_option_checks.hpp"
 #include "wall_rocking_state.hpp"
 
 #include <algorithm>
@@ -25,24 +26,16 @@ Result<void> check_wall_options(const Simulation::Impl& im, const WallOptions& o
         if (!sp.direction.allFinite() || !(sp.direction.norm() > 1e-12))
             return Error::at(ErrorCode::invalid_value, "/wall/spring/direction",
                              who + "direction must be a finite non-zero vector");
-        if (!(sp.mass_kg > 0.0) || !std::isfinite(sp.mass_kg))
-            return Error::at(ErrorCode::invalid_value, "/wall/spring/mass_kg",
-                             who + "mass_kg must be positive");
-        if (!std::isfinite(sp.preload_n))
-            return Error::at(ErrorCode::invalid_value, "/wall/spring/preload_n",
-                             who + "preload_n must be finite");
-        if (!(sp.stiffness_n_m >= 0.0) || !std::isfinite(sp.stiffness_n_m))
-            return Error::at(ErrorCode::invalid_value, "/wall/spring/stiffness_n_m",
-                             who + "stiffness_n_m must be >= 0");
-        if (!(sp.damping_n_s_m >= 0.0) || !std::isfinite(sp.damping_n_s_m))
-            return Error::at(ErrorCode::invalid_value, "/wall/spring/damping_n_s_m",
-                             who + "damping_n_s_m must be >= 0");
-        if (!(sp.max_opening_m > 0.0) || !std::isfinite(sp.max_opening_m))
-            return Error::at(ErrorCode::invalid_value, "/wall/spring/max_opening_m",
-                             who + "max_opening_m must be positive");
-        if (!std::isfinite(sp.phase_offset_rad))
-            return Error::at(ErrorCode::invalid_value, "/wall/spring/phase_offset_rad",
-                             who + "phase_offset_rad must be finite");
+        if (auto ok = detail::check_wall_numbers(
+                who, {{sp.mass_kg, detail::Bound::positive, "/wall/spring/mass_kg"},
+                      {sp.preload_n, detail::Bound::finite, "/wall/spring/preload_n"},
+                      {sp.stiffness_n_m, detail::Bound::non_negative, "/wall/spring/stiffness_n_m"},
+                      {sp.damping_n_s_m, detail::Bound::non_negative, "/wall/spring/damping_n_s_m"},
+                      {sp.max_opening_m, detail::Bound::positive, "/wall/spring/max_opening_m"},
+                      {sp.phase_offset_rad, detail::Bound::finite,
+                       "/wall/spring/phase_offset_rad"}});
+            !ok)
+            return ok;
     }
     if (o.rocking)
         return detail::check_rocking(o);

@@ -6,6 +6,7 @@
 #include "sowsim/geometry/primitives.hpp"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 using namespace dem_test;
@@ -299,4 +300,62 @@ TEST(PeakContactForce, WallImpactReachesTheHertzPeak) {
                                 (1.0 - w.poisson * w.poisson) / w.youngs_modulus_pa());
     const double f_max = hertz_peak_force_n(e_eff, r, sphere_mass(s, r), v);
     EXPECT_NEAR(sim.peak_contact_force_n(*a), f_max, 2e-3 * f_max);
+}
+
+// A bad scalar of a spring or a rocking block is refused with its own field's path and a message
+// that names the wall, the block, the field and its rule (the checks are one table per block).
+TEST(WallOptionChecks, EachBadFieldIsNamed) {
+    auto s = materials(0.3, 0.5, 0.3, 0.5);
+    auto sim = make(config(2e-5, Vec3(0, 0, -9.81)), s);
+    const auto plane = *geometry::Plane::create(Vec3::Zero(), Vec3::UnitZ());
+    auto refused = [&](const WallOptions& wo, const std::string& path, const std::string& text) {
+        auto added = sim.add_plane(plane, wo);
+        ASSERT_FALSE(added.ok()) << path;
+        EXPECT_EQ(added.error().code, ErrorCode::invalid_value);
+        ASSERT_EQ(added.error().fields.size(), 1u);
+        EXPECT_EQ(added.error().fields[0].path, path);
+        EXPECT_NE(added.error().message.find(text), std::string::npos) << added.error().message;
+    };
+    const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+    WallOptions base;
+    base.name = "w";
+    base.material = s.wall;
+    auto spring = [&](auto edit) {
+        WallOptions wo = base;
+        wo.spring = WallSpring{};
+        edit(*wo.spring);
+        return wo;
+    };
+    refused(spring([](WallSpring& p) { p.mass_kg = 0.0; }), "/wall/spring/mass_kg",
+            "wall 'w': spring mass_kg must be positive");
+    refused(spring([&](WallSpring& p) { p.preload_n = nan; }), "/wall/spring/preload_n",
+            "wall 'w': spring preload_n must be finite");
+    refused(spring([](WallSpring& p) { p.stiffness_n_m = -1.0; }), "/wall/spring/stiffness_n_m",
+            "wall 'w': spring stiffness_n_m must be >= 0");
+    refused(spring([&](WallSpring& p) { p.damping_n_s_m = nan; }), "/wall/spring/damping_n_s_m",
+            "wall 'w': spring damping_n_s_m must be >= 0");
+    refused(spring([&](WallSpring& p) { p.max_opening_m = inf; }),
+            "/wall/spring/max_opening_m", "wall 'w': spring max_opening_m must be positive");
+    refused(spring([&](WallSpring& p) { p.phase_offset_rad = -inf; }),
+            "/wall/spring/phase_offset_rad", "wall 'w': spring phase_offset_rad must be finite");
+    auto rocking = [&](auto edit) {
+        WallOptions wo = base;
+        wo.rocking = WallRocking{};
+        edit(*wo.rocking);
+        return wo;
+    };
+    refused(rocking([](WallRocking& r) { r.inertia_kg_m2 = -1e-6; }),
+            "/wall/rocking/inertia_kg_m2", "wall 'w': rocking inertia_kg_m2 must be positive");
+    refused(rocking([](WallRocking& r) { r.stiffness_nm_rad = -2.0; }),
+            "/wall/rocking/stiffness_nm_rad", "wall 'w': rocking stiffness_nm_rad must be >= 0");
+    refused(rocking([&](WallRocking& r) { r.damping_nm_s_rad = nan; }),
+            "/wall/rocking/damping_nm_s_rad", "wall 'w': rocking damping_nm_s_rad must be >= 0");
+    // The first bad field of a block is the one named.
+    refused(spring([](WallSpring& p) {
+                p.stiffness_n_m = -1.0;
+                p.max_opening_m = 0.0;
+            }),
+            "/wall/spring/stiffness_n_m", "stiffness_n_m must be >= 0");
+    EXPECT_TRUE(sim.add_plane(plane, spring([](WallSpring&) {})).ok());
+    EXPECT_TRUE(sim.add_plane(plane, rocking([](WallRocking&) {})).ok());
 }

@@ -17,3 +17,10 @@ target_link_libraries(sowsim_bench_submit PRIVATE sowsim_server_lib benchmark::b
 target_compile_definitions(sowsim_bench_submit PRIVATE SOWSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME bench.submit_validate COMMAND sowsim_bench_submit --benchmark_min_time=0.05)
 set_tests_properties(bench.submit_validate PROPERTIES LABELS bench TIMEOUT 120)
+
+# The gate's route lookup: match_route against every route's regex in turn.
+add_executable(sowsim_bench_routes route_bench.cpp)
+target_link_libraries(sowsim_bench_routes PRIVATE sowsim_server_lib benchmark::benchmark
+                      sowsim::options)
+add_test(NAME bench.route_match COMMAND sowsim_bench_routes --benchmark_min_time=0.05)
+set_tests_properties(bench.route_match PROPERTIES LABELS bench TIMEOUT 60)

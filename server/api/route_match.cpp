@@ -40,8 +40,7 @@ RouteMatch match_route(const std::vector<CompiledRoute>& routes, std::string_vie
             out.found = &r;
             return out;
         }
-        if (std::find(out.allowed.begin(), out.allowed.end(), r.route->method) ==
-            out.allowed.end())
+        if (std::find(out.allowed.begin(), out.allowed.end(), r.route->method) == out.allowed.end())
             out.allowed.emplace_back(r.route->method);
     }
     return out;

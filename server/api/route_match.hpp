@@ -15,10 +15,10 @@ namespace sowsim::api {
 
 struct CompiledRoute {
     const Route* route = nullptr;
-    std::size_t index = 0;  // in route_table(): the route's metrics slot
-    std::string prefix;     // the template's literal text before its first parameter
+    std::size_t index = 0;   // in route_table(): the route's metrics slot
+    std::string prefix;      // the template's literal text before its first parameter
     bool has_params = false; // false: the path is `prefix` exactly, no regex needed
-    std::regex pattern;     // path_regex(route->path)
+    std::regex pattern;      // path_regex(route->path)
 };
 
 std::vector<CompiledRoute> compile_routes(const std::vector<Route>& table);

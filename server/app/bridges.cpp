@@ -25,8 +25,8 @@ api::Bridges sim_core_bridges() {
         if (!spec)
             return spec.take_error();
         return api::ValidatedJob{std::move(spec->canonical_json), std::move(spec->device_name),
-                                 std::move(spec->fidelity_name), std::move(spec->name),
-                                 std::move(spec->tags), spec->priority};
+                                 std::move(spec->fidelity_name),  std::move(spec->name),
+                                 std::move(spec->tags),           spec->priority};
     };
     b.validate_result = [](std::string_view body, api::json* parsed) -> Result<std::string> {
         return schema::check_document(schema::SchemaId::result, body, false, parsed);

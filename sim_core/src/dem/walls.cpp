@@ -27,13 +27,13 @@ Result<void> check_wall_options(const Simulation::Impl& im, const WallOptions& o
             return Error::at(ErrorCode::invalid_value, "/wall/spring/direction",
                              who + "direction must be a finite non-zero vector");
         if (auto ok = detail::check_wall_numbers(
-                who, {{sp.mass_kg, detail::Bound::positive, "/wall/spring/mass_kg"},
-                      {sp.preload_n, detail::Bound::finite, "/wall/spring/preload_n"},
-                      {sp.stiffness_n_m, detail::Bound::non_negative, "/wall/spring/stiffness_n_m"},
-                      {sp.damping_n_s_m, detail::Bound::non_negative, "/wall/spring/damping_n_s_m"},
-                      {sp.max_opening_m, detail::Bound::positive, "/wall/spring/max_opening_m"},
-                      {sp.phase_offset_rad, detail::Bound::finite,
-                       "/wall/spring/phase_offset_rad"}});
+                who,
+                {{sp.mass_kg, detail::Bound::positive, "/wall/spring/mass_kg"},
+                 {sp.preload_n, detail::Bound::finite, "/wall/spring/preload_n"},
+                 {sp.stiffness_n_m, detail::Bound::non_negative, "/wall/spring/stiffness_n_m"},
+                 {sp.damping_n_s_m, detail::Bound::non_negative, "/wall/spring/damping_n_s_m"},
+                 {sp.max_opening_m, detail::Bound::positive, "/wall/spring/max_opening_m"},
+                 {sp.phase_offset_rad, detail::Bound::finite, "/wall/spring/phase_offset_rad"}});
             !ok)
             return ok;
     }

@@ -16,9 +16,8 @@ struct Request {
     const char* method;
     const char* path;
 };
-const Request kRequests[] = {{"POST", "/v1/workers/lease"},
-                             {"GET", "/v1/jobs/j_0123456789abcdef"},
-                             {"GET", "/healthz"}};
+const Request kRequests[] = {
+    {"POST", "/v1/workers/lease"}, {"GET", "/v1/jobs/j_0123456789abcdef"}, {"GET", "/healthz"}};
 
 void match_route(benchmark::State& state) {
     const Request& r = kRequests[state.range(0)];

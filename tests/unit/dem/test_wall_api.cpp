@@ -334,8 +334,8 @@ TEST(WallOptionChecks, EachBadFieldIsNamed) {
             "wall 'w': spring stiffness_n_m must be >= 0");
     refused(spring([&](WallSpring& p) { p.damping_n_s_m = nan; }), "/wall/spring/damping_n_s_m",
             "wall 'w': spring damping_n_s_m must be >= 0");
-    refused(spring([&](WallSpring& p) { p.max_opening_m = inf; }),
-            "/wall/spring/max_opening_m", "wall 'w': spring max_opening_m must be positive");
+    refused(spring([&](WallSpring& p) { p.max_opening_m = inf; }), "/wall/spring/max_opening_m",
+            "wall 'w': spring max_opening_m must be positive");
     refused(spring([&](WallSpring& p) { p.phase_offset_rad = -inf; }),
             "/wall/spring/phase_offset_rad", "wall 'w': spring phase_offset_rad must be finite");
     auto rocking = [&](auto edit) {
@@ -344,8 +344,8 @@ TEST(WallOptionChecks, EachBadFieldIsNamed) {
         edit(*wo.rocking);
         return wo;
     };
-    refused(rocking([](WallRocking& r) { r.inertia_kg_m2 = -1e-6; }),
-            "/wall/rocking/inertia_kg_m2", "wall 'w': rocking inertia_kg_m2 must be positive");
+    refused(rocking([](WallRocking& r) { r.inertia_kg_m2 = -1e-6; }), "/wall/rocking/inertia_kg_m2",
+            "wall 'w': rocking inertia_kg_m2 must be positive");
     refused(rocking([](WallRocking& r) { r.stiffness_nm_rad = -2.0; }),
             "/wall/rocking/stiffness_nm_rad", "wall 'w': rocking stiffness_nm_rad must be >= 0");
     refused(rocking([&](WallRocking& r) { r.damping_nm_s_rad = nan; }),
@@ -358,4 +358,34 @@ TEST(WallOptionChecks, EachBadFieldIsNamed) {
             "/wall/spring/stiffness_n_m", "stiffness_n_m must be >= 0");
     EXPECT_TRUE(sim.add_plane(plane, spring([](WallSpring&) {})).ok());
     EXPECT_TRUE(sim.add_plane(plane, rocking([](WallRocking&) {})).ok());
+}
+
+// A material pair the bodies or walls meet without coefficients stops the run before its first
+// step, naming the pair (particle-particle first, then particle-wall).
+TEST(PairCheck, AnUndefinedPairIsNamed) {
+    auto run_error = [](bool rubber_sphere, bool glass_wall) {
+        auto s = materials(0.3, 0.5, 0.3, 0.5);
+        const MaterialIdx rubber = s.mats.add({"rubber", 1100.0, 1.0e6, 0.45});
+        const MaterialIdx glass = s.mats.add({"glass", 2500.0, 2.6e10, 0.22});
+        s.mats.set_pair(rubber, rubber, {0.5, 0.5, 0.0});
+        s.mats.set_pair(rubber, s.wall, {0.5, 0.5, 0.0});
+        auto sim = make(config(1e-5, Vec3(0, 0, -9.81)), s);
+        EXPECT_TRUE(sim.add_sphere({0.002, s.grain, Vec3(0, 0, 0.01)}).ok());
+        if (rubber_sphere) {
+            EXPECT_TRUE(sim.add_sphere({0.002, rubber, Vec3(0.02, 0, 0.01)}).ok());
+        }
+        WallOptions wo;
+        wo.material = glass_wall ? glass : s.wall;
+        EXPECT_TRUE(sim.add_plane(*geometry::Plane::create(Vec3::Zero(), Vec3::UnitZ()), wo).ok());
+        auto ran = sim.run(1);
+        return ran.ok() ? std::string("ran")
+                        : ran.error().fields.at(0).path + " " + ran.error().message;
+    };
+    EXPECT_EQ(run_error(false, false), "ran");
+    EXPECT_EQ(run_error(true, false),
+              "/pairs no interaction coefficients for the material pair grain - rubber");
+    EXPECT_EQ(run_error(false, true),
+              "/pairs no interaction coefficients for the particle-wall pair grain - glass");
+    EXPECT_EQ(run_error(true, true),
+              "/pairs no interaction coefficients for the material pair grain - rubber");
 }

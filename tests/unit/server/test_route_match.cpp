@@ -68,10 +68,20 @@ Reference by_regex_alone(const std::string& method, const std::string& path) {
 
 TEST(RouteMatch, AgreesWithTheRegexOfEveryRouteInTurn) {
     const auto routes = api::compile_routes(api::route_table());
-    std::vector<std::string> paths = {"/", "/v1", "/v1/", "/v1/jobs/", "/v1/jobsx", "/v1/job",
-                                      "/v1/jobs/a/b", "/v1/jobs/a/cancel/x", "/nothing/here",
-                                      "/v1/tokens/tk_zz/revoke", "/v1/schemas/Job.schema.json",
-                                      "/static/", "/index.htm", "/healthzz"};
+    std::vector<std::string> paths = {"/",
+                                      "/v1",
+                                      "/v1/",
+                                      "/v1/jobs/",
+                                      "/v1/jobsx",
+                                      "/v1/job",
+                                      "/v1/jobs/a/b",
+                                      "/v1/jobs/a/cancel/x",
+                                      "/nothing/here",
+                                      "/v1/tokens/tk_zz/revoke",
+                                      "/v1/schemas/Job.schema.json",
+                                      "/static/",
+                                      "/index.htm",
+                                      "/healthzz"};
     for (const api::Route& r : api::route_table())
         paths.push_back(sample_path(r.path));
     int found = 0;
@@ -79,8 +89,7 @@ TEST(RouteMatch, AgreesWithTheRegexOfEveryRouteInTurn) {
         for (const char* method : {"GET", "POST", "PUT", "DELETE", "PATCH"}) {
             const Reference want = by_regex_alone(method, path);
             const api::RouteMatch got = api::match_route(routes, method, path);
-            ASSERT_EQ(got.found ? got.found->route : nullptr, want.found)
-                << method << " " << path;
+            ASSERT_EQ(got.found ? got.found->route : nullptr, want.found) << method << " " << path;
             if (got.found) {
                 EXPECT_EQ(got.found->index,
                           static_cast<std::size_t>(want.found - api::route_table().data()));

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <utility>
 #include <string>
 #include "sowsim/common/number_text.hpp"
 
@@ -15,6 +17,18 @@ constexpr double kPi = 3.14159265358979323846;
 Error bad(const std::string& message) {
     return Error{ErrorCode::invalid_value, "clearing strokes: " + message, {}};
 }
+
+// The study's clearing trajectory x = R cos(theta) - v0 t sin(theta), y = R sin(theta) + v0 t
+// cos(theta) - g t^2 / 2 with v0 = omega R: a tuber let go moving with the disc.
+struct Flight {
+    double x0, y0, vx, vy, g;
+    Flight(double radius_m, double theta_rad, double omega_rad_s, double gravity_m_s2)
+        : x0(radius_m * std::cos(theta_rad)), y0(radius_m * std::sin(theta_rad)),
+          vx(-omega_rad_s * y0), vy(omega_rad_s * x0), g(gravity_m_s2) {}
+    std::pair<double, double> at(double t) const {
+        return {x0 + vx * t, y0 + vy * t - 0.5 * g * t * t};
+    }
+};
 
 } // namespace
 
@@ -80,18 +94,51 @@ Result<ClearingStrokes> pickup_clearing_strokes(const ClearingStrokeParams& p) {
 
 double freed_tuber_clear_s(double radius_m, double theta_rad, double omega_rad_s, double reach_m,
                            double gravity_m_s2, double max_s) {
-    const double v0 = omega_rad_s * radius_m;
-    const double c = std::cos(theta_rad), s = std::sin(theta_rad);
+    const Flight flight(radius_m, theta_rad, omega_rad_s, gravity_m_s2);
     const double dt = 1e-4;
     for (double t = dt; t <= max_s; t += dt) {
-        const double x = radius_m * c - v0 * t * s;
-        const double y = radius_m * s + v0 * t * c - 0.5 * gravity_m_s2 * t * t;
+        const auto [x, y] = flight.at(t);
         const double th = theta_rad + omega_rad_s * t;
         const double dx = x - radius_m * std::cos(th), dy = y - radius_m * std::sin(th);
         if (dx * dx + dy * dy > reach_m * reach_m)
             return t;
     }
     return -1.0;
+}
+
+double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
+                                 const RadialWall& wall, double wall_rad, double gravity_m_s2,
+                                 double max_s) {
+    const Flight flight(radius_m, theta_rad, omega_rad_s, gravity_m_s2);
+    const double ux = std::cos(wall_rad), uy = std::sin(wall_rad);
+    const double dt = 5e-4; // 0.7 mm of flight at 1.4 m/s
+    double least2 = std::numeric_limits<double>::infinity();
+    for (double t = 0.0; t <= max_s; t += dt) {
+        const auto [x, y] = flight.at(t);
+        const double along = std::clamp(x * ux + y * uy, wall.inner_m, wall.outer_m);
+        const double dx = x - along * ux, dy = y - along * uy;
+        least2 = std::min(least2, dx * dx + dy * dy);
+    }
+    return std::sqrt(least2);
+}
+
+double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
+                                        const RadialWall& wall, double clear_m, double gravity_m_s2,
+                                        double max_s) {
+    const auto clear = [&](double wall_rad) {
+        return freed_tuber_gap_to_wall_m(radius_m, theta_rad, omega_rad_s, wall, wall_rad,
+                                         gravity_m_s2, max_s) > clear_m;
+    };
+    // The flight leaves the disc's turn outwards, so the gap grows with the wall's angle past
+    // the point of release: bisect between a wall at the release (touching) and a quarter turn.
+    double lo = theta_rad, hi = theta_rad + 0.5 * kPi;
+    if (!clear(hi))
+        return -1.0;
+    for (int i = 0; i < 20; ++i) { // to 1e-4 deg
+        const double mid = 0.5 * (lo + hi);
+        (clear(mid) ? hi : lo) = mid;
+    }
+    return hi;
 }
 
 } // namespace sowsim::meters::detail

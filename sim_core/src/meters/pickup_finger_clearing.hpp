@@ -44,4 +44,25 @@ Result<ClearingStrokes> pickup_clearing_strokes(const ClearingStrokeParams& p);
 double freed_tuber_clear_s(double radius_m, double theta_rad, double omega_rad_s, double reach_m,
                            double gravity_m_s2, double max_s);
 
+// A radial wall at one disc angle, from inner_m to outer_m from the shaft (the seed-box wall
+// after the drop opening).
+struct RadialWall {
+    double inner_m = 0.0;
+    double outer_m = 0.0;
+};
+
+// The least distance (m) from the centre of a tuber let go radius_m from the shaft at disc angle
+// theta_rad, moving with the disc and flying the same trajectory as freed_tuber_clear_s for
+// max_s, to the wall standing at disc angle wall_rad.
+double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
+                                 const RadialWall& wall, double wall_rad, double gravity_m_s2,
+                                 double max_s);
+
+// The least disc angle in (theta_rad, theta_rad + pi / 2] (rad) at which that wall is farther
+// than clear_m from the tuber's flight: where the wall may stand so the let-go tuber falls past
+// it. Negative when no angle in that range clears it.
+double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
+                                        const RadialWall& wall, double clear_m, double gravity_m_s2,
+                                        double max_s);
+
 } // namespace sowsim::meters::detail

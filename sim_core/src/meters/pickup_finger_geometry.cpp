@@ -61,7 +61,7 @@
 //   one: see box_depth below); behind the splints' reach the housing narrows at 45 deg towards
 //   the cover, the seed box's sloped floor, so the mass runs down to the disc face.
 // - Seed box: the bottom of the housing between the disc and the front cover, closed towards the
-//   drop by a radial wall 30 deg after the drop opening (a slot lets the open splint through) and
+//   drop by a radial wall the drop falls past (a slot lets the open splint through) and
 //   towards the carrying channel by the guard plate from A down to that wall. Extras that pass
 //   above A fall into the carrying channel and leave through the drop opening with the clamped
 //   tuber, as in the study.
@@ -101,11 +101,7 @@ constexpr double kHousingClearanceM = 5e-3;
 constexpr double kSlotHalfM = 3e-3; // box-wall slot around the passing splint
 // Room past the splint's widest gap: its sleeve's stop, and the least room to the front cover.
 constexpr double kFrontRoomM = 10e-3;
-// Box wall after the drop opening: a released tuber keeps the clamp's speed (omega R = 1.3 m/s)
-// while it leaves outwards under the centrifugal and gravity load (about 12 m/s^2 there), so it
-// needs about 25 deg of turn to clear the housing; a wall 5 deg after the opening pinched the
-// tuber between the splint and the wall's edge (whole-meter DEM run: overlap guard at 1.5 s).
-constexpr double kWallAfterOpenDeg = 30.0;
+constexpr double kDropFlightS = 0.3;    // a let-go tuber is past the box wall well within this
 constexpr double kOutletAheadM = 80e-3; // the outlet reaches this far along the tuber's carry
 constexpr double kRollerSpacingDeg = analytic::pickup_clearing_roller_spacing_deg;
 // The clearing rollers and the switch tip (unpublished): a 25 mm roller, the tip on the splints'
@@ -325,9 +321,32 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         wrap_2pi((cam_params.open_start_deg + kDeltaToThetaDeg) * kDeg);  // 205 deg
     const double open_end = open_start + cam_params.open_span_deg * kDeg; // 215
     const double release = open_start + 0.5 * cam_params.open_span_deg * kDeg;
-    const double wall_angle = open_end + kWallAfterOpenDeg * kDeg;
+    // Box wall after the drop opening (the box's end towards the drop is unpublished; the study
+    // lets the tuber fall free through the opening). A let-go tuber keeps the disc's speed where
+    // it was held and flies out of the turn, so the one held at the splint's inner end, let go
+    // when the cam has fully opened, leaves last and nearest the shaft: the wall stands where
+    // that flight passes it by the largest tuber's half-size. A wall 30 deg after the opening
+    // (before) caught the tubers held in the splint's inner half: they struck its edge at 242
+    // deg, left the outlet at -0.85 m/s along x instead of +0.6 m/s and landed 216 mm (a
+    // spacing) later on the belt (dem_coarse, 11 seeds: 181 of 435 held releases, and 76 of the
+    // 82 close pairs of two held releases). A wall 5 deg after it pinched the tuber between the
+    // splint and the wall's edge.
+    const double r_housing = r_out + kHousingClearanceM;
+    const double wall_angle = detail::freed_tuber_wall_clear_angle_rad(
+        r_in, open_end, omega, {wall_inner, r_housing}, 0.5 * tuber_max_m, analytic::gravity_m_s2,
+        kDropFlightS);
+    // The box must still reach the clamp before it has closed (the fill).
     const double closed = wrap_2pi(
         (cam_params.close_start_deg + cam_params.close_span_deg + kDeltaToThetaDeg) * kDeg);
+    if (!(wall_angle > open_end) || wall_angle >= closed)
+        return invalid({"/scene/geometry/splint_length_mm", "/scene/operating"},
+                       "a tuber let go at the splint's inner end (" + num4(1e3 * r_in) +
+                           " mm) at the drop opening's end (" + num4(open_end / kDeg) +
+                           " deg) flies past the seed-box wall's edge (" + num4(1e3 * r_housing) +
+                           " mm) only after " +
+                           (wall_angle > 0.0 ? num4(wall_angle / kDeg) + " deg"
+                                             : std::string("a quarter turn")) +
+                           ", not before the clamp has closed (" + num4(closed / kDeg) + " deg)");
     const double clear_end = strokes.end_deg * kDeg;
     // A tuber let go at the last roller's top (the splint centre, the worst case) is re-clamped
     // while the splint is back within its reach; the read-out waits until it has flown the
@@ -386,7 +405,6 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // not held against the cover and falls back into the box.
     const double stack_depth = 1e-3 * gaps.fill_mm + 2.0 * tuber_max_m;
     const double box_depth = std::max(1e-3 * gaps.drop_mm + kFrontRoomM, stack_depth);
-    const double r_housing = r_out + kHousingClearanceM;
     // The housing is a cylinder as far as the splint reaches (its widest gap and the sleeve's
     // room), then the sloped floor: a cone narrowing towards the cover. Without it the splints
     // swept the tubers in front of them away and the mass settled behind their reach against the
@@ -711,7 +729,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             num4(close_start * to_deg) +
             " deg), so tubers fall into the open clamp from the mass above (the hopper head is "
             "unpublished)",
-        "seed-box wall " + num4(kWallAfterOpenDeg) + " deg after the drop opening (unpublished)",
+        "seed-box wall at " + num4(wall_angle * to_deg) +
+            " deg, where a tuber let go at the splint's inner end at the drop opening's end flies "
+            "past its edge by half the largest tuber (its place is unpublished)",
         "housing on the rising side above the seed mass " + num4(1e3 * r_standoff) +
             " mm from the shaft (unpublished): the splints' outer ends, the largest tuber and " +
             num4(1e3 * kHousingClearanceM) +

@@ -449,6 +449,46 @@ TEST(PickupFingerGeometry, ReadOutWaitsUntilALetGoTuberIsOutOfReach) {
     EXPECT_TRUE(stated);
 }
 
+// The drop falls free past the seed-box wall: a tuber let go at the splint's inner end when the
+// slideway cam has fully opened (the last and the nearest the shaft to leave) flies the study's
+// trajectory x = r cos(theta) - v0 t sin(theta), y = r sin(theta) + v0 t cos(theta) - g t^2 / 2
+// (v0 = omega r) past the wall's edge by the largest tuber's half-size, and a wall 1 deg earlier
+// would be struck. Before, the wall stood 30 deg after the opening (245 deg): that flight struck
+// it, and in dem_coarse the tubers held in the splint's inner half hit it and fell back, landing
+// a spacing later on the belt than the rest.
+TEST(PickupFingerGeometry, DropFallsFreePastTheSeedBoxWall) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    const double r0 = 1e-3 * dimension(g, "splint_inner_radius_mm");
+    const double th0 = dimension(g, "drop_opening_end_deg") * kDeg;
+    const double omega = dimension(g, "meter_omega_rad_s");
+    const double wall_in = r0 - 5e-3; // the wall's inner end, 5 mm inside the splints' reach
+    const double wall_out = 1e-3 * dimension(g, "housing_radius_mm");
+    const double wall_deg = dimension(g, "box_wall_angle_deg");
+    // Largest default tuber (whole, devices.md §4): mean + 2 sd of the largest size.
+    const double half_size = 0.5e-3 * (49.5 + 2.0 * 2.9);
+    const auto gap_to_wall = [&](double wall_rad) {
+        const double ux = std::cos(wall_rad), uy = std::sin(wall_rad), v0 = omega * r0;
+        double least = 1e9;
+        for (double t = 0.0; t < 0.3; t += 1e-5) {
+            const double x = r0 * std::cos(th0) - v0 * t * std::sin(th0);
+            const double y = r0 * std::sin(th0) + v0 * t * std::cos(th0) - 0.5 * 9.81 * t * t;
+            const double along = std::clamp(x * ux + y * uy, wall_in, wall_out);
+            least = std::min(least, std::hypot(x - along * ux, y - along * uy));
+        }
+        return least;
+    };
+    EXPECT_GT(gap_to_wall(wall_deg * kDeg), half_size - 1e-4);
+    EXPECT_LT(gap_to_wall((wall_deg - 1.0) * kDeg), half_size);
+    EXPECT_LT(gap_to_wall(245.0 * kDeg), 0.5 * half_size); // the wall as it stood before
+    // The box still reaches the clamp before it has closed for the fill.
+    EXPECT_LT(wall_deg, dimension(g, "clamp_closed_deg"));
+    bool stated = false;
+    for (const auto& a : g.assumptions)
+        stated = stated || a.find("seed-box wall at") != std::string::npos;
+    EXPECT_TRUE(stated);
+}
+
 // The read-out counts what a clamp holds: a tuber between its splint and the disc face, over the
 // splint. Before, the occupancy was the whole capture sphere (centred a tuber radius off the disc
 // face, the splint's half-diagonal plus a tuber radius), so a tuber lodged by the housing's step

@@ -101,6 +101,9 @@ constexpr double kHousingClearanceM = 5e-3;
 constexpr double kSlotHalfM = 3e-3; // box-wall slot around the passing splint
 // Room past the splint's widest gap: its sleeve's stop, and the least room to the front cover.
 constexpr double kFrontRoomM = 10e-3;
+// The guard plate's foot, where the seed box ends towards the drop inside the splints' inner
+// ends (unpublished; the box wall stood there before it moved out of the drop's way).
+constexpr double kGuardFootAfterOpenDeg = 30.0;
 constexpr double kDropFlightS = 0.3;    // a let-go tuber is past the box wall well within this
 constexpr double kOutletAheadM = 80e-3; // the outlet reaches this far along the tuber's carry
 constexpr double kRollerSpacingDeg = analytic::pickup_clearing_roller_spacing_deg;
@@ -338,6 +341,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // The box must still reach the clamp before it has closed (the fill).
     const double closed = wrap_2pi(
         (cam_params.close_start_deg + cam_params.close_span_deg + kDeltaToThetaDeg) * kDeg);
+    // Inside the splints' inner ends the box keeps its room up to the guard plate's foot; an arc
+    // inside the inner ends closes it from there to the wall.
+    const double foot_angle = std::min(wall_angle, open_end + kGuardFootAfterOpenDeg * kDeg);
     if (!(wall_angle > open_end) || wall_angle >= closed)
         return invalid({"/scene/geometry/splint_length_mm", "/scene/operating"},
                        "a tuber let go at the splint's inner end (" + num4(1e3 * r_in) +
@@ -561,6 +567,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             housing.add_radial_strip(frame, wall_angle, slot_r1, r_housing, slot_lo, slot_hi);
         if (box_depth - slot_hi > 0.5e-3)
             housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, slot_hi, box_depth);
+        if (wall_angle - foot_angle > 1e-6)
+            housing.add_arc_band(frame, wall_inner, foot_angle, wall_angle, 0.0, box_depth,
+                                 kMaxStepRad);
         if (auto ok = detail::add_stationary_part(out, "housing", housing.build("housing"),
                                                   kHousingMaterial);
             !ok)
@@ -571,7 +580,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // ------------------------
     {
         const Vec3 top(guard_x, 0.0, guard_z);
-        const Vec3 foot = frame.point(wall_inner, wall_angle, 0.0);
+        const Vec3 foot = frame.point(wall_inner, foot_angle, 0.0);
         MeshAccumulator guard;
         guard.add_quad(top, foot, foot + box_depth * frame.axis, top + box_depth * frame.axis);
         if (auto ok = detail::add_stationary_part(out, "guard", guard.build("guard plate"),
@@ -600,9 +609,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         for (double x = -r_housing; x <= r_housing; x += step)
             for (double z = -r_housing; z <= pile_top; z += step) {
                 const double theta = wrap_2pi(std::atan2(z, x));
-                const bool in_box = wrap_2pi(theta - wall_angle) <=
-                                    wrap_2pi(open_start - wall_angle); // not in the drop opening
                 const double rho = std::hypot(x, z);
+                const double box_from = rho < wall_inner ? foot_angle : wall_angle;
+                const bool in_box = wrap_2pi(theta - box_from) <=
+                                    wrap_2pi(open_start - box_from); // not in the drop opening
                 if (rho <= r_housing && in_box) {
                     // the depth the sloped floor leaves at this radius
                     pile_volume += step * step *
@@ -623,8 +633,8 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         const double hx = std::sqrt(std::max(0.0, track * track - z_lo * z_lo)) - 0.5 * tuber_max_m;
         // The guard plate leans over the box on the descending side: tubers are added on the
         // box's side of it (at the source's height it stands inside the splints' inner ends).
-        const double foot_x = wall_inner * std::cos(wall_angle);
-        const double foot_z = wall_inner * std::sin(wall_angle);
+        const double foot_x = wall_inner * std::cos(foot_angle);
+        const double foot_z = wall_inner * std::sin(foot_angle);
         const auto guard_x_at = [&](double z) {
             if (std::fabs(guard_z - foot_z) < 1e-9)
                 return std::max(foot_x, guard_x);
@@ -652,7 +662,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
 
     // --- outlet below the drop opening -----------------------------------------------------------
     const Vec3 release_point = frame.point(r_centre, release, 0.5e-3 * gaps.fill_mm);
-    const double x_lo = release_point.x() - 70e-3, x_hi = release_point.x() + kOutletAheadM;
+    // It spans the drop opening to the seed-box wall, which the drop falls past by half the
+    // largest tuber: a whole one beyond the wall's outer end (the free drop reached 80 mm past
+    // the release point only while the wall stood in its way; with the wall out of it, 13 of 50
+    // read-outs' tubers fell beyond that and left the scene uncounted, dem_coarse seed 1).
+    const double x_lo = release_point.x() - 70e-3;
+    const double x_hi =
+        std::max(release_point.x() + kOutletAheadM, r_housing * std::cos(wall_angle) + tuber_max_m);
     double z_top = release_point.z();
     for (double x = x_lo; x <= x_hi; x += 1e-3)
         if (std::abs(x) < r_housing)
@@ -731,7 +747,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             "unpublished)",
         "seed-box wall at " + num4(wall_angle * to_deg) +
             " deg, where a tuber let go at the splint's inner end at the drop opening's end flies "
-            "past its edge by half the largest tuber (its place is unpublished)",
+            "past its edge by half the largest tuber; inside the splints' inner ends the box "
+            "reaches the guard plate's foot " +
+            num4(kGuardFootAfterOpenDeg) + " deg after the drop opening (both unpublished)",
         "housing on the rising side above the seed mass " + num4(1e3 * r_standoff) +
             " mm from the shaft (unpublished): the splints' outer ends, the largest tuber and " +
             num4(1e3 * kHousingClearanceM) +
@@ -768,6 +786,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"housing_standoff_full_deg", 0.0},
         {"housing_standoff_to_deg", 90.0},
         {"box_wall_angle_deg", wall_angle * to_deg},
+        {"guard_foot_angle_deg", foot_angle * to_deg},
         {"box_wall_slot_gap_mm", 1e3 * gap_at_wall},
         {"drop_opening_start_deg", open_start * to_deg},
         {"drop_opening_end_deg", open_end * to_deg},

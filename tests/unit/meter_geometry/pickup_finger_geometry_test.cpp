@@ -481,6 +481,8 @@ TEST(PickupFingerGeometry, DropFallsFreePastTheSeedBoxWall) {
     EXPECT_GT(gap_to_wall(wall_deg * kDeg), half_size - 1e-4);
     EXPECT_LT(gap_to_wall((wall_deg - 1.0) * kDeg), half_size);
     EXPECT_LT(gap_to_wall(245.0 * kDeg), 0.5 * half_size); // the wall as it stood before
+    // The outlet below the opening reaches past the wall's outer end, where the drop falls.
+    EXPECT_GT(g.outlet.max.x(), wall_out * std::cos(wall_deg * kDeg));
     // The box still reaches the clamp before it has closed for the fill.
     EXPECT_LT(wall_deg, dimension(g, "clamp_closed_deg"));
     bool stated = false;

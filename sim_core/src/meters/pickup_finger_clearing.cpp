@@ -107,19 +107,31 @@ double freed_tuber_clear_s(double radius_m, double theta_rad, double omega_rad_s
 }
 
 double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
-                                 const RadialWall& wall, double wall_rad, double gravity_m_s2,
-                                 double max_s) {
+                                 const WallSegment& wall, double gravity_m_s2, double max_s) {
     const Flight flight(radius_m, theta_rad, omega_rad_s, gravity_m_s2);
-    const double ux = std::cos(wall_rad), uy = std::sin(wall_rad);
+    const double ax = wall.inner_m * std::cos(wall.inner_rad);
+    const double ay = wall.inner_m * std::sin(wall.inner_rad);
+    const double dx = wall.outer_m * std::cos(wall.outer_rad) - ax;
+    const double dy = wall.outer_m * std::sin(wall.outer_rad) - ay;
+    const double len2 = dx * dx + dy * dy;
     const double dt = 5e-4; // 0.7 mm of flight at 1.4 m/s
     double least2 = std::numeric_limits<double>::infinity();
     for (double t = 0.0; t <= max_s; t += dt) {
         const auto [x, y] = flight.at(t);
-        const double along = std::clamp(x * ux + y * uy, wall.inner_m, wall.outer_m);
-        const double dx = x - along * ux, dy = y - along * uy;
-        least2 = std::min(least2, dx * dx + dy * dy);
+        const double s =
+            len2 > 0.0 ? std::clamp(((x - ax) * dx + (y - ay) * dy) / len2, 0.0, 1.0) : 0.0;
+        const double ex = x - ax - s * dx, ey = y - ay - s * dy;
+        least2 = std::min(least2, ex * ex + ey * ey);
     }
     return std::sqrt(least2);
+}
+
+double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
+                                 const RadialWall& wall, double wall_rad, double gravity_m_s2,
+                                 double max_s) {
+    return freed_tuber_gap_to_wall_m(radius_m, theta_rad, omega_rad_s,
+                                     {wall.inner_m, wall_rad, wall.outer_m, wall_rad}, gravity_m_s2,
+                                     max_s);
 }
 
 double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
@@ -135,6 +147,28 @@ double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, doubl
     if (!clear(hi))
         return -1.0;
     for (int i = 0; i < 20; ++i) { // to 1e-4 deg
+        const double mid = 0.5 * (lo + hi);
+        (clear(mid) ? hi : lo) = mid;
+    }
+    return hi;
+}
+
+double freed_tuber_wall_inner_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
+                                              const WallSegment& wall, double clear_m,
+                                              double gravity_m_s2, double max_s) {
+    const auto clear = [&](double inner_rad) {
+        WallSegment w = wall;
+        w.inner_rad = inner_rad;
+        return freed_tuber_gap_to_wall_m(radius_m, theta_rad, omega_rad_s, w, gravity_m_s2, max_s) >
+               clear_m;
+    };
+    // Leaning the inner end back towards the outer end's angle only moves the wall away from
+    // the flight (which lies farther out the later it is): bisect between the release (touching)
+    // and the outer end's angle.
+    double lo = theta_rad, hi = wall.outer_rad;
+    if (!clear(hi))
+        return wall.outer_rad;
+    for (int i = 0; i < 20; ++i) {
         const double mid = 0.5 * (lo + hi);
         (clear(mid) ? hi : lo) = mid;
     }

@@ -51,9 +51,21 @@ struct RadialWall {
     double outer_m = 0.0;
 };
 
+// A straight wall in the disc's plane from inner_m from the shaft at disc angle inner_rad to
+// outer_m at outer_rad (equal angles: a radial wall).
+struct WallSegment {
+    double inner_m = 0.0;
+    double inner_rad = 0.0;
+    double outer_m = 0.0;
+    double outer_rad = 0.0;
+};
+
 // The least distance (m) from the centre of a tuber let go radius_m from the shaft at disc angle
 // theta_rad, moving with the disc and flying the same trajectory as freed_tuber_clear_s for
-// max_s, to the wall standing at disc angle wall_rad.
+// max_s, to the wall.
+double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
+                                 const WallSegment& wall, double gravity_m_s2, double max_s);
+// The same to the radial wall standing at disc angle wall_rad.
 double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
                                  const RadialWall& wall, double wall_rad, double gravity_m_s2,
                                  double max_s);
@@ -64,5 +76,14 @@ double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega
 double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
                                         const RadialWall& wall, double clear_m, double gravity_m_s2,
                                         double max_s);
+
+// With the wall's outer end fixed where it clears the flight (wall.outer_rad, e.g. from
+// freed_tuber_wall_clear_angle_rad), the least angle in (theta_rad, wall.outer_rad] for its
+// inner end at which the wall is still farther than clear_m from the flight: the flight leaves
+// the turn outwards, so near the shaft the wall may stand closer to the drop. wall.inner_rad is
+// not read; returns wall.outer_rad when no earlier angle clears.
+double freed_tuber_wall_inner_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
+                                              const WallSegment& wall, double clear_m,
+                                              double gravity_m_s2, double max_s);
 
 } // namespace sowsim::meters::detail

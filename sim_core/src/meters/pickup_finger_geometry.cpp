@@ -61,10 +61,10 @@
 //   one: see box_depth below); behind the splints' reach the housing narrows at 45 deg towards
 //   the cover, the seed box's sloped floor, so the mass runs down to the disc face.
 // - Seed box: the bottom of the housing between the disc and the front cover, closed towards the
-//   drop by a radial wall the drop falls past (a slot lets the open splint through) and
-//   towards the carrying channel by the guard plate from A down to that wall. Extras that pass
-//   above A fall into the carrying channel and leave through the drop opening with the clamped
-//   tuber, as in the study.
+//   drop by a wall the drop falls past, leaning with its flight (a slot lets the open splint
+//   through), and towards the carrying channel by the guard plate from A down to that wall's
+//   inner end. Extras that pass above A fall into the carrying channel and leave through the
+//   drop opening with the clamped tuber, as in the study.
 #include "every_part.hpp"
 #include "finger_spoon_mesh.hpp"
 #include "pickup_finger_clearing.hpp"
@@ -78,6 +78,7 @@
 #include "sowsim/scene/job.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -101,9 +102,6 @@ constexpr double kHousingClearanceM = 5e-3;
 constexpr double kSlotHalfM = 3e-3; // box-wall slot around the passing splint
 // Room past the splint's widest gap: its sleeve's stop, and the least room to the front cover.
 constexpr double kFrontRoomM = 10e-3;
-// The guard plate's foot, where the seed box ends towards the drop inside the splints' inner
-// ends (unpublished; the box wall stood there before it moved out of the drop's way).
-constexpr double kGuardFootAfterOpenDeg = 30.0;
 constexpr double kDropFlightS = 0.3;    // a let-go tuber is past the box wall well within this
 constexpr double kOutletAheadM = 80e-3; // the outlet reaches this far along the tuber's carry
 constexpr double kRollerSpacingDeg = analytic::pickup_clearing_roller_spacing_deg;
@@ -173,6 +171,26 @@ void add_housing_step(MeshAccumulator& m, const PlateFrame& f, double r0, double
     if (box_m - feed_m > 0.5e-3)
         m.add_quad(f.point(r0, a, feed_m), f.point(r1, a, feed_m), f.point(r1 - narrow, a, box_m),
                    f.point(r0 - narrow, a, box_m));
+}
+
+// The point of the straight seed-box wall w at radius r (inner_m <= r <= outer_m) as its disc
+// angle: where the wall stands at that distance from the shaft.
+double wall_angle_at(const detail::WallSegment& w, double r) {
+    const double ax = w.inner_m * std::cos(w.inner_rad), ay = w.inner_m * std::sin(w.inner_rad);
+    const double dx = w.outer_m * std::cos(w.outer_rad) - ax;
+    const double dy = w.outer_m * std::sin(w.outer_rad) - ay;
+    // |a + s d| = r, the root on the wall (s in [0, 1]; the radius grows along it)
+    const double dd = dx * dx + dy * dy, ad = ax * dx + ay * dy;
+    const double disc = std::max(0.0, ad * ad - dd * (ax * ax + ay * ay - r * r));
+    const double s = dd > 0.0 ? std::clamp((-ad + std::sqrt(disc)) / dd, 0.0, 1.0) : 0.0;
+    return wrap_2pi(std::atan2(ay + s * dy, ax + s * dx));
+}
+
+// A band of the straight wall w between radii r0 and r1, axial [a0, a1] off the disc face.
+void add_wall_band(MeshAccumulator& m, const PlateFrame& f, const detail::WallSegment& w, double r0,
+                   double r1, double a0, double a1) {
+    const double t0 = wall_angle_at(w, r0), t1 = wall_angle_at(w, r1);
+    m.add_quad(f.point(r0, t0, a0), f.point(r1, t1, a0), f.point(r1, t1, a1), f.point(r0, t0, a1));
 }
 
 } // namespace
@@ -304,9 +322,8 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double return_accel = kPreloadN / follower_mass;
     std::optional<geometry::CamLaw> swing;
     detail::ClearingStrokes strokes;
-    const std::vector<double> roller_angles = {g.clearing_release_angle_deg - kRollerSpacingDeg,
-                                               g.clearing_release_angle_deg,
-                                               g.clearing_release_angle_deg + kRollerSpacingDeg};
+    const std::array<double, 3> rollers = analytic::clearing_roller_angles_deg(g);
+    const std::vector<double> roller_angles(rollers.begin(), rollers.end());
     if (swing_m > 0.0) {
         auto built = detail::pickup_clearing_strokes(
             {roller_angles, swing_m, kRollerRadiusM, r_pitch, omega, return_accel});
@@ -338,12 +355,18 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double wall_angle = detail::freed_tuber_wall_clear_angle_rad(
         r_in, open_end, omega, {wall_inner, r_housing}, 0.5 * tuber_max_m, analytic::gravity_m_s2,
         kDropFlightS);
+    // That flight leaves the turn outwards: near the shaft it is still close to where it was let
+    // go, so the wall leans, its inner end as near the drop as the same clearance allows. A
+    // radial wall at the outer end's angle kept the open splint's inner half out of the seed mass
+    // until the cam starts closing it.
+    detail::WallSegment box_wall{wall_inner, wall_angle, r_housing, wall_angle};
+    box_wall.inner_rad = detail::freed_tuber_wall_inner_clear_angle_rad(
+        r_in, open_end, omega, box_wall, 0.5 * tuber_max_m, analytic::gravity_m_s2, kDropFlightS);
     // The box must still reach the clamp before it has closed (the fill).
     const double closed = wrap_2pi(
         (cam_params.close_start_deg + cam_params.close_span_deg + kDeltaToThetaDeg) * kDeg);
-    // Inside the splints' inner ends the box keeps its room up to the guard plate's foot; an arc
-    // inside the inner ends closes it from there to the wall.
-    const double foot_angle = std::min(wall_angle, open_end + kGuardFootAfterOpenDeg * kDeg);
+    // The guard plate comes down to the wall's inner end.
+    const double foot_angle = box_wall.inner_rad;
     if (!(wall_angle > open_end) || wall_angle >= closed)
         return invalid({"/scene/geometry/splint_length_mm", "/scene/operating"},
                        "a tuber let go at the splint's inner end (" + num4(1e3 * r_in) +
@@ -395,8 +418,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         release + 2.0 * kPi * std::floor((out.readout_rad - release) / (2.0 * kPi) + 1.0);
 
     const double gap_min = 1e-3 * gaps.min_mm;
-    const double gap_at_wall =
-        gap_min + cam.value().displacement_m(wall_angle - kDeltaToThetaDeg * kDeg);
+    // The splint crosses the leaning wall from its inner end's angle to its outer end's.
+    const auto gap_at = [&](double theta) {
+        return gap_min + cam.value().displacement_m(theta - kDeltaToThetaDeg * kDeg);
+    };
+    const double gap_at_wall = gap_at(wall_angle);
+    const double slot_lo = std::min(gap_at_wall, gap_at(foot_angle)) - kSlotHalfM;
+    const double slot_hi = std::max(gap_at_wall, gap_at(foot_angle)) + kSlotHalfM;
     // Disc face to the front cover. A stationary wall parallel to a moving face (the disc, or a
     // splint's back) at between one and two tubers from it is a trap: a loose tuber riding on
     // the wall rolls between it and a tuber the face carries (at half the face's speed, so it is
@@ -559,17 +587,13 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         add_housing_step(housing, frame, r_housing, r_standoff, top, feed_depth, box_depth);
         add_housing_profile(housing, frame, r_housing, r_housing, top, open_start + 2.0 * kPi,
                             feed_depth, box_depth);
-        const double slot_lo = gap_at_wall - kSlotHalfM, slot_hi = gap_at_wall + kSlotHalfM;
         const double slot_r0 = r_in - 2e-3, slot_r1 = r_out + 2e-3;
-        housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, 0.0, slot_lo);
-        housing.add_radial_strip(frame, wall_angle, wall_inner, slot_r0, slot_lo, slot_hi);
+        add_wall_band(housing, frame, box_wall, wall_inner, r_housing, 0.0, slot_lo);
+        add_wall_band(housing, frame, box_wall, wall_inner, slot_r0, slot_lo, slot_hi);
         if (r_housing - slot_r1 > 0.5e-3)
-            housing.add_radial_strip(frame, wall_angle, slot_r1, r_housing, slot_lo, slot_hi);
+            add_wall_band(housing, frame, box_wall, slot_r1, r_housing, slot_lo, slot_hi);
         if (box_depth - slot_hi > 0.5e-3)
-            housing.add_radial_strip(frame, wall_angle, wall_inner, r_housing, slot_hi, box_depth);
-        if (wall_angle - foot_angle > 1e-6)
-            housing.add_arc_band(frame, wall_inner, foot_angle, wall_angle, 0.0, box_depth,
-                                 kMaxStepRad);
+            add_wall_band(housing, frame, box_wall, wall_inner, r_housing, slot_hi, box_depth);
         if (auto ok = detail::add_stationary_part(out, "housing", housing.build("housing"),
                                                   kHousingMaterial);
             !ok)
@@ -610,7 +634,9 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             for (double z = -r_housing; z <= pile_top; z += step) {
                 const double theta = wrap_2pi(std::atan2(z, x));
                 const double rho = std::hypot(x, z);
-                const double box_from = rho < wall_inner ? foot_angle : wall_angle;
+                const double box_from = rho < wall_inner
+                                            ? foot_angle
+                                            : wall_angle_at(box_wall, std::min(rho, r_housing));
                 const bool in_box = wrap_2pi(theta - box_from) <=
                                     wrap_2pi(open_start - box_from); // not in the drop opening
                 if (rho <= r_housing && in_box) {
@@ -745,11 +771,11 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             num4(close_start * to_deg) +
             " deg), so tubers fall into the open clamp from the mass above (the hopper head is "
             "unpublished)",
-        "seed-box wall at " + num4(wall_angle * to_deg) +
-            " deg, where a tuber let go at the splint's inner end at the drop opening's end flies "
-            "past its edge by half the largest tuber; inside the splints' inner ends the box "
-            "reaches the guard plate's foot " +
-            num4(kGuardFootAfterOpenDeg) + " deg after the drop opening (both unpublished)",
+        "seed-box wall straight from " + num4(foot_angle * to_deg) + " deg at " +
+            num4(1e3 * wall_inner) + " mm from the shaft (the guard plate's foot) to " +
+            num4(wall_angle * to_deg) + " deg at " + num4(1e3 * r_housing) +
+            " mm, each end as near the drop as lets a tuber let go at the splint's inner end at "
+            "the drop opening's end fly past it by half the largest tuber (unpublished)",
         "housing on the rising side above the seed mass " + num4(1e3 * r_standoff) +
             " mm from the shaft (unpublished): the splints' outer ends, the largest tuber and " +
             num4(1e3 * kHousingClearanceM) +
@@ -786,6 +812,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"housing_standoff_full_deg", 0.0},
         {"housing_standoff_to_deg", 90.0},
         {"box_wall_angle_deg", wall_angle * to_deg},
+        {"box_wall_inner_angle_deg", foot_angle * to_deg},
         {"guard_foot_angle_deg", foot_angle * to_deg},
         {"box_wall_slot_gap_mm", 1e3 * gap_at_wall},
         {"drop_opening_start_deg", open_start * to_deg},
@@ -808,8 +835,8 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"clearing_switch_push_mm", 1e3 * swing_m},
         {"clearing_switch_arm_mm", 1e3 * lever_arm_m},
         {"clearing_tilt_deg", std::asin(swing_m / lever_arm_m) * to_deg},
-        {"clearing_roller_angles_deg_first", g.clearing_release_angle_deg - kRollerSpacingDeg},
-        {"clearing_roller_angles_deg_last", g.clearing_release_angle_deg + kRollerSpacingDeg},
+        {"clearing_roller_angles_deg_first", rollers.front()},
+        {"clearing_roller_angles_deg_last", rollers.back()},
         {"clearing_roller_radius_mm", 1e3 * kRollerRadiusM},
         {"clearing_switch_radius_mm", 1e3 * r_pitch},
         {"clearing_contact_half_chord_mm", 1e3 * strokes.contact_half_chord_m},

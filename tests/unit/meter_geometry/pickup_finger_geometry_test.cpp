@@ -465,29 +465,44 @@ TEST(PickupFingerGeometry, DropFallsFreePastTheSeedBoxWall) {
     const double wall_in = r0 - 5e-3; // the wall's inner end, 5 mm inside the splints' reach
     const double wall_out = 1e-3 * dimension(g, "housing_radius_mm");
     const double wall_deg = dimension(g, "box_wall_angle_deg");
+    const double inner_deg = dimension(g, "box_wall_inner_angle_deg");
     // Largest default tuber (whole, devices.md §4): mean + 2 sd of the largest size.
     const double half_size = 0.5e-3 * (49.5 + 2.0 * 2.9);
-    const auto gap_to_wall = [&](double wall_rad) {
-        const double ux = std::cos(wall_rad), uy = std::sin(wall_rad), v0 = omega * r0;
+    // The least distance of the study's trajectory of a tuber let go at the splint's inner end at
+    // the drop opening's end to the straight wall from (wall_in, in_deg) to (wall_out, out_deg).
+    const auto gap_to_wall = [&](double in_deg, double out_deg) {
+        const double ax = wall_in * std::cos(in_deg * kDeg), ay = wall_in * std::sin(in_deg * kDeg);
+        const double dx = wall_out * std::cos(out_deg * kDeg) - ax;
+        const double dy = wall_out * std::sin(out_deg * kDeg) - ay;
+        const double v0 = omega * r0;
         double least = 1e9;
         for (double t = 0.0; t < 0.3; t += 1e-5) {
             const double x = r0 * std::cos(th0) - v0 * t * std::sin(th0);
             const double y = r0 * std::sin(th0) + v0 * t * std::cos(th0) - 0.5 * 9.81 * t * t;
-            const double along = std::clamp(x * ux + y * uy, wall_in, wall_out);
-            least = std::min(least, std::hypot(x - along * ux, y - along * uy));
+            const double u =
+                std::clamp(((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+            least = std::min(least, std::hypot(x - ax - u * dx, y - ay - u * dy));
         }
         return least;
     };
-    EXPECT_GT(gap_to_wall(wall_deg * kDeg), half_size - 1e-4);
-    EXPECT_LT(gap_to_wall((wall_deg - 1.0) * kDeg), half_size);
-    EXPECT_LT(gap_to_wall(245.0 * kDeg), 0.5 * half_size); // the wall as it stood before
+    EXPECT_GT(gap_to_wall(inner_deg, wall_deg), half_size - 1e-4);
+    // Each end is as near the drop as that clearance allows.
+    EXPECT_LT(gap_to_wall(wall_deg - 1.0, wall_deg - 1.0), half_size);
+    EXPECT_LT(gap_to_wall(inner_deg - 1.0, wall_deg), half_size);
+    EXPECT_LT(gap_to_wall(245.0, 245.0), 0.5 * half_size); // the radial wall as it stood before
+    // The wall leans: near the shaft the flight is still close to where it was let go, so the
+    // inner end stands well before the outer end and keeps the open splint's inner half in the
+    // seed mass before the cam starts closing it (255 deg).
+    EXPECT_LT(inner_deg, wall_deg - 10.0);
+    EXPECT_LT(inner_deg, 245.0);
+    EXPECT_DOUBLE_EQ(dimension(g, "guard_foot_angle_deg"), inner_deg);
     // The outlet below the opening reaches past the wall's outer end, where the drop falls.
     EXPECT_GT(g.outlet.max.x(), wall_out * std::cos(wall_deg * kDeg));
     // The box still reaches the clamp before it has closed for the fill.
     EXPECT_LT(wall_deg, dimension(g, "clamp_closed_deg"));
     bool stated = false;
     for (const auto& a : g.assumptions)
-        stated = stated || a.find("seed-box wall at") != std::string::npos;
+        stated = stated || a.find("seed-box wall straight from") != std::string::npos;
     EXPECT_TRUE(stated);
 }
 

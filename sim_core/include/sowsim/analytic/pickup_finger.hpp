@@ -41,8 +41,15 @@ struct PickupFingerGeometry {
 // The three clearing rollers stand at clearing_release_angle_deg and this far either side
 // (unpublished): 36/46/56 deg at the default, all inside the window [33.8, 59.2] deg above.
 inline constexpr double pickup_clearing_roller_spacing_deg = 10.0;
+// The three rollers' angles (deg), first to last: the analytic guard-top test and the DEM
+// geometry read the same figures.
+inline std::array<double, 3> clearing_roller_angles_deg(const PickupFingerGeometry& g) {
+    return {g.clearing_release_angle_deg - pickup_clearing_roller_spacing_deg,
+            g.clearing_release_angle_deg,
+            g.clearing_release_angle_deg + pickup_clearing_roller_spacing_deg};
+}
 inline double first_clearing_roller_deg(const PickupFingerGeometry& g) {
-    return g.clearing_release_angle_deg - pickup_clearing_roller_spacing_deg;
+    return clearing_roller_angles_deg(g).front();
 }
 
 struct PickupFingerOperating {

@@ -447,7 +447,18 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     const double feed_depth = std::min(box_depth, 1e-3 * gaps.drop_mm + kFrontRoomM);
     const double r_back = r_housing - (box_depth - feed_depth) * std::tan(kFloorSlopeRad);
     const double r_disc = std::max(radius, r_out);
-    const double r_cover = r_housing + 5e-3;
+    // Over the top to the drop the housing is the carrying channel: a clamped tuber lies with its
+    // centre anywhere over the splint, so one held at the outer end reaches half the largest
+    // tuber past it. At the splints' outer ends and the clearance (before) the step back from the
+    // stand-off at the top struck the tubers held in the splint's outer half out of their clamps
+    // (dem_coarse seed 7: clamped at 20-30 mm outwards of the splint centre, lost at 92-104 deg,
+    // read out empty and dropped as no clamp's tuber).
+    const double r_channel = r_out + 0.5 * tuber_max_m + kHousingClearanceM;
+    // The front cover and, beside the drop opening, the frame plate behind the disc's rim reach
+    // past the carrying channel, so a tuber falling out of it leaves through the opening
+    // downwards (with the cover 5 mm past the box's 291 mm, 12 tubers over 11 seeds left the
+    // scene uncounted past the cover's edge or behind the disc's rim at the opening).
+    const double r_cover = std::max(r_housing, r_channel) + 5e-3;
     // Above the seed mass on the rising side the housing stands off the splints' outer ends by
     // the largest tuber and the clearance (unpublished; the study's clearing needs the extras to
     // fall free). A tuber lying on a shell 5 mm outside the splints' ends sits in the corner of
@@ -584,9 +595,11 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                             feed_depth, box_depth, r_disc);
         add_housing_profile(housing, frame, r_standoff, r_standoff, 2.0 * kPi, top, feed_depth,
                             box_depth, r_disc);
-        add_housing_step(housing, frame, r_housing, r_standoff, top, feed_depth, box_depth);
-        add_housing_profile(housing, frame, r_housing, r_housing, top, open_start + 2.0 * kPi,
-                            feed_depth, box_depth);
+        add_housing_step(housing, frame, r_channel, r_standoff, top, feed_depth, box_depth);
+        add_housing_profile(housing, frame, r_channel, r_channel, top, open_start + 2.0 * kPi,
+                            feed_depth, box_depth, r_disc);
+        housing.add_annular_sector(frame, r_disc, r_cover, open_start, wall_angle, 0.0,
+                                   kMaxStepRad);
         const double slot_r0 = r_in - 2e-3, slot_r1 = r_out + 2e-3;
         add_wall_band(housing, frame, box_wall, wall_inner, r_housing, 0.0, slot_lo);
         add_wall_band(housing, frame, box_wall, wall_inner, slot_r0, slot_lo, slot_hi);
@@ -692,7 +705,10 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // largest tuber: a whole one beyond the wall's outer end (the free drop reached 80 mm past
     // the release point only while the wall stood in its way; with the wall out of it, 13 of 50
     // read-outs' tubers fell beyond that and left the scene uncounted, dem_coarse seed 1).
-    const double x_lo = release_point.x() - 70e-3;
+    // From the carrying channel's edge at the opening's start (a tuber held at a splint's outer
+    // end falls from there) to the wall.
+    const double x_lo =
+        std::min(release_point.x() - 70e-3, r_cover * std::cos(open_start) - 0.5 * tuber_max_m);
     const double x_hi =
         std::max(release_point.x() + kOutletAheadM, r_housing * std::cos(wall_angle) + tuber_max_m);
     double z_top = release_point.z();
@@ -802,6 +818,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"splint_distance_mm", 1e3 * distance_m},
         {"clamp_pitch_deg", pitch * to_deg},
         {"housing_radius_mm", 1e3 * r_housing},
+        {"carrying_channel_radius_mm", 1e3 * r_channel},
         {"box_depth_mm", 1e3 * box_depth},
         {"box_tuber_stack_mm", 1e3 * stack_depth},
         {"box_floor_slope_from_mm", 1e3 * feed_depth},

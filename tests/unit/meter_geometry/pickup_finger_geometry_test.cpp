@@ -123,8 +123,9 @@ TEST(PickupFingerGeometry, DefaultPartsClampsAndMaterials) {
         const auto* m = scene::find_material(p.material);
         ASSERT_NE(m, nullptr) << p.name << ": " << p.material;
         EXPECT_EQ(m->kind, scene::MaterialKind::wall);
-        // the housing is the largest: 406 with its rising-side stand-off and frame plate
-        EXPECT_LE(p.mesh.triangle_count(), 450u) << p.name;
+        // the housing is the largest: 482 with its rising-side stand-off, the frame plate behind
+        // the stand-off and the carrying channel, and the one beside the drop opening
+        EXPECT_LE(p.mesh.triangle_count(), 500u) << p.name;
         total += p.mesh.triangle_count();
         std::printf("part %-10s %4zu triangles\n", p.name.c_str(), p.mesh.triangle_count());
     }
@@ -1154,6 +1155,51 @@ TEST(PickupFingerGeometry, RisingSideHousingStandsOffBeyondTheSplintsReach) {
     EXPECT_GE(nearest_above, r_out + tuber_max_m);
     EXPECT_NEAR(1e3 * nearest_above, dimension(g, "housing_standoff_radius_mm"), 1e-6);
     EXPECT_GT(on_spiral, 3) << "the shell widens gradually (a floor back into the box)";
+}
+
+// Over the top to the drop (the carrying channel, theta 90..205 deg) a clamped tuber lies with its
+// centre anywhere over the splint, so the housing stands at least the splints' outer ends and half
+// the largest tuber from the shaft there, and the front cover reaches past it. With the channel at
+// the box's 291 mm (before: the splints' ends and 5 mm) the step back from the stand-off at the top
+// struck the tubers held in the splint's outer half out of their clamps (dem_coarse seed 7: held
+// 20-30 mm outwards of the splint centre, lost at 92-104 deg, read out empty). Fails before: the
+// channel's rim vertices are 291 mm from the shaft against 313.7 mm.
+TEST(PickupFingerGeometry, CarryingChannelPassesATuberHeldAtTheSplintsOuterEnd) {
+    const scene::Scene s = default_scene();
+    const auto g = build(s);
+    double tuber_max_m = 0.0;
+    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
+        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+    const double r_out = 1e-3 * (dimension(g, "splint_pitch_circle_radius_mm") +
+                                 0.5 * s.analytic.pickup_finger.geometry.splint_length_mm);
+    const double open_deg = dimension(g, "drop_opening_start_deg");
+    const meters::MeterPart* housing = part(g, "housing");
+    const meters::MeterPart* cover = part(g, "cover");
+    ASSERT_NE(housing, nullptr);
+    ASSERT_NE(cover, nullptr);
+    double nearest = 1.0;
+    int rim = 0;
+    for (const auto& v : housing->mesh.vertices()) {
+        double theta = theta_of(v) / kDeg;
+        theta = theta < 0.0 ? theta + 360.0 : theta;
+        const double rho = std::hypot(v.x(), v.z());
+        // the cylinder's rim on the disc face (not the frame plate's inner edge at the disc's rim)
+        if (std::fabs(v.y()) > 1e-9 || rho < r_out + 0.5e-3 || theta < 91.0 ||
+            theta > open_deg - 1.0)
+            continue;
+        nearest = std::min(nearest, rho);
+        ++rim;
+    }
+    double cover_r = 0.0;
+    for (const auto& v : cover->mesh.vertices())
+        cover_r = std::max(cover_r, std::hypot(v.x(), v.z()));
+    std::printf("carrying channel: nearest rim vertex %.1f mm (%d), splints' ends %.1f mm, half "
+                "the largest tuber %.1f mm, cover to %.1f mm\n",
+                1e3 * nearest, rim, 1e3 * r_out, 0.5e3 * tuber_max_m, 1e3 * cover_r);
+    EXPECT_GT(rim, 10);
+    EXPECT_GE(nearest, r_out + 0.5 * tuber_max_m);
+    EXPECT_NEAR(1e3 * nearest, dimension(g, "carrying_channel_radius_mm"), 1e-6);
+    EXPECT_GT(cover_r, nearest);
 }
 
 // The clamp fills from the seed mass above it (devices.md: a tuber falls 2/3 of its size into the

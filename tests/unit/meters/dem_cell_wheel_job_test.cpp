@@ -73,17 +73,21 @@ namespace {
 // later; two seeds carried in cells past the drop, 270.7 and 322.9 deg). Now (s13/wheelseat) the
 // kidney is an ellipse in plan with a dent at its hilum, its clump a spine and a ring inside that
 // outline, and the pocket a 32-gon: dropped over the stationary wheel the study's largest seed
-// lies 0.14 / 0.07 mm under the rim, the mean 0.80 / 0.74 (cell_wheel_geometry_test).
+// lies 0.14 / 0.07 mm under the rim, the mean 0.80 / 0.74 (cell_wheel_geometry_test). On that
+// build (fa3effb; 2 threads, nice 10, load 6..9, 244.3 CPU s = 243.82 user + 0.50 sys, 2.68 s
+// simulated, 189,248 steps): 613 = 580 + 17 + 16 (1 crushed, was 10), 17 cells 14 single /
+// 2 multiple / 1 empty: 95 % interval of the empty share 0.15..28.69 %, the study's 1.40 % inside
+// it, so the study-miss check is back on; but the multiple share, 2 of 17 = 11.76 %, FAILS the
+// 10 % bound below (before: 2 of 22 = 9.1 %, with 3 empty).
 #define CELL_WHEEL_JOB_TEST FineJobFillsReleasesAndConserves
 constexpr double layer_mm = 30.0;
 constexpr const char* level = "dem_fine";
 constexpr int spacings = 10;
 constexpr bool repeat = false; // a second run would double minutes of CPU for a property the
                                // dem_coarse variants and the engine's tests already check
-// The study's miss is not checked at this level until its clumps seat (the defect above, whose
-// seconds-long check is DISABLED_TheLargestSeedAsAClumpLiesBelowTheRimInItsCell): the empty share
-// is printed; conservation, releases from read cells, multiples and the readings still must hold.
-constexpr bool study_miss_checked = false;
+// The study's miss is checked at this level again now that its clumps seat (the defect above,
+// whose seconds-long check is CellWheelGeometry.TheLargestSeedAsAClumpLiesBelowTheRimInItsCell).
+constexpr bool study_miss_checked = true;
 #elif defined(SOWSIM_CELL_WHEEL_EXAMPLE_LAYER)
 #define CELL_WHEEL_JOB_TEST ExampleLayerFillsReleasesConservesAndRepeats
 constexpr double layer_mm = 0.0; // the example's

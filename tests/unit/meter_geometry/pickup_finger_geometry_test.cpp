@@ -52,6 +52,20 @@ double dimension(const meters::MeterGeometry& g, const std::string& name) {
     return 0.0;
 }
 
+// The largest tuber of the scene's classes (mean + 2 sd of the longest), m.
+double largest_tuber_m(const scene::Scene& s) {
+    double largest = 0.0;
+    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
+        largest = std::max(largest, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+    return largest;
+}
+
+// The splints' outer ends from the shaft, m.
+double splint_outer_end_m(const meters::MeterGeometry& g, const scene::Scene& s) {
+    return 1e-3 * (dimension(g, "splint_pitch_circle_radius_mm") +
+                   0.5 * s.analytic.pickup_finger.geometry.splint_length_mm);
+}
+
 // Study angle theta (from +x towards +z, the disc's turning sense) of a world point.
 double theta_of(const Eigen::Vector3d& p) {
     return std::atan2(p.z(), p.x());
@@ -1117,11 +1131,8 @@ TEST(PickupFingerGeometry, DemSlopedFloorRunsTubersDownToTheDiscFace) {
 TEST(PickupFingerGeometry, RisingSideHousingStandsOffBeyondTheSplintsReach) {
     const scene::Scene s = default_scene();
     const auto g = build(s);
-    double tuber_max_m = 0.0;
-    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
-        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
-    const double r_out = 1e-3 * (dimension(g, "splint_pitch_circle_radius_mm") +
-                                 0.5 * s.analytic.pickup_finger.geometry.splint_length_mm);
+    const double tuber_max_m = largest_tuber_m(s);
+    const double r_out = splint_outer_end_m(g, s);
     const meters::MeterPart* housing = part(g, "housing");
     ASSERT_NE(housing, nullptr);
     const double from_deg = dimension(g, "housing_standoff_from_deg");
@@ -1167,11 +1178,8 @@ TEST(PickupFingerGeometry, RisingSideHousingStandsOffBeyondTheSplintsReach) {
 TEST(PickupFingerGeometry, CarryingChannelPassesATuberHeldAtTheSplintsOuterEnd) {
     const scene::Scene s = default_scene();
     const auto g = build(s);
-    double tuber_max_m = 0.0;
-    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
-        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
-    const double r_out = 1e-3 * (dimension(g, "splint_pitch_circle_radius_mm") +
-                                 0.5 * s.analytic.pickup_finger.geometry.splint_length_mm);
+    const double tuber_max_m = largest_tuber_m(s);
+    const double r_out = splint_outer_end_m(g, s);
     const double open_deg = dimension(g, "drop_opening_start_deg");
     const meters::MeterPart* housing = part(g, "housing");
     const meters::MeterPart* cover = part(g, "cover");
@@ -1210,9 +1218,7 @@ TEST(PickupFingerGeometry, CarryingChannelPassesATuberHeldAtTheSplintsOuterEnd) 
 TEST(PickupFingerGeometry, SeedMassStandsAboveTheOpenSplintWhereItStartsClosing) {
     const scene::Scene s = default_scene();
     const auto g = build(s);
-    double tuber_max_m = 0.0;
-    for (const auto& c : s.analytic.pickup_finger.seeds.classes)
-        tuber_max_m = std::max(tuber_max_m, 1e-3 * (c.length_mm.mean + 2.0 * c.length_mm.sd));
+    const double tuber_max_m = largest_tuber_m(s);
     const double close_start_deg = dimension(g, "clamp_closed_deg") - 15.0; // S2 spans 15 deg
     const double open_inner_z =
         1e-3 * dimension(g, "splint_inner_radius_mm") * std::sin(close_start_deg * kDeg);

@@ -4,7 +4,9 @@
 // is 3). With the seed mass kept above the open splints and the top-up keeping the drawn sizes'
 // shares: crushed at 0.384 and 0.431 s, a third after 0.50 s, the fourth at 0.536 s (seed mass
 // above the splints, old top-up: 0.432, 0.464, 0.593, fourth at 0.692 s; mass to the splints'
-// inner ends: 3 by 0.75 s). Run here to 0.50 s, each crushed event must name either a part of the
+// inner ends: 3 by 0.75 s). With the seed-box wall leaning with the drop's flight and the wider
+// carrying channel: crushed at 0.263, 0.286 and 0.330 s (zones 258-286 deg, seed on seed), the
+// fourth at 0.387 s. Run here to 0.30 s, each crushed event must name either a part of the
 // built meter or another seed, with the overlap at the trip at least the guard's limit, and the
 // zone angle of its position about the rotor axis. The crush times above were measured with the
 // clearing rollers at 20/30/40 deg, so the scene keeps them there: at the default 36/46/56 deg the
@@ -36,7 +38,7 @@ TEST(DemCrushEvent, CrushedSeedNamesThePartOrSeedItWasPressedInto) {
     auto settings = sowsim::runner::dem_run_settings(spec.value());
     ASSERT_TRUE(settings.ok()) << settings.error().message;
     sowsim::meters::MeterRunSettings s = settings.value();
-    s.max_simulated_s = 0.50;
+    s.max_simulated_s = 0.30;
     s.releases_wanted = 1000;
     s.threads = 2;
     auto run = sowsim::meters::run_meter(spec.value().scene, s, spec.value().seed, 0);

@@ -126,20 +126,13 @@ double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega
     return std::sqrt(least2);
 }
 
-double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
-                                 const RadialWall& wall, double wall_rad, double gravity_m_s2,
-                                 double max_s) {
-    return freed_tuber_gap_to_wall_m(radius_m, theta_rad, omega_rad_s,
-                                     {wall.inner_m, wall_rad, wall.outer_m, wall_rad}, gravity_m_s2,
-                                     max_s);
-}
-
 double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
-                                        const RadialWall& wall, double clear_m, double gravity_m_s2,
-                                        double max_s) {
+                                        const WallSegment& wall, double clear_m,
+                                        double gravity_m_s2, double max_s) {
     const auto clear = [&](double wall_rad) {
-        return freed_tuber_gap_to_wall_m(radius_m, theta_rad, omega_rad_s, wall, wall_rad,
-                                         gravity_m_s2, max_s) > clear_m;
+        const WallSegment radial{wall.inner_m, wall_rad, wall.outer_m, wall_rad};
+        return freed_tuber_gap_to_wall_m(radius_m, theta_rad, omega_rad_s, radial, gravity_m_s2,
+                                         max_s) > clear_m;
     };
     // The flight leaves the disc's turn outwards, so the gap grows with the wall's angle past
     // the point of release: bisect between a wall at the release (touching) and a quarter turn.

@@ -44,13 +44,6 @@ Result<ClearingStrokes> pickup_clearing_strokes(const ClearingStrokeParams& p);
 double freed_tuber_clear_s(double radius_m, double theta_rad, double omega_rad_s, double reach_m,
                            double gravity_m_s2, double max_s);
 
-// A radial wall at one disc angle, from inner_m to outer_m from the shaft (the seed-box wall
-// after the drop opening).
-struct RadialWall {
-    double inner_m = 0.0;
-    double outer_m = 0.0;
-};
-
 // A straight wall in the disc's plane from inner_m from the shaft at disc angle inner_rad to
 // outer_m at outer_rad (equal angles: a radial wall).
 struct WallSegment {
@@ -65,17 +58,14 @@ struct WallSegment {
 // max_s, to the wall.
 double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
                                  const WallSegment& wall, double gravity_m_s2, double max_s);
-// The same to the radial wall standing at disc angle wall_rad.
-double freed_tuber_gap_to_wall_m(double radius_m, double theta_rad, double omega_rad_s,
-                                 const RadialWall& wall, double wall_rad, double gravity_m_s2,
-                                 double max_s);
 
-// The least disc angle in (theta_rad, theta_rad + pi / 2] (rad) at which that wall is farther
-// than clear_m from the tuber's flight: where the wall may stand so the let-go tuber falls past
-// it. Negative when no angle in that range clears it.
+// The least disc angle in (theta_rad, theta_rad + pi / 2] (rad) at which the radial wall from
+// wall.inner_m to wall.outer_m (both ends at that angle; wall.inner_rad and wall.outer_rad are
+// not read) is farther than clear_m from the tuber's flight: where the wall may stand so the
+// let-go tuber falls past it. Negative when no angle in that range clears it.
 double freed_tuber_wall_clear_angle_rad(double radius_m, double theta_rad, double omega_rad_s,
-                                        const RadialWall& wall, double clear_m, double gravity_m_s2,
-                                        double max_s);
+                                        const WallSegment& wall, double clear_m,
+                                        double gravity_m_s2, double max_s);
 
 // With the wall's outer end fixed where it clears the flight (wall.outer_rad, e.g. from
 // freed_tuber_wall_clear_angle_rad), the least angle in (theta_rad, wall.outer_rad] for its

@@ -352,14 +352,14 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     // 82 close pairs of two held releases). A wall 5 deg after it pinched the tuber between the
     // splint and the wall's edge.
     const double r_housing = r_out + kHousingClearanceM;
+    detail::WallSegment box_wall{wall_inner, 0.0, r_housing, 0.0};
     const double wall_angle = detail::freed_tuber_wall_clear_angle_rad(
-        r_in, open_end, omega, {wall_inner, r_housing}, 0.5 * tuber_max_m, analytic::gravity_m_s2,
-        kDropFlightS);
+        r_in, open_end, omega, box_wall, 0.5 * tuber_max_m, analytic::gravity_m_s2, kDropFlightS);
     // That flight leaves the turn outwards: near the shaft it is still close to where it was let
     // go, so the wall leans, its inner end as near the drop as the same clearance allows. A
     // radial wall at the outer end's angle kept the open splint's inner half out of the seed mass
     // until the cam starts closing it.
-    detail::WallSegment box_wall{wall_inner, wall_angle, r_housing, wall_angle};
+    box_wall.inner_rad = box_wall.outer_rad = wall_angle;
     box_wall.inner_rad = detail::freed_tuber_wall_inner_clear_angle_rad(
         r_in, open_end, omega, box_wall, 0.5 * tuber_max_m, analytic::gravity_m_s2, kDropFlightS);
     // The box must still reach the clamp before it has closed (the fill).

@@ -234,9 +234,18 @@ int disc_frames(int argc, char** argv) {
     const Eigen::Vector2d c0 = a.head<2>(), c1 = b.head<2>();
     const Eigen::Vector2d u = (c1 - c0).normalized();
     std::printf("# frame: t lift_mm in_cells_fill in_cells_to_readout in_cells_after "
-                "at_cutoff hopper\n");
+                "at_cutoff hopper bottom_on_track bottom_speed_over_disc raised_over_track "
+                "bottom_beside_track\n");
+    const double rc = geo.pockets.front().centre_m.head<2>().norm();
+    const double half_w = 0.5e-3 * dim["cell_width_mm"];
+    const double omega = geo.rotor.omega_rad_s;
     for (const auto& f : rec.frames) {
         int fill = 0, to_read = 0, after = 0, at_cut = 0, hopper = 0;
+        // The bottom layer over the cell track in the fill zone (centre within a seed radius of
+        // the disc top, radius within the cell's band): how many, and their mean tangential
+        // speed over the disc's there (1: carried with the disc, no cell passes under them).
+        int on_track = 0, raised = 0, beside = 0;
+        double speed_ratio = 0.0;
         for (std::size_t i = 0; i < f.x.size(); ++i) {
             const double ang = std::atan2(f.y[i], f.x[i]);
             const double r = std::hypot(f.x[i], f.y[i]);
@@ -256,9 +265,24 @@ int disc_frames(int argc, char** argv) {
             }
             if (off < d && along > -d && along < (c1 - c0).norm() + d && f.z[i] < h + 1.5 * d)
                 ++at_cut;
+            if (f.z[i] >= h && f.z[i] < h + 0.6 * d && std::fabs(r - rc) < half_w &&
+                angle_in(ang, geo.fill_start_rad, geo.fill_end_rad)) {
+                const double v_t = (-f.vx[i] * std::sin(ang) + f.vy[i] * std::cos(ang));
+                speed_ratio += v_t / (omega * r);
+                ++on_track;
+            }
+            // Over the track but held above the bottom layer (a seed wedged between two lying
+            // beside the track), and the bottom layer on the solid disc beside the track.
+            if (angle_in(ang, geo.fill_start_rad, geo.fill_end_rad)) {
+                if (f.z[i] >= h + 0.6 * d && f.z[i] < h + 1.2 * d && std::fabs(r - rc) < half_w)
+                    ++raised;
+                if (f.z[i] >= h && f.z[i] < h + 0.6 * d && std::fabs(r - rc) >= half_w)
+                    ++beside;
+            }
         }
-        std::printf("frame %.3f %.2f %d %d %d %d %d\n", f.time_s,
-                    1e3 * f.parts[cutoff].translation_m.z(), fill, to_read, after, at_cut, hopper);
+        std::printf("frame %.3f %.2f %d %d %d %d %d %d %.3f %d %d\n", f.time_s,
+                    1e3 * f.parts[cutoff].translation_m.z(), fill, to_read, after, at_cut, hopper,
+                    on_track, on_track ? speed_ratio / on_track : 0.0, raised, beside);
     }
     print_record(rec);
     return 0;

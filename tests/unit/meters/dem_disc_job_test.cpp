@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -197,6 +198,57 @@ TEST(DemDiscJob, CoarseHopperHoldsItsLayerByTheSettleTime) {
                 "scene\n",
                 f.time_s, landed, g.seeds_to_keep, f.body.size());
     EXPECT_GE(landed, 0.9 * g.seeds_to_keep);
+}
+
+// dem_coarse cell entry at the calibration's 12.5 mm, 4 km/h design point (its DEM run's seed):
+// the empty cells come in runs, not one by one. If each cell stayed empty on its own with the
+// run's empty share p, runs of L or more empty cells among n read-outs would number about
+// n (1 - p) p^L; the longest run seen must not be one that would occur less than once in 100
+// such runs. DISABLED: it fails on the defect. Measured on s13/discfill (the feed over the whole
+// fill arc; 55.7 CPU s): 109 counted read-outs, 27 empty (p 0.248), longest run 12 (11.79..13.77
+// s; another of 10 at 15.75..17.19 s): n (1 - p) p^12 = 4.4e-6. Before (9abbf03, the feed at the
+// arc's middle, sowsim_probe_meters readings with the same seed): 157 read-outs, 74 empty,
+// longest run 14. sowsim_probe_meters disc-frames over the run of 12: the fill zone's bed stands
+// still on the moving disc (its bottom seeds over the cell track at -0.01 of the disc's speed)
+// and none of the 6 cells crossing it takes a seed for 2 s, with 152 seeds in the hopper; then
+// the bed moves again and the cells fill. Of the seeds over the track 3 lie on the disc and 10
+// are held 0.6..1.2 d up: between the two rows lying beside the track (centres 14 mm apart in
+// the 21.6 mm = 2.8 d annulus) a third seed does not fit flat and wedges above the cells. Not
+// the ring width alone: with the rings 31.6 mm apart (4.1 d, margin 11 mm, an experiment, not
+// kept) this seed gave 105 read-outs, 22 empty, longest run 5, but seed 2380789666132630 gave
+// 212, 130 empty, longest run 71 (narrow: 133, 50 empty, longest run 16).
+TEST(DemDiscJob, DISABLED_CoarseCellsAt12_5mmAnd4KmhEmptyOneByOneNotInRuns) {
+    const std::string doc =
+        R"({"fidelity": "dem_coarse", "seed": 4457928867550175, "replicates": 1,
+            "scene": {"device": "horizontal_disc", "geometry": {"cell_length_mm": 12.5},
+            "operating": {"planter_speed_kmh": 4.0, "spacing_m": 0.2},
+            "seeds": {"mixture": [{"class": "maize_dan_yu_508"}]},
+            "sample": {"spacings_per_replicate": 80}}})";
+    const auto out = run(doc);
+    ASSERT_EQ(out.replicate_results.size(), 1u);
+    ASSERT_TRUE(out.replicate_results[0].dem.has_value());
+    auto readings = out.replicate_results[0].dem->readings;
+    std::erase_if(readings, [](const auto& r) { return !r.counted; });
+    std::sort(readings.begin(), readings.end(),
+              [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
+    int empty = 0, run_now = 0, longest = 0;
+    double longest_end_s = 0.0;
+    for (const auto& r : readings) {
+        run_now = r.seeds == 0 ? run_now + 1 : 0;
+        empty += r.seeds == 0 ? 1 : 0;
+        if (run_now > longest) {
+            longest = run_now;
+            longest_end_s = r.time_s;
+        }
+    }
+    const double n = static_cast<double>(readings.size());
+    ASSERT_GE(n, 60.0);
+    const double p = empty / n;
+    const double expected_runs = n * (1.0 - p) * std::pow(p, longest);
+    std::printf("%zu counted read-outs, %d empty (p %.3f); longest run of empty cells %d, ending "
+                "at %.2f s: %.3g such runs expected if cells emptied one by one\n",
+                readings.size(), empty, p, longest, longest_end_s, expected_runs);
+    EXPECT_GE(expected_runs, 0.01);
 }
 
 // Self-compensation coupled to the DEM run: plugged cells never fill, the sensor at the read-out

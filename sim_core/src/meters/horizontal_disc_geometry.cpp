@@ -25,9 +25,11 @@
 // inwards along it), sprung upward (preload 1 N, 2000 N/m, lift <= 0.3 d; a preload of 3 N crushed
 // a seed past the overlap guard at G x 0.05). Guard rings at the hopper radii run all the way
 // round, so a struck-off seed that left the hopper stays on the disc until it reaches a cell or the
-// hopper again. A knockout over the outlet pushes what the cell holds down through the hole (two
-// softened seeds squeezed end to end into a cell otherwise ride round for ever, held by friction on
-// the end walls).
+// hopper again; at dem_coarse the inner one is, over the fill arc and the cutoff, a floor sloping
+// 45 deg up and inward from its foot (k_funnel_slope_deg: a vertical ring there propped seed
+// arches over the cells). A knockout over the outlet pushes what the cell holds down through the
+// hole (two softened seeds squeezed end to end into a cell otherwise ride round for ever, held by
+// friction on the end walls).
 // A multi-sphere level (GeometryOptions::spheres_per_seed > 1, dem_fine) sizes the cell for the
 // clump's real dimensions: the seed stands on edge in the cell (L along the scene's cell length, T
 // across), so the width is 1.05 x the largest T (mean + 3 sd) and the depth the mean W (an
@@ -219,6 +221,7 @@ struct DiscLayout {
     double cutoff_gap = 0.0, tallest = 0.0, cutoff_lift = 0.0;
     double cutoff_preload_n = 0.0, cutoff_stiffness_n_m = 0.0;
     double layer = 0.0, hop_h = 0.0;
+    bool funnel = false; // the hopper's inner side is a sloped floor, not a vertical ring
     double rci = 0.0, rco = 0.0, r0 = 0.0, r1 = 0.0, rhi = 0.0, rho = 0.0;
     double fill = 0.0, release = 0.0, fill_start = 0.0, fill_end = 0.0, sweep = 0.0;
     double hole_half = 0.0, hole_ahead = 0.0, readout_ahead = 0.0;
@@ -230,6 +233,18 @@ struct DiscLayout {
 // The cutoff plate spans the ring band within [fill_end, fill_end + sweep], this far off
 // radial with its outer end upstream, so the seeds it holds back slide inward along it.
 constexpr double cutoff_plan_deg = 45.0;
+
+// The one-sphere level's hopper: the seed mass does not stand in a vertical-walled channel over
+// the cells but slides down a sloped floor onto them from the inside, as a plate hopper's floor
+// leads it onto the cell ring (devices.md section 3 puts the cells under the seed mass; the slope
+// is not published: 45 deg, steeper than the seed's friction angle on the steel, 24 deg at the pair
+// table's mu_s 0.45, so the mass slides). Why:
+// between two vertical rings 21.6 mm (2.8 d) apart a third seed wedged above the cells on the two
+// rows lying beside the track, the inner ring the arch's abutment, and the bed stood still on the
+// disc while runs of up to 16 cells passed empty (12.5 mm, 4 km/h; sowsim_probe_meters
+// disc-frames, issue 7). A sloped floor gives no sideways hold: its push on the inner row has an
+// outward and downward part, so the row slides onto the track instead of propping an arch.
+constexpr double k_funnel_slope_deg = 45.0;
 
 // The cell's cross-section and the disc thickness (see the file comment).
 Result<void> cell_section(DiscLayout& L, const std::string& at) {
@@ -300,6 +315,7 @@ void cutoff_and_hopper(DiscLayout& L) {
     const double margin = L.clump ? std::max(6e-3, 0.65 * f.max_len) : 6e-3;
     L.rhi = L.rci - margin;
     L.rho = L.rco + margin;
+    L.funnel = !L.clump;
 }
 
 // The fill zone, the cutoff's sweep, the outlet hole and the disc speed; refuses a fill zone that
@@ -473,14 +489,29 @@ Result<void> add_base_plate_and_tube(MeterGeometry& out, const DiscLayout& L) {
     return {};
 }
 
+// The funnel floor's radius at the hopper's top (it rises inward from the inner ring's foot).
+double funnel_top_radius(const DiscLayout& L) {
+    return L.rhi - L.hop_h / std::tan(k_funnel_slope_deg * pi / 180.0);
+}
+
 // The hopper over the fill zone and the guard rings round the rest (and the lid with every_part).
 Result<void> add_hopper(MeterGeometry& out, const DiscLayout& L, const GeometryOptions& options) {
     Soup s;
     const double h = L.h, hop_h = L.hop_h;
     // The rings run the whole turn: outside the hopper they keep whatever rides on the disc
     // top (a struck-off seed, a second seed on a filled cell) on the disc.
-    arc_wall(s, L.rhi, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
     arc_wall(s, L.rho, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+    if (L.funnel) {
+        // Over the hopper (fill arc and cutoff) the inner side is the funnel's sloped floor,
+        // closed at both ends; the guard ring runs round the rest.
+        const double a_end = L.fill_end + L.sweep, r_top = funnel_top_radius(L);
+        slanted_band(s, r_top, L.rhi, L.fill_start, a_end, h + hop_h, h + 0.5e-3);
+        radial_wall(s, L.fill_start, r_top, L.rhi, h, h + hop_h);
+        radial_wall(s, a_end, r_top, L.rhi, h, h + hop_h);
+        arc_wall(s, L.rhi, a_end, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+    } else {
+        arc_wall(s, L.rhi, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+    }
     // Upstream wall 1.2 seed diameters above the disc: a seed lying on the disc top that came
     // round passes under it back into the hopper; the disc drags the hopper's seeds away
     // from this wall.
@@ -491,9 +522,10 @@ Result<void> add_hopper(MeterGeometry& out, const DiscLayout& L, const GeometryO
         std::vector<double> a;
         subdivide(a, L.fill_start, L.fill_end + L.sweep);
         a.push_back(L.fill_end + L.sweep);
+        const double r_in = L.funnel ? funnel_top_radius(L) : L.rhi;
         for (std::size_t k = 0; k + 1 < a.size(); ++k)
-            quad(s, polar(L.rhi, a[k], h + hop_h), polar(L.rho, a[k], h + hop_h),
-                 polar(L.rho, a[k + 1], h + hop_h), polar(L.rhi, a[k + 1], h + hop_h));
+            quad(s, polar(r_in, a[k], h + hop_h), polar(L.rho, a[k], h + hop_h),
+                 polar(L.rho, a[k + 1], h + hop_h), polar(r_in, a[k + 1], h + hop_h));
     }
     return add_part(out, "hopper", stationary_steel("hopper"), s);
 }
@@ -683,6 +715,16 @@ void state_left_out(MeterGeometry& out, const DiscLayout& L, const GeometryOptio
     std::erase(out.left_out, std::string());
 }
 
+// The unpublished hopper figures that decide whether the cells fill.
+void state_assumptions(MeterGeometry& out, const DiscLayout& L) {
+    if (L.funnel)
+        out.assumptions.push_back(
+            "hopper: rings 6 mm inside and outside the cell band, the inner one over the fill arc "
+            "and the cutoff a floor sloping 45 deg up and inward from its foot (not published: "
+            "a plate hopper's floor leading the seed mass onto the cell ring; a vertical inner "
+            "ring there propped seed arches over the cells and the bed stood still)");
+}
+
 void state_dimensions(MeterGeometry& out, const DiscLayout& L) {
     out.dimensions = {
         {"cell_width_mm", L.width * 1e3},
@@ -709,6 +751,7 @@ void state_dimensions(MeterGeometry& out, const DiscLayout& L) {
         {"seed_thickness_max_mm", L.seed.t_max * 1e3},
         {"hopper_inner_radius_mm", L.rhi * 1e3},
         {"hopper_outer_radius_mm", L.rho * 1e3},
+        {"hopper_inner_wall_slope_deg", L.funnel ? k_funnel_slope_deg : 90.0},
         {"seed_layer_mm", L.layer * 1e3},
         {"outlet_hole_length_mm", (L.hole_half + L.hole_ahead) * L.rc * 1e3},
         {"outlet_hole_beyond_release_mm", L.hole_ahead * L.rc * 1e3},
@@ -744,6 +787,7 @@ Result<MeterGeometry> build_horizontal_disc_geometry(const scene::Scene& scene,
         return ok.take_error();
     add_pockets_and_zones(out, L);
     state_left_out(out, L, options);
+    state_assumptions(out, L);
     state_dimensions(out, L);
     return out;
 }

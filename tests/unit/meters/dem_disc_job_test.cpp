@@ -201,23 +201,21 @@ TEST(DemDiscJob, CoarseHopperHoldsItsLayerByTheSettleTime) {
 }
 
 // dem_coarse cell entry at the calibration's 12.5 mm, 4 km/h design point (its DEM run's seed):
-// the empty cells come in runs, not one by one. If each cell stayed empty on its own with the
+// the empty cells come one by one, not in runs. If each cell stayed empty on its own with the
 // run's empty share p, runs of L or more empty cells among n read-outs would number about
 // n (1 - p) p^L; the longest run seen must not be one that would occur less than once in 100
-// such runs. DISABLED: it fails on the defect. Measured on s13/discfill (the feed over the whole
-// fill arc; 55.7 CPU s): 109 counted read-outs, 27 empty (p 0.248), longest run 12 (11.79..13.77
-// s; another of 10 at 15.75..17.19 s): n (1 - p) p^12 = 4.4e-6. Before (9abbf03, the feed at the
-// arc's middle, sowsim_probe_meters readings with the same seed): 157 read-outs, 74 empty,
-// longest run 14. sowsim_probe_meters disc-frames over the run of 12: the fill zone's bed stands
-// still on the moving disc (its bottom seeds over the cell track at -0.01 of the disc's speed)
-// and none of the 6 cells crossing it takes a seed for 2 s, with 152 seeds in the hopper; then
-// the bed moves again and the cells fill. Of the seeds over the track 3 lie on the disc and 10
-// are held 0.6..1.2 d up: between the two rows lying beside the track (centres 14 mm apart in
-// the 21.6 mm = 2.8 d annulus) a third seed does not fit flat and wedges above the cells. Not
-// the ring width alone: with the rings 31.6 mm apart (4.1 d, margin 11 mm, an experiment, not
-// kept) this seed gave 105 read-outs, 22 empty, longest run 5, but seed 2380789666132630 gave
-// 212, 130 empty, longest run 71 (narrow: 133, 50 empty, longest run 16).
-TEST(DemDiscJob, DISABLED_CoarseCellsAt12_5mmAnd4KmhEmptyOneByOneNotInRuns) {
+// such runs. It failed on the defect (issue 7): with the hopper's inner side a vertical ring
+// 6 mm inside the cell band (a86ec26 + the feed over the whole fill arc, 45.97 CPU s): 109
+// counted read-outs, 27 empty (p 0.248), longest run 12 ending at 13.77 s: n (1 - p) p^12 =
+// 4.4e-6. sowsim_probe_meters disc-frames over that run (s13/discfill): the fill zone's bed
+// stood still on the moving disc (its bottom seeds over the cell track at -0.01 of the disc's
+// speed); of the seeds over the track 3 lay on the disc and 10 were held 0.6..1.2 d up, wedged
+// between the two rows lying beside the track in the 21.6 mm = 2.8 d annulus, the rings their
+// abutments (rings 31.6 mm apart did not cure it: another seed gave a run of 71). With the
+// inner side a floor sloping 45 deg (horizontal_disc_geometry.cpp, k_funnel_slope_deg; 41.3
+// CPU s): 83 read-outs, none empty (seed 2380789666132630: 83, none empty; before 133, 50
+// empty, longest run 16).
+TEST(DemDiscJob, CoarseCellsAt12_5mmAnd4KmhEmptyOneByOneNotInRuns) {
     const std::string doc =
         R"({"fidelity": "dem_coarse", "seed": 4457928867550175, "replicates": 1,
             "scene": {"device": "horizontal_disc", "geometry": {"cell_length_mm": 12.5},

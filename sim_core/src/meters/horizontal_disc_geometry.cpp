@@ -500,17 +500,18 @@ Result<void> add_hopper(MeterGeometry& out, const DiscLayout& L, const GeometryO
     const double h = L.h, hop_h = L.hop_h;
     // The rings run the whole turn: outside the hopper they keep whatever rides on the disc
     // top (a struck-off seed, a second seed on a filled cell) on the disc.
-    arc_wall(s, L.rho, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
     if (L.funnel) {
         // Over the hopper (fill arc and cutoff) the inner side is the funnel's sloped floor,
         // closed at both ends; the guard ring runs round the rest.
+        arc_wall(s, L.rho, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
         const double a_end = L.fill_end + L.sweep, r_top = funnel_top_radius(L);
         slanted_band(s, r_top, L.rhi, L.fill_start, a_end, h + hop_h, h + 0.5e-3);
         radial_wall(s, L.fill_start, r_top, L.rhi, h, h + hop_h);
         radial_wall(s, a_end, r_top, L.rhi, h, h + hop_h);
         arc_wall(s, L.rhi, a_end, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
-    } else {
+    } else { // (the triangles in the order dem_fine's figures were measured with)
         arc_wall(s, L.rhi, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
+        arc_wall(s, L.rho, L.fill_start, L.fill_start + 2.0 * pi, h + 0.5e-3, h + hop_h);
     }
     // Upstream wall 1.2 seed diameters above the disc: a seed lying on the disc top that came
     // round passes under it back into the hopper; the disc drags the hopper's seeds away

@@ -282,6 +282,46 @@ TEST(HorizontalDiscGeometry, CutoffIsAVerticalPlateAndRingsCloseTheDisc) {
     }
 }
 
+// dem_coarse's hopper: over the fill arc its inner side is a floor rising 45 deg inward from the
+// inner ring's foot (no vertical ring beside the cell band there: between two vertical rings
+// 2.8 d apart seeds arched over the cells and runs of cells passed empty, DemDiscJob
+// CoarseCellsAt12_5mmAnd4KmhEmptyOneByOneNotInRuns); dem_fine keeps the vertical ring. At the
+// fill arc's middle (+-30 deg) the hopper's top edge lies at the floor's top radius, rhi - (top
+// - disc top), and none at rhi; fails before (a vertical ring at rhi).
+TEST(HorizontalDiscGeometry, CoarseHopperInnerSideIsA45DegFloorOverTheFillArc) {
+    const auto sc = scene_with("");
+    for (int spheres : {1, 8}) {
+        auto built = meters::build_horizontal_disc_geometry(sc, meters::GeometryOptions{spheres});
+        ASSERT_TRUE(built.ok()) << built.error().message;
+        const auto& g = built.value();
+        const bool funnel = spheres == 1;
+        EXPECT_EQ(dimension(g, "hopper_inner_wall_slope_deg"), funnel ? 45.0 : 90.0);
+        const auto* hopper = part(g, "hopper");
+        ASSERT_NE(hopper, nullptr);
+        double top = -1e9;
+        for (const auto& v : hopper->mesh.vertices())
+            top = std::max(top, v.z());
+        const double rhi = 1e-3 * dimension(g, "hopper_inner_radius_mm");
+        const double r_top = rhi - (top - 1e-3 * dimension(g, "disc_thickness_mm"));
+        int at_ring = 0, at_floor_top = 0;
+        for (const auto& v : hopper->mesh.vertices()) {
+            const double off_middle = std::fabs(angle_mod(std::atan2(v.y(), v.x())) - kPi);
+            if (off_middle > kPi / 6.0 || std::fabs(v.z() - top) > 1e-9)
+                continue;
+            const double r = std::hypot(v.x(), v.y());
+            at_ring += std::fabs(r - rhi) < 1e-9;
+            at_floor_top += std::fabs(r - r_top) < 1e-9;
+        }
+        if (funnel) {
+            EXPECT_EQ(at_ring, 0);
+            EXPECT_GT(at_floor_top, 5);
+        } else {
+            EXPECT_GT(at_ring, 5);
+            EXPECT_EQ(at_floor_top, 0);
+        }
+    }
+}
+
 // The seed source is the hopper annulus over the fill arc: seed centres drawn in its ring sector
 // keep the largest seed (half d_max at dem_coarse) plus 0.5 mm off both hopper rings, the upstream
 // wall (the radial at fill_start) and the cutoff plate, span the fill arc but for those end gaps,

@@ -1,10 +1,12 @@
 # Tests of sowsim::meters: seed clumps and the DEM meter run.
 
-# DEM meter jobs through runner::run_job (dem_coarse / dem_fine levels).
+# DEM meter jobs through runner::run_job (dem_coarse / dem_fine levels). The disc's 80-spacing run
+# at 12.5 mm, 4 km/h (CoarseCellsAt12_5mmAnd4KmhEmptyOneByOneNotInRuns) costs 43 CPU s and took
+# 368 s wall at load 13 (timed out at 240 s there).
 sowsim_add_gtest(NAME test_meters_dem_jobs
   SOURCES dem_disc_job_test.cpp
   LIBS sowsim::runner sowsim::meters sowsim::scene OpenMP::OpenMP_CXX
-  LABELS unit TIMEOUT 240)
+  LABELS unit TIMEOUT 600)
 sowsim_add_gtest(NAME meters_seed_shapes_tests
   SOURCES seed_shapes_test.cpp
   LIBS sowsim::meters

@@ -80,7 +80,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <vector>
 
 namespace sowsim::meters {
 namespace {
@@ -191,6 +193,50 @@ void add_wall_band(MeshAccumulator& m, const PlateFrame& f, const detail::WallSe
                    double r1, double a0, double a1) {
     const double t0 = wall_angle_at(w, r0), t1 = wall_angle_at(w, r1);
     m.add_quad(f.point(r0, t0, a0), f.point(r1, t1, a0), f.point(r1, t1, a1), f.point(r0, t0, a1));
+}
+
+
+// Over the drop opening, from the cover's rim down to the outlet's top (the drop tube's mouth):
+// at each angle the ray leaves the rim and stops where it meets the outlet's top (z = z_top) or
+// its far side (x = x_lo), whichever comes first.
+struct DropChute {
+    double r_rim = 0.0, a0 = 0.0, a1 = 0.0, x_lo = 0.0, z_top = 0.0;
+};
+
+void add_drop_chute_wall(MeshAccumulator& m, const PlateFrame& f, const DropChute& c,
+                         double axial_m) {
+    const auto reach = [&](double a) {
+        double r = std::numeric_limits<double>::infinity();
+        if (std::sin(a) < 0.0)
+            r = std::min(r, c.z_top / std::sin(a));
+        if (std::cos(a) < 0.0)
+            r = std::min(r, c.x_lo / std::cos(a));
+        return std::max(c.r_rim, r);
+    };
+    // Steps of at most kMaxStepRad, one of them ending at the outlet's far top corner (its two
+    // sides are straight, so the chords between the steps follow them).
+    const int n = std::max(1, static_cast<int>(std::ceil((c.a1 - c.a0) / kMaxStepRad)));
+    std::vector<double> at;
+    for (int i = 0; i <= n; ++i)
+        at.push_back(c.a0 + (c.a1 - c.a0) * i / n);
+    const double corner = wrap_2pi(std::atan2(c.z_top, c.x_lo));
+    if (corner > c.a0 && corner < c.a1)
+        at.insert(std::upper_bound(at.begin(), at.end(), corner), corner);
+    for (std::size_t i = 0; i + 1 < at.size(); ++i) {
+        const double t0 = at[i], t1 = at[i + 1];
+        if (t1 - t0 < 1e-6)
+            continue;
+        const Vec3 rim0 = f.point(c.r_rim, t0, axial_m), rim1 = f.point(c.r_rim, t1, axial_m);
+        const bool out0 = reach(t0) - c.r_rim > 0.5e-3, out1 = reach(t1) - c.r_rim > 0.5e-3;
+        if (out0 && out1)
+            m.add_quad(rim0, rim1, f.point(reach(t1), t1, axial_m),
+                       f.point(reach(t0), t0, axial_m));
+        else if (out0 || out1) {
+            const double t = out0 ? t0 : t1;
+            const std::uint32_t a = m.add_vertex(rim0), b = m.add_vertex(rim1);
+            m.add_triangle(a, b, m.add_vertex(f.point(reach(t), t, axial_m)));
+        }
+    }
 }
 
 } // namespace
@@ -584,6 +630,32 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         out.pockets.push_back(pocket);
     }
 
+    // --- outlet below the drop opening -----------------------------------------------------------
+    const Vec3 release_point = frame.point(r_centre, release, 0.5e-3 * gaps.fill_mm);
+    // It spans the drop opening to the seed-box wall, which the drop falls past by half the
+    // largest tuber: a whole one beyond the wall's outer end (the free drop reached 80 mm past
+    // the release point only while the wall stood in its way; with the wall out of it, 13 of 50
+    // read-outs' tubers fell beyond that and left the scene uncounted, dem_coarse seed 1).
+    // From the carrying channel's edge at the opening's start (a tuber held at a splint's outer
+    // end falls from there) to the wall.
+    const double outlet_x_lo =
+        std::min(release_point.x() - 70e-3, r_cover * std::cos(open_start) - 0.5 * tuber_max_m);
+    const double outlet_x_hi =
+        std::max(release_point.x() + kOutletAheadM, r_housing * std::cos(wall_angle) + tuber_max_m);
+    double z_top = release_point.z();
+    for (double x = outlet_x_lo; x <= outlet_x_hi; x += 1e-3)
+        if (std::abs(x) < r_housing)
+            z_top = std::min(z_top, -std::sqrt(r_housing * r_housing - x * x));
+    z_top -= 5e-3;
+    out.outlet = dem::Box{Vec3(outlet_x_lo, -box_depth - 5e-3, z_top - 80e-3),
+                          Vec3(outlet_x_hi, 5e-3, z_top)};
+    out.drop_point_m = Vec3(release_point.x(), release_point.y(), z_top);
+    // The drop tube's mouth: over the drop opening the front cover and the frame plate behind
+    // the disc reach down to the outlet's top, so a tuber falling through the opening with an
+    // axial speed stays between them (with the cover ending at its rim, 2 tubers over the 11
+    // dem_coarse seeds left the scene axially beside the outlet, uncounted).
+    const DropChute chute{r_cover, open_start, wall_angle, outlet_x_lo, z_top};
+
     // --- housing: outer wall with the drop opening, seed-box wall with the splint slot ---------
     {
         MeshAccumulator housing;
@@ -600,6 +672,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                             feed_depth, box_depth, r_disc);
         housing.add_annular_sector(frame, r_disc, r_cover, open_start, wall_angle, 0.0,
                                    kMaxStepRad);
+        add_drop_chute_wall(housing, frame, chute, 0.0);
         const double slot_r0 = r_in - 2e-3, slot_r1 = r_out + 2e-3;
         add_wall_band(housing, frame, box_wall, wall_inner, r_housing, 0.0, slot_lo);
         add_wall_band(housing, frame, box_wall, wall_inner, slot_r0, slot_lo, slot_hi);
@@ -631,6 +704,7 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
     {
         MeshAccumulator cover;
         cover.add_annular_sector(frame, 0.0, r_cover, 0.0, 2.0 * kPi, box_depth, kMaxStepRad);
+        add_drop_chute_wall(cover, frame, chute, box_depth);
         if (auto ok = detail::add_stationary_part(out, "cover", cover.build("front cover"),
                                                   kCoverMaterial);
             !ok)
@@ -699,25 +773,6 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                     "above the seed mass");
     }
 
-    // --- outlet below the drop opening -----------------------------------------------------------
-    const Vec3 release_point = frame.point(r_centre, release, 0.5e-3 * gaps.fill_mm);
-    // It spans the drop opening to the seed-box wall, which the drop falls past by half the
-    // largest tuber: a whole one beyond the wall's outer end (the free drop reached 80 mm past
-    // the release point only while the wall stood in its way; with the wall out of it, 13 of 50
-    // read-outs' tubers fell beyond that and left the scene uncounted, dem_coarse seed 1).
-    // From the carrying channel's edge at the opening's start (a tuber held at a splint's outer
-    // end falls from there) to the wall.
-    const double x_lo =
-        std::min(release_point.x() - 70e-3, r_cover * std::cos(open_start) - 0.5 * tuber_max_m);
-    const double x_hi =
-        std::max(release_point.x() + kOutletAheadM, r_housing * std::cos(wall_angle) + tuber_max_m);
-    double z_top = release_point.z();
-    for (double x = x_lo; x <= x_hi; x += 1e-3)
-        if (std::abs(x) < r_housing)
-            z_top = std::min(z_top, -std::sqrt(r_housing * r_housing - x * x));
-    z_top -= 5e-3;
-    out.outlet = dem::Box{Vec3(x_lo, -box_depth - 5e-3, z_top - 80e-3), Vec3(x_hi, 5e-3, z_top)};
-    out.drop_point_m = Vec3(release_point.x(), release_point.y(), z_top);
 
     geometry::Aabb domain;
     for (const MeterPart& part : out.parts) {
@@ -810,7 +865,12 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
             num4(1e3 * feed_depth) + " mm off the disc the housing narrows at " +
             num4(kFloorSlopeRad / kDeg) +
             " deg towards the cover (the seed box's sloped floor, steeper than a tuber's angle "
-            "of repose), so the mass runs down to the clamps"};
+            "of repose), so the mass runs down to the clamps",
+        "drop tube's mouth (unpublished): over the drop opening the front cover and the frame "
+        "plate behind the disc reach from the cover's " +
+            num4(1e3 * r_cover) +
+            " mm rim down to the outlet's top, so a tuber falling through the opening with an "
+            "axial speed stays between them"};
     out.dimensions = {
         {"splint_pitch_circle_radius_mm", 1e3 * r_pitch},
         {"disc_plate_radius_mm", 1e3 * r_disc},
@@ -824,6 +884,8 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
         {"box_floor_slope_from_mm", 1e3 * feed_depth},
         {"box_floor_slope_deg", kFloorSlopeRad / kDeg},
         {"housing_radius_at_cover_mm", 1e3 * r_back},
+        {"front_cover_radius_mm", 1e3 * r_cover},
+        {"drop_chute_outlet_top_z_mm", 1e3 * z_top},
         {"housing_standoff_radius_mm", 1e3 * r_standoff},
         {"housing_standoff_from_deg", standoff_from * to_deg - 360.0},
         {"housing_standoff_full_deg", 0.0},

@@ -137,9 +137,10 @@ TEST(PickupFingerGeometry, DefaultPartsClampsAndMaterials) {
         const auto* m = scene::find_material(p.material);
         ASSERT_NE(m, nullptr) << p.name << ": " << p.material;
         EXPECT_EQ(m->kind, scene::MaterialKind::wall);
-        // the housing is the largest: 482 with its rising-side stand-off, the frame plate behind
-        // the stand-off and the carrying channel, and the one beside the drop opening
-        EXPECT_LE(p.mesh.triangle_count(), 500u) << p.name;
+        // the housing is the largest: 505 with its rising-side stand-off, the frame plate behind
+        // the stand-off and the carrying channel, and the one beside the drop opening down to
+        // the outlet's top
+        EXPECT_LE(p.mesh.triangle_count(), 520u) << p.name;
         total += p.mesh.triangle_count();
         std::printf("part %-10s %4zu triangles\n", p.name.c_str(), p.mesh.triangle_count());
     }
@@ -1208,6 +1209,62 @@ TEST(PickupFingerGeometry, CarryingChannelPassesATuberHeldAtTheSplintsOuterEnd) 
     EXPECT_GE(nearest, r_out + 0.5 * tuber_max_m);
     EXPECT_NEAR(1e3 * nearest, dimension(g, "carrying_channel_radius_mm"), 1e-6);
     EXPECT_GT(cover_r, nearest);
+}
+
+// Whether a wall of the part lies over the point (x, z) of the disc's plane at distance off_m off
+// the disc face (a triangle in that plane whose projection holds the point).
+bool covers(const meters::MeterPart& p, double off_m, double x, double z) {
+    const auto& v = p.mesh.vertices();
+    for (const auto& t : p.mesh.triangles()) {
+        const Eigen::Vector3d &a = v[t[0]], &b = v[t[1]], &c = v[t[2]];
+        if (std::fabs(a.y() + off_m) > 1e-9 || std::fabs(b.y() + off_m) > 1e-9 ||
+            std::fabs(c.y() + off_m) > 1e-9)
+            continue;
+        const auto side = [&](const Eigen::Vector3d& p0, const Eigen::Vector3d& p1) {
+            return (p1.x() - p0.x()) * (z - p0.z()) - (p1.z() - p0.z()) * (x - p0.x());
+        };
+        const double s0 = side(a, b), s1 = side(b, c), s2 = side(c, a);
+        if ((s0 >= 0.0 && s1 >= 0.0 && s2 >= 0.0) || (s0 <= 0.0 && s1 <= 0.0 && s2 <= 0.0))
+            return true;
+    }
+    return false;
+}
+
+// A tuber falls through the drop opening with the speed it had, an axial part included; the
+// front cover (its face two tubers off the disc) and the frame plate behind the disc reach from
+// the opening down to the outlet's top (the drop tube's mouth), so it cannot leave the scene
+// axially between the opening and the outlet. Points 1 mm above the outlet's top, across the
+// opening's span outside the cover's rim, lie under both walls. Before, the cover ended at its
+// 323.7 mm rim (the outlet's top lies 295 mm below the shaft, up to 436 mm from it): 2 tubers
+// over the 11 dem_coarse seeds left the scene there, uncounted (the test fails).
+TEST(PickupFingerGeometry, DropChuteWallsReachTheOutletAcrossTheOpening) {
+    const auto g = build(default_scene());
+    const meters::MeterPart* housing = part(g, "housing");
+    const meters::MeterPart* cover = part(g, "cover");
+    ASSERT_NE(housing, nullptr);
+    ASSERT_NE(cover, nullptr);
+    const double depth = 1e-3 * dimension(g, "box_depth_mm");
+    const double rim = 1e-3 * dimension(g, "front_cover_radius_mm");
+    const double a0 = dimension(g, "drop_opening_start_deg") * kDeg;
+    const double a1 = dimension(g, "box_wall_angle_deg") * kDeg;
+    const double z = g.outlet.max.z() + 1e-3;
+    int checked = 0, front = 0, back = 0;
+    for (double x = g.outlet.min.x() + 1e-3; x < g.outlet.max.x(); x += 5e-3) {
+        double a = std::atan2(z, x);
+        a = a < 0.0 ? a + 2.0 * kPi : a;
+        // inside the opening's span by 0.5 deg (the walls' arcs are 4 deg chords)
+        if (std::hypot(x, z) <= rim + 1e-3 || a < a0 + 0.5 * kDeg || a > a1 - 0.5 * kDeg)
+            continue;
+        ++checked;
+        front += covers(*cover, depth, x, z) ? 1 : 0;
+        back += covers(*housing, 0.0, x, z) ? 1 : 0;
+    }
+    std::printf("drop chute: %d points on the outlet's top outside the cover's %.1f mm rim, %d "
+                "under the cover, %d under the frame plate\n",
+                checked, 1e3 * rim, front, back);
+    EXPECT_GT(checked, 20);
+    EXPECT_EQ(front, checked);
+    EXPECT_EQ(back, checked);
 }
 
 // The clamp fills from the seed mass above it (devices.md: a tuber falls 2/3 of its size into the

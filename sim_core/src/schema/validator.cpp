@@ -18,13 +18,27 @@ namespace sowsim::schema {
 
 using json = nlohmann::json;
 
+// What validation reads of one schema object, found once at compile: the keyword bits (one hash
+// lookup per node instead of a string-keyed map lookup per keyword, most of which would miss),
+// the accepted types as bits, the object keywords' values, and the properties that have a default
+// (through $ref chains), so filling defaults does not look up every property of a large schema
+// (the scene's) in the instance and then walk its $ref chain on every validation.
+struct CompiledNode {
+    std::uint32_t keywords = 0;
+    bool checks_type = false; // "type" is a string or an array
+    std::uint8_t types = 0;   // bits of TypeBit accepted by "type"
+    std::string type_text;    // the accepted types as the error names them ("number or null")
+    const json* properties = nullptr;
+    const json* required = nullptr;
+    const json* additional = nullptr;
+    std::vector<std::pair<std::string, const json*>> defaults; // property name, default
+};
+
 struct Validator::Impl {
     std::map<std::string, json> documents;                // "" is the root schema
     std::unordered_map<const json*, const json*> refs;    // schema object with $ref -> target
     std::unordered_map<const json*, std::regex> patterns; // schema object with pattern -> regex
-    // Which keywords a schema object has (bits of Keyword): one hash lookup per node instead of a
-    // string-keyed map lookup per keyword, most of which would miss.
-    std::unordered_map<const json*, std::uint32_t> keywords;
+    std::unordered_map<const json*, CompiledNode> nodes;  // every schema object
     const json* root = nullptr;
 };
 
@@ -124,22 +138,48 @@ bool is_integral(const json& v) {
     return std::isfinite(d) && std::floor(d) == d;
 }
 
-bool has_type(const json& v, std::string_view type) {
-    if (type == "number")
-        return v.is_number();
-    if (type == "integer")
-        return is_integral(v);
-    if (type == "string")
-        return v.is_string();
-    if (type == "object")
-        return v.is_object();
-    if (type == "array")
-        return v.is_array();
-    if (type == "boolean")
-        return v.is_boolean();
-    if (type == "null")
-        return v.is_null();
-    return false;
+enum TypeBit : std::uint8_t {
+    tb_null = 1u << 0,
+    tb_boolean = 1u << 1,
+    tb_integer = 1u << 2,
+    tb_number = 1u << 3,
+    tb_string = 1u << 4,
+    tb_array = 1u << 5,
+    tb_object = 1u << 6,
+};
+
+// The bit of a JSON Schema type name; 0 for a name that is no type (it matches nothing).
+std::uint8_t type_bit(std::string_view type) {
+    constexpr std::pair<std::string_view, TypeBit> names[] = {
+        {"null", tb_null},     {"boolean", tb_boolean}, {"integer", tb_integer},
+        {"number", tb_number}, {"string", tb_string},   {"array", tb_array},
+        {"object", tb_object}};
+    for (const auto& [name, bit] : names)
+        if (type == name)
+            return bit;
+    return 0;
+}
+
+bool has_type(const json& v, std::uint8_t types) {
+    switch (v.type()) {
+    case json::value_t::null:
+        return types & tb_null;
+    case json::value_t::boolean:
+        return types & tb_boolean;
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned:
+        return types & (tb_integer | tb_number);
+    case json::value_t::number_float:
+        return (types & tb_number) || ((types & tb_integer) && is_integral(v));
+    case json::value_t::string:
+        return types & tb_string;
+    case json::value_t::array:
+        return types & tb_array;
+    case json::value_t::object:
+        return types & tb_object;
+    default:
+        return false;
+    }
 }
 
 std::size_t utf8_length(const std::string& s) {
@@ -157,6 +197,51 @@ std::string short_dump(const json& v) {
     return s;
 }
 
+CompiledNode compile_node(const json& node) {
+    CompiledNode c;
+    for (const auto& [key, value] : node.items())
+        for (const auto& [name, bit] : k_keywords)
+            if (key == name)
+                c.keywords |= bit;
+    auto member = [&](const char* key) {
+        auto it = node.find(key);
+        return it == node.end() ? nullptr : &*it;
+    };
+    c.properties = member("properties");
+    c.required = member("required");
+    c.additional = member("additionalProperties");
+    const json* type = member("type");
+    if (type && (type->is_string() || type->is_array())) {
+        c.checks_type = true;
+        for (const json& t : type->is_array() ? *type : json::array({*type})) {
+            if (!t.is_string())
+                continue;
+            c.types |= type_bit(t.get_ref<const std::string&>());
+            c.type_text += (c.type_text.empty() ? "" : " or ") + t.get<std::string>();
+        }
+    }
+    return c;
+}
+
+// The default of a property schema, looking through $ref chains (a sibling default wins).
+const json* find_default(const Validator::Impl& impl, const json& schema) {
+    const json* s = &schema;
+    for (int depth = 0; s && s->is_object() && depth < 16; ++depth) {
+        if (auto it = s->find("default"); it != s->end())
+            return &*it;
+        auto ref = impl.refs.find(s);
+        s = ref == impl.refs.end() ? nullptr : ref->second;
+    }
+    return nullptr;
+}
+
+void list_defaults(const Validator::Impl& impl, CompiledNode& c) {
+    if (c.properties && c.properties->is_object())
+        for (const auto& [key, sub] : c.properties->items())
+            if (const json* def = find_default(impl, sub))
+                c.defaults.emplace_back(key, def);
+}
+
 class Resolver {
 public:
     explicit Resolver(Validator::Impl& impl) : impl_(impl) {}
@@ -170,12 +255,7 @@ public:
         }
         if (!node.is_object())
             return {};
-        std::uint32_t mask = 0;
-        for (const auto& [key, value] : node.items())
-            for (const auto& [name, bit] : k_keywords)
-                if (key == name)
-                    mask |= bit;
-        impl_.keywords[&node] = mask;
+        impl_.nodes[&node] = compile_node(node);
         if (auto it = node.find("$ref"); it != node.end() && it->is_string()) {
             auto target = resolve(it->get<std::string>(), doc);
             if (!target)
@@ -213,6 +293,13 @@ public:
                 return r;
         }
         return {};
+    }
+
+    // The properties of every schema object that have a default: after every node is walked,
+    // since a property's $ref may point at a node walked later.
+    void collect_defaults() {
+        for (auto& [schema, compiled] : impl_.nodes)
+            list_defaults(impl_, compiled);
     }
 
 private:
@@ -282,54 +369,24 @@ const json* follow_ref(const Validator::Impl& impl, const json& schema) {
     return it == impl.refs.end() ? nullptr : it->second;
 }
 
-std::uint32_t keywords_of(const Validator::Impl& impl, const json& schema) {
-    auto it = impl.keywords.find(&schema);
-    return it == impl.keywords.end() ? ~0u : it->second; // unknown node: look everything up
-}
-
-// The default of a property schema, looking through $ref chains (a sibling default wins).
-const json* find_default(const Validator::Impl& impl, const json& schema) {
-    const json* s = &schema;
-    for (int depth = 0; s && s->is_object() && depth < 16; ++depth) {
-        if (keywords_of(impl, *s) & kw_default)
-            if (auto it = s->find("default"); it != s->end())
-                return &*it;
-        s = follow_ref(impl, *s);
-    }
-    return nullptr;
+// The compiled form of a schema object; one not seen at compile (none should be) is compiled here.
+const CompiledNode& compiled_of(const Validator::Impl& impl, const json& schema,
+                                CompiledNode& scratch) {
+    if (auto it = impl.nodes.find(&schema); it != impl.nodes.end())
+        return it->second;
+    scratch = compile_node(schema);
+    list_defaults(impl, scratch);
+    return scratch;
 }
 
 void validate_node(const json& schema, json& inst, std::string& path, const Context& ctx);
 
-void check_type(const json& schema, std::uint32_t kw, const json& inst, const std::string& path,
+void check_type(const CompiledNode& node, const json& inst, const std::string& path,
                 const Context& ctx, bool& type_ok) {
-    if (!(kw & kw_type))
+    if (!node.checks_type || has_type(inst, node.types))
         return;
-    auto it = schema.find("type");
-    if (it == schema.end())
-        return;
-    bool match = false;
-    std::string expected;
-    if (it->is_string()) {
-        match = has_type(inst, it->get_ref<const std::string&>());
-        expected = it->get<std::string>();
-    } else if (it->is_array()) {
-        for (const auto& t : *it) {
-            if (!t.is_string())
-                continue;
-            if (has_type(inst, t.get_ref<const std::string&>()))
-                match = true;
-            if (!expected.empty())
-                expected += " or ";
-            expected += t.get<std::string>();
-        }
-    } else {
-        return;
-    }
-    if (!match) {
-        ctx.add(path, "expected " + expected + ", got " + kind_name(inst));
-        type_ok = false;
-    }
+    ctx.add(path, "expected " + node.type_text + ", got " + kind_name(inst));
+    type_ok = false;
 }
 
 void check_number(const json& schema, std::uint32_t kw, const json& inst, const std::string& path,
@@ -390,15 +447,13 @@ void check_string(const json& schema, std::uint32_t kw, const json& inst, const 
     }
 }
 
-void check_object(const json& schema, std::uint32_t kw, json& inst, std::string& path,
-                  const Context& ctx) {
-    if (!(kw & (kw_properties | kw_required | kw_additional)))
+void check_object(const CompiledNode& node, json& inst, std::string& path, const Context& ctx) {
+    if (!(node.keywords & (kw_properties | kw_required | kw_additional)))
         return;
-    const auto props_it = schema.find("properties");
-    const json* props = (props_it != schema.end() && props_it->is_object()) ? &*props_it : nullptr;
+    const json* props = node.properties && node.properties->is_object() ? node.properties : nullptr;
 
-    if (auto it = schema.find("required"); it != schema.end() && it->is_array()) {
-        for (const auto& name : *it) {
+    if (node.required && node.required->is_array()) {
+        for (const auto& name : *node.required) {
             if (!name.is_string())
                 continue;
             const auto& key = name.get_ref<const std::string&>();
@@ -409,16 +464,12 @@ void check_object(const json& schema, std::uint32_t kw, json& inst, std::string&
         }
     }
 
-    if (props && ctx.fill_defaults) {
-        for (const auto& [key, sub] : props->items()) {
-            if (inst.contains(key))
-                continue;
-            if (const json* def = find_default(ctx.impl, sub))
+    if (ctx.fill_defaults) {
+        for (const auto& [key, def] : node.defaults)
+            if (!inst.contains(key))
                 inst[key] = *def;
-        }
     }
-
-    const auto extra_it = schema.find("additionalProperties");
+    const json* extra = node.additional;
     for (auto& [key, value] : inst.items()) {
         if (ctx.full())
             return;
@@ -429,13 +480,13 @@ void check_object(const json& schema, std::uint32_t kw, json& inst, std::string&
                 continue;
             }
         }
-        if (extra_it == schema.end())
+        if (!extra)
             continue;
-        if (extra_it->is_boolean()) {
-            if (!extra_it->get<bool>())
+        if (extra->is_boolean()) {
+            if (!extra->get<bool>())
                 ctx.add(path, "unknown field '" + key + "'");
-        } else if (extra_it->is_object()) {
-            validate_node(*extra_it, value, path, ctx);
+        } else if (extra->is_object()) {
+            validate_node(*extra, value, path, ctx);
         }
     }
 }
@@ -576,13 +627,15 @@ void validate_node(const json& schema, json& inst, std::string& path, const Cont
     }
     if (!schema.is_object())
         return;
-    const std::uint32_t kw = keywords_of(ctx.impl, schema);
+    CompiledNode scratch;
+    const CompiledNode& node = compiled_of(ctx.impl, schema, scratch);
+    const std::uint32_t kw = node.keywords;
     if (kw & kw_ref)
         if (const json* target = follow_ref(ctx.impl, schema))
             validate_node(*target, inst, path, ctx);
 
     bool type_ok = true;
-    check_type(schema, kw, inst, path, ctx, type_ok);
+    check_type(node, inst, path, ctx, type_ok);
     if (!type_ok)
         return; // further checks would only repeat the type error
 
@@ -603,7 +656,7 @@ void validate_node(const json& schema, json& inst, std::string& path, const Cont
     if (inst.is_string())
         check_string(schema, kw, inst, path, ctx);
     if (inst.is_object())
-        check_object(schema, kw, inst, path, ctx);
+        check_object(node, inst, path, ctx);
     if (inst.is_array())
         check_array(schema, kw, inst, path, ctx);
     check_combinators(schema, kw, inst, path, ctx);
@@ -642,6 +695,7 @@ Validator::compile(std::string_view schema_text,
     for (const auto& [name, doc] : impl->documents)
         if (auto r = resolver.walk(doc, doc); !r)
             return r.take_error();
+    resolver.collect_defaults();
     impl->root = &impl->documents.at("");
     return Validator(std::move(impl));
 }

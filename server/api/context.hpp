@@ -58,9 +58,9 @@ struct Bridges {
     // Validates a job document (scene::parse_job_document): its canonical JSON and the fields
     // the store indexes, read in the validator's one parse.
     std::function<Result<ValidatedJob>(std::string_view)> validate_job;
-    // Validates a result document against schemas/result.schema.json and returns its canonical
-    // text; the document as validated is moved into *parsed (so it is parsed once). Empty: only
-    // parsed.
+    // Validates a result document against schemas/result.schema.json and returns the text to
+    // store (as sent); the document as validated is moved into *parsed (so it is parsed once).
+    // Empty: only parsed.
     std::function<Result<std::string>(std::string_view, json* parsed)> validate_result;
     // Trace reading on the file's bytes (sowsim::trace); empty when the module is absent.
     std::function<Result<std::string>(const std::string& bytes)> list_datasets;

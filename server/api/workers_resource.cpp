@@ -233,8 +233,9 @@ void read_result(ApiContext& ctx, const std::string& result_text, const std::str
                  db::Completion& done, json& result, std::vector<FieldError>& errors) {
     if (result_text.empty())
         return;
-    // The validator hands back the document as the store keeps it (compact, its own key
-    // order) and the tree it validated, which the metrics are read from: one parse in all.
+    // The bridge checks the document against the result schema and hands back the text to store
+    // (as the worker sent it) and the tree it validated, which the metrics are read from: one
+    // parse in all and no re-dump.
     if (ctx.bridges.validate_result) {
         auto v = ctx.bridges.validate_result(result_text, &result);
         if (!v) {

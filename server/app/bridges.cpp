@@ -29,7 +29,11 @@ api::Bridges sim_core_bridges() {
                                  std::move(spec->tags),           spec->priority};
     };
     b.validate_result = [](std::string_view body, api::json* parsed) -> Result<std::string> {
-        return schema::check_document(schema::SchemaId::result, body, false, parsed);
+        // Kept as the worker sent it: a sowsim worker's text is nlohmann's compact dump already,
+        // the same bytes the re-dump made (and the copy inside its trace).
+        if (auto checked = schema::check_as_sent(schema::SchemaId::result, body, parsed); !checked)
+            return checked.take_error();
+        return std::string(body);
     };
     b.validate_sweep = [](std::string_view body) -> Result<std::string> {
         return schema::check_document(schema::SchemaId::sweep, body, false);

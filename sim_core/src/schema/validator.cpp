@@ -726,7 +726,8 @@ Validation Validator::validate_into(std::string_view document, const ValidateOpt
                 options.fill_defaults};
     validate_node(*impl_->root, inst, path, ctx);
     if (out.errors.empty()) {
-        out.canonical_json = inst.dump();
+        if (options.canonical)
+            out.canonical_json = inst.dump();
         if (parsed)
             *parsed = std::move(inst);
     }
@@ -737,10 +738,10 @@ Result<std::string> check_document(SchemaId id, std::string_view document, bool 
     return check_document(id, document, fill_defaults, nullptr);
 }
 
-Result<std::string> check_document(SchemaId id, std::string_view document, bool fill_defaults,
-                                   json* parsed) {
-    ValidateOptions options;
-    options.fill_defaults = fill_defaults;
+namespace {
+
+Result<std::string> check(SchemaId id, std::string_view document, const ValidateOptions& options,
+                          json* parsed) {
     Validation v = embedded_validator(id).validate_into(document, options, parsed);
     if (!v.json_ok)
         return Error::at(ErrorCode::invalid_json, "",
@@ -754,6 +755,24 @@ Result<std::string> check_document(SchemaId id, std::string_view document, bool 
         return e;
     }
     return std::move(v.canonical_json);
+}
+
+} // namespace
+
+Result<std::string> check_document(SchemaId id, std::string_view document, bool fill_defaults,
+                                   json* parsed) {
+    ValidateOptions options;
+    options.fill_defaults = fill_defaults;
+    return check(id, document, options, parsed);
+}
+
+Result<void> check_as_sent(SchemaId id, std::string_view document, json* parsed) {
+    ValidateOptions options;
+    options.canonical = false;
+    auto checked = check(id, document, options, parsed);
+    if (!checked)
+        return checked.take_error();
+    return {};
 }
 
 } // namespace sowsim::schema

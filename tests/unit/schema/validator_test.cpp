@@ -233,3 +233,37 @@ TEST(SchemaValidator, DeepNestingIsRefusedBeforeParsing) {
         R"({"speed_m_s": 1, "name": "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[["})");
     EXPECT_TRUE(ok.json_ok);
 }
+
+// A document kept as it was sent (the server's worker results) is validated the same way, hands
+// back its tree, and costs no canonical dump.
+TEST(SchemaValidator, WithoutCanonicalTextTheTreeStillComesBack) {
+    auto v = make(k_point);
+    ValidateOptions o;
+    o.canonical = false;
+    nlohmann::json parsed;
+    auto ok = v.validate_into(R"({ "speed_m_s" : 2.5 })", o, &parsed);
+    EXPECT_TRUE(ok.ok());
+    EXPECT_TRUE(ok.canonical_json.empty());
+    EXPECT_EQ(parsed.at("speed_m_s").get<double>(), 2.5);
+    nlohmann::json untouched = "before";
+    auto bad = v.validate_into(R"({"speed_m_s": 20})", o, &untouched);
+    ASSERT_EQ(bad.errors.size(), 1u);
+    EXPECT_EQ(bad.errors[0].path, "/speed_m_s");
+    EXPECT_EQ(untouched, "before");
+}
+
+TEST(SchemaValidator, CheckAsSentRefusesWhatCheckDocumentRefuses) {
+    using sowsim::schema::SchemaId;
+    nlohmann::json parsed;
+    auto bad = sowsim::schema::check_as_sent(SchemaId::result, R"({"metrics": {"x": "high"}})",
+                                             &parsed);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, sowsim::ErrorCode::schema_violation);
+    auto also = sowsim::schema::check_document(SchemaId::result, R"({"metrics": {"x": "high"}})",
+                                               false);
+    ASSERT_FALSE(also.ok());
+    EXPECT_EQ(bad.error().fields.size(), also.error().fields.size());
+    auto not_json = sowsim::schema::check_as_sent(SchemaId::result, "{", &parsed);
+    ASSERT_FALSE(not_json.ok());
+    EXPECT_EQ(not_json.error().code, sowsim::ErrorCode::invalid_json);
+}

@@ -56,6 +56,7 @@ std::string_view embedded_schema_text(SchemaId id);
 struct ValidateOptions {
     bool fill_defaults = false;  // write schema defaults into the canonical document
     std::size_t max_errors = 50; // stop collecting after this many
+    bool canonical = true;       // write canonical_json (false: the caller keeps its own text)
 };
 
 struct Validation {
@@ -101,6 +102,11 @@ Result<std::string> check_document(SchemaId id, std::string_view document,
 // metrics) does not parse the canonical text a second time. *parsed is left as it was on failure.
 Result<std::string> check_document(SchemaId id, std::string_view document, bool fill_defaults,
                                    nlohmann::json* parsed);
+
+// check_document for a document the caller keeps as it was sent: validated (no defaults filled,
+// so the text and the tree say the same) and handed back as parsed in *parsed, without the
+// canonical text, whose dump was a sixth of the server's cost of a worker's result.
+Result<void> check_as_sent(SchemaId id, std::string_view document, nlohmann::json* parsed);
 
 // JSON pointer token escaping (RFC 6901): "~" -> "~0", "/" -> "~1".
 std::string escape_pointer_token(std::string_view token);

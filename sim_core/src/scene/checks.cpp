@@ -4,7 +4,6 @@
 #include "sowsim/analytic/disclosure.hpp"
 #include "sowsim/analytic/kinematics.hpp"
 #include "sowsim/scene/device_parts.hpp"
-#include "sowsim/analytic/kinematics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -3,10 +3,12 @@
 // the field is no longer listed as not modelled; a job's result names the calibration it used.
 // Fields checked (those of the shipped designs): horizontal disc /scene/geometry/cell_length_mm;
 // pickup finger /scene/geometry/splint_length_mm and /scene/geometry/clearing_shift_mm. The finger
-// spoon ships none (its DEM does not complete) and the cell wheel none: its DEM fit
-// (tests/bench/calibration/results/cell_wheel.not_shipped.json) saturates the model, whose
-// multiples cannot exceed the brush's keep share (30 %) while the DEM's reach 56-81 %, and left
-// the analytic level blind to the cell and seed sizes; both say so in their results.
+// spoon ships none (its fill model lists no calibrated parameters) and the cell wheel none: its
+// DEM design (tests/bench/calibration/results/cell_wheel.not_shipped.json, dem_coarse at a86ec26,
+// the kidney clump seated in its cell) left no cell empty at any of its six points, so the fit's
+// entry rate is unidentified (standard error 3.6 on its log) and saturates the fill: shipped, it
+// made the hulls' height ratio, the speed exponent and the seed-wheel friction move no metric
+// (NotModelled.EveryDeviceListsExactlyTheFieldsThatMoveNoMetric). Both say so in their results.
 #include "sowsim/analytic/calibration.hpp"
 #include "sowsim/meters/seed_shapes.hpp"
 #include "sowsim/runner/calibration.hpp"

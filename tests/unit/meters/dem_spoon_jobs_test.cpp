@@ -41,11 +41,21 @@
 // unless that grip holds them: most one-sphere fills are the grip. A 10x spring preload (2.5 N)
 // changed little (16 of 28 empty, 3 multiples).
 //
-// Time: ~13 CPU s per run on this machine (340 particles, 4.1 s simulated), so the budget is
-// asserted on the run's CPU seconds: under the shared machine's load the wall clock says more
-// about the other jobs than about this one.
+// Re-measured in session 14 (a86ec26, this job, and sowsim_probe_finger_spoon 8.3
+// '{"spheres_per_seed":1}' 7, the same run): 62 counted read-outs, 47 empty, 9 single, 6
+// multiple; qualified 35.0 %, multiple 25.0 %, miss 40.0 %; 27 released in 8.23 s simulated for
+// 38.9 CPU s (144 CPU s per 100 released); and 3 seeds crushed, the level's crush limit (a fourth
+// fails the job), all at the pair's outer mouth (u 6.6-7.0 mm, the cup ends at 6.75) 43-47 deg
+// past the filling zone, the groove closed, against another seed, finger_00 and the plate. The
+// probe's census: the pockets hold 0.86 seeds each at the filling zone's end and 0.21 by
+// 110-120 deg past it; the seeds touching the finger go from 0.16 to 0.14 a pocket, so what the
+// closed finger does not touch is what the clearing loses: the one-sphere seed is mostly not
+// clamped, which is the largest defect of this fill.
+// Time: ~39 CPU s per run on this machine (356 particles, 8.2 s simulated), run twice; no time
+// is asserted (see the end of the test).
 #include "job_support.hpp"
 
+#include "sowsim/meters/meter_geometry.hpp"
 #include "sowsim/meters/meter_run.hpp"
 #include "sowsim/runner/runner.hpp"
 #include "sowsim/scene/job.hpp"
@@ -57,6 +67,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 namespace {
@@ -83,6 +94,25 @@ std::string setting(const sowsim::meters::MeterRunRecord& rec, const std::string
         if (n == name)
             return text;
     return "";
+}
+
+// Each crushed seed of a run: where (radius from the rotor axis, axial offset, zone angle) and
+// what the overlap guard found it pressed into (the part or the seed its crush event names).
+void print_crushes(const sowsim::meters::MeterRunRecord& d, const std::string& doc,
+                   int spheres_per_seed) {
+    auto spec = sowsim::scene::parse_job_document(doc);
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto geo = sowsim::meters::build_geometry(spec.value().scene,
+                                              sowsim::meters::GeometryOptions{spheres_per_seed});
+    ASSERT_TRUE(geo.ok()) << geo.error().message;
+    for (const auto& e : d.events)
+        if (e.kind == sowsim::meters::SeedEventKind::crushed)
+            std::printf("crushed body %u at t %.4f s: r %.2f mm, y %.2f mm, zone %.1f deg, "
+                        "against %s, overlap %.3f r\n",
+                        e.body, e.time_s, 1e3 * std::hypot(e.position_m.x(), e.position_m.z()),
+                        1e3 * e.position_m.y(), e.zone_angle_rad * 180.0 / std::numbers::pi,
+                        sowsim::meters::crushed_against(e, geo.value()).c_str(),
+                        e.partner_overlap);
 }
 
 } // namespace
@@ -122,6 +152,7 @@ TEST(DemSpoonJobs, CoarseFillsClampsCarriesAndReleasesSeeds) {
                 static_cast<long long>(d.steps), static_cast<long long>(d.max_particles), wall,
                 d.cpu_s, counted, empty, singles, multiples, rep.output.indices.qualified_pct,
                 rep.output.indices.multiple_pct, rep.output.indices.miss_pct);
+    print_crushes(d, doc, 1);
     EXPECT_EQ(
         setting(d, "spheres_per_seed").rfind("1 (sphere of the seed's arithmetic mean diameter", 0),
         0u)
@@ -258,6 +289,7 @@ TEST(DemSpoonJobs, DISABLED_FineClumpsConserveSeedsAndRelease) {
                 static_cast<long long>(d.steps), static_cast<long long>(d.max_particles), d.cpu_s,
                 d.dt_s, counted, empty, singles, multiples, rep.output.indices.qualified_pct,
                 rep.output.indices.multiple_pct, rep.output.indices.miss_pct);
+    print_crushes(d, job("dem_fine", 10), 8);
     EXPECT_EQ(d.seeds_inserted, d.seeds_in_box_at_end + d.seeds_released + d.seeds_removed);
     EXPECT_EQ(d.seeds_crushed, 0);
     EXPECT_GE(d.seeds_released_counted, 10);

@@ -935,4 +935,67 @@ TEST(FingerSpoonGeometry, OneSphereRulesSizeTheSphere) {
               "volume-equivalent sphere");
 }
 
+// The one-sphere seed of dem_coarse (the arithmetic mean diameter of each class's mean kernel:
+// 5.71, 7.03, 8.76 and 8.97 mm) lying in the opened pocket when the groove closes the finger is
+// clamped wherever along the cup it lies, as the real seed is: put against the cup's wall at
+// u = -4 .. +4 mm from the ellipse centre (the cup ends at 6.75 mm) 35 deg into the filling zone
+// (finger 6 mm open), with the stationary walls of the meter (housing, chamber), it is in the
+// pocket at 120 deg (the middle of the clearing zone), the finger resting on it (the 5.71 mm
+// sphere put off the cup's middle rolls to the pair's outer end and is gripped there, 8.5 mm from
+// the pocket's centre, the finger 5.5 mm open). This rules the lone seed's clamp out of the
+// dem_coarse job's poor fill (tests/unit/meters/dem_spoon_jobs_test.cpp: the pockets hold 0.86
+// seeds at the filling zone's end, but only 0.16 within 0.3 mm of the finger, which is what the
+// clearing keeps). Session 14, a86ec26: 20 of 20 clamped, 1.5 CPU s.
+TEST(FingerSpoonGeometry, DemOneSphereSeedInTheCupIsClampedWhereverItLies) {
+    const auto g = build(default_scene());
+    const double mm = 1e-3;
+    const std::size_t k = 13; // 35 deg into the filling zone, finger 6 mm open
+    const auto& pocket = g.pockets[k];
+    const double phase0 = pocket.phase0_rad - g.fill_start_rad;
+    const auto& sp = *g.parts[1 + k].spring;
+    const double a = 0.5 * 13.5 * mm, b = 3.6 * mm;
+    const Eigen::Vector3d v = sp.direction;
+    Eigen::Vector3d er = pocket.centre_m;
+    er.y() = 0.0;
+    er.normalize();
+    const Eigen::Vector3d u = (er - er.dot(v) * v).normalized();
+    const Eigen::Vector3d centre = pocket.centre_m + 4.0 * b / (3.0 * kPi) * v;
+    int held = 0, tried = 0;
+    for (const double d_mm : {5.71, 7.03, 8.76, 8.97})
+        for (const double u_mm : {-4.0, -2.0, 0.0, 2.0, 4.0}) {
+            const double radius = 0.5 * d_mm * mm;
+            auto one = one_spoon(g, k, radius, true, 0.05);
+            ASSERT_TRUE(one.ok()) << one.error().message;
+            dem::Simulation& sim = one->sim;
+            // The wall point at u and its inward normal (the cup is the v <= 0 half ellipse).
+            const double c = u_mm * mm / a, sn = -std::sqrt(1.0 - c * c);
+            const Eigen::Vector3d wall = centre + a * c * u + b * sn * v;
+            const Eigen::Vector3d n = -(c / a * u + sn / b * v).normalized();
+            Eigen::Vector3d at = wall + (radius + 0.05 * mm) * n;
+            at.y() = radius + 0.05 * mm;
+            auto seed = sim.add_sphere(
+                {radius, one->seed_material, at, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+            ASSERT_TRUE(seed.ok());
+            auto run = sim.run_for((120.0 * kDeg - phase0) / g.rotor.omega_rad_s);
+            ASSERT_TRUE(run.ok()) << run.error().message;
+            double off = 1e9;
+            if (sim.alive(*seed)) {
+                Eigen::Vector3d dd =
+                    sim.position(*seed) -
+                    g.parts[g.rotor_part].motion.pose(sim.time_s()).apply(pocket.centre_m);
+                dd.y() = 0.0;
+                off = dd.norm();
+            }
+            const double opening = sim.wall_opening_m(one->finger);
+            const bool in = off < pocket.capture_radius_m && opening > 0.5 * mm;
+            std::printf("d %.2f mm at u %+.1f mm: %.2f mm off the pocket at 120 deg, finger open "
+                        "%.2f mm: %s\n",
+                        d_mm, u_mm, off / mm, opening / mm, in ? "clamped" : "lost");
+            held += in ? 1 : 0;
+            ++tried;
+            EXPECT_TRUE(in) << d_mm << " mm at u " << u_mm;
+        }
+    std::printf("%d of %d clamped\n", held, tried);
+}
+
 } // namespace

@@ -48,9 +48,12 @@
 // fails the job), all at the pair's outer mouth (u 6.6-7.0 mm, the cup ends at 6.75) 43-47 deg
 // past the filling zone, the groove closed, against another seed, finger_00 and the plate. The
 // probe's census: the pockets hold 0.86 seeds each at the filling zone's end and 0.21 by
-// 110-120 deg past it; the seeds touching the finger go from 0.16 to 0.14 a pocket, so what the
-// closed finger does not touch is what the clearing loses: the one-sphere seed is mostly not
-// clamped, which is the largest defect of this fill.
+// 110-120 deg past it, but the seeds within 0.3 mm of the finger go only from 0.16 to 0.14 a
+// pocket: the clearing keeps what the finger clamps and loses the rest, and a lone one-sphere
+// seed of any class is clamped wherever it lies along the cup (FingerSpoonGeometry.
+// DemOneSphereSeedInTheCupIsClampedWhereverItLies, 20 of 20). So the empties are decided in the
+// filling zone: about one pocket in six leaves it with a seed under the finger, the others with
+// none or with seeds the finger does not touch (the largest defect of this fill; not yet traced).
 // Time: ~39 CPU s per run on this machine (356 particles, 8.2 s simulated), run twice; no time
 // is asserted (see the end of the test).
 #include "job_support.hpp"

@@ -195,7 +195,6 @@ void add_wall_band(MeshAccumulator& m, const PlateFrame& f, const detail::WallSe
     m.add_quad(f.point(r0, t0, a0), f.point(r1, t1, a0), f.point(r1, t1, a1), f.point(r0, t0, a1));
 }
 
-
 // Over the drop opening, from the cover's rim down to the outlet's top (the drop tube's mouth):
 // at each angle the ray leaves the rim and stops where it meets the outlet's top (z = z_top) or
 // its far side (x = x_lo), whichever comes first.
@@ -772,7 +771,6 @@ Result<MeterGeometry> build_pickup_finger_geometry(const scene::Scene& scene,
                     " mm from the shaft at the back) leaves no room to add tubers "
                     "above the seed mass");
     }
-
 
     geometry::Aabb domain;
     for (const MeterPart& part : out.parts) {

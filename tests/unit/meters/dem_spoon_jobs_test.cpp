@@ -114,8 +114,7 @@ void print_crushes(const sowsim::meters::MeterRunRecord& d, const std::string& d
                         "against %s, overlap %.3f r\n",
                         e.body, e.time_s, 1e3 * std::hypot(e.position_m.x(), e.position_m.z()),
                         1e3 * e.position_m.y(), e.zone_angle_rad * 180.0 / std::numbers::pi,
-                        sowsim::meters::crushed_against(e, geo.value()).c_str(),
-                        e.partner_overlap);
+                        sowsim::meters::crushed_against(e, geo.value()).c_str(), e.partner_overlap);
 }
 
 } // namespace

@@ -255,12 +255,12 @@ TEST(SchemaValidator, WithoutCanonicalTextTheTreeStillComesBack) {
 TEST(SchemaValidator, CheckAsSentRefusesWhatCheckDocumentRefuses) {
     using sowsim::schema::SchemaId;
     nlohmann::json parsed;
-    auto bad = sowsim::schema::check_as_sent(SchemaId::result, R"({"metrics": {"x": "high"}})",
-                                             &parsed);
+    auto bad =
+        sowsim::schema::check_as_sent(SchemaId::result, R"({"metrics": {"x": "high"}})", &parsed);
     ASSERT_FALSE(bad.ok());
     EXPECT_EQ(bad.error().code, sowsim::ErrorCode::schema_violation);
-    auto also = sowsim::schema::check_document(SchemaId::result, R"({"metrics": {"x": "high"}})",
-                                               false);
+    auto also =
+        sowsim::schema::check_document(SchemaId::result, R"({"metrics": {"x": "high"}})", false);
     ASSERT_FALSE(also.ok());
     EXPECT_EQ(bad.error().fields.size(), also.error().fields.size());
     auto not_json = sowsim::schema::check_as_sent(SchemaId::result, "{", &parsed);
